@@ -1,0 +1,2 @@
+//! Engine speed in simulated seconds per wall second. Placeholder replaced below.
+fn main() {}

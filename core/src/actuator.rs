@@ -1,0 +1,134 @@
+//! Actuator piston and its two chambers (Sec 2.2, Eqs 2.15-2.19).
+//!
+//! The piston is driven by the load pressure `P1 − P2` and held by the compliance to the
+//! nozzle; its stroke ends at `±XTS/2` on inelastic stops. The chambers are oil springs whose
+//! stiffness grows as their volume shrinks; they leak across the piston (`Cim`) and out
+//! (`Cem`), and never fall below the reservoir pressure.
+
+/// Piston and chamber constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Actuator {
+    /// Piston area Ap, in².
+    pub ap: f64,
+    /// Piston mass Mp, lbf·s²/in.
+    pub mp: f64,
+    /// Viscous damping Bfa, lbf·s/in.
+    pub bfa: f64,
+    /// Coulomb friction Fca, lbf.
+    pub fca: f64,
+    /// Velocity band of the smoothed Coulomb friction, in/s.
+    pub fca_band: f64,
+    /// Half stroke XTS/2, in: the stops.
+    pub half_stroke: f64,
+    /// Chamber length at centre, `1.1·XTS/2`, in.
+    pub half_length: f64,
+    /// Effective bulk modulus AE·beta_e, psi.
+    pub beta: f64,
+    /// External leakage Cem, cis/psi.
+    pub cem: f64,
+    /// Internal leakage Cim, cis/psi.
+    pub cim: f64,
+    /// Reservoir pressure Pr, psi.
+    pub pr: f64,
+}
+
+impl Actuator {
+    /// Net force on the piston, lbf (Eq 2.15, right side), with `spring` the compliance
+    /// force `Ke·(Xp − L·θ)`. Coulomb friction is `Fca·sgn(v)` smoothed linearly in `|v| <
+    /// band` so that a fixed step does not chatter at rest.
+    #[inline]
+    #[must_use]
+    pub fn force(&self, p1: f64, p2: f64, spring: f64, v: f64) -> f64 {
+        self.ap * (p1 - p2) - spring - self.bfa * v - self.fca * (v / self.fca_band).clamp(-1.0, 1.0)
+    }
+
+    /// `(dXp/dt, dXp'/dt)`: free motion, or held on a stop while the force presses into it.
+    #[inline]
+    #[must_use]
+    pub fn motion(&self, xp: f64, v: f64, force: f64) -> (f64, f64) {
+        let a = force / self.mp;
+        if xp >= self.half_stroke && v >= 0.0 && force >= 0.0 {
+            return (0.0, 0.0);
+        }
+        if xp <= -self.half_stroke && v <= 0.0 && force <= 0.0 {
+            return (0.0, 0.0);
+        }
+        (v, a)
+    }
+
+    /// `(dP1/dt, dP2/dt)` for flows `q1` into chamber 1 and `q2` out of chamber 2
+    /// (Eqs 2.16-2.19); a chamber at the reservoir pressure does not fall further.
+    #[inline]
+    #[must_use]
+    pub fn pressure_rates(&self, xp: f64, v: f64, p1: f64, p2: f64, q1: f64, q2: f64) -> (f64, f64) {
+        let v1 = self.ap * (self.half_length + xp);
+        let v2 = self.ap * (self.half_length - xp);
+        let leak = self.cim * (p1 - p2);
+        let sweep = self.ap * v;
+        let mut d1 = self.beta / v1 * (q1 - self.cem * (p1 - self.pr) - leak - sweep);
+        let mut d2 = self.beta / v2 * (-q2 - self.cem * (p2 - self.pr) + leak + sweep);
+        if p1 <= self.pr && d1 < 0.0 {
+            d1 = 0.0;
+        }
+        if p2 <= self.pr && d2 < 0.0 {
+            d2 = 0.0;
+        }
+        (d1, d2)
+    }
+
+    /// Oil stiffness of both chambers at centre, lbf/in (Eq 3.6: `4·AE·βe·Ap/(1.1·XTS)`).
+    #[must_use]
+    pub fn oil_stiffness(&self) -> f64 {
+        2.0 * self.beta * self.ap / self.half_length
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn appendix() -> Actuator {
+        Actuator {
+            ap: 24.6,
+            mp: 0.5208,
+            bfa: 60.0,
+            fca: 4.0,
+            fca_band: 0.01,
+            half_stroke: 13.358 / 2.0,
+            half_length: 1.1 * 13.358 / 2.0,
+            beta: 0.983 * 112_840.0,
+            cem: 0.0,
+            cim: 0.000_695,
+            pr: 0.0,
+        }
+    }
+
+    #[test]
+    fn oil_stiffness_is_742_810_lbf_per_in() {
+        assert_relative_eq!(appendix().oil_stiffness(), 742_810.0, max_relative = 1e-4);
+    }
+
+    #[test]
+    fn flow_into_chamber_1_raises_p1() {
+        let (d1, d2) = appendix().pressure_rates(0.0, 0.0, 1600.0, 1600.0, 10.0, 10.0);
+        assert!(d1 > 0.0 && d2 < 0.0);
+        // Eq 2.16 at centre: dP1/dt = AE·βe·Q/(Ap·1.1·XTS/2).
+        assert_relative_eq!(d1, 0.983 * 112_840.0 * 10.0 / (24.6 * 1.1 * 13.358 / 2.0), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn stop_holds_while_pressed_and_releases_inward() {
+        let a = appendix();
+        assert_eq!(a.motion(a.half_stroke, 0.0, 100.0), (0.0, 0.0));
+        let (_, acc) = a.motion(a.half_stroke, 0.0, -100.0);
+        assert!(acc < 0.0);
+    }
+
+    #[test]
+    fn chamber_at_reservoir_does_not_cavitate() {
+        let a = appendix();
+        let (d1, _) = a.pressure_rates(0.0, 1.0, 0.0, 3000.0, 0.0, 0.0);
+        assert_eq!(d1, 0.0);
+    }
+}

@@ -1,0 +1,161 @@
+//! Diagnostics for input files: every error names the file, the line and the field.
+//!
+//! Parse and type errors come from `toml` (which knows the byte span) and
+//! `serde_path_to_error` (which knows the field path). Range errors found after
+//! deserialization know only the field path, so [`locate`] finds its line in the text.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// An error in a parameter or scenario file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct FileError {
+    /// The file, as the user named it (or `<embedded NAME>`).
+    pub file: PathBuf,
+    /// 1-based line of the offending field, when it could be found.
+    pub line: Option<usize>,
+    /// Dotted field path, e.g. `servovalve.time_constant` or `events[2].amplitude`.
+    pub field: String,
+    /// What is wrong, in words.
+    pub message: String,
+}
+
+impl fmt::Display for FileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+        }
+        if self.field.is_empty() {
+            write!(f, ": {}", self.message)
+        } else {
+            write!(f, ": field `{}`: {}", self.field, self.message)
+        }
+    }
+}
+
+/// A field path plus a message, before the file and line are known.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldError {
+    /// Dotted path of the field.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl FieldError {
+    /// A new field error.
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { field: field.into(), message: message.into() }
+    }
+
+    /// Attach file and line (found in `text`) to make a [`FileError`].
+    #[must_use]
+    pub fn in_file(self, file: &Path, text: &str) -> FileError {
+        FileError { file: file.to_path_buf(), line: locate(text, &self.field), message: self.message, field: self.field }
+    }
+}
+
+/// Deserialize `text` as TOML into `T`, turning any failure into a [`FileError`].
+///
+/// # Errors
+/// A syntax error, a wrong type, a missing or an unknown field.
+pub fn from_toml<T: serde::de::DeserializeOwned>(file: &Path, text: &str) -> Result<T, FileError> {
+    let de = toml::Deserializer::parse(text).map_err(|e| toml_error(file, text, &e, String::new()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." { String::new() } else { path };
+        toml_error(file, text, e.inner(), field)
+    })
+}
+
+fn toml_error(file: &Path, text: &str, e: &toml::de::Error, field: String) -> FileError {
+    let line = e.span().map(|s| line_of_offset(text, s.start)).or_else(|| locate(text, &field));
+    FileError { file: file.to_path_buf(), line, field, message: e.message().trim().to_string() }
+}
+
+/// 1-based line number of a byte offset.
+#[must_use]
+pub fn line_of_offset(text: &str, offset: usize) -> usize {
+    text.as_bytes()[..offset.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1
+}
+
+/// Find the line that defines a dotted field path such as `supply.hpu.flow` or
+/// `events[3].t`, in the plain TOML our files use (tables, arrays of tables, inline
+/// tables). Returns the line of the key, else of its table, else `None`.
+#[must_use]
+pub fn locate(text: &str, field: &str) -> Option<usize> {
+    let parts: Vec<(String, Option<usize>)> = field
+        .split('.')
+        .filter(|p| !p.is_empty())
+        .map(|p| match p.split_once('[') {
+            Some((name, rest)) => (name.to_string(), rest.trim_end_matches(']').parse().ok()),
+            None => (p.to_string(), None),
+        })
+        .collect();
+    if parts.is_empty() {
+        return None;
+    }
+    // Walk the lines keeping the current table header and array-of-table counters.
+    let mut header: Vec<String> = Vec::new();
+    let mut array_index: std::collections::BTreeMap<String, usize> = std::collections::BTreeMap::new();
+    let mut current_index: Option<usize> = None;
+    let mut table_line = None;
+    for (n, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if let Some(h) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
+            let h = h.trim().to_string();
+            let i = array_index.entry(h.clone()).and_modify(|i| *i += 1).or_insert(0);
+            current_index = Some(*i);
+            header = h.split('.').map(|s| s.trim().to_string()).collect();
+        } else if let Some(h) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+            current_index = None;
+            header = h.split('.').map(|s| s.trim().to_string()).collect();
+        } else if let Some((key, _)) = line.split_once('=') {
+            let key = key.trim();
+            // Does header + key (or header + key + inline-table key) match the path?
+            let hl = header.len();
+            if parts.len() < hl {
+                continue;
+            }
+            let header_matches = parts.iter().zip(&header).enumerate().all(|(i, ((name, idx), h))| {
+                name == h && (i + 1 != hl || idx.is_none() || *idx == current_index)
+            });
+            if !header_matches {
+                continue;
+            }
+            if parts.len() == hl {
+                table_line.get_or_insert(n + 1);
+                continue;
+            }
+            if parts[hl].0 == key {
+                if parts.len() == hl + 1 {
+                    return Some(n + 1);
+                }
+                // Inline table: key = { sub = 1 } -- the line holds the sub-field.
+                if raw.contains(&format!("{} ", parts[hl + 1].0)) || raw.contains(&format!("{}=", parts[hl + 1].0)) {
+                    return Some(n + 1);
+                }
+                table_line.get_or_insert(n + 1);
+            }
+        }
+    }
+    table_line
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DOC: &str = "name = \"x\"\n[a]\nb = 1\n[a.c]\nd = { e = 2, f = 3 }\n[[ev]]\nt = 1\n[[ev]]\nt = 2\n";
+
+    #[test]
+    fn locates_plain_nested_inline_and_array_fields() {
+        assert_eq!(locate(DOC, "name"), Some(1));
+        assert_eq!(locate(DOC, "a.b"), Some(3));
+        assert_eq!(locate(DOC, "a.c.d.f"), Some(5));
+        assert_eq!(locate(DOC, "ev[0].t"), Some(7));
+        assert_eq!(locate(DOC, "ev[1].t"), Some(9));
+        assert_eq!(locate(DOC, "missing"), None);
+    }
+}

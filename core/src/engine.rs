@@ -1,0 +1,593 @@
+//! The engine: fixed-step RK4 of the plant, with events, a controller, telemetry and stops.
+//!
+//! Each step of length `dt` at `t = n·dt` (time is a step count, so it never drifts):
+//! 1. apply every event due at `t`;
+//! 2. run the controller on the measurements at `t`; hold its currents over the step;
+//! 3. evaluate the plant at `t` (this gives the supply reading logged with the sample);
+//! 4. finish the RK4 step, enforce the hard stops, and check that every state is finite —
+//!    a non-finite state halts the engine with [`Halt::Diverged`] naming it, and the last
+//!    finite state is kept, so NaN never reaches a chart or a recording.
+//!
+//! The engine never reads the wall clock: pacing is [`crate::pacing`]'s job.
+
+use crate::axes::AxisRotation;
+use crate::controller::{ControlInput, Controller, ControllerKind};
+use crate::event::{Axis, Channel, Event, EventQueue};
+use crate::params::{Params, SupplyKind};
+use crate::plant::{AXIS_NAMES, AXIS_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading, TH, THETA, XP, XSV};
+use crate::supply::SupplyState;
+use crate::telemetry::{RecordError, Recorder, Ring, Sample};
+use crate::waveform::Waveform;
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// Default integration step, s (see docs/accuracy.md).
+pub const DEFAULT_DT: f64 = 50e-6;
+/// Default logging interval, s.
+pub const DEFAULT_LOG_INTERVAL: f64 = 1e-3;
+/// Default ring capacity: two minutes at the default logging interval.
+pub const DEFAULT_RING: usize = 120_000;
+
+/// How an engine is set up.
+#[derive(Debug, Clone)]
+pub struct EngineConfig {
+    /// Parameters.
+    pub params: Params,
+    /// Controller at start.
+    pub controller: ControllerKind,
+    /// Supply at start (the parameter file's when `None`).
+    pub supply: Option<SupplyKind>,
+    /// Integration step, s.
+    pub dt: f64,
+    /// Logging interval, s (rounded to a whole number of steps).
+    pub log_interval: f64,
+    /// Telemetry ring capacity, samples.
+    pub ring_capacity: usize,
+    /// Initial tilt/rock angles, deg.
+    pub initial_angles: [f64; 2],
+    /// Integrate the tilt axis only (rock frozen at rest), for characterization.
+    pub tilt_only: bool,
+}
+
+impl EngineConfig {
+    /// Defaults for a parameter set: proportional loop, the file's supply, 50 µs step.
+    #[must_use]
+    pub fn new(params: Params) -> Self {
+        Self {
+            params,
+            controller: ControllerKind::Proportional,
+            supply: None,
+            dt: DEFAULT_DT,
+            log_interval: DEFAULT_LOG_INTERVAL,
+            ring_capacity: DEFAULT_RING,
+            initial_angles: [0.0; 2],
+            tilt_only: false,
+        }
+    }
+
+    /// With a controller.
+    #[must_use]
+    pub fn controller(mut self, kind: ControllerKind) -> Self {
+        self.controller = kind;
+        self
+    }
+
+    /// With a supply.
+    #[must_use]
+    pub fn supply(mut self, kind: SupplyKind) -> Self {
+        self.supply = Some(kind);
+        self
+    }
+
+    /// With an integration step, s.
+    #[must_use]
+    pub fn dt(mut self, dt: f64) -> Self {
+        self.dt = dt;
+        self
+    }
+}
+
+/// Why the engine stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Halt {
+    /// A state became non-finite.
+    #[error("diverged at t = {t:.6} s: {axis} {state} became {value}")]
+    Diverged {
+        /// Time of the last finite state, s.
+        t: f64,
+        /// Axis name.
+        axis: &'static str,
+        /// State name.
+        state: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+}
+
+/// Figures of a run, updated at every step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunStats {
+    /// Largest |nozzle rate| on either axis, deg/s.
+    pub peak_rate_dps: f64,
+    /// Largest |P1 − P2| on either axis, psi.
+    pub peak_dp_psi: f64,
+    /// Lowest supply pressure seen by either actuator, psi.
+    pub min_supply_psi: f64,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+impl Default for RunStats {
+    fn default() -> Self {
+        Self { peak_rate_dps: 0.0, peak_dp_psi: 0.0, min_supply_psi: f64::INFINITY, steps: 0 }
+    }
+}
+
+/// Commands in force: a waveform per channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Commands {
+    /// Pitch, yaw, tilt, rock (deg) and tilt, rock currents (mA), in [`Channel::ALL`] order.
+    pub waveforms: [Waveform; 6],
+}
+
+impl Default for Commands {
+    fn default() -> Self {
+        Self { waveforms: [Waveform::hold(0.0); 6] }
+    }
+}
+
+impl Commands {
+    /// The waveform on a channel.
+    #[must_use]
+    pub fn get(&self, c: Channel) -> &Waveform {
+        &self.waveforms[Channel::ALL.iter().position(|x| *x == c).unwrap_or(0)]
+    }
+
+    fn set(&mut self, c: Channel, w: Waveform) {
+        if let Some(i) = Channel::ALL.iter().position(|x| *x == c) {
+            self.waveforms[i] = w;
+        }
+    }
+}
+
+/// Faults in force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Faults {
+    /// Working torque motors per servovalve.
+    pub torque_motors: [u8; 2],
+}
+
+/// The simulation engine.
+pub struct Engine {
+    params: Params,
+    plant: Plant,
+    rotation: AxisRotation,
+    dt: f64,
+    log_every: u64,
+    step: u64,
+    x: State,
+    x0: State,
+    input: PlantInput,
+    supply: SupplyState,
+    initial_supply: SupplyKind,
+    controller: Box<dyn Controller>,
+    initial_controller: ControllerKind,
+    commands: Commands,
+    faults: Faults,
+    events: EventQueue,
+    log: Vec<(f64, String)>,
+    ring: Ring,
+    recorder: Option<Recorder>,
+    record_error: Option<RecordError>,
+    stats: RunStats,
+    halt: Option<Halt>,
+    last_reading: SupplyReading,
+    last_command: [f64; 2],
+    scratch: [State; 5],
+}
+
+impl std::fmt::Debug for Engine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Engine").field("t", &self.time()).field("params", &self.params.name).field("halt", &self.halt).finish_non_exhaustive()
+    }
+}
+
+impl Engine {
+    /// A new engine at rest (or at the configured initial angles).
+    #[must_use]
+    pub fn new(config: EngineConfig) -> Self {
+        let EngineConfig { params, controller, supply, dt, log_interval, ring_capacity, initial_angles, tilt_only } = config;
+        let mut plant = Plant::new(&params);
+        if tilt_only {
+            plant.active_axes = 1;
+        }
+        let supply_kind = supply.unwrap_or(params.supply.kind);
+        let supply = SupplyState::new(supply_kind);
+        let ps = plant.rest_supply(&supply);
+        let x0 = plant.state_at_angles(&ps, initial_angles.map(|a| a / DEG));
+        let ntm = f64::from(params.servovalve.torque_motors);
+        let log_every = ((log_interval / dt).round() as u64).max(1);
+        Self {
+            rotation: AxisRotation::new(params.axes.rotation),
+            controller: controller.build(&params),
+            initial_controller: controller,
+            input: PlantInput { currents: [0.0; 2], torque_motors: [ntm; 2], motor_time0: params.torques.motor_time },
+            faults: Faults { torque_motors: [params.servovalve.torque_motors; 2] },
+            plant,
+            dt,
+            log_every,
+            step: 0,
+            x: x0,
+            x0,
+            supply,
+            initial_supply: supply_kind,
+            commands: Commands::default(),
+            events: EventQueue::default(),
+            log: Vec::new(),
+            ring: Ring::new(ring_capacity),
+            recorder: None,
+            record_error: None,
+            stats: RunStats::default(),
+            halt: None,
+            last_reading: SupplyReading { pressure: ps, flow: [0.0; 2] },
+            last_command: [0.0; 2],
+            scratch: [[0.0; STATES]; 5],
+            params,
+        }
+    }
+
+    /// Simulated time, s.
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+
+    /// Integration step, s.
+    #[must_use]
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Steps taken.
+    #[must_use]
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// The parameters.
+    #[must_use]
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The plant's constants.
+    #[must_use]
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// The state vector.
+    #[must_use]
+    pub fn state(&self) -> &State {
+        &self.x
+    }
+
+    /// Overwrite the state (for tests and initial-condition studies).
+    pub fn set_state(&mut self, x: State) {
+        self.x = x;
+    }
+
+    /// Commands in force.
+    #[must_use]
+    pub fn commands(&self) -> &Commands {
+        &self.commands
+    }
+
+    /// Faults in force.
+    #[must_use]
+    pub fn faults(&self) -> &Faults {
+        &self.faults
+    }
+
+    /// Supply state (kind, failed pumps, selector valve).
+    #[must_use]
+    pub fn supply(&self) -> &SupplyState {
+        &self.supply
+    }
+
+    /// The controller in use.
+    #[must_use]
+    pub fn controller_kind(&self) -> ControllerKind {
+        self.controller.kind()
+    }
+
+    /// Figures of the run so far.
+    #[must_use]
+    pub fn stats(&self) -> &RunStats {
+        &self.stats
+    }
+
+    /// Why the engine stopped, if it did.
+    #[must_use]
+    pub fn halt(&self) -> Option<&Halt> {
+        self.halt.as_ref()
+    }
+
+    /// Telemetry ring.
+    #[must_use]
+    pub fn telemetry(&self) -> &Ring {
+        &self.ring
+    }
+
+    /// Time-stamped log of applied events.
+    #[must_use]
+    pub fn event_log(&self) -> &[(f64, String)] {
+        &self.log
+    }
+
+    /// Pending events.
+    #[must_use]
+    pub fn pending_events(&self) -> usize {
+        self.events.len()
+    }
+
+    /// The last supply reading.
+    #[must_use]
+    pub fn supply_reading(&self) -> &SupplyReading {
+        &self.last_reading
+    }
+
+    /// The axis rotation.
+    #[must_use]
+    pub fn rotation(&self) -> &AxisRotation {
+        &self.rotation
+    }
+
+    /// Schedule an event at absolute time `t`, s.
+    pub fn schedule(&mut self, t: f64, event: Event) {
+        self.events.push(t, event);
+    }
+
+    /// Apply an event now.
+    pub fn apply(&mut self, event: Event) {
+        let t = self.time();
+        match &event {
+            Event::Command { channel, waveform } => self.commands.set(*channel, *waveform),
+            Event::TorqueMotors { axis, working } => {
+                let w = (*working).min(3);
+                self.faults.torque_motors[axis.index()] = w;
+                self.input.torque_motors[axis.index()] = f64::from(w);
+            }
+            Event::Pump { pump, failed } => {
+                let both_before = self.supply.pump_failed.iter().all(|f| *f);
+                self.supply.pump_failed[pump.index()] = *failed;
+                let both_now = self.supply.pump_failed.iter().all(|f| *f);
+                if both_now && !both_before {
+                    let p = self.last_reading.pressure[0].max(self.last_reading.pressure[1]);
+                    self.supply.decay_from = Some((t, p));
+                } else if !both_now {
+                    self.supply.decay_from = None;
+                }
+            }
+            Event::Controller(kind) => {
+                if *kind != self.controller.kind() {
+                    self.controller = kind.build(&self.params);
+                }
+            }
+            Event::Supply(kind) => self.supply.kind = *kind,
+            Event::MotorTime(tm) => self.input.motor_time0 = tm - t,
+        }
+        self.log.push((t, event.to_string()));
+    }
+
+    /// Start recording telemetry to a CSV file.
+    ///
+    /// # Errors
+    /// The file cannot be created.
+    pub fn start_recording(&mut self, path: &std::path::Path) -> Result<(), RecordError> {
+        self.recorder = Some(Recorder::create(path)?);
+        self.record_error = None;
+        self.log.push((self.time(), format!("recording to {}", path.display())));
+        Ok(())
+    }
+
+    /// Stop recording; returns the file and rows written.
+    pub fn stop_recording(&mut self) -> Option<(std::path::PathBuf, u64)> {
+        let r = self.recorder.take()?;
+        self.log.push((self.time(), format!("recording stopped: {} rows in {}", r.rows(), r.path().display())));
+        Some((r.path().to_path_buf(), r.rows()))
+    }
+
+    /// The active recording, if any.
+    #[must_use]
+    pub fn recording(&self) -> Option<&Recorder> {
+        self.recorder.as_ref()
+    }
+
+    /// A recording failure that stopped the recorder.
+    #[must_use]
+    pub fn record_error(&self) -> Option<&RecordError> {
+        self.record_error.as_ref()
+    }
+
+    /// Back to the initial conditions at t = 0: state, controller, supply, commands, faults;
+    /// pending events and telemetry are dropped.
+    pub fn reset(&mut self) {
+        self.step = 0;
+        self.x = self.x0;
+        self.controller = self.initial_controller.build(&self.params);
+        self.supply = SupplyState::new(self.initial_supply);
+        self.commands = Commands::default();
+        let ntm = self.params.servovalve.torque_motors;
+        self.faults = Faults { torque_motors: [ntm; 2] };
+        self.input = PlantInput { currents: [0.0; 2], torque_motors: [f64::from(ntm); 2], motor_time0: self.params.torques.motor_time };
+        self.events.clear();
+        self.ring.clear();
+        self.stats = RunStats::default();
+        self.halt = None;
+        self.last_reading = SupplyReading { pressure: self.plant.rest_supply(&self.supply), flow: [0.0; 2] };
+        self.log.push((0.0, "reset to initial conditions".to_string()));
+    }
+
+    /// Commanded tilt/rock angles at `t`, deg: pitch/yaw rotated, plus the tilt/rock channels.
+    #[must_use]
+    pub fn angle_command(&self, t: f64) -> [f64; 2] {
+        let pv = [self.commands.get(Channel::Pitch).value(t), self.commands.get(Channel::Yaw).value(t)];
+        let [tilt, rock] = self.rotation.to_actuators(pv);
+        [tilt + self.commands.get(Channel::Tilt).value(t), rock + self.commands.get(Channel::Rock).value(t)]
+    }
+
+    /// Advance one step.
+    ///
+    /// # Errors
+    /// The engine has halted (now or before); the state stays at its last finite value.
+    pub fn step(&mut self) -> Result<(), Halt> {
+        if let Some(h) = &self.halt {
+            return Err(h.clone());
+        }
+        let t = self.time();
+        // Events due at t (with a margin for the float rounding of scenario times).
+        while let Some((_, e)) = self.events.pop_due(t + 1e-9 * self.dt) {
+            self.apply(e);
+        }
+        // Controller.
+        let angle_command = self.angle_command(t);
+        let input = ControlInput {
+            t,
+            dt: self.dt,
+            angle_command,
+            current_command: [self.commands.get(Channel::TiltCurrent).value(t), self.commands.get(Channel::RockCurrent).value(t)],
+            angle: [self.x[THETA] * DEG, self.x[AXIS_STATES + THETA] * DEG],
+            pressure: [self.x[P1] - self.x[P2], self.x[AXIS_STATES + P1] - self.x[AXIS_STATES + P2]],
+        };
+        let limit = self.params.lcu.current_limit;
+        self.input.currents = self.controller.update(&input).map(|i| if i.is_nan() { 0.0 } else { i.clamp(-limit, limit) });
+        self.last_command = angle_command;
+
+        // RK4.
+        let (h, x) = (self.dt, self.x);
+        let [k1, k2, k3, k4, xs] = &mut self.scratch;
+        let reading = self.plant.derivatives(t, &x, &self.input, &self.supply, k1);
+        for i in 0..STATES {
+            xs[i] = x[i] + 0.5 * h * k1[i];
+        }
+        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, k2);
+        for i in 0..STATES {
+            xs[i] = x[i] + 0.5 * h * k2[i];
+        }
+        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, k3);
+        for i in 0..STATES {
+            xs[i] = x[i] + h * k3[i];
+        }
+        self.plant.derivatives(t + h, xs, &self.input, &self.supply, k4);
+        for i in 0..STATES {
+            xs[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        let mut next = *xs;
+        self.plant.project(&mut next);
+
+        // Bookkeeping on the state at t.
+        self.last_reading = reading;
+        self.update_stats(&reading);
+        if self.step % self.log_every == 0 {
+            self.log_sample(t);
+        }
+        if let Some(k) = next.iter().position(|v| !v.is_finite()) {
+            let halt = Halt::Diverged { t, axis: AXIS_NAMES[k / AXIS_STATES], state: STATE_NAMES[k % AXIS_STATES], value: next[k] };
+            self.log.push((t, format!("ALARM engine halted: {halt}")));
+            self.halt = Some(halt.clone());
+            return Err(halt);
+        }
+        self.x = next;
+        self.step += 1;
+        Ok(())
+    }
+
+    /// Run until `t_end` (s), then log the final sample if it falls on the logging grid.
+    ///
+    /// # Errors
+    /// The engine halted on the way.
+    pub fn run_until(&mut self, t_end: f64) -> Result<(), Halt> {
+        let n_end = (t_end / self.dt - 1e-9).ceil().max(0.0) as u64;
+        while self.step < n_end {
+            self.step()?;
+        }
+        if self.step % self.log_every == 0 && self.ring.latest().is_none_or(|s| s.t_s < self.time()) {
+            let mut k = [0.0; STATES];
+            self.last_reading = self.plant.derivatives(self.time(), &self.x, &self.input, &self.supply, &mut k);
+            self.last_command = self.angle_command(self.time());
+            self.log_sample(self.time());
+        }
+        Ok(())
+    }
+
+    fn update_stats(&mut self, r: &SupplyReading) {
+        let s = &mut self.stats;
+        for i in 0..self.plant.active_axes {
+            let b = i * AXIS_STATES;
+            s.peak_rate_dps = s.peak_rate_dps.max(self.x[b + RATE].abs() * DEG);
+            s.peak_dp_psi = s.peak_dp_psi.max((self.x[b + P1] - self.x[b + P2]).abs());
+            s.min_supply_psi = s.min_supply_psi.min(r.pressure[i]);
+        }
+        s.steps += 1;
+    }
+
+    /// The telemetry sample of the current state.
+    #[must_use]
+    pub fn sample(&self, t: f64) -> Sample {
+        let x = &self.x;
+        let r = &self.last_reading;
+        let (a, b) = (0, AXIS_STATES);
+        let [pitch, yaw] = self.rotation.to_vehicle([x[a + THETA] * DEG, x[b + THETA] * DEG]);
+        let [pitch_cmd, yaw_cmd] = self.rotation.to_vehicle(self.last_command);
+        Sample {
+            t_s: t,
+            pitch_cmd_deg: pitch_cmd,
+            yaw_cmd_deg: yaw_cmd,
+            pitch_deg: pitch,
+            yaw_deg: yaw,
+            tilt_cmd_deg: self.last_command[0],
+            rock_cmd_deg: self.last_command[1],
+            tilt_deg: x[a + THETA] * DEG,
+            rock_deg: x[b + THETA] * DEG,
+            tilt_rate_dps: x[a + RATE] * DEG,
+            rock_rate_dps: x[b + RATE] * DEG,
+            tilt_ic_ma: self.input.currents[0],
+            rock_ic_ma: self.input.currents[1],
+            tilt_xsv_in: x[a + XSV],
+            rock_xsv_in: x[b + XSV],
+            tilt_xp_in: x[a + XP],
+            rock_xp_in: x[b + XP],
+            tilt_p1_psi: x[a + P1],
+            tilt_p2_psi: x[a + P2],
+            rock_p1_psi: x[b + P1],
+            rock_p2_psi: x[b + P2],
+            tilt_dp_psi: x[a + P1] - x[a + P2],
+            rock_dp_psi: x[b + P1] - x[b + P2],
+            tilt_ps_psi: r.pressure[0],
+            rock_ps_psi: r.pressure[1],
+            tilt_qs_cis: r.flow[0],
+            rock_qs_cis: r.flow[1],
+            tilt_th_inlbf: x[a + TH],
+            rock_th_inlbf: x[b + TH],
+        }
+    }
+
+    fn log_sample(&mut self, t: f64) {
+        let s = self.sample(t);
+        self.ring.push(s);
+        if let Some(rec) = &mut self.recorder
+            && let Err(e) = rec.write(&s)
+        {
+            self.log.push((t, format!("ALARM recording stopped: {e}")));
+            self.record_error = Some(e);
+            self.recorder = None;
+        }
+    }
+
+    /// The pump (A or B) that fails or is restored, by axis; a convenience for callers.
+    #[must_use]
+    pub fn pump_failed(&self, pump: Axis) -> bool {
+        self.supply.pump_failed[pump.index()]
+    }
+}

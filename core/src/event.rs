@@ -1,0 +1,212 @@
+//! Events: everything an operator or a scenario can do, with the time it happens.
+//!
+//! The queue is ordered by time and, for equal times, by the order of scheduling, so a
+//! scenario replays identically. An event at `t` applies at the first step that starts at
+//! or after `t`.
+
+use std::fmt;
+
+use crate::controller::ControllerKind;
+use crate::params::SupplyKind;
+use crate::waveform::Waveform;
+
+/// A command channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Channel {
+    /// Pitch angle, deg.
+    Pitch,
+    /// Yaw angle, deg.
+    Yaw,
+    /// Tilt angle (added to what pitch/yaw give tilt), deg.
+    Tilt,
+    /// Rock angle (added to what pitch/yaw give rock), deg.
+    Rock,
+    /// Tilt servovalve current in open loop, mA.
+    TiltCurrent,
+    /// Rock servovalve current in open loop, mA.
+    RockCurrent,
+}
+
+impl Channel {
+    /// Every channel.
+    pub const ALL: [Channel; 6] = [Channel::Pitch, Channel::Yaw, Channel::Tilt, Channel::Rock, Channel::TiltCurrent, Channel::RockCurrent];
+
+    /// Name as written in scenario files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Channel::Pitch => "pitch",
+            Channel::Yaw => "yaw",
+            Channel::Tilt => "tilt",
+            Channel::Rock => "rock",
+            Channel::TiltCurrent => "tilt_current",
+            Channel::RockCurrent => "rock_current",
+        }
+    }
+
+    /// The channel's unit.
+    #[must_use]
+    pub fn unit(self) -> &'static str {
+        match self {
+            Channel::TiltCurrent | Channel::RockCurrent => "mA",
+            _ => "deg",
+        }
+    }
+
+    /// Parse a scenario name.
+    #[must_use]
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == s)
+    }
+}
+
+/// An actuator axis: tilt (0) or rock (1); also names its pump and servovalve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// Tilt actuator (pump A).
+    Tilt,
+    /// Rock actuator (pump B).
+    Rock,
+}
+
+impl Axis {
+    /// Index in state and telemetry order.
+    #[must_use]
+    pub fn index(self) -> usize {
+        match self {
+            Axis::Tilt => 0,
+            Axis::Rock => 1,
+        }
+    }
+
+    /// Name.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        ["tilt", "rock"][self.index()]
+    }
+
+    /// Parse a name.
+    #[must_use]
+    pub fn from_name(s: &str) -> Option<Self> {
+        match s {
+            "tilt" | "a" | "A" => Some(Axis::Tilt),
+            "rock" | "b" | "B" => Some(Axis::Rock),
+            _ => None,
+        }
+    }
+}
+
+/// Something that happens to the engine.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// Set a channel's command waveform (its start time is absolute).
+    Command {
+        /// The channel.
+        channel: Channel,
+        /// The waveform.
+        waveform: Waveform,
+    },
+    /// Set the number of working torque motors on a servovalve (3 healthy, 0 all lost).
+    TorqueMotors {
+        /// Which servovalve.
+        axis: Axis,
+        /// Working motors, 0 to 3.
+        working: u8,
+    },
+    /// Fail or restore a pump (A feeds tilt, B rock).
+    Pump {
+        /// Which pump, by the actuator it normally feeds.
+        pump: Axis,
+        /// True to fail, false to restore.
+        failed: bool,
+    },
+    /// Switch the controller.
+    Controller(ControllerKind),
+    /// Switch the supply.
+    Supply(SupplyKind),
+    /// Set the motor action time now, s.
+    MotorTime(f64),
+}
+
+impl fmt::Display for Event {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Event::Command { channel, waveform } => write!(f, "{} command: {waveform} {}", channel.name(), channel.unit()),
+            Event::TorqueMotors { axis, working } => write!(f, "{} servovalve: {working} of 3 torque motors working", axis.name()),
+            Event::Pump { pump, failed } => {
+                write!(f, "pump {}: {}", ["A", "B"][pump.index()], if *failed { "FAILED" } else { "restored" })
+            }
+            Event::Controller(k) => write!(f, "controller: {}", k.name()),
+            Event::Supply(k) => write!(f, "supply: {}", k.name()),
+            Event::MotorTime(t) => write!(f, "motor action time set to {t:.2} s"),
+        }
+    }
+}
+
+/// Pending events ordered by (time, scheduling order).
+#[derive(Debug, Clone, Default)]
+pub struct EventQueue {
+    items: Vec<(f64, u64, Event)>,
+    next_seq: u64,
+}
+
+impl EventQueue {
+    /// Schedule an event at time `t`.
+    pub fn push(&mut self, t: f64, event: Event) {
+        let seq = self.next_seq;
+        self.next_seq += 1;
+        let at = self.items.partition_point(|(ti, si, _)| (*ti, *si) <= (t, seq));
+        self.items.insert(at, (t, seq, event));
+    }
+
+    /// Time of the next event, if any.
+    #[must_use]
+    pub fn next_time(&self) -> Option<f64> {
+        self.items.first().map(|(t, _, _)| *t)
+    }
+
+    /// Remove and return the next event if it is due at `t`.
+    pub fn pop_due(&mut self, t: f64) -> Option<(f64, Event)> {
+        if self.next_time().is_some_and(|te| te <= t) {
+            let (te, _, e) = self.items.remove(0);
+            Some((te, e))
+        } else {
+            None
+        }
+    }
+
+    /// Number of pending events.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    /// Whether nothing is pending.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// Drop every pending event.
+    pub fn clear(&mut self) {
+        self.items.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn events_pop_in_time_then_insertion_order() {
+        let mut q = EventQueue::default();
+        q.push(0.2, Event::MotorTime(2.0));
+        q.push(0.1, Event::MotorTime(1.0));
+        q.push(0.2, Event::MotorTime(3.0));
+        assert_eq!(q.pop_due(0.05), None);
+        assert_eq!(q.pop_due(0.1), Some((0.1, Event::MotorTime(1.0))));
+        assert_eq!(q.pop_due(0.3), Some((0.2, Event::MotorTime(2.0))));
+        assert_eq!(q.pop_due(0.3), Some((0.2, Event::MotorTime(3.0))));
+        assert!(q.is_empty());
+    }
+}

@@ -1,0 +1,132 @@
+//! Flexseal torque T4 (Sec 2.1.4): a spring plus solid friction.
+//!
+//! The Dahl model (Eq 2.2) gives the friction torque `Th` a state of its own: it rises at
+//! `σ` per degree of travel and saturates at `Tc`, so small motions see an extra stiffness
+//! (the `Kfdg` of Eq 3.1) and large ones a constant drag. The older variable-damping model
+//! (Eqs 2.4-2.6) is kept for the comparison of Figs 2-13/2-14.
+
+use crate::params::FlexsealModel;
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// Flexseal constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flexseal {
+    /// Friction model.
+    pub model: FlexsealModel,
+    /// Spring rate Ks, in·lbf/rad.
+    pub ks: f64,
+    /// Dahl sigma, in·lbf/deg.
+    pub sigma_deg: f64,
+    /// Dahl maximum torque Tc, in·lbf.
+    pub tc: f64,
+    /// BV1, in·lbf.
+    pub bv1: f64,
+    /// BV2, deg²/s².
+    pub bv2: f64,
+    /// BV3, in·lbf·s/deg.
+    pub bv3: f64,
+    /// Coulomb torque Tcf, in·lbf.
+    pub tcf: f64,
+    /// Deflection above which BV3 applies, rad.
+    pub switch: f64,
+    /// Smoothing band of Tcf·sgn(rate), deg/s.
+    pub tcf_band_dps: f64,
+}
+
+impl Flexseal {
+    /// Dahl friction rate `dTh/dt` (Eq 2.2) at nozzle rate `rate` (rad/s).
+    ///
+    /// `dTh/dt = σ·θ'·α1·(1 − α2·Th/Tc)²` with `α2 = sgn θ'`, `α1 = sgn(1 − α2·Th/Tc)`, the
+    /// rate in deg/s and σ per degree (model-decisions, Units).
+    #[inline]
+    #[must_use]
+    pub fn dahl_rate(&self, th: f64, rate: f64) -> f64 {
+        if self.model != FlexsealModel::Dahl {
+            return 0.0;
+        }
+        let a2 = if rate > 0.0 {
+            1.0
+        } else if rate < 0.0 {
+            -1.0
+        } else {
+            return 0.0;
+        };
+        let s = 1.0 - a2 * th / self.tc;
+        self.sigma_deg * rate * DEG * s.signum() * s * s
+    }
+
+    /// Total flexseal torque T4, in·lbf, opposing positive angle (Eq 2.3 or Eq 2.6).
+    #[inline]
+    #[must_use]
+    pub fn torque(&self, theta: f64, rate: f64, th: f64) -> f64 {
+        match self.model {
+            FlexsealModel::Dahl => th + self.ks * theta,
+            FlexsealModel::VariableDamping => {
+                let w = rate * DEG; // deg/s
+                // The regime is chosen by the present deflection: the plant cannot see the
+                // command the thesis' rule refers to (docs/assumptions.md).
+                let damping = if theta.abs() > self.switch { self.bv3 } else { self.bv1 * w.abs() / (w * w + self.bv2) };
+                let coulomb = self.tcf * (w / self.tcf_band_dps).clamp(-1.0, 1.0);
+                damping * w + coulomb + self.ks * theta
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn dahl() -> Flexseal {
+        Flexseal {
+            model: FlexsealModel::Dahl,
+            ks: 195_000.0 * DEG,
+            sigma_deg: 198_000.0,
+            tc: 202_000.0,
+            bv1: 28_000.0,
+            bv2: 1.2,
+            bv3: 12_000.0,
+            tcf: 4000.0,
+            switch: 1.2 / DEG,
+            tcf_band_dps: 0.01,
+        }
+    }
+
+    #[test]
+    fn dahl_starts_at_sigma_per_degree_and_saturates_at_tc() {
+        let f = dahl();
+        // From rest, one degree per second of motion raises Th at sigma in·lbf/s.
+        assert_relative_eq!(f.dahl_rate(0.0, 1.0 / DEG), 198_000.0, max_relative = 1e-12);
+        // At Th = Tc forward motion adds nothing; reversing motion releases at 4·sigma.
+        assert_eq!(f.dahl_rate(f.tc, 1.0 / DEG), 0.0);
+        assert_relative_eq!(f.dahl_rate(f.tc, -1.0 / DEG), -4.0 * 198_000.0, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn dahl_integrated_over_a_long_travel_approaches_tc() {
+        // Th(φ) for steady forward travel φ (deg): dTh/dφ = σ(1 − Th/Tc)², so
+        // Th = Tc·σφ/(Tc + σφ). Integrate with small steps and compare.
+        let f = dahl();
+        let (mut th, dphi) = (0.0, 1e-4);
+        let n = 20_000; // 2 degrees of travel
+        for _ in 0..n {
+            th += f.dahl_rate(th, 1.0 / DEG) * dphi;
+        }
+        let phi = f64::from(n) * dphi;
+        let exact = f.tc * f.sigma_deg * phi / (f.tc + f.sigma_deg * phi);
+        assert_relative_eq!(th, exact, max_relative = 1e-3);
+    }
+
+    #[test]
+    fn variable_damping_switches_above_1_2_degrees() {
+        let mut f = dahl();
+        f.model = FlexsealModel::VariableDamping;
+        let rate = 2.0 / DEG;
+        let small = f.torque(1.0 / DEG, rate, 0.0) - f.ks / DEG - f.tcf;
+        assert_relative_eq!(small, 28_000.0 * 2.0 * 2.0 / (4.0 + 1.2), max_relative = 1e-12);
+        let large = f.torque(1.5 / DEG, rate, 0.0) - 1.5 * f.ks / DEG - f.tcf;
+        assert_relative_eq!(large, 12_000.0 * 2.0, max_relative = 1e-12);
+    }
+}

@@ -1,0 +1,153 @@
+//! Pacing: follow the wall clock at a chosen rate, and say when the engine falls behind.
+//!
+//! The core never reads a clock itself; the caller hands in a [`WallClock`] (the consoles a
+//! monotonic one, tests a fake). At rate `r` the engine's target is
+//! `sim_anchor + r·(wall − wall_anchor)`. Each call to [`Pacer::advance`] steps toward the
+//! target within a wall-time budget (one frame), so drawing keeps its frame rate. When the
+//! engine lags the target by more than `max_lag` the pacer counts an overrun and re-anchors
+//! instead of trying to catch up in a burst.
+
+use crate::engine::{Engine, Halt};
+
+/// A source of wall time, s (monotonic).
+pub trait WallClock {
+    /// Seconds since an arbitrary origin.
+    fn now(&self) -> f64;
+}
+
+/// How fast simulated time runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rate {
+    /// Simulated seconds per wall second (0.1, 0.5, 1 …).
+    Factor(f64),
+    /// As fast as the machine allows within each frame budget.
+    Unlimited,
+}
+
+impl std::fmt::Display for Rate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Rate::Factor(r) => write!(f, "{r}×"),
+            Rate::Unlimited => write!(f, "max"),
+        }
+    }
+}
+
+/// What one call to [`Pacer::advance`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PaceReport {
+    /// Steps taken.
+    pub steps: u64,
+    /// How far simulated time trails its target after the call, s (0 when unlimited).
+    pub lag: f64,
+    /// Whether this call ended with an overrun (the lag exceeded `max_lag`).
+    pub overrun: bool,
+}
+
+/// Keeps an engine on the wall clock.
+#[derive(Debug, Clone)]
+pub struct Pacer {
+    rate: Rate,
+    paused: bool,
+    anchor: Option<(f64, f64)>,
+    /// Lag beyond which the pacer re-anchors, s of simulated time.
+    pub max_lag: f64,
+    overruns: u64,
+    worst_lag: f64,
+}
+
+impl Pacer {
+    /// A pacer at `rate`, running.
+    #[must_use]
+    pub fn new(rate: Rate) -> Self {
+        Self { rate, paused: false, anchor: None, max_lag: 0.1, overruns: 0, worst_lag: 0.0 }
+    }
+
+    /// Current rate.
+    #[must_use]
+    pub fn rate(&self) -> Rate {
+        self.rate
+    }
+
+    /// Change the rate; takes effect from now, with no jump.
+    pub fn set_rate(&mut self, rate: Rate) {
+        self.rate = rate;
+        self.anchor = None;
+    }
+
+    /// Freeze or resume simulated time.
+    pub fn set_paused(&mut self, paused: bool) {
+        self.paused = paused;
+        self.anchor = None;
+    }
+
+    /// Whether frozen.
+    #[must_use]
+    pub fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// Overruns counted so far.
+    #[must_use]
+    pub fn overruns(&self) -> u64 {
+        self.overruns
+    }
+
+    /// Largest lag seen, s.
+    #[must_use]
+    pub fn worst_lag(&self) -> f64 {
+        self.worst_lag
+    }
+
+    /// Forget the anchor (after a reset of the engine's time).
+    pub fn reanchor(&mut self) {
+        self.anchor = None;
+    }
+
+    /// Step `engine` toward the wall clock, spending at most `budget` wall seconds.
+    ///
+    /// # Errors
+    /// The engine halted.
+    pub fn advance(&mut self, engine: &mut Engine, clock: &dyn WallClock, budget: f64) -> Result<PaceReport, Halt> {
+        let start = clock.now();
+        if self.paused {
+            return Ok(PaceReport::default());
+        }
+        let (wall0, sim0) = *self.anchor.get_or_insert((start, engine.time()));
+        let mut report = PaceReport::default();
+        const CHUNK: u64 = 32;
+        match self.rate {
+            Rate::Unlimited => loop {
+                for _ in 0..CHUNK {
+                    engine.step()?;
+                }
+                report.steps += CHUNK;
+                if clock.now() - start >= budget {
+                    break;
+                }
+            },
+            Rate::Factor(r) => {
+                let target = sim0 + r * (start - wall0);
+                let n_target = (target / engine.dt()).floor() as u64;
+                while engine.steps() < n_target {
+                    let n = (n_target - engine.steps()).min(CHUNK);
+                    for _ in 0..n {
+                        engine.step()?;
+                    }
+                    report.steps += n;
+                    if clock.now() - start >= budget {
+                        break;
+                    }
+                }
+                report.lag = (target - engine.time()).max(0.0);
+                self.worst_lag = self.worst_lag.max(report.lag);
+                if report.lag > self.max_lag {
+                    report.overrun = true;
+                    self.overruns += 1;
+                    self.anchor = Some((clock.now(), engine.time()));
+                }
+            }
+        }
+        Ok(report)
+    }
+}

@@ -1,0 +1,274 @@
+//! Scenario files (telemetry.md, "Scenario files"): a configuration, initial conditions, a
+//! duration, the logging interval and a time-ordered list of events.
+//!
+//! ```toml
+//! name = "pitch step"
+//! params = "flight"            # an embedded configuration, or a path relative to this file
+//! controller = "proportional"  # or "open_loop"
+//! supply = "hpu"               # optional: the configuration's supply otherwise
+//! duration = 2.0               # s
+//! dt = 5e-5                    # optional, s
+//! log_interval = 1e-3          # optional, s
+//!
+//! [initial]                    # optional
+//! tilt = 0.0                   # deg
+//! rock = 0.0
+//!
+//! [[events]]
+//! t = 0.1
+//! action = "command"           # command, torque_motors, pump, controller, supply, motor_time
+//! channel = "pitch"            # pitch, yaw, tilt, rock (deg); tilt_current, rock_current (mA)
+//! shape = "step"               # hold, step, sine, square, pulse
+//! amplitude = 1.0
+//! ```
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::controller::ControllerKind;
+use crate::diag::{FieldError, FileError, from_toml};
+use crate::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
+use crate::event::{Axis, Channel, Event};
+use crate::params::{Params, SupplyKind};
+use crate::waveform::{Shape, Waveform};
+
+/// Highest command frequency accepted, Hz: well past the servovalve's 52 Hz bandwidth.
+pub const MAX_COMMAND_FREQUENCY: f64 = 200.0;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: String,
+    #[serde(default)]
+    description: String,
+    params: String,
+    controller: ControllerKind,
+    supply: Option<SupplyKind>,
+    duration: f64,
+    dt: Option<f64>,
+    log_interval: Option<f64>,
+    #[serde(default)]
+    tilt_only: bool,
+    #[serde(default)]
+    initial: RawInitial,
+    #[serde(default)]
+    events: Vec<RawEvent>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInitial {
+    #[serde(default)]
+    tilt: f64,
+    #[serde(default)]
+    rock: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Action {
+    Command,
+    TorqueMotors,
+    Pump,
+    Controller,
+    Supply,
+    MotorTime,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEvent {
+    t: f64,
+    action: Action,
+    channel: Option<String>,
+    shape: Option<Shape>,
+    amplitude: Option<f64>,
+    frequency: Option<f64>,
+    offset: Option<f64>,
+    width: Option<f64>,
+    start: Option<f64>,
+    axis: Option<String>,
+    working: Option<u8>,
+    pump: Option<String>,
+    failed: Option<bool>,
+    controller: Option<ControllerKind>,
+    supply: Option<SupplyKind>,
+    value: Option<f64>,
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Name.
+    pub name: String,
+    /// Description.
+    pub description: String,
+    /// Parameters.
+    pub params: Params,
+    /// Controller at start.
+    pub controller: ControllerKind,
+    /// Supply at start.
+    pub supply: Option<SupplyKind>,
+    /// Duration, s.
+    pub duration: f64,
+    /// Step, s.
+    pub dt: f64,
+    /// Logging interval, s.
+    pub log_interval: f64,
+    /// Integrate tilt only.
+    pub tilt_only: bool,
+    /// Initial tilt/rock angles, deg.
+    pub initial: [f64; 2],
+    /// Events with their times, in file order.
+    pub events: Vec<(f64, Event)>,
+}
+
+/// Largest commandable nozzle angle, deg: the stroke stop seen through the moment arm.
+#[must_use]
+pub fn gimbal_limit(params: &Params) -> f64 {
+    let plant = crate::plant::Plant::new(params);
+    (plant.actuator.half_stroke / plant.arm(0.0)).to_degrees()
+}
+
+impl Scenario {
+    /// Load and validate a scenario file.
+    ///
+    /// # Errors
+    /// The file cannot be read; its TOML, a field or the parameter file it names is wrong.
+    pub fn load(path: &Path) -> Result<Self, FileError> {
+        let text = std::fs::read_to_string(path).map_err(|e| FileError {
+            file: path.to_path_buf(),
+            line: None,
+            field: String::new(),
+            message: format!("cannot read: {e}"),
+        })?;
+        Self::from_toml_str(path, &text)
+    }
+
+    /// Parse and validate scenario text; `file` names it in errors and anchors relative paths.
+    ///
+    /// # Errors
+    /// As [`Scenario::load`].
+    pub fn from_toml_str(file: &Path, text: &str) -> Result<Self, FileError> {
+        let raw: RawScenario = from_toml(file, text)?;
+        let params = Params::resolve(&raw.params, file.parent()).map_err(|e| {
+            if e.file.as_os_str() == raw.params.as_str() || e.line.is_some() {
+                e
+            } else {
+                FieldError::new("params", e.message).in_file(file, text)
+            }
+        })?;
+        Self::validate(raw, params).map_err(|e| e.in_file(file, text))
+    }
+
+    fn validate(raw: RawScenario, params: Params) -> Result<Self, FieldError> {
+        let positive = |field: &str, x: f64, lo: f64, hi: f64| {
+            if !x.is_finite() || x < lo || x > hi {
+                Err(FieldError::new(field, format!("{x} is outside [{lo}, {hi}]")))
+            } else {
+                Ok(x)
+            }
+        };
+        let duration = positive("duration", raw.duration, 1e-6, 86_400.0)?;
+        let dt = positive("dt", raw.dt.unwrap_or(DEFAULT_DT), 1e-7, 1e-2)?;
+        let log_interval = positive("log_interval", raw.log_interval.unwrap_or(DEFAULT_LOG_INTERVAL), dt, 10.0)?;
+        let gimbal = gimbal_limit(&params);
+        positive("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
+        positive("initial.rock", raw.initial.rock.abs(), 0.0, gimbal)?;
+        let mut events = Vec::with_capacity(raw.events.len());
+        for (i, e) in raw.events.into_iter().enumerate() {
+            let f = |name: &str| format!("events[{i}].{name}");
+            let need = |name: &str, v: Option<f64>| v.ok_or_else(|| FieldError::new(f(name), format!("required for action {:?}", e.action)));
+            let t = positive(&f("t"), e.t, 0.0, 86_400.0)?;
+            let event = match e.action {
+                Action::Command => {
+                    let name = e.channel.as_deref().ok_or_else(|| FieldError::new(f("channel"), "required for a command"))?;
+                    let channel = Channel::from_name(name).ok_or_else(|| {
+                        FieldError::new(f("channel"), format!("unknown channel `{name}` (pitch, yaw, tilt, rock, tilt_current, rock_current)"))
+                    })?;
+                    let shape = e.shape.ok_or_else(|| FieldError::new(f("shape"), "required for a command"))?;
+                    let amplitude = if shape == Shape::Hold { e.amplitude.unwrap_or(0.0) } else { need("amplitude", e.amplitude)? };
+                    let frequency = if matches!(shape, Shape::Sine | Shape::Square) {
+                        positive(&f("frequency"), need("frequency", e.frequency)?, 1e-3, MAX_COMMAND_FREQUENCY)?
+                    } else {
+                        0.0
+                    };
+                    let width = if shape == Shape::Pulse { positive(&f("width"), need("width", e.width)?, 1e-6, 86_400.0)? } else { 0.0 };
+                    let w = Waveform {
+                        shape,
+                        amplitude: positive(&f("amplitude"), amplitude, -1e6, 1e6)?,
+                        frequency,
+                        start: positive(&f("start"), e.start.unwrap_or(t), 0.0, 86_400.0)?,
+                        offset: positive(&f("offset"), e.offset.unwrap_or(0.0), -1e6, 1e6)?,
+                        width,
+                    };
+                    let (limit, what) =
+                        if channel.unit() == "mA" { (params.lcu.current_limit, "current limit") } else { (gimbal, "gimbal limit") };
+                    if w.peak() > limit {
+                        let field = if w.offset.abs() > limit { "offset" } else { "amplitude" };
+                        return Err(FieldError::new(
+                            f(field),
+                            format!("command peaks at {:.3} {}, beyond the {what} of {limit:.3}", w.peak(), channel.unit()),
+                        ));
+                    }
+                    Event::Command { channel, waveform: w }
+                }
+                Action::TorqueMotors => {
+                    let axis = parse_axis(e.axis.as_deref(), &f("axis"))?;
+                    let working = e.working.ok_or_else(|| FieldError::new(f("working"), "required: 0 to 3 working torque motors"))?;
+                    if working > 3 {
+                        return Err(FieldError::new(f("working"), format!("{working} torque motors: a servovalve has 3")));
+                    }
+                    Event::TorqueMotors { axis, working }
+                }
+                Action::Pump => Event::Pump {
+                    pump: parse_axis(e.pump.as_deref(), &f("pump"))?,
+                    failed: e.failed.ok_or_else(|| FieldError::new(f("failed"), "required: true to fail, false to restore"))?,
+                },
+                Action::Controller => Event::Controller(e.controller.ok_or_else(|| FieldError::new(f("controller"), "required"))?),
+                Action::Supply => Event::Supply(e.supply.ok_or_else(|| FieldError::new(f("supply"), "required"))?),
+                Action::MotorTime => Event::MotorTime(positive(&f("value"), need("value", e.value)?, 0.0, 1000.0)?),
+            };
+            events.push((t, event));
+        }
+        Ok(Self {
+            name: raw.name,
+            description: raw.description,
+            params,
+            controller: raw.controller,
+            supply: raw.supply,
+            duration,
+            dt,
+            log_interval,
+            tilt_only: raw.tilt_only,
+            initial: [raw.initial.tilt, raw.initial.rock],
+            events,
+        })
+    }
+
+    /// The engine this scenario describes, with its events scheduled.
+    #[must_use]
+    pub fn engine(&self) -> Engine {
+        let config = EngineConfig {
+            params: self.params.clone(),
+            controller: self.controller,
+            supply: self.supply,
+            dt: self.dt,
+            log_interval: self.log_interval,
+            ring_capacity: DEFAULT_RING,
+            initial_angles: self.initial,
+            tilt_only: self.tilt_only,
+        };
+        let mut engine = Engine::new(config);
+        for (t, e) in &self.events {
+            engine.schedule(*t, e.clone());
+        }
+        engine
+    }
+}
+
+fn parse_axis(name: Option<&str>, field: &str) -> Result<Axis, FieldError> {
+    let name = name.ok_or_else(|| FieldError::new(field, "required: tilt (A) or rock (B)"))?;
+    Axis::from_name(name).ok_or_else(|| FieldError::new(field, format!("unknown `{name}`: tilt (A) or rock (B)")))
+}

@@ -1,0 +1,108 @@
+//! Two-stage jet-deflector servovalve (Sec 2.5, Eqs 2.35-2.37).
+//!
+//! The first stage is a lag from effective current to jet flow `Qa`, limited to `Qs1`; the
+//! jet flow beyond a threshold `Qs2` drives the spool through the drive area `A1`, opposed
+//! by the pressure coefficient `Qx0`. Each working torque motor adds its jet's flow, so a
+//! lost motor (NTM 3 → 2) lowers the spool's gain, speed and bandwidth.
+
+/// Servovalve constants (App. A.3, with the A1 erratum).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Servovalve {
+    /// First-stage time constant tau, s.
+    pub tau: f64,
+    /// Spool drive area A1, in².
+    pub a1: f64,
+    /// Feedback spring gain Kv1, mA/in.
+    pub kv1: f64,
+    /// First-stage flow gain Kq, cis/mA.
+    pub kq: f64,
+    /// First-stage flow limit Qs1, cis.
+    pub qs1: f64,
+    /// First-stage flow threshold Qs2, cis.
+    pub qs2: f64,
+    /// Pressure coefficient Qx0, cis/in.
+    pub qx0: f64,
+    /// Spool stop XSL, in.
+    pub xsl: f64,
+}
+
+impl Servovalve {
+    /// Time derivatives `(dQa/dt, dx/dt)` for current `ic` (mA) and `ntm` working torque
+    /// motors. At a limit (|Qa| = Qs1, |x| = XSL) the outward derivative is zero; the
+    /// engine clamps the state after each step.
+    #[inline]
+    #[must_use]
+    pub fn derivatives(&self, qa: f64, x: f64, ic: f64, ntm: f64) -> (f64, f64) {
+        // Eq 2.37: the feedback spring offsets current; Eq 2.35: first-stage lag.
+        let mut dqa = (self.kq * (ic - self.kv1 * x) - qa) / self.tau;
+        if (qa >= self.qs1 && dqa > 0.0) || (qa <= -self.qs1 && dqa < 0.0) {
+            dqa = 0.0;
+        }
+        // Threshold: Qa' = sign(Qa)·max(|Qa| − Qs2, 0).
+        let qa_thr = qa.signum() * (qa.abs() - self.qs2).max(0.0);
+        // Eq 2.36.
+        let mut dx = (ntm * qa_thr - self.qx0 * x) / self.a1;
+        if (x >= self.xsl && dx > 0.0) || (x <= -self.xsl && dx < 0.0) {
+            dx = 0.0;
+        }
+        (dqa, dx)
+    }
+
+    /// Linearized natural frequency (rad/s), damping ratio and DC gain (in/mA) with `ntm`
+    /// motors, neglecting the limits and the threshold (Sec 3.5).
+    #[must_use]
+    pub fn linear_characteristics(&self, ntm: f64) -> (f64, f64, f64) {
+        let trace = 1.0 / self.tau + self.qx0 / self.a1;
+        let det = (self.qx0 + ntm * self.kq * self.kv1) / (self.tau * self.a1);
+        let wn = det.sqrt();
+        (wn, trace / (2.0 * wn), ntm * self.kq / (self.qx0 + ntm * self.kq * self.kv1))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn appendix() -> Servovalve {
+        Servovalve { tau: 0.0025, a1: 0.3068, kv1: 590.0, kq: 0.04, qs1: 0.475, qs2: 0.004, qx0: 10.68, xsl: 0.063 }
+    }
+
+    #[test]
+    fn linearization_matches_model_decisions_table() {
+        let sv = appendix();
+        let (wn, z, k) = sv.linear_characteristics(3.0);
+        assert_relative_eq!(wn / std::f64::consts::TAU, 51.9, max_relative = 2e-3);
+        assert_relative_eq!(z, 0.667, max_relative = 2e-3);
+        assert_relative_eq!(k, 0.00147, max_relative = 3e-3);
+        let (wn, z, k) = sv.linear_characteristics(2.0);
+        assert_relative_eq!(wn / std::f64::consts::TAU, 43.7, max_relative = 2e-3);
+        assert_relative_eq!(z, 0.791, max_relative = 2e-3);
+        assert_relative_eq!(k, 0.00138, max_relative = 3e-3);
+    }
+
+    #[test]
+    fn positive_current_opens_spool_positively() {
+        let (dqa, _) = appendix().derivatives(0.0, 0.0, 5.0, 3.0);
+        assert!(dqa > 0.0);
+        let (_, dx) = appendix().derivatives(0.1, 0.0, 5.0, 3.0);
+        assert!(dx > 0.0);
+    }
+
+    #[test]
+    fn threshold_blocks_tiny_jet_flow_and_stops_hold() {
+        let sv = appendix();
+        let (_, dx) = sv.derivatives(0.003, 0.0, 0.0, 3.0);
+        assert_eq!(dx, 0.0);
+        let (_, dx) = sv.derivatives(0.4, sv.xsl, 60.0, 3.0);
+        assert_eq!(dx, 0.0);
+        let (dqa, _) = sv.derivatives(sv.qs1, 0.0, 60.0, 3.0);
+        assert_eq!(dqa, 0.0);
+    }
+
+    #[test]
+    fn no_torque_motors_lets_the_spool_recentre() {
+        let (_, dx) = appendix().derivatives(0.4, 0.03, 60.0, 0.0);
+        assert!(dx < 0.0);
+    }
+}

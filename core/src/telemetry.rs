@@ -1,0 +1,229 @@
+//! Telemetry: one sample per logging interval, a bounded ring for charts and a CSV recorder.
+//!
+//! The sample's fields are the CSV columns of `telemetry.md`, in order, so the header is the
+//! struct itself. The recorder flushes each row as it is written: a recording survives the
+//! program dying with everything logged up to that moment.
+
+use std::collections::VecDeque;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+/// One logged instant, in the operator's units.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[allow(missing_docs)] // each field is a telemetry.md column, named with its unit
+pub struct Sample {
+    pub t_s: f64,
+    pub pitch_cmd_deg: f64,
+    pub yaw_cmd_deg: f64,
+    pub pitch_deg: f64,
+    pub yaw_deg: f64,
+    pub tilt_cmd_deg: f64,
+    pub rock_cmd_deg: f64,
+    pub tilt_deg: f64,
+    pub rock_deg: f64,
+    pub tilt_rate_dps: f64,
+    pub rock_rate_dps: f64,
+    pub tilt_ic_ma: f64,
+    pub rock_ic_ma: f64,
+    pub tilt_xsv_in: f64,
+    pub rock_xsv_in: f64,
+    pub tilt_xp_in: f64,
+    pub rock_xp_in: f64,
+    pub tilt_p1_psi: f64,
+    pub tilt_p2_psi: f64,
+    pub rock_p1_psi: f64,
+    pub rock_p2_psi: f64,
+    pub tilt_dp_psi: f64,
+    pub rock_dp_psi: f64,
+    pub tilt_ps_psi: f64,
+    pub rock_ps_psi: f64,
+    pub tilt_qs_cis: f64,
+    pub rock_qs_cis: f64,
+    pub tilt_th_inlbf: f64,
+    pub rock_th_inlbf: f64,
+}
+
+/// The column names, in CSV order.
+pub const COLUMNS: [&str; 29] = [
+    "t_s",
+    "pitch_cmd_deg",
+    "yaw_cmd_deg",
+    "pitch_deg",
+    "yaw_deg",
+    "tilt_cmd_deg",
+    "rock_cmd_deg",
+    "tilt_deg",
+    "rock_deg",
+    "tilt_rate_dps",
+    "rock_rate_dps",
+    "tilt_ic_ma",
+    "rock_ic_ma",
+    "tilt_xsv_in",
+    "rock_xsv_in",
+    "tilt_xp_in",
+    "rock_xp_in",
+    "tilt_p1_psi",
+    "tilt_p2_psi",
+    "rock_p1_psi",
+    "rock_p2_psi",
+    "tilt_dp_psi",
+    "rock_dp_psi",
+    "tilt_ps_psi",
+    "rock_ps_psi",
+    "tilt_qs_cis",
+    "rock_qs_cis",
+    "tilt_th_inlbf",
+    "rock_th_inlbf",
+];
+
+/// The newest samples, at most `capacity` of them; the oldest fall off.
+#[derive(Debug, Clone)]
+pub struct Ring {
+    samples: VecDeque<Sample>,
+    capacity: usize,
+    total: u64,
+}
+
+impl Ring {
+    /// An empty ring holding up to `capacity` samples.
+    #[must_use]
+    pub fn new(capacity: usize) -> Self {
+        Self { samples: VecDeque::with_capacity(capacity.min(1 << 20)), capacity: capacity.max(1), total: 0 }
+    }
+
+    /// Add a sample, dropping the oldest when full.
+    pub fn push(&mut self, s: Sample) {
+        if self.samples.len() == self.capacity {
+            self.samples.pop_front();
+        }
+        self.samples.push_back(s);
+        self.total += 1;
+    }
+
+    /// Samples held, oldest first.
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = &Sample> + ExactSizeIterator {
+        self.samples.iter()
+    }
+
+    /// The newest sample.
+    #[must_use]
+    pub fn latest(&self) -> Option<&Sample> {
+        self.samples.back()
+    }
+
+    /// Samples held.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+
+    /// Whether empty.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    /// Samples ever pushed (held or fallen off).
+    #[must_use]
+    pub fn total(&self) -> u64 {
+        self.total
+    }
+
+    /// Capacity.
+    #[must_use]
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Forget everything.
+    pub fn clear(&mut self) {
+        self.samples.clear();
+        self.total = 0;
+    }
+}
+
+/// A CSV recording of telemetry, flushed row by row.
+#[derive(Debug)]
+pub struct Recorder {
+    writer: csv::Writer<File>,
+    path: PathBuf,
+    rows: u64,
+}
+
+/// A recording failed.
+#[derive(Debug, thiserror::Error)]
+#[error("recording {path}: {source}")]
+pub struct RecordError {
+    /// The file.
+    pub path: PathBuf,
+    /// Why.
+    #[source]
+    pub source: csv::Error,
+}
+
+impl Recorder {
+    /// Create (truncate) `path` and write the header.
+    ///
+    /// # Errors
+    /// The file cannot be created or written.
+    pub fn create(path: &Path) -> Result<Self, RecordError> {
+        let err = |source| RecordError { path: path.to_path_buf(), source };
+        let file = File::create(path).map_err(|e| err(e.into()))?;
+        let mut writer = csv::WriterBuilder::new().has_headers(false).from_writer(file);
+        writer.write_record(COLUMNS).map_err(err)?;
+        writer.flush().map_err(|e| err(e.into()))?;
+        Ok(Self { writer, path: path.to_path_buf(), rows: 0 })
+    }
+
+    /// Append one row and flush it to the file.
+    ///
+    /// # Errors
+    /// The write fails (disk full, file gone).
+    pub fn write(&mut self, s: &Sample) -> Result<(), RecordError> {
+        let err = |source| RecordError { path: self.path.clone(), source };
+        self.writer.serialize(s).map_err(err)?;
+        self.writer.flush().map_err(|e| RecordError { path: self.path.clone(), source: e.into() })?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// The file being written.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Rows written so far.
+    #[must_use]
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ring_drops_oldest() {
+        let mut r = Ring::new(3);
+        for i in 0..5 {
+            r.push(Sample { t_s: f64::from(i), ..Sample::default() });
+        }
+        let ts: Vec<f64> = r.iter().map(|s| s.t_s).collect();
+        assert_eq!(ts, [2.0, 3.0, 4.0]);
+        assert_eq!(r.total(), 5);
+    }
+
+    #[test]
+    fn header_is_the_telemetry_spec() {
+        // The serialized field names must equal COLUMNS, which must equal telemetry.md.
+        let mut w = csv::Writer::from_writer(vec![]);
+        w.serialize(Sample::default()).expect("serialize");
+        let text = String::from_utf8(w.into_inner().expect("inner")).expect("utf8");
+        let header = text.lines().next().expect("header");
+        assert_eq!(header, COLUMNS.join(","));
+    }
+}
