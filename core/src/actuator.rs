@@ -10,8 +10,8 @@
 pub struct Actuator {
     /// Piston area Ap, in².
     pub ap: f64,
-    /// Piston mass Mp, lbf·s²/in.
-    pub mp: f64,
+    /// Reciprocal of the piston mass Mp, in/(lbf·s²) (multiplying is cheaper than dividing).
+    pub inv_mp: f64,
     /// Viscous damping Bfa, lbf·s/in.
     pub bfa: f64,
     /// Coulomb friction Fca, lbf.
@@ -46,7 +46,7 @@ impl Actuator {
     #[inline]
     #[must_use]
     pub fn motion(&self, xp: f64, v: f64, force: f64) -> (f64, f64) {
-        let a = force / self.mp;
+        let a = force * self.inv_mp;
         if xp >= self.half_stroke && v >= 0.0 && force >= 0.0 {
             return (0.0, 0.0);
         }
@@ -65,8 +65,10 @@ impl Actuator {
         let v2 = self.ap * (self.half_length - xp);
         let leak = self.cim * (p1 - p2);
         let sweep = self.ap * v;
-        let mut d1 = self.beta / v1 * (q1 - self.cem * (p1 - self.pr) - leak - sweep);
-        let mut d2 = self.beta / v2 * (-q2 - self.cem * (p2 - self.pr) + leak + sweep);
+        // One division serves both chambers: β/V1 = β·V2/(V1·V2).
+        let b = self.beta / (v1 * v2);
+        let mut d1 = b * v2 * (q1 - self.cem * (p1 - self.pr) - leak - sweep);
+        let mut d2 = b * v1 * (-q2 - self.cem * (p2 - self.pr) + leak + sweep);
         if p1 <= self.pr && d1 < 0.0 {
             d1 = 0.0;
         }
@@ -91,7 +93,7 @@ mod tests {
     fn appendix() -> Actuator {
         Actuator {
             ap: 24.6,
-            mp: 0.5208,
+            inv_mp: 1.0 / 0.5208,
             bfa: 60.0,
             fca: 4.0,
             fca_band: 0.01,

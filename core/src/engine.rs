@@ -17,6 +17,7 @@ use crate::params::{Params, SupplyKind};
 use crate::plant::{AXIS_NAMES, AXIS_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading, TH, THETA, XP, XSV};
 use crate::supply::SupplyState;
 use crate::telemetry::{RecordError, Recorder, Ring, Sample};
+use crate::torques::TorqueSet;
 use crate::waveform::Waveform;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -184,6 +185,7 @@ pub struct Engine {
     last_reading: SupplyReading,
     last_command: [f64; 2],
     scratch: [State; 5],
+    torque_cache: Option<(u64, TorqueSet)>,
 }
 
 impl std::fmt::Debug for Engine {
@@ -232,6 +234,7 @@ impl Engine {
             last_reading: SupplyReading { pressure: ps, flow: [0.0; 2] },
             last_command: [0.0; 2],
             scratch: [[0.0; STATES]; 5],
+            torque_cache: None,
             params,
         }
     }
@@ -375,7 +378,10 @@ impl Engine {
                 }
             }
             Event::Supply(kind) => self.supply.kind = *kind,
-            Event::MotorTime(tm) => self.input.motor_time0 = tm - t,
+            Event::MotorTime(tm) => {
+                self.input.motor_time0 = tm - t;
+                self.torque_cache = None;
+            }
         }
         self.log.push((t, event.to_string()));
     }
@@ -425,6 +431,7 @@ impl Engine {
         self.ring.clear();
         self.stats = RunStats::default();
         self.halt = None;
+        self.torque_cache = None;
         self.last_reading = SupplyReading { pressure: self.plant.rest_supply(&self.supply), flow: [0.0; 2] };
         self.log.push((0.0, "reset to initial conditions".to_string()));
     }
@@ -467,19 +474,28 @@ impl Engine {
         // RK4.
         let (h, x) = (self.dt, self.x);
         let [k1, k2, k3, k4, xs] = &mut self.scratch;
-        let reading = self.plant.derivatives(t, &x, &self.input, &self.supply, k1);
+        // External torques depend on time alone: evaluate them at t, t + h/2 and t + h, and
+        // carry the last into the next step.
+        let tq0 = match self.torque_cache {
+            Some((n, tq)) if n == self.step => tq,
+            _ => self.plant.torques_at(t, self.input.motor_time0),
+        };
+        let tq_half = self.plant.torques_at(t + 0.5 * h, self.input.motor_time0);
+        let tq1 = self.plant.torques_at(t + h, self.input.motor_time0);
+        self.torque_cache = Some((self.step + 1, tq1));
+        let reading = self.plant.derivatives(t, &x, &self.input, &self.supply, &tq0, k1);
         for i in 0..STATES {
             xs[i] = x[i] + 0.5 * h * k1[i];
         }
-        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, k2);
+        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, &tq_half, k2);
         for i in 0..STATES {
             xs[i] = x[i] + 0.5 * h * k2[i];
         }
-        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, k3);
+        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, &tq_half, k3);
         for i in 0..STATES {
             xs[i] = x[i] + h * k3[i];
         }
-        self.plant.derivatives(t + h, xs, &self.input, &self.supply, k4);
+        self.plant.derivatives(t + h, xs, &self.input, &self.supply, &tq1, k4);
         for i in 0..STATES {
             xs[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
@@ -514,7 +530,8 @@ impl Engine {
         }
         if self.step % self.log_every == 0 && self.ring.latest().is_none_or(|s| s.t_s < self.time()) {
             let mut k = [0.0; STATES];
-            self.last_reading = self.plant.derivatives(self.time(), &self.x, &self.input, &self.supply, &mut k);
+            let tq = self.plant.torques_at(self.time(), self.input.motor_time0);
+            self.last_reading = self.plant.derivatives(self.time(), &self.x, &self.input, &self.supply, &tq, &mut k);
             self.last_command = self.angle_command(self.time());
             self.log_sample(self.time());
         }

@@ -16,7 +16,7 @@
 pub fn ssqrt(u: f64, delta: f64) -> f64 {
     let a = u.abs();
     if a >= delta {
-        u / a.sqrt()
+        a.sqrt().copysign(u)
     } else {
         let r = u / delta;
         (u / delta.sqrt()) * (1.25 - 0.25 * r * r)

@@ -103,6 +103,8 @@ pub enum Arm {
 pub struct Plant {
     /// Nozzle inertia J, in·lbf·s².
     pub inertia: f64,
+    /// 1/J (precomputed).
+    inv_inertia: f64,
     /// Moment arm.
     pub arm: Arm,
     /// Combined compliance Ke, lbf/in.
@@ -137,6 +139,7 @@ impl Plant {
         let sv = &p.servovalve;
         Self {
             inertia: n.inertia,
+            inv_inertia: 1.0 / n.inertia,
             arm: match n.moment_arm {
                 MomentArm::Constant => Arm::Constant(n.arm_length),
                 MomentArm::Geometric => Arm::Geometric(geometry),
@@ -156,7 +159,7 @@ impl Plant {
             },
             actuator: Actuator {
                 ap: pi.area,
-                mp: pi.mass,
+                inv_mp: 1.0 / pi.mass,
                 bfa: pi.viscous_damping,
                 fca: pi.coulomb_friction,
                 fca_band: pi.coulomb_velocity_band,
@@ -168,16 +171,16 @@ impl Plant {
                 pr: fl.reservoir_pressure,
             },
             orifice: Orifice::new(fl.orifice_coefficient, fl.area_gradient, fl.line_loss, fl.valve_loss_ratio, sv.spool_limit, fl.orifice_band),
-            servovalve: Servovalve {
-                tau: sv.time_constant,
-                a1: sv.drive_area,
-                kv1: sv.feedback_gain,
-                kq: sv.first_stage_gain,
-                qs1: sv.flow_limit,
-                qs2: sv.flow_threshold,
-                qx0: sv.pressure_coefficient,
-                xsl: sv.spool_limit,
-            },
+            servovalve: Servovalve::new(
+                sv.time_constant,
+                sv.drive_area,
+                sv.feedback_gain,
+                sv.first_stage_gain,
+                sv.flow_limit,
+                sv.flow_threshold,
+                sv.pressure_coefficient,
+                sv.spool_limit,
+            ),
             torques: TorqueProfiles::new(&p.torques),
             supply: p.supply.clone(),
             active_axes: 2,
@@ -227,8 +230,11 @@ impl Plant {
 
     /// Evaluate `dx = f(t, x, u)` and return what the supply does at this state.
     #[inline]
-    pub fn derivatives(&self, t: f64, x: &State, u: &PlantInput, supply_state: &SupplyState, dx: &mut State) -> SupplyReading {
-        let torques = self.torques_at(t, u.motor_time0);
+    ///
+    /// `torques` are the external torques at `t` ([`Plant::torques_at`]); the engine
+    /// evaluates them once per stage time and reuses them, since they depend on time alone.
+    #[allow(clippy::too_many_arguments)] // time, state, input, supply, torques, output
+    pub fn derivatives(&self, t: f64, x: &State, u: &PlantInput, supply_state: &SupplyState, torques: &TorqueSet, dx: &mut State) -> SupplyReading {
         let pr = self.actuator.pr;
         let mut demands = [Demand::default(); 2];
         for (i, d) in demands.iter_mut().enumerate().take(self.active_axes) {
@@ -243,7 +249,7 @@ impl Plant {
             let b = i * AXIS_STATES;
             let s: &[f64; AXIS_STATES] = x[b..b + AXIS_STATES].try_into().unwrap_or(&[0.0; AXIS_STATES]);
             let d: &mut [f64] = &mut dx[b..b + AXIS_STATES];
-            reading.flow[i] = self.axis(i, s, u.currents[i], u.torque_motors[i], ps[i], &torques, d);
+            reading.flow[i] = self.axis(i, s, u.currents[i], u.torque_motors[i], ps[i], torques, d);
         }
         for v in dx.iter_mut().skip(self.active_axes * AXIS_STATES) {
             *v = 0.0;
@@ -261,7 +267,7 @@ impl Plant {
         let spring = self.ke * (xp - l * theta);
         let external = torques.on_axis(i, theta) + self.flexseal.torque(theta, rate, th);
         d[THETA] = rate;
-        d[RATE] = (l * spring - external) / self.inertia;
+        d[RATE] = (l * spring - external) * self.inv_inertia;
         d[TH] = self.flexseal.dahl_rate(th, rate);
         // Piston (Eq 2.15) on its stops.
         let force = self.actuator.force(p1, p2, spring, v);

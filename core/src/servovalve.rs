@@ -24,9 +24,20 @@ pub struct Servovalve {
     pub qx0: f64,
     /// Spool stop XSL, in.
     pub xsl: f64,
+    /// 1/tau, 1/s (precomputed).
+    pub inv_tau: f64,
+    /// 1/A1, 1/in² (precomputed).
+    pub inv_a1: f64,
 }
 
 impl Servovalve {
+    /// From App. A.3 values: tau s, A1 in², Kv1 mA/in, Kq cis/mA, Qs1, Qs2 cis, Qx0 cis/in, XSL in.
+    #[must_use]
+    #[allow(clippy::too_many_arguments)] // the appendix' list, in its order
+    pub fn new(tau: f64, a1: f64, kv1: f64, kq: f64, qs1: f64, qs2: f64, qx0: f64, xsl: f64) -> Self {
+        Self { tau, a1, kv1, kq, qs1, qs2, qx0, xsl, inv_tau: 1.0 / tau, inv_a1: 1.0 / a1 }
+    }
+
     /// Time derivatives `(dQa/dt, dx/dt)` for current `ic` (mA) and `ntm` working torque
     /// motors. At a limit (|Qa| = Qs1, |x| = XSL) the outward derivative is zero; the
     /// engine clamps the state after each step.
@@ -34,14 +45,14 @@ impl Servovalve {
     #[must_use]
     pub fn derivatives(&self, qa: f64, x: f64, ic: f64, ntm: f64) -> (f64, f64) {
         // Eq 2.37: the feedback spring offsets current; Eq 2.35: first-stage lag.
-        let mut dqa = (self.kq * (ic - self.kv1 * x) - qa) / self.tau;
+        let mut dqa = (self.kq * (ic - self.kv1 * x) - qa) * self.inv_tau;
         if (qa >= self.qs1 && dqa > 0.0) || (qa <= -self.qs1 && dqa < 0.0) {
             dqa = 0.0;
         }
         // Threshold: Qa' = sign(Qa)·max(|Qa| − Qs2, 0).
         let qa_thr = qa.signum() * (qa.abs() - self.qs2).max(0.0);
         // Eq 2.36.
-        let mut dx = (ntm * qa_thr - self.qx0 * x) / self.a1;
+        let mut dx = (ntm * qa_thr - self.qx0 * x) * self.inv_a1;
         if (x >= self.xsl && dx > 0.0) || (x <= -self.xsl && dx < 0.0) {
             dx = 0.0;
         }
@@ -65,7 +76,7 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn appendix() -> Servovalve {
-        Servovalve { tau: 0.0025, a1: 0.3068, kv1: 590.0, kq: 0.04, qs1: 0.475, qs2: 0.004, qx0: 10.68, xsl: 0.063 }
+        Servovalve::new(0.0025, 0.3068, 590.0, 0.04, 0.475, 0.004, 10.68, 0.063)
     }
 
     #[test]
