@@ -156,7 +156,7 @@ impl Scenario {
             if e.file.as_os_str() == raw.params.as_str() || e.line.is_some() {
                 e
             } else {
-                FieldError::new("params", e.message).in_file(file, text)
+                FieldError::new("params", format!("{}: {}", e.file.display(), e.message)).in_file(file, text)
             }
         })?;
         Self::validate(raw, params).map_err(|e| e.in_file(file, text))

@@ -1,0 +1,167 @@
+//! The engine's contract: signs, faults as events, determinism, divergence alarms, recording
+//! that survives, pacing against a clock, and the geometric moment-arm option.
+
+mod common;
+use std::cell::Cell;
+
+use common::*;
+use tvc_core::pacing::{Pacer, Rate, WallClock};
+use tvc_core::plant::{P1, P2, QA, THETA, XP, XSV};
+use tvc_core::{Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Halt, Scenario, SupplyKind, Waveform};
+
+#[test]
+fn positive_current_drives_every_state_of_the_chain_positive() {
+    // Positive current → positive spool → flow into chamber 1 → positive P1 − P2 → positive
+    // piston extension → positive angle (model-decisions, signs).
+    let mut e = open_loop(params("pqm1-prime"), false);
+    let p0 = state(&e, 0, P1);
+    tilt_current(&mut e, Waveform::step(5.0, 0.0));
+    e.run_until(0.01).expect("run");
+    assert!(state(&e, 0, QA) > 0.0 && state(&e, 0, XSV) > 0.0);
+    assert!(state(&e, 0, P1) > p0 && state(&e, 0, P2) < p0, "P1 {} P2 {}", state(&e, 0, P1), state(&e, 0, P2));
+    e.run_until(0.1).expect("run");
+    assert!(state(&e, 0, XP) > 0.0 && state(&e, 0, THETA) > 0.0);
+    let s = e.telemetry().latest().copied().expect("sample");
+    assert!(s.tilt_dp_psi > 0.0 && s.tilt_qs_cis > 0.0 && s.tilt_rate_dps > 0.0);
+}
+
+#[test]
+fn pitch_command_reaches_both_actuators_through_the_rotation() {
+    let mut e = Engine::new(EngineConfig::new(params("pqm1-prime")));
+    e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::step(1.0, 0.0) });
+    e.run_until(1.5).expect("run");
+    let s = e.telemetry().latest().copied().expect("sample");
+    // φ = 45°: tilt = cos φ·pitch, rock = −sin φ·pitch; yaw stays near zero.
+    assert!((s.tilt_cmd_deg - 0.7071).abs() < 1e-3 && (s.rock_cmd_deg + 0.7071).abs() < 1e-3);
+    assert!(s.pitch_deg > 0.8 && s.yaw_deg.abs() < 0.05, "pitch {} yaw {}", s.pitch_deg, s.yaw_deg);
+}
+
+#[test]
+fn lost_torque_motors_are_injected_and_cleared_as_events() {
+    let mut e = open_loop(params("pqm1-prime"), false);
+    tilt_current(&mut e, Waveform::hold(20.0));
+    e.schedule(0.1, Event::TorqueMotors { axis: Axis::Tilt, working: 0 });
+    e.schedule(0.2, Event::TorqueMotors { axis: Axis::Tilt, working: 3 });
+    e.run_until(0.09).expect("run");
+    let open = state(&e, 0, XSV);
+    assert!(open > 0.02);
+    e.run_until(0.19).expect("run");
+    // No jet flow: Eq 2.36 leaves dx/dt = −Qx0·x/A1, a decay with A1/Qx0 = 28.7 ms.
+    let sv = &e.params().servovalve;
+    let expected = open * (-(0.19 - 0.1) * sv.pressure_coefficient / sv.drive_area).exp();
+    assert!((state(&e, 0, XSV) - expected).abs() < 0.1 * expected, "spool {} vs {expected}", state(&e, 0, XSV));
+    e.run_until(0.3).expect("run");
+    assert!((state(&e, 0, XSV) - open).abs() < 1e-4, "restored motors reopen the spool");
+    let log: Vec<&str> = e.event_log().iter().map(|(_, m)| m.as_str()).collect();
+    assert!(log.iter().any(|m| m.contains("0 of 3 torque motors")), "{log:?}");
+}
+
+#[test]
+fn both_pumps_failed_decays_the_supply_and_restoring_one_recovers() {
+    let mut e = Engine::new(EngineConfig::new(params("flight")).supply(SupplyKind::Hpu));
+    e.schedule(0.1, Event::Pump { pump: Axis::Tilt, failed: true });
+    e.schedule(0.1, Event::Pump { pump: Axis::Rock, failed: true });
+    e.run_until(0.15).expect("run");
+    assert!(e.supply().describe().contains("decaying"));
+    let ps = e.supply_reading().pressure[0];
+    assert!((ps - (3200.0 - 10_000.0 * 0.05)).abs() < 5.0, "decay at 10,000 psi/s: {ps}");
+    e.apply(Event::Pump { pump: Axis::Rock, failed: false });
+    e.run_until(0.16).expect("run");
+    assert_eq!(e.supply().describe(), "tilt←HPU B rock←HPU B");
+    assert_eq!(e.supply_reading().pressure[0], 3200.0);
+}
+
+#[test]
+fn same_scenario_gives_bit_identical_telemetry() {
+    let s = Scenario::load(std::path::Path::new("../assets/scenarios/pump-failure.toml")).expect("scenario");
+    let run = || {
+        let mut e = s.engine();
+        e.run_until(1.0).expect("run");
+        e.telemetry().iter().flat_map(|x| [x.tilt_deg.to_bits(), x.rock_p1_psi.to_bits(), x.tilt_ps_psi.to_bits()]).collect::<Vec<u64>>()
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn divergence_halts_with_the_state_named_and_no_nan_logged() {
+    // A 5 ms step is far beyond RK4's stability limit for the ~235 Hz piston mode.
+    let mut e = Engine::new(EngineConfig::new(params("flight")).dt(5e-3));
+    e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::step(2.0, 0.0) });
+    let err = e.run_until(5.0).expect_err("must diverge");
+    let Halt::Diverged { axis, state, t, .. } = &err;
+    assert!(["tilt", "rock"].contains(axis) && !state.is_empty() && *t < 5.0, "{err}");
+    assert!(e.step().is_err(), "a halted engine stays halted");
+    assert!(e.state().iter().all(|v| v.is_finite()));
+    assert!(e.telemetry().iter().all(|s| [s.tilt_deg, s.rock_deg, s.tilt_p1_psi, s.rock_xsv_in].iter().all(|v| v.is_finite())));
+    assert!(e.event_log().iter().any(|(_, m)| m.contains("ALARM") && m.contains(state)));
+}
+
+#[test]
+fn recording_is_on_disk_row_by_row() {
+    let dir = std::env::temp_dir().join(format!("tvc-rec-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("rec.csv");
+    let mut e = Engine::new(EngineConfig::new(params("pqm1")));
+    e.start_recording(&path).expect("record");
+    e.run_until(0.1).expect("run");
+    // Read while the recorder is still open: every logged row is already in the file.
+    let text = std::fs::read_to_string(&path).expect("read");
+    let rows = text.lines().count() - 1;
+    assert_eq!(rows as u64, e.recording().expect("recording").rows());
+    assert_eq!(rows, e.telemetry().len());
+    assert!(text.starts_with("t_s,pitch_cmd_deg,yaw_cmd_deg,pitch_deg,yaw_deg,"));
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+struct FakeClock(Cell<f64>);
+impl WallClock for FakeClock {
+    fn now(&self) -> f64 {
+        self.0.get()
+    }
+}
+
+#[test]
+fn pacer_follows_the_clock_and_reports_overruns() {
+    let mut e = Engine::new(EngineConfig::new(params("pqm1")).controller(ControllerKind::OpenLoop));
+    let clock = FakeClock(Cell::new(10.0));
+    let mut pacer = Pacer::new(Rate::Factor(1.0));
+    pacer.advance(&mut e, &clock, 1.0).expect("advance");
+    clock.0.set(10.05);
+    let r = pacer.advance(&mut e, &clock, 1.0).expect("advance");
+    assert!((e.time() - 0.05).abs() <= e.dt(), "t = {}", e.time());
+    assert!(!r.overrun && r.lag < e.dt());
+    // Half speed.
+    pacer.set_rate(Rate::Factor(0.5));
+    pacer.advance(&mut e, &clock, 1.0).expect("advance");
+    clock.0.set(10.25);
+    pacer.advance(&mut e, &clock, 1.0).expect("advance");
+    assert!((e.time() - 0.15).abs() <= e.dt(), "t = {}", e.time());
+    // Paused: no steps.
+    pacer.set_paused(true);
+    clock.0.set(11.0);
+    assert_eq!(pacer.advance(&mut e, &clock, 1.0).expect("advance").steps, 0);
+    // A zero budget cannot keep up with a second of wall time: overrun, then re-anchored.
+    pacer.set_paused(false);
+    pacer.set_rate(Rate::Factor(1.0));
+    pacer.advance(&mut e, &clock, 0.0).expect("advance");
+    clock.0.set(12.0);
+    let r = pacer.advance(&mut e, &clock, 0.0).expect("advance");
+    assert!(r.overrun && r.lag > 0.9 && pacer.overruns() == 1, "{r:?}");
+}
+
+#[test]
+fn geometric_moment_arm_matches_constant_arm_near_zero() {
+    let run = |geometric: bool| {
+        let mut p = params("pqm1-prime");
+        if geometric {
+            p.nozzle.moment_arm = tvc_core::params::MomentArm::Geometric;
+        }
+        let mut e = open_loop(p, false);
+        tilt_current(&mut e, Waveform::step(10.0, 0.0));
+        e.run_until(0.3).expect("run");
+        state(&e, 0, THETA) * DEG
+    };
+    let (c, g) = (run(false), run(true));
+    // L(0) = 53.883 in against 53.82 in: the angle differs by about their ratio.
+    assert!((g / c - 53.82 / 53.883).abs() < 0.01, "constant {c}, geometric {g}");
+}
