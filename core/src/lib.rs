@@ -23,6 +23,7 @@
 //! concerns that run it: [`engine`], [`controller`], [`event`], [`waveform`], [`telemetry`],
 //! [`pacing`], [`scenario`], and [`params`] with [`diag`] for input files.
 
+pub mod accuracy;
 pub mod actuator;
 pub mod axes;
 pub mod controller;

@@ -60,7 +60,14 @@ impl Pacer {
     /// A pacer at `rate`, running.
     #[must_use]
     pub fn new(rate: Rate) -> Self {
-        Self { rate, paused: false, anchor: None, max_lag: 0.1, overruns: 0, worst_lag: 0.0 }
+        Self {
+            rate,
+            paused: false,
+            anchor: None,
+            max_lag: 0.1,
+            overruns: 0,
+            worst_lag: 0.0,
+        }
     }
 
     /// Current rate.
@@ -108,7 +115,12 @@ impl Pacer {
     ///
     /// # Errors
     /// The engine halted.
-    pub fn advance(&mut self, engine: &mut Engine, clock: &dyn WallClock, budget: f64) -> Result<PaceReport, Halt> {
+    pub fn advance(
+        &mut self,
+        engine: &mut Engine,
+        clock: &dyn WallClock,
+        budget: f64,
+    ) -> Result<PaceReport, Halt> {
         let start = clock.now();
         if self.paused {
             return Ok(PaceReport::default());

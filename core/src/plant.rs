@@ -132,7 +132,12 @@ impl Plant {
     #[must_use]
     pub fn new(p: &Params) -> Self {
         let n = &p.nozzle;
-        let geometry = Geometry { arx: n.arx, ary: n.ary, atx: n.atx, aty: n.aty };
+        let geometry = Geometry {
+            arx: n.arx,
+            ary: n.ary,
+            atx: n.atx,
+            aty: n.aty,
+        };
         let f = &p.flexseal;
         let pi = &p.piston;
         let fl = &p.fluid;
@@ -170,7 +175,14 @@ impl Plant {
                 cim: fl.internal_leakage,
                 pr: fl.reservoir_pressure,
             },
-            orifice: Orifice::new(fl.orifice_coefficient, fl.area_gradient, fl.line_loss, fl.valve_loss_ratio, sv.spool_limit, fl.orifice_band),
+            orifice: Orifice::new(
+                fl.orifice_coefficient,
+                fl.area_gradient,
+                fl.line_loss,
+                fl.valve_loss_ratio,
+                sv.spool_limit,
+                fl.orifice_band,
+            ),
             servovalve: Servovalve::new(
                 sv.time_constant,
                 sv.drive_area,
@@ -225,7 +237,11 @@ impl Plant {
     #[inline]
     #[must_use]
     pub fn torques_at(&self, t: f64, motor_time0: f64) -> TorqueSet {
-        if self.torques.active() { self.torques.at(motor_time0 + t) } else { TorqueSet::default() }
+        if self.torques.active() {
+            self.torques.at(motor_time0 + t)
+        } else {
+            TorqueSet::default()
+        }
     }
 
     /// Evaluate `dx = f(t, x, u)` and return what the supply does at this state.
@@ -234,7 +250,15 @@ impl Plant {
     /// `torques` are the external torques at `t` ([`Plant::torques_at`]); the engine
     /// evaluates them once per stage time and reuses them, since they depend on time alone.
     #[allow(clippy::too_many_arguments)] // time, state, input, supply, torques, output
-    pub fn derivatives(&self, t: f64, x: &State, u: &PlantInput, supply_state: &SupplyState, torques: &TorqueSet, dx: &mut State) -> SupplyReading {
+    pub fn derivatives(
+        &self,
+        t: f64,
+        x: &State,
+        u: &PlantInput,
+        supply_state: &SupplyState,
+        torques: &TorqueSet,
+        dx: &mut State,
+    ) -> SupplyReading {
         let pr = self.actuator.pr;
         let mut demands = [Demand::default(); 2];
         for (i, d) in demands.iter_mut().enumerate().take(self.active_axes) {
@@ -243,13 +267,35 @@ impl Plant {
             d.opening = self.orifice.k(xs) * xs.abs();
             d.downstream = if xs >= 0.0 { s[P1] } else { s[P2] };
         }
-        let ps = supply::pressures(supply_state, &self.supply, &demands, t, pr, self.orifice.delta);
-        let mut reading = SupplyReading { pressure: ps, flow: [0.0; 2] };
+        let ps = supply::pressures(
+            supply_state,
+            &self.supply,
+            &demands,
+            t,
+            pr,
+            self.orifice.delta,
+        );
+        let mut reading = SupplyReading {
+            pressure: ps,
+            flow: [0.0; 2],
+        };
         for i in 0..self.active_axes {
             let b = i * AXIS_STATES;
-            let s: &[f64; AXIS_STATES] = x[b..b + AXIS_STATES].try_into().unwrap_or(&[0.0; AXIS_STATES]);
+            let s: &[f64; AXIS_STATES] = x[b..b + AXIS_STATES]
+                .try_into()
+                .unwrap_or(&[0.0; AXIS_STATES]);
             let d: &mut [f64] = &mut dx[b..b + AXIS_STATES];
-            reading.flow[i] = self.axis(i, s, u.currents[i], u.torque_motors[i], ps[i], torques, d);
+            let kx = demands[i].opening.copysign(s[XSV]);
+            reading.flow[i] = self.axis(
+                i,
+                s,
+                kx,
+                u.currents[i],
+                u.torque_motors[i],
+                ps[i],
+                torques,
+                d,
+            );
         }
         for v in dx.iter_mut().skip(self.active_axes * AXIS_STATES) {
             *v = 0.0;
@@ -260,7 +306,17 @@ impl Plant {
     /// One axis' derivatives; returns the supply-side flow it draws.
     #[inline]
     #[allow(clippy::too_many_arguments)] // the axis equations' inputs, named as in the thesis
-    fn axis(&self, i: usize, s: &[f64; AXIS_STATES], ic: f64, ntm: f64, ps: f64, torques: &TorqueSet, d: &mut [f64]) -> f64 {
+    fn axis(
+        &self,
+        i: usize,
+        s: &[f64; AXIS_STATES],
+        kx: f64,
+        ic: f64,
+        ntm: f64,
+        ps: f64,
+        torques: &TorqueSet,
+        d: &mut [f64],
+    ) -> f64 {
         let [theta, rate, th, xp, v, p1, p2, qa, xs] = *s;
         // Nozzle (Eq 2.1) with the actuator torque through the compliance (Eq 2.10).
         let l = self.arm(theta);
@@ -273,7 +329,9 @@ impl Plant {
         let force = self.actuator.force(p1, p2, spring, v);
         (d[XP], d[XPDOT]) = self.actuator.motion(xp, v, force);
         // Orifices (Eq 2.28) and chambers (Eqs 2.16-2.17).
-        let (q1, q2) = self.orifice.chamber_flows(xs, ps, self.actuator.pr, p1, p2);
+        let (q1, q2) = self
+            .orifice
+            .chamber_flows_kx(kx, ps, self.actuator.pr, p1, p2);
         (d[P1], d[P2]) = self.actuator.pressure_rates(xp, v, p1, p2, q1, q2);
         // Servovalve (Eqs 2.35-2.37).
         (d[QA], d[XSV]) = self.servovalve.derivatives(qa, xs, ic, ntm);
@@ -306,7 +364,14 @@ impl Plant {
     /// Supply pressure at rest for a supply state (no flow drawn), psi.
     #[must_use]
     pub fn rest_supply(&self, supply_state: &SupplyState) -> [f64; 2] {
-        supply::pressures(supply_state, &self.supply, &[Demand::default(); 2], 0.0, self.actuator.pr, self.orifice.delta)
+        supply::pressures(
+            supply_state,
+            &self.supply,
+            &[Demand::default(); 2],
+            0.0,
+            self.actuator.pr,
+            self.orifice.delta,
+        )
     }
 
     /// Natural frequency of the nozzle assembly by Eq 3.30, Hz:
@@ -315,6 +380,7 @@ impl Plant {
     pub fn nozzle_frequency_eq_3_30(&self) -> f64 {
         let l = self.arm(0.0);
         let k2 = self.actuator.oil_stiffness();
-        ((l * l / (1.0 / k2 + 1.0 / self.ke) + self.flexseal.ks) / self.inertia).sqrt() / std::f64::consts::TAU
+        ((l * l / (1.0 / k2 + 1.0 / self.ke) + self.flexseal.ks) / self.inertia).sqrt()
+            / std::f64::consts::TAU
     }
 }

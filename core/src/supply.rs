@@ -16,7 +16,7 @@
 //! feeds both (one shared solve). With both failed the pressure decays linearly to `Pr`.
 
 use crate::orifice::{ssqrt, ssqrt_slope};
-use crate::params::{SupplyKind, Supply as SupplyParams};
+use crate::params::{Supply as SupplyParams, SupplyKind};
 
 /// A source's pressure-flow line. `flow = ∞` is a source of unlimited flow.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,12 +48,25 @@ impl Demand {
 }
 
 /// Solve a unit feeding `demands` (plus pilot flow) for its pressure, psi.
+#[inline]
 #[must_use]
 pub fn solve_pressure(unit: UnitLine, demands: &[Demand], pilot: f64, pr: f64, delta: f64) -> f64 {
-    let total = |p: f64| demands.iter().map(|d| d.flow(p, delta)).sum::<f64>() + pilot;
-    if !unit.flow.is_finite() || total(unit.pressure) <= unit.flow {
+    // Below the knee (the usual case) the pressure holds: one flow evaluation per demand.
+    let total = demands
+        .iter()
+        .map(|d| d.flow(unit.pressure, delta))
+        .sum::<f64>()
+        + pilot;
+    if !unit.flow.is_finite() || total <= unit.flow {
         return unit.pressure;
     }
+    solve_drooped(unit, demands, pilot, pr, delta)
+}
+
+/// Newton with bisection on the droop line (see the module docs).
+#[inline(never)]
+fn solve_drooped(unit: UnitLine, demands: &[Demand], pilot: f64, pr: f64, delta: f64) -> f64 {
+    let total = |p: f64| demands.iter().map(|d| d.flow(p, delta)).sum::<f64>() + pilot;
     let f = |p: f64| p - unit.pressure - unit.droop * (total(p) - unit.flow);
     let (mut lo, mut hi) = (pr, unit.pressure);
     if f(lo) >= 0.0 {
@@ -70,9 +83,18 @@ pub fn solve_pressure(unit: UnitLine, demands: &[Demand], pilot: f64, pr: f64, d
         } else {
             lo = p;
         }
-        let slope = 1.0 - unit.droop * demands.iter().map(|d| 2.0 * d.opening * ssqrt_slope(2.0 * (p - d.downstream), delta)).sum::<f64>();
+        let slope = 1.0
+            - unit.droop
+                * demands
+                    .iter()
+                    .map(|d| 2.0 * d.opening * ssqrt_slope(2.0 * (p - d.downstream), delta))
+                    .sum::<f64>();
         let next = p - fp / slope;
-        p = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
+        p = if next > lo && next < hi {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
         if hi - lo < 1e-9 {
             break;
         }
@@ -106,10 +128,15 @@ impl SupplyState {
     /// A healthy supply of `kind`.
     #[must_use]
     pub fn new(kind: SupplyKind) -> Self {
-        Self { kind, pump_failed: [false; 2], decay_from: None }
+        Self {
+            kind,
+            pump_failed: [false; 2],
+            decay_from: None,
+        }
     }
 
     /// The pressure selector valve's routing: which source feeds tilt and rock.
+    #[inline]
     #[must_use]
     pub fn routing(&self) -> [Feed; 2] {
         let both = self.pump_failed[0] && self.pump_failed[1];
@@ -125,16 +152,25 @@ impl SupplyState {
     }
 
     /// The unit line of the pump units for this supply kind.
+    #[inline]
     #[must_use]
     pub fn unit_line(&self, p: &SupplyParams) -> UnitLine {
         let u = match self.kind {
             SupplyKind::Hpu => p.hpu,
             SupplyKind::Ghu => p.ghu,
             SupplyKind::GhuAccumulator => {
-                return UnitLine { pressure: p.accumulator.pressure, flow: f64::INFINITY, droop: -1.0 };
+                return UnitLine {
+                    pressure: p.accumulator.pressure,
+                    flow: f64::INFINITY,
+                    droop: -1.0,
+                };
             }
         };
-        UnitLine { pressure: u.pressure, flow: u.flow, droop: u.droop }
+        UnitLine {
+            pressure: u.pressure,
+            flow: u.flow,
+            droop: u.droop,
+        }
     }
 
     /// Describe the selector valve for the operator, e.g. `tilt←A rock←A (pump B failed)`.
@@ -152,8 +188,16 @@ impl SupplyState {
 }
 
 /// Supply pressure seen by tilt and rock, given their demands, at time `t`.
+#[inline]
 #[must_use]
-pub fn pressures(state: &SupplyState, p: &SupplyParams, demands: &[Demand; 2], t: f64, pr: f64, delta: f64) -> [f64; 2] {
+pub fn pressures(
+    state: &SupplyState,
+    p: &SupplyParams,
+    demands: &[Demand; 2],
+    t: f64,
+    pr: f64,
+    delta: f64,
+) -> [f64; 2] {
     let line = state.unit_line(p);
     let routing = state.routing();
     match routing {
@@ -180,7 +224,11 @@ mod tests {
     use crate::params::Params;
     use approx::assert_relative_eq;
 
-    const GHU: UnitLine = UnitLine { pressure: 3200.0, flow: 135.0, droop: -118.5 };
+    const GHU: UnitLine = UnitLine {
+        pressure: 3200.0,
+        flow: 135.0,
+        droop: -118.5,
+    };
     const DELTA: f64 = 20.0;
 
     #[test]
@@ -188,7 +236,10 @@ mod tests {
         // Eqs 2.31-2.34: Q² + B·Q + C = 0 with a = Kp·CO·WS·x,
         // B = −2a²·SPQ, C = −2a²·(SPQ(Q₊ − QG) + PG − P_LO), Q = (−B + sqrt(B² − 4C))/2.
         for (a, plo) in [(6.41, 1600.0), (3.0, 900.0), (6.41, 200.0)] {
-            let d = Demand { opening: a, downstream: plo };
+            let d = Demand {
+                opening: a,
+                downstream: plo,
+            };
             let ps = solve_pressure(GHU, &[d], 0.0, 0.0, DELTA);
             let b = -2.0 * a * a * GHU.droop;
             let c = -2.0 * a * a * (GHU.droop * (0.0 - GHU.flow) + GHU.pressure - plo);
@@ -196,7 +247,11 @@ mod tests {
             let q_direct = d.flow(ps, DELTA);
             if q > GHU.flow {
                 assert_relative_eq!(q_direct, q, max_relative = 1e-9);
-                assert_relative_eq!(ps, GHU.pressure + GHU.droop * (q - GHU.flow), max_relative = 1e-9);
+                assert_relative_eq!(
+                    ps,
+                    GHU.pressure + GHU.droop * (q - GHU.flow),
+                    max_relative = 1e-9
+                );
             } else {
                 assert_eq!(ps, GHU.pressure);
             }
@@ -205,19 +260,32 @@ mod tests {
 
     #[test]
     fn below_the_knee_pressure_holds() {
-        let d = Demand { opening: 1.0, downstream: 1600.0 };
+        let d = Demand {
+            opening: 1.0,
+            downstream: 1600.0,
+        };
         assert_eq!(solve_pressure(GHU, &[d], 0.0, 0.0, DELTA), 3200.0);
     }
 
     #[test]
     fn shared_unit_droops_more_than_a_private_one() {
-        let hpu = UnitLine { pressure: 3200.0, flow: 396.0, droop: -40.40 };
+        let hpu = UnitLine {
+            pressure: 3200.0,
+            flow: 396.0,
+            droop: -40.40,
+        };
         // Full spool, no load: each actuator draws 363 cis at 3200 psi, under one HPU's 396.
-        let d = Demand { opening: 6.41, downstream: 1600.0 };
+        let d = Demand {
+            opening: 6.41,
+            downstream: 1600.0,
+        };
         let alone = solve_pressure(hpu, &[d], 0.0, 0.0, DELTA);
         let shared = solve_pressure(hpu, &[d, d], 0.0, 0.0, DELTA);
         assert_eq!(alone, 3200.0);
-        assert!(shared < 2500.0, "two full-open actuators on one HPU: {shared}");
+        assert!(
+            shared < 2500.0,
+            "two full-open actuators on one HPU: {shared}"
+        );
         let q = 2.0 * d.flow(shared, DELTA);
         assert_relative_eq!(shared, 3200.0 - 40.40 * (q - 396.0), max_relative = 1e-9);
     }
@@ -242,7 +310,11 @@ mod tests {
         s.pump_failed = [true, true];
         s.decay_from = Some((1.0, 3200.0));
         let d = [Demand::default(); 2];
-        assert_relative_eq!(pressures(&s, &p.supply, &d, 1.1, 0.0, DELTA)[0], 2200.0, max_relative = 1e-12);
+        assert_relative_eq!(
+            pressures(&s, &p.supply, &d, 1.1, 0.0, DELTA)[0],
+            2200.0,
+            max_relative = 1e-12
+        );
         assert_eq!(pressures(&s, &p.supply, &d, 2.0, 0.0, DELTA)[1], 0.0);
     }
 }

@@ -12,7 +12,12 @@ use tvc_core::params::EMBEDDED;
 use tvc_core::{Halt, Params, Scenario};
 
 #[derive(Debug, Parser)]
-#[command(name = "tvc", version, about = "Titan IV SRMU thrust vector control simulator", arg_required_else_help = true)]
+#[command(
+    name = "tvc",
+    version,
+    about = "Titan IV SRMU thrust vector control simulator",
+    arg_required_else_help = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -41,7 +46,12 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scenario, csv, duration, dt } => run(&scenario, csv, duration, dt),
+        Command::Run {
+            scenario,
+            csv,
+            duration,
+            dt,
+        } => run(&scenario, csv, duration, dt),
         Command::Configs => {
             for (name, _) in EMBEDDED {
                 match Params::embedded(name) {
@@ -54,7 +64,12 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(path: &std::path::Path, csv: Option<PathBuf>, duration: Option<f64>, dt: Option<f64>) -> ExitCode {
+fn run(
+    path: &std::path::Path,
+    csv: Option<PathBuf>,
+    duration: Option<f64>,
+    dt: Option<f64>,
+) -> ExitCode {
     let mut scenario = match Scenario::load(path) {
         Ok(s) => s,
         Err(e) => {
@@ -89,8 +104,19 @@ fn run(path: &std::path::Path, csv: Option<PathBuf>, duration: Option<f64>, dt: 
     let elapsed = wall.elapsed().as_secs_f64();
     let stats = *engine.stats();
     let sample = engine.sample(engine.time());
-    println!("scenario: {} ({}; {}; {})", scenario.name, scenario.params.name, engine.controller_kind().name(), engine.supply().describe());
-    println!("simulated: {:.4} s in {} steps of {} µs", engine.time(), stats.steps, engine.dt() * 1e6);
+    println!(
+        "scenario: {} ({}; {}; {})",
+        scenario.name,
+        scenario.params.name,
+        engine.controller_kind().name(),
+        engine.supply().describe()
+    );
+    println!(
+        "simulated: {:.4} s in {} steps of {} µs",
+        engine.time(),
+        stats.steps,
+        engine.dt() * 1e6
+    );
     println!("peak rate: {:.3} deg/s", stats.peak_rate_dps);
     println!("peak pressure difference: {:.1} psi", stats.peak_dp_psi);
     println!("minimum supply pressure: {:.1} psi", stats.min_supply_psi);

@@ -1,0 +1,65 @@
+//! `tvc run` as a user calls it: runs a shipped scenario, records the telemetry.md columns,
+//! prints the summary with the speed line, and turns bad input into a clear error and exit 2.
+
+use std::process::Command;
+
+fn tvc() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tvc"))
+}
+
+fn root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+#[test]
+fn run_prints_the_summary_and_writes_the_csv() {
+    let csv = std::env::temp_dir().join(format!("tvc-run-{}.csv", std::process::id()));
+    let out = tvc()
+        .arg("run")
+        .arg(root().join("assets/scenarios/open-loop-current-step.toml"))
+        .arg("--csv")
+        .arg(&csv)
+        .args(["--duration", "0.5"])
+        .output()
+        .expect("run tvc");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    for key in ["peak rate:", "peak pressure difference:", "minimum supply pressure:", "final angles:", "speed:"] {
+        assert!(stdout.contains(key), "missing `{key}` in:\n{stdout}");
+    }
+    let speed_line = stdout.lines().find(|l| l.starts_with("speed: ")).expect("speed line");
+    assert!(speed_line.ends_with("× real time"), "{speed_line}");
+    let factor: f64 = speed_line.trim_start_matches("speed: ").trim_end_matches("× real time").parse().expect("a number");
+    assert!(factor > 0.0);
+    // The GHU droops under a full-current step: the minimum supply pressure says so.
+    let min_ps: f64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("minimum supply pressure: "))
+        .and_then(|v| v.trim_end_matches(" psi").parse().ok())
+        .expect("minimum supply");
+    assert!(min_ps < 2000.0, "{min_ps}");
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    let mut lines = text.lines();
+    let header = lines.next().expect("header");
+    assert!(header.starts_with("t_s,pitch_cmd_deg,yaw_cmd_deg,pitch_deg,yaw_deg,tilt_cmd_deg,rock_cmd_deg,tilt_deg,rock_deg,"));
+    assert!(header.ends_with("tilt_th_inlbf,rock_th_inlbf"));
+    assert_eq!(lines.count(), 501, "0.5 s at 1 ms, both ends");
+    let _ = std::fs::remove_file(csv);
+}
+
+#[test]
+fn bad_scenario_is_an_error_with_file_line_and_field() {
+    let bad = root().join("tests/invalid_scenarios/beyond-gimbal.toml");
+    let out = tvc().arg("run").arg(&bad).output().expect("run tvc");
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("beyond-gimbal.toml:13: field `events[0].amplitude`"), "{stderr}");
+}
+
+#[test]
+fn bad_overrides_are_refused() {
+    let s = root().join("assets/scenarios/flight-pitch-step.toml");
+    let out = tvc().arg("run").arg(&s).args(["--dt", "0.5"]).output().expect("run tvc");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--dt"));
+}
