@@ -23,13 +23,30 @@ fn run_prints_the_summary_and_writes_the_csv() {
         .output()
         .expect("run tvc");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
-    for key in ["peak rate:", "peak pressure difference:", "minimum supply pressure:", "final angles:", "speed:"] {
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for key in [
+        "peak rate:",
+        "peak pressure difference:",
+        "minimum supply pressure:",
+        "final angles:",
+        "speed:",
+    ] {
         assert!(stdout.contains(key), "missing `{key}` in:\n{stdout}");
     }
-    let speed_line = stdout.lines().find(|l| l.starts_with("speed: ")).expect("speed line");
+    let speed_line = stdout
+        .lines()
+        .find(|l| l.starts_with("speed: "))
+        .expect("speed line");
     assert!(speed_line.ends_with("× real time"), "{speed_line}");
-    let factor: f64 = speed_line.trim_start_matches("speed: ").trim_end_matches("× real time").parse().expect("a number");
+    let factor: f64 = speed_line
+        .trim_start_matches("speed: ")
+        .trim_end_matches("× real time")
+        .parse()
+        .expect("a number");
     assert!(factor > 0.0);
     // The GHU droops under a full-current step: the minimum supply pressure says so.
     let min_ps: f64 = stdout
@@ -53,13 +70,21 @@ fn bad_scenario_is_an_error_with_file_line_and_field() {
     let out = tvc().arg("run").arg(&bad).output().expect("run tvc");
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("beyond-gimbal.toml:13: field `events[0].amplitude`"), "{stderr}");
+    assert!(
+        stderr.contains("beyond-gimbal.toml:13: field `events[0].amplitude`"),
+        "{stderr}"
+    );
 }
 
 #[test]
 fn bad_overrides_are_refused() {
     let s = root().join("assets/scenarios/flight-pitch-step.toml");
-    let out = tvc().arg("run").arg(&s).args(["--dt", "0.5"]).output().expect("run tvc");
+    let out = tvc()
+        .arg("run")
+        .arg(&s)
+        .args(["--dt", "0.5"])
+        .output()
+        .expect("run tvc");
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--dt"));
 }
