@@ -31,6 +31,7 @@ pub mod diag;
 pub mod engine;
 pub mod event;
 pub mod flexseal;
+pub mod linear;
 pub mod nozzle;
 pub mod orifice;
 pub mod pacing;

@@ -1,0 +1,162 @@
+//! Discrete filters: continuous transfer functions turned into difference equations at the
+//! engine's step by the bilinear (Tustin) transform, prewarped at a chosen frequency.
+//!
+//! `s = K·(z − 1)/(z + 1)` with `K = ω0/tan(ω0·dt/2)` makes the discrete response equal the
+//! continuous one exactly at ω0 (the notch centre, a filter's corner); elsewhere below the
+//! Nyquist frequency the frequency warps by `tan`, a fraction of a percent at a tenth of it.
+
+use nalgebra::Complex;
+
+use super::Tf;
+use super::tf::poly_mul;
+
+/// A discrete SISO filter in transposed direct form II.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Discrete {
+    b: Vec<f64>,
+    a: Vec<f64>,
+    z: Vec<f64>,
+    dt: f64,
+}
+
+fn binomial_power(p: &[f64], k: usize) -> Vec<f64> {
+    (0..k).fold(vec![1.0], |acc, _| poly_mul(&acc, p))
+}
+
+impl Discrete {
+    /// Tustin transform of `tf` at step `dt`, prewarped at `prewarp_hz` (`None`: plain Tustin).
+    #[must_use]
+    pub fn tustin(tf: &Tf, dt: f64, prewarp_hz: Option<f64>) -> Self {
+        let k = match prewarp_hz {
+            Some(f) => {
+                let w0 = std::f64::consts::TAU * f;
+                w0 / (w0 * dt / 2.0).tan()
+            }
+            None => 2.0 / dt,
+        };
+        let n = tf.den.len().max(tf.num.len()) - 1;
+        // Σ c_i s^(n−i) → Σ c_i K^(n−i) (z−1)^(n−i) (z+1)^i, polynomials in z (descending).
+        let map = |c: &[f64]| {
+            let pad = n + 1 - c.len();
+            let mut out = vec![0.0; n + 1];
+            for (j, coef) in c.iter().enumerate() {
+                let power = n - (j + pad);
+                let term = poly_mul(
+                    &binomial_power(&[1.0, -1.0], power),
+                    &binomial_power(&[1.0, 1.0], n - power),
+                );
+                for (o, t) in out.iter_mut().zip(term) {
+                    *o += coef * k.powi(i32::try_from(power).unwrap_or(0)) * t;
+                }
+            }
+            out
+        };
+        let (b, a) = (map(&tf.num), map(&tf.den));
+        let a0 = a[0];
+        Self {
+            b: b.iter().map(|x| x / a0).collect(),
+            a: a.iter().map(|x| x / a0).collect(),
+            z: vec![0.0; n],
+            dt,
+        }
+    }
+
+    /// Filter one sample.
+    #[inline]
+    pub fn step(&mut self, x: f64) -> f64 {
+        let n = self.z.len();
+        let y = self.b[0] * x + self.z.first().copied().unwrap_or(0.0);
+        for i in 0..n {
+            let next = if i + 1 < n { self.z[i + 1] } else { 0.0 };
+            self.z[i] = next + self.b[i + 1] * x - self.a[i + 1] * y;
+        }
+        y
+    }
+
+    /// Set the internal state to the steady state for a constant input `x` (bumpless start).
+    pub fn settle(&mut self, x: f64) {
+        let n = self.z.len();
+        let sum_b: f64 = self.b.iter().sum();
+        let sum_a: f64 = self.a.iter().sum();
+        let y = if sum_a.abs() > 1e-300 {
+            x * sum_b / sum_a
+        } else {
+            0.0
+        };
+        // In steady state z_i = Σ_{k>i} (b_k x − a_k y).
+        for i in 0..n {
+            self.z[i] = (i + 1..=n).map(|k| self.b[k] * x - self.a[k] * y).sum();
+        }
+    }
+
+    /// Clear the state.
+    pub fn reset(&mut self) {
+        self.z.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// Frequency response `H(e^{jω·dt})` at `f` Hz.
+    #[must_use]
+    pub fn at_hz(&self, f: f64) -> Complex<f64> {
+        let z = Complex::from_polar(1.0, std::f64::consts::TAU * f * self.dt);
+        let ev = |p: &[f64]| p.iter().fold(Complex::new(0.0, 0.0), |acc, c| acc * z + c);
+        ev(&self.b) / ev(&self.a)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DT: f64 = 50e-6;
+
+    fn check(tf: &Tf, prewarp: f64, limit_hz: f64, tol: f64) {
+        let d = Discrete::tustin(tf, DT, Some(prewarp));
+        // Exact at the prewarp frequency.
+        assert!(
+            (d.at_hz(prewarp) - tf.at_hz(prewarp)).norm()
+                < 1e-9 * tf.at_hz(prewarp).norm().max(1e-3)
+        );
+        for f in crate::linear::analysis::log_grid(0.1, limit_hz, 200) {
+            let (c, z) = (tf.at_hz(f), d.at_hz(f));
+            assert!(
+                (c - z).norm() <= tol * c.norm().max(1e-3),
+                "{tf:?} at {f} Hz: {c} vs {z}"
+            );
+        }
+    }
+
+    #[test]
+    fn discrete_filters_match_continuous_ones_to_a_tenth_of_nyquist() {
+        // Nyquist at 50 µs is 10 kHz. The tan warping shifts frequency by (π·f·dt)²/3: under
+        // 0.2 % at 500 Hz and 0.8 % at 1 kHz, doubled in a second-order roll-off.
+        let filters = [
+            (Tf::biquad(8.64, 0.05, 8.64, 0.6), 8.64),
+            (Tf::biquad(10.46, 0.759, 29.77, 0.866), 29.77),
+            (Tf::lowpass2(120.0, 0.6), 120.0),
+            (Tf::lowpass2(395.0, 1.581), 395.0),
+            (Tf::lowpass_poles(167.0, 169.0), 168.0),
+            (Tf::highpass1(3.0), 3.0),
+            (Tf::lead1(500.0, 5000.0), 5000.0 / std::f64::consts::TAU),
+        ];
+        for (tf, f0) in &filters {
+            check(tf, *f0, 500.0, 0.005);
+            check(tf, *f0, 1000.0, 0.02);
+        }
+    }
+
+    #[test]
+    fn step_response_settles_at_dc_gain_and_settle_starts_there() {
+        let mut d = Discrete::tustin(&Tf::lowpass2(120.0, 0.6), DT, Some(120.0));
+        let mut y = 0.0;
+        for _ in 0..4000 {
+            y = d.step(2.0);
+        }
+        assert!((y - 2.0).abs() < 1e-9);
+        let mut e = Discrete::tustin(&Tf::biquad(10.46, 0.759, 29.77, 0.866), DT, Some(29.77));
+        e.settle(1.5);
+        assert!(
+            (e.step(1.5) - 1.5).abs() < 1e-6,
+            "settled filter starts at its output"
+        );
+    }
+}
