@@ -28,10 +28,7 @@ fn one_axis_open_loop(c: &mut Criterion) {
     let mut config = EngineConfig::new(params).controller(ControllerKind::OpenLoop);
     config.tilt_only = true;
     let mut e = Engine::new(config);
-    e.apply(Event::Command {
-        channel: Channel::TiltCurrent,
-        waveform: Waveform::sine(4.0, 2.0, 0.0),
-    });
+    e.apply(Event::Command { channel: Channel::TiltCurrent, waveform: Waveform::sine(4.0, 2.0, 0.0) });
     bench_slice(c, "one axis, open loop, 50 us", e);
 }
 
@@ -39,14 +36,8 @@ fn two_axes_flight_proportional(c: &mut Criterion) {
     let params = Params::embedded("flight").expect("params");
     let mut e = Engine::new(EngineConfig::new(params).controller(ControllerKind::Proportional));
     e.apply(Event::MotorTime(20.0));
-    e.apply(Event::Command {
-        channel: Channel::Pitch,
-        waveform: Waveform::sine(1.0, 1.0, 0.0),
-    });
-    e.apply(Event::Command {
-        channel: Channel::Yaw,
-        waveform: Waveform::square(0.5, 0.5, 0.0),
-    });
+    e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::sine(1.0, 1.0, 0.0) });
+    e.apply(Event::Command { channel: Channel::Yaw, waveform: Waveform::square(0.5, 0.5, 0.0) });
     bench_slice(c, "two axes, flight, proportional, 50 us", e);
 }
 

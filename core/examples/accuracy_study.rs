@@ -8,14 +8,9 @@ use tvc_core::accuracy::compare_steps;
 
 fn main() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios");
-    let mut paths: Vec<_> = std::fs::read_dir(dir)
-        .expect("scenarios")
-        .map(|e| e.expect("entry").path())
-        .collect();
+    let mut paths: Vec<_> = std::fs::read_dir(dir).expect("scenarios").map(|e| e.expect("entry").path()).collect();
     paths.sort();
-    println!(
-        "| scenario | step | reference | samples | max Δangle (deg) | max Δ(P1−P2) (psi) | max Δspool (in) |"
-    );
+    println!("| scenario | step | reference | samples | max Δangle (deg) | max Δ(P1−P2) (psi) | max Δspool (in) |");
     println!("|---|---|---|---|---|---|---|");
     for p in paths {
         let s = Scenario::load(&p).unwrap_or_else(|e| panic!("{e}"));
@@ -33,11 +28,7 @@ fn main() {
                     c.dp_psi,
                     c.spool_in
                 ),
-                Err(h) => println!(
-                    "| {} | {:.0} µs | — | — | diverged: {h} | | |",
-                    p.display(),
-                    dt * 1e6
-                ),
+                Err(h) => println!("| {} | {:.0} µs | — | — | diverged: {h} | | |", p.display(), dt * 1e6),
             }
         }
     }

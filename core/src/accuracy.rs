@@ -50,18 +50,9 @@ pub fn compare_steps(scenario: &Scenario, factor: u32) -> Result<StepComparison,
             continue;
         }
         c.samples += 1;
-        c.angle_deg = c
-            .angle_deg
-            .max((a.tilt_deg - b.tilt_deg).abs())
-            .max((a.rock_deg - b.rock_deg).abs());
-        c.dp_psi = c
-            .dp_psi
-            .max((a.tilt_dp_psi - b.tilt_dp_psi).abs())
-            .max((a.rock_dp_psi - b.rock_dp_psi).abs());
-        c.spool_in = c
-            .spool_in
-            .max((a.tilt_xsv_in - b.tilt_xsv_in).abs())
-            .max((a.rock_xsv_in - b.rock_xsv_in).abs());
+        c.angle_deg = c.angle_deg.max((a.tilt_deg - b.tilt_deg).abs()).max((a.rock_deg - b.rock_deg).abs());
+        c.dp_psi = c.dp_psi.max((a.tilt_dp_psi - b.tilt_dp_psi).abs()).max((a.rock_dp_psi - b.rock_dp_psi).abs());
+        c.spool_in = c.spool_in.max((a.tilt_xsv_in - b.tilt_xsv_in).abs()).max((a.rock_xsv_in - b.rock_xsv_in).abs());
     }
     Ok(c)
 }

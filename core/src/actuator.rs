@@ -39,10 +39,7 @@ impl Actuator {
     #[inline]
     #[must_use]
     pub fn force(&self, p1: f64, p2: f64, spring: f64, v: f64) -> f64 {
-        self.ap * (p1 - p2)
-            - spring
-            - self.bfa * v
-            - self.fca * (v / self.fca_band).clamp(-1.0, 1.0)
+        self.ap * (p1 - p2) - spring - self.bfa * v - self.fca * (v / self.fca_band).clamp(-1.0, 1.0)
     }
 
     /// `(dXp/dt, dXp'/dt)`: free motion, or held on a stop while the force presses into it.
@@ -63,15 +60,7 @@ impl Actuator {
     /// (Eqs 2.16-2.19); a chamber at the reservoir pressure does not fall further.
     #[inline]
     #[must_use]
-    pub fn pressure_rates(
-        &self,
-        xp: f64,
-        v: f64,
-        p1: f64,
-        p2: f64,
-        q1: f64,
-        q2: f64,
-    ) -> (f64, f64) {
+    pub fn pressure_rates(&self, xp: f64, v: f64, p1: f64, p2: f64, q1: f64, q2: f64) -> (f64, f64) {
         let v1 = self.ap * (self.half_length + xp);
         let v2 = self.ap * (self.half_length - xp);
         let leak = self.cim * (p1 - p2);
@@ -127,11 +116,7 @@ mod tests {
         let (d1, d2) = appendix().pressure_rates(0.0, 0.0, 1600.0, 1600.0, 10.0, 10.0);
         assert!(d1 > 0.0 && d2 < 0.0);
         // Eq 2.16 at centre: dP1/dt = AE·βe·Q/(Ap·1.1·XTS/2).
-        assert_relative_eq!(
-            d1,
-            0.983 * 112_840.0 * 10.0 / (24.6 * 1.1 * 13.358 / 2.0),
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(d1, 0.983 * 112_840.0 * 10.0 / (24.6 * 1.1 * 13.358 / 2.0), max_relative = 1e-12);
     }
 
     #[test]

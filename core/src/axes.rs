@@ -22,20 +22,14 @@ impl AxisRotation {
     #[inline]
     #[must_use]
     pub fn to_vehicle(&self, [tilt, rock]: [f64; 2]) -> [f64; 2] {
-        [
-            self.cos * tilt - self.sin * rock,
-            self.sin * tilt + self.cos * rock,
-        ]
+        [self.cos * tilt - self.sin * rock, self.sin * tilt + self.cos * rock]
     }
 
     /// `[tilt, rock]` from `[pitch, yaw]` (the inverse rotation).
     #[inline]
     #[must_use]
     pub fn to_actuators(&self, [pitch, yaw]: [f64; 2]) -> [f64; 2] {
-        [
-            self.cos * pitch + self.sin * yaw,
-            -self.sin * pitch + self.cos * yaw,
-        ]
+        [self.cos * pitch + self.sin * yaw, -self.sin * pitch + self.cos * yaw]
     }
 }
 

@@ -64,9 +64,7 @@ impl ControllerKind {
     pub fn build(self, params: &Params) -> Box<dyn Controller> {
         match self {
             ControllerKind::OpenLoop => Box::new(OpenLoop),
-            ControllerKind::Proportional => Box::new(Proportional {
-                gain: params.lcu.proportional_gain,
-            }),
+            ControllerKind::Proportional => Box::new(Proportional { gain: params.lcu.proportional_gain }),
         }
     }
 }

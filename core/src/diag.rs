@@ -46,10 +46,7 @@ pub struct FieldError {
 impl FieldError {
     /// A new field error.
     pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            field: field.into(),
-            message: message.into(),
-        }
+        Self { field: field.into(), message: message.into() }
     }
 
     /// Attach file and line (found in `text`) to make a [`FileError`].
@@ -69,8 +66,7 @@ impl FieldError {
 /// # Errors
 /// A syntax error, a wrong type, a missing or an unknown field.
 pub fn from_toml<T: serde::de::DeserializeOwned>(file: &Path, text: &str) -> Result<T, FileError> {
-    let de =
-        toml::Deserializer::parse(text).map_err(|e| toml_error(file, text, &e, String::new()))?;
+    let de = toml::Deserializer::parse(text).map_err(|e| toml_error(file, text, &e, String::new()))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let field = if path == "." { String::new() } else { path };
@@ -79,26 +75,14 @@ pub fn from_toml<T: serde::de::DeserializeOwned>(file: &Path, text: &str) -> Res
 }
 
 fn toml_error(file: &Path, text: &str, e: &toml::de::Error, field: String) -> FileError {
-    let line = e
-        .span()
-        .map(|s| line_of_offset(text, s.start))
-        .or_else(|| locate(text, &field));
-    FileError {
-        file: file.to_path_buf(),
-        line,
-        field,
-        message: e.message().trim().to_string(),
-    }
+    let line = e.span().map(|s| line_of_offset(text, s.start)).or_else(|| locate(text, &field));
+    FileError { file: file.to_path_buf(), line, field, message: e.message().trim().to_string() }
 }
 
 /// 1-based line number of a byte offset.
 #[must_use]
 pub fn line_of_offset(text: &str, offset: usize) -> usize {
-    text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
+    text.as_bytes()[..offset.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1
 }
 
 /// Find the line that defines a dotted field path such as `supply.hpu.flow` or
@@ -119,18 +103,14 @@ pub fn locate(text: &str, field: &str) -> Option<usize> {
     }
     // Walk the lines keeping the current table header and array-of-table counters.
     let mut header: Vec<String> = Vec::new();
-    let mut array_index: std::collections::BTreeMap<String, usize> =
-        std::collections::BTreeMap::new();
+    let mut array_index: std::collections::BTreeMap<String, usize> = std::collections::BTreeMap::new();
     let mut current_index: Option<usize> = None;
     let mut table_line = None;
     for (n, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
         if let Some(h) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
             let h = h.trim().to_string();
-            let i = array_index
-                .entry(h.clone())
-                .and_modify(|i| *i += 1)
-                .or_insert(0);
+            let i = array_index.entry(h.clone()).and_modify(|i| *i += 1).or_insert(0);
             current_index = Some(*i);
             header = h.split('.').map(|s| s.trim().to_string()).collect();
         } else if let Some(h) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
@@ -143,14 +123,11 @@ pub fn locate(text: &str, field: &str) -> Option<usize> {
             if parts.len() < hl {
                 continue;
             }
-            let header_matches =
-                parts
-                    .iter()
-                    .zip(&header)
-                    .enumerate()
-                    .all(|(i, ((name, idx), h))| {
-                        name == h && (i + 1 != hl || idx.is_none() || *idx == current_index)
-                    });
+            let header_matches = parts
+                .iter()
+                .zip(&header)
+                .enumerate()
+                .all(|(i, ((name, idx), h))| name == h && (i + 1 != hl || idx.is_none() || *idx == current_index));
             if !header_matches {
                 continue;
             }
@@ -163,9 +140,7 @@ pub fn locate(text: &str, field: &str) -> Option<usize> {
                     return Some(n + 1);
                 }
                 // Inline table: key = { sub = 1 } -- the line holds the sub-field.
-                if raw.contains(&format!("{} ", parts[hl + 1].0))
-                    || raw.contains(&format!("{}=", parts[hl + 1].0))
-                {
+                if raw.contains(&format!("{} ", parts[hl + 1].0)) || raw.contains(&format!("{}=", parts[hl + 1].0)) {
                     return Some(n + 1);
                 }
                 table_line.get_or_insert(n + 1);
@@ -179,8 +154,7 @@ pub fn locate(text: &str, field: &str) -> Option<usize> {
 mod tests {
     use super::*;
 
-    const DOC: &str =
-        "name = \"x\"\n[a]\nb = 1\n[a.c]\nd = { e = 2, f = 3 }\n[[ev]]\nt = 1\n[[ev]]\nt = 2\n";
+    const DOC: &str = "name = \"x\"\n[a]\nb = 1\n[a.c]\nd = { e = 2, f = 3 }\n[[ev]]\nt = 1\n[[ev]]\nt = 2\n";
 
     #[test]
     fn locates_plain_nested_inline_and_array_fields() {

@@ -15,8 +15,8 @@ use crate::controller::{ControlInput, Controller, ControllerKind};
 use crate::event::{Axis, Channel, Event, EventQueue};
 use crate::params::{Params, SupplyKind};
 use crate::plant::{
-    AXIS_NAMES, AXIS_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State,
-    SupplyReading, TH, THETA, XP, XSV,
+    AXIS_NAMES, AXIS_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading, TH, THETA, XP,
+    XSV,
 };
 use crate::supply::SupplyState;
 use crate::telemetry::{RecordError, Recorder, Ring, Sample};
@@ -123,12 +123,7 @@ pub struct RunStats {
 
 impl Default for RunStats {
     fn default() -> Self {
-        Self {
-            peak_rate_dps: 0.0,
-            peak_dp_psi: 0.0,
-            min_supply_psi: f64::INFINITY,
-            steps: 0,
-        }
+        Self { peak_rate_dps: 0.0, peak_dp_psi: 0.0, min_supply_psi: f64::INFINITY, steps: 0 }
     }
 }
 
@@ -141,9 +136,7 @@ pub struct Commands {
 
 impl Default for Commands {
     fn default() -> Self {
-        Self {
-            waveforms: [Waveform::hold(0.0); 6],
-        }
+        Self { waveforms: [Waveform::hold(0.0); 6] }
     }
 }
 
@@ -210,16 +203,8 @@ impl Engine {
     /// A new engine at rest (or at the configured initial angles).
     #[must_use]
     pub fn new(config: EngineConfig) -> Self {
-        let EngineConfig {
-            params,
-            controller,
-            supply,
-            dt,
-            log_interval,
-            ring_capacity,
-            initial_angles,
-            tilt_only,
-        } = config;
+        let EngineConfig { params, controller, supply, dt, log_interval, ring_capacity, initial_angles, tilt_only } =
+            config;
         let mut plant = Plant::new(&params);
         if tilt_only {
             plant.active_axes = 1;
@@ -234,14 +219,8 @@ impl Engine {
             rotation: AxisRotation::new(params.axes.rotation),
             controller: controller.build(&params),
             initial_controller: controller,
-            input: PlantInput {
-                currents: [0.0; 2],
-                torque_motors: [ntm; 2],
-                motor_time0: params.torques.motor_time,
-            },
-            faults: Faults {
-                torque_motors: [params.servovalve.torque_motors; 2],
-            },
+            input: PlantInput { currents: [0.0; 2], torque_motors: [ntm; 2], motor_time0: params.torques.motor_time },
+            faults: Faults { torque_motors: [params.servovalve.torque_motors; 2] },
             plant,
             dt,
             log_every,
@@ -258,10 +237,7 @@ impl Engine {
             record_error: None,
             stats: RunStats::default(),
             halt: None,
-            last_reading: SupplyReading {
-                pressure: ps,
-                flow: [0.0; 2],
-            },
+            last_reading: SupplyReading { pressure: ps, flow: [0.0; 2] },
             last_command: [0.0; 2],
             scratch: [[0.0; STATES]; 5],
             torque_cache: None,
@@ -423,22 +399,14 @@ impl Engine {
     pub fn start_recording(&mut self, path: &std::path::Path) -> Result<(), RecordError> {
         self.recorder = Some(Recorder::create(path)?);
         self.record_error = None;
-        self.log
-            .push((self.time(), format!("recording to {}", path.display())));
+        self.log.push((self.time(), format!("recording to {}", path.display())));
         Ok(())
     }
 
     /// Stop recording; returns the file and rows written.
     pub fn stop_recording(&mut self) -> Option<(std::path::PathBuf, u64)> {
         let r = self.recorder.take()?;
-        self.log.push((
-            self.time(),
-            format!(
-                "recording stopped: {} rows in {}",
-                r.rows(),
-                r.path().display()
-            ),
-        ));
+        self.log.push((self.time(), format!("recording stopped: {} rows in {}", r.rows(), r.path().display())));
         Some((r.path().to_path_buf(), r.rows()))
     }
 
@@ -463,9 +431,7 @@ impl Engine {
         self.supply = SupplyState::new(self.initial_supply);
         self.commands = Commands::default();
         let ntm = self.params.servovalve.torque_motors;
-        self.faults = Faults {
-            torque_motors: [ntm; 2],
-        };
+        self.faults = Faults { torque_motors: [ntm; 2] };
         self.input = PlantInput {
             currents: [0.0; 2],
             torque_motors: [f64::from(ntm); 2],
@@ -476,26 +442,16 @@ impl Engine {
         self.stats = RunStats::default();
         self.halt = None;
         self.torque_cache = None;
-        self.last_reading = SupplyReading {
-            pressure: self.plant.rest_supply(&self.supply),
-            flow: [0.0; 2],
-        };
-        self.log
-            .push((0.0, "reset to initial conditions".to_string()));
+        self.last_reading = SupplyReading { pressure: self.plant.rest_supply(&self.supply), flow: [0.0; 2] };
+        self.log.push((0.0, "reset to initial conditions".to_string()));
     }
 
     /// Commanded tilt/rock angles at `t`, deg: pitch/yaw rotated, plus the tilt/rock channels.
     #[must_use]
     pub fn angle_command(&self, t: f64) -> [f64; 2] {
-        let pv = [
-            self.commands.get(Channel::Pitch).value(t),
-            self.commands.get(Channel::Yaw).value(t),
-        ];
+        let pv = [self.commands.get(Channel::Pitch).value(t), self.commands.get(Channel::Yaw).value(t)];
         let [tilt, rock] = self.rotation.to_actuators(pv);
-        [
-            tilt + self.commands.get(Channel::Tilt).value(t),
-            rock + self.commands.get(Channel::Rock).value(t),
-        ]
+        [tilt + self.commands.get(Channel::Tilt).value(t), rock + self.commands.get(Channel::Rock).value(t)]
     }
 
     /// Advance one step.
@@ -522,19 +478,11 @@ impl Engine {
                 self.commands.get(Channel::RockCurrent).value(t),
             ],
             angle: [self.x[THETA] * DEG, self.x[AXIS_STATES + THETA] * DEG],
-            pressure: [
-                self.x[P1] - self.x[P2],
-                self.x[AXIS_STATES + P1] - self.x[AXIS_STATES + P2],
-            ],
+            pressure: [self.x[P1] - self.x[P2], self.x[AXIS_STATES + P1] - self.x[AXIS_STATES + P2]],
         };
         let limit = self.params.lcu.current_limit;
-        self.input.currents = self.controller.update(&input).map(|i| {
-            if i.is_nan() {
-                0.0
-            } else {
-                i.clamp(-limit, limit)
-            }
-        });
+        self.input.currents =
+            self.controller.update(&input).map(|i| if i.is_nan() { 0.0 } else { i.clamp(-limit, limit) });
         self.last_command = angle_command;
 
         // RK4.
@@ -549,24 +497,19 @@ impl Engine {
         let tq_half = self.plant.torques_at(t + 0.5 * h, self.input.motor_time0);
         let tq1 = self.plant.torques_at(t + h, self.input.motor_time0);
         self.torque_cache = Some((self.step + 1, tq1));
-        let reading = self
-            .plant
-            .derivatives(t, &x, &self.input, &self.supply, &tq0, k1);
+        let reading = self.plant.derivatives(t, &x, &self.input, &self.supply, &tq0, k1);
         for i in 0..STATES {
             xs[i] = x[i] + 0.5 * h * k1[i];
         }
-        self.plant
-            .derivatives(t + 0.5 * h, xs, &self.input, &self.supply, &tq_half, k2);
+        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, &tq_half, k2);
         for i in 0..STATES {
             xs[i] = x[i] + 0.5 * h * k2[i];
         }
-        self.plant
-            .derivatives(t + 0.5 * h, xs, &self.input, &self.supply, &tq_half, k3);
+        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, &tq_half, k3);
         for i in 0..STATES {
             xs[i] = x[i] + h * k3[i];
         }
-        self.plant
-            .derivatives(t + h, xs, &self.input, &self.supply, &tq1, k4);
+        self.plant.derivatives(t + h, xs, &self.input, &self.supply, &tq1, k4);
         for i in 0..STATES {
             xs[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
@@ -604,18 +547,10 @@ impl Engine {
         while self.step < n_end {
             self.step()?;
         }
-        if self.step % self.log_every == 0 && self.ring.latest().is_none_or(|s| s.t_s < self.time())
-        {
+        if self.step % self.log_every == 0 && self.ring.latest().is_none_or(|s| s.t_s < self.time()) {
             let mut k = [0.0; STATES];
             let tq = self.plant.torques_at(self.time(), self.input.motor_time0);
-            self.last_reading = self.plant.derivatives(
-                self.time(),
-                &self.x,
-                &self.input,
-                &self.supply,
-                &tq,
-                &mut k,
-            );
+            self.last_reading = self.plant.derivatives(self.time(), &self.x, &self.input, &self.supply, &tq, &mut k);
             self.last_command = self.angle_command(self.time());
             self.log_sample(self.time());
         }
@@ -639,9 +574,7 @@ impl Engine {
         let x = &self.x;
         let r = &self.last_reading;
         let (a, b) = (0, AXIS_STATES);
-        let [pitch, yaw] = self
-            .rotation
-            .to_vehicle([x[a + THETA] * DEG, x[b + THETA] * DEG]);
+        let [pitch, yaw] = self.rotation.to_vehicle([x[a + THETA] * DEG, x[b + THETA] * DEG]);
         let [pitch_cmd, yaw_cmd] = self.rotation.to_vehicle(self.last_command);
         Sample {
             t_s: t,

@@ -29,14 +29,8 @@ pub enum Channel {
 
 impl Channel {
     /// Every channel.
-    pub const ALL: [Channel; 6] = [
-        Channel::Pitch,
-        Channel::Yaw,
-        Channel::Tilt,
-        Channel::Rock,
-        Channel::TiltCurrent,
-        Channel::RockCurrent,
-    ];
+    pub const ALL: [Channel; 6] =
+        [Channel::Pitch, Channel::Yaw, Channel::Tilt, Channel::Rock, Channel::TiltCurrent, Channel::RockCurrent];
 
     /// Name as written in scenario files.
     #[must_use]
@@ -138,24 +132,14 @@ pub enum Event {
 impl fmt::Display for Event {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Event::Command { channel, waveform } => write!(
-                f,
-                "{} command: {waveform} {}",
-                channel.name(),
-                channel.unit()
-            ),
-            Event::TorqueMotors { axis, working } => write!(
-                f,
-                "{} servovalve: {working} of 3 torque motors working",
-                axis.name()
-            ),
+            Event::Command { channel, waveform } => {
+                write!(f, "{} command: {waveform} {}", channel.name(), channel.unit())
+            }
+            Event::TorqueMotors { axis, working } => {
+                write!(f, "{} servovalve: {working} of 3 torque motors working", axis.name())
+            }
             Event::Pump { pump, failed } => {
-                write!(
-                    f,
-                    "pump {}: {}",
-                    ["A", "B"][pump.index()],
-                    if *failed { "FAILED" } else { "restored" }
-                )
+                write!(f, "pump {}: {}", ["A", "B"][pump.index()], if *failed { "FAILED" } else { "restored" })
             }
             Event::Controller(k) => write!(f, "controller: {}", k.name()),
             Event::Supply(k) => write!(f, "supply: {}", k.name()),
@@ -176,9 +160,7 @@ impl EventQueue {
     pub fn push(&mut self, t: f64, event: Event) {
         let seq = self.next_seq;
         self.next_seq += 1;
-        let at = self
-            .items
-            .partition_point(|(ti, si, _)| (*ti, *si) <= (t, seq));
+        let at = self.items.partition_point(|(ti, si, _)| (*ti, *si) <= (t, seq));
         self.items.insert(at, (t, seq, event));
     }
 

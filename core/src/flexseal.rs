@@ -66,11 +66,8 @@ impl Flexseal {
                 let w = rate * DEG; // deg/s
                 // The regime is chosen by the present deflection: the plant cannot see the
                 // command the thesis' rule refers to (docs/assumptions.md).
-                let damping = if theta.abs() > self.switch {
-                    self.bv3
-                } else {
-                    self.bv1 * w.abs() / (w * w + self.bv2)
-                };
+                let damping =
+                    if theta.abs() > self.switch { self.bv3 } else { self.bv1 * w.abs() / (w * w + self.bv2) };
                 let coulomb = self.tcf * (w / self.tcf_band_dps).clamp(-1.0, 1.0);
                 damping * w + coulomb + self.ks * theta
             }
@@ -105,11 +102,7 @@ mod tests {
         assert_relative_eq!(f.dahl_rate(0.0, 1.0 / DEG), 198_000.0, max_relative = 1e-12);
         // At Th = Tc forward motion adds nothing; reversing motion releases at 4·sigma.
         assert_eq!(f.dahl_rate(f.tc, 1.0 / DEG), 0.0);
-        assert_relative_eq!(
-            f.dahl_rate(f.tc, -1.0 / DEG),
-            -4.0 * 198_000.0,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(f.dahl_rate(f.tc, -1.0 / DEG), -4.0 * 198_000.0, max_relative = 1e-12);
     }
 
     #[test]
@@ -133,11 +126,7 @@ mod tests {
         f.model = FlexsealModel::VariableDamping;
         let rate = 2.0 / DEG;
         let small = f.torque(1.0 / DEG, rate, 0.0) - f.ks / DEG - f.tcf;
-        assert_relative_eq!(
-            small,
-            28_000.0 * 2.0 * 2.0 / (4.0 + 1.2),
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(small, 28_000.0 * 2.0 * 2.0 / (4.0 + 1.2), max_relative = 1e-12);
         let large = f.torque(1.5 / DEG, rate, 0.0) - 1.5 * f.ks / DEG - f.tcf;
         assert_relative_eq!(large, 12_000.0 * 2.0, max_relative = 1e-12);
     }

@@ -56,12 +56,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    const G: Geometry = Geometry {
-        arx: 51.38,
-        ary: 46.11,
-        atx: 0.7,
-        aty: 54.5,
-    };
+    const G: Geometry = Geometry { arx: 51.38, ary: 46.11, atx: 0.7, aty: 54.5 };
 
     #[test]
     fn zero_angle_arm_is_53_883_in() {

@@ -28,11 +28,7 @@ pub fn ssqrt(u: f64, delta: f64) -> f64 {
 #[must_use]
 pub fn ssqrt_slope(u: f64, delta: f64) -> f64 {
     let a = u.abs();
-    if a >= delta {
-        0.5 / a.sqrt()
-    } else {
-        (1.25 - 0.75 * (a / delta).powi(2)) / delta.sqrt()
-    }
+    if a >= delta { 0.5 / a.sqrt() } else { (1.25 - 0.75 * (a / delta).powi(2)) / delta.sqrt() }
 }
 
 /// The valve's orifice constants, precomputed from App. A.2.
@@ -52,11 +48,7 @@ impl Orifice {
     pub fn new(co: f64, ws: f64, rf: f64, fq: f64, xsl: f64, band_psi: f64) -> Self {
         let k0 = co * ws;
         let rv = (1.0 / (fq * fq) - 1.0) / (k0 * xsl).powi(2); // Eq 2.26
-        Self {
-            k0,
-            rcw: 2.0 * (rf + rv) * k0 * k0,
-            delta: 2.0 * band_psi,
-        }
+        Self { k0, rcw: 2.0 * (rf + rv) * k0 * k0, delta: 2.0 * band_psi }
     }
 
     /// Flow coefficient `k(x) = CO·WS/sqrt(1 + RCW·x²)`, in²/s/sqrt(psi).

@@ -54,20 +54,19 @@ pub struct Pacer {
     pub max_lag: f64,
     overruns: u64,
     worst_lag: f64,
+    stop_at: Option<f64>,
 }
 
 impl Pacer {
     /// A pacer at `rate`, running.
     #[must_use]
     pub fn new(rate: Rate) -> Self {
-        Self {
-            rate,
-            paused: false,
-            anchor: None,
-            max_lag: 0.1,
-            overruns: 0,
-            worst_lag: 0.0,
-        }
+        Self { rate, paused: false, anchor: None, max_lag: 0.1, overruns: 0, worst_lag: 0.0, stop_at: None }
+    }
+
+    /// Never step past simulated time `t` (a run's end); `None` lifts the limit.
+    pub fn set_stop_time(&mut self, t: Option<f64>) {
+        self.stop_at = t;
     }
 
     /// Current rate.
@@ -115,12 +114,7 @@ impl Pacer {
     ///
     /// # Errors
     /// The engine halted.
-    pub fn advance(
-        &mut self,
-        engine: &mut Engine,
-        clock: &dyn WallClock,
-        budget: f64,
-    ) -> Result<PaceReport, Halt> {
+    pub fn advance(&mut self, engine: &mut Engine, clock: &dyn WallClock, budget: f64) -> Result<PaceReport, Halt> {
         let start = clock.now();
         if self.paused {
             return Ok(PaceReport::default());
@@ -128,19 +122,23 @@ impl Pacer {
         let (wall0, sim0) = *self.anchor.get_or_insert((start, engine.time()));
         let mut report = PaceReport::default();
         const CHUNK: u64 = 32;
+        let n_stop = self.stop_at.map_or(u64::MAX, |t| (t / engine.dt() - 1e-9).ceil().max(0.0) as u64);
         match self.rate {
-            Rate::Unlimited => loop {
-                for _ in 0..CHUNK {
-                    engine.step()?;
+            Rate::Unlimited => {
+                while engine.steps() < n_stop {
+                    let n = (n_stop - engine.steps()).min(CHUNK);
+                    for _ in 0..n {
+                        engine.step()?;
+                    }
+                    report.steps += n;
+                    if clock.now() - start >= budget {
+                        break;
+                    }
                 }
-                report.steps += CHUNK;
-                if clock.now() - start >= budget {
-                    break;
-                }
-            },
+            }
             Rate::Factor(r) => {
                 let target = sim0 + r * (start - wall0);
-                let n_target = (target / engine.dt()).floor() as u64;
+                let n_target = ((target / engine.dt()).floor() as u64).min(n_stop);
                 while engine.steps() < n_target {
                     let n = (n_target - engine.steps()).min(CHUNK);
                     for _ in 0..n {
@@ -151,7 +149,7 @@ impl Pacer {
                         break;
                     }
                 }
-                report.lag = (target - engine.time()).max(0.0);
+                report.lag = (target.min(self.stop_at.unwrap_or(f64::INFINITY)) - engine.time()).max(0.0);
                 self.worst_lag = self.worst_lag.max(report.lag);
                 if report.lag > self.max_lag {
                     report.overrun = true;

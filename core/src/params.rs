@@ -13,10 +13,7 @@ use crate::diag::{FieldError, FileError, from_toml};
 pub const EMBEDDED: [(&str, &str); 3] = [
     ("flight", include_str!("../../assets/params/flight.toml")),
     ("pqm1", include_str!("../../assets/params/pqm1.toml")),
-    (
-        "pqm1-prime",
-        include_str!("../../assets/params/pqm1-prime.toml"),
-    ),
+    ("pqm1-prime", include_str!("../../assets/params/pqm1-prime.toml")),
 ];
 
 /// A whole configuration of the TVC system.
@@ -135,8 +132,7 @@ impl Compliance {
     /// Combined compliance Ke, lbf/in: `ke` if given, else `1/(1/K1 + 1/K3 + 1/K4)`.
     #[must_use]
     pub fn ke(&self) -> f64 {
-        self.ke
-            .unwrap_or(1.0 / (1.0 / self.k1 + 1.0 / self.k3 + 1.0 / self.k4))
+        self.ke.unwrap_or(1.0 / (1.0 / self.k1 + 1.0 / self.k3 + 1.0 / self.k4))
     }
 }
 
@@ -353,10 +349,7 @@ impl Params {
                 file: name.into(),
                 line: None,
                 field: String::new(),
-                message: format!(
-                    "no embedded configuration `{name}` (known: {})",
-                    known.join(", ")
-                ),
+                message: format!("no embedded configuration `{name}` (known: {})", known.join(", ")),
             });
         };
         Self::from_toml_str(Path::new(&format!("<embedded {name}>")), text)
@@ -387,19 +380,12 @@ impl Params {
         let n = &self.nozzle;
         v.range("nozzle.inertia", n.inertia, 1.0, 1e8);
         v.range("nozzle.arm_length", n.arm_length, 1.0, 500.0);
-        for (f, x) in [
-            ("nozzle.aty", n.aty),
-            ("nozzle.ary", n.ary),
-            ("nozzle.arx", n.arx),
-        ] {
+        for (f, x) in [("nozzle.aty", n.aty), ("nozzle.ary", n.ary), ("nozzle.arx", n.arx)] {
             v.range(f, x, 0.01, 500.0);
         }
         v.range("nozzle.atx", n.atx, -500.0, 500.0);
         if n.aty <= n.ary {
-            v.fail(
-                "nozzle.aty",
-                "must exceed nozzle.ary (the actuator would have no length)",
-            );
+            v.fail("nozzle.aty", "must exceed nozzle.ary (the actuator would have no length)");
         }
         let f = &self.flexseal;
         v.range("flexseal.spring_rate", f.spring_rate, 0.0, 1e8);
@@ -410,18 +396,9 @@ impl Params {
         v.range("flexseal.bv3", f.bv3, 0.0, 1e8);
         v.range("flexseal.coulomb_torque", f.coulomb_torque, 0.0, 1e8);
         v.range("flexseal.damping_switch", f.damping_switch, 0.0, 30.0);
-        v.range(
-            "flexseal.coulomb_rate_band",
-            f.coulomb_rate_band,
-            1e-6,
-            10.0,
-        );
+        v.range("flexseal.coulomb_rate_band", f.coulomb_rate_band, 1e-6, 10.0);
         let c = &self.compliance;
-        for (name, k) in [
-            ("compliance.k1", c.k1),
-            ("compliance.k3", c.k3),
-            ("compliance.k4", c.k4),
-        ] {
+        for (name, k) in [("compliance.k1", c.k1), ("compliance.k3", c.k3), ("compliance.k4", c.k4)] {
             v.range(name, k, 1.0, 1e10);
         }
         if let Some(ke) = c.ke {
@@ -434,84 +411,43 @@ impl Params {
         v.profile("torques.heat_shield_rate", &t.heat_shield_rate);
         v.range("torques.separation_peak", t.separation_peak, 0.0, 1e8);
         v.range("torques.separation_start", t.separation_start, 0.0, 100.0);
-        v.range(
-            "torques.separation_duration",
-            t.separation_duration,
-            1e-4,
-            100.0,
-        );
+        v.range("torques.separation_duration", t.separation_duration, 1e-4, 100.0);
         let p = &self.piston;
         v.range("piston.area", p.area, 0.01, 1000.0);
         v.range("piston.mass", p.mass, 1e-4, 1000.0);
         v.range("piston.viscous_damping", p.viscous_damping, 0.0, 1e6);
         v.range("piston.coulomb_friction", p.coulomb_friction, 0.0, 1e5);
-        v.range(
-            "piston.coulomb_velocity_band",
-            p.coulomb_velocity_band,
-            1e-6,
-            10.0,
-        );
+        v.range("piston.coulomb_velocity_band", p.coulomb_velocity_band, 1e-6, 10.0);
         v.range("piston.total_stroke", p.total_stroke, 0.01, 100.0);
-        v.range(
-            "piston.line_volume_factor",
-            p.line_volume_factor,
-            1.0001,
-            10.0,
-        );
+        v.range("piston.line_volume_factor", p.line_volume_factor, 1.0001, 10.0);
         let fl = &self.fluid;
         v.range("fluid.bulk_modulus", fl.bulk_modulus, 1000.0, 1e7);
         v.range("fluid.air_entrainment", fl.air_entrainment, 0.01, 1.0);
         v.range("fluid.external_leakage", fl.external_leakage, 0.0, 1.0);
         v.range("fluid.internal_leakage", fl.internal_leakage, 0.0, 1.0);
-        v.range(
-            "fluid.orifice_coefficient",
-            fl.orifice_coefficient,
-            0.01,
-            1e4,
-        );
+        v.range("fluid.orifice_coefficient", fl.orifice_coefficient, 0.01, 1e4);
         v.range("fluid.area_gradient", fl.area_gradient, 0.001, 100.0);
         v.range("fluid.line_loss", fl.line_loss, 0.0, 1.0);
         v.range("fluid.valve_loss_ratio", fl.valve_loss_ratio, 0.01, 1.0);
-        v.range(
-            "fluid.reservoir_pressure",
-            fl.reservoir_pressure,
-            0.0,
-            1000.0,
-        );
+        v.range("fluid.reservoir_pressure", fl.reservoir_pressure, 0.0, 1000.0);
         v.range("fluid.orifice_band", fl.orifice_band, 1e-3, 500.0);
         let s = &self.servovalve;
         v.range("servovalve.time_constant", s.time_constant, 1e-5, 1.0);
         v.range("servovalve.drive_area", s.drive_area, 1e-3, 10.0);
         v.range("servovalve.feedback_gain", s.feedback_gain, 0.0, 1e5);
-        v.range(
-            "servovalve.first_stage_gain",
-            s.first_stage_gain,
-            1e-6,
-            10.0,
-        );
+        v.range("servovalve.first_stage_gain", s.first_stage_gain, 1e-6, 10.0);
         if s.torque_motors > 3 {
             v.fail(
                 "servovalve.torque_motors",
-                format!(
-                    "{} torque motors: the servovalve has at most 3",
-                    s.torque_motors
-                ),
+                format!("{} torque motors: the servovalve has at most 3", s.torque_motors),
             );
         }
         v.range("servovalve.flow_limit", s.flow_limit, 1e-4, 100.0);
         v.range("servovalve.flow_threshold", s.flow_threshold, 0.0, 100.0);
         if s.flow_threshold >= s.flow_limit {
-            v.fail(
-                "servovalve.flow_threshold",
-                "must be below servovalve.flow_limit",
-            );
+            v.fail("servovalve.flow_threshold", "must be below servovalve.flow_limit");
         }
-        v.range(
-            "servovalve.pressure_coefficient",
-            s.pressure_coefficient,
-            0.0,
-            1e4,
-        );
+        v.range("servovalve.pressure_coefficient", s.pressure_coefficient, 0.0, 1e4);
         v.range("servovalve.spool_limit", s.spool_limit, 1e-4, 1.0);
         let su = &self.supply;
         v.range("supply.pilot_flow", su.pilot_flow, 0.0, 1000.0);
@@ -521,20 +457,10 @@ impl Params {
             v.range(&format!("{name}.flow"), u.flow, 0.1, 1e5);
             v.range(&format!("{name}.droop"), u.droop, -1e6, -1e-6);
         }
-        v.range(
-            "supply.accumulator.pressure",
-            su.accumulator.pressure,
-            100.0,
-            20000.0,
-        );
+        v.range("supply.accumulator.pressure", su.accumulator.pressure, 100.0, 20000.0);
         v.range("axes.rotation", self.axes.rotation, -180.0, 180.0);
         v.range("lcu.current_limit", self.lcu.current_limit, 0.1, 1000.0);
-        v.range(
-            "lcu.proportional_gain",
-            self.lcu.proportional_gain,
-            0.0,
-            1e4,
-        );
+        v.range("lcu.proportional_gain", self.lcu.proportional_gain, 0.0, 1e4);
         v.finish()
     }
 }
@@ -568,11 +494,7 @@ impl Validator {
             if w[1][0] <= w[0][0] {
                 self.fail(
                     field,
-                    format!(
-                        "times must increase: point {} ({} s) is not after point {i}",
-                        i + 1,
-                        w[1][0]
-                    ),
+                    format!("times must increase: point {} ({} s) is not after point {i}", i + 1, w[1][0]),
                 );
             }
         }

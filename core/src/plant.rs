@@ -132,12 +132,7 @@ impl Plant {
     #[must_use]
     pub fn new(p: &Params) -> Self {
         let n = &p.nozzle;
-        let geometry = Geometry {
-            arx: n.arx,
-            ary: n.ary,
-            atx: n.atx,
-            aty: n.aty,
-        };
+        let geometry = Geometry { arx: n.arx, ary: n.ary, atx: n.atx, aty: n.aty };
         let f = &p.flexseal;
         let pi = &p.piston;
         let fl = &p.fluid;
@@ -237,11 +232,7 @@ impl Plant {
     #[inline]
     #[must_use]
     pub fn torques_at(&self, t: f64, motor_time0: f64) -> TorqueSet {
-        if self.torques.active() {
-            self.torques.at(motor_time0 + t)
-        } else {
-            TorqueSet::default()
-        }
+        if self.torques.active() { self.torques.at(motor_time0 + t) } else { TorqueSet::default() }
     }
 
     /// Evaluate `dx = f(t, x, u)` and return what the supply does at this state.
@@ -267,35 +258,14 @@ impl Plant {
             d.opening = self.orifice.k(xs) * xs.abs();
             d.downstream = if xs >= 0.0 { s[P1] } else { s[P2] };
         }
-        let ps = supply::pressures(
-            supply_state,
-            &self.supply,
-            &demands,
-            t,
-            pr,
-            self.orifice.delta,
-        );
-        let mut reading = SupplyReading {
-            pressure: ps,
-            flow: [0.0; 2],
-        };
+        let ps = supply::pressures(supply_state, &self.supply, &demands, t, pr, self.orifice.delta);
+        let mut reading = SupplyReading { pressure: ps, flow: [0.0; 2] };
         for i in 0..self.active_axes {
             let b = i * AXIS_STATES;
-            let s: &[f64; AXIS_STATES] = x[b..b + AXIS_STATES]
-                .try_into()
-                .unwrap_or(&[0.0; AXIS_STATES]);
+            let s: &[f64; AXIS_STATES] = x[b..b + AXIS_STATES].try_into().unwrap_or(&[0.0; AXIS_STATES]);
             let d: &mut [f64] = &mut dx[b..b + AXIS_STATES];
             let kx = demands[i].opening.copysign(s[XSV]);
-            reading.flow[i] = self.axis(
-                i,
-                s,
-                kx,
-                u.currents[i],
-                u.torque_motors[i],
-                ps[i],
-                torques,
-                d,
-            );
+            reading.flow[i] = self.axis(i, s, kx, u.currents[i], u.torque_motors[i], ps[i], torques, d);
         }
         for v in dx.iter_mut().skip(self.active_axes * AXIS_STATES) {
             *v = 0.0;
@@ -329,9 +299,7 @@ impl Plant {
         let force = self.actuator.force(p1, p2, spring, v);
         (d[XP], d[XPDOT]) = self.actuator.motion(xp, v, force);
         // Orifices (Eq 2.28) and chambers (Eqs 2.16-2.17).
-        let (q1, q2) = self
-            .orifice
-            .chamber_flows_kx(kx, ps, self.actuator.pr, p1, p2);
+        let (q1, q2) = self.orifice.chamber_flows_kx(kx, ps, self.actuator.pr, p1, p2);
         (d[P1], d[P2]) = self.actuator.pressure_rates(xp, v, p1, p2, q1, q2);
         // Servovalve (Eqs 2.35-2.37).
         (d[QA], d[XSV]) = self.servovalve.derivatives(qa, xs, ic, ntm);
@@ -380,7 +348,6 @@ impl Plant {
     pub fn nozzle_frequency_eq_3_30(&self) -> f64 {
         let l = self.arm(0.0);
         let k2 = self.actuator.oil_stiffness();
-        ((l * l / (1.0 / k2 + 1.0 / self.ke) + self.flexseal.ks) / self.inertia).sqrt()
-            / std::f64::consts::TAU
+        ((l * l / (1.0 / k2 + 1.0 / self.ke) + self.flexseal.ks) / self.inertia).sqrt() / std::f64::consts::TAU
     }
 }

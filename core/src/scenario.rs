@@ -156,8 +156,7 @@ impl Scenario {
             if e.file.as_os_str() == raw.params.as_str() || e.line.is_some() {
                 e
             } else {
-                FieldError::new("params", format!("{}: {}", e.file.display(), e.message))
-                    .in_file(file, text)
+                FieldError::new("params", format!("{}: {}", e.file.display(), e.message)).in_file(file, text)
             }
         })?;
         Self::validate(raw, params).map_err(|e| e.in_file(file, text))
@@ -166,22 +165,14 @@ impl Scenario {
     fn validate(raw: RawScenario, params: Params) -> Result<Self, FieldError> {
         let positive = |field: &str, x: f64, lo: f64, hi: f64| {
             if !x.is_finite() || x < lo || x > hi {
-                Err(FieldError::new(
-                    field,
-                    format!("{x} is outside [{lo}, {hi}]"),
-                ))
+                Err(FieldError::new(field, format!("{x} is outside [{lo}, {hi}]")))
             } else {
                 Ok(x)
             }
         };
         let duration = positive("duration", raw.duration, 1e-6, 86_400.0)?;
         let dt = positive("dt", raw.dt.unwrap_or(DEFAULT_DT), 1e-7, 1e-2)?;
-        let log_interval = positive(
-            "log_interval",
-            raw.log_interval.unwrap_or(DEFAULT_LOG_INTERVAL),
-            dt,
-            10.0,
-        )?;
+        let log_interval = positive("log_interval", raw.log_interval.unwrap_or(DEFAULT_LOG_INTERVAL), dt, 10.0)?;
         let gimbal = gimbal_limit(&params);
         positive("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
         positive("initial.rock", raw.initial.rock.abs(), 0.0, gimbal)?;
@@ -189,35 +180,24 @@ impl Scenario {
         for (i, e) in raw.events.into_iter().enumerate() {
             let f = |name: &str| format!("events[{i}].{name}");
             let need = |name: &str, v: Option<f64>| {
-                v.ok_or_else(|| {
-                    FieldError::new(f(name), format!("required for action {:?}", e.action))
-                })
+                v.ok_or_else(|| FieldError::new(f(name), format!("required for action {:?}", e.action)))
             };
             let t = positive(&f("t"), e.t, 0.0, 86_400.0)?;
             let event = match e.action {
                 Action::Command => {
-                    let name = e
-                        .channel
-                        .as_deref()
-                        .ok_or_else(|| FieldError::new(f("channel"), "required for a command"))?;
+                    let name =
+                        e.channel.as_deref().ok_or_else(|| FieldError::new(f("channel"), "required for a command"))?;
                     let channel = Channel::from_name(name).ok_or_else(|| {
-                        FieldError::new(f("channel"), format!("unknown channel `{name}` (pitch, yaw, tilt, rock, tilt_current, rock_current)"))
+                        FieldError::new(
+                            f("channel"),
+                            format!("unknown channel `{name}` (pitch, yaw, tilt, rock, tilt_current, rock_current)"),
+                        )
                     })?;
-                    let shape = e
-                        .shape
-                        .ok_or_else(|| FieldError::new(f("shape"), "required for a command"))?;
-                    let amplitude = if shape == Shape::Hold {
-                        e.amplitude.unwrap_or(0.0)
-                    } else {
-                        need("amplitude", e.amplitude)?
-                    };
+                    let shape = e.shape.ok_or_else(|| FieldError::new(f("shape"), "required for a command"))?;
+                    let amplitude =
+                        if shape == Shape::Hold { e.amplitude.unwrap_or(0.0) } else { need("amplitude", e.amplitude)? };
                     let frequency = if matches!(shape, Shape::Sine | Shape::Square) {
-                        positive(
-                            &f("frequency"),
-                            need("frequency", e.frequency)?,
-                            1e-3,
-                            MAX_COMMAND_FREQUENCY,
-                        )?
+                        positive(&f("frequency"), need("frequency", e.frequency)?, 1e-3, MAX_COMMAND_FREQUENCY)?
                     } else {
                         0.0
                     };
@@ -240,11 +220,7 @@ impl Scenario {
                         (gimbal, "gimbal limit")
                     };
                     if w.peak() > limit {
-                        let field = if w.offset.abs() > limit {
-                            "offset"
-                        } else {
-                            "amplitude"
-                        };
+                        let field = if w.offset.abs() > limit { "offset" } else { "amplitude" };
                         return Err(FieldError::new(
                             f(field),
                             format!(
@@ -254,16 +230,13 @@ impl Scenario {
                             ),
                         ));
                     }
-                    Event::Command {
-                        channel,
-                        waveform: w,
-                    }
+                    Event::Command { channel, waveform: w }
                 }
                 Action::TorqueMotors => {
                     let axis = parse_axis(e.axis.as_deref(), &f("axis"))?;
-                    let working = e.working.ok_or_else(|| {
-                        FieldError::new(f("working"), "required: 0 to 3 working torque motors")
-                    })?;
+                    let working = e
+                        .working
+                        .ok_or_else(|| FieldError::new(f("working"), "required: 0 to 3 working torque motors"))?;
                     if working > 3 {
                         return Err(FieldError::new(
                             f("working"),
@@ -274,21 +247,15 @@ impl Scenario {
                 }
                 Action::Pump => Event::Pump {
                     pump: parse_axis(e.pump.as_deref(), &f("pump"))?,
-                    failed: e.failed.ok_or_else(|| {
-                        FieldError::new(f("failed"), "required: true to fail, false to restore")
-                    })?,
+                    failed: e
+                        .failed
+                        .ok_or_else(|| FieldError::new(f("failed"), "required: true to fail, false to restore"))?,
                 },
-                Action::Controller => Event::Controller(
-                    e.controller
-                        .ok_or_else(|| FieldError::new(f("controller"), "required"))?,
-                ),
-                Action::Supply => Event::Supply(
-                    e.supply
-                        .ok_or_else(|| FieldError::new(f("supply"), "required"))?,
-                ),
-                Action::MotorTime => {
-                    Event::MotorTime(positive(&f("value"), need("value", e.value)?, 0.0, 1000.0)?)
+                Action::Controller => {
+                    Event::Controller(e.controller.ok_or_else(|| FieldError::new(f("controller"), "required"))?)
                 }
+                Action::Supply => Event::Supply(e.supply.ok_or_else(|| FieldError::new(f("supply"), "required"))?),
+                Action::MotorTime => Event::MotorTime(positive(&f("value"), need("value", e.value)?, 0.0, 1000.0)?),
             };
             events.push((t, event));
         }
@@ -330,6 +297,5 @@ impl Scenario {
 
 fn parse_axis(name: Option<&str>, field: &str) -> Result<Axis, FieldError> {
     let name = name.ok_or_else(|| FieldError::new(field, "required: tilt (A) or rock (B)"))?;
-    Axis::from_name(name)
-        .ok_or_else(|| FieldError::new(field, format!("unknown `{name}`: tilt (A) or rock (B)")))
+    Axis::from_name(name).ok_or_else(|| FieldError::new(field, format!("unknown `{name}`: tilt (A) or rock (B)")))
 }

@@ -34,28 +34,8 @@ impl Servovalve {
     /// From App. A.3 values: tau s, A1 in², Kv1 mA/in, Kq cis/mA, Qs1, Qs2 cis, Qx0 cis/in, XSL in.
     #[must_use]
     #[allow(clippy::too_many_arguments)] // the appendix' list, in its order
-    pub fn new(
-        tau: f64,
-        a1: f64,
-        kv1: f64,
-        kq: f64,
-        qs1: f64,
-        qs2: f64,
-        qx0: f64,
-        xsl: f64,
-    ) -> Self {
-        Self {
-            tau,
-            a1,
-            kv1,
-            kq,
-            qs1,
-            qs2,
-            qx0,
-            xsl,
-            inv_tau: 1.0 / tau,
-            inv_a1: 1.0 / a1,
-        }
+    pub fn new(tau: f64, a1: f64, kv1: f64, kq: f64, qs1: f64, qs2: f64, qx0: f64, xsl: f64) -> Self {
+        Self { tau, a1, kv1, kq, qs1, qs2, qx0, xsl, inv_tau: 1.0 / tau, inv_a1: 1.0 / a1 }
     }
 
     /// Time derivatives `(dQa/dt, dx/dt)` for current `ic` (mA) and `ntm` working torque
@@ -86,11 +66,7 @@ impl Servovalve {
         let trace = 1.0 / self.tau + self.qx0 / self.a1;
         let det = (self.qx0 + ntm * self.kq * self.kv1) / (self.tau * self.a1);
         let wn = det.sqrt();
-        (
-            wn,
-            trace / (2.0 * wn),
-            ntm * self.kq / (self.qx0 + ntm * self.kq * self.kv1),
-        )
+        (wn, trace / (2.0 * wn), ntm * self.kq / (self.qx0 + ntm * self.kq * self.kv1))
     }
 }
 

@@ -52,11 +52,7 @@ impl Demand {
 #[must_use]
 pub fn solve_pressure(unit: UnitLine, demands: &[Demand], pilot: f64, pr: f64, delta: f64) -> f64 {
     // Below the knee (the usual case) the pressure holds: one flow evaluation per demand.
-    let total = demands
-        .iter()
-        .map(|d| d.flow(unit.pressure, delta))
-        .sum::<f64>()
-        + pilot;
+    let total = demands.iter().map(|d| d.flow(unit.pressure, delta)).sum::<f64>() + pilot;
     if !unit.flow.is_finite() || total <= unit.flow {
         return unit.pressure;
     }
@@ -85,16 +81,9 @@ fn solve_drooped(unit: UnitLine, demands: &[Demand], pilot: f64, pr: f64, delta:
         }
         let slope = 1.0
             - unit.droop
-                * demands
-                    .iter()
-                    .map(|d| 2.0 * d.opening * ssqrt_slope(2.0 * (p - d.downstream), delta))
-                    .sum::<f64>();
+                * demands.iter().map(|d| 2.0 * d.opening * ssqrt_slope(2.0 * (p - d.downstream), delta)).sum::<f64>();
         let next = p - fp / slope;
-        p = if next > lo && next < hi {
-            next
-        } else {
-            0.5 * (lo + hi)
-        };
+        p = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
         if hi - lo < 1e-9 {
             break;
         }
@@ -128,11 +117,7 @@ impl SupplyState {
     /// A healthy supply of `kind`.
     #[must_use]
     pub fn new(kind: SupplyKind) -> Self {
-        Self {
-            kind,
-            pump_failed: [false; 2],
-            decay_from: None,
-        }
+        Self { kind, pump_failed: [false; 2], decay_from: None }
     }
 
     /// The pressure selector valve's routing: which source feeds tilt and rock.
@@ -159,18 +144,10 @@ impl SupplyState {
             SupplyKind::Hpu => p.hpu,
             SupplyKind::Ghu => p.ghu,
             SupplyKind::GhuAccumulator => {
-                return UnitLine {
-                    pressure: p.accumulator.pressure,
-                    flow: f64::INFINITY,
-                    droop: -1.0,
-                };
+                return UnitLine { pressure: p.accumulator.pressure, flow: f64::INFINITY, droop: -1.0 };
             }
         };
-        UnitLine {
-            pressure: u.pressure,
-            flow: u.flow,
-            droop: u.droop,
-        }
+        UnitLine { pressure: u.pressure, flow: u.flow, droop: u.droop }
     }
 
     /// Describe the selector valve for the operator, e.g. `tilt←A rock←A (pump B failed)`.
@@ -224,11 +201,7 @@ mod tests {
     use crate::params::Params;
     use approx::assert_relative_eq;
 
-    const GHU: UnitLine = UnitLine {
-        pressure: 3200.0,
-        flow: 135.0,
-        droop: -118.5,
-    };
+    const GHU: UnitLine = UnitLine { pressure: 3200.0, flow: 135.0, droop: -118.5 };
     const DELTA: f64 = 20.0;
 
     #[test]
@@ -236,10 +209,7 @@ mod tests {
         // Eqs 2.31-2.34: Q² + B·Q + C = 0 with a = Kp·CO·WS·x,
         // B = −2a²·SPQ, C = −2a²·(SPQ(Q₊ − QG) + PG − P_LO), Q = (−B + sqrt(B² − 4C))/2.
         for (a, plo) in [(6.41, 1600.0), (3.0, 900.0), (6.41, 200.0)] {
-            let d = Demand {
-                opening: a,
-                downstream: plo,
-            };
+            let d = Demand { opening: a, downstream: plo };
             let ps = solve_pressure(GHU, &[d], 0.0, 0.0, DELTA);
             let b = -2.0 * a * a * GHU.droop;
             let c = -2.0 * a * a * (GHU.droop * (0.0 - GHU.flow) + GHU.pressure - plo);
@@ -247,11 +217,7 @@ mod tests {
             let q_direct = d.flow(ps, DELTA);
             if q > GHU.flow {
                 assert_relative_eq!(q_direct, q, max_relative = 1e-9);
-                assert_relative_eq!(
-                    ps,
-                    GHU.pressure + GHU.droop * (q - GHU.flow),
-                    max_relative = 1e-9
-                );
+                assert_relative_eq!(ps, GHU.pressure + GHU.droop * (q - GHU.flow), max_relative = 1e-9);
             } else {
                 assert_eq!(ps, GHU.pressure);
             }
@@ -260,32 +226,19 @@ mod tests {
 
     #[test]
     fn below_the_knee_pressure_holds() {
-        let d = Demand {
-            opening: 1.0,
-            downstream: 1600.0,
-        };
+        let d = Demand { opening: 1.0, downstream: 1600.0 };
         assert_eq!(solve_pressure(GHU, &[d], 0.0, 0.0, DELTA), 3200.0);
     }
 
     #[test]
     fn shared_unit_droops_more_than_a_private_one() {
-        let hpu = UnitLine {
-            pressure: 3200.0,
-            flow: 396.0,
-            droop: -40.40,
-        };
+        let hpu = UnitLine { pressure: 3200.0, flow: 396.0, droop: -40.40 };
         // Full spool, no load: each actuator draws 363 cis at 3200 psi, under one HPU's 396.
-        let d = Demand {
-            opening: 6.41,
-            downstream: 1600.0,
-        };
+        let d = Demand { opening: 6.41, downstream: 1600.0 };
         let alone = solve_pressure(hpu, &[d], 0.0, 0.0, DELTA);
         let shared = solve_pressure(hpu, &[d, d], 0.0, 0.0, DELTA);
         assert_eq!(alone, 3200.0);
-        assert!(
-            shared < 2500.0,
-            "two full-open actuators on one HPU: {shared}"
-        );
+        assert!(shared < 2500.0, "two full-open actuators on one HPU: {shared}");
         let q = 2.0 * d.flow(shared, DELTA);
         assert_relative_eq!(shared, 3200.0 - 40.40 * (q - 396.0), max_relative = 1e-9);
     }
@@ -310,11 +263,7 @@ mod tests {
         s.pump_failed = [true, true];
         s.decay_from = Some((1.0, 3200.0));
         let d = [Demand::default(); 2];
-        assert_relative_eq!(
-            pressures(&s, &p.supply, &d, 1.1, 0.0, DELTA)[0],
-            2200.0,
-            max_relative = 1e-12
-        );
+        assert_relative_eq!(pressures(&s, &p.supply, &d, 1.1, 0.0, DELTA)[0], 2200.0, max_relative = 1e-12);
         assert_eq!(pressures(&s, &p.supply, &d, 2.0, 0.0, DELTA)[1], 0.0);
     }
 }

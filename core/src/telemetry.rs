@@ -90,11 +90,7 @@ impl Ring {
     /// An empty ring holding up to `capacity` samples.
     #[must_use]
     pub fn new(capacity: usize) -> Self {
-        Self {
-            samples: VecDeque::new(),
-            capacity: capacity.max(1),
-            total: 0,
-        }
+        Self { samples: VecDeque::new(), capacity: capacity.max(1), total: 0 }
     }
 
     /// Add a sample, dropping the oldest when full.
@@ -173,21 +169,12 @@ impl Recorder {
     /// # Errors
     /// The file cannot be created or written.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
-        let err = |source| RecordError {
-            path: path.to_path_buf(),
-            source,
-        };
+        let err = |source| RecordError { path: path.to_path_buf(), source };
         let file = File::create(path).map_err(|e| err(e.into()))?;
-        let mut writer = csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(file);
+        let mut writer = csv::WriterBuilder::new().has_headers(false).from_writer(file);
         writer.write_record(COLUMNS).map_err(err)?;
         writer.flush().map_err(|e| err(e.into()))?;
-        Ok(Self {
-            writer,
-            path: path.to_path_buf(),
-            rows: 0,
-        })
+        Ok(Self { writer, path: path.to_path_buf(), rows: 0 })
     }
 
     /// Append one row and flush it to the file.
@@ -195,15 +182,9 @@ impl Recorder {
     /// # Errors
     /// The write fails (disk full, file gone).
     pub fn write(&mut self, s: &Sample) -> Result<(), RecordError> {
-        let err = |source| RecordError {
-            path: self.path.clone(),
-            source,
-        };
+        let err = |source| RecordError { path: self.path.clone(), source };
         self.writer.serialize(s).map_err(err)?;
-        self.writer.flush().map_err(|e| RecordError {
-            path: self.path.clone(),
-            source: e.into(),
-        })?;
+        self.writer.flush().map_err(|e| RecordError { path: self.path.clone(), source: e.into() })?;
         self.rows += 1;
         Ok(())
     }
@@ -229,10 +210,7 @@ mod tests {
     fn ring_drops_oldest() {
         let mut r = Ring::new(3);
         for i in 0..5 {
-            r.push(Sample {
-                t_s: f64::from(i),
-                ..Sample::default()
-            });
+            r.push(Sample { t_s: f64::from(i), ..Sample::default() });
         }
         let ts: Vec<f64> = r.iter().map(|s| s.t_s).collect();
         assert_eq!(ts, [2.0, 3.0, 4.0]);

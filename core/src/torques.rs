@@ -57,10 +57,7 @@ impl TorqueProfiles {
     #[must_use]
     pub fn new(params: &Torques) -> Self {
         let psi = unit_interval(params.separation_seed) * std::f64::consts::TAU;
-        Self {
-            params: params.clone(),
-            direction: [psi.cos(), psi.sin()],
-        }
+        Self { params: params.clone(), direction: [psi.cos(), psi.sin()] }
     }
 
     /// The pulse direction (cos ψ, sin ψ) on tilt and rock.
@@ -82,14 +79,9 @@ impl TorqueProfiles {
             return TorqueSet::default();
         }
         let p = &self.params;
-        let rate_deg =
-            interpolate(&p.internal_aero_rate, tm) + interpolate(&p.heat_shield_rate, tm);
+        let rate_deg = interpolate(&p.internal_aero_rate, tm) + interpolate(&p.heat_shield_rate, tm);
         let s = (tm - p.separation_start) / p.separation_duration;
-        let tri = if (0.0..=1.0).contains(&s) {
-            p.separation_peak * (1.0 - (2.0 * s - 1.0).abs())
-        } else {
-            0.0
-        };
+        let tri = if (0.0..=1.0).contains(&s) { p.separation_peak * (1.0 - (2.0 * s - 1.0).abs()) } else { 0.0 };
         TorqueSet {
             rate_per_rad: rate_deg * DEG,
             bias: interpolate(&p.external_aero, tm),
@@ -123,10 +115,7 @@ mod tests {
         assert_relative_eq!(interpolate(&t.external_aero, 56.0), 2.3e6);
         assert_relative_eq!(interpolate(&t.external_aero, 126.0), 52_000.0);
         assert_relative_eq!(interpolate(&t.heat_shield_rate, 56.0), 119_600.0);
-        assert_relative_eq!(
-            interpolate(&t.external_aero, 28.0),
-            (52_000.0 + 2.3e6) / 2.0
-        );
+        assert_relative_eq!(interpolate(&t.external_aero, 28.0), (52_000.0 + 2.3e6) / 2.0);
     }
 
     #[test]
@@ -146,9 +135,6 @@ mod tests {
     #[test]
     fn test_stand_has_no_torques() {
         let p = Params::embedded("pqm1").expect("embedded pqm1");
-        assert_eq!(
-            TorqueProfiles::new(&p.torques).at(56.0),
-            TorqueSet::default()
-        );
+        assert_eq!(TorqueProfiles::new(&p.torques).at(56.0), TorqueSet::default());
     }
 }

@@ -24,13 +24,7 @@ pub enum Shape {
 
 impl Shape {
     /// Every shape, in operator order.
-    pub const ALL: [Shape; 5] = [
-        Shape::Hold,
-        Shape::Step,
-        Shape::Sine,
-        Shape::Square,
-        Shape::Pulse,
-    ];
+    pub const ALL: [Shape; 5] = [Shape::Hold, Shape::Step, Shape::Sine, Shape::Square, Shape::Pulse];
 
     /// Name as written in scenario files.
     #[must_use]
@@ -66,61 +60,31 @@ impl Waveform {
     /// A constant value.
     #[must_use]
     pub fn hold(value: f64) -> Self {
-        Self {
-            shape: Shape::Hold,
-            amplitude: 0.0,
-            frequency: 0.0,
-            start: 0.0,
-            offset: value,
-            width: 0.0,
-        }
+        Self { shape: Shape::Hold, amplitude: 0.0, frequency: 0.0, start: 0.0, offset: value, width: 0.0 }
     }
 
     /// A step of `amplitude` at `start` from zero.
     #[must_use]
     pub fn step(amplitude: f64, start: f64) -> Self {
-        Self {
-            shape: Shape::Step,
-            amplitude,
-            start,
-            ..Self::hold(0.0)
-        }
+        Self { shape: Shape::Step, amplitude, start, ..Self::hold(0.0) }
     }
 
     /// A sine of `amplitude` at `frequency` Hz from `start`.
     #[must_use]
     pub fn sine(amplitude: f64, frequency: f64, start: f64) -> Self {
-        Self {
-            shape: Shape::Sine,
-            amplitude,
-            frequency,
-            start,
-            ..Self::hold(0.0)
-        }
+        Self { shape: Shape::Sine, amplitude, frequency, start, ..Self::hold(0.0) }
     }
 
     /// A square wave of `amplitude` at `frequency` Hz from `start`.
     #[must_use]
     pub fn square(amplitude: f64, frequency: f64, start: f64) -> Self {
-        Self {
-            shape: Shape::Square,
-            amplitude,
-            frequency,
-            start,
-            ..Self::hold(0.0)
-        }
+        Self { shape: Shape::Square, amplitude, frequency, start, ..Self::hold(0.0) }
     }
 
     /// A pulse of `amplitude` lasting `width` s from `start`.
     #[must_use]
     pub fn pulse(amplitude: f64, start: f64, width: f64) -> Self {
-        Self {
-            shape: Shape::Pulse,
-            amplitude,
-            start,
-            width,
-            ..Self::hold(0.0)
-        }
+        Self { shape: Shape::Pulse, amplitude, start, width, ..Self::hold(0.0) }
     }
 
     /// The same waveform with an offset.
@@ -165,11 +129,7 @@ impl Waveform {
     pub fn peak(&self) -> f64 {
         match self.shape {
             Shape::Hold => self.offset.abs(),
-            _ => self
-                .offset
-                .abs()
-                .max((self.offset + self.amplitude).abs())
-                .max((self.offset - self.amplitude).abs()),
+            _ => self.offset.abs().max((self.offset + self.amplitude).abs()).max((self.offset - self.amplitude).abs()),
         }
     }
 }
@@ -189,11 +149,7 @@ impl std::fmt::Display for Waveform {
                     self.start
                 )
             }
-            Shape::Pulse => write!(
-                f,
-                "pulse {:+.3} for {:.3} s at {:.3} s",
-                self.amplitude, self.width, self.start
-            ),
+            Shape::Pulse => write!(f, "pulse {:+.3} for {:.3} s at {:.3} s", self.amplitude, self.width, self.start),
         }?;
         if self.shape != Shape::Hold && self.offset != 0.0 {
             write!(f, " offset {:+.3}", self.offset)?;

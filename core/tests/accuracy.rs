@@ -13,20 +13,10 @@ fn default_step_is_within_0_005_deg_of_a_ten_times_smaller_step() {
     for entry in std::fs::read_dir(dir).expect("scenarios") {
         let path = entry.expect("entry").path();
         let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(
-            s.dt,
-            DEFAULT_DT,
-            "{}: shipped scenarios use the default step",
-            path.display()
-        );
+        assert_eq!(s.dt, DEFAULT_DT, "{}: shipped scenarios use the default step", path.display());
         let c = compare_steps(&s, 10).unwrap_or_else(|h| panic!("{}: {h}", path.display()));
         eprintln!("{}: {c:?}", path.display());
         assert!(c.samples > 100);
-        assert!(
-            c.angle_deg < 0.005,
-            "{}: angle differs by {} deg",
-            path.display(),
-            c.angle_deg
-        );
+        assert!(c.angle_deg < 0.005, "{}: angle differs by {} deg", path.display(), c.angle_deg);
     }
 }

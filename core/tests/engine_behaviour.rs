@@ -7,10 +7,7 @@ use std::cell::Cell;
 use common::*;
 use tvc_core::pacing::{Pacer, Rate, WallClock};
 use tvc_core::plant::{P1, P2, QA, THETA, XP, XSV};
-use tvc_core::{
-    Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Halt, Scenario, SupplyKind,
-    Waveform,
-};
+use tvc_core::{Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Halt, Scenario, SupplyKind, Waveform};
 
 #[test]
 fn positive_current_drives_every_state_of_the_chain_positive() {
@@ -21,12 +18,7 @@ fn positive_current_drives_every_state_of_the_chain_positive() {
     tilt_current(&mut e, Waveform::step(5.0, 0.0));
     e.run_until(0.01).expect("run");
     assert!(state(&e, 0, QA) > 0.0 && state(&e, 0, XSV) > 0.0);
-    assert!(
-        state(&e, 0, P1) > p0 && state(&e, 0, P2) < p0,
-        "P1 {} P2 {}",
-        state(&e, 0, P1),
-        state(&e, 0, P2)
-    );
+    assert!(state(&e, 0, P1) > p0 && state(&e, 0, P2) < p0, "P1 {} P2 {}", state(&e, 0, P1), state(&e, 0, P2));
     e.run_until(0.1).expect("run");
     assert!(state(&e, 0, XP) > 0.0 && state(&e, 0, THETA) > 0.0);
     let s = e.telemetry().latest().copied().expect("sample");
@@ -36,41 +28,21 @@ fn positive_current_drives_every_state_of_the_chain_positive() {
 #[test]
 fn pitch_command_reaches_both_actuators_through_the_rotation() {
     let mut e = Engine::new(EngineConfig::new(params("pqm1-prime")));
-    e.apply(Event::Command {
-        channel: Channel::Pitch,
-        waveform: Waveform::step(1.0, 0.0),
-    });
+    e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::step(1.0, 0.0) });
     e.run_until(1.5).expect("run");
     let s = e.telemetry().latest().copied().expect("sample");
     // φ = 45°: tilt = cos φ·pitch, rock = −sin φ·pitch; yaw stays near zero.
     let h = std::f64::consts::FRAC_1_SQRT_2;
     assert!((s.tilt_cmd_deg - h).abs() < 1e-9 && (s.rock_cmd_deg + h).abs() < 1e-9);
-    assert!(
-        s.pitch_deg > 0.8 && s.yaw_deg.abs() < 0.05,
-        "pitch {} yaw {}",
-        s.pitch_deg,
-        s.yaw_deg
-    );
+    assert!(s.pitch_deg > 0.8 && s.yaw_deg.abs() < 0.05, "pitch {} yaw {}", s.pitch_deg, s.yaw_deg);
 }
 
 #[test]
 fn lost_torque_motors_are_injected_and_cleared_as_events() {
     let mut e = open_loop(params("pqm1-prime"), false);
     tilt_current(&mut e, Waveform::hold(20.0));
-    e.schedule(
-        0.1,
-        Event::TorqueMotors {
-            axis: Axis::Tilt,
-            working: 0,
-        },
-    );
-    e.schedule(
-        0.2,
-        Event::TorqueMotors {
-            axis: Axis::Tilt,
-            working: 3,
-        },
-    );
+    e.schedule(0.1, Event::TorqueMotors { axis: Axis::Tilt, working: 0 });
+    e.schedule(0.2, Event::TorqueMotors { axis: Axis::Tilt, working: 3 });
     e.run_until(0.09).expect("run");
     let open = state(&e, 0, XSV);
     assert!(open > 0.02);
@@ -78,51 +50,23 @@ fn lost_torque_motors_are_injected_and_cleared_as_events() {
     // No jet flow: Eq 2.36 leaves dx/dt = −Qx0·x/A1, a decay with A1/Qx0 = 28.7 ms.
     let sv = &e.params().servovalve;
     let expected = open * (-(0.19 - 0.1) * sv.pressure_coefficient / sv.drive_area).exp();
-    assert!(
-        (state(&e, 0, XSV) - expected).abs() < 0.1 * expected,
-        "spool {} vs {expected}",
-        state(&e, 0, XSV)
-    );
+    assert!((state(&e, 0, XSV) - expected).abs() < 0.1 * expected, "spool {} vs {expected}", state(&e, 0, XSV));
     e.run_until(0.3).expect("run");
-    assert!(
-        (state(&e, 0, XSV) - open).abs() < 1e-4,
-        "restored motors reopen the spool"
-    );
+    assert!((state(&e, 0, XSV) - open).abs() < 1e-4, "restored motors reopen the spool");
     let log: Vec<&str> = e.event_log().iter().map(|(_, m)| m.as_str()).collect();
-    assert!(
-        log.iter().any(|m| m.contains("0 of 3 torque motors")),
-        "{log:?}"
-    );
+    assert!(log.iter().any(|m| m.contains("0 of 3 torque motors")), "{log:?}");
 }
 
 #[test]
 fn both_pumps_failed_decays_the_supply_and_restoring_one_recovers() {
     let mut e = Engine::new(EngineConfig::new(params("flight")).supply(SupplyKind::Hpu));
-    e.schedule(
-        0.1,
-        Event::Pump {
-            pump: Axis::Tilt,
-            failed: true,
-        },
-    );
-    e.schedule(
-        0.1,
-        Event::Pump {
-            pump: Axis::Rock,
-            failed: true,
-        },
-    );
+    e.schedule(0.1, Event::Pump { pump: Axis::Tilt, failed: true });
+    e.schedule(0.1, Event::Pump { pump: Axis::Rock, failed: true });
     e.run_until(0.15).expect("run");
     assert!(e.supply().describe().contains("decaying"));
     let ps = e.supply_reading().pressure[0];
-    assert!(
-        (ps - (3200.0 - 10_000.0 * 0.05)).abs() < 5.0,
-        "decay at 10,000 psi/s: {ps}"
-    );
-    e.apply(Event::Pump {
-        pump: Axis::Rock,
-        failed: false,
-    });
+    assert!((ps - (3200.0 - 10_000.0 * 0.05)).abs() < 5.0, "decay at 10,000 psi/s: {ps}");
+    e.apply(Event::Pump { pump: Axis::Rock, failed: false });
     e.run_until(0.16).expect("run");
     assert_eq!(e.supply().describe(), "tilt←HPU B rock←HPU B");
     assert_eq!(e.supply_reading().pressure[0], 3200.0);
@@ -130,22 +74,13 @@ fn both_pumps_failed_decays_the_supply_and_restoring_one_recovers() {
 
 #[test]
 fn same_scenario_gives_bit_identical_telemetry() {
-    let s = Scenario::load(std::path::Path::new(
-        "../assets/scenarios/pump-failure.toml",
-    ))
-    .expect("scenario");
+    let s = Scenario::load(std::path::Path::new("../assets/scenarios/pump-failure.toml")).expect("scenario");
     let run = || {
         let mut e = s.engine();
         e.run_until(1.0).expect("run");
         e.telemetry()
             .iter()
-            .flat_map(|x| {
-                [
-                    x.tilt_deg.to_bits(),
-                    x.rock_p1_psi.to_bits(),
-                    x.tilt_ps_psi.to_bits(),
-                ]
-            })
+            .flat_map(|x| [x.tilt_deg.to_bits(), x.rock_p1_psi.to_bits(), x.tilt_ps_psi.to_bits()])
             .collect::<Vec<u64>>()
     };
     assert_eq!(run(), run());
@@ -155,28 +90,18 @@ fn same_scenario_gives_bit_identical_telemetry() {
 fn divergence_halts_with_the_state_named_and_no_nan_logged() {
     // A 5 ms step is far beyond RK4's stability limit for the ~235 Hz piston mode.
     let mut e = Engine::new(EngineConfig::new(params("flight")).dt(5e-3));
-    e.apply(Event::Command {
-        channel: Channel::Pitch,
-        waveform: Waveform::step(2.0, 0.0),
-    });
+    e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::step(2.0, 0.0) });
     let err = e.run_until(5.0).expect_err("must diverge");
     let Halt::Diverged { axis, state, t, .. } = &err;
-    assert!(
-        ["tilt", "rock"].contains(axis) && !state.is_empty() && *t < 5.0,
-        "{err}"
-    );
+    assert!(["tilt", "rock"].contains(axis) && !state.is_empty() && *t < 5.0, "{err}");
     assert!(e.step().is_err(), "a halted engine stays halted");
     assert!(e.state().iter().all(|v| v.is_finite()));
-    assert!(e.telemetry().iter().all(|s| {
-        [s.tilt_deg, s.rock_deg, s.tilt_p1_psi, s.rock_xsv_in]
-            .iter()
-            .all(|v| v.is_finite())
-    }));
     assert!(
-        e.event_log()
+        e.telemetry()
             .iter()
-            .any(|(_, m)| m.contains("ALARM") && m.contains(state))
+            .all(|s| { [s.tilt_deg, s.rock_deg, s.tilt_p1_psi, s.rock_xsv_in].iter().all(|v| v.is_finite()) })
     );
+    assert!(e.event_log().iter().any(|(_, m)| m.contains("ALARM") && m.contains(state)));
 }
 
 #[test]
@@ -222,10 +147,7 @@ fn pacer_follows_the_clock_and_reports_overruns() {
     // Paused: no steps.
     pacer.set_paused(true);
     clock.0.set(11.0);
-    assert_eq!(
-        pacer.advance(&mut e, &clock, 1.0).expect("advance").steps,
-        0
-    );
+    assert_eq!(pacer.advance(&mut e, &clock, 1.0).expect("advance").steps, 0);
     // A zero budget cannot keep up with a second of wall time: overrun, then re-anchored.
     pacer.set_paused(false);
     pacer.set_rate(Rate::Factor(1.0));
@@ -249,8 +171,5 @@ fn geometric_moment_arm_matches_constant_arm_near_zero() {
     };
     let (c, g) = (run(false), run(true));
     // L(0) = 53.883 in against 53.82 in: the angle differs by about their ratio.
-    assert!(
-        (g / c - 53.82 / 53.883).abs() < 0.01,
-        "constant {c}, geometric {g}"
-    );
+    assert!((g / c - 53.82 / 53.883).abs() < 0.01, "constant {c}, geometric {g}");
 }

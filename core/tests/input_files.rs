@@ -18,12 +18,8 @@ fn fixtures(dir: &str) -> Vec<(PathBuf, String)> {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .map(|p| {
             let text = std::fs::read_to_string(&p).expect("read");
-            let expect = text
-                .lines()
-                .next()
-                .and_then(|l| l.strip_prefix("# expect: "))
-                .expect("# expect: line")
-                .to_string();
+            let expect =
+                text.lines().next().and_then(|l| l.strip_prefix("# expect: ")).expect("# expect: line").to_string();
             (p, expect)
         })
         .collect();
@@ -31,32 +27,16 @@ fn fixtures(dir: &str) -> Vec<(PathBuf, String)> {
     out
 }
 
-fn check<T: std::fmt::Debug, E: std::fmt::Display>(
-    path: &Path,
-    expect: &str,
-    result: Result<T, E>,
-) {
+fn check<T: std::fmt::Debug, E: std::fmt::Display>(path: &Path, expect: &str, result: Result<T, E>) {
     let name = path.file_name().and_then(|n| n.to_str()).expect("name");
     let message = match result {
         Ok(v) => panic!("{name} should not load: {v:?}"),
         Err(e) => e.to_string(),
     };
-    assert!(
-        message.contains(name),
-        "{name}: the message must name the file: {message}"
-    );
-    assert!(
-        message.contains(expect),
-        "{name}: expected `{expect}` in: {message}"
-    );
-    let after = message
-        .split_once(&format!("{name}:"))
-        .map(|(_, rest)| rest)
-        .unwrap_or("");
-    assert!(
-        after.starts_with(|c: char| c.is_ascii_digit()),
-        "{name}: the message must give a line: {message}"
-    );
+    assert!(message.contains(name), "{name}: the message must name the file: {message}");
+    assert!(message.contains(expect), "{name}: expected `{expect}` in: {message}");
+    let after = message.split_once(&format!("{name}:")).map(|(_, rest)| rest).unwrap_or("");
+    assert!(after.starts_with(|c: char| c.is_ascii_digit()), "{name}: the message must give a line: {message}");
     eprintln!("{message}");
 }
 
@@ -82,9 +62,7 @@ fn broken_scenarios_are_reported_with_file_line_and_field() {
 fn every_shipped_configuration_and_scenario_loads() {
     for (name, _) in EMBEDDED {
         Params::embedded(name).unwrap_or_else(|e| panic!("{e}"));
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../assets/params")
-            .join(format!("{name}.toml"));
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/params").join(format!("{name}.toml"));
         Params::load(&path).unwrap_or_else(|e| panic!("{e}"));
     }
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios");
@@ -101,11 +79,7 @@ fn every_shipped_configuration_and_scenario_loads() {
 fn derived_values_match_the_model_decisions_table() {
     let flight = Params::embedded("flight").expect("flight");
     // Errata: series compliance 1/(1/K1 + 1/K3 + 1/K4) = 370,934 lbf/in.
-    assert!(
-        (flight.compliance.ke() - 370_934.0).abs() < 1.0,
-        "Ke {}",
-        flight.compliance.ke()
-    );
+    assert!((flight.compliance.ke() - 370_934.0).abs() < 1.0, "Ke {}", flight.compliance.ke());
     let plant = Plant::new(&flight);
     // Eq 3.6: K2 = 742,810 lbf/in.
     assert!((plant.actuator.oil_stiffness() - 742_810.0).abs() < 50.0);
@@ -118,15 +92,10 @@ fn derived_values_match_the_model_decisions_table() {
         atx: flight.nozzle.atx,
         aty: flight.nozzle.aty,
     };
-    assert!(
-        (g.thesis_arm() - 53.883).abs() < 0.005,
-        "L {}",
-        g.thesis_arm()
-    );
+    assert!((g.thesis_arm() - 53.883).abs() < 0.005, "L {}", g.thesis_arm());
     // GHU 135 cis as a nozzle rate: 5.84 deg/s.
     let ghu = Params::embedded("pqm1").expect("pqm1");
-    let rate = ghu.supply.ghu.flow / (ghu.piston.area * ghu.nozzle.arm_length) * 180.0
-        / std::f64::consts::PI;
+    let rate = ghu.supply.ghu.flow / (ghu.piston.area * ghu.nozzle.arm_length) * 180.0 / std::f64::consts::PI;
     assert!((rate - 5.84).abs() < 0.01, "{rate}");
     // The droop lines fall to zero at 1.2·QG.
     for u in [flight.supply.hpu, flight.supply.ghu] {

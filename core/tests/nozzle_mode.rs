@@ -45,10 +45,7 @@ fn pqm1_prime_nozzle_rings_at_9_96_hz() {
     let (f, eq) = ring_frequency(no_dahl("pqm1-prime"));
     eprintln!("J 193,000: measured {f:.3} Hz, Eq 3.30 {eq:.3} Hz");
     assert!((eq - 9.96).abs() < 0.01, "Eq 3.30 gives {eq}");
-    assert!(
-        (f - eq).abs() / eq < 0.01,
-        "free response {f} Hz vs Eq 3.30 {eq} Hz"
-    );
+    assert!((f - eq).abs() / eq < 0.01, "free response {f} Hz vs Eq 3.30 {eq} Hz");
 }
 
 #[test]
@@ -56,10 +53,7 @@ fn pqm1_nozzle_rings_at_9_18_hz() {
     let (f, eq) = ring_frequency(no_dahl("pqm1"));
     eprintln!("J 227,233: measured {f:.3} Hz, Eq 3.30 {eq:.3} Hz");
     assert!((eq - 9.18).abs() < 0.01, "Eq 3.30 gives {eq}");
-    assert!(
-        (f - eq).abs() / eq < 0.01,
-        "free response {f} Hz vs Eq 3.30 {eq} Hz"
-    );
+    assert!((f - eq).abs() / eq < 0.01, "free response {f} Hz vs Eq 3.30 {eq} Hz");
 }
 
 #[test]
@@ -74,16 +68,7 @@ fn dahl_friction_stiffens_small_motions() {
         (1.0 + p.flexseal.dahl_sigma * DEG / k_total).sqrt()
     };
     let (with, eq) = ring_frequency(p);
-    eprintln!(
-        "with Dahl: {with:.3} Hz (springs only: {eq:.3} Hz, bound {:.3} Hz)",
-        eq * bound_factor
-    );
-    assert!(
-        with > eq * 1.003,
-        "Dahl friction should raise the frequency: {with} vs {eq}"
-    );
-    assert!(
-        with <= eq * bound_factor * 1.001,
-        "above the Dahl-slope bound: {with}"
-    );
+    eprintln!("with Dahl: {with:.3} Hz (springs only: {eq:.3} Hz, bound {:.3} Hz)", eq * bound_factor);
+    assert!(with > eq * 1.003, "Dahl friction should raise the frequency: {with} vs {eq}");
+    assert!(with <= eq * bound_factor * 1.001, "above the Dahl-slope bound: {with}");
 }

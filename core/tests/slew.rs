@@ -42,11 +42,7 @@ fn expected_mean_slew(p: &Params, unit: tvc_core::params::PumpUnit, n: f64) -> f
     let a = o.k(xsl) * xsl;
     let (ap, l, ke) = (p.piston.area, p.nozzle.arm_length, p.compliance.ke());
     let beta = p.fluid.air_entrainment * p.fluid.bulk_modulus;
-    let (sigma, tc, ks) = (
-        p.flexseal.dahl_sigma,
-        p.flexseal.dahl_max_torque,
-        p.flexseal.spring_rate,
-    );
+    let (sigma, tc, ks) = (p.flexseal.dahl_sigma, p.flexseal.dahl_max_torque, p.flexseal.spring_rate);
     let valve_flow = |pl: f64| {
         let q = a * (unit.pressure - pl).sqrt();
         if n * q <= unit.flow {
@@ -71,9 +67,7 @@ fn expected_mean_slew(p: &Params, unit: tvc_core::params::PumpUnit, n: f64) -> f
     };
     let steps = 4000;
     let h = (TO - FROM) / f64::from(steps);
-    let time: f64 = (0..steps)
-        .map(|i| h / rate(FROM + (f64::from(i) + 0.5) * h))
-        .sum();
+    let time: f64 = (0..steps).map(|i| h / rate(FROM + (f64::from(i) + 0.5) * h)).sum();
     (TO - FROM) / time
 }
 
@@ -84,14 +78,8 @@ fn simulated_mean_slew(p: Params, both: bool, failed_pump: Option<Axis>) -> [f64
         e.apply(Event::Pump { pump, failed: true });
     }
     let step = Waveform::step(60.0, 0.01);
-    e.apply(Event::Command {
-        channel: Channel::TiltCurrent,
-        waveform: step,
-    });
-    e.apply(Event::Command {
-        channel: Channel::RockCurrent,
-        waveform: if both { step } else { Waveform::hold(0.0) },
-    });
+    e.apply(Event::Command { channel: Channel::TiltCurrent, waveform: step });
+    e.apply(Event::Command { channel: Channel::RockCurrent, waveform: if both { step } else { Waveform::hold(0.0) } });
     let mut series = [Vec::new(), Vec::new()];
     while e.time() < 1.2 {
         for (axis, s) in series.iter_mut().enumerate() {
@@ -106,15 +94,9 @@ fn simulated_mean_slew(p: Params, both: bool, failed_pump: Option<Axis>) -> [f64
         if a.is_empty() || b.is_empty() {
             return 0.0;
         }
-        let window: Vec<(f64, f64)> = s
-            .into_iter()
-            .filter(|(t, _)| *t >= a[0] && *t <= b[0])
-            .collect();
+        let window: Vec<(f64, f64)> = s.into_iter().filter(|(t, _)| *t >= a[0] && *t <= b[0]).collect();
         let n = window.len() as f64;
-        let (mt, mv) = (
-            window.iter().map(|w| w.0).sum::<f64>() / n,
-            window.iter().map(|w| w.1).sum::<f64>() / n,
-        );
+        let (mt, mv) = (window.iter().map(|w| w.0).sum::<f64>() / n, window.iter().map(|w| w.1).sum::<f64>() / n);
         let cov: f64 = window.iter().map(|(t, v)| (t - mt) * (v - mv)).sum();
         let var: f64 = window.iter().map(|(t, _)| (t - mt).powi(2)).sum();
         cov / var
@@ -132,14 +114,8 @@ fn ghu_slew_is_about_7_deg_per_s_below_the_requirement() {
     let expected = expected_mean_slew(&p, p.supply.ghu, 1.0);
     let [measured, _] = simulated_mean_slew(p, false, None);
     eprintln!("GHU 135 cis: simulated {measured:.3} deg/s, quasi-static {expected:.3} deg/s");
-    assert!(
-        (measured - expected).abs() / expected < 0.02,
-        "{measured} vs {expected}"
-    );
-    assert!(
-        (6.0..7.5).contains(&measured),
-        "about 7 deg/s and below the 7.5 deg/s requirement: {measured}"
-    );
+    assert!((measured - expected).abs() / expected < 0.02, "{measured} vs {expected}");
+    assert!((6.0..7.5).contains(&measured), "about 7 deg/s and below the 7.5 deg/s requirement: {measured}");
 }
 
 #[test]
@@ -148,10 +124,7 @@ fn hpu_slew_follows_the_unloaded_valve() {
     let expected = expected_mean_slew(&p, p.supply.hpu, 1.0);
     let [measured, _] = simulated_mean_slew(p, false, None);
     eprintln!("HPU 396 cis: simulated {measured:.3} deg/s, quasi-static {expected:.3} deg/s");
-    assert!(
-        (measured - expected).abs() / expected < 0.02,
-        "{measured} vs {expected}"
-    );
+    assert!((measured - expected).abs() / expected < 0.02, "{measured} vs {expected}");
     // Below 15.7 deg/s, the no-load rate of 363 cis, by the flexseal load.
     assert!(measured > 12.0 && measured < 15.7, "{measured}");
 }
@@ -167,10 +140,7 @@ fn a_failed_pump_slows_both_actuators_on_the_shared_hpu() {
     );
     for m in [tilt, rock] {
         assert!((m - expected).abs() / expected < 0.02, "{m} vs {expected}");
-        assert!(
-            m < 0.8 * healthy,
-            "sharing one HPU must be slower: {m} vs {healthy}"
-        );
+        assert!(m < 0.8 * healthy, "sharing one HPU must be slower: {m} vs {healthy}");
     }
     // With both pumps healthy each actuator keeps its own HPU and its full rate.
     let [tilt, rock] = simulated_mean_slew(p, true, None);
@@ -189,10 +159,7 @@ fn a_lost_torque_motor_slows_the_spool() {
         let p = params("pqm1-prime");
         let sv = p.servovalve.clone();
         let mut e = open_loop(p, false);
-        e.apply(Event::TorqueMotors {
-            axis: Axis::Tilt,
-            working: ntm,
-        });
+        e.apply(Event::TorqueMotors { axis: Axis::Tilt, working: ntm });
         tilt_current(&mut e, Waveform::step(60.0, 0.0));
         let half = sv.spool_limit / 2.0;
         let mut prev = (0.0, 0.0);
@@ -202,9 +169,8 @@ fn a_lost_torque_motor_slows_the_spool() {
                 let measured = (now.1 - prev.1) / (now.0 - prev.0);
                 let x_mid = 0.5 * (now.1 + prev.1);
                 let n = f64::from(ntm);
-                let expected = (n * (sv.flow_limit - sv.flow_threshold)
-                    - sv.pressure_coefficient * x_mid)
-                    / sv.drive_area;
+                let expected =
+                    (n * (sv.flow_limit - sv.flow_threshold) - sv.pressure_coefficient * x_mid) / sv.drive_area;
                 return (measured, expected, now.0);
             }
             prev = now;
@@ -218,8 +184,5 @@ fn a_lost_torque_motor_slows_the_spool() {
     );
     assert!((m3 - e3).abs() / e3 < 0.01);
     assert!((m2 - e2).abs() / e2 < 0.01);
-    assert!(
-        m2 < 0.7 * m3 && t2 > t3,
-        "a lost torque motor slows the spool"
-    );
+    assert!(m2 < 0.7 * m3 && t2 > t3, "a lost torque motor slows the spool");
 }

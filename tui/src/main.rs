@@ -1,15 +1,17 @@
 //! `tvc`: the TVC simulator's command line.
 //!
-//! `tvc run SCENARIO.toml --csv OUT.csv` runs a scenario headless, as fast as possible, and
-//! prints a summary with the speed in simulated seconds per wall second.
+//! `tvc run SCENARIO.toml --csv OUT.csv` runs a scenario headless, as fast as possible (or
+//! in pace with the wall clock with `--rate`), and prints a summary with the speed in
+//! simulated seconds per wall second.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
+use tvc_core::pacing::{Pacer, Rate, WallClock};
 use tvc_core::params::EMBEDDED;
-use tvc_core::{Halt, Params, Scenario};
+use tvc_core::{Engine, Halt, Params, Scenario};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -38,6 +40,10 @@ enum Command {
         /// Override the integration step, s.
         #[arg(long)]
         dt: Option<f64>,
+        /// Follow the wall clock at this rate (1 = real time, 0.1 = slow motion) instead of
+        /// running as fast as possible.
+        #[arg(long)]
+        rate: Option<f64>,
     },
     /// List the embedded configurations.
     Configs,
@@ -46,12 +52,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run {
-            scenario,
-            csv,
-            duration,
-            dt,
-        } => run(&scenario, csv, duration, dt),
+        Command::Run { scenario, csv, duration, dt, rate } => run(&scenario, csv, duration, dt, rate),
         Command::Configs => {
             for (name, _) in EMBEDDED {
                 match Params::embedded(name) {
@@ -64,12 +65,47 @@ fn main() -> ExitCode {
     }
 }
 
+/// The wall clock, for the pacer (the core never reads it itself).
+struct Monotonic(Instant);
+
+impl WallClock for Monotonic {
+    fn now(&self) -> f64 {
+        self.0.elapsed().as_secs_f64()
+    }
+}
+
+/// Run in pace with the wall clock at `rate`, in frames of 1/30 s; returns overruns and the
+/// worst lag (s).
+fn run_paced(engine: &mut Engine, duration: f64, rate: f64) -> Result<(u64, f64), Halt> {
+    let clock = Monotonic(Instant::now());
+    let mut pacer = Pacer::new(Rate::Factor(rate));
+    pacer.set_stop_time(Some(duration));
+    let frame = 1.0 / 30.0;
+    while engine.time() < duration - 0.5 * engine.dt() {
+        let t0 = clock.now();
+        pacer.advance(engine, &clock, frame)?;
+        let spare = frame - (clock.now() - t0);
+        if spare > 0.0 {
+            std::thread::sleep(std::time::Duration::from_secs_f64(spare));
+        }
+    }
+    engine.run_until(duration)?;
+    Ok((pacer.overruns(), pacer.worst_lag()))
+}
+
 fn run(
     path: &std::path::Path,
     csv: Option<PathBuf>,
     duration: Option<f64>,
     dt: Option<f64>,
+    rate: Option<f64>,
 ) -> ExitCode {
+    if let Some(r) = rate
+        && !(r.is_finite() && (0.01..=100.0).contains(&r))
+    {
+        eprintln!("error: --rate {r}: must lie in [0.01, 100]");
+        return ExitCode::from(2);
+    }
     let mut scenario = match Scenario::load(path) {
         Ok(s) => s,
         Err(e) => {
@@ -100,7 +136,11 @@ fn run(
         return ExitCode::from(2);
     }
     let wall = Instant::now();
-    let result = engine.run_until(scenario.duration);
+    let mut pacing = None;
+    let result = match rate {
+        None => engine.run_until(scenario.duration),
+        Some(r) => run_paced(&mut engine, scenario.duration, r).map(|p| pacing = Some(p)),
+    };
     let elapsed = wall.elapsed().as_secs_f64();
     let stats = *engine.stats();
     let sample = engine.sample(engine.time());
@@ -111,12 +151,7 @@ fn run(
         engine.controller_kind().name(),
         engine.supply().describe()
     );
-    println!(
-        "simulated: {:.4} s in {} steps of {} µs",
-        engine.time(),
-        stats.steps,
-        engine.dt() * 1e6
-    );
+    println!("simulated: {:.4} s in {} steps of {} µs", engine.time(), stats.steps, engine.dt() * 1e6);
     println!("peak rate: {:.3} deg/s", stats.peak_rate_dps);
     println!("peak pressure difference: {:.1} psi", stats.peak_dp_psi);
     println!("minimum supply pressure: {:.1} psi", stats.min_supply_psi);
@@ -129,6 +164,9 @@ fn run(
     }
     if let Some(e) = engine.record_error() {
         println!("ALARM: {e}");
+    }
+    if let Some((overruns, lag)) = pacing {
+        println!("pacing: {overruns} overruns, worst lag {:.1} ms", lag * 1e3);
     }
     println!("speed: {:.1}× real time", engine.time() / elapsed.max(1e-9));
     match result {

@@ -23,30 +23,14 @@ fn run_prints_the_summary_and_writes_the_csv() {
         .output()
         .expect("run tvc");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    for key in [
-        "peak rate:",
-        "peak pressure difference:",
-        "minimum supply pressure:",
-        "final angles:",
-        "speed:",
-    ] {
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    for key in ["peak rate:", "peak pressure difference:", "minimum supply pressure:", "final angles:", "speed:"] {
         assert!(stdout.contains(key), "missing `{key}` in:\n{stdout}");
     }
-    let speed_line = stdout
-        .lines()
-        .find(|l| l.starts_with("speed: "))
-        .expect("speed line");
+    let speed_line = stdout.lines().find(|l| l.starts_with("speed: ")).expect("speed line");
     assert!(speed_line.ends_with("× real time"), "{speed_line}");
-    let factor: f64 = speed_line
-        .trim_start_matches("speed: ")
-        .trim_end_matches("× real time")
-        .parse()
-        .expect("a number");
+    let factor: f64 =
+        speed_line.trim_start_matches("speed: ").trim_end_matches("× real time").parse().expect("a number");
     assert!(factor > 0.0);
     // The GHU droops under a full-current step: the minimum supply pressure says so.
     let min_ps: f64 = stdout
@@ -58,7 +42,11 @@ fn run_prints_the_summary_and_writes_the_csv() {
     let text = std::fs::read_to_string(&csv).expect("csv");
     let mut lines = text.lines();
     let header = lines.next().expect("header");
-    assert!(header.starts_with("t_s,pitch_cmd_deg,yaw_cmd_deg,pitch_deg,yaw_deg,tilt_cmd_deg,rock_cmd_deg,tilt_deg,rock_deg,"));
+    assert!(
+        header.starts_with(
+            "t_s,pitch_cmd_deg,yaw_cmd_deg,pitch_deg,yaw_deg,tilt_cmd_deg,rock_cmd_deg,tilt_deg,rock_deg,"
+        )
+    );
     assert!(header.ends_with("tilt_th_inlbf,rock_th_inlbf"));
     assert_eq!(lines.count(), 501, "0.5 s at 1 ms, both ends");
     let _ = std::fs::remove_file(csv);
@@ -70,21 +58,36 @@ fn bad_scenario_is_an_error_with_file_line_and_field() {
     let out = tvc().arg("run").arg(&bad).output().expect("run tvc");
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("beyond-gimbal.toml:13: field `events[0].amplitude`"),
-        "{stderr}"
-    );
+    assert!(stderr.contains("beyond-gimbal.toml:13: field `events[0].amplitude`"), "{stderr}");
 }
 
 #[test]
 fn bad_overrides_are_refused() {
     let s = root().join("assets/scenarios/flight-pitch-step.toml");
-    let out = tvc()
-        .arg("run")
-        .arg(&s)
-        .args(["--dt", "0.5"])
-        .output()
-        .expect("run tvc");
+    let out = tvc().arg("run").arg(&s).args(["--dt", "0.5"]).output().expect("run tvc");
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--dt"));
+}
+
+#[test]
+fn paced_run_keeps_to_the_wall_clock() {
+    // Half a second at 1× takes about half a second, with no overrun on an idle machine.
+    let s = root().join("assets/scenarios/open-loop-sine.toml");
+    let start = std::time::Instant::now();
+    let out = tvc().arg("run").arg(&s).args(["--duration", "0.5", "--rate", "1"]).output().expect("run tvc");
+    let wall = start.elapsed().as_secs_f64();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}");
+    assert!(stdout.contains("pacing: "), "{stdout}");
+    assert!((0.45..3.0).contains(&wall), "0.5 s at 1× took {wall} s");
+    let speed: f64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("speed: "))
+        .and_then(|v| v.trim_end_matches("× real time").parse().ok())
+        .expect("speed");
+    assert!(speed < 1.2, "paced at 1×, reported {speed}×");
+    // Pacing changes when steps run, never what they compute.
+    let fast = tvc().arg("run").arg(&s).args(["--duration", "0.5"]).output().expect("run tvc");
+    let finals = |o: &str| o.lines().find(|l| l.starts_with("final angles")).map(str::to_string);
+    assert_eq!(finals(&stdout), finals(&String::from_utf8_lossy(&fast.stdout)));
 }

@@ -26,9 +26,7 @@ pub struct BodePoint {
 #[must_use]
 pub fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     let (a, b) = (lo.log10(), hi.log10());
-    (0..n)
-        .map(|i| 10f64.powf(a + (b - a) * i as f64 / (n - 1) as f64))
-        .collect()
+    (0..n).map(|i| 10f64.powf(a + (b - a) * i as f64 / (n - 1) as f64)).collect()
 }
 
 /// Bode data of a SISO model over `grid` (Hz), with the phase unwrapped.
@@ -41,11 +39,7 @@ pub fn bode(sys: &StateSpace, grid: &[f64]) -> Vec<BodePoint> {
         if let Some(prev) = out.last() {
             deg -= 360.0 * ((deg - prev.deg) / 360.0).round();
         }
-        out.push(BodePoint {
-            hz,
-            db: 20.0 * h.norm().log10(),
-            deg,
-        });
+        out.push(BodePoint { hz, db: 20.0 * h.norm().log10(), deg });
     }
     out
 }
@@ -84,7 +78,13 @@ fn wrap180(deg: f64) -> f64 {
 /// Margins of `l` searched between `lo` and `hi` Hz.
 #[must_use]
 pub fn margins(l: &StateSpace, lo: f64, hi: f64) -> Margins {
-    let grid = log_grid(lo, hi, 4000);
+    margins_on(l, lo, hi, 4000)
+}
+
+/// [`margins`] on a grid of `n` points (fewer is faster, for gain searches).
+#[must_use]
+pub fn margins_on(l: &StateSpace, lo: f64, hi: f64, n: usize) -> Margins {
+    let grid = log_grid(lo, hi, n);
     let pts = bode(l, &grid);
     let mut gain_crossovers = Vec::new();
     let mut phase_crossovers = Vec::new();
@@ -93,10 +93,7 @@ pub fn margins(l: &StateSpace, lo: f64, hi: f64) -> Margins {
         if (p.db > 0.0) != (q.db > 0.0) {
             let hz = bisect(p.hz, q.hz, |f| 20.0 * l.at_hz(f).norm().log10(), p.db > 0.0);
             let phase = unwrap_near(l.at_hz(hz), p.deg);
-            gain_crossovers.push(Crossover {
-                hz,
-                margin: wrap180(180.0 + phase),
-            });
+            gain_crossovers.push(Crossover { hz, margin: wrap180(180.0 + phase) });
         }
         // Phase crossing an odd multiple of 180°.
         let k = ((p.deg + 180.0) / 360.0).floor();
@@ -104,24 +101,12 @@ pub fn margins(l: &StateSpace, lo: f64, hi: f64) -> Margins {
         let crosses = |a: f64, b: f64, lv: f64| (a - lv) * (b - lv) <= 0.0 && a != b;
         for lv in [level, level + 360.0] {
             if crosses(p.deg, q.deg, lv) {
-                let hz = bisect(
-                    p.hz,
-                    q.hz,
-                    |f| unwrap_near(l.at_hz(f), p.deg) - lv,
-                    p.deg > lv,
-                );
-                phase_crossovers.push(Crossover {
-                    hz,
-                    margin: -20.0 * l.at_hz(hz).norm().log10(),
-                });
+                let hz = bisect(p.hz, q.hz, |f| unwrap_near(l.at_hz(f), p.deg) - lv, p.deg > lv);
+                phase_crossovers.push(Crossover { hz, margin: -20.0 * l.at_hz(hz).norm().log10() });
             }
         }
     }
-    let min = |v: &[Crossover]| {
-        v.iter()
-            .copied()
-            .min_by(|a, b| a.margin.total_cmp(&b.margin))
-    };
+    let min = |v: &[Crossover]| v.iter().copied().min_by(|a, b| a.margin.total_cmp(&b.margin));
     let gm = min(&phase_crossovers);
     let pm = min(&gain_crossovers);
     Margins {
@@ -152,6 +137,43 @@ fn bisect(mut a: f64, mut b: f64, g: impl Fn(f64) -> f64, positive_at_a: bool) -
     (a * b).sqrt()
 }
 
+/// The loop gain `k` (searched on a log scale between `lo` and `hi`) that brings the smallest
+/// margins of `k·l` closest to `target_gm_db` and `target_pm_deg`, each error counted
+/// relative to its target. Returns the gain and the margins it gives.
+#[must_use]
+pub fn tune_gain(l: &StateSpace, lo: f64, hi: f64, target_gm_db: f64, target_pm_deg: f64) -> (f64, Margins) {
+    let cost = |k: f64| {
+        let m = margins_on(&l.scale(k), 0.01, 2000.0, 1200);
+        let (gm, pm) = (m.gain_margin_db.min(3.0 * target_gm_db), m.phase_margin_deg.min(3.0 * target_pm_deg));
+        ((gm - target_gm_db) / target_gm_db).powi(2) + ((pm - target_pm_deg) / target_pm_deg).powi(2)
+    };
+    let (a, b) = (lo.ln(), hi.ln());
+    let n = 120;
+    let mut best = (f64::INFINITY, lo);
+    for i in 0..=n {
+        let k = (a + (b - a) * f64::from(i) / f64::from(n)).exp();
+        let c = cost(k);
+        if c < best.0 {
+            best = (c, k);
+        }
+    }
+    // Golden-section refinement around the best grid point.
+    let step = (b - a) / f64::from(n);
+    let (mut x0, mut x1) = (best.1.ln() - step, best.1.ln() + step);
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..40 {
+        let (m1, m2) = (x1 - g * (x1 - x0), x0 + g * (x1 - x0));
+        if cost(m1.exp()) < cost(m2.exp()) {
+            x1 = m2;
+        } else {
+            x0 = m1;
+        }
+    }
+    let k = (0.5 * (x0 + x1)).exp();
+    let k = if cost(k) <= best.0 { k } else { best.1 };
+    (k, margins(&l.scale(k), 0.01, 2000.0))
+}
+
 /// Closed-loop −3 dB bandwidth, Hz: the first frequency where `|T(jω)|` falls 3 dB below
 /// `|T(0)|` (searched up to `hi`).
 #[must_use]
@@ -179,8 +201,10 @@ mod tests {
         assert!((bandwidth(&t, 1000.0) - 10.0).abs() < 1e-6);
         let p = t.poles();
         let wn = std::f64::consts::TAU * 10.0;
-        assert!(p.iter().all(|z| (z.norm() - wn).abs() < 1e-6
-            && (z.re + wn * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6));
+        assert!(
+            p.iter()
+                .all(|z| (z.norm() - wn).abs() < 1e-6 && (z.re + wn * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-6)
+        );
     }
 
     #[test]
@@ -195,6 +219,18 @@ mod tests {
         assert!((m.gain_crossover_hz - wc / std::f64::consts::TAU).abs() < 1e-6);
         assert!((m.phase_margin_deg - (90.0 - (tau * wc).atan().to_degrees())).abs() < 1e-6);
         assert!(m.gain_margin_db.is_infinite());
+    }
+
+    #[test]
+    fn tuning_finds_the_gain_for_a_gain_margin() {
+        // L = K/(s(s+1)(s+10)) has GM = 20·log10(110/K): a 10 dB target with a PM target
+        // that the same K meets is reached at K = 110/10^(10/20) = 34.8.
+        let l = Tf::new(vec![1.0], vec![1.0, 11.0, 10.0, 0.0]).to_ss();
+        let k_true = 110.0 / 10f64.powf(0.5);
+        let pm = margins(&l.scale(k_true), 0.001, 100.0).phase_margin_deg;
+        let (k, m) = tune_gain(&l, 1.0, 1000.0, 10.0, pm);
+        assert!((k / k_true - 1.0).abs() < 1e-3, "{k} vs {k_true}");
+        assert!((m.gain_margin_db - 10.0).abs() < 0.01);
     }
 
     #[test]

@@ -41,10 +41,7 @@ impl Discrete {
             let mut out = vec![0.0; n + 1];
             for (j, coef) in c.iter().enumerate() {
                 let power = n - (j + pad);
-                let term = poly_mul(
-                    &binomial_power(&[1.0, -1.0], power),
-                    &binomial_power(&[1.0, 1.0], n - power),
-                );
+                let term = poly_mul(&binomial_power(&[1.0, -1.0], power), &binomial_power(&[1.0, 1.0], n - power));
                 for (o, t) in out.iter_mut().zip(term) {
                     *o += coef * k.powi(i32::try_from(power).unwrap_or(0)) * t;
                 }
@@ -53,12 +50,7 @@ impl Discrete {
         };
         let (b, a) = (map(&tf.num), map(&tf.den));
         let a0 = a[0];
-        Self {
-            b: b.iter().map(|x| x / a0).collect(),
-            a: a.iter().map(|x| x / a0).collect(),
-            z: vec![0.0; n],
-            dt,
-        }
+        Self { b: b.iter().map(|x| x / a0).collect(), a: a.iter().map(|x| x / a0).collect(), z: vec![0.0; n], dt }
     }
 
     /// Filter one sample.
@@ -78,11 +70,7 @@ impl Discrete {
         let n = self.z.len();
         let sum_b: f64 = self.b.iter().sum();
         let sum_a: f64 = self.a.iter().sum();
-        let y = if sum_a.abs() > 1e-300 {
-            x * sum_b / sum_a
-        } else {
-            0.0
-        };
+        let y = if sum_a.abs() > 1e-300 { x * sum_b / sum_a } else { 0.0 };
         // In steady state z_i = Σ_{k>i} (b_k x − a_k y).
         for i in 0..n {
             self.z[i] = (i + 1..=n).map(|k| self.b[k] * x - self.a[k] * y).sum();
@@ -112,16 +100,10 @@ mod tests {
     fn check(tf: &Tf, prewarp: f64, limit_hz: f64, tol: f64) {
         let d = Discrete::tustin(tf, DT, Some(prewarp));
         // Exact at the prewarp frequency.
-        assert!(
-            (d.at_hz(prewarp) - tf.at_hz(prewarp)).norm()
-                < 1e-9 * tf.at_hz(prewarp).norm().max(1e-3)
-        );
+        assert!((d.at_hz(prewarp) - tf.at_hz(prewarp)).norm() < 1e-9 * tf.at_hz(prewarp).norm().max(1e-3));
         for f in crate::linear::analysis::log_grid(0.1, limit_hz, 200) {
             let (c, z) = (tf.at_hz(f), d.at_hz(f));
-            assert!(
-                (c - z).norm() <= tol * c.norm().max(1e-3),
-                "{tf:?} at {f} Hz: {c} vs {z}"
-            );
+            assert!((c - z).norm() <= tol * c.norm().max(1e-3), "{tf:?} at {f} Hz: {c} vs {z}");
         }
     }
 
@@ -154,9 +136,6 @@ mod tests {
         assert!((y - 2.0).abs() < 1e-9);
         let mut e = Discrete::tustin(&Tf::biquad(10.46, 0.759, 29.77, 0.866), DT, Some(29.77));
         e.settle(1.5);
-        assert!(
-            (e.step(1.5) - 1.5).abs() < 1e-6,
-            "settled filter starts at its output"
-        );
+        assert!((e.step(1.5) - 1.5).abs() < 1e-6, "settled filter starts at its output");
     }
 }

@@ -39,14 +39,7 @@ pub fn thesis_model(p: &Params, kfdg: f64, ps: f64) -> StateSpace {
     let plant = Plant::new(p);
     let act = &plant.actuator;
     let sv = &plant.servovalve;
-    let (ap, mp, bfa, ke, j, l) = (
-        act.ap,
-        1.0 / act.inv_mp,
-        act.bfa,
-        plant.ke,
-        plant.inertia,
-        plant.arm(0.0),
-    );
+    let (ap, mp, bfa, ke, j, l) = (act.ap, 1.0 / act.inv_mp, act.bfa, plant.ke, plant.inertia, plant.arm(0.0));
     let k2 = act.oil_stiffness();
     let kq = plant.orifice.k0 * ps.sqrt();
     let ko = plant.flexseal.ks + kfdg * DEG;
@@ -85,11 +78,7 @@ pub fn linearize(p: &Params, supply: SupplyKind) -> StateSpace {
     let x0 = plant.rest_state(&plant.rest_supply(&state));
     let ntm = f64::from(q.servovalve.torque_motors);
     let f = |x: &[f64; STATES], ic: f64| {
-        let u = PlantInput {
-            currents: [ic, 0.0],
-            torque_motors: [ntm; 2],
-            motor_time0: 0.0,
-        };
+        let u = PlantInput { currents: [ic, 0.0], torque_motors: [ntm; 2], motor_time0: 0.0 };
         let mut dx = [0.0; STATES];
         plant.derivatives(0.0, x, &u, &state, &TorqueSet::default(), &mut dx);
         dx
@@ -148,12 +137,7 @@ mod tests {
         let m = thesis_model(&p, 0.0, 3800.0);
         let poles = m.poles();
         // The servovalve pair: |s| = 2π·51.9.
-        assert!(
-            poles
-                .iter()
-                .any(|z| (z.norm() / std::f64::consts::TAU - 51.87).abs() < 0.05),
-            "{poles:?}"
-        );
+        assert!(poles.iter().any(|z| (z.norm() / std::f64::consts::TAU - 51.87).abs() < 0.05), "{poles:?}");
         // A pure integrator from flow to position: one pole at the origin (leakage shifts it
         // only slightly off zero).
         assert!(poles.iter().any(|z| z.norm() < 1.0), "{poles:?}");

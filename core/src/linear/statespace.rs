@@ -35,12 +35,7 @@ impl StateSpace {
     /// A static gain `k` (no states).
     #[must_use]
     pub fn gain(k: f64) -> Self {
-        Self::new(
-            DMatrix::zeros(0, 0),
-            DMatrix::zeros(0, 1),
-            DMatrix::zeros(1, 0),
-            DMatrix::from_element(1, 1, k),
-        )
+        Self::new(DMatrix::zeros(0, 0), DMatrix::zeros(0, 1), DMatrix::zeros(1, 0), DMatrix::from_element(1, 1, k))
     }
 
     /// Number of states.
@@ -68,15 +63,14 @@ impl StateSpace {
         if n == 0 {
             return d;
         }
-        let m = DMatrix::<Complex<f64>>::from_fn(n, n, |r, c| if r == c { s } else { Complex::new(0.0, 0.0) } - Complex::new(self.a[(r, c)], 0.0));
+        let m = DMatrix::<Complex<f64>>::from_fn(
+            n,
+            n,
+            |r, c| if r == c { s } else { Complex::new(0.0, 0.0) } - Complex::new(self.a[(r, c)], 0.0),
+        );
         let b = DMatrix::<Complex<f64>>::from_fn(n, 1, |r, _| Complex::new(self.b[(r, 0)], 0.0));
         match m.lu().solve(&b) {
-            Some(x) => {
-                (0..n)
-                    .map(|k| x[(k, 0)] * self.c[(0, k)])
-                    .sum::<Complex<f64>>()
-                    + d
-            }
+            Some(x) => (0..n).map(|k| x[(k, 0)] * self.c[(0, k)]).sum::<Complex<f64>>() + d,
             None => Complex::new(f64::INFINITY, 0.0),
         }
     }
@@ -94,15 +88,12 @@ impl StateSpace {
         let mut a = DMatrix::zeros(n1 + n2, n1 + n2);
         a.view_mut((0, 0), (n1, n1)).copy_from(&self.a);
         a.view_mut((n1, n1), (n2, n2)).copy_from(&next.a);
-        a.view_mut((n1, 0), (n2, n1))
-            .copy_from(&(&next.b * &self.c));
+        a.view_mut((n1, 0), (n2, n1)).copy_from(&(&next.b * &self.c));
         let mut b = DMatrix::zeros(n1 + n2, self.b.ncols());
         b.view_mut((0, 0), (n1, self.b.ncols())).copy_from(&self.b);
-        b.view_mut((n1, 0), (n2, self.b.ncols()))
-            .copy_from(&(&next.b * &self.d));
+        b.view_mut((n1, 0), (n2, self.b.ncols())).copy_from(&(&next.b * &self.d));
         let mut c = DMatrix::zeros(next.c.nrows(), n1 + n2);
-        c.view_mut((0, 0), (next.c.nrows(), n1))
-            .copy_from(&(&next.d * &self.c));
+        c.view_mut((0, 0), (next.c.nrows(), n1)).copy_from(&(&next.d * &self.c));
         c.view_mut((0, n1), (next.c.nrows(), n2)).copy_from(&next.c);
         StateSpace::new(a, b, c, &next.d * &self.d)
     }
@@ -134,10 +125,8 @@ impl StateSpace {
         a.view_mut((n1, n1), (n2, n2)).copy_from(&h.a);
         let top = &self.b * &ce;
         let bottom = &h.b * &cy;
-        a.view_mut((0, 0), (n1, n1 + n2))
-            .zip_apply(&top, |x, y| *x += y);
-        a.view_mut((n1, 0), (n2, n1 + n2))
-            .zip_apply(&bottom, |x, y| *x += y);
+        a.view_mut((0, 0), (n1, n1 + n2)).zip_apply(&top, |x, y| *x += y);
+        a.view_mut((n1, 0), (n2, n1 + n2)).zip_apply(&bottom, |x, y| *x += y);
         let mut b = DMatrix::zeros(n1 + n2, 1);
         b.view_mut((0, 0), (n1, 1)).copy_from(&(&self.b * de));
         b.view_mut((n1, 0), (n2, 1)).copy_from(&(&h.b * dy));
@@ -169,9 +158,7 @@ mod tests {
             assert!((g.series(&h).eval(s) - gv * hv).norm() < 1e-12);
             assert!((g.feedback(&h).eval(s) - gv / (1.0 + gv * hv)).norm() < 1e-12);
             assert!((h.feedback(&g).eval(s) - hv / (1.0 + hv * gv)).norm() < 1e-12);
-            assert!(
-                (g.feedback(&StateSpace::gain(3.0)).eval(s) - gv / (1.0 + 3.0 * gv)).norm() < 1e-12
-            );
+            assert!((g.feedback(&StateSpace::gain(3.0)).eval(s) - gv / (1.0 + 3.0 * gv)).norm() < 1e-12);
         }
     }
 }

@@ -50,10 +50,7 @@ impl Tf {
     /// Real-pole low-pass `1/((s/ω1 + 1)(s/ω2 + 1))`: the pressure transducer.
     #[must_use]
     pub fn lowpass_poles(f1: f64, f2: f64) -> Self {
-        Self::new(
-            vec![1.0],
-            poly_mul(&[1.0 / w(f1), 1.0], &[1.0 / w(f2), 1.0]),
-        )
+        Self::new(vec![1.0], poly_mul(&[1.0 / w(f1), 1.0], &[1.0 / w(f2), 1.0]))
     }
 
     /// First-order high-pass `(s/ω)/(s/ω + 1)`: a differentiator with a pole at `f` (the FLCU
@@ -72,10 +69,7 @@ impl Tf {
     /// Product of two transfer functions.
     #[must_use]
     pub fn times(&self, other: &Tf) -> Tf {
-        Tf::new(
-            poly_mul(&self.num, &other.num),
-            poly_mul(&self.den, &other.den),
-        )
+        Tf::new(poly_mul(&self.num, &other.num), poly_mul(&self.den, &other.den))
     }
 
     /// Value at complex `s`.
@@ -100,10 +94,7 @@ impl Tf {
         let den = trim(&self.den);
         let num = trim(&self.num);
         let n = den.len() - 1;
-        assert!(
-            num.len() <= den.len() && den[0] != 0.0,
-            "improper transfer function"
-        );
+        assert!(num.len() <= den.len() && den[0] != 0.0, "improper transfer function");
         let a0 = den[0];
         let a: Vec<f64> = den.iter().map(|x| x / a0).collect();
         let mut b = vec![0.0; n + 1 - num.len()];
@@ -126,10 +117,7 @@ impl Tf {
 }
 
 fn trim(p: &[f64]) -> Vec<f64> {
-    let first = p
-        .iter()
-        .position(|x| *x != 0.0)
-        .unwrap_or(p.len().saturating_sub(1));
+    let first = p.iter().position(|x| *x != 0.0).unwrap_or(p.len().saturating_sub(1));
     p[first..].to_vec()
 }
 
@@ -166,21 +154,14 @@ mod tests {
         for tf in &filters {
             let ss = tf.to_ss();
             for f in [0.1, 3.0, 8.64, 50.0, 400.0] {
-                assert!(
-                    (ss.at_hz(f) - tf.at_hz(f)).norm() < 1e-9 * tf.at_hz(f).norm().max(1.0),
-                    "{tf:?} at {f}"
-                );
+                assert!((ss.at_hz(f) - tf.at_hz(f)).norm() < 1e-9 * tf.at_hz(f).norm().max(1.0), "{tf:?} at {f}");
             }
         }
     }
 
     #[test]
     fn filters_have_unit_dc_gain_and_the_notch_digs_at_its_centre() {
-        for tf in [
-            Tf::biquad(8.64, 0.05, 8.64, 0.6),
-            Tf::lowpass2(120.0, 0.6),
-            Tf::lowpass_poles(167.0, 169.0),
-        ] {
+        for tf in [Tf::biquad(8.64, 0.05, 8.64, 0.6), Tf::lowpass2(120.0, 0.6), Tf::lowpass_poles(167.0, 169.0)] {
             assert!((tf.at_hz(1e-6).norm() - 1.0).abs() < 1e-9);
         }
         assert!((Tf::biquad(8.64, 0.05, 8.64, 0.6).at_hz(8.64).norm() - 0.05 / 0.6).abs() < 1e-9);

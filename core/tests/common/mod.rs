@@ -21,10 +21,7 @@ pub fn open_loop(params: Params, both: bool) -> Engine {
 
 /// Command a current waveform on tilt now.
 pub fn tilt_current(e: &mut Engine, w: Waveform) {
-    e.apply(Event::Command {
-        channel: Channel::TiltCurrent,
-        waveform: w,
-    });
+    e.apply(Event::Command { channel: Channel::TiltCurrent, waveform: w });
 }
 
 /// State `k` of axis `axis`.
@@ -38,14 +35,7 @@ pub fn state(e: &Engine, axis: usize, k: usize) -> f64 {
 /// The engine holds the current over each step (zero-order hold), which delays the input's
 /// fundamental by half a step; the reference sine is delayed alike, so the phase is the
 /// plant's own.
-pub fn sine_response(
-    params: &Params,
-    k: usize,
-    amp: f64,
-    f: f64,
-    settle: f64,
-    periods: u32,
-) -> (f64, f64) {
+pub fn sine_response(params: &Params, k: usize, amp: f64, f: f64, settle: f64, periods: u32) -> (f64, f64) {
     let mut e = open_loop(params.clone(), false);
     tilt_current(&mut e, Waveform::sine(amp, f, 0.0));
     e.run_until(settle).expect("settle");
