@@ -24,6 +24,9 @@ pub struct ControlInput {
     pub angle: [f64; 2],
     /// Measured tilt/rock differential pressure P1 − P2, psi.
     pub pressure: [f64; 2],
+    /// Chamber pressures `[P1, P2]` of tilt and rock, psi (the feedback-linearized controller
+    /// takes them as measured, Sec 4.5).
+    pub chambers: [[f64; 2]; 2],
 }
 
 /// A controller of the two actuators.
@@ -34,6 +37,11 @@ pub trait Controller: Send {
     fn update(&mut self, input: &ControlInput) -> [f64; 2];
     /// Forget internal state (filters, integrators).
     fn reset(&mut self) {}
+    /// Start from the present measurements as if they had been held for long: every filter at
+    /// its steady state for them. Called when the controller takes over while running, so
+    /// that its first output comes from settled filters rather than from zero (bumpless
+    /// transfer; the engine also blends the current over `lcu.transfer_time`).
+    fn init(&mut self, _input: &ControlInput) {}
 }
 
 /// The controllers the engine can run.
@@ -44,11 +52,27 @@ pub enum ControllerKind {
     OpenLoop,
     /// `I = Kp·(θcmd − θ)`, for smoke tests.
     Proportional,
+    /// Interim loop closure unit: notch and feedback lead (Sec 2.6).
+    Ilcu,
+    /// Flight loop closure unit: dynamic pressure feedback and outer lead (Sec 3.6).
+    Flcu,
+    /// Feedback-linearized pole placement with a reduced-order observer (Chapter 4).
+    FeedbackLinearized,
 }
 
 impl ControllerKind {
     /// Every controller, in operator order.
-    pub const ALL: [ControllerKind; 2] = [ControllerKind::OpenLoop, ControllerKind::Proportional];
+    pub const ALL: [ControllerKind; 5] = [
+        ControllerKind::OpenLoop,
+        ControllerKind::Proportional,
+        ControllerKind::Ilcu,
+        ControllerKind::Flcu,
+        ControllerKind::FeedbackLinearized,
+    ];
+
+    /// The three loop closure designs of the thesis.
+    pub const LOOP_CLOSURE: [ControllerKind; 3] =
+        [ControllerKind::Ilcu, ControllerKind::Flcu, ControllerKind::FeedbackLinearized];
 
     /// Name as written in scenario files.
     #[must_use]
@@ -56,15 +80,30 @@ impl ControllerKind {
         match self {
             ControllerKind::OpenLoop => "open_loop",
             ControllerKind::Proportional => "proportional",
+            ControllerKind::Ilcu => "ilcu",
+            ControllerKind::Flcu => "flcu",
+            ControllerKind::FeedbackLinearized => "feedback_linearized",
         }
     }
 
-    /// Build this controller for a parameter set.
+    /// Parse a name (as in files; `flp` is accepted for the feedback-linearized controller).
     #[must_use]
-    pub fn build(self, params: &Params) -> Box<dyn Controller> {
+    pub fn from_name(s: &str) -> Option<Self> {
+        match s {
+            "flp" | "fl" => Some(ControllerKind::FeedbackLinearized),
+            _ => Self::ALL.into_iter().find(|k| k.name() == s),
+        }
+    }
+
+    /// Build this controller for a parameter set at engine step `dt`.
+    #[must_use]
+    pub fn build(self, params: &Params, dt: f64) -> Box<dyn Controller> {
         match self {
             ControllerKind::OpenLoop => Box::new(OpenLoop),
             ControllerKind::Proportional => Box::new(Proportional { gain: params.lcu.proportional_gain }),
+            ControllerKind::Ilcu => Box::new(crate::lcu::Ilcu::new(params, dt)),
+            ControllerKind::Flcu => Box::new(crate::lcu::Flcu::new(params, dt)),
+            ControllerKind::FeedbackLinearized => Box::new(crate::flp::FeedbackLinearized::new(params, dt)),
         }
     }
 }

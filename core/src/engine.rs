@@ -18,6 +18,7 @@ use crate::plant::{
     AXIS_NAMES, AXIS_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading, TH, THETA, XP,
     XSV,
 };
+use crate::sensing::{Sensors, Transducer, Vote};
 use crate::supply::SupplyState;
 use crate::telemetry::{RecordError, Recorder, Ring, Sample};
 use crate::torques::TorqueSet;
@@ -187,6 +188,10 @@ pub struct Engine {
     last_command: [f64; 2],
     scratch: [State; 5],
     torque_cache: Option<(u64, TorqueSet)>,
+    sensors: Sensors,
+    votes: [[Vote; 2]; 2],
+    last_input: ControlInput,
+    blend: Option<(f64, [f64; 2])>,
 }
 
 impl std::fmt::Debug for Engine {
@@ -217,7 +222,7 @@ impl Engine {
         let log_every = ((log_interval / dt).round() as u64).max(1);
         Self {
             rotation: AxisRotation::new(params.axes.rotation),
-            controller: controller.build(&params),
+            controller: controller.build(&params, dt),
             initial_controller: controller,
             input: PlantInput { currents: [0.0; 2], torque_motors: [ntm; 2], motor_time0: params.torques.motor_time },
             faults: Faults { torque_motors: [params.servovalve.torque_motors; 2] },
@@ -241,6 +246,10 @@ impl Engine {
             last_command: [0.0; 2],
             scratch: [[0.0; STATES]; 5],
             torque_cache: None,
+            sensors: Sensors::default(),
+            votes: [[Vote { channels: [0.0; 3], selected: 0.0, disagreeing: [false; 3] }; 2]; 2],
+            last_input: ControlInput::default(),
+            blend: None,
             params,
         }
     }
@@ -380,8 +389,16 @@ impl Engine {
             }
             Event::Controller(kind) => {
                 if *kind != self.controller.kind() {
-                    self.controller = kind.build(&self.params);
+                    // Bumpless transfer: the new controller's filters start settled on the
+                    // present measurements, and its current is blended in from the old one.
+                    let mut next = kind.build(&self.params, self.dt);
+                    next.init(&self.last_input);
+                    self.controller = next;
+                    self.blend = Some((t, self.input.currents));
                 }
+            }
+            Event::Transducer { axis, kind, channel, fault } => {
+                self.sensors.triplex_mut(axis.index(), *kind).set_fault(usize::from(*channel), *fault);
             }
             Event::Supply(kind) => self.supply.kind = *kind,
             Event::MotorTime(tm) => {
@@ -427,7 +444,9 @@ impl Engine {
     pub fn reset(&mut self) {
         self.step = 0;
         self.x = self.x0;
-        self.controller = self.initial_controller.build(&self.params);
+        self.controller = self.initial_controller.build(&self.params, self.dt);
+        self.sensors = Sensors::default();
+        self.blend = None;
         self.supply = SupplyState::new(self.initial_supply);
         self.commands = Commands::default();
         let ntm = self.params.servovalve.torque_motors;
@@ -467,8 +486,13 @@ impl Engine {
         while let Some((_, e)) = self.events.pop_due(t + 1e-9 * self.dt) {
             self.apply(e);
         }
-        // Controller.
+        // Sensors (mid-value select) and controller.
         let angle_command = self.angle_command(t);
+        for i in 0..2 {
+            let b = i * AXIS_STATES;
+            self.votes[i][0] = self.sensors.position[i].read(self.x[b + THETA] * DEG);
+            self.votes[i][1] = self.sensors.pressure[i].read(self.x[b + P1] - self.x[b + P2]);
+        }
         let input = ControlInput {
             t,
             dt: self.dt,
@@ -477,12 +501,23 @@ impl Engine {
                 self.commands.get(Channel::TiltCurrent).value(t),
                 self.commands.get(Channel::RockCurrent).value(t),
             ],
-            angle: [self.x[THETA] * DEG, self.x[AXIS_STATES + THETA] * DEG],
-            pressure: [self.x[P1] - self.x[P2], self.x[AXIS_STATES + P1] - self.x[AXIS_STATES + P2]],
+            angle: [self.votes[0][0].selected, self.votes[1][0].selected],
+            pressure: [self.votes[0][1].selected, self.votes[1][1].selected],
+            chambers: [[self.x[P1], self.x[P2]], [self.x[AXIS_STATES + P1], self.x[AXIS_STATES + P2]]],
         };
         let limit = self.params.lcu.current_limit;
-        self.input.currents =
+        let mut currents =
             self.controller.update(&input).map(|i| if i.is_nan() { 0.0 } else { i.clamp(-limit, limit) });
+        if let Some((t0, from)) = self.blend {
+            let a = (t - t0) / self.params.lcu.transfer_time.max(1e-12);
+            if a >= 1.0 {
+                self.blend = None;
+            } else {
+                currents = [0, 1].map(|i| from[i] + a * (currents[i] - from[i]));
+            }
+        }
+        self.input.currents = currents;
+        self.last_input = input;
         self.last_command = angle_command;
 
         // RK4.
@@ -606,6 +641,10 @@ impl Engine {
             rock_qs_cis: r.flow[1],
             tilt_th_inlbf: x[a + TH],
             rock_th_inlbf: x[b + TH],
+            tilt_meas_deg: self.votes[0][0].selected,
+            rock_meas_deg: self.votes[1][0].selected,
+            tilt_meas_dp_psi: self.votes[0][1].selected,
+            rock_meas_dp_psi: self.votes[1][1].selected,
         }
     }
 
@@ -619,6 +658,21 @@ impl Engine {
             self.record_error = Some(e);
             self.recorder = None;
         }
+    }
+
+    /// The last vote of a transducer triplex.
+    #[must_use]
+    pub fn vote(&self, axis: Axis, kind: Transducer) -> &Vote {
+        &self.votes[axis.index()][match kind {
+            Transducer::Position => 0,
+            Transducer::Pressure => 1,
+        }]
+    }
+
+    /// The triplexes with their faults.
+    #[must_use]
+    pub fn sensors(&self) -> &Sensors {
+        &self.sensors
     }
 
     /// The pump (A or B) that fails or is restored, by axis; a convenience for callers.

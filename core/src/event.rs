@@ -127,6 +127,17 @@ pub enum Event {
     Supply(SupplyKind),
     /// Set the motor action time now, s.
     MotorTime(f64),
+    /// Fail (or heal, with `None`) one channel of a transducer triplex.
+    Transducer {
+        /// Which actuator's transducer.
+        axis: Axis,
+        /// Position (LVDT) or differential pressure.
+        kind: crate::sensing::Transducer,
+        /// Channel 0, 1 or 2.
+        channel: u8,
+        /// The fault, or `None` to heal.
+        fault: Option<crate::sensing::SensorFault>,
+    },
 }
 
 impl fmt::Display for Event {
@@ -144,6 +155,14 @@ impl fmt::Display for Event {
             Event::Controller(k) => write!(f, "controller: {}", k.name()),
             Event::Supply(k) => write!(f, "supply: {}", k.name()),
             Event::MotorTime(t) => write!(f, "motor action time set to {t:.2} s"),
+            Event::Transducer { axis, kind, channel, fault } => write!(
+                f,
+                "{} {} transducer {}: {}",
+                axis.name(),
+                kind.name(),
+                channel + 1,
+                fault.map_or("healthy", crate::sensing::SensorFault::name)
+            ),
         }
     }
 }

@@ -311,6 +311,23 @@ pub struct Lcu {
     pub current_limit: f64,
     /// Gain of the plain proportional loop, mA/deg.
     pub proportional_gain: f64,
+    /// Apparent flexseal stiffness increase for small motions Kfdg (Eq 3.1), in·lbf/deg:
+    /// used by the linear model and the feedback-linearized controller.
+    pub kfdg: f64,
+    /// ILCU loop gain, mA/deg (tuned, docs/controllers.md).
+    pub ilcu_gain: f64,
+    /// ILCU feedback lead zero damping (the thesis writes 0.05, docs/controllers.md).
+    pub ilcu_lead_zero_damping: f64,
+    /// FLCU inner (dynamic pressure feedback) gain, mA/psi (tuned).
+    pub flcu_inner_gain: f64,
+    /// FLCU outer (position) gain, mA/deg (tuned).
+    pub flcu_outer_gain: f64,
+    /// Feedback-linearized controller: add integral action on the position error.
+    pub flp_integral: bool,
+    /// Pole of that integral action, Hz (a real pole added to the thesis' five).
+    pub flp_integral_pole: f64,
+    /// Time over which the current is blended from the old controller to the new, s.
+    pub transfer_time: f64,
 }
 
 impl Params {
@@ -461,6 +478,13 @@ impl Params {
         v.range("axes.rotation", self.axes.rotation, -180.0, 180.0);
         v.range("lcu.current_limit", self.lcu.current_limit, 0.1, 1000.0);
         v.range("lcu.proportional_gain", self.lcu.proportional_gain, 0.0, 1e4);
+        v.range("lcu.kfdg", self.lcu.kfdg, 0.0, 1e8);
+        v.range("lcu.ilcu_gain", self.lcu.ilcu_gain, 0.0, 1e5);
+        v.range("lcu.ilcu_lead_zero_damping", self.lcu.ilcu_lead_zero_damping, 0.0, 5.0);
+        v.range("lcu.flcu_inner_gain", self.lcu.flcu_inner_gain, 0.0, 1e3);
+        v.range("lcu.flcu_outer_gain", self.lcu.flcu_outer_gain, 0.0, 1e5);
+        v.range("lcu.flp_integral_pole", self.lcu.flp_integral_pole, 0.01, 100.0);
+        v.range("lcu.transfer_time", self.lcu.transfer_time, 0.0, 10.0);
         v.finish()
     }
 }

@@ -16,7 +16,9 @@
 //!
 //! [[events]]
 //! t = 0.1
-//! action = "command"           # command, torque_motors, pump, controller, supply, motor_time
+//! action = "command"           # command, torque_motors, pump, controller, supply, motor_time,
+//!                              # transducer (axis, transducer = position|pressure, value = channel 1-3,
+//!                              # fault = fail_zero|hard_over|stuck|none)
 //! channel = "pitch"            # pitch, yaw, tilt, rock (deg); tilt_current, rock_current (mA)
 //! shape = "step"               # hold, step, sine, square, pulse
 //! amplitude = 1.0
@@ -31,6 +33,7 @@ use crate::diag::{FieldError, FileError, from_toml};
 use crate::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
 use crate::event::{Axis, Channel, Event};
 use crate::params::{Params, SupplyKind};
+use crate::sensing::{SensorFault, Transducer};
 use crate::waveform::{Shape, Waveform};
 
 /// Highest command frequency accepted, Hz: well past the servovalve's 52 Hz bandwidth.
@@ -74,6 +77,7 @@ enum Action {
     Controller,
     Supply,
     MotorTime,
+    Transducer,
 }
 
 #[derive(Debug, Deserialize)]
@@ -95,6 +99,8 @@ struct RawEvent {
     controller: Option<ControllerKind>,
     supply: Option<SupplyKind>,
     value: Option<f64>,
+    transducer: Option<String>,
+    fault: Option<String>,
 }
 
 /// A validated scenario.
@@ -256,6 +262,31 @@ impl Scenario {
                 }
                 Action::Supply => Event::Supply(e.supply.ok_or_else(|| FieldError::new(f("supply"), "required"))?),
                 Action::MotorTime => Event::MotorTime(positive(&f("value"), need("value", e.value)?, 0.0, 1000.0)?),
+                Action::Transducer => {
+                    let axis = parse_axis(e.axis.as_deref(), &f("axis"))?;
+                    let name = e
+                        .transducer
+                        .as_deref()
+                        .ok_or_else(|| FieldError::new(f("transducer"), "required: position or pressure"))?;
+                    let kind = Transducer::from_name(name).ok_or_else(|| {
+                        FieldError::new(f("transducer"), format!("unknown `{name}`: position or pressure"))
+                    })?;
+                    let channel =
+                        e.value.ok_or_else(|| FieldError::new(f("value"), "required: the channel, 1 to 3"))?;
+                    if !(channel == 1.0 || channel == 2.0 || channel == 3.0) {
+                        return Err(FieldError::new(
+                            f("value"),
+                            format!("channel {channel}: a triplex has channels 1, 2 and 3"),
+                        ));
+                    }
+                    let fault = match e.fault.as_deref() {
+                        None | Some("none") => None,
+                        Some(n) => Some(SensorFault::from_name(n).ok_or_else(|| {
+                            FieldError::new(f("fault"), format!("unknown `{n}`: fail_zero, hard_over, stuck or none"))
+                        })?),
+                    };
+                    Event::Transducer { axis, kind, channel: channel as u8 - 1, fault }
+                }
             };
             events.push((t, event));
         }

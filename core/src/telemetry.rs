@@ -43,10 +43,15 @@ pub struct Sample {
     pub rock_qs_cis: f64,
     pub tilt_th_inlbf: f64,
     pub rock_th_inlbf: f64,
+    // Added after the telemetry.md columns: what the loop closure unit sees after voting.
+    pub tilt_meas_deg: f64,
+    pub rock_meas_deg: f64,
+    pub tilt_meas_dp_psi: f64,
+    pub rock_meas_dp_psi: f64,
 }
 
-/// The column names, in CSV order.
-pub const COLUMNS: [&str; 29] = [
+/// The column names, in CSV order: telemetry.md's 29, then the voted measurements.
+pub const COLUMNS: [&str; 33] = [
     "t_s",
     "pitch_cmd_deg",
     "yaw_cmd_deg",
@@ -76,6 +81,10 @@ pub const COLUMNS: [&str; 29] = [
     "rock_qs_cis",
     "tilt_th_inlbf",
     "rock_th_inlbf",
+    "tilt_meas_deg",
+    "rock_meas_deg",
+    "tilt_meas_dp_psi",
+    "rock_meas_dp_psi",
 ];
 
 /// The newest samples, at most `capacity` of them; the oldest fall off.

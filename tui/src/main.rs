@@ -11,7 +11,7 @@ use std::time::Instant;
 use clap::{Parser, Subcommand};
 use tvc_core::pacing::{Pacer, Rate, WallClock};
 use tvc_core::params::EMBEDDED;
-use tvc_core::{Engine, Halt, Params, Scenario};
+use tvc_core::{ControllerKind, Engine, Halt, Params, Scenario};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -45,14 +45,69 @@ enum Command {
         #[arg(long)]
         rate: Option<f64>,
     },
+    /// Linear analysis, nonlinear frequency response and requirement checks, as markdown.
+    Analyze {
+        /// Configuration: an embedded name or a parameter file.
+        #[arg(long, default_value = "flight")]
+        config: String,
+        /// Only this controller (ilcu, flcu, feedback_linearized); all three by default.
+        #[arg(long)]
+        controller: Option<String>,
+        /// Write Bode plots, step responses and frequency responses (SVG) into this folder.
+        #[arg(long)]
+        plots: Option<PathBuf>,
+        /// Write the analysed open loops as state-space models (JSON) to this file.
+        #[arg(long)]
+        export_linear: Option<PathBuf>,
+    },
     /// List the embedded configurations.
     Configs,
+}
+
+mod analyze;
+mod plots;
+
+fn analyze_command(
+    config: &str,
+    controller: Option<&str>,
+    plots: Option<&std::path::Path>,
+    export: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
+    let params = Params::resolve(config, None)?;
+    let only = match controller {
+        None => None,
+        Some(name) => match ControllerKind::from_name(name) {
+            Some(k) if ControllerKind::LOOP_CLOSURE.contains(&k) => Some(k),
+            _ => anyhow::bail!("--controller {name}: choose ilcu, flcu or feedback_linearized"),
+        },
+    };
+    let a = analyze::analyze(&params, only)?;
+    print!("{}", analyze::markdown(&a));
+    if let Some(dir) = plots {
+        for f in analyze::write_plots(&a, dir)? {
+            eprintln!("wrote {}", f.display());
+        }
+    }
+    if let Some(file) = export {
+        std::fs::write(file, analyze::export_linear(&a)?)?;
+        eprintln!("wrote {}", file.display());
+    }
+    Ok(())
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run { scenario, csv, duration, dt, rate } => run(&scenario, csv, duration, dt, rate),
+        Command::Analyze { config, controller, plots, export_linear } => {
+            match analyze_command(&config, controller.as_deref(), plots.as_deref(), export_linear.as_deref()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Configs => {
             for (name, _) in EMBEDDED {
                 match Params::embedded(name) {

@@ -1,10 +1,15 @@
 //! Frequency response on a log grid, stability margins with their crossovers, closed-loop
 //! bandwidth.
 //!
-//! Margins follow the usual definitions for a loop `L` broken at one point: the gain margin
-//! `−20·log10|L|` where the phase crosses −180° (mod 360°), the phase margin `180° + ∠L`
-//! where `|L|` crosses 1. A lightly damped mode can add crossovers, so every crossover is
-//! found (on a dense log grid, each refined by bisection) and the smallest margins reported.
+//! Margins for a loop `L` broken at one point: at each phase crossover (∠L = ±180°) the gain
+//! margin `−20·log10|L|`; at each gain crossover (|L| = 1) the phase margin, the angle between
+//! `L` and the critical point −1, `180° − |∠L|` with the phase wrapped to (−180°, 180°].
+//! A lightly damped mode adds crossovers, and a lightly damped zero pair (the nozzle ringing
+//! on the flexseal alone, ~1.7 Hz, in the pressure loop) can swing the phase positive, so
+//! every crossover is found (on a dense log grid, each refined by bisection) and the
+//! smallest margins are reported: the gain margin over the phase crossovers where |L| < 1
+//! (how far the gain may rise), the phase margin over all gain crossovers. Margins alone do
+//! not prove stability for such loops; [`is_stable`] checks the closed loop's poles.
 
 use nalgebra::Complex;
 use serde::Serialize;
@@ -93,7 +98,7 @@ pub fn margins_on(l: &StateSpace, lo: f64, hi: f64, n: usize) -> Margins {
         if (p.db > 0.0) != (q.db > 0.0) {
             let hz = bisect(p.hz, q.hz, |f| 20.0 * l.at_hz(f).norm().log10(), p.db > 0.0);
             let phase = unwrap_near(l.at_hz(hz), p.deg);
-            gain_crossovers.push(Crossover { hz, margin: wrap180(180.0 + phase) });
+            gain_crossovers.push(Crossover { hz, margin: 180.0 - wrap180(phase).abs() });
         }
         // Phase crossing an odd multiple of 180°.
         let k = ((p.deg + 180.0) / 360.0).floor();
@@ -107,7 +112,8 @@ pub fn margins_on(l: &StateSpace, lo: f64, hi: f64, n: usize) -> Margins {
         }
     }
     let min = |v: &[Crossover]| v.iter().copied().min_by(|a, b| a.margin.total_cmp(&b.margin));
-    let gm = min(&phase_crossovers);
+    let rising: Vec<Crossover> = phase_crossovers.iter().copied().filter(|c| c.margin > 0.0).collect();
+    let gm = min(&rising);
     let pm = min(&gain_crossovers);
     Margins {
         gain_margin_db: gm.map_or(f64::INFINITY, |c| c.margin),
@@ -172,6 +178,12 @@ pub fn tune_gain(l: &StateSpace, lo: f64, hi: f64, target_gm_db: f64, target_pm_
     let k = (0.5 * (x0 + x1)).exp();
     let k = if cost(k) <= best.0 { k } else { best.1 };
     (k, margins(&l.scale(k), 0.01, 2000.0))
+}
+
+/// Whether every pole of `sys` lies in the open left half-plane.
+#[must_use]
+pub fn is_stable(sys: &StateSpace) -> bool {
+    sys.poles().iter().all(|p| p.re < 0.0)
 }
 
 /// Closed-loop −3 dB bandwidth, Hz: the first frequency where `|T(jω)|` falls 3 dB below

@@ -1,0 +1,292 @@
+//! `tvc analyze`: margins, bandwidths and requirement checks as markdown tables; Bode plots,
+//! step responses and the nonlinear frequency response as SVG; the analysed loops as JSON.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+use tvc_core::checks::{self, Criterion, StepResponse};
+use tvc_core::lcu::{self, NamedLoop};
+use tvc_core::linear::StateSpace;
+use tvc_core::linear::analysis::{self, BodePoint, Margins, bandwidth, is_stable, log_grid};
+use tvc_core::{ControllerKind, Params};
+
+use crate::plots;
+
+/// Step sizes of the requirement check, deg (Figs 3-19 to 3-22, 4-2 to 4-5).
+pub const STEPS: [f64; 4] = [0.3, 1.0, 4.5, 6.0];
+/// Sine amplitudes of the nonlinear frequency response, deg (Figs 3-23, 3-24).
+pub const SINE_AMPLITUDES: [f64; 2] = [0.25, 0.5];
+
+/// Everything one analysis measured, for printing, plotting and tests.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// Configuration.
+    pub params: Params,
+    /// The open loops with their margins.
+    pub loops: Vec<(NamedLoop, Margins)>,
+    /// Per controller: linear bandwidth, nonlinear bandwidths with their points, steps.
+    pub controllers: Vec<ControllerResult>,
+}
+
+/// One controller's results.
+#[derive(Debug, Clone)]
+pub struct ControllerResult {
+    /// The controller.
+    pub kind: ControllerKind,
+    /// Linear closed loop, its −3 dB bandwidth (Hz) and whether it is stable.
+    pub linear: Option<(StateSpace, f64, bool)>,
+    /// Nonlinear −3 dB bandwidth per sine amplitude, with (Hz, gain, phase) points.
+    pub nonlinear: Vec<(f64, f64, Vec<(f64, f64, f64)>)>,
+    /// Step responses with their checks.
+    pub steps: Vec<(StepResponse, Vec<Criterion>)>,
+}
+
+fn loops_for(kind: Option<ControllerKind>, name: &str) -> bool {
+    match kind {
+        None => true,
+        Some(ControllerKind::Ilcu) => name.starts_with("ILCU"),
+        Some(ControllerKind::Flcu) => name.starts_with("FLCU"),
+        Some(_) => false,
+    }
+}
+
+/// Run the analysis of a configuration, for one controller or all three.
+///
+/// # Errors
+/// A simulation diverged.
+pub fn analyze(params: &Params, only: Option<ControllerKind>) -> Result<Analysis> {
+    let loops = lcu::analysed_loops(params)
+        .into_iter()
+        .filter(|l| loops_for(only, l.name))
+        .map(|l| {
+            let m = analysis::margins(&l.open_loop, 0.01, 2000.0);
+            (l, m)
+        })
+        .collect();
+    let kinds: Vec<ControllerKind> = match only {
+        Some(k) => vec![k],
+        None => ControllerKind::LOOP_CLOSURE.to_vec(),
+    };
+    let grid = log_grid(1.0, 40.0, 14);
+    let mut controllers = Vec::new();
+    for kind in kinds {
+        let linear = lcu::linear_closed_loop(params, kind).map(|cl| {
+            let bw = bandwidth(&cl, 1000.0);
+            let stable = is_stable(&cl);
+            (cl, bw, stable)
+        });
+        let mut nonlinear = Vec::new();
+        for a in SINE_AMPLITUDES {
+            let (bw, pts) = checks::nonlinear_bandwidth(params, kind, a, &grid)
+                .with_context(|| format!("{} sine tests", kind.name()))?;
+            nonlinear.push((a, bw, pts));
+        }
+        let mut steps = Vec::new();
+        for a in STEPS {
+            let r = checks::simulate_step(params, kind, a).with_context(|| format!("{} {a}° step", kind.name()))?;
+            let c = checks::check_step(&r);
+            steps.push((r, c));
+        }
+        controllers.push(ControllerResult { kind, linear, nonlinear, steps });
+    }
+    Ok(Analysis { params: params.clone(), loops, controllers })
+}
+
+fn hz(v: f64) -> String {
+    if v.is_finite() { format!("{v:.2}") } else { "—".into() }
+}
+
+/// The analysis as markdown.
+#[must_use]
+pub fn markdown(a: &Analysis) -> String {
+    let mut s = String::new();
+    let p = &a.params;
+    let _ = writeln!(s, "# TVC analysis: {}\n\n{}\n", p.name, p.description);
+    let _ = writeln!(
+        s,
+        "Linear model: Eqs 3.20-3.26 with Kfdg = {:.0} in·lbf/deg; requirement and sine runs on the nonlinear engine with external torques other than the flexseal off (Sec 3.8).\n",
+        p.lcu.kfdg
+    );
+    if !a.loops.is_empty() {
+        let _ = writeln!(s, "## Loop margins (smallest over all crossovers)\n");
+        let _ = writeln!(
+            s,
+            "| loop | gain | GM (dB) | at (Hz) | PM (deg) | at (Hz) | target GM / PM | gain crossovers (Hz: PM) | phase crossovers (Hz: GM) |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        for (l, m) in &a.loops {
+            let gcs: Vec<String> = m.gain_crossovers.iter().map(|c| format!("{:.2}: {:.1}°", c.hz, c.margin)).collect();
+            let pcs: Vec<String> =
+                m.phase_crossovers.iter().map(|c| format!("{:.2}: {:.1} dB", c.hz, c.margin)).collect();
+            let _ = writeln!(
+                s,
+                "| {} | {:.4} {} | {:.2} | {} | {:.1} | {} | {:.0} dB / {:.0}° | {} | {} |",
+                l.name,
+                l.gain.0,
+                l.gain.1,
+                m.gain_margin_db,
+                hz(m.phase_crossover_hz),
+                m.phase_margin_deg,
+                hz(m.gain_crossover_hz),
+                l.target.0,
+                l.target.1,
+                gcs.join(", "),
+                pcs.join(", ")
+            );
+        }
+        s.push('\n');
+    }
+    let _ = writeln!(s, "## Closed-loop bandwidth (−3 dB)\n");
+    let _ = writeln!(
+        s,
+        "| controller | linear (Hz) | linear stable | nonlinear 0.25° (Hz) | nonlinear 0.5° (Hz) | linear − nonlinear 0.25° (Hz) |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for c in &a.controllers {
+        let (lin, stable) = c
+            .linear
+            .as_ref()
+            .map_or((f64::NAN, "—".to_string()), |(_, bw, st)| (*bw, if *st { "yes".into() } else { "NO".into() }));
+        let nl: Vec<f64> = c.nonlinear.iter().map(|(_, bw, _)| *bw).collect();
+        let diff = lin - nl.first().copied().unwrap_or(f64::NAN);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} |",
+            c.kind.name(),
+            hz(lin),
+            stable,
+            hz(nl.first().copied().unwrap_or(f64::NAN)),
+            hz(nl.get(1).copied().unwrap_or(f64::NAN)),
+            hz(diff)
+        );
+    }
+    s.push('\n');
+    let _ = writeln!(s, "## Requirements (Sec 2.8) on rock steps\n");
+    for c in &a.controllers {
+        let _ = writeln!(s, "### {}\n", c.kind.name());
+        let _ = writeln!(s, "| step | criterion | measured | bound | result |");
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for (r, crits) in &c.steps {
+            for k in crits {
+                let measured = k.measured.map_or("never".to_string(), |v| format!("{v:.3} {}", k.unit));
+                let result = if !k.applies {
+                    "n/a"
+                } else if k.pass {
+                    "pass"
+                } else {
+                    "FAIL"
+                };
+                let _ = writeln!(s, "| {:.1}° | {} | {} | {} | {} |", r.command, k.name, measured, k.bound, result);
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// A loop as exported: `{name, A, B, C, D, input, output}`, matrices as rows.
+#[derive(Debug, Serialize, serde::Deserialize, PartialEq)]
+#[allow(non_snake_case)] // the matrix names of state-space models
+pub struct ExportedLoop {
+    /// Loop name.
+    pub name: String,
+    /// A, rows.
+    pub A: Vec<Vec<f64>>,
+    /// B, rows.
+    pub B: Vec<Vec<f64>>,
+    /// C, rows.
+    pub C: Vec<Vec<f64>>,
+    /// D, rows.
+    pub D: Vec<Vec<f64>>,
+    /// Input.
+    pub input: String,
+    /// Output.
+    pub output: String,
+}
+
+fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows()).map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect()).collect()
+}
+
+/// The analysed open loops as JSON state-space models.
+///
+/// # Errors
+/// Serialization fails (it does not for finite matrices).
+pub fn export_linear(a: &Analysis) -> Result<String> {
+    let v: Vec<ExportedLoop> = a
+        .loops
+        .iter()
+        .map(|(l, _)| ExportedLoop {
+            name: l.name.to_string(),
+            A: rows(&l.open_loop.a),
+            B: rows(&l.open_loop.b),
+            C: rows(&l.open_loop.c),
+            D: rows(&l.open_loop.d),
+            input: l.input.to_string(),
+            output: l.output.to_string(),
+        })
+        .collect();
+    Ok(serde_json::to_string_pretty(&v)?)
+}
+
+/// Write the plots into `dir`: a Bode plot per loop, step responses and the nonlinear
+/// frequency response per controller. Returns the files written.
+///
+/// # Errors
+/// The folder or a file cannot be written.
+pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut out = Vec::new();
+    let grid = log_grid(0.1, 1000.0, 800);
+    for (l, m) in &a.loops {
+        let pts: Vec<BodePoint> = analysis::bode(&l.open_loop, &grid);
+        let file = dir.join(format!("bode-{}.svg", slug(l.name)));
+        plots::bode(
+            &file,
+            &format!("{} ({}: GM {:.1} dB, PM {:.1}°)", l.name, a.params.name, m.gain_margin_db, m.phase_margin_deg),
+            &pts,
+        )?;
+        out.push(file);
+    }
+    for c in &a.controllers {
+        let file = dir.join(format!("steps-{}.svg", c.kind.name()));
+        let series: Vec<(String, Vec<(f64, f64)>)> = c
+            .steps
+            .iter()
+            .map(|(r, _)| {
+                (format!("{:.1}° step", r.command), r.t.iter().zip(&r.y).map(|(t, y)| (*t, y / r.command)).collect())
+            })
+            .collect();
+        plots::steps(
+            &file,
+            &format!("{}: normalized rock step responses ({})", c.kind.name(), a.params.name),
+            &series,
+        )?;
+        out.push(file);
+        let file = dir.join(format!("frequency-response-{}.svg", c.kind.name()));
+        let mut curves: Vec<(String, Vec<(f64, f64)>)> = c
+            .nonlinear
+            .iter()
+            .map(|(amp, _, pts)| {
+                (format!("nonlinear, {amp}°"), pts.iter().map(|(f, g, _)| (*f, 20.0 * g.log10())).collect())
+            })
+            .collect();
+        if let Some((cl, _, _)) = &c.linear {
+            let g = log_grid(1.0, 40.0, 200);
+            curves.push(("linear".into(), g.iter().map(|f| (*f, 20.0 * cl.at_hz(*f).norm().log10())).collect()));
+        }
+        plots::frequency_response(
+            &file,
+            &format!("{}: closed-loop response θ/θcmd ({})", c.kind.name(), a.params.name),
+            &curves,
+        )?;
+        out.push(file);
+    }
+    Ok(out)
+}
+
+fn slug(name: &str) -> String {
+    name.to_lowercase().split_whitespace().collect::<Vec<_>>().join("-")
+}

@@ -1,0 +1,114 @@
+//! SVG plots with plotters: Bode plots, step responses, frequency responses.
+
+use std::path::Path;
+
+use anyhow::{Result, anyhow};
+use plotters::prelude::*;
+use tvc_core::linear::analysis::BodePoint;
+
+const COLORS: [RGBColor; 5] = [BLUE, RED, RGBColor(0, 140, 0), RGBColor(200, 120, 0), MAGENTA];
+
+fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("plot: {e}")
+}
+
+fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) =
+        values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if lo.is_finite() { (lo - pad, hi + pad) } else { (-1.0, 1.0) }
+}
+
+/// Magnitude and phase against log frequency, with the 0 dB and −180° lines.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn bode(file: &Path, title: &str, pts: &[BodePoint]) -> Result<()> {
+    let root = SVGBackend::new(file, (900, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
+    let (upper, lower) = root.split_vertically(300);
+    let (f0, f1) = (pts.first().map_or(0.1, |p| p.hz), pts.last().map_or(1000.0, |p| p.hz));
+    let (m0, m1) = range(pts.iter().map(|p| p.db.clamp(-150.0, 150.0)), 5.0);
+    let mut c = ChartBuilder::on(&upper)
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d((f0..f1).log_scale(), m0..m1)
+        .map_err(err)?;
+    c.configure_mesh().x_desc("frequency (Hz)").y_desc("magnitude (dB)").draw().map_err(err)?;
+    c.draw_series(LineSeries::new(pts.iter().map(|p| (p.hz, p.db.clamp(-150.0, 150.0))), &BLUE)).map_err(err)?;
+    c.draw_series(LineSeries::new([(f0, 0.0), (f1, 0.0)], BLACK.mix(0.5))).map_err(err)?;
+    let (p0, p1) = range(pts.iter().map(|p| p.deg), 20.0);
+    let mut c = ChartBuilder::on(&lower)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d((f0..f1).log_scale(), p0..p1)
+        .map_err(err)?;
+    c.configure_mesh().x_desc("frequency (Hz)").y_desc("phase (deg)").draw().map_err(err)?;
+    c.draw_series(LineSeries::new(pts.iter().map(|p| (p.hz, p.deg)), &RED)).map_err(err)?;
+    for k in -3..=1 {
+        let level = -180.0 + 360.0 * f64::from(k);
+        if level > p0 && level < p1 {
+            c.draw_series(LineSeries::new([(f0, level), (f1, level)], BLACK.mix(0.5))).map_err(err)?;
+        }
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+fn lines(
+    file: &Path,
+    title: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+    x: (&str, bool),
+    y: &str,
+    guide: Option<f64>,
+) -> Result<()> {
+    let root = SVGBackend::new(file, (900, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (x0, x1) = range(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)), 0.0);
+    let (y0, y1) = range(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.1)).chain(guide), 0.1);
+    let mut builder = ChartBuilder::on(&root);
+    builder.caption(title, ("sans-serif", 18)).margin(10).x_label_area_size(35).y_label_area_size(60);
+    macro_rules! draw {
+        ($c:expr) => {{
+            let mut c = $c;
+            c.configure_mesh().x_desc(x.0).y_desc(y).draw().map_err(err)?;
+            for (i, (name, pts)) in series.iter().enumerate() {
+                let color = COLORS[i % COLORS.len()];
+                c.draw_series(LineSeries::new(pts.iter().copied(), &color))
+                    .map_err(err)?
+                    .label(name.as_str())
+                    .legend(move |(px, py)| PathElement::new(vec![(px, py), (px + 20, py)], color));
+            }
+            if let Some(g) = guide {
+                c.draw_series(LineSeries::new([(x0, g), (x1, g)], BLACK.mix(0.4))).map_err(err)?;
+            }
+            c.configure_series_labels().background_style(WHITE.mix(0.9)).border_style(BLACK).draw().map_err(err)?;
+        }};
+    }
+    if x.1 {
+        draw!(builder.build_cartesian_2d((x0.max(1e-3)..x1).log_scale(), y0..y1).map_err(err)?);
+    } else {
+        draw!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?);
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Normalized step responses against time, with the final-value line.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn steps(file: &Path, title: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<()> {
+    lines(file, title, series, ("time after the step (s)", false), "angle / command", Some(1.0))
+}
+
+/// Closed-loop gain (dB) against log frequency, with the −3 dB line.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn frequency_response(file: &Path, title: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<()> {
+    lines(file, title, series, ("frequency (Hz)", true), "gain (dB)", Some(-3.0))
+}
