@@ -351,8 +351,7 @@ pub fn linear_closed_loop(p: &Params, kind: ControllerKind) -> Option<StateSpace
             let d = crate::flp::Design::new(p).d;
             let mut den = vec![1.0];
             den.extend(d.iter().rev());
-            let num = if p.lcu.flp_integral { vec![d[1], d[0]] } else { vec![d[0]] };
-            Some(Tf::new(num, den).to_ss())
+            Some(Tf::new(vec![d[0]], den).to_ss())
         }
         ControllerKind::OpenLoop | ControllerKind::Proportional => None,
     }

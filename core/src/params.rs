@@ -322,10 +322,11 @@ pub struct Lcu {
     pub flcu_inner_gain: f64,
     /// FLCU outer (position) gain, mA/deg (tuned).
     pub flcu_outer_gain: f64,
-    /// Feedback-linearized controller: add integral action on the position error.
-    pub flp_integral: bool,
-    /// Pole of that integral action, Hz (a real pole added to the thesis' five).
-    pub flp_integral_pole: f64,
+    /// Feedback-linearized controller: adapt the model's flexseal stiffness at rest (our
+    /// option; removes the large-step error without hand-tuning Kfdg).
+    pub flp_adaptive: bool,
+    /// Time constant of that adaptation, s.
+    pub flp_adaptation_time: f64,
     /// Time over which the current is blended from the old controller to the new, s.
     pub transfer_time: f64,
 }
@@ -483,7 +484,7 @@ impl Params {
         v.range("lcu.ilcu_lead_zero_damping", self.lcu.ilcu_lead_zero_damping, 0.0, 5.0);
         v.range("lcu.flcu_inner_gain", self.lcu.flcu_inner_gain, 0.0, 1e3);
         v.range("lcu.flcu_outer_gain", self.lcu.flcu_outer_gain, 0.0, 1e5);
-        v.range("lcu.flp_integral_pole", self.lcu.flp_integral_pole, 0.01, 100.0);
+        v.range("lcu.flp_adaptation_time", self.lcu.flp_adaptation_time, 1e-4, 100.0);
         v.range("lcu.transfer_time", self.lcu.transfer_time, 0.0, 10.0);
         v.finish()
     }
