@@ -166,6 +166,9 @@ pub fn sine_test(params: &Params, controller: ControllerKind, amplitude: f64, f:
     Ok((2.0 * si.hypot(co) / (n as f64 * amplitude), co.atan2(si).to_degrees()))
 }
 
+/// One sine test: frequency (Hz), gain, phase (deg).
+pub type SinePoint = (f64, f64, f64);
+
 /// The nonlinear closed-loop −3 dB bandwidth at `amplitude` deg: sine tests on `grid` (Hz,
 /// rising), interpolated in log frequency; with the measured points.
 ///
@@ -176,8 +179,8 @@ pub fn nonlinear_bandwidth(
     controller: ControllerKind,
     amplitude: f64,
     grid: &[f64],
-) -> Result<(f64, Vec<(f64, f64, f64)>), Halt> {
-    let mut points: Vec<(f64, f64, f64)> = Vec::new();
+) -> Result<(f64, Vec<SinePoint>), Halt> {
+    let mut points: Vec<SinePoint> = Vec::new();
     let target = 1.0 / 2f64.sqrt();
     let mut bw = f64::INFINITY;
     for &f in grid {

@@ -26,6 +26,8 @@ use crate::waveform::Waveform;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
+/// Time constant of the current mean the controller transfer blends from, s.
+pub const CURRENT_MEAN_TIME: f64 = 5e-3;
 /// Default integration step, s (see docs/accuracy.md).
 pub const DEFAULT_DT: f64 = 50e-6;
 /// Default logging interval, s.
@@ -192,6 +194,7 @@ pub struct Engine {
     votes: [[Vote; 2]; 2],
     last_input: ControlInput,
     blend: Option<(f64, [f64; 2])>,
+    current_mean: [f64; 2],
 }
 
 impl std::fmt::Debug for Engine {
@@ -250,6 +253,7 @@ impl Engine {
             votes: [[Vote { channels: [0.0; 3], selected: 0.0, disagreeing: [false; 3] }; 2]; 2],
             last_input: ControlInput::default(),
             blend: None,
+            current_mean: [0.0; 2],
             params,
         }
     }
@@ -394,7 +398,9 @@ impl Engine {
                     let mut next = kind.build(&self.params, self.dt);
                     next.init(&self.last_input);
                     self.controller = next;
-                    self.blend = Some((t, self.input.currents));
+                    // Blend from the recent mean current, not its last sample: a controller
+                    // may dither its current faster than the servovalve follows.
+                    self.blend = Some((t, self.current_mean));
                 }
             }
             Event::Transducer { axis, kind, channel, fault } => {
@@ -447,6 +453,7 @@ impl Engine {
         self.controller = self.initial_controller.build(&self.params, self.dt);
         self.sensors = Sensors::default();
         self.blend = None;
+        self.current_mean = [0.0; 2];
         self.supply = SupplyState::new(self.initial_supply);
         self.commands = Commands::default();
         let ntm = self.params.servovalve.torque_motors;
@@ -517,6 +524,10 @@ impl Engine {
             }
         }
         self.input.currents = currents;
+        let a = (self.dt / CURRENT_MEAN_TIME).min(1.0);
+        for (m, c) in self.current_mean.iter_mut().zip(currents) {
+            *m += a * (c - *m);
+        }
         self.last_input = input;
         self.last_command = angle_command;
 

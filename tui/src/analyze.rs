@@ -38,7 +38,7 @@ pub struct ControllerResult {
     /// Linear closed loop, its −3 dB bandwidth (Hz) and whether it is stable.
     pub linear: Option<(StateSpace, f64, bool)>,
     /// Nonlinear −3 dB bandwidth per sine amplitude, with (Hz, gain, phase) points.
-    pub nonlinear: Vec<(f64, f64, Vec<(f64, f64, f64)>)>,
+    pub nonlinear: Vec<(f64, f64, Vec<checks::SinePoint>)>,
     /// Step responses with their checks.
     pub steps: Vec<(StepResponse, Vec<Criterion>)>,
 }

@@ -47,7 +47,7 @@ fn run_prints_the_summary_and_writes_the_csv() {
             "t_s,pitch_cmd_deg,yaw_cmd_deg,pitch_deg,yaw_deg,tilt_cmd_deg,rock_cmd_deg,tilt_deg,rock_deg,"
         )
     );
-    assert!(header.ends_with("tilt_th_inlbf,rock_th_inlbf"));
+    assert!(header.contains(",tilt_th_inlbf,rock_th_inlbf,"), "telemetry.md columns first, ours after: {header}");
     assert_eq!(lines.count(), 501, "0.5 s at 1 ms, both ends");
     let _ = std::fs::remove_file(csv);
 }

@@ -1,0 +1,84 @@
+//! `tvc analyze` as a user runs it: the markdown tables, the SVG plots, and an exported
+//! linear model from which another tool recomputes the same margins.
+
+use std::process::Command;
+
+use tvc_core::linear::StateSpace;
+use tvc_core::linear::analysis::margins;
+
+fn tvc() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tvc"))
+}
+
+#[derive(serde::Deserialize)]
+#[allow(non_snake_case)]
+struct Exported {
+    name: String,
+    A: Vec<Vec<f64>>,
+    B: Vec<Vec<f64>>,
+    C: Vec<Vec<f64>>,
+    D: Vec<Vec<f64>>,
+    input: String,
+    output: String,
+}
+
+fn matrix(rows: &[Vec<f64>], ncols: usize) -> nalgebra::DMatrix<f64> {
+    nalgebra::DMatrix::from_fn(rows.len(), ncols, |r, c| rows[r][c])
+}
+
+#[test]
+fn analyze_prints_tables_writes_plots_and_exports_loops_that_recompute_to_the_same_margins() {
+    let dir = std::env::temp_dir().join(format!("tvc-analyze-{}", std::process::id()));
+    let json = dir.join("loops.json");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let out = tvc()
+        .args(["analyze", "--config", "pqm1-prime", "--controller", "flcu", "--plots"])
+        .arg(&dir)
+        .arg("--export-linear")
+        .arg(&json)
+        .output()
+        .expect("run tvc");
+    let md = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{md}\n{}", String::from_utf8_lossy(&out.stderr));
+    for section in ["## Loop margins", "## Closed-loop bandwidth", "## Requirements (Sec 2.8)", "### flcu"] {
+        assert!(md.contains(section), "missing {section}:\n{md}");
+    }
+    for step in ["| 0.3° |", "| 1.0° |", "| 4.5° |", "| 6.0° |"] {
+        assert!(md.contains(step), "missing step {step}");
+    }
+    for f in [
+        "bode-flcu-inner-pressure-loop.svg",
+        "bode-flcu-outer-position-loop.svg",
+        "steps-flcu.svg",
+        "frequency-response-flcu.svg",
+    ] {
+        let text = std::fs::read_to_string(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(text.starts_with("<svg") && text.contains("<polyline"), "{f} is not a drawn SVG");
+    }
+    let loops: Vec<Exported> = serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("parse");
+    let names: Vec<&str> = loops.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(names, ["FLCU inner pressure loop", "FLCU outer position loop"]);
+    for l in &loops {
+        assert!(!l.input.is_empty() && !l.output.is_empty());
+        let n = l.A.len();
+        let ss = StateSpace::new(matrix(&l.A, n), matrix(&l.B, 1), matrix(&l.C, n), matrix(&l.D, 1));
+        let m = margins(&ss, 0.01, 2000.0);
+        // The markdown row of this loop carries the same margins.
+        let row = md.lines().find(|r| r.starts_with(&format!("| {} |", l.name))).expect("row");
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let (gm, pm): (f64, f64) = (cells[3].parse().expect("GM"), cells[5].parse().expect("PM"));
+        assert!(
+            (m.gain_margin_db - gm).abs() < 0.01 && (m.phase_margin_deg - pm).abs() < 0.1,
+            "{}: {m:?} vs {gm} {pm}",
+            l.name
+        );
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn analyze_refuses_an_unknown_controller() {
+    let out = tvc().args(["analyze", "--controller", "pid"]).output().expect("run tvc");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--controller pid"));
+}
