@@ -10,6 +10,7 @@
 //!
 //! The engine never reads the wall clock: pacing is [`crate::pacing`]'s job.
 
+use crate::alarms::{AlarmKind, Alarms};
 use crate::axes::AxisRotation;
 use crate::controller::{ControlInput, Controller, ControllerKind};
 use crate::event::{Axis, Channel, Event, EventQueue};
@@ -195,6 +196,8 @@ pub struct Engine {
     last_input: ControlInput,
     blend: Option<(f64, [f64; 2])>,
     current_mean: [f64; 2],
+    alarms: Alarms,
+    conditions: u32,
 }
 
 impl std::fmt::Debug for Engine {
@@ -254,6 +257,8 @@ impl Engine {
             last_input: ControlInput::default(),
             blend: None,
             current_mean: [0.0; 2],
+            alarms: Alarms::default(),
+            conditions: 0,
             params,
         }
     }
@@ -454,6 +459,8 @@ impl Engine {
         self.sensors = Sensors::default();
         self.blend = None;
         self.current_mean = [0.0; 2];
+        self.alarms.clear();
+        self.conditions = 0;
         self.supply = SupplyState::new(self.initial_supply);
         self.commands = Commands::default();
         let ntm = self.params.servovalve.torque_motors;
@@ -565,6 +572,7 @@ impl Engine {
         // Bookkeeping on the state at t.
         self.last_reading = reading;
         self.update_stats(&reading);
+        self.watch(t);
         if self.step % self.log_every == 0 {
             self.log_sample(t);
         }
@@ -576,6 +584,7 @@ impl Engine {
                 value: next[k],
             };
             self.log.push((t, format!("ALARM engine halted: {halt}")));
+            self.alarms.set(AlarmKind::Diverged, true, t);
             self.halt = Some(halt.clone());
             return Err(halt);
         }
@@ -601,6 +610,65 @@ impl Engine {
             self.log_sample(self.time());
         }
         Ok(())
+    }
+
+    /// Check every alarm limit on the state at `t` (every step). The limits are evaluated
+    /// each step; the latched list is only touched when a condition changes.
+    fn watch(&mut self, t: f64) {
+        let closed_loop = !matches!(self.controller.kind(), ControllerKind::OpenLoop);
+        let (xsl, stroke) = (self.params.servovalve.spool_limit, self.plant.actuator.half_stroke);
+        let low = self.params.supply.alarm_pressure;
+        let mut raised = Vec::new();
+        let mut conditions = 0u32;
+        for i in 0..self.plant.active_axes {
+            let b = i * AXIS_STATES;
+            let x = &self.x;
+            let axis = [Axis::Tilt, Axis::Rock][i];
+            let error = if closed_loop { self.last_command[i] - x[b + THETA] * DEG } else { 0.0 };
+            if self.alarms.position_error(axis, error, t) {
+                raised.push(AlarmKind::PositionError(axis));
+            }
+            let bits = u32::from(x[b + XSV].abs() >= xsl * (1.0 - 1e-9))
+                | u32::from(x[b + XP].abs() >= stroke * (1.0 - 1e-9)) << 1
+                | u32::from(self.last_reading.pressure[i] < low) << 2
+                | self.votes[i].iter().enumerate().fold(0, |acc, (k, v)| {
+                    acc | v.disagreeing.iter().enumerate().fold(0, |a, (c, d)| a | u32::from(*d) << (3 + 3 * k + c))
+                });
+            conditions |= bits << (16 * i);
+        }
+        if conditions != self.conditions {
+            let changed = conditions ^ self.conditions;
+            self.conditions = conditions;
+            for i in 0..2 {
+                let axis = [Axis::Tilt, Axis::Rock][i];
+                let mut kinds =
+                    vec![AlarmKind::SpoolAtStop(axis), AlarmKind::StrokeAtStop(axis), AlarmKind::SupplyLow(axis)];
+                for kind in [Transducer::Position, Transducer::Pressure] {
+                    kinds.extend((0..3u8).map(|c| AlarmKind::TransducerDisagree(axis, kind, c)));
+                }
+                for (bit, kind) in kinds.into_iter().enumerate() {
+                    let mask = 1u32 << (16 * i + bit);
+                    if changed & mask != 0 && self.alarms.set(kind, conditions & mask != 0, t) {
+                        raised.push(kind);
+                    }
+                }
+            }
+        }
+        for kind in raised {
+            self.log.push((t, format!("ALARM {kind}")));
+        }
+    }
+
+    /// The latched alarms.
+    #[must_use]
+    pub fn alarms(&self) -> &Alarms {
+        &self.alarms
+    }
+
+    /// Acknowledge every alarm.
+    pub fn acknowledge_alarms(&mut self) {
+        self.alarms.acknowledge();
+        self.log.push((self.time(), "alarms acknowledged".to_string()));
     }
 
     fn update_stats(&mut self, r: &SupplyReading) {
@@ -666,6 +734,7 @@ impl Engine {
             && let Err(e) = rec.write(&s)
         {
             self.log.push((t, format!("ALARM recording stopped: {e}")));
+            self.alarms.set(AlarmKind::RecordingFailed, true, t);
             self.record_error = Some(e);
             self.recorder = None;
         }

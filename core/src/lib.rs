@@ -25,6 +25,7 @@
 
 pub mod accuracy;
 pub mod actuator;
+pub mod alarms;
 pub mod axes;
 pub mod checks;
 pub mod controller;

@@ -287,6 +287,8 @@ pub struct Supply {
     pub pilot_flow: f64,
     /// Pressure decay with both pumps failed, psi/s (10,000).
     pub failed_decay_rate: f64,
+    /// Supply pressure below which the console raises an alarm, psi (assumption).
+    pub alarm_pressure: f64,
     /// Flight hydraulic power unit.
     pub hpu: PumpUnit,
     /// Ground hydraulic unit.
@@ -470,6 +472,7 @@ impl Params {
         let su = &self.supply;
         v.range("supply.pilot_flow", su.pilot_flow, 0.0, 1000.0);
         v.range("supply.failed_decay_rate", su.failed_decay_rate, 1.0, 1e7);
+        v.range("supply.alarm_pressure", su.alarm_pressure, 0.0, 20000.0);
         for (name, u) in [("supply.hpu", su.hpu), ("supply.ghu", su.ghu)] {
             v.range(&format!("{name}.pressure"), u.pressure, 100.0, 20000.0);
             v.range(&format!("{name}.flow"), u.flow, 0.1, 1e5);

@@ -258,14 +258,15 @@ impl Plant {
             d.opening = self.orifice.k(xs) * xs.abs();
             d.downstream = if xs >= 0.0 { s[P1] } else { s[P2] };
         }
-        let ps = supply::pressures(supply_state, &self.supply, &demands, t, pr, self.orifice.delta);
+        let (ps, flows) = supply::pressures_and_flows(supply_state, &self.supply, &demands, t, pr, self.orifice.delta);
         let mut reading = SupplyReading { pressure: ps, flow: [0.0; 2] };
         for i in 0..self.active_axes {
             let b = i * AXIS_STATES;
             let s: &[f64; AXIS_STATES] = x[b..b + AXIS_STATES].try_into().unwrap_or(&[0.0; AXIS_STATES]);
             let d: &mut [f64] = &mut dx[b..b + AXIS_STATES];
             let kx = demands[i].opening.copysign(s[XSV]);
-            reading.flow[i] = self.axis(i, s, kx, u.currents[i], u.torque_motors[i], ps[i], torques, d);
+            let edge = flows.map(|q| q[i]);
+            reading.flow[i] = self.axis(i, s, kx, edge, u.currents[i], u.torque_motors[i], ps[i], torques, d);
         }
         for v in dx.iter_mut().skip(self.active_axes * AXIS_STATES) {
             *v = 0.0;
@@ -281,6 +282,7 @@ impl Plant {
         i: usize,
         s: &[f64; AXIS_STATES],
         kx: f64,
+        supply_edge: Option<f64>,
         ic: f64,
         ntm: f64,
         ps: f64,
@@ -299,7 +301,13 @@ impl Plant {
         let force = self.actuator.force(p1, p2, spring, v);
         (d[XP], d[XPDOT]) = self.actuator.motion(xp, v, force);
         // Orifices (Eq 2.28) and chambers (Eqs 2.16-2.17).
-        let (q1, q2) = self.orifice.chamber_flows_kx(kx, ps, self.actuator.pr, p1, p2);
+        // The supply edge's flow may already be known from the supply solve.
+        let pr = self.actuator.pr;
+        let (q1, q2) = match supply_edge {
+            Some(q) if xs >= 0.0 => (q, self.orifice.flow(kx, p2, pr)),
+            Some(q) => (self.orifice.flow(kx, p1, pr), -q),
+            None => self.orifice.chamber_flows_kx(kx, ps, pr, p1, p2),
+        };
         (d[P1], d[P2]) = self.actuator.pressure_rates(xp, v, p1, p2, q1, q2);
         // Servovalve (Eqs 2.35-2.37).
         (d[QA], d[XSV]) = self.servovalve.derivatives(qa, xs, ic, ntm);

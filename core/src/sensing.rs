@@ -121,7 +121,13 @@ impl Triplex {
     }
 
     /// Read the true value `truth` through the three channels and vote.
+    #[inline]
     pub fn read(&mut self, truth: f64) -> Vote {
+        if self.faults == [None; 3] {
+            // All healthy (the usual case): the vote is the truth.
+            self.last = [truth; 3];
+            return Vote { channels: [truth; 3], selected: truth, disagreeing: [false; 3] };
+        }
         let mut channels = [truth; 3];
         for (i, c) in channels.iter_mut().enumerate() {
             *c = match self.faults[i] {

@@ -175,22 +175,49 @@ pub fn pressures(
     pr: f64,
     delta: f64,
 ) -> [f64; 2] {
+    pressures_and_flows(state, p, demands, t, pr, delta).0
+}
+
+/// [`pressures`], plus the supply-side flows when they were computed on the way (below a
+/// unit's knee the check itself evaluates them at the final pressure), so that the plant
+/// need not evaluate the same square roots again.
+#[inline]
+#[must_use]
+pub fn pressures_and_flows(
+    state: &SupplyState,
+    p: &SupplyParams,
+    demands: &[Demand; 2],
+    t: f64,
+    pr: f64,
+    delta: f64,
+) -> ([f64; 2], Option<[f64; 2]>) {
     let line = state.unit_line(p);
-    let routing = state.routing();
-    match routing {
+    match state.routing() {
         [Feed::Decaying, _] => {
             let (t0, p0) = state.decay_from.unwrap_or((t, line.pressure));
             let ps = (p0 - p.failed_decay_rate * (t - t0).max(0.0)).max(pr);
-            [ps, ps]
+            ([ps, ps], None)
         }
-        [Feed::Accumulator, _] => [line.pressure.max(pr); 2],
-        [Feed::Unit(a), Feed::Unit(b)] if a != b => [
-            solve_pressure(line, &demands[..1], p.pilot_flow, pr, delta),
-            solve_pressure(line, &demands[1..], p.pilot_flow, pr, delta),
-        ],
-        _ => {
-            let ps = solve_pressure(line, demands, p.pilot_flow, pr, delta);
-            [ps, ps]
+        [Feed::Accumulator, _] => ([line.pressure.max(pr); 2], None),
+        routing => {
+            let q = [demands[0].flow(line.pressure, delta), demands[1].flow(line.pressure, delta)];
+            let separate = matches!(routing, [Feed::Unit(a), Feed::Unit(b)] if a != b);
+            if separate {
+                let ps = [0, 1].map(|i| {
+                    if q[i] + p.pilot_flow <= line.flow {
+                        line.pressure
+                    } else {
+                        solve_drooped(line, &demands[i..=i], p.pilot_flow, pr, delta)
+                    }
+                });
+                let flows = (ps == [line.pressure; 2]).then_some(q);
+                (ps, flows)
+            } else if q[0] + q[1] + p.pilot_flow <= line.flow {
+                ([line.pressure; 2], Some(q))
+            } else {
+                let ps = solve_drooped(line, demands, p.pilot_flow, pr, delta);
+                ([ps, ps], None)
+            }
         }
     }
 }

@@ -1,0 +1,168 @@
+//! Alarms: limits watched at every engine step, latched until the operator acknowledges them.
+//!
+//! Checked on the state of each step, not on what a chart happens to draw, so a spike
+//! narrower than a pixel still raises its alarm. An alarm stays listed after its condition
+//! clears until acknowledged; an acknowledged alarm whose condition persists stays, marked.
+
+use std::fmt;
+
+use crate::event::Axis;
+use crate::sensing::Transducer;
+
+/// Position error beyond which (held for [`POSITION_ERROR_TIME`]) an alarm is raised, deg
+/// (Sec 2.8's accuracy).
+pub const POSITION_ERROR_LIMIT: f64 = 0.23;
+/// How long the position error must persist: transients of a commanded step are not faults
+/// (assumption), s.
+pub const POSITION_ERROR_TIME: f64 = 0.5;
+
+/// What is wrong.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum AlarmKind {
+    /// |command − angle| beyond ±0.23° for longer than 0.5 s.
+    PositionError(Axis),
+    /// Servovalve spool on its stop.
+    SpoolAtStop(Axis),
+    /// Piston on a stroke stop.
+    StrokeAtStop(Axis),
+    /// Supply pressure below `supply.alarm_pressure`.
+    SupplyLow(Axis),
+    /// A transducer channel disagrees with the mid value.
+    TransducerDisagree(Axis, Transducer, u8),
+    /// The engine halted: a state became non-finite.
+    Diverged,
+    /// The recording failed and stopped.
+    RecordingFailed,
+}
+
+impl fmt::Display for AlarmKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AlarmKind::PositionError(a) => write!(f, "{} position error > ±{POSITION_ERROR_LIMIT}°", a.name()),
+            AlarmKind::SpoolAtStop(a) => write!(f, "{} spool at stop", a.name()),
+            AlarmKind::StrokeAtStop(a) => write!(f, "{} piston at stroke stop", a.name()),
+            AlarmKind::SupplyLow(a) => write!(f, "{} supply pressure low", a.name()),
+            AlarmKind::TransducerDisagree(a, k, c) => {
+                write!(f, "{} {} transducer {} disagrees", a.name(), k.name(), c + 1)
+            }
+            AlarmKind::Diverged => write!(f, "engine halted: state diverged"),
+            AlarmKind::RecordingFailed => write!(f, "recording failed"),
+        }
+    }
+}
+
+/// One alarm in the list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Alarm {
+    /// What.
+    pub kind: AlarmKind,
+    /// When it was raised, s.
+    pub raised: f64,
+    /// Whether its condition holds now.
+    pub active: bool,
+    /// Whether the operator has acknowledged it.
+    pub acknowledged: bool,
+}
+
+/// The latched alarm list.
+#[derive(Debug, Clone, Default)]
+pub struct Alarms {
+    list: Vec<Alarm>,
+    error_since: [Option<f64>; 2],
+    error_state: [bool; 2],
+}
+
+impl Alarms {
+    /// Report that `kind`'s condition holds (`true`) or not at time `t`; returns true when
+    /// this raises a new alarm.
+    pub fn set(&mut self, kind: AlarmKind, active: bool, t: f64) -> bool {
+        match self.list.iter_mut().find(|a| a.kind == kind) {
+            Some(a) => {
+                let rising = active && !a.active;
+                a.active = active;
+                if rising {
+                    a.raised = t;
+                    a.acknowledged = false;
+                }
+                rising
+            }
+            None if active => {
+                self.list.push(Alarm { kind, raised: t, active: true, acknowledged: false });
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Track the position error of an axis; raises after it persists.
+    pub fn position_error(&mut self, axis: Axis, error: f64, t: f64) -> bool {
+        let i = axis.index();
+        let beyond = error.abs() > POSITION_ERROR_LIMIT;
+        let since = if beyond {
+            *self.error_since[i].get_or_insert(t)
+        } else {
+            self.error_since[i] = None;
+            t
+        };
+        let on = beyond && t - since >= POSITION_ERROR_TIME;
+        if on == self.error_state[i] {
+            return false;
+        }
+        self.error_state[i] = on;
+        self.set(AlarmKind::PositionError(axis), on, t)
+    }
+
+    /// Acknowledge every alarm; those whose condition has cleared leave the list.
+    pub fn acknowledge(&mut self) {
+        self.list.retain(|a| a.active);
+        for a in &mut self.list {
+            a.acknowledged = true;
+        }
+    }
+
+    /// The alarms, oldest first.
+    #[must_use]
+    pub fn list(&self) -> &[Alarm] {
+        &self.list
+    }
+
+    /// Alarms not yet acknowledged.
+    #[must_use]
+    pub fn unacknowledged(&self) -> usize {
+        self.list.iter().filter(|a| !a.acknowledged).count()
+    }
+
+    /// Clear everything (reset).
+    pub fn clear(&mut self) {
+        self.list.clear();
+        self.error_since = [None; 2];
+        self.error_state = [false; 2];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn alarms_latch_until_acknowledged() {
+        let mut a = Alarms::default();
+        assert!(a.set(AlarmKind::SpoolAtStop(Axis::Tilt), true, 1.0));
+        assert!(!a.set(AlarmKind::SpoolAtStop(Axis::Tilt), true, 1.1), "raised once");
+        a.set(AlarmKind::SpoolAtStop(Axis::Tilt), false, 1.2);
+        assert_eq!(a.list().len(), 1, "latched after the condition clears");
+        a.acknowledge();
+        assert!(a.list().is_empty());
+    }
+
+    #[test]
+    fn position_error_must_persist() {
+        let mut a = Alarms::default();
+        assert!(!a.position_error(Axis::Rock, 0.5, 0.0));
+        assert!(!a.position_error(Axis::Rock, 0.5, 0.4));
+        assert!(a.position_error(Axis::Rock, 0.5, 0.5));
+        a.position_error(Axis::Rock, 0.0, 0.6);
+        a.acknowledge();
+        assert!(!a.position_error(Axis::Rock, 0.5, 0.7), "the timer restarts");
+    }
+}
