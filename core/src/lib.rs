@@ -43,6 +43,7 @@ pub mod params;
 pub mod plant;
 pub mod scenario;
 pub mod sensing;
+pub mod session;
 pub mod servovalve;
 pub mod supply;
 pub mod telemetry;

@@ -116,6 +116,13 @@ impl Ring {
         self.samples.iter()
     }
 
+    /// Samples with `t0 ≤ t_s ≤ t1`, oldest first, found by bisection (the ring is ordered).
+    pub fn between(&self, t0: f64, t1: f64) -> impl Iterator<Item = &Sample> {
+        let a = self.samples.partition_point(|s| s.t_s < t0);
+        let b = self.samples.partition_point(|s| s.t_s <= t1);
+        self.samples.range(a..b.max(a))
+    }
+
     /// The newest sample.
     #[must_use]
     pub fn latest(&self) -> Option<&Sample> {

@@ -14,15 +14,21 @@ use tvc_core::params::EMBEDDED;
 use tvc_core::{ControllerKind, Engine, Halt, Params, Scenario};
 
 #[derive(Debug, Parser)]
-#[command(
-    name = "tvc",
-    version,
-    about = "Titan IV SRMU thrust vector control simulator",
-    arg_required_else_help = true
-)]
+#[command(name = "tvc", version, about = "Titan IV SRMU thrust vector control simulator", args_conflicts_with_subcommands = true)]
 struct Cli {
+    /// Open the console on this configuration (embedded name or parameter file); flight by default.
+    #[arg(long)]
+    config: Option<String>,
+    /// Open the console on this scenario file instead.
+    scenario: Option<PathBuf>,
+    /// Console: quit after this many wall seconds (for measurements).
+    #[arg(long)]
+    quit_after: Option<f64>,
+    /// Console: write frame rate, lag and CPU figures to this file on exit.
+    #[arg(long)]
+    stats: Option<PathBuf>,
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -65,7 +71,43 @@ enum Command {
 }
 
 mod analyze;
+mod console;
 mod plots;
+
+/// Open the terminal console: flight, FLCU, two HPUs unless a configuration or scenario says.
+fn console(config: Option<&str>, scenario: Option<&std::path::Path>, quit_after: Option<f64>, stats: Option<&std::path::Path>) -> ExitCode {
+    let session = match (scenario, config) {
+        (Some(path), _) => match Scenario::load(path) {
+            Ok(s) => tvc_core::session::Session::from_scenario(&s),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        },
+        (None, name) => match Params::resolve(name.unwrap_or("flight"), None) {
+            Ok(p) => tvc_core::session::Session::new(tvc_core::EngineConfig::new(p).controller(ControllerKind::Flcu)),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        },
+    };
+    let mut app = console::App::new(session);
+    match console::terminal::run(&mut app, quit_after) {
+        Ok(s) => {
+            if let Some(path) = stats
+                && let Err(e) = std::fs::write(path, format!("{s}\n"))
+            {
+                eprintln!("error: writing {}: {e}", path.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
 
 fn analyze_command(
     config: &str,
@@ -97,7 +139,10 @@ fn analyze_command(
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
+    let Some(command) = cli.command else {
+        return console(cli.config.as_deref(), cli.scenario.as_deref(), cli.quit_after, cli.stats.as_deref());
+    };
+    match command {
         Command::Run { scenario, csv, duration, dt, rate } => run(&scenario, csv, duration, dt, rate),
         Command::Analyze { config, controller, plots, export_linear } => {
             match analyze_command(&config, controller.as_deref(), plots.as_deref(), export_linear.as_deref()) {

@@ -1,0 +1,411 @@
+//! The operator session: one engine with its pacing, the command language, validation with
+//! visible refusals, alarms and recording. Both consoles drive a `Session` and only
+//! translate input and draw, so they behave alike and a test can drive either without a
+//! screen.
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+
+use crate::controller::ControllerKind;
+use crate::engine::{Engine, EngineConfig};
+use crate::event::{Axis, Channel, Event};
+use crate::pacing::{PaceReport, Pacer, Rate, WallClock};
+use crate::params::SupplyKind;
+use crate::scenario::{Scenario, gimbal_limit};
+use crate::sensing::{SensorFault, Transducer};
+use crate::waveform::{Shape, Waveform};
+
+/// Highest frequency an operator may command, Hz: well past the closed loops' 6-20 Hz
+/// bandwidths, below the servovalve's 52 Hz (assumption).
+pub const MAX_OPERATOR_FREQUENCY: f64 = 50.0;
+
+/// Something the operator asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// Command a waveform on a channel; its start is taken as now.
+    Set {
+        /// Channel.
+        channel: Channel,
+        /// Shape, amplitude, frequency, offset, width (start is ignored).
+        waveform: Waveform,
+    },
+    /// Switch the controller.
+    Controller(ControllerKind),
+    /// Switch the supply.
+    Supply(SupplyKind),
+    /// Working torque motors on a servovalve.
+    TorqueMotors(Axis, u8),
+    /// Fail (true) or restore a pump.
+    Pump(Axis, bool),
+    /// Fail or heal a transducer channel (0-2).
+    Transducer(Axis, Transducer, u8, Option<SensorFault>),
+    /// Freeze or resume simulated time.
+    Freeze(bool),
+    /// Back to the initial conditions.
+    Reset,
+    /// Run rate.
+    Rate(Rate),
+    /// Motor action time, s.
+    MotorTime(f64),
+    /// Start recording (a file name, or one chosen in the recording folder).
+    Record(Option<PathBuf>),
+    /// Stop recording.
+    StopRecording,
+    /// Acknowledge the alarms.
+    Acknowledge,
+}
+
+/// The operator session.
+pub struct Session {
+    engine: Engine,
+    pacer: Pacer,
+    messages: VecDeque<String>,
+    record_dir: PathBuf,
+    records: u32,
+    last_report: PaceReport,
+}
+
+impl std::fmt::Debug for Session {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Session").field("engine", &self.engine).finish_non_exhaustive()
+    }
+}
+
+fn parse_f(s: Option<&&str>, what: &str) -> Result<f64, String> {
+    let s = s.ok_or_else(|| format!("missing {what}"))?;
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number ({what})"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("{what} must be finite")) }
+}
+
+impl Session {
+    /// A session on an engine configuration, at 1× real time.
+    #[must_use]
+    pub fn new(config: EngineConfig) -> Self {
+        Self::with_engine(Engine::new(config))
+    }
+
+    /// A session running a scenario's events.
+    #[must_use]
+    pub fn from_scenario(s: &Scenario) -> Self {
+        Self::with_engine(s.engine())
+    }
+
+    fn with_engine(engine: Engine) -> Self {
+        Self {
+            engine,
+            pacer: Pacer::new(Rate::Factor(1.0)),
+            messages: VecDeque::new(),
+            record_dir: PathBuf::from("."),
+            records: 0,
+            last_report: PaceReport::default(),
+        }
+    }
+
+    /// Where recordings without a name go.
+    pub fn set_record_dir(&mut self, dir: &Path) {
+        self.record_dir = dir.to_path_buf();
+    }
+
+    /// The engine.
+    #[must_use]
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    /// The engine, to step it directly (tests, headless runs).
+    pub fn engine_mut(&mut self) -> &mut Engine {
+        &mut self.engine
+    }
+
+    /// The pacer (rate, paused, overruns).
+    #[must_use]
+    pub fn pacer(&self) -> &Pacer {
+        &self.pacer
+    }
+
+    /// What the last tick did.
+    #[must_use]
+    pub fn last_report(&self) -> &PaceReport {
+        &self.last_report
+    }
+
+    /// Operator messages (confirmations and refusals), newest last.
+    #[must_use]
+    pub fn messages(&self) -> &VecDeque<String> {
+        &self.messages
+    }
+
+    fn say(&mut self, m: String) {
+        if self.messages.len() == 50 {
+            self.messages.pop_front();
+        }
+        self.messages.push_back(m);
+    }
+
+    /// Advance with the wall clock, spending at most `budget` seconds.
+    pub fn tick(&mut self, clock: &dyn WallClock, budget: f64) -> PaceReport {
+        if self.engine.halt().is_some() {
+            return PaceReport::default();
+        }
+        match self.pacer.advance(&mut self.engine, clock, budget) {
+            Ok(r) => {
+                if r.overrun {
+                    self.say(format!("overrun: simulation {:.0} ms behind the wall clock, re-anchored", r.lag * 1e3));
+                }
+                self.last_report = r;
+            }
+            Err(h) => {
+                self.say(format!("ALARM {h}"));
+                self.last_report = PaceReport::default();
+            }
+        }
+        self.last_report
+    }
+
+    /// Parse one line of the command language (see [`Session::HELP`]).
+    ///
+    /// # Errors
+    /// The line is not a command, with what is wrong in words.
+    pub fn parse(&self, line: &str) -> Result<Command, String> {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        let Some(&verb) = w.first() else { return Err("empty command".into()) };
+        let channel = |i: usize| -> Result<Channel, String> {
+            let name = w.get(i).ok_or("missing channel (pitch, yaw, tilt, rock, tilt_current, rock_current)")?;
+            Channel::from_name(name).ok_or_else(|| format!("unknown channel `{name}`"))
+        };
+        let axis = |i: usize| -> Result<Axis, String> {
+            let name = w.get(i).ok_or("missing actuator (tilt or rock)")?;
+            Axis::from_name(name).ok_or_else(|| format!("unknown actuator `{name}` (tilt/A or rock/B)"))
+        };
+        let opt = |i: usize| w.get(i).map(|s| s.parse::<f64>()).transpose().map_err(|_| format!("`{}` is not a number", w[i]));
+        Ok(match verb {
+            "hold" | "step" | "sine" | "square" | "pulse" => {
+                let c = channel(1)?;
+                let amp = parse_f(w.get(2), "amplitude")?;
+                let wf = match verb {
+                    "hold" => Waveform::hold(amp),
+                    "step" => Waveform::step(amp, 0.0).with_offset(opt(3)?.unwrap_or(0.0)),
+                    "sine" | "square" => {
+                        let f = parse_f(w.get(3), "frequency (Hz)")?;
+                        let base = if verb == "sine" { Waveform::sine(amp, f, 0.0) } else { Waveform::square(amp, f, 0.0) };
+                        base.with_offset(opt(4)?.unwrap_or(0.0))
+                    }
+                    _ => Waveform::pulse(amp, 0.0, parse_f(w.get(3), "width (s)")?).with_offset(opt(4)?.unwrap_or(0.0)),
+                };
+                Command::Set { channel: c, waveform: wf }
+            }
+            "controller" | "ctl" => {
+                let name = w.get(1).ok_or("missing controller (ilcu, flcu, flp, open_loop)")?;
+                Command::Controller(ControllerKind::from_name(name).ok_or_else(|| format!("unknown controller `{name}`"))?)
+            }
+            "supply" => {
+                let name = w.get(1).ok_or("missing supply (hpu, ghu, ghu_accumulator)")?;
+                Command::Supply(SupplyKind::ALL.into_iter().find(|k| k.name() == *name).ok_or_else(|| format!("unknown supply `{name}`"))?)
+            }
+            "tm" => {
+                let n = parse_f(w.get(2), "working torque motors (0-3)")?;
+                if !(0.0..=3.0).contains(&n) || n.fract() != 0.0 {
+                    return Err(format!("{n} torque motors: a servovalve has 0 to 3 working"));
+                }
+                Command::TorqueMotors(axis(1)?, n as u8)
+            }
+            "pump" => {
+                let failed = match w.get(2).copied() {
+                    Some("fail") => true,
+                    Some("restore" | "ok") => false,
+                    _ => return Err("pump A|B fail|restore".into()),
+                };
+                Command::Pump(axis(1)?, failed)
+            }
+            "xducer" | "transducer" => {
+                let kind = w.get(2).and_then(|k| Transducer::from_name(k)).ok_or("xducer tilt|rock position|pressure 1-3 fault")?;
+                let ch = parse_f(w.get(3), "channel (1-3)")?;
+                if !(ch == 1.0 || ch == 2.0 || ch == 3.0) {
+                    return Err(format!("channel {ch}: a triplex has channels 1, 2 and 3"));
+                }
+                let fault = match w.get(4).copied() {
+                    Some("ok" | "none" | "heal") => None,
+                    Some(f) => Some(SensorFault::from_name(f).ok_or_else(|| format!("unknown fault `{f}` (fail_zero, hard_over, stuck, ok)"))?),
+                    None => return Err("missing fault (fail_zero, hard_over, stuck, ok)".into()),
+                };
+                Command::Transducer(axis(1)?, kind, ch as u8 - 1, fault)
+            }
+            "freeze" => Command::Freeze(true),
+            "resume" => Command::Freeze(false),
+            "reset" => Command::Reset,
+            "rate" => match w.get(1).copied() {
+                Some("max") => Command::Rate(Rate::Unlimited),
+                _ => Command::Rate(Rate::Factor(parse_f(w.get(1), "rate (0.1, 0.5, 1 or max)")?)),
+            },
+            "motor" => Command::MotorTime(parse_f(w.get(1), "motor action time (s)")?),
+            "record" => Command::Record(w.get(1).map(PathBuf::from)),
+            "stop" => Command::StopRecording,
+            "ack" => Command::Acknowledge,
+            _ => return Err(format!("unknown command `{verb}` (press ? for help)")),
+        })
+    }
+
+    /// The command language, for help screens.
+    pub const HELP: &'static str = "step|hold CH A [offset] · sine|square CH A F [offset] · pulse CH A WIDTH [offset] · \
+controller ilcu|flcu|flp|open_loop · supply hpu|ghu|ghu_accumulator · tm tilt|rock N · pump a|b fail|restore · \
+xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · reset · rate 0.1|0.5|1|max · \
+motor T · record [FILE] · stop · ack";
+
+    /// Parse and execute a line; the outcome is also kept in [`Session::messages`].
+    ///
+    /// # Errors
+    /// The line was refused, with why.
+    pub fn run_line(&mut self, line: &str) -> Result<String, String> {
+        match self.parse(line) {
+            Ok(c) => self.execute(c),
+            Err(e) => {
+                self.say(format!("refused: {e}"));
+                Err(e)
+            }
+        }
+    }
+
+    /// Execute a command: refuse what is out of range, else apply it now.
+    ///
+    /// # Errors
+    /// The command was refused, with why.
+    pub fn execute(&mut self, c: Command) -> Result<String, String> {
+        let r = self.apply(c);
+        match &r {
+            Ok(m) => self.say(m.clone()),
+            Err(e) => self.say(format!("refused: {e}")),
+        }
+        r
+    }
+
+    fn apply(&mut self, c: Command) -> Result<String, String> {
+        let t = self.engine.time();
+        let p = self.engine.params();
+        match c {
+            Command::Set { channel, mut waveform } => {
+                let open_loop = self.engine.controller_kind() == ControllerKind::OpenLoop;
+                let current = matches!(channel, Channel::TiltCurrent | Channel::RockCurrent);
+                if current && !open_loop {
+                    return Err("current channels are for open loop (controller open_loop)".into());
+                }
+                let (limit, what) = if current { (p.lcu.current_limit, "current limit") } else { (gimbal_limit(p), "gimbal limit") };
+                if waveform.peak() > limit {
+                    return Err(format!("{} peaks at {:.2} {}, beyond the {what} of {limit:.2}", channel.name(), waveform.peak(), channel.unit()));
+                }
+                if matches!(waveform.shape, Shape::Sine | Shape::Square) && !(waveform.frequency > 0.0 && waveform.frequency <= MAX_OPERATOR_FREQUENCY) {
+                    return Err(format!("{} Hz: frequency must lie in (0, {MAX_OPERATOR_FREQUENCY}] Hz", waveform.frequency));
+                }
+                if waveform.shape == Shape::Pulse && waveform.width <= 0.0 {
+                    return Err("a pulse needs a positive width".into());
+                }
+                waveform.start = t;
+                self.engine.apply(Event::Command { channel, waveform });
+                Ok(format!("{} ← {waveform}", channel.name()))
+            }
+            Command::Controller(k) => {
+                self.engine.apply(Event::Controller(k));
+                Ok(format!("controller {}", k.name()))
+            }
+            Command::Supply(k) => {
+                self.engine.apply(Event::Supply(k));
+                Ok(format!("supply {} ({})", k.name(), self.engine.supply().describe()))
+            }
+            Command::TorqueMotors(axis, n) => {
+                self.engine.apply(Event::TorqueMotors { axis, working: n });
+                Ok(format!("{} servovalve: {n} of 3 torque motors", axis.name()))
+            }
+            Command::Pump(pump, failed) => {
+                self.engine.apply(Event::Pump { pump, failed });
+                Ok(format!("pump {} {}: {}", ["A", "B"][pump.index()], if failed { "failed" } else { "restored" }, self.engine.supply().describe()))
+            }
+            Command::Transducer(axis, kind, channel, fault) => {
+                self.engine.apply(Event::Transducer { axis, kind, channel, fault });
+                Ok(format!("{} {} transducer {}: {}", axis.name(), kind.name(), channel + 1, fault.map_or("healthy", SensorFault::name)))
+            }
+            Command::Freeze(f) => {
+                self.pacer.set_paused(f);
+                Ok(if f { "frozen".into() } else { "running".into() })
+            }
+            Command::Reset => {
+                self.engine.reset();
+                self.pacer.reanchor();
+                Ok("reset to initial conditions".into())
+            }
+            Command::Rate(r) => {
+                if let Rate::Factor(x) = r
+                    && !(0.01..=10.0).contains(&x)
+                {
+                    return Err(format!("rate {x}: choose 0.01 to 10, or max"));
+                }
+                self.pacer.set_rate(r);
+                Ok(format!("rate {r}"))
+            }
+            Command::MotorTime(tm) => {
+                if !p.torques.motor_firing {
+                    return Err(format!("{} is a test-stand configuration: the motor does not fire", p.name));
+                }
+                if !(0.0..=200.0).contains(&tm) {
+                    return Err(format!("motor time {tm} s: choose 0 to 200 s"));
+                }
+                self.engine.apply(Event::MotorTime(tm));
+                Ok(format!("motor action time {tm:.1} s"))
+            }
+            Command::Record(name) => {
+                if self.engine.recording().is_some() {
+                    return Err("already recording".into());
+                }
+                let path = name.unwrap_or_else(|| {
+                    self.records += 1;
+                    self.record_dir.join(format!("tvc-recording-{:03}.csv", self.records))
+                });
+                self.engine.start_recording(&path).map_err(|e| e.to_string())?;
+                Ok(format!("recording to {}", path.display()))
+            }
+            Command::StopRecording => match self.engine.stop_recording() {
+                Some((path, rows)) => Ok(format!("recorded {rows} rows to {}", path.display())),
+                None => Err("not recording".into()),
+            },
+            Command::Acknowledge => {
+                self.engine.acknowledge_alarms();
+                Ok("alarms acknowledged".into())
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Params;
+
+    fn session() -> Session {
+        Session::new(EngineConfig::new(Params::embedded("flight").expect("flight")).controller(ControllerKind::Flcu))
+    }
+
+    #[test]
+    fn commands_are_parsed_and_applied_now() {
+        let mut s = session();
+        s.engine_mut().run_until(0.1).expect("run");
+        s.run_line("step pitch 2").expect("step");
+        let w = *s.engine().commands().get(Channel::Pitch);
+        assert_eq!((w.shape, w.amplitude), (Shape::Step, 2.0));
+        assert!((w.start - 0.1).abs() < 1e-9, "starts now");
+        s.run_line("controller ilcu").expect("switch");
+        assert_eq!(s.engine().controller_kind(), ControllerKind::Ilcu);
+        s.run_line("pump a fail").expect("pump");
+        assert!(s.engine().supply().pump_failed[0]);
+    }
+
+    #[test]
+    fn out_of_range_commands_are_refused_with_a_message() {
+        let mut s = session();
+        let e = s.run_line("step pitch 12").expect_err("beyond gimbal");
+        assert!(e.contains("gimbal limit"), "{e}");
+        assert!(s.run_line("sine yaw 0.5 400").expect_err("too fast").contains("frequency"));
+        assert!(s.run_line("step tilt_current 10").expect_err("closed loop").contains("open loop"));
+        assert!(s.run_line("tm tilt 5").is_err());
+        assert!(s.run_line("fly me to the moon").is_err());
+        assert!(s.messages().iter().filter(|m| m.starts_with("refused")).count() >= 5);
+        assert_eq!(s.engine().commands().get(Channel::Pitch).shape, Shape::Hold, "nothing refused was applied");
+    }
+}

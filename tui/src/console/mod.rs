@@ -1,0 +1,268 @@
+//! The terminal console: an operator's view of one [`Session`].
+//!
+//! State, update, draw: [`App`] holds the session and what the screen shows (chart window,
+//! paused view, help, command line); keys become [`Action`]s in [`App::on_key`]; [`App::draw`]
+//! only reads. The simulation runs in the session's pacer; drawing never steps it.
+
+pub mod charts;
+mod draw;
+pub mod terminal;
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseEvent, MouseEventKind};
+use tvc_core::pacing::Rate;
+use tvc_core::session::{Command, Session};
+use tvc_core::{Axis, Channel, ControllerKind, SupplyKind, Waveform};
+
+/// What a key or the mouse asks for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Leave the console.
+    Quit,
+    /// Show or hide the key help.
+    ToggleHelp,
+    /// Open the command line.
+    OpenCommandLine,
+    /// A key typed into the command line.
+    Type(char),
+    /// Delete the last character of the command line.
+    Backspace,
+    /// Run the command line.
+    Submit,
+    /// Close the command line.
+    Cancel,
+    /// A session command.
+    Session(Command),
+    /// Toggle freeze of simulated time.
+    ToggleFreeze,
+    /// Nudge the pitch or yaw command by this many degrees (a step from the present command).
+    Nudge(Channel, f64),
+    /// Cycle the controller.
+    NextController,
+    /// Cycle the supply.
+    NextSupply,
+    /// Lose one more torque motor on a servovalve (3 → 2 → 1 → 0 → 3).
+    LoseTorqueMotor(Axis),
+    /// Fail or restore a pump.
+    TogglePump(Axis),
+    /// Start or stop recording.
+    ToggleRecording,
+    /// Pause or follow the charts (the simulation runs on).
+    ToggleChartPause,
+    /// Scroll the paused charts by this fraction of the window (negative: back in time).
+    Scroll(f64),
+    /// Multiply the chart window.
+    Zoom(f64),
+    /// Toggle autoscaling of the charts.
+    ToggleAutoscale,
+    /// Cycle the channels of the lower charts.
+    NextChannels,
+    /// Expert view: tilt/rock commands and open loop.
+    ToggleExpert,
+}
+
+/// Which lower chart channels are shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChannelSet {
+    /// Currents and supply pressure.
+    CurrentsAndSupply,
+    /// Spool positions and supply flows.
+    SpoolsAndFlows,
+}
+
+/// The console's state.
+pub struct App {
+    /// The session it drives.
+    pub session: Session,
+    /// Help overlay shown.
+    pub help: bool,
+    /// The command line, while typing.
+    pub input: Option<String>,
+    /// Charts paused at this end time (s), or following the simulation.
+    pub chart_end: Option<f64>,
+    /// Chart time window, s.
+    pub window: f64,
+    /// Charts autoscale to their data (else fixed physical ranges).
+    pub autoscale: bool,
+    /// Lower chart channels.
+    pub channels: ChannelSet,
+    /// Expert view.
+    pub expert: bool,
+    /// Frames drawn per second (measured by the terminal loop; 0 in tests).
+    pub fps: f64,
+    /// Quit requested.
+    pub quit: bool,
+}
+
+impl App {
+    /// A console on a session.
+    #[must_use]
+    pub fn new(session: Session) -> Self {
+        Self {
+            session,
+            help: false,
+            input: None,
+            chart_end: None,
+            window: 5.0,
+            autoscale: true,
+            channels: ChannelSet::CurrentsAndSupply,
+            expert: false,
+            fps: 0.0,
+            quit: false,
+        }
+    }
+
+    /// Map a key to an action (the command line takes keys while open).
+    #[must_use]
+    pub fn key_action(&self, key: KeyEvent) -> Option<Action> {
+        if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
+            return Some(Action::Quit);
+        }
+        if self.input.is_some() {
+            return match key.code {
+                KeyCode::Enter => Some(Action::Submit),
+                KeyCode::Esc => Some(Action::Cancel),
+                KeyCode::Backspace => Some(Action::Backspace),
+                KeyCode::Char(c) => Some(Action::Type(c)),
+                _ => None,
+            };
+        }
+        if self.help {
+            return Some(Action::ToggleHelp);
+        }
+        let nudge = if self.expert { (Channel::Tilt, Channel::Rock) } else { (Channel::Pitch, Channel::Yaw) };
+        Some(match key.code {
+            KeyCode::Char('q') => Action::Quit,
+            KeyCode::Char('?') | KeyCode::F(1) => Action::ToggleHelp,
+            KeyCode::Char(':') => Action::OpenCommandLine,
+            KeyCode::Char(' ') => Action::ToggleFreeze,
+            KeyCode::Char('r') => Action::Session(Command::Reset),
+            KeyCode::Char('1') => Action::Session(Command::Rate(Rate::Factor(0.1))),
+            KeyCode::Char('2') => Action::Session(Command::Rate(Rate::Factor(0.5))),
+            KeyCode::Char('3') => Action::Session(Command::Rate(Rate::Factor(1.0))),
+            KeyCode::Char('4') => Action::Session(Command::Rate(Rate::Unlimited)),
+            KeyCode::Char('c') => Action::NextController,
+            KeyCode::Char('s') => Action::NextSupply,
+            KeyCode::Char('t') => Action::LoseTorqueMotor(Axis::Tilt),
+            KeyCode::Char('T') => Action::LoseTorqueMotor(Axis::Rock),
+            KeyCode::Char('f') => Action::TogglePump(Axis::Tilt),
+            KeyCode::Char('F') => Action::TogglePump(Axis::Rock),
+            KeyCode::Char('a') => Action::Session(Command::Acknowledge),
+            KeyCode::Char('w') => Action::ToggleRecording,
+            KeyCode::Char('p') => Action::ToggleChartPause,
+            KeyCode::Left => Action::Scroll(-0.25),
+            KeyCode::Right => Action::Scroll(0.25),
+            KeyCode::Char('[') => Action::Zoom(0.5),
+            KeyCode::Char(']') => Action::Zoom(2.0),
+            KeyCode::Char('z') => Action::ToggleAutoscale,
+            KeyCode::Char('v') => Action::NextChannels,
+            KeyCode::Char('x') => Action::ToggleExpert,
+            KeyCode::Up => Action::Nudge(nudge.0, 0.5),
+            KeyCode::Down => Action::Nudge(nudge.0, -0.5),
+            KeyCode::PageUp => Action::Nudge(nudge.1, 0.5),
+            KeyCode::PageDown => Action::Nudge(nudge.1, -0.5),
+            _ => return None,
+        })
+    }
+
+    /// Map a mouse event: the wheel zooms the chart window.
+    #[must_use]
+    pub fn mouse_action(&self, m: MouseEvent) -> Option<Action> {
+        match m.kind {
+            MouseEventKind::ScrollUp => Some(Action::Zoom(0.5)),
+            MouseEventKind::ScrollDown => Some(Action::Zoom(2.0)),
+            _ => None,
+        }
+    }
+
+    /// Handle a key.
+    pub fn on_key(&mut self, key: KeyEvent) {
+        if let Some(a) = self.key_action(key) {
+            self.apply(a);
+        }
+    }
+
+    /// Apply an action.
+    pub fn apply(&mut self, a: Action) {
+        match a {
+            Action::Quit => self.quit = true,
+            Action::ToggleHelp => self.help = !self.help,
+            Action::OpenCommandLine => self.input = Some(String::new()),
+            Action::Type(c) => {
+                if let Some(s) = &mut self.input {
+                    s.push(c);
+                }
+            }
+            Action::Backspace => {
+                if let Some(s) = &mut self.input {
+                    s.pop();
+                }
+            }
+            Action::Submit => {
+                if let Some(line) = self.input.take() {
+                    let _ = self.session.run_line(&line);
+                }
+            }
+            Action::Cancel => self.input = None,
+            Action::Session(c) => {
+                let _ = self.session.execute(c);
+            }
+            Action::ToggleFreeze => {
+                let paused = self.session.pacer().paused();
+                let _ = self.session.execute(Command::Freeze(!paused));
+            }
+            Action::Nudge(channel, delta) => {
+                let now = self.session.engine().time();
+                let present = self.session.engine().commands().get(channel).value(now);
+                let target = ((present + delta) * 100.0).round() / 100.0;
+                let _ = self.session.execute(Command::Set { channel, waveform: Waveform::hold(target) });
+            }
+            Action::NextController => {
+                let mut list = ControllerKind::LOOP_CLOSURE.to_vec();
+                if self.expert {
+                    list.push(ControllerKind::OpenLoop);
+                }
+                let now = self.session.engine().controller_kind();
+                let i = list.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % list.len());
+                let _ = self.session.execute(Command::Controller(list[i]));
+            }
+            Action::NextSupply => {
+                let now = self.session.engine().supply().kind;
+                let i = SupplyKind::ALL.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % 3);
+                let _ = self.session.execute(Command::Supply(SupplyKind::ALL[i]));
+            }
+            Action::LoseTorqueMotor(axis) => {
+                let n = self.session.engine().faults().torque_motors[axis.index()];
+                let _ = self.session.execute(Command::TorqueMotors(axis, if n == 0 { 3 } else { n - 1 }));
+            }
+            Action::TogglePump(axis) => {
+                let failed = self.session.engine().supply().pump_failed[axis.index()];
+                let _ = self.session.execute(Command::Pump(axis, !failed));
+            }
+            Action::ToggleRecording => {
+                let c = if self.session.engine().recording().is_some() { Command::StopRecording } else { Command::Record(None) };
+                let _ = self.session.execute(c);
+            }
+            Action::ToggleChartPause => {
+                self.chart_end = match self.chart_end {
+                    Some(_) => None,
+                    None => Some(self.session.engine().time()),
+                };
+            }
+            Action::Scroll(frac) => {
+                let latest = self.session.engine().time();
+                let oldest = self.session.engine().telemetry().iter().next().map_or(0.0, |s| s.t_s);
+                let end = self.chart_end.unwrap_or(latest) + frac * self.window;
+                self.chart_end = Some(end.clamp((oldest + self.window).min(latest), latest));
+            }
+            Action::Zoom(k) => self.window = (self.window * k).clamp(0.25, 120.0),
+            Action::ToggleAutoscale => self.autoscale = !self.autoscale,
+            Action::NextChannels => {
+                self.channels = match self.channels {
+                    ChannelSet::CurrentsAndSupply => ChannelSet::SpoolsAndFlows,
+                    ChannelSet::SpoolsAndFlows => ChannelSet::CurrentsAndSupply,
+                }
+            }
+            Action::ToggleExpert => self.expert = !self.expert,
+        }
+    }
+}
