@@ -43,7 +43,11 @@ impl fmt::Display for AlarmKind {
             AlarmKind::StrokeAtStop(a) => write!(f, "{} piston at stroke stop", a.name()),
             AlarmKind::SupplyLow(a) => write!(f, "{} supply pressure low", a.name()),
             AlarmKind::TransducerDisagree(a, k, c) => {
-                write!(f, "{} {} transducer {} disagrees", a.name(), k.name(), c + 1)
+                let name = match k {
+                    Transducer::Position => "LVDT",
+                    Transducer::Pressure => "ΔP xducer",
+                };
+                write!(f, "{} {name} {} disagrees", a.name(), c + 1)
             }
             AlarmKind::Diverged => write!(f, "engine halted: state diverged"),
             AlarmKind::RecordingFailed => write!(f, "recording failed"),

@@ -177,7 +177,9 @@ impl Session {
             let name = w.get(i).ok_or("missing actuator (tilt or rock)")?;
             Axis::from_name(name).ok_or_else(|| format!("unknown actuator `{name}` (tilt/A or rock/B)"))
         };
-        let opt = |i: usize| w.get(i).map(|s| s.parse::<f64>()).transpose().map_err(|_| format!("`{}` is not a number", w[i]));
+        let opt = |i: usize| {
+            w.get(i).map(|s| s.parse::<f64>()).transpose().map_err(|_| format!("`{}` is not a number", w[i]))
+        };
         Ok(match verb {
             "hold" | "step" | "sine" | "square" | "pulse" => {
                 let c = channel(1)?;
@@ -187,7 +189,8 @@ impl Session {
                     "step" => Waveform::step(amp, 0.0).with_offset(opt(3)?.unwrap_or(0.0)),
                     "sine" | "square" => {
                         let f = parse_f(w.get(3), "frequency (Hz)")?;
-                        let base = if verb == "sine" { Waveform::sine(amp, f, 0.0) } else { Waveform::square(amp, f, 0.0) };
+                        let base =
+                            if verb == "sine" { Waveform::sine(amp, f, 0.0) } else { Waveform::square(amp, f, 0.0) };
                         base.with_offset(opt(4)?.unwrap_or(0.0))
                     }
                     _ => Waveform::pulse(amp, 0.0, parse_f(w.get(3), "width (s)")?).with_offset(opt(4)?.unwrap_or(0.0)),
@@ -196,11 +199,18 @@ impl Session {
             }
             "controller" | "ctl" => {
                 let name = w.get(1).ok_or("missing controller (ilcu, flcu, flp, open_loop)")?;
-                Command::Controller(ControllerKind::from_name(name).ok_or_else(|| format!("unknown controller `{name}`"))?)
+                Command::Controller(
+                    ControllerKind::from_name(name).ok_or_else(|| format!("unknown controller `{name}`"))?,
+                )
             }
             "supply" => {
                 let name = w.get(1).ok_or("missing supply (hpu, ghu, ghu_accumulator)")?;
-                Command::Supply(SupplyKind::ALL.into_iter().find(|k| k.name() == *name).ok_or_else(|| format!("unknown supply `{name}`"))?)
+                Command::Supply(
+                    SupplyKind::ALL
+                        .into_iter()
+                        .find(|k| k.name() == *name)
+                        .ok_or_else(|| format!("unknown supply `{name}`"))?,
+                )
             }
             "tm" => {
                 let n = parse_f(w.get(2), "working torque motors (0-3)")?;
@@ -218,14 +228,20 @@ impl Session {
                 Command::Pump(axis(1)?, failed)
             }
             "xducer" | "transducer" => {
-                let kind = w.get(2).and_then(|k| Transducer::from_name(k)).ok_or("xducer tilt|rock position|pressure 1-3 fault")?;
+                let kind = w
+                    .get(2)
+                    .and_then(|k| Transducer::from_name(k))
+                    .ok_or("xducer tilt|rock position|pressure 1-3 fault")?;
                 let ch = parse_f(w.get(3), "channel (1-3)")?;
                 if !(ch == 1.0 || ch == 2.0 || ch == 3.0) {
                     return Err(format!("channel {ch}: a triplex has channels 1, 2 and 3"));
                 }
                 let fault = match w.get(4).copied() {
                     Some("ok" | "none" | "heal") => None,
-                    Some(f) => Some(SensorFault::from_name(f).ok_or_else(|| format!("unknown fault `{f}` (fail_zero, hard_over, stuck, ok)"))?),
+                    Some(f) => Some(
+                        SensorFault::from_name(f)
+                            .ok_or_else(|| format!("unknown fault `{f}` (fail_zero, hard_over, stuck, ok)"))?,
+                    ),
                     None => return Err("missing fault (fail_zero, hard_over, stuck, ok)".into()),
                 };
                 Command::Transducer(axis(1)?, kind, ch as u8 - 1, fault)
@@ -288,12 +304,23 @@ motor T · record [FILE] · stop · ack";
                 if current && !open_loop {
                     return Err("current channels are for open loop (controller open_loop)".into());
                 }
-                let (limit, what) = if current { (p.lcu.current_limit, "current limit") } else { (gimbal_limit(p), "gimbal limit") };
+                let (limit, what) =
+                    if current { (p.lcu.current_limit, "current limit") } else { (gimbal_limit(p), "gimbal limit") };
                 if waveform.peak() > limit {
-                    return Err(format!("{} peaks at {:.2} {}, beyond the {what} of {limit:.2}", channel.name(), waveform.peak(), channel.unit()));
+                    return Err(format!(
+                        "{} peaks at {:.2} {}, beyond the {what} of {limit:.2}",
+                        channel.name(),
+                        waveform.peak(),
+                        channel.unit()
+                    ));
                 }
-                if matches!(waveform.shape, Shape::Sine | Shape::Square) && !(waveform.frequency > 0.0 && waveform.frequency <= MAX_OPERATOR_FREQUENCY) {
-                    return Err(format!("{} Hz: frequency must lie in (0, {MAX_OPERATOR_FREQUENCY}] Hz", waveform.frequency));
+                if matches!(waveform.shape, Shape::Sine | Shape::Square)
+                    && !(waveform.frequency > 0.0 && waveform.frequency <= MAX_OPERATOR_FREQUENCY)
+                {
+                    return Err(format!(
+                        "{} Hz: frequency must lie in (0, {MAX_OPERATOR_FREQUENCY}] Hz",
+                        waveform.frequency
+                    ));
                 }
                 if waveform.shape == Shape::Pulse && waveform.width <= 0.0 {
                     return Err("a pulse needs a positive width".into());
@@ -316,11 +343,22 @@ motor T · record [FILE] · stop · ack";
             }
             Command::Pump(pump, failed) => {
                 self.engine.apply(Event::Pump { pump, failed });
-                Ok(format!("pump {} {}: {}", ["A", "B"][pump.index()], if failed { "failed" } else { "restored" }, self.engine.supply().describe()))
+                Ok(format!(
+                    "pump {} {}: {}",
+                    ["A", "B"][pump.index()],
+                    if failed { "failed" } else { "restored" },
+                    self.engine.supply().describe()
+                ))
             }
             Command::Transducer(axis, kind, channel, fault) => {
                 self.engine.apply(Event::Transducer { axis, kind, channel, fault });
-                Ok(format!("{} {} transducer {}: {}", axis.name(), kind.name(), channel + 1, fault.map_or("healthy", SensorFault::name)))
+                Ok(format!(
+                    "{} {} transducer {}: {}",
+                    axis.name(),
+                    kind.name(),
+                    channel + 1,
+                    fault.map_or("healthy", SensorFault::name)
+                ))
             }
             Command::Freeze(f) => {
                 self.pacer.set_paused(f);

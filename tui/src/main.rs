@@ -14,7 +14,12 @@ use tvc_core::params::EMBEDDED;
 use tvc_core::{ControllerKind, Engine, Halt, Params, Scenario};
 
 #[derive(Debug, Parser)]
-#[command(name = "tvc", version, about = "Titan IV SRMU thrust vector control simulator", args_conflicts_with_subcommands = true)]
+#[command(
+    name = "tvc",
+    version,
+    about = "Titan IV SRMU thrust vector control simulator",
+    args_conflicts_with_subcommands = true
+)]
 struct Cli {
     /// Open the console on this configuration (embedded name or parameter file); flight by default.
     #[arg(long)]
@@ -70,12 +75,15 @@ enum Command {
     Configs,
 }
 
-mod analyze;
-mod console;
-mod plots;
+use tvc_tui::{analyze, console};
 
 /// Open the terminal console: flight, FLCU, two HPUs unless a configuration or scenario says.
-fn console(config: Option<&str>, scenario: Option<&std::path::Path>, quit_after: Option<f64>, stats: Option<&std::path::Path>) -> ExitCode {
+fn console(
+    config: Option<&str>,
+    scenario: Option<&std::path::Path>,
+    quit_after: Option<f64>,
+    stats: Option<&std::path::Path>,
+) -> ExitCode {
     let session = match (scenario, config) {
         (Some(path), _) => match Scenario::load(path) {
             Ok(s) => tvc_core::session::Session::from_scenario(&s),

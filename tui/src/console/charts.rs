@@ -2,6 +2,9 @@
 
 use tvc_core::telemetry::{Ring, Sample};
 
+/// A bucket being filled: its index, its minimum and its maximum as (t, value).
+type Bucket = (usize, (f64, f64), (f64, f64));
+
 /// Reduce the samples of `field` between `t0` and `t1` to at most two points per bucket
 /// (`buckets` across the chart): each bucket's minimum and maximum, in the order they
 /// occurred, so the line passes through both and no excursion is lost.
@@ -9,8 +12,8 @@ pub fn decimate(ring: &Ring, field: fn(&Sample) -> f64, t0: f64, t1: f64, bucket
     let buckets = buckets.max(1);
     let width = (t1 - t0) / buckets as f64;
     let mut out = Vec::with_capacity(2 * buckets);
-    let mut current: Option<(usize, (f64, f64), (f64, f64))> = None; // bucket, min (t, v), max (t, v)
-    let flush = |out: &mut Vec<(f64, f64)>, b: Option<(usize, (f64, f64), (f64, f64))>| {
+    let mut current: Option<Bucket> = None;
+    let flush = |out: &mut Vec<(f64, f64)>, b: Option<Bucket>| {
         if let Some((_, lo, hi)) = b {
             if lo.0 <= hi.0 {
                 out.push(lo);

@@ -133,11 +133,15 @@ pub fn draw(app: &App, f: &mut Frame) {
             "Terminal too small: the console needs {}×{}, this one is {}×{}.\nEnlarge the window, or press q to quit.",
             MIN_SIZE.0, MIN_SIZE.1, area.width, area.height
         );
-        f.render_widget(Paragraph::new(msg).wrap(Wrap { trim: true }).block(Block::bordered().title(" TVC console ")), area);
+        f.render_widget(
+            Paragraph::new(msg).wrap(Wrap { trim: true }).block(Block::bordered().title(" TVC console ")),
+            area,
+        );
         return;
     }
     let [status, main, log, cmdline] =
-        Layout::vertical([Constraint::Length(1), Constraint::Min(10), Constraint::Length(7), Constraint::Length(1)]).areas(area);
+        Layout::vertical([Constraint::Length(1), Constraint::Min(10), Constraint::Length(7), Constraint::Length(1)])
+            .areas(area);
     let [charts, side] = Layout::horizontal([Constraint::Min(60), Constraint::Length(40)]).areas(main);
     draw_status(app, f, status);
     draw_charts(app, f, charts);
@@ -164,7 +168,11 @@ fn draw_status(app: &App, f: &mut Frame, area: Rect) {
         None => Span::raw(""),
     };
     let alarms = e.alarms().unacknowledged();
-    let alarm = if alarms > 0 { Span::styled(format!(" {alarms} ALARM "), Style::new().black().on_red().bold()) } else { Span::raw("") };
+    let alarm = if alarms > 0 {
+        Span::styled(format!(" {alarms} ALARM "), Style::new().black().on_red().bold())
+    } else {
+        Span::raw("")
+    };
     let line = Line::from(vec![
         Span::styled(" TVC ", Style::new().black().on_cyan().bold()),
         state,
@@ -192,7 +200,8 @@ fn draw_charts(app: &App, f: &mut Frame, area: Rect) {
     let paused = app.chart_end.is_some();
     for (panel, rect) in panels(app).iter().zip(areas.iter()) {
         let buckets = usize::from(rect.width.saturating_sub(10)) * 2;
-        let data: Vec<Vec<(f64, f64)>> = panel.traces.iter().map(|t| decimate(e.telemetry(), t.field, t0, t_end, buckets)).collect();
+        let data: Vec<Vec<(f64, f64)>> =
+            panel.traces.iter().map(|t| decimate(e.telemetry(), t.field, t0, t_end, buckets)).collect();
         let (lo, hi) = if app.autoscale {
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for p in data.iter().flatten() {
@@ -212,18 +221,35 @@ fn draw_charts(app: &App, f: &mut Frame, area: Rect) {
             panel.limits.iter().filter(|(v, _)| *v >= lo && *v <= hi).map(|(v, _)| [(t0, *v), (t_end, *v)]).collect();
         let mut datasets: Vec<Dataset> = limit_lines
             .iter()
-            .map(|l| Dataset::default().marker(Marker::Dot).graph_type(GraphType::Line).style(Style::new().red()).data(l))
+            .map(|l| {
+                Dataset::default().marker(Marker::Dot).graph_type(GraphType::Line).style(Style::new().red()).data(l)
+            })
             .collect();
         for (t, d) in panel.traces.iter().zip(&data) {
             datasets.push(
-                Dataset::default().name(t.name).marker(Marker::Braille).graph_type(GraphType::Line).style(Style::new().fg(t.color)).data(d),
+                Dataset::default()
+                    .name(t.name)
+                    .marker(Marker::Braille)
+                    .graph_type(GraphType::Line)
+                    .style(Style::new().fg(t.color))
+                    .data(d),
             );
         }
         let title = format!(" {} {}", panel.title, if paused { "[PAUSED — ←/→ scroll, p follow] " } else { "" });
         let chart = Chart::new(datasets)
             .block(Block::bordered().title(title))
-            .x_axis(ChartAxis::default().bounds([t0, t_end]).labels([format!("{t0:.1}"), format!("{t_end:.1} s")]).style(Style::new().gray()))
-            .y_axis(ChartAxis::default().bounds([lo, hi]).labels([format!("{lo:.2}"), format!("{hi:.2}")]).style(Style::new().gray()))
+            .x_axis(
+                ChartAxis::default()
+                    .bounds([t0, t_end])
+                    .labels([format!("{t0:.1}"), format!("{t_end:.1} s")])
+                    .style(Style::new().gray()),
+            )
+            .y_axis(
+                ChartAxis::default()
+                    .bounds([lo, hi])
+                    .labels([format!("{lo:.2}"), format!("{hi:.2}")])
+                    .style(Style::new().gray()),
+            )
             .legend_position(Some(ratatui::widgets::LegendPosition::TopLeft));
         f.render_widget(chart, *rect);
     }
@@ -233,7 +259,8 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     let s: &Session = &app.session;
     let e = s.engine();
     let [sys, cmds, faults, alarms] =
-        Layout::vertical([Constraint::Length(7), Constraint::Length(6), Constraint::Length(8), Constraint::Min(3)]).areas(area);
+        Layout::vertical([Constraint::Length(7), Constraint::Length(6), Constraint::Length(8), Constraint::Min(3)])
+            .areas(area);
     let last = e.telemetry().latest().copied().unwrap_or_default();
     let motor = if e.params().torques.motor_firing {
         format!("motor time {:.1} s", e.params().torques.motor_time + e.time())
@@ -267,7 +294,8 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     for axis in [Axis::Tilt, Axis::Rock] {
         for kind in [Transducer::Position, Transducer::Pressure] {
             let t = e.sensors().triplex(axis.index(), kind);
-            let list: Vec<String> = t.faults().iter().map(|f| f.map_or("ok".to_string(), |x| x.name().to_string())).collect();
+            let list: Vec<String> =
+                t.faults().iter().map(|f| f.map_or("ok".to_string(), |x| x.name().to_string())).collect();
             if t.faults().iter().any(Option::is_some) {
                 fault_text.push(Line::from(format!("{} {} {}", axis.name(), kind.name(), list.join("/"))).yellow());
             }
@@ -319,7 +347,11 @@ fn draw_log(app: &App, f: &mut Frame, area: Rect) {
 
 fn draw_cmdline(app: &App, f: &mut Frame, area: Rect) {
     let line = match &app.input {
-        Some(s) => Line::from(vec![Span::styled(":", Style::new().cyan().bold()), Span::raw(s.clone()), Span::styled("█", Style::new().cyan())]),
+        Some(s) => Line::from(vec![
+            Span::styled(":", Style::new().cyan().bold()),
+            Span::raw(s.clone()),
+            Span::styled("█", Style::new().cyan()),
+        ]),
         None => match app.session.messages().back() {
             Some(m) if m.starts_with("refused") => Line::styled(m.clone(), Style::new().yellow()),
             Some(m) => Line::from(m.clone()),
@@ -355,10 +387,12 @@ pub const KEYS: &[(&str, &str)] = &[
 
 fn draw_help(f: &mut Frame, area: Rect) {
     let w = 86.min(area.width.saturating_sub(4));
-    let h = (KEYS.len() as u16 + 7).min(area.height.saturating_sub(2));
+    let h = (KEYS.len() as u16 + 10).min(area.height.saturating_sub(2));
     let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
-    let mut lines: Vec<Line> =
-        KEYS.iter().map(|(k, d)| Line::from(vec![Span::styled(format!("{k:>11}  "), Style::new().cyan().bold()), Span::raw(*d)])).collect();
+    let mut lines: Vec<Line> = KEYS
+        .iter()
+        .map(|(k, d)| Line::from(vec![Span::styled(format!("{k:>11}  "), Style::new().cyan().bold()), Span::raw(*d)]))
+        .collect();
     lines.push(Line::from(""));
     lines.push(Line::styled("commands:", Style::new().bold()));
     lines.push(Line::from(Session::HELP));

@@ -239,7 +239,11 @@ impl App {
                 let _ = self.session.execute(Command::Pump(axis, !failed));
             }
             Action::ToggleRecording => {
-                let c = if self.session.engine().recording().is_some() { Command::StopRecording } else { Command::Record(None) };
+                let c = if self.session.engine().recording().is_some() {
+                    Command::StopRecording
+                } else {
+                    Command::Record(None)
+                };
                 let _ = self.session.execute(c);
             }
             Action::ToggleChartPause => {
@@ -252,7 +256,8 @@ impl App {
                 let latest = self.session.engine().time();
                 let oldest = self.session.engine().telemetry().iter().next().map_or(0.0, |s| s.t_s);
                 let end = self.chart_end.unwrap_or(latest) + frac * self.window;
-                self.chart_end = Some(end.clamp((oldest + self.window).min(latest), latest));
+                // Back until the oldest sample held sits at the right edge, forward to now.
+                self.chart_end = Some(end.clamp(oldest.min(latest), latest));
             }
             Action::Zoom(k) => self.window = (self.window * k).clamp(0.25, 120.0),
             Action::ToggleAutoscale => self.autoscale = !self.autoscale,

@@ -1,0 +1,7 @@
+//! The faces of the TVC simulator in a terminal: the `tvc` binary's console, its headless
+//! analysis and plots. Everything physical and every operator command lives in `tvc-core`;
+//! this crate translates keys and draws.
+
+pub mod analyze;
+pub mod console;
+pub mod plots;

@@ -1,0 +1,134 @@
+//! The console drawn headless on ratatui's `TestBackend`: snapshots of the main screens, and
+//! key sequences driving the real `App` with their effect on the session asserted.
+//!
+//! The simulation is stepped directly (no wall clock), so every screen is deterministic.
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use tvc_core::session::Session;
+use tvc_core::{Channel, ControllerKind, EngineConfig, Params, Shape};
+use tvc_tui::console::App;
+
+fn app() -> App {
+    let p = Params::embedded("flight").expect("flight");
+    App::new(Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu)))
+}
+
+fn run(app: &mut App, t: f64) {
+    app.session.engine_mut().run_until(t).expect("run");
+}
+
+fn screen(app: &App, w: u16, h: u16) -> Terminal<TestBackend> {
+    let mut t = Terminal::new(TestBackend::new(w, h)).expect("terminal");
+    t.draw(|f| app.draw(f)).expect("draw");
+    t
+}
+
+fn key(app: &mut App, code: KeyCode) {
+    app.on_key(KeyEvent::new(code, KeyModifiers::NONE));
+}
+
+fn type_line(app: &mut App, line: &str) {
+    key(app, KeyCode::Char(':'));
+    for c in line.chars() {
+        key(app, KeyCode::Char(c));
+    }
+    key(app, KeyCode::Enter);
+}
+
+#[test]
+fn normal_run_screen() {
+    let mut a = app();
+    run(&mut a, 0.3);
+    type_line(&mut a, "step pitch 1");
+    run(&mut a, 1.5);
+    insta::assert_snapshot!("normal_run", screen(&a, 140, 45).backend());
+}
+
+#[test]
+fn fault_with_its_alarm_screen() {
+    let mut a = app();
+    run(&mut a, 0.3);
+    key(&mut a, KeyCode::Char('f')); // pump A fails: the selector valve moves tilt to HPU B
+    type_line(&mut a, "xducer rock position 2 hard_over");
+    type_line(&mut a, "step yaw 3");
+    run(&mut a, 1.2);
+    let s = screen(&a, 140, 45);
+    let text = format!("{}", s.backend());
+    assert!(text.contains("ALARM") && text.contains("rock LVDT 2 disagrees"), "{text}");
+    assert!(text.contains("tilt←HPU B rock←HPU B"));
+    insta::assert_snapshot!("fault_with_alarm", s.backend());
+}
+
+#[test]
+fn help_overlay_screen() {
+    let mut a = app();
+    run(&mut a, 0.2);
+    key(&mut a, KeyCode::Char('?'));
+    assert!(a.help);
+    insta::assert_snapshot!("help_overlay", screen(&a, 140, 45).backend());
+    key(&mut a, KeyCode::Char('x'));
+    assert!(!a.help, "any key closes help");
+}
+
+#[test]
+fn small_terminal_says_so() {
+    let a = app();
+    let s = screen(&a, 60, 20);
+    assert!(format!("{}", s.backend()).contains("Terminal too small"));
+    insta::assert_snapshot!("small_terminal", s.backend());
+}
+
+#[test]
+fn keys_command_a_step_switch_the_controller_inject_faults_and_record() {
+    let mut a = app();
+    let dir = std::env::temp_dir().join(format!("tvc-keys-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    a.session.set_record_dir(&dir);
+    run(&mut a, 0.1);
+    // A step typed on the command line.
+    type_line(&mut a, "step pitch 1.5");
+    let w = *a.session.engine().commands().get(Channel::Pitch);
+    assert_eq!((w.shape, w.amplitude), (Shape::Step, 1.5));
+    // Arrow keys nudge the pitch command.
+    key(&mut a, KeyCode::Up);
+    assert!((a.session.engine().commands().get(Channel::Pitch).value(0.2) - 2.0).abs() < 1e-9);
+    // c cycles the controller FLCU → feedback-linearized.
+    key(&mut a, KeyCode::Char('c'));
+    assert_eq!(a.session.engine().controller_kind(), ControllerKind::FeedbackLinearized);
+    // t loses a tilt torque motor; F fails pump B.
+    key(&mut a, KeyCode::Char('t'));
+    key(&mut a, KeyCode::Char('F'));
+    assert_eq!(a.session.engine().faults().torque_motors, [2, 3]);
+    assert!(a.session.engine().supply().pump_failed[1]);
+    // w starts recording to a named file, shown in the status bar.
+    key(&mut a, KeyCode::Char('w'));
+    let path = a.session.engine().recording().expect("recording").path().to_path_buf();
+    run(&mut a, 0.3);
+    assert!(format!("{}", screen(&a, 140, 45).backend()).contains("REC"));
+    key(&mut a, KeyCode::Char('w'));
+    assert!(a.session.engine().recording().is_none());
+    let rows = std::fs::read_to_string(&path).expect("csv").lines().count();
+    assert!(rows > 150, "{rows} rows");
+    // An out-of-range command is refused on screen, and nothing changes.
+    type_line(&mut a, "step pitch 20");
+    assert!(a.session.messages().back().expect("message").contains("gimbal limit"));
+    assert!(format!("{}", screen(&a, 140, 45).backend()).contains("refused"));
+    // Space freezes; charts pause and scroll back while the simulation goes on.
+    key(&mut a, KeyCode::Char(' '));
+    assert!(a.session.pacer().paused());
+    key(&mut a, KeyCode::Char(' '));
+    key(&mut a, KeyCode::Char('p'));
+    let paused_at = a.chart_end.expect("paused");
+    run(&mut a, 0.6);
+    assert_eq!(a.chart_end, Some(paused_at), "the view holds while the engine runs");
+    key(&mut a, KeyCode::Left);
+    assert!(a.chart_end.expect("scrolled") < paused_at);
+    // a acknowledges alarms; q quits.
+    key(&mut a, KeyCode::Char('a'));
+    assert_eq!(a.session.engine().alarms().unacknowledged(), 0);
+    key(&mut a, KeyCode::Char('q'));
+    assert!(a.quit);
+    let _ = std::fs::remove_dir_all(dir);
+}
