@@ -61,6 +61,19 @@ impl FieldError {
     }
 }
 
+/// Read an input file, with a [`FileError`] naming it when that fails.
+///
+/// # Errors
+/// The file cannot be read.
+pub fn read_file(path: &Path) -> Result<String, FileError> {
+    std::fs::read_to_string(path).map_err(|e| FileError {
+        file: path.to_path_buf(),
+        line: None,
+        field: String::new(),
+        message: format!("cannot read: {e}"),
+    })
+}
+
 /// Deserialize `text` as TOML into `T`, turning any failure into a [`FileError`].
 ///
 /// # Errors

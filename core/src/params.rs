@@ -349,13 +349,7 @@ impl Params {
     /// # Errors
     /// The file cannot be read, or [`Params::from_toml_str`] fails.
     pub fn load(path: &Path) -> Result<Self, FileError> {
-        let text = std::fs::read_to_string(path).map_err(|e| FileError {
-            file: path.to_path_buf(),
-            line: None,
-            field: String::new(),
-            message: format!("cannot read: {e}"),
-        })?;
-        Self::from_toml_str(path, &text)
+        Self::from_toml_str(path, &crate::diag::read_file(path)?)
     }
 
     /// One of the embedded configurations by name (`flight`, `pqm1`, `pqm1-prime`).

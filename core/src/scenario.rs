@@ -143,13 +143,7 @@ impl Scenario {
     /// # Errors
     /// The file cannot be read; its TOML, a field or the parameter file it names is wrong.
     pub fn load(path: &Path) -> Result<Self, FileError> {
-        let text = std::fs::read_to_string(path).map_err(|e| FileError {
-            file: path.to_path_buf(),
-            line: None,
-            field: String::new(),
-            message: format!("cannot read: {e}"),
-        })?;
-        Self::from_toml_str(path, &text)
+        Self::from_toml_str(path, &crate::diag::read_file(path)?)
     }
 
     /// Parse and validate scenario text; `file` names it in errors and anchors relative paths.

@@ -11,8 +11,9 @@ use tvc_core::pacing::WallClock;
 
 use super::App;
 
-/// Frames per second the loop aims at.
-pub const FRAME_RATE: f64 = 30.0;
+/// Frames per second the loop aims at (a little above 30 so that scheduling jitter keeps it
+/// at 30 or more).
+pub const FRAME_RATE: f64 = 32.0;
 
 /// The wall clock handed to the core's pacer.
 pub struct Monotonic(pub Instant);
