@@ -7,7 +7,11 @@ use std::thread::sleep;
 use std::time::Duration;
 
 fn tmux(args: &[&str]) -> String {
-    let out = Command::new("tmux").args(args).output().expect("tmux must be installed (.ci/run installs it)");
+    let out = Command::new("tmux")
+        .args(args)
+        .env("TERM", "xterm-256color")
+        .output()
+        .expect("tmux must be installed (.ci/run installs it)");
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
