@@ -39,30 +39,27 @@ fn panels(app: &App) -> [Panel; 4] {
     let p = app.session.engine().params();
     let gimbal = tvc_core::scenario::gimbal_limit(p);
     let limit = p.lcu.current_limit;
-    let angles = if app.expert {
-        Panel {
-            title: "tilt / rock (deg)",
-            traces: vec![
-                Trace { name: "tilt cmd", field: |s| s.tilt_cmd_deg, color: Color::DarkGray },
-                Trace { name: "tilt", field: |s| s.tilt_deg, color: Color::Cyan },
-                Trace { name: "rock cmd", field: |s| s.rock_cmd_deg, color: Color::Gray },
-                Trace { name: "rock", field: |s| s.rock_deg, color: Color::Yellow },
-            ],
-            range: (-gimbal, gimbal),
-            limits: vec![(gimbal, "gimbal"), (-gimbal, "")],
-        }
+    // Commanded and measured angles: pitch/yaw, or tilt/rock in the expert view.
+    type Field = fn(&Sample) -> f64;
+    let (title, names, fields): (&str, [&'static str; 4], [Field; 4]) = if app.expert {
+        (
+            "tilt / rock (deg)",
+            ["tilt cmd", "tilt", "rock cmd", "rock"],
+            [|s| s.tilt_cmd_deg, |s| s.tilt_deg, |s| s.rock_cmd_deg, |s| s.rock_deg],
+        )
     } else {
-        Panel {
-            title: "pitch / yaw (deg)",
-            traces: vec![
-                Trace { name: "pitch cmd", field: |s| s.pitch_cmd_deg, color: Color::DarkGray },
-                Trace { name: "pitch", field: |s| s.pitch_deg, color: Color::Cyan },
-                Trace { name: "yaw cmd", field: |s| s.yaw_cmd_deg, color: Color::Gray },
-                Trace { name: "yaw", field: |s| s.yaw_deg, color: Color::Yellow },
-            ],
-            range: (-gimbal, gimbal),
-            limits: vec![(gimbal, "gimbal"), (-gimbal, "")],
-        }
+        (
+            "pitch / yaw (deg)",
+            ["pitch cmd", "pitch", "yaw cmd", "yaw"],
+            [|s| s.pitch_cmd_deg, |s| s.pitch_deg, |s| s.yaw_cmd_deg, |s| s.yaw_deg],
+        )
+    };
+    let colors = [Color::DarkGray, Color::Cyan, Color::Gray, Color::Yellow];
+    let angles = Panel {
+        title,
+        traces: (0..4).map(|k| Trace { name: names[k], field: fields[k], color: colors[k] }).collect(),
+        range: (-gimbal, gimbal),
+        limits: vec![(gimbal, "gimbal"), (-gimbal, "")],
     };
     let dp = Panel {
         title: "pressure difference P1−P2 (psi)",
