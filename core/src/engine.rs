@@ -198,6 +198,9 @@ pub struct Engine {
     current_mean: [f64; 2],
     alarms: Alarms,
     conditions: u32,
+    applied: Vec<(f64, Event)>,
+    log_interval: f64,
+    initial_angles: [f64; 2],
 }
 
 impl std::fmt::Debug for Engine {
@@ -259,6 +262,9 @@ impl Engine {
             current_mean: [0.0; 2],
             alarms: Alarms::default(),
             conditions: 0,
+            applied: Vec::new(),
+            log_interval: log_every as f64 * dt,
+            initial_angles,
             params,
         }
     }
@@ -418,6 +424,38 @@ impl Engine {
             }
         }
         self.log.push((t, event.to_string()));
+        self.applied.push((t, event));
+    }
+
+    /// Every event applied since the start or the last reset, with its time: replayed as a
+    /// scenario they reproduce the run ([`crate::scenario::write_toml`]).
+    #[must_use]
+    pub fn applied_events(&self) -> &[(f64, Event)] {
+        &self.applied
+    }
+
+    /// The controller the engine started with.
+    #[must_use]
+    pub fn initial_controller(&self) -> ControllerKind {
+        self.initial_controller
+    }
+
+    /// The supply the engine started with.
+    #[must_use]
+    pub fn initial_supply(&self) -> SupplyKind {
+        self.initial_supply
+    }
+
+    /// Logging interval, s.
+    #[must_use]
+    pub fn log_interval(&self) -> f64 {
+        self.log_interval
+    }
+
+    /// Initial tilt/rock angles, deg.
+    #[must_use]
+    pub fn initial_angles(&self) -> [f64; 2] {
+        self.initial_angles
     }
 
     /// Start recording telemetry to a CSV file.
@@ -461,6 +499,7 @@ impl Engine {
         self.current_mean = [0.0; 2];
         self.alarms.clear();
         self.conditions = 0;
+        self.applied.clear();
         self.supply = SupplyState::new(self.initial_supply);
         self.commands = Commands::default();
         let ntm = self.params.servovalve.torque_motors;
@@ -593,7 +632,8 @@ impl Engine {
         Ok(())
     }
 
-    /// Run until `t_end` (s), then log the final sample if it falls on the logging grid.
+    /// Run until `t_end` (s). Each step logs the state it starts from, so the state at
+    /// `t_end` is logged by the next step, or by [`Engine::log_final_sample`] at the end of a run.
     ///
     /// # Errors
     /// The engine halted on the way.
@@ -602,14 +642,22 @@ impl Engine {
         while self.step < n_end {
             self.step()?;
         }
-        if self.step % self.log_every == 0 && self.ring.latest().is_none_or(|s| s.t_s < self.time()) {
+        Ok(())
+    }
+
+    /// At the end of a run: log the present state if it falls on the logging grid (the step
+    /// that would log it is never taken).
+    pub fn log_final_sample(&mut self) {
+        if self.halt.is_none()
+            && self.step % self.log_every == 0
+            && self.ring.latest().is_none_or(|s| s.t_s < self.time())
+        {
             let mut k = [0.0; STATES];
             let tq = self.plant.torques_at(self.time(), self.input.motor_time0);
             self.last_reading = self.plant.derivatives(self.time(), &self.x, &self.input, &self.supply, &tq, &mut k);
             self.last_command = self.angle_command(self.time());
             self.log_sample(self.time());
         }
-        Ok(())
     }
 
     /// Check every alarm limit on the state at `t` (every step). The limits are evaluated

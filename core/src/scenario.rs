@@ -128,6 +128,8 @@ pub struct Scenario {
     pub initial: [f64; 2],
     /// Events with their times, in file order.
     pub events: Vec<(f64, Event)>,
+    /// The configuration as named: an embedded name, or the parameter file's path.
+    pub params_source: String,
 }
 
 /// Largest commandable nozzle angle, deg: the stroke stop seen through the moment arm.
@@ -159,7 +161,14 @@ impl Scenario {
                 FieldError::new("params", format!("{}: {}", e.file.display(), e.message)).in_file(file, text)
             }
         })?;
-        Self::validate(raw, params).map_err(|e| e.in_file(file, text))
+        let source = if crate::params::EMBEDDED.iter().any(|(n, _)| *n == raw.params) {
+            raw.params.clone()
+        } else {
+            file.parent().map_or_else(|| raw.params.clone(), |d| d.join(&raw.params).display().to_string())
+        };
+        let mut s = Self::validate(raw, params).map_err(|e| e.in_file(file, text))?;
+        s.params_source = source;
+        Ok(s)
     }
 
     fn validate(raw: RawScenario, params: Params) -> Result<Self, FieldError> {
@@ -296,6 +305,7 @@ impl Scenario {
             tilt_only: raw.tilt_only,
             initial: [raw.initial.tilt, raw.initial.rock],
             events,
+            params_source: String::new(),
         })
     }
 
@@ -323,4 +333,67 @@ impl Scenario {
 fn parse_axis(name: Option<&str>, field: &str) -> Result<Axis, FieldError> {
     let name = name.ok_or_else(|| FieldError::new(field, "required: tilt (A) or rock (B)"))?;
     Axis::from_name(name).ok_or_else(|| FieldError::new(field, format!("unknown `{name}`: tilt (A) or rock (B)")))
+}
+
+/// Write a scenario file that replays an engine's run: its configuration (`params`: an
+/// embedded name or a path), its start, and every event applied with its time. Numbers are
+/// written in Rust's shortest round-trip form, so the replay is bit-identical.
+#[must_use]
+pub fn write_toml(name: &str, params: &str, engine: &Engine, duration: f64) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let q = |x: &str| format!("{x:?}");
+    let _ = writeln!(s, "name = {}", q(name));
+    let _ = writeln!(s, "description = \"recorded session\"");
+    let _ = writeln!(s, "params = {}", q(params));
+    let _ = writeln!(s, "controller = {}", q(engine.initial_controller().name()));
+    let _ = writeln!(s, "supply = {}", q(engine.initial_supply().name()));
+    let _ = writeln!(s, "duration = {duration:?}");
+    let _ = writeln!(s, "dt = {:?}", engine.dt());
+    let _ = writeln!(s, "log_interval = {:?}", engine.log_interval());
+    let _ = writeln!(s, "tilt_only = {}", engine.plant().active_axes == 1);
+    let [tilt, rock] = engine.initial_angles();
+    let _ = writeln!(s, "\n[initial]\ntilt = {tilt:?}\nrock = {rock:?}");
+    for (t, e) in engine.applied_events() {
+        let _ = writeln!(s, "\n[[events]]\nt = {t:?}");
+        match e {
+            Event::Command { channel, waveform: w } => {
+                let _ =
+                    writeln!(s, "action = \"command\"\nchannel = {}\nshape = {}", q(channel.name()), q(w.shape.name()));
+                let _ = writeln!(s, "amplitude = {:?}\noffset = {:?}\nstart = {:?}", w.amplitude, w.offset, w.start);
+                if matches!(w.shape, Shape::Sine | Shape::Square) {
+                    let _ = writeln!(s, "frequency = {:?}", w.frequency);
+                }
+                if w.shape == Shape::Pulse {
+                    let _ = writeln!(s, "width = {:?}", w.width);
+                }
+            }
+            Event::TorqueMotors { axis, working } => {
+                let _ = writeln!(s, "action = \"torque_motors\"\naxis = {}\nworking = {working}", q(axis.name()));
+            }
+            Event::Pump { pump, failed } => {
+                let _ = writeln!(s, "action = \"pump\"\npump = {}\nfailed = {failed}", q(pump.name()));
+            }
+            Event::Controller(k) => {
+                let _ = writeln!(s, "action = \"controller\"\ncontroller = {}", q(k.name()));
+            }
+            Event::Supply(k) => {
+                let _ = writeln!(s, "action = \"supply\"\nsupply = {}", q(k.name()));
+            }
+            Event::MotorTime(tm) => {
+                let _ = writeln!(s, "action = \"motor_time\"\nvalue = {tm:?}");
+            }
+            Event::Transducer { axis, kind, channel, fault } => {
+                let _ = writeln!(
+                    s,
+                    "action = \"transducer\"\naxis = {}\ntransducer = {}\nvalue = {}\nfault = {}",
+                    q(axis.name()),
+                    q(kind.name()),
+                    channel + 1,
+                    q(fault.map_or("none", SensorFault::name))
+                );
+            }
+        }
+    }
+    s
 }

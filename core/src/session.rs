@@ -53,6 +53,8 @@ pub enum Command {
     StopRecording,
     /// Acknowledge the alarms.
     Acknowledge,
+    /// Save the session so far as a scenario file that replays it.
+    Save(PathBuf),
 }
 
 /// The operator session.
@@ -63,6 +65,7 @@ pub struct Session {
     record_dir: PathBuf,
     records: u32,
     last_report: PaceReport,
+    params_source: String,
 }
 
 impl std::fmt::Debug for Session {
@@ -87,11 +90,14 @@ impl Session {
     /// A session running a scenario's events.
     #[must_use]
     pub fn from_scenario(s: &Scenario) -> Self {
-        Self::with_engine(s.engine())
+        let mut session = Self::with_engine(s.engine());
+        session.params_source.clone_from(&s.params_source);
+        session
     }
 
     fn with_engine(engine: Engine) -> Self {
         Self {
+            params_source: engine.params().name.clone(),
             engine,
             pacer: Pacer::new(Rate::Factor(1.0)),
             messages: VecDeque::new(),
@@ -99,6 +105,20 @@ impl Session {
             records: 0,
             last_report: PaceReport::default(),
         }
+    }
+
+    /// How the configuration is named in a saved session: an embedded name or a file path.
+    pub fn set_params_source(&mut self, source: &str) {
+        self.params_source = source.to_string();
+    }
+
+    /// Write the session so far as a scenario file that replays it exactly.
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn save_scenario(&self, path: &Path) -> std::io::Result<()> {
+        let name = path.file_stem().map_or("session".into(), |s| s.to_string_lossy().into_owned());
+        std::fs::write(path, crate::scenario::write_toml(&name, &self.params_source, &self.engine, self.engine.time()))
     }
 
     /// Where recordings without a name go.
@@ -257,6 +277,7 @@ impl Session {
             "record" => Command::Record(w.get(1).map(PathBuf::from)),
             "stop" => Command::StopRecording,
             "ack" => Command::Acknowledge,
+            "save" => Command::Save(PathBuf::from(w.get(1).ok_or("save FILE.toml")?)),
             _ => return Err(format!("unknown command `{verb}` (press ? for help)")),
         })
     }
@@ -265,7 +286,7 @@ impl Session {
     pub const HELP: &'static str = "step|hold CH A [offset] · sine|square CH A F [offset] · pulse CH A WIDTH [offset] · \
 controller ilcu|flcu|flp|open_loop · supply hpu|ghu|ghu_accumulator · tm tilt|rock N · pump a|b fail|restore · \
 xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · reset · rate 0.1|0.5|1|max · \
-motor T · record [FILE] · stop · ack";
+motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario)";
 
     /// Parse and execute a line; the outcome is also kept in [`Session::messages`].
     ///
@@ -407,6 +428,14 @@ motor T · record [FILE] · stop · ack";
                 self.engine.acknowledge_alarms();
                 Ok("alarms acknowledged".into())
             }
+            Command::Save(path) => {
+                self.save_scenario(&path).map_err(|e| format!("saving {}: {e}", path.display()))?;
+                Ok(format!(
+                    "session saved as scenario {} ({} events)",
+                    path.display(),
+                    self.engine.applied_events().len()
+                ))
+            }
         }
     }
 }
@@ -432,6 +461,45 @@ mod tests {
         assert_eq!(s.engine().controller_kind(), ControllerKind::Ilcu);
         s.run_line("pump a fail").expect("pump");
         assert!(s.engine().supply().pump_failed[0]);
+    }
+
+    #[test]
+    fn a_saved_session_replays_bit_identically() {
+        // Everything an operator does is an event with a time: saved as a scenario, the
+        // session's events replay to the same telemetry (telemetry.md).
+        let mut s = session();
+        let steps = [
+            (0.05, "step pitch 1.5"),
+            (0.2, "sine yaw 0.4 3 0.1"),
+            (0.3, "xducer rock position 2 stuck"),
+            (0.35, "tm tilt 2"),
+            (0.4, "pump a fail"),
+            (0.5, "controller ilcu"),
+            (0.6, "square pitch 0.8 2"),
+            (0.7, "supply ghu"),
+            (0.8, "pulse yaw 0.5 0.05"),
+        ];
+        for (t, line) in steps {
+            s.engine_mut().run_until(t).expect("run");
+            s.run_line(line).expect(line);
+        }
+        s.engine_mut().run_until(1.0).expect("run");
+        let dir = std::env::temp_dir().join(format!("tvc-save-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let file = dir.join("session.toml");
+        s.run_line(&format!("save {}", file.display())).expect("save");
+        let replay = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+        let mut e = replay.engine();
+        e.run_until(replay.duration).expect("replay");
+        let bits = |eng: &Engine| {
+            eng.telemetry()
+                .iter()
+                .flat_map(|x| [x.t_s, x.pitch_deg, x.yaw_deg, x.tilt_dp_psi, x.rock_ic_ma])
+                .map(f64::to_bits)
+                .collect::<Vec<u64>>()
+        };
+        assert_eq!(bits(&e), bits(s.engine()));
+        let _ = std::fs::remove_dir_all(dir);
     }
 
     #[test]

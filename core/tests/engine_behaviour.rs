@@ -21,7 +21,9 @@ fn positive_current_drives_every_state_of_the_chain_positive() {
     assert!(state(&e, 0, P1) > p0 && state(&e, 0, P2) < p0, "P1 {} P2 {}", state(&e, 0, P1), state(&e, 0, P2));
     e.run_until(0.1).expect("run");
     assert!(state(&e, 0, XP) > 0.0 && state(&e, 0, THETA) > 0.0);
+    e.log_final_sample();
     let s = e.telemetry().latest().copied().expect("sample");
+    assert_eq!(s.t_s, 0.1);
     assert!(s.tilt_dp_psi > 0.0 && s.tilt_qs_cis > 0.0 && s.tilt_rate_dps > 0.0);
 }
 

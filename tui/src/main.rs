@@ -198,6 +198,7 @@ fn run_paced(engine: &mut Engine, duration: f64, rate: f64) -> Result<(u64, f64)
         }
     }
     engine.run_until(duration)?;
+    engine.log_final_sample();
     Ok((pacer.overruns(), pacer.worst_lag()))
 }
 
@@ -246,7 +247,7 @@ fn run(
     let wall = Instant::now();
     let mut pacing = None;
     let result = match rate {
-        None => engine.run_until(scenario.duration),
+        None => engine.run_until(scenario.duration).map(|()| engine.log_final_sample()),
         Some(r) => run_paced(&mut engine, scenario.duration, r).map(|p| pacing = Some(p)),
     };
     let elapsed = wall.elapsed().as_secs_f64();
