@@ -233,7 +233,12 @@ impl Engine {
             rotation: AxisRotation::new(params.axes.rotation),
             controller: controller.build(&params, dt),
             initial_controller: controller,
-            input: PlantInput { currents: [0.0; 2], torque_motors: [ntm; 2], motor_time0: params.torques.motor_time },
+            input: PlantInput {
+                currents: [0.0; 2],
+                torque_motors: [ntm; 2],
+                motor_time0: params.torques.motor_time,
+                commanded_deg: [0.0; 2],
+            },
             faults: Faults { torque_motors: [params.servovalve.torque_motors; 2] },
             plant,
             dt,
@@ -385,7 +390,10 @@ impl Engine {
     pub fn apply(&mut self, event: Event) {
         let t = self.time();
         match &event {
-            Event::Command { channel, waveform } => self.commands.set(*channel, *waveform),
+            Event::Command { channel, waveform } => {
+                self.commands.set(*channel, *waveform);
+                self.input.commanded_deg = self.commanded_peaks();
+            }
             Event::TorqueMotors { axis, working } => {
                 let w = (*working).min(3);
                 self.faults.torque_motors[axis.index()] = w;
@@ -508,6 +516,7 @@ impl Engine {
             currents: [0.0; 2],
             torque_motors: [f64::from(ntm); 2],
             motor_time0: self.params.torques.motor_time,
+            commanded_deg: [0.0; 2],
         };
         self.events.clear();
         self.ring.clear();
@@ -516,6 +525,16 @@ impl Engine {
         self.torque_cache = None;
         self.last_reading = SupplyReading { pressure: self.plant.rest_supply(&self.supply), flow: [0.0; 2] };
         self.log.push((0.0, "reset to initial conditions".to_string()));
+    }
+
+    /// Peak commanded tilt/rock deflection, deg: bounds of the rotated pitch/yaw peaks plus the
+    /// tilt/rock channels' peaks.
+    fn commanded_peaks(&self) -> [f64; 2] {
+        let [pitch, yaw] = [Channel::Pitch, Channel::Yaw].map(|c| self.commands.get(c).peak());
+        let [tilt, rock] = [Channel::Tilt, Channel::Rock].map(|c| self.commands.get(c).peak());
+        let (c, s) =
+            (self.params.axes.rotation.to_radians().cos().abs(), self.params.axes.rotation.to_radians().sin().abs());
+        [c * pitch + s * yaw + tilt, s * pitch + c * yaw + rock]
     }
 
     /// Commanded tilt/rock angles at `t`, deg: pitch/yaw rotated, plus the tilt/rock channels.

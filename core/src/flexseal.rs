@@ -57,21 +57,51 @@ impl Flexseal {
     }
 
     /// Total flexseal torque T4, in·lbf, opposing positive angle (Eq 2.3 or Eq 2.6).
+    ///
+    /// `commanded_deg` is the commanded deflection (the peak of the present command, deg) by
+    /// which the variable-damping model picks its regime (Sec 2.4: BV3 above 1.2°); with no
+    /// angle command (open loop) the present deflection stands in for it.
     #[inline]
     #[must_use]
-    pub fn torque(&self, theta: f64, rate: f64, th: f64) -> f64 {
+    pub fn torque(&self, theta: f64, rate: f64, th: f64, commanded_deg: f64) -> f64 {
         match self.model {
             FlexsealModel::Dahl => th + self.ks * theta,
             FlexsealModel::VariableDamping => {
                 let w = rate * DEG; // deg/s
-                // The regime is chosen by the present deflection: the plant cannot see the
-                // command the thesis' rule refers to (docs/assumptions.md).
+                let deflection = commanded_deg.max(theta.abs() * DEG);
                 let damping =
-                    if theta.abs() > self.switch { self.bv3 } else { self.bv1 * w.abs() / (w * w + self.bv2) };
+                    if deflection > self.switch * DEG { self.bv3 } else { self.bv1 * w.abs() / (w * w + self.bv2) };
                 let coulomb = self.tcf * (w / self.tcf_band_dps).clamp(-1.0, 1.0);
                 damping * w + coulomb + self.ks * theta
             }
         }
+    }
+}
+
+impl Flexseal {
+    /// Flexseal torque (in·lbf) against angle (deg) for a prescribed sine `θ = A·sin(2πft)`,
+    /// the comparison of Figs 2-11 and 2-13: `cycles` periods from rest, sampled `n` times a
+    /// period; the Dahl state is integrated with RK4 at the sample step. The sine's amplitude
+    /// is the commanded deflection the variable-damping model selects its regime by.
+    #[must_use]
+    pub fn sine_loop(&self, amplitude_deg: f64, frequency: f64, cycles: u32, n: u32) -> Vec<(f64, f64)> {
+        let w = std::f64::consts::TAU * frequency;
+        let a = amplitude_deg / DEG;
+        let h = 1.0 / (frequency * f64::from(n));
+        let rate = |t: f64| a * w * (w * t).cos();
+        let mut th = 0.0;
+        let mut out = Vec::with_capacity((cycles * n) as usize + 1);
+        for k in 0..=cycles * n {
+            let t = f64::from(k) * h;
+            let theta = a * (w * t).sin();
+            out.push((theta * DEG, self.torque(theta, rate(t), th, amplitude_deg)));
+            let k1 = self.dahl_rate(th, rate(t));
+            let k2 = self.dahl_rate(th + 0.5 * h * k1, rate(t + 0.5 * h));
+            let k3 = self.dahl_rate(th + 0.5 * h * k2, rate(t + 0.5 * h));
+            let k4 = self.dahl_rate(th + h * k3, rate(t + h));
+            th += h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);
+        }
+        out
     }
 }
 
@@ -121,13 +151,41 @@ mod tests {
     }
 
     #[test]
-    fn variable_damping_switches_above_1_2_degrees() {
+    fn dahl_loop_is_a_hysteresis_bounded_by_tc() {
+        // Eq 2.2 in travel φ (deg): d(1/(1 − Th/Tc))/dφ = σ/Tc, so from Th0 after φ degrees
+        // 1/(1 − Th/Tc) = 1/(1 − Th0/Tc) + σφ/Tc. On the steady loop of amplitude A the
+        // torque swings between ±Ts with 1/(1 − Ts/Tc) = 1/(1 + Ts/Tc) + 2σA/Tc, and at the
+        // zero crossing (A degrees past the reversal) the two branches sit at ±Th0.
+        let f = dahl();
+        let (a, sigma, tc) = (6.14, f.sigma_deg, f.tc);
+        let (mut lo, mut hi) = (0.0, tc);
+        for _ in 0..100 {
+            let ts = 0.5 * (lo + hi);
+            if 1.0 / (1.0 - ts / tc) < 1.0 / (1.0 + ts / tc) + 2.0 * sigma * a / tc { lo = ts } else { hi = ts }
+        }
+        let ts = 0.5 * (lo + hi);
+        let th0 = tc * (1.0 - 1.0 / (1.0 / (1.0 + ts / tc) + sigma * a / tc));
+        let pts = f.sine_loop(a, 1.64, 3, 4000);
+        let last_cycle = &pts[pts.len() - 4001..];
+        // The friction part, T4 − Ks·θ, at the samples just past each zero crossing.
+        let at_zero: Vec<f64> = last_cycle
+            .windows(2)
+            .filter(|w| w[0].0.signum() != w[1].0.signum())
+            .map(|w| w[1].1 - f.ks * w[1].0 / DEG)
+            .collect();
+        assert_eq!(at_zero.len(), 2);
+        let width = (at_zero[0] - at_zero[1]).abs();
+        assert!((width - 2.0 * th0).abs() / (2.0 * th0) < 0.002, "{width} vs {}", 2.0 * th0);
+    }
+
+    #[test]
+    fn variable_damping_switches_above_1_2_degrees_commanded() {
         let mut f = dahl();
         f.model = FlexsealModel::VariableDamping;
         let rate = 2.0 / DEG;
-        let small = f.torque(1.0 / DEG, rate, 0.0) - f.ks / DEG - f.tcf;
+        let small = f.torque(1.0 / DEG, rate, 0.0, 1.0) - f.ks / DEG - f.tcf;
         assert_relative_eq!(small, 28_000.0 * 2.0 * 2.0 / (4.0 + 1.2), max_relative = 1e-12);
-        let large = f.torque(1.5 / DEG, rate, 0.0) - 1.5 * f.ks / DEG - f.tcf;
+        let large = f.torque(1.0 / DEG, rate, 0.0, 1.5) - f.ks / DEG - f.tcf;
         assert_relative_eq!(large, 12_000.0 * 2.0, max_relative = 1e-12);
     }
 }

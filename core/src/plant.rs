@@ -78,6 +78,9 @@ pub struct PlantInput {
     pub torque_motors: [f64; 2],
     /// Motor action time at t = 0, s.
     pub motor_time0: f64,
+    /// Peak of the commanded tilt/rock deflection, deg (the variable-damping flexseal's
+    /// regime); 0 without angle commands.
+    pub commanded_deg: [f64; 2],
 }
 
 /// Algebraic outputs of an evaluation: what the supply is doing.
@@ -266,7 +269,8 @@ impl Plant {
             let d: &mut [f64] = &mut dx[b..b + AXIS_STATES];
             let kx = demands[i].opening.copysign(s[XSV]);
             let edge = flows.map(|q| q[i]);
-            reading.flow[i] = self.axis(i, s, kx, edge, u.currents[i], u.torque_motors[i], ps[i], torques, d);
+            reading.flow[i] =
+                self.axis(i, s, kx, edge, (u.currents[i], u.commanded_deg[i]), u.torque_motors[i], ps[i], torques, d);
         }
         for v in dx.iter_mut().skip(self.active_axes * AXIS_STATES) {
             *v = 0.0;
@@ -283,7 +287,7 @@ impl Plant {
         s: &[f64; AXIS_STATES],
         kx: f64,
         supply_edge: Option<f64>,
-        ic: f64,
+        (ic, commanded): (f64, f64),
         ntm: f64,
         ps: f64,
         torques: &TorqueSet,
@@ -293,7 +297,7 @@ impl Plant {
         // Nozzle (Eq 2.1) with the actuator torque through the compliance (Eq 2.10).
         let l = self.arm(theta);
         let spring = self.ke * (xp - l * theta);
-        let external = torques.on_axis(i, theta) + self.flexseal.torque(theta, rate, th);
+        let external = torques.on_axis(i, theta) + self.flexseal.torque(theta, rate, th, commanded);
         d[THETA] = rate;
         d[RATE] = (l * spring - external) * self.inv_inertia;
         d[TH] = self.flexseal.dahl_rate(th, rate);

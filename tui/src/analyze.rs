@@ -250,6 +250,17 @@ pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<std::path::PathBuf>> 
         )?;
         out.push(file);
     }
+    // Flexseal: Dahl against the older variable-damping model on Fig 2-10's sine.
+    let dahl = tvc_core::plant::Plant::new(&a.params).flexseal;
+    let older = tvc_core::flexseal::Flexseal { model: tvc_core::params::FlexsealModel::VariableDamping, ..dahl };
+    let dahl = tvc_core::flexseal::Flexseal { model: tvc_core::params::FlexsealModel::Dahl, ..dahl };
+    let file = dir.join("flexseal-6.14deg-1.64hz.svg");
+    let loops = [
+        ("Dahl (Eq 2.2)".to_string(), dahl.sine_loop(6.14, 1.64, 2, 1000)),
+        ("variable damping (Eq 2.6)".to_string(), older.sine_loop(6.14, 1.64, 2, 1000)),
+    ];
+    plots::flexseal_loops(&file, &format!("flexseal torque, 6.14° at 1.64 Hz ({})", a.params.name), &loops)?;
+    out.push(file);
     for c in &a.controllers {
         let file = dir.join(format!("steps-{}.svg", c.kind.name()));
         let series: Vec<(String, Vec<(f64, f64)>)> = c

@@ -105,6 +105,14 @@ pub fn steps(file: &Path, title: &str, series: &[(String, Vec<(f64, f64)>)]) -> 
     lines(file, title, series, ("time after the step (s)", false), "angle / command", Some(1.0))
 }
 
+/// Flexseal torque against nozzle angle: hysteresis loops (Figs 2-11, 2-13).
+///
+/// # Errors
+/// The file cannot be written.
+pub fn flexseal_loops(file: &Path, title: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<()> {
+    lines(file, title, series, ("nozzle angle (deg)", false), "flexseal torque (in·lbf)", None)
+}
+
 /// Closed-loop gain (dB) against log frequency, with the −3 dB line.
 ///
 /// # Errors
