@@ -442,6 +442,12 @@ impl Engine {
         &self.applied
     }
 
+    /// Motor action time now, s (the parameter file's start, moved by `MotorTime` events).
+    #[must_use]
+    pub fn motor_time(&self) -> f64 {
+        self.input.motor_time0 + self.time()
+    }
+
     /// The controller the engine started with.
     #[must_use]
     pub fn initial_controller(&self) -> ControllerKind {
@@ -820,11 +826,5 @@ impl Engine {
     #[must_use]
     pub fn sensors(&self) -> &Sensors {
         &self.sensors
-    }
-
-    /// The pump (A or B) that fails or is restored, by axis; a convenience for callers.
-    #[must_use]
-    pub fn pump_failed(&self, pump: Axis) -> bool {
-        self.supply.pump_failed[pump.index()]
     }
 }

@@ -203,12 +203,6 @@ impl FeedbackLinearized {
         &self.axes[i].design
     }
 
-    /// Observer estimate `[θ', θ'', θ''']` of axis `i` for measured θ (rad).
-    #[must_use]
-    pub fn estimate(&self, i: usize, theta: f64) -> Vector3<f64> {
-        self.axes[i].z + Vector3::from(self.axes[i].design.e) * theta
-    }
-
     /// Adapt axis `i`'s model stiffness toward what the plant shows at rest (see module docs).
     fn adapt(&mut self, i: usize, theta: f64, pl: f64) {
         let target = self.axes[i].design.lap * pl / theta;

@@ -123,39 +123,29 @@ impl Pacer {
         let mut report = PaceReport::default();
         const CHUNK: u64 = 32;
         let n_stop = self.stop_at.map_or(u64::MAX, |t| (t / engine.dt() - 1e-9).ceil().max(0.0) as u64);
-        match self.rate {
-            Rate::Unlimited => {
-                while engine.steps() < n_stop {
-                    let n = (n_stop - engine.steps()).min(CHUNK);
-                    for _ in 0..n {
-                        engine.step()?;
-                    }
-                    report.steps += n;
-                    if clock.now() - start >= budget {
-                        break;
-                    }
-                }
+        // Unlimited runs to the stop (or the budget); a factor runs to the wall clock's target.
+        let target = match self.rate {
+            Rate::Unlimited => None,
+            Rate::Factor(r) => Some(sim0 + r * (start - wall0)),
+        };
+        let n_target = target.map_or(n_stop, |t| ((t / engine.dt()).floor() as u64).min(n_stop));
+        while engine.steps() < n_target {
+            let n = (n_target - engine.steps()).min(CHUNK);
+            for _ in 0..n {
+                engine.step()?;
             }
-            Rate::Factor(r) => {
-                let target = sim0 + r * (start - wall0);
-                let n_target = ((target / engine.dt()).floor() as u64).min(n_stop);
-                while engine.steps() < n_target {
-                    let n = (n_target - engine.steps()).min(CHUNK);
-                    for _ in 0..n {
-                        engine.step()?;
-                    }
-                    report.steps += n;
-                    if clock.now() - start >= budget {
-                        break;
-                    }
-                }
-                report.lag = (target.min(self.stop_at.unwrap_or(f64::INFINITY)) - engine.time()).max(0.0);
-                self.worst_lag = self.worst_lag.max(report.lag);
-                if report.lag > self.max_lag {
-                    report.overrun = true;
-                    self.overruns += 1;
-                    self.anchor = Some((clock.now(), engine.time()));
-                }
+            report.steps += n;
+            if clock.now() - start >= budget {
+                break;
+            }
+        }
+        if let Some(target) = target {
+            report.lag = (target.min(self.stop_at.unwrap_or(f64::INFINITY)) - engine.time()).max(0.0);
+            self.worst_lag = self.worst_lag.max(report.lag);
+            if report.lag > self.max_lag {
+                report.overrun = true;
+                self.overruns += 1;
+                self.anchor = Some((clock.now(), engine.time()));
             }
         }
         Ok(report)

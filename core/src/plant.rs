@@ -354,6 +354,12 @@ impl Plant {
         )
     }
 
+    /// Largest nozzle angle the stroke allows, deg: the stroke stop seen through the moment arm.
+    #[must_use]
+    pub fn gimbal_limit_deg(&self) -> f64 {
+        (self.actuator.half_stroke / self.arm(0.0)).to_degrees()
+    }
+
     /// Natural frequency of the nozzle assembly by Eq 3.30, Hz:
     /// `fn = (1/2π)·sqrt((L²/(1/K2 + 1/Ke) + Ks)/J)`, Ks per radian.
     #[must_use]

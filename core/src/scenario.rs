@@ -135,8 +135,7 @@ pub struct Scenario {
 /// Largest commandable nozzle angle, deg: the stroke stop seen through the moment arm.
 #[must_use]
 pub fn gimbal_limit(params: &Params) -> f64 {
-    let plant = crate::plant::Plant::new(params);
-    (plant.actuator.half_stroke / plant.arm(0.0)).to_degrees()
+    crate::plant::Plant::new(params).gimbal_limit_deg()
 }
 
 impl Scenario {

@@ -11,7 +11,7 @@ use crate::engine::{Engine, EngineConfig};
 use crate::event::{Axis, Channel, Event};
 use crate::pacing::{PaceReport, Pacer, Rate, WallClock};
 use crate::params::SupplyKind;
-use crate::scenario::{Scenario, gimbal_limit};
+use crate::scenario::Scenario;
 use crate::sensing::{SensorFault, Transducer};
 use crate::waveform::{Shape, Waveform};
 
@@ -325,8 +325,11 @@ motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario)"
                 if current && !open_loop {
                     return Err("current channels are for open loop (controller open_loop)".into());
                 }
-                let (limit, what) =
-                    if current { (p.lcu.current_limit, "current limit") } else { (gimbal_limit(p), "gimbal limit") };
+                let (limit, what) = if current {
+                    (p.lcu.current_limit, "current limit")
+                } else {
+                    (self.engine.plant().gimbal_limit_deg(), "gimbal limit")
+                };
                 if waveform.peak() > limit {
                     return Err(format!(
                         "{} peaks at {:.2} {}, beyond the {what} of {limit:.2}",

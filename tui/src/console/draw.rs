@@ -35,9 +35,24 @@ struct Panel {
     limits: Vec<(f64, &'static str)>,
 }
 
+/// A panel of one quantity on both actuators: tilt in cyan, rock in yellow.
+fn tilt_rock(
+    title: &'static str,
+    names: [&'static str; 2],
+    fields: [fn(&Sample) -> f64; 2],
+    range: (f64, f64),
+    limits: Vec<(f64, &'static str)>,
+) -> Panel {
+    let traces = vec![
+        Trace { name: names[0], field: fields[0], color: Color::Cyan },
+        Trace { name: names[1], field: fields[1], color: Color::Yellow },
+    ];
+    Panel { title, traces, range, limits }
+}
+
 fn panels(app: &App) -> [Panel; 4] {
     let p = app.session.engine().params();
-    let gimbal = tvc_core::scenario::gimbal_limit(p);
+    let gimbal = app.session.engine().plant().gimbal_limit_deg();
     let limit = p.lcu.current_limit;
     // Commanded and measured angles: pitch/yaw, or tilt/rock in the expert view.
     type Field = fn(&Sample) -> f64;
@@ -61,55 +76,46 @@ fn panels(app: &App) -> [Panel; 4] {
         range: (-gimbal, gimbal),
         limits: vec![(gimbal, "gimbal"), (-gimbal, "")],
     };
-    let dp = Panel {
-        title: "pressure difference P1−P2 (psi)",
-        traces: vec![
-            Trace { name: "tilt ΔP", field: |s| s.tilt_dp_psi, color: Color::Cyan },
-            Trace { name: "rock ΔP", field: |s| s.rock_dp_psi, color: Color::Yellow },
-        ],
-        range: (-4000.0, 4000.0),
-        limits: vec![],
-    };
+    let xsl = p.servovalve.spool_limit;
+    let dp = tilt_rock(
+        "pressure difference P1−P2 (psi)",
+        ["tilt ΔP", "rock ΔP"],
+        [|s| s.tilt_dp_psi, |s| s.rock_dp_psi],
+        (-4000.0, 4000.0),
+        vec![],
+    );
     let (third, fourth) = match app.channels {
         ChannelSet::CurrentsAndSupply => (
-            Panel {
-                title: "servovalve current (mA)",
-                traces: vec![
-                    Trace { name: "tilt Ic", field: |s| s.tilt_ic_ma, color: Color::Cyan },
-                    Trace { name: "rock Ic", field: |s| s.rock_ic_ma, color: Color::Yellow },
-                ],
-                range: (-limit * 1.1, limit * 1.1),
-                limits: vec![(limit, "limit"), (-limit, "")],
-            },
-            Panel {
-                title: "supply pressure (psi)",
-                traces: vec![
-                    Trace { name: "tilt Ps", field: |s| s.tilt_ps_psi, color: Color::Cyan },
-                    Trace { name: "rock Ps", field: |s| s.rock_ps_psi, color: Color::Yellow },
-                ],
-                range: (0.0, 4000.0),
-                limits: vec![(p.supply.alarm_pressure, "alarm")],
-            },
+            tilt_rock(
+                "servovalve current (mA)",
+                ["tilt Ic", "rock Ic"],
+                [|s| s.tilt_ic_ma, |s| s.rock_ic_ma],
+                (-limit * 1.1, limit * 1.1),
+                vec![(limit, "limit"), (-limit, "")],
+            ),
+            tilt_rock(
+                "supply pressure (psi)",
+                ["tilt Ps", "rock Ps"],
+                [|s| s.tilt_ps_psi, |s| s.rock_ps_psi],
+                (0.0, 4000.0),
+                vec![(p.supply.alarm_pressure, "alarm")],
+            ),
         ),
         ChannelSet::SpoolsAndFlows => (
-            Panel {
-                title: "spool position (in)",
-                traces: vec![
-                    Trace { name: "tilt xsv", field: |s| s.tilt_xsv_in, color: Color::Cyan },
-                    Trace { name: "rock xsv", field: |s| s.rock_xsv_in, color: Color::Yellow },
-                ],
-                range: (-0.07, 0.07),
-                limits: vec![(p.servovalve.spool_limit, "stop"), (-p.servovalve.spool_limit, "")],
-            },
-            Panel {
-                title: "supply flow (cis)",
-                traces: vec![
-                    Trace { name: "tilt Qs", field: |s| s.tilt_qs_cis, color: Color::Cyan },
-                    Trace { name: "rock Qs", field: |s| s.rock_qs_cis, color: Color::Yellow },
-                ],
-                range: (-100.0, 500.0),
-                limits: vec![],
-            },
+            tilt_rock(
+                "spool position (in)",
+                ["tilt xsv", "rock xsv"],
+                [|s| s.tilt_xsv_in, |s| s.rock_xsv_in],
+                (-0.07, 0.07),
+                vec![(xsl, "stop"), (-xsl, "")],
+            ),
+            tilt_rock(
+                "supply flow (cis)",
+                ["tilt Qs", "rock Qs"],
+                [|s| s.tilt_qs_cis, |s| s.rock_qs_cis],
+                (-100.0, 500.0),
+                vec![],
+            ),
         ),
     };
     [angles, dp, third, fourth]
@@ -260,7 +266,7 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
             .areas(area);
     let last = e.telemetry().latest().copied().unwrap_or_default();
     let motor = if e.params().torques.motor_firing {
-        format!("motor time {:.1} s", e.params().torques.motor_time + e.time())
+        format!("motor time {:.1} s", e.motor_time())
     } else {
         "idle motor (test stand)".into()
     };
