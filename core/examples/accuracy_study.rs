@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use tvc_core::Scenario;
-use tvc_core::accuracy::compare_steps;
+use tvc_core::analysis::accuracy::compare_steps;
 
 fn main() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios");

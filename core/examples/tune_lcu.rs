@@ -3,9 +3,9 @@
 //! `cargo run --release -p tvc-core --example tune_lcu`.
 
 use tvc_core::Params;
-use tvc_core::lcu;
-use tvc_core::linear::analysis::{bandwidth, is_stable, tune_gain};
-use tvc_core::linear::model;
+use tvc_core::analysis::linear::analysis::{bandwidth, is_stable, tune_gain};
+use tvc_core::analysis::linear::model;
+use tvc_core::control::lcu;
 
 fn main() {
     let zz: Option<f64> = std::env::args().nth(1).and_then(|s| s.parse().ok());

@@ -18,41 +18,30 @@
 //!
 //! ## Layout
 //!
-//! One module per physical part ([`servovalve`], [`orifice`], [`actuator`], [`nozzle`],
-//! [`flexseal`], [`torques`], [`supply`], [`axes`]) assembled in [`plant`]; then the
-//! concerns that run it: [`engine`], [`controller`], [`event`], [`waveform`], [`telemetry`],
-//! [`pacing`], [`scenario`], and [`params`] with [`diag`] for input files.
+//! Five layers, each a folder:
+//!
+//! - [`model`]: the physical parts, one module each (servovalve, orifice, actuator, nozzle,
+//!   flexseal, torques, supply, axes), assembled in [`model::plant`].
+//! - [`control`]: the [`Controller`] interface, the loop closure units, the
+//!   feedback-linearized controller and the triplex sensing they read through.
+//! - [`sim`]: the fixed-step engine with its events, command waveforms, telemetry, alarms and
+//!   pacing against a wall clock.
+//! - [`operation`]: the operator session both consoles drive, and scenario files.
+//! - [`analysis`]: linear models and margins, requirement checks, the accuracy study.
+//!
+//! [`params`] and [`diag`] read the input files every layer starts from.
 
-pub mod accuracy;
-pub mod actuator;
-pub mod alarms;
-pub mod axes;
-pub mod checks;
-pub mod controller;
+pub mod analysis;
+pub mod control;
 pub mod diag;
-pub mod engine;
-pub mod event;
-pub mod flexseal;
-pub mod flp;
-pub mod lcu;
-pub mod linear;
-pub mod nozzle;
-pub mod orifice;
-pub mod pacing;
+pub mod model;
+pub mod operation;
 pub mod params;
-pub mod plant;
-pub mod scenario;
-pub mod sensing;
-pub mod servovalve;
-pub mod session;
-pub mod supply;
-pub mod telemetry;
-pub mod torques;
-pub mod waveform;
+pub mod sim;
 
-pub use controller::{Controller, ControllerKind};
-pub use engine::{Engine, EngineConfig, Halt};
-pub use event::{Axis, Channel, Event};
+pub use control::controller::{Controller, ControllerKind};
+pub use operation::scenario::Scenario;
 pub use params::{Params, SupplyKind};
-pub use scenario::Scenario;
-pub use waveform::{Shape, Waveform};
+pub use sim::engine::{Engine, EngineConfig, Halt};
+pub use sim::event::{Axis, Channel, Event};
+pub use sim::waveform::{Shape, Waveform};

@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use tvc_core::Scenario;
-use tvc_core::accuracy::compare_steps;
-use tvc_core::engine::DEFAULT_DT;
+use tvc_core::analysis::accuracy::compare_steps;
+use tvc_core::sim::engine::DEFAULT_DT;
 
 #[test]
 fn default_step_is_within_0_005_deg_of_a_ten_times_smaller_step() {

@@ -5,8 +5,8 @@ mod common;
 use std::cell::Cell;
 
 use common::*;
-use tvc_core::pacing::{Pacer, Rate, WallClock};
-use tvc_core::plant::{P1, P2, QA, THETA, XP, XSV};
+use tvc_core::model::plant::{P1, P2, QA, THETA, XP, XSV};
+use tvc_core::sim::pacing::{Pacer, Rate, WallClock};
 use tvc_core::{Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Halt, Scenario, SupplyKind, Waveform};
 
 #[test]

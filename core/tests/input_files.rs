@@ -6,8 +6,8 @@
 
 use std::path::{Path, PathBuf};
 
+use tvc_core::model::plant::Plant;
 use tvc_core::params::EMBEDDED;
-use tvc_core::plant::Plant;
 use tvc_core::{Params, Scenario};
 
 fn fixtures(dir: &str) -> Vec<(PathBuf, String)> {
@@ -86,7 +86,7 @@ fn derived_values_match_the_model_decisions_table() {
     // Eq 3.16: Kq = CO·WS·sqrt(3200) = 6,559 cis/in.
     assert!((plant.orifice.k0 * 3200f64.sqrt() - 6559.0).abs() < 1.0);
     // Eqs 2.11-2.14 (with the 2.14 erratum): L = 53.883 in.
-    let g = tvc_core::nozzle::Geometry {
+    let g = tvc_core::model::nozzle::Geometry {
         arx: flight.nozzle.arx,
         ary: flight.nozzle.ary,
         atx: flight.nozzle.atx,

@@ -10,7 +10,7 @@
 
 mod common;
 use common::*;
-use tvc_core::plant::{RATE, THETA};
+use tvc_core::model::plant::{RATE, THETA};
 use tvc_core::{ControllerKind, Engine, EngineConfig, Params};
 
 fn ring_frequency(p: Params) -> (f64, f64) {

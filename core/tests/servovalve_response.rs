@@ -9,7 +9,7 @@
 
 mod common;
 use common::*;
-use tvc_core::plant::XSV;
+use tvc_core::model::plant::XSV;
 use tvc_core::{Axis, Event, Waveform};
 
 struct Measured {

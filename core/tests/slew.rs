@@ -15,8 +15,8 @@
 
 mod common;
 use common::*;
-use tvc_core::orifice::Orifice;
-use tvc_core::plant::{THETA, XSV};
+use tvc_core::model::orifice::Orifice;
+use tvc_core::model::plant::{THETA, XSV};
 use tvc_core::{Axis, Channel, Event, Params, Waveform};
 
 const FROM: f64 = 1.0;

@@ -6,93 +6,10 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
-use tvc_core::checks::{self, Criterion, StepResponse};
-use tvc_core::lcu::{self, NamedLoop};
-use tvc_core::linear::StateSpace;
-use tvc_core::linear::analysis::{self, BodePoint, Margins, bandwidth, is_stable, log_grid};
-use tvc_core::{ControllerKind, Params};
+use tvc_core::analysis::linear::analysis::{self, BodePoint, log_grid};
+pub use tvc_core::analysis::report::{Analysis, ControllerResult, SINE_AMPLITUDES, STEPS, analyze};
 
 use crate::plots;
-
-/// Step sizes of the requirement check, deg (Figs 3-19 to 3-22, 4-2 to 4-5).
-pub const STEPS: [f64; 4] = [0.3, 1.0, 4.5, 6.0];
-/// Sine amplitudes of the nonlinear frequency response, deg (Figs 3-23, 3-24).
-pub const SINE_AMPLITUDES: [f64; 2] = [0.25, 0.5];
-
-/// Everything one analysis measured, for printing, plotting and tests.
-#[derive(Debug, Clone)]
-pub struct Analysis {
-    /// Configuration.
-    pub params: Params,
-    /// The open loops with their margins.
-    pub loops: Vec<(NamedLoop, Margins)>,
-    /// Per controller: linear bandwidth, nonlinear bandwidths with their points, steps.
-    pub controllers: Vec<ControllerResult>,
-}
-
-/// One controller's results.
-#[derive(Debug, Clone)]
-pub struct ControllerResult {
-    /// The controller.
-    pub kind: ControllerKind,
-    /// Linear closed loop, its −3 dB bandwidth (Hz) and whether it is stable.
-    pub linear: Option<(StateSpace, f64, bool)>,
-    /// Nonlinear −3 dB bandwidth per sine amplitude, with (Hz, gain, phase) points.
-    pub nonlinear: Vec<(f64, f64, Vec<checks::SinePoint>)>,
-    /// Step responses with their checks.
-    pub steps: Vec<(StepResponse, Vec<Criterion>)>,
-}
-
-fn loops_for(kind: Option<ControllerKind>, name: &str) -> bool {
-    match kind {
-        None => true,
-        Some(ControllerKind::Ilcu) => name.starts_with("ILCU"),
-        Some(ControllerKind::Flcu) => name.starts_with("FLCU"),
-        Some(_) => false,
-    }
-}
-
-/// Run the analysis of a configuration, for one controller or all three.
-///
-/// # Errors
-/// A simulation diverged.
-pub fn analyze(params: &Params, only: Option<ControllerKind>) -> Result<Analysis> {
-    let loops = lcu::analysed_loops(params)
-        .into_iter()
-        .filter(|l| loops_for(only, l.name))
-        .map(|l| {
-            let m = analysis::margins(&l.open_loop, 0.01, 2000.0);
-            (l, m)
-        })
-        .collect();
-    let kinds: Vec<ControllerKind> = match only {
-        Some(k) => vec![k],
-        None => ControllerKind::LOOP_CLOSURE.to_vec(),
-    };
-    let grid = log_grid(1.0, 40.0, 14);
-    let mut controllers = Vec::new();
-    for kind in kinds {
-        let linear = lcu::linear_closed_loop(params, kind).map(|cl| {
-            let bw = bandwidth(&cl, 1000.0);
-            let stable = is_stable(&cl);
-            (cl, bw, stable)
-        });
-        let mut nonlinear = Vec::new();
-        for a in SINE_AMPLITUDES {
-            let (bw, pts) = checks::nonlinear_bandwidth(params, kind, a, &grid)
-                .with_context(|| format!("{} sine tests", kind.name()))?;
-            nonlinear.push((a, bw, pts));
-        }
-        let mut steps = Vec::new();
-        for a in STEPS {
-            let r = checks::simulate_step(params, kind, a).with_context(|| format!("{} {a}° step", kind.name()))?;
-            let c = checks::check_step(&r);
-            steps.push((r, c));
-        }
-        controllers.push(ControllerResult { kind, linear, nonlinear, steps });
-    }
-    Ok(Analysis { params: params.clone(), loops, controllers })
-}
 
 fn hz(v: f64) -> String {
     if v.is_finite() { format!("{v:.2}") } else { "—".into() }
@@ -251,9 +168,9 @@ pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<std::path::PathBuf>> 
         out.push(file);
     }
     // Flexseal: Dahl against the older variable-damping model on Fig 2-10's sine.
-    let dahl = tvc_core::plant::Plant::new(&a.params).flexseal;
-    let older = tvc_core::flexseal::Flexseal { model: tvc_core::params::FlexsealModel::VariableDamping, ..dahl };
-    let dahl = tvc_core::flexseal::Flexseal { model: tvc_core::params::FlexsealModel::Dahl, ..dahl };
+    let dahl = tvc_core::model::plant::Plant::new(&a.params).flexseal;
+    let older = tvc_core::model::flexseal::Flexseal { model: tvc_core::params::FlexsealModel::VariableDamping, ..dahl };
+    let dahl = tvc_core::model::flexseal::Flexseal { model: tvc_core::params::FlexsealModel::Dahl, ..dahl };
     let file = dir.join("flexseal-6.14deg-1.64hz.svg");
     let loops = [
         ("Dahl (Eq 2.2)".to_string(), dahl.sine_loop(6.14, 1.64, 2, 1000)),

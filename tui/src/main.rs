@@ -9,8 +9,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
-use tvc_core::pacing::{Pacer, Rate, WallClock};
 use tvc_core::params::EMBEDDED;
+use tvc_core::sim::pacing::{Pacer, Rate, WallClock};
 use tvc_core::{ControllerKind, Engine, Halt, Params, Scenario};
 
 #[derive(Debug, Parser)]
@@ -86,14 +86,16 @@ fn console(
 ) -> ExitCode {
     let session = match (scenario, config) {
         (Some(path), _) => match Scenario::load(path) {
-            Ok(s) => tvc_core::session::Session::from_scenario(&s),
+            Ok(s) => tvc_core::operation::session::Session::from_scenario(&s),
             Err(e) => {
                 eprintln!("error: {e}");
                 return ExitCode::from(2);
             }
         },
         (None, name) => match Params::resolve(name.unwrap_or("flight"), None) {
-            Ok(p) => tvc_core::session::Session::new(tvc_core::EngineConfig::new(p).controller(ControllerKind::Flcu)),
+            Ok(p) => tvc_core::operation::session::Session::new(
+                tvc_core::EngineConfig::new(p).controller(ControllerKind::Flcu),
+            ),
             Err(e) => {
                 eprintln!("error: {e}");
                 return ExitCode::from(2);

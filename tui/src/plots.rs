@@ -4,7 +4,7 @@ use std::path::Path;
 
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
-use tvc_core::linear::analysis::BodePoint;
+use tvc_core::analysis::linear::analysis::BodePoint;
 
 const COLORS: [RGBColor; 5] = [BLUE, RED, RGBColor(0, 140, 0), RGBColor(200, 120, 0), MAGENTA];
 

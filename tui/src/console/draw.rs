@@ -8,10 +8,10 @@ use ratatui::style::{Color, Modifier, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis as ChartAxis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Wrap};
-use tvc_core::pacing::Rate;
-use tvc_core::sensing::Transducer;
-use tvc_core::session::Session;
-use tvc_core::telemetry::Sample;
+use tvc_core::control::sensing::Transducer;
+use tvc_core::operation::session::Session;
+use tvc_core::sim::pacing::Rate;
+use tvc_core::sim::telemetry::Sample;
 use tvc_core::{Axis, Channel};
 
 use super::charts::decimate;

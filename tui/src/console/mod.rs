@@ -9,9 +9,9 @@ mod draw;
 pub mod terminal;
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseEvent, MouseEventKind};
-use tvc_core::pacing::Rate;
-use tvc_core::session::{Command, Session};
-use tvc_core::{Axis, Channel, ControllerKind, SupplyKind, Waveform};
+use tvc_core::operation::session::{Command, Session};
+use tvc_core::sim::pacing::Rate;
+use tvc_core::{Axis, Channel};
 
 /// What a key or the mouse asks for.
 #[derive(Debug, Clone, PartialEq)]
@@ -207,44 +207,25 @@ impl App {
                 let _ = self.session.execute(c);
             }
             Action::ToggleFreeze => {
-                let paused = self.session.pacer().paused();
-                let _ = self.session.execute(Command::Freeze(!paused));
+                let _ = self.session.toggle_freeze();
             }
             Action::Nudge(channel, delta) => {
-                let now = self.session.engine().time();
-                let present = self.session.engine().commands().get(channel).value(now);
-                let target = ((present + delta) * 100.0).round() / 100.0;
-                let _ = self.session.execute(Command::Set { channel, waveform: Waveform::hold(target) });
+                let _ = self.session.nudge(channel, delta);
             }
             Action::NextController => {
-                let mut list = ControllerKind::LOOP_CLOSURE.to_vec();
-                if self.expert {
-                    list.push(ControllerKind::OpenLoop);
-                }
-                let now = self.session.engine().controller_kind();
-                let i = list.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % list.len());
-                let _ = self.session.execute(Command::Controller(list[i]));
+                let _ = self.session.next_controller(self.expert);
             }
             Action::NextSupply => {
-                let now = self.session.engine().supply().kind;
-                let i = SupplyKind::ALL.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % 3);
-                let _ = self.session.execute(Command::Supply(SupplyKind::ALL[i]));
+                let _ = self.session.next_supply();
             }
             Action::LoseTorqueMotor(axis) => {
-                let n = self.session.engine().faults().torque_motors[axis.index()];
-                let _ = self.session.execute(Command::TorqueMotors(axis, if n == 0 { 3 } else { n - 1 }));
+                let _ = self.session.lose_torque_motor(axis);
             }
             Action::TogglePump(axis) => {
-                let failed = self.session.engine().supply().pump_failed[axis.index()];
-                let _ = self.session.execute(Command::Pump(axis, !failed));
+                let _ = self.session.toggle_pump(axis);
             }
             Action::ToggleRecording => {
-                let c = if self.session.engine().recording().is_some() {
-                    Command::StopRecording
-                } else {
-                    Command::Record(None)
-                };
-                let _ = self.session.execute(c);
+                let _ = self.session.toggle_recording();
             }
             Action::ToggleChartPause => {
                 self.chart_end = match self.chart_end {

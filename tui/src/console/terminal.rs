@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use crossterm::event::{self, DisableMouseCapture, EnableMouseCapture, Event};
-use tvc_core::pacing::WallClock;
+use tvc_core::sim::pacing::WallClock;
 
 use super::App;
 

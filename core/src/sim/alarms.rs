@@ -6,8 +6,8 @@
 
 use std::fmt;
 
-use crate::event::Axis;
-use crate::sensing::Transducer;
+use crate::control::sensing::Transducer;
+use crate::sim::event::Axis;
 
 /// Position error beyond which (held for [`POSITION_ERROR_TIME`]) an alarm is raised, deg
 /// (Sec 2.8's accuracy).

@@ -8,22 +8,22 @@
 //!    a non-finite state halts the engine with [`Halt::Diverged`] naming it, and the last
 //!    finite state is kept, so NaN never reaches a chart or a recording.
 //!
-//! The engine never reads the wall clock: pacing is [`crate::pacing`]'s job.
+//! The engine never reads the wall clock: pacing is [`crate::sim::pacing`]'s job.
 
-use crate::alarms::{AlarmKind, Alarms};
-use crate::axes::AxisRotation;
-use crate::controller::{ControlInput, Controller, ControllerKind};
-use crate::event::{Axis, Channel, Event, EventQueue};
-use crate::params::{Params, SupplyKind};
-use crate::plant::{
+use crate::control::controller::{ControlInput, Controller, ControllerKind};
+use crate::control::sensing::{Sensors, Transducer, Vote};
+use crate::model::axes::AxisRotation;
+use crate::model::plant::{
     AXIS_NAMES, AXIS_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading, TH, THETA, XP,
     XSV,
 };
-use crate::sensing::{Sensors, Transducer, Vote};
-use crate::supply::SupplyState;
-use crate::telemetry::{RecordError, Recorder, Ring, Sample};
-use crate::torques::TorqueSet;
-use crate::waveform::Waveform;
+use crate::model::supply::SupplyState;
+use crate::model::torques::TorqueSet;
+use crate::params::{Params, SupplyKind};
+use crate::sim::alarms::{AlarmKind, Alarms};
+use crate::sim::event::{Axis, Channel, Event, EventQueue};
+use crate::sim::telemetry::{RecordError, Recorder, Ring, Sample};
+use crate::sim::waveform::Waveform;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -231,7 +231,7 @@ impl Engine {
         let log_every = ((log_interval / dt).round() as u64).max(1);
         Self {
             rotation: AxisRotation::new(params.axes.rotation),
-            controller: controller.build(&params, dt),
+            controller: crate::control::build(controller, &params, dt),
             initial_controller: controller,
             input: PlantInput {
                 currents: [0.0; 2],
@@ -414,7 +414,7 @@ impl Engine {
                 if *kind != self.controller.kind() {
                     // Bumpless transfer: the new controller's filters start settled on the
                     // present measurements, and its current is blended in from the old one.
-                    let mut next = kind.build(&self.params, self.dt);
+                    let mut next = crate::control::build(*kind, &self.params, self.dt);
                     next.init(&self.last_input);
                     self.controller = next;
                     // Blend from the recent mean current, not its last sample: a controller
@@ -436,7 +436,7 @@ impl Engine {
     }
 
     /// Every event applied since the start or the last reset, with its time: replayed as a
-    /// scenario they reproduce the run ([`crate::scenario::write_toml`]).
+    /// scenario they reproduce the run ([`crate::operation::scenario::write_toml`]).
     #[must_use]
     pub fn applied_events(&self) -> &[(f64, Event)] {
         &self.applied
@@ -507,7 +507,7 @@ impl Engine {
     pub fn reset(&mut self) {
         self.step = 0;
         self.x = self.x0;
-        self.controller = self.initial_controller.build(&self.params, self.dt);
+        self.controller = crate::control::build(self.initial_controller, &self.params, self.dt);
         self.sensors = Sensors::default();
         self.blend = None;
         self.current_mean = [0.0; 2];

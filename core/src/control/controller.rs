@@ -1,13 +1,11 @@
 //! Controllers: what turns commands and measurements into servovalve currents.
 //!
 //! The engine calls one controller per step through the [`Controller`] trait, with the
-//! commands already rotated to tilt/rock. This module ships the open-loop controller (the
-//! current is the commanded waveform, for plant characterization) and a plain proportional
-//! position loop for smoke tests; the loop closure units plug in beside them.
+//! commands already rotated to tilt/rock. This module holds only the interface: what a
+//! controller sees, what it returns, and the names of the designs; the designs live beside it
+//! and [`super::build`] picks one.
 
 use serde::{Deserialize, Serialize};
-
-use crate::params::Params;
 
 /// What a controller sees at one step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -93,46 +91,5 @@ impl ControllerKind {
             "flp" | "fl" => Some(ControllerKind::FeedbackLinearized),
             _ => Self::ALL.into_iter().find(|k| k.name() == s),
         }
-    }
-
-    /// Build this controller for a parameter set at engine step `dt`.
-    #[must_use]
-    pub fn build(self, params: &Params, dt: f64) -> Box<dyn Controller> {
-        match self {
-            ControllerKind::OpenLoop => Box::new(OpenLoop),
-            ControllerKind::Proportional => Box::new(Proportional { gain: params.lcu.proportional_gain }),
-            ControllerKind::Ilcu => Box::new(crate::lcu::Ilcu::new(params, dt)),
-            ControllerKind::Flcu => Box::new(crate::lcu::Flcu::new(params, dt)),
-            ControllerKind::FeedbackLinearized => Box::new(crate::flp::FeedbackLinearized::new(params, dt)),
-        }
-    }
-}
-
-/// Open loop: the servovalve current is the commanded current.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct OpenLoop;
-
-impl Controller for OpenLoop {
-    fn kind(&self) -> ControllerKind {
-        ControllerKind::OpenLoop
-    }
-    fn update(&mut self, input: &ControlInput) -> [f64; 2] {
-        input.current_command
-    }
-}
-
-/// Proportional position loop, gain in mA/deg.
-#[derive(Debug, Clone, Copy)]
-pub struct Proportional {
-    /// Gain Kp, mA/deg.
-    pub gain: f64,
-}
-
-impl Controller for Proportional {
-    fn kind(&self) -> ControllerKind {
-        ControllerKind::Proportional
-    }
-    fn update(&mut self, input: &ControlInput) -> [f64; 2] {
-        [0, 1].map(|i| self.gain * (input.angle_command[i] - input.angle[i]))
     }
 }

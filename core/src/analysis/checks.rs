@@ -9,11 +9,11 @@
 
 use serde::Serialize;
 
-use crate::controller::ControllerKind;
-use crate::engine::{Engine, EngineConfig, Halt};
-use crate::event::{Channel, Event};
+use crate::control::controller::ControllerKind;
 use crate::params::Params;
-use crate::waveform::Waveform;
+use crate::sim::engine::{Engine, EngineConfig, Halt};
+use crate::sim::event::{Channel, Event};
+use crate::sim::waveform::Waveform;
 
 /// Overshoot bound used (the thesis' Fig 2-37 is lost), fraction of the step.
 pub const OVERSHOOT_BOUND: f64 = 0.10;
@@ -158,7 +158,7 @@ pub fn sine_test(params: &Params, controller: ControllerKind, amplitude: f64, f:
     let (mut si, mut co) = (0.0, 0.0);
     for _ in 0..n {
         let t = e.time();
-        let y = e.state()[crate::plant::AXIS_STATES + crate::plant::THETA].to_degrees();
+        let y = e.state()[crate::model::plant::AXIS_STATES + crate::model::plant::THETA].to_degrees();
         si += y * (w * t).sin();
         co += y * (w * t).cos();
         e.step()?;

@@ -3,8 +3,8 @@
 //! The accuracy claim of `docs/accuracy.md` (the default step keeps the angle within 0.005°
 //! of a step ten times smaller) is this comparison, run by a test on every shipped scenario.
 
-use crate::engine::Halt;
-use crate::scenario::Scenario;
+use crate::operation::scenario::Scenario;
+use crate::sim::engine::Halt;
 
 /// Largest differences between two runs of one scenario, over samples at equal times.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,7 +28,7 @@ pub struct StepComparison {
 /// # Errors
 /// Either run diverged.
 pub fn compare_steps(scenario: &Scenario, factor: u32) -> Result<StepComparison, Halt> {
-    let run = |dt: f64| -> Result<Vec<crate::telemetry::Sample>, Halt> {
+    let run = |dt: f64| -> Result<Vec<crate::sim::telemetry::Sample>, Halt> {
         let mut s = scenario.clone();
         s.dt = dt;
         let mut e = s.engine();

@@ -28,13 +28,13 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::controller::ControllerKind;
+use crate::control::controller::ControllerKind;
+use crate::control::sensing::{SensorFault, Transducer};
 use crate::diag::{FieldError, FileError, from_toml};
-use crate::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
-use crate::event::{Axis, Channel, Event};
 use crate::params::{Params, SupplyKind};
-use crate::sensing::{SensorFault, Transducer};
-use crate::waveform::{Shape, Waveform};
+use crate::sim::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
+use crate::sim::event::{Axis, Channel, Event};
+use crate::sim::waveform::{Shape, Waveform};
 
 /// Highest command frequency accepted, Hz: well past the servovalve's 52 Hz bandwidth.
 pub const MAX_COMMAND_FREQUENCY: f64 = 200.0;
@@ -135,7 +135,7 @@ pub struct Scenario {
 /// Largest commandable nozzle angle, deg: the stroke stop seen through the moment arm.
 #[must_use]
 pub fn gimbal_limit(params: &Params) -> f64 {
-    crate::plant::Plant::new(params).gimbal_limit_deg()
+    crate::model::plant::Plant::new(params).gimbal_limit_deg()
 }
 
 impl Scenario {

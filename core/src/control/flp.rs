@@ -27,12 +27,12 @@
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
-use crate::controller::{ControlInput, Controller, ControllerKind};
-use crate::linear::Tf;
-use crate::linear::discrete::Discrete;
-use crate::orifice::ssqrt;
+use crate::analysis::linear::Tf;
+use crate::analysis::linear::discrete::Discrete;
+use crate::control::controller::{ControlInput, Controller, ControllerKind};
+use crate::model::orifice::ssqrt;
+use crate::model::plant::Plant;
 use crate::params::Params;
-use crate::plant::Plant;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 const TAU: f64 = std::f64::consts::TAU;
@@ -180,7 +180,7 @@ impl FeedbackLinearized {
         let (ad, bd) = design.discrete_observer(dt);
         let plant = Plant::new(p);
         let (_, _, valve_gain) = plant.servovalve.linear_characteristics(f64::from(p.servovalve.torque_motors));
-        let supply = plant.rest_supply(&crate::supply::SupplyState::new(p.supply.kind))[0];
+        let supply = plant.rest_supply(&crate::model::supply::SupplyState::new(p.supply.kind))[0];
         let lead =
             Discrete::tustin(&Tf::lead1(SERVOVALVE_LEAD.0, SERVOVALVE_LEAD.1), dt, Some(SERVOVALVE_LEAD.1 / TAU));
         let ko = design.ko;

@@ -6,14 +6,15 @@
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
-use crate::controller::ControllerKind;
-use crate::engine::{Engine, EngineConfig};
-use crate::event::{Axis, Channel, Event};
-use crate::pacing::{PaceReport, Pacer, Rate, WallClock};
+use crate::control::controller::ControllerKind;
+use crate::control::sensing::{SensorFault, Transducer};
+use crate::operation::scenario::Scenario;
 use crate::params::SupplyKind;
-use crate::scenario::Scenario;
-use crate::sensing::{SensorFault, Transducer};
-use crate::waveform::{Shape, Waveform};
+use crate::sim::engine::{Engine, EngineConfig};
+use crate::sim::event::{Axis, Channel, Event};
+use crate::sim::history::History;
+use crate::sim::pacing::{PaceReport, Pacer, Rate, WallClock};
+use crate::sim::waveform::{Shape, Waveform};
 
 /// Highest frequency an operator may command, Hz: well past the closed loops' 6-20 Hz
 /// bandwidths, below the servovalve's 52 Hz (assumption).
@@ -57,9 +58,38 @@ pub enum Command {
     Save(PathBuf),
 }
 
+/// Whether simulated time is moving.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunState {
+    /// Following the wall clock at the chosen rate.
+    Running,
+    /// Frozen by the operator.
+    Frozen,
+    /// Stopped by the engine (a state diverged); only a reset goes on.
+    Halted,
+}
+
+impl RunState {
+    /// The word a status bar shows.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            RunState::Running => "running",
+            RunState::Frozen => "frozen",
+            RunState::Halted => "halted",
+        }
+    }
+}
+
+/// Typed command lines kept for recall.
+pub const LINE_HISTORY: usize = 200;
+
 /// The operator session.
 pub struct Session {
     engine: Engine,
+    history: History,
+    history_seen: u64,
+    lines: VecDeque<String>,
     pacer: Pacer,
     messages: VecDeque<String>,
     record_dir: PathBuf,
@@ -99,6 +129,9 @@ impl Session {
         Self {
             params_source: engine.params().name.clone(),
             engine,
+            history: History::default(),
+            history_seen: 0,
+            lines: VecDeque::new(),
             pacer: Pacer::new(Rate::Factor(1.0)),
             messages: VecDeque::new(),
             record_dir: PathBuf::from("."),
@@ -118,7 +151,10 @@ impl Session {
     /// The file cannot be written.
     pub fn save_scenario(&self, path: &Path) -> std::io::Result<()> {
         let name = path.file_stem().map_or("session".into(), |s| s.to_string_lossy().into_owned());
-        std::fs::write(path, crate::scenario::write_toml(&name, &self.params_source, &self.engine, self.engine.time()))
+        std::fs::write(
+            path,
+            crate::operation::scenario::write_toml(&name, &self.params_source, &self.engine, self.engine.time()),
+        )
     }
 
     /// Where recordings without a name go.
@@ -135,6 +171,43 @@ impl Session {
     /// The engine, to step it directly (tests, headless runs).
     pub fn engine_mut(&mut self) -> &mut Engine {
         &mut self.engine
+    }
+
+    /// The whole session's telemetry for charts (brought up to date by [`Session::tick`],
+    /// [`Session::execute`] and [`Session::sync_history`]).
+    #[must_use]
+    pub fn history(&self) -> &History {
+        &self.history
+    }
+
+    /// Take into the chart history the samples the engine logged since the last call (after
+    /// stepping the engine directly).
+    pub fn sync_history(&mut self) {
+        let ring = self.engine.telemetry();
+        let new = ring.total().saturating_sub(self.history_seen);
+        let take = usize::try_from(new).unwrap_or(usize::MAX).min(ring.len());
+        for s in ring.iter().skip(ring.len() - take) {
+            self.history.push(s);
+        }
+        self.history_seen = ring.total();
+    }
+
+    /// Command lines typed so far, oldest first (at most [`LINE_HISTORY`]).
+    #[must_use]
+    pub fn line_history(&self) -> &VecDeque<String> {
+        &self.lines
+    }
+
+    /// Running, frozen or halted.
+    #[must_use]
+    pub fn run_state(&self) -> RunState {
+        if self.engine.halt().is_some() {
+            RunState::Halted
+        } else if self.pacer.paused() {
+            RunState::Frozen
+        } else {
+            RunState::Running
+        }
     }
 
     /// The pacer (rate, paused, overruns).
@@ -167,7 +240,9 @@ impl Session {
         if self.engine.halt().is_some() {
             return PaceReport::default();
         }
-        match self.pacer.advance(&mut self.engine, clock, budget) {
+        let advanced = self.pacer.advance(&mut self.engine, clock, budget);
+        self.sync_history();
+        match advanced {
             Ok(r) => {
                 if r.overrun {
                     self.say(format!("overrun: simulation {:.0} ms behind the wall clock, re-anchored", r.lag * 1e3));
@@ -293,6 +368,13 @@ motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario)"
     /// # Errors
     /// The line was refused, with why.
     pub fn run_line(&mut self, line: &str) -> Result<String, String> {
+        let line = line.trim();
+        if !line.is_empty() && self.lines.back().is_none_or(|l| l != line) {
+            if self.lines.len() == LINE_HISTORY {
+                self.lines.pop_front();
+            }
+            self.lines.push_back(line.to_string());
+        }
         match self.parse(line) {
             Ok(c) => self.execute(c),
             Err(e) => {
@@ -308,11 +390,85 @@ motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario)"
     /// The command was refused, with why.
     pub fn execute(&mut self, c: Command) -> Result<String, String> {
         let r = self.apply(c);
+        self.sync_history();
         match &r {
             Ok(m) => self.say(m.clone()),
             Err(e) => self.say(format!("refused: {e}")),
         }
         r
+    }
+
+    /// Move a channel's command by `delta` from its present value: a hold at the new value,
+    /// rounded to 0.01 (the nudge keys and buttons of both consoles).
+    ///
+    /// # Errors
+    /// The new command was refused.
+    pub fn nudge(&mut self, channel: Channel, delta: f64) -> Result<String, String> {
+        let now = self.engine.time();
+        let present = self.engine.commands().get(channel).value(now);
+        let target = ((present + delta) * 100.0).round() / 100.0;
+        self.execute(Command::Set { channel, waveform: Waveform::hold(target) })
+    }
+
+    /// Freeze when running, resume when frozen.
+    ///
+    /// # Errors
+    /// Never refused; a `Result` like every other operator action.
+    pub fn toggle_freeze(&mut self) -> Result<String, String> {
+        let paused = self.pacer.paused();
+        self.execute(Command::Freeze(!paused))
+    }
+
+    /// Switch to the next loop closure design (and open loop, in the expert view).
+    ///
+    /// # Errors
+    /// The switch was refused.
+    pub fn next_controller(&mut self, with_open_loop: bool) -> Result<String, String> {
+        let mut list = ControllerKind::LOOP_CLOSURE.to_vec();
+        if with_open_loop {
+            list.push(ControllerKind::OpenLoop);
+        }
+        let now = self.engine.controller_kind();
+        let i = list.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % list.len());
+        self.execute(Command::Controller(list[i]))
+    }
+
+    /// Switch to the next supply.
+    ///
+    /// # Errors
+    /// The switch was refused.
+    pub fn next_supply(&mut self) -> Result<String, String> {
+        let now = self.engine.supply().kind;
+        let all = SupplyKind::ALL;
+        let i = all.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % all.len());
+        self.execute(Command::Supply(all[i]))
+    }
+
+    /// Lose one more torque motor on a servovalve (3 → 2 → 1 → 0, then all three back).
+    ///
+    /// # Errors
+    /// Never refused.
+    pub fn lose_torque_motor(&mut self, axis: Axis) -> Result<String, String> {
+        let n = self.engine.faults().torque_motors[axis.index()];
+        self.execute(Command::TorqueMotors(axis, if n == 0 { 3 } else { n - 1 }))
+    }
+
+    /// Fail a healthy pump, restore a failed one.
+    ///
+    /// # Errors
+    /// Never refused.
+    pub fn toggle_pump(&mut self, pump: Axis) -> Result<String, String> {
+        let failed = self.engine.supply().pump_failed[pump.index()];
+        self.execute(Command::Pump(pump, !failed))
+    }
+
+    /// Start a recording in the recording folder, or stop the one running.
+    ///
+    /// # Errors
+    /// The recording could not be started.
+    pub fn toggle_recording(&mut self) -> Result<String, String> {
+        let c = if self.engine.recording().is_some() { Command::StopRecording } else { Command::Record(None) };
+        self.execute(c)
     }
 
     fn apply(&mut self, c: Command) -> Result<String, String> {
@@ -390,6 +546,8 @@ motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario)"
             }
             Command::Reset => {
                 self.engine.reset();
+                self.history.clear();
+                self.history_seen = 0;
                 self.pacer.reanchor();
                 Ok("reset to initial conditions".into())
             }

@@ -87,6 +87,55 @@ pub const COLUMNS: [&str; 33] = [
     "rock_meas_dp_psi",
 ];
 
+impl Sample {
+    /// The sample as its CSV columns, in [`COLUMNS`] order: charts and conditions address a
+    /// column by its index.
+    #[must_use]
+    pub fn values(&self) -> [f64; 33] {
+        [
+            self.t_s,
+            self.pitch_cmd_deg,
+            self.yaw_cmd_deg,
+            self.pitch_deg,
+            self.yaw_deg,
+            self.tilt_cmd_deg,
+            self.rock_cmd_deg,
+            self.tilt_deg,
+            self.rock_deg,
+            self.tilt_rate_dps,
+            self.rock_rate_dps,
+            self.tilt_ic_ma,
+            self.rock_ic_ma,
+            self.tilt_xsv_in,
+            self.rock_xsv_in,
+            self.tilt_xp_in,
+            self.rock_xp_in,
+            self.tilt_p1_psi,
+            self.tilt_p2_psi,
+            self.rock_p1_psi,
+            self.rock_p2_psi,
+            self.tilt_dp_psi,
+            self.rock_dp_psi,
+            self.tilt_ps_psi,
+            self.rock_ps_psi,
+            self.tilt_qs_cis,
+            self.rock_qs_cis,
+            self.tilt_th_inlbf,
+            self.rock_th_inlbf,
+            self.tilt_meas_deg,
+            self.rock_meas_deg,
+            self.tilt_meas_dp_psi,
+            self.rock_meas_dp_psi,
+        ]
+    }
+}
+
+/// The index of a column by its `telemetry.md` name.
+#[must_use]
+pub fn column(name: &str) -> Option<usize> {
+    COLUMNS.iter().position(|c| *c == name)
+}
+
 /// The newest samples, at most `capacity` of them; the oldest fall off.
 #[derive(Debug, Clone)]
 pub struct Ring {

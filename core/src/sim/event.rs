@@ -6,9 +6,9 @@
 
 use std::fmt;
 
-use crate::controller::ControllerKind;
+use crate::control::controller::ControllerKind;
 use crate::params::SupplyKind;
-use crate::waveform::Waveform;
+use crate::sim::waveform::Waveform;
 
 /// A command channel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -132,11 +132,11 @@ pub enum Event {
         /// Which actuator's transducer.
         axis: Axis,
         /// Position (LVDT) or differential pressure.
-        kind: crate::sensing::Transducer,
+        kind: crate::control::sensing::Transducer,
         /// Channel 0, 1 or 2.
         channel: u8,
         /// The fault, or `None` to heal.
-        fault: Option<crate::sensing::SensorFault>,
+        fault: Option<crate::control::sensing::SensorFault>,
     },
 }
 
@@ -161,7 +161,7 @@ impl fmt::Display for Event {
                 axis.name(),
                 kind.name(),
                 channel + 1,
-                fault.map_or("healthy", crate::sensing::SensorFault::name)
+                fault.map_or("healthy", crate::control::sensing::SensorFault::name)
             ),
         }
     }

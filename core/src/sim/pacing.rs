@@ -7,7 +7,7 @@
 //! engine lags the target by more than `max_lag` the pacer counts an overrun and re-anchors
 //! instead of trying to catch up in a burst.
 
-use crate::engine::{Engine, Halt};
+use crate::sim::engine::{Engine, Halt};
 
 /// A source of wall time, s (monotonic).
 pub trait WallClock {

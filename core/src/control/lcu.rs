@@ -4,7 +4,7 @@
 //!
 //! Every filter is the thesis' own frequency and damping with unit DC gain (the dynamic
 //! pressure feedback unit high-frequency gain). At run time each is the Tustin transform at
-//! the engine step, prewarped at its characteristic frequency ([`crate::linear::discrete`]).
+//! the engine step, prewarped at its characteristic frequency ([`crate::analysis::linear::discrete`]).
 //! Positive current gives positive spool, PL and θ, so every feedback is subtracted:
 //!
 //! - ILCU: `Ic = K·notch(θcmd − lead(demod(θ)))`.
@@ -16,10 +16,10 @@
 
 use nalgebra::DMatrix;
 
-use crate::controller::{ControlInput, Controller, ControllerKind};
-use crate::linear::discrete::Discrete;
-use crate::linear::model::{OUT_PL, OUT_THETA};
-use crate::linear::{StateSpace, Tf};
+use crate::analysis::linear::discrete::Discrete;
+use crate::analysis::linear::model::{OUT_PL, OUT_THETA};
+use crate::analysis::linear::{StateSpace, Tf};
+use crate::control::controller::{ControlInput, Controller, ControllerKind};
 use crate::params::Params;
 
 /// ILCU forward notch: zeros 8.64 Hz ζ 0.05, poles 8.64 Hz ζ 0.6 (Sec 2.6).
@@ -302,8 +302,8 @@ pub struct NamedLoop {
 /// The linear plant of a configuration (thesis model with its Kfdg, at its supply pressure).
 #[must_use]
 pub fn linear_plant(p: &Params) -> StateSpace {
-    let ps = crate::linear::model::rest_supply_pressure(p, p.supply.kind);
-    crate::linear::model::thesis_model(p, p.lcu.kfdg, ps)
+    let ps = crate::analysis::linear::model::rest_supply_pressure(p, p.supply.kind);
+    crate::analysis::linear::model::thesis_model(p, p.lcu.kfdg, ps)
 }
 
 /// Every loop the analysis reports, for a parameter set.
@@ -348,7 +348,7 @@ pub fn linear_closed_loop(p: &Params, kind: ControllerKind) -> Option<StateSpace
         ControllerKind::Ilcu => Some(ilcu_closed_loop(p, &plant)),
         ControllerKind::Flcu => Some(flcu_closed_loop(p, &plant)),
         ControllerKind::FeedbackLinearized => {
-            let d = crate::flp::Design::new(p).d;
+            let d = crate::control::flp::Design::new(p).d;
             let mut den = vec![1.0];
             den.extend(d.iter().rev());
             Some(Tf::new(vec![d[0]], den).to_ss())

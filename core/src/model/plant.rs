@@ -16,16 +16,16 @@
 //! | 8 | xsv, spool position | in |
 //!
 //! The axes couple through the shared supply and the external torques. The supply pressure is
-//! algebraic and solved inside every evaluation ([`crate::supply`]).
+//! algebraic and solved inside every evaluation ([`crate::model::supply`]).
 
-use crate::actuator::Actuator;
-use crate::flexseal::Flexseal;
-use crate::nozzle::Geometry;
-use crate::orifice::Orifice;
+use crate::model::actuator::Actuator;
+use crate::model::flexseal::Flexseal;
+use crate::model::nozzle::Geometry;
+use crate::model::orifice::Orifice;
+use crate::model::servovalve::Servovalve;
+use crate::model::supply::{self, Demand, SupplyState};
+use crate::model::torques::{TorqueProfiles, TorqueSet};
 use crate::params::{MomentArm, Params, Supply as SupplyParams};
-use crate::servovalve::Servovalve;
-use crate::supply::{self, Demand, SupplyState};
-use crate::torques::{TorqueProfiles, TorqueSet};
 
 /// States per axis.
 pub const AXIS_STATES: usize = 9;

@@ -14,10 +14,10 @@
 use nalgebra::DMatrix;
 
 use super::StateSpace;
+use crate::model::plant::{AXIS_STATES, P1, P2, Plant, PlantInput, STATES, THETA};
+use crate::model::supply::SupplyState;
+use crate::model::torques::TorqueSet;
 use crate::params::{Params, SupplyKind};
-use crate::plant::{AXIS_STATES, P1, P2, Plant, PlantInput, STATES, THETA};
-use crate::supply::SupplyState;
-use crate::torques::TorqueSet;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -107,7 +107,7 @@ pub fn linearize(p: &Params, supply: SupplyKind) -> StateSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::linear::analysis::log_grid;
+    use crate::analysis::linear::analysis::log_grid;
 
     #[test]
     fn numerical_linearization_agrees_with_the_thesis_model() {

@@ -1,0 +1,12 @@
+//! The physical parts, one module each, and the plant that assembles them into the 18-state
+//! right-hand side (Jung, Chapter 2).
+
+pub mod actuator;
+pub mod axes;
+pub mod flexseal;
+pub mod nozzle;
+pub mod orifice;
+pub mod plant;
+pub mod servovalve;
+pub mod supply;
+pub mod torques;

@@ -1,0 +1,10 @@
+//! Stepping the model: the fixed-step engine, what can happen to it (events and the command
+//! waveforms), what it reports (telemetry, alarms) and how it keeps pace with a wall clock.
+
+pub mod alarms;
+pub mod engine;
+pub mod event;
+pub mod history;
+pub mod pacing;
+pub mod telemetry;
+pub mod waveform;

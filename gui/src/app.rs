@@ -1,0 +1,469 @@
+//! The desktop console's state and its frame: the session stepped from wall time, the panels
+//! drawn from what the session exposes, keys and clicks turned into the session's calls.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use tvc_core::operation::session::{Command, RunState, Session};
+use tvc_core::sim::pacing::{Rate, WallClock};
+use tvc_core::{Axis, Channel, ControllerKind, EngineConfig, Params};
+
+use crate::analysis::AnalysisJob;
+use crate::charts::{self, ChartView, LowerChannels};
+use crate::circuit::{self, Part};
+use crate::panels::{self, CommandForm};
+use crate::tables::{self, TableView};
+
+/// The main area's views.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Tab {
+    /// Strip charts.
+    Charts,
+    /// Hydraulic circuit.
+    Circuit,
+    /// Nozzle attitude.
+    Attitude,
+    /// Alarm table.
+    Alarms,
+    /// Event log.
+    Log,
+    /// Bode plots, margins, step check.
+    Analysis,
+}
+
+impl Tab {
+    /// Every tab, in order.
+    pub const ALL: [Tab; 6] = [Tab::Charts, Tab::Circuit, Tab::Attitude, Tab::Alarms, Tab::Log, Tab::Analysis];
+
+    /// Its title.
+    #[must_use]
+    pub fn title(self) -> &'static str {
+        match self {
+            Tab::Charts => "charts",
+            Tab::Circuit => "hydraulic circuit",
+            Tab::Attitude => "nozzle attitude",
+            Tab::Alarms => "alarms",
+            Tab::Log => "event log",
+            Tab::Analysis => "analysis",
+        }
+    }
+}
+
+/// What is remembered between runs (eframe persistence), beside egui's own layout memory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Prefs {
+    /// The configuration last opened.
+    pub config: String,
+    /// The tab shown.
+    pub tab: Tab,
+    /// Chart window, s.
+    pub window: f64,
+    /// Expert view (tilt/rock, open loop).
+    pub expert: bool,
+    /// Lower chart channels.
+    pub lower: LowerChannels,
+}
+
+impl Default for Prefs {
+    fn default() -> Self {
+        Self {
+            config: "flight".into(),
+            tab: Tab::Charts,
+            window: charts::DEFAULT_WINDOW,
+            expert: false,
+            lower: LowerChannels::CurrentsAndPressures,
+        }
+    }
+}
+
+/// The storage key of [`Prefs`].
+pub const PREFS_KEY: &str = "tvc-console";
+
+/// Frame timing, measured by the app itself.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FrameTiming {
+    /// CPU time of the last frame's UI code (stepping excluded), s.
+    pub ui: f64,
+    /// Mean UI time over the last second, s.
+    pub ui_mean: f64,
+    /// Frames per second over the last second.
+    pub fps: f64,
+    /// Time stepping the simulation in the last frame, s.
+    pub stepping: f64,
+    /// Frames since the start.
+    pub total_frames: u64,
+    /// UI time since the start, s.
+    pub total_ui: f64,
+    /// Longest UI time of a frame, s.
+    pub worst_ui: f64,
+    frames: u32,
+    ui_sum: f64,
+    since: Option<Instant>,
+}
+
+impl FrameTiming {
+    fn record(&mut self, ui: f64, stepping: f64) {
+        self.ui = ui;
+        self.stepping = stepping;
+        self.frames += 1;
+        self.ui_sum += ui;
+        self.total_frames += 1;
+        self.total_ui += ui;
+        self.worst_ui = self.worst_ui.max(ui);
+        let since = *self.since.get_or_insert_with(Instant::now);
+        let dt = since.elapsed().as_secs_f64();
+        if dt >= 1.0 {
+            self.fps = f64::from(self.frames) / dt;
+            self.ui_mean = self.ui_sum / f64::from(self.frames);
+            (self.frames, self.ui_sum, self.since) = (0, 0.0, Some(Instant::now()));
+        }
+    }
+}
+
+/// The desktop console.
+pub struct ConsoleApp {
+    /// The session it drives.
+    pub session: Session,
+    clock: Box<dyn WallClock>,
+    /// Remembered preferences.
+    pub prefs: Prefs,
+    /// The chart window.
+    pub chart_view: ChartView,
+    /// The command form.
+    pub form: CommandForm,
+    /// The command line being typed.
+    pub line: String,
+    /// Position in the command-line history while recalling (index into it).
+    pub recall: Option<usize>,
+    /// Alarm table view.
+    pub alarm_view: TableView,
+    /// Event log view.
+    pub log_view: TableView,
+    /// The part whose faults are offered (clicked in the circuit).
+    pub part_menu: Option<Part>,
+    /// Key help shown.
+    pub help: bool,
+    /// The analysis job, if one was started.
+    pub analysis: Option<AnalysisJob>,
+    /// Frame timing.
+    pub timing: FrameTiming,
+    /// Quit after this much wall time, s (for measured runs).
+    pub quit_after: Option<f64>,
+    /// Write the run's figures here on exit.
+    pub stats_path: Option<std::path::PathBuf>,
+    started: Instant,
+    sim_start: f64,
+    cpu_start: f64,
+    worst_lag: f64,
+}
+
+impl std::fmt::Debug for ConsoleApp {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ConsoleApp").field("session", &self.session).field("prefs", &self.prefs).finish_non_exhaustive()
+    }
+}
+
+/// Wall time the simulation may take per frame, s: leaves most of a 60 Hz frame for drawing.
+pub const STEP_BUDGET: f64 = 0.008;
+
+impl ConsoleApp {
+    /// A console on a session, paced by `clock`.
+    #[must_use]
+    pub fn new(session: Session, clock: Box<dyn WallClock>, prefs: Prefs) -> Self {
+        let chart_view = ChartView { window: prefs.window, ..ChartView::default() };
+        let sim_start = session.engine().time();
+        Self {
+            session,
+            clock,
+            prefs,
+            chart_view,
+            form: CommandForm::default(),
+            line: String::new(),
+            recall: None,
+            alarm_view: TableView { newest_first: true, ..TableView::default() },
+            log_view: TableView::default(),
+            part_menu: None,
+            help: false,
+            analysis: None,
+            timing: FrameTiming::default(),
+            quit_after: None,
+            stats_path: None,
+            started: Instant::now(),
+            sim_start,
+            cpu_start: cpu_seconds(),
+            worst_lag: 0.0,
+        }
+    }
+
+    /// A console on an embedded configuration with its default controller.
+    ///
+    /// # Errors
+    /// No embedded configuration has that name.
+    pub fn on_config(name: &str, clock: Box<dyn WallClock>, prefs: Prefs) -> Result<Self, String> {
+        let params = Params::embedded(name).map_err(|e| e.to_string())?;
+        let session = Session::new(EngineConfig::new(params).controller(ControllerKind::Flcu));
+        let mut prefs = prefs;
+        prefs.config = name.to_string();
+        Ok(Self::new(session, clock, prefs))
+    }
+
+    /// Start the analysis of the present configuration and controller.
+    pub fn start_analysis(&mut self) {
+        let e = self.session.engine();
+        let kind = match e.controller_kind() {
+            k if ControllerKind::LOOP_CLOSURE.contains(&k) => k,
+            _ => ControllerKind::Flcu,
+        };
+        self.analysis = Some(AnalysisJob::start(e.params(), kind));
+    }
+
+    /// Run a command line (the terminal's parser); keeps it in the session's history.
+    pub fn submit_line(&mut self) {
+        let line = std::mem::take(&mut self.line);
+        if !line.trim().is_empty() {
+            let _ = self.session.run_line(&line);
+        }
+        self.recall = None;
+    }
+
+    /// Recall an older (`-1`) or newer (`+1`) command line.
+    pub fn recall_line(&mut self, dir: i32) {
+        let h = self.session.line_history();
+        if h.is_empty() {
+            return;
+        }
+        let i = match (self.recall, dir < 0) {
+            (None, true) => Some(h.len() - 1),
+            (None, false) => None,
+            (Some(i), true) => Some(i.saturating_sub(1)),
+            (Some(i), false) => (i + 1 < h.len()).then_some(i + 1),
+        };
+        self.recall = i;
+        self.line = i.map_or_else(String::new, |i| h[i].clone());
+    }
+
+    /// The terminal console's keys, where no text field has the keyboard.
+    fn keys(&mut self, ctx: &egui::Context) {
+        use egui::Key;
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let events = ctx.input(|i| i.events.clone());
+        let (a, b) = if self.prefs.expert { (Channel::Tilt, Channel::Rock) } else { (Channel::Pitch, Channel::Yaw) };
+        let now = self.session.engine().time();
+        let oldest = self.session.history().start().unwrap_or(0.0);
+        for ev in events {
+            let egui::Event::Key { key, pressed: true, modifiers, .. } = ev else { continue };
+            let s = &mut self.session;
+            let _ = match (key, modifiers.shift) {
+                (Key::Space, _) => s.toggle_freeze(),
+                (Key::R, false) => s.execute(Command::Reset),
+                (Key::Num1, _) => s.execute(Command::Rate(Rate::Factor(0.1))),
+                (Key::Num2, _) => s.execute(Command::Rate(Rate::Factor(0.5))),
+                (Key::Num3, _) => s.execute(Command::Rate(Rate::Factor(1.0))),
+                (Key::Num4, _) => s.execute(Command::Rate(Rate::Unlimited)),
+                (Key::C, false) => s.next_controller(self.prefs.expert),
+                (Key::S, false) => s.next_supply(),
+                (Key::T, false) => s.lose_torque_motor(Axis::Tilt),
+                (Key::T, true) => s.lose_torque_motor(Axis::Rock),
+                (Key::F, false) => s.toggle_pump(Axis::Tilt),
+                (Key::F, true) => s.toggle_pump(Axis::Rock),
+                (Key::A, false) => s.execute(Command::Acknowledge),
+                (Key::W, false) => s.toggle_recording(),
+                (Key::ArrowUp, _) => s.nudge(a, 0.5),
+                (Key::ArrowDown, _) => s.nudge(a, -0.5),
+                (Key::PageUp, _) => s.nudge(b, 0.5),
+                (Key::PageDown, _) => s.nudge(b, -0.5),
+                _ => {
+                    match key {
+                        Key::P => self.chart_view.toggle_pause(now),
+                        Key::ArrowLeft => self.chart_view.scroll(-0.25, oldest, now),
+                        Key::ArrowRight => self.chart_view.scroll(0.25, oldest, now),
+                        Key::OpenBracket => self.chart_view.zoom(0.5),
+                        Key::CloseBracket => self.chart_view.zoom(2.0),
+                        Key::Home => self.chart_view.scroll(-1e12, oldest, now),
+                        Key::End => self.chart_view.paused_end = None,
+                        Key::X => self.prefs.expert = !self.prefs.expert,
+                        Key::V => {
+                            self.prefs.lower = match self.prefs.lower {
+                                LowerChannels::CurrentsAndPressures => LowerChannels::SpoolsAndFlows,
+                                LowerChannels::SpoolsAndFlows => LowerChannels::CurrentsAndPressures,
+                            }
+                        }
+                        Key::Questionmark | Key::F1 => self.help = !self.help,
+                        Key::Colon => ctx.memory_mut(|m| m.request_focus(egui::Id::unique(panels::COMMAND_LINE))),
+                        Key::Q => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+                        _ => {}
+                    }
+                    continue;
+                }
+            };
+        }
+    }
+
+    /// One frame: step the session from wall time, then draw.
+    pub fn frame(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        let t_step = Instant::now();
+        if self.session.run_state() == RunState::Running {
+            let r = self.session.tick(self.clock.as_ref(), STEP_BUDGET);
+            self.worst_lag = self.worst_lag.max(r.lag);
+        }
+        let stepping = t_step.elapsed().as_secs_f64();
+        let t_ui = Instant::now();
+        self.keys(&ctx);
+        if let Some(job) = &mut self.analysis
+            && !job.poll()
+        {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+        egui::Panel::top("status").show(ui, |ui| panels::status_bar(ui, self));
+        egui::Panel::left("commands").resizable(true).default_size(300.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().id_salt("commands-scroll").show(ui, |ui| panels::commands(ui, self));
+        });
+        egui::Panel::right("faults").resizable(true).default_size(270.0).show(ui, |ui| {
+            egui::ScrollArea::vertical()
+                .id_salt("faults-scroll")
+                .show(ui, |ui| panels::faults(ui, &mut self.session, self.prefs.expert));
+        });
+        egui::CentralPanel::default().show(ui, |ui| {
+            ui.horizontal(|ui| {
+                for tab in Tab::ALL {
+                    let title = if tab == Tab::Alarms {
+                        format!("alarms ({})", self.session.engine().alarms().unacknowledged())
+                    } else {
+                        tab.title().to_string()
+                    };
+                    ui.selectable_value(&mut self.prefs.tab, tab, title);
+                }
+            });
+            ui.separator();
+            self.main_area(ui);
+        });
+        if let Some(part) = self.part_menu {
+            let mut open = true;
+            let mut chosen = None;
+            egui::Window::new(format!("{} faults", part.label())).open(&mut open).collapsible(false).show(&ctx, |ui| {
+                for (label, command) in circuit::faults_of(&self.session, part) {
+                    if ui.button(&label).clicked() {
+                        chosen = Some(command);
+                    }
+                }
+            });
+            if let Some(c) = chosen {
+                let _ = self.session.execute(c);
+                open = false;
+            }
+            if !open {
+                self.part_menu = None;
+            }
+        }
+        if self.help {
+            egui::Window::new("keys").open(&mut self.help).show(&ctx, |ui| ui.label(panels::KEY_HELP));
+        }
+        self.prefs.window = self.chart_view.window;
+        // Real time is independent of the frame rate: the pacer follows the wall clock; while
+        // running the app repaints at the display rate, frozen it asks for nothing.
+        if self.session.run_state() == RunState::Running {
+            ctx.request_repaint();
+        }
+        if self.quit_after.is_some_and(|q| self.started.elapsed().as_secs_f64() >= q) {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+        self.timing.record(t_ui.elapsed().as_secs_f64(), stepping);
+    }
+
+    fn main_area(&mut self, ui: &mut egui::Ui) {
+        let now = self.session.engine().time();
+        match self.prefs.tab {
+            Tab::Charts => {
+                panels::chart_controls(ui, self);
+                let layout = charts::layout(self.session.engine(), self.prefs.expert, self.prefs.lower);
+                charts::show(ui, self.session.history(), &layout, &mut self.chart_view, now);
+            }
+            Tab::Circuit => {
+                if let Some(part) = circuit::show(ui, &self.session) {
+                    self.part_menu = Some(part);
+                }
+            }
+            Tab::Attitude => crate::attitude::show(ui, &self.session),
+            Tab::Alarms => tables::show_alarms(ui, &mut self.session, &mut self.alarm_view),
+            Tab::Log => tables::show_log(ui, &self.session, &mut self.log_view),
+            Tab::Analysis => {
+                let stale = self.analysis.as_ref().is_none_or(|j| {
+                    j.config != self.session.engine().params().name
+                        || j.controller != self.session.engine().controller_kind()
+                });
+                ui.horizontal(|ui| {
+                    let label = if self.analysis.is_some() { "re-run analysis" } else { "run analysis" };
+                    if ui.button(label).clicked() {
+                        self.start_analysis();
+                    }
+                    if stale && self.analysis.is_some() {
+                        ui.label("(the controller or configuration changed since)");
+                    }
+                });
+                match &self.analysis {
+                    Some(job) => crate::analysis::show(ui, job),
+                    None => {
+                        ui.label("Bode plots and margins of the present configuration and controller's loops, and the Section 2.8 step check: press run analysis.");
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// CPU seconds used by this process so far (Linux `/proc/self/stat`; 0 elsewhere).
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
+    let Some((_, rest)) = stat.rsplit_once(')') else { return 0.0 };
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+impl ConsoleApp {
+    /// The run's figures: frames and frame rate, UI time per frame, simulated against wall
+    /// time, worst lag, overruns, CPU.
+    #[must_use]
+    pub fn run_figures(&self) -> String {
+        let wall = self.started.elapsed().as_secs_f64().max(1e-9);
+        let t = &self.timing;
+        let simulated = self.session.engine().time() - self.sim_start;
+        let cpu = cpu_seconds() - self.cpu_start;
+        format!(
+            "frames {} in {wall:.1} s ({:.1} fps); ui {:.2} ms mean, {:.2} ms worst per frame; simulated {simulated:.2} s ({:.4}× real time); worst lag {:.1} ms; overruns {}; cpu {cpu:.2} s ({:.1} % of one core)",
+            t.total_frames,
+            t.total_frames as f64 / wall,
+            1e3 * t.total_ui / (t.total_frames.max(1) as f64),
+            1e3 * t.worst_ui,
+            simulated / wall,
+            1e3 * self.worst_lag,
+            self.session.pacer().overruns(),
+            100.0 * cpu / wall,
+        )
+    }
+}
+
+impl eframe::App for ConsoleApp {
+    fn on_exit(&mut self, _gl: Option<&eframe::glow::Context>) {
+        if let Some(path) = &self.stats_path
+            && let Err(e) = std::fs::write(path, format!("{}\n", self.run_figures()))
+        {
+            eprintln!("error: writing {}: {e}", path.display());
+        }
+        if self.session.engine().recording().is_some() {
+            let _ = self.session.execute(Command::StopRecording);
+        }
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.frame(ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, PREFS_KEY, &self.prefs);
+    }
+}

@@ -1,0 +1,327 @@
+//! Strip charts: what each chart shows (the data model, tested without a screen) and its
+//! drawing with `egui_plot`, linked in time, with legends that toggle traces, a hover read-out
+//! of every trace, box zoom, pause and scroll-back over the whole session.
+
+use egui::{Color32, Id};
+use egui_plot::{HLine, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints};
+use serde::{Deserialize, Serialize};
+use tvc_core::Engine;
+use tvc_core::sim::alarms::POSITION_ERROR_LIMIT;
+use tvc_core::sim::history::History;
+use tvc_core::sim::telemetry::column;
+
+/// The default chart window, s.
+pub const DEFAULT_WINDOW: f64 = 5.0;
+
+/// One trace: a telemetry column drawn in a colour.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// Legend name, with its unit.
+    pub name: String,
+    /// Telemetry column index.
+    pub column: usize,
+    /// Colour.
+    pub color: Color32,
+    /// Commanded traces are dashed and drawn on top, so they stay visible under good tracking.
+    pub commanded: bool,
+}
+
+/// A horizontal limit line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limit {
+    /// Legend name.
+    pub name: String,
+    /// Values (drawn at each).
+    pub values: Vec<f64>,
+    /// Colour.
+    pub color: Color32,
+}
+
+/// One strip chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    /// Title and unit.
+    pub title: &'static str,
+    /// Its traces.
+    pub traces: Vec<Trace>,
+    /// Its limit lines.
+    pub limits: Vec<Limit>,
+    /// Draw a ±0.23° accuracy band around each commanded trace.
+    pub accuracy_band: bool,
+}
+
+/// Which lower channels the charts show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LowerChannels {
+    /// Servovalve currents and supply pressures.
+    CurrentsAndPressures,
+    /// Spool positions and supply flows.
+    SpoolsAndFlows,
+}
+
+const CMD: Color32 = Color32::from_rgb(200, 200, 200);
+const PITCH: Color32 = Color32::from_rgb(80, 200, 240);
+const YAW: Color32 = Color32::from_rgb(240, 200, 60);
+const LIMIT: Color32 = Color32::from_rgb(230, 80, 80);
+
+fn trace(name: &str, col: &str, color: Color32, commanded: bool) -> Trace {
+    let column = column(col).unwrap_or_else(|| unreachable!("telemetry has no column {col}"));
+    Trace { name: name.to_string(), column, color, commanded }
+}
+
+/// The four charts for an engine's configuration: angles, pressure differences, currents or
+/// spools, supply pressures or flows, with their limit lines.
+#[must_use]
+pub fn layout(engine: &Engine, expert: bool, lower: LowerChannels) -> Vec<Chart> {
+    let p = engine.params();
+    let gimbal = engine.plant().gimbal_limit_deg();
+    let (a, b) = if expert { ("tilt", "rock") } else { ("pitch", "yaw") };
+    let angles = Chart {
+        title: "nozzle angle (deg)",
+        traces: vec![
+            trace(&format!("{a} measured (deg)"), &format!("{a}_deg"), PITCH, false),
+            trace(&format!("{b} measured (deg)"), &format!("{b}_deg"), YAW, false),
+            trace(&format!("{a} commanded (deg)"), &format!("{a}_cmd_deg"), CMD, true),
+            trace(&format!("{b} commanded (deg)"), &format!("{b}_cmd_deg"), Color32::from_rgb(170, 140, 230), true),
+        ],
+        limits: vec![Limit {
+            name: format!("gimbal limit ±{gimbal:.1}°"),
+            values: vec![gimbal, -gimbal],
+            color: LIMIT,
+        }],
+        accuracy_band: true,
+    };
+    let pressures = Chart {
+        title: "pressure difference P1 − P2 (psi)",
+        traces: vec![
+            trace("tilt ΔP (psi)", "tilt_dp_psi", PITCH, false),
+            trace("rock ΔP (psi)", "rock_dp_psi", YAW, false),
+        ],
+        limits: vec![],
+        accuracy_band: false,
+    };
+    let (currents, supply) = match lower {
+        LowerChannels::CurrentsAndPressures => (
+            Chart {
+                title: "servovalve current (mA)",
+                traces: vec![
+                    trace("tilt current (mA)", "tilt_ic_ma", PITCH, false),
+                    trace("rock current (mA)", "rock_ic_ma", YAW, false),
+                ],
+                limits: vec![Limit {
+                    name: format!("current limit ±{:.0} mA", p.lcu.current_limit),
+                    values: vec![p.lcu.current_limit, -p.lcu.current_limit],
+                    color: LIMIT,
+                }],
+                accuracy_band: false,
+            },
+            Chart {
+                title: "supply pressure (psi)",
+                traces: vec![
+                    trace("tilt supply (psi)", "tilt_ps_psi", PITCH, false),
+                    trace("rock supply (psi)", "rock_ps_psi", YAW, false),
+                ],
+                limits: vec![Limit {
+                    name: format!("supply alarm {:.0} psi", p.supply.alarm_pressure),
+                    values: vec![p.supply.alarm_pressure],
+                    color: LIMIT,
+                }],
+                accuracy_band: false,
+            },
+        ),
+        LowerChannels::SpoolsAndFlows => (
+            Chart {
+                title: "servovalve spool (in)",
+                traces: vec![
+                    trace("tilt spool (in)", "tilt_xsv_in", PITCH, false),
+                    trace("rock spool (in)", "rock_xsv_in", YAW, false),
+                ],
+                limits: vec![Limit {
+                    name: format!("spool stop ±{:.4} in", p.servovalve.spool_limit),
+                    values: vec![p.servovalve.spool_limit, -p.servovalve.spool_limit],
+                    color: LIMIT,
+                }],
+                accuracy_band: false,
+            },
+            Chart {
+                title: "supply flow (cis)",
+                traces: vec![
+                    trace("tilt supply flow (cis)", "tilt_qs_cis", PITCH, false),
+                    trace("rock supply flow (cis)", "rock_qs_cis", YAW, false),
+                ],
+                limits: vec![],
+                accuracy_band: false,
+            },
+        ),
+    };
+    vec![angles, pressures, currents, supply]
+}
+
+/// The time window the charts show: following the simulation, or paused at an end time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ChartView {
+    /// Window width, s.
+    pub window: f64,
+    /// Paused at this end time, s; `None` follows the simulation.
+    pub paused_end: Option<f64>,
+    /// A box zoom's value range per chart, while zoomed.
+    #[serde(skip)]
+    pub zoom_y: [Option<(f64, f64)>; 4],
+}
+
+impl Default for ChartView {
+    fn default() -> Self {
+        Self { window: DEFAULT_WINDOW, paused_end: None, zoom_y: [None; 4] }
+    }
+}
+
+impl ChartView {
+    /// The time range shown, `[t0, t1]`, when the simulation is at `now`.
+    #[must_use]
+    pub fn range(&self, now: f64) -> (f64, f64) {
+        let end = self.paused_end.unwrap_or(now).min(now);
+        (end - self.window, end)
+    }
+
+    /// Pause at `now`, or follow again.
+    pub fn toggle_pause(&mut self, now: f64) {
+        self.paused_end = match self.paused_end {
+            Some(_) => None,
+            None => Some(now),
+        };
+    }
+
+    /// Scroll by a fraction of the window (negative: back), pausing; from the session's start
+    /// (`oldest`) to now.
+    pub fn scroll(&mut self, fraction: f64, oldest: f64, now: f64) {
+        let end = self.paused_end.unwrap_or(now) + fraction * self.window;
+        self.paused_end = Some(end.clamp((oldest + self.window).min(now), now));
+    }
+
+    /// Widen or narrow the window.
+    pub fn zoom(&mut self, factor: f64) {
+        self.window = (self.window * factor).clamp(0.05, 3_600.0);
+    }
+
+    /// Back to the live default: following, default window, no box zoom.
+    pub fn reset(&mut self) {
+        *self = Self::default();
+    }
+}
+
+/// A trace's points over `[t0, t1]` with `pixels` buckets: min/max decimated, so at most two
+/// points a pixel.
+#[must_use]
+pub fn points(history: &History, trace: &Trace, t0: f64, t1: f64, pixels: usize) -> Vec<[f64; 2]> {
+    history.trace(trace.column, t0, t1, pixels)
+}
+
+/// The hover read-out at time `t`: every trace of a chart with its value there.
+#[must_use]
+pub fn readout(history: &History, chart: &Chart, t: f64) -> String {
+    let mut s = format!("t = {t:.3} s");
+    for tr in &chart.traces {
+        match history.value_at(tr.column, t) {
+            Some((lo, hi)) if lo == hi => s.push_str(&format!("\n{}: {}", tr.name, fmt_value(lo))),
+            Some((lo, hi)) => s.push_str(&format!("\n{}: {} … {}", tr.name, fmt_value(lo), fmt_value(hi))),
+            None => {}
+        }
+    }
+    s
+}
+
+/// A value with enough digits for the quantities charted (degrees to thousandths, spools to
+/// ten-thousandths of an inch, pressures to the psi).
+#[must_use]
+pub fn fmt_value(v: f64) -> String {
+    let a = v.abs();
+    if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 1.0 {
+        format!("{v:.3}")
+    } else {
+        format!("{v:.4}")
+    }
+}
+
+/// Draw the charts stacked in `ui`, sharing the time axis; updates `view` when the operator
+/// box-zooms (which pauses at the zoomed range) or double-clicks (back to live).
+pub fn show(ui: &mut egui::Ui, history: &History, charts: &[Chart], view: &mut ChartView, now: f64) {
+    let (t0, t1) = view.range(now);
+    let height = ((ui.available_height() - 4.0 * ui.spacing().item_spacing.y) / charts.len() as f32).max(60.0);
+    let link = Id::unique("strip-charts");
+    for (i, chart) in charts.iter().enumerate() {
+        let pixels = ui.available_width().max(10.0) as usize;
+        let mut series: Vec<(&Trace, Vec<[f64; 2]>)> =
+            chart.traces.iter().map(|tr| (tr, points(history, tr, t0, t1, pixels))).collect();
+        // Measured first, commanded on top.
+        series.sort_by_key(|(tr, _)| tr.commanded);
+        let zoom = view.zoom_y[i];
+        let response = Plot::new(("strip", i))
+            .height(height)
+            .legend(Legend::default().position(egui_plot::Corner::LeftTop).background_alpha(0.6))
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
+            .allow_drag(false)
+            .allow_scroll(false)
+            .allow_zoom(false)
+            .allow_boxed_zoom(true)
+            .allow_double_click_reset(false)
+            .y_axis_min_width(48.0)
+            .x_axis_label(if i + 1 == charts.len() { "t (s)" } else { "" })
+            .label_formatter(|hover| {
+                let x = match hover {
+                    HoverPosition::NearDataPoint { position, .. } | HoverPosition::Elsewhere { position } => position.x,
+                };
+                Some(readout(history, chart, x))
+            })
+            .show(ui, |plot_ui| {
+                plot_ui.set_plot_bounds_x(t0..=t1);
+                match zoom {
+                    Some((lo, hi)) => plot_ui.set_plot_bounds_y(lo..=hi),
+                    None => plot_ui.set_auto_bounds([false, true]),
+                }
+                for limit in &chart.limits {
+                    for v in &limit.values {
+                        plot_ui.hline(
+                            HLine::new(limit.name.clone(), *v).color(limit.color).style(LineStyle::dashed_dense()),
+                        );
+                    }
+                }
+                if chart.accuracy_band {
+                    for (tr, pts) in series.iter().filter(|(tr, _)| tr.commanded) {
+                        for sign in [1.0, -1.0] {
+                            let band: Vec<[f64; 2]> =
+                                pts.iter().map(|p| [p[0], p[1] + sign * POSITION_ERROR_LIMIT]).collect();
+                            plot_ui.line(
+                                Line::new(format!("±{POSITION_ERROR_LIMIT}° accuracy band"), PlotPoints::from(band))
+                                    .color(tr.color.gamma_multiply(0.35))
+                                    .style(LineStyle::dotted_dense())
+                                    .width(1.0),
+                            );
+                        }
+                    }
+                }
+                for (tr, pts) in series {
+                    let mut line = Line::new(tr.name.clone(), PlotPoints::from(pts)).color(tr.color);
+                    if tr.commanded {
+                        line = line.style(LineStyle::dashed_loose()).width(1.5);
+                    }
+                    plot_ui.line(line);
+                }
+            });
+        let r = &response.response;
+        if r.double_clicked() {
+            view.reset();
+            continue;
+        }
+        let b = response.transform.bounds();
+        let (x0, x1) = (b.min()[0], b.max()[0]);
+        if (x0 - t0).abs() > 1e-9 * (1.0 + t1.abs()) || (x1 - t1).abs() > 1e-9 * (1.0 + t1.abs()) {
+            // A box zoom: pause at the zoomed range, keep its value range on this chart.
+            view.window = (x1 - x0).max(1e-3);
+            view.paused_end = Some(x1);
+            view.zoom_y[i] = Some((b.min()[1], b.max()[1]));
+        }
+    }
+}

@@ -1,0 +1,19 @@
+//! # tvc-gui: the desktop operator console
+//!
+//! An egui face on the same [`tvc_core::operation::session::Session`] the terminal console
+//! drives: it translates clicks and keys into the session's calls and draws what the session
+//! exposes. Beside everything the terminal shows, it draws what a terminal cannot: strip
+//! charts with zoom and read-out, the hydraulic circuit, the nozzle's attitude, Bode plots.
+//!
+//! [`app::ConsoleApp`] holds the state and draws a frame; the modules each draw one part.
+
+pub mod analysis;
+pub mod app;
+pub mod attitude;
+pub mod charts;
+pub mod circuit;
+pub mod clock;
+pub mod panels;
+pub mod tables;
+
+pub use app::{ConsoleApp, Prefs, Tab};

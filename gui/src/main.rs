@@ -1,0 +1,77 @@
+//! `tvc-gui`: the desktop operator console.
+//!
+//! `tvc-gui` opens on the configuration used last (the embedded `flight` the first time);
+//! `tvc-gui --config pqm1` on another embedded configuration or a parameter file;
+//! `tvc-gui SCENARIO.toml` on a scenario.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+use tvc_core::operation::session::Session;
+use tvc_core::{ControllerKind, EngineConfig, Params, Scenario};
+use tvc_gui::clock::SystemClock;
+use tvc_gui::{ConsoleApp, Prefs};
+
+#[derive(Debug, Parser)]
+#[command(name = "tvc-gui", version, about = "Titan IV SRMU thrust vector control: desktop operator console")]
+struct Cli {
+    /// An embedded configuration (flight, pqm1, pqm1-prime) or a parameter file.
+    #[arg(long)]
+    config: Option<String>,
+    /// A scenario file to open instead.
+    scenario: Option<PathBuf>,
+    /// Close after this many seconds of wall time (measured runs).
+    #[arg(long)]
+    quit_after: Option<f64>,
+    /// Write the run's figures (frames, fps, UI time, simulated/wall ratio, CPU) here on exit.
+    #[arg(long)]
+    stats: Option<PathBuf>,
+}
+
+fn session_for(cli: &Cli, remembered: &str) -> Result<(Session, String), String> {
+    if let Some(path) = &cli.scenario {
+        let s = Scenario::load(path).map_err(|e| e.to_string())?;
+        let name = s.params_source.clone();
+        return Ok((Session::from_scenario(&s), name));
+    }
+    let name = cli.config.clone().unwrap_or_else(|| remembered.to_string());
+    let params = Params::resolve(&name, None).map_err(|e| e.to_string())?;
+    Ok((Session::new(EngineConfig::new(params).controller(ControllerKind::Flcu)), name))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    // Fail on a bad file before a window opens, with the file's own message.
+    if let Err(e) = session_for(&cli, "flight") {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
+    let options = eframe::NativeOptions {
+        renderer: eframe::Renderer::Glow,
+        viewport: egui::ViewportBuilder::default().with_title("TVC console").with_inner_size([1400.0, 900.0]),
+        ..eframe::NativeOptions::default()
+    };
+    let stats = cli.stats.clone();
+    let result = eframe::run_native(
+        "tvc-gui",
+        options,
+        Box::new(move |cc| {
+            let mut prefs: Prefs =
+                cc.storage.and_then(|s| eframe::get_value(s, tvc_gui::app::PREFS_KEY)).unwrap_or_default();
+            let (session, name) = session_for(&cli, &prefs.config).or_else(|_| session_for(&cli, "flight"))?;
+            prefs.config = name;
+            let mut app = ConsoleApp::new(session, Box::new(SystemClock::default()), prefs);
+            app.quit_after = cli.quit_after;
+            app.stats_path = stats;
+            Ok(Box::new(app))
+        }),
+    );
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: the window could not be opened: {e}");
+            ExitCode::from(1)
+        }
+    }
+}

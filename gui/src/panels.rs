@@ -1,0 +1,431 @@
+//! The panels around the main area: the status bar, the commands (waveform form, nudges,
+//! command line, controller, supply, run controls) and the faults. Every action is the same
+//! session call the terminal console makes.
+
+use egui::{Color32, RichText};
+use tvc_core::control::sensing::{SensorFault, Transducer};
+use tvc_core::operation::session::{Command, RunState, Session};
+use tvc_core::sim::pacing::Rate;
+use tvc_core::{Axis, Channel, ControllerKind, Shape, SupplyKind, Waveform};
+
+use crate::app::ConsoleApp;
+
+/// The command line's widget id (focused by `:`).
+pub const COMMAND_LINE: &str = "command-line";
+
+/// The keys, as the help window lists them (the terminal console's where they make sense).
+pub const KEY_HELP: &str = "space  freeze / resume\n\
+r  reset to initial conditions\n\
+1 2 3 4  rate 0.1×, 0.5×, 1×, max\n\
+c  next controller     s  next supply\n\
+t / T  lose a tilt / rock torque motor\n\
+f / F  fail or restore pump A / B\n\
+a  acknowledge alarms     w  start / stop recording\n\
+↑ ↓  nudge pitch (tilt)     PgUp PgDn  nudge yaw (rock)\n\
+p  pause / follow the charts     ← →  scroll     Home End  start / live\n\
+[ ]  narrow / widen the window     v  currents ↔ spools     x  expert view\n\
+:  command line (↑ ↓ recall)     ? or F1  this help     q  quit\n\
+Charts: right-drag to box-zoom (pauses), double-click for live; click a legend entry to hide a trace.";
+
+/// The command form: one channel's waveform being composed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CommandForm {
+    /// Channel.
+    pub channel: Channel,
+    /// Shape.
+    pub shape: Shape,
+    /// Amplitude (deg or mA).
+    pub amplitude: f64,
+    /// Frequency, Hz (sine, square).
+    pub frequency: f64,
+    /// Offset.
+    pub offset: f64,
+    /// Width, s (pulse).
+    pub width: f64,
+    /// The session's answer to the last apply: Ok(confirmation) or Err(refusal).
+    pub feedback: Option<Result<String, String>>,
+}
+
+impl Default for CommandForm {
+    fn default() -> Self {
+        Self {
+            channel: Channel::Pitch,
+            shape: Shape::Step,
+            amplitude: 1.0,
+            frequency: 1.0,
+            offset: 0.0,
+            width: 0.2,
+            feedback: None,
+        }
+    }
+}
+
+impl CommandForm {
+    /// The waveform the form describes (its start is taken as now by the session).
+    #[must_use]
+    pub fn waveform(&self) -> Waveform {
+        match self.shape {
+            Shape::Hold => Waveform::hold(self.amplitude),
+            Shape::Step => Waveform::step(self.amplitude, 0.0).with_offset(self.offset),
+            Shape::Sine => Waveform::sine(self.amplitude, self.frequency, 0.0).with_offset(self.offset),
+            Shape::Square => Waveform::square(self.amplitude, self.frequency, 0.0).with_offset(self.offset),
+            Shape::Pulse => Waveform::pulse(self.amplitude, 0.0, self.width).with_offset(self.offset),
+        }
+    }
+
+    /// Apply it through the session; the answer shows beside the form.
+    pub fn apply(&mut self, session: &mut Session) {
+        self.feedback = Some(session.execute(Command::Set { channel: self.channel, waveform: self.waveform() }));
+    }
+}
+
+const OK: Color32 = Color32::from_rgb(90, 200, 110);
+const BAD: Color32 = Color32::from_rgb(240, 90, 80);
+const WARN: Color32 = Color32::from_rgb(240, 180, 40);
+
+/// The status bar.
+pub fn status_bar(ui: &mut egui::Ui, app: &mut ConsoleApp) {
+    let s = &app.session;
+    let e = s.engine();
+    ui.horizontal_wrapped(|ui| {
+        let (word, color) = match s.run_state() {
+            RunState::Running => ("● running", OK),
+            RunState::Frozen => ("❚❚ frozen", WARN),
+            RunState::Halted => ("■ halted", BAD),
+        };
+        ui.label(RichText::new(word).color(color).strong());
+        ui.separator();
+        ui.label(format!("t = {:.3} s", e.time()));
+        ui.separator();
+        ui.label(format!("rate {}  lag {:.1} ms", s.pacer().rate(), s.last_report().lag * 1e3));
+        ui.separator();
+        ui.label(format!("{:.0} fps  ui {:.2} ms", app.timing.fps, app.timing.ui_mean * 1e3));
+        ui.separator();
+        ui.label(format!("config {}", e.params().name));
+        ui.separator();
+        ui.label(format!("controller {}", e.controller_kind().name()));
+        ui.separator();
+        ui.label(format!("supply {}", e.supply().kind.name()));
+        ui.separator();
+        ui.label(format!("selector valve {}", e.supply().describe()));
+        ui.separator();
+        if e.params().torques.motor_firing {
+            ui.label(format!("motor time {:.2} s", e.motor_time()));
+            ui.separator();
+        }
+        let unack = e.alarms().unacknowledged();
+        let badge = if unack > 0 {
+            RichText::new(format!("⚠ {unack} alarm{}", if unack == 1 { "" } else { "s" }))
+                .color(Color32::BLACK)
+                .background_color(BAD)
+        } else {
+            RichText::new("no alarms").color(OK)
+        };
+        if ui.button(badge).on_hover_text("show the alarm table").clicked() {
+            app.prefs.tab = crate::app::Tab::Alarms;
+        }
+        ui.separator();
+        match e.recording() {
+            Some(r) => ui.label(RichText::new(format!("● REC {} ({} rows)", r.path().display(), r.rows())).color(BAD)),
+            None => ui.label("not recording"),
+        };
+    });
+    if let Some(h) = e.halt() {
+        ui.colored_label(BAD, format!("ALARM {h}: reset to go on"));
+    }
+}
+
+fn channel_choices(expert: bool) -> Vec<Channel> {
+    if expert { Channel::ALL.to_vec() } else { vec![Channel::Pitch, Channel::Yaw] }
+}
+
+/// A labelled number field: the label names it for a screen reader and for tests.
+fn number(ui: &mut egui::Ui, label: &str, value: &mut f64, speed: f64, unit: &str) {
+    ui.horizontal(|ui| {
+        let l = ui.label(label);
+        ui.add(egui::DragValue::new(value).speed(speed).max_decimals(4).suffix(unit)).labelled_by(l.id);
+    });
+}
+
+/// The commands panel.
+pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
+    let expert = app.prefs.expert;
+    ui.heading("commands");
+    ui.checkbox(&mut app.prefs.expert, "expert view (tilt/rock, open loop)");
+    let form = &mut app.form;
+    if !channel_choices(expert).contains(&form.channel) {
+        form.channel = Channel::Pitch;
+    }
+    ui.horizontal(|ui| {
+        let l = ui.label("channel");
+        egui::ComboBox::from_id_salt("channel")
+            .selected_text(form.channel.name())
+            .show_ui(ui, |ui| {
+                for c in channel_choices(expert) {
+                    ui.selectable_value(&mut form.channel, c, c.name());
+                }
+            })
+            .response
+            .labelled_by(l.id);
+    });
+    ui.horizontal_wrapped(|ui| {
+        for shape in Shape::ALL {
+            ui.selectable_value(&mut form.shape, shape, shape.name());
+        }
+    });
+    let unit = format!(" {}", form.channel.unit());
+    number(ui, "amplitude", &mut form.amplitude, 0.01, &unit);
+    if matches!(form.shape, Shape::Sine | Shape::Square) {
+        number(ui, "frequency", &mut form.frequency, 0.05, " Hz");
+    }
+    if form.shape == Shape::Pulse {
+        number(ui, "width", &mut form.width, 0.01, " s");
+    }
+    if form.shape != Shape::Hold {
+        number(ui, "offset", &mut form.offset, 0.01, &unit);
+    }
+    if ui.button(format!("apply to {}", form.channel.name())).clicked() {
+        form.apply(&mut app.session);
+    }
+    match &form.feedback {
+        Some(Ok(m)) => {
+            ui.colored_label(OK, m);
+        }
+        Some(Err(m)) => {
+            ui.colored_label(BAD, format!("refused: {m}"));
+        }
+        None => {}
+    }
+    ui.separator();
+    let (a, b) = if expert { (Channel::Tilt, Channel::Rock) } else { (Channel::Pitch, Channel::Yaw) };
+    for c in [a, b] {
+        ui.horizontal(|ui| {
+            let w = app.session.engine().commands().get(c);
+            ui.label(format!("{}: {w}", c.name()));
+        });
+        ui.horizontal(|ui| {
+            for d in [-0.5, -0.1, 0.1, 0.5] {
+                if ui.button(format!("{} {d:+}°", c.name())).clicked() {
+                    let _ = app.session.nudge(c, d);
+                }
+            }
+        });
+    }
+    ui.separator();
+    let line_label = ui.label(RichText::new("command line").strong());
+    let resp = ui.add(
+        egui::TextEdit::singleline(&mut app.line)
+            .id(egui::Id::unique(COMMAND_LINE))
+            .hint_text("step pitch 2 · sine yaw 0.5 2 · help: ?")
+            .desired_width(f32::INFINITY),
+    );
+    let resp = resp.labelled_by(line_label.id);
+    if resp.has_focus() {
+        if ui.input(|i| i.key_pressed(egui::Key::ArrowUp)) {
+            app.recall_line(-1);
+        } else if ui.input(|i| i.key_pressed(egui::Key::ArrowDown)) {
+            app.recall_line(1);
+        }
+    }
+    if resp.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
+        app.submit_line();
+        resp.request_focus();
+    }
+    for m in app.session.messages().iter().rev().take(4) {
+        let color =
+            if m.starts_with("refused") || m.starts_with("ALARM") { BAD } else { ui.visuals().weak_text_color() };
+        ui.label(RichText::new(m).color(color).small());
+    }
+    ui.separator();
+    ui.label(RichText::new("controller").strong());
+    let now = app.session.engine().controller_kind();
+    let mut kinds = ControllerKind::LOOP_CLOSURE.to_vec();
+    if expert {
+        kinds.push(ControllerKind::OpenLoop);
+    }
+    ui.horizontal_wrapped(|ui| {
+        for k in kinds {
+            if ui.selectable_label(now == k, k.name()).clicked() && now != k {
+                let _ = app.session.execute(Command::Controller(k));
+            }
+        }
+    });
+    ui.label(RichText::new("supply").strong());
+    let now = app.session.engine().supply().kind;
+    ui.horizontal_wrapped(|ui| {
+        for k in SupplyKind::ALL {
+            if ui.selectable_label(now == k, k.name()).clicked() && now != k {
+                let _ = app.session.execute(Command::Supply(k));
+            }
+        }
+    });
+    ui.separator();
+    ui.label(RichText::new("run").strong());
+    ui.horizontal_wrapped(|ui| {
+        let frozen = app.session.pacer().paused();
+        if ui.button(if frozen { "resume" } else { "freeze" }).clicked() {
+            let _ = app.session.toggle_freeze();
+        }
+        if ui.button("reset").on_hover_text("back to the initial conditions, controller and supply").clicked() {
+            let _ = app.session.execute(Command::Reset);
+        }
+        let rec = app.session.engine().recording().is_some();
+        if ui.button(if rec { "stop recording" } else { "record" }).clicked() {
+            let _ = app.session.toggle_recording();
+        }
+    });
+    ui.horizontal_wrapped(|ui| {
+        let rate = app.session.pacer().rate();
+        for (label, r) in [
+            ("0.1×", Rate::Factor(0.1)),
+            ("0.5×", Rate::Factor(0.5)),
+            ("1×", Rate::Factor(1.0)),
+            ("max", Rate::Unlimited),
+        ] {
+            if ui.selectable_label(rate == r, format!("rate {label}")).clicked() {
+                let _ = app.session.execute(Command::Rate(r));
+            }
+        }
+    });
+}
+
+/// The chart controls above the charts.
+pub fn chart_controls(ui: &mut egui::Ui, app: &mut ConsoleApp) {
+    let now = app.session.engine().time();
+    let oldest = app.session.history().start().unwrap_or(0.0);
+    let v = &mut app.chart_view;
+    ui.horizontal(|ui| {
+        if ui.button(if v.paused_end.is_some() { "follow live" } else { "pause charts" }).clicked() {
+            v.toggle_pause(now);
+        }
+        if ui.button("⏮ start").clicked() {
+            v.scroll(-1e12, oldest, now);
+        }
+        if ui.button("◀ back").clicked() {
+            v.scroll(-0.25, oldest, now);
+        }
+        if ui.button("forward ▶").clicked() {
+            v.scroll(0.25, oldest, now);
+        }
+        if ui.button("narrower").clicked() {
+            v.zoom(0.5);
+        }
+        if ui.button("wider").clicked() {
+            v.zoom(2.0);
+        }
+        if ui.button("reset zoom").clicked() {
+            v.reset();
+        }
+        ui.label(format!("window {} s", crate::charts::fmt_value(v.window)));
+        let lower = &mut app.prefs.lower;
+        ui.selectable_value(lower, crate::charts::LowerChannels::CurrentsAndPressures, "currents, pressures");
+        ui.selectable_value(lower, crate::charts::LowerChannels::SpoolsAndFlows, "spools, flows");
+    });
+    // Scroll-back over the whole session: the end of the window, from the start to now.
+    let lo = (oldest + v.window).min(now);
+    if now > lo {
+        let mut end = v.paused_end.unwrap_or(now);
+        let l = ui.label("chart end");
+        let r = ui
+            .add(
+                egui::Slider::new(&mut end, lo..=now)
+                    .suffix(" s")
+                    .show_value(true)
+                    .custom_formatter(|x, _| format!("{x:.2}")),
+            )
+            .labelled_by(l.id);
+        if r.changed() {
+            v.paused_end = Some(end);
+        }
+    }
+}
+
+/// The faults panel.
+pub fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
+    ui.heading("faults");
+    let mut command = None;
+    for axis in [Axis::Tilt, Axis::Rock] {
+        let i = axis.index();
+        ui.label(RichText::new(format!("{} servovalve", axis.name())).strong());
+        let working = session.engine().faults().torque_motors[i];
+        ui.horizontal(|ui| {
+            ui.label("torque motors");
+            for n in 0..=3u8 {
+                let text = RichText::new(format!("{n}")).color(if n < 3 && n == working {
+                    BAD
+                } else {
+                    ui.visuals().text_color()
+                });
+                let r = ui.selectable_label(working == n, text).on_hover_text(format!("{n} of 3 working"));
+                r.widget_info(|| {
+                    egui::WidgetInfo::selected(
+                        egui::Role::Button,
+                        true,
+                        working == n,
+                        format!("{} torque motors {n}", axis.name()),
+                    )
+                });
+                if r.clicked() && working != n {
+                    command = Some(Command::TorqueMotors(axis, n));
+                }
+            }
+        });
+    }
+    ui.separator();
+    ui.label(RichText::new("pumps").strong());
+    ui.horizontal(|ui| {
+        for pump in [Axis::Tilt, Axis::Rock] {
+            let failed = session.engine().supply().pump_failed[pump.index()];
+            let letter = ["A", "B"][pump.index()];
+            let text = if failed {
+                RichText::new(format!("restore pump {letter}")).color(BAD)
+            } else {
+                RichText::new(format!("fail pump {letter}"))
+            };
+            if ui.button(text).clicked() {
+                command = Some(Command::Pump(pump, !failed));
+            }
+        }
+    });
+    ui.label(RichText::new(session.engine().supply().describe()).small());
+    ui.separator();
+    ui.label(RichText::new("transducers").strong());
+    let choices = [None, Some(SensorFault::FailZero), Some(SensorFault::HardOver), Some(SensorFault::Stuck)];
+    let name = |f: Option<SensorFault>| f.map_or("healthy", SensorFault::name);
+    for axis in [Axis::Tilt, Axis::Rock] {
+        for kind in [Transducer::Position, Transducer::Pressure] {
+            let faults = session.engine().sensors().triplex(axis.index(), kind).faults();
+            for ch in 0..3u8 {
+                let now = faults[usize::from(ch)];
+                ui.horizontal(|ui| {
+                    let label = format!("{} {} {}", axis.name(), kind.name(), ch + 1);
+                    let l = ui.label(RichText::new(&label).color(if now.is_some() {
+                        BAD
+                    } else {
+                        ui.visuals().text_color()
+                    }));
+                    egui::ComboBox::from_id_salt(("xducer", i32::from(ch), axis.index(), kind.name()))
+                        .selected_text(name(now))
+                        .width(90.0)
+                        .show_ui(ui, |ui| {
+                            for f in choices {
+                                if ui.selectable_label(now == f, format!("{label}: {}", name(f))).clicked() && now != f
+                                {
+                                    command = Some(Command::Transducer(axis, kind, ch, f));
+                                }
+                            }
+                        })
+                        .response
+                        .labelled_by(l.id);
+                });
+            }
+        }
+    }
+    if expert {
+        ui.separator();
+        ui.label("Open-loop currents: choose the open_loop controller and the tilt_current / rock_current channels.");
+    }
+    if let Some(c) = command {
+        let _ = session.execute(c);
+    }
+}

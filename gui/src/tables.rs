@@ -1,0 +1,144 @@
+//! Alarms and the event log as tables: sorted by time, filtered by a text, alarms
+//! acknowledged from the table.
+
+use egui::{Color32, RichText};
+use tvc_core::operation::session::{Command, Session};
+use tvc_core::sim::alarms::Alarm;
+
+/// What the tables show.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct TableView {
+    /// Only rows containing this text (case-insensitive).
+    pub filter: String,
+    /// Newest first instead of oldest first.
+    pub newest_first: bool,
+    /// Alarms: only those not yet acknowledged.
+    pub unacknowledged_only: bool,
+}
+
+/// An alarm's state in words.
+#[must_use]
+pub fn alarm_state(a: &Alarm) -> &'static str {
+    match (a.active, a.acknowledged) {
+        (true, false) => "active, unacknowledged",
+        (true, true) => "active, acknowledged",
+        (false, false) => "cleared, unacknowledged",
+        (false, true) => "cleared",
+    }
+}
+
+fn matches(filter: &str, text: &str) -> bool {
+    filter.is_empty() || text.to_lowercase().contains(&filter.to_lowercase())
+}
+
+/// The alarm rows shown: (raised s, text, state), sorted by time and filtered.
+#[must_use]
+pub fn alarm_rows(session: &Session, view: &TableView) -> Vec<(f64, String, &'static str)> {
+    let mut rows: Vec<(f64, String, &'static str)> = session
+        .engine()
+        .alarms()
+        .list()
+        .iter()
+        .filter(|a| !(view.unacknowledged_only && a.acknowledged))
+        .map(|a| (a.raised, a.kind.to_string(), alarm_state(a)))
+        .filter(|(_, text, state)| matches(&view.filter, text) || matches(&view.filter, state))
+        .collect();
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if view.newest_first {
+        rows.reverse();
+    }
+    rows
+}
+
+/// The event-log rows shown, sorted by time and filtered.
+#[must_use]
+pub fn log_rows<'a>(session: &'a Session, view: &TableView) -> Vec<&'a (f64, String)> {
+    let mut rows: Vec<&(f64, String)> =
+        session.engine().event_log().iter().filter(|(_, text)| matches(&view.filter, text)).collect();
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if view.newest_first {
+        rows.reverse();
+    }
+    rows
+}
+
+fn header(ui: &mut egui::Ui, view: &mut TableView, alarms: bool) {
+    ui.horizontal(|ui| {
+        let label = ui.label("filter");
+        ui.add(egui::TextEdit::singleline(&mut view.filter).desired_width(180.0)).labelled_by(label.id);
+        ui.checkbox(&mut view.newest_first, "newest first");
+        if alarms {
+            ui.checkbox(&mut view.unacknowledged_only, "unacknowledged only");
+        }
+    });
+}
+
+/// The alarm table.
+pub fn show_alarms(ui: &mut egui::Ui, session: &mut Session, view: &mut TableView) {
+    header(ui, view, true);
+    let unack = session.engine().alarms().unacknowledged();
+    ui.horizontal(|ui| {
+        ui.label(format!("{unack} unacknowledged of {}", session.engine().alarms().list().len()));
+        if ui.add_enabled(unack > 0, egui::Button::new("acknowledge all")).clicked() {
+            let _ = session.execute(Command::Acknowledge);
+        }
+    });
+    ui.separator();
+    let rows = alarm_rows(session, view);
+    let mut ack = false;
+    egui::ScrollArea::vertical().id_salt("alarm-table").show(ui, |ui| {
+        egui::Grid::new("alarms").striped(true).num_columns(4).show(ui, |ui| {
+            ui.strong("raised (s)");
+            ui.strong("alarm");
+            ui.strong("state");
+            ui.strong("");
+            ui.end_row();
+            for (t, text, state) in &rows {
+                let color = match *state {
+                    "active, unacknowledged" => Color32::from_rgb(240, 90, 80),
+                    "cleared, unacknowledged" => Color32::from_rgb(240, 180, 40),
+                    "active, acknowledged" => Color32::from_rgb(230, 150, 60),
+                    _ => ui.visuals().weak_text_color(),
+                };
+                ui.label(format!("{t:.3}"));
+                ui.label(RichText::new(text).color(color));
+                ui.label(RichText::new(*state).color(color));
+                if state.ends_with("unacknowledged") && ui.button(format!("acknowledge {text}")).clicked() {
+                    ack = true;
+                } else if !state.ends_with("unacknowledged") {
+                    ui.label("");
+                }
+                ui.end_row();
+            }
+        });
+    });
+    if ack {
+        let _ = session.execute(Command::Acknowledge);
+    }
+}
+
+/// The event-log table.
+pub fn show_log(ui: &mut egui::Ui, session: &Session, view: &mut TableView) {
+    header(ui, view, false);
+    ui.separator();
+    let rows = log_rows(session, view);
+    egui::ScrollArea::vertical().id_salt("log-table").stick_to_bottom(!view.newest_first).show_rows(
+        ui,
+        ui.text_style_height(&egui::TextStyle::Body),
+        rows.len(),
+        |ui, range| {
+            egui::Grid::new("log").striped(true).num_columns(2).min_col_width(70.0).show(ui, |ui| {
+                for (t, text) in &rows[range] {
+                    ui.label(format!("{t:.3}"));
+                    let color = if text.starts_with("ALARM") {
+                        Color32::from_rgb(240, 90, 80)
+                    } else {
+                        ui.visuals().text_color()
+                    };
+                    ui.label(RichText::new(text).color(color));
+                    ui.end_row();
+                }
+            });
+        },
+    );
+}
