@@ -175,7 +175,7 @@ pub fn show(ui: &mut egui::Ui, job: &AnalysisJob) {
                 .legend(Legend::default())
                 .x_axis_formatter(log_fmt)
                 .x_axis_label("frequency (Hz)")
-                .y_axis_label("∠L (deg)")
+                .y_axis_label("phase of L (deg)")
                 .link_axis(egui::Id::unique("bode"), [true, false])
                 .show(ui, |p| {
                     for (name, pts) in &job.bode {

@@ -152,6 +152,9 @@ pub struct ConsoleApp {
     pub quit_after: Option<f64>,
     /// Write the run's figures here on exit.
     pub stats_path: Option<std::path::PathBuf>,
+    /// Show the measured frame rate and UI time in the status bar (image snapshots turn it
+    /// off: they vary from run to run).
+    pub show_timing: bool,
     started: Instant,
     sim_start: f64,
     cpu_start: f64,
@@ -189,6 +192,7 @@ impl ConsoleApp {
             timing: FrameTiming::default(),
             quit_after: None,
             stats_path: None,
+            show_timing: true,
             started: Instant::now(),
             sim_start,
             cpu_start: cpu_seconds(),
@@ -413,6 +417,16 @@ impl ConsoleApp {
             }
         }
     }
+}
+
+/// Give the proportional font the symbols the console draws (status dots, arrows, ∠): the
+/// default Ubuntu face lacks them and the bundled Hack face has them.
+pub fn install_fonts(ctx: &egui::Context) {
+    let mut fonts = egui::FontDefinitions::default();
+    if fonts.font_data.contains_key("Hack") {
+        fonts.families.entry(egui::FontFamily::Proportional).or_default().push("Hack".to_owned());
+    }
+    ctx.set_fonts(fonts);
 }
 
 /// CPU seconds used by this process so far (Linux `/proc/self/stat`; 0 elsewhere).

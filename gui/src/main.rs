@@ -57,6 +57,7 @@ fn main() -> ExitCode {
         "tvc-gui",
         options,
         Box::new(move |cc| {
+            tvc_gui::app::install_fonts(&cc.egui_ctx);
             let mut prefs: Prefs =
                 cc.storage.and_then(|s| eframe::get_value(s, tvc_gui::app::PREFS_KEY)).unwrap_or_default();
             let (session, name) = session_for(&cli, &prefs.config).or_else(|_| session_for(&cli, "flight"))?;

@@ -89,9 +89,9 @@ pub fn status_bar(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     let e = s.engine();
     ui.horizontal_wrapped(|ui| {
         let (word, color) = match s.run_state() {
-            RunState::Running => ("● running", OK),
-            RunState::Frozen => ("❚❚ frozen", WARN),
-            RunState::Halted => ("■ halted", BAD),
+            RunState::Running => ("● RUNNING", OK),
+            RunState::Frozen => ("■ FROZEN", WARN),
+            RunState::Halted => ("■ HALTED", BAD),
         };
         ui.label(RichText::new(word).color(color).strong());
         ui.separator();
@@ -99,8 +99,10 @@ pub fn status_bar(ui: &mut egui::Ui, app: &mut ConsoleApp) {
         ui.separator();
         ui.label(format!("rate {}  lag {:.1} ms", s.pacer().rate(), s.last_report().lag * 1e3));
         ui.separator();
-        ui.label(format!("{:.0} fps  ui {:.2} ms", app.timing.fps, app.timing.ui_mean * 1e3));
-        ui.separator();
+        if app.show_timing {
+            ui.label(format!("{:.0} fps  ui {:.2} ms", app.timing.fps, app.timing.ui_mean * 1e3));
+            ui.separator();
+        }
         ui.label(format!("config {}", e.params().name));
         ui.separator();
         ui.label(format!("controller {}", e.controller_kind().name()));
@@ -115,7 +117,7 @@ pub fn status_bar(ui: &mut egui::Ui, app: &mut ConsoleApp) {
         }
         let unack = e.alarms().unacknowledged();
         let badge = if unack > 0 {
-            RichText::new(format!("⚠ {unack} alarm{}", if unack == 1 { "" } else { "s" }))
+            RichText::new(format!("{unack} alarm{}", if unack == 1 { "" } else { "s" }))
                 .color(Color32::BLACK)
                 .background_color(BAD)
         } else {
@@ -298,7 +300,7 @@ pub fn chart_controls(ui: &mut egui::Ui, app: &mut ConsoleApp) {
         if ui.button(if v.paused_end.is_some() { "follow live" } else { "pause charts" }).clicked() {
             v.toggle_pause(now);
         }
-        if ui.button("⏮ start").clicked() {
+        if ui.button("|◀ start").clicked() {
             v.scroll(-1e12, oldest, now);
         }
         if ui.button("◀ back").clicked() {
