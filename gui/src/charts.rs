@@ -325,3 +325,78 @@ pub fn show(ui: &mut egui::Ui, history: &History, charts: &[Chart], view: &mut C
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tvc_core::operation::session::Session;
+    use tvc_core::{ControllerKind, EngineConfig, Params};
+
+    fn session_after(lines: &[&str], seconds: f64) -> Session {
+        let p = Params::embedded("flight").expect("flight");
+        let mut s = Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+        for l in lines {
+            s.run_line(l).expect(l);
+        }
+        s.engine_mut().run_until(seconds).expect("run");
+        s.sync_history();
+        s
+    }
+
+    #[test]
+    fn four_charts_with_the_limits_of_the_configuration() {
+        let s = session_after(&[], 0.01);
+        let charts = layout(s.engine(), false, LowerChannels::CurrentsAndPressures);
+        assert_eq!(charts.len(), 4);
+        let gimbal = s.engine().plant().gimbal_limit_deg();
+        assert_eq!(charts[0].limits[0].values, vec![gimbal, -gimbal]);
+        assert_eq!(charts[2].limits[0].values, vec![60.0, -60.0], "the ±60 mA current limit");
+        assert_eq!(charts[3].limits[0].values, vec![s.engine().params().supply.alarm_pressure]);
+        assert!(charts[0].traces.iter().any(|t| t.commanded), "commanded traces are marked to draw on top");
+        let spools = layout(s.engine(), true, LowerChannels::SpoolsAndFlows);
+        assert!(spools[0].traces[0].name.starts_with("tilt"), "expert view charts tilt and rock");
+        assert_eq!(spools[2].limits[0].values[0], s.engine().params().servovalve.spool_limit);
+    }
+
+    #[test]
+    fn a_trace_never_has_more_points_than_twice_its_pixels_and_keeps_the_peak() {
+        let s = session_after(&["step pitch 2"], 3.0);
+        let charts = layout(s.engine(), false, LowerChannels::CurrentsAndPressures);
+        let measured = &charts[0].traces[0];
+        for pixels in [50, 300, 1200] {
+            let pts = points(s.history(), measured, 0.0, 3.0, pixels);
+            assert!(pts.len() <= 2 * pixels, "{} points for {pixels} pixels", pts.len());
+            let peak = pts.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
+            let true_peak = s.engine().telemetry().iter().map(|x| x.pitch_deg).fold(f64::MIN, f64::max);
+            assert_eq!(peak, true_peak, "the overshoot's peak survives decimation at {pixels} px");
+        }
+    }
+
+    #[test]
+    fn the_readout_names_every_trace_with_its_value() {
+        let s = session_after(&["step pitch 1"], 1.0);
+        let charts = layout(s.engine(), false, LowerChannels::CurrentsAndPressures);
+        let text = readout(s.history(), &charts[0], 0.5);
+        assert!(text.starts_with("t = 0.500 s"), "{text}");
+        for tr in &charts[0].traces {
+            assert!(text.contains(&tr.name), "{text} lacks {}", tr.name);
+        }
+        assert!(text.contains("pitch commanded (deg): 1.000"), "{text}");
+    }
+
+    #[test]
+    fn pause_scroll_and_reset_of_the_window() {
+        let mut v = ChartView::default();
+        assert_eq!(v.range(20.0), (15.0, 20.0));
+        v.toggle_pause(20.0);
+        assert_eq!(v.range(30.0), (15.0, 20.0), "a paused view stays where it was");
+        v.scroll(-10.0, 0.0, 30.0);
+        assert_eq!(v.range(30.0), (0.0, 5.0), "back no further than the start");
+        v.scroll(100.0, 0.0, 30.0);
+        assert_eq!(v.range(30.0), (25.0, 30.0), "forward no further than now");
+        v.zoom(2.0);
+        assert_eq!(v.window, 10.0);
+        v.reset();
+        assert_eq!((v.paused_end, v.window), (None, DEFAULT_WINDOW));
+    }
+}

@@ -124,7 +124,9 @@ fn injects_and_clears_each_fault_kind_from_the_faults_panel() {
     frames(&mut h, &clock, 2);
     h.get_by_label("rock pressure 2: hard_over").click();
     frames(&mut h, &clock, 2);
-    let faults = |h: &Harness<'static, ConsoleApp>| h.state().session.engine().sensors().triplex(1, Transducer::Pressure).faults();
+    let faults = |h: &Harness<'static, ConsoleApp>| {
+        h.state().session.engine().sensors().triplex(1, Transducer::Pressure).faults()
+    };
     assert_eq!(faults(&h), [None, Some(SensorFault::HardOver), None]);
     h.get_by_label("rock pressure 2").click();
     frames(&mut h, &clock, 2);
@@ -268,7 +270,10 @@ fn the_analysis_runs_off_the_ui_thread_with_progress() {
     let (mut h, clock) = console("flight");
     h.get_by_label("analysis").click();
     frames(&mut h, &clock, 1);
-    h.state_mut().session.execute(tvc_core::operation::session::Command::Controller(ControllerKind::Ilcu)).expect("ilcu");
+    h.state_mut()
+        .session
+        .execute(tvc_core::operation::session::Command::Controller(ControllerKind::Ilcu))
+        .expect("ilcu");
     h.get_by_label("run analysis").click();
     frames(&mut h, &clock, 2);
     // The UI keeps stepping while the worker computes.

@@ -38,7 +38,8 @@ fn main_view_with_live_charts() {
 
 #[test]
 fn circuit_with_a_failed_pump_and_a_lost_torque_motor() {
-    let mut h = scripted(&["pump a fail", "tm rock 2", "xducer tilt position 2 hard_over", "step pitch 1"], 1.0, Tab::Circuit);
+    let mut h =
+        scripted(&["pump a fail", "tm rock 2", "xducer tilt position 2 hard_over", "step pitch 1"], 1.0, Tab::Circuit);
     h.get_by_label("pump A");
     h.snapshot("circuit_failed_pump_lost_torque_motor");
 }

@@ -217,6 +217,9 @@ impl History {
     #[must_use]
     pub fn source(&self, t0: f64, t1: f64, buckets: usize) -> Source {
         let bucket = (t1 - t0) / buckets.max(1) as f64;
+        // Before the session began there is nothing to hold: a window reaching back past the
+        // start is held by whatever holds the start.
+        let t0 = t0.max(self.start().unwrap_or(t0));
         let recent_holds = self.recent.front().is_some_and(|r| r[0] <= t0);
         let mut finest_holding = recent_holds.then_some(Source::Recent);
         let mut best = finest_holding;
@@ -365,6 +368,10 @@ mod tests {
         assert!(pts.len() <= 160, "{} points for 80 buckets", pts.len());
         assert!(pts.iter().any(|p| p[1] == 50.0), "the spike must be drawn");
         assert_eq!(h.start(), Some(0.0), "the coarsest level reaches back to the start");
+        let mut young = History::new(&HistoryConfig { recent: 2_000, levels: vec![(1.0, 10)] });
+        young.push(&sample(0.0, 0.0));
+        young.push(&sample(0.001, 1.0));
+        assert_eq!(young.source(-5.0, 0.001, 100), Source::Recent, "a window before the start: still full resolution");
         // The newest second comes from the full-resolution rows, exactly.
         assert_eq!(h.source(99.0, 99.999, 2_000), Source::Recent);
         let exact = h.trace(col, 99.0, 99.999, 2_000);
