@@ -296,7 +296,7 @@ pub fn chart_controls(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     let now = app.session.engine().time();
     let oldest = app.session.history().start().unwrap_or(0.0);
     let v = &mut app.chart_view;
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         if ui.button(if v.paused_end.is_some() { "follow live" } else { "pause charts" }).clicked() {
             v.toggle_pause(now);
         }

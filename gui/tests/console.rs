@@ -133,6 +133,40 @@ fn injects_and_clears_each_fault_kind_from_the_faults_panel() {
     h.get_by_label("rock pressure 2: healthy").click();
     frames(&mut h, &clock, 2);
     assert_eq!(faults(&h), [None; 3]);
+    h.get_by_label("tilt position 1").click();
+    frames(&mut h, &clock, 2);
+    h.get_by_label("tilt position 1: fail_zero").click();
+    frames(&mut h, &clock, 2);
+    let f = h.state().session.engine().sensors().triplex(0, Transducer::Position).faults();
+    assert_eq!(f, [Some(SensorFault::FailZero), None, None]);
+}
+
+#[test]
+fn preferences_survive_a_restart() {
+    // eframe hands the app a key-value storage; what `save` writes is what the next start reads.
+    #[derive(Default)]
+    struct Memory(std::collections::HashMap<String, String>);
+    impl eframe::Storage for Memory {
+        fn get_string(&self, key: &str) -> Option<String> {
+            self.0.get(key).cloned()
+        }
+        fn set_string(&mut self, key: &str, value: String) {
+            self.0.insert(key.to_string(), value);
+        }
+        fn remove_string(&mut self, key: &str) {
+            self.0.remove(key);
+        }
+        fn flush(&mut self) {}
+    }
+    let (mut h, clock) = console("pqm1");
+    h.get_by_label("nozzle attitude").click();
+    frames(&mut h, &clock, 2);
+    h.state_mut().chart_view.zoom(2.0);
+    frames(&mut h, &clock, 1);
+    let mut storage = Memory::default();
+    eframe::App::save(h.state_mut(), &mut storage);
+    let prefs: Prefs = eframe::get_value(&storage, tvc_gui::app::PREFS_KEY).expect("saved");
+    assert_eq!((prefs.config.as_str(), prefs.tab, prefs.window), ("pqm1", Tab::Attitude, 10.0));
 }
 
 #[test]
