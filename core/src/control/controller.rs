@@ -27,8 +27,22 @@ pub struct ControlInput {
     pub chambers: [[f64; 2]; 2],
 }
 
+/// A copy of a boxed controller with all its state (filters, observers): what lets a
+/// snapshot of the engine hold the controller exactly as it was. Every `Clone` controller has
+/// it.
+pub trait ControllerClone {
+    /// The controller, state and all, in a new box.
+    fn clone_box(&self) -> Box<dyn Controller>;
+}
+
+impl<T: Controller + Clone + 'static> ControllerClone for T {
+    fn clone_box(&self) -> Box<dyn Controller> {
+        Box::new(self.clone())
+    }
+}
+
 /// A controller of the two actuators.
-pub trait Controller: Send {
+pub trait Controller: Send + ControllerClone {
     /// Which controller this is.
     fn kind(&self) -> ControllerKind;
     /// Servovalve currents (mA) for this step; the engine limits them to ±`lcu.current_limit`.

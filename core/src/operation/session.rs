@@ -10,7 +10,7 @@ use crate::control::controller::ControllerKind;
 use crate::control::sensing::{SensorFault, Transducer};
 use crate::operation::scenario::Scenario;
 use crate::params::SupplyKind;
-use crate::sim::engine::{Engine, EngineConfig};
+use crate::sim::engine::{Engine, EngineConfig, Snapshot};
 use crate::sim::event::{Axis, Channel, Event};
 use crate::sim::history::History;
 use crate::sim::pacing::{PaceReport, Pacer, Rate, WallClock};
@@ -56,7 +56,18 @@ pub enum Command {
     Acknowledge,
     /// Save the session so far as a scenario file that replays it.
     Save(PathBuf),
+    /// Keep the whole simulation state under a name.
+    Snapshot(String),
+    /// Return to a named snapshot exactly.
+    Restore(String),
+    /// Go back to the latest automatic snapshot at or before this time, s.
+    Rewind(f64),
 }
+
+/// Simulated time between automatic rewind points, s.
+pub const REWIND_INTERVAL: f64 = 5.0;
+/// Automatic rewind points kept (ten minutes of simulated time at the interval).
+pub const REWIND_POINTS: usize = 120;
 
 /// Whether simulated time is moving.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -90,6 +101,8 @@ pub struct Session {
     history: History,
     history_seen: u64,
     lines: VecDeque<String>,
+    snapshots: Vec<(String, Snapshot)>,
+    rewind: VecDeque<Snapshot>,
     pacer: Pacer,
     messages: VecDeque<String>,
     record_dir: PathBuf,
@@ -126,18 +139,22 @@ impl Session {
     }
 
     fn with_engine(engine: Engine) -> Self {
-        Self {
+        let mut s = Self {
             params_source: engine.params().name.clone(),
             engine,
             history: History::default(),
             history_seen: 0,
             lines: VecDeque::new(),
+            snapshots: Vec::new(),
+            rewind: VecDeque::new(),
             pacer: Pacer::new(Rate::Factor(1.0)),
             messages: VecDeque::new(),
             record_dir: PathBuf::from("."),
             records: 0,
             last_report: PaceReport::default(),
-        }
+        };
+        s.keep_rewind_point();
+        s
     }
 
     /// How the configuration is named in a saved session: an embedded name or a file path.
@@ -190,6 +207,41 @@ impl Session {
             self.history.push(s);
         }
         self.history_seen = ring.total();
+        self.keep_rewind_point();
+    }
+
+    /// Take an automatic rewind point when [`REWIND_INTERVAL`] has passed since the last.
+    fn keep_rewind_point(&mut self) {
+        let t = self.engine.time();
+        let due = self.rewind.back().is_none_or(|s| t >= s.time() + REWIND_INTERVAL - 1e-9);
+        if due && self.engine.halt().is_none() {
+            if self.rewind.len() == REWIND_POINTS {
+                self.rewind.pop_front();
+            }
+            self.rewind.push_back(self.engine.snapshot());
+        }
+    }
+
+    /// Named snapshots, in the order taken.
+    #[must_use]
+    pub fn snapshots(&self) -> &[(String, Snapshot)] {
+        &self.snapshots
+    }
+
+    /// Times of the automatic rewind points held, s.
+    pub fn rewind_points(&self) -> impl Iterator<Item = f64> + '_ {
+        self.rewind.iter().map(Snapshot::time)
+    }
+
+    fn restore_snapshot(&mut self, s: &Snapshot) {
+        self.engine.restore(s);
+        let t = self.engine.time();
+        self.history.truncate_after(self.engine.telemetry().latest().map_or(f64::NEG_INFINITY, |r| r.t_s));
+        self.history_seen = self.engine.telemetry().total();
+        while self.rewind.back().is_some_and(|r| r.time() > t + 1e-9) {
+            self.rewind.pop_back();
+        }
+        self.pacer.reanchor();
     }
 
     /// Command lines typed so far, oldest first (at most [`LINE_HISTORY`]).
@@ -353,6 +405,9 @@ impl Session {
             "stop" => Command::StopRecording,
             "ack" => Command::Acknowledge,
             "save" => Command::Save(PathBuf::from(w.get(1).ok_or("save FILE.toml")?)),
+            "snapshot" => Command::Snapshot(w.get(1).ok_or("snapshot NAME")?.to_string()),
+            "restore" => Command::Restore(w.get(1).ok_or("restore NAME")?.to_string()),
+            "rewind" => Command::Rewind(parse_f(w.get(1), "time to rewind to (s)")?),
             _ => return Err(format!("unknown command `{verb}` (press ? for help)")),
         })
     }
@@ -361,7 +416,8 @@ impl Session {
     pub const HELP: &'static str = "step|hold CH A [offset] · sine|square CH A F [offset] · pulse CH A WIDTH [offset] · \
 controller ilcu|flcu|flp|open_loop · supply hpu|ghu|ghu_accumulator · tm tilt|rock N · pump a|b fail|restore · \
 xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · reset · rate 0.1|0.5|1|max · \
-motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario)";
+motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario) · snapshot NAME · restore NAME · \
+rewind T (to the latest automatic point, every 5 s, at or before T)";
 
     /// Parse and execute a line; the outcome is also kept in [`Session::messages`].
     ///
@@ -548,6 +604,7 @@ motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario)"
                 self.engine.reset();
                 self.history.clear();
                 self.history_seen = 0;
+                self.rewind.clear();
                 self.pacer.reanchor();
                 Ok("reset to initial conditions".into())
             }
@@ -588,6 +645,38 @@ motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario)"
             Command::Acknowledge => {
                 self.engine.acknowledge_alarms();
                 Ok("alarms acknowledged".into())
+            }
+            Command::Snapshot(name) => {
+                let snap = self.engine.snapshot();
+                let t = snap.time();
+                self.snapshots.retain(|(n, _)| *n != name);
+                self.snapshots.push((name.clone(), snap));
+                Ok(format!("snapshot {name} at t = {t:.3} s"))
+            }
+            Command::Restore(name) => {
+                let i = self.snapshots.iter().position(|(n, _)| *n == name).ok_or_else(|| {
+                    let names: Vec<&str> = self.snapshots.iter().map(|(n, _)| n.as_str()).collect();
+                    format!(
+                        "no snapshot named {name} (have: {})",
+                        if names.is_empty() { "none".into() } else { names.join(", ") }
+                    )
+                })?;
+                let snap = self.snapshots.remove(i);
+                self.restore_snapshot(&snap.1);
+                let t = snap.1.time();
+                self.snapshots.insert(i, snap);
+                Ok(format!("restored snapshot {name}: t = {t:.3} s"))
+            }
+            Command::Rewind(target) => {
+                let i = self.rewind.iter().rposition(|s| s.time() <= target + 1e-9).ok_or_else(|| {
+                    let oldest = self.rewind.front().map_or(t, Snapshot::time);
+                    format!("no rewind point at or before {target} s (the oldest kept is {oldest:.3} s)")
+                })?;
+                let snap = self.rewind.remove(i).unwrap_or_else(|| unreachable!("index from rposition"));
+                self.restore_snapshot(&snap);
+                let at = snap.time();
+                self.rewind.push_back(snap);
+                Ok(format!("rewound to t = {at:.3} s"))
             }
             Command::Save(path) => {
                 self.save_scenario(&path).map_err(|e| format!("saving {}: {e}", path.display()))?;

@@ -203,6 +203,32 @@ pub struct Engine {
     initial_angles: [f64; 2],
 }
 
+/// The whole simulation state at one instant: plant, controller with its filters and
+/// observers, sensors and votes, alarms, commands, faults, supply, pending events, motor time,
+/// the applied-event history. Restoring it and stepping on gives, bit for bit, the telemetry
+/// the uninterrupted run gave. The telemetry ring and any recording are not part of it: the
+/// ring is what was seen, the recording a file.
+pub struct Snapshot {
+    engine: Box<Engine>,
+    /// Time of the last sample logged when it was taken (the sample of its own instant may
+    /// still be due).
+    logged_through: Option<f64>,
+}
+
+impl std::fmt::Debug for Snapshot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Snapshot").field("t", &self.time()).finish_non_exhaustive()
+    }
+}
+
+impl Snapshot {
+    /// Simulated time of the snapshot, s.
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.engine.time()
+    }
+}
+
 impl std::fmt::Debug for Engine {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Engine")
@@ -500,6 +526,67 @@ impl Engine {
     #[must_use]
     pub fn record_error(&self) -> Option<&RecordError> {
         self.record_error.as_ref()
+    }
+
+    /// Everything but the telemetry ring and the recording (the ring left empty).
+    fn clone_state(&self) -> Engine {
+        Engine {
+            params: self.params.clone(),
+            plant: self.plant.clone(),
+            rotation: self.rotation,
+            dt: self.dt,
+            log_every: self.log_every,
+            step: self.step,
+            x: self.x,
+            x0: self.x0,
+            input: self.input,
+            supply: self.supply.clone(),
+            initial_supply: self.initial_supply,
+            controller: self.controller.clone_box(),
+            initial_controller: self.initial_controller,
+            commands: self.commands,
+            faults: self.faults,
+            events: self.events.clone(),
+            log: self.log.clone(),
+            ring: Ring::new(self.ring.capacity()),
+            recorder: None,
+            record_error: None,
+            stats: self.stats,
+            halt: self.halt.clone(),
+            last_reading: self.last_reading,
+            last_command: self.last_command,
+            scratch: self.scratch,
+            torque_cache: self.torque_cache,
+            sensors: self.sensors,
+            votes: self.votes,
+            last_input: self.last_input,
+            blend: self.blend,
+            current_mean: self.current_mean,
+            alarms: self.alarms.clone(),
+            conditions: self.conditions,
+            applied: self.applied.clone(),
+            log_interval: self.log_interval,
+            initial_angles: self.initial_angles,
+        }
+    }
+
+    /// The simulation state now (see [`Snapshot`]).
+    #[must_use]
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot { engine: Box::new(self.clone_state()), logged_through: self.ring.latest().map(|s| s.t_s) }
+    }
+
+    /// Return to a snapshot exactly. The telemetry ring keeps what it held up to the
+    /// snapshot's time; a recording in progress goes on in the same file.
+    pub fn restore(&mut self, s: &Snapshot) {
+        let mut e = s.engine.clone_state();
+        let t = e.time();
+        std::mem::swap(&mut e.ring, &mut self.ring);
+        e.ring.truncate_after(s.logged_through.unwrap_or(f64::NEG_INFINITY));
+        e.recorder = self.recorder.take();
+        e.record_error = self.record_error.take();
+        e.log.push((t, format!("restored the snapshot of t = {t:.3} s")));
+        *self = e;
     }
 
     /// Back to the initial conditions at t = 0: state, controller, supply, commands, faults;

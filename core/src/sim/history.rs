@@ -168,6 +168,21 @@ impl History {
         }
     }
 
+    /// Drop what lies after `t` (a restored snapshot goes on from there). A span that
+    /// straddles `t` goes too: its extremes cannot be split.
+    pub fn truncate_after(&mut self, t: f64) {
+        let keep = self.recent.partition_point(|r| r[0] <= t);
+        self.recent.truncate(keep);
+        for level in &mut self.levels {
+            while level.spans.back().is_some_and(|s| s.t1 > t) {
+                level.spans.pop_back();
+            }
+            if level.open.as_ref().is_some_and(|(_, s)| s.t1 > t) {
+                level.open = None;
+            }
+        }
+    }
+
     /// The newest row.
     #[must_use]
     pub fn latest(&self) -> Option<&Row> {

@@ -207,6 +207,14 @@ impl Ring {
         self.samples.clear();
         self.total = 0;
     }
+
+    /// Drop the samples after `t` (a restored snapshot goes on from there).
+    pub fn truncate_after(&mut self, t: f64) {
+        let keep = self.samples.partition_point(|s| s.t_s <= t);
+        let dropped = self.samples.len() - keep;
+        self.samples.truncate(keep);
+        self.total -= dropped as u64;
+    }
 }
 
 /// A CSV recording of telemetry, flushed row by row.

@@ -1,0 +1,96 @@
+//! Snapshots and rewind: a run continued from a restored snapshot gives the telemetry of the
+//! uninterrupted run, bit for bit, whatever happened between the snapshot and the restore.
+//! Snapshot times are chosen where hidden state matters most: mid-slew (filters and the
+//! Dahl state moving), during the current blend of a controller switch, with the supply
+//! decaying after both pumps failed, and with events still pending.
+
+use tvc_core::operation::session::{Command, Session};
+use tvc_core::{Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Params, Waveform};
+
+fn scripted() -> Engine {
+    let p = Params::embedded("flight").expect("flight");
+    let mut e = Engine::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+    let pitch = |a: f64, t: f64| Event::Command { channel: Channel::Pitch, waveform: Waveform::step(a, t) };
+    e.schedule(0.05, pitch(4.5, 0.05));
+    e.schedule(0.30, Event::Controller(ControllerKind::Ilcu));
+    e.schedule(0.45, Event::Command { channel: Channel::Yaw, waveform: Waveform::sine(0.5, 3.0, 0.45) });
+    e.schedule(0.50, Event::Pump { pump: Axis::Tilt, failed: true });
+    e.schedule(0.60, Event::Pump { pump: Axis::Rock, failed: true });
+    e.schedule(0.70, Event::Controller(ControllerKind::FeedbackLinearized));
+    e
+}
+
+fn bits(e: &Engine) -> Vec<u64> {
+    e.telemetry().iter().flat_map(|s| s.values()).map(f64::to_bits).collect()
+}
+
+/// The first (time, column) where two runs' telemetry differ, if any.
+fn first_difference(a: &[u64], b: &[u64]) -> Option<String> {
+    let cols = tvc_core::sim::telemetry::COLUMNS;
+    if let Some(i) = a.iter().zip(b).position(|(x, y)| x != y) {
+        let row = i / cols.len();
+        let t = f64::from_bits(a[row * cols.len()]);
+        return Some(format!(
+            "row {row} (t = {t}), column {}: {} vs {}",
+            cols[i % cols.len()],
+            f64::from_bits(a[i]),
+            f64::from_bits(b[i])
+        ));
+    }
+    (a.len() != b.len()).then(|| format!("{} vs {} values", a.len(), b.len()))
+}
+
+#[test]
+fn a_restored_snapshot_continues_bit_for_bit() {
+    let mut reference = scripted();
+    reference.run_until(0.8).expect("reference run");
+    let expected = bits(&reference);
+    // 0.12: mid-slew of the 4.5° step; 0.31: inside the 50 ms FLCU→ILCU blend; 0.65: both
+    // pumps failed, supply decaying; each with later events still pending.
+    for t_snap in [0.12, 0.31, 0.65] {
+        let mut e = scripted();
+        e.run_until(t_snap).expect("to the snapshot");
+        let snap = e.snapshot();
+        assert!(e.pending_events() > 0, "events pending at {t_snap}");
+        // Wander off: other commands, faults and a controller change, then come back.
+        e.apply(Event::Command { channel: Channel::Yaw, waveform: Waveform::step(-3.0, e.time()) });
+        e.apply(Event::TorqueMotors { axis: Axis::Rock, working: 1 });
+        e.apply(Event::Controller(ControllerKind::Proportional));
+        e.run_until(t_snap + 0.1).expect("the detour");
+        e.restore(&snap);
+        assert!((e.time() - snap.time()).abs() < 1e-12);
+        e.run_until(0.8).expect("continued");
+        assert_eq!(first_difference(&bits(&e), &expected), None, "snapshot at {t_snap} s");
+        assert_eq!(e.state(), reference.state());
+    }
+}
+
+#[test]
+fn the_session_snapshots_restores_and_rewinds() {
+    let p = Params::embedded("flight").expect("flight");
+    let mut s = Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+    for k in 1..=13 {
+        s.engine_mut().run_until(f64::from(k)).expect("run");
+        s.sync_history();
+        if k == 3 {
+            s.run_line("step pitch 1").expect("step");
+            s.run_line("snapshot before-fault").expect("snapshot");
+        }
+        if k == 4 {
+            s.run_line("pump a fail").expect("fault");
+        }
+    }
+    let points: Vec<f64> = s.rewind_points().collect();
+    assert_eq!(points, vec![0.0, 5.0, 10.0], "a rewind point every 5 s");
+    s.run_line("rewind 7").expect("rewind");
+    assert_eq!(s.engine().time(), 5.0, "back to the latest point at or before 7 s");
+    assert!(s.engine().supply().pump_failed[0], "the pump failed at 4 s, before the point");
+    assert!(s.history().latest().is_some_and(|r| r[0] <= 5.0), "the charts go back with it");
+    s.run_line("restore before-fault").expect("restore");
+    assert_eq!(s.engine().time(), 3.0);
+    assert!(!s.engine().supply().pump_failed[0]);
+    assert_eq!(s.engine().commands().get(Channel::Pitch).amplitude, 1.0);
+    let e = s.execute(Command::Restore("nothing".into())).expect_err("unknown");
+    assert!(e.contains("before-fault"), "the refusal lists the snapshots: {e}");
+    assert!(s.run_line("rewind -1").is_err());
+}
