@@ -1,4 +1,5 @@
 //! Operating the simulator: the operator session both consoles drive, and scenario files.
 
+pub mod replay;
 pub mod scenario;
 pub mod session;

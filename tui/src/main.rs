@@ -72,6 +72,15 @@ enum Command {
         export_linear: Option<PathBuf>,
     },
     /// List the embedded configurations.
+    /// Re-run a saved session headless and compare it with a recording made while it ran:
+    /// prints "identical" or the first row and column that differ (exit status 1).
+    Replay {
+        /// The session saved with `save FILE.toml`.
+        session: PathBuf,
+        /// The CSV recorded during it.
+        #[arg(long)]
+        against: PathBuf,
+    },
     Configs,
 }
 
@@ -159,6 +168,29 @@ fn main() -> ExitCode {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("error: {e:#}");
+                    ExitCode::from(2)
+                }
+            }
+        }
+        Command::Replay { session, against } => {
+            let scenario = match Scenario::load(&session) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            match tvc_core::operation::replay::compare(&scenario, &against) {
+                Ok(c @ tvc_core::operation::replay::Comparison::Identical { .. }) => {
+                    println!("{c}");
+                    ExitCode::SUCCESS
+                }
+                Ok(c) => {
+                    println!("{c}");
+                    ExitCode::from(1)
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
                     ExitCode::from(2)
                 }
             }

@@ -91,3 +91,34 @@ fn paced_run_keeps_to_the_wall_clock() {
     let finals = |o: &str| o.lines().find(|l| l.starts_with("final angles")).map(str::to_string);
     assert_eq!(finals(&stdout), finals(&String::from_utf8_lossy(&fast.stdout)));
 }
+
+#[test]
+fn replay_says_identical_or_names_the_first_difference() {
+    let dir = std::env::temp_dir().join(format!("tvc-replay-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let csv = dir.join("run.csv");
+    let scenario = root().join("assets/scenarios/pump-failure.toml");
+    let out = tvc().arg("run").arg(&scenario).arg("--csv").arg(&csv).output().expect("run");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // The recording covers the scenario's 2 s; replaying it reproduces every row, the final
+    // sample included.
+    let out = tvc().arg("replay").arg(&scenario).arg("--against").arg(&csv).output().expect("replay");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && stdout.starts_with("identical: 2001 rows"),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut fields: Vec<String> = lines[300].split(',').map(str::to_string).collect();
+    fields[21] = "12345".into();
+    lines[300] = fields.join(",");
+    std::fs::write(&csv, lines.join("\n") + "\n").expect("write");
+    let out = tvc().arg("replay").arg(&scenario).arg("--against").arg(&csv).output().expect("replay");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("row 300 (line 301") && stdout.contains("column tilt_dp_psi: recorded 12345"), "{stdout}");
+    let _ = std::fs::remove_dir_all(dir);
+}

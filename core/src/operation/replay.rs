@@ -1,0 +1,171 @@
+//! Record and replay: re-run a saved session headless and compare it, row by row and column
+//! by column, with a recording made while it ran. The engine is bit-for-bit repeatable, so
+//! the comparison is exact: a recorded value and a replayed one are equal or the runs differ.
+
+use std::path::Path;
+
+use crate::operation::scenario::Scenario;
+use crate::sim::telemetry::COLUMNS;
+
+/// How a replay compared with a recording.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Comparison {
+    /// Every recorded row was replayed exactly.
+    Identical {
+        /// Rows compared.
+        rows: u64,
+    },
+    /// The first value that differs.
+    Differs {
+        /// Data row in the recording (1 is the first row after the header).
+        row: u64,
+        /// Line in the file.
+        line: u64,
+        /// Column name.
+        column: &'static str,
+        /// Recorded value.
+        recorded: f64,
+        /// Replayed value.
+        replayed: f64,
+        /// Time of the row, s.
+        t: f64,
+    },
+    /// The recording goes on past the replay, or starts at a time the replay never logs.
+    Unmatched {
+        /// Data row.
+        row: u64,
+        /// What did not match.
+        why: String,
+    },
+}
+
+impl std::fmt::Display for Comparison {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Comparison::Identical { rows } => write!(f, "identical: {rows} rows, every column bit for bit"),
+            Comparison::Differs { row, line, column, recorded, replayed, t } => write!(
+                f,
+                "differ at row {row} (line {line}, t = {t} s), column {column}: recorded {recorded}, replayed {replayed}"
+            ),
+            Comparison::Unmatched { row, why } => write!(f, "differ at row {row}: {why}"),
+        }
+    }
+}
+
+/// Replay `session` and compare it with the recording `csv`.
+///
+/// # Errors
+/// The recording cannot be read, its header is not the telemetry columns, a value is not a
+/// number, or the replay halted; each names the file and line.
+pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
+    let mut reader =
+        csv::ReaderBuilder::new().has_headers(true).from_path(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let header = reader.headers().map_err(|e| format!("{}:1: {e}", csv.display()))?.clone();
+    let names: Vec<&str> = header.iter().collect();
+    if names != COLUMNS {
+        return Err(format!("{}:1: the header is not the telemetry columns of telemetry.md", csv.display()));
+    }
+    let mut engine = session.engine();
+    let end = session.duration;
+    let mut seen = 0u64;
+    let mut pending: std::collections::VecDeque<[f64; 33]> = std::collections::VecDeque::new();
+    let mut row = 0u64;
+    let mut matched_start = false;
+    for record in reader.records() {
+        row += 1;
+        let line = row + 1;
+        let record = record.map_err(|e| format!("{}:{line}: {e}", csv.display()))?;
+        let mut recorded = [0.0; 33];
+        for (k, field) in record.iter().enumerate().take(33) {
+            recorded[k] = field
+                .parse()
+                .map_err(|_| format!("{}:{line}: field `{}`: `{field}` is not a number", csv.display(), COLUMNS[k]))?;
+        }
+        // Step the replay until it has logged a sample at or past this row's time.
+        loop {
+            if let Some(front) = pending.front() {
+                if !matched_start && front[0] < recorded[0] {
+                    pending.pop_front();
+                    continue;
+                }
+                break;
+            }
+            if engine.time() >= end + 0.5 * engine.dt() {
+                return Ok(Comparison::Unmatched {
+                    row,
+                    why: format!("the recording goes on past the replay's end at {end} s"),
+                });
+            }
+            let until = (engine.time() + 0.1).min(end);
+            engine.run_until(until).map_err(|h| format!("the replay halted: {h}"))?;
+            if engine.time() >= end - 0.5 * engine.dt() {
+                engine.log_final_sample();
+            }
+            let ring = engine.telemetry();
+            let new = usize::try_from(ring.total() - seen).unwrap_or(usize::MAX).min(ring.len());
+            pending.extend(ring.iter().skip(ring.len() - new).map(crate::sim::telemetry::Sample::values));
+            seen = ring.total();
+        }
+        let replayed = pending.pop_front().unwrap_or_else(|| unreachable!("filled above"));
+        if !matched_start && replayed[0].to_bits() != recorded[0].to_bits() {
+            return Ok(Comparison::Unmatched {
+                row,
+                why: format!("the recording starts at t = {} s, a time the replay never logs", recorded[0]),
+            });
+        }
+        matched_start = true;
+        if let Some(k) = (0..33).find(|&k| recorded[k].to_bits() != replayed[k].to_bits()) {
+            return Ok(Comparison::Differs {
+                row,
+                line,
+                column: COLUMNS[k],
+                recorded: recorded[k],
+                replayed: replayed[k],
+                t: recorded[0],
+            });
+        }
+    }
+    Ok(Comparison::Identical { rows: row })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::operation::session::Session;
+    use crate::{ControllerKind, EngineConfig, Params};
+
+    #[test]
+    fn a_replay_is_identical_and_an_injected_difference_is_found() {
+        let dir = std::env::temp_dir().join(format!("tvc-replay-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let (csv, saved) = (dir.join("run.csv"), dir.join("session.toml"));
+        let p = Params::embedded("flight").expect("flight");
+        let mut s = Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+        s.engine_mut().run_until(0.05).expect("run");
+        s.run_line("step pitch 1").expect("step");
+        s.engine_mut().run_until(0.2).expect("run");
+        s.run_line(&format!("record {}", csv.display())).expect("record");
+        s.run_line("pump b fail").expect("fault");
+        s.engine_mut().run_until(0.45).expect("run");
+        s.run_line("stop").expect("stop");
+        s.engine_mut().run_until(0.5).expect("run");
+        s.run_line(&format!("save {}", saved.display())).expect("save");
+        let scenario = Scenario::load(&saved).expect("saved session loads");
+        let same = compare(&scenario, &csv).expect("compare");
+        assert!(matches!(same, Comparison::Identical { rows } if rows > 200), "{same}");
+
+        // Change one value in the middle of the recording.
+        let text = std::fs::read_to_string(&csv).expect("csv");
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let mut fields: Vec<String> = lines[100].split(',').map(str::to_string).collect();
+        fields[4] = format!("{}", fields[4].parse::<f64>().expect("yaw") + 1e-9);
+        lines[100] = fields.join(",");
+        std::fs::write(&csv, lines.join("\n") + "\n").expect("write");
+        let differs = compare(&scenario, &csv).expect("compare");
+        match differs {
+            Comparison::Differs { row, line, column, .. } => assert_eq!((row, line, column), (100, 101, "yaw_deg")),
+            other => panic!("expected a difference, got {other}"),
+        }
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
