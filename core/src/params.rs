@@ -331,6 +331,14 @@ pub struct Lcu {
     pub flp_adaptation_time: f64,
     /// Time over which the current is blended from the old controller to the new, s.
     pub transfer_time: f64,
+    /// The controller a console opens on (scenarios name their own): the ILCU on the PQM-1
+    /// Pathfinder stand, whose tests ran on it (Sec 2.6), the FLCU elsewhere.
+    #[serde(default = "flcu")]
+    pub default_controller: crate::ControllerKind,
+}
+
+fn flcu() -> crate::ControllerKind {
+    crate::ControllerKind::Flcu
 }
 
 impl Params {

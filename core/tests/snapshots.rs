@@ -94,3 +94,28 @@ fn the_session_snapshots_restores_and_rewinds() {
     assert!(e.contains("before-fault"), "the refusal lists the snapshots: {e}");
     assert!(s.run_line("rewind -1").is_err());
 }
+
+#[test]
+fn a_scenario_freezes_at_its_end_with_a_message() {
+    struct Clock(std::cell::Cell<f64>);
+    impl tvc_core::sim::pacing::WallClock for Clock {
+        fn now(&self) -> f64 {
+            self.0.get()
+        }
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/flight-pitch-step.toml");
+    let scenario = tvc_core::Scenario::load(&path).expect("scenario");
+    let mut s = Session::from_scenario(&scenario);
+    s.execute(Command::Rate(tvc_core::sim::pacing::Rate::Unlimited)).expect("rate");
+    let clock = Clock(std::cell::Cell::new(0.0));
+    for _ in 0..200 {
+        clock.0.set(clock.0.get() + 0.05);
+        s.tick(&clock, 0.05);
+    }
+    let info = s.scenario().expect("info");
+    assert!(info.ended);
+    assert_eq!(s.run_state(), tvc_core::operation::session::RunState::Frozen, "frozen at the end, not running on");
+    assert!((s.engine().time() - scenario.duration).abs() < 1e-9, "stopped at {} s", s.engine().time());
+    assert!(s.messages().back().is_some_and(|m| m.starts_with("end of scenario flight pitch step")));
+    assert!(s.engine().event_log().iter().any(|(_, m)| m.starts_with("end of scenario")));
+}

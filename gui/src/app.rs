@@ -200,13 +200,15 @@ impl ConsoleApp {
         }
     }
 
-    /// A console on an embedded configuration with its default controller.
+    /// A console on an embedded configuration with its default controller (the ILCU on the
+    /// PQM-1 Pathfinder stand, the FLCU elsewhere).
     ///
     /// # Errors
     /// No embedded configuration has that name.
     pub fn on_config(name: &str, clock: Box<dyn WallClock>, prefs: Prefs) -> Result<Self, String> {
         let params = Params::embedded(name).map_err(|e| e.to_string())?;
-        let session = Session::new(EngineConfig::new(params).controller(ControllerKind::Flcu));
+        let kind = params.lcu.default_controller;
+        let session = Session::new(EngineConfig::new(params).controller(kind));
         let mut prefs = prefs;
         prefs.config = name.to_string();
         Ok(Self::new(session, clock, prefs))

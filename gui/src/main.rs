@@ -9,7 +9,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use tvc_core::operation::session::Session;
-use tvc_core::{ControllerKind, EngineConfig, Params, Scenario};
+use tvc_core::{EngineConfig, Params, Scenario};
 use tvc_gui::clock::SystemClock;
 use tvc_gui::{ConsoleApp, Prefs};
 
@@ -37,7 +37,8 @@ fn session_for(cli: &Cli, remembered: &str) -> Result<(Session, String), String>
     }
     let name = cli.config.clone().unwrap_or_else(|| remembered.to_string());
     let params = Params::resolve(&name, None).map_err(|e| e.to_string())?;
-    Ok((Session::new(EngineConfig::new(params).controller(ControllerKind::Flcu)), name))
+    let kind = params.lcu.default_controller;
+    Ok((Session::new(EngineConfig::new(params).controller(kind)), name))
 }
 
 fn main() -> ExitCode {

@@ -97,6 +97,17 @@ pub fn status_bar(ui: &mut egui::Ui, app: &mut ConsoleApp) {
         ui.separator();
         ui.label(format!("t = {:.3} s", e.time()));
         ui.separator();
+        if let Some(sc) = s.scenario() {
+            let text = format!(
+                "scenario {}: {:.1} / {:.1} s{}",
+                sc.name,
+                e.time(),
+                sc.duration,
+                if sc.ended { " (ended)" } else { "" }
+            );
+            ui.label(RichText::new(text).strong()).on_hover_text(&sc.description);
+            ui.separator();
+        }
         ui.label(format!("rate {}  lag {:.1} ms", s.pacer().rate(), s.last_report().lag * 1e3));
         ui.separator();
         if app.show_timing {

@@ -142,6 +142,17 @@ fn injects_and_clears_each_fault_kind_from_the_faults_panel() {
 }
 
 #[test]
+fn each_configuration_opens_on_its_own_controller() {
+    // Sec 2.6: the PQM-1 Pathfinder tests ran on the ILCU; the FLCU came later.
+    for (config, kind) in
+        [("pqm1", ControllerKind::Ilcu), ("pqm1-prime", ControllerKind::Flcu), ("flight", ControllerKind::Flcu)]
+    {
+        let (h, _) = console(config);
+        assert_eq!(h.state().session.engine().controller_kind(), kind, "{config}");
+    }
+}
+
+#[test]
 fn preferences_survive_a_restart() {
     // eframe hands the app a key-value storage; what `save` writes is what the next start reads.
     #[derive(Default)]

@@ -102,9 +102,11 @@ fn console(
             }
         },
         (None, name) => match Params::resolve(name.unwrap_or("flight"), None) {
-            Ok(p) => tvc_core::operation::session::Session::new(
-                tvc_core::EngineConfig::new(p).controller(ControllerKind::Flcu),
-            ),
+            Ok(p) => {
+                // Each configuration opens on its own controller: the ILCU on PQM-1.
+                let kind = p.lcu.default_controller;
+                tvc_core::operation::session::Session::new(tvc_core::EngineConfig::new(p).controller(kind))
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 return ExitCode::from(2);

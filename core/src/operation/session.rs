@@ -92,6 +92,19 @@ impl RunState {
     }
 }
 
+/// The scenario a session runs: what the console says it is running, and where it ends.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioInfo {
+    /// Its name.
+    pub name: String,
+    /// Its description.
+    pub description: String,
+    /// Its duration, s: at the end the session freezes with a message.
+    pub duration: f64,
+    /// Whether the end has been reached (and the operator told).
+    pub ended: bool,
+}
+
 /// Typed command lines kept for recall.
 pub const LINE_HISTORY: usize = 200;
 
@@ -103,6 +116,7 @@ pub struct Session {
     lines: VecDeque<String>,
     snapshots: Vec<(String, Snapshot)>,
     rewind: VecDeque<Snapshot>,
+    scenario: Option<ScenarioInfo>,
     pacer: Pacer,
     messages: VecDeque<String>,
     record_dir: PathBuf,
@@ -135,6 +149,13 @@ impl Session {
     pub fn from_scenario(s: &Scenario) -> Self {
         let mut session = Self::with_engine(s.engine());
         session.params_source.clone_from(&s.params_source);
+        session.scenario = Some(ScenarioInfo {
+            name: s.name.clone(),
+            description: s.description.clone(),
+            duration: s.duration,
+            ended: false,
+        });
+        session.pacer.set_stop_time(Some(s.duration));
         session
     }
 
@@ -147,6 +168,7 @@ impl Session {
             lines: VecDeque::new(),
             snapshots: Vec::new(),
             rewind: VecDeque::new(),
+            scenario: None,
             pacer: Pacer::new(Rate::Factor(1.0)),
             messages: VecDeque::new(),
             record_dir: PathBuf::from("."),
@@ -250,6 +272,30 @@ impl Session {
         &self.lines
     }
 
+    /// The scenario being run, if the session was opened on one.
+    #[must_use]
+    pub fn scenario(&self) -> Option<&ScenarioInfo> {
+        self.scenario.as_ref()
+    }
+
+    /// At the scenario's end: freeze and say so, once (resuming runs on past it).
+    fn check_scenario_end(&mut self) {
+        let t = self.engine.time();
+        let Some(info) = &mut self.scenario else { return };
+        if info.ended || t < info.duration - 0.5 * self.engine.dt() {
+            return;
+        }
+        info.ended = true;
+        let m = format!(
+            "end of scenario {} at {:.3} s: frozen (resume runs on, reset starts again)",
+            info.name, info.duration
+        );
+        self.pacer.set_stop_time(None);
+        self.pacer.set_paused(true);
+        self.engine.note(&m);
+        self.say(m);
+    }
+
     /// Running, frozen or halted.
     #[must_use]
     pub fn run_state(&self) -> RunState {
@@ -294,6 +340,7 @@ impl Session {
         }
         let advanced = self.pacer.advance(&mut self.engine, clock, budget);
         self.sync_history();
+        self.check_scenario_end();
         match advanced {
             Ok(r) => {
                 if r.overrun {
@@ -605,6 +652,10 @@ rewind T (to the latest automatic point, every 5 s, at or before T)";
                 self.history.clear();
                 self.history_seen = 0;
                 self.rewind.clear();
+                if let Some(info) = &mut self.scenario {
+                    info.ended = false;
+                    self.pacer.set_stop_time(Some(info.duration));
+                }
                 self.pacer.reanchor();
                 Ok("reset to initial conditions".into())
             }

@@ -819,6 +819,12 @@ impl Engine {
         }
     }
 
+    /// Write a line in the event log at the present time (what the session tells the operator
+    /// and wants kept with the run).
+    pub fn note(&mut self, text: &str) {
+        self.log.push((self.time(), text.to_string()));
+    }
+
     /// The latched alarms.
     #[must_use]
     pub fn alarms(&self) -> &Alarms {

@@ -176,9 +176,23 @@ fn draw_status(app: &App, f: &mut Frame, area: Rect) {
     } else {
         Span::raw("")
     };
+    let scenario = match s.scenario() {
+        Some(sc) => Span::styled(
+            format!(
+                " {} {:.1}/{:.1} s{} ",
+                sc.name,
+                e.time().min(sc.duration.max(e.time())),
+                sc.duration,
+                if sc.ended { " END" } else { "" }
+            ),
+            Style::new().black().on_white(),
+        ),
+        None => Span::raw(""),
+    };
     let line = Line::from(vec![
         Span::styled(" TVC ", Style::new().black().on_cyan().bold()),
         state,
+        scenario,
         Span::raw(format!(
             " t {:9.3} s │ rate {} │ lag {:5.1} ms │ {} │ {} │ {:4.0} fps ",
             e.time(),
