@@ -7,4 +7,5 @@ pub mod event;
 pub mod history;
 pub mod pacing;
 pub mod telemetry;
+pub mod trigger;
 pub mod waveform;

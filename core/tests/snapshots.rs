@@ -119,3 +119,58 @@ fn a_scenario_freezes_at_its_end_with_a_message() {
     assert!(s.messages().back().is_some_and(|m| m.starts_with("end of scenario flight pitch step")));
     assert!(s.engine().event_log().iter().any(|(_, m)| m.starts_with("end of scenario")));
 }
+
+#[test]
+fn a_condition_trigger_fires_at_the_first_sample_where_it_holds() {
+    let p = Params::embedded("flight").expect("flight");
+    let mut s = Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+    s.run_line("arm pump a fail when pitch_deg above 0.5").expect("arm");
+    s.run_line("arm tm rock 2 on alarm supply_low").expect("arm");
+    s.run_line("arm tm tilt 1 on operator supply delay 0.1").expect("arm");
+    assert_eq!(s.armed().len(), 3);
+    s.engine_mut().run_until(0.02).expect("run");
+    s.run_line("step pitch 1").expect("step");
+    s.engine_mut().run_until(0.5).expect("run");
+    let first = s.engine().telemetry().iter().find(|x| x.pitch_deg > 0.5).map(|x| x.t_s).expect("pitch passes 0.5°");
+    let fired = s
+        .engine()
+        .event_log()
+        .iter()
+        .find(|(_, m)| m.starts_with("trigger fired (pitch_deg above 0.5)"))
+        .expect("fired");
+    assert_eq!(fired.0, first, "fires at the first sample where the condition holds");
+    assert!(s.engine().supply().pump_failed[0]);
+    assert_eq!(s.engine().faults().torque_motors, [3, 3], "no supply alarm, no operator switch yet");
+    s.run_line("supply ghu").expect("switch");
+    let t_switch = s.engine().time();
+    s.engine_mut().run_until(t_switch + 0.2).expect("run");
+    assert_eq!(s.engine().faults().torque_motors[0], 1, "0.1 s after the operator switched the supply");
+    assert_eq!(s.armed().len(), 1, "the two that fired once are spent");
+    s.run_line("disarm 2").expect("disarm the alarm trigger");
+    assert!(s.armed().is_empty());
+    assert!(s.run_line("disarm 1").is_err(), "spent: nothing to disarm");
+    assert!(s.run_line("arm step pitch 1 at 3").is_err(), "a malfunction is a fault");
+    assert!(s.run_line("arm pump b fail when nonsense above 1").unwrap_err().contains("unknown signal"));
+}
+
+#[test]
+fn triggers_survive_a_saved_session_and_replay_identically() {
+    let dir = std::env::temp_dir().join(format!("tvc-trig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let p = Params::embedded("flight").expect("flight");
+    let mut s = Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+    s.run_line("arm pump a fail when tilt_deg above 0.3").expect("arm");
+    s.run_line("arm xducer rock position 2 hard_over at 0.4").expect("arm");
+    s.run_line("arm tm rock 1 when tilt_deg below -5").expect("never fires");
+    s.engine_mut().run_until(0.05).expect("run");
+    s.run_line("sine pitch 1 2").expect("sine");
+    s.engine_mut().run_until(0.6).expect("run");
+    let file = dir.join("session.toml");
+    s.run_line(&format!("save {}", file.display())).expect("save");
+    let replay = tvc_core::Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(replay.triggers.len(), 1, "the unfired trigger is saved armed; the fired ones as the events they made");
+    let mut e = replay.engine();
+    e.run_until(replay.duration).expect("replay");
+    assert_eq!(bits(&e), bits(s.engine()));
+    let _ = std::fs::remove_dir_all(dir);
+}

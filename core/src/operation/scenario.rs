@@ -22,6 +22,17 @@
 //! channel = "pitch"            # pitch, yaw, tilt, rock (deg); tilt_current, rock_current (mA)
 //! shape = "step"               # hold, step, sine, square, pulse
 //! amplitude = 1.0
+//!
+//! [[events]]                   # a trigger: `when` instead of `t`
+//! when = { signal = "tilt_ps_psi", below = 2500.0 }   # any telemetry column, above or below
+//! # when = { alarm = "supply_low" }        # an alarm rises (or "any"); on = "acknowledged"
+//! # when = { operator = "supply" }         # supply, controller, acknowledge, command
+//! delay = 0.5                  # optional, s from the condition to the event
+//! repeat = "once"              # or "every"
+//! after = 10.0                 # optional: not before this time, s
+//! action = "pump"
+//! pump = "b"
+//! failed = true
 //! ```
 
 use std::path::Path;
@@ -32,8 +43,11 @@ use crate::control::controller::ControllerKind;
 use crate::control::sensing::{SensorFault, Transducer};
 use crate::diag::{FieldError, FileError, from_toml};
 use crate::params::{Params, SupplyKind};
+use crate::sim::alarms::AlarmKind;
 use crate::sim::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
 use crate::sim::event::{Axis, Channel, Event};
+use crate::sim::telemetry::{COLUMNS, column};
+use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
 use crate::sim::waveform::{Shape, Waveform};
 
 /// Highest command frequency accepted, Hz: well past the servovalve's 52 Hz bandwidth.
@@ -80,10 +94,27 @@ enum Action {
     Transducer,
 }
 
+/// A trigger's condition as written: exactly one of `signal` (with `above` or `below`),
+/// `alarm` (with `on = "raised"` or `"acknowledged"`), or `operator`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawWhen {
+    signal: Option<String>,
+    above: Option<f64>,
+    below: Option<f64>,
+    alarm: Option<String>,
+    on: Option<String>,
+    operator: Option<String>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawEvent {
-    t: f64,
+    t: Option<f64>,
+    when: Option<RawWhen>,
+    delay: Option<f64>,
+    repeat: Option<Repeat>,
+    after: Option<f64>,
     action: Action,
     channel: Option<String>,
     shape: Option<Shape>,
@@ -128,8 +159,75 @@ pub struct Scenario {
     pub initial: [f64; 2],
     /// Events with their times, in file order.
     pub events: Vec<(f64, Event)>,
+    /// Events that wait for a condition, in file order.
+    pub triggers: Vec<Trigger>,
     /// The configuration as named: an embedded name, or the parameter file's path.
     pub params_source: String,
+}
+
+/// A condition from its fields; errors name the field (`name` maps a key to its path).
+fn parse_condition(w: &RawWhen, name: &dyn Fn(&str) -> String) -> Result<Condition, FieldError> {
+    let kinds = [w.signal.is_some(), w.alarm.is_some(), w.operator.is_some()];
+    if kinds.iter().filter(|k| **k).count() != 1 {
+        return Err(FieldError::new(
+            name("signal"),
+            "a condition names exactly one of `signal` (with `above` or `below`), `alarm` or `operator`",
+        ));
+    }
+    if let Some(sig) = &w.signal {
+        let col = column(sig).ok_or_else(|| {
+            FieldError::new(
+                name("signal"),
+                format!("unknown signal `{sig}`: a telemetry column ({} …)", COLUMNS[1..6].join(", ")),
+            )
+        })?;
+        let finite = |key: &str, v: f64| {
+            if v.is_finite() && v.abs() <= 1e7 {
+                Ok(v)
+            } else {
+                Err(FieldError::new(name(key), format!("{v} is outside [-1e7, 1e7]")))
+            }
+        };
+        return match (w.above, w.below) {
+            (Some(v), None) => Ok(Condition::Above { column: col, value: finite("above", v)? }),
+            (None, Some(v)) => Ok(Condition::Below { column: col, value: finite("below", v)? }),
+            _ => Err(FieldError::new(name("above"), "a signal condition has exactly one of `above` or `below`")),
+        };
+    }
+    for (key, set) in [("above", w.above.is_some()), ("below", w.below.is_some())] {
+        if set {
+            return Err(FieldError::new(name(key), "only a signal condition has it"));
+        }
+    }
+    if let Some(alarm) = &w.alarm {
+        let filter = match alarm.as_str() {
+            "any" => None,
+            a if AlarmKind::NAMES.contains(&a) => Some(a.to_string()),
+            a => {
+                return Err(FieldError::new(
+                    name("alarm"),
+                    format!("unknown alarm `{a}`: any, {}", AlarmKind::NAMES.join(", ")),
+                ));
+            }
+        };
+        return match w.on.as_deref() {
+            None | Some("raised") => Ok(Condition::AlarmRaised(filter)),
+            Some("acknowledged") if filter.is_none() => Ok(Condition::AlarmAcknowledged),
+            Some("acknowledged") => {
+                Err(FieldError::new(name("alarm"), "acknowledging takes every alarm at once: use alarm = \"any\""))
+            }
+            Some(o) => Err(FieldError::new(name("on"), format!("`{o}`: raised or acknowledged"))),
+        };
+    }
+    if w.on.is_some() {
+        return Err(FieldError::new(name("on"), "only an alarm condition has it"));
+    }
+    let op = w.operator.as_deref().unwrap_or_default();
+    let action = OperatorAction::from_name(op).ok_or_else(|| {
+        let all: Vec<&str> = OperatorAction::ALL.iter().map(|a| a.name()).collect();
+        FieldError::new(name("operator"), format!("unknown operator action `{op}`: {}", all.join(", ")))
+    })?;
+    Ok(Condition::Operator(action))
 }
 
 /// Largest commandable nozzle angle, deg: the stroke stop seen through the moment arm.
@@ -185,12 +283,34 @@ impl Scenario {
         positive("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
         positive("initial.rock", raw.initial.rock.abs(), 0.0, gimbal)?;
         let mut events = Vec::with_capacity(raw.events.len());
+        let mut triggers = Vec::new();
         for (i, e) in raw.events.into_iter().enumerate() {
             let f = |name: &str| format!("events[{i}].{name}");
             let need = |name: &str, v: Option<f64>| {
                 v.ok_or_else(|| FieldError::new(f(name), format!("required for action {:?}", e.action)))
             };
-            let t = positive(&f("t"), e.t, 0.0, 86_400.0)?;
+            let t = match (e.t, &e.when) {
+                (Some(t), None) => positive(&f("t"), t, 0.0, 86_400.0)?,
+                (None, Some(_)) => 0.0,
+                (Some(_), Some(_)) => {
+                    return Err(FieldError::new(f("when"), "an event has a time `t` or a condition `when`, not both"));
+                }
+                (None, None) => {
+                    return Err(FieldError::new(
+                        f("t"),
+                        "required: the event's time in s (or a condition `when` instead)",
+                    ));
+                }
+            };
+            if e.when.is_none() {
+                for (name, set) in
+                    [("delay", e.delay.is_some()), ("repeat", e.repeat.is_some()), ("after", e.after.is_some())]
+                {
+                    if set {
+                        return Err(FieldError::new(f(name), "only a triggered event (one with `when`) has it"));
+                    }
+                }
+            }
             let event = match e.action {
                 Action::Command => {
                     let name =
@@ -290,7 +410,15 @@ impl Scenario {
                     Event::Transducer { axis, kind, channel: channel as u8 - 1, fault }
                 }
             };
-            events.push((t, event));
+            match &e.when {
+                None => events.push((t, event)),
+                Some(w) => {
+                    let condition = parse_condition(w, &|name: &str| f(&format!("when.{name}")))?;
+                    let delay = positive(&f("delay"), e.delay.unwrap_or(0.0), 0.0, 86_400.0)?;
+                    let after = positive(&f("after"), e.after.unwrap_or(0.0), 0.0, 86_400.0)?;
+                    triggers.push(Trigger::new(condition, event, delay, e.repeat.unwrap_or(Repeat::Once), after));
+                }
+            }
         }
         Ok(Self {
             name: raw.name,
@@ -304,6 +432,7 @@ impl Scenario {
             tilt_only: raw.tilt_only,
             initial: [raw.initial.tilt, raw.initial.rock],
             events,
+            triggers,
             params_source: String::new(),
         })
     }
@@ -324,6 +453,9 @@ impl Scenario {
         let mut engine = Engine::new(config);
         for (t, e) in &self.events {
             engine.schedule(*t, e.clone());
+        }
+        for trigger in &self.triggers {
+            engine.arm(trigger.clone());
         }
         engine
     }
@@ -355,44 +487,69 @@ pub fn write_toml(name: &str, params: &str, engine: &Engine, duration: f64) -> S
     let _ = writeln!(s, "\n[initial]\ntilt = {tilt:?}\nrock = {rock:?}");
     for (t, e) in engine.applied_events() {
         let _ = writeln!(s, "\n[[events]]\nt = {t:?}");
-        match e {
-            Event::Command { channel, waveform: w } => {
-                let _ =
-                    writeln!(s, "action = \"command\"\nchannel = {}\nshape = {}", q(channel.name()), q(w.shape.name()));
-                let _ = writeln!(s, "amplitude = {:?}\noffset = {:?}\nstart = {:?}", w.amplitude, w.offset, w.start);
-                if matches!(w.shape, Shape::Sine | Shape::Square) {
-                    let _ = writeln!(s, "frequency = {:?}", w.frequency);
-                }
-                if w.shape == Shape::Pulse {
-                    let _ = writeln!(s, "width = {:?}", w.width);
-                }
-            }
-            Event::TorqueMotors { axis, working } => {
-                let _ = writeln!(s, "action = \"torque_motors\"\naxis = {}\nworking = {working}", q(axis.name()));
-            }
-            Event::Pump { pump, failed } => {
-                let _ = writeln!(s, "action = \"pump\"\npump = {}\nfailed = {failed}", q(pump.name()));
-            }
-            Event::Controller(k) => {
-                let _ = writeln!(s, "action = \"controller\"\ncontroller = {}", q(k.name()));
-            }
-            Event::Supply(k) => {
-                let _ = writeln!(s, "action = \"supply\"\nsupply = {}", q(k.name()));
-            }
-            Event::MotorTime(tm) => {
-                let _ = writeln!(s, "action = \"motor_time\"\nvalue = {tm:?}");
-            }
-            Event::Transducer { axis, kind, channel, fault } => {
-                let _ = writeln!(
-                    s,
-                    "action = \"transducer\"\naxis = {}\ntransducer = {}\nvalue = {}\nfault = {}",
-                    q(axis.name()),
-                    q(kind.name()),
-                    channel + 1,
-                    q(fault.map_or("none", SensorFault::name))
-                );
-            }
-        }
+        write_action(&mut s, e);
+    }
+    // Triggers still armed. Those that fire every time start after the session's end: their
+    // firings so far are among the events above, and a replay must not fire them twice.
+    for tr in engine.triggers().iter().filter(|tr| !tr.spent()) {
+        let when = match &tr.condition {
+            Condition::Above { column, value } => format!("{{ signal = {}, above = {value:?} }}", q(COLUMNS[*column])),
+            Condition::Below { column, value } => format!("{{ signal = {}, below = {value:?} }}", q(COLUMNS[*column])),
+            Condition::AlarmRaised(k) => format!("{{ alarm = {}, on = \"raised\" }}", q(k.as_deref().unwrap_or("any"))),
+            Condition::AlarmAcknowledged => "{ alarm = \"any\", on = \"acknowledged\" }".to_string(),
+            Condition::Operator(a) => format!("{{ operator = {} }}", q(a.name())),
+        };
+        let after = if tr.repeat == Repeat::Every { tr.after.max(duration) } else { tr.after };
+        let repeat = if tr.repeat == Repeat::Every { "every" } else { "once" };
+        let _ = writeln!(
+            s,
+            "\n[[events]]\nwhen = {when}\ndelay = {:?}\nrepeat = \"{repeat}\"\nafter = {after:?}",
+            tr.delay
+        );
+        write_action(&mut s, &tr.event);
     }
     s
+}
+
+/// An event's `action` and its fields, as a scenario file writes them.
+fn write_action(s: &mut String, e: &Event) {
+    use std::fmt::Write as _;
+    let q = |x: &str| format!("{x:?}");
+    match e {
+        Event::Command { channel, waveform: w } => {
+            let _ = writeln!(s, "action = \"command\"\nchannel = {}\nshape = {}", q(channel.name()), q(w.shape.name()));
+            let _ = writeln!(s, "amplitude = {:?}\noffset = {:?}\nstart = {:?}", w.amplitude, w.offset, w.start);
+            if matches!(w.shape, Shape::Sine | Shape::Square) {
+                let _ = writeln!(s, "frequency = {:?}", w.frequency);
+            }
+            if w.shape == Shape::Pulse {
+                let _ = writeln!(s, "width = {:?}", w.width);
+            }
+        }
+        Event::TorqueMotors { axis, working } => {
+            let _ = writeln!(s, "action = \"torque_motors\"\naxis = {}\nworking = {working}", q(axis.name()));
+        }
+        Event::Pump { pump, failed } => {
+            let _ = writeln!(s, "action = \"pump\"\npump = {}\nfailed = {failed}", q(pump.name()));
+        }
+        Event::Controller(k) => {
+            let _ = writeln!(s, "action = \"controller\"\ncontroller = {}", q(k.name()));
+        }
+        Event::Supply(k) => {
+            let _ = writeln!(s, "action = \"supply\"\nsupply = {}", q(k.name()));
+        }
+        Event::MotorTime(tm) => {
+            let _ = writeln!(s, "action = \"motor_time\"\nvalue = {tm:?}");
+        }
+        Event::Transducer { axis, kind, channel, fault } => {
+            let _ = writeln!(
+                s,
+                "action = \"transducer\"\naxis = {}\ntransducer = {}\nvalue = {}\nfault = {}",
+                q(axis.name()),
+                q(kind.name()),
+                channel + 1,
+                q(fault.map_or("none", SensorFault::name))
+            );
+        }
+    }
 }

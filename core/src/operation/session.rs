@@ -14,6 +14,7 @@ use crate::sim::engine::{Engine, EngineConfig, Snapshot};
 use crate::sim::event::{Axis, Channel, Event};
 use crate::sim::history::History;
 use crate::sim::pacing::{PaceReport, Pacer, Rate, WallClock};
+use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
 use crate::sim::waveform::{Shape, Waveform};
 
 /// Highest frequency an operator may command, Hz: well past the closed loops' 6-20 Hz
@@ -62,6 +63,21 @@ pub enum Command {
     Restore(String),
     /// Go back to the latest automatic snapshot at or before this time, s.
     Rewind(f64),
+    /// Arm a malfunction: now (no condition), or when a condition holds.
+    Arm {
+        /// The fault.
+        event: Event,
+        /// When; `None` applies it now.
+        condition: Option<Condition>,
+        /// Seconds from the condition to the fault.
+        delay: f64,
+        /// Once or every time.
+        repeat: Repeat,
+    },
+    /// Disarm the armed malfunction with this number (1 is the first listed).
+    Disarm(usize),
+    /// List what is armed.
+    Armed,
 }
 
 /// Simulated time between automatic rewind points, s.
@@ -452,6 +468,15 @@ impl Session {
             "stop" => Command::StopRecording,
             "ack" => Command::Acknowledge,
             "save" => Command::Save(PathBuf::from(w.get(1).ok_or("save FILE.toml")?)),
+            "arm" => self.parse_arm(&w[1..])?,
+            "disarm" => {
+                let n = parse_f(w.get(1), "number of the armed malfunction (see `armed`)")?;
+                if n < 1.0 || n.fract() != 0.0 {
+                    return Err(format!("{n}: armed malfunctions are numbered from 1 (see `armed`)"));
+                }
+                Command::Disarm(n as usize)
+            }
+            "armed" => Command::Armed,
             "snapshot" => Command::Snapshot(w.get(1).ok_or("snapshot NAME")?.to_string()),
             "restore" => Command::Restore(w.get(1).ok_or("restore NAME")?.to_string()),
             "rewind" => Command::Rewind(parse_f(w.get(1), "time to rewind to (s)")?),
@@ -459,12 +484,103 @@ impl Session {
         })
     }
 
+    /// `arm FAULT [at T | when SIGNAL above|below V | on alarm NAME|any | on ack | on operator
+    /// ACTION] [delay D] [every]`: the fault in the command language (tm, pump, xducer).
+    fn parse_arm(&self, w: &[&str]) -> Result<Command, String> {
+        const KEYS: [&str; 5] = ["at", "when", "on", "delay", "every"];
+        let split = w.iter().position(|x| KEYS.contains(x)).unwrap_or(w.len());
+        if split == 0 {
+            return Err("arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every]".into());
+        }
+        let event = match self.parse(&w[..split].join(" "))? {
+            Command::TorqueMotors(axis, working) => Event::TorqueMotors { axis, working },
+            Command::Pump(pump, failed) => Event::Pump { pump, failed },
+            Command::Transducer(axis, kind, channel, fault) => Event::Transducer { axis, kind, channel, fault },
+            _ => return Err("a malfunction is a torque motor (tm), pump or transducer (xducer) fault".into()),
+        };
+        let rest = &w[split..];
+        let (mut condition, mut delay, mut repeat) = (None, 0.0, Repeat::Once);
+        let mut i = 0;
+        while i < rest.len() {
+            match rest[i] {
+                "at" => {
+                    let t = parse_f(rest.get(i + 1), "time (s)")?;
+                    if t < self.engine.time() {
+                        return Err(format!("at {t} s: that time has passed (now {:.3} s)", self.engine.time()));
+                    }
+                    // At a time: when simulated time reaches it (half a step early, so the
+                    // sample of that instant fires it).
+                    condition = Some(Condition::Above { column: 0, value: t - 0.5 * self.engine.dt() });
+                    i += 2;
+                }
+                "when" => {
+                    let sig = rest.get(i + 1).ok_or("when SIGNAL above|below VALUE")?;
+                    let column = crate::sim::telemetry::column(sig).ok_or_else(|| {
+                        format!("unknown signal `{sig}` (a telemetry column: pitch_deg, tilt_ps_psi, …)")
+                    })?;
+                    let value = parse_f(rest.get(i + 3), "threshold")?;
+                    condition = Some(match rest.get(i + 2).copied() {
+                        Some("above") => Condition::Above { column, value },
+                        Some("below") => Condition::Below { column, value },
+                        _ => return Err("when SIGNAL above|below VALUE".into()),
+                    });
+                    i += 4;
+                }
+                "on" => match (rest.get(i + 1).copied(), rest.get(i + 2).copied()) {
+                    (Some("ack"), _) => {
+                        condition = Some(Condition::AlarmAcknowledged);
+                        i += 2;
+                    }
+                    (Some("alarm"), Some(name)) => {
+                        let known = crate::sim::alarms::AlarmKind::NAMES;
+                        if name != "any" && !known.contains(&name) {
+                            return Err(format!("unknown alarm `{name}`: any, {}", known.join(", ")));
+                        }
+                        condition = Some(Condition::AlarmRaised((name != "any").then(|| name.to_string())));
+                        i += 3;
+                    }
+                    (Some("operator"), Some(a)) => {
+                        let action = OperatorAction::from_name(a).ok_or_else(|| {
+                            format!("unknown operator action `{a}`: supply, controller, acknowledge, command")
+                        })?;
+                        condition = Some(Condition::Operator(action));
+                        i += 3;
+                    }
+                    _ => return Err("on alarm NAME|any · on ack · on operator ACTION".into()),
+                },
+                "delay" => {
+                    delay = parse_f(rest.get(i + 1), "delay (s)")?;
+                    if !(0.0..=86_400.0).contains(&delay) {
+                        return Err(format!("delay {delay} s: choose 0 to 86400 s"));
+                    }
+                    i += 2;
+                }
+                "every" => {
+                    repeat = Repeat::Every;
+                    i += 1;
+                }
+                other => return Err(format!("`{other}`: expected at, when, on, delay or every")),
+            }
+        }
+        if condition.is_none() && (delay > 0.0 || repeat == Repeat::Every) {
+            return Err("delay and every need a condition (at, when or on)".into());
+        }
+        Ok(Command::Arm { event, condition, delay, repeat })
+    }
+
+    /// What is armed, numbered as `disarm` takes them.
+    #[must_use]
+    pub fn armed(&self) -> Vec<(usize, &Trigger)> {
+        self.engine.triggers().iter().enumerate().filter(|(_, t)| !t.spent()).map(|(i, t)| (i + 1, t)).collect()
+    }
+
     /// The command language, for help screens.
     pub const HELP: &'static str = "step|hold CH A [offset] · sine|square CH A F [offset] · pulse CH A WIDTH [offset] · \
 controller ilcu|flcu|flp|open_loop · supply hpu|ghu|ghu_accumulator · tm tilt|rock N · pump a|b fail|restore · \
 xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · reset · rate 0.1|0.5|1|max · \
 motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario) · snapshot NAME · restore NAME · \
-rewind T (to the latest automatic point, every 5 s, at or before T)";
+rewind T (to the latest automatic point, every 5 s, at or before T) · \
+arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm N";
 
     /// Parse and execute a line; the outcome is also kept in [`Session::messages`].
     ///
@@ -610,14 +726,17 @@ rewind T (to the latest automatic point, every 5 s, at or before T)";
                 }
                 waveform.start = t;
                 self.engine.apply(Event::Command { channel, waveform });
+                self.engine.operator_action(OperatorAction::Command);
                 Ok(format!("{} ← {waveform}", channel.name()))
             }
             Command::Controller(k) => {
                 self.engine.apply(Event::Controller(k));
+                self.engine.operator_action(OperatorAction::Controller);
                 Ok(format!("controller {}", k.name()))
             }
             Command::Supply(k) => {
                 self.engine.apply(Event::Supply(k));
+                self.engine.operator_action(OperatorAction::Supply);
                 Ok(format!("supply {} ({})", k.name(), self.engine.supply().describe()))
             }
             Command::TorqueMotors(axis, n) => {
@@ -695,7 +814,34 @@ rewind T (to the latest automatic point, every 5 s, at or before T)";
             },
             Command::Acknowledge => {
                 self.engine.acknowledge_alarms();
+                self.engine.operator_action(OperatorAction::Acknowledge);
                 Ok("alarms acknowledged".into())
+            }
+            Command::Arm { event, condition: None, .. } => {
+                self.engine.apply(event.clone());
+                Ok(format!("malfunction now: {event}"))
+            }
+            Command::Arm { event, condition: Some(c), delay, repeat } => {
+                let trigger = Trigger::new(c, event, delay, repeat, t);
+                let m = format!("armed: {trigger}");
+                self.engine.arm(trigger);
+                Ok(m)
+            }
+            Command::Disarm(n) => {
+                let i = n - 1;
+                if self.engine.triggers().get(i).is_none_or(Trigger::spent) {
+                    return Err(format!("nothing armed as number {n} (see `armed`)"));
+                }
+                let gone = self.engine.disarm(i).unwrap_or_else(|| unreachable!("checked above"));
+                Ok(format!("disarmed: {gone}"))
+            }
+            Command::Armed => {
+                let list = self.armed();
+                if list.is_empty() {
+                    Ok("nothing armed".into())
+                } else {
+                    Ok(list.iter().map(|(n, t)| format!("{n}: {t}")).collect::<Vec<_>>().join(" · "))
+                }
             }
             Command::Snapshot(name) => {
                 let snap = self.engine.snapshot();

@@ -35,6 +35,33 @@ pub enum AlarmKind {
     RecordingFailed,
 }
 
+impl AlarmKind {
+    /// Every kind's name, as triggers and lessons name them.
+    pub const NAMES: [&'static str; 7] = [
+        "position_error",
+        "spool_at_stop",
+        "stroke_at_stop",
+        "supply_low",
+        "transducer_disagree",
+        "diverged",
+        "recording_failed",
+    ];
+
+    /// The kind's name, without its axis or channel.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            AlarmKind::PositionError(_) => "position_error",
+            AlarmKind::SpoolAtStop(_) => "spool_at_stop",
+            AlarmKind::StrokeAtStop(_) => "stroke_at_stop",
+            AlarmKind::SupplyLow(_) => "supply_low",
+            AlarmKind::TransducerDisagree(..) => "transducer_disagree",
+            AlarmKind::Diverged => "diverged",
+            AlarmKind::RecordingFailed => "recording_failed",
+        }
+    }
+}
+
 impl fmt::Display for AlarmKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

@@ -23,6 +23,7 @@ use crate::params::{Params, SupplyKind};
 use crate::sim::alarms::{AlarmKind, Alarms};
 use crate::sim::event::{Axis, Channel, Event, EventQueue};
 use crate::sim::telemetry::{RecordError, Recorder, Ring, Sample};
+use crate::sim::trigger::{Occurrence, OperatorAction, Trigger};
 use crate::sim::waveform::Waveform;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -201,6 +202,7 @@ pub struct Engine {
     applied: Vec<(f64, Event)>,
     log_interval: f64,
     initial_angles: [f64; 2],
+    triggers: Vec<Trigger>,
 }
 
 /// The whole simulation state at one instant: plant, controller with its filters and
@@ -296,6 +298,7 @@ impl Engine {
             applied: Vec::new(),
             log_interval: log_every as f64 * dt,
             initial_angles,
+            triggers: Vec::new(),
             params,
         }
     }
@@ -567,6 +570,7 @@ impl Engine {
             applied: self.applied.clone(),
             log_interval: self.log_interval,
             initial_angles: self.initial_angles,
+            triggers: self.triggers.clone(),
         }
     }
 
@@ -612,6 +616,9 @@ impl Engine {
             commanded_deg: [0.0; 2],
         };
         self.events.clear();
+        for trigger in &mut self.triggers {
+            trigger.rearm();
+        }
         self.ring.clear();
         self.stats = RunStats::default();
         self.halt = None;
@@ -816,7 +823,55 @@ impl Engine {
         }
         for kind in raised {
             self.log.push((t, format!("ALARM {kind}")));
+            self.occurred(&Occurrence::Raised(kind));
         }
+    }
+
+    /// Arm a trigger.
+    pub fn arm(&mut self, trigger: Trigger) {
+        self.log.push((self.time(), format!("armed: {trigger}")));
+        self.triggers.push(trigger);
+    }
+
+    /// Disarm the trigger at `index` (in [`Engine::triggers`] order).
+    pub fn disarm(&mut self, index: usize) -> Option<Trigger> {
+        (index < self.triggers.len()).then(|| {
+            let t = self.triggers.remove(index);
+            self.log.push((self.time(), format!("disarmed: {t}")));
+            t
+        })
+    }
+
+    /// The triggers, armed or spent, in the order armed.
+    #[must_use]
+    pub fn triggers(&self) -> &[Trigger] {
+        &self.triggers
+    }
+
+    /// The operator did something a trigger may wait for (the session tells the engine).
+    pub fn operator_action(&mut self, action: OperatorAction) {
+        self.occurred(&Occurrence::Operator(action));
+    }
+
+    fn occurred(&mut self, what: &Occurrence) {
+        if self.triggers.is_empty() {
+            return;
+        }
+        let t = self.time();
+        let firing: Vec<usize> =
+            (0..self.triggers.len()).filter(|&i| self.triggers[i].on_occurrence(t, what)).collect();
+        for i in firing {
+            self.fire(i, t);
+        }
+    }
+
+    fn fire(&mut self, i: usize, t: f64) {
+        let trigger = &mut self.triggers[i];
+        trigger.fired += 1;
+        let (at, event) = trigger.event_at(t);
+        let line = format!("trigger fired ({}): {event} at {at:.3} s", trigger.condition);
+        self.log.push((t, line));
+        self.events.push(at, event);
     }
 
     /// Write a line in the event log at the present time (what the session tells the operator
@@ -835,6 +890,7 @@ impl Engine {
     pub fn acknowledge_alarms(&mut self) {
         self.alarms.acknowledge();
         self.log.push((self.time(), "alarms acknowledged".to_string()));
+        self.occurred(&Occurrence::Acknowledged);
     }
 
     fn update_stats(&mut self, r: &SupplyReading) {
@@ -896,6 +952,14 @@ impl Engine {
     fn log_sample(&mut self, t: f64) {
         let s = self.sample(t);
         self.ring.push(s);
+        if !self.triggers.is_empty() {
+            let row = s.values();
+            let firing: Vec<usize> =
+                (0..self.triggers.len()).filter(|&i| self.triggers[i].on_sample(t, &row)).collect();
+            for i in firing {
+                self.fire(i, t);
+            }
+        }
         if let Some(rec) = &mut self.recorder
             && let Err(e) = rec.write(&s)
         {
