@@ -150,7 +150,7 @@ fn a_condition_trigger_fires_at_the_first_sample_where_it_holds() {
     assert!(s.armed().is_empty());
     assert!(s.run_line("disarm 1").is_err(), "spent: nothing to disarm");
     assert!(s.run_line("arm step pitch 1 at 3").is_err(), "a malfunction is a fault");
-    assert!(s.run_line("arm pump b fail when nonsense above 1").unwrap_err().contains("unknown signal"));
+    assert!(s.run_line("arm pump b fail when nonsense above 1").expect_err("bad signal").contains("unknown signal"));
 }
 
 #[test]
