@@ -3,5 +3,6 @@
 //! this crate translates keys and draws.
 
 pub mod analyze;
+pub mod batch;
 pub mod console;
 pub mod plots;

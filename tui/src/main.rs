@@ -41,7 +41,14 @@ enum Command {
     /// Run a scenario headless as fast as possible and print a summary.
     Run {
         /// Scenario file (TOML).
-        scenario: PathBuf,
+        #[arg(required_unless_present = "all")]
+        scenario: Option<PathBuf>,
+        /// Run every scenario of this folder instead, in parallel, and print a table.
+        #[arg(long, conflicts_with_all = ["scenario", "csv", "rate"])]
+        all: Option<PathBuf>,
+        /// Threads for `--all` (default: every core).
+        #[arg(long, requires = "all")]
+        jobs: Option<usize>,
         /// Record telemetry to this CSV file.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -164,7 +171,14 @@ fn main() -> ExitCode {
         return console(cli.config.as_deref(), cli.scenario.as_deref(), cli.quit_after, cli.stats.as_deref());
     };
     match command {
-        Command::Run { scenario, csv, duration, dt, rate } => run(&scenario, csv, duration, dt, rate),
+        Command::Run { all: Some(dir), jobs, .. } => run_all(&dir, jobs),
+        Command::Run { scenario: Some(scenario), csv, duration, dt, rate, .. } => {
+            run(&scenario, csv, duration, dt, rate)
+        }
+        Command::Run { .. } => {
+            eprintln!("error: tvc run needs a SCENARIO.toml or --all DIR");
+            ExitCode::from(2)
+        }
         Command::Analyze { config, controller, plots, export_linear } => {
             match analyze_command(&config, controller.as_deref(), plots.as_deref(), export_linear.as_deref()) {
                 Ok(()) => ExitCode::SUCCESS,
@@ -207,6 +221,35 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
     }
+}
+
+/// `tvc run --all DIR`: the table, the wall time and the cores used; exit 1 when a run failed.
+fn run_all(dir: &std::path::Path, jobs: Option<usize>) -> ExitCode {
+    let files = match tvc_tui::batch::scenario_files(dir) {
+        Ok(f) if !f.is_empty() => f,
+        Ok(_) => {
+            eprintln!("error: {}: no scenario files (*.toml)", dir.display());
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            eprintln!("error: {}: {e}", dir.display());
+            return ExitCode::from(2);
+        }
+    };
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let jobs = jobs.unwrap_or(cores).max(1);
+    let wall = Instant::now();
+    let rows = tvc_tui::batch::run_all(&files, jobs);
+    let elapsed = wall.elapsed().as_secs_f64();
+    print!("{}", tvc_tui::batch::table(&rows));
+    let simulated: f64 = rows.iter().map(|r| r.simulated).sum();
+    println!(
+        "\n{} scenarios, {simulated:.1} s simulated in {elapsed:.2} s wall on {jobs} thread{} ({:.1}× real time)",
+        rows.len(),
+        if jobs == 1 { "" } else { "s" },
+        simulated / elapsed.max(1e-9)
+    );
+    if rows.iter().any(|r| r.outcome.is_err()) { ExitCode::from(1) } else { ExitCode::SUCCESS }
 }
 
 /// The wall clock, for the pacer (the core never reads it itself).

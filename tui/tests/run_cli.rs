@@ -122,3 +122,25 @@ fn replay_says_identical_or_names_the_first_difference() {
     assert!(stdout.contains("row 300 (line 301") && stdout.contains("column tilt_dp_psi: recorded 12345"), "{stdout}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn run_all_prints_a_table_of_every_scenario_and_fails_on_a_broken_one() {
+    let out = tvc().arg("run").arg("--all").arg(root().join("assets/scenarios")).output().expect("run --all");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    let shipped = std::fs::read_dir(root().join("assets/scenarios")).expect("dir").count();
+    let rows = stdout.lines().filter(|l| l.starts_with("| ") && l.ends_with("| ok |")).count();
+    assert_eq!(rows, shipped, "{stdout}");
+    assert!(stdout.contains(&format!("{shipped} scenarios,")), "{stdout}");
+    // A folder with a broken file: the table says which, and the exit status is 1.
+    let out = tvc()
+        .arg("run")
+        .arg("--all")
+        .arg(root().join("tests/invalid_scenarios"))
+        .args(["--jobs", "2"])
+        .output()
+        .expect("run");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("| unknown-channel |") && stdout.contains("FAILED:"), "{stdout}");
+}
