@@ -174,3 +174,21 @@ fn triggers_survive_a_saved_session_and_replay_identically() {
     assert_eq!(bits(&e), bits(s.engine()));
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn a_lesson_shows_its_objectives_and_notes_at_their_time_and_trigger() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-pump-failure-at-40s.toml");
+    let scenario = tvc_core::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut s = Session::from_scenario(&scenario);
+    let lesson = s.scenario().and_then(|i| i.lesson.clone()).expect("a lesson");
+    assert_eq!(lesson.objectives.len(), 3);
+    s.engine_mut().run_until(5.3).expect("run");
+    let note = s.engine().note_shown().expect("a note").clone();
+    assert!(note.1.starts_with("Pump A has failed"), "{note:?}");
+    assert!(s.engine().supply().pump_failed[0]);
+    s.run_line("step yaw 0.5").expect("the trainee's command");
+    s.engine_mut().run_until(5.4).expect("run");
+    let note = s.engine().note_shown().expect("a note");
+    assert!(note.1.starts_with("You commanded the nozzle on one pump"), "the operator trigger: {note:?}");
+}

@@ -353,10 +353,32 @@ pub fn chart_controls(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     }
 }
 
-/// The faults panel.
+/// The faults panel: the lesson and its last note, the armed malfunctions, then the faults.
 pub fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
-    ui.heading("faults");
     let mut command = None;
+    if let Some(l) = session.scenario().and_then(|sc| sc.lesson.as_ref()) {
+        ui.heading(format!("lesson: {}", l.title));
+        for o in &l.objectives {
+            ui.label(format!("· {o}"));
+        }
+    }
+    if let Some((t, note)) = session.engine().note_shown() {
+        ui.colored_label(Color32::from_rgb(120, 200, 240), format!("{t:.1} s: {note}"));
+    }
+    let armed: Vec<(usize, String)> = session.armed().iter().map(|(n, t)| (*n, t.to_string())).collect();
+    if !armed.is_empty() {
+        ui.label(RichText::new("armed malfunctions").strong());
+        for (n, text) in armed {
+            ui.horizontal_wrapped(|ui| {
+                if ui.button(format!("disarm {n}")).clicked() {
+                    command = Some(Command::Disarm(n));
+                }
+                ui.colored_label(WARN, text);
+            });
+        }
+        ui.separator();
+    }
+    ui.heading("faults");
     for axis in [Axis::Tilt, Axis::Rock] {
         let i = axis.index();
         ui.label(RichText::new(format!("{} servovalve", axis.name())).strong());

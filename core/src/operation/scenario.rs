@@ -71,6 +71,7 @@ struct RawScenario {
     initial: RawInitial,
     #[serde(default)]
     events: Vec<RawEvent>,
+    lesson: Option<Lesson>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -92,6 +93,7 @@ enum Action {
     Supply,
     MotorTime,
     Transducer,
+    Note,
 }
 
 /// A trigger's condition as written: exactly one of `signal` (with `above` or `below`),
@@ -132,6 +134,19 @@ struct RawEvent {
     value: Option<f64>,
     transducer: Option<String>,
     fault: Option<String>,
+    text: Option<String>,
+}
+
+/// What a lesson is for: its title and objectives, shown by the consoles. The instructor's
+/// notes are events (`action = "note"`), at a time or on a trigger.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lesson {
+    /// Title.
+    pub title: String,
+    /// What the trainee is to learn or show.
+    #[serde(default)]
+    pub objectives: Vec<String>,
 }
 
 /// A validated scenario.
@@ -161,6 +176,8 @@ pub struct Scenario {
     pub events: Vec<(f64, Event)>,
     /// Events that wait for a condition, in file order.
     pub triggers: Vec<Trigger>,
+    /// The lesson this scenario teaches, if it is one.
+    pub lesson: Option<Lesson>,
     /// The configuration as named: an embedded name, or the parameter file's path.
     pub params_source: String,
 }
@@ -383,6 +400,13 @@ impl Scenario {
                     Event::Controller(e.controller.ok_or_else(|| FieldError::new(f("controller"), "required"))?)
                 }
                 Action::Supply => Event::Supply(e.supply.ok_or_else(|| FieldError::new(f("supply"), "required"))?),
+                Action::Note => {
+                    let text = e.text.clone().ok_or_else(|| FieldError::new(f("text"), "required for a note"))?;
+                    if text.trim().is_empty() || text.len() > 2_000 {
+                        return Err(FieldError::new(f("text"), "a note has 1 to 2000 characters"));
+                    }
+                    Event::Note(text)
+                }
                 Action::MotorTime => Event::MotorTime(positive(&f("value"), need("value", e.value)?, 0.0, 1000.0)?),
                 Action::Transducer => {
                     let axis = parse_axis(e.axis.as_deref(), &f("axis"))?;
@@ -433,6 +457,7 @@ impl Scenario {
             initial: [raw.initial.tilt, raw.initial.rock],
             events,
             triggers,
+            lesson: raw.lesson,
             params_source: String::new(),
         })
     }
@@ -540,6 +565,9 @@ fn write_action(s: &mut String, e: &Event) {
         }
         Event::MotorTime(tm) => {
             let _ = writeln!(s, "action = \"motor_time\"\nvalue = {tm:?}");
+        }
+        Event::Note(text) => {
+            let _ = writeln!(s, "action = \"note\"\ntext = {}", q(text));
         }
         Event::Transducer { axis, kind, channel, fault } => {
             let _ = writeln!(

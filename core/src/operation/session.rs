@@ -119,6 +119,8 @@ pub struct ScenarioInfo {
     pub duration: f64,
     /// Whether the end has been reached (and the operator told).
     pub ended: bool,
+    /// The lesson it teaches, if it is one.
+    pub lesson: Option<crate::operation::scenario::Lesson>,
 }
 
 /// Typed command lines kept for recall.
@@ -170,6 +172,7 @@ impl Session {
             description: s.description.clone(),
             duration: s.duration,
             ended: false,
+            lesson: s.lesson.clone(),
         });
         session.pacer.set_stop_time(Some(s.duration));
         session

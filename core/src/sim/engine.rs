@@ -203,6 +203,7 @@ pub struct Engine {
     log_interval: f64,
     initial_angles: [f64; 2],
     triggers: Vec<Trigger>,
+    note_shown: Option<(f64, String)>,
 }
 
 /// The whole simulation state at one instant: plant, controller with its filters and
@@ -299,6 +300,7 @@ impl Engine {
             log_interval: log_every as f64 * dt,
             initial_angles,
             triggers: Vec::new(),
+            note_shown: None,
             params,
         }
     }
@@ -459,6 +461,7 @@ impl Engine {
                 self.input.motor_time0 = tm - t;
                 self.torque_cache = None;
             }
+            Event::Note(text) => self.note_shown = Some((t, text.clone())),
         }
         self.log.push((t, event.to_string()));
         self.applied.push((t, event));
@@ -571,6 +574,7 @@ impl Engine {
             log_interval: self.log_interval,
             initial_angles: self.initial_angles,
             triggers: self.triggers.clone(),
+            note_shown: self.note_shown.clone(),
         }
     }
 
@@ -616,6 +620,7 @@ impl Engine {
             commanded_deg: [0.0; 2],
         };
         self.events.clear();
+        self.note_shown = None;
         for trigger in &mut self.triggers {
             trigger.rearm();
         }
@@ -825,6 +830,12 @@ impl Engine {
             self.log.push((t, format!("ALARM {kind}")));
             self.occurred(&Occurrence::Raised(kind));
         }
+    }
+
+    /// The last instructor's note shown, with its time.
+    #[must_use]
+    pub fn note_shown(&self) -> Option<&(f64, String)> {
+        self.note_shown.as_ref()
     }
 
     /// Arm a trigger.

@@ -138,6 +138,8 @@ pub enum Event {
         /// The fault, or `None` to heal.
         fault: Option<crate::control::sensing::SensorFault>,
     },
+    /// An instructor's note, shown to the trainee and kept in the log (changes no physics).
+    Note(String),
 }
 
 impl fmt::Display for Event {
@@ -155,6 +157,7 @@ impl fmt::Display for Event {
             Event::Controller(k) => write!(f, "controller: {}", k.name()),
             Event::Supply(k) => write!(f, "supply: {}", k.name()),
             Event::MotorTime(t) => write!(f, "motor action time set to {t:.2} s"),
+            Event::Note(text) => write!(f, "note: {text}"),
             Event::Transducer { axis, kind, channel, fault } => write!(
                 f,
                 "{} {} transducer {}: {}",

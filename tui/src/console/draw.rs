@@ -322,6 +322,29 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
         fault_text.push(Line::from("transducers all healthy"));
     }
     f.render_widget(Paragraph::new(fault_text).block(Block::bordered().title(" faults ")), faults);
+    // The lesson (title, objectives, the last note) and the armed malfunctions, when there are any.
+    let mut lesson: Vec<Line> = Vec::new();
+    if let Some(l) = s.scenario().and_then(|sc| sc.lesson.as_ref()) {
+        lesson.push(Line::from(l.title.clone()).bold());
+        lesson.extend(l.objectives.iter().map(|o| Line::from(format!("· {o}"))));
+    }
+    if let Some((t, note)) = e.note_shown() {
+        lesson.push(Line::from(format!("{t:.1} s: {note}")).cyan());
+    }
+    for (n, tr) in s.armed() {
+        lesson.push(Line::from(format!("armed {n}: {tr}")).yellow());
+    }
+    let alarms = if lesson.is_empty() {
+        alarms
+    } else {
+        let h = u16::try_from(lesson.len() + 2).unwrap_or(u16::MAX).min(alarms.height.saturating_sub(3));
+        let [top, rest] = Layout::vertical([Constraint::Length(h), Constraint::Min(3)]).areas(alarms);
+        f.render_widget(
+            Paragraph::new(lesson).wrap(Wrap { trim: true }).block(Block::bordered().title(" lesson · armed ")),
+            top,
+        );
+        rest
+    };
     let alarm_lines: Vec<Line> = if e.alarms().list().is_empty() {
         vec![Line::from("none").dark_gray()]
     } else {
@@ -403,8 +426,11 @@ pub const KEYS: &[(&str, &str)] = &[
 ];
 
 fn draw_help(f: &mut Frame, area: Rect) {
-    let w = 86.min(area.width.saturating_sub(4));
-    let h = (KEYS.len() as u16 + 10).min(area.height.saturating_sub(2));
+    let w = 110.min(area.width.saturating_sub(4));
+    // The keys, a blank line, a heading, the command language wrapped (with slack for word
+    // breaks), the border.
+    let wrapped = Session::HELP.chars().count() / usize::from(w.saturating_sub(2).max(1)) + 2;
+    let h = (KEYS.len() as u16 + 4 + u16::try_from(wrapped).unwrap_or(u16::MAX)).min(area.height.saturating_sub(2));
     let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
     let mut lines: Vec<Line> = KEYS
         .iter()
