@@ -195,7 +195,7 @@ impl ConsoleApp {
             show_timing: true,
             started: Instant::now(),
             sim_start,
-            cpu_start: cpu_seconds(),
+            cpu_start: tvc_core::sim::pacing::process_cpu_seconds(),
             worst_lag: 0.0,
         }
     }
@@ -431,15 +431,6 @@ pub fn install_fonts(ctx: &egui::Context) {
     ctx.set_fonts(fonts);
 }
 
-/// CPU seconds used by this process so far (Linux `/proc/self/stat`; 0 elsewhere).
-fn cpu_seconds() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
-    let Some((_, rest)) = stat.rsplit_once(')') else { return 0.0 };
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (ticks(11) + ticks(12)) / 100.0
-}
-
 impl ConsoleApp {
     /// The run's figures: frames and frame rate, UI time per frame, simulated against wall
     /// time, worst lag, overruns, CPU.
@@ -448,7 +439,7 @@ impl ConsoleApp {
         let wall = self.started.elapsed().as_secs_f64().max(1e-9);
         let t = &self.timing;
         let simulated = self.session.engine().time() - self.sim_start;
-        let cpu = cpu_seconds() - self.cpu_start;
+        let cpu = tvc_core::sim::pacing::process_cpu_seconds() - self.cpu_start;
         format!(
             "frames {} in {wall:.1} s ({:.1} fps); ui {:.2} ms mean, {:.2} ms worst per frame; simulated {simulated:.2} s ({:.4}× real time); worst lag {:.1} ms; overruns {}; cpu {cpu:.2} s ({:.1} % of one core)",
             t.total_frames,

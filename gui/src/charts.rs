@@ -69,6 +69,20 @@ fn trace(name: &str, col: &str, color: Color32, commanded: bool) -> Trace {
     Trace { name: name.to_string(), column, color, commanded }
 }
 
+/// A chart of one quantity on both actuators (tilt and rock columns `tilt_{suffix}`,
+/// `rock_{suffix}`), with an optional limit line.
+fn tilt_rock(title: &'static str, what: &str, suffix: &str, unit: &str, limit: Option<Limit>) -> Chart {
+    Chart {
+        title,
+        traces: vec![
+            trace(&format!("tilt {what} ({unit})"), &format!("tilt_{suffix}"), PITCH, false),
+            trace(&format!("rock {what} ({unit})"), &format!("rock_{suffix}"), YAW, false),
+        ],
+        limits: limit.into_iter().collect(),
+        accuracy_band: false,
+    }
+}
+
 /// The four charts for an engine's configuration: angles, pressure differences, currents or
 /// spools, supply pressures or flows, with their limit lines.
 #[must_use]
@@ -91,67 +105,38 @@ pub fn layout(engine: &Engine, expert: bool, lower: LowerChannels) -> Vec<Chart>
         }],
         accuracy_band: true,
     };
-    let pressures = Chart {
-        title: "pressure difference P1 − P2 (psi)",
-        traces: vec![
-            trace("tilt ΔP (psi)", "tilt_dp_psi", PITCH, false),
-            trace("rock ΔP (psi)", "rock_dp_psi", YAW, false),
-        ],
-        limits: vec![],
-        accuracy_band: false,
-    };
+    let pressures = tilt_rock("pressure difference P1 − P2 (psi)", "ΔP", "dp_psi", "psi", None);
+    let symmetric = |name: String, v: f64| Some(Limit { name, values: vec![v, -v], color: LIMIT });
     let (currents, supply) = match lower {
         LowerChannels::CurrentsAndPressures => (
-            Chart {
-                title: "servovalve current (mA)",
-                traces: vec![
-                    trace("tilt current (mA)", "tilt_ic_ma", PITCH, false),
-                    trace("rock current (mA)", "rock_ic_ma", YAW, false),
-                ],
-                limits: vec![Limit {
-                    name: format!("current limit ±{:.0} mA", p.lcu.current_limit),
-                    values: vec![p.lcu.current_limit, -p.lcu.current_limit],
-                    color: LIMIT,
-                }],
-                accuracy_band: false,
-            },
-            Chart {
-                title: "supply pressure (psi)",
-                traces: vec![
-                    trace("tilt supply (psi)", "tilt_ps_psi", PITCH, false),
-                    trace("rock supply (psi)", "rock_ps_psi", YAW, false),
-                ],
-                limits: vec![Limit {
+            tilt_rock(
+                "servovalve current (mA)",
+                "current",
+                "ic_ma",
+                "mA",
+                symmetric(format!("current limit ±{:.0} mA", p.lcu.current_limit), p.lcu.current_limit),
+            ),
+            tilt_rock(
+                "supply pressure (psi)",
+                "supply",
+                "ps_psi",
+                "psi",
+                Some(Limit {
                     name: format!("supply alarm {:.0} psi", p.supply.alarm_pressure),
                     values: vec![p.supply.alarm_pressure],
                     color: LIMIT,
-                }],
-                accuracy_band: false,
-            },
+                }),
+            ),
         ),
         LowerChannels::SpoolsAndFlows => (
-            Chart {
-                title: "servovalve spool (in)",
-                traces: vec![
-                    trace("tilt spool (in)", "tilt_xsv_in", PITCH, false),
-                    trace("rock spool (in)", "rock_xsv_in", YAW, false),
-                ],
-                limits: vec![Limit {
-                    name: format!("spool stop ±{:.4} in", p.servovalve.spool_limit),
-                    values: vec![p.servovalve.spool_limit, -p.servovalve.spool_limit],
-                    color: LIMIT,
-                }],
-                accuracy_band: false,
-            },
-            Chart {
-                title: "supply flow (cis)",
-                traces: vec![
-                    trace("tilt supply flow (cis)", "tilt_qs_cis", PITCH, false),
-                    trace("rock supply flow (cis)", "rock_qs_cis", YAW, false),
-                ],
-                limits: vec![],
-                accuracy_band: false,
-            },
+            tilt_rock(
+                "servovalve spool (in)",
+                "spool",
+                "xsv_in",
+                "in",
+                symmetric(format!("spool stop ±{:.4} in", p.servovalve.spool_limit), p.servovalve.spool_limit),
+            ),
+            tilt_rock("supply flow (cis)", "supply flow", "qs_cis", "cis", None),
         ),
     };
     vec![angles, pressures, currents, supply]

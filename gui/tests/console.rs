@@ -332,3 +332,33 @@ fn the_analysis_runs_off_the_ui_thread_with_progress() {
     assert!(h.query_all_by_label("ILCU position loop").count() >= 1, "the margins table names the loop");
     assert_eq!(a.controllers[0].steps.len(), 4, "0.3°, 1°, 4.5°, 6° steps");
 }
+
+#[test]
+fn frozen_the_app_idles_and_running_it_repaints() {
+    let (mut h, clock) = console("flight");
+    frames(&mut h, &clock, 2);
+    assert!(h.try_run().is_err(), "running, every frame asks for the next");
+    h.get_by_label("freeze").click();
+    frames(&mut h, &clock, 1);
+    let steps = h.try_run().expect("frozen, the app settles and asks for no repaint");
+    assert!(steps <= 5, "{steps} frames to settle");
+}
+
+#[test]
+fn the_alarm_table_sorts_by_time_and_filters() {
+    let (mut h, clock) = console("flight");
+    let _ = h.state_mut().session.run_line("xducer tilt position 3 hard_over");
+    frames(&mut h, &clock, 30);
+    let _ = h.state_mut().session.run_line("xducer rock pressure 1 hard_over");
+    frames(&mut h, &clock, 30);
+    let s = &h.state().session;
+    let all = tvc_gui::tables::alarm_rows(s, &tvc_gui::tables::TableView::default());
+    assert!(all.len() >= 2 && all.windows(2).all(|w| w[0].0 <= w[1].0), "oldest first: {all:?}");
+    let newest =
+        tvc_gui::tables::alarm_rows(s, &tvc_gui::tables::TableView { newest_first: true, ..Default::default() });
+    assert_eq!(newest.first(), all.last());
+    let rock =
+        tvc_gui::tables::alarm_rows(s, &tvc_gui::tables::TableView { filter: "ROCK".into(), ..Default::default() });
+    assert!(!rock.is_empty() && rock.iter().all(|r| r.1.contains("rock")), "{rock:?}");
+    assert!(rock.iter().all(|r| r.2 == "active, unacknowledged"));
+}

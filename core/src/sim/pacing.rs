@@ -15,6 +15,18 @@ pub trait WallClock {
     fn now(&self) -> f64;
 }
 
+/// CPU seconds this process has used (user + system; Linux `/proc/self/stat`, 0 elsewhere),
+/// for the run figures the consoles report. The engine never reads it.
+#[must_use]
+pub fn process_cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
+    let Some((_, rest)) = stat.rsplit_once(')') else { return 0.0 };
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    // utime and stime, in clock ticks of 1/100 s on Linux.
+    (ticks(11) + ticks(12)) / 100.0
+}
+
 /// How fast simulated time runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Rate {

@@ -59,15 +59,6 @@ impl std::fmt::Display for RunStats {
     }
 }
 
-/// CPU seconds used by this process so far (Linux `/proc/self/stat`; 0 elsewhere).
-fn cpu_seconds() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else { return 0.0 };
-    let Some((_, rest)) = stat.rsplit_once(')') else { return 0.0 };
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
-    (ticks(11) + ticks(12)) / 100.0
-}
-
 /// Run the console until the operator quits (or `max_wall` seconds pass).
 ///
 /// # Errors
@@ -88,7 +79,7 @@ pub fn run(app: &mut App, max_wall: Option<f64>) -> Result<RunStats> {
 
 fn frame_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App, max_wall: Option<f64>) -> Result<RunStats> {
     let clock = Monotonic(Instant::now());
-    let cpu0 = cpu_seconds();
+    let cpu0 = tvc_core::sim::pacing::process_cpu_seconds();
     let sim0 = app.session.engine().time();
     let frame = 1.0 / FRAME_RATE;
     let mut stats = RunStats::default();
@@ -130,6 +121,6 @@ fn frame_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App, max_wall: 
     stats.wall = clock.now();
     stats.simulated = app.session.engine().time() - sim0;
     stats.overruns = app.session.pacer().overruns();
-    stats.cpu = cpu_seconds() - cpu0;
+    stats.cpu = tvc_core::sim::pacing::process_cpu_seconds() - cpu0;
     Ok(stats)
 }
