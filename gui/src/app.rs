@@ -80,10 +80,13 @@ impl Default for Prefs {
 /// The storage key of [`Prefs`].
 pub const PREFS_KEY: &str = "tvc-console";
 
+/// Frames counted as warm-up in the steady worst UI time (about a second).
+pub const WARM_UP_FRAMES: u64 = 60;
+
 /// Frame timing, measured by the app itself.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FrameTiming {
-    /// CPU time of the last frame's UI code (stepping excluded), s.
+    /// CPU time of the last frame's UI code on the UI thread (stepping excluded), s.
     pub ui: f64,
     /// Mean UI time over the last second, s.
     pub ui_mean: f64,
@@ -97,6 +100,9 @@ pub struct FrameTiming {
     pub total_ui: f64,
     /// Longest UI time of a frame, s.
     pub worst_ui: f64,
+    /// Longest UI time of a frame after the first second's warm-up frames (font atlas, first
+    /// layouts), s.
+    pub worst_ui_steady: f64,
     frames: u32,
     ui_sum: f64,
     since: Option<Instant>,
@@ -111,6 +117,9 @@ impl FrameTiming {
         self.total_frames += 1;
         self.total_ui += ui;
         self.worst_ui = self.worst_ui.max(ui);
+        if self.total_frames > WARM_UP_FRAMES {
+            self.worst_ui_steady = self.worst_ui_steady.max(ui);
+        }
         let since = *self.since.get_or_insert_with(Instant::now);
         let dt = since.elapsed().as_secs_f64();
         if dt >= 1.0 {
@@ -318,6 +327,7 @@ impl ConsoleApp {
         }
         let stepping = t_step.elapsed().as_secs_f64();
         let t_ui = Instant::now();
+        let cpu_ui = cpu_time::ThreadTime::try_now().ok();
         self.keys(&ctx);
         if let Some(job) = &mut self.analysis
             && !job.poll()
@@ -377,7 +387,9 @@ impl ConsoleApp {
         if self.quit_after.is_some_and(|q| self.started.elapsed().as_secs_f64() >= q) {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
-        self.timing.record(t_ui.elapsed().as_secs_f64(), stepping);
+        // The UI thread's CPU time when the platform has it, else wall time.
+        let ui_time = cpu_ui.map_or_else(|| t_ui.elapsed().as_secs_f64(), |c| c.elapsed().as_secs_f64());
+        self.timing.record(ui_time, stepping);
     }
 
     fn main_area(&mut self, ui: &mut egui::Ui) {
@@ -441,11 +453,12 @@ impl ConsoleApp {
         let simulated = self.session.engine().time() - self.sim_start;
         let cpu = tvc_core::sim::pacing::process_cpu_seconds() - self.cpu_start;
         format!(
-            "frames {} in {wall:.1} s ({:.1} fps); ui {:.2} ms mean, {:.2} ms worst per frame; simulated {simulated:.2} s ({:.4}× real time); worst lag {:.1} ms; overruns {}; cpu {cpu:.2} s ({:.1} % of one core)",
+            "frames {} in {wall:.1} s ({:.1} fps); ui {:.2} ms mean, {:.2} ms worst per frame ({:.2} ms after warm-up); simulated {simulated:.2} s ({:.4}× real time); worst lag {:.1} ms; overruns {}; cpu {cpu:.2} s ({:.1} % of one core)",
             t.total_frames,
             t.total_frames as f64 / wall,
             1e3 * t.total_ui / (t.total_frames.max(1) as f64),
             1e3 * t.worst_ui,
+            1e3 * t.worst_ui_steady,
             simulated / wall,
             1e3 * self.worst_lag,
             self.session.pacer().overruns(),
