@@ -260,60 +260,73 @@ impl ConsoleApp {
 
     /// The terminal console's keys, where no text field has the keyboard.
     fn keys(&mut self, ctx: &egui::Context) {
-        use egui::Key;
         if ctx.egui_wants_keyboard_input() {
             return;
         }
-        let events = ctx.input(|i| i.events.clone());
+        for ev in ctx.input(|i| i.events.clone()) {
+            if let egui::Event::Key { key, pressed: true, modifiers, .. } = ev
+                && !self.session_key(key, modifiers.shift)
+            {
+                self.view_key(ctx, key);
+            }
+        }
+    }
+
+    /// A key that is a session call; false when the key is not one.
+    fn session_key(&mut self, key: egui::Key, shift: bool) -> bool {
+        use egui::Key;
         let (a, b) = if self.prefs.expert { (Channel::Tilt, Channel::Rock) } else { (Channel::Pitch, Channel::Yaw) };
+        let s = &mut self.session;
+        // Refusals and confirmations land in the session's messages either way.
+        let _ = match (key, shift) {
+            (Key::Space, _) => s.toggle_freeze(),
+            (Key::R, false) => s.execute(Command::Reset),
+            (Key::Num1, _) => s.execute(Command::Rate(Rate::Factor(0.1))),
+            (Key::Num2, _) => s.execute(Command::Rate(Rate::Factor(0.5))),
+            (Key::Num3, _) => s.execute(Command::Rate(Rate::Factor(1.0))),
+            (Key::Num4, _) => s.execute(Command::Rate(Rate::Unlimited)),
+            (Key::C, false) => s.next_controller(self.prefs.expert),
+            (Key::S, false) => s.next_supply(),
+            (Key::T, false) => s.lose_torque_motor(Axis::Tilt),
+            (Key::T, true) => s.lose_torque_motor(Axis::Rock),
+            (Key::F, false) => s.toggle_pump(Axis::Tilt),
+            (Key::F, true) => s.toggle_pump(Axis::Rock),
+            (Key::A, false) => s.execute(Command::Acknowledge),
+            (Key::W, false) => s.toggle_recording(),
+            (Key::ArrowUp, _) => s.nudge(a, 0.5),
+            (Key::ArrowDown, _) => s.nudge(a, -0.5),
+            (Key::PageUp, _) => s.nudge(b, 0.5),
+            (Key::PageDown, _) => s.nudge(b, -0.5),
+            _ => return false,
+        };
+        true
+    }
+
+    /// A key that changes only the view.
+    fn view_key(&mut self, ctx: &egui::Context, key: egui::Key) {
+        use egui::Key;
         let now = self.session.engine().time();
         let oldest = self.session.history().start().unwrap_or(0.0);
-        for ev in events {
-            let egui::Event::Key { key, pressed: true, modifiers, .. } = ev else { continue };
-            let s = &mut self.session;
-            let _ = match (key, modifiers.shift) {
-                (Key::Space, _) => s.toggle_freeze(),
-                (Key::R, false) => s.execute(Command::Reset),
-                (Key::Num1, _) => s.execute(Command::Rate(Rate::Factor(0.1))),
-                (Key::Num2, _) => s.execute(Command::Rate(Rate::Factor(0.5))),
-                (Key::Num3, _) => s.execute(Command::Rate(Rate::Factor(1.0))),
-                (Key::Num4, _) => s.execute(Command::Rate(Rate::Unlimited)),
-                (Key::C, false) => s.next_controller(self.prefs.expert),
-                (Key::S, false) => s.next_supply(),
-                (Key::T, false) => s.lose_torque_motor(Axis::Tilt),
-                (Key::T, true) => s.lose_torque_motor(Axis::Rock),
-                (Key::F, false) => s.toggle_pump(Axis::Tilt),
-                (Key::F, true) => s.toggle_pump(Axis::Rock),
-                (Key::A, false) => s.execute(Command::Acknowledge),
-                (Key::W, false) => s.toggle_recording(),
-                (Key::ArrowUp, _) => s.nudge(a, 0.5),
-                (Key::ArrowDown, _) => s.nudge(a, -0.5),
-                (Key::PageUp, _) => s.nudge(b, 0.5),
-                (Key::PageDown, _) => s.nudge(b, -0.5),
-                _ => {
-                    match key {
-                        Key::P => self.chart_view.toggle_pause(now),
-                        Key::ArrowLeft => self.chart_view.scroll(-0.25, oldest, now),
-                        Key::ArrowRight => self.chart_view.scroll(0.25, oldest, now),
-                        Key::OpenBracket => self.chart_view.zoom(0.5),
-                        Key::CloseBracket => self.chart_view.zoom(2.0),
-                        Key::Home => self.chart_view.scroll(-1e12, oldest, now),
-                        Key::End => self.chart_view.paused_end = None,
-                        Key::X => self.prefs.expert = !self.prefs.expert,
-                        Key::V => {
-                            self.prefs.lower = match self.prefs.lower {
-                                LowerChannels::CurrentsAndPressures => LowerChannels::SpoolsAndFlows,
-                                LowerChannels::SpoolsAndFlows => LowerChannels::CurrentsAndPressures,
-                            }
-                        }
-                        Key::Questionmark | Key::F1 => self.help = !self.help,
-                        Key::Colon => ctx.memory_mut(|m| m.request_focus(egui::Id::unique(panels::COMMAND_LINE))),
-                        Key::Q => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
-                        _ => {}
-                    }
-                    continue;
+        let v = &mut self.chart_view;
+        match key {
+            Key::P => v.toggle_pause(now),
+            Key::ArrowLeft => v.scroll(-0.25, oldest, now),
+            Key::ArrowRight => v.scroll(0.25, oldest, now),
+            Key::OpenBracket => v.zoom(0.5),
+            Key::CloseBracket => v.zoom(2.0),
+            Key::Home => v.scroll(-1e12, oldest, now),
+            Key::End => v.paused_end = None,
+            Key::X => self.prefs.expert = !self.prefs.expert,
+            Key::V => {
+                self.prefs.lower = match self.prefs.lower {
+                    LowerChannels::CurrentsAndPressures => LowerChannels::SpoolsAndFlows,
+                    LowerChannels::SpoolsAndFlows => LowerChannels::CurrentsAndPressures,
                 }
-            };
+            }
+            Key::Questionmark | Key::F1 => self.help = !self.help,
+            Key::Colon => ctx.memory_mut(|m| m.request_focus(egui::Id::unique(panels::COMMAND_LINE))),
+            Key::Q => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+            _ => {}
         }
     }
 
@@ -378,7 +391,6 @@ impl ConsoleApp {
         if self.help {
             egui::Window::new("keys").open(&mut self.help).show(&ctx, |ui| ui.label(panels::KEY_HELP));
         }
-        self.prefs.window = self.chart_view.window;
         // Real time is independent of the frame rate: the pacer follows the wall clock; while
         // running the app repaints at the display rate, frozen it asks for nothing.
         if self.session.run_state() == RunState::Running {
@@ -484,6 +496,7 @@ impl eframe::App for ConsoleApp {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        self.prefs.window = self.chart_view.window;
         eframe::set_value(storage, PREFS_KEY, &self.prefs);
     }
 }

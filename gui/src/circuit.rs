@@ -166,9 +166,10 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
     // Per axis: servovalve, actuator, transducers.
     let stroke_half = p.piston.total_stroke / 2.0;
     let mut nozzle_ports = [Pos2::ZERO; 2];
+    // The state now, in the operator's units, once for the whole picture.
+    let s = e.sample(e.time());
     for (i, axis) in [Axis::Tilt, Axis::Rock].into_iter().enumerate() {
         let y = 0.25 + 0.5 * i as f32;
-        let s = e.sample(e.time());
         let (xsv, xp, p1, p2, ps) = if i == 0 {
             (s.tilt_xsv_in, s.tilt_xp_in, s.tilt_p1_psi, s.tilt_p2_psi, s.tilt_ps_psi)
         } else {
@@ -323,7 +324,6 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
     }
 
     // The nozzle, turned by the measured angles.
-    let s = e.sample(e.time());
     let nz = at(0.9, 0.5);
     let tilt = (s.tilt_deg as f32).to_radians() * 4.0;
     let dir = Vec2::angled(std::f32::consts::FRAC_PI_2 + tilt);

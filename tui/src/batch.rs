@@ -71,10 +71,8 @@ fn run_one(file: &Path) -> BatchRow {
             break;
         }
         let ring = engine.telemetry();
-        let new = usize::try_from(ring.total() - seen).unwrap_or(usize::MAX).min(ring.len());
-        let closed = engine.controller_kind() != tvc_core::ControllerKind::OpenLoop;
-        if closed {
-            for s in ring.iter().skip(ring.len() - new) {
+        if engine.controller_kind() != tvc_core::ControllerKind::OpenLoop {
+            for s in ring.since(seen) {
                 peak_error =
                     peak_error.max((s.tilt_cmd_deg - s.tilt_deg).abs()).max((s.rock_cmd_deg - s.rock_deg).abs());
             }

@@ -102,8 +102,7 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
                 engine.log_final_sample();
             }
             let ring = engine.telemetry();
-            let new = usize::try_from(ring.total() - seen).unwrap_or(usize::MAX).min(ring.len());
-            pending.extend(ring.iter().skip(ring.len() - new).map(crate::sim::telemetry::Sample::values));
+            pending.extend(ring.since(seen).map(crate::sim::telemetry::Sample::values));
             seen = ring.total();
         }
         let replayed = pending.pop_front().unwrap_or_else(|| unreachable!("filled above"));

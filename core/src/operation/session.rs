@@ -242,9 +242,7 @@ impl Session {
     /// stepping the engine directly).
     pub fn sync_history(&mut self) {
         let ring = self.engine.telemetry();
-        let new = ring.total().saturating_sub(self.history_seen);
-        let take = usize::try_from(new).unwrap_or(usize::MAX).min(ring.len());
-        for s in ring.iter().skip(ring.len() - take) {
+        for s in ring.since(self.history_seen) {
             self.history.push(s);
         }
         self.history_seen = ring.total();

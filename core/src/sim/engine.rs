@@ -869,10 +869,12 @@ impl Engine {
             return;
         }
         let t = self.time();
-        let firing: Vec<usize> =
-            (0..self.triggers.len()).filter(|&i| self.triggers[i].on_occurrence(t, what)).collect();
-        for i in firing {
-            self.fire(i, t);
+        // Fired in order; a trigger's own event goes to the queue, so firing one
+        // changes no other's condition within this call.
+        for i in 0..self.triggers.len() {
+            if self.triggers[i].on_occurrence(t, what) {
+                self.fire(i, t);
+            }
         }
     }
 
@@ -965,10 +967,12 @@ impl Engine {
         self.ring.push(s);
         if !self.triggers.is_empty() {
             let row = s.values();
-            let firing: Vec<usize> =
-                (0..self.triggers.len()).filter(|&i| self.triggers[i].on_sample(t, &row)).collect();
-            for i in firing {
-                self.fire(i, t);
+            // Fired in order; a trigger's own event goes to the queue, so firing one
+            // changes no other's condition within this call.
+            for i in 0..self.triggers.len() {
+                if self.triggers[i].on_sample(t, &row) {
+                    self.fire(i, t);
+                }
             }
         }
         if let Some(rec) = &mut self.recorder

@@ -208,6 +208,13 @@ impl Ring {
         self.total = 0;
     }
 
+    /// The samples pushed after the first `seen` ever pushed (those still held), oldest first:
+    /// what a reader that last saw [`Ring::total`] = `seen` has not read yet.
+    pub fn since(&self, seen: u64) -> impl Iterator<Item = &Sample> {
+        let new = usize::try_from(self.total.saturating_sub(seen)).unwrap_or(usize::MAX).min(self.samples.len());
+        self.samples.range(self.samples.len() - new..)
+    }
+
     /// Drop the samples after `t` (a restored snapshot goes on from there).
     pub fn truncate_after(&mut self, t: f64) {
         let keep = self.samples.partition_point(|s| s.t_s <= t);
