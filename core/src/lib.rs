@@ -29,7 +29,8 @@
 //! - [`operation`]: the operator session both consoles drive, and scenario files.
 //! - [`analysis`]: linear models and margins, requirement checks, the accuracy study.
 //!
-//! [`params`] and [`diag`] read the input files every layer starts from.
+//! [`params`] and [`diag`] read the input files every layer starts from; [`requirements`]
+//! holds the Sec 2.8 step criteria the analysis and lesson grading both apply.
 
 pub mod analysis;
 pub mod control;
@@ -37,6 +38,7 @@ pub mod diag;
 pub mod model;
 pub mod operation;
 pub mod params;
+pub mod requirements;
 pub mod sim;
 
 pub use control::controller::{Controller, ControllerKind};

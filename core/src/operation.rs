@@ -1,5 +1,7 @@
 //! Operating the simulator: the operator session both consoles drive, and scenario files.
 
+pub mod debrief;
+pub mod grading;
 pub mod replay;
 pub mod scenario;
 pub mod session;

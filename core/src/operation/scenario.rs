@@ -42,6 +42,7 @@ use serde::Deserialize;
 use crate::control::controller::ControllerKind;
 use crate::control::sensing::{SensorFault, Transducer};
 use crate::diag::{FieldError, FileError, from_toml};
+use crate::operation::grading::{Goal, RawGoal};
 use crate::params::{Params, SupplyKind};
 use crate::sim::alarms::AlarmKind;
 use crate::sim::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
@@ -71,7 +72,17 @@ struct RawScenario {
     initial: RawInitial,
     #[serde(default)]
     events: Vec<RawEvent>,
-    lesson: Option<Lesson>,
+    lesson: Option<RawLesson>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLesson {
+    title: String,
+    #[serde(default)]
+    objectives: Vec<String>,
+    #[serde(default)]
+    criteria: Vec<RawGoal>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -94,6 +105,7 @@ enum Action {
     MotorTime,
     Transducer,
     Note,
+    Acknowledge,
 }
 
 /// A trigger's condition as written: exactly one of `signal` (with `above` or `below`),
@@ -135,18 +147,30 @@ struct RawEvent {
     transducer: Option<String>,
     fault: Option<String>,
     text: Option<String>,
+    by: Option<String>,
 }
 
-/// What a lesson is for: its title and objectives, shown by the consoles. The instructor's
-/// notes are events (`action = "note"`), at a time or on a trigger.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// What a lesson is for: its title and objectives, shown by the consoles, and the criteria
+/// it is graded on ([`crate::operation::grading`]). The instructor's notes are events
+/// (`action = "note"`), at a time or on a trigger; the model answer is the events marked
+/// `by = "operator"`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Lesson {
     /// Title.
     pub title: String,
     /// What the trainee is to learn or show.
-    #[serde(default)]
     pub objectives: Vec<String>,
+    /// What the trainee must achieve.
+    pub criteria: Vec<Goal>,
+}
+
+impl Lesson {
+    /// Whether a criterion asks the trainee to act (so that a run without the operator's
+    /// actions must fail).
+    #[must_use]
+    pub fn asks_for_action(&self) -> bool {
+        self.criteria.iter().any(Goal::asks_for_action)
+    }
 }
 
 /// A validated scenario.
@@ -407,6 +431,7 @@ impl Scenario {
                     }
                     Event::Note(text)
                 }
+                Action::Acknowledge => Event::Acknowledge,
                 Action::MotorTime => Event::MotorTime(positive(&f("value"), need("value", e.value)?, 0.0, 1000.0)?),
                 Action::Transducer => {
                     let axis = parse_axis(e.axis.as_deref(), &f("axis"))?;
@@ -434,6 +459,17 @@ impl Scenario {
                     Event::Transducer { axis, kind, channel: channel as u8 - 1, fault }
                 }
             };
+            let event = match e.by.as_deref() {
+                None | Some("instructor") => event,
+                Some("operator") if event.operator_action().is_some() => Event::Operator(Box::new(event)),
+                Some("operator") => {
+                    return Err(FieldError::new(
+                        f("by"),
+                        "the operator commands, switches the supply or the controller, or acknowledges; faults, notes and motor time are the instructor's",
+                    ));
+                }
+                Some(o) => return Err(FieldError::new(f("by"), format!("`{o}`: operator or instructor"))),
+            };
             match &e.when {
                 None => events.push((t, event)),
                 Some(w) => {
@@ -444,6 +480,16 @@ impl Scenario {
                 }
             }
         }
+        let lesson = match raw.lesson {
+            None => None,
+            Some(l) => {
+                let mut criteria = Vec::with_capacity(l.criteria.len());
+                for (i, c) in l.criteria.into_iter().enumerate() {
+                    criteria.push(c.validate(&|name: &str| format!("lesson.criteria[{i}].{name}"))?);
+                }
+                Some(Lesson { title: l.title, objectives: l.objectives, criteria })
+            }
+        };
         Ok(Self {
             name: raw.name,
             description: raw.description,
@@ -457,7 +503,7 @@ impl Scenario {
             initial: [raw.initial.tilt, raw.initial.rock],
             events,
             triggers,
-            lesson: raw.lesson,
+            lesson,
             params_source: String::new(),
         })
     }
@@ -568,6 +614,13 @@ fn write_action(s: &mut String, e: &Event) {
         }
         Event::Note(text) => {
             let _ = writeln!(s, "action = \"note\"\ntext = {}", q(text));
+        }
+        Event::Acknowledge => {
+            let _ = writeln!(s, "action = \"acknowledge\"");
+        }
+        Event::Operator(inner) => {
+            write_action(s, inner);
+            let _ = writeln!(s, "by = \"operator\"");
         }
         Event::Transducer { axis, kind, channel, fault } => {
             let _ = writeln!(

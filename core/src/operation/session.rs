@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::control::controller::ControllerKind;
 use crate::control::sensing::{SensorFault, Transducer};
+use crate::operation::grading::Grader;
 use crate::operation::scenario::Scenario;
 use crate::params::SupplyKind;
 use crate::sim::engine::{Engine, EngineConfig, Snapshot};
@@ -15,6 +16,7 @@ use crate::sim::event::{Axis, Channel, Event};
 use crate::sim::history::History;
 use crate::sim::pacing::{PaceReport, Pacer, Rate, WallClock};
 use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
+
 use crate::sim::waveform::{Shape, Waveform};
 
 /// Highest frequency an operator may command, Hz: well past the closed loops' 6-20 Hz
@@ -59,6 +61,11 @@ pub enum Command {
     Save(PathBuf),
     /// Keep the whole simulation state under a name.
     Snapshot(String),
+    /// Open a saved session at its end: replayed headless, it reaches the state it was saved
+    /// in exactly (the engine is deterministic), so a saved session is a snapshot on file.
+    Load(PathBuf),
+    /// Write the debrief now.
+    Debrief,
     /// Return to a named snapshot exactly.
     Restore(String),
     /// Go back to the latest automatic snapshot at or before this time, s.
@@ -123,6 +130,21 @@ pub struct ScenarioInfo {
     pub lesson: Option<crate::operation::scenario::Lesson>,
 }
 
+/// A snapshot the session keeps: the engine's, with the lesson's grading at the same instant.
+#[derive(Debug)]
+pub struct Kept {
+    snapshot: Snapshot,
+    grader: Option<Grader>,
+}
+
+impl Kept {
+    /// Simulated time, s.
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.snapshot.time()
+    }
+}
+
 /// Typed command lines kept for recall.
 pub const LINE_HISTORY: usize = 200;
 
@@ -132,9 +154,12 @@ pub struct Session {
     history: History,
     history_seen: u64,
     lines: VecDeque<String>,
-    snapshots: Vec<(String, Snapshot)>,
-    rewind: VecDeque<Snapshot>,
+    snapshots: Vec<(String, Kept)>,
+    rewind: VecDeque<Kept>,
     scenario: Option<ScenarioInfo>,
+    grader: Option<Grader>,
+    debrief: Option<PathBuf>,
+    last_recording: Option<PathBuf>,
     pacer: Pacer,
     messages: VecDeque<String>,
     record_dir: PathBuf,
@@ -174,6 +199,9 @@ impl Session {
             ended: false,
             lesson: s.lesson.clone(),
         });
+        session.grader = s.lesson.as_ref().filter(|l| !l.criteria.is_empty()).map(|l| Grader::new(&l.criteria));
+        session.rewind.clear();
+        session.keep_rewind_point();
         session.pacer.set_stop_time(Some(s.duration));
         session
     }
@@ -188,6 +216,9 @@ impl Session {
             snapshots: Vec::new(),
             rewind: VecDeque::new(),
             scenario: None,
+            grader: None,
+            debrief: None,
+            last_recording: None,
             pacer: Pacer::new(Rate::Factor(1.0)),
             messages: VecDeque::new(),
             record_dir: PathBuf::from("."),
@@ -245,6 +276,9 @@ impl Session {
         for s in ring.since(self.history_seen) {
             self.history.push(s);
         }
+        if let Some(g) = &mut self.grader {
+            g.observe(&self.engine, ring.since(self.history_seen));
+        }
         self.history_seen = ring.total();
         self.keep_rewind_point();
     }
@@ -257,23 +291,43 @@ impl Session {
             if self.rewind.len() == REWIND_POINTS {
                 self.rewind.pop_front();
             }
-            self.rewind.push_back(self.engine.snapshot());
+            self.rewind.push_back(self.keep());
         }
+    }
+
+    fn keep(&self) -> Kept {
+        Kept { snapshot: self.engine.snapshot(), grader: self.grader.clone() }
+    }
+
+    /// The lesson's grading, when the scenario is a lesson with criteria.
+    #[must_use]
+    pub fn grader(&self) -> Option<&Grader> {
+        self.grader.as_ref()
+    }
+
+    /// The debrief written at the end of the lesson, if one was.
+    #[must_use]
+    pub fn debrief(&self) -> Option<&Path> {
+        self.debrief.as_deref()
     }
 
     /// Named snapshots, in the order taken.
     #[must_use]
-    pub fn snapshots(&self) -> &[(String, Snapshot)] {
+    pub fn snapshots(&self) -> &[(String, Kept)] {
         &self.snapshots
     }
 
     /// Times of the automatic rewind points held, s.
     pub fn rewind_points(&self) -> impl Iterator<Item = f64> + '_ {
-        self.rewind.iter().map(Snapshot::time)
+        self.rewind.iter().map(Kept::time)
     }
 
-    fn restore_snapshot(&mut self, s: &Snapshot) {
-        self.engine.restore(s);
+    fn restore_snapshot(&mut self, k: &Kept) {
+        self.engine.restore(&k.snapshot);
+        self.grader.clone_from(&k.grader);
+        if let Some(info) = &mut self.scenario {
+            info.ended = false;
+        }
         let t = self.engine.time();
         self.history.truncate_after(self.engine.telemetry().latest().map_or(f64::NEG_INFINITY, |r| r.t_s));
         self.history_seen = self.engine.telemetry().total();
@@ -307,10 +361,68 @@ impl Session {
             "end of scenario {} at {:.3} s: frozen (resume runs on, reset starts again)",
             info.name, info.duration
         );
+        let lesson = info.lesson.is_some();
         self.pacer.set_stop_time(None);
         self.pacer.set_paused(true);
         self.engine.note(&m);
         self.say(m);
+        if let Some(g) = &mut self.grader {
+            g.finish(t);
+            let word = match g.passed() {
+                Some(true) => "PASSED",
+                Some(false) => "FAILED",
+                None => "not graded",
+            };
+            let m = format!("lesson {word}");
+            self.engine.note(&m);
+            self.say(m);
+        }
+        if lesson {
+            match self.write_debrief() {
+                Ok(path) => self.say(format!("debrief written to {}", path.display())),
+                Err(e) => self.say(format!("debrief not written: {e}")),
+            }
+        }
+    }
+
+    /// Run headless (no wall clock) until `t_end`, keeping the chart history, the rewind
+    /// points and the grading up to date, and ending the scenario there if it ends there.
+    ///
+    /// # Errors
+    /// The engine halted.
+    pub fn run_headless(&mut self, t_end: f64) -> Result<(), crate::sim::engine::Halt> {
+        while self.engine.time() < t_end - 0.5 * self.engine.dt() {
+            let until = (self.engine.time() + 1.0).min(t_end);
+            let r = self.engine.run_until(until);
+            self.sync_history();
+            r?;
+        }
+        self.check_scenario_end();
+        Ok(())
+    }
+
+    /// Write the debrief beside the recording (the one running, or the last one made), or in
+    /// the recording folder when nothing was recorded.
+    ///
+    /// # Errors
+    /// A file cannot be written.
+    pub fn write_debrief(&mut self) -> std::io::Result<PathBuf> {
+        let recording = self.engine.recording().map(|r| r.path().to_path_buf()).or_else(|| self.last_recording.clone());
+        let (dir, stem) = match &recording {
+            Some(p) => (
+                p.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+                p.file_stem().map_or_else(|| "session".into(), |s| s.to_string_lossy().into_owned()),
+            ),
+            None => {
+                let name = self.scenario.as_ref().map_or("session", |i| i.name.as_str());
+                let slug: String =
+                    name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' }).collect();
+                (self.record_dir.clone(), format!("tvc-{}", slug.trim_matches('-')))
+            }
+        };
+        let path = crate::operation::debrief::write(self, &dir, &stem)?;
+        self.debrief = Some(path.clone());
+        Ok(path)
     }
 
     /// Running, frozen or halted.
@@ -479,6 +591,8 @@ impl Session {
             }
             "armed" => Command::Armed,
             "snapshot" => Command::Snapshot(w.get(1).ok_or("snapshot NAME")?.to_string()),
+            "load" => Command::Load(PathBuf::from(w.get(1).ok_or("load FILE.toml (a saved session)")?)),
+            "debrief" => Command::Debrief,
             "restore" => Command::Restore(w.get(1).ok_or("restore NAME")?.to_string()),
             "rewind" => Command::Rewind(parse_f(w.get(1), "time to rewind to (s)")?),
             _ => return Err(format!("unknown command `{verb}` (press ? for help)")),
@@ -579,7 +693,7 @@ impl Session {
     pub const HELP: &'static str = "step|hold CH A [offset] · sine|square CH A F [offset] · pulse CH A WIDTH [offset] · \
 controller ilcu|flcu|flp|open_loop · supply hpu|ghu|ghu_accumulator · tm tilt|rock N · pump a|b fail|restore · \
 xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · reset · rate 0.1|0.5|1|max · \
-motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario) · snapshot NAME · restore NAME · \
+motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario) · load FILE.toml (back to where it was saved) · snapshot NAME · restore NAME · debrief · \
 rewind T (to the latest automatic point, every 5 s, at or before T) · \
 arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm N";
 
@@ -726,18 +840,15 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                     return Err("a pulse needs a positive width".into());
                 }
                 waveform.start = t;
-                self.engine.apply(Event::Command { channel, waveform });
-                self.engine.operator_action(OperatorAction::Command);
+                self.engine.apply(Event::Operator(Box::new(Event::Command { channel, waveform })));
                 Ok(format!("{} ← {waveform}", channel.name()))
             }
             Command::Controller(k) => {
-                self.engine.apply(Event::Controller(k));
-                self.engine.operator_action(OperatorAction::Controller);
+                self.engine.apply(Event::Operator(Box::new(Event::Controller(k))));
                 Ok(format!("controller {}", k.name()))
             }
             Command::Supply(k) => {
-                self.engine.apply(Event::Supply(k));
-                self.engine.operator_action(OperatorAction::Supply);
+                self.engine.apply(Event::Operator(Box::new(Event::Supply(k))));
                 Ok(format!("supply {} ({})", k.name(), self.engine.supply().describe()))
             }
             Command::TorqueMotors(axis, n) => {
@@ -775,7 +886,10 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                 if let Some(info) = &mut self.scenario {
                     info.ended = false;
                     self.pacer.set_stop_time(Some(info.duration));
+                    self.grader = info.lesson.as_ref().filter(|l| !l.criteria.is_empty()).map(|l| Grader::new(&l.criteria));
                 }
+                self.debrief = None;
+                self.keep_rewind_point();
                 self.pacer.reanchor();
                 Ok("reset to initial conditions".into())
             }
@@ -807,6 +921,7 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                     self.record_dir.join(format!("tvc-recording-{:03}.csv", self.records))
                 });
                 self.engine.start_recording(&path).map_err(|e| e.to_string())?;
+                self.last_recording = Some(path.clone());
                 Ok(format!("recording to {}", path.display()))
             }
             Command::StopRecording => match self.engine.stop_recording() {
@@ -814,8 +929,7 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                 None => Err("not recording".into()),
             },
             Command::Acknowledge => {
-                self.engine.acknowledge_alarms();
-                self.engine.operator_action(OperatorAction::Acknowledge);
+                self.engine.apply(Event::Operator(Box::new(Event::Acknowledge)));
                 Ok("alarms acknowledged".into())
             }
             Command::Arm { event, condition: None, .. } => {
@@ -845,7 +959,7 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                 }
             }
             Command::Snapshot(name) => {
-                let snap = self.engine.snapshot();
+                let snap = self.keep();
                 let t = snap.time();
                 self.snapshots.retain(|(n, _)| *n != name);
                 self.snapshots.push((name.clone(), snap));
@@ -867,7 +981,7 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
             }
             Command::Rewind(target) => {
                 let i = self.rewind.iter().rposition(|s| s.time() <= target + 1e-9).ok_or_else(|| {
-                    let oldest = self.rewind.front().map_or(t, Snapshot::time);
+                    let oldest = self.rewind.front().map_or(t, Kept::time);
                     format!("no rewind point at or before {target} s (the oldest kept is {oldest:.3} s)")
                 })?;
                 let snap = self.rewind.remove(i).unwrap_or_else(|| unreachable!("index from rposition"));
@@ -875,6 +989,24 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                 let at = snap.time();
                 self.rewind.push_back(snap);
                 Ok(format!("rewound to t = {at:.3} s"))
+            }
+            Command::Load(path) => {
+                let scenario = Scenario::load(&path).map_err(|e| e.to_string())?;
+                let mut next = Session::from_scenario(&scenario);
+                next.scenario = None;
+                next.pacer.set_stop_time(None);
+                next.run_headless(scenario.duration).map_err(|h| format!("replaying {}: {h}", path.display()))?;
+                next.pacer.set_paused(true);
+                next.record_dir = std::mem::take(&mut self.record_dir);
+                next.lines = std::mem::take(&mut self.lines);
+                next.messages = std::mem::take(&mut self.messages);
+                next.records = self.records;
+                *self = next;
+                Ok(format!("loaded {} at t = {:.3} s: frozen", path.display(), self.engine.time()))
+            }
+            Command::Debrief => {
+                let path = self.write_debrief().map_err(|e| format!("debrief not written: {e}"))?;
+                Ok(format!("debrief written to {}", path.display()))
             }
             Command::Save(path) => {
                 self.save_scenario(&path).map_err(|e| format!("saving {}: {e}", path.display()))?;

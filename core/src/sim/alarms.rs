@@ -33,11 +33,17 @@ pub enum AlarmKind {
     Diverged,
     /// The recording failed and stopped.
     RecordingFailed,
+    /// A pump has failed (latched like every alarm; a state in the faults panel too).
+    PumpFailed(Axis),
+    /// A servovalve works on fewer torque motors than it has: this many are left.
+    TorqueMotorsLost(Axis, u8),
+    /// A transducer channel has a fault injected (failed to zero, hard-over, stuck).
+    TransducerFailed(Axis, Transducer, u8),
 }
 
 impl AlarmKind {
     /// Every kind's name, as triggers and lessons name them.
-    pub const NAMES: [&'static str; 7] = [
+    pub const NAMES: [&'static str; 10] = [
         "position_error",
         "spool_at_stop",
         "stroke_at_stop",
@@ -45,6 +51,9 @@ impl AlarmKind {
         "transducer_disagree",
         "diverged",
         "recording_failed",
+        "pump_failed",
+        "torque_motors_lost",
+        "transducer_failed",
     ];
 
     /// The kind's name, without its axis or channel.
@@ -58,7 +67,17 @@ impl AlarmKind {
             AlarmKind::TransducerDisagree(..) => "transducer_disagree",
             AlarmKind::Diverged => "diverged",
             AlarmKind::RecordingFailed => "recording_failed",
+            AlarmKind::PumpFailed(_) => "pump_failed",
+            AlarmKind::TorqueMotorsLost(..) => "torque_motors_lost",
+            AlarmKind::TransducerFailed(..) => "transducer_failed",
         }
+    }
+
+    /// Whether this alarm reports an injected fault (a failure of the hardware) rather than
+    /// a limit the state passed.
+    #[must_use]
+    pub fn is_fault(&self) -> bool {
+        matches!(self, AlarmKind::PumpFailed(_) | AlarmKind::TorqueMotorsLost(..) | AlarmKind::TransducerFailed(..))
     }
 }
 
@@ -69,18 +88,39 @@ impl fmt::Display for AlarmKind {
             AlarmKind::SpoolAtStop(a) => write!(f, "{} spool at stop", a.name()),
             AlarmKind::StrokeAtStop(a) => write!(f, "{} piston at stroke stop", a.name()),
             AlarmKind::SupplyLow(a) => write!(f, "{} supply pressure low", a.name()),
-            AlarmKind::TransducerDisagree(a, k, c) => {
-                let name = match k {
-                    Transducer::Position => "LVDT",
-                    Transducer::Pressure => "ΔP xducer",
-                };
-                write!(f, "{} {name} {} disagrees", a.name(), c + 1)
-            }
+            AlarmKind::TransducerDisagree(a, k, c) => write!(f, "{} {} {} disagrees", a.name(), short(*k), c + 1),
+            AlarmKind::PumpFailed(a) => write!(f, "pump {} failed", ["A", "B"][a.index()]),
+            AlarmKind::TorqueMotorsLost(a, n) => write!(f, "{} servovalve on {n} of 3 torque motors", a.name()),
+            AlarmKind::TransducerFailed(a, k, c) => write!(f, "{} {} {} failed", a.name(), short(*k), c + 1),
             AlarmKind::Diverged => write!(f, "engine halted: state diverged"),
             AlarmKind::RecordingFailed => write!(f, "recording failed"),
         }
     }
 }
+
+fn short(k: Transducer) -> &'static str {
+    match k {
+        Transducer::Position => "LVDT",
+        Transducer::Pressure => "ΔP xducer",
+    }
+}
+
+/// One rising of an alarm, kept for the debrief: when it rose, was acknowledged and cleared.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AlarmRecord {
+    /// What.
+    pub kind: AlarmKind,
+    /// When it rose, s.
+    pub raised: f64,
+    /// When the operator acknowledged it, s.
+    pub acknowledged: Option<f64>,
+    /// When its condition cleared, s.
+    pub cleared: Option<f64>,
+}
+
+/// Risings kept in the alarm history; older ones are counted, not kept (a square wave
+/// raises "spool at stop" on every edge for hours).
+pub const ALARM_HISTORY: usize = 20_000;
 
 /// One alarm in the list.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,6 +139,8 @@ pub struct Alarm {
 #[derive(Debug, Clone, Default)]
 pub struct Alarms {
     list: Vec<Alarm>,
+    history: Vec<AlarmRecord>,
+    dropped: usize,
     error_since: [Option<f64>; 2],
     error_state: [bool; 2],
 }
@@ -107,22 +149,32 @@ impl Alarms {
     /// Report that `kind`'s condition holds (`true`) or not at time `t`; returns true when
     /// this raises a new alarm.
     pub fn set(&mut self, kind: AlarmKind, active: bool, t: f64) -> bool {
-        match self.list.iter_mut().find(|a| a.kind == kind) {
+        let (rising, clearing) = match self.list.iter_mut().find(|a| a.kind == kind) {
             Some(a) => {
-                let rising = active && !a.active;
+                let (rising, clearing) = (active && !a.active, !active && a.active);
                 a.active = active;
                 if rising {
                     a.raised = t;
                     a.acknowledged = false;
                 }
-                rising
+                (rising, clearing)
             }
             None if active => {
                 self.list.push(Alarm { kind, raised: t, active: true, acknowledged: false });
-                true
+                (true, false)
             }
-            None => false,
+            None => (false, false),
+        };
+        if rising {
+            if self.history.len() == ALARM_HISTORY {
+                self.history.remove(0);
+                self.dropped += 1;
+            }
+            self.history.push(AlarmRecord { kind, raised: t, acknowledged: None, cleared: None });
+        } else if clearing && let Some(r) = self.history.iter_mut().rev().find(|r| r.kind == kind) {
+            r.cleared.get_or_insert(t);
         }
+        rising
     }
 
     /// Track the position error of an axis; raises after it persists.
@@ -143,8 +195,12 @@ impl Alarms {
         self.set(AlarmKind::PositionError(axis), on, t)
     }
 
-    /// Acknowledge every alarm; those whose condition has cleared leave the list.
-    pub fn acknowledge(&mut self) {
+    /// Acknowledge every alarm at `t`; those whose condition has cleared leave the list.
+    pub fn acknowledge(&mut self, t: f64) {
+        // Every acknowledgement takes all risings before it, so the unacknowledged are a suffix.
+        for r in self.history.iter_mut().rev().take_while(|r| r.acknowledged.is_none()) {
+            r.acknowledged = Some(t);
+        }
         self.list.retain(|a| a.active);
         for a in &mut self.list {
             a.acknowledged = true;
@@ -157,6 +213,19 @@ impl Alarms {
         &self.list
     }
 
+    /// Every rising since the start or the last reset, oldest first (at most
+    /// [`ALARM_HISTORY`]; [`Alarms::dropped`] counts the older ones let go).
+    #[must_use]
+    pub fn history(&self) -> &[AlarmRecord] {
+        &self.history
+    }
+
+    /// Risings let go from the front of the history.
+    #[must_use]
+    pub fn dropped(&self) -> usize {
+        self.dropped
+    }
+
     /// Alarms not yet acknowledged.
     #[must_use]
     pub fn unacknowledged(&self) -> usize {
@@ -166,6 +235,8 @@ impl Alarms {
     /// Clear everything (reset).
     pub fn clear(&mut self) {
         self.list.clear();
+        self.history.clear();
+        self.dropped = 0;
         self.error_since = [None; 2];
         self.error_state = [false; 2];
     }
@@ -182,8 +253,10 @@ mod tests {
         assert!(!a.set(AlarmKind::SpoolAtStop(Axis::Tilt), true, 1.1), "raised once");
         a.set(AlarmKind::SpoolAtStop(Axis::Tilt), false, 1.2);
         assert_eq!(a.list().len(), 1, "latched after the condition clears");
-        a.acknowledge();
+        a.acknowledge(1.3);
         assert!(a.list().is_empty());
+        let r = &a.history()[0];
+        assert_eq!((r.raised, r.cleared, r.acknowledged), (1.0, Some(1.2), Some(1.3)));
     }
 
     #[test]
@@ -193,7 +266,7 @@ mod tests {
         assert!(!a.position_error(Axis::Rock, 0.5, 0.4));
         assert!(a.position_error(Axis::Rock, 0.5, 0.5));
         a.position_error(Axis::Rock, 0.0, 0.6);
-        a.acknowledge();
+        a.acknowledge(0.6);
         assert!(!a.position_error(Axis::Rock, 0.5, 0.7), "the timer restarts");
     }
 }

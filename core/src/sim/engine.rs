@@ -420,7 +420,13 @@ impl Engine {
     /// Apply an event now.
     pub fn apply(&mut self, event: Event) {
         let t = self.time();
-        match &event {
+        self.log.push((t, event.to_string()));
+        self.applied.push((t, event.clone()));
+        self.effect(&event, t);
+    }
+
+    fn effect(&mut self, event: &Event, t: f64) {
+        match event {
             Event::Command { channel, waveform } => {
                 self.commands.set(*channel, *waveform);
                 self.input.commanded_deg = self.commanded_peaks();
@@ -429,6 +435,10 @@ impl Engine {
                 let w = (*working).min(3);
                 self.faults.torque_motors[axis.index()] = w;
                 self.input.torque_motors[axis.index()] = f64::from(w);
+                let full = self.params.servovalve.torque_motors;
+                for n in 0..full {
+                    self.fault_alarm(AlarmKind::TorqueMotorsLost(*axis, n), n == w, t);
+                }
             }
             Event::Pump { pump, failed } => {
                 let both_before = self.supply.pump_failed.iter().all(|f| *f);
@@ -440,6 +450,7 @@ impl Engine {
                 } else if !both_now {
                     self.supply.decay_from = None;
                 }
+                self.fault_alarm(AlarmKind::PumpFailed(*pump), *failed, t);
             }
             Event::Controller(kind) => {
                 if *kind != self.controller.kind() {
@@ -455,6 +466,7 @@ impl Engine {
             }
             Event::Transducer { axis, kind, channel, fault } => {
                 self.sensors.triplex_mut(axis.index(), *kind).set_fault(usize::from(*channel), *fault);
+                self.fault_alarm(AlarmKind::TransducerFailed(*axis, *kind, *channel), fault.is_some(), t);
             }
             Event::Supply(kind) => self.supply.kind = *kind,
             Event::MotorTime(tm) => {
@@ -462,9 +474,25 @@ impl Engine {
                 self.torque_cache = None;
             }
             Event::Note(text) => self.note_shown = Some((t, text.clone())),
+            Event::Acknowledge => {
+                self.alarms.acknowledge(t);
+                self.occurred(&Occurrence::Acknowledged);
+            }
+            Event::Operator(inner) => {
+                self.effect(inner, t);
+                if let Some(action) = inner.operator_action() {
+                    self.occurred(&Occurrence::Operator(action));
+                }
+            }
         }
-        self.log.push((t, event.to_string()));
-        self.applied.push((t, event));
+    }
+
+    /// A fault's alarm: raised when the fault is injected, cleared when it is healed.
+    fn fault_alarm(&mut self, kind: AlarmKind, active: bool, t: f64) {
+        if self.alarms.set(kind, active, t) {
+            self.log.push((t, format!("ALARM {kind}")));
+            self.occurred(&Occurrence::Raised(kind));
+        }
     }
 
     /// Every event applied since the start or the last reset, with its time: replayed as a
@@ -901,9 +929,7 @@ impl Engine {
 
     /// Acknowledge every alarm.
     pub fn acknowledge_alarms(&mut self) {
-        self.alarms.acknowledge();
-        self.log.push((self.time(), "alarms acknowledged".to_string()));
-        self.occurred(&Occurrence::Acknowledged);
+        self.apply(Event::Acknowledge);
     }
 
     fn update_stats(&mut self, r: &SupplyReading) {

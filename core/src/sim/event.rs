@@ -140,6 +140,44 @@ pub enum Event {
     },
     /// An instructor's note, shown to the trainee and kept in the log (changes no physics).
     Note(String),
+    /// Acknowledge every alarm.
+    Acknowledge,
+    /// The operator (the trainee) did this: it also counts as their action for triggers and
+    /// grading. Scenario files write it `by = "operator"`; a lesson's model answer is made of
+    /// these.
+    Operator(Box<Event>),
+}
+
+impl Event {
+    /// The operator's action this event is, when the operator may do it: a command, a
+    /// controller or supply switch, an acknowledgement. Faults and notes are the instructor's.
+    #[must_use]
+    pub fn operator_action(&self) -> Option<crate::sim::trigger::OperatorAction> {
+        use crate::sim::trigger::OperatorAction;
+        match self {
+            Event::Command { .. } => Some(OperatorAction::Command),
+            Event::Controller(_) => Some(OperatorAction::Controller),
+            Event::Supply(_) => Some(OperatorAction::Supply),
+            Event::Acknowledge => Some(OperatorAction::Acknowledge),
+            Event::Operator(e) => e.operator_action(),
+            _ => None,
+        }
+    }
+
+    /// The event itself, without the operator's mark.
+    #[must_use]
+    pub fn inner(&self) -> &Event {
+        match self {
+            Event::Operator(e) => e.inner(),
+            e => e,
+        }
+    }
+
+    /// Whether the operator did it.
+    #[must_use]
+    pub fn by_operator(&self) -> bool {
+        matches!(self, Event::Operator(_))
+    }
 }
 
 impl fmt::Display for Event {
@@ -158,6 +196,8 @@ impl fmt::Display for Event {
             Event::Supply(k) => write!(f, "supply: {}", k.name()),
             Event::MotorTime(t) => write!(f, "motor action time set to {t:.2} s"),
             Event::Note(text) => write!(f, "note: {text}"),
+            Event::Acknowledge => write!(f, "alarms acknowledged"),
+            Event::Operator(e) => write!(f, "operator: {e}"),
             Event::Transducer { axis, kind, channel, fault } => write!(
                 f,
                 "{} {} transducer {}: {}",

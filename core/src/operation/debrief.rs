@@ -1,0 +1,332 @@
+//! The debrief written at the end of a lesson, beside its recording: a markdown page with
+//! the criteria (pass or fail with the figure measured), the alarms with their time to
+//! acknowledge, the key figures and the event log, and PNG strip charts with the events
+//! marked on them, drawn from the session's chart history.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::prelude::*;
+
+use crate::operation::grading::Verdict;
+use crate::operation::session::Session;
+use crate::sim::event::Event;
+use crate::sim::history::{Decimator, History};
+use crate::sim::telemetry::column;
+
+/// Width and height of a strip-chart image, px.
+pub const CHART_SIZE: (u32, u32) = (1200, 900);
+/// Event-log lines written in full; a longer log is cut with a count.
+pub const LOG_LINES: usize = 400;
+/// Events labelled on a chart; beyond that they are drawn as marks only.
+const LABELLED_MARKS: usize = 14;
+
+/// What is marked on the charts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mark {
+    /// Time, s.
+    pub t: f64,
+    /// Short label.
+    pub label: String,
+    /// What kind of event.
+    pub kind: MarkKind,
+}
+
+/// A mark's kind, which sets its colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkKind {
+    /// A fault injected (red).
+    Fault,
+    /// An operator's action (green).
+    Operator,
+    /// An alarm rising (orange).
+    Alarm,
+}
+
+/// The marks of a session: faults and operator actions from the applied events, alarm risings
+/// (fault alarms are the fault's own mark already).
+#[must_use]
+pub fn marks(session: &Session) -> Vec<Mark> {
+    let e = session.engine();
+    let mut m: Vec<Mark> = Vec::new();
+    for (t, ev) in e.applied_events() {
+        let kind = match ev {
+            Event::Operator(_) => MarkKind::Operator,
+            Event::Pump { .. } | Event::TorqueMotors { .. } | Event::Transducer { .. } => MarkKind::Fault,
+            _ => continue,
+        };
+        m.push(Mark { t: *t, label: ev.inner().to_string(), kind });
+    }
+    for r in e.alarms().history().iter().filter(|r| !r.kind.is_fault()) {
+        m.push(Mark { t: r.raised, label: r.kind.to_string(), kind: MarkKind::Alarm });
+    }
+    m.sort_by(|a, b| a.t.total_cmp(&b.t));
+    m
+}
+
+/// Write the debrief of `session` into `dir`: `STEM-debrief.md`, `STEM-angles.png` and
+/// `STEM-hydraulics.png`. Returns the markdown's path.
+///
+/// # Errors
+/// A file cannot be written, or a chart cannot be drawn.
+pub fn write(session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathBuf> {
+    std::fs::create_dir_all(dir)?;
+    let charts = [format!("{stem}-angles.png"), format!("{stem}-hydraulics.png")];
+    let (t0, t1) = span(session);
+    let marks = marks(session);
+    let h = session.history();
+    let angles = [
+        Panel::new("tilt angle (deg)", &[("tilt_cmd_deg", "commanded"), ("tilt_deg", "tilt")]),
+        Panel::new("rock angle (deg)", &[("rock_cmd_deg", "commanded"), ("rock_deg", "rock")]),
+        Panel::error(),
+    ];
+    let hydraulics = [
+        Panel::new("supply pressure (psi)", &[("tilt_ps_psi", "tilt"), ("rock_ps_psi", "rock")]),
+        Panel::new("load pressure P1 − P2 (psi)", &[("tilt_dp_psi", "tilt"), ("rock_dp_psi", "rock")]),
+        Panel::new("servovalve current (mA)", &[("tilt_ic_ma", "tilt"), ("rock_ic_ma", "rock")]),
+    ];
+    chart_png(&dir.join(&charts[0]), h, &angles, &marks, t0, t1)?;
+    chart_png(&dir.join(&charts[1]), h, &hydraulics, &marks, t0, t1)?;
+    let path = dir.join(format!("{stem}-debrief.md"));
+    std::fs::write(&path, markdown(session, &charts))?;
+    Ok(path)
+}
+
+fn span(session: &Session) -> (f64, f64) {
+    let h = session.history();
+    let t0 = h.start().unwrap_or(0.0);
+    let t1 = h.latest().map_or(t0 + 1.0, |r| r[0]);
+    (t0, if t1 > t0 { t1 } else { t0 + 1.0 })
+}
+
+/// The debrief page; `charts` are the image files beside it.
+#[must_use]
+pub fn markdown(session: &Session, charts: &[String]) -> String {
+    let e = session.engine();
+    let mut s = String::new();
+    let info = session.scenario();
+    let title = info.and_then(|i| i.lesson.as_ref()).map_or("session", |l| l.title.as_str());
+    let _ = writeln!(s, "# Debrief: {title}\n");
+    if let Some(i) = info {
+        let _ = writeln!(s, "- scenario: **{}**, {}", i.name, i.description);
+    }
+    let _ = writeln!(
+        s,
+        "- configuration {}, controller {} at start, {} at the end; supply {}",
+        e.params().name,
+        e.initial_controller().name(),
+        e.controller_kind().name(),
+        e.supply().kind.name()
+    );
+    let _ = writeln!(s, "- simulated {:.3} s", e.time());
+    if let Some(g) = session.grader() {
+        let n = g.criteria().len();
+        let passed = g.criteria().iter().filter(|c| c.verdict == Verdict::Passed).count();
+        let word = match g.passed() {
+            Some(true) => "PASSED",
+            Some(false) => "FAILED",
+            None => "not finished",
+        };
+        let _ = writeln!(s, "- grade: **{word}** ({passed} of {n} criteria passed)");
+    }
+    if let Some(l) = info.and_then(|i| i.lesson.as_ref())
+        && !l.objectives.is_empty()
+    {
+        let _ = writeln!(s, "\n## Objectives\n");
+        for o in &l.objectives {
+            let _ = writeln!(s, "- {o}");
+        }
+    }
+    if let Some(g) = session.grader() {
+        let _ = writeln!(s, "\n## Criteria\n\n| criterion | result | measured |\n|---|---|---|");
+        for c in g.criteria() {
+            let _ = writeln!(s, "| {} | {} | {} |", c.goal, c.verdict.name(), cell(&c.measured));
+        }
+    }
+    let stats = e.stats();
+    let peak_error = peak_error(session.history());
+    let _ = writeln!(s, "\n## Key figures\n\n| figure | value |\n|---|---|");
+    if let Some(p) = peak_error {
+        let _ = writeln!(s, "| peak position error | {p:.3}° |");
+    }
+    let _ = writeln!(s, "| peak nozzle rate | {:.2} deg/s |", stats.peak_rate_dps);
+    let _ = writeln!(s, "| peak load pressure | {:.0} psi |", stats.peak_dp_psi);
+    let _ = writeln!(s, "| lowest supply pressure | {:.0} psi |", stats.min_supply_psi);
+
+    let alarms = e.alarms();
+    let _ = writeln!(s, "\n## Alarms\n");
+    if alarms.history().is_empty() {
+        let _ = writeln!(s, "No alarm rose.");
+    } else {
+        let _ = writeln!(s, "| alarm | raised (s) | acknowledged (s) | time to acknowledge (s) | cleared (s) |\n|---|---|---|---|---|");
+        for r in alarms.history() {
+            let ack = r.acknowledged.map_or("—".to_string(), |a| format!("{a:.3}"));
+            let took = r.acknowledged.map_or("not acknowledged".to_string(), |a| format!("{:.2}", a - r.raised));
+            let cleared = r.cleared.map_or("active".to_string(), |c| format!("{c:.3}"));
+            let _ = writeln!(s, "| {} | {:.3} | {ack} | {took} | {cleared} |", r.kind, r.raised);
+        }
+        if alarms.dropped() > 0 {
+            let _ = writeln!(s, "\n{} earlier risings not kept.", alarms.dropped());
+        }
+    }
+    if !charts.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n## Strip charts\n\nMarks: red a fault injected, green an operator's action, orange an alarm rising.\n"
+        );
+        for c in charts {
+            let _ = writeln!(s, "![{c}]({c})\n");
+        }
+    }
+    let log = e.event_log();
+    let _ = writeln!(s, "## Event log\n\n```");
+    for (t, line) in log.iter().take(LOG_LINES) {
+        let _ = writeln!(s, "{t:>10.3}  {line}");
+    }
+    if log.len() > LOG_LINES {
+        let _ = writeln!(s, "… and {} more lines", log.len() - LOG_LINES);
+    }
+    let _ = writeln!(s, "```");
+    s
+}
+
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|")
+}
+
+/// Largest |commanded − measured| tilt or rock angle over the full-resolution history, deg.
+fn peak_error(h: &History) -> Option<f64> {
+    let (tc, ta, rc, ra) = (column("tilt_cmd_deg")?, column("tilt_deg")?, column("rock_cmd_deg")?, column("rock_deg")?);
+    h.recent_between(f64::NEG_INFINITY, f64::INFINITY).map(|r| (r[tc] - r[ta]).abs().max((r[rc] - r[ra]).abs())).reduce(f64::max)
+}
+
+/// One strip of a chart: traces of telemetry columns, or the position error.
+struct Panel {
+    title: &'static str,
+    traces: Vec<(usize, &'static str)>,
+    error: bool,
+}
+
+impl Panel {
+    fn new(title: &'static str, traces: &[(&'static str, &'static str)]) -> Self {
+        let traces = traces.iter().filter_map(|(c, l)| column(c).map(|i| (i, *l))).collect();
+        Self { title, traces, error: false }
+    }
+
+    fn error() -> Self {
+        Self { title: "position error, commanded − angle (deg)", traces: Vec::new(), error: true }
+    }
+
+    fn series(&self, h: &History, t0: f64, t1: f64, buckets: usize) -> Vec<(&'static str, Vec<[f64; 2]>)> {
+        if !self.error {
+            return self.traces.iter().map(|(c, l)| (*l, h.trace(*c, t0, t1, buckets))).collect();
+        }
+        let cols = ["tilt_cmd_deg", "tilt_deg", "rock_cmd_deg", "rock_deg"].map(|c| column(c).unwrap_or(0));
+        [("tilt", cols[0], cols[1]), ("rock", cols[2], cols[3])]
+            .into_iter()
+            .map(|(l, c, a)| {
+                let mut d = Decimator::new(t0, t1, buckets);
+                for r in h.recent_between(t0, t1) {
+                    d.add(r[0], r[c] - r[a]);
+                }
+                (l, d.finish())
+            })
+            .collect()
+    }
+}
+
+fn register_font() {
+    static FONT: Once = Once::new();
+    FONT.call_once(|| {
+        // The embedded font parses; should it not, text is left out rather than the chart.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, epaint_default_fonts::HACK_REGULAR);
+    });
+}
+
+const TRACE_COLOURS: [RGBColor; 2] = [RGBColor(20, 90, 200), RGBColor(200, 120, 0)];
+const COMMAND_COLOUR: RGBColor = RGBColor(90, 90, 90);
+
+fn mark_colour(k: MarkKind) -> RGBColor {
+    match k {
+        MarkKind::Fault => RGBColor(210, 30, 30),
+        MarkKind::Operator => RGBColor(20, 150, 50),
+        MarkKind::Alarm => RGBColor(230, 140, 0),
+    }
+}
+
+fn chart_png(path: &Path, h: &History, panels: &[Panel], marks: &[Mark], t0: f64, t1: f64) -> std::io::Result<()> {
+    register_font();
+    let (w, ht) = CHART_SIZE;
+    let mut buf = vec![255u8; (w * ht * 3) as usize];
+    draw(&mut buf, h, panels, marks, t0, t1).map_err(|e| std::io::Error::other(format!("drawing {}: {e}", path.display())))?;
+    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut enc = png::Encoder::new(file, w, ht);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut writer = enc.write_header().map_err(std::io::Error::other)?;
+    writer.write_image_data(&buf).map_err(std::io::Error::other)?;
+    writer.finish().map_err(std::io::Error::other)
+}
+
+type DrawResult = Result<(), Box<dyn std::error::Error>>;
+
+fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, t1: f64) -> DrawResult {
+    let root = BitMapBackend::with_buffer(buf, CHART_SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let strips = root.split_evenly((panels.len(), 1));
+    let buckets = CHART_SIZE.0 as usize;
+    let last = panels.len() - 1;
+    for (k, (panel, area)) in panels.iter().zip(&strips).enumerate() {
+        let series = panel.series(h, t0, t1, buckets);
+        let (mut lo, mut hi) = series
+            .iter()
+            .flat_map(|(_, s)| s.iter().map(|p| p[1]))
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        if !lo.is_finite() {
+            (lo, hi) = (-1.0, 1.0);
+        }
+        let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
+        let (lo, hi) = (lo - pad, hi + pad);
+        let mut chart = ChartBuilder::on(area)
+            .caption(panel.title, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(if k == last { 34 } else { 18 })
+            .y_label_area_size(70)
+            .build_cartesian_2d(t0..t1, lo..hi)?;
+        let mut mesh = chart.configure_mesh();
+        mesh.light_line_style(RGBColor(235, 235, 235)).y_labels(5).x_labels(12);
+        if k == last {
+            mesh.x_desc("simulated time (s)");
+        }
+        mesh.draw()?;
+        for (i, (label, pts)) in series.iter().enumerate() {
+            let colour = if *label == "commanded" { COMMAND_COLOUR } else { TRACE_COLOURS[i.min(1) % 2] };
+            let style = if *label == "commanded" { colour.stroke_width(2) } else { colour.stroke_width(1) };
+            chart
+                .draw_series(LineSeries::new(pts.iter().map(|p| (p[0], p[1])), style))?
+                .label(*label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+        }
+        for (n, m) in marks.iter().enumerate() {
+            let colour = mark_colour(m.kind);
+            chart.draw_series(std::iter::once(PathElement::new(vec![(m.t, lo), (m.t, hi)], colour.stroke_width(1))))?;
+            if k == 0 && marks.len() <= LABELLED_MARKS {
+                // Labels staggered down the first strip so neighbours do not overprint.
+                let y = hi - (hi - lo) * (0.08 + 0.11 * (n % 6) as f64);
+                let text: String = m.label.chars().take(34).collect();
+                chart.draw_series(std::iter::once(Text::new(text, (m.t, y), ("sans-serif", 13).into_font().color(&colour))))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(200, 200, 200))
+            .label_font(("sans-serif", 13))
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}

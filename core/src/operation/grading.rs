@@ -1,0 +1,843 @@
+//! Lesson grading: what a trainee must achieve, judged live from the run as it happens.
+//!
+//! A lesson lists its criteria (`[[lesson.criteria]]`). The grader follows the engine from
+//! outside: the events it applied (the trainee's are marked as the operator's), the alarms
+//! it raised and the telemetry it logged, in time order. Each criterion is waiting, being
+//! watched, passed, failed or not applicable (its stimulus never came), with the figure it
+//! was judged on, so a console can show the state as the lesson runs and the debrief can say
+//! why. The grader is plain data: a session keeps a copy with every snapshot, so a restore or
+//! a rewind puts the grading back to the same instant as the simulation.
+//!
+//! ```toml
+//! [[lesson.criteria]]
+//! kind = "respond"          # an alarm rises: acknowledge it (or take an action) in time
+//! alarm = "pump_failed"     # an alarm name, or "any"
+//! by = "acknowledge"        # acknowledge, supply, controller or command
+//! within = 5.0              # s
+//!
+//! [[lesson.criteria]]
+//! kind = "switch"           # after a failure, switch the supply or the controller in time
+//! after = "pump"            # pump, torque_motors, transducer or fault (any of them)
+//! to = "supply"             # supply or controller
+//! target = "ghu"            # optional: the supply or controller to switch to
+//! within = 3.0
+//!
+//! [[lesson.criteria]]
+//! kind = "hold"             # keep |command − angle| inside ±limit
+//! limit = 0.23              # deg (default: Sec 2.8's 0.23°)
+//! during = "fault"          # while a fault is in force (default), or "always"
+//! grace = 0.5               # s an excursion may last (default: the position-error alarm's)
+//!
+//! [[lesson.criteria]]
+//! kind = "steps"            # Sec 2.8 on the trainee's own steps (steps and square edges)
+//! min_steps = 1
+//!
+//! [[lesson.criteria]]
+//! kind = "command"          # command this test point by a time, and keep it going
+//! channel = "tilt"
+//! shape = "sine"
+//! amplitude = 1.0           # optional, matched within `tolerance` (a fraction, default 0.1)
+//! frequency = 0.5           # optional, likewise
+//! by = 2.0                  # s
+//! hold_for = 8.0            # s the command must stay in force
+//! ```
+
+use std::fmt;
+
+use serde::Deserialize;
+
+use crate::control::controller::ControllerKind;
+use crate::diag::FieldError;
+use crate::params::SupplyKind;
+use crate::requirements::{Criterion as StepCriterion, StepResponse, check_step};
+use crate::sim::alarms::{AlarmKind, POSITION_ERROR_LIMIT, POSITION_ERROR_TIME};
+use crate::sim::engine::Engine;
+use crate::sim::event::{Channel, Event};
+use crate::sim::telemetry::Sample;
+use crate::sim::trigger::OperatorAction;
+use crate::sim::waveform::Shape;
+
+/// How long a trainee's step is watched before the Sec 2.8 criteria judge it, s (the
+/// analysis' step runs take 1.2 s; settling must be over 0.35 s after the step).
+pub const STEP_WINDOW: f64 = 1.0;
+/// A step cut short by the next command before this long is not judged, s.
+pub const STEP_MIN_WINDOW: f64 = 0.5;
+/// Smallest commanded jump judged as a step, deg.
+pub const STEP_MIN_SIZE: f64 = 0.05;
+
+/// A failure a `switch` criterion follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultClass {
+    /// A pump fails.
+    Pump,
+    /// A servovalve loses a torque motor.
+    TorqueMotors,
+    /// A transducer channel fails.
+    Transducer,
+    /// Any of them.
+    Any,
+}
+
+impl FaultClass {
+    const NAMES: [(&'static str, FaultClass); 4] = [
+        ("pump", FaultClass::Pump),
+        ("torque_motors", FaultClass::TorqueMotors),
+        ("transducer", FaultClass::Transducer),
+        ("fault", FaultClass::Any),
+    ];
+
+    fn name(self) -> &'static str {
+        Self::NAMES.iter().find(|(_, c)| *c == self).map_or("fault", |(n, _)| n)
+    }
+
+    /// Whether this event injects a failure of the class (healing one does not count).
+    fn matches(self, e: &Event) -> bool {
+        let class = match e.inner() {
+            Event::Pump { failed: true, .. } => FaultClass::Pump,
+            Event::TorqueMotors { working, .. } if *working < 3 => FaultClass::TorqueMotors,
+            Event::Transducer { fault: Some(_), .. } => FaultClass::Transducer,
+            _ => return false,
+        };
+        self == FaultClass::Any || self == class
+    }
+}
+
+/// What a response criterion waits for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stimulus {
+    /// An alarm of this name rises (None: any alarm).
+    Alarm(Option<&'static str>),
+    /// A failure is injected.
+    Fault(FaultClass),
+}
+
+/// The supply or controller a switch must reach.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    /// This supply.
+    Supply(SupplyKind),
+    /// This controller.
+    Controller(ControllerKind),
+}
+
+/// When a hold criterion watches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum During {
+    /// While any fault is in force.
+    Fault,
+    /// From start to end.
+    Always,
+}
+
+/// One thing a lesson asks of the trainee.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Goal {
+    /// After the stimulus, take the action (reaching the target, if one is named) in time.
+    Respond {
+        /// What starts the clock.
+        to: Stimulus,
+        /// What the trainee must do.
+        by: OperatorAction,
+        /// Where a switch must go.
+        target: Option<Target>,
+        /// Time allowed, s.
+        within: f64,
+    },
+    /// Keep the position error inside ±limit.
+    Hold {
+        /// deg.
+        limit: f64,
+        /// When it is watched.
+        during: During,
+        /// How long an excursion may last, s.
+        grace: f64,
+    },
+    /// The trainee's steps meet Sec 2.8.
+    Steps {
+        /// Steps that must be judged.
+        min_steps: u32,
+    },
+    /// The trainee commands a test point by a time and keeps it going.
+    Command {
+        /// Channel.
+        channel: Channel,
+        /// Shape.
+        shape: Shape,
+        /// Amplitude to match, if any.
+        amplitude: Option<f64>,
+        /// Frequency to match, if any, Hz.
+        frequency: Option<f64>,
+        /// Relative tolerance of the match.
+        tolerance: f64,
+        /// Deadline, s.
+        by: f64,
+        /// How long the command must stay in force, s.
+        hold_for: f64,
+    },
+}
+
+impl Goal {
+    /// Whether the criterion asks the trainee to do something (without actions it fails).
+    #[must_use]
+    pub fn asks_for_action(&self) -> bool {
+        !matches!(self, Goal::Hold { .. })
+    }
+}
+
+impl fmt::Display for Goal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Goal::Respond { to, by, target, within } => {
+                match to {
+                    Stimulus::Alarm(None) => write!(f, "an alarm rises: ")?,
+                    Stimulus::Alarm(Some(n)) => write!(f, "{n} rises: ")?,
+                    Stimulus::Fault(c) => write!(f, "{} failure: ", c.name())?,
+                }
+                match (by, target) {
+                    (_, Some(Target::Supply(k))) => write!(f, "supply to {}", k.name())?,
+                    (_, Some(Target::Controller(k))) => write!(f, "controller to {}", k.name())?,
+                    (OperatorAction::Acknowledge, None) => write!(f, "acknowledge")?,
+                    (a, None) => write!(f, "{} action", a.name())?,
+                }
+                write!(f, " within {within} s")
+            }
+            Goal::Hold { limit, during, .. } => {
+                write!(f, "error within ±{limit}°")?;
+                match during {
+                    During::Fault => write!(f, " while a fault is in force"),
+                    During::Always => write!(f, " throughout"),
+                }
+            }
+            Goal::Steps { min_steps } => write!(f, "Sec 2.8 on your steps (at least {min_steps})"),
+            Goal::Command { channel, shape, amplitude, frequency, by, hold_for, .. } => {
+                write!(f, "command {} {}", channel.name(), shape.name())?;
+                if let Some(a) = amplitude {
+                    write!(f, " ±{a}")?;
+                }
+                if let Some(fr) = frequency {
+                    write!(f, " at {fr} Hz")?;
+                }
+                write!(f, " by {by} s, for {hold_for} s")
+            }
+        }
+    }
+}
+
+/// A criterion as written in a lesson.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGoal {
+    kind: String,
+    alarm: Option<String>,
+    by: Option<toml::Value>,
+    within: Option<f64>,
+    after: Option<String>,
+    to: Option<String>,
+    target: Option<String>,
+    limit: Option<f64>,
+    during: Option<String>,
+    grace: Option<f64>,
+    min_steps: Option<u32>,
+    channel: Option<String>,
+    shape: Option<Shape>,
+    amplitude: Option<f64>,
+    frequency: Option<f64>,
+    tolerance: Option<f64>,
+    hold_for: Option<f64>,
+}
+
+fn bounded(field: String, v: Option<f64>, default: Option<f64>, lo: f64, hi: f64) -> Result<f64, FieldError> {
+    let v = v.or(default).ok_or_else(|| FieldError::new(field.clone(), "required"))?;
+    if v.is_finite() && (lo..=hi).contains(&v) { Ok(v) } else { Err(FieldError::new(field, format!("{v} is outside [{lo}, {hi}]"))) }
+}
+
+fn target(name: &str, to: OperatorAction, field: String) -> Result<Target, FieldError> {
+    match to {
+        OperatorAction::Supply => SupplyKind::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .map(Target::Supply)
+            .ok_or_else(|| FieldError::new(field, format!("unknown supply `{name}`: hpu, ghu or ghu_accumulator"))),
+        OperatorAction::Controller => ControllerKind::from_name(name).map(Target::Controller).ok_or_else(|| {
+            FieldError::new(field, format!("unknown controller `{name}`: open_loop, proportional, ilcu, flcu, flp"))
+        }),
+        _ => Err(FieldError::new(field, "only a supply or controller switch has a target")),
+    }
+}
+
+impl RawGoal {
+    /// Validate; errors name `lesson.criteria[i].field` through `name`.
+    pub(crate) fn validate(self, name: &dyn Fn(&str) -> String) -> Result<Goal, FieldError> {
+        let allowed: &[&str] = match self.kind.as_str() {
+            "respond" => &["alarm", "by", "within", "target"],
+            "switch" => &["after", "to", "target", "within"],
+            "hold" => &["limit", "during", "grace"],
+            "steps" => &["min_steps"],
+            "command" => &["channel", "shape", "amplitude", "frequency", "tolerance", "by", "hold_for"],
+            k => {
+                return Err(FieldError::new(
+                    name("kind"),
+                    format!("unknown criterion `{k}`: respond, switch, hold, steps or command"),
+                ));
+            }
+        };
+        let set = [
+            ("alarm", self.alarm.is_some()),
+            ("by", self.by.is_some()),
+            ("within", self.within.is_some()),
+            ("after", self.after.is_some()),
+            ("to", self.to.is_some()),
+            ("target", self.target.is_some()),
+            ("limit", self.limit.is_some()),
+            ("during", self.during.is_some()),
+            ("grace", self.grace.is_some()),
+            ("min_steps", self.min_steps.is_some()),
+            ("channel", self.channel.is_some()),
+            ("shape", self.shape.is_some()),
+            ("amplitude", self.amplitude.is_some()),
+            ("frequency", self.frequency.is_some()),
+            ("tolerance", self.tolerance.is_some()),
+            ("hold_for", self.hold_for.is_some()),
+        ];
+        if let Some((field, _)) = set.iter().find(|(f, s)| *s && !allowed.contains(f)) {
+            return Err(FieldError::new(name(field), format!("a `{}` criterion has no `{field}`", self.kind)));
+        }
+        let within = || bounded(name("within"), self.within, None, 0.0, 86_400.0);
+        match self.kind.as_str() {
+            "respond" => {
+                let alarm = match self.alarm.as_deref() {
+                    None => return Err(FieldError::new(name("alarm"), "required: an alarm name or \"any\"")),
+                    Some("any") => None,
+                    Some(a) => Some(*AlarmKind::NAMES.iter().find(|n| **n == a).ok_or_else(|| {
+                        FieldError::new(name("alarm"), format!("unknown alarm `{a}`: any, {}", AlarmKind::NAMES.join(", ")))
+                    })?),
+                };
+                let by = match &self.by {
+                    None => OperatorAction::Acknowledge,
+                    Some(toml::Value::String(s)) => OperatorAction::from_name(s).ok_or_else(|| {
+                        FieldError::new(name("by"), format!("unknown action `{s}`: acknowledge, supply, controller or command"))
+                    })?,
+                    Some(v) => return Err(FieldError::new(name("by"), format!("{v}: an action name"))),
+                };
+                let target = self.target.as_deref().map(|t| target(t, by, name("target"))).transpose()?;
+                Ok(Goal::Respond { to: Stimulus::Alarm(alarm), by, target, within: within()? })
+            }
+            "switch" => {
+                let after = self.after.as_deref().unwrap_or("fault");
+                let class = FaultClass::NAMES.iter().find(|(n, _)| *n == after).map(|(_, c)| *c).ok_or_else(|| {
+                    FieldError::new(name("after"), format!("unknown failure `{after}`: pump, torque_motors, transducer or fault"))
+                })?;
+                let to = match self.to.as_deref() {
+                    Some("supply") => OperatorAction::Supply,
+                    Some("controller") => OperatorAction::Controller,
+                    Some(o) => return Err(FieldError::new(name("to"), format!("`{o}`: supply or controller"))),
+                    None => return Err(FieldError::new(name("to"), "required: supply or controller")),
+                };
+                let target = self.target.as_deref().map(|t| target(t, to, name("target"))).transpose()?;
+                Ok(Goal::Respond { to: Stimulus::Fault(class), by: to, target, within: within()? })
+            }
+            "hold" => Ok(Goal::Hold {
+                limit: bounded(name("limit"), self.limit, Some(POSITION_ERROR_LIMIT), 1e-3, 30.0)?,
+                during: match self.during.as_deref() {
+                    None | Some("fault") => During::Fault,
+                    Some("always") => During::Always,
+                    Some(o) => return Err(FieldError::new(name("during"), format!("`{o}`: fault or always"))),
+                },
+                grace: bounded(name("grace"), self.grace, Some(POSITION_ERROR_TIME), 0.0, 60.0)?,
+            }),
+            "steps" => {
+                let n = self.min_steps.unwrap_or(1);
+                if !(1..=10_000).contains(&n) {
+                    return Err(FieldError::new(name("min_steps"), format!("{n} is outside [1, 10000]")));
+                }
+                Ok(Goal::Steps { min_steps: n })
+            }
+            _ => {
+                let ch = self.channel.as_deref().ok_or_else(|| FieldError::new(name("channel"), "required"))?;
+                let channel = Channel::from_name(ch)
+                    .filter(|c| c.unit() == "deg")
+                    .ok_or_else(|| FieldError::new(name("channel"), format!("`{ch}`: pitch, yaw, tilt or rock")))?;
+                let shape = self.shape.ok_or_else(|| FieldError::new(name("shape"), "required"))?;
+                let by = match &self.by {
+                    Some(toml::Value::Float(v)) => Some(*v),
+                    Some(toml::Value::Integer(v)) => Some(*v as f64),
+                    Some(v) => return Err(FieldError::new(name("by"), format!("{v}: the deadline in s"))),
+                    None => None,
+                };
+                let positive = |field: &str, v: Option<f64>| {
+                    v.map(|v| bounded(name(field), Some(v), None, 1e-6, 1e6)).transpose()
+                };
+                Ok(Goal::Command {
+                    channel,
+                    shape,
+                    amplitude: positive("amplitude", self.amplitude)?,
+                    frequency: positive("frequency", self.frequency)?,
+                    tolerance: bounded(name("tolerance"), self.tolerance, Some(0.1), 0.0, 1.0)?,
+                    by: bounded(name("by"), by, None, 0.0, 86_400.0)?,
+                    hold_for: bounded(name("hold_for"), self.hold_for, Some(0.0), 0.0, 86_400.0)?,
+                })
+            }
+        }
+    }
+}
+
+/// Where a criterion stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Its stimulus has not come yet.
+    Waiting,
+    /// Being judged now.
+    Watching,
+    /// Met.
+    Passed,
+    /// Not met.
+    Failed,
+    /// The lesson ended without its stimulus (the alarm never rose, no fault came).
+    NotApplicable,
+}
+
+impl Verdict {
+    /// The word a console shows.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Waiting => "waiting",
+            Verdict::Watching => "watching",
+            Verdict::Passed => "PASS",
+            Verdict::Failed => "FAIL",
+            Verdict::NotApplicable => "n/a",
+        }
+    }
+
+    /// Whether it is settled.
+    #[must_use]
+    pub fn done(self) -> bool {
+        matches!(self, Verdict::Passed | Verdict::Failed | Verdict::NotApplicable)
+    }
+}
+
+/// A trainee's step being watched.
+#[derive(Debug, Clone, PartialEq)]
+struct StepWatch {
+    channel: Channel,
+    t0: f64,
+    from: f64,
+    size: f64,
+    t: Vec<f64>,
+    y: Vec<f64>,
+}
+
+/// What a criterion has seen so far.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Progress {
+    /// Respond: when the stimulus came. Command: when the matching command was given.
+    since: Option<f64>,
+    /// Hold: peak error seen while watching, deg; excursion start; longest excursion, s.
+    peak: f64,
+    over_since: Option<f64>,
+    longest: f64,
+    watched: bool,
+    /// Steps: judged, passed, the worst failure in words; the steps being watched.
+    judged: u32,
+    passed: u32,
+    watches: Vec<StepWatch>,
+    /// Channels under the trainee's step or square command, with the last commanded value.
+    stepping: Vec<(Channel, f64)>,
+}
+
+/// One criterion with its state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Graded {
+    /// What is asked.
+    pub goal: Goal,
+    /// Where it stands.
+    pub verdict: Verdict,
+    /// The figure it is judged on, in words ("acknowledged after 1.20 s", "peak 0.04°").
+    pub measured: String,
+    progress: Progress,
+}
+
+/// The lesson's grading as it runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grader {
+    criteria: Vec<Graded>,
+    applied_seen: usize,
+    alarms_seen: usize,
+    faults: Faults,
+    last: Option<Sample>,
+    finished: bool,
+}
+
+/// The faults in force, followed from the events.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Faults {
+    pumps: [bool; 2],
+    torque_motors: [bool; 2],
+    transducers: Vec<(usize, crate::control::sensing::Transducer, u8)>,
+}
+
+impl Faults {
+    fn any(&self) -> bool {
+        self.pumps.iter().chain(&self.torque_motors).any(|f| *f) || !self.transducers.is_empty()
+    }
+
+    fn apply(&mut self, e: &Event) {
+        match e.inner() {
+            Event::Pump { pump, failed } => self.pumps[pump.index()] = *failed,
+            Event::TorqueMotors { axis, working } => self.torque_motors[axis.index()] = *working < 3,
+            Event::Transducer { axis, kind, channel, fault } => {
+                let key = (axis.index(), *kind, *channel);
+                self.transducers.retain(|k| *k != key);
+                if fault.is_some() {
+                    self.transducers.push(key);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Something that happened, in time order with the samples.
+enum Happening<'a> {
+    Event(&'a Event),
+    Alarm(AlarmKind),
+}
+
+fn columns(channel: Channel, s: &Sample) -> (f64, f64) {
+    match channel {
+        Channel::Pitch => (s.pitch_cmd_deg, s.pitch_deg),
+        Channel::Yaw => (s.yaw_cmd_deg, s.yaw_deg),
+        Channel::Tilt => (s.tilt_cmd_deg, s.tilt_deg),
+        _ => (s.rock_cmd_deg, s.rock_deg),
+    }
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * b.abs().max(1e-9)
+}
+
+impl Grader {
+    /// A grader for these criteria, at the start of the lesson.
+    #[must_use]
+    pub fn new(goals: &[Goal]) -> Self {
+        Self {
+            criteria: goals
+                .iter()
+                .map(|g| Graded {
+                    goal: g.clone(),
+                    verdict: Verdict::Waiting,
+                    measured: String::new(),
+                    progress: Progress::default(),
+                })
+                .collect(),
+            applied_seen: 0,
+            alarms_seen: 0,
+            faults: Faults::default(),
+            last: None,
+            finished: false,
+        }
+    }
+
+    /// The criteria with their state.
+    #[must_use]
+    pub fn criteria(&self) -> &[Graded] {
+        &self.criteria
+    }
+
+    /// Whether [`Grader::finish`] has judged the lesson.
+    #[must_use]
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// Passed: every criterion passed or did not apply, and at least one passed. `None`
+    /// while a criterion is still open.
+    #[must_use]
+    pub fn passed(&self) -> Option<bool> {
+        if self.criteria.iter().any(|c| c.verdict == Verdict::Failed) {
+            return Some(false);
+        }
+        if !self.criteria.iter().all(|c| c.verdict.done()) {
+            return None;
+        }
+        Some(self.criteria.iter().any(|c| c.verdict == Verdict::Passed))
+    }
+
+    /// Take in what the engine did since the last call: `samples` are the telemetry rows
+    /// logged since then, oldest first.
+    pub fn observe<'a>(&mut self, engine: &Engine, samples: impl IntoIterator<Item = &'a Sample>) {
+        if self.finished {
+            return;
+        }
+        let applied = engine.applied_events();
+        let alarms = engine.alarms();
+        let total = alarms.dropped() + alarms.history().len();
+        let mut happenings: Vec<(f64, Happening<'_>)> =
+            applied.get(self.applied_seen..).unwrap_or_default().iter().map(|(t, e)| (*t, Happening::Event(e))).collect();
+        let new_alarms = total.saturating_sub(self.alarms_seen).min(alarms.history().len());
+        let first = alarms.history().len() - new_alarms;
+        happenings.extend(alarms.history()[first..].iter().map(|r| (r.raised, Happening::Alarm(r.kind))));
+        happenings.sort_by(|a, b| a.0.total_cmp(&b.0));
+        self.applied_seen = applied.len();
+        self.alarms_seen = total;
+        let mut next = happenings.into_iter().peekable();
+        for s in samples {
+            while let Some((t, h)) = next.next_if(|(t, _)| *t <= s.t_s + 1e-12) {
+                self.happen(t, &h);
+            }
+            self.sample(s);
+        }
+        for (t, h) in next {
+            self.happen(t, &h);
+        }
+    }
+
+    fn happen(&mut self, t: f64, h: &Happening<'_>) {
+        if let Happening::Event(e) = h {
+            self.faults.apply(e);
+        }
+        let last = self.last;
+        for c in &mut self.criteria {
+            if c.verdict.done() {
+                continue;
+            }
+            let p = &mut c.progress;
+            match (&c.goal, h) {
+                (Goal::Respond { to, by, target, within }, _) => {
+                    let stimulus = match (to, h) {
+                        (Stimulus::Alarm(name), Happening::Alarm(k)) => name.is_none_or(|n| n == k.name()),
+                        (Stimulus::Fault(class), Happening::Event(e)) => class.matches(e),
+                        _ => false,
+                    };
+                    if stimulus && p.since.is_none() {
+                        p.since = Some(t);
+                        c.verdict = Verdict::Watching;
+                        c.measured = format!("since {t:.2} s");
+                    } else if let (Some(t0), Happening::Event(e)) = (p.since, h)
+                        && e.by_operator()
+                        && e.operator_action() == Some(*by)
+                        && target.is_none_or(|want| match (want, e.inner()) {
+                            (Target::Supply(k), Event::Supply(s)) => k == *s,
+                            (Target::Controller(k), Event::Controller(s)) => k == *s,
+                            _ => false,
+                        })
+                    {
+                        let took = t - t0;
+                        c.verdict = if took <= within + 1e-9 { Verdict::Passed } else { Verdict::Failed };
+                        c.measured = format!("{} after {took:.2} s", if *by == OperatorAction::Acknowledge {
+                            "acknowledged"
+                        } else {
+                            "done"
+                        });
+                    }
+                }
+                (Goal::Command { channel, shape, amplitude, frequency, tolerance, by, .. }, Happening::Event(e))
+                    if e.by_operator() =>
+                {
+                    let Event::Command { channel: ch, waveform: w } = e.inner() else { continue };
+                    if ch != channel {
+                        continue;
+                    }
+                    let matches = w.shape == *shape
+                        && amplitude.is_none_or(|a| close(w.amplitude.abs(), a, *tolerance))
+                        && frequency.is_none_or(|f| close(w.frequency, f, *tolerance));
+                    if matches && t <= *by + 1e-9 {
+                        p.since = Some(t);
+                        c.verdict = Verdict::Watching;
+                        c.measured = format!("commanded at {t:.2} s");
+                    } else if p.since.is_some() {
+                        // Replaced before it had run long enough: start again (or fail at the deadline).
+                        p.since = None;
+                        c.verdict = Verdict::Waiting;
+                        c.measured = format!("replaced at {t:.2} s");
+                    }
+                }
+                (Goal::Steps { .. }, Happening::Event(e)) if matches!(e.inner(), Event::Command { .. }) => {
+                    let Event::Command { channel, waveform } = e.inner() else { continue };
+                    p.stepping.retain(|(ch, _)| ch != channel);
+                    // A new command on a channel ends the watch of its last step.
+                    let cut: Vec<StepWatch> = p.watches.iter().filter(|w| w.channel == *channel).cloned().collect();
+                    p.watches.retain(|w| w.channel != *channel);
+                    for w in cut {
+                        Self::judge(c, &w);
+                    }
+                    let p = &mut c.progress;
+                    if e.by_operator() && matches!(waveform.shape, Shape::Step | Shape::Square) && channel.unit() == "deg"
+                    {
+                        // Steps are found in the commanded angle: from its value before this
+                        // command (a square's later edges follow the same way).
+                        p.stepping.push((*channel, last.map_or(0.0, |l| columns(*channel, &l).0)));
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    fn judge(c: &mut Graded, w: &StepWatch) {
+        let span = w.t.last().copied().unwrap_or(0.0);
+        if span + 1e-9 < STEP_MIN_WINDOW {
+            return;
+        }
+        let checks = check_step(&StepResponse { t: w.t.clone(), y: w.y.clone(), command: w.size });
+        let p = &mut c.progress;
+        p.judged += 1;
+        let failed: Vec<&StepCriterion> = checks.iter().filter(|k| !k.pass).collect();
+        let Goal::Steps { min_steps } = c.goal else { return };
+        if let Some(k) = failed.first() {
+            c.verdict = Verdict::Failed;
+            let m = k.measured.map_or_else(|| "never reached".to_string(), |v| format!("{v:.1} {}", k.unit));
+            c.measured = format!(
+                "step {} ({:+.2}° at {:.2} s): {} {m}, bound {}",
+                p.judged, w.size, w.t0, k.name, k.bound
+            );
+        } else {
+            p.passed += 1;
+            c.measured = format!("{} of {} steps pass", p.passed, p.judged);
+            if p.passed >= min_steps {
+                c.verdict = Verdict::Passed;
+            } else {
+                c.verdict = Verdict::Watching;
+            }
+        }
+    }
+
+    fn sample(&mut self, s: &Sample) {
+        self.last = Some(*s);
+        let t = s.t_s;
+        let fault = self.faults.any();
+        for c in &mut self.criteria {
+            if matches!(c.verdict, Verdict::Failed | Verdict::NotApplicable) {
+                continue;
+            }
+            match &c.goal {
+                Goal::Respond { within, .. } => {
+                    if c.verdict == Verdict::Watching
+                        && let Some(t0) = c.progress.since
+                        && t > t0 + within + 1e-9
+                    {
+                        c.verdict = Verdict::Failed;
+                        c.measured = format!("no response within {within} s of {t0:.2} s");
+                    }
+                }
+                Goal::Command { by, hold_for, .. } => {
+                    let p = &mut c.progress;
+                    match p.since {
+                        Some(t0) if c.verdict == Verdict::Watching && t >= t0 + hold_for - 1e-9 => {
+                            c.verdict = Verdict::Passed;
+                            c.measured = format!("commanded at {t0:.2} s, kept {hold_for} s");
+                        }
+                        None if t > *by + 1e-9 => {
+                            c.verdict = Verdict::Failed;
+                            c.measured = format!("not commanded by {by} s");
+                        }
+                        _ => {}
+                    }
+                }
+                Goal::Hold { limit, during, grace } => {
+                    let watch = *during == During::Always || fault;
+                    let p = &mut c.progress;
+                    if !watch {
+                        p.over_since = None;
+                        continue;
+                    }
+                    p.watched = true;
+                    let error = (s.tilt_cmd_deg - s.tilt_deg).abs().max((s.rock_cmd_deg - s.rock_deg).abs());
+                    p.peak = p.peak.max(error);
+                    if error > *limit {
+                        let t0 = *p.over_since.get_or_insert(t);
+                        p.longest = p.longest.max(t - t0);
+                    } else {
+                        p.over_since = None;
+                    }
+                    if c.verdict == Verdict::Passed {
+                        continue;
+                    }
+                    c.measured = format!("peak {:.3}°, longest excursion {:.2} s", p.peak, p.longest);
+                    c.verdict = if p.longest > *grace + 1e-9 { Verdict::Failed } else { Verdict::Watching };
+                }
+                Goal::Steps { .. } => {
+                    let p = &mut c.progress;
+                    let mut started = Vec::new();
+                    for (ch, last) in &mut p.stepping {
+                        let (cmd, _) = columns(*ch, s);
+                        if (cmd - *last).abs() >= STEP_MIN_SIZE {
+                            started.push(StepWatch { channel: *ch, t0: t, from: *last, size: cmd - *last, t: vec![], y: vec![] });
+                        }
+                        *last = cmd;
+                    }
+                    let mut done = Vec::new();
+                    for w in &mut p.watches {
+                        let (_, y) = columns(w.channel, s);
+                        if t - w.t0 > STEP_WINDOW + 1e-9 || started.iter().any(|n| n.channel == w.channel) {
+                            done.push(w.t0);
+                            continue;
+                        }
+                        w.t.push(t - w.t0);
+                        w.y.push(y - w.from);
+                    }
+                    let finished: Vec<StepWatch> = p.watches.iter().filter(|w| done.contains(&w.t0)).cloned().collect();
+                    p.watches.retain(|w| !done.contains(&w.t0));
+                    for mut w in started {
+                        let (_, y) = columns(w.channel, s);
+                        w.t.push(0.0);
+                        w.y.push(y - w.from);
+                        c.progress.watches.push(w);
+                    }
+                    for w in finished {
+                        Self::judge(c, &w);
+                    }
+                    if c.verdict == Verdict::Waiting && !c.progress.watches.is_empty() {
+                        c.verdict = Verdict::Watching;
+                        c.measured = format!("{} of {} steps pass", c.progress.passed, c.progress.judged);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Judge what is still open at the end of the lesson.
+    pub fn finish(&mut self, t_end: f64) {
+        if self.finished {
+            return;
+        }
+        for c in &mut self.criteria {
+            let cut: Vec<StepWatch> = std::mem::take(&mut c.progress.watches);
+            for w in cut {
+                Self::judge(c, &w);
+            }
+            if c.verdict.done() {
+                continue;
+            }
+            let p = &c.progress;
+            match &c.goal {
+                Goal::Respond { .. } if p.since.is_none() => {
+                    c.verdict = Verdict::NotApplicable;
+                    c.measured = "its stimulus never came".into();
+                }
+                Goal::Respond { .. } => {
+                    c.verdict = Verdict::Failed;
+                    c.measured = format!("no response by the end ({t_end:.2} s)");
+                }
+                Goal::Hold { .. } if !p.watched => {
+                    c.verdict = Verdict::NotApplicable;
+                    c.measured = "no fault was in force".into();
+                }
+                Goal::Hold { .. } => c.verdict = Verdict::Passed,
+                Goal::Steps { min_steps } => {
+                    c.verdict = if p.judged >= *min_steps && p.passed == p.judged { Verdict::Passed } else { Verdict::Failed };
+                    c.measured = format!("{} of {} steps pass (at least {min_steps} asked)", p.passed, p.judged);
+                }
+                Goal::Command { .. } => {
+                    c.verdict = Verdict::Failed;
+                    if p.since.is_none() {
+                        c.measured = "not commanded".into();
+                    } else {
+                        c.measured = format!("{}: the lesson ended first", c.measured);
+                    }
+                }
+            }
+        }
+        self.finished = true;
+    }
+}
