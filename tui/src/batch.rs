@@ -1,6 +1,11 @@
 //! `tvc run --all DIR`: every scenario of a folder, headless, in parallel on the machine's
-//! cores, as a table of key figures. Runs are independent engines, so they scale with the
-//! cores; each is as repeatable as a single run.
+//! cores, as a table of grades and key figures. Runs are independent sessions, so they scale
+//! with the cores; each is as repeatable as a single run.
+//!
+//! A lesson is run twice: with its model answer (the events marked `by = "operator"`), which
+//! must pass, and without it, which must fail whenever the lesson asks the trainee to act.
+//! That second run is what keeps the grading honest: a criterion that passes whatever the
+//! trainee does would show up here.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -8,26 +13,84 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use tvc_core::Scenario;
+use tvc_core::operation::session::Session;
 
-/// One scenario's outcome.
+/// A run's grade.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Grade {
+    /// Not a lesson (or no criteria).
+    Ungraded,
+    /// Every criterion passed or did not apply.
+    Passed,
+    /// A criterion failed.
+    Failed,
+}
+
+impl Grade {
+    fn word(self) -> &'static str {
+        match self {
+            Grade::Ungraded => "—",
+            Grade::Passed => "pass",
+            Grade::Failed => "fail",
+        }
+    }
+}
+
+/// One run of a scenario.
 #[derive(Debug, Clone)]
-pub struct BatchRow {
-    /// The file.
-    pub file: PathBuf,
-    /// The scenario's name (the file name when it did not load).
-    pub name: String,
+pub struct Run {
     /// Simulated time, s.
     pub simulated: f64,
+    /// Grade.
+    pub grade: Grade,
+    /// The criteria that failed, in words.
+    pub failed: Vec<String>,
     /// Largest |commanded − measured| tilt/rock angle, deg (closed loop; 0 in open loop).
     pub peak_error_deg: f64,
     /// Largest nozzle rate, deg/s.
     pub peak_rate_dps: f64,
     /// Lowest supply pressure, psi.
     pub min_supply_psi: f64,
-    /// Wall time of the run, s.
-    pub wall: f64,
-    /// `Err` when the file did not load or the engine halted.
+    /// The debrief written, if one was asked for.
+    pub debrief: Option<PathBuf>,
+    /// `Err` when the engine halted.
     pub outcome: Result<(), String>,
+}
+
+/// One scenario's outcome.
+#[derive(Debug, Clone)]
+pub struct BatchRow {
+    /// The file.
+    pub file: PathBuf,
+    /// The lesson's title, or the scenario's name (the file name when it did not load).
+    pub name: String,
+    /// The run as written (with the model answer).
+    pub run: Option<Run>,
+    /// The run without the operator's events, for a lesson that has a model answer.
+    pub without_answer: Option<Run>,
+    /// Whether the lesson asks the trainee to act (so the run without the answer must fail).
+    pub asks_for_action: bool,
+    /// Wall time of both runs, s.
+    pub wall: f64,
+    /// `Err` when the file did not load.
+    pub load: Result<(), String>,
+}
+
+impl BatchRow {
+    /// Whether the outcome is what the scenario expects: it loads and runs without a halt; a
+    /// lesson passes with its answer and, if it asks for an action, fails without it.
+    #[must_use]
+    pub fn as_expected(&self) -> bool {
+        let Some(run) = &self.run else { return false };
+        if self.load.is_err() || run.outcome.is_err() || run.grade == Grade::Failed {
+            return false;
+        }
+        match &self.without_answer {
+            Some(w) if self.asks_for_action => w.grade == Grade::Failed,
+            Some(w) => w.grade != Grade::Failed && w.outcome.is_ok(),
+            None => !self.asks_for_action || run.grade == Grade::Ungraded,
+        }
+    }
 }
 
 /// The scenario files of a folder, sorted by name.
@@ -44,57 +107,92 @@ pub fn scenario_files(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-fn run_one(file: &Path) -> BatchRow {
-    let wall = Instant::now();
-    let name = file.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    let failed = |name: String, why: String| BatchRow {
-        file: file.to_path_buf(),
-        name,
-        simulated: 0.0,
-        peak_error_deg: 0.0,
-        peak_rate_dps: 0.0,
-        min_supply_psi: f64::NAN,
-        wall: wall.elapsed().as_secs_f64(),
-        outcome: Err(why),
+/// Run one scenario headless to its end; with a debrief in `debrief` (named after `stem`).
+#[must_use]
+pub fn run_scenario(scenario: &Scenario, debrief: Option<(&Path, &str)>) -> Run {
+    let mut session = Session::from_scenario(scenario);
+    session.set_auto_debrief(false);
+    let outcome = session.run_headless(scenario.duration).map_err(|h| format!("halted: {h}"));
+    let engine = session.engine();
+    let closed_loop = engine.initial_controller() != tvc_core::ControllerKind::OpenLoop;
+    let h = session.history();
+    let peak_error_deg = if closed_loop {
+        let cols = ["tilt_cmd_deg", "tilt_deg", "rock_cmd_deg", "rock_deg"]
+            .map(|c| tvc_core::sim::telemetry::column(c).unwrap_or(0));
+        h.recent_between(f64::NEG_INFINITY, f64::INFINITY)
+            .map(|r| (r[cols[0]] - r[cols[1]]).abs().max((r[cols[2]] - r[cols[3]]).abs()))
+            .fold(0.0, f64::max)
+    } else {
+        0.0
     };
-    let scenario = match Scenario::load(file) {
-        Ok(s) => s,
-        Err(e) => return failed(name, e.to_string()),
-    };
-    let mut engine = scenario.engine();
-    let (mut seen, mut peak_error) = (0u64, 0.0f64);
-    let mut outcome = Ok(());
-    while engine.time() < scenario.duration - 0.5 * engine.dt() {
-        let until = (engine.time() + 1.0).min(scenario.duration);
-        if let Err(h) = engine.run_until(until) {
-            outcome = Err(format!("halted: {h}"));
-            break;
-        }
-        let ring = engine.telemetry();
-        if engine.controller_kind() != tvc_core::ControllerKind::OpenLoop {
-            for s in ring.since(seen) {
-                peak_error =
-                    peak_error.max((s.tilt_cmd_deg - s.tilt_deg).abs()).max((s.rock_cmd_deg - s.rock_deg).abs());
+    let (grade, failed) = match session.grader() {
+        None => (Grade::Ungraded, Vec::new()),
+        Some(g) => {
+            let failed: Vec<String> = g
+                .criteria()
+                .iter()
+                .filter(|c| c.verdict == tvc_core::operation::grading::Verdict::Failed)
+                .map(|c| format!("{}: {}", c.goal, c.measured))
+                .collect();
+            match g.passed() {
+                Some(true) => (Grade::Passed, failed),
+                Some(false) => (Grade::Failed, failed),
+                None => (Grade::Ungraded, failed),
             }
         }
-        seen = ring.total();
-    }
+    };
     let stats = *engine.stats();
-    BatchRow {
-        file: file.to_path_buf(),
-        name: scenario.name,
+    let debrief = debrief.and_then(|(dir, stem)| tvc_core::operation::debrief::write(&session, dir, stem).ok());
+    Run {
         simulated: engine.time(),
-        peak_error_deg: peak_error,
+        grade,
+        failed,
+        peak_error_deg,
         peak_rate_dps: stats.peak_rate_dps,
         min_supply_psi: stats.min_supply_psi,
-        wall: wall.elapsed().as_secs_f64(),
+        debrief,
         outcome,
     }
 }
 
-/// Run `files` on `jobs` threads; rows in the files' order.
+fn run_one(file: &Path, debrief: Option<&Path>) -> BatchRow {
+    let wall = Instant::now();
+    let stem = file.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let scenario = match Scenario::load(file) {
+        Ok(s) => s,
+        Err(e) => {
+            return BatchRow {
+                file: file.to_path_buf(),
+                name: stem,
+                run: None,
+                without_answer: None,
+                asks_for_action: false,
+                wall: wall.elapsed().as_secs_f64(),
+                load: Err(e.to_string()),
+            };
+        }
+    };
+    let asks_for_action = scenario.lesson.as_ref().is_some_and(tvc_core::operation::scenario::Lesson::asks_for_action);
+    let run = run_scenario(&scenario, debrief.map(|d| (d, stem.as_str())));
+    let without_answer = (scenario.lesson.is_some() && (scenario.has_operator_events() || asks_for_action)).then(|| {
+        let stem = format!("{stem}-without-answer");
+        run_scenario(&scenario.without_operator(), debrief.map(|d| (d, stem.as_str())))
+    });
+    BatchRow {
+        file: file.to_path_buf(),
+        name: scenario.lesson.as_ref().map_or(scenario.name.clone(), |l| l.title.clone()),
+        run: Some(run),
+        without_answer,
+        asks_for_action,
+        wall: wall.elapsed().as_secs_f64(),
+        load: Ok(()),
+    }
+}
+
+/// Run `files` on `jobs` threads, writing debriefs into `debrief` if given; rows in the
+/// files' order.
 #[must_use]
-pub fn run_all(files: &[PathBuf], jobs: usize) -> Vec<BatchRow> {
+pub fn run_all(files: &[PathBuf], jobs: usize, debrief: Option<&Path>) -> Vec<BatchRow> {
     let next = AtomicUsize::new(0);
     let rows: Mutex<Vec<Option<BatchRow>>> = Mutex::new(vec![None; files.len()]);
     std::thread::scope(|scope| {
@@ -103,7 +201,7 @@ pub fn run_all(files: &[PathBuf], jobs: usize) -> Vec<BatchRow> {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(file) = files.get(i) else { break };
-                    let row = run_one(file);
+                    let row = run_one(file, debrief);
                     if let Ok(mut r) = rows.lock() {
                         r[i] = Some(row);
                     }
@@ -114,23 +212,55 @@ pub fn run_all(files: &[PathBuf], jobs: usize) -> Vec<BatchRow> {
     rows.into_inner().unwrap_or_default().into_iter().flatten().collect()
 }
 
-/// The rows as a markdown table.
+/// The rows as a markdown table, with the failures listed under it.
 #[must_use]
 pub fn table(rows: &[BatchRow]) -> String {
     use std::fmt::Write as _;
     let mut s = String::from(
-        "| scenario | simulated (s) | peak error (deg) | peak rate (deg/s) | min supply (psi) | wall (s) | outcome |\n|---|---|---|---|---|---|---|\n",
+        "| lesson / scenario | simulated (s) | grade | without answer | peak error (deg) | peak rate (deg/s) | min supply (psi) | wall (s) | outcome |\n|---|---|---|---|---|---|---|---|---|\n",
     );
+    let mut notes = Vec::new();
     for r in rows {
-        let outcome = match &r.outcome {
-            Ok(()) => "ok".to_string(),
-            Err(e) => format!("FAILED: {e}"),
+        let Some(run) = &r.run else {
+            let why = r.load.as_ref().err().cloned().unwrap_or_default();
+            let _ = writeln!(s, "| {} | — | — | — | — | — | — | {:.2} | FAILED to load |", r.name, r.wall);
+            notes.push(format!("{}: {why}", r.file.display()));
+            continue;
+        };
+        let without = r.without_answer.as_ref().map_or("—", |w| w.grade.word());
+        let outcome = match (&run.outcome, r.as_expected()) {
+            (Err(e), _) => format!("FAILED: {e}"),
+            (Ok(()), true) => "as expected".to_string(),
+            (Ok(()), false) => "NOT AS EXPECTED".to_string(),
         };
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {:.3} | {:.2} | {:.0} | {:.2} | {outcome} |",
-            r.name, r.simulated, r.peak_error_deg, r.peak_rate_dps, r.min_supply_psi, r.wall
+            "| {} | {:.3} | {} | {without} | {:.3} | {:.2} | {:.0} | {:.2} | {outcome} |",
+            r.name,
+            run.simulated,
+            run.grade.word(),
+            run.peak_error_deg,
+            run.peak_rate_dps,
+            run.min_supply_psi,
+            r.wall
         );
+        if !r.as_expected() {
+            for f in &run.failed {
+                notes.push(format!("{} (with its answer): {f}", r.name));
+            }
+            if let Some(w) = &r.without_answer
+                && r.asks_for_action
+                && w.grade != Grade::Failed
+            {
+                notes.push(format!("{}: passed without the operator's actions", r.name));
+            }
+        }
+    }
+    if !notes.is_empty() {
+        s.push('\n');
+        for n in notes {
+            let _ = writeln!(s, "- {n}");
+        }
     }
     s
 }

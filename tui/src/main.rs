@@ -49,6 +49,9 @@ enum Command {
         /// Threads for `--all` (default: every core).
         #[arg(long, requires = "all")]
         jobs: Option<usize>,
+        /// With `--all`: write each lesson's debrief (markdown and PNG charts) into this folder.
+        #[arg(long, requires = "all")]
+        debrief: Option<PathBuf>,
         /// Record telemetry to this CSV file.
         #[arg(long)]
         csv: Option<PathBuf>,
@@ -78,7 +81,6 @@ enum Command {
         #[arg(long)]
         export_linear: Option<PathBuf>,
     },
-    /// List the embedded configurations.
     /// Re-run a saved session headless and compare it with a recording made while it ran:
     /// prints "identical" or the first row and column that differ (exit status 1).
     Replay {
@@ -88,6 +90,7 @@ enum Command {
         #[arg(long)]
         against: PathBuf,
     },
+    /// List the embedded configurations.
     Configs,
 }
 
@@ -171,7 +174,7 @@ fn main() -> ExitCode {
         return console(cli.config.as_deref(), cli.scenario.as_deref(), cli.quit_after, cli.stats.as_deref());
     };
     match command {
-        Command::Run { all: Some(dir), jobs, .. } => run_all(&dir, jobs),
+        Command::Run { all: Some(dir), jobs, debrief, .. } => run_all(&dir, jobs, debrief.as_deref()),
         Command::Run { scenario: Some(scenario), csv, duration, dt, rate, .. } => {
             run(&scenario, csv, duration, dt, rate)
         }
@@ -224,7 +227,7 @@ fn main() -> ExitCode {
 }
 
 /// `tvc run --all DIR`: the table, the wall time and the cores used; exit 1 when a run failed.
-fn run_all(dir: &std::path::Path, jobs: Option<usize>) -> ExitCode {
+fn run_all(dir: &std::path::Path, jobs: Option<usize>, debrief: Option<&std::path::Path>) -> ExitCode {
     let files = match tvc_tui::batch::scenario_files(dir) {
         Ok(f) if !f.is_empty() => f,
         Ok(_) => {
@@ -239,17 +242,27 @@ fn run_all(dir: &std::path::Path, jobs: Option<usize>) -> ExitCode {
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let jobs = jobs.unwrap_or(cores).max(1);
     let wall = Instant::now();
-    let rows = tvc_tui::batch::run_all(&files, jobs);
+    let rows = tvc_tui::batch::run_all(&files, jobs, debrief);
     let elapsed = wall.elapsed().as_secs_f64();
     print!("{}", tvc_tui::batch::table(&rows));
-    let simulated: f64 = rows.iter().map(|r| r.simulated).sum();
+    let simulated: f64 = rows
+        .iter()
+        .flat_map(|r| r.run.iter().chain(&r.without_answer))
+        .map(|r| r.simulated)
+        .sum();
     println!(
         "\n{} scenarios, {simulated:.1} s simulated in {elapsed:.2} s wall on {jobs} thread{} ({:.1}× real time)",
         rows.len(),
         if jobs == 1 { "" } else { "s" },
         simulated / elapsed.max(1e-9)
     );
-    if rows.iter().any(|r| r.outcome.is_err()) { ExitCode::from(1) } else { ExitCode::SUCCESS }
+    let unexpected = rows.iter().filter(|r| !r.as_expected()).count();
+    if unexpected > 0 {
+        println!("{unexpected} not as expected");
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
 }
 
 /// The wall clock, for the pacer (the core never reads it itself).

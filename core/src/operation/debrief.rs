@@ -245,7 +245,7 @@ fn register_font() {
 }
 
 const TRACE_COLOURS: [RGBColor; 2] = [RGBColor(20, 90, 200), RGBColor(200, 120, 0)];
-const COMMAND_COLOUR: RGBColor = RGBColor(90, 90, 90);
+const COMMAND_COLOUR: RGBColor = RGBColor(120, 120, 120);
 
 fn mark_colour(k: MarkKind) -> RGBColor {
     match k {
@@ -292,6 +292,7 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
         let mut chart = ChartBuilder::on(area)
             .caption(panel.title, ("sans-serif", 18))
             .margin(8)
+            .margin_right(24)
             .x_label_area_size(if k == last { 34 } else { 18 })
             .y_label_area_size(70)
             .build_cartesian_2d(t0..t1, lo..hi)?;
@@ -302,8 +303,10 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
         }
         mesh.draw()?;
         for (i, (label, pts)) in series.iter().enumerate() {
+            // The command drawn wide and light underneath, so that a trace tracking it well
+            // still shows on top of it.
             let colour = if *label == "commanded" { COMMAND_COLOUR } else { TRACE_COLOURS[i.min(1) % 2] };
-            let style = if *label == "commanded" { colour.stroke_width(2) } else { colour.stroke_width(1) };
+            let style = if *label == "commanded" { colour.mix(0.45).stroke_width(4) } else { colour.stroke_width(1) };
             chart
                 .draw_series(LineSeries::new(pts.iter().map(|p| (p[0], p[1])), style))?
                 .label(*label)

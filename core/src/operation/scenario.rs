@@ -508,6 +508,22 @@ impl Scenario {
         })
     }
 
+    /// The same scenario without the operator's events (the model answer left out): what a
+    /// trainee who does nothing would see.
+    #[must_use]
+    pub fn without_operator(&self) -> Self {
+        let mut s = self.clone();
+        s.events.retain(|(_, e)| !e.by_operator());
+        s.triggers.retain(|t| !t.event.by_operator());
+        s
+    }
+
+    /// Whether the scenario scripts any of the operator's actions (a model answer).
+    #[must_use]
+    pub fn has_operator_events(&self) -> bool {
+        self.events.iter().any(|(_, e)| e.by_operator()) || self.triggers.iter().any(|t| t.event.by_operator())
+    }
+
     /// The engine this scenario describes, with its events scheduled.
     #[must_use]
     pub fn engine(&self) -> Engine {

@@ -160,6 +160,7 @@ pub struct Session {
     grader: Option<Grader>,
     debrief: Option<PathBuf>,
     last_recording: Option<PathBuf>,
+    auto_debrief: bool,
     pacer: Pacer,
     messages: VecDeque<String>,
     record_dir: PathBuf,
@@ -219,6 +220,7 @@ impl Session {
             grader: None,
             debrief: None,
             last_recording: None,
+            auto_debrief: true,
             pacer: Pacer::new(Rate::Factor(1.0)),
             messages: VecDeque::new(),
             record_dir: PathBuf::from("."),
@@ -377,12 +379,18 @@ impl Session {
             self.engine.note(&m);
             self.say(m);
         }
-        if lesson {
+        if lesson && self.auto_debrief {
             match self.write_debrief() {
                 Ok(path) => self.say(format!("debrief written to {}", path.display())),
                 Err(e) => self.say(format!("debrief not written: {e}")),
             }
         }
+    }
+
+    /// Whether the end of a lesson writes its debrief (on by default; a headless run without
+    /// a recording turns it off).
+    pub fn set_auto_debrief(&mut self, on: bool) {
+        self.auto_debrief = on;
     }
 
     /// Run headless (no wall clock) until `t_end`, keeping the chart history, the rewind
@@ -396,6 +404,11 @@ impl Session {
             let r = self.engine.run_until(until);
             self.sync_history();
             r?;
+        }
+        if self.scenario.as_ref().is_some_and(|i| !i.ended && t_end >= i.duration - 0.5 * self.engine.dt()) {
+            // The state at the end is logged, as a headless run's recording ends on it.
+            self.engine.log_final_sample();
+            self.sync_history();
         }
         self.check_scenario_end();
         Ok(())
