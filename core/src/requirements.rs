@@ -10,7 +10,6 @@
 
 use serde::Serialize;
 
-
 /// Overshoot bound used (the thesis' Fig 2-37 is lost), fraction of the step.
 pub const OVERSHOOT_BOUND: f64 = 0.10;
 /// Steps above this get the slew-rate criterion, deg.
@@ -115,4 +114,3 @@ pub fn check_step(r: &StepResponse) -> Vec<Criterion> {
         ),
     ]
 }
-

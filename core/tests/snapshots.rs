@@ -182,7 +182,8 @@ fn a_lesson_shows_its_objectives_and_notes_at_their_time_and_trigger() {
     let scenario = tvc_core::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut s = Session::from_scenario(&scenario);
     let lesson = s.scenario().and_then(|i| i.lesson.clone()).expect("a lesson");
-    assert_eq!(lesson.objectives.len(), 3);
+    assert_eq!(lesson.objectives.len(), 4);
+    assert_eq!(lesson.criteria.len(), 2);
     s.engine_mut().run_until(5.3).expect("run");
     let note = s.engine().note_shown().expect("a note").clone();
     assert!(note.1.starts_with("Pump A has failed"), "{note:?}");

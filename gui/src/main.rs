@@ -27,12 +27,16 @@ struct Cli {
     /// Write the run's figures (frames, fps, UI time, simulated/wall ratio, CPU) here on exit.
     #[arg(long)]
     stats: Option<PathBuf>,
+    /// Run a lesson with its model answer (the operator's actions it scripts), to show it.
+    #[arg(long)]
+    answer: bool,
 }
 
 fn session_for(cli: &Cli, remembered: &str) -> Result<(Session, String), String> {
     if let Some(path) = &cli.scenario {
         let s = Scenario::load(path).map_err(|e| e.to_string())?;
         let name = s.params_source.clone();
+        let s = if cli.answer { s } else { s.for_trainee() };
         return Ok((Session::from_scenario(&s), name));
     }
     let name = cli.config.clone().unwrap_or_else(|| remembered.to_string());

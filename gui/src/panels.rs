@@ -4,6 +4,7 @@
 
 use egui::{Color32, RichText};
 use tvc_core::control::sensing::{SensorFault, Transducer};
+use tvc_core::operation::grading::Verdict;
 use tvc_core::operation::session::{Command, RunState, Session};
 use tvc_core::sim::pacing::Rate;
 use tvc_core::{Axis, Channel, ControllerKind, Shape, SupplyKind, Waveform};
@@ -361,6 +362,25 @@ pub fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
         for o in &l.objectives {
             ui.label(format!("· {o}"));
         }
+    }
+    if let Some(g) = session.grader() {
+        ui.label(RichText::new("criteria").strong());
+        for c in g.criteria() {
+            let colour = match c.verdict {
+                Verdict::Passed => OK,
+                Verdict::Failed => BAD,
+                Verdict::Watching => WARN,
+                Verdict::Waiting | Verdict::NotApplicable => ui.visuals().weak_text_color(),
+            };
+            let measured = if c.measured.is_empty() { String::new() } else { format!(": {}", c.measured) };
+            ui.colored_label(colour, format!("[{}] {}{measured}", c.verdict.name(), c.goal));
+        }
+        if let Some(passed) = g.passed().filter(|_| g.finished()) {
+            let debrief = session.debrief().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
+            let (word, colour) = if passed { ("lesson PASSED", OK) } else { ("lesson FAILED", BAD) };
+            ui.colored_label(colour, RichText::new(format!("{word}{debrief}")).strong());
+        }
+        ui.separator();
     }
     if let Some((t, note)) = session.engine().note_shown() {
         ui.colored_label(Color32::from_rgb(120, 200, 240), format!("{t:.1} s: {note}"));

@@ -219,7 +219,8 @@ fn acknowledges_an_alarm_from_the_table() {
     h.get_by_label("acknowledge tilt LVDT 3 disagrees").click();
     frames(&mut h, &clock, 2);
     assert_eq!(h.state().session.engine().alarms().unacknowledged(), 0);
-    h.get_by_label_contains("active, acknowledged");
+    // The disagreement and the fault's own alarm (transducer failed), both still active.
+    assert_eq!(h.get_all_by_label_contains("active, acknowledged").count(), 2);
 }
 
 #[test]
@@ -361,4 +362,26 @@ fn the_alarm_table_sorts_by_time_and_filters() {
         tvc_gui::tables::alarm_rows(s, &tvc_gui::tables::TableView { filter: "ROCK".into(), ..Default::default() });
     assert!(!rock.is_empty() && rock.iter().all(|r| r.1.contains("rock")), "{rock:?}");
     assert!(rock.iter().all(|r| r.2 == "active, unacknowledged"));
+}
+
+#[test]
+fn a_lesson_shows_its_criteria_as_they_are_judged() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let lesson = tvc_core::Scenario::load(&path).expect("lesson").for_trainee();
+    let mut session = tvc_core::operation::session::Session::from_scenario(&lesson);
+    session.set_auto_debrief(false);
+    session.run_headless(2.5).expect("run");
+    let clock = ManualClock::default();
+    let app = ConsoleApp::new(session, Box::new(clock.clone()), Prefs::default());
+    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
+        tvc_gui::app::install_fonts(&cc.egui_ctx);
+        app
+    });
+    frames(&mut h, &clock, 2);
+    h.get_by_label_contains("[watching] pump_failed rises: acknowledge within 5 s: since 2.00 s");
+    h.get_by_label_contains("[waiting] supply_low rises: supply to ghu within 1 s");
+    // The trainee acknowledges from the alarm bar: the criterion passes on screen.
+    h.state_mut().session.run_line("ack").expect("ack");
+    frames(&mut h, &clock, 2);
+    h.get_by_label_contains("[PASS] pump_failed rises: acknowledge within 5 s: acknowledged after 0.5");
 }

@@ -174,10 +174,11 @@ fn run_one(file: &Path, debrief: Option<&Path>) -> BatchRow {
     };
     let asks_for_action = scenario.lesson.as_ref().is_some_and(tvc_core::operation::scenario::Lesson::asks_for_action);
     let run = run_scenario(&scenario, debrief.map(|d| (d, stem.as_str())));
-    let without_answer = (scenario.lesson.is_some() && (scenario.has_operator_events() || asks_for_action)).then(|| {
-        let stem = format!("{stem}-without-answer");
-        run_scenario(&scenario.without_operator(), debrief.map(|d| (d, stem.as_str())))
-    });
+    let without_answer =
+        (scenario.lesson.is_some() && (scenario.has_operator_events() || asks_for_action)).then(|| {
+            let stem = format!("{stem}-without-answer");
+            run_scenario(&scenario.without_operator(), debrief.map(|d| (d, stem.as_str())))
+        });
     BatchRow {
         file: file.to_path_buf(),
         name: scenario.lesson.as_ref().map_or(scenario.name.clone(), |l| l.title.clone()),

@@ -32,6 +32,9 @@ struct Cli {
     /// Console: write frame rate, lag and CPU figures to this file on exit.
     #[arg(long)]
     stats: Option<PathBuf>,
+    /// Console: run a lesson with its model answer (the operator's actions it scripts).
+    #[arg(long)]
+    answer: bool,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -102,10 +105,11 @@ fn console(
     scenario: Option<&std::path::Path>,
     quit_after: Option<f64>,
     stats: Option<&std::path::Path>,
+    answer: bool,
 ) -> ExitCode {
     let session = match (scenario, config) {
         (Some(path), _) => match Scenario::load(path) {
-            Ok(s) => tvc_core::operation::session::Session::from_scenario(&s),
+            Ok(s) => tvc_core::operation::session::Session::from_scenario(&if answer { s } else { s.for_trainee() }),
             Err(e) => {
                 eprintln!("error: {e}");
                 return ExitCode::from(2);
@@ -171,7 +175,13 @@ fn analyze_command(
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let Some(command) = cli.command else {
-        return console(cli.config.as_deref(), cli.scenario.as_deref(), cli.quit_after, cli.stats.as_deref());
+        return console(
+            cli.config.as_deref(),
+            cli.scenario.as_deref(),
+            cli.quit_after,
+            cli.stats.as_deref(),
+            cli.answer,
+        );
     };
     match command {
         Command::Run { all: Some(dir), jobs, debrief, .. } => run_all(&dir, jobs, debrief.as_deref()),
@@ -245,11 +255,7 @@ fn run_all(dir: &std::path::Path, jobs: Option<usize>, debrief: Option<&std::pat
     let rows = tvc_tui::batch::run_all(&files, jobs, debrief);
     let elapsed = wall.elapsed().as_secs_f64();
     print!("{}", tvc_tui::batch::table(&rows));
-    let simulated: f64 = rows
-        .iter()
-        .flat_map(|r| r.run.iter().chain(&r.without_answer))
-        .map(|r| r.simulated)
-        .sum();
+    let simulated: f64 = rows.iter().flat_map(|r| r.run.iter().chain(&r.without_answer)).map(|r| r.simulated).sum();
     println!(
         "\n{} scenarios, {simulated:.1} s simulated in {elapsed:.2} s wall on {jobs} thread{} ({:.1}× real time)",
         rows.len(),

@@ -23,6 +23,7 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
 /// # Errors
 /// The file cannot be written.
 pub fn bode(file: &Path, title: &str, pts: &[BodePoint]) -> Result<()> {
+    tvc_core::operation::debrief::register_font();
     let root = SVGBackend::new(file, (900, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
@@ -65,6 +66,7 @@ fn lines(
     y: &str,
     guide: Option<f64>,
 ) -> Result<()> {
+    tvc_core::operation::debrief::register_font();
     let root = SVGBackend::new(file, (900, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (x0, x1) = range(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)), 0.0);

@@ -132,3 +132,23 @@ fn keys_command_a_step_switch_the_controller_inject_faults_and_record() {
     assert!(a.quit);
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn lesson_view_shows_objectives_criteria_and_armed_malfunctions() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-lvdt-hard-over.toml");
+    // The trainee's console: the lesson without its model answer.
+    let lesson = tvc_core::Scenario::load(&path).expect("lesson").without_operator();
+    let mut a = App::new(Session::from_scenario(&lesson));
+    a.session.set_auto_debrief(false);
+    type_line(&mut a, "arm pump b fail when rock_deg above 3");
+    a.session.run_headless(2.5).expect("run");
+    type_line(&mut a, "ack");
+    a.session.run_headless(3.0).expect("run");
+    let s = screen(&a, 140, 45);
+    let text = format!("{}", s.backend());
+    assert!(text.contains("Position transducers failing hard-over"), "{text}");
+    assert!(text.contains("[PASS] transducer_failed rises:"), "{text}");
+    assert!(text.contains("[waiting] position_error"), "{text}");
+    assert!(text.contains("armed 1: when rock_deg above 3:"), "{text}");
+    insta::assert_snapshot!("lesson_view", s.backend());
+}

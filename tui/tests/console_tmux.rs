@@ -69,3 +69,43 @@ fn console_in_tmux_takes_keys_and_restores_the_terminal() {
     assert!(figures.contains("fps"), "{figures}");
     let _ = std::fs::remove_file(stats);
 }
+
+#[test]
+fn a_lesson_in_tmux_is_graded_live_and_writes_its_debrief() {
+    let session = format!("tvc-lesson-{}", std::process::id());
+    let bin = env!("CARGO_BIN_EXE_tvc");
+    let lesson =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    // The debrief goes to the recording folder, the working directory here.
+    let dir = std::env::temp_dir().join("tvc-tmux-lesson");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let cmd = format!("cd {} && {bin} {}; echo CONSOLE-EXITED; sleep 30", dir.display(), lesson.display());
+    let _ = Command::new("tmux")
+        .args(["new-session", "-d", "-s", &session, "-x", "160", "-y", "50", &cmd])
+        .status()
+        .expect("tmux");
+    let first = wait_for(&session, "Both pumps fail");
+    assert!(first.contains("[waiting] pump_failed"), "the criteria are shown from the start:\n{first}");
+    // Half speed, so that the test's reaction time stays well inside the lesson's limits.
+    tmux(&["send-keys", "-t", &session, ":"]);
+    tmux(&["send-keys", "-t", &session, "rate 0.5", "Enter"]);
+    wait_for(&session, "pump A failed");
+    tmux(&["send-keys", "-t", &session, "a"]);
+    wait_for(&session, "[PASS] pump_failed");
+    wait_for(&session, "supply pressure low");
+    tmux(&["send-keys", "-t", &session, ":"]);
+    tmux(&["send-keys", "-t", &session, "supply ghu", "Enter"]);
+    let end = wait_for(&session, "lesson PASSED");
+    assert!(end.contains("[PASS] supply_low"), "{end}");
+    tmux(&["send-keys", "-t", &session, "q"]);
+    wait_for(&session, "CONSOLE-EXITED");
+    tmux(&["kill-session", "-t", &session]);
+    let md = std::fs::read_to_string(dir.join("tvc-both-pumps-fail-debrief.md")).expect("debrief");
+    assert!(md.contains("grade: **PASSED** (2 of 2 criteria passed)"), "{md}");
+    assert!(md.contains("| pump A failed | 2.000 |"), "{md}");
+    for png in ["tvc-both-pumps-fail-angles.png", "tvc-both-pumps-fail-hydraulics.png"] {
+        let bytes = std::fs::read(dir.join(png)).expect(png);
+        assert_eq!(&bytes[..4], b"\x89PNG");
+    }
+}

@@ -129,9 +129,27 @@ fn run_all_prints_a_table_of_every_scenario_and_fails_on_a_broken_one() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
     let shipped = std::fs::read_dir(root().join("assets/scenarios")).expect("dir").count();
-    let rows = stdout.lines().filter(|l| l.starts_with("| ") && l.ends_with("| ok |")).count();
+    let rows = stdout.lines().filter(|l| l.starts_with("| ") && l.ends_with("| as expected |")).count();
     assert_eq!(rows, shipped, "{stdout}");
     assert!(stdout.contains(&format!("{shipped} scenarios,")), "{stdout}");
+    // Every lesson passes with its model answer and fails without it.
+    let lessons = std::fs::read_dir(root().join("assets/scenarios"))
+        .expect("dir")
+        .filter(|e| e.as_ref().is_ok_and(|e| e.file_name().to_string_lossy().starts_with("lesson-")))
+        .count();
+    assert!(lessons >= 8);
+    assert_eq!(stdout.lines().filter(|l| l.contains(" | pass | fail | ")).count(), lessons, "{stdout}");
+    // A lesson whose answer comes too late is not as expected: the batch says so and fails.
+    let dir = std::env::temp_dir().join(format!("tvc-batch-late-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let text = std::fs::read_to_string(root().join("assets/scenarios/lesson-both-pumps-fail.toml")).expect("lesson");
+    std::fs::write(dir.join("late.toml"), text.replace("within = 1.0", "within = 0.1")).expect("write");
+    let out = tvc().arg("run").arg("--all").arg(&dir).output().expect("run");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("| fail | fail |") && stdout.contains("NOT AS EXPECTED"), "{stdout}");
+    assert!(stdout.contains("supply_low rises: supply to ghu within 0.1 s: no response within 0.1 s"), "{stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
     // A folder with a broken file: the table says which, and the exit status is 1.
     let out = tvc()
         .arg("run")
@@ -142,5 +160,5 @@ fn run_all_prints_a_table_of_every_scenario_and_fails_on_a_broken_one() {
         .expect("run");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
-    assert!(stdout.contains("| unknown-channel |") && stdout.contains("FAILED:"), "{stdout}");
+    assert!(stdout.contains("| unknown-channel |") && stdout.contains("FAILED to load"), "{stdout}");
 }

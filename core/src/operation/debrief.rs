@@ -159,7 +159,10 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
     if alarms.history().is_empty() {
         let _ = writeln!(s, "No alarm rose.");
     } else {
-        let _ = writeln!(s, "| alarm | raised (s) | acknowledged (s) | time to acknowledge (s) | cleared (s) |\n|---|---|---|---|---|");
+        let _ = writeln!(
+            s,
+            "| alarm | raised (s) | acknowledged (s) | time to acknowledge (s) | cleared (s) |\n|---|---|---|---|---|"
+        );
         for r in alarms.history() {
             let ack = r.acknowledged.map_or("—".to_string(), |a| format!("{a:.3}"));
             let took = r.acknowledged.map_or("not acknowledged".to_string(), |a| format!("{:.2}", a - r.raised));
@@ -198,7 +201,9 @@ fn cell(text: &str) -> String {
 /// Largest |commanded − measured| tilt or rock angle over the full-resolution history, deg.
 fn peak_error(h: &History) -> Option<f64> {
     let (tc, ta, rc, ra) = (column("tilt_cmd_deg")?, column("tilt_deg")?, column("rock_cmd_deg")?, column("rock_deg")?);
-    h.recent_between(f64::NEG_INFINITY, f64::INFINITY).map(|r| (r[tc] - r[ta]).abs().max((r[rc] - r[ra]).abs())).reduce(f64::max)
+    h.recent_between(f64::NEG_INFINITY, f64::INFINITY)
+        .map(|r| (r[tc] - r[ta]).abs().max((r[rc] - r[ra]).abs()))
+        .reduce(f64::max)
 }
 
 /// One strip of a chart: traces of telemetry columns, or the position error.
@@ -236,7 +241,9 @@ impl Panel {
     }
 }
 
-fn register_font() {
+/// Give plotters its font (the embedded Hack face as "sans-serif"): every chart this
+/// workspace draws with plotters, PNG or SVG, measures its text with it. Idempotent.
+pub fn register_font() {
     static FONT: Once = Once::new();
     FONT.call_once(|| {
         // The embedded font parses; should it not, text is left out rather than the chart.
@@ -259,7 +266,8 @@ fn chart_png(path: &Path, h: &History, panels: &[Panel], marks: &[Mark], t0: f64
     register_font();
     let (w, ht) = CHART_SIZE;
     let mut buf = vec![255u8; (w * ht * 3) as usize];
-    draw(&mut buf, h, panels, marks, t0, t1).map_err(|e| std::io::Error::other(format!("drawing {}: {e}", path.display())))?;
+    draw(&mut buf, h, panels, marks, t0, t1)
+        .map_err(|e| std::io::Error::other(format!("drawing {}: {e}", path.display())))?;
     let file = std::io::BufWriter::new(std::fs::File::create(path)?);
     let mut enc = png::Encoder::new(file, w, ht);
     enc.set_color(png::ColorType::Rgb);
@@ -319,7 +327,11 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
                 // Labels staggered down the first strip so neighbours do not overprint.
                 let y = hi - (hi - lo) * (0.08 + 0.11 * (n % 6) as f64);
                 let text: String = m.label.chars().take(34).collect();
-                chart.draw_series(std::iter::once(Text::new(text, (m.t, y), ("sans-serif", 13).into_font().color(&colour))))?;
+                chart.draw_series(std::iter::once(Text::new(
+                    text,
+                    (m.t, y),
+                    ("sans-serif", 13).into_font().color(&colour),
+                )))?;
             }
         }
         chart

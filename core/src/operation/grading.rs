@@ -248,7 +248,11 @@ pub(crate) struct RawGoal {
 
 fn bounded(field: String, v: Option<f64>, default: Option<f64>, lo: f64, hi: f64) -> Result<f64, FieldError> {
     let v = v.or(default).ok_or_else(|| FieldError::new(field.clone(), "required"))?;
-    if v.is_finite() && (lo..=hi).contains(&v) { Ok(v) } else { Err(FieldError::new(field, format!("{v} is outside [{lo}, {hi}]"))) }
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(FieldError::new(field, format!("{v} is outside [{lo}, {hi}]")))
+    }
 }
 
 fn target(name: &str, to: OperatorAction, field: String) -> Result<Target, FieldError> {
@@ -309,13 +313,19 @@ impl RawGoal {
                     None => return Err(FieldError::new(name("alarm"), "required: an alarm name or \"any\"")),
                     Some("any") => None,
                     Some(a) => Some(*AlarmKind::NAMES.iter().find(|n| **n == a).ok_or_else(|| {
-                        FieldError::new(name("alarm"), format!("unknown alarm `{a}`: any, {}", AlarmKind::NAMES.join(", ")))
+                        FieldError::new(
+                            name("alarm"),
+                            format!("unknown alarm `{a}`: any, {}", AlarmKind::NAMES.join(", ")),
+                        )
                     })?),
                 };
                 let by = match &self.by {
                     None => OperatorAction::Acknowledge,
                     Some(toml::Value::String(s)) => OperatorAction::from_name(s).ok_or_else(|| {
-                        FieldError::new(name("by"), format!("unknown action `{s}`: acknowledge, supply, controller or command"))
+                        FieldError::new(
+                            name("by"),
+                            format!("unknown action `{s}`: acknowledge, supply, controller or command"),
+                        )
                     })?,
                     Some(v) => return Err(FieldError::new(name("by"), format!("{v}: an action name"))),
                 };
@@ -325,7 +335,10 @@ impl RawGoal {
             "switch" => {
                 let after = self.after.as_deref().unwrap_or("fault");
                 let class = FaultClass::NAMES.iter().find(|(n, _)| *n == after).map(|(_, c)| *c).ok_or_else(|| {
-                    FieldError::new(name("after"), format!("unknown failure `{after}`: pump, torque_motors, transducer or fault"))
+                    FieldError::new(
+                        name("after"),
+                        format!("unknown failure `{after}`: pump, torque_motors, transducer or fault"),
+                    )
                 })?;
                 let to = match self.to.as_deref() {
                     Some("supply") => OperatorAction::Supply,
@@ -364,9 +377,8 @@ impl RawGoal {
                     Some(v) => return Err(FieldError::new(name("by"), format!("{v}: the deadline in s"))),
                     None => None,
                 };
-                let positive = |field: &str, v: Option<f64>| {
-                    v.map(|v| bounded(name(field), Some(v), None, 1e-6, 1e6)).transpose()
-                };
+                let positive =
+                    |field: &str, v: Option<f64>| v.map(|v| bounded(name(field), Some(v), None, 1e-6, 1e6)).transpose();
                 Ok(Goal::Command {
                     channel,
                     shape,
@@ -572,8 +584,12 @@ impl Grader {
         let applied = engine.applied_events();
         let alarms = engine.alarms();
         let total = alarms.dropped() + alarms.history().len();
-        let mut happenings: Vec<(f64, Happening<'_>)> =
-            applied.get(self.applied_seen..).unwrap_or_default().iter().map(|(t, e)| (*t, Happening::Event(e))).collect();
+        let mut happenings: Vec<(f64, Happening<'_>)> = applied
+            .get(self.applied_seen..)
+            .unwrap_or_default()
+            .iter()
+            .map(|(t, e)| (*t, Happening::Event(e)))
+            .collect();
         let new_alarms = total.saturating_sub(self.alarms_seen).min(alarms.history().len());
         let first = alarms.history().len() - new_alarms;
         happenings.extend(alarms.history()[first..].iter().map(|r| (r.raised, Happening::Alarm(r.kind))));
@@ -624,11 +640,10 @@ impl Grader {
                     {
                         let took = t - t0;
                         c.verdict = if took <= within + 1e-9 { Verdict::Passed } else { Verdict::Failed };
-                        c.measured = format!("{} after {took:.2} s", if *by == OperatorAction::Acknowledge {
-                            "acknowledged"
-                        } else {
-                            "done"
-                        });
+                        c.measured = format!(
+                            "{} after {took:.2} s",
+                            if *by == OperatorAction::Acknowledge { "acknowledged" } else { "done" }
+                        );
                     }
                 }
                 (Goal::Command { channel, shape, amplitude, frequency, tolerance, by, .. }, Happening::Event(e))
@@ -662,7 +677,9 @@ impl Grader {
                         Self::judge(c, &w);
                     }
                     let p = &mut c.progress;
-                    if e.by_operator() && matches!(waveform.shape, Shape::Step | Shape::Square) && channel.unit() == "deg"
+                    if e.by_operator()
+                        && matches!(waveform.shape, Shape::Step | Shape::Square)
+                        && channel.unit() == "deg"
                     {
                         // Steps are found in the commanded angle: from its value before this
                         // command (a square's later edges follow the same way).
@@ -687,10 +704,8 @@ impl Grader {
         if let Some(k) = failed.first() {
             c.verdict = Verdict::Failed;
             let m = k.measured.map_or_else(|| "never reached".to_string(), |v| format!("{v:.1} {}", k.unit));
-            c.measured = format!(
-                "step {} ({:+.2}° at {:.2} s): {} {m}, bound {}",
-                p.judged, w.size, w.t0, k.name, k.bound
-            );
+            c.measured =
+                format!("step {} ({:+.2}° at {:.2} s): {} {m}, bound {}", p.judged, w.size, w.t0, k.name, k.bound);
         } else {
             p.passed += 1;
             c.measured = format!("{} of {} steps pass", p.passed, p.judged);
@@ -762,7 +777,14 @@ impl Grader {
                     for (ch, last) in &mut p.stepping {
                         let (cmd, _) = columns(*ch, s);
                         if (cmd - *last).abs() >= STEP_MIN_SIZE {
-                            started.push(StepWatch { channel: *ch, t0: t, from: *last, size: cmd - *last, t: vec![], y: vec![] });
+                            started.push(StepWatch {
+                                channel: *ch,
+                                t0: t,
+                                from: *last,
+                                size: cmd - *last,
+                                t: vec![],
+                                y: vec![],
+                            });
                         }
                         *last = cmd;
                     }
@@ -825,7 +847,8 @@ impl Grader {
                 }
                 Goal::Hold { .. } => c.verdict = Verdict::Passed,
                 Goal::Steps { min_steps } => {
-                    c.verdict = if p.judged >= *min_steps && p.passed == p.judged { Verdict::Passed } else { Verdict::Failed };
+                    c.verdict =
+                        if p.judged >= *min_steps && p.passed == p.judged { Verdict::Passed } else { Verdict::Failed };
                     c.measured = format!("{} of {} steps pass (at least {min_steps} asked)", p.passed, p.judged);
                 }
                 Goal::Command { .. } => {

@@ -518,6 +518,13 @@ impl Scenario {
         s
     }
 
+    /// What a console opens for a trainee: a lesson without its model answer (the trainee
+    /// is to act), any other scenario (a saved session, a test) as written.
+    #[must_use]
+    pub fn for_trainee(&self) -> Self {
+        if self.lesson.is_some() { self.without_operator() } else { self.clone() }
+    }
+
     /// Whether the scenario scripts any of the operator's actions (a model answer).
     #[must_use]
     pub fn has_operator_events(&self) -> bool {

@@ -428,8 +428,10 @@ impl Session {
             ),
             None => {
                 let name = self.scenario.as_ref().map_or("session", |i| i.name.as_str());
-                let slug: String =
-                    name.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' }).collect();
+                let slug: String = name
+                    .chars()
+                    .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+                    .collect();
                 (self.record_dir.clone(), format!("tvc-{}", slug.trim_matches('-')))
             }
         };
@@ -899,7 +901,8 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                 if let Some(info) = &mut self.scenario {
                     info.ended = false;
                     self.pacer.set_stop_time(Some(info.duration));
-                    self.grader = info.lesson.as_ref().filter(|l| !l.criteria.is_empty()).map(|l| Grader::new(&l.criteria));
+                    self.grader =
+                        info.lesson.as_ref().filter(|l| !l.criteria.is_empty()).map(|l| Grader::new(&l.criteria));
                 }
                 self.debrief = None;
                 self.keep_rewind_point();

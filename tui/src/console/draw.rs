@@ -9,6 +9,7 @@ use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis as ChartAxis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Wrap};
 use tvc_core::control::sensing::Transducer;
+use tvc_core::operation::grading::Verdict;
 use tvc_core::operation::session::Session;
 use tvc_core::sim::pacing::Rate;
 use tvc_core::sim::telemetry::Sample;
@@ -324,15 +325,37 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(fault_text).block(Block::bordered().title(" faults ")), faults);
     // The lesson (title, objectives, the last note) and the armed malfunctions, when there are any.
     let mut lesson: Vec<Line> = Vec::new();
-    if let Some(l) = s.scenario().and_then(|sc| sc.lesson.as_ref()) {
+    let objectives = s.scenario().and_then(|sc| sc.lesson.as_ref());
+    if let Some(l) = objectives {
         lesson.push(Line::from(l.title.clone()).bold());
-        lesson.extend(l.objectives.iter().map(|o| Line::from(format!("· {o}"))));
+    }
+    if let Some(g) = s.grader() {
+        for c in g.criteria() {
+            let style = match c.verdict {
+                Verdict::Passed => Style::new().green(),
+                Verdict::Failed => Style::new().red().add_modifier(Modifier::BOLD),
+                Verdict::Watching => Style::new().yellow(),
+                Verdict::Waiting | Verdict::NotApplicable => Style::new().dark_gray(),
+            };
+            let measured = if c.measured.is_empty() { String::new() } else { format!(": {}", c.measured) };
+            lesson.push(Line::styled(format!("[{}] {}{measured}", c.verdict.name(), c.goal), style));
+        }
+        if let Some(passed) = g.passed().filter(|_| g.finished()) {
+            let (word, style) =
+                if passed { ("lesson PASSED", Style::new().green()) } else { ("lesson FAILED", Style::new().red()) };
+            let debrief = s.debrief().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
+            lesson.push(Line::styled(format!("{word}{debrief}"), style.add_modifier(Modifier::BOLD)));
+        }
     }
     if let Some((t, note)) = e.note_shown() {
         lesson.push(Line::from(format!("{t:.1} s: {note}")).cyan());
     }
     for (n, tr) in s.armed() {
         lesson.push(Line::from(format!("armed {n}: {tr}")).yellow());
+    }
+    // The objectives last: the criteria say the same in figures, and must stay in view.
+    if let Some(l) = objectives {
+        lesson.extend(l.objectives.iter().map(|o| Line::from(format!("· {o}")).dark_gray()));
     }
     let alarms = if lesson.is_empty() {
         alarms
