@@ -193,3 +193,56 @@ fn a_lesson_shows_its_objectives_and_notes_at_their_time_and_trigger() {
     let note = s.engine().note_shown().expect("a note");
     assert!(note.1.starts_with("You commanded the nozzle on one pump"), "the operator trigger: {note:?}");
 }
+
+#[test]
+fn a_session_saved_to_a_file_loads_back_to_the_same_state_bit_for_bit() {
+    let dir = std::env::temp_dir().join(format!("tvc-load-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("mid.toml");
+    let p = Params::embedded("flight").expect("flight");
+    let mut s = Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+    let run = |s: &mut Session, t: f64| {
+        s.engine_mut().run_until(t).expect("run");
+        s.sync_history();
+    };
+    run(&mut s, 0.3);
+    s.run_line("step pitch 2").expect("step");
+    s.run_line("arm pump b fail on operator supply delay 0.1").expect("arm");
+    run(&mut s, 0.6);
+    s.run_line("sine yaw 0.5 3").expect("sine");
+    s.run_line("pump a fail").expect("fault");
+    run(&mut s, 0.95);
+    // Saved inside the blend of a controller switch, with a trigger armed.
+    s.run_line("controller ilcu").expect("switch");
+    run(&mut s, 0.97);
+    s.run_line(&format!("save {}", file.display())).expect("save");
+    let t_save = s.engine().time();
+    run(&mut s, 1.2);
+    s.run_line("supply ghu").expect("switch");
+    run(&mut s, 1.5);
+    let after = |s: &Session| -> Vec<u64> {
+        s.engine()
+            .telemetry()
+            .iter()
+            .filter(|r| r.t_s >= t_save - 1e-9)
+            .flat_map(|r| r.values())
+            .map(f64::to_bits)
+            .collect()
+    };
+    let expected = after(&s);
+    assert!(s.engine().supply().pump_failed[1], "the armed trigger fired after the save");
+    assert_eq!(s.engine().supply().kind, tvc_core::SupplyKind::Ghu);
+
+    let p = Params::embedded("pqm1").expect("pqm1");
+    let mut loaded = Session::new(EngineConfig::new(p));
+    let m = loaded.run_line(&format!("load {}", file.display())).expect("load");
+    assert!(m.contains("frozen"), "{m}");
+    assert!((loaded.engine().time() - t_save).abs() < 1e-12, "at the saved time");
+    assert_eq!(loaded.armed().len(), 1, "the armed trigger comes back armed");
+    run(&mut loaded, 1.2);
+    loaded.run_line("supply ghu").expect("switch");
+    run(&mut loaded, 1.5);
+    assert_eq!(first_difference(&after(&loaded), &expected), None, "continued from the file");
+    assert_eq!(loaded.engine().state(), s.engine().state());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -218,7 +218,7 @@ pub fn run_all(files: &[PathBuf], jobs: usize, debrief: Option<&Path>) -> Vec<Ba
 pub fn table(rows: &[BatchRow]) -> String {
     use std::fmt::Write as _;
     let mut s = String::from(
-        "| lesson / scenario | simulated (s) | grade | without answer | peak error (deg) | peak rate (deg/s) | min supply (psi) | wall (s) | outcome |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| lesson / scenario | simulated (s) | grade | without answer | peak error (deg) | peak slew rate (deg/s) | min supply (psi) | wall (s) | outcome |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut notes = Vec::new();
     for r in rows {

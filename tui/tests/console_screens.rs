@@ -150,5 +150,19 @@ fn lesson_view_shows_objectives_criteria_and_armed_malfunctions() {
     assert!(text.contains("[PASS] transducer_failed rises:"), "{text}");
     assert!(text.contains("[waiting] position_error"), "{text}");
     assert!(text.contains("armed 1: when rock_deg above 3:"), "{text}");
+    insta::assert_snapshot!("lesson_side_block", s.backend());
+    // `l` opens the lesson view over the charts: the objectives and criteria in full.
+    key(&mut a, KeyCode::Char('l'));
+    let s = screen(&a, 140, 45);
+    let text = format!("{}", s.backend());
+    assert!(text.contains("· The first rock LVDT goes hard-over at 2 s"), "{text}");
+    assert!(
+        text.contains("[PASS] transducer_failed rises: acknowledge within 3 s: acknowledged after 0.50 s"),
+        "{text}"
+    );
+    assert!(text.contains("[waiting] position_error rises: controller to open_loop within 1 s"), "{text}");
+    assert!(text.contains("1: when rock_deg above 3: pump B: FAILED"), "{text}");
     insta::assert_snapshot!("lesson_view", s.backend());
+    key(&mut a, KeyCode::Char('l'));
+    assert!(!a.lesson_view);
 }

@@ -111,13 +111,25 @@ pub struct SupplyState {
     pub pump_failed: [bool; 2],
     /// Time at which both pumps were found failed, s, and the pressure then.
     pub decay_from: Option<(f64, f64)>,
+    /// The pump health of the supplies not in use, by [`SupplyKind::ALL`] order: a failure
+    /// belongs to the hardware it happened on, so switching to the ground unit after both
+    /// HPUs failed brings pressure back, and switching back finds them failed still.
+    parked: [([bool; 2], Option<(f64, f64)>); 3],
 }
 
 impl SupplyState {
     /// A healthy supply of `kind`.
     #[must_use]
     pub fn new(kind: SupplyKind) -> Self {
-        Self { kind, pump_failed: [false; 2], decay_from: None }
+        Self { kind, pump_failed: [false; 2], decay_from: None, parked: [([false; 2], None); 3] }
+    }
+
+    /// Switch to another supply: its own pumps, with the failures they had.
+    pub fn switch(&mut self, kind: SupplyKind) {
+        let index = |k: SupplyKind| SupplyKind::ALL.iter().position(|x| *x == k).unwrap_or(0);
+        self.parked[index(self.kind)] = (self.pump_failed, self.decay_from);
+        (self.pump_failed, self.decay_from) = self.parked[index(kind)];
+        self.kind = kind;
     }
 
     /// The pressure selector valve's routing: which source feeds tilt and rock.
@@ -292,5 +304,17 @@ mod tests {
         let d = [Demand::default(); 2];
         assert_relative_eq!(pressures(&s, &p.supply, &d, 1.1, 0.0, DELTA)[0], 2200.0, max_relative = 1e-12);
         assert_eq!(pressures(&s, &p.supply, &d, 2.0, 0.0, DELTA)[1], 0.0);
+    }
+
+    #[test]
+    fn failures_belong_to_the_supply_they_happened_on() {
+        let mut s = SupplyState::new(SupplyKind::Hpu);
+        s.pump_failed = [true, true];
+        s.decay_from = Some((1.0, 3200.0));
+        s.switch(SupplyKind::Ghu);
+        assert_eq!((s.pump_failed, s.decay_from), ([false; 2], None), "the ground unit's pumps are healthy");
+        assert_eq!(s.routing(), [Feed::Unit(0), Feed::Unit(1)]);
+        s.switch(SupplyKind::Hpu);
+        assert_eq!((s.pump_failed, s.decay_from), ([true; 2], Some((1.0, 3200.0))), "the HPUs are failed still");
     }
 }

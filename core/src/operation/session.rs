@@ -470,6 +470,12 @@ impl Session {
         &self.messages
     }
 
+    /// Put a message on the operator's message line (what a console tells the operator of
+    /// its own view: a refusal of a key, say).
+    pub fn tell(&mut self, m: impl Into<String>) {
+        self.say(m.into());
+    }
+
     fn say(&mut self, m: String) {
         if self.messages.len() == 50 {
             self.messages.pop_front();

@@ -468,7 +468,13 @@ impl Engine {
                 self.sensors.triplex_mut(axis.index(), *kind).set_fault(usize::from(*channel), *fault);
                 self.fault_alarm(AlarmKind::TransducerFailed(*axis, *kind, *channel), fault.is_some(), t);
             }
-            Event::Supply(kind) => self.supply.kind = *kind,
+            Event::Supply(kind) => {
+                self.supply.switch(*kind);
+                // The pump alarms follow the pumps now in use.
+                for pump in [Axis::Tilt, Axis::Rock] {
+                    self.fault_alarm(AlarmKind::PumpFailed(pump), self.supply.pump_failed[pump.index()], t);
+                }
+            }
             Event::MotorTime(tm) => {
                 self.input.motor_time0 = tm - t;
                 self.torque_cache = None;

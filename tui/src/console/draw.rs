@@ -152,9 +152,82 @@ pub fn draw(app: &App, f: &mut Frame) {
     draw_side(app, f, side);
     draw_log(app, f, log);
     draw_cmdline(app, f, cmdline);
+    if app.lesson_view {
+        draw_lesson(app, f, charts);
+    }
     if app.help {
         draw_help(f, area);
     }
+}
+
+/// The lesson over the charts: what it is, how far it has run, its objectives, each
+/// criterion with its state and figure, the last note and the armed malfunctions.
+fn draw_lesson(app: &App, f: &mut Frame, area: Rect) {
+    let s = &app.session;
+    let Some(info) = s.scenario() else { return };
+    let Some(lesson) = &info.lesson else { return };
+    let mut lines = vec![
+        Line::from(lesson.title.clone()).bold(),
+        Line::from(format!("{}: {}", info.name, info.description)).dark_gray(),
+        Line::from(format!(
+            "t {:.1} / {:.1} s{}",
+            s.engine().time(),
+            info.duration,
+            if info.ended { " · ended" } else { "" }
+        )),
+        Line::from(""),
+        Line::styled("objectives", Style::new().bold()),
+    ];
+    lines.extend(lesson.objectives.iter().map(|o| Line::from(format!("· {o}"))));
+    lines.push(Line::from(""));
+    lines.push(Line::styled("criteria", Style::new().bold()));
+    lines.extend(criteria_lines(s));
+    if let Some((t, note)) = s.engine().note_shown() {
+        lines.push(Line::from(""));
+        lines.push(Line::from(format!("note at {t:.1} s: {note}")).cyan());
+    }
+    let armed = s.armed();
+    if !armed.is_empty() {
+        lines.push(Line::from(""));
+        lines.push(Line::styled("armed malfunctions (disarm N)", Style::new().bold()));
+        lines.extend(armed.iter().map(|(n, tr)| Line::from(format!("{n}: {tr}")).yellow()));
+    }
+    let w = area.width.saturating_sub(4).max(20);
+    let inner = usize::from(w.saturating_sub(2)).max(1);
+    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
+    let h = u16::try_from(rows + 2).unwrap_or(u16::MAX).min(area.height.saturating_sub(2));
+    let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + 1, width: w, height: h };
+    f.render_widget(Clear, rect);
+    f.render_widget(
+        Paragraph::new(lines).wrap(Wrap { trim: false }).block(Block::bordered().title(" lesson (l closes) ")),
+        rect,
+    );
+}
+
+/// The criteria with their state, and the grade when the lesson is over.
+fn criteria_lines(s: &Session) -> Vec<Line<'static>> {
+    let Some(g) = s.grader() else { return vec![Line::from("no criteria: this lesson is not graded").dark_gray()] };
+    let mut lines: Vec<Line<'static>> = g
+        .criteria()
+        .iter()
+        .map(|c| {
+            let style = match c.verdict {
+                Verdict::Passed => Style::new().green(),
+                Verdict::Failed => Style::new().red().add_modifier(Modifier::BOLD),
+                Verdict::Watching => Style::new().yellow(),
+                Verdict::Waiting | Verdict::NotApplicable => Style::new().dark_gray(),
+            };
+            let measured = if c.measured.is_empty() { String::new() } else { format!(": {}", c.measured) };
+            Line::styled(format!("[{}] {}{measured}", c.verdict.name(), c.goal), style)
+        })
+        .collect();
+    if let Some(passed) = g.passed().filter(|_| g.finished()) {
+        let (word, style) =
+            if passed { ("lesson PASSED", Style::new().green()) } else { ("lesson FAILED", Style::new().red()) };
+        let debrief = s.debrief().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
+        lines.push(Line::styled(format!("{word}{debrief}"), style.add_modifier(Modifier::BOLD)));
+    }
+    lines
 }
 
 fn draw_status(app: &App, f: &mut Frame, area: Rect) {
@@ -329,23 +402,8 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     if let Some(l) = objectives {
         lesson.push(Line::from(l.title.clone()).bold());
     }
-    if let Some(g) = s.grader() {
-        for c in g.criteria() {
-            let style = match c.verdict {
-                Verdict::Passed => Style::new().green(),
-                Verdict::Failed => Style::new().red().add_modifier(Modifier::BOLD),
-                Verdict::Watching => Style::new().yellow(),
-                Verdict::Waiting | Verdict::NotApplicable => Style::new().dark_gray(),
-            };
-            let measured = if c.measured.is_empty() { String::new() } else { format!(": {}", c.measured) };
-            lesson.push(Line::styled(format!("[{}] {}{measured}", c.verdict.name(), c.goal), style));
-        }
-        if let Some(passed) = g.passed().filter(|_| g.finished()) {
-            let (word, style) =
-                if passed { ("lesson PASSED", Style::new().green()) } else { ("lesson FAILED", Style::new().red()) };
-            let debrief = s.debrief().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
-            lesson.push(Line::styled(format!("{word}{debrief}"), style.add_modifier(Modifier::BOLD)));
-        }
+    if s.grader().is_some() {
+        lesson.extend(criteria_lines(s));
     }
     if let Some((t, note)) = e.note_shown() {
         lesson.push(Line::from(format!("{t:.1} s: {note}")).cyan());
@@ -360,7 +418,10 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     let alarms = if lesson.is_empty() {
         alarms
     } else {
-        let h = u16::try_from(lesson.len() + 2).unwrap_or(u16::MAX).min(alarms.height.saturating_sub(3));
+        // Rows after wrapping, so that the criteria are not cut off below the title.
+        let inner = usize::from(alarms.width.saturating_sub(2)).max(1);
+        let rows: usize = lesson.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
+        let h = u16::try_from(rows + 2).unwrap_or(u16::MAX).min(alarms.height.saturating_sub(3));
         let [top, rest] = Layout::vertical([Constraint::Length(h), Constraint::Min(3)]).areas(alarms);
         f.render_widget(
             Paragraph::new(lesson).wrap(Wrap { trim: true }).block(Block::bordered().title(" lesson · armed ")),
@@ -438,6 +499,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("t  T", "lose a torque motor on the tilt / rock servovalve (0 → 3 restores)"),
     ("f  F", "fail / restore pump A / B"),
     ("a", "acknowledge alarms"),
+    ("l", "lesson view: objectives, criteria as judged, notes, armed malfunctions"),
     ("w", "start / stop recording to CSV"),
     ("p", "pause / follow the charts (the simulation runs on)"),
     ("← →", "scroll the paused charts"),

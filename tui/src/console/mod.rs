@@ -20,6 +20,8 @@ pub enum Action {
     Quit,
     /// Show or hide the key help.
     ToggleHelp,
+    /// Show or hide the lesson view (objectives, criteria, notes, armed malfunctions).
+    ToggleLesson,
     /// Open the command line.
     OpenCommandLine,
     /// A key typed into the command line.
@@ -75,6 +77,8 @@ pub struct App {
     pub session: Session,
     /// Help overlay shown.
     pub help: bool,
+    /// The lesson view is over the charts (other keys still act).
+    pub lesson_view: bool,
     /// The command line, while typing.
     pub input: Option<String>,
     /// Charts paused at this end time (s), or following the simulation.
@@ -100,6 +104,7 @@ impl App {
         Self {
             session,
             help: false,
+            lesson_view: false,
             input: None,
             chart_end: None,
             window: 5.0,
@@ -133,6 +138,7 @@ impl App {
         Some(match key.code {
             KeyCode::Char('q') => Action::Quit,
             KeyCode::Char('?') | KeyCode::F(1) => Action::ToggleHelp,
+            KeyCode::Char('l') => Action::ToggleLesson,
             KeyCode::Char(':') => Action::OpenCommandLine,
             KeyCode::Char(' ') => Action::ToggleFreeze,
             KeyCode::Char('r') => Action::Session(Command::Reset),
@@ -186,6 +192,14 @@ impl App {
         match a {
             Action::Quit => self.quit = true,
             Action::ToggleHelp => self.help = !self.help,
+            Action::ToggleLesson => {
+                if self.session.scenario().is_some_and(|s| s.lesson.is_some()) {
+                    self.lesson_view = !self.lesson_view;
+                } else {
+                    self.lesson_view = false;
+                    self.session.tell("no lesson loaded: open a lesson file (tvc LESSON.toml)");
+                }
+            }
             Action::OpenCommandLine => self.input = Some(String::new()),
             Action::Type(c) => {
                 if let Some(s) = &mut self.input {
