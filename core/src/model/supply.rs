@@ -114,8 +114,11 @@ pub struct SupplyState {
     /// The pump health of the supplies not in use, by [`SupplyKind::ALL`] order: a failure
     /// belongs to the hardware it happened on, so switching to the ground unit after both
     /// HPUs failed brings pressure back, and switching back finds them failed still.
-    parked: [([bool; 2], Option<(f64, f64)>); 3],
+    parked: [PumpHealth; 3],
 }
+
+/// Failed pumps `[A, B]` and the decay start, as [`SupplyState`] holds them.
+type PumpHealth = ([bool; 2], Option<(f64, f64)>);
 
 impl SupplyState {
     /// A healthy supply of `kind`.
