@@ -66,13 +66,43 @@ impl FieldError {
 /// # Errors
 /// The file cannot be read.
 pub fn read_file(path: &Path) -> Result<String, FileError> {
-    std::fs::read_to_string(path).map_err(|e| FileError {
-        file: path.to_path_buf(),
-        line: None,
-        field: String::new(),
-        message: format!("cannot read: {e}"),
-    })
+    use std::io::Read as _;
+    let error = |message: String| FileError { file: path.to_path_buf(), line: None, field: String::new(), message };
+    // Only regular files, and only so much: `/dev/zero` would grow memory without bound and a
+    // FIFO would block the console forever.
+    let meta = std::fs::metadata(path).map_err(|e| error(format!("cannot read: {e}")))?;
+    if !meta.is_file() {
+        return Err(error("not a regular file (a device, a pipe or a folder): input files are TOML files".into()));
+    }
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(error(format!("{} bytes: input files are at most {MAX_INPUT_BYTES} bytes", meta.len())));
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_INPUT_BYTES + 1).read_to_string(&mut text))
+        .map_err(|e| error(format!("cannot read: {e}")))?;
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        return Err(error(format!("grew past {MAX_INPUT_BYTES} bytes while being read")));
+    }
+    Ok(text)
 }
+
+/// A number in a message, short: `0.25`, `3800`, `1e-300`, `1.5e12` (a huge number is not
+/// printed in full).
+#[must_use]
+pub fn short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-3..1e7).contains(&x.abs()) {
+        let s = format!("{x:.6}");
+        let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+        if s == "-0" { "0".into() } else { s }
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Largest input file read, bytes: far above any real scenario (a day of events) or
+/// parameter file.
+pub const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;
 
 /// Deserialize `text` as TOML into `T`, turning any failure into a [`FileError`].
 ///
@@ -177,5 +207,15 @@ mod tests {
         assert_eq!(locate(DOC, "ev[0].t"), Some(7));
         assert_eq!(locate(DOC, "ev[1].t"), Some(9));
         assert_eq!(locate(DOC, "missing"), None);
+    }
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        assert_eq!(super::short(0.25), "0.25");
+        assert_eq!(super::short(3800.0), "3800");
+        assert_eq!(super::short(1e-300), "1e-300");
+        assert_eq!(super::short(1.5e12), "1.5e12");
+        assert_eq!(super::short(-2e-3), "-0.002");
+        assert_eq!(super::short(f64::NAN), "NaN");
     }
 }

@@ -390,6 +390,14 @@ impl Params {
             Some(base) if p.is_relative() => base.join(p),
             _ => p.to_path_buf(),
         };
+        if !p.exists() {
+            let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
+            let hint = match EMBEDDED.iter().find(|(n, _)| n.eq_ignore_ascii_case(name_or_path)) {
+                Some((n, _)) => format!("no such file; did you mean the embedded configuration `{n}`?"),
+                None => format!("no such file, and not an embedded configuration ({})", names.join(", ")),
+            };
+            return Err(FileError { file: p, line: None, field: String::new(), message: hint });
+        }
         Self::load(&p)
     }
 

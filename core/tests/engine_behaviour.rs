@@ -94,8 +94,10 @@ fn divergence_halts_with_the_state_named_and_no_nan_logged() {
     let mut e = Engine::new(EngineConfig::new(params("flight")).dt(5e-3));
     e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::step(2.0, 0.0) });
     let err = e.run_until(5.0).expect_err("must diverge");
-    let Halt::Diverged { axis, state, t, .. } = &err;
+    // The physical bounds catch the runaway before a state turns non-finite.
+    let Halt::OutOfBounds { axis, state, t, value, bound } = &err else { panic!("out of bounds first: {err}") };
     assert!(["tilt", "rock"].contains(axis) && !state.is_empty() && *t < 5.0, "{err}");
+    assert!(value.abs() > *bound && value.is_finite());
     assert!(e.step().is_err(), "a halted engine stays halted");
     assert!(e.state().iter().all(|v| v.is_finite()));
     assert!(
@@ -104,6 +106,23 @@ fn divergence_halts_with_the_state_named_and_no_nan_logged() {
             .all(|s| { [s.tilt_deg, s.rock_deg, s.tilt_p1_psi, s.rock_xsv_in].iter().all(|v| v.is_finite()) })
     );
     assert!(e.event_log().iter().any(|(_, m)| m.contains("ALARM") && m.contains(state)));
+}
+
+#[test]
+fn a_step_too_large_for_the_flcu_stops_at_the_physical_bounds() {
+    // 2 ms with the FLCU: the discrete loop goes unstable; without the bounds the run went on
+    // to 1.56 million psi and −13.5° with exit status 0. Every state the run logs stays
+    // physical, and the halt names the state that left its bounds.
+    let mut e = Engine::new(EngineConfig::new(params("flight")).controller(ControllerKind::Flcu).dt(2e-3));
+    e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::step(1.0, 0.1) });
+    let err = e.run_until(2.0).expect_err("must stop");
+    assert!(matches!(err, Halt::OutOfBounds { .. }), "{err}");
+    let gimbal = e.plant().gimbal_limit_deg();
+    for s in e.telemetry().iter() {
+        assert!(s.tilt_deg.abs() <= 1.5 * gimbal && s.rock_deg.abs() <= 1.5 * gimbal, "{s:?}");
+        assert!(s.tilt_p1_psi.abs() <= 19_000.0 && s.rock_p2_psi.abs() <= 19_000.0, "{s:?}");
+    }
+    assert!(e.alarms().list().iter().any(|a| a.kind == tvc_core::sim::alarms::AlarmKind::OutOfBounds));
 }
 
 #[test]

@@ -320,20 +320,14 @@ fn run(
             return ExitCode::from(2);
         }
     };
-    if let Some(d) = duration {
-        if !(d.is_finite() && d > 0.0) {
-            eprintln!("error: --duration {d}: must be a positive number of seconds");
-            return ExitCode::from(2);
-        }
-        scenario.duration = d;
-    }
-    if let Some(h) = dt {
-        if !(h.is_finite() && (1e-7..=1e-2).contains(&h)) {
-            eprintln!("error: --dt {h}: must lie in [1e-7, 1e-2] s");
-            return ExitCode::from(2);
-        }
-        scenario.dt = h;
-        scenario.log_interval = scenario.log_interval.max(h);
+    if duration.is_some() || dt.is_some() {
+        scenario = match scenario.with_timing(duration, dt) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {}: {}", e.field, e.message);
+                return ExitCode::from(2);
+            }
+        };
     }
     let mut engine = scenario.engine();
     if let Some(csv) = &csv
@@ -362,10 +356,14 @@ fn run(
     println!("peak rate: {:.3} deg/s", stats.peak_rate_dps);
     println!("peak pressure difference: {:.1} psi", stats.peak_dp_psi);
     println!("minimum supply pressure: {:.1} psi", stats.min_supply_psi);
-    println!(
-        "final angles: pitch {:.4}° yaw {:.4}° (tilt {:.4}° rock {:.4}°)",
-        sample.pitch_deg, sample.yaw_deg, sample.tilt_deg, sample.rock_deg
-    );
+    if result.is_ok() {
+        println!(
+            "final angles: pitch {:.4}° yaw {:.4}° (tilt {:.4}° rock {:.4}°)",
+            sample.pitch_deg, sample.yaw_deg, sample.tilt_deg, sample.rock_deg
+        );
+    } else {
+        println!("final angles: none (the engine halted; figures above are up to the halt)");
+    }
     if let Some(r) = engine.recording() {
         println!("recorded: {} rows to {}", r.rows(), r.path().display());
     }
@@ -376,13 +374,29 @@ fn run(
         println!("pacing: {overruns} overruns, worst lag {:.1} ms", lag * 1e3);
     }
     println!("speed: {:.1}× real time", engine.time() / elapsed.max(1e-9));
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(Halt::Diverged { .. }) => {
-            if let Err(h) = result {
-                eprintln!("ALARM: {h}");
-            }
-            ExitCode::from(1)
+    let risings = engine.alarms().history();
+    if !risings.is_empty() {
+        println!("alarms that rose: {}", risings.len());
+        for r in risings.iter().take(40) {
+            println!("  {:>9.3} s  {}", r.raised, r.kind);
         }
+        if risings.len() > 40 {
+            println!("  … and {} more", risings.len() - 40);
+        }
+    }
+    // A run that halted or lost its recording is not to be trusted: say so in the status.
+    let untrustworthy: Vec<String> =
+        risings.iter().filter(|r| r.kind.untrustworthy()).map(|r| r.kind.to_string()).collect();
+    if let Err(h) = &result {
+        eprintln!("ALARM: {h}");
+    }
+    if let Some(e) = engine.record_error() {
+        eprintln!("ALARM: recording failed: {e}");
+    }
+    if result.is_err() || !untrustworthy.is_empty() {
+        eprintln!("this run is not trustworthy: {}", untrustworthy.join(", "));
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
     }
 }

@@ -67,6 +67,48 @@ fn bad_overrides_are_refused() {
     let out = tvc().arg("run").arg(&s).args(["--dt", "0.5"]).output().expect("run tvc");
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--dt"));
+    // The same rules as the file's: no endless runs, no empty ones, no step that silently
+    // changes the logging interval, none beyond what the accuracy study supports.
+    for (args, says) in [
+        (["--duration", "1e12"], "--duration: 1e12 s is outside"),
+        (["--duration", "1e-300"], "--duration: 1e-300 s is outside [5e-5 s (one step)"),
+        (["--dt", "3e-5"], "is not a whole number of steps of 3e-5 s"),
+        (["--dt", "2e-3"], "--dt: 0.002 s is outside [1e-7, 1e-4] s: the accuracy study supports"),
+    ] {
+        let out = tvc().arg("run").arg(&s).args(args).output().expect("run tvc");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: expected `{says}` in {err}");
+    }
+}
+
+#[test]
+fn a_run_that_cannot_be_trusted_exits_non_zero_and_says_why() {
+    // A disk that is full from the start: refused before the run.
+    let s = root().join("assets/scenarios/open-loop-sine.toml");
+    let out = tvc().arg("run").arg(&s).args(["--csv", "/dev/full"]).output().expect("run tvc");
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    // One that fills up during the run (a 64 KiB file-size limit): the run goes on, says the
+    // recording failed, exits 1, and the CSV ends on a complete row.
+    let dir = std::env::temp_dir().join(format!("tvc-full-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let csv = dir.join("cut.csv");
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 128; exec {} run {} --csv {}",
+        env!("CARGO_BIN_EXE_tvc"),
+        s.display(),
+        csv.display()
+    );
+    let out = std::process::Command::new("sh").args(["-c", &script]).output().expect("sh");
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(1), "{stdout}{stderr}");
+    assert!(stderr.contains("recording failed") && stderr.contains("not trustworthy"), "{stderr}");
+    assert!(stdout.contains("alarms that rose") && stdout.contains("recording failed"), "{stdout}");
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    assert!(text.len() <= 128 * 512 && text.ends_with('\n'), "cut at the limit, on a row's end");
+    let columns = text.lines().next().map_or(0, |h| h.split(',').count());
+    assert!(text.lines().all(|l| l.split(',').count() == columns), "every row complete");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

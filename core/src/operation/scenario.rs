@@ -41,7 +41,7 @@ use serde::Deserialize;
 
 use crate::control::controller::ControllerKind;
 use crate::control::sensing::{SensorFault, Transducer};
-use crate::diag::{FieldError, FileError, from_toml};
+use crate::diag::{FieldError, FileError, from_toml, short};
 use crate::operation::grading::{Goal, RawGoal};
 use crate::params::{Params, SupplyKind};
 use crate::sim::alarms::AlarmKind;
@@ -271,6 +271,78 @@ fn parse_condition(w: &RawWhen, name: &dyn Fn(&str) -> String) -> Result<Conditi
     Ok(Condition::Operator(action))
 }
 
+/// Largest step the accuracy study supports for a controller, s (docs/accuracy.md): the
+/// shipped scenarios stay within 0.005° of a 10× finer reference up to 100 µs; the
+/// feedback-linearized controller's trajectory depends on the step at any step (its current
+/// dithers at the sampling rate), so it runs at the default step only.
+#[must_use]
+pub fn max_supported_dt(kind: ControllerKind) -> f64 {
+    match kind {
+        ControllerKind::FeedbackLinearized => DEFAULT_DT,
+        _ => 1e-4,
+    }
+}
+
+/// Longest run, s (a day).
+pub const MAX_DURATION: f64 = 86_400.0;
+
+/// The timing rules every way in shares (a scenario file, `tvc run --duration/--dt`): the
+/// duration from one step to a day, the step within what the accuracy study supports for
+/// every controller the run uses, the logging interval a whole number of steps.
+///
+/// # Errors
+/// The field that breaks a rule (`log_interval` only when it was given: otherwise `dt`).
+pub fn check_timing(
+    duration: f64,
+    dt: f64,
+    log_interval: f64,
+    log_given: bool,
+    controllers: &[ControllerKind],
+) -> Result<(), FieldError> {
+    let (max_dt, strictest) = controllers
+        .iter()
+        .map(|k| (max_supported_dt(*k), *k))
+        .fold((1e-2, ControllerKind::OpenLoop), |a, b| if b.0 < a.0 { b } else { a });
+    if !(dt.is_finite() && (1e-7..=max_dt).contains(&dt)) {
+        return Err(FieldError::new(
+            "dt",
+            format!(
+                "{} s is outside [1e-7, {}] s: the accuracy study supports steps up to {} s with the {} controller (docs/accuracy.md)",
+                short(dt),
+                short(max_dt),
+                short(max_dt),
+                strictest.name()
+            ),
+        ));
+    }
+    if !(duration.is_finite() && duration >= dt && duration <= MAX_DURATION) {
+        return Err(FieldError::new(
+            "duration",
+            format!("{} s is outside [{} s (one step), {} s]", short(duration), short(dt), short(MAX_DURATION)),
+        ));
+    }
+    let field = if log_given { "log_interval" } else { "dt" };
+    if !(log_interval.is_finite() && log_interval >= dt && log_interval <= 10.0) {
+        return Err(FieldError::new(
+            field,
+            format!("logging interval {} s is outside [dt = {} s, 10 s]", short(log_interval), short(dt)),
+        ));
+    }
+    let steps = log_interval / dt;
+    if (steps - steps.round()).abs() > 1e-6 * steps {
+        return Err(FieldError::new(
+            field,
+            format!(
+                "the logging interval {} s{} is not a whole number of steps of {} s",
+                short(log_interval),
+                if log_given { "" } else { " (the default)" },
+                short(dt)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Largest commandable nozzle angle, deg: the stroke stop seen through the moment arm.
 #[must_use]
 pub fn gimbal_limit(params: &Params) -> f64 {
@@ -293,7 +365,9 @@ impl Scenario {
     pub fn from_toml_str(file: &Path, text: &str) -> Result<Self, FileError> {
         let raw: RawScenario = from_toml(file, text)?;
         let params = Params::resolve(&raw.params, file.parent()).map_err(|e| {
-            if e.file.as_os_str() == raw.params.as_str() || e.line.is_some() {
+            // An error inside the parameter file names that file and its line; one about
+            // the file itself (missing, unreadable, not a file) names the scenario's field.
+            if e.line.is_some() {
                 e
             } else {
                 FieldError::new("params", format!("{}: {}", e.file.display(), e.message)).in_file(file, text)
@@ -312,14 +386,17 @@ impl Scenario {
     fn validate(raw: RawScenario, params: Params) -> Result<Self, FieldError> {
         let positive = |field: &str, x: f64, lo: f64, hi: f64| {
             if !x.is_finite() || x < lo || x > hi {
-                Err(FieldError::new(field, format!("{x} is outside [{lo}, {hi}]")))
+                Err(FieldError::new(field, format!("{} is outside [{}, {}]", short(x), short(lo), short(hi))))
             } else {
                 Ok(x)
             }
         };
-        let duration = positive("duration", raw.duration, 1e-6, 86_400.0)?;
-        let dt = positive("dt", raw.dt.unwrap_or(DEFAULT_DT), 1e-7, 1e-2)?;
-        let log_interval = positive("log_interval", raw.log_interval.unwrap_or(DEFAULT_LOG_INTERVAL), dt, 10.0)?;
+        let dt = raw.dt.unwrap_or(DEFAULT_DT);
+        let log_interval = raw.log_interval.unwrap_or(DEFAULT_LOG_INTERVAL);
+        let mut controllers = vec![raw.controller];
+        controllers.extend(raw.events.iter().filter_map(|e| e.controller));
+        check_timing(raw.duration, dt, log_interval, raw.log_interval.is_some(), &controllers)?;
+        let duration = raw.duration;
         let gimbal = gimbal_limit(&params);
         positive("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
         positive("initial.rock", raw.initial.rock.abs(), 0.0, gimbal)?;
@@ -506,6 +583,38 @@ impl Scenario {
             lesson,
             params_source: String::new(),
         })
+    }
+
+    /// Every controller the run uses: the starting one and those its events switch to.
+    #[must_use]
+    pub fn controllers(&self) -> Vec<ControllerKind> {
+        let mut kinds = vec![self.controller];
+        let events = self.events.iter().map(|(_, e)| e).chain(self.triggers.iter().map(|t| &t.event));
+        kinds.extend(events.filter_map(|e| match e.inner() {
+            Event::Controller(k) => Some(*k),
+            _ => None,
+        }));
+        kinds
+    }
+
+    /// The scenario with another duration or step (`tvc run --duration --dt`), under the
+    /// same rules as the file's; the error names the option.
+    ///
+    /// # Errors
+    /// The option that breaks a rule of [`check_timing`].
+    pub fn with_timing(&self, duration: Option<f64>, dt: Option<f64>) -> Result<Self, FieldError> {
+        let mut s = self.clone();
+        s.duration = duration.unwrap_or(s.duration);
+        s.dt = dt.unwrap_or(s.dt);
+        check_timing(s.duration, s.dt, s.log_interval, true, &s.controllers()).map_err(|e| {
+            let option = match e.field.as_str() {
+                "duration" => "--duration".to_string(),
+                "dt" => "--dt".to_string(),
+                _ => format!("--dt (against the scenario's log_interval = {} s)", short(s.log_interval)),
+            };
+            FieldError::new(option, e.message)
+        })?;
+        Ok(s)
     }
 
     /// The same scenario without the operator's events (the model answer left out): what a

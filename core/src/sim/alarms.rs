@@ -33,6 +33,8 @@ pub enum AlarmKind {
     Diverged,
     /// The recording failed and stopped.
     RecordingFailed,
+    /// The engine halted: a state left its physical bounds.
+    OutOfBounds,
     /// A pump has failed (latched like every alarm; a state in the faults panel too).
     PumpFailed(Axis),
     /// A servovalve works on fewer torque motors than it has: this many are left.
@@ -43,7 +45,7 @@ pub enum AlarmKind {
 
 impl AlarmKind {
     /// Every kind's name, as triggers and lessons name them.
-    pub const NAMES: [&'static str; 10] = [
+    pub const NAMES: [&'static str; 11] = [
         "position_error",
         "spool_at_stop",
         "stroke_at_stop",
@@ -51,6 +53,7 @@ impl AlarmKind {
         "transducer_disagree",
         "diverged",
         "recording_failed",
+        "out_of_bounds",
         "pump_failed",
         "torque_motors_lost",
         "transducer_failed",
@@ -67,10 +70,17 @@ impl AlarmKind {
             AlarmKind::TransducerDisagree(..) => "transducer_disagree",
             AlarmKind::Diverged => "diverged",
             AlarmKind::RecordingFailed => "recording_failed",
+            AlarmKind::OutOfBounds => "out_of_bounds",
             AlarmKind::PumpFailed(_) => "pump_failed",
             AlarmKind::TorqueMotorsLost(..) => "torque_motors_lost",
             AlarmKind::TransducerFailed(..) => "transducer_failed",
         }
+    }
+
+    /// Whether this alarm says the run cannot be trusted (halted, or its recording lost).
+    #[must_use]
+    pub fn untrustworthy(&self) -> bool {
+        matches!(self, AlarmKind::Diverged | AlarmKind::OutOfBounds | AlarmKind::RecordingFailed)
     }
 
     /// Whether this alarm reports an injected fault (a failure of the hardware) rather than
@@ -94,6 +104,7 @@ impl fmt::Display for AlarmKind {
             AlarmKind::TransducerFailed(a, k, c) => write!(f, "{} {} {} failed", a.name(), short(*k), c + 1),
             AlarmKind::Diverged => write!(f, "engine halted: state diverged"),
             AlarmKind::RecordingFailed => write!(f, "recording failed"),
+            AlarmKind::OutOfBounds => write!(f, "engine halted: a state left its physical bounds"),
         }
     }
 }

@@ -111,7 +111,31 @@ pub enum Halt {
         /// The offending value.
         value: f64,
     },
+    /// A state left what the physics allows: the step is too large for the controller, or
+    /// the model was driven where it does not hold. The last state within bounds is kept.
+    #[error("out of bounds at t = {t:.6} s: {axis} {state} reached {value:.4e}, beyond {bound:.4e}")]
+    OutOfBounds {
+        /// Time of the last state within bounds, s.
+        t: f64,
+        /// Axis name.
+        axis: &'static str,
+        /// State name.
+        state: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The bound it passed (in the state's inside unit: rad, rad/s, psi).
+        bound: f64,
+    },
 }
+
+/// Chamber pressures beyond this many times the highest supply pressure are not physical
+/// (no check valve is modelled, so a chamber may sit somewhat above supply, never this far).
+pub const PRESSURE_BOUND_FACTOR: f64 = 5.0;
+/// Nozzle angles beyond this many times the gimbal limit (the stroke stop) are not physical.
+pub const ANGLE_BOUND_FACTOR: f64 = 1.5;
+/// Nozzle rates beyond this are not physical, deg/s: the flow the servovalves pass at full
+/// stroke moves the nozzle at about 25 deg/s; ten times that is a numerical runaway.
+pub const RATE_BOUND_DPS: f64 = 250.0;
 
 /// Figures of a run, updated at every step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -204,6 +228,7 @@ pub struct Engine {
     initial_angles: [f64; 2],
     triggers: Vec<Trigger>,
     note_shown: Option<(f64, String)>,
+    bounds: [(usize, f64); 4],
 }
 
 /// The whole simulation state at one instant: plant, controller with its filters and
@@ -252,6 +277,7 @@ impl Engine {
         if tilt_only {
             plant.active_axes = 1;
         }
+        let bounds = Self::bounds_of(&params, &plant);
         let supply_kind = supply.unwrap_or(params.supply.kind);
         let supply = SupplyState::new(supply_kind);
         let ps = plant.rest_supply(&supply);
@@ -301,6 +327,7 @@ impl Engine {
             initial_angles,
             triggers: Vec::new(),
             note_shown: None,
+            bounds,
             params,
         }
     }
@@ -609,6 +636,7 @@ impl Engine {
             initial_angles: self.initial_angles,
             triggers: self.triggers.clone(),
             note_shown: self.note_shown.clone(),
+            bounds: self.bounds,
         }
     }
 
@@ -785,6 +813,12 @@ impl Engine {
             self.halt = Some(halt.clone());
             return Err(halt);
         }
+        if let Some(halt) = self.out_of_bounds(t, &next) {
+            self.log.push((t, format!("ALARM engine halted: {halt}")));
+            self.alarms.set(AlarmKind::OutOfBounds, true, t);
+            self.halt = Some(halt.clone());
+            return Err(halt);
+        }
         self.x = next;
         self.step += 1;
         Ok(())
@@ -801,6 +835,33 @@ impl Engine {
             self.step()?;
         }
         Ok(())
+    }
+
+    /// The physical bounds watched every step: (state index within an axis, largest |value|).
+    fn bounds_of(params: &Params, plant: &Plant) -> [(usize, f64); 4] {
+        let s = &params.supply;
+        let highest = s.hpu.pressure.max(s.ghu.pressure).max(s.accumulator.pressure);
+        let p = PRESSURE_BOUND_FACTOR * highest;
+        [(THETA, ANGLE_BOUND_FACTOR * plant.gimbal_limit_deg() / DEG), (RATE, RATE_BOUND_DPS / DEG), (P1, p), (P2, p)]
+    }
+
+    /// The first state of `next` beyond its physical bound, as a halt.
+    fn out_of_bounds(&self, t: f64, next: &State) -> Option<Halt> {
+        for axis in 0..self.plant.active_axes {
+            for &(k, bound) in &self.bounds {
+                let v = next[axis * AXIS_STATES + k];
+                if v.abs() > bound {
+                    return Some(Halt::OutOfBounds {
+                        t,
+                        axis: AXIS_NAMES[axis],
+                        state: STATE_NAMES[k],
+                        value: v,
+                        bound,
+                    });
+                }
+            }
+        }
+        None
     }
 
     /// At the end of a run: log the present state if it falls on the logging grid (the step

@@ -210,36 +210,60 @@ impl fmt::Display for Event {
     }
 }
 
-/// Pending events ordered by (time, scheduling order).
+/// Pending events ordered by (time, scheduling order): a binary heap, so that scheduling and
+/// popping cost O(log n) however many events wait (a scenario may hold a hundred thousand).
 #[derive(Debug, Clone, Default)]
 pub struct EventQueue {
-    items: Vec<(f64, u64, Event)>,
+    items: std::collections::BinaryHeap<Pending>,
     next_seq: u64,
 }
 
+/// One pending event; the heap's greatest is the earliest time, then the first scheduled.
+#[derive(Debug, Clone)]
+struct Pending {
+    t: f64,
+    seq: u64,
+    event: Event,
+}
+
+impl PartialEq for Pending {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+
+impl Eq for Pending {}
+
+impl PartialOrd for Pending {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Pending {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        // Reversed: BinaryHeap is a max-heap and the earliest must come out first.
+        other.t.total_cmp(&self.t).then(other.seq.cmp(&self.seq))
+    }
+}
+
 impl EventQueue {
-    /// Schedule an event at time `t`.
+    /// Schedule `event` at `t`.
     pub fn push(&mut self, t: f64, event: Event) {
         let seq = self.next_seq;
         self.next_seq += 1;
-        let at = self.items.partition_point(|(ti, si, _)| (*ti, *si) <= (t, seq));
-        self.items.insert(at, (t, seq, event));
+        self.items.push(Pending { t, seq, event });
     }
 
-    /// Time of the next event, if any.
+    /// Time of the next event.
     #[must_use]
     pub fn next_time(&self) -> Option<f64> {
-        self.items.first().map(|(t, _, _)| *t)
+        self.items.peek().map(|p| p.t)
     }
 
-    /// Remove and return the next event if it is due at `t`.
+    /// Remove and return the next event if it is due at or before `t`.
     pub fn pop_due(&mut self, t: f64) -> Option<(f64, Event)> {
-        if self.next_time().is_some_and(|te| te <= t) {
-            let (te, _, e) = self.items.remove(0);
-            Some((te, e))
-        } else {
-            None
-        }
+        if self.next_time().is_some_and(|te| te <= t) { self.items.pop().map(|p| (p.t, p.event)) } else { None }
     }
 
     /// Number of pending events.
@@ -274,6 +298,21 @@ mod tests {
         assert_eq!(q.pop_due(0.1), Some((0.1, Event::MotorTime(1.0))));
         assert_eq!(q.pop_due(0.3), Some((0.2, Event::MotorTime(2.0))));
         assert_eq!(q.pop_due(0.3), Some((0.2, Event::MotorTime(3.0))));
+        assert!(q.is_empty());
+    }
+
+    #[test]
+    fn many_same_time_events_keep_their_order_and_cost_little() {
+        let mut q = EventQueue::default();
+        let n = 130_000;
+        for i in 0..n {
+            q.push(0.1, Event::MotorTime(f64::from(i)));
+        }
+        q.push(0.05, Event::MotorTime(-1.0));
+        assert_eq!(q.pop_due(0.2), Some((0.05, Event::MotorTime(-1.0))));
+        for i in 0..n {
+            assert_eq!(q.pop_due(0.2), Some((0.1, Event::MotorTime(f64::from(i)))), "insertion order at equal times");
+        }
         assert!(q.is_empty());
     }
 }

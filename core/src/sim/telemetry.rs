@@ -262,9 +262,12 @@ impl Recorder {
     /// # Errors
     /// The write fails (disk full, file gone).
     pub fn write(&mut self, s: &Sample) -> Result<(), RecordError> {
-        let err = |source| RecordError { path: self.path.clone(), source };
-        self.writer.serialize(s).map_err(err)?;
-        self.writer.flush().map_err(|e| RecordError { path: self.path.clone(), source: e.into() })?;
+        let result = self.writer.serialize(s).and_then(|()| self.writer.flush().map_err(csv::Error::from));
+        if let Err(source) = result {
+            // A row cut by a full disk is taken off, so the file ends on a complete row.
+            let _ = truncate_to_last_row(&self.path);
+            return Err(RecordError { path: self.path.clone(), source });
+        }
         self.rows += 1;
         Ok(())
     }
@@ -282,9 +285,34 @@ impl Recorder {
     }
 }
 
+/// Cut a file after its last newline (a row half written when the disk filled up).
+fn truncate_to_last_row(path: &Path) -> std::io::Result<()> {
+    use std::io::{Read as _, Seek as _, SeekFrom};
+    let mut f = std::fs::OpenOptions::new().read(true).write(true).open(path)?;
+    let len = f.metadata()?.len();
+    let tail = len.min(64 * 1024);
+    f.seek(SeekFrom::Start(len - tail))?;
+    let mut buf = Vec::with_capacity(tail as usize);
+    f.take(tail).read_to_end(&mut buf)?;
+    let keep = buf.iter().rposition(|b| *b == b'\n').map_or(len - tail, |i| len - tail + i as u64 + 1);
+    if keep < len {
+        std::fs::OpenOptions::new().write(true).open(path)?.set_len(keep)?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_half_written_row_is_cut_off() {
+        let path = std::env::temp_dir().join(format!("tvc-cut-{}.csv", std::process::id()));
+        std::fs::write(&path, "a,b\n1,2\n3,").expect("write");
+        truncate_to_last_row(&path).expect("cut");
+        assert_eq!(std::fs::read_to_string(&path).expect("read"), "a,b\n1,2\n");
+        let _ = std::fs::remove_file(path);
+    }
 
     #[test]
     fn ring_drops_oldest() {
