@@ -149,6 +149,18 @@ pub fn locate(text: &str, field: &str) -> Option<usize> {
     let mut array_index: std::collections::BTreeMap<String, usize> = std::collections::BTreeMap::new();
     let mut current_index: Option<usize> = None;
     let mut table_line = None;
+    // A field that is missing has no line: its table's header stands for it (the deepest one
+    // on its path), or the file's first line for a top-level field.
+    let mut header_line: (usize, Option<usize>) = (0, (parts.len() == 1).then_some(1));
+    let on_path = |header: &[String], index: Option<usize>| {
+        let hl = header.len();
+        parts.len() > hl
+            && parts
+                .iter()
+                .zip(header)
+                .enumerate()
+                .all(|(i, ((name, idx), h))| name == h && (i + 1 != hl || idx.is_none() || *idx == index))
+    };
     for (n, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
         if let Some(h) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
@@ -156,9 +168,15 @@ pub fn locate(text: &str, field: &str) -> Option<usize> {
             let i = array_index.entry(h.clone()).and_modify(|i| *i += 1).or_insert(0);
             current_index = Some(*i);
             header = h.split('.').map(|s| s.trim().to_string()).collect();
+            if on_path(&header, current_index) && header.len() > header_line.0 {
+                header_line = (header.len(), Some(n + 1));
+            }
         } else if let Some(h) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
             current_index = None;
             header = h.split('.').map(|s| s.trim().to_string()).collect();
+            if on_path(&header, None) && header.len() > header_line.0 {
+                header_line = (header.len(), Some(n + 1));
+            }
         } else if let Some((key, _)) = line.split_once('=') {
             let key = key.trim();
             // Does header + key (or header + key + inline-table key) match the path?
@@ -190,7 +208,7 @@ pub fn locate(text: &str, field: &str) -> Option<usize> {
             }
         }
     }
-    table_line
+    table_line.or(header_line.1)
 }
 
 #[cfg(test)]
@@ -206,7 +224,10 @@ mod tests {
         assert_eq!(locate(DOC, "a.c.d.f"), Some(5));
         assert_eq!(locate(DOC, "ev[0].t"), Some(7));
         assert_eq!(locate(DOC, "ev[1].t"), Some(9));
-        assert_eq!(locate(DOC, "missing"), None);
+        // Missing fields: the header of their table, or the first line for a top-level one.
+        assert_eq!(locate(DOC, "ev[1].amplitude"), Some(8));
+        assert_eq!(locate(DOC, "a.c.z"), Some(4));
+        assert_eq!(locate(DOC, "missing"), Some(1));
     }
 
     #[test]

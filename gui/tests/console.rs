@@ -82,7 +82,7 @@ fn an_out_of_range_command_is_refused_with_its_message_beside_the_form() {
     frames(&mut h, &clock, 1);
     h.get_by_label("apply to pitch").click();
     frames(&mut h, &clock, 2);
-    let shown = h.query_all_by_label_contains("refused: pitch peaks at 12.00 deg").count();
+    let shown = h.query_all_by_label_contains("refused: amplitude: pitch peaks at 12 deg").count();
     assert_eq!(shown, 2, "beside the form and in the message list");
     let feedback = h.state().form.feedback.clone().expect("an answer");
     assert!(feedback.is_err_and(|e| e.contains("beyond the gimbal limit")));

@@ -343,6 +343,108 @@ pub fn check_timing(
     Ok(())
 }
 
+/// Check a command the way every way in checks it (a scenario event, a typed console line,
+/// a button): finite fields within range, a frequency for a sine or a square, a width for a
+/// pulse, no amplitude on a hold, currents only in open loop, and the nozzle angle the command
+/// asks for, with the other channels' commands in force (`others`: the peak tilt/rock
+/// command they add, deg), inside the gimbal limit.
+///
+/// # Errors
+/// The field at fault (`amplitude`, `frequency`, `offset`, `width`, `start`, `channel`).
+pub fn check_command(
+    params: &Params,
+    controller: ControllerKind,
+    channel: Channel,
+    w: &Waveform,
+    amplitude_given: bool,
+    others: [f64; 2],
+) -> Result<(), FieldError> {
+    let range = |field: &str, x: f64, lo: f64, hi: f64| {
+        if x.is_finite() && (lo..=hi).contains(&x) {
+            Ok(())
+        } else {
+            Err(FieldError::new(field, format!("{} is outside [{}, {}]", short(x), short(lo), short(hi))))
+        }
+    };
+    range("offset", w.offset, -1e6, 1e6)?;
+    range("start", w.start, 0.0, MAX_DURATION)?;
+    if w.shape == Shape::Hold {
+        if amplitude_given && w.amplitude != 0.0 {
+            return Err(FieldError::new("amplitude", "a hold has no amplitude: the value it holds is its `offset`"));
+        }
+    } else {
+        range("amplitude", w.amplitude, -1e6, 1e6)?;
+    }
+    if matches!(w.shape, Shape::Sine | Shape::Square) {
+        range("frequency", w.frequency, 1e-3, MAX_COMMAND_FREQUENCY)?;
+    }
+    if w.shape == Shape::Pulse {
+        range("width", w.width, 1e-6, MAX_DURATION)?;
+    }
+    let current = channel.unit() == "mA";
+    if current && controller != ControllerKind::OpenLoop {
+        return Err(FieldError::new(
+            "channel",
+            format!(
+                "{} is a servovalve current, for open loop only (the controller is {})",
+                channel.name(),
+                controller.name()
+            ),
+        ));
+    }
+    let (limit, what) =
+        if current { (params.lcu.current_limit, "current limit") } else { (gimbal_limit(params), "gimbal limit") };
+    if w.peak() > limit {
+        let field = if w.offset.abs() > limit { "offset" } else { "amplitude" };
+        return Err(FieldError::new(
+            field,
+            format!(
+                "{} peaks at {} {}, beyond the {what} of {}",
+                channel.name(),
+                short(w.peak()),
+                channel.unit(),
+                short(limit)
+            ),
+        ));
+    }
+    if !current {
+        // Pitch/yaw turn onto tilt/rock: what the actuators are asked for is the sum.
+        let phi = params.axes.rotation.to_radians();
+        let (c, s) = (phi.cos().abs(), phi.sin().abs());
+        let p = w.peak();
+        let own = match channel {
+            Channel::Pitch => [c * p, s * p],
+            Channel::Yaw => [s * p, c * p],
+            Channel::Tilt => [p, 0.0],
+            _ => [0.0, p],
+        };
+        for (axis, (a, o)) in ["tilt", "rock"].iter().zip(own.iter().zip(others)) {
+            if a + o > limit * (1.0 + 1e-9) && *a > 0.0 {
+                return Err(FieldError::new(
+                    "amplitude",
+                    format!(
+                        "with the commands in force the {axis} actuator would be asked for {}°, beyond the gimbal limit of {}°",
+                        short(a + o),
+                        short(limit)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The peak tilt/rock command the channels other than `except` add, deg, for commands in
+/// force `get(channel)`.
+#[must_use]
+pub fn other_peaks(params: &Params, except: Channel, get: impl Fn(Channel) -> Waveform) -> [f64; 2] {
+    let phi = params.axes.rotation.to_radians();
+    let (c, s) = (phi.cos().abs(), phi.sin().abs());
+    let peak = |ch: Channel| if ch == except { 0.0 } else { get(ch).peak() };
+    let (pitch, yaw, tilt, rock) = (peak(Channel::Pitch), peak(Channel::Yaw), peak(Channel::Tilt), peak(Channel::Rock));
+    [c * pitch + s * yaw + tilt, s * pitch + c * yaw + rock]
+}
+
 /// Largest commandable nozzle angle, deg: the stroke stop seen through the moment arm.
 #[must_use]
 pub fn gimbal_limit(params: &Params) -> f64 {
@@ -401,14 +503,50 @@ impl Scenario {
         positive("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
         positive("initial.rock", raw.initial.rock.abs(), 0.0, gimbal)?;
         let mut events = Vec::with_capacity(raw.events.len());
+        let mut event_index = Vec::with_capacity(raw.events.len());
         let mut triggers = Vec::new();
         for (i, e) in raw.events.into_iter().enumerate() {
             let f = |name: &str| format!("events[{i}].{name}");
             let need = |name: &str, v: Option<f64>| {
                 v.ok_or_else(|| FieldError::new(f(name), format!("required for action {:?}", e.action)))
             };
+            let allowed: &[&str] = match e.action {
+                Action::Command => &["channel", "shape", "amplitude", "frequency", "offset", "width", "start"],
+                Action::TorqueMotors => &["axis", "working"],
+                Action::Pump => &["pump", "failed"],
+                Action::Controller => &["controller"],
+                Action::Supply => &["supply"],
+                Action::MotorTime => &["value"],
+                Action::Transducer => &["axis", "transducer", "value", "fault"],
+                Action::Note => &["text"],
+                Action::Acknowledge => &[],
+            };
+            let given = [
+                ("channel", e.channel.is_some()),
+                ("shape", e.shape.is_some()),
+                ("amplitude", e.amplitude.is_some()),
+                ("frequency", e.frequency.is_some()),
+                ("offset", e.offset.is_some()),
+                ("width", e.width.is_some()),
+                ("start", e.start.is_some()),
+                ("axis", e.axis.is_some()),
+                ("working", e.working.is_some()),
+                ("pump", e.pump.is_some()),
+                ("failed", e.failed.is_some()),
+                ("controller", e.controller.is_some()),
+                ("supply", e.supply.is_some()),
+                ("value", e.value.is_some()),
+                ("transducer", e.transducer.is_some()),
+                ("fault", e.fault.is_some()),
+                ("text", e.text.is_some()),
+            ];
+            if let Some((field, _)) = given.iter().find(|(name, set)| *set && !allowed.contains(name)) {
+                return Err(FieldError::new(f(field), format!("an event of action {:?} has no `{field}`", e.action)));
+            }
             let t = match (e.t, &e.when) {
-                (Some(t), None) => positive(&f("t"), t, 0.0, 86_400.0)?,
+                (Some(t), None) => positive(&f("t"), t, 0.0, duration).map_err(|err| {
+                    FieldError::new(err.field, format!("{}: events come within the duration", err.message))
+                })?,
                 (None, Some(_)) => 0.0,
                 (Some(_), Some(_)) => {
                     return Err(FieldError::new(f("when"), "an event has a time `t` or a condition `when`, not both"));
@@ -443,39 +581,22 @@ impl Scenario {
                     let amplitude =
                         if shape == Shape::Hold { e.amplitude.unwrap_or(0.0) } else { need("amplitude", e.amplitude)? };
                     let frequency = if matches!(shape, Shape::Sine | Shape::Square) {
-                        positive(&f("frequency"), need("frequency", e.frequency)?, 1e-3, MAX_COMMAND_FREQUENCY)?
+                        need("frequency", e.frequency)?
                     } else {
                         0.0
                     };
-                    let width = if shape == Shape::Pulse {
-                        positive(&f("width"), need("width", e.width)?, 1e-6, 86_400.0)?
-                    } else {
-                        0.0
-                    };
+                    let width = if shape == Shape::Pulse { need("width", e.width)? } else { 0.0 };
                     let w = Waveform {
                         shape,
-                        amplitude: positive(&f("amplitude"), amplitude, -1e6, 1e6)?,
+                        amplitude,
                         frequency,
-                        start: positive(&f("start"), e.start.unwrap_or(t), 0.0, 86_400.0)?,
-                        offset: positive(&f("offset"), e.offset.unwrap_or(0.0), -1e6, 1e6)?,
+                        start: e.start.unwrap_or(t),
+                        offset: e.offset.unwrap_or(0.0),
                         width,
                     };
-                    let (limit, what) = if channel.unit() == "mA" {
-                        (params.lcu.current_limit, "current limit")
-                    } else {
-                        (gimbal, "gimbal limit")
-                    };
-                    if w.peak() > limit {
-                        let field = if w.offset.abs() > limit { "offset" } else { "amplitude" };
-                        return Err(FieldError::new(
-                            f(field),
-                            format!(
-                                "command peaks at {:.3} {}, beyond the {what} of {limit:.3}",
-                                w.peak(),
-                                channel.unit()
-                            ),
-                        ));
-                    }
+                    // Checked alone here; with the commands and controller in force below.
+                    check_command(&params, ControllerKind::OpenLoop, channel, &w, e.amplitude.is_some(), [0.0; 2])
+                        .map_err(|err| FieldError::new(f(&err.field), err.message))?;
                     Event::Command { channel, waveform: w }
                 }
                 Action::TorqueMotors => {
@@ -548,13 +669,39 @@ impl Scenario {
                 Some(o) => return Err(FieldError::new(f("by"), format!("`{o}`: operator or instructor"))),
             };
             match &e.when {
-                None => events.push((t, event)),
+                None => {
+                    events.push((t, event));
+                    event_index.push(i);
+                }
                 Some(w) => {
                     let condition = parse_condition(w, &|name: &str| f(&format!("when.{name}")))?;
                     let delay = positive(&f("delay"), e.delay.unwrap_or(0.0), 0.0, 86_400.0)?;
-                    let after = positive(&f("after"), e.after.unwrap_or(0.0), 0.0, 86_400.0)?;
+                    let after = positive(&f("after"), e.after.unwrap_or(0.0), 0.0, duration)?;
                     triggers.push(Trigger::new(condition, event, delay, e.repeat.unwrap_or(Repeat::Once), after));
                 }
+            }
+        }
+        // In time order, with the controller and the commands in force at each event.
+        let mut order: Vec<usize> = (0..events.len()).collect();
+        order.sort_by(|a, b| events[*a].0.total_cmp(&events[*b].0));
+        let mut controller = raw.controller;
+        let mut in_force: Vec<(Channel, Waveform)> = Vec::new();
+        for k in order {
+            let (_, e) = &events[k];
+            match e.inner() {
+                Event::Controller(c) => controller = *c,
+                Event::Command { channel, waveform } => {
+                    let get = |ch: Channel| {
+                        in_force.iter().rev().find(|(c, _)| *c == ch).map_or(Waveform::hold(0.0), |(_, w)| *w)
+                    };
+                    let others = other_peaks(&params, *channel, get);
+                    check_command(&params, controller, *channel, waveform, false, others).map_err(|err| {
+                        let i = event_index[k];
+                        FieldError::new(format!("events[{i}].{}", err.field), err.message)
+                    })?;
+                    in_force.push((*channel, *waveform));
+                }
+                _ => {}
             }
         }
         let lesson = match raw.lesson {

@@ -19,10 +19,6 @@ use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
 
 use crate::sim::waveform::{Shape, Waveform};
 
-/// Highest frequency an operator may command, Hz: well past the closed loops' 6-20 Hz
-/// bandwidths, below the servovalve's 52 Hz (assumption).
-pub const MAX_OPERATOR_FREQUENCY: f64 = 50.0;
-
 /// Something the operator asks for.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Command {
@@ -244,7 +240,13 @@ impl Session {
         let name = path.file_stem().map_or("session".into(), |s| s.to_string_lossy().into_owned());
         std::fs::write(
             path,
-            crate::operation::scenario::write_toml(&name, &self.params_source, &self.engine, self.engine.time()),
+            // At least one step: a session saved at t = 0 (after a reset) still replays.
+            crate::operation::scenario::write_toml(
+                &name,
+                &self.params_source,
+                &self.engine,
+                self.engine.time().max(self.engine.dt()),
+            ),
         )
     }
 
@@ -831,36 +833,20 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
         let p = self.engine.params();
         match c {
             Command::Set { channel, mut waveform } => {
-                let open_loop = self.engine.controller_kind() == ControllerKind::OpenLoop;
-                let current = matches!(channel, Channel::TiltCurrent | Channel::RockCurrent);
-                if current && !open_loop {
-                    return Err("current channels are for open loop (controller open_loop)".into());
-                }
-                let (limit, what) = if current {
-                    (p.lcu.current_limit, "current limit")
-                } else {
-                    (self.engine.plant().gimbal_limit_deg(), "gimbal limit")
-                };
-                if waveform.peak() > limit {
-                    return Err(format!(
-                        "{} peaks at {:.2} {}, beyond the {what} of {limit:.2}",
-                        channel.name(),
-                        waveform.peak(),
-                        channel.unit()
-                    ));
-                }
-                if matches!(waveform.shape, Shape::Sine | Shape::Square)
-                    && !(waveform.frequency > 0.0 && waveform.frequency <= MAX_OPERATOR_FREQUENCY)
-                {
-                    return Err(format!(
-                        "{} Hz: frequency must lie in (0, {MAX_OPERATOR_FREQUENCY}] Hz",
-                        waveform.frequency
-                    ));
-                }
-                if waveform.shape == Shape::Pulse && waveform.width <= 0.0 {
-                    return Err("a pulse needs a positive width".into());
-                }
+                // The same rules as a scenario file's, so that whatever is accepted here
+                // replays from a saved session.
+                let commands = self.engine.commands();
+                let others = crate::operation::scenario::other_peaks(p, channel, |ch| *commands.get(ch));
                 waveform.start = t;
+                crate::operation::scenario::check_command(
+                    p,
+                    self.engine.controller_kind(),
+                    channel,
+                    &waveform,
+                    waveform.shape == Shape::Hold && waveform.amplitude != 0.0,
+                    others,
+                )
+                .map_err(|e| format!("{}: {}", e.field, e.message))?;
                 self.engine.apply(Event::Operator(Box::new(Event::Command { channel, waveform })));
                 Ok(format!("{} ← {waveform}", channel.name()))
             }
