@@ -135,7 +135,13 @@ fn console(
             {
                 eprintln!("error: writing {}: {e}", path.display());
             }
-            ExitCode::SUCCESS
+            match s.signal {
+                Some(sig) => {
+                    eprintln!("stopped by signal {sig}: terminal restored, recording closed");
+                    ExitCode::from(u8::try_from(128 + sig).unwrap_or(1))
+                }
+                None => ExitCode::SUCCESS,
+            }
         }
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -166,3 +166,34 @@ fn lesson_view_shows_objectives_criteria_and_armed_malfunctions() {
     key(&mut a, KeyCode::Char('l'));
     assert!(!a.lesson_view);
 }
+
+#[test]
+fn a_paste_is_text_for_the_command_line_never_keys() {
+    let mut a = app();
+    run(&mut a, 0.2);
+    // What a careless paste would do as keys: switch the supply, acknowledge, record, freeze.
+    a.on_paste("s a w \nsupply ghu\r\nack");
+    assert_eq!(a.input.as_deref(), Some("s a w  supply ghu  ack"), "taken as one line of text");
+    assert_eq!(a.session.engine().supply().kind, tvc_core::SupplyKind::Hpu);
+    assert!(a.session.engine().recording().is_none());
+    assert!(!a.session.pacer().paused());
+    // A paste longer than the line keeps what fits, and says so.
+    key(&mut a, KeyCode::Esc);
+    a.on_paste(&"x".repeat(10_000));
+    assert_eq!(a.input.as_ref().map(String::len), Some(tvc_tui::console::MAX_LINE));
+    assert!(a.session.messages().back().is_some_and(|m| m.contains("cut at")));
+}
+
+#[test]
+fn ctrl_letters_type_in_the_command_line_and_fire_no_hotkey_outside_it() {
+    let mut a = app();
+    run(&mut a, 0.2);
+    let ctrl = |c| KeyEvent::new(KeyCode::Char(c), KeyModifiers::CONTROL);
+    a.on_key(ctrl('f'));
+    a.on_key(KeyEvent::new(KeyCode::Char('s'), KeyModifiers::ALT));
+    assert!(!a.session.engine().supply().pump_failed[0], "Ctrl-F is not `f`");
+    assert_eq!(a.session.engine().supply().kind, tvc_core::SupplyKind::Hpu, "Alt-S is not `s`");
+    key(&mut a, KeyCode::Char(':'));
+    a.on_key(ctrl('f'));
+    assert_eq!(a.input.as_deref(), Some("f"));
+}

@@ -109,3 +109,27 @@ fn a_lesson_in_tmux_is_graded_live_and_writes_its_debrief() {
         assert_eq!(&bytes[..4], b"\x89PNG");
     }
 }
+
+#[test]
+fn sigterm_restores_the_terminal_and_the_exit_status_says_so() {
+    let session = format!("tvc-term-{}", std::process::id());
+    let bin = env!("CARGO_BIN_EXE_tvc");
+    let pidfile = std::env::temp_dir().join(format!("{session}.pid"));
+    // `exec` keeps the shell's pid, so the pid file names the console itself.
+    let cmd = format!(
+        "sh -c 'echo $$ > {}; exec {bin} --config pqm1'; echo CONSOLE-EXITED $?; stty -a | tr ' ;' '\\n\\n' | grep -x -- '-\\?echo'; sleep 30",
+        pidfile.display()
+    );
+    let _ = Command::new("tmux")
+        .args(["new-session", "-d", "-s", &session, "-x", "140", "-y", "45", &cmd])
+        .status()
+        .expect("tmux");
+    wait_for(&session, "pitch / yaw (deg)");
+    let pid = std::fs::read_to_string(&pidfile).expect("pid").trim().to_string();
+    let _ = Command::new("kill").args(["-TERM", &pid]).status().expect("kill");
+    let end = wait_for(&session, "CONSOLE-EXITED 143");
+    assert!(!end.contains("pitch / yaw (deg)"), "the alternate screen must be gone:\n{end}");
+    assert!(end.lines().any(|l| l.trim() == "echo"), "echo is back on (not -echo):\n{end}");
+    tmux(&["kill-session", "-t", &session]);
+    let _ = std::fs::remove_file(pidfile);
+}

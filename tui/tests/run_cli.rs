@@ -204,3 +204,11 @@ fn run_all_prints_a_table_of_every_scenario_and_fails_on_a_broken_one() {
     assert_eq!(out.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("| unknown-channel |") && stdout.contains("FAILED to load"), "{stdout}");
 }
+
+#[test]
+fn the_console_without_a_terminal_says_it_needs_one() {
+    let out = tvc().stdin(std::process::Stdio::null()).output().expect("run tvc");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("needs a terminal") && stderr.contains("tvc run"), "{stderr}");
+}

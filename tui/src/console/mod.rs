@@ -71,6 +71,9 @@ pub enum ChannelSet {
     SpoolsAndFlows,
 }
 
+/// Longest command line kept, characters (a paste beyond it is cut, with a message).
+pub const MAX_LINE: usize = 4_000;
+
 /// The console's state.
 pub struct App {
     /// The session it drives.
@@ -134,6 +137,11 @@ impl App {
         if self.help {
             return Some(Action::ToggleHelp);
         }
+        // A hotkey is a plain key: Ctrl or Alt with a letter (a terminal's own shortcuts,
+        // a slip of the finger) must not fail a pump or switch the supply.
+        if key.modifiers.intersects(KeyModifiers::CONTROL | KeyModifiers::ALT) {
+            return None;
+        }
         let nudge = if self.expert { (Channel::Tilt, Channel::Rock) } else { (Channel::Pitch, Channel::Yaw) };
         Some(match key.code {
             KeyCode::Char('q') => Action::Quit,
@@ -187,6 +195,18 @@ impl App {
         }
     }
 
+    /// Pasted text (bracketed paste): always text for the command line, never keys, so a
+    /// paste cannot switch the supply or acknowledge alarms. Line breaks become spaces; the
+    /// line is left for the operator to check and run with Enter.
+    pub fn on_paste(&mut self, text: &str) {
+        let line = self.input.get_or_insert_with(String::new);
+        let room = MAX_LINE.saturating_sub(line.chars().count());
+        line.extend(text.chars().map(|c| if c.is_control() { ' ' } else { c }).take(room));
+        if text.chars().count() > room {
+            self.session.tell(format!("pasted text cut at {MAX_LINE} characters"));
+        }
+    }
+
     /// Apply an action.
     pub fn apply(&mut self, a: Action) {
         match a {
@@ -202,7 +222,9 @@ impl App {
             }
             Action::OpenCommandLine => self.input = Some(String::new()),
             Action::Type(c) => {
-                if let Some(s) = &mut self.input {
+                if let Some(s) = &mut self.input
+                    && s.chars().count() < MAX_LINE
+                {
                     s.push(c);
                 }
             }

@@ -1,12 +1,18 @@
-//! The console in a real terminal: raw mode, alternate screen, mouse; a frame loop at 30
-//! frames per second that steps the session's pacer between draws. The terminal is restored
-//! on quit, on Ctrl-C (a key in raw mode) and on a panic.
+//! The console in a real terminal: raw mode, alternate screen, mouse, bracketed paste; a
+//! frame loop at 30 frames per second that steps the session's pacer between draws and reads
+//! every pending input event each frame. The terminal is restored, and a recording in
+//! progress closed, on every way out: quit, Ctrl-C (a key in raw mode), a panic, and SIGTERM,
+//! SIGHUP or SIGINT.
 
-use std::io::stdout;
+use std::io::{IsTerminal as _, stdout};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use anyhow::Result;
-use crossterm::event::{self, DisableMouseCapture, EnableMouseCapture, Event};
+use anyhow::{Result, bail};
+use crossterm::event::{
+    self, DisableBracketedPaste, DisableMouseCapture, EnableBracketedPaste, EnableMouseCapture, Event,
+};
 use tvc_core::sim::pacing::WallClock;
 
 use super::App;
@@ -39,6 +45,8 @@ pub struct RunStats {
     pub overruns: u64,
     /// CPU time used by the process, s (user + system).
     pub cpu: f64,
+    /// The signal that ended the run, if one did.
+    pub signal: Option<i32>,
 }
 
 impl std::fmt::Display for RunStats {
@@ -64,20 +72,36 @@ impl std::fmt::Display for RunStats {
 /// # Errors
 /// The terminal cannot be set up or drawn to.
 pub fn run(app: &mut App, max_wall: Option<f64>) -> Result<RunStats> {
+    if !std::io::stdin().is_terminal() || !stdout().is_terminal() {
+        bail!("the console needs a terminal; to run a scenario without one, use `tvc run SCENARIO.toml`");
+    }
+    // The signal that asks us to stop, 0 for none: checked every frame.
+    let signal = Arc::new(AtomicUsize::new(0));
+    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP, signal_hook::consts::SIGINT] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&signal), usize::try_from(sig).unwrap_or(1))?;
+    }
     let mut terminal = ratatui::init();
-    crossterm::execute!(stdout(), EnableMouseCapture)?;
+    crossterm::execute!(stdout(), EnableMouseCapture, EnableBracketedPaste)?;
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        let _ = crossterm::execute!(stdout(), DisableMouseCapture);
+        let _ = crossterm::execute!(stdout(), DisableMouseCapture, DisableBracketedPaste);
         previous(info);
     }));
-    let result = frame_loop(&mut terminal, app, max_wall);
-    let _ = crossterm::execute!(stdout(), DisableMouseCapture);
+    let result = frame_loop(&mut terminal, app, max_wall, &signal);
+    let _ = crossterm::execute!(stdout(), DisableMouseCapture, DisableBracketedPaste);
     ratatui::restore();
+    if app.session.engine().recording().is_some() {
+        let _ = app.session.execute(tvc_core::operation::session::Command::StopRecording);
+    }
     result
 }
 
-fn frame_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App, max_wall: Option<f64>) -> Result<RunStats> {
+fn frame_loop(
+    terminal: &mut ratatui::DefaultTerminal,
+    app: &mut App,
+    max_wall: Option<f64>,
+    signal: &AtomicUsize,
+) -> Result<RunStats> {
     let clock = Monotonic(Instant::now());
     let cpu0 = tvc_core::sim::pacing::process_cpu_seconds();
     let sim0 = app.session.engine().time();
@@ -89,6 +113,10 @@ fn frame_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App, max_wall: 
         if max_wall.is_some_and(|m| start >= m) {
             break;
         }
+        if let sig @ 1.. = signal.load(Ordering::Relaxed) {
+            stats.signal = i32::try_from(sig).ok();
+            break;
+        }
         let report = app.session.tick(&clock, 0.6 * frame);
         stats.worst_lag = stats.worst_lag.max(report.lag);
         terminal.draw(|f| app.draw(f))?;
@@ -98,14 +126,18 @@ fn frame_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App, max_wall: 
             app.fps = f64::from(fps_frames) / (clock.now() - fps_since);
             (fps_frames, fps_since) = (0, clock.now());
         }
-        // Input until the next frame is due.
+        // Input until the next frame is due, then whatever is still pending (a long typed
+        // burst is taken whole, not a frame's worth at a time).
+        let mut taken = 0usize;
         loop {
-            let left = frame - (clock.now() - start);
-            if left <= 0.0 || !event::poll(Duration::from_secs_f64(left))? {
+            let left = (frame - (clock.now() - start)).max(0.0);
+            if taken >= 100_000 || !event::poll(Duration::from_secs_f64(left))? {
                 break;
             }
+            taken += 1;
             match event::read()? {
                 Event::Key(k) if k.kind == event::KeyEventKind::Press => app.on_key(k),
+                Event::Paste(text) => app.on_paste(&text),
                 Event::Mouse(m) => {
                     if let Some(a) = app.mouse_action(m) {
                         app.apply(a);
