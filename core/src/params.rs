@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::diag::{FieldError, FileError, from_toml};
+use crate::diag::{FieldError, FileError, from_toml, short};
 
 /// The configurations shipped in `assets/params/`, embedded in the binary.
 pub const EMBEDDED: [(&str, &str); 3] = [
@@ -518,9 +518,9 @@ impl Validator {
 
     fn range(&mut self, field: &str, x: f64, lo: f64, hi: f64) {
         if !x.is_finite() {
-            self.fail(field, format!("{x} is not a finite number"));
+            self.fail(field, format!("{} is not a finite number", short(x)));
         } else if x < lo || x > hi {
-            self.fail(field, format!("{x} is outside the sane range [{lo}, {hi}]"));
+            self.fail(field, format!("{} is outside the sane range [{}, {}]", short(x), short(lo), short(hi)));
         }
     }
 

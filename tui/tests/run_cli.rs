@@ -212,3 +212,41 @@ fn the_console_without_a_terminal_says_it_needs_one() {
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("needs a terminal") && stderr.contains("tvc run"), "{stderr}");
 }
+
+#[test]
+fn a_recording_killed_at_a_random_time_parses_to_its_last_complete_row() {
+    let dir = std::env::temp_dir().join(format!("tvc-kill-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let s = root().join("assets/scenarios/lesson-pqm1-tilt-sine-half-hz.toml");
+    // A time between 150 and 650 ms, different on every run (the clock's nanoseconds).
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.subsec_nanos());
+    let after = std::time::Duration::from_millis(150 + u64::from(nanos % 500));
+    for round in 0..3 {
+        let csv = dir.join(format!("killed-{round}.csv"));
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_tvc"))
+            .arg("run")
+            .arg(&s)
+            .args(["--rate", "1"])
+            .arg("--csv")
+            .arg(&csv)
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .expect("spawn");
+        std::thread::sleep(after + std::time::Duration::from_millis(97 * round));
+        child.kill().expect("SIGKILL");
+        let _ = child.wait();
+        let text = std::fs::read_to_string(&csv).expect("csv");
+        let complete: Vec<&str> = text.split_inclusive('\n').filter(|l| l.ends_with('\n')).collect();
+        assert!(complete.len() > 10, "rows were on disk before the kill ({} after {after:?})", complete.len());
+        let columns = complete[0].trim_end().split(',').count();
+        assert_eq!(columns, 33);
+        for (i, line) in complete.iter().enumerate().skip(1) {
+            let values: Vec<f64> =
+                line.trim_end().split(',').map(|v| v.parse().unwrap_or_else(|_| panic!("row {i}: {line}"))).collect();
+            assert_eq!(values.len(), columns, "row {i} is complete");
+        }
+        // Rows are written whole: a kill leaves nothing, or at most an unterminated tail.
+        assert!(text.len() - complete.iter().map(|l| l.len()).sum::<usize>() < 400);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
