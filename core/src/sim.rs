@@ -2,6 +2,7 @@
 //! waveforms), what it reports (telemetry, alarms) and how it keeps pace with a wall clock.
 
 pub mod alarms;
+pub mod chunked;
 pub mod engine;
 pub mod event;
 pub mod history;

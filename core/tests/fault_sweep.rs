@@ -20,8 +20,14 @@ type TransducerFaults = &'static [(Axis, Transducer, u8, SensorFault)];
 const TRANSDUCER_FAULTS: [TransducerFaults; 4] = [
     &[],
     &[(Axis::Tilt, Transducer::Position, 0, SensorFault::HardOver)],
-    &[(Axis::Rock, Transducer::Position, 1, SensorFault::Stuck), (Axis::Tilt, Transducer::Pressure, 2, SensorFault::FailZero)],
-    &[(Axis::Rock, Transducer::Position, 0, SensorFault::HardOver), (Axis::Rock, Transducer::Position, 2, SensorFault::HardOver)],
+    &[
+        (Axis::Rock, Transducer::Position, 1, SensorFault::Stuck),
+        (Axis::Tilt, Transducer::Pressure, 2, SensorFault::FailZero),
+    ],
+    &[
+        (Axis::Rock, Transducer::Position, 0, SensorFault::HardOver),
+        (Axis::Rock, Transducer::Position, 2, SensorFault::HardOver),
+    ],
 ];
 
 struct Case {
@@ -91,7 +97,8 @@ fn run(case: &Case, params: &Params) -> Result<bool, String> {
             let state = match &h {
                 Halt::Diverged { state, .. } | Halt::OutOfBounds { state, .. } => *state,
             };
-            let alarmed = e.alarms().list().iter().any(|a| matches!(a.kind, AlarmKind::Diverged | AlarmKind::OutOfBounds));
+            let alarmed =
+                e.alarms().list().iter().any(|a| matches!(a.kind, AlarmKind::Diverged | AlarmKind::OutOfBounds));
             let logged = e.event_log().iter().any(|(_, m)| m.starts_with("ALARM engine halted") && m.contains(state));
             if !(alarmed && logged && e.state().iter().all(|v| v.is_finite())) {
                 return Err(format!("halted ({h}) without its alarm or with a non-finite state"));

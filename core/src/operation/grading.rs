@@ -584,15 +584,11 @@ impl Grader {
         let applied = engine.applied_events();
         let alarms = engine.alarms();
         let total = alarms.dropped() + alarms.history().len();
-        let mut happenings: Vec<(f64, Happening<'_>)> = applied
-            .get(self.applied_seen..)
-            .unwrap_or_default()
-            .iter()
-            .map(|(t, e)| (*t, Happening::Event(e)))
-            .collect();
+        let mut happenings: Vec<(f64, Happening<'_>)> =
+            applied.iter_from(self.applied_seen).map(|(t, e)| (*t, Happening::Event(e))).collect();
         let new_alarms = total.saturating_sub(self.alarms_seen).min(alarms.history().len());
         let first = alarms.history().len() - new_alarms;
-        happenings.extend(alarms.history()[first..].iter().map(|r| (r.raised, Happening::Alarm(r.kind))));
+        happenings.extend(alarms.history().iter_from(first).map(|r| (r.raised, Happening::Alarm(r.kind))));
         happenings.sort_by(|a, b| a.0.total_cmp(&b.0));
         self.applied_seen = applied.len();
         self.alarms_seen = total;

@@ -676,7 +676,9 @@ impl Scenario {
                 Some(w) => {
                     let condition = parse_condition(w, &|name: &str| f(&format!("when.{name}")))?;
                     let delay = positive(&f("delay"), e.delay.unwrap_or(0.0), 0.0, 86_400.0)?;
-                    let after = positive(&f("after"), e.after.unwrap_or(0.0), 0.0, duration)?;
+                    // A trigger may wait past the end: a saved session loaded and continued
+                    // still has it armed.
+                    let after = positive(&f("after"), e.after.unwrap_or(0.0), 0.0, MAX_DURATION)?;
                     triggers.push(Trigger::new(condition, event, delay, e.repeat.unwrap_or(Repeat::Once), after));
                 }
             }

@@ -7,6 +7,7 @@
 use std::fmt;
 
 use crate::control::sensing::Transducer;
+use crate::sim::chunked::Chunked;
 use crate::sim::event::Axis;
 
 /// Position error beyond which (held for [`POSITION_ERROR_TIME`]) an alarm is raised, deg
@@ -129,7 +130,7 @@ pub struct AlarmRecord {
     pub cleared: Option<f64>,
 }
 
-/// Risings kept in the alarm history; older ones are counted, not kept (a square wave
+/// Risings kept in the alarm history (a chunk more at most); older ones are counted, not kept (a square wave
 /// raises "spool at stop" on every edge for hours).
 pub const ALARM_HISTORY: usize = 20_000;
 
@@ -150,7 +151,7 @@ pub struct Alarm {
 #[derive(Debug, Clone, Default)]
 pub struct Alarms {
     list: Vec<Alarm>,
-    history: Vec<AlarmRecord>,
+    history: Chunked<AlarmRecord>,
     dropped: usize,
     error_since: [Option<f64>; 2],
     error_state: [bool; 2],
@@ -177,12 +178,11 @@ impl Alarms {
             None => (false, false),
         };
         if rising {
-            if self.history.len() == ALARM_HISTORY {
-                self.history.remove(0);
-                self.dropped += 1;
-            }
             self.history.push(AlarmRecord { kind, raised: t, acknowledged: None, cleared: None });
-        } else if clearing && let Some(r) = self.history.iter_mut().rev().find(|r| r.kind == kind) {
+            if self.history.len() > ALARM_HISTORY {
+                self.dropped += self.history.drop_oldest_chunk();
+            }
+        } else if clearing && let Some(r) = self.history.last_matching_mut(|r| r.kind == kind) {
             r.cleared.get_or_insert(t);
         }
         rising
@@ -209,9 +209,7 @@ impl Alarms {
     /// Acknowledge every alarm at `t`; those whose condition has cleared leave the list.
     pub fn acknowledge(&mut self, t: f64) {
         // Every acknowledgement takes all risings before it, so the unacknowledged are a suffix.
-        for r in self.history.iter_mut().rev().take_while(|r| r.acknowledged.is_none()) {
-            r.acknowledged = Some(t);
-        }
+        self.history.update_newest_while(|r| r.acknowledged.is_none(), |r| r.acknowledged = Some(t));
         self.list.retain(|a| a.active);
         for a in &mut self.list {
             a.acknowledged = true;
@@ -227,7 +225,7 @@ impl Alarms {
     /// Every rising since the start or the last reset, oldest first (at most
     /// [`ALARM_HISTORY`]; [`Alarms::dropped`] counts the older ones let go).
     #[must_use]
-    pub fn history(&self) -> &[AlarmRecord] {
+    pub fn history(&self) -> &Chunked<AlarmRecord> {
         &self.history
     }
 
@@ -266,7 +264,7 @@ mod tests {
         assert_eq!(a.list().len(), 1, "latched after the condition clears");
         a.acknowledge(1.3);
         assert!(a.list().is_empty());
-        let r = &a.history()[0];
+        let r = a.history().get(0).expect("one rising");
         assert_eq!((r.raised, r.cleared, r.acknowledged), (1.0, Some(1.2), Some(1.3)));
     }
 

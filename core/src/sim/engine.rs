@@ -21,6 +21,7 @@ use crate::model::supply::SupplyState;
 use crate::model::torques::TorqueSet;
 use crate::params::{Params, SupplyKind};
 use crate::sim::alarms::{AlarmKind, Alarms};
+use crate::sim::chunked::Chunked;
 use crate::sim::event::{Axis, Channel, Event, EventQueue};
 use crate::sim::telemetry::{RecordError, Recorder, Ring, Sample};
 use crate::sim::trigger::{Occurrence, OperatorAction, Trigger};
@@ -206,7 +207,7 @@ pub struct Engine {
     commands: Commands,
     faults: Faults,
     events: EventQueue,
-    log: Vec<(f64, String)>,
+    log: Chunked<(f64, String)>,
     ring: Ring,
     recorder: Option<Recorder>,
     record_error: Option<RecordError>,
@@ -223,7 +224,7 @@ pub struct Engine {
     current_mean: [f64; 2],
     alarms: Alarms,
     conditions: u32,
-    applied: Vec<(f64, Event)>,
+    applied: Chunked<(f64, Event)>,
     log_interval: f64,
     initial_angles: [f64; 2],
     triggers: Vec<Trigger>,
@@ -305,7 +306,7 @@ impl Engine {
             initial_supply: supply_kind,
             commands: Commands::default(),
             events: EventQueue::default(),
-            log: Vec::new(),
+            log: Chunked::default(),
             ring: Ring::new(ring_capacity),
             recorder: None,
             record_error: None,
@@ -322,7 +323,7 @@ impl Engine {
             current_mean: [0.0; 2],
             alarms: Alarms::default(),
             conditions: 0,
-            applied: Vec::new(),
+            applied: Chunked::default(),
             log_interval: log_every as f64 * dt,
             initial_angles,
             triggers: Vec::new(),
@@ -417,7 +418,7 @@ impl Engine {
 
     /// Time-stamped log of applied events.
     #[must_use]
-    pub fn event_log(&self) -> &[(f64, String)] {
+    pub fn event_log(&self) -> &Chunked<(f64, String)> {
         &self.log
     }
 
@@ -531,7 +532,7 @@ impl Engine {
     /// Every event applied since the start or the last reset, with its time: replayed as a
     /// scenario they reproduce the run ([`crate::operation::scenario::write_toml`]).
     #[must_use]
-    pub fn applied_events(&self) -> &[(f64, Event)] {
+    pub fn applied_events(&self) -> &Chunked<(f64, Event)> {
         &self.applied
     }
 

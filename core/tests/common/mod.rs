@@ -1,6 +1,8 @@
 //! Shared helpers for the physics tests: engines in open loop and sine-response measurement.
 #![allow(dead_code)] // each test file uses a subset
 
+pub mod fuzz;
+
 use tvc_core::model::plant::AXIS_STATES;
 use tvc_core::{Channel, ControllerKind, Engine, EngineConfig, Event, Params, Waveform};
 

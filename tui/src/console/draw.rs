@@ -452,12 +452,9 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
 fn draw_log(app: &App, f: &mut Frame, area: Rect) {
     let e = app.session.engine();
     let rows = usize::from(area.height.saturating_sub(2));
-    let mut lines: Vec<Line> = e
-        .event_log()
-        .iter()
-        .rev()
-        .take(rows)
-        .rev()
+    let log = e.event_log();
+    let mut lines: Vec<Line> = log
+        .iter_from(log.len().saturating_sub(rows))
         .map(|(t, m)| {
             let style = if m.starts_with("ALARM") { Style::new().red() } else { Style::new() };
             Line::styled(format!("{t:9.3}  {m}"), style)
