@@ -184,6 +184,9 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
     }
     let log = e.event_log();
     let _ = writeln!(s, "## Event log\n\n```");
+    if e.log_dropped() > 0 {
+        let _ = writeln!(s, "({} earlier lines not kept)", e.log_dropped());
+    }
     for (t, line) in log.iter().take(LOG_LINES) {
         let _ = writeln!(s, "{t:>10.3}  {line}");
     }
@@ -310,10 +313,17 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
             mesh.x_desc("simulated time (s)");
         }
         mesh.draw()?;
-        for (i, (label, pts)) in series.iter().enumerate() {
+        let mut traces = 0;
+        for (label, pts) in &series {
             // The command drawn wide and light underneath, so that a trace tracking it well
-            // still shows on top of it.
-            let colour = if *label == "commanded" { COMMAND_COLOUR } else { TRACE_COLOURS[i.min(1) % 2] };
+            // still shows on top of it; tilt is blue and rock orange on every strip.
+            let colour = if *label == "commanded" {
+                COMMAND_COLOUR
+            } else {
+                let c = if *label == "rock" { TRACE_COLOURS[1] } else { TRACE_COLOURS[traces.min(1)] };
+                traces += 1;
+                c
+            };
             let style = if *label == "commanded" { colour.mix(0.45).stroke_width(4) } else { colour.stroke_width(1) };
             chart
                 .draw_series(LineSeries::new(pts.iter().map(|p| (p[0], p[1])), style))?

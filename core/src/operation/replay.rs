@@ -58,6 +58,12 @@ impl std::fmt::Display for Comparison {
 /// The recording cannot be read, its header is not the telemetry columns, a value is not a
 /// number, or the replay halted; each names the file and line.
 pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
+    // A recording is a regular file (a device or a pipe would be read forever).
+    match std::fs::metadata(csv) {
+        Ok(m) if m.is_file() => {}
+        Ok(_) => return Err(format!("{}: not a regular file: a recording is a CSV file", csv.display())),
+        Err(e) => return Err(format!("{}: {e}", csv.display())),
+    }
     let mut reader =
         csv::ReaderBuilder::new().has_headers(true).from_path(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
     let header = reader.headers().map_err(|e| format!("{}:1: {e}", csv.display()))?.clone();

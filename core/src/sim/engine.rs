@@ -129,6 +129,10 @@ pub enum Halt {
     },
 }
 
+/// Event-log lines kept in memory (a chunk more at most); older ones are counted, not kept:
+/// a day of a square wave flapping an alarm stays bounded.
+pub const LOG_KEPT: usize = 100_000;
+
 /// Chamber pressures beyond this many times the highest supply pressure are not physical
 /// (no check valve is modelled, so a chamber may sit somewhat above supply, never this far).
 pub const PRESSURE_BOUND_FACTOR: f64 = 5.0;
@@ -208,6 +212,7 @@ pub struct Engine {
     faults: Faults,
     events: EventQueue,
     log: Chunked<(f64, String)>,
+    log_dropped: usize,
     ring: Ring,
     recorder: Option<Recorder>,
     record_error: Option<RecordError>,
@@ -307,6 +312,7 @@ impl Engine {
             commands: Commands::default(),
             events: EventQueue::default(),
             log: Chunked::default(),
+            log_dropped: 0,
             ring: Ring::new(ring_capacity),
             recorder: None,
             record_error: None,
@@ -416,7 +422,22 @@ impl Engine {
         &self.ring
     }
 
-    /// Time-stamped log of applied events.
+    /// Event-log lines let go from the front (beyond [`LOG_KEPT`]).
+    #[must_use]
+    pub fn log_dropped(&self) -> usize {
+        self.log_dropped
+    }
+
+    /// A line in the event log, the oldest let go beyond [`LOG_KEPT`].
+    fn log_push(&mut self, entry: (f64, String)) {
+        self.log.push(entry);
+        if self.log.len() > LOG_KEPT {
+            self.log_dropped += self.log.drop_oldest_chunk();
+        }
+    }
+
+    /// The event log, oldest first (at most [`LOG_KEPT`] lines; [`Engine::log_dropped`]
+    /// counts those let go).
     #[must_use]
     pub fn event_log(&self) -> &Chunked<(f64, String)> {
         &self.log
@@ -448,7 +469,7 @@ impl Engine {
     /// Apply an event now.
     pub fn apply(&mut self, event: Event) {
         let t = self.time();
-        self.log.push((t, event.to_string()));
+        self.log_push((t, event.to_string()));
         self.applied.push((t, event.clone()));
         self.effect(&event, t);
     }
@@ -524,7 +545,7 @@ impl Engine {
     /// A fault's alarm: raised when the fault is injected, cleared when it is healed.
     fn fault_alarm(&mut self, kind: AlarmKind, active: bool, t: f64) {
         if self.alarms.set(kind, active, t) {
-            self.log.push((t, format!("ALARM {kind}")));
+            self.log_push((t, format!("ALARM {kind}")));
             self.occurred(&Occurrence::Raised(kind));
         }
     }
@@ -573,14 +594,14 @@ impl Engine {
     pub fn start_recording(&mut self, path: &std::path::Path) -> Result<(), RecordError> {
         self.recorder = Some(Recorder::create(path)?);
         self.record_error = None;
-        self.log.push((self.time(), format!("recording to {}", path.display())));
+        self.log_push((self.time(), format!("recording to {}", path.display())));
         Ok(())
     }
 
     /// Stop recording; returns the file and rows written.
     pub fn stop_recording(&mut self) -> Option<(std::path::PathBuf, u64)> {
         let r = self.recorder.take()?;
-        self.log.push((self.time(), format!("recording stopped: {} rows in {}", r.rows(), r.path().display())));
+        self.log_push((self.time(), format!("recording stopped: {} rows in {}", r.rows(), r.path().display())));
         Some((r.path().to_path_buf(), r.rows()))
     }
 
@@ -616,6 +637,7 @@ impl Engine {
             faults: self.faults,
             events: self.events.clone(),
             log: self.log.clone(),
+            log_dropped: self.log_dropped,
             ring: Ring::new(self.ring.capacity()),
             recorder: None,
             record_error: None,
@@ -656,7 +678,7 @@ impl Engine {
         e.ring.truncate_after(s.logged_through.unwrap_or(f64::NEG_INFINITY));
         e.recorder = self.recorder.take();
         e.record_error = self.record_error.take();
-        e.log.push((t, format!("restored the snapshot of t = {t:.3} s")));
+        e.log_push((t, format!("restored the snapshot of t = {t:.3} s")));
         *self = e;
     }
 
@@ -692,7 +714,7 @@ impl Engine {
         self.halt = None;
         self.torque_cache = None;
         self.last_reading = SupplyReading { pressure: self.plant.rest_supply(&self.supply), flow: [0.0; 2] };
-        self.log.push((0.0, "reset to initial conditions".to_string()));
+        self.log_push((0.0, "reset to initial conditions".to_string()));
     }
 
     /// Peak commanded tilt/rock deflection, deg: bounds of the rotated pitch/yaw peaks plus the
@@ -809,13 +831,13 @@ impl Engine {
                 state: STATE_NAMES[k % AXIS_STATES],
                 value: next[k],
             };
-            self.log.push((t, format!("ALARM engine halted: {halt}")));
+            self.log_push((t, format!("ALARM engine halted: {halt}")));
             self.alarms.set(AlarmKind::Diverged, true, t);
             self.halt = Some(halt.clone());
             return Err(halt);
         }
         if let Some(halt) = self.out_of_bounds(t, &next) {
-            self.log.push((t, format!("ALARM engine halted: {halt}")));
+            self.log_push((t, format!("ALARM engine halted: {halt}")));
             self.alarms.set(AlarmKind::OutOfBounds, true, t);
             self.halt = Some(halt.clone());
             return Err(halt);
@@ -923,7 +945,7 @@ impl Engine {
             }
         }
         for kind in raised {
-            self.log.push((t, format!("ALARM {kind}")));
+            self.log_push((t, format!("ALARM {kind}")));
             self.occurred(&Occurrence::Raised(kind));
         }
     }
@@ -936,7 +958,7 @@ impl Engine {
 
     /// Arm a trigger.
     pub fn arm(&mut self, trigger: Trigger) {
-        self.log.push((self.time(), format!("armed: {trigger}")));
+        self.log_push((self.time(), format!("armed: {trigger}")));
         self.triggers.push(trigger);
     }
 
@@ -944,7 +966,7 @@ impl Engine {
     pub fn disarm(&mut self, index: usize) -> Option<Trigger> {
         (index < self.triggers.len()).then(|| {
             let t = self.triggers.remove(index);
-            self.log.push((self.time(), format!("disarmed: {t}")));
+            self.log_push((self.time(), format!("disarmed: {t}")));
             t
         })
     }
@@ -979,14 +1001,14 @@ impl Engine {
         trigger.fired += 1;
         let (at, event) = trigger.event_at(t);
         let line = format!("trigger fired ({}): {event} at {at:.3} s", trigger.condition);
-        self.log.push((t, line));
+        self.log_push((t, line));
         self.events.push(at, event);
     }
 
     /// Write a line in the event log at the present time (what the session tells the operator
     /// and wants kept with the run).
     pub fn note(&mut self, text: &str) {
-        self.log.push((self.time(), text.to_string()));
+        self.log_push((self.time(), text.to_string()));
     }
 
     /// The latched alarms.
@@ -1072,7 +1094,7 @@ impl Engine {
         if let Some(rec) = &mut self.recorder
             && let Err(e) = rec.write(&s)
         {
-            self.log.push((t, format!("ALARM recording stopped: {e}")));
+            self.log_push((t, format!("ALARM recording stopped: {e}")));
             self.alarms.set(AlarmKind::RecordingFailed, true, t);
             self.record_error = Some(e);
             self.recorder = None;
