@@ -2,6 +2,7 @@
 
 pub mod debrief;
 pub mod grading;
+pub mod log;
 pub mod replay;
 pub mod scenario;
 pub mod session;

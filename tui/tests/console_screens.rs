@@ -17,6 +17,7 @@ fn app() -> App {
 
 fn run(app: &mut App, t: f64) {
     app.session.engine_mut().run_until(t).expect("run");
+    app.session.sync_history();
 }
 
 fn screen(app: &App, w: u16, h: u16) -> Terminal<TestBackend> {
@@ -119,12 +120,27 @@ fn keys_command_a_step_switch_the_controller_inject_faults_and_record() {
     key(&mut a, KeyCode::Char(' '));
     assert!(a.session.pacer().paused());
     key(&mut a, KeyCode::Char(' '));
+    for _ in 0..3 {
+        key(&mut a, KeyCode::Char('['));
+    }
+    run(&mut a, 1.6);
+    assert!(a.session.messages().back().is_some_and(|m| m.starts_with("chart window 0.625 s")), "[ says what it set");
     key(&mut a, KeyCode::Char('p'));
     let paused_at = a.chart_end.expect("paused");
-    run(&mut a, 0.6);
+    let view = format!("{}", screen(&a, 140, 45).backend());
+    run(&mut a, 2.0);
     assert_eq!(a.chart_end, Some(paused_at), "the view holds while the engine runs");
+    let charts =
+        |s: &str| s.lines().skip(1).take(30).map(|l| l.chars().take(100).collect::<String>()).collect::<Vec<_>>();
+    assert_eq!(charts(&format!("{}", screen(&a, 140, 45).backend())), charts(&view), "and looks the same");
     key(&mut a, KeyCode::Left);
-    assert!(a.chart_end.expect("scrolled") < paused_at);
+    assert!(a.cursor.expect("cursor") < paused_at, "← moves the readout cursor back");
+    a.on_key(KeyEvent::new(KeyCode::Left, KeyModifiers::SHIFT));
+    assert!(a.chart_end.expect("scrolled") < paused_at, "Shift+← scrolls");
+    key(&mut a, KeyCode::Home);
+    assert!(a.chart_end.expect("start") <= a.window + 1e-9, "Home: the session's start");
+    key(&mut a, KeyCode::End);
+    assert_eq!(a.chart_end, None, "End: live");
     // a acknowledges alarms; q quits.
     key(&mut a, KeyCode::Char('a'));
     assert_eq!(a.session.engine().alarms().unacknowledged(), 0);
@@ -196,4 +212,73 @@ fn ctrl_letters_type_in_the_command_line_and_fire_no_hotkey_outside_it() {
     key(&mut a, KeyCode::Char(':'));
     a.on_key(ctrl('f'));
     assert_eq!(a.input.as_deref(), Some("f"));
+}
+
+#[test]
+fn charts_have_legends_with_values_and_a_readout_cursor_when_paused() {
+    let mut a = app();
+    run(&mut a, 0.3);
+    type_line(&mut a, "step pitch 1");
+    run(&mut a, 1.5);
+    let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(text.contains("pitch / yaw (deg) ┄ pitch cmd 1.000"), "legend with the latest value and unit:\n{text}");
+    assert!(text.contains("servovalve current (mA) ━ tilt Ic"), "{text}");
+    key(&mut a, KeyCode::Char('p'));
+    for _ in 0..5 {
+        key(&mut a, KeyCode::Left);
+    }
+    let cursor = a.cursor.expect("cursor");
+    assert!((cursor - 1.0).abs() < 0.01, "5 steps of 2 % of 5 s back from 1.5 s: {cursor}");
+    let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(text.contains(&format!("PAUSED · cursor {cursor:.3} s")), "{text}");
+    insta::assert_snapshot!("paused_with_cursor", screen(&a, 140, 45).backend());
+}
+
+#[test]
+fn the_console_is_usable_at_80_by_24() {
+    let mut a = app();
+    run(&mut a, 0.3);
+    type_line(&mut a, "step pitch 1");
+    run(&mut a, 1.0);
+    let text = format!("{}", screen(&a, 80, 24).backend());
+    assert!(!text.contains("Terminal too small"), "{text}");
+    assert!(text.contains("pitch / yaw (deg)") && text.contains("servovalve current"), "{text}");
+    insta::assert_snapshot!("compact_80x24", screen(&a, 80, 24).backend());
+}
+
+#[test]
+fn reset_asks_first_and_says_what_it_restores() {
+    let mut a = app();
+    run(&mut a, 0.3);
+    key(&mut a, KeyCode::Char('r'));
+    assert!((a.session.engine().time() - 0.3).abs() < 1e-9, "not yet");
+    let m = a.session.messages().back().expect("asked").clone();
+    assert!(m.contains("reset?") && m.contains("controller flcu") && m.contains("supply hpu"), "{m}");
+    key(&mut a, KeyCode::Char('x'));
+    assert!(a.session.messages().back().is_some_and(|m| m == "reset cancelled"));
+    key(&mut a, KeyCode::Char('r'));
+    key(&mut a, KeyCode::Char('r'));
+    assert_eq!(a.session.engine().time(), 0.0, "confirmed");
+}
+
+#[test]
+fn a_flooding_condition_is_one_line_with_a_count_and_the_log_filters_and_scrolls() {
+    let p = Params::embedded("pqm1").expect("pqm1");
+    let mut a = App::new(Session::new(EngineConfig::new(p).controller(ControllerKind::Ilcu)));
+    type_line(&mut a, "supply ghu");
+    type_line(&mut a, "square tilt 2 2");
+    run(&mut a, 0.2);
+    type_line(&mut a, "controller flcu");
+    run(&mut a, 4.0);
+    let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(text.contains("(×"), "repeats counted:\n{text}");
+    assert!(text.contains("operator: controller: flcu"), "the switch stays in view:\n{text}");
+    insta::assert_snapshot!("collapsed_log", screen(&a, 140, 45).backend());
+    key(&mut a, KeyCode::Char('g'));
+    let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(text.contains("event log: operator actions") && !text.contains("spool at stop (×"), "{text}");
+    key(&mut a, KeyCode::Char('g'));
+    key(&mut a, KeyCode::Char('g'));
+    key(&mut a, KeyCode::Char('{'));
+    assert_eq!(a.log_scroll, 3);
 }

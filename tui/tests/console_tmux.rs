@@ -50,7 +50,7 @@ fn console_in_tmux_takes_keys_and_restores_the_terminal() {
     // A typed command.
     tmux(&["send-keys", "-t", &session, ":"]);
     tmux(&["send-keys", "-t", &session, "step pitch 2", "Enter"]);
-    let s = wait_for(&session, "pitch command: step +2.000");
+    let s = wait_for(&session, "pitch command (deg): step +2.000");
     assert!(s.contains("pitch step +2.000"), "{s}");
     // A controller switch by key.
     tmux(&["send-keys", "-t", &session, "c"]);

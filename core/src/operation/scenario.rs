@@ -882,7 +882,8 @@ fn write_action(s: &mut String, e: &Event) {
             let _ = writeln!(s, "action = \"torque_motors\"\naxis = {}\nworking = {working}", q(axis.name()));
         }
         Event::Pump { pump, failed } => {
-            let _ = writeln!(s, "action = \"pump\"\npump = {}\nfailed = {failed}", q(pump.name()));
+            // Pumps by their letters, as the console names them (A feeds tilt, B rock).
+            let _ = writeln!(s, "action = \"pump\"\npump = {}\nfailed = {failed}", q(["a", "b"][pump.index()]));
         }
         Event::Controller(k) => {
             let _ = writeln!(s, "action = \"controller\"\ncontroller = {}", q(k.name()));

@@ -496,7 +496,10 @@ impl Session {
         match advanced {
             Ok(r) => {
                 if r.overrun {
-                    self.say(format!("overrun: simulation {:.0} ms behind the wall clock, re-anchored", r.lag * 1e3));
+                    // In the log, not on the message line: the reply to the operator's last
+                    // command stays in view.
+                    self.engine
+                        .note(&format!("overrun: simulation {:.0} ms behind the wall clock, re-anchored", r.lag * 1e3));
                 }
                 self.last_report = r;
             }
@@ -715,7 +718,7 @@ impl Session {
     /// The command language, for help screens.
     pub const HELP: &'static str = "step|hold CH A [offset] · sine|square CH A F [offset] · pulse CH A WIDTH [offset] · \
 controller ilcu|flcu|flp|open_loop · supply hpu|ghu|ghu_accumulator · tm tilt|rock N · pump a|b fail|restore · \
-xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · reset · rate 0.1|0.5|1|max · \
+xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · reset · rate F (0.01 to 10) | max · \
 motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario) · load FILE.toml (back to where it was saved) · snapshot NAME · restore NAME · debrief · \
 rewind T (to the latest automatic point, every 5 s, at or before T) · \
 arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm N";
@@ -852,6 +855,13 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
             }
             Command::Controller(k) => {
                 self.engine.apply(Event::Operator(Box::new(Event::Controller(k))));
+                if k == ControllerKind::FeedbackLinearized {
+                    // Until the controllers issue cures it, say what the operator will see.
+                    self.engine.note(
+                        "feedback-linearized: its current dithers at hold and in flight it drifts; \
+                         position-error alarms at hold are expected (docs/controllers.md)",
+                    );
+                }
                 Ok(format!("controller {}", k.name()))
             }
             Command::Supply(k) => {
@@ -933,7 +943,16 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                 Ok(format!("recording to {}", path.display()))
             }
             Command::StopRecording => match self.engine.stop_recording() {
-                Some((path, rows)) => Ok(format!("recorded {rows} rows to {}", path.display())),
+                Some((path, rows)) => {
+                    // The event log goes with the CSV, whole (the console shows it collapsed).
+                    let log =
+                        crate::operation::log::write_beside(&path, self.engine.event_log(), self.engine.log_dropped())
+                            .map_or_else(
+                                |e| format!(" (event log not written: {e})"),
+                                |p| format!(", events in {}", p.display()),
+                            );
+                    Ok(format!("recorded {rows} rows to {}{log}", path.display()))
+                }
                 None => Err("not recording".into()),
             },
             Command::Acknowledge => {

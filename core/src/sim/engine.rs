@@ -744,6 +744,15 @@ impl Engine {
             return Err(h.clone());
         }
         let t = self.time();
+        // The kick a flight run shows at ignition with no command: say what it is.
+        let tq = &self.params.torques;
+        if tq.motor_firing {
+            let tm = self.input.motor_time0 + t;
+            if tm <= tq.separation_start && tq.separation_start < tm + self.dt {
+                let (t0, t1) = (tq.separation_start, tq.separation_start + tq.separation_duration);
+                self.log_push((t, format!("ignition: flow-separation pulse {t0:.1}–{t1:.1} s of motor time")));
+            }
+        }
         // Events due at t (with a margin for the float rounding of scenario times).
         while let Some((_, e)) = self.events.pop_due(t + 1e-9 * self.dt) {
             self.apply(e);

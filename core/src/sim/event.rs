@@ -184,7 +184,7 @@ impl fmt::Display for Event {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Event::Command { channel, waveform } => {
-                write!(f, "{} command: {waveform} {}", channel.name(), channel.unit())
+                write!(f, "{} command ({}): {waveform}", channel.name(), channel.unit())
             }
             Event::TorqueMotors { axis, working } => {
                 write!(f, "{} servovalve: {working} of 3 torque motors working", axis.name())

@@ -12,19 +12,55 @@ use tvc_core::control::sensing::Transducer;
 use tvc_core::operation::grading::Verdict;
 use tvc_core::operation::session::Session;
 use tvc_core::sim::pacing::Rate;
-use tvc_core::sim::telemetry::Sample;
-use tvc_core::{Axis, Channel};
+use tvc_core::{Axis, Channel, Shape, Waveform};
 
-use super::charts::decimate;
 use super::{App, ChannelSet};
 
 /// Smallest terminal the console draws in.
-pub const MIN_SIZE: (u16, u16) = (100, 30);
+pub const MIN_SIZE: (u16, u16) = (80, 24);
+/// Below this the console draws its compact layout: two charts, a narrower side panel.
+pub const COMPACT_BELOW: (u16, u16) = (120, 40);
 
 struct Trace {
     name: &'static str,
-    field: fn(&Sample) -> f64,
+    /// Column of the telemetry row (`Sample::values`).
+    column: usize,
     color: Color,
+    /// A commanded trace: drawn last, on top of the measured one it should hide.
+    command: bool,
+}
+
+/// The paused charts' traces as drawn when paused: the same window, width and channels give
+/// the same picture, however the history coarsens behind it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Frozen {
+    key: (u64, u64, usize),
+    traces: std::collections::HashMap<usize, Vec<(f64, f64)>>,
+}
+
+fn col(name: &str) -> usize {
+    tvc_core::sim::telemetry::column(name).unwrap_or(0)
+}
+
+/// A trace of the chart history over `[t0, t1]` in `buckets`; while paused, as first drawn.
+fn trace(app: &App, column: usize, t0: f64, t1: f64, buckets: usize) -> Vec<(f64, f64)> {
+    let fresh = || app.session.history().trace(column, t0, t1, buckets).into_iter().map(|[t, v]| (t, v)).collect();
+    if app.chart_end.is_none() {
+        return fresh();
+    }
+    let key = (t0.to_bits(), t1.to_bits(), buckets);
+    let mut frozen = app.frozen.borrow_mut();
+    let f = frozen.get_or_insert_with(|| Frozen { key, traces: std::collections::HashMap::new() });
+    if f.key != key {
+        *f = Frozen { key, traces: std::collections::HashMap::new() };
+    }
+    f.traces.entry(column).or_insert_with(fresh).clone()
+}
+
+/// A value in a legend or on an axis, with enough digits for `span` (the range shown).
+fn value_label(v: f64, span: f64) -> String {
+    let digits = (2.0 - span.abs().max(1e-9).log10().floor()).clamp(0.0, 6.0) as usize;
+    format!("{v:.digits$}")
 }
 
 struct Panel {
@@ -40,13 +76,13 @@ struct Panel {
 fn tilt_rock(
     title: &'static str,
     names: [&'static str; 2],
-    fields: [fn(&Sample) -> f64; 2],
+    fields: [&'static str; 2],
     range: (f64, f64),
     limits: Vec<(f64, &'static str)>,
 ) -> Panel {
     let traces = vec![
-        Trace { name: names[0], field: fields[0], color: Color::Cyan },
-        Trace { name: names[1], field: fields[1], color: Color::Yellow },
+        Trace { name: names[0], column: col(fields[0]), color: Color::Cyan, command: false },
+        Trace { name: names[1], column: col(fields[1]), color: Color::Yellow, command: false },
     ];
     Panel { title, traces, range, limits }
 }
@@ -56,24 +92,26 @@ fn panels(app: &App) -> [Panel; 4] {
     let gimbal = app.session.engine().plant().gimbal_limit_deg();
     let limit = p.lcu.current_limit;
     // Commanded and measured angles: pitch/yaw, or tilt/rock in the expert view.
-    type Field = fn(&Sample) -> f64;
-    let (title, names, fields): (&str, [&'static str; 4], [Field; 4]) = if app.expert {
+    let (title, names, fields): (&str, [&'static str; 4], [&'static str; 4]) = if app.expert {
         (
             "tilt / rock (deg)",
             ["tilt cmd", "tilt", "rock cmd", "rock"],
-            [|s| s.tilt_cmd_deg, |s| s.tilt_deg, |s| s.rock_cmd_deg, |s| s.rock_deg],
+            ["tilt_cmd_deg", "tilt_deg", "rock_cmd_deg", "rock_deg"],
         )
     } else {
         (
             "pitch / yaw (deg)",
             ["pitch cmd", "pitch", "yaw cmd", "yaw"],
-            [|s| s.pitch_cmd_deg, |s| s.pitch_deg, |s| s.yaw_cmd_deg, |s| s.yaw_deg],
+            ["pitch_cmd_deg", "pitch_deg", "yaw_cmd_deg", "yaw_deg"],
         )
     };
-    let colors = [Color::DarkGray, Color::Cyan, Color::Gray, Color::Yellow];
+    // Commands white and light grey, drawn on top of the cyan and yellow measurements.
+    let colors = [Color::White, Color::Cyan, Color::Gray, Color::Yellow];
     let angles = Panel {
         title,
-        traces: (0..4).map(|k| Trace { name: names[k], field: fields[k], color: colors[k] }).collect(),
+        traces: (0..4)
+            .map(|k| Trace { name: names[k], column: col(fields[k]), color: colors[k], command: k % 2 == 0 })
+            .collect(),
         range: (-gimbal, gimbal),
         limits: vec![(gimbal, "gimbal"), (-gimbal, "")],
     };
@@ -81,7 +119,7 @@ fn panels(app: &App) -> [Panel; 4] {
     let dp = tilt_rock(
         "pressure difference P1−P2 (psi)",
         ["tilt ΔP", "rock ΔP"],
-        [|s| s.tilt_dp_psi, |s| s.rock_dp_psi],
+        ["tilt_dp_psi", "rock_dp_psi"],
         (-4000.0, 4000.0),
         vec![],
     );
@@ -90,14 +128,14 @@ fn panels(app: &App) -> [Panel; 4] {
             tilt_rock(
                 "servovalve current (mA)",
                 ["tilt Ic", "rock Ic"],
-                [|s| s.tilt_ic_ma, |s| s.rock_ic_ma],
+                ["tilt_ic_ma", "rock_ic_ma"],
                 (-limit * 1.1, limit * 1.1),
                 vec![(limit, "limit"), (-limit, "")],
             ),
             tilt_rock(
                 "supply pressure (psi)",
                 ["tilt Ps", "rock Ps"],
-                [|s| s.tilt_ps_psi, |s| s.rock_ps_psi],
+                ["tilt_ps_psi", "rock_ps_psi"],
                 (0.0, 4000.0),
                 vec![(p.supply.alarm_pressure, "alarm")],
             ),
@@ -106,14 +144,14 @@ fn panels(app: &App) -> [Panel; 4] {
             tilt_rock(
                 "spool position (in)",
                 ["tilt xsv", "rock xsv"],
-                [|s| s.tilt_xsv_in, |s| s.rock_xsv_in],
+                ["tilt_xsv_in", "rock_xsv_in"],
                 (-0.07, 0.07),
                 vec![(xsl, "stop"), (-xsl, "")],
             ),
             tilt_rock(
                 "supply flow (cis)",
                 ["tilt Qs", "rock Qs"],
-                [|s| s.tilt_qs_cis, |s| s.rock_qs_cis],
+                ["tilt_qs_cis", "rock_qs_cis"],
                 (-100.0, 500.0),
                 vec![],
             ),
@@ -143,12 +181,20 @@ pub fn draw(app: &App, f: &mut Frame) {
         );
         return;
     }
-    let [status, main, log, cmdline] =
-        Layout::vertical([Constraint::Length(1), Constraint::Min(10), Constraint::Length(7), Constraint::Length(1)])
-            .areas(area);
-    let [charts, side] = Layout::horizontal([Constraint::Min(60), Constraint::Length(40)]).areas(main);
+    // From 120×40 the full layout; below it (down to 80×24) two charts, a narrower side
+    // panel and a shorter log.
+    let compact = area.width < COMPACT_BELOW.0 || area.height < COMPACT_BELOW.1;
+    let (log_rows, side_cols, count) = if compact { (4, 32, 2) } else { (7, 40, 4) };
+    let [status, main, log, cmdline] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Min(10),
+        Constraint::Length(log_rows),
+        Constraint::Length(1),
+    ])
+    .areas(area);
+    let [charts, side] = Layout::horizontal([Constraint::Min(40), Constraint::Length(side_cols)]).areas(main);
     draw_status(app, f, status);
-    draw_charts(app, f, charts);
+    draw_charts(app, f, charts, count);
     draw_side(app, f, side);
     draw_log(app, f, log);
     draw_cmdline(app, f, cmdline);
@@ -283,16 +329,20 @@ fn draw_status(app: &App, f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(line), area);
 }
 
-fn draw_charts(app: &App, f: &mut Frame, area: Rect) {
-    let e = app.session.engine();
-    let t_end = app.chart_end.unwrap_or(e.time());
+fn draw_charts(app: &App, f: &mut Frame, area: Rect, count: usize) {
+    let h = app.session.history();
+    let latest = h.latest().map_or(app.session.engine().time(), |r| r[0]);
+    let t_end = app.chart_end.unwrap_or(latest);
     let t0 = t_end - app.window;
-    let areas = Layout::vertical([Constraint::Ratio(1, 4); 4]).split(area);
     let paused = app.chart_end.is_some();
-    for (panel, rect) in panels(app).iter().zip(areas.iter()) {
+    let all = panels(app);
+    // The compact layout keeps the angles and the third chart (currents, or spools).
+    let shown: Vec<&Panel> = if count >= 4 { all.iter().collect() } else { vec![&all[0], &all[2]] };
+    let areas = Layout::vertical(vec![Constraint::Ratio(1, shown.len() as u32); shown.len()]).split(area);
+    for (panel, rect) in shown.into_iter().zip(areas.iter()) {
         let buckets = usize::from(rect.width.saturating_sub(10)) * 2;
         let data: Vec<Vec<(f64, f64)>> =
-            panel.traces.iter().map(|t| decimate(e.telemetry(), t.field, t0, t_end, buckets)).collect();
+            panel.traces.iter().map(|t| trace(app, t.column, t0, t_end, buckets)).collect();
         let (lo, hi) = if app.autoscale {
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for p in data.iter().flatten() {
@@ -308,41 +358,93 @@ fn draw_charts(app: &App, f: &mut Frame, area: Rect) {
         } else {
             panel.range
         };
+        // The legend's values: at the cursor while paused, the latest while running.
+        let at = if paused { app.cursor.unwrap_or(t_end) } else { latest };
+        let value = |c: usize| -> String {
+            match h.value_at(c, at) {
+                // A digit more than the axis: a legend is read for the value itself.
+                Some((a, b)) if (a - b).abs() > 1e-12 => {
+                    format!("{}…{}", value_label(a, (hi - lo) / 10.0), value_label(b, (hi - lo) / 10.0))
+                }
+                Some((a, _)) => value_label(a, (hi - lo) / 10.0),
+                None => "—".into(),
+            }
+        };
+        let names: Vec<String> = panel.traces.iter().map(|t| format!("{} {}", t.name, value(t.column))).collect();
         let limit_lines: Vec<[(f64, f64); 2]> =
             panel.limits.iter().filter(|(v, _)| *v >= lo && *v <= hi).map(|(v, _)| [(t0, *v), (t_end, *v)]).collect();
+        let cursor_line: Vec<(f64, f64)> =
+            if paused { (0..=8).map(|k| (at, lo + (hi - lo) * f64::from(k) / 8.0)).collect() } else { Vec::new() };
         let mut datasets: Vec<Dataset> = limit_lines
             .iter()
             .map(|l| {
                 Dataset::default().marker(Marker::Dot).graph_type(GraphType::Line).style(Style::new().red()).data(l)
             })
             .collect();
-        for (t, d) in panel.traces.iter().zip(&data) {
+        // Measured first, commands last: a command tracked well stays visible on top.
+        let mut order: Vec<usize> = (0..panel.traces.len()).collect();
+        order.sort_by_key(|k| panel.traces[*k].command);
+        for k in order {
+            let t = &panel.traces[k];
             datasets.push(
                 Dataset::default()
-                    .name(t.name)
                     .marker(Marker::Braille)
                     .graph_type(GraphType::Line)
                     .style(Style::new().fg(t.color))
-                    .data(d),
+                    .data(&data[k]),
             );
         }
-        let title = format!(" {} {}", panel.title, if paused { "[PAUSED — ←/→ scroll, p follow] " } else { "" });
+        if paused {
+            datasets.push(
+                Dataset::default()
+                    .marker(Marker::Braille)
+                    .graph_type(GraphType::Line)
+                    .style(Style::new().magenta())
+                    .data(&cursor_line),
+            );
+        }
+        // The legend is the title line: each trace's name in its colour with its value, so
+        // it never hides a trace and always fits a short chart.
+        let mut title = vec![Span::raw(format!(" {} ", panel.title))];
+        for (t, name) in panel.traces.iter().zip(&names) {
+            let mark = if t.command { "┄ " } else { "━ " };
+            title.push(Span::styled(format!("{mark}{name}  "), Style::new().fg(t.color)));
+        }
+        let mut block = Block::bordered().title(Line::from(title));
+        if paused {
+            block = block.title_bottom(Line::styled(
+                format!(" PAUSED · cursor {at:.3} s · ← → cursor, Shift+← → scroll, Home start, End live "),
+                Style::new().magenta(),
+            ));
+        }
         let chart = Chart::new(datasets)
-            .block(Block::bordered().title(title))
+            .block(block)
             .x_axis(
                 ChartAxis::default()
                     .bounds([t0, t_end])
-                    .labels([format!("{t0:.1}"), format!("{t_end:.1} s")])
+                    .labels([value_label(t0, app.window), format!("{} s", value_label(t_end, app.window))])
                     .style(Style::new().gray()),
             )
             .y_axis(
                 ChartAxis::default()
                     .bounds([lo, hi])
-                    .labels([format!("{lo:.2}"), format!("{hi:.2}")])
+                    .labels([value_label(lo, hi - lo), value_label(hi, hi - lo)])
                     .style(Style::new().gray()),
             )
-            .legend_position(Some(ratatui::widgets::LegendPosition::TopLeft));
+            .legend_position(None);
         f.render_widget(chart, *rect);
+    }
+}
+
+/// A command as short as the commands panel needs it, unit included.
+fn short_waveform(w: &Waveform, unit: &str) -> String {
+    let off = if w.offset == 0.0 { String::new() } else { format!(" on {:+.3}", w.offset) };
+    match w.shape {
+        Shape::Hold => format!("hold {:+.3} {unit}", w.offset),
+        Shape::Step => format!("step {:+.3} {unit} at {:.2} s{off}", w.amplitude, w.start),
+        Shape::Sine => format!("sine ±{:.3} {unit} {:.2} Hz{off}", w.amplitude, w.frequency),
+        Shape::Square => format!("square ±{:.3} {unit} {:.2} Hz{off}", w.amplitude, w.frequency),
+        Shape::Pulse => format!("pulse {:+.3} {unit} {:.3} s{off}", w.amplitude, w.width),
     }
 }
 
@@ -367,20 +469,31 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     ];
     f.render_widget(Paragraph::new(sys_text).block(Block::bordered().title(" system ")), sys);
     let c = e.commands();
-    let ch = |x: Channel| format!("{:5} {}", x.name(), c.get(x));
-    let mut cmd_text: Vec<Line> = vec![Line::from(ch(Channel::Pitch)), Line::from(ch(Channel::Yaw))];
-    if app.expert {
-        cmd_text.push(Line::from(ch(Channel::Tilt)));
-        cmd_text.push(Line::from(ch(Channel::Rock)));
-    } else {
+    let ch = |x: Channel| Line::from(format!("{:5} {}", x.name(), short_waveform(c.get(x), x.unit())));
+    // Pitch and yaw, and tilt or rock whenever they carry a command (a scenario stepping
+    // rock shows it, not "pitch hold 0" alone).
+    let in_use = |x: Channel| *c.get(x) != Waveform::hold(0.0);
+    let mut cmd_text: Vec<Line> = vec![ch(Channel::Pitch), ch(Channel::Yaw)];
+    for x in [Channel::Tilt, Channel::Rock] {
+        if app.expert || in_use(x) {
+            cmd_text.push(ch(x));
+        }
+    }
+    if cmd_text.len() < 4 {
         cmd_text.push(Line::from(format!("meas pitch {:+.3}° yaw {:+.3}°", last.pitch_deg, last.yaw_deg)));
     }
     f.render_widget(Paragraph::new(cmd_text).block(Block::bordered().title(" commands ")), cmds);
     let tm = e.faults().torque_motors;
     let pump = |a: Axis| if e.supply().pump_failed[a.index()] { "FAILED" } else { "ok" };
     let mut fault_text = vec![
-        Line::from(format!("torque motors tilt {}/3 rock {}/3", tm[0], tm[1])),
-        Line::from(format!("pump A {}  pump B {}", pump(Axis::Tilt), pump(Axis::Rock))),
+        {
+            let line = Line::from(format!("torque motors tilt {}/3 rock {}/3", tm[0], tm[1]));
+            if tm.iter().any(|n| *n < 3) { line.red() } else { line }
+        },
+        {
+            let line = Line::from(format!("pump A {}  pump B {}", pump(Axis::Tilt), pump(Axis::Rock)));
+            if e.supply().pump_failed.iter().any(|f| *f) { line.red() } else { line }
+        },
     ];
     for axis in [Axis::Tilt, Axis::Rock] {
         for kind in [Transducer::Position, Transducer::Pressure] {
@@ -432,17 +545,18 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     let alarm_lines: Vec<Line> = if e.alarms().list().is_empty() {
         vec![Line::from("none").dark_gray()]
     } else {
-        e.alarms()
-            .list()
-            .iter()
-            .rev()
+        // Newest first, by the time each rose, with its state in words.
+        let mut list: Vec<_> = e.alarms().list().iter().collect();
+        list.sort_by(|a, b| b.raised.total_cmp(&a.raised));
+        list.into_iter()
             .map(|a| {
-                let style = match (a.active, a.acknowledged) {
-                    (_, false) => Style::new().white().on_red().add_modifier(Modifier::BOLD),
-                    (true, true) => Style::new().red(),
-                    (false, true) => Style::new().dark_gray(),
+                let (style, state) = match (a.active, a.acknowledged) {
+                    (true, false) => (Style::new().white().on_red().add_modifier(Modifier::BOLD), "ACTIVE"),
+                    (false, false) => (Style::new().black().on_yellow(), "cleared, unack"),
+                    (true, true) => (Style::new().red(), "active, ack"),
+                    (false, true) => (Style::new().dark_gray(), "cleared"),
                 };
-                Line::styled(format!("{:8.3} {}", a.raised, a.kind), style)
+                Line::styled(format!("{:8.3} {state}: {}", a.raised, a.kind), style)
             })
             .collect()
     };
@@ -452,18 +566,32 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
 fn draw_log(app: &App, f: &mut Frame, area: Rect) {
     let e = app.session.engine();
     let rows = usize::from(area.height.saturating_sub(2));
-    let log = e.event_log();
-    let mut lines: Vec<Line> = log
-        .iter_from(log.len().saturating_sub(rows))
-        .map(|(t, m)| {
-            let style = if m.starts_with("ALARM") { Style::new().red() } else { Style::new() };
-            Line::styled(format!("{t:9.3}  {m}"), style)
+    // Repeats collapsed, filtered, scrolled back `log_scroll` lines from the newest.
+    let all = tvc_core::operation::log::collapsed(e.event_log(), app.log_filter, 5_000);
+    let end = all.len().saturating_sub(app.log_scroll.min(all.len().saturating_sub(1)));
+    let mut lines: Vec<Line> = all[end.saturating_sub(rows)..end]
+        .iter()
+        .map(|l| {
+            let style = if l.text.starts_with("ALARM") {
+                Style::new().red()
+            } else if l.text.starts_with("operator:") {
+                Style::new().green()
+            } else {
+                Style::new()
+            };
+            Line::styled(l.to_string(), style)
         })
         .collect();
     if lines.is_empty() {
         lines.push(Line::from("no events yet").dark_gray());
     }
-    f.render_widget(Paragraph::new(lines).block(Block::bordered().title(" event log ")), area);
+    let back = all.len() - end;
+    let title = format!(
+        " event log: {}{} (g filter, {{ }} scroll) ",
+        app.log_filter.name(),
+        if back > 0 { format!(", {back} newer below") } else { String::new() }
+    );
+    f.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 
 fn draw_cmdline(app: &App, f: &mut Frame, area: Rect) {
@@ -487,7 +615,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("?  F1", "this help (any key closes it)"),
     (":", "command line (Enter runs, Esc cancels)"),
     ("space", "freeze / resume the simulation"),
-    ("r", "reset to initial conditions"),
+    ("r", "reset to initial conditions (asks first: r again confirms)"),
     ("1 2 3 4", "rate 0.1×, 0.5×, 1×, as fast as possible"),
     ("↑ ↓", "pitch command ±0.5° (tilt in expert view)"),
     ("PgUp PgDn", "yaw command ±0.5° (rock in expert view)"),
@@ -495,11 +623,19 @@ pub const KEYS: &[(&str, &str)] = &[
     ("s", "next supply: HPU, GHU, GHU with accumulator"),
     ("t  T", "lose a torque motor on the tilt / rock servovalve (0 → 3 restores)"),
     ("f  F", "fail / restore pump A / B"),
-    ("a", "acknowledge alarms"),
+    (
+        "a",
+        "acknowledge alarms (list: white on red active, black on yellow cleared but not acknowledged, red active and acknowledged)",
+    ),
     ("l", "lesson view: objectives, criteria as judged, notes, armed malfunctions"),
     ("w", "start / stop recording to CSV"),
     ("p", "pause / follow the charts (the simulation runs on)"),
-    ("← →", "scroll the paused charts"),
+    ("← →", "pause the charts / move their cursor (values at it in the legends)"),
+    ("Shift+← →", "scroll the paused charts a quarter window"),
+    ("Home End", "charts to the session's start / back to live"),
+    ("0", "default chart window (5 s, autoscale)"),
+    ("g", "event log filter: all, operator actions, faults, alarms"),
+    ("{ }", "scroll the event log back / forward (repeats are one line with a count)"),
     ("[ ]  wheel", "narrower / wider time window"),
     ("z", "autoscale / fixed ranges"),
     ("v", "lower charts: currents & supply / spools & flows"),

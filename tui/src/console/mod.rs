@@ -4,7 +4,6 @@
 //! paused view, help, command line); keys become [`Action`]s in [`App::on_key`]; [`App::draw`]
 //! only reads. The simulation runs in the session's pacer; drawing never steps it.
 
-pub mod charts;
 mod draw;
 pub mod terminal;
 
@@ -52,6 +51,20 @@ pub enum Action {
     ToggleChartPause,
     /// Scroll the paused charts by this fraction of the window (negative: back in time).
     Scroll(f64),
+    /// Move the paused charts' cursor by this fraction of the window (pausing them first).
+    Cursor(f64),
+    /// Charts to the start of the session (paused there).
+    ChartsToStart,
+    /// Charts back to live.
+    ChartsToLive,
+    /// The default window (5 s, autoscale).
+    DefaultWindow,
+    /// Reset, once confirmed.
+    Reset,
+    /// Next event-log filter (all, operator actions, faults, alarms).
+    NextLogFilter,
+    /// Scroll the event log by this many lines (positive: back to older lines).
+    ScrollLog(i32),
     /// Multiply the chart window.
     Zoom(f64),
     /// Toggle autoscaling of the charts.
@@ -86,6 +99,16 @@ pub struct App {
     pub input: Option<String>,
     /// Charts paused at this end time (s), or following the simulation.
     pub chart_end: Option<f64>,
+    /// The readout cursor on the paused charts, s.
+    pub cursor: Option<f64>,
+    /// `r` was pressed once: the next `r` resets, any other key cancels.
+    pub confirm_reset: bool,
+    /// What the event log shows.
+    pub log_filter: tvc_core::operation::log::LogFilter,
+    /// Lines the event log is scrolled back from its newest.
+    pub log_scroll: usize,
+    /// The paused charts' traces, drawn once and kept, so a paused view never changes.
+    pub(crate) frozen: std::cell::RefCell<Option<draw::Frozen>>,
     /// Chart time window, s.
     pub window: f64,
     /// Charts autoscale to their data (else fixed physical ranges).
@@ -110,6 +133,11 @@ impl App {
             lesson_view: false,
             input: None,
             chart_end: None,
+            cursor: None,
+            confirm_reset: false,
+            log_filter: tvc_core::operation::log::LogFilter::All,
+            log_scroll: 0,
+            frozen: std::cell::RefCell::new(None),
             window: 5.0,
             autoscale: true,
             channels: ChannelSet::CurrentsAndSupply,
@@ -149,7 +177,7 @@ impl App {
             KeyCode::Char('l') => Action::ToggleLesson,
             KeyCode::Char(':') => Action::OpenCommandLine,
             KeyCode::Char(' ') => Action::ToggleFreeze,
-            KeyCode::Char('r') => Action::Session(Command::Reset),
+            KeyCode::Char('r') => Action::Reset,
             KeyCode::Char('1') => Action::Session(Command::Rate(Rate::Factor(0.1))),
             KeyCode::Char('2') => Action::Session(Command::Rate(Rate::Factor(0.5))),
             KeyCode::Char('3') => Action::Session(Command::Rate(Rate::Factor(1.0))),
@@ -163,8 +191,16 @@ impl App {
             KeyCode::Char('a') => Action::Session(Command::Acknowledge),
             KeyCode::Char('w') => Action::ToggleRecording,
             KeyCode::Char('p') => Action::ToggleChartPause,
-            KeyCode::Left => Action::Scroll(-0.25),
-            KeyCode::Right => Action::Scroll(0.25),
+            KeyCode::Left if key.modifiers.contains(KeyModifiers::SHIFT) => Action::Scroll(-0.25),
+            KeyCode::Right if key.modifiers.contains(KeyModifiers::SHIFT) => Action::Scroll(0.25),
+            KeyCode::Left => Action::Cursor(-0.02),
+            KeyCode::Right => Action::Cursor(0.02),
+            KeyCode::Home => Action::ChartsToStart,
+            KeyCode::End => Action::ChartsToLive,
+            KeyCode::Char('0') => Action::DefaultWindow,
+            KeyCode::Char('g') => Action::NextLogFilter,
+            KeyCode::Char('{') => Action::ScrollLog(3),
+            KeyCode::Char('}') => Action::ScrollLog(-3),
             KeyCode::Char('[') => Action::Zoom(0.5),
             KeyCode::Char(']') => Action::Zoom(2.0),
             KeyCode::Char('z') => Action::ToggleAutoscale,
@@ -190,9 +226,33 @@ impl App {
 
     /// Handle a key.
     pub fn on_key(&mut self, key: KeyEvent) {
-        if let Some(a) = self.key_action(key) {
+        let action = self.key_action(key);
+        if self.confirm_reset && !matches!(action, Some(Action::Reset)) {
+            self.confirm_reset = false;
+            self.session.tell("reset cancelled");
+        }
+        if let Some(a) = action {
             self.apply(a);
         }
+    }
+
+    /// The oldest and newest chart times held.
+    fn chart_span(&self) -> (f64, f64) {
+        let h = self.session.history();
+        let latest = h.latest().map_or(0.0, |r| r[0]);
+        (h.start().unwrap_or(0.0).min(latest), latest)
+    }
+
+    /// Pause the charts at `end` (clamped to what is held), the cursor kept in view.
+    fn pause_at(&mut self, end: f64) {
+        let (oldest, latest) = self.chart_span();
+        // Not before the first full window, unless the view already sits earlier (a pause in
+        // the session's first seconds stays where it was).
+        let lowest = (oldest + self.window).min(latest).min(self.chart_end.unwrap_or(latest));
+        let end = end.clamp(lowest, latest);
+        self.chart_end = Some(end);
+        let cursor = self.cursor.unwrap_or(end).clamp(end - self.window, end);
+        self.cursor = Some(cursor);
     }
 
     /// Pasted text (bracketed paste): always text for the command line, never keys, so a
@@ -264,20 +324,90 @@ impl App {
                 let _ = self.session.toggle_recording();
             }
             Action::ToggleChartPause => {
-                self.chart_end = match self.chart_end {
-                    Some(_) => None,
-                    None => Some(self.session.engine().time()),
-                };
+                if self.chart_end.is_some() {
+                    (self.chart_end, self.cursor) = (None, None);
+                    self.session.tell("charts follow the simulation");
+                } else {
+                    let (_, latest) = self.chart_span();
+                    self.cursor = None;
+                    self.pause_at(latest);
+                    self.session.tell("charts paused: ← → move the cursor, Shift+← → scroll, Home start, End live");
+                }
             }
             Action::Scroll(frac) => {
-                let latest = self.session.engine().time();
-                let oldest = self.session.engine().telemetry().iter().next().map_or(0.0, |s| s.t_s);
+                let (_, latest) = self.chart_span();
                 let end = self.chart_end.unwrap_or(latest) + frac * self.window;
-                // Back until the oldest sample held sits at the right edge, forward to now.
-                self.chart_end = Some(end.clamp(oldest.min(latest), latest));
+                self.cursor = self.cursor.map(|c| c + frac * self.window);
+                self.pause_at(end);
             }
-            Action::Zoom(k) => self.window = (self.window * k).clamp(0.25, 120.0),
-            Action::ToggleAutoscale => self.autoscale = !self.autoscale,
+            Action::Cursor(frac) => {
+                let (oldest, latest) = self.chart_span();
+                let end = self.chart_end.unwrap_or(latest);
+                let c = (self.cursor.unwrap_or(end) + frac * self.window).clamp(oldest, latest);
+                self.cursor = Some(c);
+                // A cursor past an edge takes the window with it.
+                let end = if c > end {
+                    c
+                } else if c < end - self.window {
+                    c + self.window
+                } else {
+                    end
+                };
+                self.pause_at(end);
+            }
+            Action::ChartsToStart => {
+                let (oldest, _) = self.chart_span();
+                self.cursor = Some(oldest);
+                self.pause_at(oldest + self.window);
+                self.session.tell(format!("charts at the start of the session (t = {oldest:.3} s)"));
+            }
+            Action::ChartsToLive => {
+                (self.chart_end, self.cursor) = (None, None);
+                self.session.tell("charts live");
+            }
+            Action::Zoom(k) => {
+                self.window = (self.window * k).clamp(0.25, 3600.0);
+                if let Some(end) = self.chart_end {
+                    self.pause_at(end);
+                }
+                self.session.tell(format!("chart window {} s (0: back to 5 s)", self.window));
+            }
+            Action::ToggleAutoscale => {
+                self.autoscale = !self.autoscale;
+                self.session.tell(if self.autoscale {
+                    "charts autoscale to their data"
+                } else {
+                    "charts on fixed physical ranges"
+                });
+            }
+            Action::NextLogFilter => {
+                self.log_filter = self.log_filter.next();
+                self.log_scroll = 0;
+                self.session.tell(format!("event log: {}", self.log_filter.name()));
+            }
+            Action::ScrollLog(n) => {
+                self.log_scroll = self.log_scroll.saturating_add_signed(n as isize);
+            }
+            Action::DefaultWindow => {
+                (self.window, self.autoscale) = (5.0, true);
+                self.session.tell("chart window 5 s, autoscale (the default)");
+            }
+            Action::Reset => {
+                if self.confirm_reset {
+                    self.confirm_reset = false;
+                    (self.chart_end, self.cursor) = (None, None);
+                    let _ = self.session.execute(Command::Reset);
+                } else {
+                    self.confirm_reset = true;
+                    let e = self.session.engine();
+                    let [tilt, rock] = e.initial_angles();
+                    self.session.tell(format!(
+                        "reset? back to t = 0: tilt {tilt}°, rock {rock}°, controller {}, supply {}, no faults, alarms cleared, charts emptied; press r again to reset, any other key cancels",
+                        e.initial_controller().name(),
+                        e.initial_supply().name()
+                    ));
+                }
+            }
             Action::NextChannels => {
                 self.channels = match self.channels {
                     ChannelSet::CurrentsAndSupply => ChannelSet::SpoolsAndFlows,

@@ -1,0 +1,149 @@
+//! The event log as an operator reads it: repeated conditions collapsed into one line with a
+//! count and the time span (a square wave raises "spool at stop" on every edge, a piston held
+//! at its stop every few tens of milliseconds), and filtered to what is being looked for.
+//! Both consoles draw it; the full log stays in the engine and goes to the recording folder.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::sim::chunked::Chunked;
+
+/// Lines looked back over for a repeat to merge into (alternating repeats, such as tilt's and
+/// rock's alarms on each edge, collapse too).
+pub const MERGE_WINDOW: usize = 6;
+
+/// What the log shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LogFilter {
+    /// Everything.
+    #[default]
+    All,
+    /// What the operator did.
+    Operator,
+    /// Faults injected and their alarms.
+    Faults,
+    /// Alarms and halts.
+    Alarms,
+}
+
+impl LogFilter {
+    /// Every filter, in the order a console cycles them.
+    pub const ALL: [LogFilter; 4] = [LogFilter::All, LogFilter::Operator, LogFilter::Faults, LogFilter::Alarms];
+
+    /// Name for a console.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            LogFilter::All => "all",
+            LogFilter::Operator => "operator actions",
+            LogFilter::Faults => "faults",
+            LogFilter::Alarms => "alarms",
+        }
+    }
+
+    /// The next filter.
+    #[must_use]
+    pub fn next(self) -> Self {
+        let i = Self::ALL.iter().position(|f| *f == self).unwrap_or(0);
+        Self::ALL[(i + 1) % Self::ALL.len()]
+    }
+
+    /// Whether a log line passes.
+    #[must_use]
+    pub fn matches(self, text: &str) -> bool {
+        let fault = |t: &str| {
+            t.starts_with("pump ")
+                || t.contains(" servovalve: ")
+                || t.contains(" transducer ")
+                || t.contains("failed")
+                || t.contains("torque motors")
+        };
+        match self {
+            LogFilter::All => true,
+            LogFilter::Operator => text.starts_with("operator:"),
+            LogFilter::Faults => fault(text) && !text.starts_with("operator:"),
+            LogFilter::Alarms => text.starts_with("ALARM"),
+        }
+    }
+}
+
+/// One line as shown: a message, how often it came and from when to when.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogLine {
+    /// First time, s.
+    pub first: f64,
+    /// Last time, s.
+    pub last: f64,
+    /// Times it came.
+    pub count: u32,
+    /// The message.
+    pub text: String,
+}
+
+impl std::fmt::Display for LogLine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.count > 1 {
+            write!(f, "{:9.3}–{:.3}  {} (×{})", self.first, self.last, self.text, self.count)
+        } else {
+            write!(f, "{:9.3}  {}", self.first, self.text)
+        }
+    }
+}
+
+/// The last `newest` entries of `log` that pass `filter`, with repeats merged into the line
+/// they repeat (within the last [`MERGE_WINDOW`] lines).
+#[must_use]
+pub fn collapsed(log: &Chunked<(f64, String)>, filter: LogFilter, newest: usize) -> Vec<LogLine> {
+    let mut out: Vec<LogLine> = Vec::new();
+    for (t, text) in log.iter_from(log.len().saturating_sub(newest)).filter(|(_, m)| filter.matches(m)) {
+        let from = out.len().saturating_sub(MERGE_WINDOW);
+        if let Some(line) = out[from..].iter_mut().find(|l| l.text == *text) {
+            line.count += 1;
+            line.last = *t;
+        } else {
+            out.push(LogLine { first: *t, last: *t, count: 1, text: text.clone() });
+        }
+    }
+    out
+}
+
+/// Write the whole log beside a recording: `STEM-events.log` next to `STEM.csv`.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn write_beside(recording: &Path, log: &Chunked<(f64, String)>, dropped: usize) -> std::io::Result<PathBuf> {
+    let stem = recording.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned());
+    let path = recording.with_file_name(format!("{stem}-events.log"));
+    let mut w = std::io::BufWriter::new(std::fs::File::create(&path)?);
+    if dropped > 0 {
+        writeln!(w, "({dropped} earlier lines not kept)")?;
+    }
+    for (t, text) in log {
+        writeln!(w, "{t:10.3}  {text}")?;
+    }
+    w.flush()?;
+    Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn repeats_collapse_with_their_count_and_span() {
+        let mut log = Chunked::default();
+        log.push((0.5, "operator: controller: ilcu".to_string()));
+        for k in 0..10 {
+            let t = 1.0 + f64::from(k);
+            log.push((t, "ALARM tilt spool at stop".to_string()));
+            log.push((t + 0.01, "ALARM rock spool at stop".to_string()));
+        }
+        let lines = collapsed(&log, LogFilter::All, 1000);
+        assert_eq!(lines.len(), 3, "{lines:?}");
+        assert_eq!(lines[1].to_string(), "    1.000–10.000  ALARM tilt spool at stop (×10)");
+        assert_eq!(lines[0].text, "operator: controller: ilcu", "the switch stays in view");
+        assert_eq!(collapsed(&log, LogFilter::Operator, 1000).len(), 1);
+        assert_eq!(collapsed(&log, LogFilter::Alarms, 1000).len(), 2);
+        assert!(collapsed(&log, LogFilter::Faults, 1000).is_empty());
+    }
+}
