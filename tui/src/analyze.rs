@@ -30,16 +30,16 @@ pub fn markdown(a: &Analysis) -> String {
         let _ = writeln!(s, "## Loop margins (smallest over all crossovers)\n");
         let _ = writeln!(
             s,
-            "| loop | gain | GM (dB) | at (Hz) | PM (deg) | at (Hz) | target GM / PM | gain crossovers (Hz: PM) | phase crossovers (Hz: GM) |"
+            "| loop | gain | GM (dB) | at (Hz) | PM (deg) | at (Hz) | target GM / PM | against the target | gain crossovers (Hz: PM) | phase crossovers (Hz: GM) |"
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
         for (l, m) in &a.loops {
             let gcs: Vec<String> = m.gain_crossovers.iter().map(|c| format!("{:.2}: {:.1}°", c.hz, c.margin)).collect();
             let pcs: Vec<String> =
                 m.phase_crossovers.iter().map(|c| format!("{:.2}: {:.1} dB", c.hz, c.margin)).collect();
             let _ = writeln!(
                 s,
-                "| {} | {:.4} {} | {:.2} | {} | {:.1} | {} | {:.0} dB / {:.0}° | {} | {} |",
+                "| {} | {:.4} {} | {:.2} | {} | {:.1} | {} | {:.0} dB / {:.0}° | {} | {} | {} |",
                 l.name,
                 l.gain.0,
                 l.gain.1,
@@ -49,6 +49,7 @@ pub fn markdown(a: &Analysis) -> String {
                 hz(m.gain_crossover_hz),
                 l.target.0,
                 l.target.1,
+                against_target(m.gain_margin_db - l.target.0, m.phase_margin_deg - l.target.1),
                 gcs.join(", "),
                 pcs.join(", ")
             );
@@ -162,7 +163,7 @@ pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<std::path::PathBuf>> 
         let file = dir.join(format!("bode-{}.svg", slug(l.name)));
         plots::bode(
             &file,
-            &format!("{} ({}: GM {:.1} dB, PM {:.1}°)", l.name, a.params.name, m.gain_margin_db, m.phase_margin_deg),
+            &format!("{} ({}: GM {:.2} dB, PM {:.1}°)", l.name, a.params.name, m.gain_margin_db, m.phase_margin_deg),
             &pts,
         )?;
         out.push(file);
@@ -217,4 +218,14 @@ pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<std::path::PathBuf>> 
 
 fn slug(name: &str) -> String {
     name.to_lowercase().split_whitespace().collect::<Vec<_>>().join("-")
+}
+
+/// Tolerance on a tuned margin against the thesis' target: the loops are tuned to the
+/// target, so within this they meet it (docs/controllers.md).
+pub const MARGIN_TOLERANCE: (f64, f64) = (0.5, 3.0);
+
+/// "PASS (−0.03 dB, +1.2°)" or "FAIL (…)": achieved minus target, within [`MARGIN_TOLERANCE`].
+fn against_target(d_gm: f64, d_pm: f64) -> String {
+    let pass = d_gm >= -MARGIN_TOLERANCE.0 && d_pm >= -MARGIN_TOLERANCE.1;
+    format!("{} ({d_gm:+.2} dB, {d_pm:+.1}°)", if pass { "PASS" } else { "FAIL" })
 }

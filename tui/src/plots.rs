@@ -12,10 +12,43 @@ fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("plot: {e}")
 }
 
+/// The data's range with `pad` on each side plus 5 % of the span, so nothing is drawn on the
+/// frame (a flexseal loop in the millions of in·lbf gets room too).
 fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     let (lo, hi) =
         values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let pad = pad + 0.05 * (hi - lo);
     if lo.is_finite() { (lo - pad, hi + pad) } else { (-1.0, 1.0) }
+}
+
+/// A tick label: `1000`, `2.5`, `0.05`, and `1.2e6` for big numbers.
+fn tick(v: &f64) -> String {
+    let a = v.abs();
+    if a >= 1e4 {
+        format!("{v:.1e}")
+    } else if a >= 10.0 || a == 0.0 {
+        format!("{v:.0}")
+    } else if a >= 1.0 {
+        format!("{v:.1}")
+    } else {
+        format!("{}", tvc_core::diag::short(*v))
+    }
+}
+
+/// Decades and their 2 and 5 between `f0` and `f1`: one tick each, none twice.
+fn log_ticks(f0: f64, f1: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut decade = 10f64.powf(f0.log10().floor());
+    while decade <= f1 {
+        for m in [1.0, 2.0, 5.0] {
+            let v = decade * m;
+            if v >= f0 * (1.0 - 1e-9) && v <= f1 * (1.0 + 1e-9) {
+                out.push(v);
+            }
+        }
+        decade *= 10.0;
+    }
+    out
 }
 
 /// Magnitude and phase against log frequency, with the 0 dB and −180° lines.
@@ -29,24 +62,38 @@ pub fn bode(file: &Path, title: &str, pts: &[BodePoint]) -> Result<()> {
     let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
     let (upper, lower) = root.split_vertically(300);
     let (f0, f1) = (pts.first().map_or(0.1, |p| p.hz), pts.last().map_or(1000.0, |p| p.hz));
-    let (m0, m1) = range(pts.iter().map(|p| p.db.clamp(-150.0, 150.0)), 5.0);
+    let (m0, m1) = range(pts.iter().map(|p| p.db), 5.0);
     let mut c = ChartBuilder::on(&upper)
         .margin(10)
+        .margin_right(30)
         .x_label_area_size(30)
         .y_label_area_size(60)
-        .build_cartesian_2d((f0..f1).log_scale(), m0..m1)
+        .build_cartesian_2d((f0..f1).log_scale().with_key_points(log_ticks(f0, f1)), m0..m1)
         .map_err(err)?;
-    c.configure_mesh().x_desc("frequency (Hz)").y_desc("magnitude (dB)").draw().map_err(err)?;
-    c.draw_series(LineSeries::new(pts.iter().map(|p| (p.hz, p.db.clamp(-150.0, 150.0))), &BLUE)).map_err(err)?;
+    c.configure_mesh()
+        .x_desc("frequency (Hz)")
+        .y_desc("magnitude (dB)")
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()
+        .map_err(err)?;
+    c.draw_series(LineSeries::new(pts.iter().map(|p| (p.hz, p.db)), &BLUE)).map_err(err)?;
     c.draw_series(LineSeries::new([(f0, 0.0), (f1, 0.0)], BLACK.mix(0.5))).map_err(err)?;
     let (p0, p1) = range(pts.iter().map(|p| p.deg), 20.0);
     let mut c = ChartBuilder::on(&lower)
         .margin(10)
+        .margin_right(30)
         .x_label_area_size(35)
         .y_label_area_size(60)
-        .build_cartesian_2d((f0..f1).log_scale(), p0..p1)
+        .build_cartesian_2d((f0..f1).log_scale().with_key_points(log_ticks(f0, f1)), p0..p1)
         .map_err(err)?;
-    c.configure_mesh().x_desc("frequency (Hz)").y_desc("phase (deg)").draw().map_err(err)?;
+    c.configure_mesh()
+        .x_desc("frequency (Hz)")
+        .y_desc("phase (deg)")
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()
+        .map_err(err)?;
     c.draw_series(LineSeries::new(pts.iter().map(|p| (p.hz, p.deg)), &RED)).map_err(err)?;
     for k in -3..=1 {
         let level = -180.0 + 360.0 * f64::from(k);
@@ -65,18 +112,33 @@ fn lines(
     x: (&str, bool),
     y: &str,
     guide: Option<f64>,
+    legend: SeriesLabelPosition,
 ) -> Result<()> {
     tvc_core::operation::debrief::register_font();
     let root = SVGBackend::new(file, (900, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let (x0, x1) = range(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)), 0.0);
+    // Time and frequency run edge to edge; only values get room.
+    let (x0, x1) = series
+        .iter()
+        .flat_map(|(_, p)| p.iter().map(|q| q.0))
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (x0, x1) = if x0 < x1 { (x0, x1) } else { (0.0, 1.0) };
+    // An angle axis (the flexseal loops) gets room too: the loop's ends are on its edges.
+    let (x0, x1) = if x.0.contains("angle") { (x0 - 0.04 * (x1 - x0), x1 + 0.04 * (x1 - x0)) } else { (x0, x1) };
     let (y0, y1) = range(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.1)).chain(guide), 0.1);
     let mut builder = ChartBuilder::on(&root);
-    builder.caption(title, ("sans-serif", 18)).margin(10).x_label_area_size(35).y_label_area_size(60);
+    builder.caption(title, ("sans-serif", 18)).margin(10).margin_right(30).x_label_area_size(35).y_label_area_size(70);
     macro_rules! draw {
         ($c:expr) => {{
             let mut c = $c;
-            c.configure_mesh().x_desc(x.0).y_desc(y).draw().map_err(err)?;
+            c.configure_mesh()
+                .x_desc(x.0)
+                .y_desc(y)
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
+                .draw()
+                .map_err(err)?;
             for (i, (name, pts)) in series.iter().enumerate() {
                 let color = COLORS[i % COLORS.len()];
                 c.draw_series(LineSeries::new(pts.iter().copied(), &color))
@@ -87,11 +149,19 @@ fn lines(
             if let Some(g) = guide {
                 c.draw_series(LineSeries::new([(x0, g), (x1, g)], BLACK.mix(0.4))).map_err(err)?;
             }
-            c.configure_series_labels().background_style(WHITE.mix(0.9)).border_style(BLACK).draw().map_err(err)?;
+            c.configure_series_labels()
+                .position(legend.clone())
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .draw()
+                .map_err(err)?;
         }};
     }
     if x.1 {
-        draw!(builder.build_cartesian_2d((x0.max(1e-3)..x1).log_scale(), y0..y1).map_err(err)?);
+        let x0 = x0.max(1e-3);
+        draw!(
+            builder.build_cartesian_2d((x0..x1).log_scale().with_key_points(log_ticks(x0, x1)), y0..y1).map_err(err)?
+        );
     } else {
         draw!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(err)?);
     }
@@ -104,7 +174,16 @@ fn lines(
 /// # Errors
 /// The file cannot be written.
 pub fn steps(file: &Path, title: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<()> {
-    lines(file, title, series, ("time after the step (s)", false), "angle / command", Some(1.0))
+    // Steps rise from the lower left and settle at 1: the lower right is free.
+    lines(
+        file,
+        title,
+        series,
+        ("time after the step (s)", false),
+        "angle / command",
+        Some(1.0),
+        SeriesLabelPosition::LowerRight,
+    )
 }
 
 /// Flexseal torque against nozzle angle: hysteresis loops (Figs 2-11, 2-13).
@@ -112,7 +191,16 @@ pub fn steps(file: &Path, title: &str, series: &[(String, Vec<(f64, f64)>)]) -> 
 /// # Errors
 /// The file cannot be written.
 pub fn flexseal_loops(file: &Path, title: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<()> {
-    lines(file, title, series, ("nozzle angle (deg)", false), "flexseal torque (in·lbf)", None)
+    // The loops run from lower left to upper right: the upper left is free.
+    lines(
+        file,
+        title,
+        series,
+        ("nozzle angle (deg)", false),
+        "flexseal torque (in·lbf)",
+        None,
+        SeriesLabelPosition::UpperLeft,
+    )
 }
 
 /// Closed-loop gain (dB) against log frequency, with the −3 dB line.
@@ -120,5 +208,6 @@ pub fn flexseal_loops(file: &Path, title: &str, series: &[(String, Vec<(f64, f64
 /// # Errors
 /// The file cannot be written.
 pub fn frequency_response(file: &Path, title: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<()> {
-    lines(file, title, series, ("frequency (Hz)", true), "gain (dB)", Some(-3.0))
+    // Gains start at 0 dB on the left and fall to the right: the lower left is free.
+    lines(file, title, series, ("frequency (Hz)", true), "gain (dB)", Some(-3.0), SeriesLabelPosition::LowerLeft)
 }

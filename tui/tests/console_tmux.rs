@@ -117,7 +117,7 @@ fn sigterm_restores_the_terminal_and_the_exit_status_says_so() {
     let pidfile = std::env::temp_dir().join(format!("{session}.pid"));
     // `exec` keeps the shell's pid, so the pid file names the console itself.
     let cmd = format!(
-        "sh -c 'echo $$ > {}; exec {bin} --config pqm1'; echo CONSOLE-EXITED $?; stty -a | tr ' ;' '\\n\\n' | grep -x -- '-\\?echo'; sleep 30",
+        "sh -c 'echo $$ > {}; exec {bin} --config pqm1'; echo CONSOLE-EXITED $?; stty -a | tr ' ;' '\\n\\n' | grep -x -- '-\\?echo'; echo STTY-DONE; sleep 30",
         pidfile.display()
     );
     let _ = Command::new("tmux")
@@ -127,9 +127,42 @@ fn sigterm_restores_the_terminal_and_the_exit_status_says_so() {
     wait_for(&session, "pitch / yaw (deg)");
     let pid = std::fs::read_to_string(&pidfile).expect("pid").trim().to_string();
     let _ = Command::new("kill").args(["-TERM", &pid]).status().expect("kill");
-    let end = wait_for(&session, "CONSOLE-EXITED 143");
+    wait_for(&session, "CONSOLE-EXITED 143");
+    let end = wait_for(&session, "STTY-DONE");
     assert!(!end.contains("pitch / yaw (deg)"), "the alternate screen must be gone:\n{end}");
     assert!(end.lines().any(|l| l.trim() == "echo"), "echo is back on (not -echo):\n{end}");
     tmux(&["kill-session", "-t", &session]);
     let _ = std::fs::remove_file(pidfile);
+}
+
+#[test]
+fn paused_at_the_maximum_rate_the_charts_keep_their_data_back_to_the_start() {
+    let session = format!("tvc-pause-{}", std::process::id());
+    let bin = env!("CARGO_BIN_EXE_tvc");
+    let cmd = format!("{bin}; echo CONSOLE-EXITED; sleep 30");
+    let _ = Command::new("tmux")
+        .args(["new-session", "-d", "-s", &session, "-x", "140", "-y", "45", &cmd])
+        .status()
+        .expect("tmux");
+    wait_for(&session, "pitch / yaw (deg)");
+    tmux(&["send-keys", "-t", &session, ":"]);
+    tmux(&["send-keys", "-t", &session, "sine pitch 1 0.5", "Enter"]);
+    tmux(&["send-keys", "-t", &session, "4"]);
+    sleep(Duration::from_secs(3));
+    tmux(&["send-keys", "-t", &session, "p"]);
+    let first = wait_for(&session, "PAUSED");
+    let charts =
+        |s: &str| s.lines().skip(1).take(30).map(|l| l.chars().take(98).collect::<String>()).collect::<Vec<_>>();
+    // Six seconds of the maximum rate later, the paused view is the same picture.
+    sleep(Duration::from_secs(6));
+    let later = screen(&session);
+    assert_eq!(charts(&later), charts(&first), "the paused view never changes:\n{first}\n---\n{later}");
+    // Home: the session's first seconds, still drawn (braille dots in the angle chart).
+    tmux(&["send-keys", "-t", &session, "Home"]);
+    let start = wait_for(&session, "cursor 0.000 s");
+    let angle_rows: String = start.lines().skip(2).take(6).collect();
+    assert!(angle_rows.chars().any(|c| ('\u{2801}'..='\u{28FF}').contains(&c)), "data at t = 0:\n{start}");
+    tmux(&["send-keys", "-t", &session, "q"]);
+    wait_for(&session, "CONSOLE-EXITED");
+    tmux(&["kill-session", "-t", &session]);
 }

@@ -409,6 +409,14 @@ mod tests {
         let first_hour = h.trace(column("tilt_dp_psi").expect("col"), 0.0, 3600.0, 500);
         assert!(first_hour.len() > 100 && first_hour.iter().all(|p| p[0] <= 3600.0));
         assert_eq!(h.recent_len(), 6_000);
+        // The recent window is the samples themselves, exactly.
+        let col = column("tilt_dp_psi").expect("col");
+        let end = f64::from(8 * 3600 * 100 - 1) * 1e-2;
+        let recent: Vec<[f64; 2]> = h.recent_between(end - 59.99, end).map(|r| [r[0], r[col]]).collect();
+        assert_eq!(recent.len(), 6_000);
+        for [t, v] in recent {
+            assert_eq!(v.to_bits(), t.sin().to_bits(), "the row of t = {t} as pushed");
+        }
     }
 
     #[test]

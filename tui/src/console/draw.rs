@@ -36,6 +36,8 @@ struct Trace {
 pub(crate) struct Frozen {
     key: (u64, u64, usize),
     traces: std::collections::HashMap<usize, Vec<(f64, f64)>>,
+    /// Legend values at the cursor (column, cursor time's bits).
+    values: std::collections::HashMap<(usize, u64), Option<(f64, f64)>>,
 }
 
 fn col(name: &str) -> usize {
@@ -50,11 +52,26 @@ fn trace(app: &App, column: usize, t0: f64, t1: f64, buckets: usize) -> Vec<(f64
     }
     let key = (t0.to_bits(), t1.to_bits(), buckets);
     let mut frozen = app.frozen.borrow_mut();
-    let f = frozen.get_or_insert_with(|| Frozen { key, traces: std::collections::HashMap::new() });
+    let empty = || Frozen { key, traces: std::collections::HashMap::new(), values: std::collections::HashMap::new() };
+    let f = frozen.get_or_insert_with(empty);
     if f.key != key {
-        *f = Frozen { key, traces: std::collections::HashMap::new() };
+        *f = empty();
     }
     f.traces.entry(column).or_insert_with(fresh).clone()
+}
+
+/// A column's value at `t` for a legend; while paused, as first read (the history may
+/// coarsen the row under the cursor into a min/max span later).
+fn value_at(app: &App, column: usize, t: f64) -> Option<(f64, f64)> {
+    let read = || app.session.history().value_at(column, t);
+    if app.chart_end.is_none() {
+        return read();
+    }
+    let mut frozen = app.frozen.borrow_mut();
+    match frozen.as_mut() {
+        Some(f) => *f.values.entry((column, t.to_bits())).or_insert_with(read),
+        None => read(),
+    }
 }
 
 /// A value in a legend or on an axis, with enough digits for `span` (the range shown).
@@ -361,7 +378,7 @@ fn draw_charts(app: &App, f: &mut Frame, area: Rect, count: usize) {
         // The legend's values: at the cursor while paused, the latest while running.
         let at = if paused { app.cursor.unwrap_or(t_end) } else { latest };
         let value = |c: usize| -> String {
-            match h.value_at(c, at) {
+            match value_at(app, c, at) {
                 // A digit more than the axis: a legend is read for the value itself.
                 Some((a, b)) if (a - b).abs() > 1e-12 => {
                     format!("{}…{}", value_label(a, (hi - lo) / 10.0), value_label(b, (hi - lo) / 10.0))
