@@ -31,7 +31,7 @@ fn tick(v: &f64) -> String {
     } else if a >= 1.0 {
         format!("{v:.1}")
     } else {
-        format!("{}", tvc_core::diag::short(*v))
+        tvc_core::diag::short(*v)
     }
 }
 
