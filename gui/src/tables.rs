@@ -2,6 +2,7 @@
 //! acknowledged from the table.
 
 use egui::{Color32, RichText};
+use tvc_core::operation::log::{LogFilter, LogLine, collapsed};
 use tvc_core::operation::session::{Command, Session};
 use tvc_core::sim::alarms::Alarm;
 
@@ -14,6 +15,8 @@ pub struct TableView {
     pub newest_first: bool,
     /// Alarms: only those not yet acknowledged.
     pub unacknowledged_only: bool,
+    /// Event log: which kind of line (all, operator actions, faults, alarms).
+    pub log_filter: LogFilter,
 }
 
 /// An alarm's state in words.
@@ -50,12 +53,18 @@ pub fn alarm_rows(session: &Session, view: &TableView) -> Vec<(f64, String, &'st
     rows
 }
 
-/// The event-log rows shown, sorted by time and filtered.
+/// Event-log lines looked at for the table (the newest; the whole log goes with a recording).
+pub const LOG_TABLE_LINES: usize = 20_000;
+
+/// The event-log rows shown: repeats collapsed into one line with a count and a time span
+/// (the core's [`collapsed`], as the terminal console shows them), of the chosen kind,
+/// containing the filter text.
 #[must_use]
-pub fn log_rows<'a>(session: &'a Session, view: &TableView) -> Vec<&'a (f64, String)> {
-    let mut rows: Vec<&(f64, String)> =
-        session.engine().event_log().iter().filter(|(_, text)| matches(&view.filter, text)).collect();
-    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+pub fn log_rows(session: &Session, view: &TableView) -> Vec<LogLine> {
+    let mut rows: Vec<LogLine> = collapsed(session.engine().event_log(), view.log_filter, LOG_TABLE_LINES)
+        .into_iter()
+        .filter(|l| matches(&view.filter, &l.text))
+        .collect();
     if view.newest_first {
         rows.reverse();
     }
@@ -120,6 +129,12 @@ pub fn show_alarms(ui: &mut egui::Ui, session: &mut Session, view: &mut TableVie
 /// The event-log table.
 pub fn show_log(ui: &mut egui::Ui, session: &Session, view: &mut TableView) {
     header(ui, view, false);
+    ui.horizontal(|ui| {
+        ui.label("show");
+        for f in LogFilter::ALL {
+            ui.selectable_value(&mut view.log_filter, f, f.name());
+        }
+    });
     ui.separator();
     let rows = log_rows(session, view);
     egui::ScrollArea::vertical().id_salt("log-table").stick_to_bottom(!view.newest_first).show_rows(
@@ -128,13 +143,19 @@ pub fn show_log(ui: &mut egui::Ui, session: &Session, view: &mut TableView) {
         rows.len(),
         |ui, range| {
             egui::Grid::new("log").striped(true).num_columns(2).min_col_width(70.0).show(ui, |ui| {
-                for (t, text) in &rows[range] {
-                    ui.label(format!("{t:.3}"));
-                    let color = if text.starts_with("ALARM") {
+                for line in &rows[range] {
+                    if line.count > 1 {
+                        ui.label(format!("{:.3}–{:.3}", line.first, line.last));
+                    } else {
+                        ui.label(format!("{:.3}", line.first));
+                    }
+                    let color = if line.text.starts_with("ALARM") {
                         Color32::from_rgb(240, 90, 80)
                     } else {
                         ui.visuals().text_color()
                     };
+                    let text =
+                        if line.count > 1 { format!("{} (×{})", line.text, line.count) } else { line.text.clone() };
                     ui.label(RichText::new(text).color(color));
                     ui.end_row();
                 }

@@ -385,3 +385,21 @@ fn a_lesson_shows_its_criteria_as_they_are_judged() {
     frames(&mut h, &clock, 2);
     h.get_by_label_contains("[PASS] pump_failed rises: acknowledge within 5 s: acknowledged after 0.5");
 }
+
+#[test]
+fn the_event_log_collapses_repeats_and_filters_by_kind() {
+    let (mut h, clock) = console("pqm1");
+    let _ = h.state_mut().session.run_line("square tilt 2 2");
+    frames(&mut h, &clock, 150);
+    let _ = h.state_mut().session.run_line("controller flcu");
+    frames(&mut h, &clock, 60);
+    h.get_by_label("event log").click();
+    frames(&mut h, &clock, 2);
+    // The repeats are one row with their count; the controller switch is in view.
+    assert!(h.query_all_by_label_contains("spool at stop (×").count() >= 1);
+    h.get_by_label_contains("operator: controller: flcu");
+    h.get_by_label("operator actions").click();
+    frames(&mut h, &clock, 2);
+    assert_eq!(h.query_all_by_label_contains("spool at stop").count(), 0, "only the operator's lines");
+    h.get_by_label_contains("operator: controller: flcu");
+}

@@ -58,7 +58,7 @@ fn fault_with_its_alarm_screen() {
     let s = screen(&a, 140, 45);
     let text = format!("{}", s.backend());
     assert!(text.contains("ALARM") && text.contains("rock LVDT 2 disagrees"), "{text}");
-    assert!(text.contains("tilt←HPU B rock←HPU B"));
+    assert!(text.contains("selector tilt←HPU B") && text.contains("         rock←HPU B"), "{text}");
     insta::assert_snapshot!("fault_with_alarm", s.backend());
 }
 

@@ -469,7 +469,7 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     let s: &Session = &app.session;
     let e = s.engine();
     let [sys, cmds, faults, alarms] =
-        Layout::vertical([Constraint::Length(7), Constraint::Length(6), Constraint::Length(8), Constraint::Min(3)])
+        Layout::vertical([Constraint::Length(8), Constraint::Length(6), Constraint::Length(8), Constraint::Min(3)])
             .areas(area);
     let last = e.telemetry().latest().copied().unwrap_or_default();
     let motor = if e.params().torques.motor_firing {
@@ -477,10 +477,14 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     } else {
         "idle motor (test stand)".into()
     };
+    let describe = e.supply().describe();
+    let route = describe.split_once(" rock").unwrap_or((describe.as_str(), ""));
     let sys_text = vec![
         Line::from(vec![Span::raw("controller "), Span::styled(e.controller_kind().name(), Style::new().bold())]),
         Line::from(format!("supply {}", e.supply().kind.name())),
-        Line::from(format!("selector {}", e.supply().describe())),
+        // The selector valve's routing on two lines: "rock←none (decaying)" fits either way.
+        Line::from(format!("selector {}", route.0)),
+        Line::from(format!("         rock{}", route.1)),
         Line::from(format!("Ps {:.0} / {:.0} psi", last.tilt_ps_psi, last.rock_ps_psi)),
         Line::from(motor),
     ];
