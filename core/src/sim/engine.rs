@@ -235,6 +235,7 @@ pub struct Engine {
     triggers: Vec<Trigger>,
     note_shown: Option<(f64, String)>,
     bounds: [(usize, f64); 4],
+    rate: Option<f64>,
 }
 
 /// The whole simulation state at one instant: plant, controller with its filters and
@@ -335,6 +336,7 @@ impl Engine {
             triggers: Vec::new(),
             note_shown: None,
             bounds,
+            rate: Self::whole_rate(dt),
             params,
         }
     }
@@ -342,7 +344,13 @@ impl Engine {
     /// Simulated time, s.
     #[must_use]
     pub fn time(&self) -> f64 {
-        self.step as f64 * self.dt
+        // Steps per second when that is a whole number (20,000 at 50 µs): `step / rate` is the
+        // double nearest the decimal time, so typed and logged times read 6.8564, not
+        // 6.856400000000001 (`step × dt` carries dt's representation error).
+        match self.rate {
+            Some(rate) => self.step as f64 / rate,
+            None => self.step as f64 * self.dt,
+        }
     }
 
     /// Integration step, s.
@@ -660,6 +668,7 @@ impl Engine {
             triggers: self.triggers.clone(),
             note_shown: self.note_shown.clone(),
             bounds: self.bounds,
+            rate: self.rate,
         }
     }
 
@@ -867,6 +876,12 @@ impl Engine {
             self.step()?;
         }
         Ok(())
+    }
+
+    /// `1/dt` when it is a whole number of steps per second.
+    fn whole_rate(dt: f64) -> Option<f64> {
+        let rate = (1.0 / dt).round();
+        ((rate * dt - 1.0).abs() < 1e-12).then_some(rate)
     }
 
     /// The physical bounds watched every step: (state index within an axis, largest |value|).
