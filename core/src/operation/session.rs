@@ -200,6 +200,9 @@ impl Session {
         session.rewind.clear();
         session.keep_rewind_point();
         session.pacer.set_stop_time(Some(s.duration));
+        // What is running, on the message line from the start.
+        let what = if s.description.is_empty() { String::new() } else { format!(": {}", s.description) };
+        session.say(format!("scenario {}{what} ({:.1} s)", s.name, s.duration));
         session
     }
 
