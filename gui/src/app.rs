@@ -396,8 +396,14 @@ impl ConsoleApp {
         if self.session.run_state() == RunState::Running {
             ctx.request_repaint();
         }
-        if self.quit_after.is_some_and(|q| self.started.elapsed().as_secs_f64() >= q) {
-            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        if let Some(q) = self.quit_after {
+            let left = q - self.started.elapsed().as_secs_f64();
+            if left <= 0.0 {
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            } else {
+                // A frozen console asks for no frames: wake up for the measured run's end.
+                ctx.request_repaint_after(std::time::Duration::from_secs_f64(left));
+            }
         }
         // The UI thread's CPU time when the platform has it, else wall time.
         let ui_time = cpu_ui.map_or_else(|| t_ui.elapsed().as_secs_f64(), |c| c.elapsed().as_secs_f64());
