@@ -100,6 +100,19 @@ pub fn short(x: f64) -> String {
     }
 }
 
+/// `x` if it is finite and within `[lo, hi]`, else an error on `field` saying so, with
+/// short numbers: the one range rule of scenario fields, commands and lesson criteria.
+///
+/// # Errors
+/// `x` is not finite or outside the range.
+pub fn in_range(field: impl Into<String>, x: f64, lo: f64, hi: f64) -> Result<f64, FieldError> {
+    if x.is_finite() && (lo..=hi).contains(&x) {
+        Ok(x)
+    } else {
+        Err(FieldError::new(field, format!("{} is outside [{}, {}]", short(x), short(lo), short(hi))))
+    }
+}
+
 /// Largest input file read, bytes: far above any real scenario (a day of events) or
 /// parameter file.
 pub const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;

@@ -372,13 +372,10 @@ pub fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
                 Verdict::Watching => WARN,
                 Verdict::Waiting | Verdict::NotApplicable => ui.visuals().weak_text_color(),
             };
-            let measured = if c.measured.is_empty() { String::new() } else { format!(": {}", c.measured) };
-            ui.colored_label(colour, format!("[{}] {}{measured}", c.verdict.name(), c.goal));
+            ui.colored_label(colour, c.summary());
         }
-        if let Some(passed) = g.passed().filter(|_| g.finished()) {
-            let debrief = session.debrief().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
-            let (word, colour) = if passed { ("lesson PASSED", OK) } else { ("lesson FAILED", BAD) };
-            ui.colored_label(colour, RichText::new(format!("{word}{debrief}")).strong());
+        if let Some((passed, line)) = session.lesson_outcome() {
+            ui.colored_label(if passed { OK } else { BAD }, RichText::new(line).strong());
         }
         ui.separator();
     }

@@ -115,16 +115,8 @@ pub fn run_scenario(scenario: &Scenario, debrief: Option<(&Path, &str)>) -> Run 
     let outcome = session.run_headless(scenario.duration).map_err(|h| format!("halted: {h}"));
     let engine = session.engine();
     let closed_loop = engine.initial_controller() != tvc_core::ControllerKind::OpenLoop;
-    let h = session.history();
-    let peak_error_deg = if closed_loop {
-        let cols = ["tilt_cmd_deg", "tilt_deg", "rock_cmd_deg", "rock_deg"]
-            .map(|c| tvc_core::sim::telemetry::column(c).unwrap_or(0));
-        h.recent_between(f64::NEG_INFINITY, f64::INFINITY)
-            .map(|r| (r[cols[0]] - r[cols[1]]).abs().max((r[cols[2]] - r[cols[3]]).abs()))
-            .fold(0.0, f64::max)
-    } else {
-        0.0
-    };
+    let peak_error_deg =
+        if closed_loop { tvc_core::operation::debrief::peak_error(session.history()).unwrap_or(0.0) } else { 0.0 };
     let (grade, failed) = match session.grader() {
         None => (Grade::Ungraded, Vec::new()),
         Some(g) => {

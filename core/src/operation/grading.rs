@@ -47,7 +47,7 @@ use std::fmt;
 use serde::Deserialize;
 
 use crate::control::controller::ControllerKind;
-use crate::diag::FieldError;
+use crate::diag::{FieldError, in_range};
 use crate::params::SupplyKind;
 use crate::requirements::{Criterion as StepCriterion, StepResponse, check_step};
 use crate::sim::alarms::{AlarmKind, POSITION_ERROR_LIMIT, POSITION_ERROR_TIME};
@@ -248,11 +248,7 @@ pub(crate) struct RawGoal {
 
 fn bounded(field: String, v: Option<f64>, default: Option<f64>, lo: f64, hi: f64) -> Result<f64, FieldError> {
     let v = v.or(default).ok_or_else(|| FieldError::new(field.clone(), "required"))?;
-    if v.is_finite() && (lo..=hi).contains(&v) {
-        Ok(v)
-    } else {
-        Err(FieldError::new(field, format!("{v} is outside [{lo}, {hi}]")))
-    }
+    in_range(field, v, lo, hi)
 }
 
 fn target(name: &str, to: OperatorAction, field: String) -> Result<Target, FieldError> {
@@ -467,6 +463,18 @@ pub struct Graded {
     /// The figure it is judged on, in words ("acknowledged after 1.20 s", "peak 0.04°").
     pub measured: String,
     progress: Progress,
+}
+
+impl Graded {
+    /// The line a console shows: `[PASS] pump_failed rises: acknowledge within 5 s: acknowledged after 1.50 s`.
+    #[must_use]
+    pub fn summary(&self) -> String {
+        if self.measured.is_empty() {
+            format!("[{}] {}", self.verdict.name(), self.goal)
+        } else {
+            format!("[{}] {}: {}", self.verdict.name(), self.goal, self.measured)
+        }
+    }
 }
 
 /// The lesson's grading as it runs.

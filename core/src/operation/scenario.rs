@@ -41,7 +41,7 @@ use serde::Deserialize;
 
 use crate::control::controller::ControllerKind;
 use crate::control::sensing::{SensorFault, Transducer};
-use crate::diag::{FieldError, FileError, from_toml, short};
+use crate::diag::{FieldError, FileError, from_toml, in_range, short};
 use crate::operation::grading::{Goal, RawGoal};
 use crate::params::{Params, SupplyKind};
 use crate::sim::alarms::AlarmKind;
@@ -359,13 +359,7 @@ pub fn check_command(
     amplitude_given: bool,
     others: [f64; 2],
 ) -> Result<(), FieldError> {
-    let range = |field: &str, x: f64, lo: f64, hi: f64| {
-        if x.is_finite() && (lo..=hi).contains(&x) {
-            Ok(())
-        } else {
-            Err(FieldError::new(field, format!("{} is outside [{}, {}]", short(x), short(lo), short(hi))))
-        }
-    };
+    let range = |field: &str, x: f64, lo: f64, hi: f64| in_range(field, x, lo, hi).map(|_| ());
     range("offset", w.offset, -1e6, 1e6)?;
     range("start", w.start, 0.0, MAX_DURATION)?;
     if w.shape == Shape::Hold {
@@ -486,13 +480,7 @@ impl Scenario {
     }
 
     fn validate(raw: RawScenario, params: Params) -> Result<Self, FieldError> {
-        let positive = |field: &str, x: f64, lo: f64, hi: f64| {
-            if !x.is_finite() || x < lo || x > hi {
-                Err(FieldError::new(field, format!("{} is outside [{}, {}]", short(x), short(lo), short(hi))))
-            } else {
-                Ok(x)
-            }
-        };
+        let positive = |field: &str, x: f64, lo: f64, hi: f64| in_range(field, x, lo, hi);
         let dt = raw.dt.unwrap_or(DEFAULT_DT);
         let log_interval = raw.log_interval.unwrap_or(DEFAULT_LOG_INTERVAL);
         let mut controllers = vec![raw.controller];

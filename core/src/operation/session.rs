@@ -312,6 +312,16 @@ impl Session {
         self.grader.as_ref()
     }
 
+    /// Once the lesson is judged: whether it passed, and the line a console shows
+    /// (`lesson PASSED · debrief PATH`).
+    #[must_use]
+    pub fn lesson_outcome(&self) -> Option<(bool, String)> {
+        let g = self.grader.as_ref().filter(|g| g.finished())?;
+        let passed = g.passed()?;
+        let debrief = self.debrief.as_ref().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
+        Some((passed, format!("lesson {}{debrief}", if passed { "PASSED" } else { "FAILED" })))
+    }
+
     /// The debrief written at the end of the lesson, if one was.
     #[must_use]
     pub fn debrief(&self) -> Option<&Path> {

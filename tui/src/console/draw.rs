@@ -280,15 +280,12 @@ fn criteria_lines(s: &Session) -> Vec<Line<'static>> {
                 Verdict::Watching => Style::new().yellow(),
                 Verdict::Waiting | Verdict::NotApplicable => Style::new().dark_gray(),
             };
-            let measured = if c.measured.is_empty() { String::new() } else { format!(": {}", c.measured) };
-            Line::styled(format!("[{}] {}{measured}", c.verdict.name(), c.goal), style)
+            Line::styled(c.summary(), style)
         })
         .collect();
-    if let Some(passed) = g.passed().filter(|_| g.finished()) {
-        let (word, style) =
-            if passed { ("lesson PASSED", Style::new().green()) } else { ("lesson FAILED", Style::new().red()) };
-        let debrief = s.debrief().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
-        lines.push(Line::styled(format!("{word}{debrief}"), style.add_modifier(Modifier::BOLD)));
+    if let Some((passed, line)) = s.lesson_outcome() {
+        let style = if passed { Style::new().green() } else { Style::new().red() };
+        lines.push(Line::styled(line, style.add_modifier(Modifier::BOLD)));
     }
     lines
 }
