@@ -44,6 +44,9 @@ pub struct Params {
     pub axes: Axes,
     /// Loop closure unit settings common to every controller.
     pub lcu: Lcu,
+    /// The feedback-linearized controller's design (defaults: docs/assumptions.md).
+    #[serde(default)]
+    pub flp: Flp,
 }
 
 /// How the moment arm L is computed.
@@ -324,17 +327,51 @@ pub struct Lcu {
     pub flcu_inner_gain: f64,
     /// FLCU outer (position) gain, mA/deg (tuned).
     pub flcu_outer_gain: f64,
-    /// Feedback-linearized controller: adapt the model's flexseal stiffness at rest (our
-    /// option; removes the large-step error without hand-tuning Kfdg).
-    pub flp_adaptive: bool,
-    /// Time constant of that adaptation, s.
-    pub flp_adaptation_time: f64,
     /// Time over which the current is blended from the old controller to the new, s.
     pub transfer_time: f64,
     /// The controller a console opens on (scenarios name their own): the ILCU on the PQM-1
     /// Pathfinder stand, whose tests ran on it (Sec 2.6), the FLCU elsewhere.
     #[serde(default = "flcu")]
     pub default_controller: crate::ControllerKind,
+}
+
+/// The feedback-linearized controller's design (docs/controllers.md): sample time, the
+/// LQR's weights (Bryson's rule: the size of each quantity that costs as much as the others)
+/// and the Kalman filter's noise levels, which set how fast it estimates the torque.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Flp {
+    /// Sample time, s.
+    pub sample_time: f64,
+    /// Angle error weight, deg.
+    pub angle_weight: f64,
+    /// Angle rate weight, deg/s.
+    pub rate_weight: f64,
+    /// Current weight, mA.
+    pub current_weight: f64,
+    /// Process noise on the current, mA (the flow gain's uncertainty as current).
+    pub current_noise: f64,
+    /// External torque random walk, in·lbf/√s.
+    pub torque_noise: f64,
+    /// Angle measurement noise, deg.
+    pub angle_noise: f64,
+    /// Load pressure measurement noise, psi.
+    pub pressure_noise: f64,
+}
+
+impl Default for Flp {
+    fn default() -> Self {
+        Self {
+            sample_time: 200e-6,
+            angle_weight: 0.1,
+            rate_weight: 8.0,
+            current_weight: 60.0,
+            current_noise: 1.0,
+            torque_noise: 2e5,
+            angle_noise: 0.001,
+            pressure_noise: 5.0,
+        }
+    }
 }
 
 fn flcu() -> crate::ControllerKind {
@@ -497,7 +534,15 @@ impl Params {
         v.range("lcu.ilcu_lead_zero_damping", self.lcu.ilcu_lead_zero_damping, 0.0, 5.0);
         v.range("lcu.flcu_inner_gain", self.lcu.flcu_inner_gain, 0.0, 1e3);
         v.range("lcu.flcu_outer_gain", self.lcu.flcu_outer_gain, 0.0, 1e5);
-        v.range("lcu.flp_adaptation_time", self.lcu.flp_adaptation_time, 1e-4, 100.0);
+        let f = &self.flp;
+        v.range("flp.sample_time", f.sample_time, 1e-6, 0.01);
+        v.range("flp.angle_weight", f.angle_weight, 1e-6, 100.0);
+        v.range("flp.rate_weight", f.rate_weight, 1e-3, 1e6);
+        v.range("flp.current_weight", f.current_weight, 1e-3, 1e4);
+        v.range("flp.current_noise", f.current_noise, 1e-6, 1e4);
+        v.range("flp.torque_noise", f.torque_noise, 1e-3, 1e12);
+        v.range("flp.angle_noise", f.angle_noise, 1e-9, 10.0);
+        v.range("flp.pressure_noise", f.pressure_noise, 1e-6, 1e4);
         v.range("lcu.transfer_time", self.lcu.transfer_time, 0.0, 10.0);
         v.finish()
     }

@@ -1,6 +1,6 @@
 //! The loop closure units and the feedback-linearized controller, as docs/controllers.md
 //! reports them: tuned margins on the linear model, stability, the nonlinear bandwidth gap,
-//! the Sec 2.8 requirement outcomes, the large-step error and its adaptive cure, bumpless
+//! the Sec 2.8 requirement outcomes, the large-step error the disturbance observer removes, bumpless
 //! switching, and transducer faults voted out.
 
 mod common;
@@ -68,7 +68,6 @@ fn reported_failures(kind: ControllerKind) -> Vec<(f64, &'static str)> {
             (1.0, "settle ±2 % after 90 %"),
             (1.0, "overshoot"),
         ],
-        ControllerKind::FeedbackLinearized => vec![(0.3, "overshoot"), (1.0, "overshoot")],
         _ => vec![],
     }
 }
@@ -91,19 +90,15 @@ fn requirement_outcomes_on_flight_are_as_reported() {
 }
 
 #[test]
-fn feedback_linearized_leaves_a_small_large_step_error_that_adaptation_removes() {
-    // Sec 4.6: with Kfdg tuned for small motions, large steps settle a little short but
-    // within ±0.23°; adapting the model's stiffness at rest removes the error.
-    let plain = params("flight");
-    let mut adaptive = plain.clone();
-    adaptive.lcu.flp_adaptive = true;
+fn feedback_linearized_leaves_no_large_step_error() {
+    // Sec 4.6: with Kfdg fitted to small motions, the thesis' design settled large steps a
+    // little short. The disturbance observer takes the stiffness error for a torque and
+    // holds against it, so no hand-tuned Kfdg is needed.
+    let p = params("flight");
     for a in [4.5, 6.0] {
-        let e0 = (simulate_step(&plain, ControllerKind::FeedbackLinearized, a).expect("step").final_value() - a).abs();
-        let e1 =
-            (simulate_step(&adaptive, ControllerKind::FeedbackLinearized, a).expect("step").final_value() - a).abs();
-        eprintln!("{a}° step: error {e0:.3}° as designed, {e1:.3}° adaptive");
-        assert!(e0 > 0.1 && e0 < 0.23, "{a}°: {e0}");
-        assert!(e1 < 0.05, "{a}°: adaptive leaves {e1}");
+        let e = (simulate_step(&p, ControllerKind::FeedbackLinearized, a).expect("step").final_value() - a).abs();
+        eprintln!("{a}° step: error {e:.4}°");
+        assert!(e < 0.01, "{a}°: {e}°");
     }
 }
 
@@ -129,8 +124,8 @@ fn switching_controllers_while_holding_does_not_kick_the_nozzle() {
             e.step().expect("step");
             worst = worst.max((rock(&e) - before).abs());
         }
-        // The new controller may hold a slightly different angle (the feedback-linearized
-        // one keeps its small Kfdg error, Sec 4.6): it must move there without a kick.
+        // The new controller may hold a slightly different angle: it must move there
+        // without a kick.
         let shift = (rock(&e) - before).abs();
         eprintln!("switch to {}: settles {shift:.4}° away, largest excursion {worst:.4}°", kind.name());
         assert!(shift < 0.23, "switch to {} shifted the hold by {shift}°", kind.name());

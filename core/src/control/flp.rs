@@ -1,266 +1,370 @@
-//! Feedback-linearized pole placement (Chapter 4), with a reduced-order observer.
+//! Feedback-linearized state feedback with the servovalve in the model and a disturbance
+//! observer (Chapter 4, redesigned).
 //!
-//! With the servovalve taken as fast (Eq 4.8, a lead before it compensating its lag), the
-//! load pressure's rate is the control: `dPL/dt = G(P1, P2, Xp') + (E1·F1 + E2·F2)·x`
-//! (Eq 4.7) is linear in the spool position `x`, so any wanted `v = dPL/dt` is reached by
-//! `x = (v − G)/(E1·F1 + E2·F2)`. Between `PL` and the nozzle the model is linear:
-//! eliminating the piston from `J·θ'' = L·Ke·(Xp − Lθ) − Ko·θ` and
-//! `Mp·Xp'' = Ap·PL − Ke·(Xp − Lθ) − Bfa·Xp'` gives
-//! `θ⁗ = a0·θ + a1·θ' + a2·θ'' + a3·θ''' + b·PL` with `Ko = Ks + Kfdg` (Eq 3.1), so
-//! `θ⁽⁵⁾ = a0·θ' + a1·θ'' + a2·θ''' + a3·θ⁗ + b·v`, and `v` places all five poles (10 Hz pair
-//! at ζ 0.707, 100, 200, 500 Hz, Sec 4.5). Bfa is kept (the thesis drops it; our plant has it).
+//! The thesis' design (Secs 4.4-4.5) treats the servovalve as fast and places a pressure loop
+//! near 800 Hz behind it; behind a 52 Hz valve that loop limit-cycles between the current
+//! limits, and with only the linear flexseal in its model the observer mistakes every other
+//! torque (Dahl friction at large angles, aero, flow separation) for motion. This design keeps
+//! the thesis' idea — invert the nonlinearity that the control enters through, Eq 4.7, and
+//! place the poles of what is left — and changes what the thesis left open:
 //!
-//! `θ` and `PL` are measured; `w = [θ', θ'', θ''']` comes from a reduced-order observer
-//! `V = w − E·θ` with poles at 200, 250 and 300 Hz (Eqs 4.18-4.22), discretized exactly
-//! (zero-order hold) at the engine step; `θ⁗` follows from the model (Eq 4.23) and `Xp`,
-//! `Xp'` from Eqs 4.28-4.29 for the linearization's volumes and velocity term. `P1`, `P2` are
-//! taken as measured and `Ps` as constant (Secs 4.2-4.3).
+//! - **Feedback linearization of the flow gain.** `dPL/dt` is linear in the spool with the
+//!   coefficient `E1·F1 + E2·F2` (Eq 4.7), which varies with the chamber pressures, the
+//!   piston's position and the spool's direction. The controller divides its current by that
+//!   coefficient over its value at rest, so that the plant from the controller's linear
+//!   command to the flow is the rest linearization at every operating point.
+//! - **The servovalve in the model** (the route Sec 4.4 calls "slow"): the design model is the
+//!   thesis' own 7-state linearization (Eqs 3.20-3.26: PL, Xp', Xp, θ', θ, Qa, xsv) with the
+//!   servovalve's two states, so the gains never ask the valve for more than it can give.
+//! - **A disturbance observer.** An eighth state, the external torque on the nozzle (a random
+//!   walk), is estimated with the rest by a steady-state Kalman filter from the measured θ and
+//!   PL. The feedback drives the state to the equilibrium that holds the command against the
+//!   estimated torque, so a constant torque leaves no error, whatever the stiffness error in
+//!   the model: no hand-tuned Kfdg, no adaptation.
+//! - **Discrete, at a fixed sample time** (`flp.sample_time`, 200 µs): the gains are
+//!   designed for the sampled plant (zero-order hold) by discrete LQR, and the controller
+//!   samples at the same instants whatever the engine's step, so its trajectory does not
+//!   depend on the step.
 //!
-//! Large steps leave a small error because `Kfdg` models the Dahl friction as a stiffness
-//! that is right only for small motions (Sec 4.6). Our option `lcu.flp_adaptive` adapts the
-//! stiffness the model uses, as Sec 4.6 suggests, instead of hand-tuning `Kfdg`: whenever the
-//! nozzle rests (estimated rate under 1 deg/s) away from zero (|θ| > 0.5°) with nothing at a
-//! limit, the static torque balance `L·Ap·PL = Ko·θ` gives the stiffness the plant really
-//! shows at that angle, and `Ko` follows it with time constant `lcu.flp_adaptation_time`;
-//! the model coefficients and the observer are rebuilt as it moves. With the model's
-//! equilibrium consistent, the observer sees no phantom acceleration and the error vanishes.
+//! The weights (`flp.*`, docs/assumptions.md) put the dominant closed-loop pair near the
+//! thesis' 10 Hz ζ 0.7.
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, SMatrix, SVector};
 
-use crate::analysis::linear::Tf;
-use crate::analysis::linear::discrete::Discrete;
+use crate::analysis::linear::StateSpace;
+use crate::analysis::linear::model::{rest_supply_pressure, thesis_model};
 use crate::control::controller::{ControlInput, Controller, ControllerKind};
 use crate::model::orifice::ssqrt;
 use crate::model::plant::Plant;
 use crate::params::Params;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
-const TAU: f64 = std::f64::consts::TAU;
 
-/// Closed-loop poles of the pole placement, (Hz, ζ) pairs or real poles (Sec 4.5).
-pub const PLACEMENT_POLE_PAIR: (f64, f64) = (10.0, 0.707);
-/// The three real closed-loop poles, Hz.
-pub const PLACEMENT_REAL_POLES: [f64; 3] = [100.0, 200.0, 500.0];
-/// Observer poles, Hz (Sec 4.5).
-pub const OBSERVER_POLES: [f64; 3] = [200.0, 250.0, 300.0];
-/// Adaptation runs only while the estimated nozzle rate is below this, rad/s (1 deg/s).
-pub const ADAPT_BELOW_RATE: f64 = 1.0 / DEG;
-/// …and the angle beyond this, rad (0.5°): near zero the torque balance says nothing.
-pub const ADAPT_ABOVE_ANGLE: f64 = 0.5 / DEG;
-/// Lead before the servovalve: zero, pole, rad/s (Sec 4.4).
-pub const SERVOVALVE_LEAD: (f64, f64) = (500.0, 5000.0);
+/// States of the design model, in the thesis' order (Eq 3.20), and the estimated torque.
+pub const STATE_NAMES: [&str; N] = ["PL", "Xp'", "Xp", "θ'", "θ", "Qa", "xsv", "torque"];
+/// Observer states: the seven of the linear model and the external torque.
+const N: usize = 8;
+/// Plant states the feedback acts on.
+const NP: usize = 7;
+const PL: usize = 0;
+const XP: usize = 2;
+const THETA: usize = 4;
+const QA: usize = 5;
+const SPOOL: usize = 6;
+const TORQUE: usize = 7;
 
-/// Monic polynomial with the given roots (descending powers).
-fn poly_from_roots(roots: &[nalgebra::Complex<f64>]) -> Vec<f64> {
-    let mut p = vec![nalgebra::Complex::new(1.0, 0.0)];
-    for r in roots {
-        let mut next = vec![nalgebra::Complex::new(0.0, 0.0); p.len() + 1];
-        for (i, c) in p.iter().enumerate() {
-            next[i] += c;
-            next[i + 1] -= c * r;
-        }
-        p = next;
-    }
-    p.iter().map(|c| c.re).collect()
-}
+/// Typical size of each state (psi, in/s, in, rad/s, rad, cis, in, in·lbf): the design works
+/// in these units so that the Riccati iterations see numbers near one.
+const SCALE: [f64; N] = [1000.0, 1.0, 0.1, 0.1, 0.01, 0.1, 0.01, 1e5];
 
-/// The design: model coefficients, placement and observer gains.
+type Vn = SVector<f64, N>;
+type Mn = SMatrix<f64, N, N>;
+
+/// The design of one axis: the sampled model, the gains and the equilibria.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
-    /// `θ⁗ = a[0]·θ + a[1]·θ' + a[2]·θ'' + a[3]·θ''' + b·PL` (θ in rad, PL in psi).
-    pub a: [f64; 4],
-    /// `b`, rad/s⁴ per psi.
-    pub b: f64,
-    /// Desired characteristic polynomial, ascending: `s⁵ + Σ d[k]·s^k`.
-    pub d: Vec<f64>,
-    /// Observer gain E.
-    pub e: [f64; 3],
-    /// `Ko + L²·Ke`, in·lbf/rad, and `J`, `L·Ke`, for Eqs 4.28-4.29.
-    pub stiffness: f64,
-    /// Nozzle inertia J.
-    pub inertia: f64,
-    /// `L·Ke`.
-    pub lke: f64,
-    /// The flexseal stiffness in the model `Ko`, in·lbf/rad.
-    pub ko: f64,
-    /// `L·Ap`, in³: load pressure to torque.
-    pub lap: f64,
+    /// Sample time, s.
+    pub ts: f64,
+    /// Sampled model: `x[k+1] = Φ·x[k] + Γ·u[k]` (u in mA of the linear command).
+    pub phi: Mn,
+    /// Input column Γ.
+    pub gamma: Vn,
+    /// State feedback on the seven plant states (the torque row is zero), mA per unit.
+    pub k: Vn,
+    /// Measurement update gain of the Kalman filter, columns for θ (rad) and PL (psi).
+    pub m: SMatrix<f64, N, 2>,
+    /// Equilibrium per radian of command: states and current.
+    pub x_per_angle: Vn,
+    /// …and per in·lbf of external torque.
+    pub x_per_torque: Vn,
+    /// Equilibrium current per radian of command, mA.
+    pub u_per_angle: f64,
+    /// …and per in·lbf of external torque.
+    pub u_per_torque: f64,
+    /// The continuous design model (7 plant states, input mA, outputs θ deg and PL psi).
+    pub model: StateSpace,
+}
+
+/// Solve the discrete Riccati equation of the LQR by iteration; returns the gain `K` with
+/// `u = −K·x`. The iteration is monotone and converges for a stabilizable pair.
+fn lqr(phi: &DMatrix<f64>, gamma: &DMatrix<f64>, q: &DMatrix<f64>, r: f64) -> DMatrix<f64> {
+    let mut p = q.clone();
+    let mut k = DMatrix::zeros(1, phi.nrows());
+    for _ in 0..200_000 {
+        let pg = &p * gamma;
+        let s = r + (gamma.transpose() * &pg)[(0, 0)];
+        k = (pg.transpose() * phi) / s;
+        let next = q + phi.transpose() * &p * (phi - gamma * &k);
+        let change = relative_change(&p, &next);
+        p = next;
+        if change < 1e-12 {
+            break;
+        }
+    }
+    k
+}
+
+/// The largest change between two symmetric positive matrices, each entry measured against
+/// the geometric mean of its diagonal entries (so that small states count as much as large).
+fn relative_change(old: &DMatrix<f64>, new: &DMatrix<f64>) -> f64 {
+    let n = new.nrows();
+    let mut worst: f64 = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let size = (new[(i, i)] * new[(j, j)]).abs().sqrt().max(f64::MIN_POSITIVE);
+            worst = worst.max((new[(i, j)] - old[(i, j)]).abs() / size);
+        }
+    }
+    worst
+}
+
+/// The steady-state Kalman (measurement update) gain for `x[k+1] = Φx + w`, `y = Cx + v`.
+fn kalman(phi: &DMatrix<f64>, c: &DMatrix<f64>, qn: &DMatrix<f64>, rn: &DMatrix<f64>) -> DMatrix<f64> {
+    let mut p = qn.clone();
+    let mut m = DMatrix::zeros(phi.nrows(), c.nrows());
+    for _ in 0..200_000 {
+        let s = c * &p * c.transpose() + rn;
+        m = &p * c.transpose() * s.try_inverse().expect("innovation covariance is positive definite");
+        let posterior = &p - &m * c * &p;
+        let next = phi * &posterior * phi.transpose() + qn;
+        let change = relative_change(&p, &next);
+        p = next;
+        if change < 1e-12 {
+            break;
+        }
+    }
+    m
 }
 
 impl Design {
-    /// The design for a parameter set: `Ko = Ks + Kfdg`.
+    /// The design for a parameter set.
+    ///
+    /// # Panics
+    /// Never for a validated parameter set (the equilibrium system is regular).
     #[must_use]
     pub fn new(p: &Params) -> Self {
-        Self::with_stiffness(p, (p.flexseal.spring_rate + p.lcu.kfdg) * DEG)
-    }
-
-    /// The design with the flexseal stiffness `ko` (in·lbf/rad) in the model.
-    #[must_use]
-    pub fn with_stiffness(p: &Params, ko: f64) -> Self {
+        let (lcu, flp) = (&p.lcu, &p.flp);
+        let ps = rest_supply_pressure(p, p.supply.kind);
+        let model = thesis_model(p, lcu.kfdg, ps);
         let plant = Plant::new(p);
-        let (j, l, ke) = (plant.inertia, plant.arm(0.0), plant.ke);
-        let (mp, bfa, ap) = (1.0 / plant.actuator.inv_mp, plant.actuator.bfa, plant.actuator.ap);
-        let k = ko + l * l * ke;
-        let a = [-ke * ko / (mp * j), -bfa * k / (mp * j), -(ke / mp + k / j), -bfa / mp];
-        let b = l * ke * ap / (mp * j);
-        let (f, z) = PLACEMENT_POLE_PAIR;
-        let wn = TAU * f;
-        let wd = wn * (1.0 - z * z).sqrt();
-        let mut roots = vec![nalgebra::Complex::new(-z * wn, wd), nalgebra::Complex::new(-z * wn, -wd)];
-        roots.extend(PLACEMENT_REAL_POLES.iter().map(|f| nalgebra::Complex::new(-TAU * f, 0.0)));
-        let mut desc = poly_from_roots(&roots);
-        desc.remove(0);
-        let d: Vec<f64> = desc.into_iter().rev().collect();
-        // Observer: det(sI − (A_w − E·C_w)) = s³ + (e1 − a3)s² + (e2 − a2 − e1·a3)s
-        //           + (e3 − a1 − e1·a2 − e2·a3), matched to the wanted poles.
-        let obs = poly_from_roots(&OBSERVER_POLES.map(|f| nalgebra::Complex::new(-TAU * f, 0.0)));
-        let (d2, d1, d0) = (obs[1], obs[2], obs[3]);
-        let e1 = d2 + a[3];
-        let e2 = d1 + a[2] + e1 * a[3];
-        let e3 = d0 + a[1] + e1 * a[2] + e2 * a[3];
-        Self { a, b, d, e: [e1, e2, e3], stiffness: k, inertia: j, lke: l * ke, ko, lap: l * ap }
+        let ts = flp.sample_time;
+        let t = DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&SCALE));
+        let t_inv = t.clone().try_inverse().expect("scales are positive");
+        // Augmented continuous model, in scaled units: the torque acts on θ'' as d/J.
+        let mut a = DMatrix::zeros(N, N);
+        a.view_mut((0, 0), (NP, NP)).copy_from(&model.a);
+        a[(3, TORQUE)] = 1.0 / plant.inertia;
+        let mut b = DMatrix::zeros(N, 1);
+        b.view_mut((0, 0), (NP, 1)).copy_from(&model.b);
+        let (az, bz) = (&t_inv * &a * &t, &t_inv * &b);
+        // Zero-order hold: exp([[A, B], [0, 0]]·ts).
+        let mut aug = DMatrix::zeros(N + 1, N + 1);
+        aug.view_mut((0, 0), (N, N)).copy_from(&az);
+        aug.view_mut((0, N), (N, 1)).copy_from(&bz);
+        let e = (aug * ts).exp();
+        let phi_z = e.view((0, 0), (N, N)).into_owned();
+        let gamma_z = e.view((0, N), (N, 1)).into_owned();
+
+        // LQR on the plant states: angle error, angle rate and current (Bryson's rule).
+        let mut q = DMatrix::zeros(NP, NP);
+        q[(THETA, THETA)] = (SCALE[THETA] * DEG / flp.angle_weight).powi(2);
+        q[(3, 3)] = (SCALE[3] * DEG / flp.rate_weight).powi(2);
+        let r = (1.0 / flp.current_weight).powi(2);
+        let kp = lqr(&phi_z.view((0, 0), (NP, NP)).into_owned(), &gamma_z.view((0, 0), (NP, 1)).into_owned(), &q, r);
+        let mut k = Vn::zeros();
+        for i in 0..NP {
+            k[i] = kp[(0, i)] / SCALE[i];
+        }
+
+        // Kalman filter on all eight: current noise through Γ, the torque as a random walk.
+        let mut qn = &gamma_z * gamma_z.transpose() * flp.current_noise.powi(2);
+        qn[(TORQUE, TORQUE)] += (flp.torque_noise / SCALE[TORQUE]).powi(2) * ts;
+        // Measurements in their scales too: then θ and PL select their scaled states.
+        let mut cz = DMatrix::zeros(2, N);
+        cz[(0, THETA)] = 1.0;
+        cz[(1, PL)] = 1.0;
+        let rn = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
+            (flp.angle_noise / DEG / SCALE[THETA]).powi(2),
+            (flp.pressure_noise / SCALE[PL]).powi(2),
+        ]));
+        let mz = kalman(&phi_z, &cz, &qn, &rn);
+        let mut m = SMatrix::<f64, N, 2>::zeros();
+        for i in 0..N {
+            for j in 0..2 {
+                m[(i, j)] = mz[(i, j)] * SCALE[i] / if j == 0 { SCALE[THETA] } else { SCALE[PL] };
+            }
+        }
+
+        // Back to physical units.
+        let phi_d = &t * &phi_z * &t_inv;
+        let gamma_d = &t * &gamma_z;
+        let phi = Mn::from_fn(|i, j| phi_d[(i, j)]);
+        let gamma = Vn::from_fn(|i, _| gamma_d[(i, 0)]);
+
+        // Equilibria: (Φ − I)·x + Γ·u + Φ_d·d = 0 on the plant rows, θ = r.
+        let mut eq = DMatrix::zeros(NP + 1, NP + 1);
+        for i in 0..NP {
+            for j in 0..NP {
+                eq[(i, j)] = phi[(i, j)] - if i == j { 1.0 } else { 0.0 };
+            }
+            eq[(i, NP)] = gamma[i];
+        }
+        eq[(NP, THETA)] = 1.0;
+        let inv = eq.try_inverse().expect("the equilibrium of the sampled plant is regular");
+        let solve = |rhs: &nalgebra::DVector<f64>| {
+            let s = &inv * rhs;
+            let mut x = Vn::zeros();
+            x.fixed_rows_mut::<NP>(0).copy_from(&s.rows(0, NP));
+            (x, s[NP])
+        };
+        let mut rhs = nalgebra::DVector::zeros(NP + 1);
+        rhs[NP] = 1.0;
+        let (x_per_angle, u_per_angle) = solve(&rhs);
+        let mut rhs = nalgebra::DVector::zeros(NP + 1);
+        for i in 0..NP {
+            rhs[i] = -phi[(i, TORQUE)];
+        }
+        let (mut x_per_torque, u_per_torque) = solve(&rhs);
+        x_per_torque[TORQUE] = 1.0;
+        Self { ts, phi, gamma, k, m, x_per_angle, x_per_torque, u_per_angle, u_per_torque, model }
     }
 
-    /// The observer discretized exactly (zero-order hold) at step `dt`:
-    /// `exp([[F, G], [0, 0]]·dt)` gives `Z[k+1] = Ad·Z[k] + Bd·[θ, PL]`.
+    /// The continuous closed position loop `θ/θcmd` (deg/deg) as designed: the state feedback
+    /// on the design model with the states known, the sampling neglected.
     #[must_use]
-    pub fn discrete_observer(&self, dt: f64) -> (Matrix3<f64>, nalgebra::Matrix3x2<f64>) {
-        let (f, g) = self.observer();
-        let mut m = DMatrix::zeros(5, 5);
-        m.view_mut((0, 0), (3, 3)).copy_from(&f);
-        m.view_mut((0, 3), (3, 2)).copy_from(&g);
-        let e = (m * dt).exp();
-        (e.fixed_view::<3, 3>(0, 0).into_owned(), e.fixed_view::<3, 2>(0, 3).into_owned())
+    pub fn closed_loop(&self) -> StateSpace {
+        let m = &self.model;
+        let k = DMatrix::from_fn(1, NP, |_, j| self.k[j]);
+        let a = &m.a - &m.b * &k;
+        let ff = (k * DMatrix::from_fn(NP, 1, |i, _| self.x_per_angle[i]))[(0, 0)] + self.u_per_angle;
+        let b = &m.b * (ff / DEG);
+        let c = m.c.rows(crate::analysis::linear::model::OUT_THETA, 1).into_owned();
+        StateSpace::new(a, b, c, DMatrix::zeros(1, 1))
     }
 
-    /// Observer matrices: `Z' = F·Z + G·[θ, PL]`.
+    /// Poles of the sampled closed loop (state feedback with the states known), as
+    /// continuous-time equivalents `ln(z)/ts`, rad/s.
     #[must_use]
-    pub fn observer(&self) -> (Matrix3<f64>, nalgebra::Matrix3x2<f64>) {
-        let [a0, a1, a2, a3] = self.a;
-        let aw = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, a1, a2, a3);
-        let e = Vector3::from(self.e);
-        let f = aw - e * nalgebra::RowVector3::new(1.0, 0.0, 0.0);
-        let g_theta = f * e + Vector3::new(0.0, 0.0, a0);
-        let g = nalgebra::Matrix3x2::from_columns(&[g_theta, Vector3::new(0.0, 0.0, self.b)]);
-        (f, g)
+    pub fn closed_loop_poles(&self) -> Vec<nalgebra::Complex<f64>> {
+        let phi = self.phi.fixed_view::<NP, NP>(0, 0).into_owned();
+        let g = self.gamma.fixed_rows::<NP>(0).into_owned();
+        let k = self.k.fixed_rows::<NP>(0).transpose();
+        (phi - g * k).complex_eigenvalues().iter().map(|z| z.ln() / self.ts).collect()
     }
 }
 
-/// Per-axis controller state.
-#[derive(Debug, Clone)]
+/// One axis's controller state.
+#[derive(Debug, Clone, PartialEq)]
 struct AxisState {
-    design: Design,
-    ad: Matrix3<f64>,
-    bd: nalgebra::Matrix3x2<f64>,
-    z: Vector3<f64>,
-    lead: Discrete,
-    last_spool: f64,
-    /// Adapted stiffness estimate, in·lbf/rad.
-    ko: f64,
+    /// Predicted state for the coming sample.
+    x: Vn,
+    /// The current held until the next sample, mA.
+    current: f64,
 }
 
-/// The feedback-linearized pole placement controller of both actuators.
+/// The feedback-linearized controller of both actuators.
 #[derive(Debug, Clone)]
 pub struct FeedbackLinearized {
-    params: Params,
+    design: Design,
     axes: [AxisState; 2],
-    dt: f64,
-    adaptive: bool,
+    /// Engine steps per sample, and the step within the present sample.
+    steps_per_sample: u64,
+    phase: u64,
     plant: Plant,
-    valve_gain: f64,
-    limit: f64,
     supply: f64,
+    limit: f64,
+    /// The linear model's flow gain, psi/s of PL rate per inch of spool.
+    rest_flow_gain: f64,
+    /// Working torque motors the design assumes (NTM).
+    torque_motors: f64,
 }
 
 impl FeedbackLinearized {
-    /// For a parameter set at engine step `dt`.
+    /// For a parameter set at engine step `dt`: the sample time is the nearest whole number of
+    /// steps to `flp.sample_time`.
     #[must_use]
     pub fn new(p: &Params, dt: f64) -> Self {
-        let design = Design::new(p);
-        let (ad, bd) = design.discrete_observer(dt);
+        let steps_per_sample = (p.flp.sample_time / dt).round().max(1.0) as u64;
+        let mut q = p.clone();
+        q.flp.sample_time = steps_per_sample as f64 * dt;
+        let design = Design::new(&q);
         let plant = Plant::new(p);
-        let (_, _, valve_gain) = plant.servovalve.linear_characteristics(f64::from(p.servovalve.torque_motors));
-        let supply = plant.rest_supply(&crate::model::supply::SupplyState::new(p.supply.kind))[0];
-        let lead =
-            Discrete::tustin(&Tf::lead1(SERVOVALVE_LEAD.0, SERVOVALVE_LEAD.1), dt, Some(SERVOVALVE_LEAD.1 / TAU));
-        let ko = design.ko;
-        let axis = AxisState { design, ad, bd, z: Vector3::zeros(), lead, last_spool: 0.0, ko };
+        let supply = rest_supply_pressure(p, p.supply.kind);
+        let act = &plant.actuator;
+        let rest_flow_gain = act.oil_stiffness() / (act.ap * act.ap) * plant.orifice.k0 * supply.sqrt();
+        let axis = AxisState { x: Vn::zeros(), current: 0.0 };
         Self {
-            params: p.clone(),
+            design,
             axes: [axis.clone(), axis],
-            dt,
-            adaptive: p.lcu.flp_adaptive,
+            steps_per_sample,
+            phase: 0,
             plant,
-            valve_gain,
-            limit: p.lcu.current_limit,
             supply,
+            limit: p.lcu.current_limit,
+            rest_flow_gain,
+            torque_motors: f64::from(p.servovalve.torque_motors),
         }
     }
 
-    /// The design in use on axis `i`.
+    /// The design in use (both axes share it).
     #[must_use]
-    pub fn design(&self, i: usize) -> &Design {
-        &self.axes[i].design
+    pub fn design(&self) -> &Design {
+        &self.design
     }
 
-    /// Adapt axis `i`'s model stiffness toward what the plant shows at rest (see module docs).
-    fn adapt(&mut self, i: usize, theta: f64, pl: f64) {
-        let target = self.axes[i].design.lap * pl / theta;
-        let ks = self.params.flexseal.spring_rate * DEG;
-        let target = target.clamp(0.5 * ks, ks + 4.0 * self.params.lcu.kfdg.max(self.params.flexseal.dahl_sigma) * DEG);
-        let a = (self.dt / self.params.lcu.flp_adaptation_time).min(1.0);
-        let ax = &mut self.axes[i];
-        ax.ko += a * (target - ax.ko);
-        if (ax.ko - ax.design.ko).abs() > 0.01 * ax.design.ko {
-            ax.design = Design::with_stiffness(&self.params, ax.ko);
-            (ax.ad, ax.bd) = ax.design.discrete_observer(self.dt);
-        }
+    /// The estimated external torque on axis `i`, in·lbf.
+    #[must_use]
+    pub fn torque_estimate(&self, i: usize) -> f64 {
+        self.axes[i].x[TORQUE]
     }
 
-    fn axis(&mut self, i: usize, u: &ControlInput) -> f64 {
-        let d = &self.axes[i].design;
+    /// `E1·F1 + E2·F2` of Eq 4.7 at the measured chamber pressures and the estimated piston
+    /// position and spool, blended smoothly between the two flow directions near a closed
+    /// spool: psi/s of PL rate per inch of spool.
+    fn flow_gain(&self, p1: f64, p2: f64, xp: f64, spool: f64) -> f64 {
+        let act = &self.plant.actuator;
+        let o = &self.plant.orifice;
+        let floor = 0.05 * act.half_length;
+        let e1 = act.beta / (act.ap * (act.half_length + xp).max(floor));
+        let e2 = act.beta / (act.ap * (act.half_length - xp).max(floor));
+        let (ps, pr) = (self.supply, act.pr);
+        let k = o.k(spool);
+        let opening = e1 * k * ssqrt(2.0 * (ps - p1), o.delta) + e2 * k * ssqrt(2.0 * (p2 - pr), o.delta);
+        let closing = e1 * k * ssqrt(2.0 * (p1 - pr), o.delta) + e2 * k * ssqrt(2.0 * (ps - p2), o.delta);
+        let band = 0.02 * self.plant.servovalve.xsl;
+        let s = spool / (spool.abs() + band);
+        0.5 * (opening + closing) + 0.5 * s * (opening - closing)
+    }
+
+    /// One sample of axis `i`: measurement update, control, prediction.
+    fn sample(&mut self, i: usize, u: &ControlInput) -> f64 {
+        let d = &self.design;
         let theta = u.angle[i] / DEG;
         let pl = u.pressure[i];
+        let mut x = self.axes[i].x;
+        let innovation = nalgebra::Vector2::new(theta - x[THETA], pl - x[PL]);
+        x += d.m * innovation;
+        // Drive the state to the equilibrium that holds the command against the torque.
         let r = u.angle_command[i] / DEG;
-        let w = self.axes[i].z + Vector3::from(d.e) * theta;
-        let x4 = d.a[0] * theta + d.a[1] * w[0] + d.a[2] * w[1] + d.a[3] * w[2] + d.b * pl;
-        let states = [theta - r, w[0], w[1], w[2], x4];
-        // Pole placement on the flat output: θ⁽⁵⁾ = −Σ d_k·state_k.
-        let acc: f64 = states.iter().zip(&d.d).map(|(s, dk)| s * dk).sum();
-        let v = (-acc - (d.a[0] * w[0] + d.a[1] * w[1] + d.a[2] * w[2] + d.a[3] * x4)) / d.b;
-        // Feedback linearization (Eq 4.7): solve for the spool.
-        let act = &self.plant.actuator;
-        let xp = (d.inertia * w[1] + d.stiffness * theta) / d.lke; // Eq 4.28
-        let xpdot = (d.inertia * w[2] + d.stiffness * w[0]) / d.lke; // Eq 4.29
+        let target = d.x_per_angle * r + d.x_per_torque * x[TORQUE];
+        let linear = d.u_per_angle * r + d.u_per_torque * x[TORQUE] - d.k.dot(&(x - target));
+        // Feedback linearization: the current that gives the linear command's flow here.
         let [p1, p2] = u.chambers[i];
-        let v1 = (act.ap * (act.half_length + xp)).max(0.05 * act.ap * act.half_length);
-        let v2 = (act.ap * (act.half_length - xp)).max(0.05 * act.ap * act.half_length);
-        let (e1, e2) = (act.beta / v1, act.beta / v2);
-        let leak = act.cim * (p1 - p2);
-        let g = -e1 * (act.cem * (p1 - act.pr) + leak + act.ap * xpdot)
-            + e2 * (act.cem * (p2 - act.pr) - leak - act.ap * xpdot);
-        let o = &self.plant.orifice;
-        let k = o.k(self.axes[i].last_spool);
-        let (ps, pr) = (self.supply, act.pr);
-        let need = v - g;
-        let gain = if need >= 0.0 {
-            e1 * k * ssqrt(2.0 * (ps - p1), o.delta) + e2 * k * ssqrt(2.0 * (p2 - pr), o.delta)
-        } else {
-            e1 * k * ssqrt(2.0 * (p1 - pr), o.delta) + e2 * k * ssqrt(2.0 * (ps - p2), o.delta)
-        };
-        let xsl = self.plant.servovalve.xsl;
-        let wanted = if gain > 1e-9 { need / gain } else { 0.0 };
-        let spool = wanted.clamp(-xsl, xsl);
-        self.axes[i].last_spool = spool;
-        // Eq 4.8 and the lead before the servovalve.
-        let current = self.axes[i].lead.step(spool / self.valve_gain);
-        let saturated = wanted.abs() > xsl || current.abs() >= self.limit;
-        // The observer advances to the next step.
-        let ax = &mut self.axes[i];
-        ax.z = ax.ad * ax.z + ax.bd * nalgebra::Vector2::new(theta, pl);
-        if self.adaptive && !saturated && w[0].abs() < ADAPT_BELOW_RATE && theta.abs() > ADAPT_ABOVE_ANGLE {
-            self.adapt(i, theta, pl);
-        }
+        let gain = self.flow_gain(p1, p2, x[XP], x[SPOOL]).max(0.2 * self.rest_flow_gain);
+        let scale = (self.rest_flow_gain / gain).min(5.0);
+        let current = (linear * scale).clamp(-self.limit, self.limit);
+        // Predict with what the plant is given, the spool and first stage held at their stops.
+        let applied = current / scale;
+        let sv = &self.plant.servovalve;
+        // The first stage's flow below the threshold Qs2 does not move the spool (Eq 2.36):
+        // take out of the linear prediction what that part of Qa would have moved.
+        let below = x[QA] - x[QA].signum() * (x[QA].abs() - sv.qs2).max(0.0);
+        x = d.phi * x + d.gamma * applied;
+        x[SPOOL] -= d.ts * self.torque_motors * below * sv.inv_a1;
+        x[SPOOL] = x[SPOOL].clamp(-sv.xsl, sv.xsl);
+        x[QA] = x[QA].clamp(-sv.qs1, sv.qs1);
+        self.axes[i].x = x;
+        self.axes[i].current = current;
         current
     }
 }
@@ -271,28 +375,33 @@ impl Controller for FeedbackLinearized {
     }
 
     fn update(&mut self, u: &ControlInput) -> [f64; 2] {
-        [self.axis(0, u), self.axis(1, u)]
+        if self.phase == 0 {
+            for i in 0..2 {
+                self.sample(i, u);
+            }
+        }
+        self.phase = (self.phase + 1) % self.steps_per_sample;
+        [self.axes[0].current, self.axes[1].current]
     }
 
     fn init(&mut self, u: &ControlInput) {
-        // At rest at the present angle: w = 0, so Z = −E·θ; the lead settles at its input.
+        // At rest at the present angle and pressure: the torque that balances them.
+        let d = &self.design;
         for (i, a) in self.axes.iter_mut().enumerate() {
-            a.z = -Vector3::from(a.design.e) * (u.angle[i] / DEG);
-            a.lead.settle(0.0);
+            let theta = u.angle[i] / DEG;
+            let torque = (u.pressure[i] - d.x_per_angle[PL] * theta) / d.x_per_torque[PL];
+            a.x = d.x_per_angle * theta + d.x_per_torque * torque;
+            a.current = d.u_per_angle * theta + d.u_per_torque * torque;
         }
+        self.phase = 0;
     }
 
     fn reset(&mut self) {
-        let design = Design::new(&self.params);
-        let (ad, bd) = design.discrete_observer(self.dt);
         for a in &mut self.axes {
-            a.z = Vector3::zeros();
-            a.lead.reset();
-            a.last_spool = 0.0;
-            a.ko = design.ko;
-            a.design = design.clone();
-            (a.ad, a.bd) = (ad, bd);
+            a.x = Vn::zeros();
+            a.current = 0.0;
         }
+        self.phase = 0;
     }
 }
 
@@ -301,34 +410,46 @@ mod tests {
     use super::*;
 
     #[test]
-    fn observer_poles_are_200_250_300_hz() {
+    fn equilibrium_holds_the_command_against_a_torque() {
+        // The sampled model at its equilibrium for a command and a torque stays there.
         let p = Params::embedded("flight").expect("flight");
-        let (f, _) = Design::new(&p).observer();
-        let mut poles: Vec<f64> = f.complex_eigenvalues().iter().map(|z| -z.re / TAU).collect();
-        poles.sort_by(f64::total_cmp);
-        for (got, want) in poles.iter().zip(OBSERVER_POLES) {
-            assert!((got - want).abs() < 0.01 * want, "{poles:?}");
+        let d = Design::new(&p);
+        let (r, torque) = (2.0 / DEG, 3e5);
+        let x = d.x_per_angle * r + d.x_per_torque * torque;
+        let u = d.u_per_angle * r + d.u_per_torque * torque;
+        let next = d.phi * x + d.gamma * u;
+        assert!((next - x).norm() < 1e-9 * x.norm(), "{next} vs {x}");
+        assert!((x[THETA] - r).abs() < 1e-15);
+        // The load pressure balances the spring and the torque: L·Ap·PL = Ko·θ − d.
+        let plant = Plant::new(&p);
+        let ko = (p.flexseal.spring_rate + p.lcu.kfdg) * DEG;
+        let want = (ko * r - torque) / (plant.arm(0.0) * plant.actuator.ap);
+        assert!((x[PL] - want).abs() < 1e-6 * want.abs(), "PL {} vs {want}", x[PL]);
+    }
+
+    #[test]
+    fn sampled_closed_loop_is_stable_with_the_dominant_pair_near_10_hz() {
+        for name in ["flight", "pqm1", "pqm1-prime"] {
+            let p = Params::embedded(name).expect("params");
+            let d = Design::new(&p);
+            let poles = d.closed_loop_poles();
+            assert!(poles.iter().all(|s| s.re < 0.0), "{name}: {poles:?}");
+            let slowest = poles.iter().map(|s| s.norm()).fold(f64::INFINITY, f64::min) / std::f64::consts::TAU;
+            eprintln!("{name}: slowest closed-loop pole {slowest:.2} Hz; {poles:?}");
+            assert!((5.0..20.0).contains(&slowest), "{name}: {slowest} Hz");
         }
     }
 
     #[test]
-    fn placement_gives_the_thesis_poles_on_the_model() {
-        // Closed loop on the flat output: s⁵ + Σ d_k s^k; its roots must be the placed poles.
+    fn observer_error_decays() {
+        // The filter's error dynamics (I − M·C)·Φ are stable.
         let p = Params::embedded("flight").expect("flight");
         let d = Design::new(&p);
-        let n = d.d.len();
-        let mut companion = DMatrix::zeros(n, n);
-        for i in 0..n - 1 {
-            companion[(i, i + 1)] = 1.0;
-        }
-        for k in 0..n {
-            companion[(n - 1, k)] = -d.d[k];
-        }
-        let mut mags: Vec<f64> = companion.complex_eigenvalues().iter().map(|z| z.norm() / TAU).collect();
-        mags.sort_by(f64::total_cmp);
-        let want = [10.0, 10.0, 100.0, 200.0, 500.0];
-        for (g, w) in mags.iter().zip(want) {
-            assert!((g - w).abs() < 1e-3 * w, "{mags:?}");
-        }
+        let mut c = SMatrix::<f64, 2, N>::zeros();
+        c[(0, THETA)] = 1.0;
+        c[(1, PL)] = 1.0;
+        let e = (Mn::identity() - d.m * c) * d.phi;
+        let worst = e.complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!(worst < 1.0, "spectral radius {worst}");
     }
 }

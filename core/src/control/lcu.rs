@@ -339,20 +339,16 @@ pub fn analysed_loops(p: &Params) -> Vec<NamedLoop> {
 }
 
 /// The linear closed position loop `θ/θcmd` of a loop closure controller: the ILCU and FLCU
-/// on the linear plant; the feedback-linearized controller as the placed poles it is designed
-/// to give (`None` for open loop and the proportional smoke-test loop).
+/// on the linear plant; the feedback-linearized controller's state feedback on its design
+/// model, sampling and observer neglected (`None` for open loop and the proportional
+/// smoke-test loop).
 #[must_use]
 pub fn linear_closed_loop(p: &Params, kind: ControllerKind) -> Option<StateSpace> {
     let plant = linear_plant(p);
     match kind {
         ControllerKind::Ilcu => Some(ilcu_closed_loop(p, &plant)),
         ControllerKind::Flcu => Some(flcu_closed_loop(p, &plant)),
-        ControllerKind::FeedbackLinearized => {
-            let d = crate::control::flp::Design::new(p).d;
-            let mut den = vec![1.0];
-            den.extend(d.iter().rev());
-            Some(Tf::new(vec![d[0]], den).to_ss())
-        }
+        ControllerKind::FeedbackLinearized => Some(crate::control::flp::Design::new(p).closed_loop()),
         ControllerKind::OpenLoop | ControllerKind::Proportional => None,
     }
 }

@@ -272,15 +272,12 @@ fn parse_condition(w: &RawWhen, name: &dyn Fn(&str) -> String) -> Result<Conditi
 }
 
 /// Largest step the accuracy study supports for a controller, s (docs/accuracy.md): the
-/// shipped scenarios stay within 0.005° of a 10× finer reference up to 100 µs; the
-/// feedback-linearized controller's trajectory depends on the step at any step (its current
-/// dithers at the sampling rate), so it runs at the default step only.
+/// shipped scenarios stay within 0.005° of a 10× finer reference up to 100 µs, for every
+/// controller (the feedback-linearized one samples at its own fixed rate, so it too: 4e-5°
+/// between 100 and 10 µs on a 1° and a 4.5° step).
 #[must_use]
-pub fn max_supported_dt(kind: ControllerKind) -> f64 {
-    match kind {
-        ControllerKind::FeedbackLinearized => DEFAULT_DT,
-        _ => 1e-4,
-    }
+pub fn max_supported_dt(_kind: ControllerKind) -> f64 {
+    1e-4
 }
 
 /// Longest run, s (a day).

@@ -868,13 +868,6 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
             }
             Command::Controller(k) => {
                 self.engine.apply(Event::Operator(Box::new(Event::Controller(k))));
-                if k == ControllerKind::FeedbackLinearized {
-                    // Until the controllers issue cures it, say what the operator will see.
-                    self.engine.note(
-                        "feedback-linearized: its current dithers at hold and in flight it drifts; \
-                         position-error alarms at hold are expected (docs/controllers.md)",
-                    );
-                }
                 Ok(format!("controller {}", k.name()))
             }
             Command::Supply(k) => {

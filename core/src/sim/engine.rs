@@ -377,6 +377,12 @@ impl Engine {
         &self.plant
     }
 
+    /// The tilt and rock servovalve currents held over the last step, mA (limited, blended).
+    #[must_use]
+    pub fn currents(&self) -> [f64; 2] {
+        self.input.currents
+    }
+
     /// The state vector.
     #[must_use]
     pub fn state(&self) -> &State {

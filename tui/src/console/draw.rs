@@ -637,10 +637,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("1 2 3 4", "rate 0.1×, 0.5×, 1×, as fast as possible"),
     ("↑ ↓", "pitch command ±0.5° (tilt in expert view)"),
     ("PgUp PgDn", "yaw command ±0.5° (rock in expert view)"),
-    (
-        "c",
-        "next controller: ILCU, FLCU, feedback-linearized (+ open loop, expert); the feedback-linearized one dithers at hold and drifts in flight, so its position-error alarms are expected",
-    ),
+    ("c", "next controller: ILCU, FLCU, feedback-linearized (+ open loop, expert)"),
     ("s", "next supply: HPU, GHU, GHU with accumulator"),
     ("t  T", "lose a torque motor on the tilt / rock servovalve (0 → 3 restores)"),
     ("f  F", "fail / restore pump A / B"),
