@@ -3,5 +3,6 @@
 
 pub mod accuracy;
 pub mod checks;
+pub mod dispersion;
 pub mod linear;
 pub mod report;

@@ -47,6 +47,33 @@ pub struct Params {
     /// The feedback-linearized controller's design (defaults: docs/assumptions.md).
     #[serde(default)]
     pub flp: Flp,
+    /// The nozzle's optional structural mode (off unless a file turns it on).
+    #[serde(default)]
+    pub structure: Structure,
+}
+
+/// A flexible mode of the nozzle on its attachment (docs/structural-mode.md): the exit cone,
+/// of modal inertia `Jm`, turns by `φ` relative to the part the actuator and the position
+/// transducer attach to, through a spring and damper tuned to `frequency` and `damping` with
+/// that part held. The thesis suspects such a mode behind the 27 Hz in the measured rock
+/// current (Secs 3.7, Ch. 5); the shipped configurations leave it off.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Structure {
+    /// Whether the mode is modelled.
+    pub enabled: bool,
+    /// Frequency of the exit cone with its attachment held, Hz.
+    pub frequency: f64,
+    /// Damping ratio of the mode.
+    pub damping: f64,
+    /// Modal inertia Jm, in·lbf·s² (a part of the nozzle inertia J).
+    pub modal_inertia: f64,
+}
+
+impl Default for Structure {
+    fn default() -> Self {
+        Self { enabled: false, frequency: 27.0, damping: 0.02, modal_inertia: 20_000.0 }
+    }
 }
 
 /// How the moment arm L is computed.
@@ -543,6 +570,14 @@ impl Params {
         v.range("flp.torque_noise", f.torque_noise, 1e-3, 1e12);
         v.range("flp.angle_noise", f.angle_noise, 1e-9, 10.0);
         v.range("flp.pressure_noise", f.pressure_noise, 1e-6, 1e4);
+        let st = &self.structure;
+        v.range("structure.frequency", st.frequency, 0.1, 10_000.0);
+        v.range("structure.damping", st.damping, 0.0, 10.0);
+        v.range("structure.modal_inertia", st.modal_inertia, 1e-3, 1e9);
+        if st.enabled {
+            // The cone is a part of the nozzle: what is left must still turn.
+            v.range("structure.modal_inertia", st.modal_inertia, 1e-3, 0.99 * self.nozzle.inertia);
+        }
         v.range("lcu.transfer_time", self.lcu.transfer_time, 0.0, 10.0);
         v.finish()
     }

@@ -3,7 +3,8 @@
 
 mod common;
 use common::*;
-use tvc_core::model::plant::AXIS_STATES;
+use std::f64::consts::TAU;
+use tvc_core::model::plant::{AXIS_STATES, BEND};
 use tvc_core::{Channel, ControllerKind, Engine, EngineConfig, Event, Waveform};
 
 /// A fingerprint of every bit of the state along a run: FNV-1a over the states' bits each
@@ -32,4 +33,85 @@ fn off_leaves_every_result_bit_identical() {
     eprintln!("fingerprints: FLCU flight {flcu:#018x}, open loop pqm1-prime {open:#018x}");
     assert_eq!(flcu, 0x2200_99b5_2e50_32b2);
     assert_eq!(open, 0x65de_e63f_0940_8d3f);
+}
+
+fn with_mode(config: &str, frequency: f64, damping: f64) -> tvc_core::Params {
+    let mut p = params(config);
+    p.structure.enabled = true;
+    p.structure.frequency = frequency;
+    p.structure.damping = damping;
+    p
+}
+
+/// Zero crossings (upward, interpolated) of the bending angle after releasing it from 1e-4
+/// rad, open loop with the valve closed, over `seconds`; and the ratio of successive peaks.
+fn free_response(p: tvc_core::Params, seconds: f64) -> (Vec<f64>, Vec<f64>) {
+    let mut e = Engine::new(EngineConfig::new(p).controller(ControllerKind::OpenLoop));
+    let mut x = *e.state();
+    x[AXIS_STATES + BEND] = 1e-4;
+    e.set_state(x);
+    let (mut ups, mut peaks) = (Vec::new(), Vec::new());
+    let (mut prev, mut prev2) = (1e-4, 1e-4);
+    while e.time() < seconds {
+        e.step().expect("step");
+        let phi = e.state()[AXIS_STATES + BEND];
+        if prev < 0.0 && phi >= 0.0 {
+            ups.push(e.time() - e.dt() * phi / (phi - prev));
+        }
+        if prev > prev2 && prev > phi && prev > 0.0 {
+            peaks.push(prev);
+        }
+        (prev2, prev) = (prev, phi);
+    }
+    (ups, peaks)
+}
+
+#[test]
+fn on_with_the_attachment_held_the_cone_rings_at_its_tuned_frequency_and_damping() {
+    // With J → ∞ the attachment stays put and φ'' = −ω²φ − 2ζωφ': the free response rings at
+    // f·√(1 − ζ²) and successive peaks fall by exp(−2πζ/√(1 − ζ²)).
+    let (f, zeta) = (27.0, 0.02);
+    let mut p = with_mode("pqm1-prime", f, zeta);
+    p.nozzle.inertia = 1e12;
+    let (ups, peaks) = free_response(p, 0.5);
+    let measured = (ups.len() - 1) as f64 / (ups[ups.len() - 1] - ups[0]);
+    let want = f * (1.0 - zeta * zeta).sqrt();
+    let decay = peaks[1] / peaks[0];
+    let want_decay = (-std::f64::consts::TAU * zeta / (1.0 - zeta * zeta).sqrt()).exp();
+    eprintln!("held: {measured:.4} Hz (want {want:.4}), peak ratio {decay:.5} (want {want_decay:.5})");
+    assert!((measured - want).abs() < 1e-3 * want, "{measured} Hz");
+    assert!((decay - want_decay).abs() < 1e-3, "{decay}");
+}
+
+#[test]
+fn on_the_coupled_free_response_agrees_with_the_linear_model() {
+    // On the real nozzle the cone and the attachment share the motion: the ringing is the
+    // linear model's lightly damped pair near the tuned frequency.
+    let p = with_mode("pqm1-prime", 27.0, 0.02);
+    let ps = tvc_core::analysis::linear::model::rest_supply_pressure(&p, p.supply.kind);
+    let linear = tvc_core::analysis::linear::model::plant_model(&p, p.flexseal.dahl_sigma, ps);
+    let pole = linear
+        .poles()
+        .into_iter()
+        .filter(|s| s.im > 0.0)
+        .min_by(|a, b| (a.norm() / TAU - 27.0).abs().total_cmp(&(b.norm() / TAU - 27.0).abs()))
+        .expect("a pair near 27 Hz");
+    let (ups, _) = free_response(p, 1.0);
+    let measured = (ups.len() - 1) as f64 / (ups[ups.len() - 1] - ups[0]);
+    eprintln!("coupled: nonlinear free response {measured:.3} Hz, linear pole {:.3} Hz", pole.im / TAU);
+    assert!((measured - pole.im / TAU).abs() < 0.01 * measured, "{measured} vs {}", pole.im / TAU);
+}
+
+#[test]
+fn on_the_linear_model_is_the_linearization_of_the_nonlinear_plant() {
+    use tvc_core::analysis::linear::model::{OUT_PL, OUT_THETA, linearize, plant_model, rest_supply_pressure};
+    let p = with_mode("pqm1-prime", 27.0, 0.05);
+    let model = plant_model(&p, p.flexseal.dahl_sigma, rest_supply_pressure(&p, p.supply.kind));
+    let numeric = linearize(&p, p.supply.kind);
+    for out in [OUT_THETA, OUT_PL] {
+        for f in tvc_core::analysis::linear::analysis::log_grid(0.5, 200.0, 50) {
+            let (a, b) = (model.siso(out, 0).at_hz(f), numeric.siso(out, 0).at_hz(f));
+            assert!((a - b).norm() < 0.01 * a.norm(), "output {out} at {f} Hz: {a} vs {b}");
+        }
+    }
 }

@@ -5,4 +5,5 @@
 pub mod analyze;
 pub mod batch;
 pub mod console;
+pub mod dispersion;
 pub mod plots;

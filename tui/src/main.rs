@@ -83,6 +83,17 @@ enum Command {
         /// Write the analysed open loops as state-space models (JSON) to this file.
         #[arg(long)]
         export_linear: Option<PathBuf>,
+        /// Instead: disperse the uncertain plant parameters over N samples (on every core) and
+        /// print the margins', bandwidths' and step criteria's distributions; histograms and
+        /// the closed-loop envelope go to --plots (default `dispersion-plots`).
+        #[arg(long, value_name = "N")]
+        dispersion: Option<usize>,
+        /// Seed of the dispersion's samples (the same seed draws the same samples).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Ranges file of the dispersion (default: the embedded `assets/dispersion.toml`).
+        #[arg(long)]
+        ranges: Option<PathBuf>,
     },
     /// Re-run a saved session headless and compare it with a recording made while it ran:
     /// prints "identical" or the first row and column that differ (exit status 1).
@@ -178,6 +189,42 @@ fn analyze_command(
     Ok(())
 }
 
+fn dispersion_command(
+    config: &str,
+    controller: Option<&str>,
+    plots: Option<&std::path::Path>,
+    n: usize,
+    seed: u64,
+    ranges: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
+    anyhow::ensure!((1..=100_000).contains(&n), "--dispersion {n}: between 1 and 100000 samples");
+    let params = Params::resolve(config, None)?;
+    let controllers: Vec<ControllerKind> = match controller {
+        None => ControllerKind::LOOP_CLOSURE.to_vec(),
+        Some(name) => match ControllerKind::from_name(name) {
+            Some(k) if ControllerKind::LOOP_CLOSURE.contains(&k) => vec![k],
+            _ => anyhow::bail!("--controller {name}: choose ilcu, flcu or feedback_linearized"),
+        },
+    };
+    let (ranges, ranges_name) = match ranges {
+        Some(path) => (tvc_core::analysis::dispersion::Ranges::load(path)?, path.display().to_string()),
+        None => (tvc_core::analysis::dispersion::Ranges::embedded(), "assets/dispersion.toml".to_string()),
+    };
+    let started = std::time::Instant::now();
+    let d = tvc_tui::dispersion::run(&params, &ranges, n, seed, &controllers)?;
+    print!("{}", tvc_tui::dispersion::markdown(&d, &ranges_name));
+    println!(
+        "\n{n} samples in {:.1} s on {} threads.",
+        started.elapsed().as_secs_f64(),
+        rayon::current_num_threads()
+    );
+    let dir = plots.map_or_else(|| std::path::PathBuf::from("dispersion-plots"), std::path::Path::to_path_buf);
+    for f in tvc_tui::dispersion::write_plots(&d, &dir)? {
+        eprintln!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let Some(command) = cli.command else {
@@ -198,7 +245,16 @@ fn main() -> ExitCode {
             eprintln!("error: tvc run needs a SCENARIO.toml or --all DIR");
             ExitCode::from(2)
         }
-        Command::Analyze { config, controller, plots, export_linear } => {
+        Command::Analyze { config, controller, plots, dispersion: Some(n), seed, ranges, .. } => {
+            match dispersion_command(&config, controller.as_deref(), plots.as_deref(), n, seed, ranges.as_deref()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    ExitCode::from(2)
+                }
+            }
+        }
+        Command::Analyze { config, controller, plots, export_linear, .. } => {
             match analyze_command(&config, controller.as_deref(), plots.as_deref(), export_linear.as_deref()) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {

@@ -211,3 +211,104 @@ pub fn frequency_response(file: &Path, title: &str, series: &[(String, Vec<(f64,
     // Gains start at 0 dB on the left and fall to the right: the lower left is free.
     lines(file, title, series, ("frequency (Hz)", true), "gain (dB)", Some(-3.0), SeriesLabelPosition::LowerLeft)
 }
+
+/// Histograms of one quantity, a panel per series, `bins` bins over each panel's range,
+/// with the nominal value marked (infinite values, a margin without a crossover, are left
+/// out).
+///
+/// # Errors
+/// The file cannot be written.
+pub fn histograms(file: &Path, title: &str, x_desc: &str, series: &[(String, Vec<f64>, f64)], bins: usize) -> Result<()> {
+    tvc_core::operation::debrief::register_font();
+    let panels = series.len().max(1);
+    let root = SVGBackend::new(file, (900, 40 + 220 * panels as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
+    for ((name, values, nominal), area) in series.iter().zip(root.split_evenly((panels, 1))) {
+        // Each panel on its own range: the controllers' spreads differ by an order.
+        let (lo, hi) = range(values.iter().copied().chain(std::iter::once(*nominal)), 0.0);
+        let (lo, hi) = if hi - lo > 1e-9 { (lo, hi) } else { (lo - 0.5, hi + 0.5) };
+        let width = (hi - lo) / bins as f64;
+        let mut counts = vec![0u32; bins];
+        for v in values.iter().filter(|v| v.is_finite() && (lo..=hi).contains(*v)) {
+            counts[(((v - lo) / width) as usize).min(bins - 1)] += 1;
+        }
+        let top = f64::from(counts.iter().copied().max().unwrap_or(1).max(1)) * 1.15;
+        let mut c = ChartBuilder::on(&area)
+            .caption(name.as_str(), ("sans-serif", 15))
+            .margin(8)
+            .margin_right(30)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d(lo..hi, 0.0..top)
+            .map_err(err)?;
+        // Labels fine enough for the panel's span, whole numbers of samples.
+        let digits = if hi - lo >= 20.0 { 0 } else if hi - lo >= 2.0 { 1 } else { 2 };
+        c.configure_mesh()
+            .x_desc(x_desc)
+            .y_desc("samples")
+            .x_label_formatter(&|v| format!("{v:.digits$}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .draw()
+            .map_err(err)?;
+        c.draw_series(counts.iter().enumerate().map(|(i, &n)| {
+            let x0 = lo + i as f64 * width;
+            Rectangle::new([(x0, 0.0), (x0 + width, f64::from(n))], BLUE.mix(0.5).filled())
+        }))
+        .map_err(err)?;
+        c.draw_series(LineSeries::new([(*nominal, 0.0), (*nominal, top)], RED.stroke_width(2)))
+            .map_err(err)?
+            .label("nominal")
+            .legend(|(px, py)| PathElement::new(vec![(px, py), (px + 20, py)], RED.stroke_width(2)));
+        c.configure_series_labels().background_style(WHITE.mix(0.9)).border_style(BLACK).draw().map_err(err)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Closed-loop magnitude envelopes against log frequency: per series the nominal curve and
+/// the band between the smallest and the largest sample, with the −3 dB line.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn envelopes(file: &Path, title: &str, grid: &[f64], series: &[(String, Vec<f64>, Vec<f64>, Vec<f64>)]) -> Result<()> {
+    tvc_core::operation::debrief::register_font();
+    let root = SVGBackend::new(file, (900, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (f0, f1) = (grid.first().copied().unwrap_or(0.5), grid.last().copied().unwrap_or(100.0));
+    let (y0, y1) = range(series.iter().flat_map(|(_, n, lo, hi)| n.iter().chain(lo).chain(hi).copied()), 1.0);
+    let mut c = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .margin_right(30)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d((f0..f1).log_scale().with_key_points(log_ticks(f0, f1)), y0..y1)
+        .map_err(err)?;
+    c.configure_mesh()
+        .x_desc("frequency (Hz)")
+        .y_desc("|θ/θcmd| (dB)")
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()
+        .map_err(err)?;
+    for (i, (name, nominal, lo, hi)) in series.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        let band: Vec<(f64, f64)> =
+            grid.iter().zip(hi).map(|(f, v)| (*f, *v)).chain(grid.iter().zip(lo).rev().map(|(f, v)| (*f, *v))).collect();
+        c.draw_series(std::iter::once(Polygon::new(band, color.mix(0.18).filled()))).map_err(err)?;
+        c.draw_series(LineSeries::new(grid.iter().zip(nominal).map(|(f, v)| (*f, *v)), color.stroke_width(2)))
+            .map_err(err)?
+            .label(name.as_str())
+            .legend(move |(px, py)| PathElement::new(vec![(px, py), (px + 20, py)], color.stroke_width(2)));
+    }
+    c.draw_series(LineSeries::new([(f0, -3.0), (f1, -3.0)], BLACK.mix(0.4))).map_err(err)?;
+    c.configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}

@@ -23,7 +23,25 @@ pub fn test_stand(params: &Params) -> Params {
 /// # Errors
 /// The engine diverged.
 pub fn simulate_step(params: &Params, controller: ControllerKind, amplitude: f64) -> Result<StepResponse, Halt> {
-    let mut e = Engine::new(EngineConfig::new(test_stand(params)).controller(controller));
+    simulate_step_designed(params, None, controller, amplitude)
+}
+
+/// [`simulate_step`] on the plant `params` with the controller designed on `design` (the
+/// nominal configuration of a dispersion sample), or on `params` when `None`.
+///
+/// # Errors
+/// The engine diverged.
+pub fn simulate_step_designed(
+    params: &Params,
+    design: Option<&Params>,
+    controller: ControllerKind,
+    amplitude: f64,
+) -> Result<StepResponse, Halt> {
+    let mut config = EngineConfig::new(test_stand(params)).controller(controller);
+    if let Some(d) = design {
+        config = config.designed_on(test_stand(d));
+    }
+    let mut e = Engine::new(config);
     let t0 = 0.05;
     e.schedule(t0, Event::Command { channel: Channel::Rock, waveform: Waveform::step(amplitude, t0) });
     e.run_until(t0 + 1.2)?;

@@ -242,6 +242,28 @@ impl Design {
         StateSpace::new(a, b, c, DMatrix::zeros(1, 1))
     }
 
+    /// The loop broken at the current (`K·(sI − A)⁻¹·B`, mA/mA) on the design model with the
+    /// states known: its margins are the state feedback's robustness to gain and phase
+    /// errors at the servovalve.
+    #[must_use]
+    pub fn loop_at_input(&self) -> StateSpace {
+        let m = &self.model;
+        let k = DMatrix::from_fn(1, NP, |_, j| self.k[j]);
+        StateSpace::new(m.a.clone(), m.b.clone(), k, DMatrix::zeros(1, 1))
+    }
+
+    /// The same loop and closed loop on another plant model of the same seven states (a
+    /// dispersion sample's): the gains stay the design's.
+    #[must_use]
+    pub fn on_plant(&self, plant: &StateSpace) -> (StateSpace, StateSpace) {
+        let k = DMatrix::from_fn(1, NP, |_, j| self.k[j]);
+        let open = StateSpace::new(plant.a.clone(), plant.b.clone(), k.clone(), DMatrix::zeros(1, 1));
+        let a = &plant.a - &plant.b * &k;
+        let ff = (&k * DMatrix::from_fn(NP, 1, |i, _| self.x_per_angle[i]))[(0, 0)] + self.u_per_angle;
+        let c = plant.c.rows(crate::analysis::linear::model::OUT_THETA, 1).into_owned();
+        (open, StateSpace::new(a, &plant.b * (ff / DEG), c, DMatrix::zeros(1, 1)))
+    }
+
     /// Poles of the sampled closed loop (state feedback with the states known), as
     /// continuous-time equivalents `ln(z)/ts`, rad/s.
     #[must_use]

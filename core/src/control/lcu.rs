@@ -303,7 +303,7 @@ pub struct NamedLoop {
 #[must_use]
 pub fn linear_plant(p: &Params) -> StateSpace {
     let ps = crate::analysis::linear::model::rest_supply_pressure(p, p.supply.kind);
-    crate::analysis::linear::model::thesis_model(p, p.lcu.kfdg, ps)
+    crate::analysis::linear::model::plant_model(p, p.lcu.kfdg, ps)
 }
 
 /// Every loop the analysis reports, for a parameter set.

@@ -28,7 +28,7 @@ use crate::model::torques::{TorqueProfiles, TorqueSet};
 use crate::params::{MomentArm, Params, Supply as SupplyParams};
 
 /// States per axis.
-pub const AXIS_STATES: usize = 9;
+pub const AXIS_STATES: usize = 11;
 /// States of the whole plant (tilt then rock).
 pub const STATES: usize = 2 * AXIS_STATES;
 /// The plant state vector.
@@ -52,6 +52,11 @@ pub const P2: usize = 6;
 pub const QA: usize = 7;
 /// Index of xsv.
 pub const XSV: usize = 8;
+/// Index of the exit cone's bending angle φ relative to the attachment (zero with the
+/// structural mode off).
+pub const BEND: usize = 9;
+/// Index of φ'.
+pub const BEND_RATE: usize = 10;
 
 /// State names for alarms, in index order.
 pub const STATE_NAMES: [&str; AXIS_STATES] = [
@@ -64,6 +69,8 @@ pub const STATE_NAMES: [&str; AXIS_STATES] = [
     "chamber pressure P2",
     "first-stage flow Qa",
     "spool position xsv",
+    "bending angle φ",
+    "bending rate φ'",
 ];
 
 /// Axis names in state order.
@@ -126,6 +133,34 @@ pub struct Plant {
     pub supply: SupplyParams,
     /// Number of axes integrated (1: tilt only, for characterization; 2: both).
     pub active_axes: usize,
+    /// The nozzle's structural mode, when modelled.
+    pub bend: Option<Bend>,
+}
+
+/// The structural mode's constants (see [`crate::params::Structure`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bend {
+    /// Modal stiffness `Km = Jm·ω²`, in·lbf/rad.
+    pub km: f64,
+    /// Modal damping `Cm = 2·ζ·ω·Jm`, in·lbf·s/rad.
+    pub cm: f64,
+    /// `1/Jm`.
+    pub inv_jm: f64,
+    /// `1/(J − Jm)`: the part the actuator turns.
+    pub inv_jr: f64,
+}
+
+impl Bend {
+    /// From the parameters, if the mode is on.
+    #[must_use]
+    pub fn new(p: &Params) -> Option<Self> {
+        let s = &p.structure;
+        s.enabled.then(|| {
+            let w = std::f64::consts::TAU * s.frequency;
+            let jm = s.modal_inertia;
+            Self { km: jm * w * w, cm: 2.0 * s.damping * w * jm, inv_jm: 1.0 / jm, inv_jr: 1.0 / (p.nozzle.inertia - jm) }
+        })
+    }
 }
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -194,6 +229,7 @@ impl Plant {
             torques: TorqueProfiles::new(&p.torques),
             supply: p.supply.clone(),
             active_axes: 2,
+            bend: Bend::new(p),
         }
     }
 
@@ -293,13 +329,28 @@ impl Plant {
         torques: &TorqueSet,
         d: &mut [f64],
     ) -> f64 {
-        let [theta, rate, th, xp, v, p1, p2, qa, xs] = *s;
+        let [theta, rate, th, xp, v, p1, p2, qa, xs, phi, phi_rate] = *s;
         // Nozzle (Eq 2.1) with the actuator torque through the compliance (Eq 2.10).
         let l = self.arm(theta);
         let spring = self.ke * (xp - l * theta);
         let external = torques.on_axis(i, theta) + self.flexseal.torque(theta, rate, th, commanded);
         d[THETA] = rate;
-        d[RATE] = (l * spring - external) * self.inv_inertia;
+        match &self.bend {
+            None => {
+                d[RATE] = (l * spring - external) * self.inv_inertia;
+                d[BEND] = 0.0;
+                d[BEND_RATE] = 0.0;
+            }
+            Some(b) => {
+                // The attachment turns under the actuator, the flexseal and the exit cone's
+                // reaction; the cone follows through its spring: Jm·(θ'' + φ'') = −Tb.
+                let tb = b.km * phi + b.cm * phi_rate;
+                let acc = (l * spring - external + tb) * b.inv_jr;
+                d[RATE] = acc;
+                d[BEND] = phi_rate;
+                d[BEND_RATE] = -tb * b.inv_jm - acc;
+            }
+        }
         d[TH] = self.flexseal.dahl_rate(th, rate);
         // Piston (Eq 2.15) on its stops.
         let force = self.actuator.force(p1, p2, spring, v);

@@ -786,6 +786,7 @@ impl Scenario {
             ring_capacity: DEFAULT_RING,
             initial_angles: self.initial,
             tilt_only: self.tilt_only,
+            design: None,
         };
         let mut engine = Engine::new(config);
         for (t, e) in &self.events {

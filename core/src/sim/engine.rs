@@ -57,6 +57,9 @@ pub struct EngineConfig {
     pub initial_angles: [f64; 2],
     /// Integrate the tilt axis only (rock frozen at rest), for characterization.
     pub tilt_only: bool,
+    /// The parameters the controllers are designed on, when the plant is not the one they
+    /// were designed for (a dispersion sample: the plant varies, the design stays nominal).
+    pub design: Option<Params>,
 }
 
 impl EngineConfig {
@@ -72,6 +75,7 @@ impl EngineConfig {
             ring_capacity: DEFAULT_RING,
             initial_angles: [0.0; 2],
             tilt_only: false,
+            design: None,
         }
     }
 
@@ -93,6 +97,13 @@ impl EngineConfig {
     #[must_use]
     pub fn dt(mut self, dt: f64) -> Self {
         self.dt = dt;
+        self
+    }
+
+    /// With controllers designed on `design` rather than on the plant's parameters.
+    #[must_use]
+    pub fn designed_on(mut self, design: Params) -> Self {
+        self.design = Some(design);
         self
     }
 }
@@ -196,6 +207,8 @@ pub struct Faults {
 /// The simulation engine.
 pub struct Engine {
     params: Params,
+    /// What the controllers are designed on (the plant's parameters unless configured).
+    design: Params,
     plant: Plant,
     rotation: AxisRotation,
     dt: f64,
@@ -278,8 +291,18 @@ impl Engine {
     /// A new engine at rest (or at the configured initial angles).
     #[must_use]
     pub fn new(config: EngineConfig) -> Self {
-        let EngineConfig { params, controller, supply, dt, log_interval, ring_capacity, initial_angles, tilt_only } =
-            config;
+        let EngineConfig {
+            params,
+            controller,
+            supply,
+            dt,
+            log_interval,
+            ring_capacity,
+            initial_angles,
+            tilt_only,
+            design,
+        } = config;
+        let design = design.unwrap_or_else(|| params.clone());
         let mut plant = Plant::new(&params);
         if tilt_only {
             plant.active_axes = 1;
@@ -293,7 +316,8 @@ impl Engine {
         let log_every = ((log_interval / dt).round() as u64).max(1);
         Self {
             rotation: AxisRotation::new(params.axes.rotation),
-            controller: crate::control::build(controller, &params, dt),
+            controller: crate::control::build(controller, &design, dt),
+            design,
             initial_controller: controller,
             input: PlantInput {
                 currents: [0.0; 2],
@@ -519,7 +543,7 @@ impl Engine {
                 if *kind != self.controller.kind() {
                     // Bumpless transfer: the new controller's filters start settled on the
                     // present measurements, and its current is blended in from the old one.
-                    let mut next = crate::control::build(*kind, &self.params, self.dt);
+                    let mut next = crate::control::build(*kind, &self.design, self.dt);
                     next.init(&self.last_input);
                     self.controller = next;
                     // Blend from the recent mean current, not its last sample: a controller
@@ -635,6 +659,7 @@ impl Engine {
     fn clone_state(&self) -> Engine {
         Engine {
             params: self.params.clone(),
+            design: self.design.clone(),
             plant: self.plant.clone(),
             rotation: self.rotation,
             dt: self.dt,
@@ -702,7 +727,7 @@ impl Engine {
     pub fn reset(&mut self) {
         self.step = 0;
         self.x = self.x0;
-        self.controller = crate::control::build(self.initial_controller, &self.params, self.dt);
+        self.controller = crate::control::build(self.initial_controller, &self.design, self.dt);
         self.sensors = Sensors::default();
         self.blend = None;
         self.current_mean = [0.0; 2];

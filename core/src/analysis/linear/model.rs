@@ -62,6 +62,36 @@ pub fn thesis_model(p: &Params, kfdg: f64, ps: f64) -> StateSpace {
     StateSpace::new(a, b, c, DMatrix::zeros(2, 1))
 }
 
+/// The thesis model with the nozzle's structural mode appended when the parameters turn it
+/// on (states `[…, φ', φ]`; see [`crate::params::Structure`]): the attachment's row turns
+/// with `J − Jm` and feels the cone's reaction `Km·φ + Cm·φ'`; the cone follows,
+/// `φ'' = −(Km·φ + Cm·φ')/Jm − θ''`. Without the mode, exactly [`thesis_model`].
+#[must_use]
+pub fn plant_model(p: &Params, kfdg: f64, ps: f64) -> StateSpace {
+    let rigid = thesis_model(p, kfdg, ps);
+    let Some(bend) = crate::model::plant::Bend::new(p) else { return rigid };
+    let (n, theta_acc, bend_rate, bend_angle) = (9, 3, 7, 8);
+    let mut a = DMatrix::zeros(n, n);
+    a.view_mut((0, 0), (7, 7)).copy_from(&rigid.a);
+    let jr_over_j = p.nozzle.inertia * bend.inv_jr;
+    for j in 0..7 {
+        a[(theta_acc, j)] *= jr_over_j;
+    }
+    a[(theta_acc, bend_angle)] = bend.km * bend.inv_jr;
+    a[(theta_acc, bend_rate)] = bend.cm * bend.inv_jr;
+    for j in 0..n {
+        a[(bend_rate, j)] = -a[(theta_acc, j)];
+    }
+    a[(bend_rate, bend_angle)] -= bend.km * bend.inv_jm;
+    a[(bend_rate, bend_rate)] -= bend.cm * bend.inv_jm;
+    a[(bend_angle, bend_rate)] = 1.0;
+    let mut b = DMatrix::zeros(n, 1);
+    b.view_mut((0, 0), (7, 1)).copy_from(&rigid.b);
+    let mut c = DMatrix::zeros(2, n);
+    c.view_mut((0, 0), (2, 7)).copy_from(&rigid.c);
+    StateSpace::new(a, b, c, DMatrix::zeros(2, 1))
+}
+
 /// Numerical linearization of the nonlinear tilt axis about rest on `supply`, by central
 /// differences of [`Plant::derivatives`]. The first-stage threshold and the Coulomb friction
 /// are removed first (their slope at rest is zero or the smoothing band's, and the thesis
@@ -83,7 +113,7 @@ pub fn linearize(p: &Params, supply: SupplyKind) -> StateSpace {
         plant.derivatives(0.0, x, &u, &state, &TorqueSet::default(), &mut dx);
         dx
     };
-    let scale = [1e-4, 1e-3, 10.0, 1e-4, 1e-3, 1.0, 1.0, 1e-5, 1e-7];
+    let scale = [1e-4, 1e-3, 10.0, 1e-4, 1e-3, 1.0, 1.0, 1e-5, 1e-7, 1e-5, 1e-3];
     let n = AXIS_STATES;
     let mut a = DMatrix::zeros(n, n);
     for k in 0..n {
