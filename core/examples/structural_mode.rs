@@ -66,7 +66,9 @@ fn tune(p: &mut Params, target: f64) {
 
 fn main() {
     let base = Params::embedded("pqm1-prime").expect("pqm1-prime");
-    println!("| modal inertia Jm (in·lbf·s²) | ζ | held frequency (Hz) | FLCU inner GM / PM | FLCU outer GM / PM | linear closed loop | structural pair in closed loop | current at 10 Hz (mA) | at 27 Hz (mA) | largest non-harmonic 15–45 Hz (mA at Hz) |");
+    println!(
+        "| modal inertia Jm (in·lbf·s²) | ζ | held frequency (Hz) | FLCU inner GM / PM | FLCU outer GM / PM | linear closed loop | structural pair in closed loop | current at 10 Hz (mA) | at 27 Hz (mA) | largest non-harmonic 15–45 Hz (mA at Hz) |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut cases = vec![(false, 0.0, 0.0)];
     for jm in [5_000.0, 20_000.0, 50_000.0] {

@@ -1,5 +1,5 @@
 //! Closing the loop: the [`Controller`] interface, the loop closure units (ILCU, FLCU), the
-//! feedback-linearized pole placement, the simple open-loop and proportional controllers, and
+//! feedback-linearized state feedback, the simple open-loop and proportional controllers, and
 //! the triplex sensing they read through.
 
 pub mod controller;

@@ -1,4 +1,4 @@
-//! The physical parts, one module each, and the plant that assembles them into the 18-state
+//! The physical parts, one module each, and the plant that assembles them into the 22-state
 //! right-hand side (Jung, Chapter 2).
 
 pub mod actuator;

@@ -15,7 +15,13 @@ use crate::plots;
 ///
 /// # Errors
 /// A sample leaves a parameter's sane range.
-pub fn run(nominal: &Params, ranges: &Ranges, n: usize, seed: u64, controllers: &[ControllerKind]) -> Result<Dispersion> {
+pub fn run(
+    nominal: &Params,
+    ranges: &Ranges,
+    n: usize,
+    seed: u64,
+    controllers: &[ControllerKind],
+) -> Result<Dispersion> {
     let bar = indicatif::ProgressBar::new(n as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} samples, {elapsed} (eta {eta})")
@@ -42,16 +48,8 @@ fn quantities(d: &Dispersion, kind: ControllerKind) -> Vec<Quantity> {
         .unwrap_or_default();
     for name in loops {
         let (a, b) = (name.clone(), name.clone());
-        q.push((
-            format!("{name}: GM"),
-            "dB",
-            Box::new(move |c| c.margins.iter().find(|m| m.0 == a).map(|m| m.1)),
-        ));
-        q.push((
-            format!("{name}: PM"),
-            "deg",
-            Box::new(move |c| c.margins.iter().find(|m| m.0 == b).map(|m| m.2)),
-        ));
+        q.push((format!("{name}: GM"), "dB", Box::new(move |c| c.margins.iter().find(|m| m.0 == a).map(|m| m.1))));
+        q.push((format!("{name}: PM"), "deg", Box::new(move |c| c.margins.iter().find(|m| m.0 == b).map(|m| m.2))));
     }
     q.push(("linear closed-loop bandwidth".into(), "Hz", Box::new(|c| c.bandwidth.map(|b| b.0))));
     q
@@ -108,7 +106,11 @@ pub fn markdown(d: &Dispersion, ranges_name: &str) -> String {
                 .collect();
             let _ = writeln!(s, "| {name} | {} |", cells.join(" | "));
         }
-        let _ = writeln!(s, "\nEvery criterion of every step passed in {:.1} % of the samples.", 100.0 * d.all_pass_rate(*kind));
+        let _ = writeln!(
+            s,
+            "\nEvery criterion of every step passed in {:.1} % of the samples.",
+            100.0 * d.all_pass_rate(*kind)
+        );
     }
     s
 }
@@ -149,7 +151,13 @@ pub fn write_plots(d: &Dispersion, dir: &Path) -> Result<Vec<PathBuf>> {
         for (name, values, nom) in margins {
             let file = dir.join(format!("histogram-{}-{}.svg", kind.name(), slug(&name)));
             let unit = if name.ends_with("(dB)") { "margin (dB)" } else { "margin (deg)" };
-            plots::histograms(&file, &format!("{}: {name}, {} samples", d.nominal.name, values.len()), unit, &[(name, values, nom)], bins)?;
+            plots::histograms(
+                &file,
+                &format!("{}: {name}, {} samples", d.nominal.name, values.len()),
+                unit,
+                &[(name, values, nom)],
+                bins,
+            )?;
             out.push(file);
         }
     }
@@ -162,11 +170,17 @@ pub fn write_plots(d: &Dispersion, dir: &Path) -> Result<Vec<PathBuf>> {
         .collect();
     if !bw.is_empty() {
         let file = dir.join("histogram-bandwidth.svg");
-        plots::histograms(&file, &format!("{}: linear closed-loop bandwidth", d.nominal.name), "bandwidth (Hz)", &bw, bins)?;
+        plots::histograms(
+            &file,
+            &format!("{}: linear closed-loop bandwidth", d.nominal.name),
+            "bandwidth (Hz)",
+            &bw,
+            bins,
+        )?;
         out.push(file);
     }
     let grid = bode_grid();
-    let envelopes: Vec<(String, Vec<f64>, Vec<f64>, Vec<f64>)> = dispersion::CONTROLLERS
+    let envelopes: Vec<plots::Envelope> = dispersion::CONTROLLERS
         .iter()
         .filter_map(|&k| {
             let nominal = d.nominal_outcome.iter().find(|c| c.kind == k)?.magnitude_db.clone();
@@ -180,9 +194,9 @@ pub fn write_plots(d: &Dispersion, dir: &Path) -> Result<Vec<PathBuf>> {
                 .map(|c| &c.magnitude_db)
                 .filter(|m| m.len() == grid.len())
                 .collect();
-            let lo = (0..grid.len()).map(|i| curves.iter().map(|c| c[i]).fold(f64::INFINITY, f64::min)).collect();
-            let hi = (0..grid.len()).map(|i| curves.iter().map(|c| c[i]).fold(f64::NEG_INFINITY, f64::max)).collect();
-            Some((k.name().to_string(), nominal, lo, hi))
+            let low = (0..grid.len()).map(|i| curves.iter().map(|c| c[i]).fold(f64::INFINITY, f64::min)).collect();
+            let high = (0..grid.len()).map(|i| curves.iter().map(|c| c[i]).fold(f64::NEG_INFINITY, f64::max)).collect();
+            Some(plots::Envelope { name: k.name().to_string(), nominal, low, high })
         })
         .collect();
     let file = dir.join("bode-envelope.svg");

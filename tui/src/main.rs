@@ -213,11 +213,7 @@ fn dispersion_command(
     let started = std::time::Instant::now();
     let d = tvc_tui::dispersion::run(&params, &ranges, n, seed, &controllers)?;
     print!("{}", tvc_tui::dispersion::markdown(&d, &ranges_name));
-    println!(
-        "\n{n} samples in {:.1} s on {} threads.",
-        started.elapsed().as_secs_f64(),
-        rayon::current_num_threads()
-    );
+    println!("\n{n} samples in {:.1} s on {} threads.", started.elapsed().as_secs_f64(), rayon::current_num_threads());
     let dir = plots.map_or_else(|| std::path::PathBuf::from("dispersion-plots"), std::path::Path::to_path_buf);
     for f in tvc_tui::dispersion::write_plots(&d, &dir)? {
         eprintln!("wrote {}", f.display());

@@ -218,7 +218,13 @@ pub fn frequency_response(file: &Path, title: &str, series: &[(String, Vec<(f64,
 ///
 /// # Errors
 /// The file cannot be written.
-pub fn histograms(file: &Path, title: &str, x_desc: &str, series: &[(String, Vec<f64>, f64)], bins: usize) -> Result<()> {
+pub fn histograms(
+    file: &Path,
+    title: &str,
+    x_desc: &str,
+    series: &[(String, Vec<f64>, f64)],
+    bins: usize,
+) -> Result<()> {
     tvc_core::operation::debrief::register_font();
     let panels = series.len().max(1);
     let root = SVGBackend::new(file, (900, 40 + 220 * panels as u32)).into_drawing_area();
@@ -243,7 +249,13 @@ pub fn histograms(file: &Path, title: &str, x_desc: &str, series: &[(String, Vec
             .build_cartesian_2d(lo..hi, 0.0..top)
             .map_err(err)?;
         // Labels fine enough for the panel's span, whole numbers of samples.
-        let digits = if hi - lo >= 20.0 { 0 } else if hi - lo >= 2.0 { 1 } else { 2 };
+        let digits = if hi - lo >= 20.0 {
+            0
+        } else if hi - lo >= 2.0 {
+            1
+        } else {
+            2
+        };
         c.configure_mesh()
             .x_desc(x_desc)
             .y_desc("samples")
@@ -266,17 +278,29 @@ pub fn histograms(file: &Path, title: &str, x_desc: &str, series: &[(String, Vec
     Ok(())
 }
 
+/// One controller's closed-loop magnitude over a dispersion, dB on a frequency grid.
+pub struct Envelope {
+    /// The controller.
+    pub name: String,
+    /// The nominal configuration's curve.
+    pub nominal: Vec<f64>,
+    /// The smallest sample at each frequency.
+    pub low: Vec<f64>,
+    /// The largest.
+    pub high: Vec<f64>,
+}
+
 /// Closed-loop magnitude envelopes against log frequency: per series the nominal curve and
 /// the band between the smallest and the largest sample, with the −3 dB line.
 ///
 /// # Errors
 /// The file cannot be written.
-pub fn envelopes(file: &Path, title: &str, grid: &[f64], series: &[(String, Vec<f64>, Vec<f64>, Vec<f64>)]) -> Result<()> {
+pub fn envelopes(file: &Path, title: &str, grid: &[f64], series: &[Envelope]) -> Result<()> {
     tvc_core::operation::debrief::register_font();
     let root = SVGBackend::new(file, (900, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (f0, f1) = (grid.first().copied().unwrap_or(0.5), grid.last().copied().unwrap_or(100.0));
-    let (y0, y1) = range(series.iter().flat_map(|(_, n, lo, hi)| n.iter().chain(lo).chain(hi).copied()), 1.0);
+    let (y0, y1) = range(series.iter().flat_map(|e| e.nominal.iter().chain(&e.low).chain(&e.high).copied()), 1.0);
     let mut c = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 18))
         .margin(10)
@@ -292,10 +316,14 @@ pub fn envelopes(file: &Path, title: &str, grid: &[f64], series: &[(String, Vec<
         .y_label_formatter(&tick)
         .draw()
         .map_err(err)?;
-    for (i, (name, nominal, lo, hi)) in series.iter().enumerate() {
+    for (i, Envelope { name, nominal, low: lo, high: hi }) in series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
-        let band: Vec<(f64, f64)> =
-            grid.iter().zip(hi).map(|(f, v)| (*f, *v)).chain(grid.iter().zip(lo).rev().map(|(f, v)| (*f, *v))).collect();
+        let band: Vec<(f64, f64)> = grid
+            .iter()
+            .zip(hi)
+            .map(|(f, v)| (*f, *v))
+            .chain(grid.iter().zip(lo).rev().map(|(f, v)| (*f, *v)))
+            .collect();
         c.draw_series(std::iter::once(Polygon::new(band, color.mix(0.18).filled()))).map_err(err)?;
         c.draw_series(LineSeries::new(grid.iter().zip(nominal).map(|(f, v)| (*f, *v)), color.stroke_width(2)))
             .map_err(err)?

@@ -250,3 +250,31 @@ fn a_recording_killed_at_a_random_time_parses_to_its_last_complete_row() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn dispersion_prints_distributions_writes_plots_and_repeats_with_its_seed() {
+    let dir = std::env::temp_dir().join(format!("tvc-dispersion-{}", std::process::id()));
+    let run = || {
+        let out = tvc()
+            .args(["analyze", "--dispersion", "3", "--seed", "5", "--controller", "flcu", "--plots"])
+            .arg(&dir)
+            .output()
+            .expect("run");
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8(out.stdout).expect("utf-8");
+        // Everything but the timing line is a function of the seed.
+        text.lines().filter(|l| !l.contains(" s on ")).collect::<Vec<_>>().join("\n")
+    };
+    let first = run();
+    assert!(first.contains("# Dispersion: flight (3 samples, seed 5)"), "{first}");
+    assert!(first.contains("| FLCU outer position loop: PM (deg) | 47.24 |"), "{first}");
+    assert!(first.contains("| overshoot |"), "{first}");
+    for f in ["bode-envelope.svg", "histogram-bandwidth.svg", "histogram-flcu-flcu-outer-position-loop-gm-db.svg"] {
+        assert!(dir.join(f).is_file(), "{f} not written");
+    }
+    assert_eq!(first, run(), "the same seed must print the same report");
+    let bad = tvc().args(["analyze", "--dispersion", "2", "--ranges", "/nonexistent.toml"]).output().expect("run");
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent.toml"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -228,17 +228,20 @@ pub fn evaluate(nominal: &Params, sample: &Params, controllers: &[ControllerKind
                 })
                 .collect();
             let bandwidth = closed.as_ref().map(|c| (bandwidth(c, 1000.0), is_stable(c)));
-            let magnitude_db = closed.as_ref().map_or_else(Vec::new, |c| bode(c, &bode_grid()).iter().map(|p| p.db).collect());
+            let magnitude_db =
+                closed.as_ref().map_or_else(Vec::new, |c| bode(c, &bode_grid()).iter().map(|p| p.db).collect());
             let steps = STEPS
                 .iter()
                 .map(|&a| {
                     let checks = match simulate_step_designed(sample, Some(nominal), kind, a) {
                         Ok(r) => check_step(&r).into_iter().filter(|c| c.applies).map(|c| (c.name, c.pass)).collect(),
-                        Err(_) => check_step(&crate::requirements::StepResponse { t: vec![0.0], y: vec![0.0], command: a })
-                            .into_iter()
-                            .filter(|c| c.applies)
-                            .map(|c| (c.name, false))
-                            .collect(),
+                        Err(_) => {
+                            check_step(&crate::requirements::StepResponse { t: vec![0.0], y: vec![0.0], command: a })
+                                .into_iter()
+                                .filter(|c| c.applies)
+                                .map(|c| (c.name, false))
+                                .collect()
+                        }
                     };
                     (a, checks)
                 })

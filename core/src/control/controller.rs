@@ -68,7 +68,7 @@ pub enum ControllerKind {
     Ilcu,
     /// Flight loop closure unit: dynamic pressure feedback and outer lead (Sec 3.6).
     Flcu,
-    /// Feedback-linearized pole placement with a reduced-order observer (Chapter 4).
+    /// Feedback-linearized state feedback with a disturbance observer (Chapter 4, redesigned).
     FeedbackLinearized,
 }
 

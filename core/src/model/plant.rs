@@ -158,7 +158,12 @@ impl Bend {
         s.enabled.then(|| {
             let w = std::f64::consts::TAU * s.frequency;
             let jm = s.modal_inertia;
-            Self { km: jm * w * w, cm: 2.0 * s.damping * w * jm, inv_jm: 1.0 / jm, inv_jr: 1.0 / (p.nozzle.inertia - jm) }
+            Self {
+                km: jm * w * w,
+                cm: 2.0 * s.damping * w * jm,
+                inv_jm: 1.0 / jm,
+                inv_jr: 1.0 / (p.nozzle.inertia - jm),
+            }
         })
     }
 }
