@@ -110,16 +110,27 @@ fn flight_hold(kind: ControllerKind, pump_failure: Option<f64>) -> (f64, f64) {
         e.schedule(1.0 + t, Event::Pump { pump: Axis::Tilt, failed: true });
     }
     e.run_until(0.9).expect("settle");
-    let (mut pitch, mut yaw) = (0.0_f64, 0.0_f64);
+    // Worst errors per phase of the timeline (s after ignition): before it, the
+    // flow-separation pulse and its recovery, the climb to 40 s (the pump failure's time),
+    // on to max-q at 56 s, the rest.
+    let phases = [(-0.1, 0.0), (0.0, 0.5), (0.5, 40.0), (40.0, 56.0), (56.0, 126.0)];
+    let mut worst = [(0.0_f64, 0.0_f64); 5];
     while e.time() < 127.0 {
         e.step().expect("flight");
         let s = e.state();
         let (tilt, rock) = (s[THETA] * DEG, s[AXIS_STATES + THETA] * DEG);
         let [p, y] = e.rotation().to_vehicle([tilt, rock]);
-        pitch = pitch.max((p - 1.0).abs());
-        yaw = yaw.max(y.abs());
+        let tm = e.time() - 1.0;
+        if let Some(k) = phases.iter().position(|(a, b)| (*a..*b).contains(&tm)) {
+            worst[k] = (worst[k].0.max((p - 1.0).abs()), worst[k].1.max(y.abs()));
+        }
     }
-    (pitch, yaw)
+    assert_eq!(e.supply().pump_failed[0], pump_failure.is_some(), "the pump failure applied");
+    let name = kind.name();
+    for ((a, b), (p, y)) in phases.iter().zip(worst) {
+        eprintln!("  {name}: {a:>5.1} to {b:>5.1} s after ignition: pitch error {p:.4}°, yaw {y:.4}°");
+    }
+    worst.iter().fold((0.0, 0.0), |(p, y), w| (w.0.max(p), w.1.max(y)))
 }
 
 #[test]
