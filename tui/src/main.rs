@@ -6,6 +6,8 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
@@ -340,14 +342,51 @@ impl WallClock for Monotonic {
 
 /// Run in pace with the wall clock at `rate`, in frames of 1/30 s; returns overruns and the
 /// worst lag (s).
-fn run_paced(engine: &mut Engine, duration: f64, rate: f64) -> Result<(u64, f64), Halt> {
+/// The signal (SIGTERM, SIGHUP, SIGINT) that asks a headless run to stop, 0 for none.
+fn stop_signal() -> Arc<AtomicUsize> {
+    let flag = Arc::new(AtomicUsize::new(0));
+    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP, signal_hook::consts::SIGINT] {
+        // Without the handler a signal still ends the run; only the last 50 ms of rows are
+        // at stake, so a failure to register is not worth refusing the run for.
+        let _ = signal_hook::flag::register_usize(sig, Arc::clone(&flag), usize::try_from(sig).unwrap_or(1));
+    }
+    flag
+}
+
+/// Simulated time between two looks at the stop signal in a free run, s (a few ms of wall).
+const SIGNAL_SLICE: f64 = 0.5;
+
+/// Run to `duration` as fast as possible, stopping early (with the signal's number) when a
+/// signal arrives; slicing the run changes no step.
+fn run_free(engine: &mut Engine, duration: f64, signal: &AtomicUsize) -> Result<Option<i32>, Halt> {
+    while engine.time() < duration - 0.5 * engine.dt() {
+        if let sig @ 1.. = signal.load(Ordering::Relaxed) {
+            return Ok(i32::try_from(sig).ok());
+        }
+        engine.run_until((engine.time() + SIGNAL_SLICE).min(duration))?;
+    }
+    engine.run_until(duration)?;
+    engine.log_final_sample();
+    Ok(None)
+}
+
+fn run_paced(
+    engine: &mut Engine,
+    duration: f64,
+    rate: f64,
+    signal: &AtomicUsize,
+) -> Result<(u64, f64, Option<i32>), Halt> {
     let clock = Monotonic(Instant::now());
     let mut pacer = Pacer::new(Rate::Factor(rate));
     pacer.set_stop_time(Some(duration));
     let frame = 1.0 / 30.0;
     while engine.time() < duration - 0.5 * engine.dt() {
+        if let sig @ 1.. = signal.load(Ordering::Relaxed) {
+            return Ok((pacer.overruns(), pacer.worst_lag(), i32::try_from(sig).ok()));
+        }
         let t0 = clock.now();
         pacer.advance(engine, &clock, frame)?;
+        engine.hand_over_recording(engine.time(), false);
         let spare = frame - (clock.now() - t0);
         if spare > 0.0 {
             std::thread::sleep(std::time::Duration::from_secs_f64(spare));
@@ -355,7 +394,7 @@ fn run_paced(engine: &mut Engine, duration: f64, rate: f64) -> Result<(u64, f64)
     }
     engine.run_until(duration)?;
     engine.log_final_sample();
-    Ok((pacer.overruns(), pacer.worst_lag()))
+    Ok((pacer.overruns(), pacer.worst_lag(), None))
 }
 
 fn run(
@@ -394,12 +433,24 @@ fn run(
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }
+    let signal = stop_signal();
     let wall = Instant::now();
     let mut pacing = None;
+    let mut stopped_by = None;
     let result = match rate {
-        None => engine.run_until(scenario.duration).map(|()| engine.log_final_sample()),
-        Some(r) => run_paced(&mut engine, scenario.duration, r).map(|p| pacing = Some(p)),
+        None => run_free(&mut engine, scenario.duration, &signal).map(|s| stopped_by = s),
+        Some(r) => run_paced(&mut engine, scenario.duration, r, &signal).map(|(o, l, s)| {
+            pacing = Some((o, l));
+            stopped_by = s;
+        }),
     };
+    // Every way out hands the recording's last rows to the operating system first.
+    engine.hand_over_recording(engine.time(), true);
+    if let Some(sig) = stopped_by {
+        let rows = engine.recording().map_or(0, tvc_core::sim::telemetry::Recorder::rows);
+        eprintln!("stopped by signal {sig} at {:.4} s: recording closed ({rows} rows)", engine.time());
+        return ExitCode::from(u8::try_from(128 + sig).unwrap_or(1));
+    }
     let elapsed = wall.elapsed().as_secs_f64();
     let stats = *engine.stats();
     let sample = engine.sample(engine.time());

@@ -278,3 +278,36 @@ fn dispersion_prints_distributions_writes_plots_and_repeats_with_its_seed() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("/nonexistent.toml"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_headless_run_stopped_by_a_signal_hands_over_every_row_and_says_so() {
+    let dir = std::env::temp_dir().join(format!("tvc-sigterm-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let csv = dir.join("stopped.csv");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_tvc"))
+        .arg("run")
+        .arg(root().join("assets/scenarios/flight-pitch-step.toml"))
+        .args(["--duration", "3600", "--csv"])
+        .arg(&csv)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    let status = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().expect("kill");
+    assert!(status.success());
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(128 + 15), "exit status 128 + SIGTERM");
+    let err = String::from_utf8_lossy(&out.stderr);
+    let rows: usize = err
+        .split("recording closed (")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no closing line: {err}"));
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    assert!(text.ends_with('\n'), "the file ends on a whole row");
+    assert_eq!(text.lines().count(), rows + 1, "every row the run made is in the file (and the header)");
+    assert!(rows > 100, "{rows} rows");
+    let _ = std::fs::remove_dir_all(&dir);
+}

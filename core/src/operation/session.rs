@@ -504,6 +504,7 @@ impl Session {
             return PaceReport::default();
         }
         let advanced = self.pacer.advance(&mut self.engine, clock, budget);
+        self.engine.hand_over_recording(self.engine.time(), false);
         self.sync_history();
         self.check_scenario_end();
         match advanced {

@@ -638,6 +638,7 @@ impl Engine {
 
     /// Stop recording; returns the file and rows written.
     pub fn stop_recording(&mut self) -> Option<(std::path::PathBuf, u64)> {
+        self.hand_over_recording(self.time(), true);
         let r = self.recorder.take()?;
         self.log_push((self.time(), format!("recording stopped: {} rows in {}", r.rows(), r.path().display())));
         Some((r.path().to_path_buf(), r.rows()))
@@ -883,12 +884,14 @@ impl Engine {
             self.log_push((t, format!("ALARM engine halted: {halt}")));
             self.alarms.set(AlarmKind::Diverged, true, t);
             self.halt = Some(halt.clone());
+            self.hand_over_recording(t, true);
             return Err(halt);
         }
         if let Some(halt) = self.out_of_bounds(t, &next) {
             self.log_push((t, format!("ALARM engine halted: {halt}")));
             self.alarms.set(AlarmKind::OutOfBounds, true, t);
             self.halt = Some(halt.clone());
+            self.hand_over_recording(t, true);
             return Err(halt);
         }
         self.x = next;
@@ -1149,11 +1152,28 @@ impl Engine {
         if let Some(rec) = &mut self.recorder
             && let Err(e) = rec.write(&s)
         {
-            self.log_push((t, format!("ALARM recording stopped: {e}")));
-            self.alarms.set(AlarmKind::RecordingFailed, true, t);
-            self.record_error = Some(e);
-            self.recorder = None;
+            self.recording_failed(t, e);
         }
+    }
+
+    /// Hand the recording's waiting rows to the operating system: all of them (`now`, on a
+    /// halt or before the program ends), or those older than the recorder's 50 ms bound (the
+    /// consoles call this every frame, so rows of a paused run go out too).
+    pub fn hand_over_recording(&mut self, t: f64, now: bool) {
+        if let Some(rec) = &mut self.recorder {
+            let result = if now { rec.hand_over() } else { rec.hand_over_if_due() };
+            if let Err(e) = result {
+                self.recording_failed(t, e);
+            }
+        }
+    }
+
+    /// A write failed: the recording stops with an alarm, the file ending on a whole row.
+    fn recording_failed(&mut self, t: f64, e: RecordError) {
+        self.log_push((t, format!("ALARM recording stopped: {e}")));
+        self.alarms.set(AlarmKind::RecordingFailed, true, t);
+        self.record_error = Some(e);
+        self.recorder = None;
     }
 
     /// The last vote of a transducer triplex.

@@ -1,12 +1,16 @@
 //! Telemetry: one sample per logging interval, a bounded ring for charts and a CSV recorder.
 //!
 //! The sample's fields are the CSV columns of `telemetry.md`, in order, so the header is the
-//! struct itself. The recorder flushes each row as it is written: a recording survives the
-//! program dying with everything logged up to that moment.
+//! struct itself. The recorder formats rows into memory and hands them to the operating
+//! system at least every [`HAND_OVER_EVERY`] of wall time and on every way out (stop, drop,
+//! halt, signal): a recording survives the program dying with everything logged up to that
+//! moment, less at most that much.
 
 use std::collections::VecDeque;
 use std::fs::File;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
@@ -224,12 +228,27 @@ impl Ring {
     }
 }
 
-/// A CSV recording of telemetry, flushed row by row.
+/// Rows wait in memory at most this long (wall time) before the operating system has them.
+pub const HAND_OVER_EVERY: Duration = Duration::from_millis(50);
+/// …or until this many bytes are waiting (about 650 rows), whichever comes first.
+const BUFFER_LIMIT: usize = 256 * 1024;
+/// Rows between two looks at the wall clock (a row every 1 ms of simulated time comes every
+/// few µs of wall time at full speed: the clock need not be read for each).
+const CLOCK_EVERY: u64 = 16;
+
+/// A CSV recording of telemetry.
+///
+/// Rows are formatted as csv's serializer formats them (`ryu`'s shortest round-trip form, a
+/// comma between fields, `\n` after each row), byte for byte, into a buffer that is written
+/// out when [`HAND_OVER_EVERY`] has passed, when it is full, and whenever the recording
+/// ends: [`Recorder::hand_over`] on a halt or a signal, and on drop.
 #[derive(Debug)]
 pub struct Recorder {
-    writer: csv::Writer<File>,
+    file: File,
     path: PathBuf,
+    buffer: Vec<u8>,
     rows: u64,
+    last_hand_over: Instant,
 }
 
 /// A recording failed.
@@ -240,7 +259,7 @@ pub struct RecordError {
     pub path: PathBuf,
     /// Why.
     #[source]
-    pub source: csv::Error,
+    pub source: std::io::Error,
 }
 
 impl Recorder {
@@ -250,25 +269,62 @@ impl Recorder {
     /// The file cannot be created or written.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
         let err = |source| RecordError { path: path.to_path_buf(), source };
-        let file = File::create(path).map_err(|e| err(e.into()))?;
-        let mut writer = csv::WriterBuilder::new().has_headers(false).from_writer(file);
-        writer.write_record(COLUMNS).map_err(err)?;
-        writer.flush().map_err(|e| err(e.into()))?;
-        Ok(Self { writer, path: path.to_path_buf(), rows: 0 })
+        let mut file = File::create(path).map_err(err)?;
+        let mut header = COLUMNS.join(",");
+        header.push('\n');
+        file.write_all(header.as_bytes()).map_err(err)?;
+        Ok(Self {
+            file,
+            path: path.to_path_buf(),
+            buffer: Vec::with_capacity(BUFFER_LIMIT + 1024),
+            rows: 0,
+            last_hand_over: Instant::now(),
+        })
     }
 
-    /// Append one row and flush it to the file.
+    /// Append one row; hand the rows waiting to the operating system when they are due.
     ///
     /// # Errors
     /// The write fails (disk full, file gone).
     pub fn write(&mut self, s: &Sample) -> Result<(), RecordError> {
-        let result = self.writer.serialize(s).and_then(|()| self.writer.flush().map_err(csv::Error::from));
+        format_row(&s.values(), &mut self.buffer);
+        self.rows += 1;
+        if self.buffer.len() >= BUFFER_LIMIT
+            || (self.rows % CLOCK_EVERY == 0 && self.last_hand_over.elapsed() >= HAND_OVER_EVERY)
+        {
+            self.hand_over()?;
+        }
+        Ok(())
+    }
+
+    /// Hand the rows waiting to the operating system if [`HAND_OVER_EVERY`] has passed since
+    /// the last time: the consoles call it every frame, so a paused run's rows go out too.
+    ///
+    /// # Errors
+    /// The write fails.
+    pub fn hand_over_if_due(&mut self) -> Result<(), RecordError> {
+        if !self.buffer.is_empty() && self.last_hand_over.elapsed() >= HAND_OVER_EVERY {
+            self.hand_over()?;
+        }
+        Ok(())
+    }
+
+    /// Hand every row waiting to the operating system now.
+    ///
+    /// # Errors
+    /// The write fails; a row cut by a full disk is taken off, so the file ends on a
+    /// complete row.
+    pub fn hand_over(&mut self) -> Result<(), RecordError> {
+        self.last_hand_over = Instant::now();
+        if self.buffer.is_empty() {
+            return Ok(());
+        }
+        let result = self.file.write_all(&self.buffer);
+        self.buffer.clear();
         if let Err(source) = result {
-            // A row cut by a full disk is taken off, so the file ends on a complete row.
             let _ = truncate_to_last_row(&self.path);
             return Err(RecordError { path: self.path.clone(), source });
         }
-        self.rows += 1;
         Ok(())
     }
 
@@ -278,11 +334,29 @@ impl Recorder {
         &self.path
     }
 
-    /// Rows written so far.
+    /// Rows written so far (handed over or waiting).
     #[must_use]
     pub fn rows(&self) -> u64 {
         self.rows
     }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        let _ = self.hand_over();
+    }
+}
+
+/// One CSV row of `values` appended to `out`, as csv's serializer writes an all-float record.
+pub fn format_row(values: &[f64], out: &mut Vec<u8>) {
+    let mut b = ryu::Buffer::new();
+    for (i, v) in values.iter().enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        out.extend_from_slice(b.format(*v).as_bytes());
+    }
+    out.push(b'\n');
 }
 
 /// Cut a file after its last newline (a row half written when the disk filled up).
@@ -304,6 +378,54 @@ fn truncate_to_last_row(path: &Path) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// What the recorder wrote before it formatted rows itself: csv's serializer.
+    fn csv_row(s: &Sample) -> Vec<u8> {
+        let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
+        w.serialize(s).expect("serialize");
+        w.into_inner().expect("flush")
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn rows_are_byte_identical_to_csvs_serializer(values in proptest::collection::vec(proptest::num::f64::ANY, 33)) {
+            let v = &values;
+            let s = Sample {
+                t_s: v[0], pitch_cmd_deg: v[1], yaw_cmd_deg: v[2], pitch_deg: v[3], yaw_deg: v[4],
+                tilt_cmd_deg: v[5], rock_cmd_deg: v[6], tilt_deg: v[7], rock_deg: v[8], tilt_rate_dps: v[9],
+                rock_rate_dps: v[10], tilt_ic_ma: v[11], rock_ic_ma: v[12], tilt_xsv_in: v[13], rock_xsv_in: v[14],
+                tilt_xp_in: v[15], rock_xp_in: v[16], tilt_p1_psi: v[17], tilt_p2_psi: v[18], rock_p1_psi: v[19],
+                rock_p2_psi: v[20], tilt_dp_psi: v[21], rock_dp_psi: v[22], tilt_ps_psi: v[23], rock_ps_psi: v[24],
+                tilt_qs_cis: v[25], rock_qs_cis: v[26], tilt_th_inlbf: v[27], rock_th_inlbf: v[28],
+                tilt_meas_deg: v[29], rock_meas_deg: v[30], tilt_meas_dp_psi: v[31], rock_meas_dp_psi: v[32],
+            };
+            let mut ours = Vec::new();
+            format_row(&s.values(), &mut ours);
+            proptest::prop_assert_eq!(ours, csv_row(&s));
+        }
+    }
+
+    #[test]
+    fn rows_wait_at_most_the_hand_over_time_and_all_go_out_on_drop() {
+        let path = std::env::temp_dir().join(format!("tvc-handover-{}.csv", std::process::id()));
+        let header = COLUMNS.join(",").len() as u64 + 1;
+        let mut r = Recorder::create(&path).expect("create");
+        let on_disk = || std::fs::metadata(&path).expect("file").len();
+        assert_eq!(on_disk(), header, "the header is written at once");
+        r.write(&Sample { t_s: 0.001, ..Sample::default() }).expect("row");
+        r.hand_over_if_due().expect("not due");
+        let waited = on_disk();
+        std::thread::sleep(HAND_OVER_EVERY + Duration::from_millis(10));
+        r.hand_over_if_due().expect("due");
+        assert!(on_disk() > header, "after {HAND_OVER_EVERY:?} the row is in the file (had {waited} bytes)");
+        for k in 0..1000 {
+            r.write(&Sample { t_s: f64::from(k), ..Sample::default() }).expect("row");
+        }
+        drop(r);
+        let text = std::fs::read_to_string(&path).expect("read");
+        assert_eq!(text.lines().count(), 1 + 1 + 1000, "every row is in the file after the drop");
+        let _ = std::fs::remove_file(path);
+    }
 
     #[test]
     fn a_half_written_row_is_cut_off() {

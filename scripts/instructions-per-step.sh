@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Instructions per engine step (and per recorded CSV row) for a scenario, counted by
+# valgrind's callgrind: two run lengths are differenced so that start-up drops out.
+#
+#   scripts/instructions-per-step.sh [SCENARIO.toml] [SHORT_S] [LONG_S]
+#
+# defaults: assets/scenarios/flight-pitch-step.toml, 0.5 s and 1.5 s. Installs valgrind
+# (apt) when it is missing; builds the release `tvc` first.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scenario=${1:-assets/scenarios/flight-pitch-step.toml}
+short=${2:-0.5}
+long=${3:-1.5}
+if ! command -v valgrind >/dev/null; then
+    echo "valgrind missing: installing it" >&2
+    if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq valgrind >/dev/null
+    else sudo apt-get update -qq && sudo apt-get install -y -qq valgrind >/dev/null; fi
+fi
+cargo build --release -q -p tvc-tui
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+count() { # duration [extra args] -> total instructions (Ir) and steps
+    valgrind --tool=callgrind --callgrind-out-file="$tmp/cg" target/release/tvc run "$scenario" --duration "$1" "${@:2}" >"$tmp/out" 2>"$tmp/err"
+    local ir steps
+    ir=$(grep -E '^(summary|totals):' "$tmp/cg" | head -1 | awk '{print $2}')
+    steps=$(sed -n 's/^simulated: .* in \([0-9]*\) steps.*/\1/p' "$tmp/out")
+    echo "$ir $steps"
+}
+read -r ir_s steps_s < <(count "$short")
+read -r ir_l steps_l < <(count "$long")
+per_step=$(( (ir_l - ir_s) / (steps_l - steps_s) ))
+read -r ir_sc _ < <(count "$short" --csv "$tmp/short.csv")
+read -r ir_lc _ < <(count "$long" --csv "$tmp/long.csv")
+rows_s=$(( $(wc -l < "$tmp/short.csv") - 1 ))
+rows_l=$(( $(wc -l < "$tmp/long.csv") - 1 ))
+per_row=$(( ((ir_lc - ir_sc) - (ir_l - ir_s)) / (rows_l - rows_s) ))
+echo "scenario: $scenario"
+echo "instructions per step: $per_step ($steps_s and $steps_l steps)"
+echo "instructions per CSV row: $per_row ($rows_s and $rows_l rows)"
+awk -v s="$per_step" -v r="$per_row" -v n="$(( (steps_l - steps_s) / (rows_l - rows_s) ))" \
+    'BEGIN { printf "recording at one row per %d steps: %.1f %% of the run\n", n, 100 * r / (r + n * s) }'
