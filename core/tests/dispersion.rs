@@ -4,16 +4,17 @@
 mod common;
 use common::*;
 use tvc_core::ControllerKind;
-use tvc_core::analysis::dispersion::{Ranges, draw, evaluate, run};
+use tvc_core::analysis::dispersion::{Plan, Ranges, draw, evaluate};
 
 #[test]
 fn a_seeded_dispersion_is_reproducible_on_any_number_of_threads() {
     let p = params("flight");
     let r = Ranges::embedded();
     let kinds = [ControllerKind::Flcu, ControllerKind::FeedbackLinearized];
-    let a = run(&p, &r, 4, 42, &kinds, &|| {}).expect("run");
+    let plan = Plan { nominal: &p, ranges: &r, samples: 4, seed: 42, controllers: &kinds };
+    let a = plan.run(&|| {}).expect("run");
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
-    let b = one.install(|| run(&p, &r, 4, 42, &kinds, &|| {}).expect("run"));
+    let b = one.install(|| plan.run(&|| {}).expect("run"));
     assert_eq!(a.outcomes, b.outcomes);
     let factors = |d: &tvc_core::analysis::dispersion::Dispersion| {
         d.samples.iter().map(|s| s.factors.clone()).collect::<Vec<_>>()

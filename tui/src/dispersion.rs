@@ -5,31 +5,26 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use tvc_core::analysis::dispersion::{self, ControllerOutcome, Dispersion, Ranges, bode_grid, quantile};
+use tvc_core::ControllerKind;
+use tvc_core::analysis::dispersion::{self, ControllerOutcome, Dispersion, Plan, bode_grid, quantile};
 use tvc_core::analysis::report::STEPS;
-use tvc_core::{ControllerKind, Params};
 
 use crate::plots;
 
-/// Run `n` samples with `seed`, a progress bar on standard error while they run.
+/// Run the plan with a progress bar on standard error while it runs.
 ///
 /// # Errors
 /// A sample leaves a parameter's sane range.
-pub fn run(
-    nominal: &Params,
-    ranges: &Ranges,
-    n: usize,
-    seed: u64,
-    controllers: &[ControllerKind],
-) -> Result<Dispersion> {
-    let bar = indicatif::ProgressBar::new(n as u64);
+pub fn run(plan: &Plan) -> Result<Dispersion> {
+    let bar = indicatif::ProgressBar::new(plan.samples as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} samples, {elapsed} (eta {eta})")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
-    bar.set_prefix(format!("dispersion of {} on {} threads", nominal.name, rayon::current_num_threads()));
-    let d = dispersion::run(nominal, ranges, n, seed, controllers, &|| bar.inc(1))
+    bar.set_prefix(format!("dispersion of {} on {} threads", plan.nominal.name, rayon::current_num_threads()));
+    let d = plan
+        .run(&|| bar.inc(1))
         .map_err(|e| anyhow::anyhow!("a sample is out of range: field `{}`: {}", e.field, e.message))?;
     bar.finish_and_clear();
     Ok(d)

@@ -213,7 +213,14 @@ fn dispersion_command(
         None => (tvc_core::analysis::dispersion::Ranges::embedded(), "assets/dispersion.toml".to_string()),
     };
     let started = std::time::Instant::now();
-    let d = tvc_tui::dispersion::run(&params, &ranges, n, seed, &controllers)?;
+    let plan = tvc_core::analysis::dispersion::Plan {
+        nominal: &params,
+        ranges: &ranges,
+        samples: n,
+        seed,
+        controllers: &controllers,
+    };
+    let d = tvc_tui::dispersion::run(&plan)?;
     print!("{}", tvc_tui::dispersion::markdown(&d, &ranges_name));
     println!("\n{n} samples in {:.1} s on {} threads.", started.elapsed().as_secs_f64(), rayon::current_num_threads());
     let dir = plots.map_or_else(|| std::path::PathBuf::from("dispersion-plots"), std::path::Path::to_path_buf);

@@ -268,29 +268,48 @@ pub struct Dispersion {
     pub nominal_outcome: Vec<ControllerOutcome>,
 }
 
-/// Run `n` samples in parallel on every core, calling `progress` after each.
-///
-/// # Errors
-/// A sample breaks a parameter's sane range.
-pub fn run(
-    nominal: &Params,
-    ranges: &Ranges,
-    n: usize,
-    seed: u64,
-    controllers: &[ControllerKind],
-    progress: &(dyn Fn() + Sync),
-) -> Result<Dispersion, FieldError> {
-    let samples = draw(nominal, ranges, n, seed)?;
-    let outcomes = samples
-        .par_iter()
-        .map(|s| {
-            let o = evaluate(nominal, &s.params, controllers);
-            progress();
-            o
+/// What a dispersion runs: `samples` plants of `nominal` drawn from `ranges` with `seed`,
+/// each with `controllers`.
+#[derive(Debug, Clone, Copy)]
+pub struct Plan<'a> {
+    /// The nominal configuration, which the controllers are designed on.
+    pub nominal: &'a Params,
+    /// The ranges to draw from.
+    pub ranges: &'a Ranges,
+    /// How many samples.
+    pub samples: usize,
+    /// The seed of the stream.
+    pub seed: u64,
+    /// The controllers to run on each.
+    pub controllers: &'a [ControllerKind],
+}
+
+impl Plan<'_> {
+    /// Run the samples in parallel on every core, calling `progress` after each.
+    ///
+    /// # Errors
+    /// A sample breaks a parameter's sane range.
+    pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<Dispersion, FieldError> {
+        let (nominal, controllers) = (self.nominal, self.controllers);
+        let samples = draw(nominal, self.ranges, self.samples, self.seed)?;
+        let outcomes = samples
+            .par_iter()
+            .map(|s| {
+                let o = evaluate(nominal, &s.params, controllers);
+                progress();
+                o
+            })
+            .collect();
+        let nominal_outcome = evaluate(nominal, nominal, controllers);
+        Ok(Dispersion {
+            nominal: nominal.clone(),
+            ranges: self.ranges.clone(),
+            seed: self.seed,
+            samples,
+            outcomes,
+            nominal_outcome,
         })
-        .collect();
-    let nominal_outcome = evaluate(nominal, nominal, controllers);
-    Ok(Dispersion { nominal: nominal.clone(), ranges: ranges.clone(), seed, samples, outcomes, nominal_outcome })
+    }
 }
 
 /// The `q` quantile (0..1) of `values` by linear interpolation between order statistics
