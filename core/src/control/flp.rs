@@ -334,12 +334,6 @@ impl FeedbackLinearized {
         &self.design
     }
 
-    /// The estimated external torque on axis `i`, in·lbf.
-    #[must_use]
-    pub fn torque_estimate(&self, i: usize) -> f64 {
-        self.axes[i].x[TORQUE]
-    }
-
     /// `E1·F1 + E2·F2` of Eq 4.7 at the measured chamber pressures and the estimated piston
     /// position and spool, blended smoothly between the two flow directions near a closed
     /// spool: psi/s of PL rate per inch of spool.
@@ -372,8 +366,9 @@ impl FeedbackLinearized {
         let linear = d.u_per_angle * r + d.u_per_torque * x[TORQUE] - d.k.dot(&(x - target));
         // Feedback linearization: the current that gives the linear command's flow here.
         let [p1, p2] = u.chambers[i];
+        // At most ×5: near a chamber at supply pressure the coefficient falls toward zero.
         let gain = self.flow_gain(p1, p2, x[XP], x[SPOOL]).max(0.2 * self.rest_flow_gain);
-        let scale = (self.rest_flow_gain / gain).min(5.0);
+        let scale = self.rest_flow_gain / gain;
         let current = (linear * scale).clamp(-self.limit, self.limit);
         // Predict with what the plant is given, the spool and first stage held at their stops.
         let applied = current / scale;
