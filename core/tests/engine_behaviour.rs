@@ -126,18 +126,27 @@ fn a_step_too_large_for_the_flcu_stops_at_the_physical_bounds() {
 }
 
 #[test]
-fn recording_is_on_disk_row_by_row() {
+fn recording_is_on_disk_within_its_hand_over_time_and_on_every_way_out() {
     let dir = std::env::temp_dir().join(format!("tvc-rec-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let path = dir.join("rec.csv");
     let mut e = Engine::new(EngineConfig::new(params("pqm1")));
     e.start_recording(&path).expect("record");
     e.run_until(0.1).expect("run");
-    // Read while the recorder is still open: every logged row is already in the file.
+    let rows_on_disk = || std::fs::read_to_string(&path).expect("read").lines().count() - 1;
+    let made = e.recording().expect("recording").rows();
+    assert_eq!(made as usize, e.telemetry().len());
+    assert!(rows_on_disk() as u64 <= made);
+    // What the consoles do every frame: once the hand-over time has passed, every row made
+    // is in the file while the recorder is still open.
+    std::thread::sleep(tvc_core::sim::telemetry::HAND_OVER_EVERY + std::time::Duration::from_millis(10));
+    e.hand_over_recording(e.time(), false);
+    assert_eq!(rows_on_disk() as u64, made);
+    // What every way out does (stop, end, halt, signal): at once.
+    e.run_until(0.2).expect("run");
+    e.hand_over_recording(e.time(), true);
+    assert_eq!(rows_on_disk() as u64, e.recording().expect("recording").rows());
     let text = std::fs::read_to_string(&path).expect("read");
-    let rows = text.lines().count() - 1;
-    assert_eq!(rows as u64, e.recording().expect("recording").rows());
-    assert_eq!(rows, e.telemetry().len());
     assert!(text.starts_with("t_s,pitch_cmd_deg,yaw_cmd_deg,pitch_deg,yaw_deg,"));
     let _ = std::fs::remove_dir_all(dir);
 }

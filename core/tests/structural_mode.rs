@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 use std::f64::consts::TAU;
-use tvc_core::model::plant::{AXIS_STATES, BEND};
+use tvc_core::model::plant::{AXIS_STATES, bend_index};
 use tvc_core::{Channel, ControllerKind, Engine, EngineConfig, Event, Waveform};
 
 /// A fingerprint of every bit of the state along a run: FNV-1a over the states' bits each
@@ -48,13 +48,13 @@ fn with_mode(config: &str, frequency: f64, damping: f64) -> tvc_core::Params {
 fn free_response(p: tvc_core::Params, seconds: f64) -> (Vec<f64>, Vec<f64>) {
     let mut e = Engine::new(EngineConfig::new(p).controller(ControllerKind::OpenLoop));
     let mut x = *e.state();
-    x[AXIS_STATES + BEND] = 1e-4;
+    x[bend_index(1)] = 1e-4;
     e.set_state(x);
     let (mut ups, mut peaks) = (Vec::new(), Vec::new());
     let (mut prev, mut prev2) = (1e-4, 1e-4);
     while e.time() < seconds {
         e.step().expect("step");
-        let phi = e.state()[AXIS_STATES + BEND];
+        let phi = e.state()[bend_index(1)];
         if prev < 0.0 && phi >= 0.0 {
             ups.push(e.time() - e.dt() * phi / (phi - prev));
         }

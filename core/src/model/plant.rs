@@ -27,10 +27,14 @@ use crate::model::supply::{self, Demand, SupplyState};
 use crate::model::torques::{TorqueProfiles, TorqueSet};
 use crate::params::{MomentArm, Params, Supply as SupplyParams};
 
-/// States per axis.
-pub const AXIS_STATES: usize = 11;
-/// States of the whole plant (tilt then rock).
-pub const STATES: usize = 2 * AXIS_STATES;
+/// States per axis (the thesis' nine).
+pub const AXIS_STATES: usize = 9;
+/// The thesis' states of both axes (tilt then rock): what is integrated when the structural
+/// mode is off.
+pub const CORE_STATES: usize = 2 * AXIS_STATES;
+/// States of the whole plant: the core, then the structural mode's `φ, φ'` of tilt and of
+/// rock (zero, and not integrated, when the mode is off).
+pub const STATES: usize = CORE_STATES + 4;
 /// The plant state vector.
 pub type State = [f64; STATES];
 
@@ -52,11 +56,12 @@ pub const P2: usize = 6;
 pub const QA: usize = 7;
 /// Index of xsv.
 pub const XSV: usize = 8;
-/// Index of the exit cone's bending angle φ relative to the attachment (zero with the
-/// structural mode off).
-pub const BEND: usize = 9;
-/// Index of φ'.
-pub const BEND_RATE: usize = 10;
+/// Index in the whole state of axis `axis`'s exit-cone bending angle φ relative to the
+/// attachment (its rate φ' follows it); zero with the structural mode off.
+#[must_use]
+pub const fn bend_index(axis: usize) -> usize {
+    CORE_STATES + 2 * axis
+}
 
 /// State names for alarms, in index order.
 pub const STATE_NAMES: [&str; AXIS_STATES] = [
@@ -69,9 +74,18 @@ pub const STATE_NAMES: [&str; AXIS_STATES] = [
     "chamber pressure P2",
     "first-stage flow Qa",
     "spool position xsv",
-    "bending angle φ",
-    "bending rate φ'",
 ];
+
+/// The axis and the name of state `k` of the whole state, for alarms.
+#[must_use]
+pub fn state_name(k: usize) -> (&'static str, &'static str) {
+    if k < CORE_STATES {
+        (AXIS_NAMES[k / AXIS_STATES], STATE_NAMES[k % AXIS_STATES])
+    } else {
+        let b = k - CORE_STATES;
+        (AXIS_NAMES[(b / 2).min(1)], ["bending angle φ", "bending rate φ'"][b % 2])
+    }
+}
 
 /// Axis names in state order.
 pub const AXIS_NAMES: [&str; 2] = ["tilt", "rock"];
@@ -294,6 +308,26 @@ impl Plant {
         torques: &TorqueSet,
         dx: &mut State,
     ) -> SupplyReading {
+        if self.bend.is_some() {
+            self.derivatives_of::<true>(t, x, u, supply_state, torques, dx)
+        } else {
+            self.derivatives_of::<false>(t, x, u, supply_state, torques, dx)
+        }
+    }
+
+    /// [`Plant::derivatives`] compiled for the structural mode on (`BEND`) or off: off, it is
+    /// the thesis' plant and touches none of the mode's states.
+    #[inline]
+    #[allow(clippy::too_many_arguments)] // time, state, input, supply, torques, output
+    pub fn derivatives_of<const BEND: bool>(
+        &self,
+        t: f64,
+        x: &State,
+        u: &PlantInput,
+        supply_state: &SupplyState,
+        torques: &TorqueSet,
+        dx: &mut State,
+    ) -> SupplyReading {
         let pr = self.actuator.pr;
         let mut demands = [Demand::default(); 2];
         for (i, d) in demands.iter_mut().enumerate().take(self.active_axes) {
@@ -304,17 +338,35 @@ impl Plant {
         }
         let (ps, flows) = supply::pressures_and_flows(supply_state, &self.supply, &demands, t, pr, self.orifice.delta);
         let mut reading = SupplyReading { pressure: ps, flow: [0.0; 2] };
+        let (core, bend) = dx.split_at_mut(CORE_STATES);
         for i in 0..self.active_axes {
             let b = i * AXIS_STATES;
             let s: &[f64; AXIS_STATES] = x[b..b + AXIS_STATES].try_into().unwrap_or(&[0.0; AXIS_STATES]);
-            let d: &mut [f64] = &mut dx[b..b + AXIS_STATES];
+            let d: &mut [f64] = &mut core[b..b + AXIS_STATES];
             let kx = demands[i].opening.copysign(s[XSV]);
             let edge = flows.map(|q| q[i]);
-            reading.flow[i] =
-                self.axis(i, s, kx, edge, (u.currents[i], u.commanded_deg[i]), u.torque_motors[i], ps[i], torques, d);
+            let phi = [x[bend_index(i)], x[bend_index(i) + 1]];
+            let d_phi: &mut [f64] = &mut bend[2 * i..2 * i + 2];
+            reading.flow[i] = self.axis::<BEND>(
+                i,
+                s,
+                kx,
+                edge,
+                (u.currents[i], u.commanded_deg[i]),
+                u.torque_motors[i],
+                ps[i],
+                torques,
+                d,
+                (phi, d_phi),
+            );
         }
-        for v in dx.iter_mut().skip(self.active_axes * AXIS_STATES) {
+        for v in core.iter_mut().skip(self.active_axes * AXIS_STATES) {
             *v = 0.0;
+        }
+        if BEND {
+            for v in bend.iter_mut().skip(self.active_axes * 2) {
+                *v = 0.0;
+            }
         }
         reading
     }
@@ -322,7 +374,7 @@ impl Plant {
     /// One axis' derivatives; returns the supply-side flow it draws.
     #[inline]
     #[allow(clippy::too_many_arguments)] // the axis equations' inputs, named as in the thesis
-    fn axis(
+    fn axis<const BEND: bool>(
         &self,
         i: usize,
         s: &[f64; AXIS_STATES],
@@ -333,28 +385,25 @@ impl Plant {
         ps: f64,
         torques: &TorqueSet,
         d: &mut [f64],
+        ([phi, phi_rate], d_phi): ([f64; 2], &mut [f64]),
     ) -> f64 {
-        let [theta, rate, th, xp, v, p1, p2, qa, xs, phi, phi_rate] = *s;
+        let [theta, rate, th, xp, v, p1, p2, qa, xs] = *s;
         // Nozzle (Eq 2.1) with the actuator torque through the compliance (Eq 2.10).
         let l = self.arm(theta);
         let spring = self.ke * (xp - l * theta);
         let external = torques.on_axis(i, theta) + self.flexseal.torque(theta, rate, th, commanded);
         d[THETA] = rate;
         match &self.bend {
-            None => {
-                d[RATE] = (l * spring - external) * self.inv_inertia;
-                d[BEND] = 0.0;
-                d[BEND_RATE] = 0.0;
-            }
-            Some(b) => {
+            Some(b) if BEND => {
                 // The attachment turns under the actuator, the flexseal and the exit cone's
                 // reaction; the cone follows through its spring: Jm·(θ'' + φ'') = −Tb.
                 let tb = b.km * phi + b.cm * phi_rate;
                 let acc = (l * spring - external + tb) * b.inv_jr;
                 d[RATE] = acc;
-                d[BEND] = phi_rate;
-                d[BEND_RATE] = -tb * b.inv_jm - acc;
+                d_phi[0] = phi_rate;
+                d_phi[1] = -tb * b.inv_jm - acc;
             }
+            _ => d[RATE] = (l * spring - external) * self.inv_inertia,
         }
         d[TH] = self.flexseal.dahl_rate(th, rate);
         // Piston (Eq 2.15) on its stops.

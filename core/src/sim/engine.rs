@@ -14,8 +14,8 @@ use crate::control::controller::{ControlInput, Controller, ControllerKind};
 use crate::control::sensing::{Sensors, Transducer, Vote};
 use crate::model::axes::AxisRotation;
 use crate::model::plant::{
-    AXIS_NAMES, AXIS_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading, TH, THETA, XP,
-    XSV,
+    AXIS_NAMES, AXIS_STATES, CORE_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading,
+    TH, THETA, XP, XSV,
 };
 use crate::model::supply::SupplyState;
 use crate::model::torques::TorqueSet;
@@ -285,6 +285,38 @@ impl std::fmt::Debug for Engine {
             .field("halt", &self.halt)
             .finish_non_exhaustive()
     }
+}
+
+/// One RK4 step of the first `N` states of `x` (the rest are left as the scratch holds them,
+/// zero) with the structural mode on or off (`BEND`); returns what the supply does at the
+/// step's start.
+#[inline]
+fn rk4<const N: usize, const BEND: bool>(
+    plant: &Plant,
+    input: &PlantInput,
+    supply: &SupplyState,
+    (t, h): (f64, f64),
+    x: &State,
+    [tq0, tq_half, tq1]: [&crate::model::torques::TorqueSet; 3],
+    [k1, k2, k3, k4, xs]: [&mut State; 5],
+) -> SupplyReading {
+    let reading = plant.derivatives_of::<BEND>(t, x, input, supply, tq0, k1);
+    for i in 0..N {
+        xs[i] = x[i] + 0.5 * h * k1[i];
+    }
+    plant.derivatives_of::<BEND>(t + 0.5 * h, xs, input, supply, tq_half, k2);
+    for i in 0..N {
+        xs[i] = x[i] + 0.5 * h * k2[i];
+    }
+    plant.derivatives_of::<BEND>(t + 0.5 * h, xs, input, supply, tq_half, k3);
+    for i in 0..N {
+        xs[i] = x[i] + h * k3[i];
+    }
+    plant.derivatives_of::<BEND>(t + h, xs, input, supply, tq1, k4);
+    for i in 0..N {
+        xs[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+    reading
 }
 
 impl Engine {
@@ -848,22 +880,29 @@ impl Engine {
         let tq_half = self.plant.torques_at(t + 0.5 * h, self.input.motor_time0);
         let tq1 = self.plant.torques_at(t + h, self.input.motor_time0);
         self.torque_cache = Some((self.step + 1, tq1));
-        let reading = self.plant.derivatives(t, &x, &self.input, &self.supply, &tq0, k1);
-        for i in 0..STATES {
-            xs[i] = x[i] + 0.5 * h * k1[i];
-        }
-        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, &tq_half, k2);
-        for i in 0..STATES {
-            xs[i] = x[i] + 0.5 * h * k2[i];
-        }
-        self.plant.derivatives(t + 0.5 * h, xs, &self.input, &self.supply, &tq_half, k3);
-        for i in 0..STATES {
-            xs[i] = x[i] + h * k3[i];
-        }
-        self.plant.derivatives(t + h, xs, &self.input, &self.supply, &tq1, k4);
-        for i in 0..STATES {
-            xs[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        // The structural mode's states are integrated only when it is modelled: off, the step
+        // is the thesis' 18 states, operation for operation.
+        let reading = if self.plant.bend.is_some() {
+            rk4::<STATES, true>(
+                &self.plant,
+                &self.input,
+                &self.supply,
+                (t, h),
+                &x,
+                [&tq0, &tq_half, &tq1],
+                [k1, k2, k3, k4, xs],
+            )
+        } else {
+            rk4::<CORE_STATES, false>(
+                &self.plant,
+                &self.input,
+                &self.supply,
+                (t, h),
+                &x,
+                [&tq0, &tq_half, &tq1],
+                [k1, k2, k3, k4, xs],
+            )
+        };
         let mut next = *xs;
         self.plant.project(&mut next);
 
@@ -875,12 +914,8 @@ impl Engine {
             self.log_sample(t);
         }
         if let Some(k) = next.iter().position(|v| !v.is_finite()) {
-            let halt = Halt::Diverged {
-                t,
-                axis: AXIS_NAMES[k / AXIS_STATES],
-                state: STATE_NAMES[k % AXIS_STATES],
-                value: next[k],
-            };
+            let (axis, state) = crate::model::plant::state_name(k);
+            let halt = Halt::Diverged { t, axis, state, value: next[k] };
             self.log_push((t, format!("ALARM engine halted: {halt}")));
             self.alarms.set(AlarmKind::Diverged, true, t);
             self.halt = Some(halt.clone());

@@ -14,7 +14,7 @@
 use nalgebra::DMatrix;
 
 use super::StateSpace;
-use crate::model::plant::{AXIS_STATES, P1, P2, Plant, PlantInput, STATES, THETA};
+use crate::model::plant::{AXIS_STATES, P1, P2, Plant, PlantInput, STATES, THETA, bend_index};
 use crate::model::supply::SupplyState;
 use crate::model::torques::TorqueSet;
 use crate::params::{Params, SupplyKind};
@@ -113,20 +113,26 @@ pub fn linearize(p: &Params, supply: SupplyKind) -> StateSpace {
         plant.derivatives(0.0, x, &u, &state, &TorqueSet::default(), &mut dx);
         dx
     };
-    let scale = [1e-4, 1e-3, 10.0, 1e-4, 1e-3, 1.0, 1.0, 1e-5, 1e-7, 1e-5, 1e-3];
-    let n = AXIS_STATES;
+    // The tilt axis' states and their perturbations: the thesis' nine, then the structural
+    // mode's φ, φ' when it is modelled.
+    let mut states: Vec<(usize, f64)> =
+        (0..AXIS_STATES).zip([1e-4, 1e-3, 10.0, 1e-4, 1e-3, 1.0, 1.0, 1e-5, 1e-7]).collect();
+    if plant.bend.is_some() {
+        states.extend([(bend_index(0), 1e-5), (bend_index(0) + 1, 1e-3)]);
+    }
+    let n = states.len();
     let mut a = DMatrix::zeros(n, n);
-    for k in 0..n {
+    for (col, &(k, scale)) in states.iter().enumerate() {
         let (mut xp, mut xm) = (x0, x0);
-        xp[k] += scale[k];
-        xm[k] -= scale[k];
+        xp[k] += scale;
+        xm[k] -= scale;
         let (fp, fm) = (f(&xp, 0.0), f(&xm, 0.0));
-        for r in 0..n {
-            a[(r, k)] = (fp[r] - fm[r]) / (2.0 * scale[k]);
+        for (row, &(r, _)) in states.iter().enumerate() {
+            a[(row, col)] = (fp[r] - fm[r]) / (2.0 * scale);
         }
     }
     let (fp, fm) = (f(&x0, 1e-3), f(&x0, -1e-3));
-    let b = DMatrix::from_fn(n, 1, |r, _| (fp[r] - fm[r]) / 2e-3);
+    let b = DMatrix::from_fn(n, 1, |row, _| (fp[states[row].0] - fm[states[row].0]) / 2e-3);
     let mut c = DMatrix::zeros(2, n);
     c[(OUT_THETA, THETA)] = DEG;
     c[(OUT_PL, P1)] = 1.0;
