@@ -7,3 +7,4 @@ pub mod batch;
 pub mod console;
 pub mod dispersion;
 pub mod plots;
+pub mod signals;

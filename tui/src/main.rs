@@ -6,8 +6,6 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
@@ -110,6 +108,7 @@ enum Command {
     Configs,
 }
 
+use tvc_tui::signals::StopSignal;
 use tvc_tui::{analyze, console};
 
 /// Open the terminal console: flight, FLCU, two HPUs unless a configuration or scenario says.
@@ -349,26 +348,15 @@ impl WallClock for Monotonic {
 
 /// Run in pace with the wall clock at `rate`, in frames of 1/30 s; returns overruns and the
 /// worst lag (s).
-/// The signal (SIGTERM, SIGHUP, SIGINT) that asks a headless run to stop, 0 for none.
-fn stop_signal() -> Arc<AtomicUsize> {
-    let flag = Arc::new(AtomicUsize::new(0));
-    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP, signal_hook::consts::SIGINT] {
-        // Without the handler a signal still ends the run; only the last 50 ms of rows are
-        // at stake, so a failure to register is not worth refusing the run for.
-        let _ = signal_hook::flag::register_usize(sig, Arc::clone(&flag), usize::try_from(sig).unwrap_or(1));
-    }
-    flag
-}
-
 /// Simulated time between two looks at the stop signal in a free run, s (a few ms of wall).
 const SIGNAL_SLICE: f64 = 0.5;
 
 /// Run to `duration` as fast as possible, stopping early (with the signal's number) when a
 /// signal arrives; slicing the run changes no step.
-fn run_free(engine: &mut Engine, duration: f64, signal: &AtomicUsize) -> Result<Option<i32>, Halt> {
+fn run_free(engine: &mut Engine, duration: f64, signal: &StopSignal) -> Result<Option<i32>, Halt> {
     while engine.time() < duration - 0.5 * engine.dt() {
-        if let sig @ 1.. = signal.load(Ordering::Relaxed) {
-            return Ok(i32::try_from(sig).ok());
+        if let Some(sig) = signal.received() {
+            return Ok(Some(sig));
         }
         engine.run_until((engine.time() + SIGNAL_SLICE).min(duration))?;
     }
@@ -381,15 +369,15 @@ fn run_paced(
     engine: &mut Engine,
     duration: f64,
     rate: f64,
-    signal: &AtomicUsize,
+    signal: &StopSignal,
 ) -> Result<(u64, f64, Option<i32>), Halt> {
     let clock = Monotonic(Instant::now());
     let mut pacer = Pacer::new(Rate::Factor(rate));
     pacer.set_stop_time(Some(duration));
     let frame = 1.0 / 30.0;
     while engine.time() < duration - 0.5 * engine.dt() {
-        if let sig @ 1.. = signal.load(Ordering::Relaxed) {
-            return Ok((pacer.overruns(), pacer.worst_lag(), i32::try_from(sig).ok()));
+        if let Some(sig) = signal.received() {
+            return Ok((pacer.overruns(), pacer.worst_lag(), Some(sig)));
         }
         let t0 = clock.now();
         pacer.advance(engine, &clock, frame)?;
@@ -440,7 +428,9 @@ fn run(
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }
-    let signal = stop_signal();
+    // Without the handlers a signal still ends the run; only the last 50 ms of rows are at
+    // stake, so a failure to install them is not worth refusing the run for.
+    let signal = StopSignal::register().unwrap_or_default();
     let wall = Instant::now();
     let mut pacing = None;
     let mut stopped_by = None;

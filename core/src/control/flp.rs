@@ -40,9 +40,8 @@ use crate::params::Params;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
-/// States of the design model, in the thesis' order (Eq 3.20), and the estimated torque.
-pub const STATE_NAMES: [&str; N] = ["PL", "Xp'", "Xp", "θ'", "θ", "Qa", "xsv", "torque"];
-/// Observer states: the seven of the linear model and the external torque.
+/// Observer states: the seven of the linear model in the thesis' order (Eq 3.20: PL, Xp',
+/// Xp, θ', θ, Qa, xsv) and the external torque.
 const N: usize = 8;
 /// Plant states the feedback acts on.
 const NP: usize = 7;
@@ -233,27 +232,13 @@ impl Design {
     /// on the design model with the states known, the sampling neglected.
     #[must_use]
     pub fn closed_loop(&self) -> StateSpace {
-        let m = &self.model;
-        let k = DMatrix::from_fn(1, NP, |_, j| self.k[j]);
-        let a = &m.a - &m.b * &k;
-        let ff = (k * DMatrix::from_fn(NP, 1, |i, _| self.x_per_angle[i]))[(0, 0)] + self.u_per_angle;
-        let b = &m.b * (ff / DEG);
-        let c = m.c.rows(crate::analysis::linear::model::OUT_THETA, 1).into_owned();
-        StateSpace::new(a, b, c, DMatrix::zeros(1, 1))
+        self.on_plant(&self.model).1
     }
 
-    /// The loop broken at the current (`K·(sI − A)⁻¹·B`, mA/mA) on the design model with the
-    /// states known: its margins are the state feedback's robustness to gain and phase
-    /// errors at the servovalve.
-    #[must_use]
-    pub fn loop_at_input(&self) -> StateSpace {
-        let m = &self.model;
-        let k = DMatrix::from_fn(1, NP, |_, j| self.k[j]);
-        StateSpace::new(m.a.clone(), m.b.clone(), k, DMatrix::zeros(1, 1))
-    }
-
-    /// The same loop and closed loop on another plant model of the same seven states (a
-    /// dispersion sample's): the gains stay the design's.
+    /// The loop broken at the current (`K·(sI − A)⁻¹·B`, mA/mA: its margins are the state
+    /// feedback's robustness at the servovalve) and the closed position loop, on a plant
+    /// model of the design model's seven states (a dispersion sample's, or the design model
+    /// itself), the states known: the gains stay the design's.
     #[must_use]
     pub fn on_plant(&self, plant: &StateSpace) -> (StateSpace, StateSpace) {
         let k = DMatrix::from_fn(1, NP, |_, j| self.k[j]);
@@ -326,12 +311,6 @@ impl FeedbackLinearized {
             rest_flow_gain,
             torque_motors: f64::from(p.servovalve.torque_motors),
         }
-    }
-
-    /// The design in use (both axes share it).
-    #[must_use]
-    pub fn design(&self) -> &Design {
-        &self.design
     }
 
     /// `E1·F1 + E2·F2` of Eq 4.7 at the measured chamber pressures and the estimated piston

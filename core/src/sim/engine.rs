@@ -882,26 +882,13 @@ impl Engine {
         self.torque_cache = Some((self.step + 1, tq1));
         // The structural mode's states are integrated only when it is modelled: off, the step
         // is the thesis' 18 states, operation for operation.
-        let reading = if self.plant.bend.is_some() {
-            rk4::<STATES, true>(
-                &self.plant,
-                &self.input,
-                &self.supply,
-                (t, h),
-                &x,
-                [&tq0, &tq_half, &tq1],
-                [k1, k2, k3, k4, xs],
-            )
+        // Two calls, not a function pointer: each is inlined into the step (a pointer costs
+        // about 250 instructions a step).
+        let (plant, input, supply, tq) = (&self.plant, &self.input, &self.supply, [&tq0, &tq_half, &tq1]);
+        let reading = if plant.bend.is_some() {
+            rk4::<STATES, true>(plant, input, supply, (t, h), &x, tq, [k1, k2, k3, k4, xs])
         } else {
-            rk4::<CORE_STATES, false>(
-                &self.plant,
-                &self.input,
-                &self.supply,
-                (t, h),
-                &x,
-                [&tq0, &tq_half, &tq1],
-                [k1, k2, k3, k4, xs],
-            )
+            rk4::<CORE_STATES, false>(plant, input, supply, (t, h), &x, tq, [k1, k2, k3, k4, xs])
         };
         let mut next = *xs;
         self.plant.project(&mut next);

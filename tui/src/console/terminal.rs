@@ -5,8 +5,6 @@
 //! SIGHUP or SIGINT.
 
 use std::io::{IsTerminal as _, stdout};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Result, bail};
@@ -16,6 +14,7 @@ use crossterm::event::{
 use tvc_core::sim::pacing::WallClock;
 
 use super::App;
+use crate::signals::StopSignal;
 
 /// Frames per second the loop aims at (a little above 30 so that scheduling jitter keeps it
 /// at 30 or more).
@@ -75,11 +74,8 @@ pub fn run(app: &mut App, max_wall: Option<f64>) -> Result<RunStats> {
     if !std::io::stdin().is_terminal() || !stdout().is_terminal() {
         bail!("the console needs a terminal; to run a scenario without one, use `tvc run SCENARIO.toml`");
     }
-    // The signal that asks us to stop, 0 for none: checked every frame.
-    let signal = Arc::new(AtomicUsize::new(0));
-    for sig in [signal_hook::consts::SIGTERM, signal_hook::consts::SIGHUP, signal_hook::consts::SIGINT] {
-        signal_hook::flag::register_usize(sig, Arc::clone(&signal), usize::try_from(sig).unwrap_or(1))?;
-    }
+    // The signal that asks us to stop: checked every frame.
+    let signal = StopSignal::register()?;
     let mut terminal = ratatui::init();
     crossterm::execute!(stdout(), EnableMouseCapture, EnableBracketedPaste)?;
     let previous = std::panic::take_hook();
@@ -100,7 +96,7 @@ fn frame_loop(
     terminal: &mut ratatui::DefaultTerminal,
     app: &mut App,
     max_wall: Option<f64>,
-    signal: &AtomicUsize,
+    signal: &StopSignal,
 ) -> Result<RunStats> {
     let clock = Monotonic(Instant::now());
     let cpu0 = tvc_core::sim::pacing::process_cpu_seconds();
@@ -113,8 +109,8 @@ fn frame_loop(
         if max_wall.is_some_and(|m| start >= m) {
             break;
         }
-        if let sig @ 1.. = signal.load(Ordering::Relaxed) {
-            stats.signal = i32::try_from(sig).ok();
+        if let Some(sig) = signal.received() {
+            stats.signal = Some(sig);
             break;
         }
         let report = app.session.tick(&clock, 0.6 * frame);
