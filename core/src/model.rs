@@ -4,6 +4,7 @@
 pub mod actuator;
 pub mod axes;
 pub mod flexseal;
+pub mod lanes;
 pub mod nozzle;
 pub mod orifice;
 pub mod plant;

@@ -5,6 +5,8 @@
 //! stiffness grows as their volume shrinks; they leak across the piston (`Cim`) and out
 //! (`Cem`), and never fall below the reservoir pressure.
 
+use crate::model::lanes::Lanes;
+
 /// Piston and chamber constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Actuator {
@@ -38,44 +40,40 @@ impl Actuator {
     /// band` so that a fixed step does not chatter at rest.
     #[inline]
     #[must_use]
-    pub fn force(&self, p1: f64, p2: f64, spring: f64, v: f64) -> f64 {
-        self.ap * (p1 - p2) - spring - self.bfa * v - self.fca * (v / self.fca_band).clamp(-1.0, 1.0)
+    pub fn force<T: Lanes>(&self, p1: T, p2: T, spring: T, v: T) -> T {
+        let c = T::splat;
+        c(self.ap) * (p1 - p2) - spring - c(self.bfa) * v - c(self.fca) * (v / c(self.fca_band)).clamp(c(-1.0), c(1.0))
     }
 
     /// `(dXp/dt, dXp'/dt)`: free motion, or held on a stop while the force presses into it.
     #[inline]
     #[must_use]
-    pub fn motion(&self, xp: f64, v: f64, force: f64) -> (f64, f64) {
-        let a = force * self.inv_mp;
-        if xp >= self.half_stroke && v >= 0.0 && force >= 0.0 {
-            return (0.0, 0.0);
-        }
-        if xp <= -self.half_stroke && v <= 0.0 && force <= 0.0 {
-            return (0.0, 0.0);
-        }
-        (v, a)
+    pub fn motion<T: Lanes>(&self, xp: T, v: T, force: T) -> (T, T) {
+        let (c, zero) = (T::splat, T::splat(0.0));
+        let a = force * c(self.inv_mp);
+        let held = (xp.ge(c(self.half_stroke)) & v.ge(zero) & force.ge(zero))
+            | (xp.le(c(-self.half_stroke)) & v.le(zero) & force.le(zero));
+        (T::when(held, || zero, || v), T::when(held, || zero, || a))
     }
 
     /// `(dP1/dt, dP2/dt)` for flows `q1` into chamber 1 and `q2` out of chamber 2
     /// (Eqs 2.16-2.19); a chamber at the reservoir pressure does not fall further.
     #[inline]
     #[must_use]
-    pub fn pressure_rates(&self, xp: f64, v: f64, p1: f64, p2: f64, q1: f64, q2: f64) -> (f64, f64) {
-        let v1 = self.ap * (self.half_length + xp);
-        let v2 = self.ap * (self.half_length - xp);
-        let leak = self.cim * (p1 - p2);
-        let sweep = self.ap * v;
+    pub fn pressure_rates<T: Lanes>(&self, xp: T, v: T, p1: T, p2: T, q1: T, q2: T) -> (T, T) {
+        let (c, zero, pr) = (T::splat, T::splat(0.0), T::splat(self.pr));
+        let v1 = c(self.ap) * (c(self.half_length) + xp);
+        let v2 = c(self.ap) * (c(self.half_length) - xp);
+        let leak = c(self.cim) * (p1 - p2);
+        let sweep = c(self.ap) * v;
         // One division serves both chambers: β/V1 = β·V2/(V1·V2).
-        let b = self.beta / (v1 * v2);
-        let mut d1 = b * v2 * (q1 - self.cem * (p1 - self.pr) - leak - sweep);
-        let mut d2 = b * v1 * (-q2 - self.cem * (p2 - self.pr) + leak + sweep);
-        if p1 <= self.pr && d1 < 0.0 {
-            d1 = 0.0;
-        }
-        if p2 <= self.pr && d2 < 0.0 {
-            d2 = 0.0;
-        }
-        (d1, d2)
+        let b = c(self.beta) / (v1 * v2);
+        let d1 = b * v2 * (q1 - c(self.cem) * (p1 - pr) - leak - sweep);
+        let d2 = b * v1 * (-q2 - c(self.cem) * (p2 - pr) + leak + sweep);
+        (
+            T::when(p1.le(pr) & d1.lt(zero), || zero, || d1),
+            T::when(p2.le(pr) & d2.lt(zero), || zero, || d2),
+        )
     }
 
     /// Oil stiffness of both chambers at centre, lbf/in (Eq 3.6: `4·AE·βe·Ap/(1.1·XTS)`).

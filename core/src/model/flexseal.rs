@@ -5,6 +5,7 @@
 //! (the `Kfdg` of Eq 3.1) and large ones a constant drag. The older variable-damping model
 //! (Eqs 2.4-2.6) is kept for the comparison of Figs 2-13/2-14.
 
+use crate::model::lanes::Lanes;
 use crate::params::FlexsealModel;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -41,19 +42,21 @@ impl Flexseal {
     /// rate in deg/s and σ per degree (model-decisions, Units).
     #[inline]
     #[must_use]
-    pub fn dahl_rate(&self, th: f64, rate: f64) -> f64 {
+    pub fn dahl_rate<T: Lanes>(&self, th: T, rate: T) -> T {
+        let (c, zero) = (T::splat, T::splat(0.0));
         if self.model != FlexsealModel::Dahl {
-            return 0.0;
+            return zero;
         }
-        let a2 = if rate > 0.0 {
-            1.0
-        } else if rate < 0.0 {
-            -1.0
-        } else {
-            return 0.0;
-        };
-        let s = 1.0 - a2 * th / self.tc;
-        self.sigma_deg * rate * DEG * s.signum() * s * s
+        let (forward, backward) = (rate.gt(zero), rate.lt(zero));
+        T::when(
+            forward | backward,
+            || {
+                let a2 = T::when(forward, || c(1.0), || c(-1.0));
+                let s = c(1.0) - a2 * th / c(self.tc);
+                c(self.sigma_deg) * rate * c(DEG) * c(1.0).copysign(s) * s * s
+            },
+            || zero,
+        )
     }
 
     /// Total flexseal torque T4, in·lbf, opposing positive angle (Eq 2.3 or Eq 2.6).
@@ -63,16 +66,20 @@ impl Flexseal {
     /// angle command (open loop) the present deflection stands in for it.
     #[inline]
     #[must_use]
-    pub fn torque(&self, theta: f64, rate: f64, th: f64, commanded_deg: f64) -> f64 {
+    pub fn torque<T: Lanes>(&self, theta: T, rate: T, th: T, commanded_deg: T) -> T {
+        let c = T::splat;
         match self.model {
-            FlexsealModel::Dahl => th + self.ks * theta,
+            FlexsealModel::Dahl => th + c(self.ks) * theta,
             FlexsealModel::VariableDamping => {
-                let w = rate * DEG; // deg/s
-                let deflection = commanded_deg.max(theta.abs() * DEG);
-                let damping =
-                    if deflection > self.switch * DEG { self.bv3 } else { self.bv1 * w.abs() / (w * w + self.bv2) };
-                let coulomb = self.tcf * (w / self.tcf_band_dps).clamp(-1.0, 1.0);
-                damping * w + coulomb + self.ks * theta
+                let w = rate * c(DEG); // deg/s
+                let deflection = commanded_deg.max(theta.abs() * c(DEG));
+                let damping = T::when(
+                    deflection.gt(c(self.switch * DEG)),
+                    || c(self.bv3),
+                    || c(self.bv1) * w.abs() / (w * w + c(self.bv2)),
+                );
+                let coulomb = c(self.tcf) * (w / c(self.tcf_band_dps)).clamp(c(-1.0), c(1.0));
+                damping * w + coulomb + c(self.ks) * theta
             }
         }
     }

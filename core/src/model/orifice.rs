@@ -10,17 +10,28 @@
 //! default band of 10 psi (δ = 20 in the units of `2Δp`) the change in flow is nil above
 //! 10 psi of pressure difference and bounded by 0.1·k·x·√δ inside it.
 
+use crate::model::lanes::Lanes;
+
 /// Signed, regularized square root: `sign(u)·sqrt(|u|)` outside `|u| < delta`, a C¹ cubic inside.
 #[inline]
 #[must_use]
-pub fn ssqrt(u: f64, delta: f64) -> f64 {
+pub fn ssqrt<T: Lanes>(u: T, delta: f64) -> T {
+    ssqrt_with(u, delta, delta.sqrt())
+}
+
+/// [`ssqrt`] with `√delta` known (the orifice keeps it).
+#[inline]
+#[must_use]
+pub fn ssqrt_with<T: Lanes>(u: T, delta: f64, sqrt_delta: f64) -> T {
     let a = u.abs();
-    if a >= delta {
-        a.sqrt().copysign(u)
-    } else {
-        let r = u / delta;
-        (u / delta.sqrt()) * (1.25 - 0.25 * r * r)
-    }
+    T::when(
+        a.ge(T::splat(delta)),
+        || a.sqrt().copysign(u),
+        || {
+            let r = u / T::splat(delta);
+            (u / T::splat(sqrt_delta)) * (T::splat(1.25) - T::splat(0.25) * r * r)
+        },
+    )
 }
 
 /// Derivative of [`ssqrt`] with respect to `u`.
@@ -40,6 +51,8 @@ pub struct Orifice {
     pub rcw: f64,
     /// Regularization band δ in units of `2Δp`, psi.
     pub delta: f64,
+    /// `√δ`.
+    pub sqrt_delta: f64,
 }
 
 impl Orifice {
@@ -48,22 +61,23 @@ impl Orifice {
     pub fn new(co: f64, ws: f64, rf: f64, fq: f64, xsl: f64, band_psi: f64) -> Self {
         let k0 = co * ws;
         let rv = (1.0 / (fq * fq) - 1.0) / (k0 * xsl).powi(2); // Eq 2.26
-        Self { k0, rcw: 2.0 * (rf + rv) * k0 * k0, delta: 2.0 * band_psi }
+        let delta = 2.0 * band_psi;
+        Self { k0, rcw: 2.0 * (rf + rv) * k0 * k0, delta, sqrt_delta: delta.sqrt() }
     }
 
     /// Flow coefficient `k(x) = CO·WS/sqrt(1 + RCW·x²)`, in²/s/sqrt(psi).
     #[inline]
     #[must_use]
-    pub fn k(&self, x: f64) -> f64 {
-        self.k0 / (1.0 + self.rcw * x * x).sqrt()
+    pub fn k<T: Lanes>(&self, x: T) -> T {
+        T::splat(self.k0) / (T::splat(1.0) + T::splat(self.rcw) * x * x).sqrt()
     }
 
     /// Flow through an opening `kx = k(x)·x` from a pressure `high` to `low`, cis; negative
     /// when the pressure difference reverses.
     #[inline]
     #[must_use]
-    pub fn flow(&self, kx: f64, high: f64, low: f64) -> f64 {
-        kx * ssqrt(2.0 * (high - low), self.delta)
+    pub fn flow<T: Lanes>(&self, kx: T, high: T, low: T) -> T {
+        kx * ssqrt_with(T::splat(2.0) * (high - low), self.delta, self.sqrt_delta)
     }
 
     /// The four forms of Eq 2.28: `(Q1, Q2)`, flow into chamber 1 and out of chamber 2.
@@ -80,13 +94,10 @@ impl Orifice {
     /// once per evaluation for the supply and the chambers both).
     #[inline]
     #[must_use]
-    pub fn chamber_flows_kx(&self, kx: f64, ps: f64, pr: f64, p1: f64, p2: f64) -> (f64, f64) {
-        let x = kx;
-        if x >= 0.0 {
-            (self.flow(kx, ps, p1), self.flow(kx, p2, pr))
-        } else {
-            (self.flow(kx, p1, pr), self.flow(kx, ps, p2))
-        }
+    pub fn chamber_flows_kx<T: Lanes>(&self, kx: T, ps: T, pr: T, p1: T, p2: T) -> (T, T) {
+        let forward = kx.ge(T::splat(0.0));
+        let pick = |a: T, b: T| T::when(forward, || a, || b);
+        (self.flow(kx, pick(ps, p1), pick(p1, pr)), self.flow(kx, pick(p2, ps), pick(pr, p2)))
     }
 }
 

@@ -23,8 +23,10 @@ use crate::model::flexseal::Flexseal;
 use crate::model::nozzle::Geometry;
 use crate::model::orifice::Orifice;
 use crate::model::servovalve::Servovalve;
-use crate::model::supply::{self, Demand, SupplyState};
-use crate::model::torques::{TorqueProfiles, TorqueSet};
+use crate::model::lanes::{Lanes, Pair};
+use crate::model::orifice::ssqrt_with;
+use crate::model::supply::{self, Demand, Routing, SupplyState};
+use crate::model::torques::{Cursor, TorqueProfiles, TorqueSet};
 use crate::params::{MomentArm, Params, Supply as SupplyParams};
 
 /// States per axis (the thesis' nine).
@@ -102,6 +104,15 @@ pub struct PlantInput {
     /// Peak of the commanded tilt/rock deflection, deg (the variable-damping flexseal's
     /// regime); 0 without angle commands.
     pub commanded_deg: [f64; 2],
+}
+
+/// Store lanes at the tilt and rock indices `at` (one lane: tilt's, rock's set to zero, so a
+/// tilt-only run leaves rock at rest).
+#[inline(always)]
+fn store<T: Lanes>(dx: &mut State, at: [usize; 2], v: T) {
+    let [tilt, rock] = v.to_axes();
+    dx[at[0]] = tilt;
+    dx[at[1]] = rock;
 }
 
 /// Algebraic outputs of an evaluation: what the supply is doing.
@@ -290,11 +301,17 @@ impl Plant {
     #[inline]
     #[must_use]
     pub fn torques_at(&self, t: f64, motor_time0: f64) -> TorqueSet {
-        if self.torques.active() { self.torques.at(motor_time0 + t) } else { TorqueSet::default() }
+        self.torques_from(t, motor_time0, &mut Cursor::default())
+    }
+
+    /// [`Plant::torques_at`], the profiles' tables searched from `cursor`.
+    #[inline]
+    #[must_use]
+    pub fn torques_from(&self, t: f64, motor_time0: f64, cursor: &mut Cursor) -> TorqueSet {
+        if self.torques.active() { self.torques.at_from(motor_time0 + t, cursor) } else { TorqueSet::default() }
     }
 
     /// Evaluate `dx = f(t, x, u)` and return what the supply does at this state.
-    #[inline]
     ///
     /// `torques` are the external torques at `t` ([`Plant::torques_at`]); the engine
     /// evaluates them once per stage time and reuses them, since they depend on time alone.
@@ -308,119 +325,102 @@ impl Plant {
         torques: &TorqueSet,
         dx: &mut State,
     ) -> SupplyReading {
-        if self.bend.is_some() {
-            self.derivatives_of::<true>(t, x, u, supply_state, torques, dx)
-        } else {
-            self.derivatives_of::<false>(t, x, u, supply_state, torques, dx)
+        let routing = self.routing(supply_state);
+        match (self.active_axes, self.bend.is_some()) {
+            (1, false) => self.derivatives_of::<f64, false>(t, x, u, &routing, torques, dx),
+            (1, true) => self.derivatives_of::<f64, true>(t, x, u, &routing, torques, dx),
+            (_, false) => self.derivatives_of::<Pair, false>(t, x, u, &routing, torques, dx),
+            (_, true) => self.derivatives_of::<Pair, true>(t, x, u, &routing, torques, dx),
         }
     }
 
-    /// [`Plant::derivatives`] compiled for the structural mode on (`BEND`) or off: off, it is
-    /// the thesis' plant and touches none of the mode's states.
+    /// The supply's routing for a supply state (what [`Plant::derivatives_of`] takes; the
+    /// engine settles it once per step).
+    #[inline]
+    #[must_use]
+    pub fn routing(&self, supply_state: &SupplyState) -> Routing {
+        Routing::new(supply_state, &self.supply, self.actuator.pr, self.orifice.delta)
+    }
+
+    /// [`Plant::derivatives`] compiled for one axis (`T = f64`, tilt only) or both side by
+    /// side (`T = Pair`, tilt in lane 0 and rock in lane 1), and for the structural mode on
+    /// (`BEND`) or off: off, it is the thesis' plant and touches none of the mode's states.
+    /// The widths give the same results bit for bit ([`crate::model::lanes`]).
     #[inline]
     #[allow(clippy::too_many_arguments)] // time, state, input, supply, torques, output
-    pub fn derivatives_of<const BEND: bool>(
+    pub fn derivatives_of<T: Lanes, const BEND: bool>(
         &self,
         t: f64,
         x: &State,
         u: &PlantInput,
-        supply_state: &SupplyState,
+        routing: &Routing,
         torques: &TorqueSet,
         dx: &mut State,
     ) -> SupplyReading {
-        let pr = self.actuator.pr;
-        let mut demands = [Demand::default(); 2];
-        for (i, d) in demands.iter_mut().enumerate().take(self.active_axes) {
-            let s = &x[i * AXIS_STATES..(i + 1) * AXIS_STATES];
-            let xs = s[XSV];
-            d.opening = self.orifice.k(xs) * xs.abs();
-            d.downstream = if xs >= 0.0 { s[P1] } else { s[P2] };
-        }
-        let (ps, flows) = supply::pressures_and_flows(supply_state, &self.supply, &demands, t, pr, self.orifice.delta);
-        let mut reading = SupplyReading { pressure: ps, flow: [0.0; 2] };
-        let (core, bend) = dx.split_at_mut(CORE_STATES);
-        for i in 0..self.active_axes {
-            let b = i * AXIS_STATES;
-            let s: &[f64; AXIS_STATES] = x[b..b + AXIS_STATES].try_into().unwrap_or(&[0.0; AXIS_STATES]);
-            let d: &mut [f64] = &mut core[b..b + AXIS_STATES];
-            let kx = demands[i].opening.copysign(s[XSV]);
-            let edge = flows.map(|q| q[i]);
-            let phi = [x[bend_index(i)], x[bend_index(i) + 1]];
-            let d_phi: &mut [f64] = &mut bend[2 * i..2 * i + 2];
-            reading.flow[i] = self.axis::<BEND>(
-                i,
-                s,
-                kx,
-                edge,
-                (u.currents[i], u.commanded_deg[i]),
-                u.torque_motors[i],
-                ps[i],
-                torques,
-                d,
-                (phi, d_phi),
-            );
-        }
-        for v in core.iter_mut().skip(self.active_axes * AXIS_STATES) {
-            *v = 0.0;
-        }
-        if BEND {
-            for v in bend.iter_mut().skip(self.active_axes * 2) {
-                *v = 0.0;
-            }
-        }
-        reading
-    }
+        let (c, zero) = (T::splat, T::splat(0.0));
+        let lane = |k: usize| T::from_axes([x[k], x[AXIS_STATES + k]]);
+        let [theta, rate, th, xp, v, p1, p2, qa, xs] = std::array::from_fn(lane);
+        // The supply (Eqs 2.29-2.34) first: what the open metering edges ask of it.
+        let forward = xs.ge(zero);
+        let opening = self.orifice.k(xs) * xs.abs();
+        let downstream = T::when(forward, || p1, || p2);
+        let [o, d] = [opening.to_axes(), downstream.to_axes()];
+        let demands = [0, 1].map(|i| Demand { opening: o[i], downstream: d[i] });
+        let q_line = routing.line_pressure().map_or([0.0; 2], |p0| {
+            let o = &self.orifice;
+            (opening * ssqrt_with(c(2.0) * (c(p0) - downstream), o.delta, o.sqrt_delta)).to_axes()
+        });
+        let (pressure, flows) = routing.resolve(&demands, q_line, t);
+        let ps = T::from_axes(pressure);
 
-    /// One axis' derivatives; returns the supply-side flow it draws.
-    #[inline]
-    #[allow(clippy::too_many_arguments)] // the axis equations' inputs, named as in the thesis
-    fn axis<const BEND: bool>(
-        &self,
-        i: usize,
-        s: &[f64; AXIS_STATES],
-        kx: f64,
-        supply_edge: Option<f64>,
-        (ic, commanded): (f64, f64),
-        ntm: f64,
-        ps: f64,
-        torques: &TorqueSet,
-        d: &mut [f64],
-        ([phi, phi_rate], d_phi): ([f64; 2], &mut [f64]),
-    ) -> f64 {
-        let [theta, rate, th, xp, v, p1, p2, qa, xs] = *s;
         // Nozzle (Eq 2.1) with the actuator torque through the compliance (Eq 2.10).
-        let l = self.arm(theta);
-        let spring = self.ke * (xp - l * theta);
-        let external = torques.on_axis(i, theta) + self.flexseal.torque(theta, rate, th, commanded);
-        d[THETA] = rate;
-        match &self.bend {
+        let l = match self.arm {
+            Arm::Constant(l) => c(l),
+            Arm::Geometric(g) => theta.map(|th| g.arm(th)),
+        };
+        let spring = c(self.ke) * (xp - l * theta);
+        let on_axes = c(torques.rate_per_rad) * theta + c(torques.bias) + T::from_axes(torques.pulse);
+        let external = on_axes + self.flexseal.torque(theta, rate, th, T::from_axes(u.commanded_deg));
+        let d_rate = match &self.bend {
             Some(b) if BEND => {
                 // The attachment turns under the actuator, the flexseal and the exit cone's
                 // reaction; the cone follows through its spring: Jm·(θ'' + φ'') = −Tb.
-                let tb = b.km * phi + b.cm * phi_rate;
-                let acc = (l * spring - external + tb) * b.inv_jr;
-                d[RATE] = acc;
-                d_phi[0] = phi_rate;
-                d_phi[1] = -tb * b.inv_jm - acc;
+                let phi = T::from_axes([x[bend_index(0)], x[bend_index(1)]]);
+                let phi_rate = T::from_axes([x[bend_index(0) + 1], x[bend_index(1) + 1]]);
+                let tb = c(b.km) * phi + c(b.cm) * phi_rate;
+                let acc = (l * spring - external + tb) * c(b.inv_jr);
+                store::<T>(dx, [bend_index(0), bend_index(1)], phi_rate);
+                store::<T>(dx, [bend_index(0) + 1, bend_index(1) + 1], -tb * c(b.inv_jm) - acc);
+                acc
             }
-            _ => d[RATE] = (l * spring - external) * self.inv_inertia,
-        }
-        d[TH] = self.flexseal.dahl_rate(th, rate);
+            _ => (l * spring - external) * c(self.inv_inertia),
+        };
+        let d_th = self.flexseal.dahl_rate(th, rate);
         // Piston (Eq 2.15) on its stops.
         let force = self.actuator.force(p1, p2, spring, v);
-        (d[XP], d[XPDOT]) = self.actuator.motion(xp, v, force);
-        // Orifices (Eq 2.28) and chambers (Eqs 2.16-2.17).
-        // The supply edge's flow may already be known from the supply solve.
-        let pr = self.actuator.pr;
-        let (q1, q2) = match supply_edge {
-            Some(q) if xs >= 0.0 => (q, self.orifice.flow(kx, p2, pr)),
-            Some(q) => (self.orifice.flow(kx, p1, pr), -q),
+        let (d_xp, d_v) = self.actuator.motion(xp, v, force);
+        // Orifices (Eq 2.28) and chambers (Eqs 2.16-2.17). The supply edge's flow is known
+        // from the supply solve below the knee.
+        let pr = c(self.actuator.pr);
+        let kx = opening.copysign(xs);
+        let (q1, q2) = match flows {
+            Some(q) => {
+                let q = T::from_axes(q);
+                let other = self.orifice.flow(kx, T::when(forward, || p2, || p1), pr);
+                (T::when(forward, || q, || other), T::when(forward, || other, || -q))
+            }
             None => self.orifice.chamber_flows_kx(kx, ps, pr, p1, p2),
         };
-        (d[P1], d[P2]) = self.actuator.pressure_rates(xp, v, p1, p2, q1, q2);
+        let (d_p1, d_p2) = self.actuator.pressure_rates(xp, v, p1, p2, q1, q2);
         // Servovalve (Eqs 2.35-2.37).
-        (d[QA], d[XSV]) = self.servovalve.derivatives(qa, xs, ic, ntm);
-        if xs >= 0.0 { q1 } else { -q2 }
+        let (d_qa, d_xs) =
+            self.servovalve.derivatives(qa, xs, T::from_axes(u.currents), T::from_axes(u.torque_motors));
+        let derivatives = [rate, d_rate, d_th, d_xp, d_v, d_p1, d_p2, d_qa, d_xs];
+        for (k, d) in derivatives.into_iter().enumerate() {
+            store::<T>(dx, [k, AXIS_STATES + k], d);
+        }
+        let flow = T::when(forward, || q1, || -q2);
+        SupplyReading { pressure, flow: flow.to_axes() }
     }
 
     /// Enforce the hard limits after a step: spool and jet-flow limits, inelastic stroke

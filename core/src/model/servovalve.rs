@@ -5,6 +5,8 @@
 //! by the pressure coefficient `Qx0`. Each working torque motor adds its jet's flow, so a
 //! lost motor (NTM 3 → 2) lowers the spool's gain, speed and bandwidth.
 
+use crate::model::lanes::Lanes;
+
 /// Servovalve constants (App. A.3, with the A1 erratum).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Servovalve {
@@ -43,20 +45,18 @@ impl Servovalve {
     /// engine clamps the state after each step.
     #[inline]
     #[must_use]
-    pub fn derivatives(&self, qa: f64, x: f64, ic: f64, ntm: f64) -> (f64, f64) {
+    pub fn derivatives<T: Lanes>(&self, qa: T, x: T, ic: T, ntm: T) -> (T, T) {
+        let (c, zero) = (T::splat, T::splat(0.0));
         // Eq 2.37: the feedback spring offsets current; Eq 2.35: first-stage lag.
-        let mut dqa = (self.kq * (ic - self.kv1 * x) - qa) * self.inv_tau;
-        if (qa >= self.qs1 && dqa > 0.0) || (qa <= -self.qs1 && dqa < 0.0) {
-            dqa = 0.0;
-        }
-        // Threshold: Qa' = sign(Qa)·max(|Qa| − Qs2, 0).
-        let qa_thr = qa.signum() * (qa.abs() - self.qs2).max(0.0);
+        let dqa = (c(self.kq) * (ic - c(self.kv1) * x) - qa) * c(self.inv_tau);
+        let dqa_held = (qa.ge(c(self.qs1)) & dqa.gt(zero)) | (qa.le(c(-self.qs1)) & dqa.lt(zero));
+        // Threshold: Qa' = sign(Qa)·max(|Qa| − Qs2, 0) (the max is never −0, so its sign
+        // copied is the product with sign(Qa), bit for bit).
+        let qa_thr = (qa.abs() - c(self.qs2)).max(zero).copysign(qa);
         // Eq 2.36.
-        let mut dx = (ntm * qa_thr - self.qx0 * x) * self.inv_a1;
-        if (x >= self.xsl && dx > 0.0) || (x <= -self.xsl && dx < 0.0) {
-            dx = 0.0;
-        }
-        (dqa, dx)
+        let dx = (ntm * qa_thr - c(self.qx0) * x) * c(self.inv_a1);
+        let dx_held = (x.ge(c(self.xsl)) & dx.gt(zero)) | (x.le(c(-self.xsl)) & dx.lt(zero));
+        (T::when(dqa_held, || zero, || dqa), T::when(dx_held, || zero, || dx))
     }
 
     /// Linearized natural frequency (rad/s), damping ratio and DC gain (in/mA) with `ntm`

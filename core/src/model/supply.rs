@@ -206,32 +206,92 @@ pub fn pressures_and_flows(
     pr: f64,
     delta: f64,
 ) -> ([f64; 2], Option<[f64; 2]>) {
-    let line = state.unit_line(p);
-    match state.routing() {
-        [Feed::Decaying, _] => {
-            let (t0, p0) = state.decay_from.unwrap_or((t, line.pressure));
-            let ps = (p0 - p.failed_decay_rate * (t - t0).max(0.0)).max(pr);
-            ([ps, ps], None)
+    let routing = Routing::new(state, p, pr, delta);
+    let q = routing.line_pressure().map_or([0.0; 2], |p0| demands.map(|d| d.flow(p0, delta)));
+    routing.resolve(demands, q, t)
+}
+
+/// The selector valve's routing and the source lines, settled for a step: the supply state
+/// changes only by events, between steps, so the plant's four evaluations of a step share it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Routing {
+    route: Route,
+    pilot: f64,
+    pr: f64,
+    delta: f64,
+}
+
+/// Where the actuators' oil comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Route {
+    /// No pump runs: the line pressure decays from `from` (time, pressure), or from the
+    /// unit's pressure now when the decay start is not known.
+    Decaying { from: Option<(f64, f64)>, unit_pressure: f64, rate: f64 },
+    /// The ground unit's accumulator holds this pressure whatever the flow.
+    Accumulator(f64),
+    /// Pump units: each actuator on its own (`separate`), or both on one.
+    Units { line: UnitLine, separate: bool },
+}
+
+impl Routing {
+    /// The routing of `state` on the supply `p`; `pr` the reservoir pressure, `delta` the
+    /// orifices' regularization band.
+    #[inline]
+    #[must_use]
+    pub fn new(state: &SupplyState, p: &SupplyParams, pr: f64, delta: f64) -> Self {
+        let line = state.unit_line(p);
+        let route = match state.routing() {
+            [Feed::Decaying, _] => {
+                Route::Decaying { from: state.decay_from, unit_pressure: line.pressure, rate: p.failed_decay_rate }
+            }
+            [Feed::Accumulator, _] => Route::Accumulator(line.pressure.max(pr)),
+            routing => Route::Units { line, separate: matches!(routing, [Feed::Unit(a), Feed::Unit(b)] if a != b) },
+        };
+        Self { route, pilot: p.pilot_flow, pr, delta }
+    }
+
+    /// The regulated pressure at which the demands' flows decide the solve (pump units), or
+    /// `None` when the pressure does not depend on them.
+    #[inline]
+    #[must_use]
+    pub fn line_pressure(&self) -> Option<f64> {
+        match self.route {
+            Route::Units { line, .. } => Some(line.pressure),
+            _ => None,
         }
-        [Feed::Accumulator, _] => ([line.pressure.max(pr); 2], None),
-        routing => {
-            let q = [demands[0].flow(line.pressure, delta), demands[1].flow(line.pressure, delta)];
-            let separate = matches!(routing, [Feed::Unit(a), Feed::Unit(b)] if a != b);
-            if separate {
+    }
+
+    /// Supply pressures of tilt and rock at time `t`, and the supply-side flows when they are
+    /// the flows `q` the demands draw at [`Routing::line_pressure`] (below the knee).
+    #[inline(always)]
+    #[must_use]
+    pub fn resolve(&self, demands: &[Demand; 2], q: [f64; 2], t: f64) -> ([f64; 2], Option<[f64; 2]>) {
+        let (pr, delta, pilot) = (self.pr, self.delta, self.pilot);
+        match self.route {
+            Route::Decaying { from, unit_pressure, rate } => {
+                let (t0, p0) = from.unwrap_or((t, unit_pressure));
+                let ps = (p0 - rate * (t - t0).max(0.0)).max(pr);
+                ([ps, ps], None)
+            }
+            Route::Accumulator(ps) => ([ps; 2], None),
+            Route::Units { line, separate: true } => {
                 let ps = [0, 1].map(|i| {
-                    if q[i] + p.pilot_flow <= line.flow {
+                    if q[i] + pilot <= line.flow {
                         line.pressure
                     } else {
-                        solve_drooped(line, &demands[i..=i], p.pilot_flow, pr, delta)
+                        solve_drooped(line, &demands[i..=i], pilot, pr, delta)
                     }
                 });
                 let flows = (ps == [line.pressure; 2]).then_some(q);
                 (ps, flows)
-            } else if q[0] + q[1] + p.pilot_flow <= line.flow {
-                ([line.pressure; 2], Some(q))
-            } else {
-                let ps = solve_drooped(line, demands, p.pilot_flow, pr, delta);
-                ([ps, ps], None)
+            }
+            Route::Units { line, separate: false } => {
+                if q[0] + q[1] + pilot <= line.flow {
+                    ([line.pressure; 2], Some(q))
+                } else {
+                    let ps = solve_drooped(line, demands, pilot, pr, delta);
+                    ([ps, ps], None)
+                }
             }
         }
     }

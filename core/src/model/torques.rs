@@ -11,15 +11,44 @@ const DEG: f64 = 180.0 / std::f64::consts::PI;
 /// Linear interpolation in a `[t, value]` table, held constant beyond its ends.
 #[must_use]
 pub fn interpolate(points: &[[f64; 2]], t: f64) -> f64 {
+    interpolate_from(points, t, &mut 1)
+}
+
+/// [`interpolate`], searching for the segment from `hint` (the index of the segment's end,
+/// left where it was found): time moves by a step, so the segment is almost always the
+/// one found last, and the search is a comparison or two instead of a bisection.
+#[inline]
+#[must_use]
+pub fn interpolate_from(points: &[[f64; 2]], t: f64, hint: &mut usize) -> f64 {
     match points {
         [] => 0.0,
         [first, ..] if t <= first[0] => first[1],
         [.., last] if t >= last[0] => last[1],
         _ => {
-            let i = points.partition_point(|p| p[0] <= t);
+            // The first point after t (what `partition_point(|p| p[0] <= t)` finds): here
+            // points[0] ≤ t < points[n − 1], so it lies in 1..n.
+            let mut i = (*hint).clamp(1, points.len() - 1);
+            while points[i - 1][0] > t {
+                i -= 1;
+            }
+            while points[i][0] <= t {
+                i += 1;
+            }
+            *hint = i;
             let (a, b) = (points[i - 1], points[i]);
             a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
         }
+    }
+}
+
+/// Where the last evaluation found each table's segment (internal aerotorque, heat shield,
+/// external aerotorque): a hint only, so any value gives the same torques.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Cursor([usize; 3]);
+
+impl Default for Cursor {
+    fn default() -> Self {
+        Self([1; 3])
     }
 }
 
@@ -75,16 +104,25 @@ impl TorqueProfiles {
     /// Torques at motor action time `tm` (s since ignition).
     #[must_use]
     pub fn at(&self, tm: f64) -> TorqueSet {
+        self.at_from(tm, &mut Cursor::default())
+    }
+
+    /// [`TorqueProfiles::at`], the tables searched from `cursor` (see [`Cursor`]).
+    #[inline]
+    #[must_use]
+    pub fn at_from(&self, tm: f64, cursor: &mut Cursor) -> TorqueSet {
         if !self.params.motor_firing || tm < 0.0 {
             return TorqueSet::default();
         }
         let p = &self.params;
-        let rate_deg = interpolate(&p.internal_aero_rate, tm) + interpolate(&p.heat_shield_rate, tm);
+        let [internal, shield, external] = &mut cursor.0;
+        let rate_deg =
+            interpolate_from(&p.internal_aero_rate, tm, internal) + interpolate_from(&p.heat_shield_rate, tm, shield);
         let s = (tm - p.separation_start) / p.separation_duration;
         let tri = if (0.0..=1.0).contains(&s) { p.separation_peak * (1.0 - (2.0 * s - 1.0).abs()) } else { 0.0 };
         TorqueSet {
             rate_per_rad: rate_deg * DEG,
-            bias: interpolate(&p.external_aero, tm),
+            bias: interpolate_from(&p.external_aero, tm, external),
             pulse: [tri * self.direction[0], tri * self.direction[1]],
         }
     }
@@ -130,6 +168,26 @@ mod tests {
         assert_relative_eq!(mag(0.15), 3.6e6, max_relative = 1e-12);
         assert_relative_eq!(mag(0.125), 1.8e6, max_relative = 1e-9);
         assert_eq!(mag(0.21), 0.0);
+    }
+
+    proptest::proptest! {
+        /// The segment search from any hint finds what a bisection finds, bit for bit.
+        #[test]
+        fn a_hinted_search_is_a_bisection(t in -1.0f64..130.0, hint in 0usize..8, dup in 0usize..3) {
+            let mut points = vec![[0.0, 183_300.0], [10.0, 5.0], [56.0, -38_000.0], [90.0, 7.0], [126.0, 0.0]];
+            points.insert(dup + 1, points[dup + 1]); // a repeated abscissa: a step in the table
+            let i = points.partition_point(|p| p[0] <= t);
+            let expected = if t <= points[0][0] {
+                points[0][1]
+            } else if t >= points[points.len() - 1][0] {
+                points[points.len() - 1][1]
+            } else {
+                let (a, b) = (points[i - 1], points[i]);
+                a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
+            };
+            let mut h = hint;
+            proptest::prop_assert_eq!(interpolate_from(&points, t, &mut h).to_bits(), expected.to_bits());
+        }
     }
 
     #[test]

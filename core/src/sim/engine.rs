@@ -17,8 +17,9 @@ use crate::model::plant::{
     AXIS_NAMES, AXIS_STATES, CORE_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading,
     TH, THETA, XP, XSV,
 };
-use crate::model::supply::SupplyState;
-use crate::model::torques::TorqueSet;
+use crate::model::lanes::{Lanes, Pair};
+use crate::model::supply::{Routing, SupplyState};
+use crate::model::torques::{Cursor, TorqueSet};
 use crate::params::{Params, SupplyKind};
 use crate::sim::alarms::{AlarmKind, Alarms};
 use crate::sim::chunked::Chunked;
@@ -235,6 +236,8 @@ pub struct Engine {
     last_command: [f64; 2],
     scratch: [State; 5],
     torque_cache: Option<(u64, TorqueSet)>,
+    /// Where the torque tables' segments were found last (a search hint).
+    torque_cursor: Cursor,
     sensors: Sensors,
     votes: [[Vote; 2]; 2],
     last_input: ControlInput,
@@ -287,34 +290,42 @@ impl std::fmt::Debug for Engine {
     }
 }
 
+/// An RK4 stage's state `xs = x + a·k` over the first `N` states (an even number), two
+/// states per instruction.
+#[inline(always)]
+fn stage<const N: usize>(xs: &mut State, x: &State, a: f64, k: &State) {
+    let a = Pair::splat(a);
+    for i in (0..N).step_by(2) {
+        [xs[i], xs[i + 1]] = (Pair::new([x[i], x[i + 1]]) + a * Pair::new([k[i], k[i + 1]])).to_array();
+    }
+}
+
 /// One RK4 step of the first `N` states of `x` (the rest are left as the scratch holds them,
 /// zero) with the structural mode on or off (`BEND`); returns what the supply does at the
 /// step's start.
 #[inline]
-fn rk4<const N: usize, const BEND: bool>(
+fn rk4<const N: usize, T: Lanes, const BEND: bool>(
     plant: &Plant,
     input: &PlantInput,
-    supply: &SupplyState,
+    supply: &Routing,
     (t, h): (f64, f64),
     x: &State,
     [tq0, tq_half, tq1]: [&crate::model::torques::TorqueSet; 3],
     [k1, k2, k3, k4, xs]: [&mut State; 5],
 ) -> SupplyReading {
-    let reading = plant.derivatives_of::<BEND>(t, x, input, supply, tq0, k1);
-    for i in 0..N {
-        xs[i] = x[i] + 0.5 * h * k1[i];
-    }
-    plant.derivatives_of::<BEND>(t + 0.5 * h, xs, input, supply, tq_half, k2);
-    for i in 0..N {
-        xs[i] = x[i] + 0.5 * h * k2[i];
-    }
-    plant.derivatives_of::<BEND>(t + 0.5 * h, xs, input, supply, tq_half, k3);
-    for i in 0..N {
-        xs[i] = x[i] + h * k3[i];
-    }
-    plant.derivatives_of::<BEND>(t + h, xs, input, supply, tq1, k4);
-    for i in 0..N {
-        xs[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    let reading = plant.derivatives_of::<T, BEND>(t, x, input, supply, tq0, k1);
+    stage::<N>(xs, x, 0.5 * h, k1);
+    plant.derivatives_of::<T, BEND>(t + 0.5 * h, xs, input, supply, tq_half, k2);
+    stage::<N>(xs, x, 0.5 * h, k2);
+    plant.derivatives_of::<T, BEND>(t + 0.5 * h, xs, input, supply, tq_half, k3);
+    stage::<N>(xs, x, h, k3);
+    plant.derivatives_of::<T, BEND>(t + h, xs, input, supply, tq1, k4);
+    // x + h/6·(k1 + 2(k2 + k3) + k4), two states per instruction.
+    let sixth = Pair::splat(h / 6.0);
+    for i in (0..N).step_by(2) {
+        let at = |v: &State| Pair::new([v[i], v[i + 1]]);
+        let sum = at(k1) + Pair::splat(2.0) * (at(k2) + at(k3)) + at(k4);
+        [xs[i], xs[i + 1]] = (at(x) + sixth * sum).to_array();
     }
     reading
 }
@@ -379,6 +390,7 @@ impl Engine {
             last_command: [0.0; 2],
             scratch: [[0.0; STATES]; 5],
             torque_cache: None,
+            torque_cursor: Cursor::default(),
             sensors: Sensors::default(),
             votes: [[Vote { channels: [0.0; 3], selected: 0.0, disagreeing: [false; 3] }; 2]; 2],
             last_input: ControlInput::default(),
@@ -719,6 +731,7 @@ impl Engine {
             last_command: self.last_command,
             scratch: self.scratch,
             torque_cache: self.torque_cache,
+            torque_cursor: self.torque_cursor,
             sensors: self.sensors,
             votes: self.votes,
             last_input: self.last_input,
@@ -875,20 +888,23 @@ impl Engine {
         // carry the last into the next step.
         let tq0 = match self.torque_cache {
             Some((n, tq)) if n == self.step => tq,
-            _ => self.plant.torques_at(t, self.input.motor_time0),
+            _ => self.plant.torques_from(t, self.input.motor_time0, &mut self.torque_cursor),
         };
-        let tq_half = self.plant.torques_at(t + 0.5 * h, self.input.motor_time0);
-        let tq1 = self.plant.torques_at(t + h, self.input.motor_time0);
+        let tq_half = self.plant.torques_from(t + 0.5 * h, self.input.motor_time0, &mut self.torque_cursor);
+        let tq1 = self.plant.torques_from(t + h, self.input.motor_time0, &mut self.torque_cursor);
         self.torque_cache = Some((self.step + 1, tq1));
         // The structural mode's states are integrated only when it is modelled: off, the step
         // is the thesis' 18 states, operation for operation.
         // Two calls, not a function pointer: each is inlined into the step (a pointer costs
         // about 250 instructions a step).
-        let (plant, input, supply, tq) = (&self.plant, &self.input, &self.supply, [&tq0, &tq_half, &tq1]);
-        let reading = if plant.bend.is_some() {
-            rk4::<STATES, true>(plant, input, supply, (t, h), &x, tq, [k1, k2, k3, k4, xs])
-        } else {
-            rk4::<CORE_STATES, false>(plant, input, supply, (t, h), &x, tq, [k1, k2, k3, k4, xs])
+        let routing = self.plant.routing(&self.supply);
+        let (plant, input, supply, tq) = (&self.plant, &self.input, &routing, [&tq0, &tq_half, &tq1]);
+        let k = [k1, k2, k3, k4, xs];
+        let reading = match (plant.active_axes, plant.bend.is_some()) {
+            (1, false) => rk4::<CORE_STATES, f64, false>(plant, input, supply, (t, h), &x, tq, k),
+            (1, true) => rk4::<STATES, f64, true>(plant, input, supply, (t, h), &x, tq, k),
+            (_, false) => rk4::<CORE_STATES, Pair, false>(plant, input, supply, (t, h), &x, tq, k),
+            (_, true) => rk4::<STATES, Pair, true>(plant, input, supply, (t, h), &x, tq, k),
         };
         let mut next = *xs;
         self.plant.project(&mut next);
