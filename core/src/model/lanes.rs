@@ -56,6 +56,9 @@ pub trait Lanes:
     /// Per lane: `yes()` where `mask` holds, `no()` elsewhere. A scalar evaluates one side;
     /// lanes evaluate both (they are pure) and pick per lane.
     fn when(mask: Self::Mask, yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self;
+    /// [`Lanes::when`] for sides worth skipping: lanes evaluate only the side every lane
+    /// takes when they agree (a test and a branch, against a side's divisions).
+    fn when_costly(mask: Self::Mask, yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self;
     /// Apply a scalar function to each lane (for what has no lane instruction, e.g. `sin`).
     #[must_use]
     fn map(self, f: impl Fn(f64) -> f64) -> Self;
@@ -127,6 +130,10 @@ impl Lanes for f64 {
     }
     #[inline(always)]
     fn when(mask: bool, yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self {
+        if mask { yes() } else { no() }
+    }
+    #[inline(always)]
+    fn when_costly(mask: bool, yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self {
         if mask { yes() } else { no() }
     }
     #[inline(always)]
@@ -204,6 +211,14 @@ impl Lanes for f64x2 {
         mask.select(yes(), no())
     }
     #[inline(always)]
+    fn when_costly(mask: Self, yes: impl FnOnce() -> Self, no: impl FnOnce() -> Self) -> Self {
+        match mask.to_bitmask() {
+            0b11 => yes(),
+            0b00 => no(),
+            _ => mask.select(yes(), no()),
+        }
+    }
+    #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
         let [a, b] = self.to_array();
         f64x2::new([f(a), f(b)])
@@ -245,6 +260,9 @@ mod tests {
             #[allow(clippy::float_cmp)]
             let eq = [pick(a == b, a, b), pick(c == d, c, d)];
             prop_assert!(check(sel(x.eq(y)), eq));
+            let costly = |m: Pair| Pair::when_costly(m, || x, || y);
+            prop_assert!(check(costly(x.ge(y)), [pick(a >= b, a, b), pick(c >= d, c, d)]));
+            prop_assert!(check(costly(x.lt(y)), [pick(a < b, a, b), pick(c < d, c, d)]));
             // max, min and clamp on numbers (NaN and a ±0 tie are the operands' business).
             if !(a.is_nan() || b.is_nan() || a == b) {
                 prop_assert!(same(Lanes::max(x, y).to_axes()[0], a.max(b)));

@@ -24,7 +24,7 @@ pub fn ssqrt<T: Lanes>(u: T, delta: f64) -> T {
 #[must_use]
 pub fn ssqrt_with<T: Lanes>(u: T, delta: f64, sqrt_delta: f64) -> T {
     let a = u.abs();
-    T::when(
+    T::when_costly(
         a.ge(T::splat(delta)),
         || a.sqrt().copysign(u),
         || {

@@ -14,26 +14,25 @@ pub fn interpolate(points: &[[f64; 2]], t: f64) -> f64 {
     interpolate_from(points, t, &mut 1)
 }
 
-/// [`interpolate`], searching for the segment from `hint` (the index of the segment's end,
-/// left where it was found): time moves by a step, so the segment is almost always the
-/// one found last, and the search is a comparison or two instead of a bisection.
+/// [`interpolate`], trying first the segment `hint` (the index of its end point) and leaving
+/// there the segment found: time moves by a step, so the segment is almost always the one
+/// found last, and two comparisons replace a bisection.
 #[inline]
 #[must_use]
 pub fn interpolate_from(points: &[[f64; 2]], t: f64, hint: &mut usize) -> f64 {
+    // The segment found last, when t lies strictly inside it: there `partition_point`
+    // would find the same segment, and the ends' special cases do not apply.
+    if let (Some(a), Some(b)) = (hint.checked_sub(1).and_then(|i| points.get(i)), points.get(*hint)) {
+        if a[0] < t && t < b[0] {
+            return a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0]);
+        }
+    }
     match points {
         [] => 0.0,
         [first, ..] if t <= first[0] => first[1],
         [.., last] if t >= last[0] => last[1],
         _ => {
-            // The first point after t (what `partition_point(|p| p[0] <= t)` finds): here
-            // points[0] ≤ t < points[n − 1], so it lies in 1..n.
-            let mut i = (*hint).clamp(1, points.len() - 1);
-            while points[i - 1][0] > t {
-                i -= 1;
-            }
-            while points[i][0] <= t {
-                i += 1;
-            }
+            let i = points.partition_point(|p| p[0] <= t);
             *hint = i;
             let (a, b) = (points[i - 1], points[i]);
             a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])

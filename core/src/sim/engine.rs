@@ -916,6 +916,27 @@ impl Engine {
         if self.step % self.log_every == 0 {
             self.log_sample(t);
         }
+        // One test for the usual case, every state finite and in bounds (`v·0` is NaN only
+        // for NaN and ±∞); the halt is worked out only when it fails.
+        let mut nan = Pair::splat(0.0);
+        for i in (0..STATES).step_by(2) {
+            nan = nan + Pair::new([next[i], next[i + 1]]) * Pair::splat(0.0);
+        }
+        let mut outside = Pair::splat(0.0).gt(Pair::splat(1.0));
+        for &(k, bound) in &self.bounds {
+            outside = outside | Pair::new([next[k], next[AXIS_STATES + k]]).abs().gt(Pair::splat(bound));
+        }
+        if nan.is_nan().any() || outside.any() {
+            return self.diverged_or_out(t, &next);
+        }
+        self.x = next;
+        self.step += 1;
+        Ok(())
+    }
+
+    /// The halt for a step whose next state `next` failed the finite-and-bounded test.
+    #[cold]
+    fn diverged_or_out(&mut self, t: f64, next: &State) -> Result<(), Halt> {
         if let Some(k) = next.iter().position(|v| !v.is_finite()) {
             let (axis, state) = crate::model::plant::state_name(k);
             let halt = Halt::Diverged { t, axis, state, value: next[k] };
@@ -925,14 +946,16 @@ impl Engine {
             self.hand_over_recording(t, true);
             return Err(halt);
         }
-        if let Some(halt) = self.out_of_bounds(t, &next) {
+        if let Some(halt) = self.out_of_bounds(t, next) {
             self.log_push((t, format!("ALARM engine halted: {halt}")));
             self.alarms.set(AlarmKind::OutOfBounds, true, t);
             self.halt = Some(halt.clone());
             self.hand_over_recording(t, true);
             return Err(halt);
         }
-        self.x = next;
+        // Out of bounds on an axis not integrated (a tilt-only run's rock is at rest, so
+        // this does not happen): carry on as the per-axis check does.
+        self.x = *next;
         self.step += 1;
         Ok(())
     }
