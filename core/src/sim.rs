@@ -7,6 +7,7 @@ pub mod engine;
 pub mod event;
 pub mod history;
 pub mod pacing;
+pub mod scheme;
 pub mod telemetry;
 pub mod trigger;
 pub mod waveform;

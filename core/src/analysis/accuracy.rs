@@ -5,6 +5,7 @@
 
 use crate::operation::scenario::Scenario;
 use crate::sim::engine::Halt;
+use crate::sim::telemetry::Sample;
 
 /// Largest differences between two runs of one scenario, over samples at equal times.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,24 +29,27 @@ pub struct StepComparison {
 /// # Errors
 /// Either run diverged.
 pub fn compare_steps(scenario: &Scenario, factor: u32) -> Result<StepComparison, Halt> {
-    let run = |dt: f64| -> Result<Vec<crate::sim::telemetry::Sample>, Halt> {
-        let mut s = scenario.clone();
-        s.dt = dt;
-        let mut e = s.engine();
-        e.run_until(s.duration)?;
-        Ok(e.telemetry().iter().copied().collect())
-    };
-    let coarse = run(scenario.dt)?;
-    let fine = run(scenario.dt / f64::from(factor))?;
-    let mut c = StepComparison {
-        dt: scenario.dt,
-        fine_dt: scenario.dt / f64::from(factor),
-        samples: 0,
-        angle_deg: 0.0,
-        dp_psi: 0.0,
-        spool_in: 0.0,
-    };
-    for (a, b) in coarse.iter().zip(&fine) {
+    let mut fine = scenario.clone();
+    fine.dt = scenario.dt / f64::from(factor);
+    Ok(compare(&telemetry(scenario)?, &telemetry(&fine)?, scenario.dt, fine.dt))
+}
+
+/// The logged telemetry of a whole run of `scenario`.
+///
+/// # Errors
+/// The run diverged.
+pub fn telemetry(scenario: &Scenario) -> Result<Vec<Sample>, Halt> {
+    let mut e = scenario.engine();
+    e.run_until(scenario.duration)?;
+    Ok(e.telemetry().iter().copied().collect())
+}
+
+/// The largest differences between a run at step `dt` and a reference at `reference_dt`,
+/// over the samples logged at equal times.
+#[must_use]
+pub fn compare(run: &[Sample], reference: &[Sample], dt: f64, reference_dt: f64) -> StepComparison {
+    let mut c = StepComparison { dt, fine_dt: reference_dt, samples: 0, angle_deg: 0.0, dp_psi: 0.0, spool_in: 0.0 };
+    for (a, b) in run.iter().zip(reference) {
         if (a.t_s - b.t_s).abs() > 1e-9 {
             continue;
         }
@@ -54,5 +58,5 @@ pub fn compare_steps(scenario: &Scenario, factor: u32) -> Result<StepComparison,
         c.dp_psi = c.dp_psi.max((a.tilt_dp_psi - b.tilt_dp_psi).abs()).max((a.rock_dp_psi - b.rock_dp_psi).abs());
         c.spool_in = c.spool_in.max((a.tilt_xsv_in - b.tilt_xsv_in).abs()).max((a.rock_xsv_in - b.rock_xsv_in).abs());
     }
-    Ok(c)
+    c
 }

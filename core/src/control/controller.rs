@@ -98,6 +98,15 @@ impl ControllerKind {
         }
     }
 
+    /// Whether the controller is a sampled-data one whose output is held between its samples
+    /// (the feedback-linearized controller's DAC at its fixed 200 µs): the engine then holds
+    /// its current whatever the scheme. The others stand for analog units, whose current a
+    /// first-order hold follows better than a held one.
+    #[must_use]
+    pub fn holds_its_output(self) -> bool {
+        matches!(self, ControllerKind::FeedbackLinearized)
+    }
+
     /// Parse a name (as in files; `flp` is accepted for the feedback-linearized controller).
     #[must_use]
     pub fn from_name(s: &str) -> Option<Self> {

@@ -28,6 +28,7 @@ use crate::model::orifice::ssqrt_with;
 use crate::model::supply::{self, Demand, Routing, SupplyState};
 use crate::model::torques::{Cursor, TorqueProfiles, TorqueSet};
 use crate::params::{MomentArm, Params, Supply as SupplyParams};
+use crate::sim::scheme::CurrentHold;
 
 /// States per axis (the thesis' nine).
 pub const AXIS_STATES: usize = 9;
@@ -104,6 +105,8 @@ pub struct PlantInput {
     /// Peak of the commanded tilt/rock deflection, deg (the variable-damping flexseal's
     /// regime); 0 without angle commands.
     pub commanded_deg: [f64; 2],
+    /// How `currents` extend across the step.
+    pub hold: CurrentHold,
 }
 
 /// Store lanes at the tilt and rock indices `at` (one lane: tilt's, rock's set to zero, so a
@@ -413,8 +416,12 @@ impl Plant {
         };
         let (d_p1, d_p2) = self.actuator.pressure_rates(xp, v, p1, p2, q1, q2);
         // Servovalve (Eqs 2.35-2.37).
-        let (d_qa, d_xs) =
-            self.servovalve.derivatives(qa, xs, T::from_axes(u.currents), T::from_axes(u.torque_motors));
+        let ic = match u.hold {
+            CurrentHold::Zero => T::from_axes(u.currents),
+            CurrentHold::First { rate, from, limit } => (T::from_axes(u.currents) + T::from_axes(rate) * c(t - from))
+                .clamp(c(-limit), c(limit)),
+        };
+        let (d_qa, d_xs) = self.servovalve.derivatives(qa, xs, ic, T::from_axes(u.torque_motors));
         let derivatives = [rate, d_rate, d_th, d_xp, d_v, d_p1, d_p2, d_qa, d_xs];
         for (k, d) in derivatives.into_iter().enumerate() {
             store::<T>(dx, [k, AXIS_STATES + k], d);

@@ -45,6 +45,7 @@ use crate::diag::{FieldError, FileError, from_toml, in_range, short};
 use crate::operation::grading::{Goal, RawGoal};
 use crate::params::{Params, SupplyKind};
 use crate::sim::alarms::AlarmKind;
+use crate::sim::scheme::Scheme;
 use crate::sim::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
 use crate::sim::event::{Axis, Channel, Event};
 use crate::sim::telemetry::{COLUMNS, column};
@@ -65,6 +66,7 @@ struct RawScenario {
     supply: Option<SupplyKind>,
     duration: f64,
     dt: Option<f64>,
+    scheme: Option<String>,
     log_interval: Option<f64>,
     #[serde(default)]
     tilt_only: bool,
@@ -190,6 +192,8 @@ pub struct Scenario {
     pub duration: f64,
     /// Step, s.
     pub dt: f64,
+    /// Integration scheme.
+    pub scheme: Scheme,
     /// Logging interval, s.
     pub log_interval: f64,
     /// Integrate tilt only.
@@ -292,13 +296,14 @@ pub const MAX_DURATION: f64 = 86_400.0;
 pub fn check_timing(
     duration: f64,
     dt: f64,
+    scheme: Scheme,
     log_interval: f64,
     log_given: bool,
     controllers: &[ControllerKind],
 ) -> Result<(), FieldError> {
     let (max_dt, strictest) = controllers
         .iter()
-        .map(|k| (max_supported_dt(*k), *k))
+        .map(|k| (max_supported_dt(*k, scheme), *k))
         .fold((1e-2, ControllerKind::OpenLoop), |a, b| if b.0 < a.0 { b } else { a });
     if !(dt.is_finite() && (1e-7..=max_dt).contains(&dt)) {
         return Err(FieldError::new(
@@ -479,10 +484,17 @@ impl Scenario {
     fn validate(raw: RawScenario, params: Params) -> Result<Self, FieldError> {
         let positive = |field: &str, x: f64, lo: f64, hi: f64| in_range(field, x, lo, hi);
         let dt = raw.dt.unwrap_or(DEFAULT_DT);
+        let scheme = match &raw.scheme {
+            None => Scheme::default(),
+            Some(name) => Scheme::from_name(name).ok_or_else(|| {
+                let names: Vec<&str> = Scheme::ALL.iter().map(|s| s.name()).collect();
+                FieldError::new("scheme", format!("unknown `{name}`: one of {}", names.join(", ")))
+            })?,
+        };
         let log_interval = raw.log_interval.unwrap_or(DEFAULT_LOG_INTERVAL);
         let mut controllers = vec![raw.controller];
         controllers.extend(raw.events.iter().filter_map(|e| e.controller));
-        check_timing(raw.duration, dt, log_interval, raw.log_interval.is_some(), &controllers)?;
+        check_timing(raw.duration, dt, scheme, log_interval, raw.log_interval.is_some(), &controllers)?;
         let duration = raw.duration;
         let gimbal = gimbal_limit(&params);
         positive("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
@@ -709,6 +721,7 @@ impl Scenario {
             supply: raw.supply,
             duration,
             dt,
+            scheme,
             log_interval,
             tilt_only: raw.tilt_only,
             initial: [raw.initial.tilt, raw.initial.rock],
@@ -736,11 +749,17 @@ impl Scenario {
     ///
     /// # Errors
     /// The option that breaks a rule of [`check_timing`].
-    pub fn with_timing(&self, duration: Option<f64>, dt: Option<f64>) -> Result<Self, FieldError> {
+    pub fn with_timing(
+        &self,
+        duration: Option<f64>,
+        dt: Option<f64>,
+        scheme: Option<Scheme>,
+    ) -> Result<Self, FieldError> {
         let mut s = self.clone();
         s.duration = duration.unwrap_or(s.duration);
         s.dt = dt.unwrap_or(s.dt);
-        check_timing(s.duration, s.dt, s.log_interval, true, &s.controllers()).map_err(|e| {
+        s.scheme = scheme.unwrap_or(s.scheme);
+        check_timing(s.duration, s.dt, s.scheme, s.log_interval, true, &s.controllers()).map_err(|e| {
             let option = match e.field.as_str() {
                 "duration" => "--duration".to_string(),
                 "dt" => "--dt".to_string(),
@@ -782,6 +801,7 @@ impl Scenario {
             controller: self.controller,
             supply: self.supply,
             dt: self.dt,
+            scheme: self.scheme,
             log_interval: self.log_interval,
             ring_capacity: DEFAULT_RING,
             initial_angles: self.initial,

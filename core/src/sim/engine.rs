@@ -24,6 +24,7 @@ use crate::params::{Params, SupplyKind};
 use crate::sim::alarms::{AlarmKind, Alarms};
 use crate::sim::chunked::Chunked;
 use crate::sim::event::{Axis, Channel, Event, EventQueue};
+use crate::sim::scheme::{CurrentHold, Scheme};
 use crate::sim::telemetry::{RecordError, Recorder, Ring, Sample};
 use crate::sim::trigger::{Occurrence, OperatorAction, Trigger};
 use crate::sim::waveform::Waveform;
@@ -50,6 +51,8 @@ pub struct EngineConfig {
     pub supply: Option<SupplyKind>,
     /// Integration step, s.
     pub dt: f64,
+    /// Integration scheme (docs/accuracy.md, "Schemes").
+    pub scheme: Scheme,
     /// Logging interval, s (rounded to a whole number of steps).
     pub log_interval: f64,
     /// Telemetry ring capacity, samples.
@@ -72,12 +75,20 @@ impl EngineConfig {
             controller: ControllerKind::Proportional,
             supply: None,
             dt: DEFAULT_DT,
+            scheme: Scheme::default(),
             log_interval: DEFAULT_LOG_INTERVAL,
             ring_capacity: DEFAULT_RING,
             initial_angles: [0.0; 2],
             tilt_only: false,
             design: None,
         }
+    }
+
+    /// With an integration scheme.
+    #[must_use]
+    pub fn scheme(mut self, scheme: Scheme) -> Self {
+        self.scheme = scheme;
+        self
     }
 
     /// With a controller.
@@ -238,6 +249,10 @@ pub struct Engine {
     torque_cache: Option<(u64, TorqueSet)>,
     /// Where the torque tables' segments were found last (a search hint).
     torque_cursor: Cursor,
+    /// Integration scheme.
+    scheme: Scheme,
+    /// The currents applied at a step (its number), for the first-order hold's slope.
+    last_currents: Option<(u64, [f64; 2])>,
     sensors: Sensors,
     votes: [[Vote; 2]; 2],
     last_input: ControlInput,
@@ -330,6 +345,30 @@ fn rk4<const N: usize, T: Lanes, const BEND: bool>(
     reading
 }
 
+/// One step of Heun's method (explicit trapezoid) over the first `N` states: the same
+/// arguments as [`rk4`], of which it uses the torques at t and t + h and two derivative
+/// buffers.
+#[inline]
+fn heun<const N: usize, T: Lanes, const BEND: bool>(
+    plant: &Plant,
+    input: &PlantInput,
+    supply: &Routing,
+    (t, h): (f64, f64),
+    x: &State,
+    [tq0, _, tq1]: [&crate::model::torques::TorqueSet; 3],
+    [k1, k2, _, _, xs]: [&mut State; 5],
+) -> SupplyReading {
+    let reading = plant.derivatives_of::<T, BEND>(t, x, input, supply, tq0, k1);
+    stage::<N>(xs, x, h, k1);
+    plant.derivatives_of::<T, BEND>(t + h, xs, input, supply, tq1, k2);
+    let half = Pair::splat(0.5 * h);
+    for i in (0..N).step_by(2) {
+        let at = |v: &State| Pair::new([v[i], v[i + 1]]);
+        [xs[i], xs[i + 1]] = (at(x) + half * (at(k1) + at(k2))).to_array();
+    }
+    reading
+}
+
 impl Engine {
     /// A new engine at rest (or at the configured initial angles).
     #[must_use]
@@ -339,6 +378,7 @@ impl Engine {
             controller,
             supply,
             dt,
+            scheme,
             log_interval,
             ring_capacity,
             initial_angles,
@@ -367,7 +407,10 @@ impl Engine {
                 torque_motors: [ntm; 2],
                 motor_time0: params.torques.motor_time,
                 commanded_deg: [0.0; 2],
+                hold: CurrentHold::Zero,
             },
+            scheme,
+            last_currents: None,
             faults: Faults { torque_motors: [params.servovalve.torque_motors; 2] },
             plant,
             dt,
@@ -732,6 +775,8 @@ impl Engine {
             scratch: self.scratch,
             torque_cache: self.torque_cache,
             torque_cursor: self.torque_cursor,
+            scheme: self.scheme,
+            last_currents: self.last_currents,
             sensors: self.sensors,
             votes: self.votes,
             last_input: self.last_input,
@@ -789,7 +834,9 @@ impl Engine {
             torque_motors: [f64::from(ntm); 2],
             motor_time0: self.params.torques.motor_time,
             commanded_deg: [0.0; 2],
+            hold: CurrentHold::Zero,
         };
+        self.last_currents = None;
         self.events.clear();
         self.note_shown = None;
         for trigger in &mut self.triggers {
@@ -874,6 +921,15 @@ impl Engine {
             }
         }
         self.input.currents = currents;
+        self.input.hold = CurrentHold::Zero;
+        if self.scheme.first_order_hold() && !self.controller.kind().holds_its_output() {
+            let rate = match self.last_currents {
+                Some((n, last)) if n + 1 == self.step => [0, 1].map(|i| (currents[i] - last[i]) / self.dt),
+                _ => [0.0; 2],
+            };
+            self.input.hold = CurrentHold::First { rate, from: t, limit };
+            self.last_currents = Some((self.step, currents));
+        }
         let a = (self.dt / CURRENT_MEAN_TIME).min(1.0);
         for (m, c) in self.current_mean.iter_mut().zip(currents) {
             *m += a * (c - *m);
@@ -890,21 +946,30 @@ impl Engine {
             Some((n, tq)) if n == self.step => tq,
             _ => self.plant.torques_from(t, self.input.motor_time0, &mut self.torque_cursor),
         };
-        let tq_half = self.plant.torques_from(t + 0.5 * h, self.input.motor_time0, &mut self.torque_cursor);
+        let four_stage = self.scheme.evaluations() == 4;
+        let tq_half = if four_stage {
+            self.plant.torques_from(t + 0.5 * h, self.input.motor_time0, &mut self.torque_cursor)
+        } else {
+            TorqueSet::default()
+        };
         let tq1 = self.plant.torques_from(t + h, self.input.motor_time0, &mut self.torque_cursor);
         self.torque_cache = Some((self.step + 1, tq1));
         // The structural mode's states are integrated only when it is modelled: off, the step
-        // is the thesis' 18 states, operation for operation.
-        // Two calls, not a function pointer: each is inlined into the step (a pointer costs
-        // about 250 instructions a step).
+        // is the thesis' 18 states, operation for operation. Direct calls, not a function
+        // pointer: each is inlined into the step (a pointer costs about 250 instructions).
         let routing = self.plant.routing(&self.supply);
         let (plant, input, supply, tq) = (&self.plant, &self.input, &routing, [&tq0, &tq_half, &tq1]);
         let k = [k1, k2, k3, k4, xs];
-        let reading = match (plant.active_axes, plant.bend.is_some()) {
-            (1, false) => rk4::<CORE_STATES, f64, false>(plant, input, supply, (t, h), &x, tq, k),
-            (1, true) => rk4::<STATES, f64, true>(plant, input, supply, (t, h), &x, tq, k),
-            (_, false) => rk4::<CORE_STATES, Pair, false>(plant, input, supply, (t, h), &x, tq, k),
-            (_, true) => rk4::<STATES, Pair, true>(plant, input, supply, (t, h), &x, tq, k),
+        let th = (t, h);
+        let reading = match (four_stage, plant.active_axes, plant.bend.is_some()) {
+            (true, 1, false) => rk4::<CORE_STATES, f64, false>(plant, input, supply, th, &x, tq, k),
+            (true, 1, true) => rk4::<STATES, f64, true>(plant, input, supply, th, &x, tq, k),
+            (true, _, false) => rk4::<CORE_STATES, Pair, false>(plant, input, supply, th, &x, tq, k),
+            (true, _, true) => rk4::<STATES, Pair, true>(plant, input, supply, th, &x, tq, k),
+            (false, 1, false) => heun::<CORE_STATES, f64, false>(plant, input, supply, th, &x, tq, k),
+            (false, 1, true) => heun::<STATES, f64, true>(plant, input, supply, th, &x, tq, k),
+            (false, _, false) => heun::<CORE_STATES, Pair, false>(plant, input, supply, th, &x, tq, k),
+            (false, _, true) => heun::<STATES, Pair, true>(plant, input, supply, th, &x, tq, k),
         };
         let mut next = *xs;
         self.plant.project(&mut next);

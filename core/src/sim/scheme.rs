@@ -1,0 +1,103 @@
+//! Integration schemes: how the engine advances the plant over a step, and how it holds the
+//! controller's current across it (docs/accuracy.md, "Schemes").
+//!
+//! At the thesis' 50 µs the error against a much finer step is first order and comes from the
+//! current held over each step, not from RK4's truncation: a held current lags the loop by
+//! half a step. A first-order hold extrapolates the last two currents across the step
+//! instead (`i(τ) = i_n + (i_n − i_{n−1})·(τ − t_n)/h`, within the current limit), which
+//! removes that lag to first order and lets a larger step keep the same accuracy. A
+//! sampled-data controller (the feedback-linearized one, [`ControllerKind::holds_its_output`])
+//! keeps its own zero-order hold under either: its DAC holds, so that is its true current.
+//!
+//! [`ControllerKind::holds_its_output`]: crate::control::controller::ControllerKind::holds_its_output
+
+use std::fmt;
+
+/// An integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Scheme {
+    /// Classical fourth-order Runge-Kutta, the current held over the step (the thesis'
+    /// engine, bit for bit).
+    #[default]
+    Rk4,
+    /// RK4 with the current on a first-order hold.
+    Rk4Foh,
+    /// Heun's second-order method (two evaluations a step), the current held.
+    Heun,
+    /// Heun's method with the current on a first-order hold.
+    HeunFoh,
+}
+
+impl Scheme {
+    /// Every scheme, in the order the study lists them.
+    pub const ALL: [Scheme; 4] = [Scheme::Rk4, Scheme::Rk4Foh, Scheme::Heun, Scheme::HeunFoh];
+
+    /// The name scenario files and the command line use.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::Rk4 => "rk4",
+            Scheme::Rk4Foh => "rk4-foh",
+            Scheme::Heun => "heun",
+            Scheme::HeunFoh => "heun-foh",
+        }
+    }
+
+    /// The scheme of a name.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// Whether the current is extrapolated across the step.
+    #[must_use]
+    pub fn first_order_hold(self) -> bool {
+        matches!(self, Scheme::Rk4Foh | Scheme::HeunFoh)
+    }
+
+    /// Right-hand-side evaluations per step.
+    #[must_use]
+    pub fn evaluations(self) -> u32 {
+        match self {
+            Scheme::Rk4 | Scheme::Rk4Foh => 4,
+            Scheme::Heun | Scheme::HeunFoh => 2,
+        }
+    }
+}
+
+impl fmt::Display for Scheme {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How the plant sees the servovalve currents within a step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum CurrentHold {
+    /// The step's current throughout.
+    #[default]
+    Zero,
+    /// The step's current plus `rate`·(τ − `from`), within ±`limit` mA.
+    First {
+        /// Slope, mA/s, from the last two steps' currents.
+        rate: [f64; 2],
+        /// The step's start, s.
+        from: f64,
+        /// The current limit, mA.
+        limit: f64,
+    },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for s in Scheme::ALL {
+            assert_eq!(Scheme::from_name(s.name()), Some(s));
+        }
+        assert_eq!(Scheme::from_name("euler"), None);
+        assert_eq!(Scheme::default(), Scheme::Rk4);
+    }
+}
