@@ -2,15 +2,21 @@
 # Instructions per engine step (and per recorded CSV row) for a scenario, counted by
 # valgrind's callgrind: two run lengths are differenced so that start-up drops out.
 #
-#   scripts/instructions-per-step.sh [SCENARIO.toml] [SHORT_S] [LONG_S]
+#   scripts/instructions-per-step.sh [SCENARIO.toml] [SHORT_S] [LONG_S] [-- TVC_RUN_ARGS...]
 #
-# defaults: assets/scenarios/flight-pitch-step.toml, 0.5 s and 1.5 s. Installs valgrind
-# (apt) when it is missing; builds the release `tvc` first.
+# defaults: assets/scenarios/flight-pitch-step.toml, 0.5 s and 1.5 s, the scenario's own
+# scheme and step; e.g. `-- --scheme rk4 --dt 5e-5` for the thesis' engine. Prints the
+# instructions per step and per simulated 50 µs (what compares schemes of different steps).
+# Installs valgrind (apt) when it is missing; builds the release `tvc` first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scenario=${1:-assets/scenarios/flight-pitch-step.toml}
-short=${2:-0.5}
-long=${3:-1.5}
+args=()
+while (($#)) && [ "$1" != "--" ]; do args+=("$1"); shift; done
+(($#)) && shift # the "--"
+extra=("$@")
+scenario=${args[0]:-assets/scenarios/flight-pitch-step.toml}
+short=${args[1]:-0.5}
+long=${args[2]:-1.5}
 if ! command -v valgrind >/dev/null; then
     echo "valgrind missing: installing it" >&2
     if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq valgrind >/dev/null
@@ -20,14 +26,15 @@ cargo build --release -q -p tvc-tui
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 count() { # duration [extra args] -> total instructions (Ir) and steps
-    valgrind --tool=callgrind --callgrind-out-file="$tmp/cg" target/release/tvc run "$scenario" --duration "$1" "${@:2}" >"$tmp/out" 2>"$tmp/err"
+    valgrind --tool=callgrind --callgrind-out-file="$tmp/cg" target/release/tvc run "$scenario" --duration "$1" "${extra[@]}" "${@:2}" >"$tmp/out" 2>"$tmp/err"
     local ir steps
     ir=$(grep -E '^(summary|totals):' "$tmp/cg" | head -1 | awk '{print $2}')
     steps=$(sed -n 's/^simulated: .* in \([0-9]*\) steps.*/\1/p' "$tmp/out")
-    echo "$ir $steps"
+    step_us=$(sed -n 's/^simulated: .* steps of \([0-9.]*\) µs.*/\1/p' "$tmp/out")
+    echo "$ir $steps $step_us"
 }
-read -r ir_s steps_s < <(count "$short")
-read -r ir_l steps_l < <(count "$long")
+read -r ir_s steps_s step_us < <(count "$short")
+read -r ir_l steps_l _ < <(count "$long")
 per_step=$(( (ir_l - ir_s) / (steps_l - steps_s) ))
 read -r ir_sc _ < <(count "$short" --csv "$tmp/short.csv")
 read -r ir_lc _ < <(count "$long" --csv "$tmp/long.csv")
@@ -35,7 +42,8 @@ rows_s=$(( $(wc -l < "$tmp/short.csv") - 1 ))
 rows_l=$(( $(wc -l < "$tmp/long.csv") - 1 ))
 per_row=$(( ((ir_lc - ir_sc) - (ir_l - ir_s)) / (rows_l - rows_s) ))
 echo "scenario: $scenario"
-echo "instructions per step: $per_step ($steps_s and $steps_l steps)"
+echo "instructions per step: $per_step ($steps_s and $steps_l steps of $step_us µs)"
+awk -v s="$per_step" -v us="$step_us" 'BEGIN { printf "instructions per simulated 50 µs: %.0f\n", s * 50 / us }'
 echo "instructions per CSV row: $per_row ($rows_s and $rows_l rows)"
 awk -v s="$per_step" -v r="$per_row" -v n="$(( (steps_l - steps_s) / (rows_l - rows_s) ))" \
     'BEGIN { printf "recording at one row per %d steps: %.1f %% of the run\n", n, 100 * r / (r + n * s) }'

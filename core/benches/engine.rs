@@ -7,6 +7,7 @@
 //! `cargo bench -p tvc-core --bench engine`
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use tvc_core::sim::scheme::Scheme;
 use tvc_core::{Channel, ControllerKind, Engine, EngineConfig, Event, Params, Waveform};
 
 const SLICE: f64 = 0.1;
@@ -23,22 +24,32 @@ fn bench_slice(c: &mut Criterion, name: &str, mut engine: Engine) {
     group.finish();
 }
 
+/// The thesis' engine (RK4, current held, 50 µs) and the default (RK4, first-order hold,
+/// 200 µs): the benchmarks run both.
+const SCHEMES: [(Scheme, f64, &str); 2] =
+    [(Scheme::Rk4, 50e-6, "rk4 50 us"), (Scheme::Rk4Foh, 200e-6, "rk4-foh 200 us")];
+
 fn one_axis_open_loop(c: &mut Criterion) {
-    let params = Params::embedded("pqm1-prime").expect("params");
-    let mut config = EngineConfig::new(params).controller(ControllerKind::OpenLoop);
-    config.tilt_only = true;
-    let mut e = Engine::new(config);
-    e.apply(Event::Command { channel: Channel::TiltCurrent, waveform: Waveform::sine(4.0, 2.0, 0.0) });
-    bench_slice(c, "one axis, open loop, 50 us", e);
+    for (scheme, dt, label) in SCHEMES {
+        let params = Params::embedded("pqm1-prime").expect("params");
+        let mut config = EngineConfig::new(params).controller(ControllerKind::OpenLoop).scheme(scheme).dt(dt);
+        config.tilt_only = true;
+        let mut e = Engine::new(config);
+        e.apply(Event::Command { channel: Channel::TiltCurrent, waveform: Waveform::sine(4.0, 2.0, 0.0) });
+        bench_slice(c, &format!("one axis, open loop, {label}"), e);
+    }
 }
 
 fn two_axes_flight_proportional(c: &mut Criterion) {
-    let params = Params::embedded("flight").expect("params");
-    let mut e = Engine::new(EngineConfig::new(params).controller(ControllerKind::Proportional));
-    e.apply(Event::MotorTime(20.0));
-    e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::sine(1.0, 1.0, 0.0) });
-    e.apply(Event::Command { channel: Channel::Yaw, waveform: Waveform::square(0.5, 0.5, 0.0) });
-    bench_slice(c, "two axes, flight, proportional, 50 us", e);
+    for (scheme, dt, label) in SCHEMES {
+        let params = Params::embedded("flight").expect("params");
+        let config = EngineConfig::new(params).controller(ControllerKind::Proportional).scheme(scheme).dt(dt);
+        let mut e = Engine::new(config);
+        e.apply(Event::MotorTime(20.0));
+        e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::sine(1.0, 1.0, 0.0) });
+        e.apply(Event::Command { channel: Channel::Yaw, waveform: Waveform::square(0.5, 0.5, 0.0) });
+        bench_slice(c, &format!("two axes, flight, proportional, {label}"), e);
+    }
 }
 
 criterion_group!(benches, one_axis_open_loop, two_axes_flight_proportional);

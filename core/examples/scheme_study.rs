@@ -28,7 +28,7 @@ const CANDIDATES: [(Scheme, f64); 10] = [
     (Scheme::HeunFoh, 50e-6),
     (Scheme::HeunFoh, 100e-6),
 ];
-const STABILITY_STEPS: [f64; 6] = [100e-6, 125e-6, 200e-6, 250e-6, 500e-6, 1e-3];
+const STABILITY_STEPS: [f64; 8] = [100e-6, 125e-6, 200e-6, 250e-6, 500e-6, 1e-3, 2e-3, 5e-3];
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
@@ -85,10 +85,8 @@ fn main() {
     println!("| scenario | controller | {} |", head.join(" | "));
     println!("|---|---|{}", "---|".repeat(CANDIDATES.len()));
     for (name, k, errors) in &rows {
-        let cells: Vec<String> = errors
-            .iter()
-            .map(|e| e.map_or("halted".to_string(), |(a, p, _)| format!("{a:.1e} / {p:.1}")))
-            .collect();
+        let cells: Vec<String> =
+            errors.iter().map(|e| e.map_or("halted".to_string(), |(a, p, _)| format!("{a:.1e} / {p:.1}"))).collect();
         println!("| {name} | {} | {} |", k.name(), cells.join(" | "));
     }
     println!("\n## Worst over every case, and the run speed (median simulated s per wall s)\n");
@@ -133,7 +131,7 @@ fn main() {
         println!(
             "| {scheme} | {} | {} |",
             last_ok.map_or("—".to_string(), |d| format!("{:.0} µs", d * 1e6)),
-            first_bad.map_or("none up to 1 ms".to_string(), |(d, n)| format!("{:.0} µs ({n} cases)", d * 1e6))
+            first_bad.map_or("none up to 5 ms".to_string(), |(d, n)| format!("{:.0} µs ({n} cases)", d * 1e6))
         );
     }
 }

@@ -5,12 +5,15 @@ mod common;
 use common::*;
 use std::f64::consts::TAU;
 use tvc_core::model::plant::{AXIS_STATES, bend_index};
+use tvc_core::sim::scheme::Scheme;
 use tvc_core::{Channel, ControllerKind, Engine, EngineConfig, Event, Waveform};
 
 /// A fingerprint of every bit of the state along a run: FNV-1a over the states' bits each
 /// millisecond.
 fn fingerprint(config: &str, controller: ControllerKind, channel: Channel, waveform: Waveform) -> u64 {
-    let mut e = Engine::new(EngineConfig::new(params(config)).controller(controller));
+    // The thesis' engine, RK4 with the current held at 50 µs: the scheme these fingerprints were taken on.
+    let config = EngineConfig::new(params(config)).controller(controller).scheme(Scheme::Rk4).dt(50e-6);
+    let mut e = Engine::new(config);
     e.schedule(0.05, Event::Command { channel, waveform });
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for k in 1..=600 {

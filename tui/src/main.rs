@@ -11,6 +11,7 @@ use std::time::Instant;
 use clap::{Parser, Subcommand};
 use tvc_core::params::EMBEDDED;
 use tvc_core::sim::pacing::{Pacer, Rate, WallClock};
+use tvc_core::sim::scheme::Scheme;
 use tvc_core::{ControllerKind, Engine, Halt, Params, Scenario};
 
 #[derive(Debug, Parser)]
@@ -64,6 +65,10 @@ enum Command {
         /// Override the integration step, s.
         #[arg(long)]
         dt: Option<f64>,
+        /// Override the integration scheme: rk4-foh (the default, at 200 µs), rk4 (the
+        /// thesis' engine, at 50 µs or up to 100 µs), heun, heun-foh (docs/accuracy.md).
+        #[arg(long)]
+        scheme: Option<String>,
         /// Follow the wall clock at this rate (1 = real time, 0.1 = slow motion) instead of
         /// running as fast as possible.
         #[arg(long)]
@@ -242,8 +247,8 @@ fn main() -> ExitCode {
     };
     match command {
         Command::Run { all: Some(dir), jobs, debrief, .. } => run_all(&dir, jobs, debrief.as_deref()),
-        Command::Run { scenario: Some(scenario), csv, duration, dt, rate, .. } => {
-            run(&scenario, csv, duration, dt, rate)
+        Command::Run { scenario: Some(scenario), csv, duration, dt, scheme, rate, .. } => {
+            run(&scenario, csv, (duration, dt, scheme), rate)
         }
         Command::Run { .. } => {
             eprintln!("error: tvc run needs a SCENARIO.toml or --all DIR");
@@ -395,8 +400,7 @@ fn run_paced(
 fn run(
     path: &std::path::Path,
     csv: Option<PathBuf>,
-    duration: Option<f64>,
-    dt: Option<f64>,
+    (duration, dt, scheme): (Option<f64>, Option<f64>, Option<String>),
     rate: Option<f64>,
 ) -> ExitCode {
     if let Some(r) = rate
@@ -412,8 +416,17 @@ fn run(
             return ExitCode::from(2);
         }
     };
-    if duration.is_some() || dt.is_some() {
-        scenario = match scenario.with_timing(duration, dt) {
+    let scheme = match scheme.as_deref().map(|n| (n, Scheme::from_name(n))) {
+        None => None,
+        Some((_, Some(s))) => Some(s),
+        Some((name, None)) => {
+            let names: Vec<&str> = Scheme::ALL.iter().map(|s| s.name()).collect();
+            eprintln!("error: --scheme {name}: one of {}", names.join(", "));
+            return ExitCode::from(2);
+        }
+    };
+    if duration.is_some() || dt.is_some() || scheme.is_some() {
+        scenario = match scenario.with_timing(duration, dt, scheme) {
             Ok(s) => s,
             Err(e) => {
                 eprintln!("error: {}: {}", e.field, e.message);
@@ -458,7 +471,13 @@ fn run(
         engine.controller_kind().name(),
         engine.supply().describe()
     );
-    println!("simulated: {:.4} s in {} steps of {} µs", engine.time(), stats.steps, engine.dt() * 1e6);
+    println!(
+        "simulated: {:.4} s in {} steps of {} µs ({})",
+        engine.time(),
+        stats.steps,
+        engine.dt() * 1e6,
+        scenario.scheme
+    );
     println!("peak rate: {:.3} deg/s", stats.peak_rate_dps);
     println!("peak pressure difference: {:.1} psi", stats.peak_dp_psi);
     println!("minimum supply pressure: {:.1} psi", stats.min_supply_psi);

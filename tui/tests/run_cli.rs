@@ -73,13 +73,28 @@ fn bad_overrides_are_refused() {
         (["--duration", "1e12"], "--duration: 1e12 s is outside"),
         (["--duration", "1e-300"], "--duration: 1e-300 s is outside [5e-5 s (one step)"),
         (["--dt", "3e-5"], "is not a whole number of steps of 3e-5 s"),
-        (["--dt", "2e-3"], "--dt: 0.002 s is outside [1e-7, 1e-4] s: the accuracy study supports"),
+        // The proportional smoke-test loop with the held current: 50 µs (docs/accuracy.md).
+        (["--dt", "2e-3"], "--dt: 0.002 s is outside [1e-7, 5e-5] s: the accuracy study supports"),
+        (["--scheme", "euler"], "--scheme euler: one of rk4, rk4-foh, heun, heun-foh"),
     ] {
         let out = tvc().arg("run").arg(&s).args(args).output().expect("run tvc");
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(says), "{args:?}: expected `{says}` in {err}");
     }
+}
+
+#[test]
+fn the_first_order_hold_runs_at_200_us_and_says_so() {
+    let s = root().join("assets/scenarios/flight-pitch-step.toml");
+    let out = tvc().arg("run").arg(&s).args(["--scheme", "rk4-foh", "--dt", "2e-4"]).output().expect("run tvc");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("in 10000 steps of 200 µs (rk4-foh)"), "{stdout}");
+    // Beyond what the study supports for the scheme: refused, naming the option.
+    let out = tvc().arg("run").arg(&s).args(["--scheme", "rk4-foh", "--dt", "4e-4"]).output().expect("run tvc");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--dt: 4e-4 s is outside [1e-7, 2e-4] s"));
 }
 
 #[test]

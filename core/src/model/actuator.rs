@@ -70,10 +70,7 @@ impl Actuator {
         let b = c(self.beta) / (v1 * v2);
         let d1 = b * v2 * (q1 - c(self.cem) * (p1 - pr) - leak - sweep);
         let d2 = b * v1 * (-q2 - c(self.cem) * (p2 - pr) + leak + sweep);
-        (
-            T::when(p1.le(pr) & d1.lt(zero), || zero, || d1),
-            T::when(p2.le(pr) & d2.lt(zero), || zero, || d2),
-        )
+        (T::when(p1.le(pr) & d1.lt(zero), || zero, || d1), T::when(p2.le(pr) & d2.lt(zero), || zero, || d2))
     }
 
     /// Oil stiffness of both chambers at centre, lbf/in (Eq 3.6: `4·AE·βe·Ap/(1.1·XTS)`).

@@ -20,11 +20,11 @@
 
 use crate::model::actuator::Actuator;
 use crate::model::flexseal::Flexseal;
+use crate::model::lanes::{Lanes, Pair};
 use crate::model::nozzle::Geometry;
 use crate::model::orifice::Orifice;
-use crate::model::servovalve::Servovalve;
-use crate::model::lanes::{Lanes, Pair};
 use crate::model::orifice::ssqrt_with;
+use crate::model::servovalve::Servovalve;
 use crate::model::supply::{self, Demand, Routing, SupplyState};
 use crate::model::torques::{Cursor, TorqueProfiles, TorqueSet};
 use crate::params::{MomentArm, Params, Supply as SupplyParams};
@@ -418,8 +418,9 @@ impl Plant {
         // Servovalve (Eqs 2.35-2.37).
         let ic = match u.hold {
             CurrentHold::Zero => T::from_axes(u.currents),
-            CurrentHold::First { rate, from, limit } => (T::from_axes(u.currents) + T::from_axes(rate) * c(t - from))
-                .clamp(c(-limit), c(limit)),
+            CurrentHold::First { rate, from, limit } => {
+                (T::from_axes(u.currents) + T::from_axes(rate) * c(t - from)).clamp(c(-limit), c(limit))
+            }
         };
         let (d_qa, d_xs) = self.servovalve.derivatives(qa, xs, ic, T::from_axes(u.torque_motors));
         let derivatives = [rate, d_rate, d_th, d_xp, d_v, d_p1, d_p2, d_qa, d_xs];

@@ -45,9 +45,9 @@ use crate::diag::{FieldError, FileError, from_toml, in_range, short};
 use crate::operation::grading::{Goal, RawGoal};
 use crate::params::{Params, SupplyKind};
 use crate::sim::alarms::AlarmKind;
-use crate::sim::scheme::Scheme;
 use crate::sim::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
 use crate::sim::event::{Axis, Channel, Event};
+use crate::sim::scheme::Scheme;
 use crate::sim::telemetry::{COLUMNS, column};
 use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
 use crate::sim::waveform::{Shape, Waveform};
@@ -275,13 +275,21 @@ fn parse_condition(w: &RawWhen, name: &dyn Fn(&str) -> String) -> Result<Conditi
     Ok(Condition::Operator(action))
 }
 
-/// Largest step the accuracy study supports for a controller, s (docs/accuracy.md): the
-/// shipped scenarios stay within 0.005° of a 10× finer reference up to 100 µs, for every
-/// controller (the feedback-linearized one samples at its own fixed rate, so it too: 4e-5°
-/// between 100 and 10 µs on a 1° and a 4.5° step).
+/// Largest step the scheme study supports for a controller and scheme, s (docs/accuracy.md,
+/// "Schemes"): every shipped scenario within 0.005° of RK4 at 5 µs with that controller.
+///
+/// - RK4 with the first-order hold: 200 µs for every controller (worst 3.5e-3°).
+/// - RK4 with the held current: 100 µs for the loop closure units and open loop (worst
+///   2.0e-3°); the proportional smoke-test loop 50 µs, where three lessons already pass the
+///   bar (8.1e-3° at worst): its high gain makes it the most sensitive to the held current.
+/// - Heun: 50 µs (the study measured no larger step with every case within the bar).
 #[must_use]
-pub fn max_supported_dt(_kind: ControllerKind) -> f64 {
-    1e-4
+pub fn max_supported_dt(kind: ControllerKind, scheme: Scheme) -> f64 {
+    match (scheme, kind) {
+        (Scheme::Rk4Foh, _) => 200e-6,
+        (Scheme::Rk4, ControllerKind::Proportional) | (Scheme::Heun | Scheme::HeunFoh, _) => 50e-6,
+        (Scheme::Rk4, _) => 100e-6,
+    }
 }
 
 /// Longest run, s (a day).
@@ -300,6 +308,7 @@ pub fn check_timing(
     log_interval: f64,
     log_given: bool,
     controllers: &[ControllerKind],
+    flp_sample_time: f64,
 ) -> Result<(), FieldError> {
     let (max_dt, strictest) = controllers
         .iter()
@@ -322,6 +331,21 @@ pub fn check_timing(
             "duration",
             format!("{} s is outside [{} s (one step), {} s]", short(duration), short(dt), short(MAX_DURATION)),
         ));
+    }
+    // The feedback-linearized controller samples at a fixed period: a step that does not
+    // divide it would make it a controller sampled at another period (redesigned there).
+    if controllers.contains(&ControllerKind::FeedbackLinearized) {
+        let per_sample = flp_sample_time / dt;
+        if (per_sample - per_sample.round()).abs() > 1e-6 {
+            return Err(FieldError::new(
+                "dt",
+                format!(
+                    "{} s does not divide the feedback-linearized controller's {} s sampling period",
+                    short(dt),
+                    short(flp_sample_time)
+                ),
+            ));
+        }
     }
     let field = if log_given { "log_interval" } else { "dt" };
     if !(log_interval.is_finite() && log_interval >= dt && log_interval <= 10.0) {
@@ -494,7 +518,15 @@ impl Scenario {
         let log_interval = raw.log_interval.unwrap_or(DEFAULT_LOG_INTERVAL);
         let mut controllers = vec![raw.controller];
         controllers.extend(raw.events.iter().filter_map(|e| e.controller));
-        check_timing(raw.duration, dt, scheme, log_interval, raw.log_interval.is_some(), &controllers)?;
+        check_timing(
+            raw.duration,
+            dt,
+            scheme,
+            log_interval,
+            raw.log_interval.is_some(),
+            &controllers,
+            params.flp.sample_time,
+        )?;
         let duration = raw.duration;
         let gimbal = gimbal_limit(&params);
         positive("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
@@ -759,7 +791,8 @@ impl Scenario {
         s.duration = duration.unwrap_or(s.duration);
         s.dt = dt.unwrap_or(s.dt);
         s.scheme = scheme.unwrap_or(s.scheme);
-        check_timing(s.duration, s.dt, s.scheme, s.log_interval, true, &s.controllers()).map_err(|e| {
+        let flp_sample = s.params.flp.sample_time;
+        check_timing(s.duration, s.dt, s.scheme, s.log_interval, true, &s.controllers(), flp_sample).map_err(|e| {
             let option = match e.field.as_str() {
                 "duration" => "--duration".to_string(),
                 "dt" => "--dt".to_string(),

@@ -13,11 +13,11 @@
 use crate::control::controller::{ControlInput, Controller, ControllerKind};
 use crate::control::sensing::{Sensors, Transducer, Vote};
 use crate::model::axes::AxisRotation;
+use crate::model::lanes::{Lanes, Pair};
 use crate::model::plant::{
     AXIS_NAMES, AXIS_STATES, CORE_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading,
     TH, THETA, XP, XSV,
 };
-use crate::model::lanes::{Lanes, Pair};
 use crate::model::supply::{Routing, SupplyState};
 use crate::model::torques::{Cursor, TorqueSet};
 use crate::params::{Params, SupplyKind};

@@ -16,11 +16,13 @@ use std::fmt;
 /// An integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Scheme {
-    /// Classical fourth-order Runge-Kutta, the current held over the step (the thesis'
-    /// engine, bit for bit).
+    /// Classical fourth-order Runge-Kutta, the current held over the step: the default,
+    /// the engine of the thesis' 50 µs, bit for bit.
     #[default]
     Rk4,
-    /// RK4 with the current on a first-order hold.
+    /// RK4 with the current on a first-order hold: the study of docs/accuracy.md finds it
+    /// within the bar at 200 µs on every shipped scenario and controller (4 times fewer
+    /// steps).
     Rk4Foh,
     /// Heun's second-order method (two evaluations a step), the current held.
     Heun,

@@ -109,7 +109,13 @@ pub fn linearize(p: &Params, supply: SupplyKind) -> StateSpace {
     let x0 = plant.rest_state(&plant.rest_supply(&state));
     let ntm = f64::from(q.servovalve.torque_motors);
     let f = |x: &[f64; STATES], ic: f64| {
-        let u = PlantInput { currents: [ic, 0.0], torque_motors: [ntm; 2], motor_time0: 0.0, commanded_deg: [0.0; 2], hold: CurrentHold::Zero };
+        let u = PlantInput {
+            currents: [ic, 0.0],
+            torque_motors: [ntm; 2],
+            motor_time0: 0.0,
+            commanded_deg: [0.0; 2],
+            hold: CurrentHold::Zero,
+        };
         let mut dx = [0.0; STATES];
         plant.derivatives(0.0, x, &u, &state, &TorqueSet::default(), &mut dx);
         dx
