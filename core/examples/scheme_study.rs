@@ -30,6 +30,10 @@ const CANDIDATES: [(Scheme, f64); 10] = [
 ];
 const STABILITY_STEPS: [f64; 8] = [100e-6, 125e-6, 200e-6, 250e-6, 500e-6, 1e-3, 2e-3, 5e-3];
 
+/// A case's name, controller, and per candidate its worst angle error (deg), worst
+/// pressure-difference error (psi) and speed (simulated s per wall s), or `None` if it halted.
+type Row = (String, ControllerKind, Vec<Option<(f64, f64, f64)>>);
+
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios");
@@ -55,7 +59,7 @@ fn main() {
     }
     eprintln!("{} cases × {} candidates, reference RK4 at 5 µs", cases.len(), CANDIDATES.len());
     // Per case: the worst angle and pressure error of each candidate (None: it halted).
-    let rows: Vec<(String, ControllerKind, Vec<Option<(f64, f64, f64)>>)> = cases
+    let rows: Vec<Row> = cases
         .par_iter()
         .map(|(name, s)| {
             let run = |scheme: Scheme, dt: f64| {

@@ -985,11 +985,11 @@ impl Engine {
         // for NaN and ±∞); the halt is worked out only when it fails.
         let mut nan = Pair::splat(0.0);
         for i in (0..STATES).step_by(2) {
-            nan = nan + Pair::new([next[i], next[i + 1]]) * Pair::splat(0.0);
+            nan += Pair::new([next[i], next[i + 1]]) * Pair::splat(0.0);
         }
         let mut outside = Pair::splat(0.0).gt(Pair::splat(1.0));
         for &(k, bound) in &self.bounds {
-            outside = outside | Pair::new([next[k], next[AXIS_STATES + k]]).abs().gt(Pair::splat(bound));
+            outside |= Pair::new([next[k], next[AXIS_STATES + k]]).abs().gt(Pair::splat(bound));
         }
         if nan.is_nan().any() || outside.any() {
             return self.diverged_or_out(t, &next);
