@@ -1,6 +1,6 @@
-//! The default scheme and step (RK4, the current held, 50 µs) and the fast one the scheme
-//! study found (RK4 with the current on a first-order hold, 200 µs) keep the nozzle angle
-//! within 0.005° of RK4 at 5 µs on every shipped scenario (the accuracy bar).
+//! The default scheme and step the scheme study chose (RK4 with the current on a first-order
+//! hold, 200 µs) and the thesis' engine it replaced (RK4, the current held, 50 µs) keep the
+//! nozzle angle within 0.005° of RK4 at 5 µs on every shipped scenario (the bar).
 //! docs/accuracy.md has the figures for every controller
 //! (`cargo run --release -p tvc-core --example scheme_study`).
 
@@ -48,9 +48,9 @@ fn default_scheme_and_step_are_within_0_005_deg_of_rk4_at_5_us() {
 }
 
 #[test]
-fn rk4_with_a_first_order_hold_at_200_us_is_within_the_bar() {
+fn the_thesis_engine_rk4_at_50_us_stays_within_the_bar() {
     for (path, s) in scenarios() {
-        let worst = worst_angle(&s, Scheme::Rk4Foh, 200e-6);
+        let worst = worst_angle(&s, Scheme::Rk4, 50e-6);
         assert!(worst < 0.005, "{}: angle differs by {worst} deg", path.display());
     }
 }

@@ -71,10 +71,11 @@ fn bad_overrides_are_refused() {
     // changes the logging interval, none beyond what the accuracy study supports.
     for (args, says) in [
         (["--duration", "1e12"], "--duration: 1e12 s is outside"),
-        (["--duration", "1e-300"], "--duration: 1e-300 s is outside [5e-5 s (one step)"),
+        (["--duration", "1e-300"], "--duration: 1e-300 s is outside [2e-4 s (one step)"),
         (["--dt", "3e-5"], "is not a whole number of steps of 3e-5 s"),
+        (["--dt", "2e-3"], "--dt: 0.002 s is outside [1e-7, 2e-4] s: the accuracy study supports"),
         // The proportional smoke-test loop with the held current: 50 µs (docs/accuracy.md).
-        (["--dt", "2e-3"], "--dt: 0.002 s is outside [1e-7, 5e-5] s: the accuracy study supports"),
+        (["--scheme", "rk4"], "--dt: 2e-4 s is outside [1e-7, 5e-5] s"),
         (["--scheme", "euler"], "--scheme euler: one of rk4, rk4-foh, heun, heun-foh"),
     ] {
         let out = tvc().arg("run").arg(&s).args(args).output().expect("run tvc");
@@ -85,12 +86,17 @@ fn bad_overrides_are_refused() {
 }
 
 #[test]
-fn the_first_order_hold_runs_at_200_us_and_says_so() {
+fn the_default_scheme_runs_at_200_us_and_the_thesis_engine_stays_selectable() {
     let s = root().join("assets/scenarios/flight-pitch-step.toml");
-    let out = tvc().arg("run").arg(&s).args(["--scheme", "rk4-foh", "--dt", "2e-4"]).output().expect("run tvc");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.contains("in 10000 steps of 200 µs (rk4-foh)"), "{stdout}");
+    for (args, says) in [
+        (&[][..], "in 10000 steps of 200 µs (rk4-foh)"),
+        (&["--scheme", "rk4", "--dt", "5e-5"][..], "in 40000 steps of 50 µs (rk4)"),
+    ] {
+        let out = tvc().arg("run").arg(&s).args(args).output().expect("run tvc");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(stdout.contains(says), "{args:?}: {stdout}");
+    }
     // Beyond what the study supports for the scheme: refused, naming the option.
     let out = tvc().arg("run").arg(&s).args(["--scheme", "rk4-foh", "--dt", "4e-4"]).output().expect("run tvc");
     assert_eq!(out.status.code(), Some(2));

@@ -34,7 +34,7 @@ const DEG: f64 = 180.0 / std::f64::consts::PI;
 /// Time constant of the current mean the controller transfer blends from, s.
 pub const CURRENT_MEAN_TIME: f64 = 5e-3;
 /// Default integration step, s (see docs/accuracy.md).
-pub const DEFAULT_DT: f64 = 50e-6;
+pub const DEFAULT_DT: f64 = 200e-6;
 /// Default logging interval, s.
 pub const DEFAULT_LOG_INTERVAL: f64 = 1e-3;
 /// Default ring capacity: two minutes at the default logging interval.
@@ -462,6 +462,12 @@ impl Engine {
             Some(rate) => self.step as f64 / rate,
             None => self.step as f64 * self.dt,
         }
+    }
+
+    /// Integration scheme.
+    #[must_use]
+    pub fn scheme(&self) -> Scheme {
+        self.scheme
     }
 
     /// Integration step, s.
@@ -923,9 +929,21 @@ impl Engine {
         self.input.currents = currents;
         self.input.hold = CurrentHold::Zero;
         if self.scheme.first_order_hold() && !self.controller.kind().holds_its_output() {
-            let rate = match self.last_currents {
-                Some((n, last)) if n + 1 == self.step => [0, 1].map(|i| (currents[i] - last[i]) / self.dt),
-                _ => [0.0; 2],
+            let open_loop = self.controller.kind() == ControllerKind::OpenLoop && self.blend.is_none();
+            let rate = if open_loop {
+                // Open loop the current is the command, known ahead: follow it to the next
+                // step's value (a step in the command becomes a ramp over one step).
+                let next = [Channel::TiltCurrent, Channel::RockCurrent]
+                    .map(|c| self.commands.get(c).value(t + self.dt))
+                    .map(|i| if i.is_nan() { 0.0 } else { i.clamp(-limit, limit) });
+                [0, 1].map(|i| (next[i] - currents[i]) / self.dt)
+            } else {
+                // Closed loop the next current depends on the next state: extrapolate the
+                // last two.
+                match self.last_currents {
+                    Some((n, last)) if n + 1 == self.step => [0, 1].map(|i| (currents[i] - last[i]) / self.dt),
+                    _ => [0.0; 2],
+                }
             };
             self.input.hold = CurrentHold::First { rate, from: t, limit };
             self.last_currents = Some((self.step, currents));

@@ -140,7 +140,8 @@ impl Pacer {
             Rate::Unlimited => None,
             Rate::Factor(r) => Some(sim0 + r * (start - wall0)),
         };
-        let n_target = target.map_or(n_stop, |t| ((t / engine.dt()).floor() as u64).min(n_stop));
+        // (A margin for the float rounding of t/dt: 0.15 s / 200 µs is 749.999….)
+        let n_target = target.map_or(n_stop, |t| ((t / engine.dt() + 1e-9).floor() as u64).min(n_stop));
         while engine.steps() < n_target {
             let n = (n_target - engine.steps()).min(CHUNK);
             for _ in 0..n {

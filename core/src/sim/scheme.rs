@@ -5,7 +5,9 @@
 //! current held over each step, not from RK4's truncation: a held current lags the loop by
 //! half a step. A first-order hold extrapolates the last two currents across the step
 //! instead (`i(τ) = i_n + (i_n − i_{n−1})·(τ − t_n)/h`, within the current limit), which
-//! removes that lag to first order and lets a larger step keep the same accuracy. A
+//! removes that lag to first order and lets a larger step keep the same accuracy. In open
+//! loop the current is the command, known ahead, so the hold runs to the next step's command
+//! instead (`i_{n+1}` for `i_n − i_{n−1}`). A
 //! sampled-data controller (the feedback-linearized one, [`ControllerKind::holds_its_output`])
 //! keeps its own zero-order hold under either: its DAC holds, so that is its true current.
 //!
@@ -16,13 +18,13 @@ use std::fmt;
 /// An integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Scheme {
-    /// Classical fourth-order Runge-Kutta, the current held over the step: the default,
-    /// the engine of the thesis' 50 µs, bit for bit.
-    #[default]
+    /// Classical fourth-order Runge-Kutta, the current held over the step: the engine of
+    /// the thesis' 50 µs, bit for bit.
     Rk4,
-    /// RK4 with the current on a first-order hold: the study of docs/accuracy.md finds it
-    /// within the bar at 200 µs on every shipped scenario and controller (4 times fewer
-    /// steps).
+    /// RK4 with the current on a first-order hold: the default (at 200 µs), chosen by the
+    /// study of docs/accuracy.md (within the bar on every shipped scenario and controller,
+    /// four times fewer steps).
+    #[default]
     Rk4Foh,
     /// Heun's second-order method (two evaluations a step), the current held.
     Heun,
@@ -100,6 +102,6 @@ mod tests {
             assert_eq!(Scheme::from_name(s.name()), Some(s));
         }
         assert_eq!(Scheme::from_name("euler"), None);
-        assert_eq!(Scheme::default(), Scheme::Rk4);
+        assert_eq!(Scheme::default(), Scheme::Rk4Foh);
     }
 }

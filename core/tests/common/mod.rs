@@ -34,9 +34,9 @@ pub fn state(e: &Engine, axis: usize, k: usize) -> f64 {
 /// Complex response (gain, phase rad) of tilt state `k` to a tilt current sine of `amp` mA at
 /// `f` Hz: settle `settle` s, then correlate over `periods` whole periods, sampling every step.
 ///
-/// The engine holds the current over each step (zero-order hold), which delays the input's
+/// An engine that holds the current over each step (zero-order hold) delays the input's
 /// fundamental by half a step; the reference sine is delayed alike, so the phase is the
-/// plant's own.
+/// plant's own. The first-order hold follows the command through the step: no delay.
 pub fn sine_response(params: &Params, k: usize, amp: f64, f: f64, settle: f64, periods: u32) -> (f64, f64) {
     let mut e = open_loop(params.clone(), false);
     tilt_current(&mut e, Waveform::sine(amp, f, 0.0));
@@ -47,7 +47,7 @@ pub fn sine_response(params: &Params, k: usize, amp: f64, f: f64, settle: f64, p
     for _ in 0..n {
         let t = e.time();
         let x = state(&e, 0, k);
-        let tr = t - 0.5 * e.dt();
+        let tr = if e.scheme().first_order_hold() { t } else { t - 0.5 * e.dt() };
         si += x * (w * tr).sin();
         co += x * (w * tr).cos();
         e.step().expect("step");
