@@ -82,9 +82,9 @@ fn derived_values_match_the_model_decisions_table() {
     assert!((flight.compliance.ke() - 370_934.0).abs() < 1.0, "Ke {}", flight.compliance.ke());
     let plant = Plant::new(&flight);
     // Eq 3.6: K2 = 742,810 lbf/in.
-    assert!((plant.actuator.oil_stiffness() - 742_810.0).abs() < 50.0);
+    assert!((plant.parts.actuator.oil_stiffness() - 742_810.0).abs() < 50.0);
     // Eq 3.16: Kq = CO·WS·sqrt(3200) = 6,559 cis/in.
-    assert!((plant.orifice.k0 * 3200f64.sqrt() - 6559.0).abs() < 1.0);
+    assert!((plant.parts.orifice.k0 * 3200f64.sqrt() - 6559.0).abs() < 1.0);
     // Eqs 2.11-2.14 (with the 2.14 erratum): L = 53.883 in.
     let g = tvc_core::model::nozzle::Geometry {
         arx: flight.nozzle.arx,

@@ -169,7 +169,7 @@ pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<std::path::PathBuf>> 
         out.push(file);
     }
     // Flexseal: Dahl against the older variable-damping model on Fig 2-10's sine.
-    let dahl = tvc_core::model::plant::Plant::new(&a.params).flexseal;
+    let dahl = tvc_core::model::plant::Plant::new(&a.params).parts.flexseal;
     let older = tvc_core::model::flexseal::Flexseal { model: tvc_core::params::FlexsealModel::VariableDamping, ..dahl };
     let dahl = tvc_core::model::flexseal::Flexseal { model: tvc_core::params::FlexsealModel::Dahl, ..dahl };
     let file = dir.join("flexseal-6.14deg-1.64hz.svg");

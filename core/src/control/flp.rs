@@ -297,8 +297,8 @@ impl FeedbackLinearized {
         let design = Design::new(&q);
         let plant = Plant::new(p);
         let supply = rest_supply_pressure(p, p.supply.kind);
-        let act = &plant.actuator;
-        let rest_flow_gain = act.oil_stiffness() / (act.ap * act.ap) * plant.orifice.k0 * supply.sqrt();
+        let act = &plant.parts.actuator;
+        let rest_flow_gain = act.oil_stiffness() / (act.ap * act.ap) * plant.parts.orifice.k0 * supply.sqrt();
         let axis = AxisState { x: Vn::zeros(), current: 0.0 };
         Self {
             design,
@@ -317,8 +317,8 @@ impl FeedbackLinearized {
     /// position and spool, blended smoothly between the two flow directions near a closed
     /// spool: psi/s of PL rate per inch of spool.
     fn flow_gain(&self, p1: f64, p2: f64, xp: f64, spool: f64) -> f64 {
-        let act = &self.plant.actuator;
-        let o = &self.plant.orifice;
+        let act = &self.plant.parts.actuator;
+        let o = &self.plant.parts.orifice;
         let floor = 0.05 * act.half_length;
         let e1 = act.beta / (act.ap * (act.half_length + xp).max(floor));
         let e2 = act.beta / (act.ap * (act.half_length - xp).max(floor));
@@ -326,7 +326,7 @@ impl FeedbackLinearized {
         let k = o.k(spool);
         let opening = e1 * k * ssqrt(2.0 * (ps - p1), o.delta) + e2 * k * ssqrt(2.0 * (p2 - pr), o.delta);
         let closing = e1 * k * ssqrt(2.0 * (p1 - pr), o.delta) + e2 * k * ssqrt(2.0 * (ps - p2), o.delta);
-        let band = 0.02 * self.plant.servovalve.xsl;
+        let band = 0.02 * self.plant.parts.servovalve.xsl;
         let s = spool / (spool.abs() + band);
         0.5 * (opening + closing) + 0.5 * s * (opening - closing)
     }
@@ -351,7 +351,7 @@ impl FeedbackLinearized {
         let current = (linear * scale).clamp(-self.limit, self.limit);
         // Predict with what the plant is given, the spool and first stage held at their stops.
         let applied = current / scale;
-        let sv = &self.plant.servovalve;
+        let sv = &self.plant.parts.servovalve;
         // The first stage's flow below the threshold Qs2 does not move the spool (Eq 2.36):
         // take out of the linear prediction what that part of Qa would have moved.
         let below = x[QA] - x[QA].signum() * (x[QA].abs() - sv.qs2).max(0.0);
@@ -419,7 +419,7 @@ mod tests {
         // The load pressure balances the spring and the torque: L·Ap·PL = Ko·θ − d.
         let plant = Plant::new(&p);
         let ko = (p.flexseal.spring_rate + p.lcu.kfdg) * DEG;
-        let want = (ko * r - torque) / (plant.arm(0.0) * plant.actuator.ap);
+        let want = (ko * r - torque) / (plant.arm(0.0) * plant.parts.actuator.ap);
         assert!((x[PL] - want).abs() < 1e-6 * want.abs(), "PL {} vs {want}", x[PL]);
     }
 

@@ -9,50 +9,50 @@ use crate::model::lanes::Lanes;
 
 /// Piston and chamber constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Actuator {
+pub struct Actuator<T = f64> {
     /// Piston area Ap, in².
-    pub ap: f64,
+    pub ap: T,
     /// Reciprocal of the piston mass Mp, in/(lbf·s²) (multiplying is cheaper than dividing).
-    pub inv_mp: f64,
+    pub inv_mp: T,
     /// Viscous damping Bfa, lbf·s/in.
-    pub bfa: f64,
+    pub bfa: T,
     /// Coulomb friction Fca, lbf.
-    pub fca: f64,
+    pub fca: T,
     /// Velocity band of the smoothed Coulomb friction, in/s.
-    pub fca_band: f64,
+    pub fca_band: T,
     /// Half stroke XTS/2, in: the stops.
-    pub half_stroke: f64,
+    pub half_stroke: T,
     /// Chamber length at centre, `1.1·XTS/2`, in.
-    pub half_length: f64,
+    pub half_length: T,
     /// Effective bulk modulus AE·beta_e, psi.
-    pub beta: f64,
+    pub beta: T,
     /// External leakage Cem, cis/psi.
-    pub cem: f64,
+    pub cem: T,
     /// Internal leakage Cim, cis/psi.
-    pub cim: f64,
+    pub cim: T,
     /// Reservoir pressure Pr, psi.
-    pub pr: f64,
+    pub pr: T,
 }
 
-impl Actuator {
+impl<T: Lanes> Actuator<T> {
     /// Net force on the piston, lbf (Eq 2.15, right side), with `spring` the compliance
     /// force `Ke·(Xp − L·θ)`. Coulomb friction is `Fca·sgn(v)` smoothed linearly in `|v| <
     /// band` so that a fixed step does not chatter at rest.
     #[inline]
     #[must_use]
-    pub fn force<T: Lanes>(&self, p1: T, p2: T, spring: T, v: T) -> T {
+    pub fn force(&self, p1: T, p2: T, spring: T, v: T) -> T {
         let c = T::splat;
-        c(self.ap) * (p1 - p2) - spring - c(self.bfa) * v - c(self.fca) * (v / c(self.fca_band)).clamp(c(-1.0), c(1.0))
+        self.ap * (p1 - p2) - spring - self.bfa * v - self.fca * (v / self.fca_band).clamp(c(-1.0), c(1.0))
     }
 
     /// `(dXp/dt, dXp'/dt)`: free motion, or held on a stop while the force presses into it.
     #[inline]
     #[must_use]
-    pub fn motion<T: Lanes>(&self, xp: T, v: T, force: T) -> (T, T) {
-        let (c, zero) = (T::splat, T::splat(0.0));
-        let a = force * c(self.inv_mp);
-        let held = (xp.ge(c(self.half_stroke)) & v.ge(zero) & force.ge(zero))
-            | (xp.le(c(-self.half_stroke)) & v.le(zero) & force.le(zero));
+    pub fn motion(&self, xp: T, v: T, force: T) -> (T, T) {
+        let zero = T::splat(0.0);
+        let a = force * self.inv_mp;
+        let held = (xp.ge(self.half_stroke) & v.ge(zero) & force.ge(zero))
+            | (xp.le(-self.half_stroke) & v.le(zero) & force.le(zero));
         (T::when(held, || zero, || v), T::when(held, || zero, || a))
     }
 
@@ -60,23 +60,31 @@ impl Actuator {
     /// (Eqs 2.16-2.19); a chamber at the reservoir pressure does not fall further.
     #[inline]
     #[must_use]
-    pub fn pressure_rates<T: Lanes>(&self, xp: T, v: T, p1: T, p2: T, q1: T, q2: T) -> (T, T) {
-        let (c, zero, pr) = (T::splat, T::splat(0.0), T::splat(self.pr));
-        let v1 = c(self.ap) * (c(self.half_length) + xp);
-        let v2 = c(self.ap) * (c(self.half_length) - xp);
-        let leak = c(self.cim) * (p1 - p2);
-        let sweep = c(self.ap) * v;
+    pub fn pressure_rates(&self, xp: T, v: T, p1: T, p2: T, q1: T, q2: T) -> (T, T) {
+        let (zero, pr) = (T::splat(0.0), self.pr);
+        let v1 = self.ap * (self.half_length + xp);
+        let v2 = self.ap * (self.half_length - xp);
+        let leak = self.cim * (p1 - p2);
+        let sweep = self.ap * v;
         // One division serves both chambers: β/V1 = β·V2/(V1·V2).
-        let b = c(self.beta) / (v1 * v2);
-        let d1 = b * v2 * (q1 - c(self.cem) * (p1 - pr) - leak - sweep);
-        let d2 = b * v1 * (-q2 - c(self.cem) * (p2 - pr) + leak + sweep);
+        let b = self.beta / (v1 * v2);
+        let d1 = b * v2 * (q1 - self.cem * (p1 - pr) - leak - sweep);
+        let d2 = b * v1 * (-q2 - self.cem * (p2 - pr) + leak + sweep);
         (T::when(p1.le(pr) & d1.lt(zero), || zero, || d1), T::when(p2.le(pr) & d2.lt(zero), || zero, || d2))
     }
+}
 
+impl Actuator {
     /// Oil stiffness of both chambers at centre, lbf/in (Eq 3.6: `4·AE·βe·Ap/(1.1·XTS)`).
     #[must_use]
     pub fn oil_stiffness(&self) -> f64 {
         2.0 * self.beta * self.ap / self.half_length
+    }
+
+    /// The same constants in every lane of `L` (the engine evaluates both axes at once).
+    #[must_use]
+    pub fn lanes<L: Lanes>(&self) -> Actuator<L> {
+        Actuator { ap: L::splat(self.ap), inv_mp: L::splat(self.inv_mp), bfa: L::splat(self.bfa), fca: L::splat(self.fca), fca_band: L::splat(self.fca_band), half_stroke: L::splat(self.half_stroke), half_length: L::splat(self.half_length), beta: L::splat(self.beta), cem: L::splat(self.cem), cim: L::splat(self.cim), pr: L::splat(self.pr) }
     }
 }
 

@@ -12,37 +12,37 @@ const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// Flexseal constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Flexseal {
+pub struct Flexseal<T = f64> {
     /// Friction model.
     pub model: FlexsealModel,
     /// Spring rate Ks, in·lbf/rad.
-    pub ks: f64,
+    pub ks: T,
     /// Dahl sigma, in·lbf/deg.
-    pub sigma_deg: f64,
+    pub sigma_deg: T,
     /// Dahl maximum torque Tc, in·lbf.
-    pub tc: f64,
+    pub tc: T,
     /// BV1, in·lbf.
-    pub bv1: f64,
+    pub bv1: T,
     /// BV2, deg²/s².
-    pub bv2: f64,
+    pub bv2: T,
     /// BV3, in·lbf·s/deg.
-    pub bv3: f64,
+    pub bv3: T,
     /// Coulomb torque Tcf, in·lbf.
-    pub tcf: f64,
+    pub tcf: T,
     /// Deflection above which BV3 applies, rad.
-    pub switch: f64,
+    pub switch: T,
     /// Smoothing band of Tcf·sgn(rate), deg/s.
-    pub tcf_band_dps: f64,
+    pub tcf_band_dps: T,
 }
 
-impl Flexseal {
+impl<T: Lanes> Flexseal<T> {
     /// Dahl friction rate `dTh/dt` (Eq 2.2) at nozzle rate `rate` (rad/s).
     ///
     /// `dTh/dt = σ·θ'·α1·(1 − α2·Th/Tc)²` with `α2 = sgn θ'`, `α1 = sgn(1 − α2·Th/Tc)`, the
     /// rate in deg/s and σ per degree (model-decisions, Units).
     #[inline]
     #[must_use]
-    pub fn dahl_rate<T: Lanes>(&self, th: T, rate: T) -> T {
+    pub fn dahl_rate(&self, th: T, rate: T) -> T {
         let (c, zero) = (T::splat, T::splat(0.0));
         if self.model != FlexsealModel::Dahl {
             return zero;
@@ -52,8 +52,8 @@ impl Flexseal {
             forward | backward,
             || {
                 let a2 = T::when(forward, || c(1.0), || c(-1.0));
-                let s = c(1.0) - a2 * th / c(self.tc);
-                c(self.sigma_deg) * rate * c(DEG) * c(1.0).copysign(s) * s * s
+                let s = c(1.0) - a2 * th / self.tc;
+                self.sigma_deg * rate * c(DEG) * c(1.0).copysign(s) * s * s
             },
             || zero,
         )
@@ -66,21 +66,42 @@ impl Flexseal {
     /// angle command (open loop) the present deflection stands in for it.
     #[inline]
     #[must_use]
-    pub fn torque<T: Lanes>(&self, theta: T, rate: T, th: T, commanded_deg: T) -> T {
+    pub fn torque(&self, theta: T, rate: T, th: T, commanded_deg: T) -> T {
         let c = T::splat;
         match self.model {
-            FlexsealModel::Dahl => th + c(self.ks) * theta,
+            FlexsealModel::Dahl => th + self.ks * theta,
             FlexsealModel::VariableDamping => {
                 let w = rate * c(DEG); // deg/s
                 let deflection = commanded_deg.max(theta.abs() * c(DEG));
                 let damping = T::when(
-                    deflection.gt(c(self.switch * DEG)),
-                    || c(self.bv3),
-                    || c(self.bv1) * w.abs() / (w * w + c(self.bv2)),
+                    deflection.gt(self.switch * c(DEG)),
+                    || self.bv3,
+                    || self.bv1 * w.abs() / (w * w + self.bv2),
                 );
-                let coulomb = c(self.tcf) * (w / c(self.tcf_band_dps)).clamp(c(-1.0), c(1.0));
-                damping * w + coulomb + c(self.ks) * theta
+                let coulomb = self.tcf * (w / self.tcf_band_dps).clamp(c(-1.0), c(1.0));
+                damping * w + coulomb + self.ks * theta
             }
+        }
+    }
+}
+
+impl Flexseal {
+
+
+    /// The same constants in every lane of `L` (the engine evaluates both axes at once).
+    #[must_use]
+    pub fn lanes<L: Lanes>(&self) -> Flexseal<L> {
+        Flexseal {
+            ks: L::splat(self.ks),
+            sigma_deg: L::splat(self.sigma_deg),
+            tc: L::splat(self.tc),
+            bv1: L::splat(self.bv1),
+            bv2: L::splat(self.bv2),
+            bv3: L::splat(self.bv3),
+            tcf: L::splat(self.tcf),
+            switch: L::splat(self.switch),
+            tcf_band_dps: L::splat(self.tcf_band_dps),
+            model: self.model, 
         }
     }
 }

@@ -16,20 +16,20 @@ use crate::model::lanes::Lanes;
 #[inline]
 #[must_use]
 pub fn ssqrt<T: Lanes>(u: T, delta: f64) -> T {
-    ssqrt_with(u, delta, delta.sqrt())
+    ssqrt_with(u, T::splat(delta), T::splat(delta.sqrt()))
 }
 
 /// [`ssqrt`] with `√delta` known (the orifice keeps it).
 #[inline]
 #[must_use]
-pub fn ssqrt_with<T: Lanes>(u: T, delta: f64, sqrt_delta: f64) -> T {
+pub fn ssqrt_with<T: Lanes>(u: T, delta: T, sqrt_delta: T) -> T {
     let a = u.abs();
     T::when_costly(
-        a.ge(T::splat(delta)),
+        a.ge(delta),
         || a.sqrt().copysign(u),
         || {
-            let r = u / T::splat(delta);
-            (u / T::splat(sqrt_delta)) * (T::splat(1.25) - T::splat(0.25) * r * r)
+            let r = u / delta;
+            (u / sqrt_delta) * (T::splat(1.25) - T::splat(0.25) * r * r)
         },
     )
 }
@@ -44,15 +44,42 @@ pub fn ssqrt_slope(u: f64, delta: f64) -> f64 {
 
 /// The valve's orifice constants, precomputed from App. A.2.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Orifice {
+pub struct Orifice<T = f64> {
     /// `CO·WS`, in²/s/sqrt(psi).
-    pub k0: f64,
+    pub k0: T,
     /// Combined loss coefficient RCW, 1/in² (Eq 2.27).
-    pub rcw: f64,
+    pub rcw: T,
     /// Regularization band δ in units of `2Δp`, psi.
-    pub delta: f64,
+    pub delta: T,
     /// `√δ`.
-    pub sqrt_delta: f64,
+    pub sqrt_delta: T,
+}
+
+impl<T: Lanes> Orifice<T> {
+    /// Flow coefficient `k(x) = CO·WS/sqrt(1 + RCW·x²)`, in²/s/sqrt(psi).
+    #[inline]
+    #[must_use]
+    pub fn k(&self, x: T) -> T {
+        self.k0 / (T::splat(1.0) + self.rcw * x * x).sqrt()
+    }
+
+    /// Flow through an opening `kx = k(x)·x` from a pressure `high` to `low`, cis; negative
+    /// when the pressure difference reverses.
+    #[inline]
+    #[must_use]
+    pub fn flow(&self, kx: T, high: T, low: T) -> T {
+        kx * ssqrt_with(T::splat(2.0) * (high - low), self.delta, self.sqrt_delta)
+    }
+
+    /// [`Orifice::chamber_flows`] with `kx = k(x)·x` already known (the plant computes it
+    /// once per evaluation for the supply and the chambers both).
+    #[inline]
+    #[must_use]
+    pub fn chamber_flows_kx(&self, kx: T, ps: T, pr: T, p1: T, p2: T) -> (T, T) {
+        let forward = kx.ge(T::splat(0.0));
+        let pick = |a: T, b: T| T::when(forward, || a, || b);
+        (self.flow(kx, pick(ps, p1), pick(p1, pr)), self.flow(kx, pick(p2, ps), pick(pr, p2)))
+    }
 }
 
 impl Orifice {
@@ -65,21 +92,6 @@ impl Orifice {
         Self { k0, rcw: 2.0 * (rf + rv) * k0 * k0, delta, sqrt_delta: delta.sqrt() }
     }
 
-    /// Flow coefficient `k(x) = CO·WS/sqrt(1 + RCW·x²)`, in²/s/sqrt(psi).
-    #[inline]
-    #[must_use]
-    pub fn k<T: Lanes>(&self, x: T) -> T {
-        T::splat(self.k0) / (T::splat(1.0) + T::splat(self.rcw) * x * x).sqrt()
-    }
-
-    /// Flow through an opening `kx = k(x)·x` from a pressure `high` to `low`, cis; negative
-    /// when the pressure difference reverses.
-    #[inline]
-    #[must_use]
-    pub fn flow<T: Lanes>(&self, kx: T, high: T, low: T) -> T {
-        kx * ssqrt_with(T::splat(2.0) * (high - low), self.delta, self.sqrt_delta)
-    }
-
     /// The four forms of Eq 2.28: `(Q1, Q2)`, flow into chamber 1 and out of chamber 2.
     ///
     /// `x ≥ 0` connects supply → chamber 1 and chamber 2 → reservoir; `x < 0` connects
@@ -90,14 +102,17 @@ impl Orifice {
         self.chamber_flows_kx(self.k(x) * x, ps, pr, p1, p2)
     }
 
-    /// [`Orifice::chamber_flows`] with `kx = k(x)·x` already known (the plant computes it
-    /// once per evaluation for the supply and the chambers both).
-    #[inline]
+
+    /// The same constants in every lane of `L` (the engine evaluates both axes at once).
     #[must_use]
-    pub fn chamber_flows_kx<T: Lanes>(&self, kx: T, ps: T, pr: T, p1: T, p2: T) -> (T, T) {
-        let forward = kx.ge(T::splat(0.0));
-        let pick = |a: T, b: T| T::when(forward, || a, || b);
-        (self.flow(kx, pick(ps, p1), pick(p1, pr)), self.flow(kx, pick(p2, ps), pick(pr, p2)))
+    pub fn lanes<L: Lanes>(&self) -> Orifice<L> {
+        Orifice {
+            k0: L::splat(self.k0),
+            rcw: L::splat(self.rcw),
+            delta: L::splat(self.delta),
+            sqrt_delta: L::splat(self.sqrt_delta),
+            
+        }
     }
 }
 

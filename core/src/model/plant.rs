@@ -147,14 +147,8 @@ pub struct Plant {
     pub arm: Arm,
     /// Combined compliance Ke, lbf/in.
     pub ke: f64,
-    /// Flexseal.
-    pub flexseal: Flexseal,
-    /// Piston and chambers.
-    pub actuator: Actuator,
-    /// Metering orifices.
-    pub orifice: Orifice,
-    /// Servovalve.
-    pub servovalve: Servovalve,
+    /// The parts: flexseal, piston and chambers, metering orifices, servovalve.
+    pub parts: Parts<f64>,
     /// External torques.
     pub torques: TorqueProfiles,
     /// Supply parameters.
@@ -163,6 +157,54 @@ pub struct Plant {
     pub active_axes: usize,
     /// The nozzle's structural mode, when modelled.
     pub bend: Option<Bend>,
+    /// The parts' constants in both lanes, for the evaluation of both axes at once.
+    pair: Parts<Pair>,
+}
+
+/// The parts' constants at one lane width.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Parts<T> {
+    /// Piston and chambers.
+    pub actuator: Actuator<T>,
+    /// Metering orifices.
+    pub orifice: Orifice<T>,
+    /// Servovalve.
+    pub servovalve: Servovalve<T>,
+    /// Flexseal.
+    pub flexseal: Flexseal<T>,
+}
+
+/// A lane width the plant evaluates at, and where its constants are kept for it.
+pub trait Width: Lanes {
+    /// The plant's parts at this width.
+    fn parts(plant: &Plant) -> &Parts<Self>;
+}
+
+impl Width for f64 {
+    #[inline(always)]
+    fn parts(plant: &Plant) -> &Parts<f64> {
+        &plant.parts
+    }
+}
+
+impl Width for Pair {
+    #[inline(always)]
+    fn parts(plant: &Plant) -> &Parts<Pair> {
+        &plant.pair
+    }
+}
+
+impl Parts<f64> {
+    /// The same constants in every lane of `L`.
+    #[must_use]
+    pub fn lanes<L: Lanes>(&self) -> Parts<L> {
+        Parts {
+            actuator: self.actuator.lanes(),
+            orifice: self.orifice.lanes(),
+            servovalve: self.servovalve.lanes(),
+            flexseal: self.flexseal.lanes(),
+        }
+    }
 }
 
 /// The structural mode's constants (see [`crate::params::Structure`]).
@@ -208,14 +250,7 @@ impl Plant {
         let pi = &p.piston;
         let fl = &p.fluid;
         let sv = &p.servovalve;
-        Self {
-            inertia: n.inertia,
-            inv_inertia: 1.0 / n.inertia,
-            arm: match n.moment_arm {
-                MomentArm::Constant => Arm::Constant(n.arm_length),
-                MomentArm::Geometric => Arm::Geometric(geometry),
-            },
-            ke: p.compliance.ke(),
+        let parts = Parts {
             flexseal: Flexseal {
                 model: f.model,
                 ks: f.spring_rate * DEG,
@@ -259,6 +294,17 @@ impl Plant {
                 sv.pressure_coefficient,
                 sv.spool_limit,
             ),
+        };
+        Self {
+            inertia: n.inertia,
+            inv_inertia: 1.0 / n.inertia,
+            arm: match n.moment_arm {
+                MomentArm::Constant => Arm::Constant(n.arm_length),
+                MomentArm::Geometric => Arm::Geometric(geometry),
+            },
+            ke: p.compliance.ke(),
+            parts,
+            pair: parts.lanes(),
             torques: TorqueProfiles::new(&p.torques),
             supply: p.supply.clone(),
             active_axes: 2,
@@ -281,7 +327,7 @@ impl Plant {
     pub fn rest_state(&self, supply: &[f64; 2]) -> State {
         let mut x = [0.0; STATES];
         for (i, ps) in supply.iter().enumerate() {
-            let p = self.actuator.pr + (ps - self.actuator.pr) / 2.0;
+            let p = self.parts.actuator.pr + (ps - self.parts.actuator.pr) / 2.0;
             x[i * AXIS_STATES + P1] = p;
             x[i * AXIS_STATES + P2] = p;
         }
@@ -342,7 +388,7 @@ impl Plant {
     #[inline]
     #[must_use]
     pub fn routing(&self, supply_state: &SupplyState) -> Routing {
-        Routing::new(supply_state, &self.supply, self.actuator.pr, self.orifice.delta)
+        Routing::new(supply_state, &self.supply, self.parts.actuator.pr, self.parts.orifice.delta)
     }
 
     /// [`Plant::derivatives`] compiled for one axis (`T = f64`, tilt only) or both side by
@@ -351,7 +397,7 @@ impl Plant {
     /// The widths give the same results bit for bit ([`crate::model::lanes`]).
     #[inline]
     #[allow(clippy::too_many_arguments)] // time, state, input, supply, torques, output
-    pub fn derivatives_of<T: Lanes, const BEND: bool>(
+    pub fn derivatives_of<T: Width, const BEND: bool>(
         &self,
         t: f64,
         x: &State,
@@ -360,17 +406,17 @@ impl Plant {
         torques: &TorqueSet,
         dx: &mut State,
     ) -> SupplyReading {
-        let (c, zero) = (T::splat, T::splat(0.0));
+        let (c, zero, parts) = (T::splat, T::splat(0.0), T::parts(self));
         let lane = |k: usize| T::from_axes([x[k], x[AXIS_STATES + k]]);
         let [theta, rate, th, xp, v, p1, p2, qa, xs] = std::array::from_fn(lane);
         // The supply (Eqs 2.29-2.34) first: what the open metering edges ask of it.
         let forward = xs.ge(zero);
-        let opening = self.orifice.k(xs) * xs.abs();
+        let opening = parts.orifice.k(xs) * xs.abs();
         let downstream = T::when(forward, || p1, || p2);
         let [o, d] = [opening.to_axes(), downstream.to_axes()];
         let demands = [0, 1].map(|i| Demand { opening: o[i], downstream: d[i] });
         let q_line = routing.line_pressure().map_or([0.0; 2], |p0| {
-            let o = &self.orifice;
+            let o = &parts.orifice;
             (opening * ssqrt_with(c(2.0) * (c(p0) - downstream), o.delta, o.sqrt_delta)).to_axes()
         });
         let (pressure, flows) = routing.resolve(&demands, q_line, t);
@@ -383,7 +429,7 @@ impl Plant {
         };
         let spring = c(self.ke) * (xp - l * theta);
         let on_axes = c(torques.rate_per_rad) * theta + c(torques.bias) + T::from_axes(torques.pulse);
-        let external = on_axes + self.flexseal.torque(theta, rate, th, T::from_axes(u.commanded_deg));
+        let external = on_axes + parts.flexseal.torque(theta, rate, th, T::from_axes(u.commanded_deg));
         let d_rate = match &self.bend {
             Some(b) if BEND => {
                 // The attachment turns under the actuator, the flexseal and the exit cone's
@@ -398,23 +444,23 @@ impl Plant {
             }
             _ => (l * spring - external) * c(self.inv_inertia),
         };
-        let d_th = self.flexseal.dahl_rate(th, rate);
+        let d_th = parts.flexseal.dahl_rate(th, rate);
         // Piston (Eq 2.15) on its stops.
-        let force = self.actuator.force(p1, p2, spring, v);
-        let (d_xp, d_v) = self.actuator.motion(xp, v, force);
+        let force = parts.actuator.force(p1, p2, spring, v);
+        let (d_xp, d_v) = parts.actuator.motion(xp, v, force);
         // Orifices (Eq 2.28) and chambers (Eqs 2.16-2.17). The supply edge's flow is known
         // from the supply solve below the knee.
-        let pr = c(self.actuator.pr);
+        let pr = parts.actuator.pr;
         let kx = opening.copysign(xs);
         let (q1, q2) = match flows {
             Some(q) => {
                 let q = T::from_axes(q);
-                let other = self.orifice.flow(kx, T::when(forward, || p2, || p1), pr);
+                let other = parts.orifice.flow(kx, T::when(forward, || p2, || p1), pr);
                 (T::when(forward, || q, || other), T::when(forward, || other, || -q))
             }
-            None => self.orifice.chamber_flows_kx(kx, ps, pr, p1, p2),
+            None => parts.orifice.chamber_flows_kx(kx, ps, pr, p1, p2),
         };
-        let (d_p1, d_p2) = self.actuator.pressure_rates(xp, v, p1, p2, q1, q2);
+        let (d_p1, d_p2) = parts.actuator.pressure_rates(xp, v, p1, p2, q1, q2);
         // Servovalve (Eqs 2.35-2.37).
         let ic = match u.hold {
             CurrentHold::Zero => T::from_axes(u.currents),
@@ -422,7 +468,7 @@ impl Plant {
                 (T::from_axes(u.currents) + T::from_axes(rate) * c(t - from)).clamp(c(-limit), c(limit))
             }
         };
-        let (d_qa, d_xs) = self.servovalve.derivatives(qa, xs, ic, T::from_axes(u.torque_motors));
+        let (d_qa, d_xs) = parts.servovalve.derivatives(qa, xs, ic, T::from_axes(u.torque_motors));
         let derivatives = [rate, d_rate, d_th, d_xp, d_v, d_p1, d_p2, d_qa, d_xs];
         for (k, d) in derivatives.into_iter().enumerate() {
             store::<T>(dx, [k, AXIS_STATES + k], d);
@@ -435,9 +481,9 @@ impl Plant {
     /// stops, chambers at or above the reservoir pressure.
     #[inline]
     pub fn project(&self, x: &mut State) {
-        let sv = &self.servovalve;
-        let hs = self.actuator.half_stroke;
-        let pr = self.actuator.pr;
+        let sv = &self.parts.servovalve;
+        let hs = self.parts.actuator.half_stroke;
+        let pr = self.parts.actuator.pr;
         for i in 0..self.active_axes {
             let s = &mut x[i * AXIS_STATES..(i + 1) * AXIS_STATES];
             s[QA] = s[QA].clamp(-sv.qs1, sv.qs1);
@@ -462,15 +508,15 @@ impl Plant {
             &self.supply,
             &[Demand::default(); 2],
             0.0,
-            self.actuator.pr,
-            self.orifice.delta,
+            self.parts.actuator.pr,
+            self.parts.orifice.delta,
         )
     }
 
     /// Largest nozzle angle the stroke allows, deg: the stroke stop seen through the moment arm.
     #[must_use]
     pub fn gimbal_limit_deg(&self) -> f64 {
-        (self.actuator.half_stroke / self.arm(0.0)).to_degrees()
+        (self.parts.actuator.half_stroke / self.arm(0.0)).to_degrees()
     }
 
     /// Natural frequency of the nozzle assembly by Eq 3.30, Hz:
@@ -478,7 +524,7 @@ impl Plant {
     #[must_use]
     pub fn nozzle_frequency_eq_3_30(&self) -> f64 {
         let l = self.arm(0.0);
-        let k2 = self.actuator.oil_stiffness();
-        ((l * l / (1.0 / k2 + 1.0 / self.ke) + self.flexseal.ks) / self.inertia).sqrt() / std::f64::consts::TAU
+        let k2 = self.parts.actuator.oil_stiffness();
+        ((l * l / (1.0 / k2 + 1.0 / self.ke) + self.parts.flexseal.ks) / self.inertia).sqrt() / std::f64::consts::TAU
     }
 }

@@ -9,27 +9,48 @@ use crate::model::lanes::Lanes;
 
 /// Servovalve constants (App. A.3, with the A1 erratum).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Servovalve {
+pub struct Servovalve<T = f64> {
     /// First-stage time constant tau, s.
-    pub tau: f64,
+    pub tau: T,
     /// Spool drive area A1, in².
-    pub a1: f64,
+    pub a1: T,
     /// Feedback spring gain Kv1, mA/in.
-    pub kv1: f64,
+    pub kv1: T,
     /// First-stage flow gain Kq, cis/mA.
-    pub kq: f64,
+    pub kq: T,
     /// First-stage flow limit Qs1, cis.
-    pub qs1: f64,
+    pub qs1: T,
     /// First-stage flow threshold Qs2, cis.
-    pub qs2: f64,
+    pub qs2: T,
     /// Pressure coefficient Qx0, cis/in.
-    pub qx0: f64,
+    pub qx0: T,
     /// Spool stop XSL, in.
-    pub xsl: f64,
+    pub xsl: T,
     /// 1/tau, 1/s (precomputed).
-    pub inv_tau: f64,
+    pub inv_tau: T,
     /// 1/A1, 1/in² (precomputed).
-    pub inv_a1: f64,
+    pub inv_a1: T,
+}
+
+impl<T: Lanes> Servovalve<T> {
+    /// Time derivatives `(dQa/dt, dx/dt)` for current `ic` (mA) and `ntm` working torque
+    /// motors. At a limit (|Qa| = Qs1, |x| = XSL) the outward derivative is zero; the
+    /// engine clamps the state after each step.
+    #[inline]
+    #[must_use]
+    pub fn derivatives(&self, qa: T, x: T, ic: T, ntm: T) -> (T, T) {
+        let zero = T::splat(0.0);
+        // Eq 2.37: the feedback spring offsets current; Eq 2.35: first-stage lag.
+        let dqa = (self.kq * (ic - self.kv1 * x) - qa) * self.inv_tau;
+        let dqa_held = (qa.ge(self.qs1) & dqa.gt(zero)) | (qa.le(-self.qs1) & dqa.lt(zero));
+        // Threshold: Qa' = sign(Qa)·max(|Qa| − Qs2, 0) (the max is never −0, so its sign
+        // copied is the product with sign(Qa), bit for bit).
+        let qa_thr = (qa.abs() - self.qs2).max(zero).copysign(qa);
+        // Eq 2.36.
+        let dx = (ntm * qa_thr - self.qx0 * x) * self.inv_a1;
+        let dx_held = (x.ge(self.xsl) & dx.gt(zero)) | (x.le(-self.xsl) & dx.lt(zero));
+        (T::when(dqa_held, || zero, || dqa), T::when(dx_held, || zero, || dx))
+    }
 }
 
 impl Servovalve {
@@ -40,25 +61,6 @@ impl Servovalve {
         Self { tau, a1, kv1, kq, qs1, qs2, qx0, xsl, inv_tau: 1.0 / tau, inv_a1: 1.0 / a1 }
     }
 
-    /// Time derivatives `(dQa/dt, dx/dt)` for current `ic` (mA) and `ntm` working torque
-    /// motors. At a limit (|Qa| = Qs1, |x| = XSL) the outward derivative is zero; the
-    /// engine clamps the state after each step.
-    #[inline]
-    #[must_use]
-    pub fn derivatives<T: Lanes>(&self, qa: T, x: T, ic: T, ntm: T) -> (T, T) {
-        let (c, zero) = (T::splat, T::splat(0.0));
-        // Eq 2.37: the feedback spring offsets current; Eq 2.35: first-stage lag.
-        let dqa = (c(self.kq) * (ic - c(self.kv1) * x) - qa) * c(self.inv_tau);
-        let dqa_held = (qa.ge(c(self.qs1)) & dqa.gt(zero)) | (qa.le(c(-self.qs1)) & dqa.lt(zero));
-        // Threshold: Qa' = sign(Qa)·max(|Qa| − Qs2, 0) (the max is never −0, so its sign
-        // copied is the product with sign(Qa), bit for bit).
-        let qa_thr = (qa.abs() - c(self.qs2)).max(zero).copysign(qa);
-        // Eq 2.36.
-        let dx = (ntm * qa_thr - c(self.qx0) * x) * c(self.inv_a1);
-        let dx_held = (x.ge(c(self.xsl)) & dx.gt(zero)) | (x.le(c(-self.xsl)) & dx.lt(zero));
-        (T::when(dqa_held, || zero, || dqa), T::when(dx_held, || zero, || dx))
-    }
-
     /// Linearized natural frequency (rad/s), damping ratio and DC gain (in/mA) with `ntm`
     /// motors, neglecting the limits and the threshold (Sec 3.5).
     #[must_use]
@@ -67,6 +69,24 @@ impl Servovalve {
         let det = (self.qx0 + ntm * self.kq * self.kv1) / (self.tau * self.a1);
         let wn = det.sqrt();
         (wn, trace / (2.0 * wn), ntm * self.kq / (self.qx0 + ntm * self.kq * self.kv1))
+    }
+
+    /// The same constants in every lane of `L` (the engine evaluates both axes at once).
+    #[must_use]
+    pub fn lanes<L: Lanes>(&self) -> Servovalve<L> {
+        Servovalve {
+            tau: L::splat(self.tau),
+            a1: L::splat(self.a1),
+            kv1: L::splat(self.kv1),
+            kq: L::splat(self.kq),
+            qs1: L::splat(self.qs1),
+            qs2: L::splat(self.qs2),
+            qx0: L::splat(self.qx0),
+            xsl: L::splat(self.xsl),
+            inv_tau: L::splat(self.inv_tau),
+            inv_a1: L::splat(self.inv_a1),
+            
+        }
     }
 }
 

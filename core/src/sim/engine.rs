@@ -15,7 +15,7 @@ use crate::control::sensing::{Sensors, Transducer, Vote};
 use crate::model::axes::AxisRotation;
 use crate::model::lanes::{Lanes, Pair};
 use crate::model::plant::{
-    AXIS_NAMES, AXIS_STATES, CORE_STATES, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES, State, SupplyReading,
+    AXIS_NAMES, AXIS_STATES, CORE_STATES, P1, P2, Plant, PlantInput, Width, RATE, STATE_NAMES, STATES, State, SupplyReading,
     TH, THETA, XP, XSV,
 };
 use crate::model::supply::{Routing, SupplyState};
@@ -319,7 +319,7 @@ fn stage<const N: usize>(xs: &mut State, x: &State, a: f64, k: &State) {
 /// zero) with the structural mode on or off (`BEND`); returns what the supply does at the
 /// step's start.
 #[inline]
-fn rk4<const N: usize, T: Lanes, const BEND: bool>(
+fn rk4<const N: usize, T: Width, const BEND: bool>(
     plant: &Plant,
     input: &PlantInput,
     supply: &Routing,
@@ -349,7 +349,7 @@ fn rk4<const N: usize, T: Lanes, const BEND: bool>(
 /// arguments as [`rk4`], of which it uses the torques at t and t + h and two derivative
 /// buffers.
 #[inline]
-fn heun<const N: usize, T: Lanes, const BEND: bool>(
+fn heun<const N: usize, T: Width, const BEND: bool>(
     plant: &Plant,
     input: &PlantInput,
     supply: &Routing,
@@ -1108,7 +1108,7 @@ impl Engine {
     /// each step; the latched list is only touched when a condition changes.
     fn watch(&mut self, t: f64) {
         let closed_loop = !matches!(self.controller.kind(), ControllerKind::OpenLoop);
-        let (xsl, stroke) = (self.params.servovalve.spool_limit, self.plant.actuator.half_stroke);
+        let (xsl, stroke) = (self.params.servovalve.spool_limit, self.plant.parts.actuator.half_stroke);
         let low = self.params.supply.alarm_pressure;
         let mut raised = Vec::new();
         let mut conditions = 0u32;

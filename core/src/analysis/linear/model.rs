@@ -38,12 +38,12 @@ pub fn rest_supply_pressure(p: &Params, kind: SupplyKind) -> f64 {
 #[must_use]
 pub fn thesis_model(p: &Params, kfdg: f64, ps: f64) -> StateSpace {
     let plant = Plant::new(p);
-    let act = &plant.actuator;
-    let sv = &plant.servovalve;
+    let act = &plant.parts.actuator;
+    let sv = &plant.parts.servovalve;
     let (ap, mp, bfa, ke, j, l) = (act.ap, 1.0 / act.inv_mp, act.bfa, plant.ke, plant.inertia, plant.arm(0.0));
     let k2 = act.oil_stiffness();
-    let kq = plant.orifice.k0 * ps.sqrt();
-    let ko = plant.flexseal.ks + kfdg * DEG;
+    let kq = plant.parts.orifice.k0 * ps.sqrt();
+    let ko = plant.parts.flexseal.ks + kfdg * DEG;
     let ntm = f64::from(p.servovalve.torque_motors);
     #[rustfmt::skip]
     let a = DMatrix::from_row_slice(7, 7, &[
