@@ -84,6 +84,8 @@ impl SensorFault {
 pub struct Triplex {
     kind: Transducer,
     faults: [Option<SensorFault>; 3],
+    /// No fault in force (read at every step: one test instead of three).
+    healthy: bool,
     stuck_at: [f64; 3],
     last: [f64; 3],
 }
@@ -103,7 +105,7 @@ impl Triplex {
     /// Three healthy channels.
     #[must_use]
     pub fn new(kind: Transducer) -> Self {
-        Self { kind, faults: [None; 3], stuck_at: [0.0; 3], last: [0.0; 3] }
+        Self { kind, faults: [None; 3], healthy: true, stuck_at: [0.0; 3], last: [0.0; 3] }
     }
 
     /// Fail channel `ch` (0-2), or heal it with `None`. A stuck channel holds its last reading.
@@ -111,6 +113,7 @@ impl Triplex {
         if let Some(slot) = self.faults.get_mut(ch) {
             *slot = fault;
             self.stuck_at[ch] = self.last[ch];
+            self.healthy = self.faults == [None; 3];
         }
     }
 
@@ -123,7 +126,7 @@ impl Triplex {
     /// Read the true value `truth` through the three channels and vote.
     #[inline]
     pub fn read(&mut self, truth: f64) -> Vote {
-        if self.faults == [None; 3] {
+        if self.healthy {
             // All healthy (the usual case): the vote is the truth.
             self.last = [truth; 3];
             return Vote { channels: [truth; 3], selected: truth, disagreeing: [false; 3] };

@@ -17,7 +17,7 @@ pub fn interpolate(points: &[[f64; 2]], t: f64) -> f64 {
 /// [`interpolate`], trying first the segment `hint` (the index of its end point) and leaving
 /// there the segment found: time moves by a step, so the segment is almost always the one
 /// found last, and two comparisons replace a bisection.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn interpolate_from(points: &[[f64; 2]], t: f64, hint: &mut usize) -> f64 {
     // The segment found last, when t lies strictly inside it: there `partition_point`
@@ -27,6 +27,12 @@ pub fn interpolate_from(points: &[[f64; 2]], t: f64, hint: &mut usize) -> f64 {
             return a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0]);
         }
     }
+    search(points, t, hint)
+}
+
+/// [`interpolate_from`] when the hint's segment does not hold `t`.
+#[inline(never)]
+fn search(points: &[[f64; 2]], t: f64, hint: &mut usize) -> f64 {
     match points {
         [] => 0.0,
         [first, ..] if t <= first[0] => first[1],

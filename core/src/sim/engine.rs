@@ -266,6 +266,8 @@ pub struct Engine {
     triggers: Vec<Trigger>,
     note_shown: Option<(f64, String)>,
     bounds: [(usize, f64); 4],
+    /// The bounds' values of [`Engine::bounds_of`] in both lanes, for the step's test.
+    bound_values: [Pair; 4],
     rate: Option<f64>,
 }
 
@@ -447,6 +449,7 @@ impl Engine {
             triggers: Vec::new(),
             note_shown: None,
             bounds,
+            bound_values: bounds.map(|(_, b)| Pair::splat(b)),
             rate: Self::whole_rate(dt),
             params,
         }
@@ -796,6 +799,7 @@ impl Engine {
             triggers: self.triggers.clone(),
             note_shown: self.note_shown.clone(),
             bounds: self.bounds,
+            bound_values: self.bound_values,
             rate: self.rate,
         }
     }
@@ -956,7 +960,7 @@ impl Engine {
         self.last_command = angle_command;
 
         // RK4.
-        let (h, x) = (self.dt, self.x);
+        let h = self.dt;
         let [k1, k2, k3, k4, xs] = &mut self.scratch;
         // External torques depend on time alone: evaluate them at t, t + h/2 and t + h, and
         // carry the last into the next step.
@@ -977,20 +981,20 @@ impl Engine {
         // pointer: each is inlined into the step (a pointer costs about 250 instructions).
         let routing = self.plant.routing(&self.supply);
         let (plant, input, supply, tq) = (&self.plant, &self.input, &routing, [&tq0, &tq_half, &tq1]);
-        let k = [k1, k2, k3, k4, xs];
+        let (k, x) = ([k1, k2, k3, k4, xs], &self.x);
         let th = (t, h);
         let reading = match (four_stage, plant.active_axes, plant.bend.is_some()) {
-            (true, 1, false) => rk4::<CORE_STATES, f64, false>(plant, input, supply, th, &x, tq, k),
-            (true, 1, true) => rk4::<STATES, f64, true>(plant, input, supply, th, &x, tq, k),
-            (true, _, false) => rk4::<CORE_STATES, Pair, false>(plant, input, supply, th, &x, tq, k),
-            (true, _, true) => rk4::<STATES, Pair, true>(plant, input, supply, th, &x, tq, k),
-            (false, 1, false) => heun::<CORE_STATES, f64, false>(plant, input, supply, th, &x, tq, k),
-            (false, 1, true) => heun::<STATES, f64, true>(plant, input, supply, th, &x, tq, k),
-            (false, _, false) => heun::<CORE_STATES, Pair, false>(plant, input, supply, th, &x, tq, k),
-            (false, _, true) => heun::<STATES, Pair, true>(plant, input, supply, th, &x, tq, k),
+            (true, 1, false) => rk4::<CORE_STATES, f64, false>(plant, input, supply, th, x, tq, k),
+            (true, 1, true) => rk4::<STATES, f64, true>(plant, input, supply, th, x, tq, k),
+            (true, _, false) => rk4::<CORE_STATES, Pair, false>(plant, input, supply, th, x, tq, k),
+            (true, _, true) => rk4::<STATES, Pair, true>(plant, input, supply, th, x, tq, k),
+            (false, 1, false) => heun::<CORE_STATES, f64, false>(plant, input, supply, th, x, tq, k),
+            (false, 1, true) => heun::<STATES, f64, true>(plant, input, supply, th, x, tq, k),
+            (false, _, false) => heun::<CORE_STATES, Pair, false>(plant, input, supply, th, x, tq, k),
+            (false, _, true) => heun::<STATES, Pair, true>(plant, input, supply, th, x, tq, k),
         };
-        let mut next = *xs;
-        self.plant.project(&mut next);
+        // The next state is built in the scratch's last row; it becomes the state with one copy.
+        self.plant.project(&mut self.scratch[4]);
 
         // Bookkeeping on the state at t.
         self.last_reading = reading;
@@ -1001,18 +1005,20 @@ impl Engine {
         }
         // One test for the usual case, every state finite and in bounds (`v·0` is NaN only
         // for NaN and ±∞); the halt is worked out only when it fails.
+        let next = &self.scratch[4];
         let mut nan = Pair::splat(0.0);
         for i in (0..STATES).step_by(2) {
             nan += Pair::new([next[i], next[i + 1]]) * Pair::splat(0.0);
         }
         let mut outside = Pair::splat(0.0).gt(Pair::splat(1.0));
-        for &(k, bound) in &self.bounds {
-            outside |= Pair::new([next[k], next[AXIS_STATES + k]]).abs().gt(Pair::splat(bound));
+        for (k, bound) in [THETA, RATE, P1, P2].into_iter().zip(self.bound_values) {
+            outside |= Pair::new([next[k], next[AXIS_STATES + k]]).abs().gt(bound);
         }
         if nan.is_nan().any() || outside.any() {
+            let next = *next;
             return self.diverged_or_out(t, &next);
         }
-        self.x = next;
+        self.x = self.scratch[4];
         self.step += 1;
         Ok(())
     }
