@@ -11,51 +11,55 @@ const DEG: f64 = 180.0 / std::f64::consts::PI;
 /// Linear interpolation in a `[t, value]` table, held constant beyond its ends.
 #[must_use]
 pub fn interpolate(points: &[[f64; 2]], t: f64) -> f64 {
-    interpolate_from(points, t, &mut 1)
+    interpolate_from(points, t, &mut Segment::default())
 }
 
-/// [`interpolate`], trying first the segment `hint` (the index of its end point) and leaving
-/// there the segment found: time moves by a step, so the segment is almost always the one
-/// found last, and two comparisons replace a bisection.
+/// The interior segment of a table found last, `[t_a, v_a, t_b, v_b]`: a hint only (NaN
+/// before the first search, which no time is inside).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment([f64; 4]);
+
+impl Default for Segment {
+    fn default() -> Self {
+        Self([f64::NAN; 4])
+    }
+}
+
+/// [`interpolate`], trying first the segment `last` and leaving there the segment found:
+/// time moves by a step, so the segment is almost always the one found last, and two
+/// comparisons on values at hand replace a bisection.
 #[inline(always)]
 #[must_use]
-pub fn interpolate_from(points: &[[f64; 2]], t: f64, hint: &mut usize) -> f64 {
-    // The segment found last, when t lies strictly inside it: there `partition_point`
-    // would find the same segment, and the ends' special cases do not apply.
-    if let (Some(a), Some(b)) = (hint.checked_sub(1).and_then(|i| points.get(i)), points.get(*hint)) {
-        if a[0] < t && t < b[0] {
-            return a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0]);
-        }
+pub fn interpolate_from(points: &[[f64; 2]], t: f64, last: &mut Segment) -> f64 {
+    // Strictly inside the last segment, `partition_point` would find the same one and the
+    // ends' special cases do not apply: the same expression on the same numbers.
+    let [ta, va, tb, vb] = last.0;
+    if ta < t && t < tb {
+        return va + (vb - va) * (t - ta) / (tb - ta);
     }
-    search(points, t, hint)
+    search(points, t, last)
 }
 
-/// [`interpolate_from`] when the hint's segment does not hold `t`.
+/// [`interpolate_from`] when `t` is not inside the last segment.
 #[inline(never)]
-fn search(points: &[[f64; 2]], t: f64, hint: &mut usize) -> f64 {
+fn search(points: &[[f64; 2]], t: f64, last: &mut Segment) -> f64 {
     match points {
         [] => 0.0,
         [first, ..] if t <= first[0] => first[1],
-        [.., last] if t >= last[0] => last[1],
+        [.., last_point] if t >= last_point[0] => last_point[1],
         _ => {
             let i = points.partition_point(|p| p[0] <= t);
-            *hint = i;
             let (a, b) = (points[i - 1], points[i]);
+            *last = Segment([a[0], a[1], b[0], b[1]]);
             a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
         }
     }
 }
 
-/// Where the last evaluation found each table's segment (internal aerotorque, heat shield,
-/// external aerotorque): a hint only, so any value gives the same torques.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Cursor([usize; 3]);
-
-impl Default for Cursor {
-    fn default() -> Self {
-        Self([1; 3])
-    }
-}
+/// The segments where the last evaluation found each table (internal aerotorque, heat
+/// shield, external aerotorque): hints only, so any value gives the same torques.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Cursor([Segment; 3]);
 
 /// The external torques acting at one instant, ready for the axis equations.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -190,8 +194,12 @@ mod tests {
                 let (a, b) = (points[i - 1], points[i]);
                 a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
             };
-            let mut h = hint;
-            proptest::prop_assert_eq!(interpolate_from(&points, t, &mut h).to_bits(), expected.to_bits());
+            // Any segment of the table as the hint, or none.
+            let mut last = match points.get(hint..=hint + 1) {
+                Some([a, b]) => Segment([a[0], a[1], b[0], b[1]]),
+                _ => Segment::default(),
+            };
+            proptest::prop_assert_eq!(interpolate_from(&points, t, &mut last).to_bits(), expected.to_bits());
         }
     }
 
