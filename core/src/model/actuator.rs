@@ -84,7 +84,19 @@ impl Actuator {
     /// The same constants in every lane of `L` (the engine evaluates both axes at once).
     #[must_use]
     pub fn lanes<L: Lanes>(&self) -> Actuator<L> {
-        Actuator { ap: L::splat(self.ap), inv_mp: L::splat(self.inv_mp), bfa: L::splat(self.bfa), fca: L::splat(self.fca), fca_band: L::splat(self.fca_band), half_stroke: L::splat(self.half_stroke), half_length: L::splat(self.half_length), beta: L::splat(self.beta), cem: L::splat(self.cem), cim: L::splat(self.cim), pr: L::splat(self.pr) }
+        Actuator {
+            ap: L::splat(self.ap),
+            inv_mp: L::splat(self.inv_mp),
+            bfa: L::splat(self.bfa),
+            fca: L::splat(self.fca),
+            fca_band: L::splat(self.fca_band),
+            half_stroke: L::splat(self.half_stroke),
+            half_length: L::splat(self.half_length),
+            beta: L::splat(self.beta),
+            cem: L::splat(self.cem),
+            cim: L::splat(self.cim),
+            pr: L::splat(self.pr),
+        }
     }
 }
 

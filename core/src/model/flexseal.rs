@@ -86,8 +86,6 @@ impl<T: Lanes> Flexseal<T> {
 }
 
 impl Flexseal {
-
-
     /// The same constants in every lane of `L` (the engine evaluates both axes at once).
     #[must_use]
     pub fn lanes<L: Lanes>(&self) -> Flexseal<L> {
@@ -101,7 +99,7 @@ impl Flexseal {
             tcf: L::splat(self.tcf),
             switch: L::splat(self.switch),
             tcf_band_dps: L::splat(self.tcf_band_dps),
-            model: self.model, 
+            model: self.model,
         }
     }
 }

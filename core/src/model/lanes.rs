@@ -21,6 +21,8 @@ pub trait Lanes:
 {
     /// A per-lane truth value.
     type Mask: Copy + BitAnd<Output = Self::Mask> + BitOr<Output = Self::Mask>;
+    /// Lanes: 1 or 2.
+    const WIDTH: usize;
 
     /// The same value in every lane.
     fn splat(v: f64) -> Self;
@@ -74,6 +76,7 @@ pub trait Lanes:
 
 impl Lanes for f64 {
     type Mask = bool;
+    const WIDTH: usize = 1;
 
     #[inline(always)]
     fn splat(v: f64) -> Self {
@@ -151,6 +154,7 @@ pub type Pair = f64x2;
 
 impl Lanes for f64x2 {
     type Mask = f64x2;
+    const WIDTH: usize = 2;
 
     #[inline(always)]
     fn splat(v: f64) -> Self {

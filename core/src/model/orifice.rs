@@ -102,7 +102,6 @@ impl Orifice {
         self.chamber_flows_kx(self.k(x) * x, ps, pr, p1, p2)
     }
 
-
     /// The same constants in every lane of `L` (the engine evaluates both axes at once).
     #[must_use]
     pub fn lanes<L: Lanes>(&self) -> Orifice<L> {
@@ -111,7 +110,6 @@ impl Orifice {
             rcw: L::splat(self.rcw),
             delta: L::splat(self.delta),
             sqrt_delta: L::splat(self.sqrt_delta),
-            
         }
     }
 }

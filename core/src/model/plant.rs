@@ -109,13 +109,45 @@ pub struct PlantInput {
     pub hold: CurrentHold,
 }
 
-/// Store lanes at the tilt and rock indices `at` (one lane: tilt's, rock's set to zero, so a
-/// tilt-only run leaves rock at rest).
+/// Lanes of the state: an axis' nine states (tilt in lane 0, rock in lane 1 of a pair),
+/// then the structural mode's `φ, φ'`.
+pub const LANE_STATES: usize = AXIS_STATES + 2;
+/// Lane of φ in a [`LaneState`].
+pub const BEND_ANGLE: usize = AXIS_STATES;
+/// Lane of φ' in a [`LaneState`].
+pub const BEND_RATE: usize = AXIS_STATES + 1;
+/// The plant state as lanes of `T` (a scalar holds tilt's).
+pub type LaneState<T> = [T; LANE_STATES];
+
+/// The state as lanes.
 #[inline(always)]
-fn store<T: Lanes>(dx: &mut State, at: [usize; 2], v: T) {
-    let [tilt, rock] = v.to_axes();
-    dx[at[0]] = tilt;
-    dx[at[1]] = rock;
+#[must_use]
+pub fn to_lanes<T: Lanes>(x: &State) -> LaneState<T> {
+    std::array::from_fn(|k| {
+        let at = if k < AXIS_STATES {
+            [k, AXIS_STATES + k]
+        } else {
+            [bend_index(0) + k - AXIS_STATES, bend_index(1) + k - AXIS_STATES]
+        };
+        T::from_axes([x[at[0]], x[at[1]]])
+    })
+}
+
+/// Write the first `n` lanes back into the state (a scalar writes tilt's only).
+#[inline(always)]
+pub fn from_lanes<T: Lanes>(xl: &LaneState<T>, n: usize, x: &mut State) {
+    for (k, v) in xl.iter().enumerate().take(n) {
+        let at = if k < AXIS_STATES {
+            [k, AXIS_STATES + k]
+        } else {
+            [bend_index(0) + k - AXIS_STATES, bend_index(1) + k - AXIS_STATES]
+        };
+        let [tilt, rock] = v.to_axes();
+        x[at[0]] = tilt;
+        if T::WIDTH == 2 {
+            x[at[1]] = rock;
+        }
+    }
 }
 
 /// Algebraic outputs of an evaluation: what the supply is doing.
@@ -406,9 +438,35 @@ impl Plant {
         torques: &TorqueSet,
         dx: &mut State,
     ) -> SupplyReading {
+        let (reading, d) = self.lane_derivatives::<T, BEND>(t, &to_lanes(x), u, routing, torques);
+        let n = if BEND { LANE_STATES } else { AXIS_STATES };
+        for (k, v) in d.iter().enumerate().take(n) {
+            let [tilt, rock] = v.to_axes();
+            let at = if k < AXIS_STATES {
+                [k, AXIS_STATES + k]
+            } else {
+                [bend_index(0) + k - AXIS_STATES, bend_index(1) + k - AXIS_STATES]
+            };
+            // One lane: tilt's, rock's set to zero, so a tilt-only run leaves rock at rest.
+            (dx[at[0]], dx[at[1]]) = (tilt, rock);
+        }
+        reading
+    }
+
+    /// The right-hand side on the state as lanes ([`LaneState`]): what the engine's
+    /// integration runs on, so that a step gathers and scatters the state once, not at each
+    /// of its evaluations. With `BEND` off the mode's lanes are neither read nor written.
+    #[inline]
+    pub fn lane_derivatives<T: Width, const BEND: bool>(
+        &self,
+        t: f64,
+        x: &LaneState<T>,
+        u: &PlantInput,
+        routing: &Routing,
+        torques: &TorqueSet,
+    ) -> (SupplyReading, LaneState<T>) {
         let (c, zero, parts) = (T::splat, T::splat(0.0), T::parts(self));
-        let lane = |k: usize| T::from_axes([x[k], x[AXIS_STATES + k]]);
-        let [theta, rate, th, xp, v, p1, p2, qa, xs] = std::array::from_fn(lane);
+        let [theta, rate, th, xp, v, p1, p2, qa, xs, phi, phi_rate] = *x;
         // The supply (Eqs 2.29-2.34) first: what the open metering edges ask of it.
         let forward = xs.ge(zero);
         let opening = parts.orifice.k(xs) * xs.abs();
@@ -430,16 +488,14 @@ impl Plant {
         let spring = c(self.ke) * (xp - l * theta);
         let on_axes = c(torques.rate_per_rad) * theta + c(torques.bias) + T::from_axes(torques.pulse);
         let external = on_axes + parts.flexseal.torque(theta, rate, th, T::from_axes(u.commanded_deg));
+        let mut bend = [zero; 2];
         let d_rate = match &self.bend {
             Some(b) if BEND => {
                 // The attachment turns under the actuator, the flexseal and the exit cone's
                 // reaction; the cone follows through its spring: Jm·(θ'' + φ'') = −Tb.
-                let phi = T::from_axes([x[bend_index(0)], x[bend_index(1)]]);
-                let phi_rate = T::from_axes([x[bend_index(0) + 1], x[bend_index(1) + 1]]);
                 let tb = c(b.km) * phi + c(b.cm) * phi_rate;
                 let acc = (l * spring - external + tb) * c(b.inv_jr);
-                store::<T>(dx, [bend_index(0), bend_index(1)], phi_rate);
-                store::<T>(dx, [bend_index(0) + 1, bend_index(1) + 1], -tb * c(b.inv_jm) - acc);
+                bend = [phi_rate, -tb * c(b.inv_jm) - acc];
                 acc
             }
             _ => (l * spring - external) * c(self.inv_inertia),
@@ -469,12 +525,9 @@ impl Plant {
             }
         };
         let (d_qa, d_xs) = parts.servovalve.derivatives(qa, xs, ic, T::from_axes(u.torque_motors));
-        let derivatives = [rate, d_rate, d_th, d_xp, d_v, d_p1, d_p2, d_qa, d_xs];
-        for (k, d) in derivatives.into_iter().enumerate() {
-            store::<T>(dx, [k, AXIS_STATES + k], d);
-        }
+        let dx = [rate, d_rate, d_th, d_xp, d_v, d_p1, d_p2, d_qa, d_xs, bend[0], bend[1]];
         let flow = T::when(forward, || q1, || -q2);
-        SupplyReading { pressure, flow: flow.to_axes() }
+        (SupplyReading { pressure, flow: flow.to_axes() }, dx)
     }
 
     /// Enforce the hard limits after a step: spool and jet-flow limits, inelastic stroke

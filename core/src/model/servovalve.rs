@@ -85,7 +85,6 @@ impl Servovalve {
             xsl: L::splat(self.xsl),
             inv_tau: L::splat(self.inv_tau),
             inv_a1: L::splat(self.inv_a1),
-            
         }
     }
 }

@@ -15,8 +15,8 @@ use crate::control::sensing::{Sensors, Transducer, Vote};
 use crate::model::axes::AxisRotation;
 use crate::model::lanes::{Lanes, Pair};
 use crate::model::plant::{
-    AXIS_NAMES, AXIS_STATES, CORE_STATES, P1, P2, Plant, PlantInput, Width, RATE, STATE_NAMES, STATES, State, SupplyReading,
-    TH, THETA, XP, XSV,
+    AXIS_NAMES, AXIS_STATES, CORE_STATES, LANE_STATES, LaneState, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES,
+    State, SupplyReading, TH, THETA, Width, XP, XSV, from_lanes, to_lanes,
 };
 use crate::model::supply::{Routing, SupplyState};
 use crate::model::torques::{Cursor, TorqueSet};
@@ -245,7 +245,8 @@ pub struct Engine {
     halt: Option<Halt>,
     last_reading: SupplyReading,
     last_command: [f64; 2],
-    scratch: [State; 5],
+    /// The next state, built by a step before it becomes the state.
+    next: State,
     torque_cache: Option<(u64, TorqueSet)>,
     /// Where the torque tables' segments were found last (a search hint).
     torque_cursor: Cursor,
@@ -307,67 +308,71 @@ impl std::fmt::Debug for Engine {
     }
 }
 
-/// An RK4 stage's state `xs = x + a·k` over the first `N` states (an even number), two
-/// states per instruction.
+/// An integration stage's lanes `x + a·k` over the first `n` lanes (the others: x's).
 #[inline(always)]
-fn stage<const N: usize>(xs: &mut State, x: &State, a: f64, k: &State) {
-    let a = Pair::splat(a);
-    for i in (0..N).step_by(2) {
-        [xs[i], xs[i + 1]] = (Pair::new([x[i], x[i + 1]]) + a * Pair::new([k[i], k[i + 1]])).to_array();
-    }
+fn stage<T: Width>(x: &LaneState<T>, a: f64, k: &LaneState<T>, n: usize) -> LaneState<T> {
+    let a = T::splat(a);
+    std::array::from_fn(|i| if i < n { x[i] + a * k[i] } else { x[i] })
 }
 
-/// One RK4 step of the first `N` states of `x` (the rest are left as the scratch holds them,
-/// zero) with the structural mode on or off (`BEND`); returns what the supply does at the
-/// step's start.
+/// Write the step's lanes into `next`, the states no lane holds (rock's with one lane, the
+/// mode's when it is off) taken from `x`.
+#[inline(always)]
+fn finish<T: Width, const BEND: bool>(x: &State, xs: &LaneState<T>, next: &mut State) {
+    if T::WIDTH == 1 || BEND {
+        *next = *x;
+    } else {
+        next[CORE_STATES..].copy_from_slice(&x[CORE_STATES..]);
+    }
+    from_lanes(xs, if BEND { LANE_STATES } else { AXIS_STATES }, next);
+}
+
+/// One RK4 step from `x` into `next`, on the state as lanes (gathered and scattered once),
+/// with one axis or both (`T`) and the structural mode on or off (`BEND`: off, the thesis'
+/// 18 states only, operation for operation); returns what the supply does at the step's
+/// start.
 #[inline]
-fn rk4<const N: usize, T: Width, const BEND: bool>(
+fn rk4<T: Width, const BEND: bool>(
     plant: &Plant,
     input: &PlantInput,
     supply: &Routing,
     (t, h): (f64, f64),
     x: &State,
     [tq0, tq_half, tq1]: [&crate::model::torques::TorqueSet; 3],
-    [k1, k2, k3, k4, xs]: [&mut State; 5],
+    next: &mut State,
 ) -> SupplyReading {
-    let reading = plant.derivatives_of::<T, BEND>(t, x, input, supply, tq0, k1);
-    stage::<N>(xs, x, 0.5 * h, k1);
-    plant.derivatives_of::<T, BEND>(t + 0.5 * h, xs, input, supply, tq_half, k2);
-    stage::<N>(xs, x, 0.5 * h, k2);
-    plant.derivatives_of::<T, BEND>(t + 0.5 * h, xs, input, supply, tq_half, k3);
-    stage::<N>(xs, x, h, k3);
-    plant.derivatives_of::<T, BEND>(t + h, xs, input, supply, tq1, k4);
-    // x + h/6·(k1 + 2(k2 + k3) + k4), two states per instruction.
-    let sixth = Pair::splat(h / 6.0);
-    for i in (0..N).step_by(2) {
-        let at = |v: &State| Pair::new([v[i], v[i + 1]]);
-        let sum = at(k1) + Pair::splat(2.0) * (at(k2) + at(k3)) + at(k4);
-        [xs[i], xs[i + 1]] = (at(x) + sixth * sum).to_array();
-    }
+    let n = if BEND { LANE_STATES } else { AXIS_STATES };
+    let x0: LaneState<T> = to_lanes(x);
+    let (reading, k1) = plant.lane_derivatives::<T, BEND>(t, &x0, input, supply, tq0);
+    let (_, k2) = plant.lane_derivatives::<T, BEND>(t + 0.5 * h, &stage(&x0, 0.5 * h, &k1, n), input, supply, tq_half);
+    let (_, k3) = plant.lane_derivatives::<T, BEND>(t + 0.5 * h, &stage(&x0, 0.5 * h, &k2, n), input, supply, tq_half);
+    let (_, k4) = plant.lane_derivatives::<T, BEND>(t + h, &stage(&x0, h, &k3, n), input, supply, tq1);
+    let (sixth, two) = (T::splat(h / 6.0), T::splat(2.0));
+    let xs =
+        std::array::from_fn(|i| if i < n { x0[i] + sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]) } else { x0[i] });
+    finish::<T, BEND>(x, &xs, next);
     reading
 }
 
-/// One step of Heun's method (explicit trapezoid) over the first `N` states: the same
-/// arguments as [`rk4`], of which it uses the torques at t and t + h and two derivative
-/// buffers.
+/// One step of Heun's method (explicit trapezoid): the same arguments as [`rk4`], of which
+/// it uses the torques at t and t + h.
 #[inline]
-fn heun<const N: usize, T: Width, const BEND: bool>(
+fn heun<T: Width, const BEND: bool>(
     plant: &Plant,
     input: &PlantInput,
     supply: &Routing,
     (t, h): (f64, f64),
     x: &State,
     [tq0, _, tq1]: [&crate::model::torques::TorqueSet; 3],
-    [k1, k2, _, _, xs]: [&mut State; 5],
+    next: &mut State,
 ) -> SupplyReading {
-    let reading = plant.derivatives_of::<T, BEND>(t, x, input, supply, tq0, k1);
-    stage::<N>(xs, x, h, k1);
-    plant.derivatives_of::<T, BEND>(t + h, xs, input, supply, tq1, k2);
-    let half = Pair::splat(0.5 * h);
-    for i in (0..N).step_by(2) {
-        let at = |v: &State| Pair::new([v[i], v[i + 1]]);
-        [xs[i], xs[i + 1]] = (at(x) + half * (at(k1) + at(k2))).to_array();
-    }
+    let n = if BEND { LANE_STATES } else { AXIS_STATES };
+    let x0: LaneState<T> = to_lanes(x);
+    let (reading, k1) = plant.lane_derivatives::<T, BEND>(t, &x0, input, supply, tq0);
+    let (_, k2) = plant.lane_derivatives::<T, BEND>(t + h, &stage(&x0, h, &k1, n), input, supply, tq1);
+    let half = T::splat(0.5 * h);
+    let xs = std::array::from_fn(|i| if i < n { x0[i] + half * (k1[i] + k2[i]) } else { x0[i] });
+    finish::<T, BEND>(x, &xs, next);
     reading
 }
 
@@ -433,7 +438,7 @@ impl Engine {
             halt: None,
             last_reading: SupplyReading { pressure: ps, flow: [0.0; 2] },
             last_command: [0.0; 2],
-            scratch: [[0.0; STATES]; 5],
+            next: [0.0; STATES],
             torque_cache: None,
             torque_cursor: Cursor::default(),
             sensors: Sensors::default(),
@@ -781,7 +786,7 @@ impl Engine {
             halt: self.halt.clone(),
             last_reading: self.last_reading,
             last_command: self.last_command,
-            scratch: self.scratch,
+            next: self.next,
             torque_cache: self.torque_cache,
             torque_cursor: self.torque_cursor,
             scheme: self.scheme,
@@ -961,7 +966,6 @@ impl Engine {
 
         // RK4.
         let h = self.dt;
-        let [k1, k2, k3, k4, xs] = &mut self.scratch;
         // External torques depend on time alone: evaluate them at t, t + h/2 and t + h, and
         // carry the last into the next step.
         let tq0 = match self.torque_cache {
@@ -981,20 +985,19 @@ impl Engine {
         // pointer: each is inlined into the step (a pointer costs about 250 instructions).
         let routing = self.plant.routing(&self.supply);
         let (plant, input, supply, tq) = (&self.plant, &self.input, &routing, [&tq0, &tq_half, &tq1]);
-        let (k, x) = ([k1, k2, k3, k4, xs], &self.x);
+        let (k, x) = (&mut self.next, &self.x);
         let th = (t, h);
         let reading = match (four_stage, plant.active_axes, plant.bend.is_some()) {
-            (true, 1, false) => rk4::<CORE_STATES, f64, false>(plant, input, supply, th, x, tq, k),
-            (true, 1, true) => rk4::<STATES, f64, true>(plant, input, supply, th, x, tq, k),
-            (true, _, false) => rk4::<CORE_STATES, Pair, false>(plant, input, supply, th, x, tq, k),
-            (true, _, true) => rk4::<STATES, Pair, true>(plant, input, supply, th, x, tq, k),
-            (false, 1, false) => heun::<CORE_STATES, f64, false>(plant, input, supply, th, x, tq, k),
-            (false, 1, true) => heun::<STATES, f64, true>(plant, input, supply, th, x, tq, k),
-            (false, _, false) => heun::<CORE_STATES, Pair, false>(plant, input, supply, th, x, tq, k),
-            (false, _, true) => heun::<STATES, Pair, true>(plant, input, supply, th, x, tq, k),
+            (true, 1, false) => rk4::<f64, false>(plant, input, supply, th, x, tq, k),
+            (true, 1, true) => rk4::<f64, true>(plant, input, supply, th, x, tq, k),
+            (true, _, false) => rk4::<Pair, false>(plant, input, supply, th, x, tq, k),
+            (true, _, true) => rk4::<Pair, true>(plant, input, supply, th, x, tq, k),
+            (false, 1, false) => heun::<f64, false>(plant, input, supply, th, x, tq, k),
+            (false, 1, true) => heun::<f64, true>(plant, input, supply, th, x, tq, k),
+            (false, _, false) => heun::<Pair, false>(plant, input, supply, th, x, tq, k),
+            (false, _, true) => heun::<Pair, true>(plant, input, supply, th, x, tq, k),
         };
-        // The next state is built in the scratch's last row; it becomes the state with one copy.
-        self.plant.project(&mut self.scratch[4]);
+        self.plant.project(&mut self.next);
 
         // Bookkeeping on the state at t.
         self.last_reading = reading;
@@ -1005,7 +1008,7 @@ impl Engine {
         }
         // One test for the usual case, every state finite and in bounds (`v·0` is NaN only
         // for NaN and ±∞); the halt is worked out only when it fails.
-        let next = &self.scratch[4];
+        let next = &self.next;
         let mut nan = Pair::splat(0.0);
         for i in (0..STATES).step_by(2) {
             nan += Pair::new([next[i], next[i + 1]]) * Pair::splat(0.0);
@@ -1018,7 +1021,7 @@ impl Engine {
             let next = *next;
             return self.diverged_or_out(t, &next);
         }
-        self.x = self.scratch[4];
+        self.x = self.next;
         self.step += 1;
         Ok(())
     }
