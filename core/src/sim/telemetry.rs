@@ -1,15 +1,20 @@
 //! Telemetry: one sample per logging interval, a bounded ring for charts and a CSV recorder.
 //!
 //! The sample's fields are the CSV columns of `telemetry.md`, in order, so the header is the
-//! struct itself. The recorder formats rows into memory and hands them to the operating
-//! system at least every [`HAND_OVER_EVERY`] of wall time and on every way out (stop, drop,
-//! halt, signal): a recording survives the program dying with everything logged up to that
-//! moment, less at most that much.
+//! struct itself. The recorder hands rows to a writer thread, which formats them and gives
+//! them to the operating system: the engine's thread pays for a copy of the sample, not for
+//! formatting 33 floats, so recording costs a run little as long as a core is free. Rows reach
+//! the operating system at most [`HAND_OVER_EVERY`] of wall time after they are logged, and
+//! on every way out (stop, drop, halt, signal) before the call returns: a recording survives
+//! the program dying with everything logged up to that moment, less at most that much.
 
 use std::collections::VecDeque;
 use std::fs::File;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
@@ -228,27 +233,56 @@ impl Ring {
     }
 }
 
-/// Rows wait in memory at most this long (wall time) before the operating system has them.
+/// Rows reach the operating system at most this long (wall time) after they are logged.
 pub const HAND_OVER_EVERY: Duration = Duration::from_millis(50);
-/// …or until this many bytes are waiting (about 650 rows), whichever comes first.
-const BUFFER_LIMIT: usize = 256 * 1024;
+/// Rows go to the writer thread at least this often (wall time): the writer formats and
+/// writes them as they come, well inside [`HAND_OVER_EVERY`].
+const SEND_EVERY: Duration = Duration::from_millis(10);
+/// …or when this many rows wait.
+const BATCH: usize = 512;
+/// Batches the writer may have queued before the engine waits for it (a writer slower than
+/// the engine holds the engine back rather than memory growing without bound).
+const QUEUE: usize = 64;
 /// Rows between two looks at the wall clock (a row every 1 ms of simulated time comes every
 /// few µs of wall time at full speed: the clock need not be read for each).
 const CLOCK_EVERY: u64 = 16;
 
+/// A row's values, as [`Sample::values`] gives them.
+type Row = [f64; 33];
+
+/// What the recorder sends its writer thread.
+enum Message {
+    /// Rows to format and write.
+    Rows(Vec<Row>),
+    /// Answer when everything before has been written.
+    Sync(mpsc::SyncSender<()>),
+}
+
 /// A CSV recording of telemetry.
 ///
 /// Rows are formatted as csv's serializer formats them (`ryu`'s shortest round-trip form, a
-/// comma between fields, `\n` after each row), byte for byte, into a buffer that is written
-/// out when [`HAND_OVER_EVERY`] has passed, when it is full, and whenever the recording
-/// ends: [`Recorder::hand_over`] on a halt or a signal, and on drop.
+/// comma between fields, `\n` after each row), byte for byte, by a writer thread: the
+/// recorder collects the samples' values and sends them every [`SEND_EVERY`] (or [`BATCH`]
+/// rows); [`Recorder::hand_over`] (a halt, a signal, the end) and drop wait until the writer
+/// has written everything.
 #[derive(Debug)]
 pub struct Recorder {
-    file: File,
     path: PathBuf,
-    buffer: Vec<u8>,
+    batch: Vec<Row>,
     rows: u64,
-    last_hand_over: Instant,
+    last_sent: Instant,
+    writer: Option<(mpsc::SyncSender<Message>, JoinHandle<()>)>,
+    failed: Arc<AtomicBool>,
+    failure: Arc<Mutex<Option<std::io::Error>>>,
+}
+
+impl std::fmt::Debug for Message {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Message::Rows(r) => write!(f, "Rows({})", r.len()),
+            Message::Sync(_) => f.write_str("Sync"),
+        }
+    }
 }
 
 /// A recording failed.
@@ -263,69 +297,99 @@ pub struct RecordError {
 }
 
 impl Recorder {
-    /// Create (truncate) `path` and write the header.
+    /// Create (truncate) `path`, write the header, and start the writer thread.
     ///
     /// # Errors
-    /// The file cannot be created or written.
+    /// The file cannot be created or written, or the thread cannot be started.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
         let err = |source| RecordError { path: path.to_path_buf(), source };
         let mut file = File::create(path).map_err(err)?;
         let mut header = COLUMNS.join(",");
         header.push('\n');
         file.write_all(header.as_bytes()).map_err(err)?;
+        let (failed, failure) = (Arc::new(AtomicBool::new(false)), Arc::new(Mutex::new(None)));
+        let (tx, rx) = mpsc::sync_channel(QUEUE);
+        let (f, e, p) = (Arc::clone(&failed), Arc::clone(&failure), path.to_path_buf());
+        let thread = std::thread::Builder::new()
+            .name("tvc-recorder".into())
+            .spawn(move || write_rows(file, &p, &rx, &f, &e))
+            .map_err(err)?;
         Ok(Self {
-            file,
             path: path.to_path_buf(),
-            buffer: Vec::with_capacity(BUFFER_LIMIT + 1024),
+            batch: Vec::with_capacity(BATCH),
             rows: 0,
-            last_hand_over: Instant::now(),
+            last_sent: Instant::now(),
+            writer: Some((tx, thread)),
+            failed,
+            failure,
         })
     }
 
-    /// Append one row; hand the rows waiting to the operating system when they are due.
+    /// Append one row; send the rows waiting to the writer when they are due.
     ///
     /// # Errors
-    /// The write fails (disk full, file gone).
+    /// An earlier write failed (disk full, file gone): the file ends on the last whole row.
     pub fn write(&mut self, s: &Sample) -> Result<(), RecordError> {
-        format_row(&s.values(), &mut self.buffer);
+        self.check()?;
+        self.batch.push(s.values());
         self.rows += 1;
-        if self.buffer.len() >= BUFFER_LIMIT
-            || (self.rows % CLOCK_EVERY == 0 && self.last_hand_over.elapsed() >= HAND_OVER_EVERY)
-        {
-            self.hand_over()?;
+        if self.batch.len() >= BATCH || (self.rows % CLOCK_EVERY == 0 && self.last_sent.elapsed() >= SEND_EVERY) {
+            self.send();
         }
         Ok(())
     }
 
-    /// Hand the rows waiting to the operating system if [`HAND_OVER_EVERY`] has passed since
-    /// the last time: the consoles call it every frame, so a paused run's rows go out too.
+    /// Send the rows waiting if [`SEND_EVERY`] has passed since the last time: the consoles
+    /// call it every frame, so a paused run's rows go out too.
     ///
     /// # Errors
-    /// The write fails.
+    /// A write failed.
     pub fn hand_over_if_due(&mut self) -> Result<(), RecordError> {
-        if !self.buffer.is_empty() && self.last_hand_over.elapsed() >= HAND_OVER_EVERY {
-            self.hand_over()?;
+        if !self.batch.is_empty() && self.last_sent.elapsed() >= SEND_EVERY {
+            self.send();
         }
-        Ok(())
+        self.check()
     }
 
-    /// Hand every row waiting to the operating system now.
+    /// Hand every row logged to the operating system, and return when it has them.
     ///
     /// # Errors
-    /// The write fails; a row cut by a full disk is taken off, so the file ends on a
+    /// A write failed; a row cut by a full disk is taken off, so the file ends on a
     /// complete row.
     pub fn hand_over(&mut self) -> Result<(), RecordError> {
-        self.last_hand_over = Instant::now();
-        if self.buffer.is_empty() {
+        self.send();
+        if let Some((tx, _)) = &self.writer {
+            let (ack, done) = mpsc::sync_channel(1);
+            if tx.send(Message::Sync(ack)).is_ok() {
+                let _ = done.recv();
+            }
+        }
+        self.check()
+    }
+
+    /// The rows waiting, to the writer thread.
+    fn send(&mut self) {
+        self.last_sent = Instant::now();
+        if self.batch.is_empty() {
+            return;
+        }
+        let rows = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        if let Some((tx, _)) = &self.writer {
+            let _ = tx.send(Message::Rows(rows));
+        }
+    }
+
+    /// The writer's failure, if it failed.
+    fn check(&self) -> Result<(), RecordError> {
+        if !self.failed.load(Ordering::Acquire) {
             return Ok(());
         }
-        let result = self.file.write_all(&self.buffer);
-        self.buffer.clear();
-        if let Err(source) = result {
-            let _ = truncate_to_last_row(&self.path);
-            return Err(RecordError { path: self.path.clone(), source });
-        }
-        Ok(())
+        let source = self
+            .failure
+            .lock()
+            .map_or(None, |mut e| e.take())
+            .unwrap_or_else(|| std::io::Error::other("an earlier write failed"));
+        Err(RecordError { path: self.path.clone(), source })
     }
 
     /// The file being written.
@@ -343,7 +407,44 @@ impl Recorder {
 
 impl Drop for Recorder {
     fn drop(&mut self) {
-        let _ = self.hand_over();
+        self.send();
+        if let Some((tx, thread)) = self.writer.take() {
+            drop(tx);
+            let _ = thread.join();
+        }
+    }
+}
+
+/// The writer thread: format each batch and write it, until the recorder hangs up; after a
+/// failed write, cut the file after its last whole row and drop what comes.
+fn write_rows(
+    mut file: File,
+    path: &Path,
+    rx: &mpsc::Receiver<Message>,
+    failed: &AtomicBool,
+    failure: &Mutex<Option<std::io::Error>>,
+) {
+    let mut out = Vec::with_capacity(BATCH * 400);
+    for message in rx {
+        match message {
+            Message::Rows(rows) if !failed.load(Ordering::Relaxed) => {
+                out.clear();
+                for r in &rows {
+                    format_row(r, &mut out);
+                }
+                if let Err(e) = file.write_all(&out) {
+                    let _ = truncate_to_last_row(path);
+                    if let Ok(mut slot) = failure.lock() {
+                        *slot = Some(e);
+                    }
+                    failed.store(true, Ordering::Release);
+                }
+            }
+            Message::Rows(_) => {}
+            Message::Sync(ack) => {
+                let _ = ack.send(());
+            }
+        }
     }
 }
 
@@ -412,18 +513,26 @@ mod tests {
         let mut r = Recorder::create(&path).expect("create");
         let on_disk = || std::fs::metadata(&path).expect("file").len();
         assert_eq!(on_disk(), header, "the header is written at once");
+        // A console calls hand_over_if_due every frame: the row must be in the file within
+        // the bound of its writing.
         r.write(&Sample { t_s: 0.001, ..Sample::default() }).expect("row");
-        r.hand_over_if_due().expect("not due");
-        let waited = on_disk();
-        std::thread::sleep(HAND_OVER_EVERY + Duration::from_millis(10));
-        r.hand_over_if_due().expect("due");
-        assert!(on_disk() > header, "after {HAND_OVER_EVERY:?} the row is in the file (had {waited} bytes)");
+        let written = Instant::now();
+        while on_disk() == header && written.elapsed() < 4 * HAND_OVER_EVERY {
+            r.hand_over_if_due().expect("no failure");
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let took = written.elapsed();
+        assert!(on_disk() > header && took <= HAND_OVER_EVERY, "the row reached the file after {took:?}");
+        // hand_over returns when the operating system has every row.
+        r.write(&Sample { t_s: 0.002, ..Sample::default() }).expect("row");
+        r.hand_over().expect("hand over");
+        assert_eq!(std::fs::read_to_string(&path).expect("read").lines().count(), 3);
         for k in 0..1000 {
             r.write(&Sample { t_s: f64::from(k), ..Sample::default() }).expect("row");
         }
         drop(r);
         let text = std::fs::read_to_string(&path).expect("read");
-        assert_eq!(text.lines().count(), 1 + 1 + 1000, "every row is in the file after the drop");
+        assert_eq!(text.lines().count(), 1 + 2 + 1000, "every row is in the file after the drop");
         let _ = std::fs::remove_file(path);
     }
 
