@@ -450,14 +450,30 @@ fn write_rows(
 
 /// One CSV row of `values` appended to `out`, as csv's serializer writes an all-float record.
 pub fn format_row(values: &[f64], out: &mut Vec<u8>) {
-    let mut b = ryu::Buffer::new();
+    let mut b = zmij::Buffer::new();
     for (i, v) in values.iter().enumerate() {
         if i > 0 {
             out.push(b',');
         }
-        out.extend_from_slice(b.format(*v).as_bytes());
+        push_float(&mut b, *v, out);
     }
     out.push(b'\n');
+}
+
+/// `v` in ryu's shortest round-trip form (csv's): zmij finds the same digits faster and
+/// differs only in writing a positive exponent `e+16` where ryu writes `e16`.
+#[inline]
+fn push_float(b: &mut zmij::Buffer, v: f64, out: &mut Vec<u8>) {
+    let s = b.format(v).as_bytes();
+    // Only numbers from 1e16 up are written with a positive exponent (and NaN, inf: no '+').
+    let plus = if v.abs() >= 1e16 { s.iter().position(|c| *c == b'+') } else { None };
+    match plus {
+        None => out.extend_from_slice(s),
+        Some(i) => {
+            out.extend_from_slice(&s[..i]);
+            out.extend_from_slice(&s[i + 1..]);
+        }
+    }
 }
 
 /// Cut a file after its last newline (a row half written when the disk filled up).
