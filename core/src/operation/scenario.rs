@@ -7,7 +7,9 @@
 //! controller = "proportional"  # or "open_loop"
 //! supply = "hpu"               # optional: the configuration's supply otherwise
 //! duration = 2.0               # s
-//! dt = 5e-5                    # optional, s
+//! dt = 2e-4                    # optional, s (the default)
+//! scheme = "rk4-foh"           # optional: the default; "rk4" (with dt = 5e-5: the thesis'
+//!                              # engine), "heun", "heun-foh" (docs/accuracy.md)
 //! log_interval = 1e-3          # optional, s
 //!
 //! [initial]                    # optional
