@@ -10,12 +10,18 @@ use nalgebra::Complex;
 use super::Tf;
 use super::tf::poly_mul;
 
-/// A discrete SISO filter in transposed direct form II.
+/// Highest filter order held (the loop closure units' filters are of order one and two).
+pub const MAX_ORDER: usize = 8;
+
+/// A discrete SISO filter in transposed direct form II, its coefficients and state kept in
+/// place (no heap: the controllers step ten of them every engine step).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Discrete {
-    b: Vec<f64>,
-    a: Vec<f64>,
-    z: Vec<f64>,
+    /// Order n: `b` and `a` hold n + 1 coefficients, `z` n states.
+    n: usize,
+    b: [f64; MAX_ORDER + 1],
+    a: [f64; MAX_ORDER + 1],
+    z: [f64; MAX_ORDER],
     dt: f64,
 }
 
@@ -50,14 +56,22 @@ impl Discrete {
         };
         let (b, a) = (map(&tf.num), map(&tf.den));
         let a0 = a[0];
-        Self { b: b.iter().map(|x| x / a0).collect(), a: a.iter().map(|x| x / a0).collect(), z: vec![0.0; n], dt }
+        // A transfer function of higher order than any design here keeps its first terms
+        // (the designs are the code's own: order one or two).
+        debug_assert!(n <= MAX_ORDER, "a filter of order {n}");
+        let n = n.min(MAX_ORDER);
+        let mut d = Self { n, b: [0.0; MAX_ORDER + 1], a: [0.0; MAX_ORDER + 1], z: [0.0; MAX_ORDER], dt };
+        for (i, (bi, ai)) in b.iter().zip(&a).take(n + 1).enumerate() {
+            (d.b[i], d.a[i]) = (bi / a0, ai / a0);
+        }
+        d
     }
 
     /// Filter one sample.
     #[inline]
     pub fn step(&mut self, x: f64) -> f64 {
-        let n = self.z.len();
-        let y = self.b[0] * x + self.z.first().copied().unwrap_or(0.0);
+        let n = self.n.min(MAX_ORDER);
+        let y = self.b[0] * x + if n > 0 { self.z[0] } else { 0.0 };
         for i in 0..n {
             let next = if i + 1 < n { self.z[i + 1] } else { 0.0 };
             self.z[i] = next + self.b[i + 1] * x - self.a[i + 1] * y;
@@ -67,9 +81,9 @@ impl Discrete {
 
     /// Set the internal state to the steady state for a constant input `x` (bumpless start).
     pub fn settle(&mut self, x: f64) {
-        let n = self.z.len();
-        let sum_b: f64 = self.b.iter().sum();
-        let sum_a: f64 = self.a.iter().sum();
+        let n = self.n;
+        let sum_b: f64 = self.b[..=n].iter().sum();
+        let sum_a: f64 = self.a[..=n].iter().sum();
         let y = if sum_a.abs() > 1e-300 { x * sum_b / sum_a } else { 0.0 };
         // In steady state z_i = Σ_{k>i} (b_k x − a_k y).
         for i in 0..n {
@@ -79,7 +93,7 @@ impl Discrete {
 
     /// Clear the state.
     pub fn reset(&mut self) {
-        self.z.iter_mut().for_each(|v| *v = 0.0);
+        self.z = [0.0; MAX_ORDER];
     }
 
     /// Frequency response `H(e^{jω·dt})` at `f` Hz.
@@ -87,7 +101,7 @@ impl Discrete {
     pub fn at_hz(&self, f: f64) -> Complex<f64> {
         let z = Complex::from_polar(1.0, std::f64::consts::TAU * f * self.dt);
         let ev = |p: &[f64]| p.iter().fold(Complex::new(0.0, 0.0), |acc, c| acc * z + c);
-        ev(&self.b) / ev(&self.a)
+        ev(&self.b[..=self.n]) / ev(&self.a[..=self.n])
     }
 }
 
