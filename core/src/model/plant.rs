@@ -119,17 +119,24 @@ pub const BEND_RATE: usize = AXIS_STATES + 1;
 /// The plant state as lanes of `T` (a scalar holds tilt's).
 pub type LaneState<T> = [T; LANE_STATES];
 
+/// Where lane `k` of a [`LaneState`] stands in the state: its tilt and its rock index.
+#[inline(always)]
+#[must_use]
+pub const fn lane_indices(k: usize) -> [usize; 2] {
+    if k < AXIS_STATES {
+        [k, AXIS_STATES + k]
+    } else {
+        [bend_index(0) + k - AXIS_STATES, bend_index(1) + k - AXIS_STATES]
+    }
+}
+
 /// The state as lanes.
 #[inline(always)]
 #[must_use]
 pub fn to_lanes<T: Lanes>(x: &State) -> LaneState<T> {
     std::array::from_fn(|k| {
-        let at = if k < AXIS_STATES {
-            [k, AXIS_STATES + k]
-        } else {
-            [bend_index(0) + k - AXIS_STATES, bend_index(1) + k - AXIS_STATES]
-        };
-        T::from_axes([x[at[0]], x[at[1]]])
+        let [tilt, rock] = lane_indices(k);
+        T::from_axes([x[tilt], x[rock]])
     })
 }
 
@@ -137,12 +144,7 @@ pub fn to_lanes<T: Lanes>(x: &State) -> LaneState<T> {
 #[inline(always)]
 pub fn from_lanes<T: Lanes>(xl: &LaneState<T>, n: usize, x: &mut State) {
     for (k, v) in xl.iter().enumerate().take(n) {
-        let at = if k < AXIS_STATES {
-            [k, AXIS_STATES + k]
-        } else {
-            [bend_index(0) + k - AXIS_STATES, bend_index(1) + k - AXIS_STATES]
-        };
-        let [tilt, rock] = v.to_axes();
+        let (at, [tilt, rock]) = (lane_indices(k), v.to_axes());
         x[at[0]] = tilt;
         if T::WIDTH == 2 {
             x[at[1]] = rock;
@@ -441,14 +443,9 @@ impl Plant {
         let (reading, d) = self.lane_derivatives::<T, BEND>(t, &to_lanes(x), u, routing, torques);
         let n = if BEND { LANE_STATES } else { AXIS_STATES };
         for (k, v) in d.iter().enumerate().take(n) {
-            let [tilt, rock] = v.to_axes();
-            let at = if k < AXIS_STATES {
-                [k, AXIS_STATES + k]
-            } else {
-                [bend_index(0) + k - AXIS_STATES, bend_index(1) + k - AXIS_STATES]
-            };
+            let ([tilt_at, rock_at], [tilt, rock]) = (lane_indices(k), v.to_axes());
             // One lane: tilt's, rock's set to zero, so a tilt-only run leaves rock at rest.
-            (dx[at[0]], dx[at[1]]) = (tilt, rock);
+            (dx[tilt_at], dx[rock_at]) = (tilt, rock);
         }
         reading
     }

@@ -33,6 +33,8 @@ const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// Time constant of the current mean the controller transfer blends from, s.
 pub const CURRENT_MEAN_TIME: f64 = 5e-3;
+/// The states of an axis watched against a physical bound every step (`Engine::bounds_of`).
+const BOUNDED: [usize; 4] = [THETA, RATE, P1, P2];
 /// Default integration step, s (see docs/accuracy.md).
 pub const DEFAULT_DT: f64 = 200e-6;
 /// Default logging interval, s.
@@ -245,7 +247,8 @@ pub struct Engine {
     halt: Option<Halt>,
     last_reading: SupplyReading,
     last_command: [f64; 2],
-    /// The next state, built by a step before it becomes the state.
+    /// Scratch for the next state (a step builds it here, then copies it into the state; not
+    /// part of what a snapshot means).
     next: State,
     torque_cache: Option<(u64, TorqueSet)>,
     /// Where the torque tables' segments were found last (a search hint).
@@ -266,9 +269,8 @@ pub struct Engine {
     initial_angles: [f64; 2],
     triggers: Vec<Trigger>,
     note_shown: Option<(f64, String)>,
-    bounds: [(usize, f64); 4],
-    /// The bounds' values of [`Engine::bounds_of`] in both lanes, for the step's test.
-    bound_values: [Pair; 4],
+    /// The largest |value| of each of [`BOUNDED`] (per axis).
+    bounds: [f64; 4],
     rate: Option<f64>,
 }
 
@@ -306,6 +308,12 @@ impl std::fmt::Debug for Engine {
             .field("halt", &self.halt)
             .finish_non_exhaustive()
     }
+}
+
+/// A servovalve current within ±`limit` mA, a NaN (a controller's failure) as zero.
+#[inline]
+fn limited(i: f64, limit: f64) -> f64 {
+    if i.is_nan() { 0.0 } else { i.clamp(-limit, limit) }
 }
 
 /// An integration stage's lanes `x + a·k` over the first `n` lanes (the others: x's).
@@ -454,7 +462,6 @@ impl Engine {
             triggers: Vec::new(),
             note_shown: None,
             bounds,
-            bound_values: bounds.map(|(_, b)| Pair::splat(b)),
             rate: Self::whole_rate(dt),
             params,
         }
@@ -804,7 +811,6 @@ impl Engine {
             triggers: self.triggers.clone(),
             note_shown: self.note_shown.clone(),
             bounds: self.bounds,
-            bound_values: self.bound_values,
             rate: self.rate,
         }
     }
@@ -925,8 +931,7 @@ impl Engine {
             chambers: [[self.x[P1], self.x[P2]], [self.x[AXIS_STATES + P1], self.x[AXIS_STATES + P2]]],
         };
         let limit = self.params.lcu.current_limit;
-        let mut currents =
-            self.controller.update(&input).map(|i| if i.is_nan() { 0.0 } else { i.clamp(-limit, limit) });
+        let mut currents = self.controller.update(&input).map(|i| limited(i, limit));
         if let Some((t0, from)) = self.blend {
             let a = (t - t0) / self.params.lcu.transfer_time.max(1e-12);
             if a >= 1.0 {
@@ -944,7 +949,7 @@ impl Engine {
                 // step's value (a step in the command becomes a ramp over one step).
                 let next = [Channel::TiltCurrent, Channel::RockCurrent]
                     .map(|c| self.commands.get(c).value(t + self.dt))
-                    .map(|i| if i.is_nan() { 0.0 } else { i.clamp(-limit, limit) });
+                    .map(|i| limited(i, limit));
                 [0, 1].map(|i| (next[i] - currents[i]) / self.dt)
             } else {
                 // Closed loop the next current depends on the next state: extrapolate the
@@ -985,8 +990,7 @@ impl Engine {
         // pointer: each is inlined into the step (a pointer costs about 250 instructions).
         let routing = self.plant.routing(&self.supply);
         let (plant, input, supply, tq) = (&self.plant, &self.input, &routing, [&tq0, &tq_half, &tq1]);
-        let (k, x) = (&mut self.next, &self.x);
-        let th = (t, h);
+        let (th, k, x) = ((t, h), &mut self.next, &self.x);
         let reading = match (four_stage, plant.active_axes, plant.bend.is_some()) {
             (true, 1, false) => rk4::<f64, false>(plant, input, supply, th, x, tq, k),
             (true, 1, true) => rk4::<f64, true>(plant, input, supply, th, x, tq, k),
@@ -1014,8 +1018,8 @@ impl Engine {
             nan += Pair::new([next[i], next[i + 1]]) * Pair::splat(0.0);
         }
         let mut outside = Pair::splat(0.0).gt(Pair::splat(1.0));
-        for (k, bound) in [THETA, RATE, P1, P2].into_iter().zip(self.bound_values) {
-            outside |= Pair::new([next[k], next[AXIS_STATES + k]]).abs().gt(bound);
+        for (k, bound) in BOUNDED.into_iter().zip(self.bounds) {
+            outside |= Pair::new([next[k], next[AXIS_STATES + k]]).abs().gt(Pair::splat(bound));
         }
         if nan.is_nan().any() || outside.any() {
             let next = *next;
@@ -1072,17 +1076,17 @@ impl Engine {
     }
 
     /// The physical bounds watched every step: (state index within an axis, largest |value|).
-    fn bounds_of(params: &Params, plant: &Plant) -> [(usize, f64); 4] {
+    fn bounds_of(params: &Params, plant: &Plant) -> [f64; 4] {
         let s = &params.supply;
         let highest = s.hpu.pressure.max(s.ghu.pressure).max(s.accumulator.pressure);
         let p = PRESSURE_BOUND_FACTOR * highest;
-        [(THETA, ANGLE_BOUND_FACTOR * plant.gimbal_limit_deg() / DEG), (RATE, RATE_BOUND_DPS / DEG), (P1, p), (P2, p)]
+        [ANGLE_BOUND_FACTOR * plant.gimbal_limit_deg() / DEG, RATE_BOUND_DPS / DEG, p, p]
     }
 
     /// The first state of `next` beyond its physical bound, as a halt.
     fn out_of_bounds(&self, t: f64, next: &State) -> Option<Halt> {
         for axis in 0..self.plant.active_axes {
-            for &(k, bound) in &self.bounds {
+            for (k, bound) in BOUNDED.into_iter().zip(self.bounds) {
                 let v = next[axis * AXIS_STATES + k];
                 if v.abs() > bound {
                     return Some(Halt::OutOfBounds {
