@@ -272,6 +272,8 @@ pub struct Recorder {
     rows: u64,
     last_sent: Instant,
     writer: Option<(mpsc::SyncSender<Message>, JoinHandle<()>)>,
+    /// The thread removing the file this recording replaced (see [`create_fresh`]).
+    replaced: Option<JoinHandle<()>>,
     failed: Arc<AtomicBool>,
     failure: Arc<Mutex<Option<std::io::Error>>>,
 }
@@ -297,13 +299,13 @@ pub struct RecordError {
 }
 
 impl Recorder {
-    /// Create (truncate) `path`, write the header, and start the writer thread.
+    /// Create (or replace) `path`, write the header, and start the writer thread.
     ///
     /// # Errors
     /// The file cannot be created or written, or the thread cannot be started.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
         let err = |source| RecordError { path: path.to_path_buf(), source };
-        let mut file = File::create(path).map_err(err)?;
+        let (mut file, replaced) = create_fresh(path).map_err(err)?;
         let mut header = COLUMNS.join(",");
         header.push('\n');
         file.write_all(header.as_bytes()).map_err(err)?;
@@ -320,6 +322,7 @@ impl Recorder {
             rows: 0,
             last_sent: Instant::now(),
             writer: Some((tx, thread)),
+            replaced,
             failed,
             failure,
         })
@@ -412,6 +415,9 @@ impl Drop for Recorder {
             drop(tx);
             let _ = thread.join();
         }
+        if let Some(thread) = self.replaced.take() {
+            let _ = thread.join();
+        }
     }
 }
 
@@ -425,12 +431,13 @@ fn write_rows(
     failure: &Mutex<Option<std::io::Error>>,
 ) {
     let mut out = Vec::with_capacity(BATCH * 400);
+    let mut rows_text = RowFormatter::default();
     for message in rx {
         match message {
             Message::Rows(rows) if !failed.load(Ordering::Relaxed) => {
                 out.clear();
                 for r in &rows {
-                    format_row(r, &mut out);
+                    rows_text.row(r, &mut out);
                 }
                 if let Err(e) = file.write_all(&out) {
                     let _ = truncate_to_last_row(path);
@@ -448,32 +455,130 @@ fn write_rows(
     }
 }
 
-/// One CSV row of `values` appended to `out`, as csv's serializer writes an all-float record.
-pub fn format_row(values: &[f64], out: &mut Vec<u8>) {
-    let mut b = zmij::Buffer::new();
-    for (i, v) in values.iter().enumerate() {
-        if i > 0 {
-            out.push(b',');
-        }
-        push_float(&mut b, *v, out);
-    }
-    out.push(b'\n');
+/// Formats rows as csv's serializer writes an all-float record, remembering each column's
+/// last value and text: a value unchanged from the row before (a held command, a supply at
+/// rest, an axis not moved) is copied rather than formatted again.
+pub struct RowFormatter {
+    columns: [Column; 33],
+    /// The row being put together: each column's whole text buffer is copied in (a fixed-size
+    /// copy) and the end moved on by its length.
+    line: [u8; LINE],
 }
 
-/// `v` in ryu's shortest round-trip form (csv's): zmij finds the same digits faster and
-/// differs only in writing a positive exponent `e+16` where ryu writes `e16`.
-#[inline]
-fn push_float(b: &mut zmij::Buffer, v: f64, out: &mut Vec<u8>) {
-    let s = b.format(v).as_bytes();
-    // Only numbers from 1e16 up are written with a positive exponent (and NaN, inf: no '+').
-    let plus = if v.abs() >= 1e16 { s.iter().position(|c| *c == b'+') } else { None };
-    match plus {
-        None => out.extend_from_slice(s),
-        Some(i) => {
-            out.extend_from_slice(&s[..i]);
-            out.extend_from_slice(&s[i + 1..]);
-        }
+/// A column's last value (its bits) and its text.
+#[derive(Clone, Copy)]
+struct Column {
+    bits: u64,
+    len: u8,
+    text: [u8; TEXT],
+}
+
+/// The longest text of an f64 in ryu's form (`-2.2250738585072014e-308`).
+const TEXT: usize = 24;
+/// Room for a row: every column's longest text and its separator.
+const LINE: usize = 33 * (TEXT + 1);
+
+impl Default for RowFormatter {
+    fn default() -> Self {
+        // No text yet (every value's has at least one character).
+        let empty = Column { bits: 0, len: 0, text: [0; TEXT] };
+        Self { columns: [empty; 33], line: [0; LINE] }
     }
+}
+
+impl RowFormatter {
+    /// One CSV row of `values` appended to `out`.
+    pub fn row(&mut self, values: &Row, out: &mut Vec<u8>) {
+        let mut b = zmij::Buffer::new();
+        let mut end = 0;
+        for (v, c) in values.iter().zip(&mut self.columns) {
+            if v.to_bits() != c.bits || c.len == 0 {
+                c.len = shortest(&mut b, *v, &mut c.text);
+                c.bits = v.to_bits();
+            }
+            self.line[end..end + TEXT].copy_from_slice(&c.text);
+            end += usize::from(c.len);
+            self.line[end] = b',';
+            end += 1;
+        }
+        self.line[end - 1] = b'\n';
+        out.extend_from_slice(&self.line[..end]);
+    }
+}
+
+/// One CSV row of `values` appended to `out`, as csv's serializer writes an all-float record.
+pub fn format_row(values: &Row, out: &mut Vec<u8>) {
+    RowFormatter::default().row(values, out);
+}
+
+/// `v` into `text` in ryu's shortest round-trip form (csv's), and its length: zmij finds
+/// the same digits faster and differs only in writing a positive exponent `e+16` where ryu
+/// writes `e16` (only numbers from 1e16 up have one; NaN and inf have no '+').
+#[inline]
+fn shortest(b: &mut zmij::Buffer, v: f64, text: &mut [u8; TEXT]) -> u8 {
+    let s = b.format(v).as_bytes();
+    let plus = if v.abs() >= 1e16 { s.iter().position(|c| *c == b'+') } else { None };
+    let len = match plus {
+        None => {
+            text[..s.len()].copy_from_slice(s);
+            s.len()
+        }
+        Some(i) => {
+            text[..i].copy_from_slice(&s[..i]);
+            text[i..s.len() - 1].copy_from_slice(&s[i + 1..]);
+            s.len() - 1
+        }
+    };
+    len as u8
+}
+
+/// Files at least this long are replaced by [`create_fresh`] rather than truncated.
+const REPLACE_FROM: u64 = 1 << 20;
+
+/// `path` created empty, and the thread removing the file it replaced, if any.
+///
+/// Truncating a large file makes the filesystem free its blocks there and then (ext4 with
+/// `discard` trims them; 0.2 s for 350 MB on the CI machine), and ext4 then flushes the new
+/// content on close (`auto_da_alloc`): overwriting a recording cost a run at full speed 30 to
+/// 45 % against 3 to 10 % for a new file. So a large regular file with no other link is moved
+/// aside to a hidden name in the same directory, a new file is created in its place, and the
+/// old one is removed by a thread of its own. Anything else (a device such as `/dev/null`, a
+/// symbolic link, a hard-linked or small file) is truncated as `File::create` does.
+fn create_fresh(path: &Path) -> std::io::Result<(File, Option<JoinHandle<()>>)> {
+    let aside = std::fs::symlink_metadata(path)
+        .ok()
+        .filter(|m| m.file_type().is_file() && m.len() >= REPLACE_FROM && single_link(m))
+        .and_then(|_| {
+            let name = path.file_name()?.to_string_lossy();
+            let aside = path.with_file_name(format!(".{name}.replaced-{}", std::process::id()));
+            std::fs::rename(path, &aside).ok().map(|()| aside)
+        });
+    let file = File::create(path).inspect_err(|_| {
+        if let Some(aside) = &aside {
+            let _ = std::fs::rename(aside, path);
+        }
+    })?;
+    let remover = aside.and_then(|aside| {
+        let remove = aside.clone();
+        std::thread::Builder::new()
+            .name("tvc-replaced".into())
+            .spawn(move || {
+                let _ = std::fs::remove_file(remove);
+            })
+            .map_err(|_| std::fs::remove_file(aside))
+            .ok()
+    });
+    Ok((file, remover))
+}
+
+#[cfg(unix)]
+fn single_link(m: &std::fs::Metadata) -> bool {
+    std::os::unix::fs::MetadataExt::nlink(m) == 1
+}
+
+#[cfg(not(unix))]
+fn single_link(_: &std::fs::Metadata) -> bool {
+    false
 }
 
 /// Cut a file after its last newline (a row half written when the disk filled up).
@@ -520,6 +625,25 @@ mod tests {
             format_row(&s.values(), &mut ours);
             proptest::prop_assert_eq!(ours, csv_row(&s));
         }
+
+        #[test]
+        fn a_column_unchanged_from_the_row_before_is_written_the_same(
+            first in proptest::collection::vec(proptest::num::f64::ANY, 33),
+            second in proptest::collection::vec(proptest::num::f64::ANY, 33),
+            keep in proptest::collection::vec(proptest::bool::ANY, 33),
+        ) {
+            // Rows sharing some values (the formatter's memory) and the same rows each
+            // formatted from scratch.
+            let rows = [first.clone(), (0..33).map(|i| if keep[i] { first[i] } else { second[i] }).collect(), first];
+            let mut memory = RowFormatter::default();
+            for r in rows {
+                let r: Row = r.try_into().expect("33 values");
+                let (mut ours, mut fresh) = (Vec::new(), Vec::new());
+                memory.row(&r, &mut ours);
+                format_row(&r, &mut fresh);
+                proptest::prop_assert_eq!(ours, fresh);
+            }
+        }
     }
 
     #[test]
@@ -550,6 +674,31 @@ mod tests {
         let text = std::fs::read_to_string(&path).expect("read");
         assert_eq!(text.lines().count(), 1 + 2 + 1000, "every row is in the file after the drop");
         let _ = std::fs::remove_file(path);
+    }
+
+    #[test]
+    fn a_large_recording_is_replaced_and_the_old_one_removed() {
+        let dir = std::env::temp_dir().join(format!("tvc-replace-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let path = dir.join("run.csv");
+        std::fs::write(&path, vec![b'x'; REPLACE_FROM as usize]).expect("old recording");
+        let mut r = Recorder::create(&path).expect("create");
+        r.write(&Sample::default()).expect("row");
+        drop(r);
+        let text = std::fs::read_to_string(&path).expect("read");
+        assert_eq!(text.lines().count(), 2, "the header and the row, nothing of the old file");
+        let left: Vec<_> = std::fs::read_dir(&dir).expect("list").map(|e| e.expect("entry").file_name()).collect();
+        assert_eq!(left, [std::ffi::OsString::from("run.csv")], "the old file is removed");
+        // A file with another name (a hard link) is truncated in place: both names see it.
+        #[cfg(unix)]
+        {
+            let other = dir.join("other.csv");
+            std::fs::write(&path, vec![b'x'; REPLACE_FROM as usize]).expect("old recording");
+            std::fs::hard_link(&path, &other).expect("link");
+            drop(Recorder::create(&path).expect("create"));
+            assert_eq!(std::fs::read(&other).expect("read"), std::fs::read(&path).expect("read"));
+        }
+        let _ = std::fs::remove_dir_all(dir);
     }
 
     #[test]
