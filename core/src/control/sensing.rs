@@ -123,6 +123,13 @@ impl Triplex {
         self.faults
     }
 
+    /// Whether every channel is healthy (its votes then have no channel disagreeing).
+    #[inline]
+    #[must_use]
+    pub fn is_healthy(&self) -> bool {
+        self.healthy
+    }
+
     /// Read the true value `truth` through the three channels and vote.
     #[inline]
     pub fn read(&mut self, truth: f64) -> Vote {

@@ -453,7 +453,7 @@ impl Plant {
     /// The right-hand side on the state as lanes ([`LaneState`]): what the engine's
     /// integration runs on, so that a step gathers and scatters the state once, not at each
     /// of its evaluations. With `BEND` off the mode's lanes are neither read nor written.
-    #[inline]
+    #[inline(always)]
     pub fn lane_derivatives<T: Width, const BEND: bool>(
         &self,
         t: f64,
@@ -527,27 +527,21 @@ impl Plant {
         (SupplyReading { pressure, flow: flow.to_axes() }, dx)
     }
 
-    /// Enforce the hard limits after a step: spool and jet-flow limits, inelastic stroke
-    /// stops, chambers at or above the reservoir pressure.
-    #[inline]
-    pub fn project(&self, x: &mut State) {
-        let sv = &self.parts.servovalve;
-        let hs = self.parts.actuator.half_stroke;
-        let pr = self.parts.actuator.pr;
-        for i in 0..self.active_axes {
-            let s = &mut x[i * AXIS_STATES..(i + 1) * AXIS_STATES];
-            s[QA] = s[QA].clamp(-sv.qs1, sv.qs1);
-            s[XSV] = s[XSV].clamp(-sv.xsl, sv.xsl);
-            if s[XP] > hs {
-                s[XP] = hs;
-                s[XPDOT] = s[XPDOT].min(0.0);
-            } else if s[XP] < -hs {
-                s[XP] = -hs;
-                s[XPDOT] = s[XPDOT].max(0.0);
-            }
-            s[P1] = s[P1].max(pr);
-            s[P2] = s[P2].max(pr);
-        }
+    /// Enforce the hard limits after a step, on the state as lanes: spool and jet-flow
+    /// limits, inelastic stroke stops, chambers at or above the reservoir pressure. Each lane
+    /// gets what `f64::clamp`, `f64::min` and `f64::max` give its scalar, NaN included.
+    #[inline(always)]
+    pub fn project<T: Width>(&self, x: &mut LaneState<T>) {
+        let (parts, zero) = (T::parts(self), T::splat(0.0));
+        let (sv, hs, pr) = (&parts.servovalve, parts.actuator.half_stroke, parts.actuator.pr);
+        x[QA] = x[QA].clamp(-sv.qs1, sv.qs1);
+        x[XSV] = x[XSV].clamp(-sv.xsl, sv.xsl);
+        let (xp, v) = (x[XP], x[XPDOT]);
+        let (above, below) = (xp.gt(hs), xp.lt(-hs));
+        x[XP] = T::when(above, || hs, || T::when(below, || -hs, || xp));
+        x[XPDOT] = T::when(above, || v.min(zero), || T::when(below, || v.max(zero), || v));
+        x[P1] = x[P1].max(pr);
+        x[P2] = x[P2].max(pr);
     }
 
     /// Supply pressure at rest for a supply state (no flow drawn), psi.

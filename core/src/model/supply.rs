@@ -275,13 +275,16 @@ impl Routing {
             }
             Route::Accumulator(ps) => ([ps; 2], None),
             Route::Units { line, separate: true } => {
-                let ps = [0, 1].map(|i| {
-                    if q[i] + pilot <= line.flow {
-                        line.pressure
-                    } else {
-                        solve_drooped(line, &demands[i..=i], pilot, pr, delta)
-                    }
-                });
+                // Written out, not `[0, 1].map`: the map is not inlined, and this runs in
+                // every evaluation.
+                let below = [q[0] + pilot <= line.flow, q[1] + pilot <= line.flow];
+                if below == [true; 2] {
+                    return ([line.pressure; 2], Some(q));
+                }
+                let at = |i: usize| {
+                    if below[i] { line.pressure } else { solve_drooped(line, &demands[i..=i], pilot, pr, delta) }
+                };
+                let ps = [at(0), at(1)];
                 let flows = (ps == [line.pressure; 2]).then_some(q);
                 (ps, flows)
             }

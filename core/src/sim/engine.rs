@@ -339,7 +339,7 @@ fn finish<T: Width, const BEND: bool>(x: &State, xs: &LaneState<T>, next: &mut S
 /// with one axis or both (`T`) and the structural mode on or off (`BEND`: off, the thesis'
 /// 18 states only, operation for operation); returns what the supply does at the step's
 /// start.
-#[inline]
+#[inline(always)]
 fn rk4<T: Width, const BEND: bool>(
     plant: &Plant,
     input: &PlantInput,
@@ -356,15 +356,16 @@ fn rk4<T: Width, const BEND: bool>(
     let (_, k3) = plant.lane_derivatives::<T, BEND>(t + 0.5 * h, &stage(&x0, 0.5 * h, &k2, n), input, supply, tq_half);
     let (_, k4) = plant.lane_derivatives::<T, BEND>(t + h, &stage(&x0, h, &k3, n), input, supply, tq1);
     let (sixth, two) = (T::splat(h / 6.0), T::splat(2.0));
-    let xs =
+    let mut xs =
         std::array::from_fn(|i| if i < n { x0[i] + sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]) } else { x0[i] });
+    plant.project(&mut xs);
     finish::<T, BEND>(x, &xs, next);
     reading
 }
 
 /// One step of Heun's method (explicit trapezoid): the same arguments as [`rk4`], of which
 /// it uses the torques at t and t + h.
-#[inline]
+#[inline(always)]
 fn heun<T: Width, const BEND: bool>(
     plant: &Plant,
     input: &PlantInput,
@@ -379,7 +380,8 @@ fn heun<T: Width, const BEND: bool>(
     let (reading, k1) = plant.lane_derivatives::<T, BEND>(t, &x0, input, supply, tq0);
     let (_, k2) = plant.lane_derivatives::<T, BEND>(t + h, &stage(&x0, h, &k1, n), input, supply, tq1);
     let half = T::splat(0.5 * h);
-    let xs = std::array::from_fn(|i| if i < n { x0[i] + half * (k1[i] + k2[i]) } else { x0[i] });
+    let mut xs = std::array::from_fn(|i| if i < n { x0[i] + half * (k1[i] + k2[i]) } else { x0[i] });
+    plant.project(&mut xs);
     finish::<T, BEND>(x, &xs, next);
     reading
 }
@@ -894,6 +896,23 @@ impl Engine {
     /// # Errors
     /// The engine has halted (now or before); the state stays at its last finite value.
     pub fn step(&mut self) -> Result<(), Halt> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            #[allow(unsafe_code)]
+            // SAFETY: the CPU has AVX.
+            return unsafe { self.advance_avx() };
+        }
+        self.advance()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn advance_avx(&mut self) -> Result<(), Halt> {
+        self.advance()
+    }
+
+    #[inline(always)]
+    fn advance(&mut self) -> Result<(), Halt> {
         if let Some(h) = &self.halt {
             return Err(h.clone());
         }
@@ -1001,7 +1020,6 @@ impl Engine {
             (false, _, false) => heun::<Pair, false>(plant, input, supply, th, x, tq, k),
             (false, _, true) => heun::<Pair, true>(plant, input, supply, th, x, tq, k),
         };
-        self.plant.project(&mut self.next);
 
         // Bookkeeping on the state at t.
         self.last_reading = reading;
@@ -1119,11 +1137,12 @@ impl Engine {
 
     /// Check every alarm limit on the state at `t` (every step). The limits are evaluated
     /// each step; the latched list is only touched when a condition changes.
+    #[inline(always)]
     fn watch(&mut self, t: f64) {
         let closed_loop = !matches!(self.controller.kind(), ControllerKind::OpenLoop);
         let (xsl, stroke) = (self.params.servovalve.spool_limit, self.plant.parts.actuator.half_stroke);
         let low = self.params.supply.alarm_pressure;
-        let mut raised = Vec::new();
+        let mut position_errors = [None; 2];
         let mut conditions = 0u32;
         for i in 0..self.plant.active_axes {
             let b = i * AXIS_STATES;
@@ -1131,16 +1150,29 @@ impl Engine {
             let axis = [Axis::Tilt, Axis::Rock][i];
             let error = if closed_loop { self.last_command[i] - x[b + THETA] * DEG } else { 0.0 };
             if self.alarms.position_error(axis, error, t) {
-                raised.push(AlarmKind::PositionError(axis));
+                position_errors[i] = Some(AlarmKind::PositionError(axis));
             }
-            let bits = u32::from(x[b + XSV].abs() >= xsl * (1.0 - 1e-9))
+            let mut bits = u32::from(x[b + XSV].abs() >= xsl * (1.0 - 1e-9))
                 | u32::from(x[b + XP].abs() >= stroke * (1.0 - 1e-9)) << 1
-                | u32::from(self.last_reading.pressure[i] < low) << 2
-                | self.votes[i].iter().enumerate().fold(0, |acc, (k, v)| {
+                | u32::from(self.last_reading.pressure[i] < low) << 2;
+            // Healthy triplexes (the usual case) have no channel disagreeing.
+            if !(self.sensors.position[i].is_healthy() && self.sensors.pressure[i].is_healthy()) {
+                bits |= self.votes[i].iter().enumerate().fold(0, |acc, (k, v)| {
                     acc | v.disagreeing.iter().enumerate().fold(0, |a, (c, d)| a | u32::from(*d) << (3 + 3 * k + c))
                 });
+            }
             conditions |= bits << (16 * i);
         }
+        if position_errors != [None; 2] || conditions != self.conditions {
+            self.raise(t, position_errors, conditions);
+        }
+    }
+
+    /// [`Engine::watch`] when something changed: the position errors raised, and the alarms
+    /// whose condition bits (`conditions` against the last) changed set or cleared.
+    #[cold]
+    fn raise(&mut self, t: f64, position_errors: [Option<AlarmKind>; 2], conditions: u32) {
+        let mut raised: Vec<AlarmKind> = position_errors.into_iter().flatten().collect();
         if conditions != self.conditions {
             let changed = conditions ^ self.conditions;
             self.conditions = conditions;
