@@ -16,10 +16,11 @@
 
 use nalgebra::DMatrix;
 
-use crate::analysis::linear::discrete::Discrete;
+use crate::analysis::linear::discrete::{Discrete, DiscretePair};
 use crate::analysis::linear::model::{OUT_PL, OUT_THETA};
 use crate::analysis::linear::{StateSpace, Tf};
 use crate::control::controller::{ControlInput, Controller, ControllerKind};
+use crate::model::lanes::Pair;
 use crate::params::Params;
 
 /// ILCU forward notch: zeros 8.64 Hz ζ 0.05, poles 8.64 Hz ζ 0.6 (Sec 2.6).
@@ -169,9 +170,9 @@ fn discrete(tf: &Tf, dt: f64, prewarp_hz: f64) -> Discrete {
 #[derive(Debug, Clone)]
 pub struct Ilcu {
     gain: f64,
-    notch: [Discrete; 2],
-    lead: [Discrete; 2],
-    demod: [Discrete; 2],
+    notch: DiscretePair,
+    lead: DiscretePair,
+    demod: DiscretePair,
 }
 
 impl Ilcu {
@@ -181,9 +182,9 @@ impl Ilcu {
         let f = IlcuFilters::new(p);
         Self {
             gain: p.lcu.ilcu_gain,
-            notch: [0, 1].map(|_| discrete(&f.notch, dt, ILCU_NOTCH.0)),
-            lead: [0, 1].map(|_| discrete(&f.lead, dt, ILCU_LEAD_POLE.0)),
-            demod: [0, 1].map(|_| discrete(&f.demod, dt, DEMOD.0)),
+            notch: DiscretePair::new(discrete(&f.notch, dt, ILCU_NOTCH.0)),
+            lead: DiscretePair::new(discrete(&f.lead, dt, ILCU_LEAD_POLE.0)),
+            demod: DiscretePair::new(discrete(&f.demod, dt, DEMOD.0)),
         }
     }
 }
@@ -194,22 +195,19 @@ impl Controller for Ilcu {
     }
 
     fn update(&mut self, u: &ControlInput) -> [f64; 2] {
-        [0, 1].map(|i| {
-            let fb = self.lead[i].step(self.demod[i].step(u.angle[i]));
-            self.gain * self.notch[i].step(u.angle_command[i] - fb)
-        })
+        // Both axes at once, lane by lane the scalar filters' operations.
+        let fb = self.lead.step(self.demod.step(Pair::new(u.angle)));
+        (Pair::splat(self.gain) * self.notch.step(Pair::new(u.angle_command) - fb)).to_array()
     }
 
     fn init(&mut self, u: &ControlInput) {
-        for i in 0..2 {
-            self.demod[i].settle(u.angle[i]);
-            self.lead[i].settle(u.angle[i]);
-            self.notch[i].settle(u.angle_command[i] - u.angle[i]);
-        }
+        self.demod.settle(u.angle);
+        self.lead.settle(u.angle);
+        self.notch.settle([0, 1].map(|i| u.angle_command[i] - u.angle[i]));
     }
 
     fn reset(&mut self) {
-        for f in self.notch.iter_mut().chain(&mut self.lead).chain(&mut self.demod) {
+        for f in [&mut self.notch, &mut self.lead, &mut self.demod] {
             f.reset();
         }
     }
@@ -220,11 +218,11 @@ impl Controller for Ilcu {
 pub struct Flcu {
     inner_gain: f64,
     outer_gain: f64,
-    dpf: [Discrete; 2],
-    xducer: [Discrete; 2],
-    driver: [Discrete; 2],
-    lead: [Discrete; 2],
-    demod: [Discrete; 2],
+    dpf: DiscretePair,
+    xducer: DiscretePair,
+    driver: DiscretePair,
+    lead: DiscretePair,
+    demod: DiscretePair,
 }
 
 impl Flcu {
@@ -235,11 +233,11 @@ impl Flcu {
         Self {
             inner_gain: p.lcu.flcu_inner_gain,
             outer_gain: p.lcu.flcu_outer_gain,
-            dpf: [0, 1].map(|_| discrete(&f.dpf, dt, FLCU_DPF_POLE_HZ)),
-            xducer: [0, 1].map(|_| discrete(&f.xducer, dt, 168.0)),
-            driver: [0, 1].map(|_| discrete(&f.driver, dt, FLCU_DRIVER.0)),
-            lead: [0, 1].map(|_| discrete(&f.lead, dt, FLCU_LEAD.2)),
-            demod: [0, 1].map(|_| discrete(&f.demod, dt, DEMOD.0)),
+            dpf: DiscretePair::new(discrete(&f.dpf, dt, FLCU_DPF_POLE_HZ)),
+            xducer: DiscretePair::new(discrete(&f.xducer, dt, 168.0)),
+            driver: DiscretePair::new(discrete(&f.driver, dt, FLCU_DRIVER.0)),
+            lead: DiscretePair::new(discrete(&f.lead, dt, FLCU_LEAD.2)),
+            demod: DiscretePair::new(discrete(&f.demod, dt, DEMOD.0)),
         }
     }
 }
@@ -250,33 +248,24 @@ impl Controller for Flcu {
     }
 
     fn update(&mut self, u: &ControlInput) -> [f64; 2] {
-        [0, 1].map(|i| {
-            let e = u.angle_command[i] - self.demod[i].step(u.angle[i]);
-            let dpf = self.dpf[i].step(self.xducer[i].step(u.pressure[i]));
-            self.driver[i].step(self.outer_gain * self.lead[i].step(e) - self.inner_gain * dpf)
-        })
+        // Both axes at once, lane by lane the scalar filters' operations.
+        let e = Pair::new(u.angle_command) - self.demod.step(Pair::new(u.angle));
+        let dpf = self.dpf.step(self.xducer.step(Pair::new(u.pressure)));
+        let (outer, inner) = (Pair::splat(self.outer_gain), Pair::splat(self.inner_gain));
+        self.driver.step(outer * self.lead.step(e) - inner * dpf).to_array()
     }
 
     fn init(&mut self, u: &ControlInput) {
-        for i in 0..2 {
-            self.demod[i].settle(u.angle[i]);
-            self.xducer[i].settle(u.pressure[i]);
-            self.dpf[i].settle(u.pressure[i]);
-            let e = u.angle_command[i] - u.angle[i];
-            self.lead[i].settle(e);
-            self.driver[i].settle(self.outer_gain * e);
-        }
+        self.demod.settle(u.angle);
+        self.xducer.settle(u.pressure);
+        self.dpf.settle(u.pressure);
+        let e = [0, 1].map(|i| u.angle_command[i] - u.angle[i]);
+        self.lead.settle(e);
+        self.driver.settle(e.map(|e| self.outer_gain * e));
     }
 
     fn reset(&mut self) {
-        for f in self
-            .dpf
-            .iter_mut()
-            .chain(&mut self.xducer)
-            .chain(&mut self.driver)
-            .chain(&mut self.lead)
-            .chain(&mut self.demod)
-        {
+        for f in [&mut self.dpf, &mut self.xducer, &mut self.driver, &mut self.lead, &mut self.demod] {
             f.reset();
         }
     }

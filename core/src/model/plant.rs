@@ -388,7 +388,7 @@ impl Plant {
     }
 
     /// [`Plant::torques_at`], the profiles' tables searched from `cursor`.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn torques_from(&self, t: f64, motor_time0: f64, cursor: &mut Cursor) -> TorqueSet {
         if self.torques.active() { self.torques.at_from(motor_time0 + t, cursor) } else { TorqueSet::default() }

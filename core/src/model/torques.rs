@@ -14,14 +14,23 @@ pub fn interpolate(points: &[[f64; 2]], t: f64) -> f64 {
     interpolate_from(points, t, &mut Segment::default())
 }
 
-/// The interior segment of a table found last, `[t_a, v_a, t_b, v_b]`: a hint only (NaN
-/// before the first search, which no time is inside).
+/// The interior segment of a table found last, `[t_a, v_a, t_b, t_b − t_a, v_b − v_a]` (the
+/// differences of every interpolation in it, kept): a hint only (NaN before the first
+/// search, which no time is inside).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Segment([f64; 4]);
+pub struct Segment([f64; 5]);
 
 impl Default for Segment {
     fn default() -> Self {
-        Self([f64::NAN; 4])
+        Self([f64::NAN; 5])
+    }
+}
+
+impl Segment {
+    /// The segment from table point `a` to `b` (`[t, value]`).
+    #[must_use]
+    pub fn between(a: [f64; 2], b: [f64; 2]) -> Self {
+        Self([a[0], a[1], b[0], b[0] - a[0], b[1] - a[1]])
     }
 }
 
@@ -33,9 +42,9 @@ impl Default for Segment {
 pub fn interpolate_from(points: &[[f64; 2]], t: f64, last: &mut Segment) -> f64 {
     // Strictly inside the last segment, `partition_point` would find the same one and the
     // ends' special cases do not apply: the same expression on the same numbers.
-    let [ta, va, tb, vb] = last.0;
+    let [ta, va, tb, span, rise] = last.0;
     if ta < t && t < tb {
-        return va + (vb - va) * (t - ta) / (tb - ta);
+        return va + rise * (t - ta) / span;
     }
     search(points, t, last)
 }
@@ -50,7 +59,7 @@ fn search(points: &[[f64; 2]], t: f64, last: &mut Segment) -> f64 {
         _ => {
             let i = points.partition_point(|p| p[0] <= t);
             let (a, b) = (points[i - 1], points[i]);
-            *last = Segment([a[0], a[1], b[0], b[1]]);
+            *last = Segment::between(a, b);
             a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
         }
     }
@@ -117,7 +126,7 @@ impl TorqueProfiles {
     }
 
     /// [`TorqueProfiles::at`], the tables searched from `cursor` (see [`Cursor`]).
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn at_from(&self, tm: f64, cursor: &mut Cursor) -> TorqueSet {
         if !self.params.motor_firing || tm < 0.0 {
@@ -196,7 +205,7 @@ mod tests {
             };
             // Any segment of the table as the hint, or none.
             let mut last = match points.get(hint..=hint + 1) {
-                Some([a, b]) => Segment([a[0], a[1], b[0], b[1]]),
+                Some([a, b]) => Segment::between(*a, *b),
                 _ => Segment::default(),
             };
             proptest::prop_assert_eq!(interpolate_from(&points, t, &mut last).to_bits(), expected.to_bits());

@@ -885,6 +885,7 @@ impl Engine {
 
     /// Commanded tilt/rock angles at `t`, deg: pitch/yaw rotated, plus the tilt/rock channels.
     #[must_use]
+    #[inline(always)]
     pub fn angle_command(&self, t: f64) -> [f64; 2] {
         let pv = [self.commands.get(Channel::Pitch).value(t), self.commands.get(Channel::Yaw).value(t)];
         let [tilt, rock] = self.rotation.to_actuators(pv);

@@ -9,6 +9,7 @@ use nalgebra::Complex;
 
 use super::Tf;
 use super::tf::poly_mul;
+use crate::model::lanes::Pair;
 
 /// Highest filter order held (the loop closure units' filters are of order one and two).
 pub const MAX_ORDER: usize = 8;
@@ -70,10 +71,28 @@ impl Discrete {
     /// Filter one sample.
     #[inline]
     pub fn step(&mut self, x: f64) -> f64 {
-        let n = self.n.min(MAX_ORDER);
-        let y = self.b[0] * x + if n > 0 { self.z[0] } else { 0.0 };
-        for i in 0..n {
-            let next = if i + 1 < n { self.z[i + 1] } else { 0.0 };
+        // The order as a constant: each filter's recursion unrolled, no loop or bounds tests
+        // (the controllers step ten filters every engine step). The same operations in the
+        // same order for every order.
+        match self.n {
+            0 => self.b[0] * x + 0.0,
+            1 => self.step_order::<1>(x),
+            2 => self.step_order::<2>(x),
+            3 => self.step_order::<3>(x),
+            4 => self.step_order::<4>(x),
+            5 => self.step_order::<5>(x),
+            6 => self.step_order::<6>(x),
+            7 => self.step_order::<7>(x),
+            _ => self.step_order::<MAX_ORDER>(x),
+        }
+    }
+
+    /// [`Discrete::step`] for order `N` (1 to [`MAX_ORDER`]).
+    #[inline(always)]
+    fn step_order<const N: usize>(&mut self, x: f64) -> f64 {
+        let y = self.b[0] * x + self.z[0];
+        for i in 0..N {
+            let next = if i + 1 < N { self.z[i + 1] } else { 0.0 };
             self.z[i] = next + self.b[i + 1] * x - self.a[i + 1] * y;
         }
         y
@@ -105,11 +124,95 @@ impl Discrete {
     }
 }
 
+/// One filter on both axes: its coefficients once, each axis's state in its own lane of a
+/// [`Pair`]. A step is [`Discrete::step`]'s operations on both lanes at once, so each axis
+/// gets its own scalar filter's output to the last bit (`tests::a_pair_steps_as_two_filters`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiscretePair {
+    filter: Discrete,
+    z: [Pair; MAX_ORDER],
+}
+
+impl DiscretePair {
+    /// `filter` on both axes, both at rest.
+    #[must_use]
+    pub fn new(filter: Discrete) -> Self {
+        Self { filter, z: [Pair::splat(0.0); MAX_ORDER] }
+    }
+
+    /// Filter one sample of each axis.
+    #[inline]
+    pub fn step(&mut self, x: Pair) -> Pair {
+        match self.filter.n {
+            0 => Pair::splat(self.filter.b[0]) * x + Pair::splat(0.0),
+            1 => self.step_order::<1>(x),
+            2 => self.step_order::<2>(x),
+            3 => self.step_order::<3>(x),
+            4 => self.step_order::<4>(x),
+            5 => self.step_order::<5>(x),
+            6 => self.step_order::<6>(x),
+            7 => self.step_order::<7>(x),
+            _ => self.step_order::<MAX_ORDER>(x),
+        }
+    }
+
+    #[inline(always)]
+    fn step_order<const N: usize>(&mut self, x: Pair) -> Pair {
+        let (b, a) = (&self.filter.b, &self.filter.a);
+        let y = Pair::splat(b[0]) * x + self.z[0];
+        for i in 0..N {
+            let next = if i + 1 < N { self.z[i + 1] } else { Pair::splat(0.0) };
+            self.z[i] = next + Pair::splat(b[i + 1]) * x - Pair::splat(a[i + 1]) * y;
+        }
+        y
+    }
+
+    /// Each axis at the steady state of its constant input ([`Discrete::settle`]).
+    pub fn settle(&mut self, x: [f64; 2]) {
+        let [tilt, rock] = x.map(|x| {
+            let mut f = self.filter.clone();
+            f.settle(x);
+            f.z
+        });
+        self.z = std::array::from_fn(|i| Pair::new([tilt[i], rock[i]]));
+    }
+
+    /// Clear both states.
+    pub fn reset(&mut self) {
+        self.z = [Pair::splat(0.0); MAX_ORDER];
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     const DT: f64 = 50e-6;
+
+    proptest::proptest! {
+        #[test]
+        fn a_pair_steps_as_two_filters(
+            num in proptest::collection::vec(-10.0..10.0f64, 1..4),
+            den in proptest::collection::vec(0.1..10.0f64, 4),
+            inputs in proptest::collection::vec((-1.0..1.0f64, -1.0..1.0f64), 1..40),
+            start in (-1.0..1.0f64, -1.0..1.0f64),
+        ) {
+            // A stable enough filter of order up to 3, settled at different values on each
+            // axis, then driven by different inputs.
+            let tf = Tf { num, den };
+            let f = Discrete::tustin(&tf, 1e-3, None);
+            let mut pair = DiscretePair::new(f.clone());
+            let mut each = [f.clone(), f];
+            pair.settle([start.0, start.1]);
+            each[0].settle(start.0);
+            each[1].settle(start.1);
+            for (a, b) in inputs {
+                let y = pair.step(Pair::new([a, b])).to_array();
+                let expect = [each[0].step(a), each[1].step(b)];
+                proptest::prop_assert_eq!(y.map(f64::to_bits), expect.map(f64::to_bits));
+            }
+        }
+    }
 
     fn check(tf: &Tf, prewarp: f64, limit_hz: f64, tol: f64) {
         let d = Discrete::tustin(tf, DT, Some(prewarp));
