@@ -137,11 +137,17 @@ fn recording_is_on_disk_within_its_hand_over_time_and_on_every_way_out() {
     let made = e.recording().expect("recording").rows();
     assert_eq!(made as usize, e.telemetry().len());
     assert!(rows_on_disk() as u64 <= made);
-    // What the consoles do every frame: once the hand-over time has passed, every row made
-    // is in the file while the recorder is still open.
-    std::thread::sleep(tvc_core::sim::telemetry::HAND_OVER_EVERY + std::time::Duration::from_millis(10));
-    e.hand_over_recording(e.time(), false);
+    // What the consoles do every frame (here every millisecond): within the hand-over time
+    // every row made is in the file while the recorder is still open.
+    let bound = tvc_core::sim::telemetry::HAND_OVER_EVERY;
+    let made_at = std::time::Instant::now();
+    while (rows_on_disk() as u64) < made && made_at.elapsed() < 4 * bound {
+        e.hand_over_recording(e.time(), false);
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let took = made_at.elapsed();
     assert_eq!(rows_on_disk() as u64, made);
+    assert!(took <= bound, "the rows reached the file after {took:?}");
     // What every way out does (stop, end, halt, signal): at once.
     e.run_until(0.2).expect("run");
     e.hand_over_recording(e.time(), true);

@@ -56,19 +56,21 @@ pub fn solve_pressure(unit: UnitLine, demands: &[Demand], pilot: f64, pr: f64, d
     if !unit.flow.is_finite() || total <= unit.flow {
         return unit.pressure;
     }
-    solve_drooped(unit, demands, pilot, pr, delta)
+    solve_drooped(unit, demands, pilot, pr, delta, unit.pressure)
 }
 
-/// Newton with bisection on the droop line (see the module docs).
+/// Newton with bisection on the droop line (see the module docs), from `start` when it lies
+/// strictly between the reservoir and the regulated pressure, else from the regulated
+/// pressure.
 #[inline(never)]
-fn solve_drooped(unit: UnitLine, demands: &[Demand], pilot: f64, pr: f64, delta: f64) -> f64 {
+fn solve_drooped(unit: UnitLine, demands: &[Demand], pilot: f64, pr: f64, delta: f64, start: f64) -> f64 {
     let total = |p: f64| demands.iter().map(|d| d.flow(p, delta)).sum::<f64>() + pilot;
     let f = |p: f64| p - unit.pressure - unit.droop * (total(p) - unit.flow);
     let (mut lo, mut hi) = (pr, unit.pressure);
     if f(lo) >= 0.0 {
         return pr;
     }
-    let mut p = hi;
+    let mut p = if start > lo && start < hi { start } else { hi };
     for _ in 0..60 {
         let fp = f(p);
         if fp.abs() <= 1e-9 {
@@ -219,6 +221,9 @@ pub struct Routing {
     pilot: f64,
     pr: f64,
     delta: f64,
+    /// Where a drooped solve starts, per actuator: the pressures of the last step (set by
+    /// [`Routing::starting_from`]), close to this step's, so Newton needs fewer iterations.
+    start: [f64; 2],
 }
 
 /// Where the actuators' oil comes from.
@@ -247,7 +252,17 @@ impl Routing {
             [Feed::Accumulator, _] => Route::Accumulator(line.pressure.max(pr)),
             routing => Route::Units { line, separate: matches!(routing, [Feed::Unit(a), Feed::Unit(b)] if a != b) },
         };
-        Self { route, pilot: p.pilot_flow, pr, delta }
+        Self { route, pilot: p.pilot_flow, pr, delta, start: [line.pressure; 2] }
+    }
+
+    /// The same routing, its drooped solves started from `pressures` (tilt's and rock's
+    /// supply pressures of the step before). The root is the same to the solve's tolerance
+    /// (1e-9 psi); from the regulated pressure (a step before that did not droop) the
+    /// iterations are those of a cold start, to the bit.
+    #[inline]
+    #[must_use]
+    pub fn starting_from(self, pressures: [f64; 2]) -> Self {
+        Self { start: pressures, ..self }
     }
 
     /// The regulated pressure at which the demands' flows decide the solve (pump units), or
@@ -282,7 +297,11 @@ impl Routing {
                     return ([line.pressure; 2], Some(q));
                 }
                 let at = |i: usize| {
-                    if below[i] { line.pressure } else { solve_drooped(line, &demands[i..=i], pilot, pr, delta) }
+                    if below[i] {
+                        line.pressure
+                    } else {
+                        solve_drooped(line, &demands[i..=i], pilot, pr, delta, self.start[i])
+                    }
                 };
                 let ps = [at(0), at(1)];
                 let flows = (ps == [line.pressure; 2]).then_some(q);
@@ -292,7 +311,7 @@ impl Routing {
                 if q[0] + q[1] + pilot <= line.flow {
                     ([line.pressure; 2], Some(q))
                 } else {
-                    let ps = solve_drooped(line, demands, pilot, pr, delta);
+                    let ps = solve_drooped(line, demands, pilot, pr, delta, self.start[0]);
                     ([ps, ps], None)
                 }
             }

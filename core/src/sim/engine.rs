@@ -1008,7 +1008,10 @@ impl Engine {
         // The structural mode's states are integrated only when it is modelled: off, the step
         // is the thesis' 18 states, operation for operation. Direct calls, not a function
         // pointer: each is inlined into the step (a pointer costs about 250 instructions).
-        let routing = self.plant.routing(&self.supply);
+        let mut routing = self.plant.routing(&self.supply);
+        if self.scheme.warm_starts_the_supply() {
+            routing = routing.starting_from(self.last_reading.pressure);
+        }
         let (plant, input, supply, tq) = (&self.plant, &self.input, &routing, [&tq0, &tq_half, &tq1]);
         let (th, k, x) = ((t, h), &mut self.next, &self.x);
         let reading = match (four_stage, plant.active_axes, plant.bend.is_some()) {
