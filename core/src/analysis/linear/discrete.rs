@@ -141,7 +141,7 @@ impl DiscretePair {
     }
 
     /// Filter one sample of each axis.
-    #[inline]
+    #[inline(always)]
     pub fn step(&mut self, x: Pair) -> Pair {
         match self.filter.n {
             0 => Pair::splat(self.filter.b[0]) * x + Pair::splat(0.0),
