@@ -9,7 +9,7 @@ use nalgebra::Complex;
 
 use super::Tf;
 use super::tf::poly_mul;
-use crate::model::lanes::Pair;
+use crate::model::lanes::{Lanes, Pair};
 
 /// Highest filter order held (the loop closure units' filters are of order one and two).
 pub const MAX_ORDER: usize = 8;
@@ -71,31 +71,7 @@ impl Discrete {
     /// Filter one sample.
     #[inline]
     pub fn step(&mut self, x: f64) -> f64 {
-        // The order as a constant: each filter's recursion unrolled, no loop or bounds tests
-        // (the controllers step ten filters every engine step). The same operations in the
-        // same order for every order.
-        match self.n {
-            0 => self.b[0] * x + 0.0,
-            1 => self.step_order::<1>(x),
-            2 => self.step_order::<2>(x),
-            3 => self.step_order::<3>(x),
-            4 => self.step_order::<4>(x),
-            5 => self.step_order::<5>(x),
-            6 => self.step_order::<6>(x),
-            7 => self.step_order::<7>(x),
-            _ => self.step_order::<MAX_ORDER>(x),
-        }
-    }
-
-    /// [`Discrete::step`] for order `N` (1 to [`MAX_ORDER`]).
-    #[inline(always)]
-    fn step_order<const N: usize>(&mut self, x: f64) -> f64 {
-        let y = self.b[0] * x + self.z[0];
-        for i in 0..N {
-            let next = if i + 1 < N { self.z[i + 1] } else { 0.0 };
-            self.z[i] = next + self.b[i + 1] * x - self.a[i + 1] * y;
-        }
-        y
+        recursion(self.n, &self.b, &self.a, &mut self.z, x)
     }
 
     /// Set the internal state to the steady state for a constant input `x` (bumpless start).
@@ -124,6 +100,45 @@ impl Discrete {
     }
 }
 
+/// One sample through the transposed direct form II of order `n` (coefficients `b`, `a`,
+/// state `z`), on one axis (`f64`) or both (`Pair`, the same operations in each lane). The
+/// order as a constant: each filter's recursion unrolled, no loop or bounds tests (the
+/// controllers step ten filters every engine step).
+#[inline(always)]
+fn recursion<T: Lanes>(
+    n: usize,
+    b: &[f64; MAX_ORDER + 1],
+    a: &[f64; MAX_ORDER + 1],
+    z: &mut [T; MAX_ORDER],
+    x: T,
+) -> T {
+    #[inline(always)]
+    fn order<T: Lanes, const N: usize>(
+        b: &[f64; MAX_ORDER + 1],
+        a: &[f64; MAX_ORDER + 1],
+        z: &mut [T; MAX_ORDER],
+        x: T,
+    ) -> T {
+        let y = T::splat(b[0]) * x + z[0];
+        for i in 0..N {
+            let next = if i + 1 < N { z[i + 1] } else { T::splat(0.0) };
+            z[i] = next + T::splat(b[i + 1]) * x - T::splat(a[i + 1]) * y;
+        }
+        y
+    }
+    match n {
+        0 => T::splat(b[0]) * x + T::splat(0.0),
+        1 => order::<T, 1>(b, a, z, x),
+        2 => order::<T, 2>(b, a, z, x),
+        3 => order::<T, 3>(b, a, z, x),
+        4 => order::<T, 4>(b, a, z, x),
+        5 => order::<T, 5>(b, a, z, x),
+        6 => order::<T, 6>(b, a, z, x),
+        7 => order::<T, 7>(b, a, z, x),
+        _ => order::<T, MAX_ORDER>(b, a, z, x),
+    }
+}
+
 /// One filter on both axes: its coefficients once, each axis's state in its own lane of a
 /// [`Pair`]. A step is [`Discrete::step`]'s operations on both lanes at once, so each axis
 /// gets its own scalar filter's output to the last bit (`tests::a_pair_steps_as_two_filters`).
@@ -143,28 +158,7 @@ impl DiscretePair {
     /// Filter one sample of each axis.
     #[inline(always)]
     pub fn step(&mut self, x: Pair) -> Pair {
-        match self.filter.n {
-            0 => Pair::splat(self.filter.b[0]) * x + Pair::splat(0.0),
-            1 => self.step_order::<1>(x),
-            2 => self.step_order::<2>(x),
-            3 => self.step_order::<3>(x),
-            4 => self.step_order::<4>(x),
-            5 => self.step_order::<5>(x),
-            6 => self.step_order::<6>(x),
-            7 => self.step_order::<7>(x),
-            _ => self.step_order::<MAX_ORDER>(x),
-        }
-    }
-
-    #[inline(always)]
-    fn step_order<const N: usize>(&mut self, x: Pair) -> Pair {
-        let (b, a) = (&self.filter.b, &self.filter.a);
-        let y = Pair::splat(b[0]) * x + self.z[0];
-        for i in 0..N {
-            let next = if i + 1 < N { self.z[i + 1] } else { Pair::splat(0.0) };
-            self.z[i] = next + Pair::splat(b[i + 1]) * x - Pair::splat(a[i + 1]) * y;
-        }
-        y
+        recursion(self.filter.n, &self.filter.b, &self.filter.a, &mut self.z, x)
     }
 
     /// Each axis at the steady state of its constant input ([`Discrete::settle`]).
