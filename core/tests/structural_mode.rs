@@ -118,3 +118,82 @@ fn on_the_linear_model_is_the_linearization_of_the_nonlinear_plant() {
         }
     }
 }
+
+/// Every state's bits each millisecond over 0.4 s, for an engine made by `make`, stepped by
+/// the copy of the step compiled for AVX (where the CPU has it) or by the baseline copy.
+fn run_bits(make: &dyn Fn() -> Engine, baseline: bool) -> Vec<u64> {
+    let mut e = make();
+    if baseline {
+        e.use_baseline_code();
+    }
+    let mut bits = Vec::new();
+    for k in 1..=400 {
+        e.run_until(f64::from(k) * 1e-3).expect("run");
+        bits.extend(e.state().iter().map(|v| v.to_bits()));
+    }
+    bits
+}
+
+#[test]
+fn the_avx_and_the_baseline_step_agree_to_the_bit() {
+    // On a CPU with AVX (CI's has it) the engine steps with the AVX copy of the step; the
+    // baseline copy is what a CPU without it runs. Both are the same operations; every
+    // controller, both axes and one, the droop's solve and the structural mode.
+    let cases: Vec<(&str, Box<dyn Fn() -> Engine>)> = vec![
+        (
+            "flight, FLCU, pitch step, default scheme",
+            Box::new(|| {
+                let mut e = Engine::new(EngineConfig::new(params("flight")).controller(ControllerKind::Flcu));
+                e.schedule(0.05, Event::Command { channel: Channel::Pitch, waveform: Waveform::step(1.0, 0.05) });
+                e
+            }),
+        ),
+        (
+            "PQM-1', ILCU, rock sine, RK4 50 µs",
+            Box::new(|| {
+                let config = EngineConfig::new(params("pqm1-prime"))
+                    .controller(ControllerKind::Ilcu)
+                    .scheme(Scheme::Rk4)
+                    .dt(50e-6);
+                let mut e = Engine::new(config);
+                e.schedule(0.0, Event::Command { channel: Channel::Rock, waveform: Waveform::sine(0.5, 10.0, 0.0) });
+                e
+            }),
+        ),
+        (
+            "PQM-1, feedback linearized, tilt step",
+            Box::new(|| {
+                let config = EngineConfig::new(params("pqm1")).controller(ControllerKind::FeedbackLinearized);
+                let mut e = Engine::new(config);
+                e.schedule(0.02, Event::Command { channel: Channel::Tilt, waveform: Waveform::step(1.0, 0.02) });
+                e
+            }),
+        ),
+        (
+            "PQM-1, open loop, full-open current step (the GHU droops), tilt only",
+            Box::new(|| {
+                let mut config = EngineConfig::new(params("pqm1")).controller(ControllerKind::OpenLoop);
+                config.tilt_only = true;
+                let mut e = Engine::new(config);
+                e.schedule(
+                    0.01,
+                    Event::Command { channel: Channel::TiltCurrent, waveform: Waveform::step(60.0, 0.01) },
+                );
+                e
+            }),
+        ),
+        (
+            "flight, FLCU, structural mode on",
+            Box::new(|| {
+                let mut e =
+                    Engine::new(EngineConfig::new(with_mode("flight", 27.0, 0.02)).controller(ControllerKind::Flcu));
+                e.schedule(0.05, Event::Command { channel: Channel::Pitch, waveform: Waveform::step(0.5, 0.05) });
+                e
+            }),
+        ),
+    ];
+    for (name, make) in &cases {
+        let (avx, baseline) = (run_bits(make.as_ref(), false), run_bits(make.as_ref(), true));
+        assert!(avx == baseline, "{name}: the two copies of the step differ");
+    }
+}

@@ -272,6 +272,9 @@ pub struct Engine {
     /// The largest |value| of each of [`BOUNDED`] (per axis).
     bounds: [f64; 4],
     rate: Option<f64>,
+    /// Step with the copy compiled for AVX (the CPU has it, and no one asked for the
+    /// baseline copy: [`Engine::use_baseline_code`]).
+    avx: bool,
 }
 
 /// The whole simulation state at one instant: plant, controller with its filters and
@@ -308,6 +311,14 @@ impl std::fmt::Debug for Engine {
             .field("halt", &self.halt)
             .finish_non_exhaustive()
     }
+}
+
+/// Whether this CPU runs the step's AVX copy.
+fn avx_detected() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx");
+    #[cfg(not(target_arch = "x86_64"))]
+    return false;
 }
 
 /// A servovalve current within ±`limit` mA, a NaN (a controller's failure) as zero.
@@ -465,6 +476,7 @@ impl Engine {
             note_shown: None,
             bounds,
             rate: Self::whole_rate(dt),
+            avx: avx_detected(),
             params,
         }
     }
@@ -814,6 +826,7 @@ impl Engine {
             note_shown: self.note_shown.clone(),
             bounds: self.bounds,
             rate: self.rate,
+            avx: self.avx,
         }
     }
 
@@ -898,20 +911,29 @@ impl Engine {
     /// The engine has halted (now or before); the state stays at its last finite value.
     pub fn step(&mut self) -> Result<(), Halt> {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
+        if self.avx {
             #[allow(unsafe_code)]
-            // SAFETY: the CPU has AVX.
+            // SAFETY: `avx` is set only when the CPU has AVX (`avx_detected`).
             return unsafe { self.advance_avx() };
         }
         self.advance()
     }
 
+    /// Step with the copy of the step compiled for baseline x86-64 even when the CPU has AVX:
+    /// the same operations, so the same results to the bit (the tests compare the two).
+    pub fn use_baseline_code(&mut self) {
+        self.avx = false;
+    }
+
+    /// [`Engine::advance`] compiled for AVX: the 128-bit lanes' operations in their
+    /// three-operand VEX form, which needs no register copies (docs/performance.md).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     fn advance_avx(&mut self) -> Result<(), Halt> {
         self.advance()
     }
 
+    /// One step (what [`Engine::step`] runs), inlined into each copy.
     #[inline(always)]
     fn advance(&mut self) -> Result<(), Halt> {
         if let Some(h) = &self.halt {
