@@ -139,7 +139,8 @@ fn the_avx_and_the_baseline_step_agree_to_the_bit() {
     // On a CPU with AVX (CI's has it) the engine steps with the AVX copy of the step; the
     // baseline copy is what a CPU without it runs. Both are the same operations; every
     // controller, both axes and one, the droop's solve and the structural mode.
-    let cases: Vec<(&str, Box<dyn Fn() -> Engine>)> = vec![
+    type Make = Box<dyn Fn() -> Engine>;
+    let cases: Vec<(&str, Make)> = vec![
         (
             "flight, FLCU, pitch step, default scheme",
             Box::new(|| {
