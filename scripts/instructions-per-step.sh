@@ -46,4 +46,4 @@ echo "instructions per step: $per_step ($steps_s and $steps_l steps of $step_us 
 awk -v s="$per_step" -v us="$step_us" 'BEGIN { printf "instructions per simulated 50 µs: %.0f\n", s * 50 / us }'
 echo "instructions per CSV row: $per_row ($rows_s and $rows_l rows)"
 awk -v s="$per_step" -v r="$per_row" -v n="$(( (steps_l - steps_s) / (rows_l - rows_s) ))" \
-    'BEGIN { printf "recording at one row per %d steps: %.1f %% of the run\n", n, 100 * r / (r + n * s) }'
+    'BEGIN { printf "recording at one row per %d steps: %.1f %% of all instructions, most on the writer thread, which runs on a second core (wall time: docs/performance.md)\n", n, 100 * r / (r + n * s) }'
