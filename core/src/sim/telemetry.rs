@@ -543,7 +543,9 @@ const REPLACE_FROM: u64 = 1 << 20;
 /// 45 % against 3 to 10 % for a new file. So a large regular file with no other link is moved
 /// aside to a hidden name in the same directory, a new file is created in its place, and the
 /// old one is removed by a thread of its own. Anything else (a device such as `/dev/null`, a
-/// symbolic link, a hard-linked or small file) is truncated as `File::create` does.
+/// symbolic link, a hard-linked or small file) is truncated as `File::create` does. A
+/// process killed in the instant between the move and the removal's start leaves the hidden
+/// old file behind; once the removal has begun the kernel finishes it.
 fn create_fresh(path: &Path) -> std::io::Result<(File, Option<JoinHandle<()>>)> {
     let aside = std::fs::symlink_metadata(path)
         .ok()
