@@ -32,6 +32,13 @@ impl Segment {
     pub fn between(a: [f64; 2], b: [f64; 2]) -> Self {
         Self([a[0], a[1], b[0], b[0] - a[0], b[1] - a[1]])
     }
+
+    /// The interpolation at `t` (inside the segment).
+    #[inline(always)]
+    fn at(&self, t: f64) -> f64 {
+        let [ta, va, _, span, rise] = self.0;
+        va + rise * (t - ta) / span
+    }
 }
 
 /// [`interpolate`], trying first the segment `last` and leaving there the segment found:
@@ -42,9 +49,9 @@ impl Segment {
 pub fn interpolate_from(points: &[[f64; 2]], t: f64, last: &mut Segment) -> f64 {
     // Strictly inside the last segment, `partition_point` would find the same one and the
     // ends' special cases do not apply: the same expression on the same numbers.
-    let [ta, va, tb, span, rise] = last.0;
+    let [ta, _, tb, ..] = last.0;
     if ta < t && t < tb {
-        return va + rise * (t - ta) / span;
+        return last.at(t);
     }
     search(points, t, last)
 }
@@ -58,9 +65,8 @@ fn search(points: &[[f64; 2]], t: f64, last: &mut Segment) -> f64 {
         [.., last_point] if t >= last_point[0] => last_point[1],
         _ => {
             let i = points.partition_point(|p| p[0] <= t);
-            let (a, b) = (points[i - 1], points[i]);
-            *last = Segment::between(a, b);
-            a[1] + (b[1] - a[1]) * (t - a[0]) / (b[0] - a[0])
+            *last = Segment::between(points[i - 1], points[i]);
+            last.at(t)
         }
     }
 }

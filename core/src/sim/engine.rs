@@ -334,16 +334,17 @@ fn stage<T: Width>(x: &LaneState<T>, a: f64, k: &LaneState<T>, n: usize) -> Lane
     std::array::from_fn(|i| if i < n { x[i] + a * k[i] } else { x[i] })
 }
 
-/// Write the step's lanes into `next`, the states no lane holds (rock's with one lane, the
-/// mode's when it is off) taken from `x`.
+/// The step's lanes `xs` onto the hard limits ([`Plant::project`]) and into `next`, the
+/// states no lane holds (rock's with one lane, the mode's when it is off) taken from `x`.
 #[inline(always)]
-fn finish<T: Width, const BEND: bool>(x: &State, xs: &LaneState<T>, next: &mut State) {
+fn finish<T: Width, const BEND: bool>(plant: &Plant, x: &State, mut xs: LaneState<T>, next: &mut State) {
+    plant.project(&mut xs);
     if T::WIDTH == 1 || BEND {
         *next = *x;
     } else {
         next[CORE_STATES..].copy_from_slice(&x[CORE_STATES..]);
     }
-    from_lanes(xs, if BEND { LANE_STATES } else { AXIS_STATES }, next);
+    from_lanes(&xs, if BEND { LANE_STATES } else { AXIS_STATES }, next);
 }
 
 /// One RK4 step from `x` into `next`, on the state as lanes (gathered and scattered once),
@@ -367,10 +368,9 @@ fn rk4<T: Width, const BEND: bool>(
     let (_, k3) = plant.lane_derivatives::<T, BEND>(t + 0.5 * h, &stage(&x0, 0.5 * h, &k2, n), input, supply, tq_half);
     let (_, k4) = plant.lane_derivatives::<T, BEND>(t + h, &stage(&x0, h, &k3, n), input, supply, tq1);
     let (sixth, two) = (T::splat(h / 6.0), T::splat(2.0));
-    let mut xs =
+    let xs =
         std::array::from_fn(|i| if i < n { x0[i] + sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]) } else { x0[i] });
-    plant.project(&mut xs);
-    finish::<T, BEND>(x, &xs, next);
+    finish::<T, BEND>(plant, x, xs, next);
     reading
 }
 
@@ -391,9 +391,8 @@ fn heun<T: Width, const BEND: bool>(
     let (reading, k1) = plant.lane_derivatives::<T, BEND>(t, &x0, input, supply, tq0);
     let (_, k2) = plant.lane_derivatives::<T, BEND>(t + h, &stage(&x0, h, &k1, n), input, supply, tq1);
     let half = T::splat(0.5 * h);
-    let mut xs = std::array::from_fn(|i| if i < n { x0[i] + half * (k1[i] + k2[i]) } else { x0[i] });
-    plant.project(&mut xs);
-    finish::<T, BEND>(x, &xs, next);
+    let xs = std::array::from_fn(|i| if i < n { x0[i] + half * (k1[i] + k2[i]) } else { x0[i] });
+    finish::<T, BEND>(plant, x, xs, next);
     reading
 }
 

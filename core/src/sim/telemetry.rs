@@ -278,15 +278,6 @@ pub struct Recorder {
     failure: Arc<Mutex<Option<std::io::Error>>>,
 }
 
-impl std::fmt::Debug for Message {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Message::Rows(r) => write!(f, "Rows({})", r.len()),
-            Message::Sync(_) => f.write_str("Sync"),
-        }
-    }
-}
-
 /// A recording failed.
 #[derive(Debug, thiserror::Error)]
 #[error("recording {path}: {source}")]
@@ -506,11 +497,6 @@ impl RowFormatter {
     }
 }
 
-/// One CSV row of `values` appended to `out`, as csv's serializer writes an all-float record.
-pub fn format_row(values: &Row, out: &mut Vec<u8>) {
-    RowFormatter::default().row(values, out);
-}
-
 /// `v` into `text` in ryu's shortest round-trip form (csv's), and its length: zmij finds
 /// the same digits faster and differs only in writing a positive exponent `e+16` where ryu
 /// writes `e16` (only numbers from 1e16 up have one; NaN and inf have no '+').
@@ -602,6 +588,11 @@ fn truncate_to_last_row(path: &Path) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One row formatted from scratch (a formatter with no memory of rows before).
+    fn format_row(values: &Row, out: &mut Vec<u8>) {
+        RowFormatter::default().row(values, out);
+    }
 
     /// What the recorder wrote before it formatted rows itself: csv's serializer.
     fn csv_row(s: &Sample) -> Vec<u8> {

@@ -76,14 +76,21 @@ impl Discrete {
 
     /// Set the internal state to the steady state for a constant input `x` (bumpless start).
     pub fn settle(&mut self, x: f64) {
+        self.z = self.steady_state(x);
+    }
+
+    /// The internal state in steady state for a constant input `x`.
+    fn steady_state(&self, x: f64) -> [f64; MAX_ORDER] {
         let n = self.n;
         let sum_b: f64 = self.b[..=n].iter().sum();
         let sum_a: f64 = self.a[..=n].iter().sum();
         let y = if sum_a.abs() > 1e-300 { x * sum_b / sum_a } else { 0.0 };
         // In steady state z_i = Σ_{k>i} (b_k x − a_k y).
-        for i in 0..n {
-            self.z[i] = (i + 1..=n).map(|k| self.b[k] * x - self.a[k] * y).sum();
+        let mut z = [0.0; MAX_ORDER];
+        for (i, zi) in z.iter_mut().enumerate().take(n) {
+            *zi = (i + 1..=n).map(|k| self.b[k] * x - self.a[k] * y).sum();
         }
+        z
     }
 
     /// Clear the state.
@@ -144,6 +151,7 @@ fn recursion<T: Lanes>(
 /// gets its own scalar filter's output to the last bit (`tests::a_pair_steps_as_two_filters`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DiscretePair {
+    /// The coefficients (its own state is not used).
     filter: Discrete,
     z: [Pair; MAX_ORDER],
 }
@@ -163,11 +171,7 @@ impl DiscretePair {
 
     /// Each axis at the steady state of its constant input ([`Discrete::settle`]).
     pub fn settle(&mut self, x: [f64; 2]) {
-        let [tilt, rock] = x.map(|x| {
-            let mut f = self.filter.clone();
-            f.settle(x);
-            f.z
-        });
+        let [tilt, rock] = x.map(|x| self.filter.steady_state(x));
         self.z = std::array::from_fn(|i| Pair::new([tilt[i], rock[i]]));
     }
 
