@@ -5,8 +5,8 @@
 
 use std::f64::consts::TAU;
 
-use tvc_core::analysis::linear::analysis::{is_stable, margins};
 use tvc_core::control::lcu::{analysed_loops, linear_closed_loop};
+use tvc_core::linear::frequency::{is_stable, margins};
 use tvc_core::{Channel, ControllerKind, Engine, EngineConfig, Event, Params, Waveform};
 
 /// Amplitude of the `f` Hz component of `x` sampled every `dt` (whole periods assumed).

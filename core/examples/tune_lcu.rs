@@ -3,9 +3,9 @@
 //! `cargo run --release -p tvc-core --example tune_lcu`.
 
 use tvc_core::Params;
-use tvc_core::analysis::linear::analysis::{bandwidth, is_stable, tune_gain};
-use tvc_core::analysis::linear::model;
 use tvc_core::control::lcu;
+use tvc_core::linear::frequency::{bandwidth, is_stable, tune_gain};
+use tvc_core::linear::thesis;
 
 fn main() {
     let zz: Option<f64> = std::env::args().nth(1).and_then(|s| s.parse().ok());
@@ -14,7 +14,7 @@ fn main() {
         if let Some(z) = zz {
             p.lcu.ilcu_lead_zero_damping = z;
         }
-        let plant = model::thesis_model(&p, p.lcu.kfdg, model::rest_supply_pressure(&p, p.supply.kind));
+        let plant = thesis::thesis_model(&p, p.lcu.kfdg, thesis::rest_supply_pressure(&p, p.supply.kind));
         let (k, m) = tune_gain(&lcu::ilcu_open_loop(&p, &plant, 1.0), 0.1, 1000.0, 7.0, 60.0);
         println!(
             "{name}: ILCU (lead ζz {}) gain {k:.4} mA/deg: GM {:.2} dB at {:.2} Hz, PM {:.1}° at {:.2} Hz",

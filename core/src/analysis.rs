@@ -4,5 +4,4 @@
 pub mod accuracy;
 pub mod checks;
 pub mod dispersion;
-pub mod linear;
 pub mod report;

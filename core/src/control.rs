@@ -8,8 +8,9 @@ pub mod lcu;
 pub mod sensing;
 pub mod simple;
 
+use crate::kinds::ControllerKind;
 use crate::params::Params;
-use controller::{Controller, ControllerKind};
+use controller::Controller;
 
 /// Build a controller of this kind for a parameter set at engine step `dt`.
 #[must_use]

@@ -35,15 +35,19 @@
 pub mod analysis;
 pub mod control;
 pub mod diag;
+pub mod kinds;
+pub mod linear;
 pub mod model;
 pub mod operation;
 pub mod params;
 pub mod requirements;
 pub mod sim;
 
-pub use control::controller::{Controller, ControllerKind};
+pub use control::controller::Controller;
+pub use kinds::{ControllerKind, SupplyKind};
+pub use model::axes::Axis;
 pub use operation::scenario::Scenario;
-pub use params::{Params, SupplyKind};
+pub use params::Params;
 pub use sim::engine::{Engine, EngineConfig, Halt};
-pub use sim::event::{Axis, Channel, Event};
+pub use sim::event::{Channel, Event};
 pub use sim::waveform::{Shape, Waveform};

@@ -1,8 +1,8 @@
 //! Operating the simulator: the operator session both consoles drive, and scenario files.
 
-pub mod debrief;
 pub mod grading;
 pub mod log;
+pub mod open;
 pub mod replay;
 pub mod scenario;
 pub mod session;

@@ -8,6 +8,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::diag::{FieldError, FileError, from_toml, short};
+use crate::kinds::SupplyKind;
 
 /// The configurations shipped in `assets/params/`, embedded in the binary.
 pub const EMBEDDED: [(&str, &str); 3] = [
@@ -258,33 +259,6 @@ pub struct Servovalve {
     pub pressure_coefficient: f64,
     /// Spool limit XSL, in (0.063).
     pub spool_limit: f64,
-}
-
-/// Which hydraulic supply feeds the actuators.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SupplyKind {
-    /// Two flight HPUs, one per actuator, with the pressure selector valve.
-    Hpu,
-    /// Two ground hydraulic units without accumulator, one per actuator.
-    Ghu,
-    /// One ground unit with accumulator: a single source, unlimited flow.
-    GhuAccumulator,
-}
-
-impl SupplyKind {
-    /// Every supply, in operator order.
-    pub const ALL: [SupplyKind; 3] = [SupplyKind::Hpu, SupplyKind::Ghu, SupplyKind::GhuAccumulator];
-
-    /// Name as written in files and commands.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            SupplyKind::Hpu => "hpu",
-            SupplyKind::Ghu => "ghu",
-            SupplyKind::GhuAccumulator => "ghu_accumulator",
-        }
-    }
 }
 
 /// A pump unit's pressure-flow line (Sec 2.4).

@@ -6,9 +6,9 @@
 mod common;
 use common::*;
 use tvc_core::analysis::checks::{check_step, nonlinear_bandwidth, simulate_step};
-use tvc_core::analysis::linear::analysis::{bandwidth, is_stable, margins};
 use tvc_core::control::lcu::{analysed_loops, linear_closed_loop};
 use tvc_core::control::sensing::{SensorFault, Transducer};
+use tvc_core::linear::frequency::{bandwidth, is_stable, margins};
 use tvc_core::model::plant::{AXIS_STATES, THETA};
 use tvc_core::{Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Waveform};
 
@@ -52,7 +52,7 @@ fn nonlinear_flcu_has_about_7_hz_less_bandwidth_than_linear() {
     // Sec 3.8 / Ch 5: the linearized loop shows ~7 Hz more bandwidth than the nonlinear one.
     let p = params("flight");
     let linear = bandwidth(&linear_closed_loop(&p, ControllerKind::Flcu).expect("cl"), 1000.0);
-    let grid = tvc_core::analysis::linear::analysis::log_grid(1.0, 40.0, 14);
+    let grid = tvc_core::linear::frequency::log_grid(1.0, 40.0, 14);
     let (nonlinear, _) = nonlinear_bandwidth(&p, ControllerKind::Flcu, 0.25, &grid).expect("sine tests");
     let gap = linear - nonlinear;
     eprintln!("FLCU bandwidth: linear {linear:.2} Hz, nonlinear (0.25°) {nonlinear:.2} Hz, gap {gap:.2} Hz");

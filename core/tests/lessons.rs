@@ -1,7 +1,7 @@
 //! The shipped lessons graded as a trainee would be: each passes with its model answer (the
 //! events marked `by = "operator"`) and, where it asks the trainee to act, fails without it.
-//! The grading follows snapshots and restores, judges late answers as failures, and the
-//! debrief it writes holds the criteria, the alarms and two PNG strip charts.
+//! The grading follows snapshots and restores, judges late answers as failures (the debrief
+//! is the tvc-debrief crate's, tested there).
 
 use std::path::{Path, PathBuf};
 
@@ -110,37 +110,4 @@ fn the_steps_criterion_judges_the_trainees_own_steps_by_sec_2_8() {
     let scripted = Scenario::from_toml_str(&path, &text.replace("by = \"operator\"\n", "")).expect("scripted");
     let v = verdicts(&graded(&scripted));
     assert_eq!(v[1].0, Verdict::Failed, "{v:?}");
-}
-
-#[test]
-fn the_debrief_holds_criteria_alarms_log_and_charts() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
-    let s = Scenario::load(&path).expect("lesson");
-    let dir = std::env::temp_dir().join(format!("tvc-debrief-test-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let mut session = Session::from_scenario(&s);
-    session.set_record_dir(&dir);
-    session.run_line(&format!("record {}", dir.join("run.csv").display())).expect_err("no folder yet");
-    std::fs::create_dir_all(&dir).expect("dir");
-    session.run_line(&format!("record {}", dir.join("run.csv").display())).expect("record");
-    session.run_headless(s.duration).expect("run");
-    let md_path = session.debrief().expect("written at the end of the lesson").to_path_buf();
-    assert_eq!(md_path, dir.join("run-debrief.md"), "beside the recording, named after it");
-    let md = std::fs::read_to_string(&md_path).expect("debrief");
-    for needle in [
-        "# Debrief: Both pumps fail",
-        "grade: **PASSED** (2 of 2 criteria passed)",
-        "| pump_failed rises: acknowledge within 5 s | PASS | acknowledged after 1.50 s |",
-        "| pump A failed | 2.000 | 3.500 | 1.50 |",
-        "![run-angles.png](run-angles.png)",
-        "operator: supply: ghu",
-    ] {
-        assert!(md.contains(needle), "`{needle}` in:\n{md}");
-    }
-    for png in ["run-angles.png", "run-hydraulics.png"] {
-        let bytes = std::fs::read(dir.join(png)).expect("png");
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png} is a PNG");
-        assert!(bytes.len() > 20_000, "{png} has charts drawn in it ({} bytes)", bytes.len());
-    }
-    let _ = std::fs::remove_dir_all(&dir);
 }

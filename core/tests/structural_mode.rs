@@ -91,8 +91,8 @@ fn on_the_coupled_free_response_agrees_with_the_linear_model() {
     // On the real nozzle the cone and the attachment share the motion: the ringing is the
     // linear model's lightly damped pair near the tuned frequency.
     let p = with_mode("pqm1-prime", 27.0, 0.02);
-    let ps = tvc_core::analysis::linear::model::rest_supply_pressure(&p, p.supply.kind);
-    let linear = tvc_core::analysis::linear::model::plant_model(&p, p.flexseal.dahl_sigma, ps);
+    let ps = tvc_core::linear::thesis::rest_supply_pressure(&p, p.supply.kind);
+    let linear = tvc_core::linear::thesis::plant_model(&p, p.flexseal.dahl_sigma, ps);
     let pole = linear
         .poles()
         .into_iter()
@@ -107,12 +107,12 @@ fn on_the_coupled_free_response_agrees_with_the_linear_model() {
 
 #[test]
 fn on_the_linear_model_is_the_linearization_of_the_nonlinear_plant() {
-    use tvc_core::analysis::linear::model::{OUT_PL, OUT_THETA, linearize, plant_model, rest_supply_pressure};
+    use tvc_core::linear::thesis::{OUT_PL, OUT_THETA, linearize, plant_model, rest_supply_pressure};
     let p = with_mode("pqm1-prime", 27.0, 0.05);
     let model = plant_model(&p, p.flexseal.dahl_sigma, rest_supply_pressure(&p, p.supply.kind));
     let numeric = linearize(&p, p.supply.kind);
     for out in [OUT_THETA, OUT_PL] {
-        for f in tvc_core::analysis::linear::analysis::log_grid(0.5, 200.0, 50) {
+        for f in tvc_core::linear::frequency::log_grid(0.5, 200.0, 50) {
             let (a, b) = (model.siso(out, 0).at_hz(f), numeric.siso(out, 0).at_hz(f));
             assert!((a - b).norm() < 0.01 * a.norm(), "output {out} at {f} Hz: {a} vs {b}");
         }

@@ -8,8 +8,8 @@ use std::thread::JoinHandle;
 
 use egui::{Color32, RichText};
 use egui_plot::{Legend, Line, Plot, PlotPoints};
-use tvc_core::analysis::linear::analysis::{BodePoint, bode, log_grid};
 use tvc_core::analysis::report::{Analysis, analyze_with_progress, work_units};
+use tvc_core::linear::frequency::{BodePoint, bode, log_grid};
 use tvc_core::{ControllerKind, Params};
 
 /// What the job has done.

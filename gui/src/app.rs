@@ -4,9 +4,10 @@
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
+use tvc_core::operation::open::Opening;
 use tvc_core::operation::session::{Command, RunState, Session};
 use tvc_core::sim::pacing::{Rate, WallClock};
-use tvc_core::{Axis, Channel, ControllerKind, EngineConfig, Params};
+use tvc_core::{Axis, Channel, ControllerKind};
 
 use crate::analysis::AnalysisJob;
 use crate::charts::{self, ChartView, LowerChannels};
@@ -209,17 +210,17 @@ impl ConsoleApp {
         }
     }
 
-    /// A console on an embedded configuration with its default controller (the ILCU on the
-    /// PQM-1 Pathfinder stand, the FLCU elsewhere).
+    /// A console on a configuration (an embedded name or a parameter file) with its default
+    /// controller (the ILCU on the PQM-1 Pathfinder stand, the FLCU elsewhere).
     ///
     /// # Errors
-    /// No embedded configuration has that name.
+    /// No configuration has that name, or its file is invalid.
     pub fn on_config(name: &str, clock: Box<dyn WallClock>, prefs: Prefs) -> Result<Self, String> {
-        let params = Params::embedded(name).map_err(|e| e.to_string())?;
-        let kind = params.lcu.default_controller;
-        let session = Session::new(EngineConfig::new(params).controller(kind));
+        let opening = Opening::resolve(Some(name), None, name).map_err(|e| e.to_string())?;
+        let mut session = opening.session(false);
+        tvc_debrief::install(&mut session);
         let mut prefs = prefs;
-        prefs.config = name.to_string();
+        prefs.config = opening.config_name();
         Ok(Self::new(session, clock, prefs))
     }
 

@@ -8,8 +8,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
+use tvc_core::operation::open::Opening;
 use tvc_core::operation::session::Session;
-use tvc_core::{EngineConfig, Params, Scenario};
 use tvc_gui::clock::SystemClock;
 use tvc_gui::{ConsoleApp, Prefs};
 
@@ -33,16 +33,11 @@ struct Cli {
 }
 
 fn session_for(cli: &Cli, remembered: &str) -> Result<(Session, String), String> {
-    if let Some(path) = &cli.scenario {
-        let s = Scenario::load(path).map_err(|e| e.to_string())?;
-        let name = s.params_source.clone();
-        let s = if cli.answer { s } else { s.for_trainee() };
-        return Ok((Session::from_scenario(&s), name));
-    }
-    let name = cli.config.clone().unwrap_or_else(|| remembered.to_string());
-    let params = Params::resolve(&name, None).map_err(|e| e.to_string())?;
-    let kind = params.lcu.default_controller;
-    Ok((Session::new(EngineConfig::new(params).controller(kind)), name))
+    let opening =
+        Opening::resolve(cli.config.as_deref(), cli.scenario.as_deref(), remembered).map_err(|e| e.to_string())?;
+    let mut session = opening.session(cli.answer);
+    tvc_debrief::install(&mut session);
+    Ok((session, opening.config_name()))
 }
 
 fn main() -> ExitCode {

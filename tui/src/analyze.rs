@@ -6,8 +6,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
-use tvc_core::analysis::linear::analysis::{self, BodePoint, log_grid};
 pub use tvc_core::analysis::report::{Analysis, ControllerResult, SINE_AMPLITUDES, STEPS, analyze};
+use tvc_core::linear::frequency::{self, BodePoint, log_grid};
 
 use crate::plots;
 
@@ -159,7 +159,7 @@ pub fn write_plots(a: &Analysis, dir: &Path) -> Result<Vec<std::path::PathBuf>> 
     let mut out = Vec::new();
     let grid = log_grid(0.1, 1000.0, 800);
     for (l, m) in &a.loops {
-        let pts: Vec<BodePoint> = analysis::bode(&l.open_loop, &grid);
+        let pts: Vec<BodePoint> = frequency::bode(&l.open_loop, &grid);
         let file = dir.join(format!("bode-{}.svg", slug(l.name)));
         plots::bode(
             &file,

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
+use tvc_core::operation::open::Opening;
 use tvc_core::params::EMBEDDED;
 use tvc_core::sim::pacing::{Pacer, Rate, WallClock};
 use tvc_core::sim::scheme::Scheme;
@@ -124,26 +125,14 @@ fn console(
     stats: Option<&std::path::Path>,
     answer: bool,
 ) -> ExitCode {
-    let session = match (scenario, config) {
-        (Some(path), _) => match Scenario::load(path) {
-            Ok(s) => tvc_core::operation::session::Session::from_scenario(&if answer { s } else { s.for_trainee() }),
-            Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::from(2);
-            }
-        },
-        (None, name) => match Params::resolve(name.unwrap_or("flight"), None) {
-            Ok(p) => {
-                // Each configuration opens on its own controller: the ILCU on PQM-1.
-                let kind = p.lcu.default_controller;
-                tvc_core::operation::session::Session::new(tvc_core::EngineConfig::new(p).controller(kind))
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::from(2);
-            }
-        },
+    let mut session = match Opening::resolve(config, scenario, "flight") {
+        Ok(opening) => opening.session(answer),
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
     };
+    tvc_debrief::install(&mut session);
     let mut app = console::App::new(session);
     match console::terminal::run(&mut app, quit_after) {
         Ok(s) => {
@@ -409,8 +398,9 @@ fn run(
         eprintln!("error: --rate {r}: must lie in [0.01, 100]");
         return ExitCode::from(2);
     }
-    let mut scenario = match Scenario::load(path) {
-        Ok(s) => s,
+    let mut scenario = match Opening::resolve(None, Some(path), "flight") {
+        Ok(Opening::Scenario(s)) => *s,
+        Ok(Opening::Config { .. }) => unreachable!("a scenario was named"),
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);

@@ -3,8 +3,8 @@
 
 use std::process::Command;
 
-use tvc_core::analysis::linear::StateSpace;
-use tvc_core::analysis::linear::analysis::margins;
+use tvc_core::linear::StateSpace;
+use tvc_core::linear::frequency::margins;
 
 fn tvc() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tvc"))

@@ -1,7 +1,7 @@
 //! Requirement checks (Sec 2.8) and the nonlinear frequency response, both on the engine.
 //! The criteria themselves are [`crate::requirements`], shared with lesson grading.
 
-use crate::control::controller::ControllerKind;
+use crate::kinds::ControllerKind;
 use crate::params::Params;
 pub use crate::requirements::{Criterion, LARGE_STEP, OVERSHOOT_BOUND, StepResponse, check_step};
 use crate::sim::engine::{Engine, EngineConfig, Halt};

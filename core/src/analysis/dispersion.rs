@@ -17,14 +17,15 @@ use rayon::prelude::*;
 use serde::Deserialize;
 
 use crate::analysis::checks::{check_step, simulate_step_designed};
-use crate::analysis::linear::StateSpace;
-use crate::analysis::linear::analysis::{bandwidth, bode, is_stable, log_grid, margins};
 use crate::analysis::report::STEPS;
-use crate::control::controller::ControllerKind;
 use crate::control::flp::Design;
 use crate::control::lcu::{analysed_loops, linear_closed_loop, linear_plant};
 use crate::diag::{FieldError, FileError, from_toml};
-use crate::params::{Params, SupplyKind};
+use crate::kinds::ControllerKind;
+use crate::kinds::SupplyKind;
+use crate::linear::StateSpace;
+use crate::linear::frequency::{bandwidth, bode, is_stable, log_grid, margins};
+use crate::params::Params;
 
 /// The ranges shipped with the program.
 pub const EMBEDDED_RANGES: &str = include_str!("../../../assets/dispersion.toml");

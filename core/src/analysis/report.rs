@@ -3,10 +3,10 @@
 //! here for every face: `tvc analyze` prints and plots it, the desktop console draws it.
 
 use crate::analysis::checks::{self, Criterion, StepResponse};
-use crate::analysis::linear::StateSpace;
-use crate::analysis::linear::analysis::{self, Margins, bandwidth, is_stable, log_grid};
-use crate::control::controller::ControllerKind;
 use crate::control::lcu::{self, NamedLoop};
+use crate::kinds::ControllerKind;
+use crate::linear::StateSpace;
+use crate::linear::frequency::{self, Margins, bandwidth, is_stable, log_grid};
 use crate::params::Params;
 use crate::sim::engine::Halt;
 
@@ -86,7 +86,7 @@ pub fn analyze_with_progress(
         .into_iter()
         .filter(|l| loops_for(only, l.name))
         .map(|l| {
-            let m = analysis::margins(&l.open_loop, 0.01, 2000.0);
+            let m = frequency::margins(&l.open_loop, 0.01, 2000.0);
             (l, m)
         })
         .collect();

@@ -31,9 +31,10 @@
 
 use nalgebra::{DMatrix, SMatrix, SVector};
 
-use crate::analysis::linear::StateSpace;
-use crate::analysis::linear::model::{rest_supply_pressure, thesis_model};
-use crate::control::controller::{ControlInput, Controller, ControllerKind};
+use crate::control::controller::{ControlInput, Controller};
+use crate::kinds::ControllerKind;
+use crate::linear::StateSpace;
+use crate::linear::thesis::{rest_supply_pressure, thesis_model};
 use crate::model::orifice::ssqrt;
 use crate::model::plant::Plant;
 use crate::params::Params;
@@ -245,7 +246,7 @@ impl Design {
         let open = StateSpace::new(plant.a.clone(), plant.b.clone(), k.clone(), DMatrix::zeros(1, 1));
         let a = &plant.a - &plant.b * &k;
         let ff = (&k * DMatrix::from_fn(NP, 1, |i, _| self.x_per_angle[i]))[(0, 0)] + self.u_per_angle;
-        let c = plant.c.rows(crate::analysis::linear::model::OUT_THETA, 1).into_owned();
+        let c = plant.c.rows(crate::linear::thesis::OUT_THETA, 1).into_owned();
         (open, StateSpace::new(a, &plant.b * (ff / DEG), c, DMatrix::zeros(1, 1)))
     }
 

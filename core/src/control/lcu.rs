@@ -4,7 +4,7 @@
 //!
 //! Every filter is the thesis' own frequency and damping with unit DC gain (the dynamic
 //! pressure feedback unit high-frequency gain). At run time each is the Tustin transform at
-//! the engine step, prewarped at its characteristic frequency ([`crate::analysis::linear::discrete`]).
+//! the engine step, prewarped at its characteristic frequency ([`crate::linear::discrete`]).
 //! Positive current gives positive spool, PL and θ, so every feedback is subtracted:
 //!
 //! - ILCU: `Ic = K·notch(θcmd − lead(demod(θ)))`.
@@ -16,10 +16,11 @@
 
 use nalgebra::DMatrix;
 
-use crate::analysis::linear::discrete::{Discrete, DiscretePair};
-use crate::analysis::linear::model::{OUT_PL, OUT_THETA};
-use crate::analysis::linear::{StateSpace, Tf};
-use crate::control::controller::{ControlInput, Controller, ControllerKind};
+use crate::control::controller::{ControlInput, Controller};
+use crate::kinds::ControllerKind;
+use crate::linear::discrete::{Discrete, DiscretePair};
+use crate::linear::thesis::{OUT_PL, OUT_THETA};
+use crate::linear::{StateSpace, Tf};
 use crate::model::lanes::Pair;
 use crate::params::Params;
 
@@ -291,8 +292,8 @@ pub struct NamedLoop {
 /// The linear plant of a configuration (thesis model with its Kfdg, at its supply pressure).
 #[must_use]
 pub fn linear_plant(p: &Params) -> StateSpace {
-    let ps = crate::analysis::linear::model::rest_supply_pressure(p, p.supply.kind);
-    crate::analysis::linear::model::plant_model(p, p.lcu.kfdg, ps)
+    let ps = crate::linear::thesis::rest_supply_pressure(p, p.supply.kind);
+    crate::linear::thesis::plant_model(p, p.lcu.kfdg, ps)
 }
 
 /// Every loop the analysis reports, for a parameter set.

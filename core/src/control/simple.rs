@@ -2,7 +2,8 @@
 //! commanded waveform, for plant characterization) and a plain proportional position loop
 //! for smoke tests.
 
-use super::controller::{ControlInput, Controller, ControllerKind};
+use super::controller::{ControlInput, Controller};
+use crate::kinds::ControllerKind;
 
 /// Open loop: the servovalve current is the commanded current.
 #[derive(Debug, Clone, Copy, Default)]

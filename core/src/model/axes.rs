@@ -33,6 +33,42 @@ impl AxisRotation {
     }
 }
 
+/// An actuator axis: tilt (0) or rock (1); also names its pump and servovalve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// Tilt actuator (pump A).
+    Tilt,
+    /// Rock actuator (pump B).
+    Rock,
+}
+
+impl Axis {
+    /// Index in state and telemetry order.
+    #[must_use]
+    pub fn index(self) -> usize {
+        match self {
+            Axis::Tilt => 0,
+            Axis::Rock => 1,
+        }
+    }
+
+    /// Name.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        ["tilt", "rock"][self.index()]
+    }
+
+    /// Parse a name.
+    #[must_use]
+    pub fn from_name(s: &str) -> Option<Self> {
+        match s {
+            "tilt" | "a" | "A" => Some(Axis::Tilt),
+            "rock" | "b" | "B" => Some(Axis::Rock),
+            _ => None,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

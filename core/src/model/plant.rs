@@ -28,7 +28,23 @@ use crate::model::servovalve::Servovalve;
 use crate::model::supply::{self, Demand, Routing, SupplyState};
 use crate::model::torques::{Cursor, TorqueProfiles, TorqueSet};
 use crate::params::{MomentArm, Params, Supply as SupplyParams};
-use crate::sim::scheme::CurrentHold;
+
+/// How the plant sees the servovalve currents within a step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum CurrentHold {
+    /// The step's current throughout.
+    #[default]
+    Zero,
+    /// The step's current plus `rate`·(τ − `from`), within ±`limit` mA.
+    First {
+        /// Slope, mA/s, from the last two steps' currents.
+        rate: [f64; 2],
+        /// The step's start, s.
+        from: f64,
+        /// The current limit, mA.
+        limit: f64,
+    },
+}
 
 /// States per axis (the thesis' nine).
 pub const AXIS_STATES: usize = 9;

@@ -15,8 +15,9 @@
 //! With one pump failed the selector valve puts its actuator on the other unit, which then
 //! feeds both (one shared solve). With both failed the pressure decays linearly to `Pr`.
 
+use crate::kinds::SupplyKind;
 use crate::model::orifice::{ssqrt, ssqrt_slope};
-use crate::params::{Supply as SupplyParams, SupplyKind};
+use crate::params::Supply as SupplyParams;
 
 /// A source's pressure-flow line. `flow = ∞` is a source of unlimited flow.
 #[derive(Debug, Clone, Copy, PartialEq)]

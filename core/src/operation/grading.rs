@@ -46,9 +46,9 @@ use std::fmt;
 
 use serde::Deserialize;
 
-use crate::control::controller::ControllerKind;
 use crate::diag::{FieldError, in_range};
-use crate::params::SupplyKind;
+use crate::kinds::ControllerKind;
+use crate::kinds::SupplyKind;
 use crate::requirements::{Criterion as StepCriterion, StepResponse, check_step};
 use crate::sim::alarms::{AlarmKind, POSITION_ERROR_LIMIT, POSITION_ERROR_TIME};
 use crate::sim::engine::Engine;
@@ -635,7 +635,7 @@ impl Grader {
                         c.measured = format!("since {t:.2} s");
                     } else if let (Some(t0), Happening::Event(e)) = (p.since, h)
                         && e.by_operator()
-                        && e.operator_action() == Some(*by)
+                        && OperatorAction::of(e) == Some(*by)
                         && target.is_none_or(|want| match (want, e.inner()) {
                             (Target::Supply(k), Event::Supply(s)) => k == *s,
                             (Target::Controller(k), Event::Controller(s)) => k == *s,

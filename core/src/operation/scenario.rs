@@ -41,14 +41,16 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::control::controller::ControllerKind;
 use crate::control::sensing::{SensorFault, Transducer};
 use crate::diag::{FieldError, FileError, from_toml, in_range, short};
+use crate::kinds::ControllerKind;
+use crate::kinds::SupplyKind;
+use crate::model::axes::Axis;
 use crate::operation::grading::{Goal, RawGoal};
-use crate::params::{Params, SupplyKind};
+use crate::params::Params;
 use crate::sim::alarms::AlarmKind;
 use crate::sim::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
-use crate::sim::event::{Axis, Channel, Event};
+use crate::sim::event::{Channel, Event};
 use crate::sim::scheme::Scheme;
 use crate::sim::telemetry::{COLUMNS, column};
 use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
@@ -690,7 +692,7 @@ impl Scenario {
             };
             let event = match e.by.as_deref() {
                 None | Some("instructor") => event,
-                Some("operator") if event.operator_action().is_some() => Event::Operator(Box::new(event)),
+                Some("operator") if OperatorAction::of(&event).is_some() => Event::Operator(Box::new(event)),
                 Some("operator") => {
                     return Err(FieldError::new(
                         f("by"),

@@ -6,13 +6,14 @@
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
-use crate::control::controller::ControllerKind;
 use crate::control::sensing::{SensorFault, Transducer};
+use crate::kinds::ControllerKind;
+use crate::kinds::SupplyKind;
+use crate::model::axes::Axis;
 use crate::operation::grading::Grader;
 use crate::operation::scenario::Scenario;
-use crate::params::SupplyKind;
 use crate::sim::engine::{Engine, EngineConfig, Snapshot};
-use crate::sim::event::{Axis, Channel, Event};
+use crate::sim::event::{Channel, Event};
 use crate::sim::history::History;
 use crate::sim::pacing::{PaceReport, Pacer, Rate, WallClock};
 use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
@@ -81,6 +82,20 @@ pub enum Command {
     Disarm(usize),
     /// List what is armed.
     Armed,
+}
+
+/// Writes a session's debrief (its page and charts) into `dir` under names that start with
+/// `stem`, and returns the page's path. The core draws nothing: a face installs one (the
+/// `tvc-debrief` crate's), and without one a lesson's end says that no debrief was written.
+pub trait DebriefWriter: Send + Sync {
+    /// Write the debrief of `session`.
+    ///
+    /// # Errors
+    /// A file cannot be written.
+    fn write(&self, session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathBuf>;
+
+    /// Where a debrief goes when the session recorded nothing (never the current folder).
+    fn default_dir(&self) -> PathBuf;
 }
 
 /// Simulated time between automatic rewind points, s.
@@ -155,6 +170,8 @@ pub struct Session {
     scenario: Option<ScenarioInfo>,
     grader: Option<Grader>,
     debrief: Option<PathBuf>,
+    debrief_writer: Option<std::sync::Arc<dyn DebriefWriter>>,
+    debrief_dir: Option<PathBuf>,
     last_recording: Option<PathBuf>,
     auto_debrief: bool,
     pacer: Pacer,
@@ -218,6 +235,8 @@ impl Session {
             scenario: None,
             grader: None,
             debrief: None,
+            debrief_writer: None,
+            debrief_dir: None,
             last_recording: None,
             auto_debrief: true,
             pacer: Pacer::new(Rate::Factor(1.0)),
@@ -429,12 +448,25 @@ impl Session {
         Ok(())
     }
 
+    /// Install what writes the debrief (a face's: the core draws nothing).
+    pub fn set_debrief_writer(&mut self, writer: std::sync::Arc<dyn DebriefWriter>) {
+        self.debrief_writer = Some(writer);
+    }
+
+    /// Where a debrief goes when nothing was recorded (else the writer's default folder).
+    pub fn set_debrief_dir(&mut self, dir: &Path) {
+        self.debrief_dir = Some(dir.to_path_buf());
+    }
+
     /// Write the debrief beside the recording (the one running, or the last one made), or in
-    /// the recording folder when nothing was recorded.
+    /// the debrief folder when nothing was recorded.
     ///
     /// # Errors
-    /// A file cannot be written.
+    /// No writer is installed, or a file cannot be written.
     pub fn write_debrief(&mut self) -> std::io::Result<PathBuf> {
+        let Some(writer) = self.debrief_writer.clone() else {
+            return Err(std::io::Error::other("no debrief writer in this face"));
+        };
         let recording = self.engine.recording().map(|r| r.path().to_path_buf()).or_else(|| self.last_recording.clone());
         let (dir, stem) = match &recording {
             Some(p) => (
@@ -447,10 +479,11 @@ impl Session {
                     .chars()
                     .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
                     .collect();
-                (self.record_dir.clone(), format!("tvc-{}", slug.trim_matches('-')))
+                let dir = self.debrief_dir.clone().unwrap_or_else(|| writer.default_dir());
+                (dir, format!("tvc-{}", slug.trim_matches('-')))
             }
         };
-        let path = crate::operation::debrief::write(self, &dir, &stem)?;
+        let path = writer.write(self, &dir, &stem)?;
         self.debrief = Some(path.clone());
         Ok(path)
     }
@@ -1032,6 +1065,8 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                 next.run_headless(scenario.duration).map_err(|h| format!("replaying {}: {h}", path.display()))?;
                 next.pacer.set_paused(true);
                 next.record_dir = std::mem::take(&mut self.record_dir);
+                next.debrief_writer = self.debrief_writer.take();
+                next.debrief_dir = self.debrief_dir.take();
                 next.lines = std::mem::take(&mut self.lines);
                 next.messages = std::mem::take(&mut self.messages);
                 next.records = self.records;

@@ -7,8 +7,8 @@
 use std::fmt;
 
 use crate::control::sensing::Transducer;
+use crate::model::axes::Axis;
 use crate::sim::chunked::Chunked;
-use crate::sim::event::Axis;
 
 /// Position error beyond which (held for [`POSITION_ERROR_TIME`]) an alarm is raised, deg
 /// (Sec 2.8's accuracy).

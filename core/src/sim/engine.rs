@@ -10,21 +10,24 @@
 //!
 //! The engine never reads the wall clock: pacing is [`crate::sim::pacing`]'s job.
 
-use crate::control::controller::{ControlInput, Controller, ControllerKind};
+use crate::control::controller::{ControlInput, Controller};
 use crate::control::sensing::{Sensors, Transducer, Vote};
+use crate::kinds::{ControllerKind, SupplyKind};
+use crate::model::axes::Axis;
 use crate::model::axes::AxisRotation;
 use crate::model::lanes::{Lanes, Pair};
+use crate::model::plant::CurrentHold;
 use crate::model::plant::{
     AXIS_NAMES, AXIS_STATES, CORE_STATES, LANE_STATES, LaneState, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES,
     State, SupplyReading, TH, THETA, Width, XP, XSV, from_lanes, to_lanes,
 };
 use crate::model::supply::{Routing, SupplyState};
 use crate::model::torques::{Cursor, TorqueSet};
-use crate::params::{Params, SupplyKind};
+use crate::params::Params;
 use crate::sim::alarms::{AlarmKind, Alarms};
 use crate::sim::chunked::Chunked;
-use crate::sim::event::{Axis, Channel, Event, EventQueue};
-use crate::sim::scheme::{CurrentHold, Scheme};
+use crate::sim::event::{Channel, Event, EventQueue};
+use crate::sim::scheme::Scheme;
 use crate::sim::telemetry::{RecordError, Recorder, Ring, Sample};
 use crate::sim::trigger::{Occurrence, OperatorAction, Trigger};
 use crate::sim::waveform::Waveform;
@@ -694,7 +697,7 @@ impl Engine {
             }
             Event::Operator(inner) => {
                 self.effect(inner, t);
-                if let Some(action) = inner.operator_action() {
+                if let Some(action) = OperatorAction::of(inner) {
                     self.occurred(&Occurrence::Operator(action));
                 }
             }

@@ -6,8 +6,9 @@
 
 use std::fmt;
 
-use crate::control::controller::ControllerKind;
-use crate::params::SupplyKind;
+use crate::kinds::ControllerKind;
+use crate::kinds::SupplyKind;
+use crate::model::axes::Axis;
 use crate::sim::waveform::Waveform;
 
 /// A command channel.
@@ -58,42 +59,6 @@ impl Channel {
     #[must_use]
     pub fn from_name(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|c| c.name() == s)
-    }
-}
-
-/// An actuator axis: tilt (0) or rock (1); also names its pump and servovalve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Axis {
-    /// Tilt actuator (pump A).
-    Tilt,
-    /// Rock actuator (pump B).
-    Rock,
-}
-
-impl Axis {
-    /// Index in state and telemetry order.
-    #[must_use]
-    pub fn index(self) -> usize {
-        match self {
-            Axis::Tilt => 0,
-            Axis::Rock => 1,
-        }
-    }
-
-    /// Name.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        ["tilt", "rock"][self.index()]
-    }
-
-    /// Parse a name.
-    #[must_use]
-    pub fn from_name(s: &str) -> Option<Self> {
-        match s {
-            "tilt" | "a" | "A" => Some(Axis::Tilt),
-            "rock" | "b" | "B" => Some(Axis::Rock),
-            _ => None,
-        }
     }
 }
 
@@ -149,21 +114,6 @@ pub enum Event {
 }
 
 impl Event {
-    /// The operator's action this event is, when the operator may do it: a command, a
-    /// controller or supply switch, an acknowledgement. Faults and notes are the instructor's.
-    #[must_use]
-    pub fn operator_action(&self) -> Option<crate::sim::trigger::OperatorAction> {
-        use crate::sim::trigger::OperatorAction;
-        match self {
-            Event::Command { .. } => Some(OperatorAction::Command),
-            Event::Controller(_) => Some(OperatorAction::Controller),
-            Event::Supply(_) => Some(OperatorAction::Supply),
-            Event::Acknowledge => Some(OperatorAction::Acknowledge),
-            Event::Operator(e) => e.operator_action(),
-            _ => None,
-        }
-    }
-
     /// The event itself, without the operator's mark.
     #[must_use]
     pub fn inner(&self) -> &Event {

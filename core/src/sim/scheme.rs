@@ -11,7 +11,7 @@
 //! sampled-data controller (the feedback-linearized one, [`ControllerKind::holds_its_output`])
 //! keeps its own zero-order hold under either: its DAC holds, so that is its true current.
 //!
-//! [`ControllerKind::holds_its_output`]: crate::control::controller::ControllerKind::holds_its_output
+//! [`ControllerKind::holds_its_output`]: crate::kinds::ControllerKind::holds_its_output
 
 use std::fmt;
 
@@ -83,23 +83,6 @@ impl fmt::Display for Scheme {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
-}
-
-/// How the plant sees the servovalve currents within a step.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub enum CurrentHold {
-    /// The step's current throughout.
-    #[default]
-    Zero,
-    /// The step's current plus `rate`·(τ − `from`), within ±`limit` mA.
-    First {
-        /// Slope, mA/s, from the last two steps' currents.
-        rate: [f64; 2],
-        /// The step's start, s.
-        from: f64,
-        /// The current limit, mA.
-        limit: f64,
-    },
 }
 
 #[cfg(test)]

@@ -25,6 +25,20 @@ pub enum OperatorAction {
 }
 
 impl OperatorAction {
+    /// The operator's action an event is, when the operator may do it: a command, a
+    /// controller or supply switch, an acknowledgement. Faults and notes are the instructor's.
+    #[must_use]
+    pub fn of(event: &Event) -> Option<Self> {
+        match event {
+            Event::Command { .. } => Some(OperatorAction::Command),
+            Event::Controller(_) => Some(OperatorAction::Controller),
+            Event::Supply(_) => Some(OperatorAction::Supply),
+            Event::Acknowledge => Some(OperatorAction::Acknowledge),
+            Event::Operator(e) => Self::of(e),
+            _ => None,
+        }
+    }
+
     /// Every action, as named in files.
     pub const ALL: [OperatorAction; 4] =
         [OperatorAction::Supply, OperatorAction::Controller, OperatorAction::Acknowledge, OperatorAction::Command];

@@ -14,11 +14,12 @@
 use nalgebra::DMatrix;
 
 use super::StateSpace;
+use crate::kinds::SupplyKind;
+use crate::model::plant::CurrentHold;
 use crate::model::plant::{AXIS_STATES, P1, P2, Plant, PlantInput, STATES, THETA, bend_index};
 use crate::model::supply::SupplyState;
 use crate::model::torques::TorqueSet;
-use crate::params::{Params, SupplyKind};
-use crate::sim::scheme::CurrentHold;
+use crate::params::Params;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -150,7 +151,7 @@ pub fn linearize(p: &Params, supply: SupplyKind) -> StateSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::linear::analysis::log_grid;
+    use crate::linear::frequency::log_grid;
 
     #[test]
     fn numerical_linearization_agrees_with_the_thesis_model() {

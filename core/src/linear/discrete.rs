@@ -216,7 +216,7 @@ mod tests {
         let d = Discrete::tustin(tf, DT, Some(prewarp));
         // Exact at the prewarp frequency.
         assert!((d.at_hz(prewarp) - tf.at_hz(prewarp)).norm() < 1e-9 * tf.at_hz(prewarp).norm().max(1e-3));
-        for f in crate::analysis::linear::analysis::log_grid(0.1, limit_hz, 200) {
+        for f in crate::linear::frequency::log_grid(0.1, limit_hz, 200) {
             let (c, z) = (tf.at_hz(f), d.at_hz(f));
             assert!((c - z).norm() <= tol * c.norm().max(1e-3), "{tf:?} at {f} Hz: {c} vs {z}");
         }

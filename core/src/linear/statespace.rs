@@ -146,7 +146,7 @@ impl StateSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::linear::Tf;
+    use crate::linear::Tf;
 
     #[test]
     fn series_and_feedback_agree_with_transfer_algebra() {

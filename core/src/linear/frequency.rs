@@ -204,7 +204,7 @@ pub fn bandwidth(t: &StateSpace, hi: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::linear::Tf;
+    use crate::linear::Tf;
 
     #[test]
     fn second_order_bandwidth_and_poles_are_textbook() {

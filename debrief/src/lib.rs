@@ -1,4 +1,4 @@
-//! The debrief written at the end of a lesson, beside its recording: a markdown page with
+//! tvc-debrief: the debrief written at the end of a lesson, beside its recording: a markdown page with
 //! the criteria (pass or fail with the figure measured), the alarms with their time to
 //! acknowledge, the key figures and the event log, and PNG strip charts with the events
 //! marked on them, drawn from the session's chart history.
@@ -9,11 +9,11 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use crate::operation::grading::Verdict;
-use crate::operation::session::Session;
-use crate::sim::event::Event;
-use crate::sim::history::{Decimator, History};
-use crate::sim::telemetry::column;
+use tvc_core::operation::grading::Verdict;
+use tvc_core::operation::session::Session;
+use tvc_core::sim::event::Event;
+use tvc_core::sim::history::{Decimator, History};
+use tvc_core::sim::telemetry::column;
 
 /// Width and height of a strip-chart image, px.
 pub const CHART_SIZE: (u32, u32) = (1200, 900);
@@ -355,4 +355,35 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
     }
     root.present()?;
     Ok(())
+}
+
+/// The debrief writer a face installs in its sessions: [`write`], into [`default_dir`] when
+/// nothing was recorded.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Writer;
+
+impl tvc_core::operation::session::DebriefWriter for Writer {
+    fn write(&self, session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathBuf> {
+        write(session, dir, stem)
+    }
+
+    fn default_dir(&self) -> PathBuf {
+        default_dir()
+    }
+}
+
+/// The per-user folder for debriefs: `$XDG_DATA_HOME/tvc/debriefs`, else
+/// `~/.local/share/tvc/debriefs`, else the system's temporary folder; never the current one.
+#[must_use]
+pub fn default_dir() -> PathBuf {
+    let data = std::env::var_os("XDG_DATA_HOME")
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".local/share")));
+    data.unwrap_or_else(std::env::temp_dir).join("tvc").join("debriefs")
+}
+
+/// Install the debrief writer in a session (what every face does when it opens one).
+pub fn install(session: &mut Session) {
+    session.set_debrief_writer(std::sync::Arc::new(Writer));
 }

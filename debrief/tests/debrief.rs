@@ -1,0 +1,57 @@
+//! The debrief a lesson's end writes: the criteria, the alarms, the log and two PNG strip
+//! charts, beside the recording.
+
+use std::path::Path;
+
+use tvc_core::Scenario;
+use tvc_core::operation::session::Session;
+
+#[test]
+fn the_debrief_holds_criteria_alarms_log_and_charts() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let s = Scenario::load(&path).expect("lesson");
+    let dir = std::env::temp_dir().join(format!("tvc-debrief-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut session = Session::from_scenario(&s);
+    tvc_debrief::install(&mut session);
+    session.set_record_dir(&dir);
+    session.run_line(&format!("record {}", dir.join("run.csv").display())).expect_err("no folder yet");
+    std::fs::create_dir_all(&dir).expect("dir");
+    session.run_line(&format!("record {}", dir.join("run.csv").display())).expect("record");
+    session.run_headless(s.duration).expect("run");
+    let md_path = session.debrief().expect("written at the end of the lesson").to_path_buf();
+    assert_eq!(md_path, dir.join("run-debrief.md"), "beside the recording, named after it");
+    let md = std::fs::read_to_string(&md_path).expect("debrief");
+    for needle in [
+        "# Debrief: Both pumps fail",
+        "grade: **PASSED** (2 of 2 criteria passed)",
+        "| pump_failed rises: acknowledge within 5 s | PASS | acknowledged after 1.50 s |",
+        "| pump A failed | 2.000 | 3.500 | 1.50 |",
+        "![run-angles.png](run-angles.png)",
+        "operator: supply: ghu",
+    ] {
+        assert!(md.contains(needle), "`{needle}` in:\n{md}");
+    }
+    for png in ["run-angles.png", "run-hydraulics.png"] {
+        let bytes = std::fs::read(dir.join(png)).expect("png");
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png} is a PNG");
+        assert!(bytes.len() > 20_000, "{png} has charts drawn in it ({} bytes)", bytes.len());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn without_a_writer_the_core_writes_nothing_and_says_so() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let s = Scenario::load(&path).expect("lesson");
+    let mut session = Session::from_scenario(&s);
+    let e = session.write_debrief().expect_err("no writer installed");
+    assert!(e.to_string().contains("no debrief writer"), "{e}");
+}
+
+#[test]
+fn the_default_folder_is_per_user_never_the_current_one() {
+    let d = tvc_debrief::default_dir();
+    assert!(d.is_absolute() || d.starts_with(std::env::temp_dir()), "{}", d.display());
+    assert!(d.ends_with("tvc/debriefs"), "{}", d.display());
+}
