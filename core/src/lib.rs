@@ -18,19 +18,23 @@
 //!
 //! ## Layout
 //!
-//! Five layers, each a folder:
+//! Floors, bottom first; a module uses its own floor and those below (ARCHITECTURE.md;
+//! `tests/layers.rs` enforces it):
 //!
+//! - [`diag`] and [`kinds`]: file/line/field errors; the controller and supply kinds.
+//! - [`params`] and [`requirements`]: the parameter files; the Sec 2.8 step criteria.
 //! - [`model`]: the physical parts, one module each (servovalve, orifice, actuator, nozzle,
 //!   flexseal, torques, supply, axes), assembled in [`model::plant`].
+//! - [`linear`]: state space, transfer functions, filters, frequency response, the thesis'
+//!   linear model.
 //! - [`control`]: the [`Controller`] interface, the loop closure units, the
 //!   feedback-linearized controller and the triplex sensing they read through.
 //! - [`sim`]: the fixed-step engine with its events, command waveforms, telemetry, alarms and
-//!   pacing against a wall clock.
-//! - [`operation`]: the operator session both consoles drive, and scenario files.
-//! - [`analysis`]: linear models and margins, requirement checks, the accuracy study.
-//!
-//! [`params`] and [`diag`] read the input files every layer starts from; [`requirements`]
-//! holds the Sec 2.8 step criteria the analysis and lesson grading both apply.
+//!   pacing against a wall clock the face hands in.
+//! - [`operation`]: the command language ([`Command`]), the operator [`Session`] both
+//!   consoles drive, scenario files, grading.
+//! - [`analysis`]: requirement checks on the engine, the analysis report, dispersion, the
+//!   accuracy study.
 
 pub mod analysis;
 pub mod control;
@@ -46,7 +50,10 @@ pub mod sim;
 pub use control::controller::Controller;
 pub use kinds::{ControllerKind, SupplyKind};
 pub use model::axes::Axis;
+pub use operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
+pub use operation::open::Opening;
 pub use operation::scenario::Scenario;
+pub use operation::session::Session;
 pub use params::Params;
 pub use sim::engine::{Engine, EngineConfig, Halt};
 pub use sim::event::{Channel, Event};

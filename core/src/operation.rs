@@ -1,5 +1,7 @@
 //! Operating the simulator: the operator session both consoles drive, and scenario files.
 
+pub mod bindings;
+pub mod command;
 pub mod grading;
 pub mod log;
 pub mod open;

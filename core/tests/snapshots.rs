@@ -4,8 +4,8 @@
 //! Dahl state moving), during the current blend of a controller switch, with the supply
 //! decaying after both pumps failed, and with events still pending.
 
-use tvc_core::operation::session::{Command, Session};
 use tvc_core::{Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Params, Waveform};
+use tvc_core::{Command, Session};
 
 fn scripted() -> Engine {
     let p = Params::embedded("flight").expect("flight");
@@ -91,7 +91,7 @@ fn the_session_snapshots_restores_and_rewinds() {
     assert!(!s.engine().supply().pump_failed[0]);
     assert_eq!(s.engine().commands().get(Channel::Pitch).amplitude, 1.0);
     let e = s.execute(Command::Restore("nothing".into())).expect_err("unknown");
-    assert!(e.contains("before-fault"), "the refusal lists the snapshots: {e}");
+    assert!(e.to_string().contains("before-fault"), "the refusal lists the snapshots: {e}");
     assert!(s.run_line("rewind -1").is_err());
 }
 
@@ -150,7 +150,12 @@ fn a_condition_trigger_fires_at_the_first_sample_where_it_holds() {
     assert!(s.armed().is_empty());
     assert!(s.run_line("disarm 1").is_err(), "spent: nothing to disarm");
     assert!(s.run_line("arm step pitch 1 at 3").is_err(), "a malfunction is a fault");
-    assert!(s.run_line("arm pump b fail when nonsense above 1").expect_err("bad signal").contains("unknown signal"));
+    assert!(
+        s.run_line("arm pump b fail when nonsense above 1")
+            .expect_err("bad signal")
+            .to_string()
+            .contains("unknown signal")
+    );
 }
 
 #[test]
@@ -236,7 +241,7 @@ fn a_session_saved_to_a_file_loads_back_to_the_same_state_bit_for_bit() {
     let p = Params::embedded("pqm1").expect("pqm1");
     let mut loaded = Session::new(EngineConfig::new(p));
     let m = loaded.run_line(&format!("load {}", file.display())).expect("load");
-    assert!(m.contains("frozen"), "{m}");
+    assert!(m.message.contains("frozen"), "{m}");
     assert!((loaded.engine().time() - t_save).abs() < 1e-12, "at the saved time");
     assert_eq!(loaded.armed().len(), 1, "the armed trigger comes back armed");
     run(&mut loaded, 1.2);

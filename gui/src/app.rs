@@ -4,10 +4,12 @@
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
+use tvc_core::ControllerKind;
+use tvc_core::operation::bindings::{self, Bound, Key, View};
 use tvc_core::operation::open::Opening;
-use tvc_core::operation::session::{Command, RunState, Session};
-use tvc_core::sim::pacing::{Rate, WallClock};
-use tvc_core::{Axis, Channel, ControllerKind};
+use tvc_core::operation::session::RunState;
+use tvc_core::sim::pacing::WallClock;
+use tvc_core::{Command, CommandError, Effect, Outcome, Session};
 
 use crate::analysis::AnalysisJob;
 use crate::charts::{self, ChartView, LowerChannels};
@@ -154,6 +156,8 @@ pub struct ConsoleApp {
     pub part_menu: Option<Part>,
     /// Key help shown.
     pub help: bool,
+    /// `r` was pressed once: the next `r` resets, any other key cancels.
+    pub confirm_reset: bool,
     /// The analysis job, if one was started.
     pub analysis: Option<AnalysisJob>,
     /// Frame timing.
@@ -198,6 +202,7 @@ impl ConsoleApp {
             log_view: TableView::default(),
             part_menu: None,
             help: false,
+            confirm_reset: false,
             analysis: None,
             timing: FrameTiming::default(),
             quit_after: None,
@@ -238,7 +243,7 @@ impl ConsoleApp {
     pub fn submit_line(&mut self) {
         let line = std::mem::take(&mut self.line);
         if !line.trim().is_empty() {
-            let _ = self.session.run_line(&line);
+            let _reply = self.session.run_line(&line); // answered on the message line
         }
         self.recall = None;
     }
@@ -259,75 +264,85 @@ impl ConsoleApp {
         self.line = i.map_or_else(String::new, |i| h[i].clone());
     }
 
-    /// The terminal console's keys, where no text field has the keyboard.
+    /// Carry out a command from a key, a button or a menu: the session answers on its
+    /// message line (a refusal with its reason); a jump in simulated time (reset, restore,
+    /// rewind, load) takes paused charts back to live.
+    pub fn command(&mut self, c: Command) -> Result<Outcome, CommandError> {
+        let reply = self.session.execute(c);
+        if let Ok(Outcome { effect: Effect::Jump, .. }) = &reply {
+            self.chart_view.paused_end = None;
+        }
+        reply
+    }
+
+    /// The consoles' keys (the one table both faces dispatch from), where no text field has
+    /// the keyboard.
     fn keys(&mut self, ctx: &egui::Context) {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
         for ev in ctx.input(|i| i.events.clone()) {
-            if let egui::Event::Key { key, pressed: true, modifiers, .. } = ev
-                && !self.session_key(key, modifiers.shift)
-            {
-                self.view_key(ctx, key);
+            let (key, shift) = match ev {
+                egui::Event::Key { key, pressed: true, modifiers, .. } => match console_key(key, modifiers.shift) {
+                    Some(k) => (k, modifiers.shift),
+                    None => continue,
+                },
+                _ => continue,
+            };
+            let Some(bound) = bindings::lookup(key, shift, false) else { continue };
+            if self.confirm_reset && bound != Bound::View(View::Reset) {
+                self.confirm_reset = false;
+                self.session.tell("reset cancelled");
+            }
+            match bound.command(self.prefs.expert) {
+                Some(c) => {
+                    let _reply = self.command(c); // answered on the message line
+                }
+                None => {
+                    if let Bound::View(v) = bound {
+                        self.view(ctx, v);
+                    }
+                }
             }
         }
     }
 
-    /// A key that is a session call; false when the key is not one.
-    fn session_key(&mut self, key: egui::Key, shift: bool) -> bool {
-        use egui::Key;
-        let (a, b) = if self.prefs.expert { (Channel::Tilt, Channel::Rock) } else { (Channel::Pitch, Channel::Yaw) };
-        let s = &mut self.session;
-        // Refusals and confirmations land in the session's messages either way.
-        let _ = match (key, shift) {
-            (Key::Space, _) => s.toggle_freeze(),
-            (Key::R, false) => s.execute(Command::Reset),
-            (Key::Num1, _) => s.execute(Command::Rate(Rate::Factor(0.1))),
-            (Key::Num2, _) => s.execute(Command::Rate(Rate::Factor(0.5))),
-            (Key::Num3, _) => s.execute(Command::Rate(Rate::Factor(1.0))),
-            (Key::Num4, _) => s.execute(Command::Rate(Rate::Unlimited)),
-            (Key::C, false) => s.next_controller(self.prefs.expert),
-            (Key::S, false) => s.next_supply(),
-            (Key::T, false) => s.lose_torque_motor(Axis::Tilt),
-            (Key::T, true) => s.lose_torque_motor(Axis::Rock),
-            (Key::F, false) => s.toggle_pump(Axis::Tilt),
-            (Key::F, true) => s.toggle_pump(Axis::Rock),
-            (Key::A, false) => s.execute(Command::Acknowledge),
-            (Key::W, false) => s.toggle_recording(),
-            (Key::ArrowUp, _) => s.nudge(a, 0.5),
-            (Key::ArrowDown, _) => s.nudge(a, -0.5),
-            (Key::PageUp, _) => s.nudge(b, 0.5),
-            (Key::PageDown, _) => s.nudge(b, -0.5),
-            _ => return false,
-        };
-        true
-    }
-
     /// A key that changes only the view.
-    fn view_key(&mut self, ctx: &egui::Context, key: egui::Key) {
-        use egui::Key;
+    fn view(&mut self, ctx: &egui::Context, v: View) {
         let now = self.session.engine().time();
         let oldest = self.session.history().start().unwrap_or(0.0);
-        let v = &mut self.chart_view;
-        match key {
-            Key::P => v.toggle_pause(now),
-            Key::ArrowLeft => v.scroll(-0.25, oldest, now),
-            Key::ArrowRight => v.scroll(0.25, oldest, now),
-            Key::OpenBracket => v.zoom(0.5),
-            Key::CloseBracket => v.zoom(2.0),
-            Key::Home => v.scroll(-1e12, oldest, now),
-            Key::End => v.paused_end = None,
-            Key::X => self.prefs.expert = !self.prefs.expert,
-            Key::V => {
+        let cv = &mut self.chart_view;
+        match v {
+            View::ToggleChartPause => cv.toggle_pause(now),
+            View::Scroll(f) => cv.scroll(f, oldest, now),
+            View::Zoom(k) => cv.zoom(k),
+            View::ChartsToStart => cv.scroll(-1e12, oldest, now),
+            View::ChartsToLive => cv.paused_end = None,
+            View::DefaultWindow => cv.window = charts::DEFAULT_WINDOW,
+            View::ToggleExpert => self.prefs.expert = !self.prefs.expert,
+            View::NextChannels => {
                 self.prefs.lower = match self.prefs.lower {
                     LowerChannels::CurrentsAndPressures => LowerChannels::SpoolsAndFlows,
                     LowerChannels::SpoolsAndFlows => LowerChannels::CurrentsAndPressures,
                 }
             }
-            Key::Questionmark | Key::F1 => self.help = !self.help,
-            Key::Colon => ctx.memory_mut(|m| m.request_focus(egui::Id::unique(panels::COMMAND_LINE))),
-            Key::Q => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
-            _ => {}
+            View::ToggleHelp => self.help = !self.help,
+            View::OpenCommandLine => ctx.memory_mut(|m| m.request_focus(egui::Id::unique(panels::COMMAND_LINE))),
+            View::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+            View::Reset => {
+                if self.confirm_reset {
+                    self.confirm_reset = false;
+                    let _reply = self.command(Command::Reset);
+                } else {
+                    self.confirm_reset = true;
+                    let prompt = self.session.reset_prompt();
+                    self.session.tell(prompt);
+                }
+            }
+            // The terminal's: the desktop reads out under the mouse and lists the log in a
+            // table (the table never binds them here).
+            View::Cursor(_) | View::ToggleAutoscale | View::NextLogFilter | View::ScrollLog(_) | View::ToggleLesson => {
+            }
         }
     }
 
@@ -382,7 +397,7 @@ impl ConsoleApp {
                 }
             });
             if let Some(c) = chosen {
-                let _ = self.session.execute(c);
+                let _reply = self.command(c);
                 open = false;
             }
             if !open {
@@ -390,7 +405,7 @@ impl ConsoleApp {
             }
         }
         if self.help {
-            egui::Window::new("keys").open(&mut self.help).show(&ctx, |ui| ui.label(panels::KEY_HELP));
+            egui::Window::new("keys").open(&mut self.help).show(&ctx, panels::key_help);
         }
         // Real time is independent of the frame rate: the pacer follows the wall clock; while
         // running the app repaints at the display rate, frozen it asks for nothing.
@@ -493,8 +508,10 @@ impl eframe::App for ConsoleApp {
         {
             eprintln!("error: writing {}: {e}", path.display());
         }
-        if self.session.engine().recording().is_some() {
-            let _ = self.session.execute(Command::StopRecording);
+        if self.session.engine().recording().is_some()
+            && let Err(e) = self.session.execute(Command::StopRecording)
+        {
+            eprintln!("error: the recording was not closed: {e}");
         }
     }
 
@@ -505,5 +522,40 @@ impl eframe::App for ConsoleApp {
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         self.prefs.window = self.chart_view.window;
         eframe::set_value(storage, PREFS_KEY, &self.prefs);
+    }
+}
+
+/// egui's key as the consoles' table names it.
+fn console_key(key: egui::Key, shift: bool) -> Option<Key> {
+    use egui::Key as E;
+    let letter = |c: char| Some(Key::Char(if shift { c.to_ascii_uppercase() } else { c }));
+    match key {
+        E::Space => Some(Key::Char(' ')),
+        E::Num0 => Some(Key::Char('0')),
+        E::Num1 => Some(Key::Char('1')),
+        E::Num2 => Some(Key::Char('2')),
+        E::Num3 => Some(Key::Char('3')),
+        E::Num4 => Some(Key::Char('4')),
+        E::OpenBracket => Some(Key::Char('[')),
+        E::CloseBracket => Some(Key::Char(']')),
+        E::Questionmark => Some(Key::Char('?')),
+        E::Colon => Some(Key::Char(':')),
+        E::ArrowUp => Some(Key::Up),
+        E::ArrowDown => Some(Key::Down),
+        E::ArrowLeft => Some(Key::Left),
+        E::ArrowRight => Some(Key::Right),
+        E::PageUp => Some(Key::PageUp),
+        E::PageDown => Some(Key::PageDown),
+        E::Home => Some(Key::Home),
+        E::End => Some(Key::End),
+        E::F1 => Some(Key::F1),
+        k => {
+            let name = k.name();
+            let mut chars = name.chars();
+            match (chars.next(), chars.next()) {
+                (Some(c), None) if c.is_ascii_alphabetic() => letter(c.to_ascii_lowercase()),
+                _ => None,
+            }
+        }
     }
 }

@@ -7,8 +7,8 @@
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2, WidgetInfo, pos2, vec2};
 use tvc_core::control::sensing::{SensorFault, Transducer};
 use tvc_core::model::supply::Feed;
-use tvc_core::operation::session::{Command, Session};
 use tvc_core::{Axis, SupplyKind};
+use tvc_core::{Command, Fault, Session};
 
 /// A part of the circuit that has faults.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -367,16 +367,23 @@ pub fn faults_of(session: &Session, part: Part) -> Vec<(String, Command)> {
             } else {
                 format!("fail pump {}", pump_letter(a))
             };
-            vec![(label, Command::Pump(a, !failed))]
+            vec![(label, Command::Fault(Fault::Pump(a, !failed)))]
         }
         Part::Servovalve(a) => (0..=3u8)
-            .map(|n| (format!("{} servovalve: {n} of 3 torque motors", a.name()), Command::TorqueMotors(a, n)))
+            .map(|n| {
+                (format!("{} servovalve: {n} of 3 torque motors", a.name()), Command::Fault(Fault::TorqueMotors(a, n)))
+            })
             .collect(),
         Part::Transducer(a, k, c) => {
             let name = |f: Option<SensorFault>| f.map_or("healthy", SensorFault::name);
             [None, Some(SensorFault::FailZero), Some(SensorFault::HardOver), Some(SensorFault::Stuck)]
                 .into_iter()
-                .map(|f| (format!("{} {} {}: {}", a.name(), k.name(), c + 1, name(f)), Command::Transducer(a, k, c, f)))
+                .map(|f| {
+                    (
+                        format!("{} {} {}: {}", a.name(), k.name(), c + 1, name(f)),
+                        Command::Fault(Fault::Transducer(a, k, c, f)),
+                    )
+                })
                 .collect()
         }
     }

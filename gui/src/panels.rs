@@ -5,28 +5,27 @@
 use egui::{Color32, RichText};
 use tvc_core::control::sensing::{SensorFault, Transducer};
 use tvc_core::operation::grading::Verdict;
-use tvc_core::operation::session::{Command, RunState, Session};
+use tvc_core::operation::session::RunState;
 use tvc_core::sim::pacing::Rate;
 use tvc_core::{Axis, Channel, ControllerKind, Shape, SupplyKind, Waveform};
+use tvc_core::{Command, CommandError, Fault, Outcome, Session};
 
 use crate::app::ConsoleApp;
 
 /// The command line's widget id (focused by `:`).
 pub const COMMAND_LINE: &str = "command-line";
 
-/// The keys, as the help window lists them (the terminal console's where they make sense).
-pub const KEY_HELP: &str = "space  freeze / resume\n\
-r  reset to initial conditions\n\
-1 2 3 4  rate 0.1×, 0.5×, 1×, max\n\
-c  next controller     s  next supply\n\
-t / T  lose a tilt / rock torque motor\n\
-f / F  fail or restore pump A / B\n\
-a  acknowledge alarms     w  start / stop recording\n\
-↑ ↓  nudge pitch (tilt)     PgUp PgDn  nudge yaw (rock)\n\
-p  pause / follow the charts     ← →  scroll     Home End  start / live\n\
-[ ]  narrow / widen the window     v  currents ↔ spools     x  expert view\n\
-:  command line (↑ ↓ recall)     ? or F1  this help     q  quit\n\
-Charts: right-drag to box-zoom (pauses), double-click for live; click a legend entry to hide a trace.";
+/// The key help: the consoles' one table, as this face has it, and the charts' mouse.
+pub fn key_help(ui: &mut egui::Ui) {
+    egui::Grid::new("key-help").num_columns(2).striped(true).show(ui, |ui| {
+        for (keys, what) in tvc_core::operation::bindings::help(false) {
+            ui.monospace(keys);
+            ui.label(what);
+            ui.end_row();
+        }
+    });
+    ui.label("Charts: right-drag to box-zoom (pauses), double-click for live; click a legend entry to hide a trace.");
+}
 
 /// The command form: one channel's waveform being composed.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,7 +43,7 @@ pub struct CommandForm {
     /// Width, s (pulse).
     pub width: f64,
     /// The session's answer to the last apply: Ok(confirmation) or Err(refusal).
-    pub feedback: Option<Result<String, String>>,
+    pub feedback: Option<Result<Outcome, CommandError>>,
 }
 
 impl Default for CommandForm {
@@ -65,13 +64,7 @@ impl CommandForm {
     /// The waveform the form describes (its start is taken as now by the session).
     #[must_use]
     pub fn waveform(&self) -> Waveform {
-        match self.shape {
-            Shape::Hold => Waveform::hold(self.amplitude),
-            Shape::Step => Waveform::step(self.amplitude, 0.0).with_offset(self.offset),
-            Shape::Sine => Waveform::sine(self.amplitude, self.frequency, 0.0).with_offset(self.offset),
-            Shape::Square => Waveform::square(self.amplitude, self.frequency, 0.0).with_offset(self.offset),
-            Shape::Pulse => Waveform::pulse(self.amplitude, 0.0, self.width).with_offset(self.offset),
-        }
+        Waveform::from_fields(self.shape, self.amplitude, self.frequency, self.offset, self.width)
     }
 
     /// Apply it through the session; the answer shows beside the form.
@@ -203,7 +196,7 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     }
     match &form.feedback {
         Some(Ok(m)) => {
-            ui.colored_label(OK, m);
+            ui.colored_label(OK, &m.message);
         }
         Some(Err(m)) => {
             ui.colored_label(BAD, format!("refused: {m}"));
@@ -220,7 +213,7 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
         ui.horizontal(|ui| {
             for d in [-0.5, -0.1, 0.1, 0.5] {
                 if ui.button(format!("{} {d:+}°", c.name())).clicked() {
-                    let _ = app.session.nudge(c, d);
+                    let _reply = app.command(Command::Nudge(c, d));
                 }
             }
         });
@@ -260,7 +253,7 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     ui.horizontal_wrapped(|ui| {
         for k in kinds {
             if ui.selectable_label(now == k, k.name()).clicked() && now != k {
-                let _ = app.session.execute(Command::Controller(k));
+                let _reply = app.command(Command::Controller(k));
             }
         }
     });
@@ -269,7 +262,7 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     ui.horizontal_wrapped(|ui| {
         for k in SupplyKind::ALL {
             if ui.selectable_label(now == k, k.name()).clicked() && now != k {
-                let _ = app.session.execute(Command::Supply(k));
+                let _reply = app.command(Command::Supply(k));
             }
         }
     });
@@ -278,14 +271,14 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     ui.horizontal_wrapped(|ui| {
         let frozen = app.session.pacer().paused();
         if ui.button(if frozen { "resume" } else { "freeze" }).clicked() {
-            let _ = app.session.toggle_freeze();
+            let _reply = app.command(Command::ToggleFreeze);
         }
         if ui.button("reset").on_hover_text("back to the initial conditions, controller and supply").clicked() {
-            let _ = app.session.execute(Command::Reset);
+            let _reply = app.command(Command::Reset);
         }
         let rec = app.session.engine().recording().is_some();
         if ui.button(if rec { "stop recording" } else { "record" }).clicked() {
-            let _ = app.session.toggle_recording();
+            let _reply = app.command(Command::ToggleRecording);
         }
     });
     ui.horizontal_wrapped(|ui| {
@@ -297,7 +290,7 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
             ("max", Rate::Unlimited),
         ] {
             if ui.selectable_label(rate == r, format!("rate {label}")).clicked() {
-                let _ = app.session.execute(Command::Rate(r));
+                let _reply = app.command(Command::Rate(r));
             }
         }
     });
@@ -418,7 +411,7 @@ pub fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
                     )
                 });
                 if r.clicked() && working != n {
-                    command = Some(Command::TorqueMotors(axis, n));
+                    command = Some(Command::Fault(Fault::TorqueMotors(axis, n)));
                 }
             }
         });
@@ -435,7 +428,7 @@ pub fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
                 RichText::new(format!("fail pump {letter}"))
             };
             if ui.button(text).clicked() {
-                command = Some(Command::Pump(pump, !failed));
+                command = Some(Command::Fault(Fault::Pump(pump, !failed)));
             }
         }
     });
@@ -463,7 +456,7 @@ pub fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
                             for f in choices {
                                 if ui.selectable_label(now == f, format!("{label}: {}", name(f))).clicked() && now != f
                                 {
-                                    command = Some(Command::Transducer(axis, kind, ch, f));
+                                    command = Some(Command::Fault(Fault::Transducer(axis, kind, ch, f)));
                                 }
                             }
                         })
@@ -478,6 +471,6 @@ pub fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
         ui.label("Open-loop currents: choose the open_loop controller and the tilt_current / rock_current channels.");
     }
     if let Some(c) = command {
-        let _ = session.execute(c);
+        let _reply = session.execute(c); // answered on the message line
     }
 }

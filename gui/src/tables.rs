@@ -3,8 +3,8 @@
 
 use egui::{Color32, RichText};
 use tvc_core::operation::log::{LogFilter, LogLine, collapsed};
-use tvc_core::operation::session::{Command, Session};
 use tvc_core::sim::alarms::Alarm;
+use tvc_core::{Command, Session};
 
 /// What the tables show.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -89,7 +89,7 @@ pub fn show_alarms(ui: &mut egui::Ui, session: &mut Session, view: &mut TableVie
     ui.horizontal(|ui| {
         ui.label(format!("{unack} unacknowledged of {}", session.engine().alarms().list().len()));
         if ui.add_enabled(unack > 0, egui::Button::new("acknowledge all")).clicked() {
-            let _ = session.execute(Command::Acknowledge);
+            let _reply = session.execute(Command::Acknowledge); // answered on the message line
         }
     });
     ui.separator();
@@ -122,7 +122,7 @@ pub fn show_alarms(ui: &mut egui::Ui, session: &mut Session, view: &mut TableVie
         });
     });
     if ack {
-        let _ = session.execute(Command::Acknowledge);
+        let _reply = session.execute(Command::Acknowledge); // answered on the message line
     }
 }
 

@@ -85,7 +85,7 @@ fn an_out_of_range_command_is_refused_with_its_message_beside_the_form() {
     let shown = h.query_all_by_label_contains("refused: amplitude: pitch peaks at 12 deg").count();
     assert_eq!(shown, 2, "beside the form and in the message list");
     let feedback = h.state().form.feedback.clone().expect("an answer");
-    assert!(feedback.is_err_and(|e| e.contains("beyond the gimbal limit")));
+    assert!(feedback.is_err_and(|e| e.to_string().contains("beyond the gimbal limit")));
     assert_eq!(h.state().session.engine().commands().get(tvc_core::Channel::Pitch).shape, Shape::Hold);
 }
 
@@ -316,10 +316,7 @@ fn the_analysis_runs_off_the_ui_thread_with_progress() {
     let (mut h, clock) = console("flight");
     h.get_by_label("analysis").click();
     frames(&mut h, &clock, 1);
-    h.state_mut()
-        .session
-        .execute(tvc_core::operation::session::Command::Controller(ControllerKind::Ilcu))
-        .expect("ilcu");
+    h.state_mut().session.execute(tvc_core::Command::Controller(ControllerKind::Ilcu)).expect("ilcu");
     h.get_by_label("run analysis").click();
     frames(&mut h, &clock, 2);
     // The UI keeps stepping while the worker computes.

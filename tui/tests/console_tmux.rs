@@ -80,7 +80,13 @@ fn a_lesson_in_tmux_is_graded_live_and_writes_its_debrief() {
     let dir = std::env::temp_dir().join("tvc-tmux-lesson");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("dir");
-    let cmd = format!("cd {} && {bin} {}; echo CONSOLE-EXITED; sleep 30", dir.display(), lesson.display());
+    // The debrief goes to the per-user data folder (here the test's own), never the current one.
+    let cmd = format!(
+        "cd {} && XDG_DATA_HOME={} {bin} {}; echo CONSOLE-EXITED; sleep 30",
+        dir.display(),
+        dir.join("data").display(),
+        lesson.display()
+    );
     let _ = Command::new("tmux")
         .args(["new-session", "-d", "-s", &session, "-x", "160", "-y", "50", &cmd])
         .status()
@@ -101,11 +107,13 @@ fn a_lesson_in_tmux_is_graded_live_and_writes_its_debrief() {
     tmux(&["send-keys", "-t", &session, "q"]);
     wait_for(&session, "CONSOLE-EXITED");
     tmux(&["kill-session", "-t", &session]);
-    let md = std::fs::read_to_string(dir.join("tvc-both-pumps-fail-debrief.md")).expect("debrief");
+    assert!(!dir.join("tvc-both-pumps-fail-debrief.md").exists(), "nothing written into the current folder");
+    let debriefs = dir.join("data/tvc/debriefs");
+    let md = std::fs::read_to_string(debriefs.join("tvc-both-pumps-fail-debrief.md")).expect("debrief");
     assert!(md.contains("grade: **PASSED** (2 of 2 criteria passed)"), "{md}");
     assert!(md.contains("| pump A failed | 2.000 |"), "{md}");
     for png in ["tvc-both-pumps-fail-angles.png", "tvc-both-pumps-fail-hydraulics.png"] {
-        let bytes = std::fs::read(dir.join(png)).expect(png);
+        let bytes = std::fs::read(debriefs.join(png)).expect(png);
         assert_eq!(&bytes[..4], b"\x89PNG");
     }
 }

@@ -39,7 +39,7 @@
 
 use std::path::Path;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::control::sensing::{SensorFault, Transducer};
 use crate::diag::{FieldError, FileError, from_toml, in_range, short};
@@ -59,7 +59,7 @@ use crate::sim::waveform::{Shape, Waveform};
 /// Highest command frequency accepted, Hz: well past the servovalve's 52 Hz bandwidth.
 pub const MAX_COMMAND_FREQUENCY: f64 = 200.0;
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawScenario {
     name: String,
@@ -67,10 +67,14 @@ struct RawScenario {
     description: String,
     params: String,
     controller: ControllerKind,
+    #[serde(skip_serializing_if = "Option::is_none")]
     supply: Option<SupplyKind>,
     duration: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
     dt: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     scheme: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     log_interval: Option<f64>,
     #[serde(default)]
     tilt_only: bool,
@@ -78,6 +82,9 @@ struct RawScenario {
     initial: RawInitial,
     #[serde(default)]
     events: Vec<RawEvent>,
+    // A saved session is a recorded run, not a lesson (the lesson's grading is the
+    // console's; issue 20 keeps it with the run).
+    #[serde(skip_serializing)]
     lesson: Option<RawLesson>,
 }
 
@@ -91,7 +98,7 @@ struct RawLesson {
     criteria: Vec<RawGoal>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawInitial {
     #[serde(default)]
@@ -100,9 +107,10 @@ struct RawInitial {
     rock: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 enum Action {
+    #[default]
     Command,
     TorqueMotors,
     Pump,
@@ -116,43 +124,72 @@ enum Action {
 
 /// A trigger's condition as written: exactly one of `signal` (with `above` or `below`),
 /// `alarm` (with `on = "raised"` or `"acknowledged"`), or `operator`.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawWhen {
+    #[serde(skip_serializing_if = "Option::is_none")]
     signal: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     above: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     below: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     alarm: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     on: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     operator: Option<String>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawEvent {
+    #[serde(skip_serializing_if = "Option::is_none")]
     t: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     when: Option<RawWhen>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     delay: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     repeat: Option<Repeat>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     after: Option<f64>,
     action: Action,
+    #[serde(skip_serializing_if = "Option::is_none")]
     channel: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     shape: Option<Shape>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     amplitude: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     frequency: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     offset: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     width: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     start: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     axis: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     working: Option<u8>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pump: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     failed: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     controller: Option<ControllerKind>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     supply: Option<SupplyKind>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     value: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     transducer: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     fault: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     text: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     by: Option<String>,
 }
 
@@ -861,101 +898,99 @@ fn parse_axis(name: Option<&str>, field: &str) -> Result<Axis, FieldError> {
     Axis::from_name(name).ok_or_else(|| FieldError::new(field, format!("unknown `{name}`: tilt (A) or rock (B)")))
 }
 
-/// Write a scenario file that replays an engine's run: its configuration (`params`: an
-/// embedded name or a path), its start, and every event applied with its time. Numbers are
-/// written in Rust's shortest round-trip form, so the replay is bit-identical.
+/// The scenario file of a session so far: its configuration and start, every event it
+/// applied at its time, and the triggers still armed. Written through serde with the types
+/// a scenario is read with, so that a saved session always loads, and replays bit for bit.
 #[must_use]
 pub fn write_toml(name: &str, params: &str, engine: &Engine, duration: f64) -> String {
-    use std::fmt::Write as _;
-    let mut s = String::new();
-    let q = |x: &str| format!("{x:?}");
-    let _ = writeln!(s, "name = {}", q(name));
-    let _ = writeln!(s, "description = \"recorded session\"");
-    let _ = writeln!(s, "params = {}", q(params));
-    let _ = writeln!(s, "controller = {}", q(engine.initial_controller().name()));
-    let _ = writeln!(s, "supply = {}", q(engine.initial_supply().name()));
-    let _ = writeln!(s, "duration = {duration:?}");
-    let _ = writeln!(s, "dt = {:?}", engine.dt());
-    let _ = writeln!(s, "log_interval = {:?}", engine.log_interval());
-    let _ = writeln!(s, "tilt_only = {}", engine.plant().active_axes == 1);
     let [tilt, rock] = engine.initial_angles();
-    let _ = writeln!(s, "\n[initial]\ntilt = {tilt:?}\nrock = {rock:?}");
-    for (t, e) in engine.applied_events() {
-        let _ = writeln!(s, "\n[[events]]\nt = {t:?}");
-        write_action(&mut s, e);
-    }
+    let mut events: Vec<RawEvent> =
+        engine.applied_events().iter().map(|(t, e)| RawEvent { t: Some(*t), ..raw_action(e) }).collect();
     // Triggers still armed. Those that fire every time start after the session's end: their
     // firings so far are among the events above, and a replay must not fire them twice.
     for tr in engine.triggers().iter().filter(|tr| !tr.spent()) {
         let when = match &tr.condition {
-            Condition::Above { column, value } => format!("{{ signal = {}, above = {value:?} }}", q(COLUMNS[*column])),
-            Condition::Below { column, value } => format!("{{ signal = {}, below = {value:?} }}", q(COLUMNS[*column])),
-            Condition::AlarmRaised(k) => format!("{{ alarm = {}, on = \"raised\" }}", q(k.as_deref().unwrap_or("any"))),
-            Condition::AlarmAcknowledged => "{ alarm = \"any\", on = \"acknowledged\" }".to_string(),
-            Condition::Operator(a) => format!("{{ operator = {} }}", q(a.name())),
+            Condition::Above { column, value } => {
+                RawWhen { signal: Some(COLUMNS[*column].into()), above: Some(*value), ..RawWhen::default() }
+            }
+            Condition::Below { column, value } => {
+                RawWhen { signal: Some(COLUMNS[*column].into()), below: Some(*value), ..RawWhen::default() }
+            }
+            Condition::AlarmRaised(k) => RawWhen {
+                alarm: Some(k.clone().unwrap_or_else(|| "any".into())),
+                on: Some("raised".into()),
+                ..RawWhen::default()
+            },
+            Condition::AlarmAcknowledged => {
+                RawWhen { alarm: Some("any".into()), on: Some("acknowledged".into()), ..RawWhen::default() }
+            }
+            Condition::Operator(a) => RawWhen { operator: Some(a.name().into()), ..RawWhen::default() },
         };
         let after = if tr.repeat == Repeat::Every { tr.after.max(duration) } else { tr.after };
-        let repeat = if tr.repeat == Repeat::Every { "every" } else { "once" };
-        let _ = writeln!(
-            s,
-            "\n[[events]]\nwhen = {when}\ndelay = {:?}\nrepeat = \"{repeat}\"\nafter = {after:?}",
-            tr.delay
-        );
-        write_action(&mut s, &tr.event);
+        events.push(RawEvent {
+            when: Some(when),
+            delay: Some(tr.delay),
+            repeat: Some(tr.repeat),
+            after: Some(after),
+            ..raw_action(&tr.event)
+        });
     }
-    s
+    let raw = RawScenario {
+        name: name.to_string(),
+        description: "recorded session".into(),
+        params: params.to_string(),
+        controller: engine.initial_controller(),
+        supply: Some(engine.initial_supply()),
+        duration,
+        dt: Some(engine.dt()),
+        scheme: Some(engine.scheme().name().to_string()),
+        log_interval: Some(engine.log_interval()),
+        tilt_only: engine.plant().active_axes == 1,
+        initial: RawInitial { tilt, rock },
+        events,
+        lesson: None,
+    };
+    toml::to_string(&raw).unwrap_or_else(|e| unreachable!("a scenario of finite numbers serializes: {e}"))
 }
 
-/// An event's `action` and its fields, as a scenario file writes them.
-fn write_action(s: &mut String, e: &Event) {
-    use std::fmt::Write as _;
-    let q = |x: &str| format!("{x:?}");
+/// An event's `action` and its fields, as a scenario file has them.
+fn raw_action(e: &Event) -> RawEvent {
+    let base = RawEvent::default();
     match e {
-        Event::Command { channel, waveform: w } => {
-            let _ = writeln!(s, "action = \"command\"\nchannel = {}\nshape = {}", q(channel.name()), q(w.shape.name()));
-            let _ = writeln!(s, "amplitude = {:?}\noffset = {:?}\nstart = {:?}", w.amplitude, w.offset, w.start);
-            if matches!(w.shape, Shape::Sine | Shape::Square) {
-                let _ = writeln!(s, "frequency = {:?}", w.frequency);
-            }
-            if w.shape == Shape::Pulse {
-                let _ = writeln!(s, "width = {:?}", w.width);
-            }
-        }
+        Event::Command { channel, waveform: w } => RawEvent {
+            action: Action::Command,
+            channel: Some(channel.name().into()),
+            shape: Some(w.shape),
+            amplitude: Some(w.amplitude),
+            offset: Some(w.offset),
+            start: Some(w.start),
+            frequency: matches!(w.shape, Shape::Sine | Shape::Square).then_some(w.frequency),
+            width: (w.shape == Shape::Pulse).then_some(w.width),
+            ..base
+        },
         Event::TorqueMotors { axis, working } => {
-            let _ = writeln!(s, "action = \"torque_motors\"\naxis = {}\nworking = {working}", q(axis.name()));
+            RawEvent { action: Action::TorqueMotors, axis: Some(axis.name().into()), working: Some(*working), ..base }
         }
-        Event::Pump { pump, failed } => {
-            // Pumps by their letters, as the console names them (A feeds tilt, B rock).
-            let _ = writeln!(s, "action = \"pump\"\npump = {}\nfailed = {failed}", q(["a", "b"][pump.index()]));
-        }
-        Event::Controller(k) => {
-            let _ = writeln!(s, "action = \"controller\"\ncontroller = {}", q(k.name()));
-        }
-        Event::Supply(k) => {
-            let _ = writeln!(s, "action = \"supply\"\nsupply = {}", q(k.name()));
-        }
-        Event::MotorTime(tm) => {
-            let _ = writeln!(s, "action = \"motor_time\"\nvalue = {tm:?}");
-        }
-        Event::Note(text) => {
-            let _ = writeln!(s, "action = \"note\"\ntext = {}", q(text));
-        }
-        Event::Acknowledge => {
-            let _ = writeln!(s, "action = \"acknowledge\"");
-        }
-        Event::Operator(inner) => {
-            write_action(s, inner);
-            let _ = writeln!(s, "by = \"operator\"");
-        }
-        Event::Transducer { axis, kind, channel, fault } => {
-            let _ = writeln!(
-                s,
-                "action = \"transducer\"\naxis = {}\ntransducer = {}\nvalue = {}\nfault = {}",
-                q(axis.name()),
-                q(kind.name()),
-                channel + 1,
-                q(fault.map_or("none", SensorFault::name))
-            );
-        }
+        // Pumps by their letters, as the console names them (A feeds tilt, B rock).
+        Event::Pump { pump, failed } => RawEvent {
+            action: Action::Pump,
+            pump: Some(["a", "b"][pump.index()].into()),
+            failed: Some(*failed),
+            ..base
+        },
+        Event::Controller(k) => RawEvent { action: Action::Controller, controller: Some(*k), ..base },
+        Event::Supply(k) => RawEvent { action: Action::Supply, supply: Some(*k), ..base },
+        Event::MotorTime(tm) => RawEvent { action: Action::MotorTime, value: Some(*tm), ..base },
+        Event::Note(text) => RawEvent { action: Action::Note, text: Some(text.clone()), ..base },
+        Event::Acknowledge => RawEvent { action: Action::Acknowledge, ..base },
+        Event::Operator(inner) => RawEvent { by: Some("operator".into()), ..raw_action(inner) },
+        Event::Transducer { axis, kind, channel, fault } => RawEvent {
+            action: Action::Transducer,
+            axis: Some(axis.name().into()),
+            transducer: Some(kind.name().into()),
+            value: Some(f64::from(*channel) + 1.0),
+            fault: Some(fault.map_or("none", SensorFault::name).into()),
+            ..base
+        },
     }
 }

@@ -6,83 +6,19 @@
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
-use crate::control::sensing::{SensorFault, Transducer};
+use crate::control::sensing::SensorFault;
 use crate::kinds::ControllerKind;
 use crate::kinds::SupplyKind;
-use crate::model::axes::Axis;
+use crate::operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
 use crate::operation::grading::Grader;
 use crate::operation::scenario::Scenario;
 use crate::sim::engine::{Engine, EngineConfig, Snapshot};
-use crate::sim::event::{Channel, Event};
+use crate::sim::event::Event;
 use crate::sim::history::History;
 use crate::sim::pacing::{PaceReport, Pacer, Rate, WallClock};
-use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
+use crate::sim::trigger::{Condition, Trigger};
 
 use crate::sim::waveform::{Shape, Waveform};
-
-/// Something the operator asks for.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Command {
-    /// Command a waveform on a channel; its start is taken as now.
-    Set {
-        /// Channel.
-        channel: Channel,
-        /// Shape, amplitude, frequency, offset, width (start is ignored).
-        waveform: Waveform,
-    },
-    /// Switch the controller.
-    Controller(ControllerKind),
-    /// Switch the supply.
-    Supply(SupplyKind),
-    /// Working torque motors on a servovalve.
-    TorqueMotors(Axis, u8),
-    /// Fail (true) or restore a pump.
-    Pump(Axis, bool),
-    /// Fail or heal a transducer channel (0-2).
-    Transducer(Axis, Transducer, u8, Option<SensorFault>),
-    /// Freeze or resume simulated time.
-    Freeze(bool),
-    /// Back to the initial conditions.
-    Reset,
-    /// Run rate.
-    Rate(Rate),
-    /// Motor action time, s.
-    MotorTime(f64),
-    /// Start recording (a file name, or one chosen in the recording folder).
-    Record(Option<PathBuf>),
-    /// Stop recording.
-    StopRecording,
-    /// Acknowledge the alarms.
-    Acknowledge,
-    /// Save the session so far as a scenario file that replays it.
-    Save(PathBuf),
-    /// Keep the whole simulation state under a name.
-    Snapshot(String),
-    /// Open a saved session at its end: replayed headless, it reaches the state it was saved
-    /// in exactly (the engine is deterministic), so a saved session is a snapshot on file.
-    Load(PathBuf),
-    /// Write the debrief now.
-    Debrief,
-    /// Return to a named snapshot exactly.
-    Restore(String),
-    /// Go back to the latest automatic snapshot at or before this time, s.
-    Rewind(f64),
-    /// Arm a malfunction: now (no condition), or when a condition holds.
-    Arm {
-        /// The fault.
-        event: Event,
-        /// When; `None` applies it now.
-        condition: Option<Condition>,
-        /// Seconds from the condition to the fault.
-        delay: f64,
-        /// Once or every time.
-        repeat: Repeat,
-    },
-    /// Disarm the armed malfunction with this number (1 is the first listed).
-    Disarm(usize),
-    /// List what is armed.
-    Armed,
-}
 
 /// Writes a session's debrief (its page and charts) into `dir` under names that start with
 /// `stem`, and returns the page's path. The core draws nothing: a face installs one (the
@@ -186,12 +122,6 @@ impl std::fmt::Debug for Session {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Session").field("engine", &self.engine).finish_non_exhaustive()
     }
-}
-
-fn parse_f(s: Option<&&str>, what: &str) -> Result<f64, String> {
-    let s = s.ok_or_else(|| format!("missing {what}"))?;
-    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number ({what})"))?;
-    if v.is_finite() { Ok(v) } else { Err(format!("{what} must be finite")) }
 }
 
 impl Session {
@@ -558,204 +488,6 @@ impl Session {
         self.last_report
     }
 
-    /// Parse one line of the command language (see [`Session::HELP`]).
-    ///
-    /// # Errors
-    /// The line is not a command, with what is wrong in words.
-    pub fn parse(&self, line: &str) -> Result<Command, String> {
-        let w: Vec<&str> = line.split_whitespace().collect();
-        let Some(&verb) = w.first() else { return Err("empty command".into()) };
-        let channel = |i: usize| -> Result<Channel, String> {
-            let name = w.get(i).ok_or("missing channel (pitch, yaw, tilt, rock, tilt_current, rock_current)")?;
-            Channel::from_name(name).ok_or_else(|| format!("unknown channel `{name}`"))
-        };
-        let axis = |i: usize| -> Result<Axis, String> {
-            let name = w.get(i).ok_or("missing actuator (tilt or rock)")?;
-            Axis::from_name(name).ok_or_else(|| format!("unknown actuator `{name}` (tilt/A or rock/B)"))
-        };
-        let opt = |i: usize| {
-            w.get(i).map(|s| s.parse::<f64>()).transpose().map_err(|_| format!("`{}` is not a number", w[i]))
-        };
-        Ok(match verb {
-            "hold" | "step" | "sine" | "square" | "pulse" => {
-                let c = channel(1)?;
-                let amp = parse_f(w.get(2), "amplitude")?;
-                let wf = match verb {
-                    "hold" => Waveform::hold(amp),
-                    "step" => Waveform::step(amp, 0.0).with_offset(opt(3)?.unwrap_or(0.0)),
-                    "sine" | "square" => {
-                        let f = parse_f(w.get(3), "frequency (Hz)")?;
-                        let base =
-                            if verb == "sine" { Waveform::sine(amp, f, 0.0) } else { Waveform::square(amp, f, 0.0) };
-                        base.with_offset(opt(4)?.unwrap_or(0.0))
-                    }
-                    _ => Waveform::pulse(amp, 0.0, parse_f(w.get(3), "width (s)")?).with_offset(opt(4)?.unwrap_or(0.0)),
-                };
-                Command::Set { channel: c, waveform: wf }
-            }
-            "controller" | "ctl" => {
-                let name = w.get(1).ok_or("missing controller (ilcu, flcu, flp, open_loop)")?;
-                Command::Controller(
-                    ControllerKind::from_name(name).ok_or_else(|| format!("unknown controller `{name}`"))?,
-                )
-            }
-            "supply" => {
-                let name = w.get(1).ok_or("missing supply (hpu, ghu, ghu_accumulator)")?;
-                Command::Supply(
-                    SupplyKind::ALL
-                        .into_iter()
-                        .find(|k| k.name() == *name)
-                        .ok_or_else(|| format!("unknown supply `{name}`"))?,
-                )
-            }
-            "tm" => {
-                let n = parse_f(w.get(2), "working torque motors (0-3)")?;
-                if !(0.0..=3.0).contains(&n) || n.fract() != 0.0 {
-                    return Err(format!("{n} torque motors: a servovalve has 0 to 3 working"));
-                }
-                Command::TorqueMotors(axis(1)?, n as u8)
-            }
-            "pump" => {
-                let failed = match w.get(2).copied() {
-                    Some("fail") => true,
-                    Some("restore" | "ok") => false,
-                    _ => return Err("pump A|B fail|restore".into()),
-                };
-                Command::Pump(axis(1)?, failed)
-            }
-            "xducer" | "transducer" => {
-                let kind = w
-                    .get(2)
-                    .and_then(|k| Transducer::from_name(k))
-                    .ok_or("xducer tilt|rock position|pressure 1-3 fault")?;
-                let ch = parse_f(w.get(3), "channel (1-3)")?;
-                if !(ch == 1.0 || ch == 2.0 || ch == 3.0) {
-                    return Err(format!("channel {ch}: a triplex has channels 1, 2 and 3"));
-                }
-                let fault = match w.get(4).copied() {
-                    Some("ok" | "none" | "heal") => None,
-                    Some(f) => Some(
-                        SensorFault::from_name(f)
-                            .ok_or_else(|| format!("unknown fault `{f}` (fail_zero, hard_over, stuck, ok)"))?,
-                    ),
-                    None => return Err("missing fault (fail_zero, hard_over, stuck, ok)".into()),
-                };
-                Command::Transducer(axis(1)?, kind, ch as u8 - 1, fault)
-            }
-            "freeze" => Command::Freeze(true),
-            "resume" => Command::Freeze(false),
-            "reset" => Command::Reset,
-            "rate" => match w.get(1).copied() {
-                Some("max") => Command::Rate(Rate::Unlimited),
-                _ => Command::Rate(Rate::Factor(parse_f(w.get(1), "rate (0.1, 0.5, 1 or max)")?)),
-            },
-            "motor" => Command::MotorTime(parse_f(w.get(1), "motor action time (s)")?),
-            "record" => Command::Record(w.get(1).map(PathBuf::from)),
-            "stop" => Command::StopRecording,
-            "ack" => Command::Acknowledge,
-            "save" => Command::Save(PathBuf::from(w.get(1).ok_or("save FILE.toml")?)),
-            "arm" => self.parse_arm(&w[1..])?,
-            "disarm" => {
-                let n = parse_f(w.get(1), "number of the armed malfunction (see `armed`)")?;
-                if n < 1.0 || n.fract() != 0.0 {
-                    return Err(format!("{n}: armed malfunctions are numbered from 1 (see `armed`)"));
-                }
-                Command::Disarm(n as usize)
-            }
-            "armed" => Command::Armed,
-            "snapshot" => Command::Snapshot(w.get(1).ok_or("snapshot NAME")?.to_string()),
-            "load" => Command::Load(PathBuf::from(w.get(1).ok_or("load FILE.toml (a saved session)")?)),
-            "debrief" => Command::Debrief,
-            "restore" => Command::Restore(w.get(1).ok_or("restore NAME")?.to_string()),
-            "rewind" => Command::Rewind(parse_f(w.get(1), "time to rewind to (s)")?),
-            _ => return Err(format!("unknown command `{verb}` (press ? for help)")),
-        })
-    }
-
-    /// `arm FAULT [at T | when SIGNAL above|below V | on alarm NAME|any | on ack | on operator
-    /// ACTION] [delay D] [every]`: the fault in the command language (tm, pump, xducer).
-    fn parse_arm(&self, w: &[&str]) -> Result<Command, String> {
-        const KEYS: [&str; 5] = ["at", "when", "on", "delay", "every"];
-        let split = w.iter().position(|x| KEYS.contains(x)).unwrap_or(w.len());
-        if split == 0 {
-            return Err("arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every]".into());
-        }
-        let event = match self.parse(&w[..split].join(" "))? {
-            Command::TorqueMotors(axis, working) => Event::TorqueMotors { axis, working },
-            Command::Pump(pump, failed) => Event::Pump { pump, failed },
-            Command::Transducer(axis, kind, channel, fault) => Event::Transducer { axis, kind, channel, fault },
-            _ => return Err("a malfunction is a torque motor (tm), pump or transducer (xducer) fault".into()),
-        };
-        let rest = &w[split..];
-        let (mut condition, mut delay, mut repeat) = (None, 0.0, Repeat::Once);
-        let mut i = 0;
-        while i < rest.len() {
-            match rest[i] {
-                "at" => {
-                    let t = parse_f(rest.get(i + 1), "time (s)")?;
-                    if t < self.engine.time() {
-                        return Err(format!("at {t} s: that time has passed (now {:.3} s)", self.engine.time()));
-                    }
-                    // At a time: when simulated time reaches it (half a step early, so the
-                    // sample of that instant fires it).
-                    condition = Some(Condition::Above { column: 0, value: t - 0.5 * self.engine.dt() });
-                    i += 2;
-                }
-                "when" => {
-                    let sig = rest.get(i + 1).ok_or("when SIGNAL above|below VALUE")?;
-                    let column = crate::sim::telemetry::column(sig).ok_or_else(|| {
-                        format!("unknown signal `{sig}` (a telemetry column: pitch_deg, tilt_ps_psi, …)")
-                    })?;
-                    let value = parse_f(rest.get(i + 3), "threshold")?;
-                    condition = Some(match rest.get(i + 2).copied() {
-                        Some("above") => Condition::Above { column, value },
-                        Some("below") => Condition::Below { column, value },
-                        _ => return Err("when SIGNAL above|below VALUE".into()),
-                    });
-                    i += 4;
-                }
-                "on" => match (rest.get(i + 1).copied(), rest.get(i + 2).copied()) {
-                    (Some("ack"), _) => {
-                        condition = Some(Condition::AlarmAcknowledged);
-                        i += 2;
-                    }
-                    (Some("alarm"), Some(name)) => {
-                        let known = crate::sim::alarms::AlarmKind::NAMES;
-                        if name != "any" && !known.contains(&name) {
-                            return Err(format!("unknown alarm `{name}`: any, {}", known.join(", ")));
-                        }
-                        condition = Some(Condition::AlarmRaised((name != "any").then(|| name.to_string())));
-                        i += 3;
-                    }
-                    (Some("operator"), Some(a)) => {
-                        let action = OperatorAction::from_name(a).ok_or_else(|| {
-                            format!("unknown operator action `{a}`: supply, controller, acknowledge, command")
-                        })?;
-                        condition = Some(Condition::Operator(action));
-                        i += 3;
-                    }
-                    _ => return Err("on alarm NAME|any · on ack · on operator ACTION".into()),
-                },
-                "delay" => {
-                    delay = parse_f(rest.get(i + 1), "delay (s)")?;
-                    if !(0.0..=86_400.0).contains(&delay) {
-                        return Err(format!("delay {delay} s: choose 0 to 86400 s"));
-                    }
-                    i += 2;
-                }
-                "every" => {
-                    repeat = Repeat::Every;
-                    i += 1;
-                }
-                other => return Err(format!("`{other}`: expected at, when, on, delay or every")),
-            }
-        }
-        if condition.is_none() && (delay > 0.0 || repeat == Repeat::Every) {
-            return Err("delay and every need a condition (at, when or on)".into());
-        }
-        Ok(Command::Arm { event, condition, delay, repeat })
-    }
-
     /// What is armed, numbered as `disarm` takes them.
     #[must_use]
     pub fn armed(&self) -> Vec<(usize, &Trigger)> {
@@ -763,18 +495,14 @@ impl Session {
     }
 
     /// The command language, for help screens.
-    pub const HELP: &'static str = "step|hold CH A [offset] · sine|square CH A F [offset] · pulse CH A WIDTH [offset] · \
-controller ilcu|flcu|flp|open_loop · supply hpu|ghu|ghu_accumulator · tm tilt|rock N · pump a|b fail|restore · \
-xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · reset · rate F (0.01 to 10) | max · \
-motor T · record [FILE] · stop · ack · save FILE.toml (replayable scenario) · load FILE.toml (back to where it was saved) · snapshot NAME · restore NAME · debrief · \
-rewind T (to the latest automatic point, every 5 s, at or before T) · \
-arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm N";
+    pub const HELP: &'static str = crate::operation::command::HELP;
 
-    /// Parse and execute a line; the outcome is also kept in [`Session::messages`].
+    /// Read and execute a line of the command language; the line is kept for recall and the
+    /// outcome on the message line, as with [`Session::execute`].
     ///
     /// # Errors
-    /// The line was refused, with why.
-    pub fn run_line(&mut self, line: &str) -> Result<String, String> {
+    /// The line is not a command, or the command was refused.
+    pub fn run_line(&mut self, line: &str) -> Result<Outcome, CommandError> {
         let line = line.trim();
         if !line.is_empty() && self.lines.back().is_none_or(|l| l != line) {
             if self.lines.len() == LINE_HISTORY {
@@ -782,7 +510,7 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
             }
             self.lines.push_back(line.to_string());
         }
-        match self.parse(line) {
+        match line.parse::<Command>() {
             Ok(c) => self.execute(c),
             Err(e) => {
                 self.say(format!("refused: {e}"));
@@ -791,97 +519,80 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
         }
     }
 
-    /// Execute a command: refuse what is out of range, else apply it now.
+    /// Execute a command: refuse what is out of range or not possible now, else carry it out.
+    /// The one entry of every face: keys, buttons, the command line and scripts all build a
+    /// [`Command`]. The outcome, or the refusal with its reason, is also put on the message
+    /// line, so that nothing an operator asked for goes unanswered.
     ///
     /// # Errors
     /// The command was refused, with why.
-    pub fn execute(&mut self, c: Command) -> Result<String, String> {
+    pub fn execute(&mut self, c: Command) -> Result<Outcome, CommandError> {
         let r = self.apply(c);
         self.sync_history();
         match &r {
-            Ok(m) => self.say(m.clone()),
+            Ok(o) => self.say(o.message.clone()),
             Err(e) => self.say(format!("refused: {e}")),
         }
         r
     }
 
-    /// Move a channel's command by `delta` from its present value: a hold at the new value,
-    /// rounded to 0.01 (the nudge keys and buttons of both consoles).
-    ///
-    /// # Errors
-    /// The new command was refused.
-    pub fn nudge(&mut self, channel: Channel, delta: f64) -> Result<String, String> {
-        let now = self.engine.time();
-        let present = self.engine.commands().get(channel).value(now);
-        let target = ((present + delta) * 100.0).round() / 100.0;
-        self.execute(Command::Set { channel, waveform: Waveform::hold(target) })
+    /// What the reset key asks before it resets: what a reset restores.
+    #[must_use]
+    pub fn reset_prompt(&self) -> String {
+        let e = &self.engine;
+        let [tilt, rock] = e.initial_angles();
+        format!(
+            "reset? back to t = 0: tilt {tilt}°, rock {rock}°, controller {}, supply {}, no faults, alarms cleared, charts emptied; press r again to reset, any other key cancels",
+            e.initial_controller().name(),
+            e.initial_supply().name()
+        )
     }
 
-    /// Freeze when running, resume when frozen.
-    ///
-    /// # Errors
-    /// Never refused; a `Result` like every other operator action.
-    pub fn toggle_freeze(&mut self) -> Result<String, String> {
-        let paused = self.pacer.paused();
-        self.execute(Command::Freeze(!paused))
-    }
-
-    /// Switch to the next loop closure design (and open loop, in the expert view).
-    ///
-    /// # Errors
-    /// The switch was refused.
-    pub fn next_controller(&mut self, with_open_loop: bool) -> Result<String, String> {
-        let mut list = ControllerKind::LOOP_CLOSURE.to_vec();
-        if with_open_loop {
-            list.push(ControllerKind::OpenLoop);
+    /// A relative command (a nudge, a cycle, a toggle) as the absolute one it stands for now.
+    fn resolve(&self, c: Command) -> Command {
+        let e = &self.engine;
+        match c {
+            Command::Nudge(channel, delta) => {
+                let present = e.commands().get(channel).value(e.time());
+                let target = ((present + delta) * 100.0).round() / 100.0;
+                Command::Set { channel, waveform: Waveform::hold(target) }
+            }
+            Command::NextController(with_open_loop) => {
+                let mut list = ControllerKind::LOOP_CLOSURE.to_vec();
+                if with_open_loop {
+                    list.push(ControllerKind::OpenLoop);
+                }
+                let now = e.controller_kind();
+                let i = list.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % list.len());
+                Command::Controller(list[i])
+            }
+            Command::NextSupply => {
+                let all = SupplyKind::ALL;
+                let i = all.iter().position(|k| *k == e.supply().kind).map_or(0, |i| (i + 1) % all.len());
+                Command::Supply(all[i])
+            }
+            Command::NextTorqueMotors(axis) => {
+                let n = e.faults().torque_motors[axis.index()];
+                Command::Fault(Fault::TorqueMotors(axis, if n == 0 { 3 } else { n - 1 }))
+            }
+            Command::TogglePump(pump) => Command::Fault(Fault::Pump(pump, !e.supply().pump_failed[pump.index()])),
+            Command::ToggleFreeze => Command::Freeze(!self.pacer.paused()),
+            Command::ToggleRecording => {
+                if e.recording().is_some() {
+                    Command::StopRecording
+                } else {
+                    Command::Record(None)
+                }
+            }
+            c => c,
         }
-        let now = self.engine.controller_kind();
-        let i = list.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % list.len());
-        self.execute(Command::Controller(list[i]))
     }
 
-    /// Switch to the next supply.
-    ///
-    /// # Errors
-    /// The switch was refused.
-    pub fn next_supply(&mut self) -> Result<String, String> {
-        let now = self.engine.supply().kind;
-        let all = SupplyKind::ALL;
-        let i = all.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % all.len());
-        self.execute(Command::Supply(all[i]))
-    }
-
-    /// Lose one more torque motor on a servovalve (3 → 2 → 1 → 0, then all three back).
-    ///
-    /// # Errors
-    /// Never refused.
-    pub fn lose_torque_motor(&mut self, axis: Axis) -> Result<String, String> {
-        let n = self.engine.faults().torque_motors[axis.index()];
-        self.execute(Command::TorqueMotors(axis, if n == 0 { 3 } else { n - 1 }))
-    }
-
-    /// Fail a healthy pump, restore a failed one.
-    ///
-    /// # Errors
-    /// Never refused.
-    pub fn toggle_pump(&mut self, pump: Axis) -> Result<String, String> {
-        let failed = self.engine.supply().pump_failed[pump.index()];
-        self.execute(Command::Pump(pump, !failed))
-    }
-
-    /// Start a recording in the recording folder, or stop the one running.
-    ///
-    /// # Errors
-    /// The recording could not be started.
-    pub fn toggle_recording(&mut self) -> Result<String, String> {
-        let c = if self.engine.recording().is_some() { Command::StopRecording } else { Command::Record(None) };
-        self.execute(c)
-    }
-
-    fn apply(&mut self, c: Command) -> Result<String, String> {
+    fn apply(&mut self, c: Command) -> Result<Outcome, CommandError> {
+        use Effect::{Jump, Model, Pacing, Recording, Report};
         let t = self.engine.time();
         let p = self.engine.params();
-        match c {
+        match self.resolve(c) {
             Command::Set { channel, mut waveform } => {
                 // The same rules as a scenario file's, so that whatever is accepted here
                 // replays from a saved session.
@@ -896,44 +607,25 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                     waveform.shape == Shape::Hold && waveform.amplitude != 0.0,
                     others,
                 )
-                .map_err(|e| format!("{}: {}", e.field, e.message))?;
+                .map_err(|e| CommandError::Rule { field: e.field, reason: e.message })?;
                 self.engine.apply(Event::Operator(Box::new(Event::Command { channel, waveform })));
-                Ok(format!("{} ← {waveform}", channel.name()))
+                Ok(Outcome::new(Model, format!("{} ← {waveform}", channel.name())))
             }
             Command::Controller(k) => {
                 self.engine.apply(Event::Operator(Box::new(Event::Controller(k))));
-                Ok(format!("controller {}", k.name()))
+                Ok(Outcome::new(Model, format!("controller {}", k.name())))
             }
             Command::Supply(k) => {
                 self.engine.apply(Event::Operator(Box::new(Event::Supply(k))));
-                Ok(format!("supply {} ({})", k.name(), self.engine.supply().describe()))
+                Ok(Outcome::new(Model, format!("supply {} ({})", k.name(), self.engine.supply().describe())))
             }
-            Command::TorqueMotors(axis, n) => {
-                self.engine.apply(Event::TorqueMotors { axis, working: n });
-                Ok(format!("{} servovalve: {n} of 3 torque motors", axis.name()))
-            }
-            Command::Pump(pump, failed) => {
-                self.engine.apply(Event::Pump { pump, failed });
-                Ok(format!(
-                    "pump {} {}: {}",
-                    ["A", "B"][pump.index()],
-                    if failed { "failed" } else { "restored" },
-                    self.engine.supply().describe()
-                ))
-            }
-            Command::Transducer(axis, kind, channel, fault) => {
-                self.engine.apply(Event::Transducer { axis, kind, channel, fault });
-                Ok(format!(
-                    "{} {} transducer {}: {}",
-                    axis.name(),
-                    kind.name(),
-                    channel + 1,
-                    fault.map_or("healthy", SensorFault::name)
-                ))
+            Command::Fault(fault) => {
+                self.engine.apply(fault.event());
+                Ok(Outcome::new(Model, self.fault_message(fault)))
             }
             Command::Freeze(f) => {
                 self.pacer.set_paused(f);
-                Ok(if f { "frozen".into() } else { "running".into() })
+                Ok(Outcome::new(Pacing, if f { "frozen" } else { "running" }))
             }
             Command::Reset => {
                 self.engine.reset();
@@ -949,38 +641,45 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                 self.debrief = None;
                 self.keep_rewind_point();
                 self.pacer.reanchor();
-                Ok("reset to initial conditions".into())
+                Ok(Outcome::new(Jump, "reset to initial conditions"))
             }
             Command::Rate(r) => {
                 if let Rate::Factor(x) = r
                     && !(0.01..=10.0).contains(&x)
                 {
-                    return Err(format!("rate {x}: choose 0.01 to 10, or max"));
+                    return Err(CommandError::OutOfRange {
+                        what: "rate",
+                        value: x,
+                        limit: "choose 0.01 to 10, or max",
+                    });
                 }
                 self.pacer.set_rate(r);
-                Ok(format!("rate {r}"))
+                Ok(Outcome::new(Pacing, format!("rate {r}")))
             }
             Command::MotorTime(tm) => {
                 if !p.torques.motor_firing {
-                    return Err(format!("{} is a test-stand configuration: the motor does not fire", p.name));
+                    return Err(CommandError::NotNow(format!(
+                        "{} is a test-stand configuration: the motor does not fire",
+                        p.name
+                    )));
                 }
                 if !(0.0..=200.0).contains(&tm) {
-                    return Err(format!("motor time {tm} s: choose 0 to 200 s"));
+                    return Err(CommandError::OutOfRange { what: "motor time", value: tm, limit: "choose 0 to 200 s" });
                 }
                 self.engine.apply(Event::MotorTime(tm));
-                Ok(format!("motor action time {tm:.1} s"))
+                Ok(Outcome::new(Model, format!("motor action time {tm:.1} s")))
             }
             Command::Record(name) => {
                 if self.engine.recording().is_some() {
-                    return Err("already recording".into());
+                    return Err(CommandError::NotNow("already recording".into()));
                 }
                 let path = name.unwrap_or_else(|| {
                     self.records += 1;
                     self.record_dir.join(format!("tvc-recording-{:03}.csv", self.records))
                 });
-                self.engine.start_recording(&path).map_err(|e| e.to_string())?;
+                self.engine.start_recording(&path).map_err(|e| CommandError::Failed(e.to_string()))?;
                 self.last_recording = Some(path.clone());
-                Ok(format!("recording to {}", path.display()))
+                Ok(Outcome::new(Recording, format!("recording to {}", path.display())))
             }
             Command::StopRecording => match self.engine.stop_recording() {
                 Some((path, rows)) => {
@@ -991,78 +690,99 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                                 |e| format!(" (event log not written: {e})"),
                                 |p| format!(", events in {}", p.display()),
                             );
-                    Ok(format!("recorded {rows} rows to {}{log}", path.display()))
+                    Ok(Outcome::new(Recording, format!("recorded {rows} rows to {}{log}", path.display())))
                 }
-                None => Err("not recording".into()),
+                None => Err(CommandError::NotNow("not recording".into())),
             },
             Command::Acknowledge => {
                 self.engine.apply(Event::Operator(Box::new(Event::Acknowledge)));
-                Ok("alarms acknowledged".into())
+                Ok(Outcome::new(Model, "alarms acknowledged"))
             }
-            Command::Arm { event, condition: None, .. } => {
+            Command::Arm { fault, when: When::Now, .. } => {
+                let event = fault.event();
                 self.engine.apply(event.clone());
-                Ok(format!("malfunction now: {event}"))
+                Ok(Outcome::new(Model, format!("malfunction now: {event}")))
             }
-            Command::Arm { event, condition: Some(c), delay, repeat } => {
-                let trigger = Trigger::new(c, event, delay, repeat, t);
+            Command::Arm { fault, when, delay, repeat } => {
+                let condition = match when {
+                    When::At(at) => {
+                        if at < t {
+                            return Err(CommandError::NotNow(format!(
+                                "at {at} s: that time has passed (now {t:.3} s)"
+                            )));
+                        }
+                        // At a time: when simulated time reaches it (half a step early, so the
+                        // sample of that instant fires it).
+                        Condition::Above { column: 0, value: at - 0.5 * self.engine.dt() }
+                    }
+                    When::On(c) => c,
+                    When::Now => unreachable!("matched above"),
+                };
+                let trigger = Trigger::new(condition, fault.event(), delay, repeat, t);
                 let m = format!("armed: {trigger}");
                 self.engine.arm(trigger);
-                Ok(m)
+                Ok(Outcome::new(Model, m))
             }
             Command::Disarm(n) => {
                 let i = n - 1;
                 if self.engine.triggers().get(i).is_none_or(Trigger::spent) {
-                    return Err(format!("nothing armed as number {n} (see `armed`)"));
+                    return Err(CommandError::NotNow(format!("nothing armed as number {n} (see `armed`)")));
                 }
                 let gone = self.engine.disarm(i).unwrap_or_else(|| unreachable!("checked above"));
-                Ok(format!("disarmed: {gone}"))
+                Ok(Outcome::new(Model, format!("disarmed: {gone}")))
             }
             Command::Armed => {
                 let list = self.armed();
-                if list.is_empty() {
-                    Ok("nothing armed".into())
-                } else {
-                    Ok(list.iter().map(|(n, t)| format!("{n}: {t}")).collect::<Vec<_>>().join(" · "))
-                }
+                Ok(Outcome::new(
+                    Report,
+                    if list.is_empty() {
+                        "nothing armed".into()
+                    } else {
+                        list.iter().map(|(n, t)| format!("{n}: {t}")).collect::<Vec<_>>().join(" · ")
+                    },
+                ))
             }
             Command::Snapshot(name) => {
                 let snap = self.keep();
                 let t = snap.time();
                 self.snapshots.retain(|(n, _)| *n != name);
                 self.snapshots.push((name.clone(), snap));
-                Ok(format!("snapshot {name} at t = {t:.3} s"))
+                Ok(Outcome::new(Report, format!("snapshot {name} at t = {t:.3} s")))
             }
             Command::Restore(name) => {
                 let i = self.snapshots.iter().position(|(n, _)| *n == name).ok_or_else(|| {
                     let names: Vec<&str> = self.snapshots.iter().map(|(n, _)| n.as_str()).collect();
-                    format!(
+                    CommandError::NotNow(format!(
                         "no snapshot named {name} (have: {})",
                         if names.is_empty() { "none".into() } else { names.join(", ") }
-                    )
+                    ))
                 })?;
                 let snap = self.snapshots.remove(i);
                 self.restore_snapshot(&snap.1);
                 let t = snap.1.time();
                 self.snapshots.insert(i, snap);
-                Ok(format!("restored snapshot {name}: t = {t:.3} s"))
+                Ok(Outcome::new(Jump, format!("restored snapshot {name}: t = {t:.3} s")))
             }
             Command::Rewind(target) => {
                 let i = self.rewind.iter().rposition(|s| s.time() <= target + 1e-9).ok_or_else(|| {
                     let oldest = self.rewind.front().map_or(t, Kept::time);
-                    format!("no rewind point at or before {target} s (the oldest kept is {oldest:.3} s)")
+                    CommandError::NotNow(format!(
+                        "no rewind point at or before {target} s (the oldest kept is {oldest:.3} s)"
+                    ))
                 })?;
                 let snap = self.rewind.remove(i).unwrap_or_else(|| unreachable!("index from rposition"));
                 self.restore_snapshot(&snap);
                 let at = snap.time();
                 self.rewind.push_back(snap);
-                Ok(format!("rewound to t = {at:.3} s"))
+                Ok(Outcome::new(Jump, format!("rewound to t = {at:.3} s")))
             }
             Command::Load(path) => {
-                let scenario = Scenario::load(&path).map_err(|e| e.to_string())?;
+                let scenario = Scenario::load(&path).map_err(|e| CommandError::Failed(e.to_string()))?;
                 let mut next = Session::from_scenario(&scenario);
                 next.scenario = None;
                 next.pacer.set_stop_time(None);
-                next.run_headless(scenario.duration).map_err(|h| format!("replaying {}: {h}", path.display()))?;
+                next.run_headless(scenario.duration)
+                    .map_err(|h| CommandError::Failed(format!("replaying {}: {h}", path.display())))?;
                 next.pacer.set_paused(true);
                 next.record_dir = std::mem::take(&mut self.record_dir);
                 next.debrief_writer = self.debrief_writer.take();
@@ -1071,20 +791,51 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
                 next.messages = std::mem::take(&mut self.messages);
                 next.records = self.records;
                 *self = next;
-                Ok(format!("loaded {} at t = {:.3} s: frozen", path.display(), self.engine.time()))
+                Ok(Outcome::new(Jump, format!("loaded {} at t = {:.3} s: frozen", path.display(), self.engine.time())))
             }
             Command::Debrief => {
-                let path = self.write_debrief().map_err(|e| format!("debrief not written: {e}"))?;
-                Ok(format!("debrief written to {}", path.display()))
+                let path =
+                    self.write_debrief().map_err(|e| CommandError::Failed(format!("debrief not written: {e}")))?;
+                Ok(Outcome::new(Report, format!("debrief written to {}", path.display())))
             }
             Command::Save(path) => {
-                self.save_scenario(&path).map_err(|e| format!("saving {}: {e}", path.display()))?;
-                Ok(format!(
-                    "session saved as scenario {} ({} events)",
-                    path.display(),
-                    self.engine.applied_events().len()
+                self.save_scenario(&path)
+                    .map_err(|e| CommandError::Failed(format!("saving {}: {e}", path.display())))?;
+                Ok(Outcome::new(
+                    Report,
+                    format!(
+                        "session saved as scenario {} ({} events)",
+                        path.display(),
+                        self.engine.applied_events().len()
+                    ),
                 ))
             }
+            c @ (Command::Nudge(..)
+            | Command::NextController(_)
+            | Command::NextSupply
+            | Command::NextTorqueMotors(_)
+            | Command::TogglePump(_)
+            | Command::ToggleFreeze
+            | Command::ToggleRecording) => unreachable!("resolve() made `{c}` absolute"),
+        }
+    }
+
+    fn fault_message(&self, fault: Fault) -> String {
+        match fault {
+            Fault::TorqueMotors(axis, n) => format!("{} servovalve: {n} of 3 torque motors", axis.name()),
+            Fault::Pump(pump, failed) => format!(
+                "pump {} {}: {}",
+                ["A", "B"][pump.index()],
+                if failed { "failed" } else { "restored" },
+                self.engine.supply().describe()
+            ),
+            Fault::Transducer(axis, kind, channel, fault) => format!(
+                "{} {} transducer {}: {}",
+                axis.name(),
+                kind.name(),
+                channel + 1,
+                fault.map_or("healthy", SensorFault::name)
+            ),
         }
     }
 }
@@ -1093,6 +844,7 @@ arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operat
 mod tests {
     use super::*;
     use crate::params::Params;
+    use crate::sim::event::Channel;
 
     fn session() -> Session {
         Session::new(EngineConfig::new(Params::embedded("flight").expect("flight")).controller(ControllerKind::Flcu))
@@ -1155,12 +907,13 @@ mod tests {
     fn out_of_range_commands_are_refused_with_a_message() {
         let mut s = session();
         let e = s.run_line("step pitch 12").expect_err("beyond gimbal");
-        assert!(e.contains("gimbal limit"), "{e}");
-        assert!(s.run_line("sine yaw 0.5 400").expect_err("too fast").contains("frequency"));
-        assert!(s.run_line("step tilt_current 10").expect_err("closed loop").contains("open loop"));
+        assert!(matches!(&e, CommandError::Rule { reason, .. } if reason.contains("gimbal limit")), "{e}");
+        assert!(s.run_line("sine yaw 0.5 400").expect_err("too fast").to_string().contains("frequency"));
+        assert!(s.run_line("step tilt_current 10").expect_err("closed loop").to_string().contains("open loop"));
+        assert!(matches!(s.run_line("rate 20"), Err(CommandError::OutOfRange { what: "rate", .. })));
         assert!(s.run_line("tm tilt 5").is_err());
         assert!(s.run_line("fly me to the moon").is_err());
-        assert!(s.messages().iter().filter(|m| m.starts_with("refused")).count() >= 5);
+        assert!(s.messages().iter().filter(|m| m.starts_with("refused")).count() >= 6);
         assert_eq!(s.engine().commands().get(Channel::Pitch).shape, Shape::Hold, "nothing refused was applied");
     }
 }

@@ -100,7 +100,7 @@ impl fmt::Display for Condition {
 }
 
 /// Fire once, or every time the condition comes to hold.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Repeat {
     /// The first time only.

@@ -87,6 +87,20 @@ impl Waveform {
         Self { shape: Shape::Pulse, amplitude, start, width, ..Self::hold(0.0) }
     }
 
+    /// The waveform an operator describes by its fields (the command language's words, the
+    /// desktop's form): a hold is the amplitude's value; the others start at 0 (a session
+    /// sets the start when it applies the command), each with the fields its shape uses.
+    #[must_use]
+    pub fn from_fields(shape: Shape, amplitude: f64, frequency: f64, offset: f64, width: f64) -> Self {
+        match shape {
+            Shape::Hold => Self::hold(amplitude),
+            Shape::Step => Self::step(amplitude, 0.0).with_offset(offset),
+            Shape::Sine => Self::sine(amplitude, frequency, 0.0).with_offset(offset),
+            Shape::Square => Self::square(amplitude, frequency, 0.0).with_offset(offset),
+            Shape::Pulse => Self::pulse(amplitude, 0.0, width).with_offset(offset),
+        }
+    }
+
     /// The same waveform with an offset.
     #[must_use]
     pub fn with_offset(self, offset: f64) -> Self {

@@ -284,7 +284,7 @@ pub fn sessions(g: &mut Gen, n: usize, dir: &Path, steps: bool) -> Result<Tally,
             t.inputs += 1;
             match s.run_line(&line) {
                 Ok(_) => t.accepted += 1,
-                Err(m) if m.trim().is_empty() => return Err(format!("`{line}` refused without a word")),
+                Err(m) if m.to_string().trim().is_empty() => return Err(format!("`{line}` refused without a word")),
                 Err(_) => t.refused += 1,
             }
             lines.push(line);

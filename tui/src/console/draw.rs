@@ -628,47 +628,15 @@ fn draw_cmdline(app: &App, f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(line), area);
 }
 
-/// Every key of the console, for the help overlay.
-pub const KEYS: &[(&str, &str)] = &[
-    ("?  F1", "this help (any key closes it)"),
-    (":", "command line (Enter runs, Esc cancels)"),
-    ("space", "freeze / resume the simulation"),
-    ("r", "reset to initial conditions (asks first: r again confirms)"),
-    ("1 2 3 4", "rate 0.1×, 0.5×, 1×, as fast as possible"),
-    ("↑ ↓", "pitch command ±0.5° (tilt in expert view)"),
-    ("PgUp PgDn", "yaw command ±0.5° (rock in expert view)"),
-    ("c", "next controller: ILCU, FLCU, feedback-linearized (+ open loop, expert)"),
-    ("s", "next supply: HPU, GHU, GHU with accumulator"),
-    ("t  T", "lose a torque motor on the tilt / rock servovalve (0 → 3 restores)"),
-    ("f  F", "fail / restore pump A / B"),
-    (
-        "a",
-        "acknowledge alarms (list: white on red active, black on yellow cleared but not acknowledged, red active and acknowledged)",
-    ),
-    ("l", "lesson view: objectives, criteria as judged, notes, armed malfunctions"),
-    ("w", "start / stop recording to CSV"),
-    ("p", "pause / follow the charts (the simulation runs on)"),
-    ("← →", "pause the charts / move their cursor (values at it in the legends)"),
-    ("Shift+← →", "scroll the paused charts a quarter window"),
-    ("Home End", "charts to the session's start / back to live"),
-    ("0", "default chart window (5 s, autoscale)"),
-    ("g", "event log filter: all, operator actions, faults, alarms"),
-    ("{ }", "scroll the event log back / forward (repeats are one line with a count)"),
-    ("[ ]  wheel", "narrower / wider time window"),
-    ("z", "autoscale / fixed ranges"),
-    ("v", "lower charts: currents & supply / spools & flows"),
-    ("x", "expert view: tilt/rock commands, open loop"),
-    ("q  Ctrl-C", "quit"),
-];
-
 fn draw_help(f: &mut Frame, area: Rect) {
     let w = 110.min(area.width.saturating_sub(4));
     // The keys, a blank line, a heading, the command language wrapped (with slack for word
     // breaks), the border.
     let wrapped = Session::HELP.chars().count() / usize::from(w.saturating_sub(2).max(1)) + 2;
-    let h = (KEYS.len() as u16 + 4 + u16::try_from(wrapped).unwrap_or(u16::MAX)).min(area.height.saturating_sub(2));
+    let keys = tvc_core::operation::bindings::help(true);
+    let h = (keys.len() as u16 + 4 + u16::try_from(wrapped).unwrap_or(u16::MAX)).min(area.height.saturating_sub(2));
     let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
-    let mut lines: Vec<Line> = KEYS
+    let mut lines: Vec<Line> = keys
         .iter()
         .map(|(k, d)| Line::from(vec![Span::styled(format!("{k:>11}  "), Style::new().cyan().bold()), Span::raw(*d)]))
         .collect();

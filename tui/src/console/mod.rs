@@ -8,9 +8,8 @@ mod draw;
 pub mod terminal;
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseEvent, MouseEventKind};
-use tvc_core::operation::session::{Command, Session};
-use tvc_core::sim::pacing::Rate;
-use tvc_core::{Axis, Channel};
+use tvc_core::operation::bindings::{self, Bound, Key, View};
+use tvc_core::{Command, CommandError, Effect, Outcome, Session};
 
 /// What a key or the mouse asks for.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,20 +32,6 @@ pub enum Action {
     Cancel,
     /// A session command.
     Session(Command),
-    /// Toggle freeze of simulated time.
-    ToggleFreeze,
-    /// Nudge the pitch or yaw command by this many degrees (a step from the present command).
-    Nudge(Channel, f64),
-    /// Cycle the controller.
-    NextController,
-    /// Cycle the supply.
-    NextSupply,
-    /// Lose one more torque motor on a servovalve (3 → 2 → 1 → 0 → 3).
-    LoseTorqueMotor(Axis),
-    /// Fail or restore a pump.
-    TogglePump(Axis),
-    /// Start or stop recording.
-    ToggleRecording,
     /// Pause or follow the charts (the simulation runs on).
     ToggleChartPause,
     /// Scroll the paused charts by this fraction of the window (negative: back in time).
@@ -170,47 +155,43 @@ impl App {
         if key.modifiers.intersects(KeyModifiers::CONTROL | KeyModifiers::ALT) {
             return None;
         }
-        let nudge = if self.expert { (Channel::Tilt, Channel::Rock) } else { (Channel::Pitch, Channel::Yaw) };
-        Some(match key.code {
-            KeyCode::Char('q') => Action::Quit,
-            KeyCode::Char('?') | KeyCode::F(1) => Action::ToggleHelp,
-            KeyCode::Char('l') => Action::ToggleLesson,
-            KeyCode::Char(':') => Action::OpenCommandLine,
-            KeyCode::Char(' ') => Action::ToggleFreeze,
-            KeyCode::Char('r') => Action::Reset,
-            KeyCode::Char('1') => Action::Session(Command::Rate(Rate::Factor(0.1))),
-            KeyCode::Char('2') => Action::Session(Command::Rate(Rate::Factor(0.5))),
-            KeyCode::Char('3') => Action::Session(Command::Rate(Rate::Factor(1.0))),
-            KeyCode::Char('4') => Action::Session(Command::Rate(Rate::Unlimited)),
-            KeyCode::Char('c') => Action::NextController,
-            KeyCode::Char('s') => Action::NextSupply,
-            KeyCode::Char('t') => Action::LoseTorqueMotor(Axis::Tilt),
-            KeyCode::Char('T') => Action::LoseTorqueMotor(Axis::Rock),
-            KeyCode::Char('f') => Action::TogglePump(Axis::Tilt),
-            KeyCode::Char('F') => Action::TogglePump(Axis::Rock),
-            KeyCode::Char('a') => Action::Session(Command::Acknowledge),
-            KeyCode::Char('w') => Action::ToggleRecording,
-            KeyCode::Char('p') => Action::ToggleChartPause,
-            KeyCode::Left if key.modifiers.contains(KeyModifiers::SHIFT) => Action::Scroll(-0.25),
-            KeyCode::Right if key.modifiers.contains(KeyModifiers::SHIFT) => Action::Scroll(0.25),
-            KeyCode::Left => Action::Cursor(-0.02),
-            KeyCode::Right => Action::Cursor(0.02),
-            KeyCode::Home => Action::ChartsToStart,
-            KeyCode::End => Action::ChartsToLive,
-            KeyCode::Char('0') => Action::DefaultWindow,
-            KeyCode::Char('g') => Action::NextLogFilter,
-            KeyCode::Char('{') => Action::ScrollLog(3),
-            KeyCode::Char('}') => Action::ScrollLog(-3),
-            KeyCode::Char('[') => Action::Zoom(0.5),
-            KeyCode::Char(']') => Action::Zoom(2.0),
-            KeyCode::Char('z') => Action::ToggleAutoscale,
-            KeyCode::Char('v') => Action::NextChannels,
-            KeyCode::Char('x') => Action::ToggleExpert,
-            KeyCode::Up => Action::Nudge(nudge.0, 0.5),
-            KeyCode::Down => Action::Nudge(nudge.0, -0.5),
-            KeyCode::PageUp => Action::Nudge(nudge.1, 0.5),
-            KeyCode::PageDown => Action::Nudge(nudge.1, -0.5),
+        let shift = key.modifiers.contains(KeyModifiers::SHIFT);
+        let key = match key.code {
+            KeyCode::Char(c) => Key::Char(c),
+            KeyCode::Up => Key::Up,
+            KeyCode::Down => Key::Down,
+            KeyCode::Left => Key::Left,
+            KeyCode::Right => Key::Right,
+            KeyCode::PageUp => Key::PageUp,
+            KeyCode::PageDown => Key::PageDown,
+            KeyCode::Home => Key::Home,
+            KeyCode::End => Key::End,
+            KeyCode::F(1) => Key::F1,
             _ => return None,
+        };
+        let bound = bindings::lookup(key, shift, true)?;
+        if let Some(c) = bound.command(self.expert) {
+            return Some(Action::Session(c));
+        }
+        let Bound::View(v) = bound else { return None };
+        Some(match v {
+            View::Quit => Action::Quit,
+            View::ToggleHelp => Action::ToggleHelp,
+            View::ToggleLesson => Action::ToggleLesson,
+            View::OpenCommandLine => Action::OpenCommandLine,
+            View::Reset => Action::Reset,
+            View::ToggleChartPause => Action::ToggleChartPause,
+            View::Scroll(f) => Action::Scroll(f),
+            View::Cursor(f) => Action::Cursor(f),
+            View::ChartsToStart => Action::ChartsToStart,
+            View::ChartsToLive => Action::ChartsToLive,
+            View::DefaultWindow => Action::DefaultWindow,
+            View::Zoom(k) => Action::Zoom(k),
+            View::ToggleAutoscale => Action::ToggleAutoscale,
+            View::NextChannels => Action::NextChannels,
+            View::ToggleExpert => Action::ToggleExpert,
+            View::NextLogFilter => Action::NextLogFilter,
+            View::ScrollLog(n) => Action::ScrollLog(n),
         })
     }
 
@@ -267,6 +248,14 @@ impl App {
         }
     }
 
+    /// Follow the session's reply to a command: the message line already shows it (a
+    /// refusal in red); a jump in simulated time takes paused charts back to live.
+    fn follow(&mut self, reply: Result<Outcome, CommandError>) {
+        if let Ok(Outcome { effect: Effect::Jump, .. }) = reply {
+            (self.chart_end, self.cursor) = (None, None);
+        }
+    }
+
     /// Apply an action.
     pub fn apply(&mut self, a: Action) {
         match a {
@@ -295,33 +284,14 @@ impl App {
             }
             Action::Submit => {
                 if let Some(line) = self.input.take() {
-                    let _ = self.session.run_line(&line);
+                    let reply = self.session.run_line(&line);
+                    self.follow(reply);
                 }
             }
             Action::Cancel => self.input = None,
             Action::Session(c) => {
-                let _ = self.session.execute(c);
-            }
-            Action::ToggleFreeze => {
-                let _ = self.session.toggle_freeze();
-            }
-            Action::Nudge(channel, delta) => {
-                let _ = self.session.nudge(channel, delta);
-            }
-            Action::NextController => {
-                let _ = self.session.next_controller(self.expert);
-            }
-            Action::NextSupply => {
-                let _ = self.session.next_supply();
-            }
-            Action::LoseTorqueMotor(axis) => {
-                let _ = self.session.lose_torque_motor(axis);
-            }
-            Action::TogglePump(axis) => {
-                let _ = self.session.toggle_pump(axis);
-            }
-            Action::ToggleRecording => {
-                let _ = self.session.toggle_recording();
+                let reply = self.session.execute(c);
+                self.follow(reply);
             }
             Action::ToggleChartPause => {
                 if self.chart_end.is_some() {
@@ -395,17 +365,12 @@ impl App {
             Action::Reset => {
                 if self.confirm_reset {
                     self.confirm_reset = false;
-                    (self.chart_end, self.cursor) = (None, None);
-                    let _ = self.session.execute(Command::Reset);
+                    let reply = self.session.execute(Command::Reset);
+                    self.follow(reply);
                 } else {
                     self.confirm_reset = true;
-                    let e = self.session.engine();
-                    let [tilt, rock] = e.initial_angles();
-                    self.session.tell(format!(
-                        "reset? back to t = 0: tilt {tilt}°, rock {rock}°, controller {}, supply {}, no faults, alarms cleared, charts emptied; press r again to reset, any other key cancels",
-                        e.initial_controller().name(),
-                        e.initial_supply().name()
-                    ));
+                    let prompt = self.session.reset_prompt();
+                    self.session.tell(prompt);
                 }
             }
             Action::NextChannels => {

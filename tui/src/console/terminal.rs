@@ -86,8 +86,10 @@ pub fn run(app: &mut App, max_wall: Option<f64>) -> Result<RunStats> {
     let result = frame_loop(&mut terminal, app, max_wall, &signal);
     let _ = crossterm::execute!(stdout(), DisableMouseCapture, DisableBracketedPaste);
     ratatui::restore();
-    if app.session.engine().recording().is_some() {
-        let _ = app.session.execute(tvc_core::operation::session::Command::StopRecording);
+    if app.session.engine().recording().is_some()
+        && let Err(e) = app.session.execute(tvc_core::Command::StopRecording)
+    {
+        eprintln!("error: the recording was not closed: {e}");
     }
     result
 }
