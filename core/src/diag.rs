@@ -224,6 +224,22 @@ pub fn locate(text: &str, field: &str) -> Option<usize> {
     table_line.or(header_line.1)
 }
 
+/// The first of the optional fields given that a kind does not allow: a criterion or an
+/// event names its kind, and every other field it sets must be one that kind reads.
+/// `given!(raw; a, b, c)` lists which of the fields `raw.a`, `raw.b`, `raw.c` are set.
+#[must_use]
+pub fn first_not_allowed(given: &[(&'static str, bool)], allowed: &[&str]) -> Option<&'static str> {
+    given.iter().find(|(field, set)| *set && !allowed.contains(field)).map(|(field, _)| *field)
+}
+
+/// Which optional fields of a raw input are set, by name, for [`first_not_allowed`].
+macro_rules! given {
+    ($raw:expr; $($field:ident),* $(,)?) => {
+        [$((stringify!($field), $raw.$field.is_some())),*]
+    };
+}
+pub(crate) use given;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,6 +3,7 @@
 
 pub mod alarms;
 pub mod chunked;
+pub mod clock;
 pub mod engine;
 pub mod event;
 pub mod history;

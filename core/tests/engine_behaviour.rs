@@ -131,7 +131,7 @@ fn recording_is_on_disk_within_its_hand_over_time_and_on_every_way_out() {
     std::fs::create_dir_all(&dir).expect("dir");
     let path = dir.join("rec.csv");
     let mut e = Engine::new(EngineConfig::new(params("pqm1")));
-    e.start_recording(&path).expect("record");
+    e.start_recording(&path, std::sync::Arc::new(Monotonic(std::time::Instant::now()))).expect("record");
     e.run_until(0.1).expect("run");
     let rows_on_disk = || std::fs::read_to_string(&path).expect("read").lines().count() - 1;
     let made = e.recording().expect("recording").rows();
@@ -155,6 +155,15 @@ fn recording_is_on_disk_within_its_hand_over_time_and_on_every_way_out() {
     let text = std::fs::read_to_string(&path).expect("read");
     assert!(text.starts_with("t_s,pitch_cmd_deg,yaw_cmd_deg,pitch_deg,yaw_deg,"));
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The test's own wall clock for the recorder (the engine reads none).
+struct Monotonic(std::time::Instant);
+
+impl WallClock for Monotonic {
+    fn now(&self) -> f64 {
+        self.0.elapsed().as_secs_f64()
+    }
 }
 
 struct FakeClock(Cell<f64>);

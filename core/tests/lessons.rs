@@ -1,7 +1,7 @@
 //! The shipped lessons graded as a trainee would be: each passes with its model answer (the
 //! events marked `by = "operator"`) and, where it asks the trainee to act, fails without it.
 //! The grading follows snapshots and restores, judges late answers as failures (the debrief
-//! is the tvc-debrief crate's, tested there).
+//! is the tvc-faces crate's, tested there).
 
 use std::path::{Path, PathBuf};
 

@@ -3,172 +3,50 @@
 
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
 use tvc_core::ControllerKind;
 use tvc_core::operation::bindings::{self, Bound, Key, View};
 use tvc_core::operation::open::Opening;
 use tvc_core::operation::session::RunState;
 use tvc_core::sim::pacing::WallClock;
-use tvc_core::{Command, CommandError, Effect, Outcome, Session};
+use tvc_core::{Command, CommandError, Outcome, Session};
 
 use crate::analysis::AnalysisJob;
 use crate::charts::{self, ChartView, LowerChannels};
+
+/// The views, borrowed beside the [`Console`] they draw from.
+struct ViewsMut<'a> {
+    status: &'a mut StatusBar,
+    commands: &'a mut CommandsPanel,
+    chart_controls: &'a mut ChartControls,
+    faults: &'a mut FaultsPanel,
+}
 use crate::circuit::{self, Part};
-use crate::panels::{self, CommandForm};
+use crate::console::{Console, FrameTiming, PREFS_KEY, Prefs, Tab, View as _};
+use crate::panels::{self, ChartControls, CommandForm, CommandsPanel, FaultsPanel, StatusBar};
 use crate::tables::{self, TableView};
 
-/// The main area's views.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Tab {
-    /// Strip charts.
-    Charts,
-    /// Hydraulic circuit.
-    Circuit,
-    /// Nozzle attitude.
-    Attitude,
-    /// Alarm table.
-    Alarms,
-    /// Event log.
-    Log,
-    /// Bode plots, margins, step check.
-    Analysis,
-}
-
-impl Tab {
-    /// Every tab, in order.
-    pub const ALL: [Tab; 6] = [Tab::Charts, Tab::Circuit, Tab::Attitude, Tab::Alarms, Tab::Log, Tab::Analysis];
-
-    /// Its title.
-    #[must_use]
-    pub fn title(self) -> &'static str {
-        match self {
-            Tab::Charts => "charts",
-            Tab::Circuit => "hydraulic circuit",
-            Tab::Attitude => "nozzle attitude",
-            Tab::Alarms => "alarms",
-            Tab::Log => "event log",
-            Tab::Analysis => "analysis",
-        }
-    }
-}
-
-/// What is remembered between runs (eframe persistence), beside egui's own layout memory.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Prefs {
-    /// The configuration last opened.
-    pub config: String,
-    /// The tab shown.
-    pub tab: Tab,
-    /// Chart window, s.
-    pub window: f64,
-    /// Expert view (tilt/rock, open loop).
-    pub expert: bool,
-    /// Lower chart channels.
-    pub lower: LowerChannels,
-}
-
-impl Default for Prefs {
-    fn default() -> Self {
-        Self {
-            config: "flight".into(),
-            tab: Tab::Charts,
-            window: charts::DEFAULT_WINDOW,
-            expert: false,
-            lower: LowerChannels::CurrentsAndPressures,
-        }
-    }
-}
-
-/// The storage key of [`Prefs`].
-pub const PREFS_KEY: &str = "tvc-console";
-
-/// Frames counted as warm-up in the steady worst UI time (about a second).
-pub const WARM_UP_FRAMES: u64 = 60;
-
-/// Frame timing, measured by the app itself.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct FrameTiming {
-    /// CPU time of the last frame's UI code on the UI thread (stepping excluded), s.
-    pub ui: f64,
-    /// Mean UI time over the last second, s.
-    pub ui_mean: f64,
-    /// Frames per second over the last second.
-    pub fps: f64,
-    /// Time stepping the simulation in the last frame, s.
-    pub stepping: f64,
-    /// Frames since the start.
-    pub total_frames: u64,
-    /// UI time since the start, s.
-    pub total_ui: f64,
-    /// Longest UI time of a frame, s.
-    pub worst_ui: f64,
-    /// Longest UI time of a frame after the first second's warm-up frames (font atlas, first
-    /// layouts), s.
-    pub worst_ui_steady: f64,
-    frames: u32,
-    ui_sum: f64,
-    since: Option<Instant>,
-}
-
-impl FrameTiming {
-    fn record(&mut self, ui: f64, stepping: f64) {
-        self.ui = ui;
-        self.stepping = stepping;
-        self.frames += 1;
-        self.ui_sum += ui;
-        self.total_frames += 1;
-        self.total_ui += ui;
-        self.worst_ui = self.worst_ui.max(ui);
-        if self.total_frames > WARM_UP_FRAMES {
-            self.worst_ui_steady = self.worst_ui_steady.max(ui);
-        }
-        let since = *self.since.get_or_insert_with(Instant::now);
-        let dt = since.elapsed().as_secs_f64();
-        if dt >= 1.0 {
-            self.fps = f64::from(self.frames) / dt;
-            self.ui_mean = self.ui_sum / f64::from(self.frames);
-            (self.frames, self.ui_sum, self.since) = (0, 0.0, Some(Instant::now()));
-        }
-    }
-}
-
-/// The desktop console.
+/// The desktop console: the session, its wall clock, and the views around it. Its state is
+/// its own: the views draw from a [`Console`] it hands them, and tests read it through the
+/// accessors.
 pub struct ConsoleApp {
-    /// The session it drives.
-    pub session: Session,
+    session: Session,
     clock: Box<dyn WallClock>,
-    /// Remembered preferences.
-    pub prefs: Prefs,
-    /// The chart window.
-    pub chart_view: ChartView,
-    /// The command form.
-    pub form: CommandForm,
-    /// The command line being typed.
-    pub line: String,
-    /// Position in the command-line history while recalling (index into it).
-    pub recall: Option<usize>,
-    /// Alarm table view.
-    pub alarm_view: TableView,
-    /// Event log view.
-    pub log_view: TableView,
-    /// The part whose faults are offered (clicked in the circuit).
-    pub part_menu: Option<Part>,
-    /// Key help shown.
-    pub help: bool,
-    /// `r` was pressed once: the next `r` resets, any other key cancels.
-    pub confirm_reset: bool,
-    /// The analysis job, if one was started.
-    pub analysis: Option<AnalysisJob>,
-    /// Frame timing.
-    pub timing: FrameTiming,
-    /// Quit after this much wall time, s (for measured runs).
-    pub quit_after: Option<f64>,
-    /// Write the run's figures here on exit.
-    pub stats_path: Option<std::path::PathBuf>,
-    /// Show the measured frame rate and UI time in the status bar (image snapshots turn it
-    /// off: they vary from run to run).
-    pub show_timing: bool,
+    prefs: Prefs,
+    chart_view: ChartView,
+    status: StatusBar,
+    commands: CommandsPanel,
+    chart_controls: ChartControls,
+    faults: FaultsPanel,
+    alarm_view: TableView,
+    log_view: TableView,
+    part_menu: Option<Part>,
+    help: bool,
+    confirm_reset: bool,
+    analysis: Option<AnalysisJob>,
+    timing: FrameTiming,
+    quit_after: Option<f64>,
+    stats_path: Option<std::path::PathBuf>,
+    show_timing: bool,
     started: Instant,
     sim_start: f64,
     cpu_start: f64,
@@ -195,9 +73,10 @@ impl ConsoleApp {
             clock,
             prefs,
             chart_view,
-            form: CommandForm::default(),
-            line: String::new(),
-            recall: None,
+            status: StatusBar,
+            commands: CommandsPanel::default(),
+            chart_controls: ChartControls,
+            faults: FaultsPanel,
             alarm_view: TableView { newest_first: true, ..TableView::default() },
             log_view: TableView::default(),
             part_menu: None,
@@ -223,7 +102,7 @@ impl ConsoleApp {
     pub fn on_config(name: &str, clock: Box<dyn WallClock>, prefs: Prefs) -> Result<Self, String> {
         let opening = Opening::resolve(Some(name), None, name).map_err(|e| e.to_string())?;
         let mut session = opening.session(false);
-        tvc_debrief::install(&mut session);
+        tvc_faces::install(&mut session);
         let mut prefs = prefs;
         prefs.config = opening.config_name();
         Ok(Self::new(session, clock, prefs))
@@ -239,40 +118,121 @@ impl ConsoleApp {
         self.analysis = Some(AnalysisJob::start(e.params(), kind));
     }
 
-    /// Run a command line (the terminal's parser); keeps it in the session's history.
-    pub fn submit_line(&mut self) {
-        let line = std::mem::take(&mut self.line);
-        if !line.trim().is_empty() {
-            let _reply = self.session.run_line(&line); // answered on the message line
-        }
-        self.recall = None;
+    /// The views' shared state, for one view's frame.
+    fn console(&mut self) -> (Console<'_>, ViewsMut<'_>) {
+        let timing = self.show_timing.then_some(&self.timing);
+        (
+            Console { session: &mut self.session, prefs: &mut self.prefs, chart_view: &mut self.chart_view, timing },
+            ViewsMut {
+                status: &mut self.status,
+                commands: &mut self.commands,
+                chart_controls: &mut self.chart_controls,
+                faults: &mut self.faults,
+            },
+        )
     }
 
-    /// Recall an older (`-1`) or newer (`+1`) command line.
-    pub fn recall_line(&mut self, dir: i32) {
-        let h = self.session.line_history();
-        if h.is_empty() {
-            return;
-        }
-        let i = match (self.recall, dir < 0) {
-            (None, true) => Some(h.len() - 1),
-            (None, false) => None,
-            (Some(i), true) => Some(i.saturating_sub(1)),
-            (Some(i), false) => (i + 1 < h.len()).then_some(i + 1),
-        };
-        self.recall = i;
-        self.line = i.map_or_else(String::new, |i| h[i].clone());
-    }
-
-    /// Carry out a command from a key, a button or a menu: the session answers on its
-    /// message line (a refusal with its reason); a jump in simulated time (reset, restore,
-    /// rewind, load) takes paused charts back to live.
+    /// Carry out a command as a key, a button or a menu does (see [`Console::command`]).
+    ///
+    /// # Errors
+    /// The session refused it.
     pub fn command(&mut self, c: Command) -> Result<Outcome, CommandError> {
-        let reply = self.session.execute(c);
-        if let Ok(Outcome { effect: Effect::Jump, .. }) = &reply {
-            self.chart_view.paused_end = None;
-        }
-        reply
+        self.console().0.command(c)
+    }
+
+    /// Run a command line as the command line's Enter does.
+    pub fn submit_line(&mut self, line: &str) {
+        self.commands.line = line.to_string();
+        self.commands.submit_line(&mut self.session);
+    }
+
+    /// Recall an older (`-1`) or newer (`+1`) command line into the command line.
+    pub fn recall_line(&mut self, dir: i32) {
+        self.commands.recall_line(&self.session, dir);
+    }
+
+    /// The session it drives.
+    #[must_use]
+    pub fn session(&self) -> &Session {
+        &self.session
+    }
+
+    /// The session, to act on it as a test or a script would.
+    pub fn session_mut(&mut self) -> &mut Session {
+        &mut self.session
+    }
+
+    /// The preferences.
+    #[must_use]
+    pub fn prefs(&self) -> &Prefs {
+        &self.prefs
+    }
+
+    /// Show a tab of the main area.
+    pub fn set_tab(&mut self, tab: Tab) {
+        self.prefs.tab = tab;
+    }
+
+    /// The chart window.
+    #[must_use]
+    pub fn chart_view(&self) -> &ChartView {
+        &self.chart_view
+    }
+
+    /// The chart window, to move it.
+    pub fn chart_view_mut(&mut self) -> &mut ChartView {
+        &mut self.chart_view
+    }
+
+    /// The command line as typed.
+    #[must_use]
+    pub fn command_line(&self) -> &str {
+        &self.commands.line
+    }
+
+    /// The command form.
+    #[must_use]
+    pub fn form(&self) -> &CommandForm {
+        &self.commands.form
+    }
+
+    /// The part whose fault menu is open.
+    #[must_use]
+    pub fn part_menu(&self) -> Option<Part> {
+        self.part_menu
+    }
+
+    /// The analysis job, if one was started.
+    #[must_use]
+    pub fn analysis(&self) -> Option<&AnalysisJob> {
+        self.analysis.as_ref()
+    }
+
+    /// The analysis job, to wait for it.
+    pub fn analysis_mut(&mut self) -> Option<&mut AnalysisJob> {
+        self.analysis.as_mut()
+    }
+
+    /// The frame timing.
+    #[must_use]
+    pub fn timing(&self) -> &FrameTiming {
+        &self.timing
+    }
+
+    /// Close after this much wall time, s (measured runs).
+    pub fn set_quit_after(&mut self, seconds: Option<f64>) {
+        self.quit_after = seconds;
+    }
+
+    /// Write the run's figures to this file on exit.
+    pub fn set_stats_path(&mut self, path: Option<std::path::PathBuf>) {
+        self.stats_path = path;
+    }
+
+    /// Show the measured frame rate and UI time in the status bar (image snapshots turn it
+    /// off: it varies from run to run).
+    pub fn set_show_timing(&mut self, on: bool) {
+        self.show_timing = on;
     }
 
     /// The consoles' keys (the one table both faces dispatch from), where no text field has
@@ -363,14 +323,13 @@ impl ConsoleApp {
         {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
-        egui::Panel::top("status").show(ui, |ui| panels::status_bar(ui, self));
+        let (mut console, views) = self.console();
+        egui::Panel::top("status").show(ui, |ui| views.status.ui(ui, &mut console));
         egui::Panel::left("commands").resizable(true).default_size(300.0).show(ui, |ui| {
-            egui::ScrollArea::vertical().id_salt("commands-scroll").show(ui, |ui| panels::commands(ui, self));
+            egui::ScrollArea::vertical().id_salt("commands-scroll").show(ui, |ui| views.commands.ui(ui, &mut console));
         });
         egui::Panel::right("faults").resizable(true).default_size(270.0).show(ui, |ui| {
-            egui::ScrollArea::vertical()
-                .id_salt("faults-scroll")
-                .show(ui, |ui| panels::faults(ui, &mut self.session, self.prefs.expert));
+            egui::ScrollArea::vertical().id_salt("faults-scroll").show(ui, |ui| views.faults.ui(ui, &mut console));
         });
         egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {
@@ -430,7 +389,8 @@ impl ConsoleApp {
         let now = self.session.engine().time();
         match self.prefs.tab {
             Tab::Charts => {
-                panels::chart_controls(ui, self);
+                let (mut console, views) = self.console();
+                views.chart_controls.ui(ui, &mut console);
                 let layout = charts::layout(self.session.engine(), self.prefs.expert, self.prefs.lower);
                 charts::show(ui, self.session.history(), &layout, &mut self.chart_view, now);
             }

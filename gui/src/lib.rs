@@ -12,8 +12,9 @@ pub mod app;
 pub mod attitude;
 pub mod charts;
 pub mod circuit;
-pub mod clock;
+pub mod console;
 pub mod panels;
 pub mod tables;
 
-pub use app::{ConsoleApp, Prefs, Tab};
+pub use app::ConsoleApp;
+pub use console::{Prefs, Tab};

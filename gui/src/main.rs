@@ -4,40 +4,23 @@
 //! `tvc-gui --config pqm1` on another embedded configuration or a parameter file;
 //! `tvc-gui SCENARIO.toml` on a scenario.
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use tvc_core::operation::open::Opening;
-use tvc_core::operation::session::Session;
-use tvc_gui::clock::SystemClock;
+use tvc_core::Session;
+use tvc_faces::args::OpenArgs;
+use tvc_faces::clock::SystemClock;
 use tvc_gui::{ConsoleApp, Prefs};
 
 #[derive(Debug, Parser)]
 #[command(name = "tvc-gui", version, about = "Titan IV SRMU thrust vector control: desktop operator console")]
 struct Cli {
-    /// An embedded configuration (flight, pqm1, pqm1-prime) or a parameter file.
-    #[arg(long)]
-    config: Option<String>,
-    /// A scenario file to open instead.
-    scenario: Option<PathBuf>,
-    /// Close after this many seconds of wall time (measured runs).
-    #[arg(long)]
-    quit_after: Option<f64>,
-    /// Write the run's figures (frames, fps, UI time, simulated/wall ratio, CPU) here on exit.
-    #[arg(long)]
-    stats: Option<PathBuf>,
-    /// Run a lesson with its model answer (the operator's actions it scripts), to show it.
-    #[arg(long)]
-    answer: bool,
+    #[command(flatten)]
+    open: OpenArgs,
 }
 
 fn session_for(cli: &Cli, remembered: &str) -> Result<(Session, String), String> {
-    let opening =
-        Opening::resolve(cli.config.as_deref(), cli.scenario.as_deref(), remembered).map_err(|e| e.to_string())?;
-    let mut session = opening.session(cli.answer);
-    tvc_debrief::install(&mut session);
-    Ok((session, opening.config_name()))
+    cli.open.open(remembered).map_err(|e| e.to_string())
 }
 
 fn main() -> ExitCode {
@@ -52,19 +35,19 @@ fn main() -> ExitCode {
         viewport: egui::ViewportBuilder::default().with_title("TVC console").with_inner_size([1400.0, 900.0]),
         ..eframe::NativeOptions::default()
     };
-    let stats = cli.stats.clone();
+    let stats = cli.open.stats.clone();
     let result = eframe::run_native(
         "tvc-gui",
         options,
         Box::new(move |cc| {
             tvc_gui::app::install_fonts(&cc.egui_ctx);
             let mut prefs: Prefs =
-                cc.storage.and_then(|s| eframe::get_value(s, tvc_gui::app::PREFS_KEY)).unwrap_or_default();
+                cc.storage.and_then(|s| eframe::get_value(s, tvc_gui::console::PREFS_KEY)).unwrap_or_default();
             let (session, name) = session_for(&cli, &prefs.config).or_else(|_| session_for(&cli, "flight"))?;
             prefs.config = name;
             let mut app = ConsoleApp::new(session, Box::new(SystemClock::default()), prefs);
-            app.quit_after = cli.quit_after;
-            app.stats_path = stats;
+            app.set_quit_after(cli.open.quit_after);
+            app.set_stats_path(stats);
             Ok(Box::new(app))
         }),
     );

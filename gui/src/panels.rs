@@ -10,7 +10,7 @@ use tvc_core::sim::pacing::Rate;
 use tvc_core::{Axis, Channel, ControllerKind, Shape, SupplyKind, Waveform};
 use tvc_core::{Command, CommandError, Fault, Outcome, Session};
 
-use crate::app::ConsoleApp;
+use crate::console::{Console, Tab, View};
 
 /// The command line's widget id (focused by `:`).
 pub const COMMAND_LINE: &str = "command-line";
@@ -77,9 +77,19 @@ const OK: Color32 = Color32::from_rgb(90, 200, 110);
 const BAD: Color32 = Color32::from_rgb(240, 90, 80);
 const WARN: Color32 = Color32::from_rgb(240, 180, 40);
 
-/// The status bar.
-pub fn status_bar(ui: &mut egui::Ui, app: &mut ConsoleApp) {
-    let s = &app.session;
+/// The status bar: run state, time, scenario, rate and lag, frame timing, configuration,
+/// controller, supply, selector valve, motor time, the alarm badge, recording.
+#[derive(Debug, Default)]
+pub struct StatusBar;
+
+impl View for StatusBar {
+    fn ui(&mut self, ui: &mut egui::Ui, c: &mut Console<'_>) {
+        status_bar(ui, c);
+    }
+}
+
+fn status_bar(ui: &mut egui::Ui, c: &mut Console<'_>) {
+    let s = &*c.session;
     let e = s.engine();
     ui.horizontal_wrapped(|ui| {
         let (word, color) = match s.run_state() {
@@ -104,8 +114,8 @@ pub fn status_bar(ui: &mut egui::Ui, app: &mut ConsoleApp) {
         }
         ui.label(format!("rate {}  lag {:.1} ms", s.pacer().rate(), s.last_report().lag * 1e3));
         ui.separator();
-        if app.show_timing {
-            ui.label(format!("{:.0} fps  ui {:.2} ms", app.timing.fps, app.timing.ui_mean * 1e3));
+        if let Some(timing) = c.timing {
+            ui.label(format!("{:.0} fps  ui {:.2} ms", timing.fps, timing.ui_mean * 1e3));
             ui.separator();
         }
         ui.label(format!("config {}", e.params().name));
@@ -129,7 +139,7 @@ pub fn status_bar(ui: &mut egui::Ui, app: &mut ConsoleApp) {
             RichText::new("no alarms").color(OK)
         };
         if ui.button(badge).on_hover_text("show the alarm table").clicked() {
-            app.prefs.tab = crate::app::Tab::Alarms;
+            c.prefs.tab = Tab::Alarms;
         }
         ui.separator();
         match e.recording() {
@@ -154,12 +164,58 @@ fn number(ui: &mut egui::Ui, label: &str, value: &mut f64, speed: f64, unit: &st
     });
 }
 
-/// The commands panel.
-pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
+/// The commands panel: the waveform form, nudges, the command line with its recall, the
+/// controller, the supply and the run controls.
+#[derive(Debug, Default)]
+pub struct CommandsPanel {
+    /// The waveform being composed.
+    pub form: CommandForm,
+    /// The command line being typed.
+    pub line: String,
+    /// Position in the command-line history while recalling (index into it).
+    pub recall: Option<usize>,
+}
+
+impl CommandsPanel {
+    /// Run the command line (the terminal's language); the session keeps it for recall.
+    pub fn submit_line(&mut self, session: &mut Session) {
+        let line = std::mem::take(&mut self.line);
+        if !line.trim().is_empty() {
+            let _reply = session.run_line(&line); // answered on the message line
+        }
+        self.recall = None;
+    }
+
+    /// Recall an older (`-1`) or newer (`+1`) command line.
+    pub fn recall_line(&mut self, session: &Session, dir: i32) {
+        let h = session.line_history();
+        if h.is_empty() {
+            return;
+        }
+        let i = match (self.recall, dir < 0) {
+            (None, true) => Some(h.len() - 1),
+            (None, false) => None,
+            (Some(i), true) => Some(i.saturating_sub(1)),
+            (Some(i), false) => (i + 1 < h.len()).then_some(i + 1),
+        };
+        self.recall = i;
+        self.line = i.map_or_else(String::new, |i| h[i].clone());
+    }
+}
+
+impl View for CommandsPanel {
+    #[allow(clippy::too_many_lines)] // one panel, read top to bottom as it is drawn
+    fn ui(&mut self, ui: &mut egui::Ui, c: &mut Console<'_>) {
+        commands(self, ui, c);
+    }
+}
+
+#[allow(clippy::too_many_lines)] // one panel, read top to bottom as it is drawn
+fn commands(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_>) {
     let expert = app.prefs.expert;
     ui.heading("commands");
     ui.checkbox(&mut app.prefs.expert, "expert view (tilt/rock, open loop)");
-    let form = &mut app.form;
+    let form = &mut panel.form;
     if !channel_choices(expert).contains(&form.channel) {
         form.channel = Channel::Pitch;
     }
@@ -192,7 +248,7 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
         number(ui, "offset", &mut form.offset, 0.01, &unit);
     }
     if ui.button(format!("apply to {}", form.channel.name())).clicked() {
-        form.apply(&mut app.session);
+        form.apply(app.session);
     }
     match &form.feedback {
         Some(Ok(m)) => {
@@ -221,7 +277,7 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     ui.separator();
     let line_label = ui.label(RichText::new("command line").strong());
     let resp = ui.add(
-        egui::TextEdit::singleline(&mut app.line)
+        egui::TextEdit::singleline(&mut panel.line)
             .id(egui::Id::unique(COMMAND_LINE))
             .hint_text("step pitch 2 · sine yaw 0.5 2 · help: ?")
             .desired_width(f32::INFINITY),
@@ -229,13 +285,13 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     let resp = resp.labelled_by(line_label.id);
     if resp.has_focus() {
         if ui.input(|i| i.key_pressed(egui::Key::ArrowUp)) {
-            app.recall_line(-1);
+            panel.recall_line(app.session, -1);
         } else if ui.input(|i| i.key_pressed(egui::Key::ArrowDown)) {
-            app.recall_line(1);
+            panel.recall_line(app.session, 1);
         }
     }
     if resp.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
-        app.submit_line();
+        panel.submit_line(app.session);
         resp.request_focus();
     }
     for m in app.session.messages().iter().rev().take(4) {
@@ -296,11 +352,21 @@ pub fn commands(ui: &mut egui::Ui, app: &mut ConsoleApp) {
     });
 }
 
-/// The chart controls above the charts.
-pub fn chart_controls(ui: &mut egui::Ui, app: &mut ConsoleApp) {
+/// The chart controls above the charts: pause, scroll, zoom, the lower charts' channels and
+/// the scroll-back slider.
+#[derive(Debug, Default)]
+pub struct ChartControls;
+
+impl View for ChartControls {
+    fn ui(&mut self, ui: &mut egui::Ui, c: &mut Console<'_>) {
+        chart_controls(ui, c);
+    }
+}
+
+fn chart_controls(ui: &mut egui::Ui, app: &mut Console<'_>) {
     let now = app.session.engine().time();
     let oldest = app.session.history().start().unwrap_or(0.0);
-    let v = &mut app.chart_view;
+    let v = &mut *app.chart_view;
     ui.horizontal_wrapped(|ui| {
         if ui.button(if v.paused_end.is_some() { "follow live" } else { "pause charts" }).clicked() {
             v.toggle_pause(now);
@@ -348,7 +414,17 @@ pub fn chart_controls(ui: &mut egui::Ui, app: &mut ConsoleApp) {
 }
 
 /// The faults panel: the lesson and its last note, the armed malfunctions, then the faults.
-pub fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
+#[derive(Debug, Default)]
+pub struct FaultsPanel;
+
+impl View for FaultsPanel {
+    fn ui(&mut self, ui: &mut egui::Ui, c: &mut Console<'_>) {
+        let expert = c.prefs.expert;
+        faults(ui, c.session, expert);
+    }
+}
+
+fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
     let mut command = None;
     if let Some(l) = session.scenario().and_then(|sc| sc.lesson.as_ref()) {
         ui.heading(format!("lesson: {}", l.title));

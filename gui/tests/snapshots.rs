@@ -5,27 +5,27 @@
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use tvc_gui::clock::ManualClock;
+use tvc_faces::clock::ManualClock;
 use tvc_gui::{ConsoleApp, Prefs, Tab};
 
 fn scripted(lines: &[&str], seconds: f64, tab: Tab) -> Harness<'static, ConsoleApp> {
     let clock = ManualClock::default();
     let mut app = ConsoleApp::on_config("flight", Box::new(clock.clone()), Prefs::default()).expect("flight");
-    app.show_timing = false;
-    app.prefs.tab = tab;
+    app.set_show_timing(false);
+    app.set_tab(tab);
     let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
         tvc_gui::app::install_fonts(&cc.egui_ctx);
         app
     });
     for line in lines {
-        h.state_mut().session.run_line(line).expect(line);
+        h.state_mut().session_mut().run_line(line).expect(line);
     }
     let frames = (seconds * 60.0).round() as usize;
     for _ in 0..frames {
         clock.advance(1.0 / 60.0);
         h.step();
     }
-    h.state_mut().session.run_line("freeze").expect("freeze");
+    h.state_mut().session_mut().run_line("freeze").expect("freeze");
     h.run();
     h
 }
@@ -54,7 +54,7 @@ fn attitude_view_with_its_trail() {
 fn analysis_view_of_the_flcu() {
     let mut h = scripted(&[], 0.1, Tab::Analysis);
     h.state_mut().start_analysis();
-    h.state_mut().analysis.as_mut().expect("job").wait();
+    h.state_mut().analysis_mut().expect("job").wait();
     h.run();
     h.snapshot("analysis_flcu");
 }

@@ -115,7 +115,8 @@ pub fn run_scenario(scenario: &Scenario, debrief: Option<(&Path, &str)>) -> Run 
     let outcome = session.run_headless(scenario.duration).map_err(|h| format!("halted: {h}"));
     let engine = session.engine();
     let closed_loop = engine.initial_controller() != tvc_core::ControllerKind::OpenLoop;
-    let peak_error_deg = if closed_loop { tvc_debrief::peak_error(session.history()).unwrap_or(0.0) } else { 0.0 };
+    let peak_error_deg =
+        if closed_loop { tvc_faces::debrief::peak_error(session.history()).unwrap_or(0.0) } else { 0.0 };
     let (grade, failed) = match session.grader() {
         None => (Grade::Ungraded, Vec::new()),
         Some(g) => {
@@ -133,7 +134,7 @@ pub fn run_scenario(scenario: &Scenario, debrief: Option<(&Path, &str)>) -> Run 
         }
     };
     let stats = *engine.stats();
-    let debrief = debrief.and_then(|(dir, stem)| tvc_debrief::write(&session, dir, stem).ok());
+    let debrief = debrief.and_then(|(dir, stem)| tvc_faces::debrief::write(&session, dir, stem).ok());
     Run {
         simulated: engine.time(),
         grade,

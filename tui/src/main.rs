@@ -14,6 +14,7 @@ use tvc_core::params::EMBEDDED;
 use tvc_core::sim::pacing::{Pacer, Rate, WallClock};
 use tvc_core::sim::scheme::Scheme;
 use tvc_core::{ControllerKind, Engine, Halt, Params, Scenario};
+use tvc_faces::clock::SystemClock;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -23,20 +24,8 @@ use tvc_core::{ControllerKind, Engine, Halt, Params, Scenario};
     args_conflicts_with_subcommands = true
 )]
 struct Cli {
-    /// Open the console on this configuration (embedded name or parameter file); flight by default.
-    #[arg(long)]
-    config: Option<String>,
-    /// Open the console on this scenario file instead.
-    scenario: Option<PathBuf>,
-    /// Console: quit after this many wall seconds (for measurements).
-    #[arg(long)]
-    quit_after: Option<f64>,
-    /// Console: write frame rate, lag and CPU figures to this file on exit.
-    #[arg(long)]
-    stats: Option<PathBuf>,
-    /// Console: run a lesson with its model answer (the operator's actions it scripts).
-    #[arg(long)]
-    answer: bool,
+    #[command(flatten)]
+    open: tvc_faces::args::OpenArgs,
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -118,21 +107,15 @@ use tvc_tui::signals::StopSignal;
 use tvc_tui::{analyze, console};
 
 /// Open the terminal console: flight, FLCU, two HPUs unless a configuration or scenario says.
-fn console(
-    config: Option<&str>,
-    scenario: Option<&std::path::Path>,
-    quit_after: Option<f64>,
-    stats: Option<&std::path::Path>,
-    answer: bool,
-) -> ExitCode {
-    let mut session = match Opening::resolve(config, scenario, "flight") {
-        Ok(opening) => opening.session(answer),
+fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
+    let (quit_after, stats) = (args.quit_after, args.stats.as_deref());
+    let session = match args.open("flight") {
+        Ok((session, _)) => session,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
-    tvc_debrief::install(&mut session);
     let mut app = console::App::new(session);
     match console::terminal::run(&mut app, quit_after) {
         Ok(s) => {
@@ -226,13 +209,7 @@ fn dispersion_command(
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let Some(command) = cli.command else {
-        return console(
-            cli.config.as_deref(),
-            cli.scenario.as_deref(),
-            cli.quit_after,
-            cli.stats.as_deref(),
-            cli.answer,
-        );
+        return console(&cli.open);
     };
     match command {
         Command::Run { all: Some(dir), jobs, debrief, .. } => run_all(&dir, jobs, debrief.as_deref()),
@@ -331,15 +308,6 @@ fn run_all(dir: &std::path::Path, jobs: Option<usize>, debrief: Option<&std::pat
     }
 }
 
-/// The wall clock, for the pacer (the core never reads it itself).
-struct Monotonic(Instant);
-
-impl WallClock for Monotonic {
-    fn now(&self) -> f64 {
-        self.0.elapsed().as_secs_f64()
-    }
-}
-
 /// Run in pace with the wall clock at `rate`, in frames of 1/30 s; returns overruns and the
 /// worst lag (s).
 /// Simulated time between two looks at the stop signal in a free run, s (a few ms of wall).
@@ -365,7 +333,7 @@ fn run_paced(
     rate: f64,
     signal: &StopSignal,
 ) -> Result<(u64, f64, Option<i32>), Halt> {
-    let clock = Monotonic(Instant::now());
+    let clock = SystemClock::default();
     let mut pacer = Pacer::new(Rate::Factor(rate));
     pacer.set_stop_time(Some(duration));
     let frame = 1.0 / 30.0;
@@ -426,7 +394,7 @@ fn run(
     }
     let mut engine = scenario.engine();
     if let Some(csv) = &csv
-        && let Err(e) = engine.start_recording(csv)
+        && let Err(e) = engine.start_recording(csv, std::sync::Arc::new(SystemClock::default()))
     {
         eprintln!("error: {e}");
         return ExitCode::from(2);

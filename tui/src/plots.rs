@@ -56,7 +56,7 @@ fn log_ticks(f0: f64, f1: f64) -> Vec<f64> {
 /// # Errors
 /// The file cannot be written.
 pub fn bode(file: &Path, title: &str, pts: &[BodePoint]) -> Result<()> {
-    tvc_debrief::register_font();
+    tvc_faces::debrief::register_font();
     let root = SVGBackend::new(file, (900, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
@@ -114,7 +114,7 @@ fn lines(
     guide: Option<f64>,
     legend: SeriesLabelPosition,
 ) -> Result<()> {
-    tvc_debrief::register_font();
+    tvc_faces::debrief::register_font();
     let root = SVGBackend::new(file, (900, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     // Time and frequency run edge to edge; only values get room.
@@ -225,7 +225,7 @@ pub fn histograms(
     series: &[(String, Vec<f64>, f64)],
     bins: usize,
 ) -> Result<()> {
-    tvc_debrief::register_font();
+    tvc_faces::debrief::register_font();
     let panels = series.len().max(1);
     let root = SVGBackend::new(file, (900, 40 + 220 * panels as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
@@ -296,7 +296,7 @@ pub struct Envelope {
 /// # Errors
 /// The file cannot be written.
 pub fn envelopes(file: &Path, title: &str, grid: &[f64], series: &[Envelope]) -> Result<()> {
-    tvc_debrief::register_font();
+    tvc_faces::debrief::register_font();
     let root = SVGBackend::new(file, (900, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let (f0, f1) = (grid.first().copied().unwrap_or(0.5), grid.last().copied().unwrap_or(100.0));

@@ -12,7 +12,11 @@ use tvc_tui::console::App;
 
 fn app() -> App {
     let p = Params::embedded("flight").expect("flight");
-    App::new(Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu)))
+    let mut session = Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+    // The wall clock a face gives (the recorder's flush bound); no debrief writer, so a
+    // test writes no debrief anywhere.
+    session.set_wall_clock(std::sync::Arc::new(tvc_faces::clock::SystemClock::default()));
+    App::new(session)
 }
 
 fn run(app: &mut App, t: f64) {

@@ -281,25 +281,9 @@ impl RawGoal {
                 ));
             }
         };
-        let set = [
-            ("alarm", self.alarm.is_some()),
-            ("by", self.by.is_some()),
-            ("within", self.within.is_some()),
-            ("after", self.after.is_some()),
-            ("to", self.to.is_some()),
-            ("target", self.target.is_some()),
-            ("limit", self.limit.is_some()),
-            ("during", self.during.is_some()),
-            ("grace", self.grace.is_some()),
-            ("min_steps", self.min_steps.is_some()),
-            ("channel", self.channel.is_some()),
-            ("shape", self.shape.is_some()),
-            ("amplitude", self.amplitude.is_some()),
-            ("frequency", self.frequency.is_some()),
-            ("tolerance", self.tolerance.is_some()),
-            ("hold_for", self.hold_for.is_some()),
-        ];
-        if let Some((field, _)) = set.iter().find(|(f, s)| *s && !allowed.contains(f)) {
+        let set = crate::diag::given!(self; alarm, by, within, after, to, target, limit, during, grace, min_steps,
+            channel, shape, amplitude, frequency, tolerance, hold_for);
+        if let Some(field) = crate::diag::first_not_allowed(&set, allowed) {
             return Err(FieldError::new(name(field), format!("a `{}` criterion has no `{field}`", self.kind)));
         }
         let within = || bounded(name("within"), self.within, None, 0.0, 86_400.0);

@@ -139,6 +139,15 @@ mod tests {
     use crate::operation::session::Session;
     use crate::{ControllerKind, EngineConfig, Params};
 
+    /// A wall clock that stands still: the recording goes out in batches and at `stop`.
+    struct Still;
+
+    impl crate::sim::clock::WallClock for Still {
+        fn now(&self) -> f64 {
+            0.0
+        }
+    }
+
     #[test]
     fn a_replay_is_identical_and_an_injected_difference_is_found() {
         let dir = std::env::temp_dir().join(format!("tvc-replay-{}", std::process::id()));
@@ -146,6 +155,7 @@ mod tests {
         let (csv, saved) = (dir.join("run.csv"), dir.join("session.toml"));
         let p = Params::embedded("flight").expect("flight");
         let mut s = Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+        s.set_wall_clock(std::sync::Arc::new(Still));
         s.engine_mut().run_until(0.05).expect("run");
         s.run_line("step pitch 1").expect("step");
         s.engine_mut().run_until(0.2).expect("run");

@@ -591,26 +591,9 @@ impl Scenario {
                 Action::Note => &["text"],
                 Action::Acknowledge => &[],
             };
-            let given = [
-                ("channel", e.channel.is_some()),
-                ("shape", e.shape.is_some()),
-                ("amplitude", e.amplitude.is_some()),
-                ("frequency", e.frequency.is_some()),
-                ("offset", e.offset.is_some()),
-                ("width", e.width.is_some()),
-                ("start", e.start.is_some()),
-                ("axis", e.axis.is_some()),
-                ("working", e.working.is_some()),
-                ("pump", e.pump.is_some()),
-                ("failed", e.failed.is_some()),
-                ("controller", e.controller.is_some()),
-                ("supply", e.supply.is_some()),
-                ("value", e.value.is_some()),
-                ("transducer", e.transducer.is_some()),
-                ("fault", e.fault.is_some()),
-                ("text", e.text.is_some()),
-            ];
-            if let Some((field, _)) = given.iter().find(|(name, set)| *set && !allowed.contains(name)) {
+            let given = crate::diag::given!(e; channel, shape, amplitude, frequency, offset, width, start, axis, working,
+                pump, failed, controller, supply, value, transducer, fault, text);
+            if let Some(field) = crate::diag::first_not_allowed(&given, allowed) {
                 return Err(FieldError::new(f(field), format!("an event of action {:?} has no `{field}`", e.action)));
             }
             let t = match (e.t, &e.when) {

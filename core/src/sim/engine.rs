@@ -749,12 +749,17 @@ impl Engine {
         self.initial_angles
     }
 
-    /// Start recording telemetry to a CSV file.
+    /// Start recording telemetry to a CSV file; `clock` is the wall clock that bounds how
+    /// long a row waits for the operating system (the engine reads none of its own).
     ///
     /// # Errors
     /// The file cannot be created.
-    pub fn start_recording(&mut self, path: &std::path::Path) -> Result<(), RecordError> {
-        self.recorder = Some(Recorder::create(path)?);
+    pub fn start_recording(
+        &mut self,
+        path: &std::path::Path,
+        clock: crate::sim::clock::SharedClock,
+    ) -> Result<(), RecordError> {
+        self.recorder = Some(Recorder::create(path, clock)?);
         self.record_error = None;
         self.log_push((self.time(), format!("recording to {}", path.display())));
         Ok(())
@@ -935,13 +940,26 @@ impl Engine {
         self.advance()
     }
 
-    /// One step (what [`Engine::step`] runs), inlined into each copy.
+    /// One step (what [`Engine::step`] runs), inlined into each copy: the phases in order,
+    /// each on its own state.
     #[inline(always)]
     fn advance(&mut self) -> Result<(), Halt> {
         if let Some(h) = &self.halt {
             return Err(h.clone());
         }
         let t = self.time();
+        self.due_at(t);
+        self.sense_and_control(t);
+        let reading = self.integrate(t);
+        self.watch_step(t, reading)?;
+        self.x = self.next;
+        self.step += 1;
+        Ok(())
+    }
+
+    /// The schedule: the ignition's message, then the events due at `t`.
+    #[inline(always)]
+    fn due_at(&mut self, t: f64) {
         // The kick a flight run shows at ignition with no command: say what it is.
         let tq = &self.params.torques;
         if tq.motor_firing {
@@ -955,6 +973,12 @@ impl Engine {
         while let Some((_, e)) = self.events.pop_due(t + 1e-9 * self.dt) {
             self.apply(e);
         }
+    }
+
+    /// Sensing and control: the triplexes voted, the controller's currents limited and
+    /// blended after a switch, and how they are held across the step.
+    #[inline(always)]
+    fn sense_and_control(&mut self, t: f64) {
         // Sensors (mid-value select) and controller.
         let angle_command = self.angle_command(t);
         for i in 0..2 {
@@ -1012,7 +1036,12 @@ impl Engine {
         }
         self.last_input = input;
         self.last_command = angle_command;
+    }
 
+    /// The integrator: the external torques at the stages' times, the supply's routing, one
+    /// RK4 or Heun step of the plant into `self.next`; returns the supply at `t`.
+    #[inline(always)]
+    fn integrate(&mut self, t: f64) -> SupplyReading {
         // RK4.
         let h = self.dt;
         // External torques depend on time alone: evaluate them at t, t + h/2 and t + h, and
@@ -1038,7 +1067,7 @@ impl Engine {
         }
         let (plant, input, supply, tq) = (&self.plant, &self.input, &routing, [&tq0, &tq_half, &tq1]);
         let (th, k, x) = ((t, h), &mut self.next, &self.x);
-        let reading = match (four_stage, plant.active_axes, plant.bend.is_some()) {
+        match (four_stage, plant.active_axes, plant.bend.is_some()) {
             (true, 1, false) => rk4::<f64, false>(plant, input, supply, th, x, tq, k),
             (true, 1, true) => rk4::<f64, true>(plant, input, supply, th, x, tq, k),
             (true, _, false) => rk4::<Pair, false>(plant, input, supply, th, x, tq, k),
@@ -1047,8 +1076,13 @@ impl Engine {
             (false, 1, true) => heun::<f64, true>(plant, input, supply, th, x, tq, k),
             (false, _, false) => heun::<Pair, false>(plant, input, supply, th, x, tq, k),
             (false, _, true) => heun::<Pair, true>(plant, input, supply, th, x, tq, k),
-        };
+        }
+    }
 
+    /// The watch: statistics, alarms and the logged sample on the state at `t`, and the one
+    /// test that every next state is finite and in bounds (the halt says which is not).
+    #[inline(always)]
+    fn watch_step(&mut self, t: f64, reading: SupplyReading) -> Result<(), Halt> {
         // Bookkeeping on the state at t.
         self.last_reading = reading;
         self.update_stats(&reading);
@@ -1071,8 +1105,6 @@ impl Engine {
             let next = *next;
             return self.diverged_or_out(t, &next);
         }
-        self.x = self.next;
-        self.step += 1;
         Ok(())
     }
 

@@ -9,11 +9,7 @@
 
 use crate::sim::engine::{Engine, Halt};
 
-/// A source of wall time, s (monotonic).
-pub trait WallClock {
-    /// Seconds since an arbitrary origin.
-    fn now(&self) -> f64;
-}
+pub use crate::sim::clock::{SharedClock, WallClock};
 
 /// CPU seconds this process has used (user + system; Linux `/proc/self/stat`, 0 elsewhere),
 /// for the run figures the consoles report. The engine never reads it.

@@ -15,9 +15,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use serde::Serialize;
+
+use crate::sim::clock::SharedClock;
 
 /// One logged instant, in the operator's units.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
@@ -265,17 +267,23 @@ enum Message {
 /// recorder collects the samples' values and sends them every [`SEND_EVERY`] (or [`BATCH`]
 /// rows); [`Recorder::hand_over`] (a halt, a signal, the end) and drop wait until the writer
 /// has written everything.
-#[derive(Debug)]
 pub struct Recorder {
     path: PathBuf,
     batch: Vec<Row>,
     rows: u64,
-    last_sent: Instant,
+    clock: SharedClock,
+    last_sent: f64,
     writer: Option<(mpsc::SyncSender<Message>, JoinHandle<()>)>,
     /// The thread removing the file this recording replaced (see [`create_fresh`]).
     replaced: Option<JoinHandle<()>>,
     failed: Arc<AtomicBool>,
     failure: Arc<Mutex<Option<std::io::Error>>>,
+}
+
+impl std::fmt::Debug for Recorder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Recorder").field("path", &self.path).field("rows", &self.rows).finish_non_exhaustive()
+    }
 }
 
 /// A recording failed.
@@ -290,11 +298,13 @@ pub struct RecordError {
 }
 
 impl Recorder {
-    /// Create (or replace) `path`, write the header, and start the writer thread.
+    /// Create (or replace) `path`, write the header, and start the writer thread. `clock`
+    /// bounds how long a row waits before it goes to the writer ([`SEND_EVERY`]): the core
+    /// reads no clock of its own.
     ///
     /// # Errors
     /// The file cannot be created or written, or the thread cannot be started.
-    pub fn create(path: &Path) -> Result<Self, RecordError> {
+    pub fn create(path: &Path, clock: SharedClock) -> Result<Self, RecordError> {
         let err = |source| RecordError { path: path.to_path_buf(), source };
         let (mut file, replaced) = create_fresh(path).map_err(err)?;
         let mut header = COLUMNS.join(",");
@@ -311,7 +321,8 @@ impl Recorder {
             path: path.to_path_buf(),
             batch: Vec::with_capacity(BATCH),
             rows: 0,
-            last_sent: Instant::now(),
+            last_sent: clock.now(),
+            clock,
             writer: Some((tx, thread)),
             replaced,
             failed,
@@ -327,7 +338,7 @@ impl Recorder {
         self.check()?;
         self.batch.push(s.values());
         self.rows += 1;
-        if self.batch.len() >= BATCH || (self.rows % CLOCK_EVERY == 0 && self.last_sent.elapsed() >= SEND_EVERY) {
+        if self.batch.len() >= BATCH || (self.rows % CLOCK_EVERY == 0 && self.since_sent() >= SEND_EVERY) {
             self.send();
         }
         Ok(())
@@ -339,7 +350,7 @@ impl Recorder {
     /// # Errors
     /// A write failed.
     pub fn hand_over_if_due(&mut self) -> Result<(), RecordError> {
-        if !self.batch.is_empty() && self.last_sent.elapsed() >= SEND_EVERY {
+        if !self.batch.is_empty() && self.since_sent() >= SEND_EVERY {
             self.send();
         }
         self.check()
@@ -361,9 +372,14 @@ impl Recorder {
         self.check()
     }
 
+    /// Wall time since the rows were last sent.
+    fn since_sent(&self) -> Duration {
+        Duration::from_secs_f64((self.clock.now() - self.last_sent).max(0.0))
+    }
+
     /// The rows waiting, to the writer thread.
     fn send(&mut self) {
-        self.last_sent = Instant::now();
+        self.last_sent = self.clock.now();
         if self.batch.is_empty() {
             return;
         }
@@ -588,6 +604,19 @@ fn truncate_to_last_row(path: &Path) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::time::Instant;
+
+    struct Monotonic(Instant);
+
+    impl crate::sim::clock::WallClock for Monotonic {
+        fn now(&self) -> f64 {
+            self.0.elapsed().as_secs_f64()
+        }
+    }
+
+    fn test_clock() -> SharedClock {
+        Arc::new(Monotonic(Instant::now()))
+    }
 
     /// One row formatted from scratch (a formatter with no memory of rows before).
     fn format_row(values: &Row, out: &mut Vec<u8>) {
@@ -643,7 +672,7 @@ mod tests {
     fn rows_wait_at_most_the_hand_over_time_and_all_go_out_on_drop() {
         let path = std::env::temp_dir().join(format!("tvc-handover-{}.csv", std::process::id()));
         let header = COLUMNS.join(",").len() as u64 + 1;
-        let mut r = Recorder::create(&path).expect("create");
+        let mut r = Recorder::create(&path, test_clock()).expect("create");
         let on_disk = || std::fs::metadata(&path).expect("file").len();
         assert_eq!(on_disk(), header, "the header is written at once");
         // A console calls hand_over_if_due every frame: the row must be in the file within
@@ -675,7 +704,7 @@ mod tests {
         std::fs::create_dir_all(&dir).expect("dir");
         let path = dir.join("run.csv");
         std::fs::write(&path, vec![b'x'; REPLACE_FROM as usize]).expect("old recording");
-        let mut r = Recorder::create(&path).expect("create");
+        let mut r = Recorder::create(&path, test_clock()).expect("create");
         r.write(&Sample::default()).expect("row");
         drop(r);
         let text = std::fs::read_to_string(&path).expect("read");
@@ -688,7 +717,7 @@ mod tests {
             let other = dir.join("other.csv");
             std::fs::write(&path, vec![b'x'; REPLACE_FROM as usize]).expect("old recording");
             std::fs::hard_link(&path, &other).expect("link");
-            drop(Recorder::create(&path).expect("create"));
+            drop(Recorder::create(&path, test_clock()).expect("create"));
             assert_eq!(std::fs::read(&other).expect("read"), std::fs::read(&path).expect("read"));
         }
         let _ = std::fs::remove_dir_all(dir);

@@ -5,7 +5,7 @@
 //! SIGHUP or SIGINT.
 
 use std::io::{IsTerminal as _, stdout};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::{Result, bail};
 use crossterm::event::{
@@ -19,15 +19,6 @@ use crate::signals::StopSignal;
 /// Frames per second the loop aims at (a little above 30 so that scheduling jitter keeps it
 /// at 30 or more).
 pub const FRAME_RATE: f64 = 32.0;
-
-/// The wall clock handed to the core's pacer.
-pub struct Monotonic(pub Instant);
-
-impl WallClock for Monotonic {
-    fn now(&self) -> f64 {
-        self.0.elapsed().as_secs_f64()
-    }
-}
 
 /// What a console run measured.
 #[derive(Debug, Clone, Copy, Default)]
@@ -100,7 +91,7 @@ fn frame_loop(
     max_wall: Option<f64>,
     signal: &StopSignal,
 ) -> Result<RunStats> {
-    let clock = Monotonic(Instant::now());
+    let clock = tvc_faces::clock::SystemClock::default();
     let cpu0 = tvc_core::sim::pacing::process_cpu_seconds();
     let sim0 = app.session.engine().time();
     let frame = 1.0 / FRAME_RATE;

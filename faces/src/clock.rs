@@ -1,8 +1,8 @@
-//! Wall clocks for the session's pacer: the real monotonic one, and a manual one that tests
-//! move by hand so a headless run is repeatable.
+//! Wall clocks for the session's pacer and the recorder's flush bound: the real monotonic
+//! one, and a manual one that tests move by hand so a headless run is repeatable.
 
-use std::cell::Cell;
-use std::rc::Rc;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use tvc_core::sim::pacing::WallClock;
@@ -23,19 +23,20 @@ impl WallClock for SystemClock {
     }
 }
 
-/// A clock that moves only when told; clones share one time.
+/// A clock that moves only when told; clones share one time (across threads too).
 #[derive(Debug, Clone, Default)]
-pub struct ManualClock(Rc<Cell<f64>>);
+pub struct ManualClock(Arc<AtomicU64>);
 
 impl ManualClock {
     /// Move the clock on by `dt` seconds.
     pub fn advance(&self, dt: f64) {
-        self.0.set(self.0.get() + dt);
+        let now = f64::from_bits(self.0.load(Ordering::Acquire));
+        self.0.store((now + dt).to_bits(), Ordering::Release);
     }
 }
 
 impl WallClock for ManualClock {
     fn now(&self) -> f64 {
-        self.0.get()
+        f64::from_bits(self.0.load(Ordering::Acquire))
     }
 }

@@ -1,4 +1,4 @@
-//! tvc-debrief: the debrief written at the end of a lesson, beside its recording: a markdown page with
+//! The debrief written at the end of a lesson, beside its recording: a markdown page with
 //! the criteria (pass or fail with the figure measured), the alarms with their time to
 //! acknowledge, the key figures and the event log, and PNG strip charts with the events
 //! marked on them, drawn from the session's chart history.
@@ -381,9 +381,4 @@ pub fn default_dir() -> PathBuf {
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".local/share")));
     data.unwrap_or_else(std::env::temp_dir).join("tvc").join("debriefs")
-}
-
-/// Install the debrief writer in a session (what every face does when it opens one).
-pub fn install(session: &mut Session) {
-    session.set_debrief_writer(std::sync::Arc::new(Writer));
 }

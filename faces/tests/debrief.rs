@@ -13,7 +13,7 @@ fn the_debrief_holds_criteria_alarms_log_and_charts() {
     let dir = std::env::temp_dir().join(format!("tvc-debrief-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mut session = Session::from_scenario(&s);
-    tvc_debrief::install(&mut session);
+    tvc_faces::install(&mut session);
     session.set_record_dir(&dir);
     session.run_line(&format!("record {}", dir.join("run.csv").display())).expect_err("no folder yet");
     std::fs::create_dir_all(&dir).expect("dir");
@@ -51,7 +51,7 @@ fn without_a_writer_the_core_writes_nothing_and_says_so() {
 
 #[test]
 fn the_default_folder_is_per_user_never_the_current_one() {
-    let d = tvc_debrief::default_dir();
+    let d = tvc_faces::debrief::default_dir();
     assert!(d.is_absolute() || d.starts_with(std::env::temp_dir()), "{}", d.display());
     assert!(d.ends_with("tvc/debriefs"), "{}", d.display());
 }

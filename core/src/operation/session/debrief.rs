@@ -1,0 +1,120 @@
+//! The end of a scenario and the lesson's debrief: frozen with the grade, the debrief
+//! written by the writer a face installed (the core draws nothing).
+
+use std::path::{Path, PathBuf};
+
+use crate::operation::session::Session;
+
+/// Writes a session's debrief (its page and charts) into `dir` under names that start with
+/// `stem`, and returns the page's path. The core draws nothing: a face installs one (the
+/// `tvc-faces` crate's), and without one a lesson's end says that no debrief was written.
+pub trait DebriefWriter: Send + Sync {
+    /// Write the debrief of `session`.
+    ///
+    /// # Errors
+    /// A file cannot be written.
+    fn write(&self, session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathBuf>;
+
+    /// Where a debrief goes when the session recorded nothing (never the current folder).
+    fn default_dir(&self) -> PathBuf;
+}
+
+impl Session {
+    /// At the scenario's end: freeze and say so, once (resuming runs on past it).
+    pub(super) fn check_scenario_end(&mut self) {
+        let t = self.engine.time();
+        let Some(info) = &mut self.scenario else { return };
+        if info.ended || t < info.duration - 0.5 * self.engine.dt() {
+            return;
+        }
+        info.ended = true;
+        let m = format!(
+            "end of scenario {} at {:.3} s: frozen (resume runs on, reset starts again)",
+            info.name, info.duration
+        );
+        let lesson = info.lesson.is_some();
+        self.pacer.set_stop_time(None);
+        self.pacer.set_paused(true);
+        self.engine.note(&m);
+        self.say(m);
+        if let Some(g) = &mut self.grader {
+            g.finish(t);
+            let word = match g.passed() {
+                Some(true) => "PASSED",
+                Some(false) => "FAILED",
+                None => "not graded",
+            };
+            let m = format!("lesson {word}");
+            self.engine.note(&m);
+            self.say(m);
+        }
+        if lesson && self.auto_debrief {
+            match self.write_debrief() {
+                Ok(path) => self.say(format!("debrief written to {}", path.display())),
+                Err(e) => self.say(format!("debrief not written: {e}")),
+            }
+        }
+    }
+
+    /// Whether the end of a lesson writes its debrief (on by default; a headless run without
+    /// a recording turns it off).
+    pub fn set_auto_debrief(&mut self, on: bool) {
+        self.auto_debrief = on;
+    }
+
+    /// Install what writes the debrief (a face's: the core draws nothing).
+    pub fn set_debrief_writer(&mut self, writer: std::sync::Arc<dyn DebriefWriter>) {
+        self.debrief_writer = Some(writer);
+    }
+
+    /// Where a debrief goes when nothing was recorded (else the writer's default folder).
+    pub fn set_debrief_dir(&mut self, dir: &Path) {
+        self.debrief_dir = Some(dir.to_path_buf());
+    }
+
+    /// Write the debrief beside the recording (the one running, or the last one made), or in
+    /// the debrief folder when nothing was recorded.
+    ///
+    /// # Errors
+    /// No writer is installed, or a file cannot be written.
+    pub fn write_debrief(&mut self) -> std::io::Result<PathBuf> {
+        let Some(writer) = self.debrief_writer.clone() else {
+            return Err(std::io::Error::other("no debrief writer in this face"));
+        };
+        let recording = self.engine.recording().map(|r| r.path().to_path_buf()).or_else(|| self.last_recording.clone());
+        let (dir, stem) = match &recording {
+            Some(p) => (
+                p.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+                p.file_stem().map_or_else(|| "session".into(), |s| s.to_string_lossy().into_owned()),
+            ),
+            None => {
+                let name = self.scenario.as_ref().map_or("session", |i| i.name.as_str());
+                let slug: String = name
+                    .chars()
+                    .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+                    .collect();
+                let dir = self.debrief_dir.clone().unwrap_or_else(|| writer.default_dir());
+                (dir, format!("tvc-{}", slug.trim_matches('-')))
+            }
+        };
+        let path = writer.write(self, &dir, &stem)?;
+        self.debrief = Some(path.clone());
+        Ok(path)
+    }
+
+    /// Once the lesson is judged: whether it passed, and the line a console shows
+    /// (`lesson PASSED · debrief PATH`).
+    #[must_use]
+    pub fn lesson_outcome(&self) -> Option<(bool, String)> {
+        let g = self.grader.as_ref().filter(|g| g.finished())?;
+        let passed = g.passed()?;
+        let debrief = self.debrief.as_ref().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
+        Some((passed, format!("lesson {}{debrief}", if passed { "PASSED" } else { "FAILED" })))
+    }
+
+    /// The debrief written at the end of the lesson, if one was.
+    #[must_use]
+    pub fn debrief(&self) -> Option<&Path> {
+        self.debrief.as_deref()
+    }
+}

@@ -1,0 +1,363 @@
+//! Carrying out the operator's commands: the one entry every face calls, the relative
+//! commands resolved against the present state, and each command's refusal or outcome.
+
+use crate::control::sensing::SensorFault;
+use crate::kinds::{ControllerKind, SupplyKind};
+use crate::operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
+use crate::operation::grading::Grader;
+use crate::operation::scenario::Scenario;
+use crate::operation::session::{Kept, LINE_HISTORY, Session};
+use crate::sim::event::Event;
+use crate::sim::pacing::Rate;
+use crate::sim::trigger::{Condition, Trigger};
+use crate::sim::waveform::{Shape, Waveform};
+
+impl Session {
+    /// Read and execute a line of the command language; the line is kept for recall and the
+    /// outcome on the message line, as with [`Session::execute`].
+    ///
+    /// # Errors
+    /// The line is not a command, or the command was refused.
+    pub fn run_line(&mut self, line: &str) -> Result<Outcome, CommandError> {
+        let line = line.trim();
+        if !line.is_empty() && self.lines.back().is_none_or(|l| l != line) {
+            if self.lines.len() == LINE_HISTORY {
+                self.lines.pop_front();
+            }
+            self.lines.push_back(line.to_string());
+        }
+        match line.parse::<Command>() {
+            Ok(c) => self.execute(c),
+            Err(e) => {
+                self.say(format!("refused: {e}"));
+                Err(e)
+            }
+        }
+    }
+
+    /// Execute a command: refuse what is out of range or not possible now, else carry it out.
+    /// The one entry of every face: keys, buttons, the command line and scripts all build a
+    /// [`Command`]. The outcome, or the refusal with its reason, is also put on the message
+    /// line, so that nothing an operator asked for goes unanswered.
+    ///
+    /// # Errors
+    /// The command was refused, with why.
+    pub fn execute(&mut self, c: Command) -> Result<Outcome, CommandError> {
+        let r = self.apply(c);
+        self.sync_history();
+        match &r {
+            Ok(o) => self.say(o.message.clone()),
+            Err(e) => self.say(format!("refused: {e}")),
+        }
+        r
+    }
+
+    /// What the reset key asks before it resets: what a reset restores.
+    #[must_use]
+    pub fn reset_prompt(&self) -> String {
+        let e = &self.engine;
+        let [tilt, rock] = e.initial_angles();
+        format!(
+            "reset? back to t = 0: tilt {tilt}°, rock {rock}°, controller {}, supply {}, no faults, alarms cleared, charts emptied; press r again to reset, any other key cancels",
+            e.initial_controller().name(),
+            e.initial_supply().name()
+        )
+    }
+
+    /// A relative command (a nudge, a cycle, a toggle) as the absolute one it stands for now.
+    pub(super) fn resolve(&self, c: Command) -> Command {
+        let e = &self.engine;
+        match c {
+            Command::Nudge(channel, delta) => {
+                let present = e.commands().get(channel).value(e.time());
+                let target = ((present + delta) * 100.0).round() / 100.0;
+                Command::Set { channel, waveform: Waveform::hold(target) }
+            }
+            Command::NextController(with_open_loop) => {
+                let mut list = ControllerKind::LOOP_CLOSURE.to_vec();
+                if with_open_loop {
+                    list.push(ControllerKind::OpenLoop);
+                }
+                let now = e.controller_kind();
+                let i = list.iter().position(|k| *k == now).map_or(0, |i| (i + 1) % list.len());
+                Command::Controller(list[i])
+            }
+            Command::NextSupply => {
+                let all = SupplyKind::ALL;
+                let i = all.iter().position(|k| *k == e.supply().kind).map_or(0, |i| (i + 1) % all.len());
+                Command::Supply(all[i])
+            }
+            Command::NextTorqueMotors(axis) => {
+                let n = e.faults().torque_motors[axis.index()];
+                Command::Fault(Fault::TorqueMotors(axis, if n == 0 { 3 } else { n - 1 }))
+            }
+            Command::TogglePump(pump) => Command::Fault(Fault::Pump(pump, !e.supply().pump_failed[pump.index()])),
+            Command::ToggleFreeze => Command::Freeze(!self.pacer.paused()),
+            Command::ToggleRecording => {
+                if e.recording().is_some() {
+                    Command::StopRecording
+                } else {
+                    Command::Record(None)
+                }
+            }
+            c => c,
+        }
+    }
+
+    pub(super) fn apply(&mut self, c: Command) -> Result<Outcome, CommandError> {
+        use Effect::{Jump, Model, Pacing, Recording, Report};
+        let t = self.engine.time();
+        let p = self.engine.params();
+        match self.resolve(c) {
+            Command::Set { channel, mut waveform } => {
+                // The same rules as a scenario file's, so that whatever is accepted here
+                // replays from a saved session.
+                let commands = self.engine.commands();
+                let others = crate::operation::scenario::other_peaks(p, channel, |ch| *commands.get(ch));
+                waveform.start = t;
+                crate::operation::scenario::check_command(
+                    p,
+                    self.engine.controller_kind(),
+                    channel,
+                    &waveform,
+                    waveform.shape == Shape::Hold && waveform.amplitude != 0.0,
+                    others,
+                )
+                .map_err(|e| CommandError::Rule { field: e.field, reason: e.message })?;
+                self.engine.apply(Event::Operator(Box::new(Event::Command { channel, waveform })));
+                Ok(Outcome::new(Model, format!("{} ← {waveform}", channel.name())))
+            }
+            Command::Controller(k) => {
+                self.engine.apply(Event::Operator(Box::new(Event::Controller(k))));
+                Ok(Outcome::new(Model, format!("controller {}", k.name())))
+            }
+            Command::Supply(k) => {
+                self.engine.apply(Event::Operator(Box::new(Event::Supply(k))));
+                Ok(Outcome::new(Model, format!("supply {} ({})", k.name(), self.engine.supply().describe())))
+            }
+            Command::Fault(fault) => {
+                self.engine.apply(fault.event());
+                Ok(Outcome::new(Model, self.fault_message(fault)))
+            }
+            Command::Freeze(f) => {
+                self.pacer.set_paused(f);
+                Ok(Outcome::new(Pacing, if f { "frozen" } else { "running" }))
+            }
+            Command::Reset => {
+                self.engine.reset();
+                self.history.clear();
+                self.history_seen = 0;
+                self.rewind.clear();
+                if let Some(info) = &mut self.scenario {
+                    info.ended = false;
+                    self.pacer.set_stop_time(Some(info.duration));
+                    self.grader =
+                        info.lesson.as_ref().filter(|l| !l.criteria.is_empty()).map(|l| Grader::new(&l.criteria));
+                }
+                self.debrief = None;
+                self.keep_rewind_point();
+                self.pacer.reanchor();
+                Ok(Outcome::new(Jump, "reset to initial conditions"))
+            }
+            Command::Rate(r) => {
+                if let Rate::Factor(x) = r
+                    && !(0.01..=10.0).contains(&x)
+                {
+                    return Err(CommandError::OutOfRange {
+                        what: "rate",
+                        value: x,
+                        limit: "choose 0.01 to 10, or max",
+                    });
+                }
+                self.pacer.set_rate(r);
+                Ok(Outcome::new(Pacing, format!("rate {r}")))
+            }
+            Command::MotorTime(tm) => {
+                if !p.torques.motor_firing {
+                    return Err(CommandError::NotNow(format!(
+                        "{} is a test-stand configuration: the motor does not fire",
+                        p.name
+                    )));
+                }
+                if !(0.0..=200.0).contains(&tm) {
+                    return Err(CommandError::OutOfRange { what: "motor time", value: tm, limit: "choose 0 to 200 s" });
+                }
+                self.engine.apply(Event::MotorTime(tm));
+                Ok(Outcome::new(Model, format!("motor action time {tm:.1} s")))
+            }
+            Command::Record(name) => {
+                if self.engine.recording().is_some() {
+                    return Err(CommandError::NotNow("already recording".into()));
+                }
+                let Some(clock) = self.wall_clock.clone() else {
+                    return Err(CommandError::NotNow(
+                        "this face gave the session no wall clock to bound a recording's flush".into(),
+                    ));
+                };
+                let path = name.unwrap_or_else(|| {
+                    self.records += 1;
+                    self.record_dir.join(format!("tvc-recording-{:03}.csv", self.records))
+                });
+                self.engine.start_recording(&path, clock).map_err(|e| CommandError::Failed(e.to_string()))?;
+                self.last_recording = Some(path.clone());
+                Ok(Outcome::new(Recording, format!("recording to {}", path.display())))
+            }
+            Command::StopRecording => match self.engine.stop_recording() {
+                Some((path, rows)) => {
+                    // The event log goes with the CSV, whole (the console shows it collapsed).
+                    let log =
+                        crate::operation::log::write_beside(&path, self.engine.event_log(), self.engine.log_dropped())
+                            .map_or_else(
+                                |e| format!(" (event log not written: {e})"),
+                                |p| format!(", events in {}", p.display()),
+                            );
+                    Ok(Outcome::new(Recording, format!("recorded {rows} rows to {}{log}", path.display())))
+                }
+                None => Err(CommandError::NotNow("not recording".into())),
+            },
+            Command::Acknowledge => {
+                self.engine.apply(Event::Operator(Box::new(Event::Acknowledge)));
+                Ok(Outcome::new(Model, "alarms acknowledged"))
+            }
+            Command::Arm { fault, when: When::Now, .. } => {
+                let event = fault.event();
+                self.engine.apply(event.clone());
+                Ok(Outcome::new(Model, format!("malfunction now: {event}")))
+            }
+            Command::Arm { fault, when, delay, repeat } => {
+                let condition = match when {
+                    When::At(at) => {
+                        if at < t {
+                            return Err(CommandError::NotNow(format!(
+                                "at {at} s: that time has passed (now {t:.3} s)"
+                            )));
+                        }
+                        // At a time: when simulated time reaches it (half a step early, so the
+                        // sample of that instant fires it).
+                        Condition::Above { column: 0, value: at - 0.5 * self.engine.dt() }
+                    }
+                    When::On(c) => c,
+                    When::Now => unreachable!("matched above"),
+                };
+                let trigger = Trigger::new(condition, fault.event(), delay, repeat, t);
+                let m = format!("armed: {trigger}");
+                self.engine.arm(trigger);
+                Ok(Outcome::new(Model, m))
+            }
+            Command::Disarm(n) => {
+                let i = n - 1;
+                if self.engine.triggers().get(i).is_none_or(Trigger::spent) {
+                    return Err(CommandError::NotNow(format!("nothing armed as number {n} (see `armed`)")));
+                }
+                let gone = self.engine.disarm(i).unwrap_or_else(|| unreachable!("checked above"));
+                Ok(Outcome::new(Model, format!("disarmed: {gone}")))
+            }
+            Command::Armed => {
+                let list = self.armed();
+                Ok(Outcome::new(
+                    Report,
+                    if list.is_empty() {
+                        "nothing armed".into()
+                    } else {
+                        list.iter().map(|(n, t)| format!("{n}: {t}")).collect::<Vec<_>>().join(" · ")
+                    },
+                ))
+            }
+            Command::Snapshot(name) => {
+                let snap = self.keep();
+                let t = snap.time();
+                self.snapshots.retain(|(n, _)| *n != name);
+                self.snapshots.push((name.clone(), snap));
+                Ok(Outcome::new(Report, format!("snapshot {name} at t = {t:.3} s")))
+            }
+            Command::Restore(name) => {
+                let i = self.snapshots.iter().position(|(n, _)| *n == name).ok_or_else(|| {
+                    let names: Vec<&str> = self.snapshots.iter().map(|(n, _)| n.as_str()).collect();
+                    CommandError::NotNow(format!(
+                        "no snapshot named {name} (have: {})",
+                        if names.is_empty() { "none".into() } else { names.join(", ") }
+                    ))
+                })?;
+                let snap = self.snapshots.remove(i);
+                self.restore_snapshot(&snap.1);
+                let t = snap.1.time();
+                self.snapshots.insert(i, snap);
+                Ok(Outcome::new(Jump, format!("restored snapshot {name}: t = {t:.3} s")))
+            }
+            Command::Rewind(target) => {
+                let i = self.rewind.iter().rposition(|s| s.time() <= target + 1e-9).ok_or_else(|| {
+                    let oldest = self.rewind.front().map_or(t, Kept::time);
+                    CommandError::NotNow(format!(
+                        "no rewind point at or before {target} s (the oldest kept is {oldest:.3} s)"
+                    ))
+                })?;
+                let snap = self.rewind.remove(i).unwrap_or_else(|| unreachable!("index from rposition"));
+                self.restore_snapshot(&snap);
+                let at = snap.time();
+                self.rewind.push_back(snap);
+                Ok(Outcome::new(Jump, format!("rewound to t = {at:.3} s")))
+            }
+            Command::Load(path) => {
+                let scenario = Scenario::load(&path).map_err(|e| CommandError::Failed(e.to_string()))?;
+                let mut next = Session::from_scenario(&scenario);
+                next.scenario = None;
+                next.pacer.set_stop_time(None);
+                next.run_headless(scenario.duration)
+                    .map_err(|h| CommandError::Failed(format!("replaying {}: {h}", path.display())))?;
+                next.pacer.set_paused(true);
+                next.record_dir = std::mem::take(&mut self.record_dir);
+                next.debrief_writer = self.debrief_writer.take();
+                next.debrief_dir = self.debrief_dir.take();
+                next.wall_clock = self.wall_clock.take();
+                next.lines = std::mem::take(&mut self.lines);
+                next.messages = std::mem::take(&mut self.messages);
+                next.records = self.records;
+                *self = next;
+                Ok(Outcome::new(Jump, format!("loaded {} at t = {:.3} s: frozen", path.display(), self.engine.time())))
+            }
+            Command::Debrief => {
+                let path =
+                    self.write_debrief().map_err(|e| CommandError::Failed(format!("debrief not written: {e}")))?;
+                Ok(Outcome::new(Report, format!("debrief written to {}", path.display())))
+            }
+            Command::Save(path) => {
+                self.save_scenario(&path)
+                    .map_err(|e| CommandError::Failed(format!("saving {}: {e}", path.display())))?;
+                Ok(Outcome::new(
+                    Report,
+                    format!(
+                        "session saved as scenario {} ({} events)",
+                        path.display(),
+                        self.engine.applied_events().len()
+                    ),
+                ))
+            }
+            c @ (Command::Nudge(..)
+            | Command::NextController(_)
+            | Command::NextSupply
+            | Command::NextTorqueMotors(_)
+            | Command::TogglePump(_)
+            | Command::ToggleFreeze
+            | Command::ToggleRecording) => unreachable!("resolve() made `{c}` absolute"),
+        }
+    }
+
+    pub(super) fn fault_message(&self, fault: Fault) -> String {
+        match fault {
+            Fault::TorqueMotors(axis, n) => format!("{} servovalve: {n} of 3 torque motors", axis.name()),
+            Fault::Pump(pump, failed) => format!(
+                "pump {} {}: {}",
+                ["A", "B"][pump.index()],
+                if failed { "failed" } else { "restored" },
+                self.engine.supply().describe()
+            ),
+            Fault::Transducer(axis, kind, channel, fault) => format!(
+                "{} {} transducer {}: {}",
+                axis.name(),
+                kind.name(),
+                channel + 1,
+                fault.map_or("healthy", SensorFault::name)
+            ),
+        }
+    }
+}

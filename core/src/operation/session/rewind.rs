@@ -1,0 +1,71 @@
+//! Snapshots and rewind points: the whole simulation state kept under a name or at every
+//! [`REWIND_INTERVAL`], with the lesson's grading at the same instant, and restored exactly.
+
+use crate::operation::grading::Grader;
+use crate::operation::session::Session;
+use crate::sim::engine::Snapshot;
+
+/// Simulated time between automatic rewind points, s.
+pub const REWIND_INTERVAL: f64 = 5.0;
+
+/// Automatic rewind points kept (ten minutes of simulated time at the interval).
+pub const REWIND_POINTS: usize = 120;
+
+/// A snapshot the session keeps: the engine's, with the lesson's grading at the same instant.
+#[derive(Debug)]
+pub struct Kept {
+    snapshot: Snapshot,
+    grader: Option<Grader>,
+}
+
+impl Kept {
+    /// Simulated time, s.
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.snapshot.time()
+    }
+}
+
+impl Session {
+    /// Take an automatic rewind point when [`REWIND_INTERVAL`] has passed since the last.
+    pub(super) fn keep_rewind_point(&mut self) {
+        let t = self.engine.time();
+        let due = self.rewind.back().is_none_or(|s| t >= s.time() + REWIND_INTERVAL - 1e-9);
+        if due && self.engine.halt().is_none() {
+            if self.rewind.len() == REWIND_POINTS {
+                self.rewind.pop_front();
+            }
+            self.rewind.push_back(self.keep());
+        }
+    }
+
+    pub(super) fn keep(&self) -> Kept {
+        Kept { snapshot: self.engine.snapshot(), grader: self.grader.clone() }
+    }
+
+    pub(super) fn restore_snapshot(&mut self, k: &Kept) {
+        self.engine.restore(&k.snapshot);
+        self.grader.clone_from(&k.grader);
+        if let Some(info) = &mut self.scenario {
+            info.ended = false;
+        }
+        let t = self.engine.time();
+        self.history.truncate_after(self.engine.telemetry().latest().map_or(f64::NEG_INFINITY, |r| r.t_s));
+        self.history_seen = self.engine.telemetry().total();
+        while self.rewind.back().is_some_and(|r| r.time() > t + 1e-9) {
+            self.rewind.pop_back();
+        }
+        self.pacer.reanchor();
+    }
+
+    /// Named snapshots, in the order taken.
+    #[must_use]
+    pub fn snapshots(&self) -> &[(String, Kept)] {
+        &self.snapshots
+    }
+
+    /// Times of the automatic rewind points held, s.
+    pub fn rewind_points(&self) -> impl Iterator<Item = f64> + '_ {
+        self.rewind.iter().map(Kept::time)
+    }
+}

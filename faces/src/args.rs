@@ -1,0 +1,40 @@
+//! The words both consoles open with: `tvc [SCENARIO] [--config NAME] …` and
+//! `tvc-gui [SCENARIO] [--config NAME] …` read them alike.
+
+use std::path::PathBuf;
+
+use tvc_core::Opening;
+use tvc_core::diag::FileError;
+
+/// What to open and how to run it.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct OpenArgs {
+    /// Open on this configuration (an embedded name or a parameter file); flight by default.
+    #[arg(long)]
+    pub config: Option<String>,
+    /// Open on this scenario file instead.
+    pub scenario: Option<PathBuf>,
+    /// Quit after this many wall seconds (for measurements).
+    #[arg(long)]
+    pub quit_after: Option<f64>,
+    /// Write frame rate, lag and CPU figures to this file on exit.
+    #[arg(long)]
+    pub stats: Option<PathBuf>,
+    /// Run a lesson with its model answer (the operator's actions it scripts), to show it.
+    #[arg(long)]
+    pub answer: bool,
+}
+
+impl OpenArgs {
+    /// The session they name, with what a face gives it ([`crate::install`]), and the
+    /// configuration's name (`remembered` when none is named: the desktop's last one).
+    ///
+    /// # Errors
+    /// A file named cannot be read or is invalid, or no configuration has that name.
+    pub fn open(&self, remembered: &str) -> Result<(tvc_core::Session, String), FileError> {
+        let opening = Opening::resolve(self.config.as_deref(), self.scenario.as_deref(), remembered)?;
+        let mut session = opening.session(self.answer);
+        crate::install(&mut session);
+        Ok((session, opening.config_name()))
+    }
+}
