@@ -1,7 +1,7 @@
 //! Parameter sets: every Appendix A value with its unit, loaded from TOML and validated.
 //!
 //! Values are stored in the thesis' units (per-degree rates included) so a file reads like
-//! the appendix; [`crate::model::plant::PlantConstants`] converts once to the radian state.
+//! the appendix; [`crate::model::plant::Plant`] converts once to the radian state.
 
 use std::path::Path;
 

@@ -357,7 +357,7 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
     Ok(())
 }
 
-/// The debrief writer a face installs in its sessions: [`write`], into [`default_dir`] when
+/// The debrief writer a face installs in its sessions: [`write()`], into [`default_dir`] when
 /// nothing was recorded.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Writer;

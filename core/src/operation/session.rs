@@ -182,7 +182,10 @@ impl Session {
         &self.engine
     }
 
-    /// The engine, to step it directly (tests, headless runs).
+    /// The engine, to step it directly past the session (a test hook of the `test-hooks`
+    /// feature: a face steps through [`Session::tick`] and [`Session::run_headless`]).
+    #[cfg(any(test, feature = "test-hooks"))]
+    #[doc(hidden)]
     pub fn engine_mut(&mut self) -> &mut Engine {
         &mut self.engine
     }

@@ -537,7 +537,9 @@ impl Engine {
         &self.x
     }
 
-    /// Overwrite the state (for tests and initial-condition studies).
+    /// Overwrite the state (a test hook: the `test-hooks` feature, not the public API).
+    #[cfg(any(test, feature = "test-hooks"))]
+    #[doc(hidden)]
     pub fn set_state(&mut self, x: State) {
         self.x = x;
     }
@@ -927,7 +929,10 @@ impl Engine {
     }
 
     /// Step with the copy of the step compiled for baseline x86-64 even when the CPU has AVX:
-    /// the same operations, so the same results to the bit (the tests compare the two).
+    /// the same operations, so the same results to the bit (the tests compare the two; a test
+    /// hook of the `test-hooks` feature).
+    #[cfg(any(test, feature = "test-hooks"))]
+    #[doc(hidden)]
     pub fn use_baseline_code(&mut self) {
         self.avx = false;
     }

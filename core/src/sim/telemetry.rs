@@ -239,9 +239,9 @@ impl Ring {
 pub const HAND_OVER_EVERY: Duration = Duration::from_millis(50);
 /// Rows go to the writer thread at least this often (wall time): the writer formats and
 /// writes them as they come, well inside [`HAND_OVER_EVERY`].
-const SEND_EVERY: Duration = Duration::from_millis(10);
+pub const SEND_EVERY: Duration = Duration::from_millis(10);
 /// …or when this many rows wait.
-const BATCH: usize = 512;
+pub const BATCH: usize = 512;
 /// Batches the writer may have queued before the engine waits for it (a writer slower than
 /// the engine holds the engine back rather than memory growing without bound).
 const QUEUE: usize = 64;
