@@ -11,17 +11,10 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseEvent, MouseEventKi
 use tvc_core::operation::bindings::{self, Bound, Key, View};
 use tvc_core::{Command, CommandError, Effect, Outcome, Session};
 
-/// What a key or the mouse asks for.
+/// What a key or the mouse asks for: a key typed into the command line, a session command,
+/// or a change of this face's view (the one key table's [`View`]).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
-    /// Leave the console.
-    Quit,
-    /// Show or hide the key help.
-    ToggleHelp,
-    /// Show or hide the lesson view (objectives, criteria, notes, armed malfunctions).
-    ToggleLesson,
-    /// Open the command line.
-    OpenCommandLine,
     /// A key typed into the command line.
     Type(char),
     /// Delete the last character of the command line.
@@ -32,32 +25,8 @@ pub enum Action {
     Cancel,
     /// A session command.
     Session(Command),
-    /// Pause or follow the charts (the simulation runs on).
-    ToggleChartPause,
-    /// Scroll the paused charts by this fraction of the window (negative: back in time).
-    Scroll(f64),
-    /// Move the paused charts' cursor by this fraction of the window (pausing them first).
-    Cursor(f64),
-    /// Charts to the start of the session (paused there).
-    ChartsToStart,
-    /// Charts back to live.
-    ChartsToLive,
-    /// The default window (5 s, autoscale).
-    DefaultWindow,
-    /// Reset, once confirmed.
-    Reset,
-    /// Next event-log filter (all, operator actions, faults, alarms).
-    NextLogFilter,
-    /// Scroll the event log by this many lines (positive: back to older lines).
-    ScrollLog(i32),
-    /// Multiply the chart window.
-    Zoom(f64),
-    /// Toggle autoscaling of the charts.
-    ToggleAutoscale,
-    /// Cycle the channels of the lower charts.
-    NextChannels,
-    /// Expert view: tilt/rock commands and open loop.
-    ToggleExpert,
+    /// A change of the console's view.
+    View(View),
 }
 
 /// Which lower chart channels are shown.
@@ -136,7 +105,7 @@ impl App {
     #[must_use]
     pub fn key_action(&self, key: KeyEvent) -> Option<Action> {
         if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
-            return Some(Action::Quit);
+            return Some(Action::View(View::Quit));
         }
         if self.input.is_some() {
             return match key.code {
@@ -148,7 +117,7 @@ impl App {
             };
         }
         if self.help {
-            return Some(Action::ToggleHelp);
+            return Some(Action::View(View::ToggleHelp));
         }
         // A hotkey is a plain key: Ctrl or Alt with a letter (a terminal's own shortcuts,
         // a slip of the finger) must not fail a pump or switch the supply.
@@ -174,33 +143,15 @@ impl App {
             return Some(Action::Session(c));
         }
         let Bound::View(v) = bound else { return None };
-        Some(match v {
-            View::Quit => Action::Quit,
-            View::ToggleHelp => Action::ToggleHelp,
-            View::ToggleLesson => Action::ToggleLesson,
-            View::OpenCommandLine => Action::OpenCommandLine,
-            View::Reset => Action::Reset,
-            View::ToggleChartPause => Action::ToggleChartPause,
-            View::Scroll(f) => Action::Scroll(f),
-            View::Cursor(f) => Action::Cursor(f),
-            View::ChartsToStart => Action::ChartsToStart,
-            View::ChartsToLive => Action::ChartsToLive,
-            View::DefaultWindow => Action::DefaultWindow,
-            View::Zoom(k) => Action::Zoom(k),
-            View::ToggleAutoscale => Action::ToggleAutoscale,
-            View::NextChannels => Action::NextChannels,
-            View::ToggleExpert => Action::ToggleExpert,
-            View::NextLogFilter => Action::NextLogFilter,
-            View::ScrollLog(n) => Action::ScrollLog(n),
-        })
+        Some(Action::View(v))
     }
 
     /// Map a mouse event: the wheel zooms the chart window.
     #[must_use]
     pub fn mouse_action(&self, m: MouseEvent) -> Option<Action> {
         match m.kind {
-            MouseEventKind::ScrollUp => Some(Action::Zoom(0.5)),
-            MouseEventKind::ScrollDown => Some(Action::Zoom(2.0)),
+            MouseEventKind::ScrollUp => Some(Action::View(View::Zoom(0.5))),
+            MouseEventKind::ScrollDown => Some(Action::View(View::Zoom(2.0))),
             _ => None,
         }
     }
@@ -208,7 +159,7 @@ impl App {
     /// Handle a key.
     pub fn on_key(&mut self, key: KeyEvent) {
         let action = self.key_action(key);
-        if self.confirm_reset && !matches!(action, Some(Action::Reset)) {
+        if self.confirm_reset && !matches!(action, Some(Action::View(View::Reset))) {
             self.confirm_reset = false;
             self.session.tell("reset cancelled");
         }
@@ -259,9 +210,9 @@ impl App {
     /// Apply an action.
     pub fn apply(&mut self, a: Action) {
         match a {
-            Action::Quit => self.quit = true,
-            Action::ToggleHelp => self.help = !self.help,
-            Action::ToggleLesson => {
+            Action::View(View::Quit) => self.quit = true,
+            Action::View(View::ToggleHelp) => self.help = !self.help,
+            Action::View(View::ToggleLesson) => {
                 if self.session.scenario().is_some_and(|s| s.lesson.is_some()) {
                     self.lesson_view = !self.lesson_view;
                 } else {
@@ -269,7 +220,7 @@ impl App {
                     self.session.tell("no lesson loaded: open a lesson file (tvc LESSON.toml)");
                 }
             }
-            Action::OpenCommandLine => self.input = Some(String::new()),
+            Action::View(View::OpenCommandLine) => self.input = Some(String::new()),
             Action::Type(c) => {
                 if let Some(s) = &mut self.input
                     && s.chars().count() < MAX_LINE
@@ -293,7 +244,7 @@ impl App {
                 let reply = self.session.execute(c);
                 self.follow(reply);
             }
-            Action::ToggleChartPause => {
+            Action::View(View::ToggleChartPause) => {
                 if self.chart_end.is_some() {
                     (self.chart_end, self.cursor) = (None, None);
                     self.session.tell("charts follow the simulation");
@@ -304,13 +255,13 @@ impl App {
                     self.session.tell("charts paused: ← → move the cursor, Shift+← → scroll, Home start, End live");
                 }
             }
-            Action::Scroll(frac) => {
+            Action::View(View::Scroll(frac)) => {
                 let (_, latest) = self.chart_span();
                 let end = self.chart_end.unwrap_or(latest) + frac * self.window;
                 self.cursor = self.cursor.map(|c| c + frac * self.window);
                 self.pause_at(end);
             }
-            Action::Cursor(frac) => {
+            Action::View(View::Cursor(frac)) => {
                 let (oldest, latest) = self.chart_span();
                 let end = self.chart_end.unwrap_or(latest);
                 let c = (self.cursor.unwrap_or(end) + frac * self.window).clamp(oldest, latest);
@@ -325,24 +276,24 @@ impl App {
                 };
                 self.pause_at(end);
             }
-            Action::ChartsToStart => {
+            Action::View(View::ChartsToStart) => {
                 let (oldest, _) = self.chart_span();
                 self.cursor = Some(oldest);
                 self.pause_at(oldest + self.window);
                 self.session.tell(format!("charts at the start of the session (t = {oldest:.3} s)"));
             }
-            Action::ChartsToLive => {
+            Action::View(View::ChartsToLive) => {
                 (self.chart_end, self.cursor) = (None, None);
                 self.session.tell("charts live");
             }
-            Action::Zoom(k) => {
+            Action::View(View::Zoom(k)) => {
                 self.window = (self.window * k).clamp(0.25, 3600.0);
                 if let Some(end) = self.chart_end {
                     self.pause_at(end);
                 }
                 self.session.tell(format!("chart window {} s (0: back to 5 s)", self.window));
             }
-            Action::ToggleAutoscale => {
+            Action::View(View::ToggleAutoscale) => {
                 self.autoscale = !self.autoscale;
                 self.session.tell(if self.autoscale {
                     "charts autoscale to their data"
@@ -350,19 +301,19 @@ impl App {
                     "charts on fixed physical ranges"
                 });
             }
-            Action::NextLogFilter => {
+            Action::View(View::NextLogFilter) => {
                 self.log_filter = self.log_filter.next();
                 self.log_scroll = 0;
                 self.session.tell(format!("event log: {}", self.log_filter.name()));
             }
-            Action::ScrollLog(n) => {
+            Action::View(View::ScrollLog(n)) => {
                 self.log_scroll = self.log_scroll.saturating_add_signed(n as isize);
             }
-            Action::DefaultWindow => {
+            Action::View(View::DefaultWindow) => {
                 (self.window, self.autoscale) = (5.0, true);
                 self.session.tell("chart window 5 s, autoscale (the default)");
             }
-            Action::Reset => {
+            Action::View(View::Reset) => {
                 if self.confirm_reset {
                     self.confirm_reset = false;
                     let reply = self.session.execute(Command::Reset);
@@ -373,13 +324,13 @@ impl App {
                     self.session.tell(prompt);
                 }
             }
-            Action::NextChannels => {
+            Action::View(View::NextChannels) => {
                 self.channels = match self.channels {
                     ChannelSet::CurrentsAndSupply => ChannelSet::SpoolsAndFlows,
                     ChannelSet::SpoolsAndFlows => ChannelSet::CurrentsAndSupply,
                 }
             }
-            Action::ToggleExpert => self.expert = !self.expert,
+            Action::View(View::ToggleExpert) => self.expert = !self.expert,
         }
     }
 }
