@@ -221,6 +221,47 @@ pub struct Faults {
     pub torque_motors: [u8; 2],
 }
 
+/// The triplex transducers and what their mid-value select gave at the last step: the
+/// engine's sensing, as the loop closure units see the actuators.
+#[derive(Debug, Clone, Copy)]
+struct Sensing {
+    sensors: Sensors,
+    /// Per axis: the position vote, then the pressure-difference vote.
+    votes: [[Vote; 2]; 2],
+}
+
+impl Default for Sensing {
+    fn default() -> Self {
+        let vote = Vote { channels: [0.0; 3], selected: 0.0, disagreeing: [false; 3] };
+        Self { sensors: Sensors::default(), votes: [[vote; 2]; 2] }
+    }
+}
+
+impl Sensing {
+    /// Read every triplex on the state `x` (angles in degrees, `P1 − P2` in psi).
+    #[inline(always)]
+    fn vote(&mut self, x: &State) {
+        for i in 0..2 {
+            let b = i * AXIS_STATES;
+            self.votes[i][0] = self.sensors.position[i].read(x[b + THETA] * DEG);
+            self.votes[i][1] = self.sensors.pressure[i].read(x[b + P1] - x[b + P2]);
+        }
+    }
+}
+
+/// The controller's current across steps: the blend from the old controller's current after
+/// a switch, the mean it blends from, and the last step's currents the first-order hold
+/// extrapolates from.
+#[derive(Debug, Clone, Copy, Default)]
+struct Transfer {
+    /// Blending since this time from these currents, mA.
+    blend: Option<(f64, [f64; 2])>,
+    /// The currents' running mean, mA (over [`CURRENT_MEAN_TIME`]).
+    mean: [f64; 2],
+    /// The currents applied at a step (its number), for the first-order hold's slope.
+    last: Option<(u64, [f64; 2])>,
+}
+
 /// The simulation engine.
 pub struct Engine {
     params: Params,
@@ -258,13 +299,9 @@ pub struct Engine {
     torque_cursor: Cursor,
     /// Integration scheme.
     scheme: Scheme,
-    /// The currents applied at a step (its number), for the first-order hold's slope.
-    last_currents: Option<(u64, [f64; 2])>,
-    sensors: Sensors,
-    votes: [[Vote; 2]; 2],
+    sensing: Sensing,
     last_input: ControlInput,
-    blend: Option<(f64, [f64; 2])>,
-    current_mean: [f64; 2],
+    transfer: Transfer,
     alarms: Alarms,
     conditions: u32,
     applied: Chunked<(f64, Event)>,
@@ -440,7 +477,6 @@ impl Engine {
                 hold: CurrentHold::Zero,
             },
             scheme,
-            last_currents: None,
             faults: Faults { torque_motors: [params.servovalve.torque_motors; 2] },
             plant,
             dt,
@@ -464,11 +500,9 @@ impl Engine {
             next: [0.0; STATES],
             torque_cache: None,
             torque_cursor: Cursor::default(),
-            sensors: Sensors::default(),
-            votes: [[Vote { channels: [0.0; 3], selected: 0.0, disagreeing: [false; 3] }; 2]; 2],
+            sensing: Sensing::default(),
             last_input: ControlInput::default(),
-            blend: None,
-            current_mean: [0.0; 2],
+            transfer: Transfer::default(),
             alarms: Alarms::default(),
             conditions: 0,
             applied: Chunked::default(),
@@ -674,11 +708,11 @@ impl Engine {
                     self.controller = next;
                     // Blend from the recent mean current, not its last sample: a controller
                     // may dither its current faster than the servovalve follows.
-                    self.blend = Some((t, self.current_mean));
+                    self.transfer.blend = Some((t, self.transfer.mean));
                 }
             }
             Event::Transducer { axis, kind, channel, fault } => {
-                self.sensors.triplex_mut(axis.index(), *kind).set_fault(usize::from(*channel), *fault);
+                self.sensing.sensors.triplex_mut(axis.index(), *kind).set_fault(usize::from(*channel), *fault);
                 self.fault_alarm(AlarmKind::TransducerFailed(*axis, *kind, *channel), fault.is_some(), t);
             }
             Event::Supply(kind) => {
@@ -820,12 +854,9 @@ impl Engine {
             torque_cache: self.torque_cache,
             torque_cursor: self.torque_cursor,
             scheme: self.scheme,
-            last_currents: self.last_currents,
-            sensors: self.sensors,
-            votes: self.votes,
+            sensing: self.sensing,
             last_input: self.last_input,
-            blend: self.blend,
-            current_mean: self.current_mean,
+            transfer: self.transfer,
             alarms: self.alarms.clone(),
             conditions: self.conditions,
             applied: self.applied.clone(),
@@ -864,9 +895,8 @@ impl Engine {
         self.step = 0;
         self.x = self.x0;
         self.controller = crate::control::build(self.initial_controller, &self.design, self.dt);
-        self.sensors = Sensors::default();
-        self.blend = None;
-        self.current_mean = [0.0; 2];
+        self.sensing = Sensing::default();
+        self.transfer = Transfer::default();
         self.alarms.clear();
         self.conditions = 0;
         self.applied.clear();
@@ -881,7 +911,6 @@ impl Engine {
             commanded_deg: [0.0; 2],
             hold: CurrentHold::Zero,
         };
-        self.last_currents = None;
         self.events.clear();
         self.note_shown = None;
         for trigger in &mut self.triggers {
@@ -986,11 +1015,7 @@ impl Engine {
     fn sense_and_control(&mut self, t: f64) {
         // Sensors (mid-value select) and controller.
         let angle_command = self.angle_command(t);
-        for i in 0..2 {
-            let b = i * AXIS_STATES;
-            self.votes[i][0] = self.sensors.position[i].read(self.x[b + THETA] * DEG);
-            self.votes[i][1] = self.sensors.pressure[i].read(self.x[b + P1] - self.x[b + P2]);
-        }
+        self.sensing.vote(&self.x);
         let input = ControlInput {
             t,
             dt: self.dt,
@@ -999,16 +1024,16 @@ impl Engine {
                 self.commands.get(Channel::TiltCurrent).value(t),
                 self.commands.get(Channel::RockCurrent).value(t),
             ],
-            angle: [self.votes[0][0].selected, self.votes[1][0].selected],
-            pressure: [self.votes[0][1].selected, self.votes[1][1].selected],
+            angle: [self.sensing.votes[0][0].selected, self.sensing.votes[1][0].selected],
+            pressure: [self.sensing.votes[0][1].selected, self.sensing.votes[1][1].selected],
             chambers: [[self.x[P1], self.x[P2]], [self.x[AXIS_STATES + P1], self.x[AXIS_STATES + P2]]],
         };
         let limit = self.params.lcu.current_limit;
         let mut currents = self.controller.update(&input).map(|i| limited(i, limit));
-        if let Some((t0, from)) = self.blend {
+        if let Some((t0, from)) = self.transfer.blend {
             let a = (t - t0) / self.params.lcu.transfer_time.max(1e-12);
             if a >= 1.0 {
-                self.blend = None;
+                self.transfer.blend = None;
             } else {
                 currents = [0, 1].map(|i| from[i] + a * (currents[i] - from[i]));
             }
@@ -1016,7 +1041,7 @@ impl Engine {
         self.input.currents = currents;
         self.input.hold = CurrentHold::Zero;
         if self.scheme.first_order_hold() && !self.controller.kind().holds_its_output() {
-            let open_loop = self.controller.kind() == ControllerKind::OpenLoop && self.blend.is_none();
+            let open_loop = self.controller.kind() == ControllerKind::OpenLoop && self.transfer.blend.is_none();
             let rate = if open_loop {
                 // Open loop the current is the command, known ahead: follow it to the next
                 // step's value (a step in the command becomes a ramp over one step).
@@ -1027,16 +1052,16 @@ impl Engine {
             } else {
                 // Closed loop the next current depends on the next state: extrapolate the
                 // last two.
-                match self.last_currents {
+                match self.transfer.last {
                     Some((n, last)) if n + 1 == self.step => [0, 1].map(|i| (currents[i] - last[i]) / self.dt),
                     _ => [0.0; 2],
                 }
             };
             self.input.hold = CurrentHold::First { rate, from: t, limit };
-            self.last_currents = Some((self.step, currents));
+            self.transfer.last = Some((self.step, currents));
         }
         let a = (self.dt / CURRENT_MEAN_TIME).min(1.0);
-        for (m, c) in self.current_mean.iter_mut().zip(currents) {
+        for (m, c) in self.transfer.mean.iter_mut().zip(currents) {
             *m += a * (c - *m);
         }
         self.last_input = input;
@@ -1221,8 +1246,8 @@ impl Engine {
                 | u32::from(x[b + XP].abs() >= stroke * (1.0 - 1e-9)) << 1
                 | u32::from(self.last_reading.pressure[i] < low) << 2;
             // Healthy triplexes (the usual case) have no channel disagreeing.
-            if !(self.sensors.position[i].is_healthy() && self.sensors.pressure[i].is_healthy()) {
-                bits |= self.votes[i].iter().enumerate().fold(0, |acc, (k, v)| {
+            if !(self.sensing.sensors.position[i].is_healthy() && self.sensing.sensors.pressure[i].is_healthy()) {
+                bits |= self.sensing.votes[i].iter().enumerate().fold(0, |acc, (k, v)| {
                     acc | v.disagreeing.iter().enumerate().fold(0, |a, (c, d)| a | u32::from(*d) << (3 + 3 * k + c))
                 });
             }
@@ -1383,10 +1408,10 @@ impl Engine {
             rock_qs_cis: r.flow[1],
             tilt_th_inlbf: x[a + TH],
             rock_th_inlbf: x[b + TH],
-            tilt_meas_deg: self.votes[0][0].selected,
-            rock_meas_deg: self.votes[1][0].selected,
-            tilt_meas_dp_psi: self.votes[0][1].selected,
-            rock_meas_dp_psi: self.votes[1][1].selected,
+            tilt_meas_deg: self.sensing.votes[0][0].selected,
+            rock_meas_deg: self.sensing.votes[1][0].selected,
+            tilt_meas_dp_psi: self.sensing.votes[0][1].selected,
+            rock_meas_dp_psi: self.sensing.votes[1][1].selected,
         }
     }
 
@@ -1433,7 +1458,7 @@ impl Engine {
     /// The last vote of a transducer triplex.
     #[must_use]
     pub fn vote(&self, axis: Axis, kind: Transducer) -> &Vote {
-        &self.votes[axis.index()][match kind {
+        &self.sensing.votes[axis.index()][match kind {
             Transducer::Position => 0,
             Transducer::Pressure => 1,
         }]
@@ -1442,6 +1467,6 @@ impl Engine {
     /// The triplexes with their faults.
     #[must_use]
     pub fn sensors(&self) -> &Sensors {
-        &self.sensors
+        &self.sensing.sensors
     }
 }
