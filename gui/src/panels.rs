@@ -84,71 +84,69 @@ pub struct StatusBar;
 
 impl View for StatusBar {
     fn ui(&mut self, ui: &mut egui::Ui, c: &mut Console<'_>) {
-        status_bar(ui, c);
-    }
-}
-
-fn status_bar(ui: &mut egui::Ui, c: &mut Console<'_>) {
-    let s = &*c.session;
-    let e = s.engine();
-    ui.horizontal_wrapped(|ui| {
-        let (word, color) = match s.run_state() {
-            RunState::Running => ("● RUNNING", OK),
-            RunState::Frozen => ("■ FROZEN", WARN),
-            RunState::Halted => ("■ HALTED", BAD),
-        };
-        ui.label(RichText::new(word).color(color).strong());
-        ui.separator();
-        ui.label(format!("t = {:.3} s", e.time()));
-        ui.separator();
-        if let Some(sc) = s.scenario() {
-            let text = format!(
-                "scenario {}: {:.1} / {:.1} s{}",
-                sc.name,
-                e.time(),
-                sc.duration,
-                if sc.ended { " (ended)" } else { "" }
-            );
-            ui.label(RichText::new(text).strong()).on_hover_text(&sc.description);
+        let s = &*c.session;
+        let e = s.engine();
+        ui.horizontal_wrapped(|ui| {
+            let (word, color) = match s.run_state() {
+                RunState::Running => ("● RUNNING", OK),
+                RunState::Frozen => ("■ FROZEN", WARN),
+                RunState::Halted => ("■ HALTED", BAD),
+            };
+            ui.label(RichText::new(word).color(color).strong());
             ui.separator();
-        }
-        ui.label(format!("rate {}  lag {:.1} ms", s.pacer().rate(), s.last_report().lag * 1e3));
-        ui.separator();
-        if let Some(timing) = c.timing {
-            ui.label(format!("{:.0} fps  ui {:.2} ms", timing.fps, timing.ui_mean * 1e3));
+            ui.label(format!("t = {:.3} s", e.time()));
             ui.separator();
-        }
-        ui.label(format!("config {}", e.params().name));
-        ui.separator();
-        ui.label(format!("controller {}", e.controller_kind().name()));
-        ui.separator();
-        ui.label(format!("supply {}", e.supply().kind.name()));
-        ui.separator();
-        ui.label(format!("selector valve {}", e.supply().describe()));
-        ui.separator();
-        if e.params().torques.motor_firing {
-            ui.label(format!("motor time {:.2} s", e.motor_time()));
+            if let Some(sc) = s.scenario() {
+                let text = format!(
+                    "scenario {}: {:.1} / {:.1} s{}",
+                    sc.name,
+                    e.time(),
+                    sc.duration,
+                    if sc.ended { " (ended)" } else { "" }
+                );
+                ui.label(RichText::new(text).strong()).on_hover_text(&sc.description);
+                ui.separator();
+            }
+            ui.label(format!("rate {}  lag {:.1} ms", s.pacer().rate(), s.last_report().lag * 1e3));
             ui.separator();
+            if let Some(timing) = c.timing {
+                ui.label(format!("{:.0} fps  ui {:.2} ms", timing.fps, timing.ui_mean * 1e3));
+                ui.separator();
+            }
+            ui.label(format!("config {}", e.params().name));
+            ui.separator();
+            ui.label(format!("controller {}", e.controller_kind().name()));
+            ui.separator();
+            ui.label(format!("supply {}", e.supply().kind.name()));
+            ui.separator();
+            ui.label(format!("selector valve {}", e.supply().describe()));
+            ui.separator();
+            if e.params().torques.motor_firing {
+                ui.label(format!("motor time {:.2} s", e.motor_time()));
+                ui.separator();
+            }
+            let unack = e.alarms().unacknowledged();
+            let badge = if unack > 0 {
+                RichText::new(format!("{unack} alarm{}", if unack == 1 { "" } else { "s" }))
+                    .color(Color32::BLACK)
+                    .background_color(BAD)
+            } else {
+                RichText::new("no alarms").color(OK)
+            };
+            if ui.button(badge).on_hover_text("show the alarm table").clicked() {
+                c.prefs.tab = Tab::Alarms;
+            }
+            ui.separator();
+            match e.recording() {
+                Some(r) => {
+                    ui.label(RichText::new(format!("● REC {} ({} rows)", r.path().display(), r.rows())).color(BAD))
+                }
+                None => ui.label("not recording"),
+            };
+        });
+        if let Some(h) = e.halt() {
+            ui.colored_label(BAD, format!("ALARM {h}: reset to go on"));
         }
-        let unack = e.alarms().unacknowledged();
-        let badge = if unack > 0 {
-            RichText::new(format!("{unack} alarm{}", if unack == 1 { "" } else { "s" }))
-                .color(Color32::BLACK)
-                .background_color(BAD)
-        } else {
-            RichText::new("no alarms").color(OK)
-        };
-        if ui.button(badge).on_hover_text("show the alarm table").clicked() {
-            c.prefs.tab = Tab::Alarms;
-        }
-        ui.separator();
-        match e.recording() {
-            Some(r) => ui.label(RichText::new(format!("● REC {} ({} rows)", r.path().display(), r.rows())).color(BAD)),
-            None => ui.label("not recording"),
-        };
-    });
-    if let Some(h) = e.halt() {
-        ui.colored_label(BAD, format!("ALARM {h}: reset to go on"));
     }
 }
 
@@ -358,57 +356,53 @@ fn commands(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_>)
 pub struct ChartControls;
 
 impl View for ChartControls {
-    fn ui(&mut self, ui: &mut egui::Ui, c: &mut Console<'_>) {
-        chart_controls(ui, c);
-    }
-}
-
-fn chart_controls(ui: &mut egui::Ui, app: &mut Console<'_>) {
-    let now = app.session.engine().time();
-    let oldest = app.session.history().start().unwrap_or(0.0);
-    let v = &mut *app.chart_view;
-    ui.horizontal_wrapped(|ui| {
-        if ui.button(if v.paused_end.is_some() { "follow live" } else { "pause charts" }).clicked() {
-            v.toggle_pause(now);
-        }
-        if ui.button("|◀ start").clicked() {
-            v.scroll(-1e12, oldest, now);
-        }
-        if ui.button("◀ back").clicked() {
-            v.scroll(-0.25, oldest, now);
-        }
-        if ui.button("forward ▶").clicked() {
-            v.scroll(0.25, oldest, now);
-        }
-        if ui.button("narrower").clicked() {
-            v.zoom(0.5);
-        }
-        if ui.button("wider").clicked() {
-            v.zoom(2.0);
-        }
-        if ui.button("reset zoom").clicked() {
-            v.reset();
-        }
-        ui.label(format!("window {} s", crate::charts::fmt_value(v.window)));
-        let lower = &mut app.prefs.lower;
-        ui.selectable_value(lower, crate::charts::LowerChannels::CurrentsAndPressures, "currents, pressures");
-        ui.selectable_value(lower, crate::charts::LowerChannels::SpoolsAndFlows, "spools, flows");
-    });
-    // Scroll-back over the whole session: the end of the window, from the start to now.
-    let lo = (oldest + v.window).min(now);
-    if now > lo {
-        let mut end = v.paused_end.unwrap_or(now);
-        let l = ui.label("chart end");
-        let r = ui
-            .add(
-                egui::Slider::new(&mut end, lo..=now)
-                    .suffix(" s")
-                    .show_value(true)
-                    .custom_formatter(|x, _| format!("{x:.2}")),
-            )
-            .labelled_by(l.id);
-        if r.changed() {
-            v.paused_end = Some(end);
+    fn ui(&mut self, ui: &mut egui::Ui, app: &mut Console<'_>) {
+        let now = app.session.engine().time();
+        let oldest = app.session.history().start().unwrap_or(0.0);
+        let v = &mut *app.chart_view;
+        ui.horizontal_wrapped(|ui| {
+            if ui.button(if v.paused_end.is_some() { "follow live" } else { "pause charts" }).clicked() {
+                v.toggle_pause(now);
+            }
+            if ui.button("|◀ start").clicked() {
+                v.scroll(-1e12, oldest, now);
+            }
+            if ui.button("◀ back").clicked() {
+                v.scroll(-0.25, oldest, now);
+            }
+            if ui.button("forward ▶").clicked() {
+                v.scroll(0.25, oldest, now);
+            }
+            if ui.button("narrower").clicked() {
+                v.zoom(0.5);
+            }
+            if ui.button("wider").clicked() {
+                v.zoom(2.0);
+            }
+            if ui.button("reset zoom").clicked() {
+                v.reset();
+            }
+            ui.label(format!("window {} s", crate::charts::fmt_value(v.window)));
+            let lower = &mut app.prefs.lower;
+            ui.selectable_value(lower, crate::charts::LowerChannels::CurrentsAndPressures, "currents, pressures");
+            ui.selectable_value(lower, crate::charts::LowerChannels::SpoolsAndFlows, "spools, flows");
+        });
+        // Scroll-back over the whole session: the end of the window, from the start to now.
+        let lo = (oldest + v.window).min(now);
+        if now > lo {
+            let mut end = v.paused_end.unwrap_or(now);
+            let l = ui.label("chart end");
+            let r = ui
+                .add(
+                    egui::Slider::new(&mut end, lo..=now)
+                        .suffix(" s")
+                        .show_value(true)
+                        .custom_formatter(|x, _| format!("{x:.2}")),
+                )
+                .labelled_by(l.id);
+            if r.changed() {
+                v.paused_end = Some(end);
+            }
         }
     }
 }
