@@ -7,7 +7,7 @@
 //! `cargo bench -p tvc-core --bench engine`
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use tvc_core::sim::scheme::Scheme;
+use tvc_core::Scheme;
 use tvc_core::{Channel, ControllerKind, Engine, EngineConfig, Event, Params, Waveform};
 
 const SLICE: f64 = 0.1;

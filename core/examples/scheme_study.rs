@@ -11,8 +11,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use rayon::prelude::*;
+use tvc_core::Scheme;
 use tvc_core::analysis::accuracy::{compare, telemetry};
-use tvc_core::sim::scheme::Scheme;
 use tvc_core::{ControllerKind, Scenario};
 
 const REFERENCE_DT: f64 = 5e-6;

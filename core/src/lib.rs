@@ -29,12 +29,17 @@
 //!   linear model.
 //! - [`control`]: the [`Controller`] interface, the loop closure units, the
 //!   feedback-linearized controller and the triplex sensing they read through.
-//! - [`sim`]: the fixed-step engine with its events, command waveforms, telemetry, alarms and
-//!   pacing against a wall clock the face hands in.
-//! - [`operation`]: the command language ([`Command`]), the operator [`Session`] both
-//!   consoles drive, scenario files, grading.
+//! - `sim` (private; its face re-exported here): the fixed-step [`Engine`] with its
+//!   [`Event`]s, command [`Waveform`]s, [`telemetry`], [`alarms`], [`history`] and [`pacing`]
+//!   against a wall clock the face hands in.
+//! - `operation` (private; its face re-exported here): the command language ([`Command`]),
+//!   the operator [`Session`] both consoles drive through [`bindings`], [`Scenario`] files,
+//!   [`grading`], the event [`log`] and [`replay`].
 //! - [`analysis`]: requirement checks on the engine, the analysis report, dispersion, the
 //!   accuracy study.
+
+// Every type the public API hands out can be named by its user.
+#![warn(unnameable_types)]
 
 pub mod analysis;
 pub mod control;
@@ -42,19 +47,31 @@ pub mod diag;
 pub mod kinds;
 pub mod linear;
 pub mod model;
-pub mod operation;
+mod operation;
 pub mod params;
 pub mod requirements;
-pub mod sim;
+mod sim;
 
+// The public surface: the toolbox floors above are public modules; the engine and the
+// session floors are private, and what a face, an example or a script needs of them is
+// re-exported here, so their internals stay inside the crate.
 pub use control::controller::Controller;
 pub use kinds::{ControllerKind, SupplyKind};
 pub use model::axes::Axis;
 pub use operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
+pub use operation::grading::{Graded, Grader, Verdict};
 pub use operation::open::Opening;
-pub use operation::scenario::Scenario;
-pub use operation::session::Session;
+pub use operation::scenario::{Lesson, Scenario, write_toml as write_scenario};
+pub use operation::session::{
+    DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo, Session,
+};
+pub use operation::{bindings, grading, log, replay};
 pub use params::Params;
-pub use sim::engine::{Engine, EngineConfig, Halt};
+pub use sim::alarms::{self, Alarm, AlarmKind, Alarms};
+pub use sim::chunked::Chunked;
+pub use sim::engine::{Commands, DEFAULT_DT, Engine, EngineConfig, Faults, Halt, LOG_KEPT, RunStats, Snapshot};
 pub use sim::event::{Channel, Event};
+pub use sim::scheme::Scheme;
+pub use sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
 pub use sim::waveform::{Shape, Waveform};
+pub use sim::{history, pacing, telemetry};

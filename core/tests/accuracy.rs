@@ -6,10 +6,10 @@
 
 use std::path::{Path, PathBuf};
 
+use tvc_core::DEFAULT_DT;
 use tvc_core::Scenario;
+use tvc_core::Scheme;
 use tvc_core::analysis::accuracy::{compare, telemetry};
-use tvc_core::sim::engine::DEFAULT_DT;
-use tvc_core::sim::scheme::Scheme;
 
 fn scenarios() -> Vec<(PathBuf, Scenario)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios");

@@ -6,7 +6,7 @@ use std::cell::Cell;
 
 use common::*;
 use tvc_core::model::plant::{P1, P2, QA, THETA, XP, XSV};
-use tvc_core::sim::pacing::{Pacer, Rate, WallClock};
+use tvc_core::pacing::{Pacer, Rate, WallClock};
 use tvc_core::{Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Halt, Scenario, SupplyKind, Waveform};
 
 #[test]
@@ -122,7 +122,7 @@ fn a_step_too_large_for_the_flcu_stops_at_the_physical_bounds() {
         assert!(s.tilt_deg.abs() <= 1.5 * gimbal && s.rock_deg.abs() <= 1.5 * gimbal, "{s:?}");
         assert!(s.tilt_p1_psi.abs() <= 19_000.0 && s.rock_p2_psi.abs() <= 19_000.0, "{s:?}");
     }
-    assert!(e.alarms().list().iter().any(|a| a.kind == tvc_core::sim::alarms::AlarmKind::OutOfBounds));
+    assert!(e.alarms().list().iter().any(|a| a.kind == tvc_core::alarms::AlarmKind::OutOfBounds));
 }
 
 #[test]
@@ -139,7 +139,7 @@ fn recording_is_on_disk_within_its_hand_over_time_and_on_every_way_out() {
     assert!(rows_on_disk() as u64 <= made);
     // What the consoles do every frame (here every millisecond): within the hand-over time
     // every row made is in the file while the recorder is still open.
-    let bound = tvc_core::sim::telemetry::HAND_OVER_EVERY;
+    let bound = tvc_core::telemetry::HAND_OVER_EVERY;
     let made_at = std::time::Instant::now();
     while (rows_on_disk() as u64) < made && made_at.elapsed() < 4 * bound {
         e.hand_over_recording(e.time(), false);

@@ -8,8 +8,8 @@
 //! chamber pressures within 5 × the highest supply. Where the physics runs away the engine
 //! must have stopped with the halt alarm naming the state, and kept the last good state.
 
+use tvc_core::alarms::AlarmKind;
 use tvc_core::control::sensing::{SensorFault, Transducer};
-use tvc_core::sim::alarms::AlarmKind;
 use tvc_core::{Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Halt, Params, SupplyKind, Waveform};
 
 const CONTROLLERS: [ControllerKind; 4] =

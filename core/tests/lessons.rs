@@ -6,8 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use tvc_core::Scenario;
-use tvc_core::operation::grading::Verdict;
-use tvc_core::operation::session::Session;
+use tvc_core::Session;
+use tvc_core::Verdict;
 
 fn lessons() -> Vec<(PathBuf, Scenario)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios");
@@ -76,7 +76,7 @@ fn grading_returns_with_a_restored_snapshot() {
     assert_eq!(verdicts(&session), at_snapshot, "the grading goes back with the simulation");
     session.run_headless(s.duration).expect("run");
     assert_eq!(verdicts(&session), straight, "and judges the same on the way forward again");
-    assert_eq!(session.grader().and_then(tvc_core::operation::grading::Grader::passed), Some(true));
+    assert_eq!(session.grader().and_then(tvc_core::Grader::passed), Some(true));
 }
 
 #[test]

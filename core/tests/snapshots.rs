@@ -26,7 +26,7 @@ fn bits(e: &Engine) -> Vec<u64> {
 
 /// The first (time, column) where two runs' telemetry differ, if any.
 fn first_difference(a: &[u64], b: &[u64]) -> Option<String> {
-    let cols = tvc_core::sim::telemetry::COLUMNS;
+    let cols = tvc_core::telemetry::COLUMNS;
     if let Some(i) = a.iter().zip(b).position(|(x, y)| x != y) {
         let row = i / cols.len();
         let t = f64::from_bits(a[row * cols.len()]);
@@ -98,7 +98,7 @@ fn the_session_snapshots_restores_and_rewinds() {
 #[test]
 fn a_scenario_freezes_at_its_end_with_a_message() {
     struct Clock(std::cell::Cell<f64>);
-    impl tvc_core::sim::pacing::WallClock for Clock {
+    impl tvc_core::pacing::WallClock for Clock {
         fn now(&self) -> f64 {
             self.0.get()
         }
@@ -106,7 +106,7 @@ fn a_scenario_freezes_at_its_end_with_a_message() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/flight-pitch-step.toml");
     let scenario = tvc_core::Scenario::load(&path).expect("scenario");
     let mut s = Session::from_scenario(&scenario);
-    s.execute(Command::Rate(tvc_core::sim::pacing::Rate::Unlimited)).expect("rate");
+    s.execute(Command::Rate(tvc_core::pacing::Rate::Unlimited)).expect("rate");
     let clock = Clock(std::cell::Cell::new(0.0));
     for _ in 0..200 {
         clock.0.set(clock.0.get() + 0.05);
@@ -114,7 +114,7 @@ fn a_scenario_freezes_at_its_end_with_a_message() {
     }
     let info = s.scenario().expect("info");
     assert!(info.ended);
-    assert_eq!(s.run_state(), tvc_core::operation::session::RunState::Frozen, "frozen at the end, not running on");
+    assert_eq!(s.run_state(), tvc_core::RunState::Frozen, "frozen at the end, not running on");
     assert!((s.engine().time() - scenario.duration).abs() < 1e-9, "stopped at {} s", s.engine().time());
     assert!(s.messages().back().is_some_and(|m| m.starts_with("end of scenario flight pitch step")));
     assert!(s.engine().event_log().iter().any(|(_, m)| m.starts_with("end of scenario")));

@@ -4,8 +4,8 @@
 mod common;
 use common::*;
 use std::f64::consts::TAU;
+use tvc_core::Scheme;
 use tvc_core::model::plant::{AXIS_STATES, bend_index};
-use tvc_core::sim::scheme::Scheme;
 use tvc_core::{Channel, ControllerKind, Engine, EngineConfig, Event, Waveform};
 
 /// A fingerprint of every bit of the state along a run: FNV-1a over the states' bits each

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use tvc_core::sim::pacing::WallClock;
+use tvc_core::pacing::WallClock;
 
 /// The monotonic clock of the running app.
 #[derive(Debug, Clone, Copy)]

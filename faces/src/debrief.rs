@@ -9,11 +9,11 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use tvc_core::operation::grading::Verdict;
-use tvc_core::operation::session::Session;
-use tvc_core::sim::event::Event;
-use tvc_core::sim::history::{Decimator, History};
-use tvc_core::sim::telemetry::column;
+use tvc_core::Event;
+use tvc_core::Session;
+use tvc_core::Verdict;
+use tvc_core::history::{Decimator, History};
+use tvc_core::telemetry::column;
 
 /// Width and height of a strip-chart image, px.
 pub const CHART_SIZE: (u32, u32) = (1200, 900);
@@ -362,7 +362,7 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Writer;
 
-impl tvc_core::operation::session::DebriefWriter for Writer {
+impl tvc_core::DebriefWriter for Writer {
     fn write(&self, session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathBuf> {
         write(session, dir, stem)
     }

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use tvc_core::Scenario;
-use tvc_core::operation::session::Session;
+use tvc_core::Session;
 
 #[test]
 fn the_debrief_holds_criteria_alarms_log_and_charts() {

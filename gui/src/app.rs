@@ -4,10 +4,10 @@
 use std::time::Instant;
 
 use tvc_core::ControllerKind;
-use tvc_core::operation::bindings::{self, Bound, Key, View};
-use tvc_core::operation::open::Opening;
-use tvc_core::operation::session::RunState;
-use tvc_core::sim::pacing::WallClock;
+use tvc_core::Opening;
+use tvc_core::RunState;
+use tvc_core::bindings::{self, Bound, Key, View};
+use tvc_core::pacing::WallClock;
 use tvc_core::{Command, CommandError, Outcome, Session};
 
 use crate::analysis::AnalysisJob;
@@ -89,7 +89,7 @@ impl ConsoleApp {
             show_timing: true,
             started: Instant::now(),
             sim_start,
-            cpu_start: tvc_core::sim::pacing::process_cpu_seconds(),
+            cpu_start: tvc_core::pacing::process_cpu_seconds(),
             worst_lag: 0.0,
         }
     }
@@ -445,7 +445,7 @@ impl ConsoleApp {
         let wall = self.started.elapsed().as_secs_f64().max(1e-9);
         let t = &self.timing;
         let simulated = self.session.engine().time() - self.sim_start;
-        let cpu = tvc_core::sim::pacing::process_cpu_seconds() - self.cpu_start;
+        let cpu = tvc_core::pacing::process_cpu_seconds() - self.cpu_start;
         format!(
             "frames {} in {wall:.1} s ({:.1} fps); ui {:.2} ms mean, {:.2} ms worst per frame ({:.2} ms after warm-up); simulated {simulated:.2} s ({:.4}× real time); worst lag {:.1} ms; overruns {}; cpu {cpu:.2} s ({:.1} % of one core)",
             t.total_frames,

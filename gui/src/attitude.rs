@@ -3,8 +3,8 @@
 
 use egui::Color32;
 use egui_plot::{Legend, Line, MarkerShape, Plot, PlotPoints, Points};
-use tvc_core::operation::session::Session;
-use tvc_core::sim::telemetry::column;
+use tvc_core::Session;
+use tvc_core::telemetry::column;
 
 /// How far back the trail reaches, s.
 pub const TRAIL: f64 = 2.0;

@@ -6,9 +6,9 @@ use egui::{Color32, Id};
 use egui_plot::{HLine, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints};
 use serde::{Deserialize, Serialize};
 use tvc_core::Engine;
-use tvc_core::sim::alarms::POSITION_ERROR_LIMIT;
-use tvc_core::sim::history::History;
-use tvc_core::sim::telemetry::column;
+use tvc_core::alarms::POSITION_ERROR_LIMIT;
+use tvc_core::history::History;
+use tvc_core::telemetry::column;
 
 /// The default chart window, s.
 pub const DEFAULT_WINDOW: f64 = 5.0;
@@ -314,7 +314,7 @@ pub fn show(ui: &mut egui::Ui, history: &History, charts: &[Chart], view: &mut C
 #[cfg(test)]
 mod tests {
     use super::*;
-    use tvc_core::operation::session::Session;
+    use tvc_core::Session;
     use tvc_core::{ControllerKind, EngineConfig, Params};
 
     fn session_after(lines: &[&str], seconds: f64) -> Session {

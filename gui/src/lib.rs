@@ -1,6 +1,6 @@
 //! # tvc-gui: the desktop operator console
 //!
-//! An egui face on the same [`tvc_core::operation::session::Session`] the terminal console
+//! An egui face on the same [`tvc_core::Session`] the terminal console
 //! drives: it translates clicks and keys into the session's calls and draws what the session
 //! exposes. Beside everything the terminal shows, it draws what a terminal cannot: strip
 //! charts with zoom and read-out, the hydraulic circuit, the nozzle's attitude, Bode plots.

@@ -3,10 +3,10 @@
 //! session call the terminal console makes.
 
 use egui::{Color32, RichText};
+use tvc_core::RunState;
+use tvc_core::Verdict;
 use tvc_core::control::sensing::{SensorFault, Transducer};
-use tvc_core::operation::grading::Verdict;
-use tvc_core::operation::session::RunState;
-use tvc_core::sim::pacing::Rate;
+use tvc_core::pacing::Rate;
 use tvc_core::{Axis, Channel, ControllerKind, Shape, SupplyKind, Waveform};
 use tvc_core::{Command, CommandError, Fault, Outcome, Session};
 
@@ -18,7 +18,7 @@ pub const COMMAND_LINE: &str = "command-line";
 /// The key help: the consoles' one table, as this face has it, and the charts' mouse.
 pub fn key_help(ui: &mut egui::Ui) {
     egui::Grid::new("key-help").num_columns(2).striped(true).show(ui, |ui| {
-        for (keys, what) in tvc_core::operation::bindings::help(false) {
+        for (keys, what) in tvc_core::bindings::help(false) {
             ui.monospace(keys);
             ui.label(what);
             ui.end_row();

@@ -2,8 +2,8 @@
 //! acknowledged from the table.
 
 use egui::{Color32, RichText};
-use tvc_core::operation::log::{LogFilter, LogLine, collapsed};
-use tvc_core::sim::alarms::Alarm;
+use tvc_core::alarms::Alarm;
+use tvc_core::log::{LogFilter, LogLine, collapsed};
 use tvc_core::{Command, Session};
 
 /// What the tables show.

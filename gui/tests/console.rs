@@ -4,8 +4,8 @@
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use tvc_core::RunState;
 use tvc_core::control::sensing::{SensorFault, Transducer};
-use tvc_core::operation::session::RunState;
 use tvc_core::{ControllerKind, Shape, SupplyKind};
 use tvc_faces::clock::ManualClock;
 use tvc_gui::{ConsoleApp, Prefs, Tab};
@@ -364,7 +364,7 @@ fn the_alarm_table_sorts_by_time_and_filters() {
 fn a_lesson_shows_its_criteria_as_they_are_judged() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
     let lesson = tvc_core::Scenario::load(&path).expect("lesson").for_trainee();
-    let mut session = tvc_core::operation::session::Session::from_scenario(&lesson);
+    let mut session = tvc_core::Session::from_scenario(&lesson);
     session.set_auto_debrief(false);
     session.run_headless(2.5).expect("run");
     let clock = ManualClock::default();

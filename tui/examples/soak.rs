@@ -7,7 +7,7 @@
 
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
-use tvc_core::operation::session::Session;
+use tvc_core::Session;
 use tvc_core::{ControllerKind, EngineConfig, Params};
 use tvc_tui::console::App;
 

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use tvc_core::Scenario;
-use tvc_core::operation::session::Session;
+use tvc_core::Session;
 
 /// A run's grade.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -123,7 +123,7 @@ pub fn run_scenario(scenario: &Scenario, debrief: Option<(&Path, &str)>) -> Run 
             let failed: Vec<String> = g
                 .criteria()
                 .iter()
-                .filter(|c| c.verdict == tvc_core::operation::grading::Verdict::Failed)
+                .filter(|c| c.verdict == tvc_core::Verdict::Failed)
                 .map(|c| format!("{}: {}", c.goal, c.measured))
                 .collect();
             match g.passed() {
@@ -164,7 +164,7 @@ fn run_one(file: &Path, debrief: Option<&Path>) -> BatchRow {
             };
         }
     };
-    let asks_for_action = scenario.lesson.as_ref().is_some_and(tvc_core::operation::scenario::Lesson::asks_for_action);
+    let asks_for_action = scenario.lesson.as_ref().is_some_and(tvc_core::Lesson::asks_for_action);
     let run = run_scenario(&scenario, debrief.map(|d| (d, stem.as_str())));
     let without_answer =
         (scenario.lesson.is_some() && (scenario.has_operator_events() || asks_for_action)).then(|| {

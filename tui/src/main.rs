@@ -9,10 +9,10 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand};
-use tvc_core::operation::open::Opening;
+use tvc_core::Opening;
+use tvc_core::Scheme;
+use tvc_core::pacing::{Pacer, Rate, WallClock};
 use tvc_core::params::EMBEDDED;
-use tvc_core::sim::pacing::{Pacer, Rate, WallClock};
-use tvc_core::sim::scheme::Scheme;
 use tvc_core::{ControllerKind, Engine, Halt, Params, Scenario};
 use tvc_faces::clock::SystemClock;
 
@@ -246,8 +246,8 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            match tvc_core::operation::replay::compare(&scenario, &against) {
-                Ok(c @ tvc_core::operation::replay::Comparison::Identical { .. }) => {
+            match tvc_core::replay::compare(&scenario, &against) {
+                Ok(c @ tvc_core::replay::Comparison::Identical { .. }) => {
                     println!("{c}");
                     ExitCode::SUCCESS
                 }
@@ -415,7 +415,7 @@ fn run(
     // Every way out hands the recording's last rows to the operating system first.
     engine.hand_over_recording(engine.time(), true);
     if let Some(sig) = stopped_by {
-        let rows = engine.recording().map_or(0, tvc_core::sim::telemetry::Recorder::rows);
+        let rows = engine.recording().map_or(0, tvc_core::telemetry::Recorder::rows);
         eprintln!("stopped by signal {sig} at {:.4} s: recording closed ({rows} rows)", engine.time());
         return ExitCode::from(u8::try_from(128 + sig).unwrap_or(1));
     }

@@ -6,7 +6,7 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
-use tvc_core::operation::session::Session;
+use tvc_core::Session;
 use tvc_core::{Channel, ControllerKind, EngineConfig, Params, Shape};
 use tvc_tui::console::App;
 

@@ -475,7 +475,7 @@ fn arm(w: &[&str]) -> Result<Command, CommandError> {
 impl FromStr for Command {
     type Err = CommandError;
 
-    /// One line of the language (see [`HELP`]).
+    /// One line of the language (see [`Session::HELP`](crate::Session::HELP)).
     fn from_str(line: &str) -> Result<Self, CommandError> {
         let w: Vec<&str> = line.split_whitespace().collect();
         let Some(&verb) = w.first() else { return Err(syntax("empty command")) };

@@ -804,7 +804,7 @@ impl Scenario {
     /// same rules as the file's; the error names the option.
     ///
     /// # Errors
-    /// The option that breaks a rule of [`check_timing`].
+    /// The option that breaks one of the timing rules a scenario file is held to.
     pub fn with_timing(
         &self,
         duration: Option<f64>,

@@ -223,6 +223,7 @@ impl EventQueue {
     }
 
     /// Whether nothing is pending.
+    #[cfg(test)]
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.items.is_empty()

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use tvc_core::operation::session::Session;
+use tvc_core::Session;
 use tvc_core::{ControllerKind, EngineConfig, Params, Scenario};
 
 /// A seeded xorshift64* generator: enough for inputs, and the same on every machine.
@@ -233,7 +233,7 @@ pub fn scenarios(g: &mut Gen, seeds: &[(String, String)], n: usize, run_accepted
                 if run_accepted {
                     let mut e = s.engine();
                     let _ = e.run_until(s.duration.min(0.02));
-                    let saved = tvc_core::operation::scenario::write_toml("again", "flight", &e, e.time().max(e.dt()));
+                    let saved = tvc_core::write_scenario("again", "flight", &e, e.time().max(e.dt()));
                     if s.params_source == "flight"
                         && let Err(err) = Scenario::from_toml_str(file, &saved)
                     {

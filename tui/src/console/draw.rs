@@ -8,10 +8,10 @@ use ratatui::style::{Color, Modifier, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis as ChartAxis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Wrap};
+use tvc_core::Session;
+use tvc_core::Verdict;
 use tvc_core::control::sensing::Transducer;
-use tvc_core::operation::grading::Verdict;
-use tvc_core::operation::session::Session;
-use tvc_core::sim::pacing::Rate;
+use tvc_core::pacing::Rate;
 use tvc_core::{Axis, Channel, Shape, Waveform};
 
 use super::{App, ChannelSet};
@@ -41,7 +41,7 @@ pub(crate) struct Frozen {
 }
 
 fn col(name: &str) -> usize {
-    tvc_core::sim::telemetry::column(name).unwrap_or(0)
+    tvc_core::telemetry::column(name).unwrap_or(0)
 }
 
 /// A trace of the chart history over `[t0, t1]` in `buckets`; while paused, as first drawn.
@@ -585,7 +585,7 @@ fn draw_log(app: &App, f: &mut Frame, area: Rect) {
     let e = app.session.engine();
     let rows = usize::from(area.height.saturating_sub(2));
     // Repeats collapsed, filtered, scrolled back `log_scroll` lines from the newest.
-    let all = tvc_core::operation::log::collapsed(e.event_log(), app.log_filter, 5_000);
+    let all = tvc_core::log::collapsed(e.event_log(), app.log_filter, 5_000);
     let end = all.len().saturating_sub(app.log_scroll.min(all.len().saturating_sub(1)));
     let mut lines: Vec<Line> = all[end.saturating_sub(rows)..end]
         .iter()
@@ -633,7 +633,7 @@ fn draw_help(f: &mut Frame, area: Rect) {
     // The keys, a blank line, a heading, the command language wrapped (with slack for word
     // breaks), the border.
     let wrapped = Session::HELP.chars().count() / usize::from(w.saturating_sub(2).max(1)) + 2;
-    let keys = tvc_core::operation::bindings::help(true);
+    let keys = tvc_core::bindings::help(true);
     let h = (keys.len() as u16 + 4 + u16::try_from(wrapped).unwrap_or(u16::MAX)).min(area.height.saturating_sub(2));
     let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
     let mut lines: Vec<Line> = keys

@@ -8,7 +8,7 @@ mod draw;
 pub mod terminal;
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseEvent, MouseEventKind};
-use tvc_core::operation::bindings::{self, Bound, Key, View};
+use tvc_core::bindings::{self, Bound, Key, View};
 use tvc_core::{Command, CommandError, Effect, Outcome, Session};
 
 /// What a key or the mouse asks for: a key typed into the command line, a session command,
@@ -58,7 +58,7 @@ pub struct App {
     /// `r` was pressed once: the next `r` resets, any other key cancels.
     pub confirm_reset: bool,
     /// What the event log shows.
-    pub log_filter: tvc_core::operation::log::LogFilter,
+    pub log_filter: tvc_core::log::LogFilter,
     /// Lines the event log is scrolled back from its newest.
     pub log_scroll: usize,
     /// The paused charts' traces, drawn once and kept, so a paused view never changes.
@@ -89,7 +89,7 @@ impl App {
             chart_end: None,
             cursor: None,
             confirm_reset: false,
-            log_filter: tvc_core::operation::log::LogFilter::All,
+            log_filter: tvc_core::log::LogFilter::All,
             log_scroll: 0,
             frozen: std::cell::RefCell::new(None),
             window: 5.0,

@@ -11,7 +11,7 @@ use anyhow::{Result, bail};
 use crossterm::event::{
     self, DisableBracketedPaste, DisableMouseCapture, EnableBracketedPaste, EnableMouseCapture, Event,
 };
-use tvc_core::sim::pacing::WallClock;
+use tvc_core::pacing::WallClock;
 
 use super::App;
 use crate::signals::StopSignal;
@@ -92,7 +92,7 @@ fn frame_loop(
     signal: &StopSignal,
 ) -> Result<RunStats> {
     let clock = tvc_faces::clock::SystemClock::default();
-    let cpu0 = tvc_core::sim::pacing::process_cpu_seconds();
+    let cpu0 = tvc_core::pacing::process_cpu_seconds();
     let sim0 = app.session.engine().time();
     let frame = 1.0 / FRAME_RATE;
     let mut stats = RunStats::default();
@@ -142,6 +142,6 @@ fn frame_loop(
     stats.wall = clock.now();
     stats.simulated = app.session.engine().time() - sim0;
     stats.overruns = app.session.pacer().overruns();
-    stats.cpu = tvc_core::sim::pacing::process_cpu_seconds() - cpu0;
+    stats.cpu = tvc_core::pacing::process_cpu_seconds() - cpu0;
     Ok(stats)
 }
