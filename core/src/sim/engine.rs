@@ -1,32 +1,43 @@
 //! The engine: fixed-step RK4 of the plant, with events, a controller, telemetry and stops.
 //!
-//! Each step of length `dt` at `t = n·dt` (time is a step count, so it never drifts):
-//! 1. apply every event due at `t`;
-//! 2. run the controller on the measurements at `t`; hold its currents over the step;
-//! 3. evaluate the plant at `t` (this gives the supply reading logged with the sample);
-//! 4. finish the RK4 step, enforce the hard stops, and check that every state is finite —
-//!    a non-finite state halts the engine with [`Halt::Diverged`] naming it, and the last
-//!    finite state is kept, so NaN never reaches a chart or a recording.
+//! Each step of length `dt` at `t = n·dt` (time is a step count, so it never drifts) runs
+//! four phases, each on a part that holds its own state:
+//! 1. the [schedule]: apply every event due at `t`;
+//! 2. sensing and control: vote the triplexes, run the controller on the measurements at
+//!    `t`, blend and hold its currents over the step;
+//! 3. the [integrator]: one RK4 or Heun step of the plant (its first evaluation
+//!    gives the supply reading logged with the sample), onto the hard stops;
+//! 4. the [watch]: figures, alarm limits, the logged sample, and the test that every
+//!    next state is finite and in bounds — a non-finite state halts the engine with
+//!    [`Halt::Diverged`] naming it, and the last finite state is kept, so NaN never reaches
+//!    a chart or a recording.
 //!
 //! The engine never reads the wall clock: pacing is [`crate::sim::pacing`]'s job.
+
+mod integrator;
+mod log;
+mod schedule;
+mod watch;
+
+use integrator::Integrator;
+use log::EventLog;
+use schedule::Schedule;
+use watch::{Looked, Watch};
 
 use crate::control::controller::{ControlInput, Controller};
 use crate::control::sensing::{Sensors, Transducer, Vote};
 use crate::kinds::{ControllerKind, SupplyKind};
 use crate::model::axes::Axis;
 use crate::model::axes::AxisRotation;
-use crate::model::lanes::{Lanes, Pair};
 use crate::model::plant::CurrentHold;
 use crate::model::plant::{
-    AXIS_NAMES, AXIS_STATES, CORE_STATES, LANE_STATES, LaneState, P1, P2, Plant, PlantInput, RATE, STATE_NAMES, STATES,
-    State, SupplyReading, TH, THETA, Width, XP, XSV, from_lanes, to_lanes,
+    AXIS_STATES, P1, P2, Plant, PlantInput, RATE, STATES, State, SupplyReading, TH, THETA, XP, XSV,
 };
-use crate::model::supply::{Routing, SupplyState};
-use crate::model::torques::{Cursor, TorqueSet};
+use crate::model::supply::SupplyState;
 use crate::params::Params;
 use crate::sim::alarms::{AlarmKind, Alarms};
 use crate::sim::chunked::Chunked;
-use crate::sim::event::{Channel, Event, EventQueue};
+use crate::sim::event::{Channel, Event};
 use crate::sim::scheme::Scheme;
 use crate::sim::telemetry::{RecordError, Recorder, Ring, Sample};
 use crate::sim::trigger::{Occurrence, OperatorAction, Trigger};
@@ -36,8 +47,6 @@ const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// Time constant of the current mean the controller transfer blends from, s.
 pub const CURRENT_MEAN_TIME: f64 = 5e-3;
-/// The states of an axis watched against a physical bound every step (`Engine::bounds_of`).
-const BOUNDED: [usize; 4] = [THETA, RATE, P1, P2];
 /// Default integration step, s (see docs/accuracy.md).
 pub const DEFAULT_DT: f64 = 200e-6;
 /// Default logging interval, s.
@@ -281,39 +290,29 @@ pub struct Engine {
     initial_controller: ControllerKind,
     commands: Commands,
     faults: Faults,
-    events: EventQueue,
-    log: Chunked<(f64, String)>,
-    log_dropped: usize,
+    /// The schedule: timed events, triggers, the note on show.
+    schedule: Schedule,
+    log: EventLog,
+    applied: Chunked<(f64, Event)>,
     ring: Ring,
     recorder: Option<Recorder>,
     record_error: Option<RecordError>,
-    stats: RunStats,
     halt: Option<Halt>,
-    last_reading: SupplyReading,
+    /// The tilt/rock angles commanded at the last step, deg.
     last_command: [f64; 2],
-    /// Scratch for the next state (a step builds it here, then copies it into the state; not
-    /// part of what a snapshot means).
-    next: State,
-    torque_cache: Option<(u64, TorqueSet)>,
-    /// Where the torque tables' segments were found last (a search hint).
-    torque_cursor: Cursor,
-    /// Integration scheme.
-    scheme: Scheme,
+    /// The sensors and voting.
     sensing: Sensing,
     last_input: ControlInput,
     transfer: Transfer,
-    alarms: Alarms,
-    conditions: u32,
-    applied: Chunked<(f64, Event)>,
+    /// The integrator: scheme, torques, the next state, the last supply reading.
+    integrator: Integrator,
+    /// The watch: alarms, bounds, figures.
+    watch: Watch,
     log_interval: f64,
     initial_angles: [f64; 2],
-    triggers: Vec<Trigger>,
-    note_shown: Option<(f64, String)>,
-    /// The largest |value| of each of [`BOUNDED`] (per axis).
-    bounds: [f64; 4],
     rate: Option<f64>,
     /// Step with the copy compiled for AVX (the CPU has it, and no one asked for the
-    /// baseline copy: [`Engine::use_baseline_code`]).
+    /// baseline copy: `Engine::use_baseline_code`, a test hook).
     avx: bool,
 }
 
@@ -367,75 +366,6 @@ fn limited(i: f64, limit: f64) -> f64 {
     if i.is_nan() { 0.0 } else { i.clamp(-limit, limit) }
 }
 
-/// An integration stage's lanes `x + a·k` over the first `n` lanes (the others: x's).
-#[inline(always)]
-fn stage<T: Width>(x: &LaneState<T>, a: f64, k: &LaneState<T>, n: usize) -> LaneState<T> {
-    let a = T::splat(a);
-    std::array::from_fn(|i| if i < n { x[i] + a * k[i] } else { x[i] })
-}
-
-/// The step's lanes `xs` onto the hard limits ([`Plant::project`]) and into `next`, the
-/// states no lane holds (rock's with one lane, the mode's when it is off) taken from `x`.
-#[inline(always)]
-fn finish<T: Width, const BEND: bool>(plant: &Plant, x: &State, mut xs: LaneState<T>, next: &mut State) {
-    plant.project(&mut xs);
-    if T::WIDTH == 1 || BEND {
-        *next = *x;
-    } else {
-        next[CORE_STATES..].copy_from_slice(&x[CORE_STATES..]);
-    }
-    from_lanes(&xs, if BEND { LANE_STATES } else { AXIS_STATES }, next);
-}
-
-/// One RK4 step from `x` into `next`, on the state as lanes (gathered and scattered once),
-/// with one axis or both (`T`) and the structural mode on or off (`BEND`: off, the thesis'
-/// 18 states only, operation for operation); returns what the supply does at the step's
-/// start.
-#[inline(always)]
-fn rk4<T: Width, const BEND: bool>(
-    plant: &Plant,
-    input: &PlantInput,
-    supply: &Routing,
-    (t, h): (f64, f64),
-    x: &State,
-    [tq0, tq_half, tq1]: [&crate::model::torques::TorqueSet; 3],
-    next: &mut State,
-) -> SupplyReading {
-    let n = if BEND { LANE_STATES } else { AXIS_STATES };
-    let x0: LaneState<T> = to_lanes(x);
-    let (reading, k1) = plant.lane_derivatives::<T, BEND>(t, &x0, input, supply, tq0);
-    let (_, k2) = plant.lane_derivatives::<T, BEND>(t + 0.5 * h, &stage(&x0, 0.5 * h, &k1, n), input, supply, tq_half);
-    let (_, k3) = plant.lane_derivatives::<T, BEND>(t + 0.5 * h, &stage(&x0, 0.5 * h, &k2, n), input, supply, tq_half);
-    let (_, k4) = plant.lane_derivatives::<T, BEND>(t + h, &stage(&x0, h, &k3, n), input, supply, tq1);
-    let (sixth, two) = (T::splat(h / 6.0), T::splat(2.0));
-    let xs =
-        std::array::from_fn(|i| if i < n { x0[i] + sixth * (k1[i] + two * (k2[i] + k3[i]) + k4[i]) } else { x0[i] });
-    finish::<T, BEND>(plant, x, xs, next);
-    reading
-}
-
-/// One step of Heun's method (explicit trapezoid): the same arguments as [`rk4`], of which
-/// it uses the torques at t and t + h.
-#[inline(always)]
-fn heun<T: Width, const BEND: bool>(
-    plant: &Plant,
-    input: &PlantInput,
-    supply: &Routing,
-    (t, h): (f64, f64),
-    x: &State,
-    [tq0, _, tq1]: [&crate::model::torques::TorqueSet; 3],
-    next: &mut State,
-) -> SupplyReading {
-    let n = if BEND { LANE_STATES } else { AXIS_STATES };
-    let x0: LaneState<T> = to_lanes(x);
-    let (reading, k1) = plant.lane_derivatives::<T, BEND>(t, &x0, input, supply, tq0);
-    let (_, k2) = plant.lane_derivatives::<T, BEND>(t + h, &stage(&x0, h, &k1, n), input, supply, tq1);
-    let half = T::splat(0.5 * h);
-    let xs = std::array::from_fn(|i| if i < n { x0[i] + half * (k1[i] + k2[i]) } else { x0[i] });
-    finish::<T, BEND>(plant, x, xs, next);
-    reading
-}
-
 impl Engine {
     /// A new engine at rest (or at the configured initial angles).
     #[must_use]
@@ -457,7 +387,7 @@ impl Engine {
         if tilt_only {
             plant.active_axes = 1;
         }
-        let bounds = Self::bounds_of(&params, &plant);
+        let watch = Watch::new(&params, &plant);
         let supply_kind = supply.unwrap_or(params.supply.kind);
         let supply = SupplyState::new(supply_kind);
         let ps = plant.rest_supply(&supply);
@@ -476,7 +406,6 @@ impl Engine {
                 commanded_deg: [0.0; 2],
                 hold: CurrentHold::Zero,
             },
-            scheme,
             faults: Faults { torque_motors: [params.servovalve.torque_motors; 2] },
             plant,
             dt,
@@ -487,30 +416,21 @@ impl Engine {
             supply,
             initial_supply: supply_kind,
             commands: Commands::default(),
-            events: EventQueue::default(),
-            log: Chunked::default(),
-            log_dropped: 0,
+            schedule: Schedule::default(),
+            log: EventLog::default(),
+            applied: Chunked::default(),
             ring: Ring::new(ring_capacity),
             recorder: None,
             record_error: None,
-            stats: RunStats::default(),
             halt: None,
-            last_reading: SupplyReading { pressure: ps, flow: [0.0; 2] },
             last_command: [0.0; 2],
-            next: [0.0; STATES],
-            torque_cache: None,
-            torque_cursor: Cursor::default(),
             sensing: Sensing::default(),
             last_input: ControlInput::default(),
             transfer: Transfer::default(),
-            alarms: Alarms::default(),
-            conditions: 0,
-            applied: Chunked::default(),
+            integrator: Integrator::new(scheme, SupplyReading { pressure: ps, flow: [0.0; 2] }),
+            watch,
             log_interval: log_every as f64 * dt,
             initial_angles,
-            triggers: Vec::new(),
-            note_shown: None,
-            bounds,
             rate: Self::whole_rate(dt),
             avx: avx_detected(),
             params,
@@ -532,7 +452,7 @@ impl Engine {
     /// Integration scheme.
     #[must_use]
     pub fn scheme(&self) -> Scheme {
-        self.scheme
+        self.integrator.scheme
     }
 
     /// Integration step, s.
@@ -605,7 +525,7 @@ impl Engine {
     /// Figures of the run so far.
     #[must_use]
     pub fn stats(&self) -> &RunStats {
-        &self.stats
+        &self.watch.stats
     }
 
     /// Why the engine stopped, if it did.
@@ -623,34 +543,31 @@ impl Engine {
     /// Event-log lines let go from the front (beyond [`LOG_KEPT`]).
     #[must_use]
     pub fn log_dropped(&self) -> usize {
-        self.log_dropped
+        self.log.dropped
     }
 
-    /// A line in the event log, the oldest let go beyond [`LOG_KEPT`].
+    /// A line in the event log.
     fn log_push(&mut self, entry: (f64, String)) {
         self.log.push(entry);
-        if self.log.len() > LOG_KEPT {
-            self.log_dropped += self.log.drop_oldest_chunk();
-        }
     }
 
     /// The event log, oldest first (at most [`LOG_KEPT`] lines; [`Engine::log_dropped`]
     /// counts those let go).
     #[must_use]
     pub fn event_log(&self) -> &Chunked<(f64, String)> {
-        &self.log
+        &self.log.lines
     }
 
     /// Pending events.
     #[must_use]
     pub fn pending_events(&self) -> usize {
-        self.events.len()
+        self.schedule.events.len()
     }
 
     /// The last supply reading.
     #[must_use]
     pub fn supply_reading(&self) -> &SupplyReading {
-        &self.last_reading
+        &self.integrator.last_reading
     }
 
     /// The axis rotation.
@@ -661,7 +578,7 @@ impl Engine {
 
     /// Schedule an event at absolute time `t`, s.
     pub fn schedule(&mut self, t: f64, event: Event) {
-        self.events.push(t, event);
+        self.schedule.events.push(t, event);
     }
 
     /// Apply an event now.
@@ -692,7 +609,7 @@ impl Engine {
                 self.supply.pump_failed[pump.index()] = *failed;
                 let both_now = self.supply.pump_failed.iter().all(|f| *f);
                 if both_now && !both_before {
-                    let p = self.last_reading.pressure[0].max(self.last_reading.pressure[1]);
+                    let p = self.integrator.last_reading.pressure[0].max(self.integrator.last_reading.pressure[1]);
                     self.supply.decay_from = Some((t, p));
                 } else if !both_now {
                     self.supply.decay_from = None;
@@ -724,11 +641,11 @@ impl Engine {
             }
             Event::MotorTime(tm) => {
                 self.input.motor_time0 = tm - t;
-                self.torque_cache = None;
+                self.integrator.forget_torques();
             }
-            Event::Note(text) => self.note_shown = Some((t, text.clone())),
+            Event::Note(text) => self.schedule.note_shown = Some((t, text.clone())),
             Event::Acknowledge => {
-                self.alarms.acknowledge(t);
+                self.watch.alarms.acknowledge(t);
                 self.occurred(&Occurrence::Acknowledged);
             }
             Event::Operator(inner) => {
@@ -742,7 +659,7 @@ impl Engine {
 
     /// A fault's alarm: raised when the fault is injected, cleared when it is healed.
     fn fault_alarm(&mut self, kind: AlarmKind, active: bool, t: f64) {
-        if self.alarms.set(kind, active, t) {
+        if self.watch.alarms.set(kind, active, t) {
             self.log_push((t, format!("ALARM {kind}")));
             self.occurred(&Occurrence::Raised(kind));
         }
@@ -840,31 +757,21 @@ impl Engine {
             initial_controller: self.initial_controller,
             commands: self.commands,
             faults: self.faults,
-            events: self.events.clone(),
+            schedule: self.schedule.clone(),
             log: self.log.clone(),
-            log_dropped: self.log_dropped,
+            applied: self.applied.clone(),
             ring: Ring::new(self.ring.capacity()),
             recorder: None,
             record_error: None,
-            stats: self.stats,
             halt: self.halt.clone(),
-            last_reading: self.last_reading,
             last_command: self.last_command,
-            next: self.next,
-            torque_cache: self.torque_cache,
-            torque_cursor: self.torque_cursor,
-            scheme: self.scheme,
             sensing: self.sensing,
             last_input: self.last_input,
             transfer: self.transfer,
-            alarms: self.alarms.clone(),
-            conditions: self.conditions,
-            applied: self.applied.clone(),
+            integrator: self.integrator,
+            watch: self.watch.clone(),
             log_interval: self.log_interval,
             initial_angles: self.initial_angles,
-            triggers: self.triggers.clone(),
-            note_shown: self.note_shown.clone(),
-            bounds: self.bounds,
             rate: self.rate,
             avx: self.avx,
         }
@@ -897,8 +804,7 @@ impl Engine {
         self.controller = crate::control::build(self.initial_controller, &self.design, self.dt);
         self.sensing = Sensing::default();
         self.transfer = Transfer::default();
-        self.alarms.clear();
-        self.conditions = 0;
+        self.watch.reset();
         self.applied.clear();
         self.supply = SupplyState::new(self.initial_supply);
         self.commands = Commands::default();
@@ -911,16 +817,11 @@ impl Engine {
             commanded_deg: [0.0; 2],
             hold: CurrentHold::Zero,
         };
-        self.events.clear();
-        self.note_shown = None;
-        for trigger in &mut self.triggers {
-            trigger.rearm();
-        }
+        self.schedule.reset();
         self.ring.clear();
-        self.stats = RunStats::default();
         self.halt = None;
-        self.torque_cache = None;
-        self.last_reading = SupplyReading { pressure: self.plant.rest_supply(&self.supply), flow: [0.0; 2] };
+        self.integrator.forget_torques();
+        self.integrator.last_reading = SupplyReading { pressure: self.plant.rest_supply(&self.supply), flow: [0.0; 2] };
         self.log_push((0.0, "reset to initial conditions".to_string()));
     }
 
@@ -986,7 +887,7 @@ impl Engine {
         self.sense_and_control(t);
         let reading = self.integrate(t);
         self.watch_step(t, reading)?;
-        self.x = self.next;
+        self.x = self.integrator.next;
         self.step += 1;
         Ok(())
     }
@@ -1004,7 +905,7 @@ impl Engine {
             }
         }
         // Events due at t (with a margin for the float rounding of scenario times).
-        while let Some((_, e)) = self.events.pop_due(t + 1e-9 * self.dt) {
+        while let Some((_, e)) = self.schedule.events.pop_due(t + 1e-9 * self.dt) {
             self.apply(e);
         }
     }
@@ -1040,7 +941,7 @@ impl Engine {
         }
         self.input.currents = currents;
         self.input.hold = CurrentHold::Zero;
-        if self.scheme.first_order_hold() && !self.controller.kind().holds_its_output() {
+        if self.integrator.scheme.first_order_hold() && !self.controller.kind().holds_its_output() {
             let open_loop = self.controller.kind() == ControllerKind::OpenLoop && self.transfer.blend.is_none();
             let rate = if open_loop {
                 // Open loop the current is the command, known ahead: follow it to the next
@@ -1068,45 +969,10 @@ impl Engine {
         self.last_command = angle_command;
     }
 
-    /// The integrator: the external torques at the stages' times, the supply's routing, one
-    /// RK4 or Heun step of the plant into `self.next`; returns the supply at `t`.
+    /// The integrator's step of the plant into its next state; returns the supply at `t`.
     #[inline(always)]
     fn integrate(&mut self, t: f64) -> SupplyReading {
-        // RK4.
-        let h = self.dt;
-        // External torques depend on time alone: evaluate them at t, t + h/2 and t + h, and
-        // carry the last into the next step.
-        let tq0 = match self.torque_cache {
-            Some((n, tq)) if n == self.step => tq,
-            _ => self.plant.torques_from(t, self.input.motor_time0, &mut self.torque_cursor),
-        };
-        let four_stage = self.scheme.evaluations() == 4;
-        let tq_half = if four_stage {
-            self.plant.torques_from(t + 0.5 * h, self.input.motor_time0, &mut self.torque_cursor)
-        } else {
-            TorqueSet::default()
-        };
-        let tq1 = self.plant.torques_from(t + h, self.input.motor_time0, &mut self.torque_cursor);
-        self.torque_cache = Some((self.step + 1, tq1));
-        // The structural mode's states are integrated only when it is modelled: off, the step
-        // is the thesis' 18 states, operation for operation. Direct calls, not a function
-        // pointer: each is inlined into the step (a pointer costs about 250 instructions).
-        let mut routing = self.plant.routing(&self.supply);
-        if self.scheme.warm_starts_the_supply() {
-            routing = routing.starting_from(self.last_reading.pressure);
-        }
-        let (plant, input, supply, tq) = (&self.plant, &self.input, &routing, [&tq0, &tq_half, &tq1]);
-        let (th, k, x) = ((t, h), &mut self.next, &self.x);
-        match (four_stage, plant.active_axes, plant.bend.is_some()) {
-            (true, 1, false) => rk4::<f64, false>(plant, input, supply, th, x, tq, k),
-            (true, 1, true) => rk4::<f64, true>(plant, input, supply, th, x, tq, k),
-            (true, _, false) => rk4::<Pair, false>(plant, input, supply, th, x, tq, k),
-            (true, _, true) => rk4::<Pair, true>(plant, input, supply, th, x, tq, k),
-            (false, 1, false) => heun::<f64, false>(plant, input, supply, th, x, tq, k),
-            (false, 1, true) => heun::<f64, true>(plant, input, supply, th, x, tq, k),
-            (false, _, false) => heun::<Pair, false>(plant, input, supply, th, x, tq, k),
-            (false, _, true) => heun::<Pair, true>(plant, input, supply, th, x, tq, k),
-        }
+        self.integrator.step(&self.plant, &self.input, &self.supply, &self.x, (self.step, t, self.dt))
     }
 
     /// The watch: statistics, alarms and the logged sample on the state at `t`, and the one
@@ -1114,25 +980,15 @@ impl Engine {
     #[inline(always)]
     fn watch_step(&mut self, t: f64, reading: SupplyReading) -> Result<(), Halt> {
         // Bookkeeping on the state at t.
-        self.last_reading = reading;
-        self.update_stats(&reading);
-        self.watch(t);
+        self.integrator.last_reading = reading;
+        self.watch.update_stats(&self.plant, &self.x, &reading);
+        self.check_limits(t);
         if self.step % self.log_every == 0 {
             self.log_sample(t);
         }
-        // One test for the usual case, every state finite and in bounds (`v·0` is NaN only
-        // for NaN and ±∞); the halt is worked out only when it fails.
-        let next = &self.next;
-        let mut nan = Pair::splat(0.0);
-        for i in (0..STATES).step_by(2) {
-            nan += Pair::new([next[i], next[i + 1]]) * Pair::splat(0.0);
-        }
-        let mut outside = Pair::splat(0.0).gt(Pair::splat(1.0));
-        for (k, bound) in BOUNDED.into_iter().zip(self.bounds) {
-            outside |= Pair::new([next[k], next[AXIS_STATES + k]]).abs().gt(Pair::splat(bound));
-        }
-        if nan.is_nan().any() || outside.any() {
-            let next = *next;
+        // One test for the usual case; the halt is worked out only when it fails.
+        if !self.watch.finite_and_bounded(&self.integrator.next) {
+            let next = self.integrator.next;
             return self.diverged_or_out(t, &next);
         }
         Ok(())
@@ -1145,14 +1001,14 @@ impl Engine {
             let (axis, state) = crate::model::plant::state_name(k);
             let halt = Halt::Diverged { t, axis, state, value: next[k] };
             self.log_push((t, format!("ALARM engine halted: {halt}")));
-            self.alarms.set(AlarmKind::Diverged, true, t);
+            self.watch.alarms.set(AlarmKind::Diverged, true, t);
             self.halt = Some(halt.clone());
             self.hand_over_recording(t, true);
             return Err(halt);
         }
-        if let Some(halt) = self.out_of_bounds(t, next) {
+        if let Some(halt) = self.watch.out_of_bounds(t, &self.plant, next) {
             self.log_push((t, format!("ALARM engine halted: {halt}")));
-            self.alarms.set(AlarmKind::OutOfBounds, true, t);
+            self.watch.alarms.set(AlarmKind::OutOfBounds, true, t);
             self.halt = Some(halt.clone());
             self.hand_over_recording(t, true);
             return Err(halt);
@@ -1183,33 +1039,6 @@ impl Engine {
         ((rate * dt - 1.0).abs() < 1e-12).then_some(rate)
     }
 
-    /// The physical bounds watched every step: (state index within an axis, largest |value|).
-    fn bounds_of(params: &Params, plant: &Plant) -> [f64; 4] {
-        let s = &params.supply;
-        let highest = s.hpu.pressure.max(s.ghu.pressure).max(s.accumulator.pressure);
-        let p = PRESSURE_BOUND_FACTOR * highest;
-        [ANGLE_BOUND_FACTOR * plant.gimbal_limit_deg() / DEG, RATE_BOUND_DPS / DEG, p, p]
-    }
-
-    /// The first state of `next` beyond its physical bound, as a halt.
-    fn out_of_bounds(&self, t: f64, next: &State) -> Option<Halt> {
-        for axis in 0..self.plant.active_axes {
-            for (k, bound) in BOUNDED.into_iter().zip(self.bounds) {
-                let v = next[axis * AXIS_STATES + k];
-                if v.abs() > bound {
-                    return Some(Halt::OutOfBounds {
-                        t,
-                        axis: AXIS_NAMES[axis],
-                        state: STATE_NAMES[k],
-                        value: v,
-                        bound,
-                    });
-                }
-            }
-        }
-        None
-    }
-
     /// At the end of a run: log the present state if it falls on the logging grid (the step
     /// that would log it is never taken).
     pub fn log_final_sample(&mut self) {
@@ -1219,69 +1048,25 @@ impl Engine {
         {
             let mut k = [0.0; STATES];
             let tq = self.plant.torques_at(self.time(), self.input.motor_time0);
-            self.last_reading = self.plant.derivatives(self.time(), &self.x, &self.input, &self.supply, &tq, &mut k);
+            self.integrator.last_reading =
+                self.plant.derivatives(self.time(), &self.x, &self.input, &self.supply, &tq, &mut k);
             self.last_command = self.angle_command(self.time());
             self.log_sample(self.time());
         }
     }
 
-    /// Check every alarm limit on the state at `t` (every step). The limits are evaluated
-    /// each step; the latched list is only touched when a condition changes.
+    /// The watch's alarm limits on the state at `t`; each alarm raised is logged and may
+    /// fire a trigger.
     #[inline(always)]
-    fn watch(&mut self, t: f64) {
-        let closed_loop = !matches!(self.controller.kind(), ControllerKind::OpenLoop);
-        let (xsl, stroke) = (self.params.servovalve.spool_limit, self.plant.parts.actuator.half_stroke);
-        let low = self.params.supply.alarm_pressure;
-        let mut position_errors = [None; 2];
-        let mut conditions = 0u32;
-        for i in 0..self.plant.active_axes {
-            let b = i * AXIS_STATES;
-            let x = &self.x;
-            let axis = [Axis::Tilt, Axis::Rock][i];
-            let error = if closed_loop { self.last_command[i] - x[b + THETA] * DEG } else { 0.0 };
-            if self.alarms.position_error(axis, error, t) {
-                position_errors[i] = Some(AlarmKind::PositionError(axis));
-            }
-            let mut bits = u32::from(x[b + XSV].abs() >= xsl * (1.0 - 1e-9))
-                | u32::from(x[b + XP].abs() >= stroke * (1.0 - 1e-9)) << 1
-                | u32::from(self.last_reading.pressure[i] < low) << 2;
-            // Healthy triplexes (the usual case) have no channel disagreeing.
-            if !(self.sensing.sensors.position[i].is_healthy() && self.sensing.sensors.pressure[i].is_healthy()) {
-                bits |= self.sensing.votes[i].iter().enumerate().fold(0, |acc, (k, v)| {
-                    acc | v.disagreeing.iter().enumerate().fold(0, |a, (c, d)| a | u32::from(*d) << (3 + 3 * k + c))
-                });
-            }
-            conditions |= bits << (16 * i);
-        }
-        if position_errors != [None; 2] || conditions != self.conditions {
-            self.raise(t, position_errors, conditions);
-        }
-    }
-
-    /// [`Engine::watch`] when something changed: the position errors raised, and the alarms
-    /// whose condition bits (`conditions` against the last) changed set or cleared.
-    #[cold]
-    fn raise(&mut self, t: f64, position_errors: [Option<AlarmKind>; 2], conditions: u32) {
-        let mut raised: Vec<AlarmKind> = position_errors.into_iter().flatten().collect();
-        if conditions != self.conditions {
-            let changed = conditions ^ self.conditions;
-            self.conditions = conditions;
-            for i in 0..2 {
-                let axis = [Axis::Tilt, Axis::Rock][i];
-                let mut kinds =
-                    vec![AlarmKind::SpoolAtStop(axis), AlarmKind::StrokeAtStop(axis), AlarmKind::SupplyLow(axis)];
-                for kind in [Transducer::Position, Transducer::Pressure] {
-                    kinds.extend((0..3u8).map(|c| AlarmKind::TransducerDisagree(axis, kind, c)));
-                }
-                for (bit, kind) in kinds.into_iter().enumerate() {
-                    let mask = 1u32 << (16 * i + bit);
-                    if changed & mask != 0 && self.alarms.set(kind, conditions & mask != 0, t) {
-                        raised.push(kind);
-                    }
-                }
-            }
-        }
-        for kind in raised {
+    fn check_limits(&mut self, t: f64) {
+        let at = Looked {
+            x: &self.x,
+            command: self.last_command,
+            reading: &self.integrator.last_reading,
+            sensing: &self.sensing,
+            closed_loop: !matches!(self.controller.kind(), ControllerKind::OpenLoop),
+        };
+        for kind in self.watch.limits(t, &self.params, &self.plant, &at) {
             self.log_push((t, format!("ALARM {kind}")));
             self.occurred(&Occurrence::Raised(kind));
         }
@@ -1290,19 +1075,19 @@ impl Engine {
     /// The last instructor's note shown, with its time.
     #[must_use]
     pub fn note_shown(&self) -> Option<&(f64, String)> {
-        self.note_shown.as_ref()
+        self.schedule.note_shown.as_ref()
     }
 
     /// Arm a trigger.
     pub fn arm(&mut self, trigger: Trigger) {
         self.log_push((self.time(), format!("armed: {trigger}")));
-        self.triggers.push(trigger);
+        self.schedule.triggers.push(trigger);
     }
 
     /// Disarm the trigger at `index` (in [`Engine::triggers`] order).
     pub fn disarm(&mut self, index: usize) -> Option<Trigger> {
-        (index < self.triggers.len()).then(|| {
-            let t = self.triggers.remove(index);
+        (index < self.schedule.triggers.len()).then(|| {
+            let t = self.schedule.triggers.remove(index);
             self.log_push((self.time(), format!("disarmed: {t}")));
             t
         })
@@ -1311,7 +1096,7 @@ impl Engine {
     /// The triggers, armed or spent, in the order armed.
     #[must_use]
     pub fn triggers(&self) -> &[Trigger] {
-        &self.triggers
+        &self.schedule.triggers
     }
 
     /// The operator did something a trigger may wait for (the session tells the engine).
@@ -1320,26 +1105,8 @@ impl Engine {
     }
 
     fn occurred(&mut self, what: &Occurrence) {
-        if self.triggers.is_empty() {
-            return;
-        }
         let t = self.time();
-        // Fired in order; a trigger's own event goes to the queue, so firing one
-        // changes no other's condition within this call.
-        for i in 0..self.triggers.len() {
-            if self.triggers[i].on_occurrence(t, what) {
-                self.fire(i, t);
-            }
-        }
-    }
-
-    fn fire(&mut self, i: usize, t: f64) {
-        let trigger = &mut self.triggers[i];
-        trigger.fired += 1;
-        let (at, event) = trigger.event_at(t);
-        let line = format!("trigger fired ({}): {event} at {at:.3} s", trigger.condition);
-        self.log_push((t, line));
-        self.events.push(at, event);
+        self.schedule.occurred(t, what, &mut self.log);
     }
 
     /// Write a line in the event log at the present time (what the session tells the operator
@@ -1351,7 +1118,7 @@ impl Engine {
     /// The latched alarms.
     #[must_use]
     pub fn alarms(&self) -> &Alarms {
-        &self.alarms
+        &self.watch.alarms
     }
 
     /// Acknowledge every alarm.
@@ -1359,22 +1126,11 @@ impl Engine {
         self.apply(Event::Acknowledge);
     }
 
-    fn update_stats(&mut self, r: &SupplyReading) {
-        let s = &mut self.stats;
-        for i in 0..self.plant.active_axes {
-            let b = i * AXIS_STATES;
-            s.peak_rate_dps = s.peak_rate_dps.max(self.x[b + RATE].abs() * DEG);
-            s.peak_dp_psi = s.peak_dp_psi.max((self.x[b + P1] - self.x[b + P2]).abs());
-            s.min_supply_psi = s.min_supply_psi.min(r.pressure[i]);
-        }
-        s.steps += 1;
-    }
-
     /// The telemetry sample of the current state.
     #[must_use]
     pub fn sample(&self, t: f64) -> Sample {
         let x = &self.x;
-        let r = &self.last_reading;
+        let r = &self.integrator.last_reading;
         let (a, b) = (0, AXIS_STATES);
         let [pitch, yaw] = self.rotation.to_vehicle([x[a + THETA] * DEG, x[b + THETA] * DEG]);
         let [pitch_cmd, yaw_cmd] = self.rotation.to_vehicle(self.last_command);
@@ -1418,16 +1174,7 @@ impl Engine {
     fn log_sample(&mut self, t: f64) {
         let s = self.sample(t);
         self.ring.push(s);
-        if !self.triggers.is_empty() {
-            let row = s.values();
-            // Fired in order; a trigger's own event goes to the queue, so firing one
-            // changes no other's condition within this call.
-            for i in 0..self.triggers.len() {
-                if self.triggers[i].on_sample(t, &row) {
-                    self.fire(i, t);
-                }
-            }
-        }
+        self.schedule.sampled(t, &s, &mut self.log);
         if let Some(rec) = &mut self.recorder
             && let Err(e) = rec.write(&s)
         {
@@ -1450,7 +1197,7 @@ impl Engine {
     /// A write failed: the recording stops with an alarm, the file ending on a whole row.
     fn recording_failed(&mut self, t: f64, e: RecordError) {
         self.log_push((t, format!("ALARM recording stopped: {e}")));
-        self.alarms.set(AlarmKind::RecordingFailed, true, t);
+        self.watch.alarms.set(AlarmKind::RecordingFailed, true, t);
         self.record_error = Some(e);
         self.recorder = None;
     }
