@@ -58,12 +58,13 @@ mod sim;
 pub use control::controller::Controller;
 pub use kinds::{ControllerKind, SupplyKind};
 pub use model::axes::Axis;
+pub use operation::authority::{Privilege, Role};
 pub use operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
 pub use operation::grading::{Graded, Grader, Verdict};
 pub use operation::open::Opening;
 pub use operation::scenario::{Lesson, Scenario, write_toml as write_scenario};
 pub use operation::session::{
-    DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo, Session,
+    Attempt, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo, Session,
 };
 pub use operation::{bindings, grading, log, replay};
 pub use params::Params;

@@ -1,5 +1,6 @@
 //! Operating the simulator: the operator session both consoles drive, and scenario files.
 
+pub mod authority;
 pub mod bindings;
 pub mod command;
 pub mod grading;

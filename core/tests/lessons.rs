@@ -47,7 +47,14 @@ fn shipped_lessons_pass_with_their_answer_and_fail_without() {
         let with = graded(s);
         let g = with.grader().expect("grader");
         assert!(g.finished(), "{}: judged at the end", path.display());
-        assert_eq!(g.passed(), Some(true), "{}: the model answer passes: {:?}", path.display(), verdicts(&with));
+        assert_eq!(
+            g.passed(),
+            Some(true),
+            "{}: the model answer passes: {:?}, flags {:?}",
+            path.display(),
+            verdicts(&with),
+            g.flags()
+        );
         let without = graded(&s.without_operator());
         let passed = without.grader().expect("grader").passed();
         if lesson.asks_for_action() {
@@ -64,6 +71,8 @@ fn grading_returns_with_a_restored_snapshot() {
     let s = Scenario::load(&path).expect("lesson");
     let mut session = Session::from_scenario(&s);
     session.set_auto_debrief(false);
+    // Snapshots are the instructor's.
+    session.set_role(tvc_core::Role::Instructor);
     // Mid-lesson: pump A failed and acknowledged, pump B not yet.
     session.run_headless(4.0).expect("run");
     session.run_line("snapshot mid").expect("snapshot");
@@ -86,13 +95,17 @@ fn a_late_or_wrong_answer_fails_with_the_figure() {
     // Acknowledged 1.5 s after the alarm, against 1.0 s allowed.
     let late = Scenario::from_toml_str(&path, &text.replace("within = 5.0", "within = 1.0")).expect("late");
     let v = verdicts(&graded(&late));
-    assert_eq!(v[0], (Verdict::Failed, "no response within 1 s of 2.00 s".to_string()), "judged at the deadline");
+    assert_eq!(
+        v[0],
+        (Verdict::Failed, "occurrence 1 at 2.00 s: no response within 1 s (0 of 1 answered in time)".to_string()),
+        "judged at the deadline"
+    );
     // Switching to the wrong supply does not count: the criterion names the GHU.
     let wrong = Scenario::from_toml_str(&path, &text.replace("supply = \"ghu\"\n", "supply = \"ghu_accumulator\"\n"))
         .expect("wrong");
     let v = verdicts(&graded(&wrong));
     assert_eq!(v[1].0, Verdict::Failed, "{v:?}");
-    assert!(v[1].1.starts_with("no response within 1 s"), "{v:?}");
+    assert!(v[1].1.contains("no response within 1 s"), "{v:?}");
 }
 
 #[test]
@@ -101,7 +114,7 @@ fn the_steps_criterion_judges_the_trainees_own_steps_by_sec_2_8() {
     let text = std::fs::read_to_string(&path).expect("lesson");
     let s = Scenario::from_toml_str(&path, &text).expect("lesson");
     let v = verdicts(&graded(&s));
-    assert_eq!(v[1], (Verdict::Passed, "1 of 1 steps pass".to_string()));
+    assert_eq!(v[1], (Verdict::Passed, "1 of 1 steps pass (at least 1 asked)".to_string()));
     // Two steps asked, one given.
     let two = Scenario::from_toml_str(&path, &text.replace("min_steps = 1", "min_steps = 2")).expect("two");
     let v = verdicts(&graded(&two));

@@ -123,12 +123,13 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
     if let Some(g) = session.grader() {
         let n = g.criteria().len();
         let passed = g.criteria().iter().filter(|c| c.verdict == Verdict::Passed).count();
-        let word = match g.passed() {
-            Some(true) => "PASSED",
-            Some(false) => "FAILED",
-            None => "not finished",
+        let (word, which) = match session.graded_attempt() {
+            Some((true, which)) => ("PASSED", which),
+            Some((false, which)) => ("FAILED", which),
+            None => ("not finished", String::new()),
         };
-        let _ = writeln!(s, "- grade: **{word}** ({passed} of {n} criteria passed)");
+        let _ = writeln!(s, "- grade: **{word}** ({passed} of {n} criteria passed{which})");
+        let _ = writeln!(s, "- console authority: {}", session.role());
     }
     if let Some(l) = info.and_then(|i| i.lesson.as_ref())
         && !l.objectives.is_empty()
@@ -142,6 +143,29 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
         let _ = writeln!(s, "\n## Criteria\n\n| criterion | result | measured |\n|---|---|---|");
         for c in g.criteria() {
             let _ = writeln!(s, "| {} | {} | {} |", c.goal, c.verdict.name(), cell(&c.measured));
+        }
+    }
+    if let Some(g) = session.grader() {
+        let _ = writeln!(s, "\n## Flagged actions\n");
+        if g.flags().is_empty() {
+            let _ = writeln!(s, "None: no blind acknowledgement, no guessing, no freeze, rate change or rewind.");
+        }
+        for f in g.flags() {
+            let _ = writeln!(s, "- {}", f.summary());
+        }
+        if !session.attempts().is_empty() {
+            let _ = writeln!(s, "\n## Attempts\n");
+            for a in session.attempts() {
+                let word = if a.passed { "passed" } else { "not passed" };
+                let _ = writeln!(s, "- attempt {} ({:.3}–{:.3} s, {}): {word}", a.number, a.from, a.to, a.ended_by);
+                for c in &a.criteria {
+                    let _ = writeln!(s, "  - {c}");
+                }
+                for f in &a.flags {
+                    let _ = writeln!(s, "  - flag: {f}");
+                }
+            }
+            let _ = writeln!(s, "- attempt {} (the present one): the criteria above", session.attempts().len() + 1);
         }
     }
     let stats = e.stats();

@@ -25,7 +25,8 @@ fn the_debrief_holds_criteria_alarms_log_and_charts() {
     for needle in [
         "# Debrief: Both pumps fail",
         "grade: **PASSED** (2 of 2 criteria passed)",
-        "| pump_failed rises: acknowledge within 5 s | PASS | acknowledged after 1.50 s |",
+        "| pump_failed rises: acknowledge within 5 s, each time | PASS | acknowledged 2 of 2 in time, the slowest after 1.50 s |",
+        "## Flagged actions",
         "| pump A failed | 2.000 | 3.500 | 1.50 |",
         "![run-angles.png](run-angles.png)",
         "operator: supply: ghu",

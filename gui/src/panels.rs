@@ -91,6 +91,7 @@ impl View for StatusBar {
                 RunState::Running => ("● RUNNING", OK),
                 RunState::Frozen => ("■ FROZEN", WARN),
                 RunState::Halted => ("■ HALTED", BAD),
+                RunState::Briefing => ("◆ BRIEFING", WARN),
             };
             ui.label(RichText::new(word).color(color).strong());
             ui.separator();

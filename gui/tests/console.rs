@@ -374,12 +374,16 @@ fn a_lesson_shows_its_criteria_as_they_are_judged() {
         app
     });
     frames(&mut h, &clock, 2);
-    h.get_by_label_contains("[watching] pump_failed rises: acknowledge within 5 s: since 2.00 s");
-    h.get_by_label_contains("[waiting] supply_low rises: supply to ghu within 1 s");
+    h.get_by_label_contains(
+        "[watching] pump_failed rises: acknowledge within 5 s, each time: occurrence 1 since 2.00 s",
+    );
+    h.get_by_label_contains("[waiting] supply_low rises: supply to ghu within 1 s, each time");
     // The trainee acknowledges from the alarm bar: the criterion passes on screen.
     h.state_mut().session_mut().run_line("ack").expect("ack");
     frames(&mut h, &clock, 2);
-    h.get_by_label_contains("[PASS] pump_failed rises: acknowledge within 5 s: acknowledged after 0.5");
+    h.get_by_label_contains(
+        "[PASS] pump_failed rises: acknowledge within 5 s, each time: acknowledged 1 of 1 in time, the slowest after 0.5",
+    );
 }
 
 #[test]

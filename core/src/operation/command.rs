@@ -15,6 +15,7 @@ use std::str::FromStr;
 use crate::control::sensing::{SensorFault, Transducer};
 use crate::kinds::{ControllerKind, SupplyKind};
 use crate::model::axes::Axis;
+use crate::operation::authority::{Privilege, Role};
 use crate::sim::alarms::AlarmKind;
 use crate::sim::event::{Channel, Event};
 use crate::sim::pacing::Rate;
@@ -139,10 +140,48 @@ pub enum Command {
         /// Once or every time.
         repeat: Repeat,
     },
-    /// Disarm the armed malfunction with this number (1 is the first listed).
+    /// Disarm the armed malfunction with this identifier (as `armed` lists them; an
+    /// identifier is never reused).
     Disarm(usize),
     /// List what is armed.
     Armed,
+    /// Start the lesson from its briefing.
+    Start,
+    /// Write a note in the event log (the instructor's, in a lesson).
+    Note(String),
+}
+
+impl Command {
+    /// The privilege a command needs in a lesson, if any (an absolute command: relative ones
+    /// are resolved first, so `toggle pump a` needs what `pump a fail` needs).
+    #[must_use]
+    pub fn privilege(&self) -> Option<Privilege> {
+        match self {
+            Command::Fault(_)
+            | Command::NextTorqueMotors(_)
+            | Command::TogglePump(_)
+            | Command::MotorTime(_)
+            | Command::Arm { when: When::Now, .. } => Some(Privilege::Faults),
+            Command::Arm { .. } | Command::Disarm(_) | Command::Armed => Some(Privilege::Arming),
+            Command::Freeze(_) | Command::ToggleFreeze => Some(Privilege::Freeze),
+            Command::Rate(_) => Some(Privilege::Rate),
+            Command::Snapshot(_) | Command::Restore(_) | Command::Rewind(_) => Some(Privilege::Rewind),
+            Command::Reset | Command::Load(_) | Command::Start => Some(Privilege::LessonControl),
+            Command::Note(_) => Some(Privilege::Notes),
+            Command::Set { .. }
+            | Command::Nudge(..)
+            | Command::Controller(_)
+            | Command::NextController(_)
+            | Command::Supply(_)
+            | Command::NextSupply
+            | Command::Record(_)
+            | Command::StopRecording
+            | Command::ToggleRecording
+            | Command::Acknowledge
+            | Command::Save(_)
+            | Command::Debrief => None,
+        }
+    }
 }
 
 /// Why a command was refused: what refused it, and the limit where there is one.
@@ -173,6 +212,17 @@ pub enum CommandError {
     /// A valid command that cannot be carried out in the session's present state.
     #[error("{0}")]
     NotNow(String),
+    /// Its author may not do this here: a trainee asked for what is the instructor's in a
+    /// lesson.
+    #[error("`{command}`: {reason} (this console has the {role}'s authority)")]
+    NotAllowed {
+        /// The command, as typed back.
+        command: String,
+        /// Who asked.
+        role: Role,
+        /// Why not, in words.
+        reason: &'static str,
+    },
     /// Carrying it out failed (a file that cannot be written or read).
     #[error("{0}")]
     Failed(String),
@@ -223,7 +273,8 @@ tm tilt|rock N · next tm tilt|rock · pump a|b fail|restore · toggle pump a|b 
 xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · toggle freeze · reset · rate F (0.01 to 10) | max · \
 motor T · record [FILE] · stop · toggle record · ack · save FILE.toml (replayable scenario) · load FILE.toml (back to where it was saved) · snapshot NAME · restore NAME · debrief · \
 rewind T (to the latest automatic point, every 5 s, at or before T) · \
-arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm N";
+arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm ID · \
+start (a lesson, from its briefing) · note TEXT";
 
 /// A number as the language writes it: the shortest digits that read back to the same
 /// value, with an exponent when plain digits would be long.
@@ -309,6 +360,8 @@ impl fmt::Display for Command {
             }
             Command::Disarm(n) => write!(f, "disarm {n}"),
             Command::Armed => write!(f, "armed"),
+            Command::Start => write!(f, "start"),
+            Command::Note(text) => write!(f, "note {text}"),
         }
     }
 }
@@ -549,6 +602,8 @@ impl FromStr for Command {
                 Command::Disarm(n as usize)
             }
             "armed" => Command::Armed,
+            "start" => Command::Start,
+            "note" => Command::Note(rest(line, 1).ok_or_else(|| syntax("note TEXT"))?),
             "snapshot" => Command::Snapshot(rest(line, 1).ok_or_else(|| syntax("snapshot NAME"))?),
             "load" => {
                 Command::Load(PathBuf::from(rest(line, 1).ok_or_else(|| syntax("load FILE.toml (a saved session)"))?))
@@ -661,6 +716,8 @@ mod tests {
             ),
             (1..10_000usize).prop_map(Command::Disarm),
             Just(Command::Armed),
+            Just(Command::Start),
+            name().prop_map(Command::Note),
         ]
     }
 

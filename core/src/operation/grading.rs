@@ -6,7 +6,22 @@
 //! watched, passed, failed or not applicable (its stimulus never came), with the figure it
 //! was judged on, so a console can show the state as the lesson runs and the debrief can say
 //! why. The grader is plain data: a session keeps a copy with every snapshot, so a restore or
-//! a rewind puts the grading back to the same instant as the simulation.
+//! a rewind puts the grading back to the same instant as the simulation (and the session
+//! keeps the attempt it cut short).
+//!
+//! Honest by construction:
+//! - a criterion that was never judged is never a pass (`optional = true` marks one that may
+//!   not apply);
+//! - a response criterion judges every occurrence of its cue, and a response taken before
+//!   the cue is "early", a fail with its time (the lesson's `early = "allow"` lets it be);
+//! - only the trainee's own actions count: the instructor's, and the lesson's scripted
+//!   events, are never the trainee's response;
+//! - blind actions are flagged: an acknowledgement with nothing to acknowledge, more
+//!   switches of the supply or the controller than the lesson's `max_switches`; a flag that
+//!   fails fails the lesson;
+//! - a command criterion judges the commanded target and its timing, not the command's
+//!   spelling: a hold at 1° (the arrow keys) is the 1° step, and the same command given again
+//!   does not restart the clock.
 //!
 //! ```toml
 //! [[lesson.criteria]]
@@ -176,6 +191,95 @@ pub enum Goal {
     },
 }
 
+/// A criterion of a lesson: what is asked, and whether it may not apply.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Criterion {
+    /// What is asked.
+    pub goal: Goal,
+    /// Whether a lesson may pass with it never judged (its cue never came). Not optional,
+    /// a criterion never judged fails.
+    pub optional: bool,
+}
+
+/// What a trainee's response before its cue counts as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Early {
+    /// A fail, with the time it was taken.
+    Fail,
+    /// Nothing: the criterion waits for its cue.
+    Allow,
+}
+
+/// Which attempt the lesson's grade is, when the run was rewound or restored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GradedAttempt {
+    /// The first: what happened before a rewind stands (the default, an exam's rule).
+    First,
+    /// The last: practice, where rewinding to try again is the point.
+    Last,
+}
+
+impl GradedAttempt {
+    /// Its name in a lesson file.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            GradedAttempt::First => "first",
+            GradedAttempt::Last => "last",
+        }
+    }
+}
+
+/// The lesson's grading rules, beyond its criteria.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rules {
+    /// A response before its cue.
+    pub early: Early,
+    /// Trainee's switches of the supply, and of the controller, allowed in the lesson;
+    /// more is flagged as guessing and fails.
+    pub max_switches: u32,
+    /// Which attempt is graded.
+    pub graded: GradedAttempt,
+}
+
+/// Switches of the supply or of the controller a lesson allows unless it says otherwise:
+/// the one a failure asks for, one to go back, and one to spare.
+pub const MAX_SWITCHES: u32 = 3;
+
+/// Acknowledgements with nothing to acknowledge that are noted but forgiven (a key pressed
+/// twice, an alarm that cleared as it was acknowledged); more is acknowledging blind, a fail.
+pub const BLIND_ACKS_ALLOWED: u32 = 2;
+
+impl Default for Rules {
+    fn default() -> Self {
+        Self { early: Early::Fail, max_switches: MAX_SWITCHES, graded: GradedAttempt::First }
+    }
+}
+
+/// Something the trainee (or the instructor) did that the grade must know of: a blind
+/// action, a freeze, a rate change, a rewind.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flag {
+    /// When it first happened, s.
+    pub t: f64,
+    /// What, in words ("acknowledged with nothing to acknowledge").
+    pub what: String,
+    /// How many times (repeats of the same flag are counted, not listed).
+    pub count: u32,
+    /// Whether it fails the lesson.
+    pub fails: bool,
+}
+
+impl Flag {
+    /// The line a debrief shows.
+    #[must_use]
+    pub fn summary(&self) -> String {
+        let n = if self.count > 1 { format!(" (×{})", self.count) } else { String::new() };
+        let fails = if self.fails { " — fails the lesson" } else { "" };
+        format!("{:.2} s: {}{n}{fails}", self.t, self.what)
+    }
+}
+
 impl Goal {
     /// Whether the criterion asks the trainee to do something (without actions it fails).
     #[must_use]
@@ -199,23 +303,31 @@ impl fmt::Display for Goal {
                     (OperatorAction::Acknowledge, None) => write!(f, "acknowledge")?,
                     (a, None) => write!(f, "{} action", a.name())?,
                 }
-                write!(f, " within {within} s")
+                write!(f, " within {within} s, each time")
             }
-            Goal::Hold { limit, during, .. } => {
+            Goal::Hold { limit, during, grace } => {
                 write!(f, "error within ±{limit}°")?;
                 match during {
-                    During::Fault => write!(f, " while a fault is in force"),
-                    During::Always => write!(f, " throughout"),
+                    During::Fault => write!(f, " while a fault is in force")?,
+                    During::Always => write!(f, " throughout")?,
                 }
+                write!(f, " (an excursion may last {grace} s)")
             }
-            Goal::Steps { min_steps } => write!(f, "Sec 2.8 on your steps (at least {min_steps})"),
-            Goal::Command { channel, shape, amplitude, frequency, by, hold_for, .. } => {
-                write!(f, "command {} {}", channel.name(), shape.name())?;
+            Goal::Steps { min_steps } => write!(
+                f,
+                "Sec 2.8 on every step of yours (at least {min_steps}; a step is a jump of {STEP_MIN_SIZE}° or more, judged over {STEP_WINDOW} s)"
+            ),
+            Goal::Command { channel, shape, amplitude, frequency, tolerance, by, hold_for } => {
+                let what = if *shape == Shape::Step { "to" } else { shape.name() };
+                write!(f, "command {} {what}", channel.name())?;
                 if let Some(a) = amplitude {
-                    write!(f, " ±{a}")?;
+                    write!(f, " {}{a}°", if *shape == Shape::Step { "" } else { "±" })?;
                 }
                 if let Some(fr) = frequency {
                     write!(f, " at {fr} Hz")?;
+                }
+                if amplitude.is_some() || frequency.is_some() {
+                    write!(f, " (within {:.0} %)", tolerance * 100.0)?;
                 }
                 write!(f, " by {by} s, for {hold_for} s")
             }
@@ -244,6 +356,7 @@ pub(crate) struct RawGoal {
     frequency: Option<f64>,
     tolerance: Option<f64>,
     hold_for: Option<f64>,
+    optional: Option<bool>,
 }
 
 fn bounded(field: String, v: Option<f64>, default: Option<f64>, lo: f64, hi: f64) -> Result<f64, FieldError> {
@@ -267,7 +380,12 @@ fn target(name: &str, to: OperatorAction, field: String) -> Result<Target, Field
 
 impl RawGoal {
     /// Validate; errors name `lesson.criteria[i].field` through `name`.
-    pub(crate) fn validate(self, name: &dyn Fn(&str) -> String) -> Result<Goal, FieldError> {
+    pub(crate) fn validate(mut self, name: &dyn Fn(&str) -> String) -> Result<Criterion, FieldError> {
+        let optional = self.optional.take().unwrap_or(false);
+        Ok(Criterion { goal: self.goal(name)?, optional })
+    }
+
+    fn goal(self, name: &dyn Fn(&str) -> String) -> Result<Goal, FieldError> {
         let allowed: &[&str] = match self.kind.as_str() {
             "respond" => &["alarm", "by", "within", "target"],
             "switch" => &["after", "to", "target", "within"],
@@ -376,15 +494,16 @@ impl RawGoal {
 /// Where a criterion stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
-    /// Its stimulus has not come yet.
+    /// Its cue has not come yet.
     Waiting,
     /// Being judged now.
     Watching,
-    /// Met.
+    /// Met (so far, for a criterion judged on every occurrence).
     Passed,
     /// Not met.
     Failed,
-    /// The lesson ended without its stimulus (the alarm never rose, no fault came).
+    /// The lesson ended without its cue (the alarm never rose, no fault came): a pass only
+    /// for an optional criterion.
     NotApplicable,
 }
 
@@ -422,8 +541,13 @@ struct StepWatch {
 /// What a criterion has seen so far.
 #[derive(Debug, Clone, PartialEq, Default)]
 struct Progress {
-    /// Respond: when the stimulus came. Command: when the matching command was given.
+    /// Respond: when the open occurrence's cue came. Command: when the matching command was
+    /// given.
     since: Option<f64>,
+    /// Respond: cues seen, cues answered in time, the slowest answer, s.
+    occurrences: u32,
+    answered: u32,
+    slowest: f64,
     /// Hold: peak error seen while watching, deg; excursion start; longest excursion, s.
     peak: f64,
     over_since: Option<f64>,
@@ -433,7 +557,8 @@ struct Progress {
     judged: u32,
     passed: u32,
     watches: Vec<StepWatch>,
-    /// Channels under the trainee's step or square command, with the last commanded value.
+    /// Channels under the trainee's step, hold or square command, with the last commanded
+    /// value.
     stepping: Vec<(Channel, f64)>,
 }
 
@@ -442,6 +567,8 @@ struct Progress {
 pub struct Graded {
     /// What is asked.
     pub goal: Goal,
+    /// Whether it may not apply.
+    pub optional: bool,
     /// Where it stands.
     pub verdict: Verdict,
     /// The figure it is judged on, in words ("acknowledged after 1.20 s", "peak 0.04°").
@@ -453,11 +580,28 @@ impl Graded {
     /// The line a console shows: `[PASS] pump_failed rises: acknowledge within 5 s: acknowledged after 1.50 s`.
     #[must_use]
     pub fn summary(&self) -> String {
+        let optional = if self.optional { " (optional)" } else { "" };
         if self.measured.is_empty() {
-            format!("[{}] {}", self.verdict.name(), self.goal)
+            format!("[{}] {}{optional}", self.verdict.name(), self.goal)
         } else {
-            format!("[{}] {}: {}", self.verdict.name(), self.goal, self.measured)
+            format!("[{}] {}{optional}: {}", self.verdict.name(), self.goal, self.measured)
         }
+    }
+
+    /// Whether nothing more can change it: failed, not applicable, or passed on a criterion
+    /// judged once. A response or a step criterion that passed so far is judged again on
+    /// its next occurrence.
+    fn settled(&self) -> bool {
+        match self.verdict {
+            Verdict::Failed | Verdict::NotApplicable => true,
+            Verdict::Passed => !matches!(self.goal, Goal::Respond { .. } | Goal::Steps { .. }),
+            Verdict::Waiting | Verdict::Watching => false,
+        }
+    }
+
+    /// Whether it counts as met in the grade.
+    fn met(&self) -> bool {
+        self.verdict == Verdict::Passed || (self.optional && self.verdict == Verdict::NotApplicable)
     }
 }
 
@@ -465,9 +609,18 @@ impl Graded {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grader {
     criteria: Vec<Graded>,
+    rules: Rules,
+    flags: Vec<Flag>,
     applied_seen: usize,
     alarms_seen: usize,
     faults: Faults,
+    /// Alarm risings since the last acknowledgement.
+    unacknowledged: u32,
+    /// The trainee's supply and controller switches.
+    switches: [u32; 2],
+    /// The supply and controller in force, as far as the events said.
+    supply: Option<SupplyKind>,
+    controller: Option<ControllerKind>,
     last: Option<Sample>,
     finished: bool,
 }
@@ -520,23 +673,54 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * b.abs().max(1e-9)
 }
 
+/// Whether a commanded waveform achieves what a command criterion asks: the same target,
+/// however it was spelled. A step is judged by the level it commands (a step, or a hold
+/// from the arrow keys, reaching it); a sine, square or pulse by its shape, amplitude and
+/// frequency.
+fn achieves(
+    w: &crate::sim::waveform::Waveform,
+    shape: Shape,
+    amplitude: Option<f64>,
+    frequency: Option<f64>,
+    tolerance: f64,
+) -> bool {
+    if shape == Shape::Step {
+        let level = match w.shape {
+            Shape::Step => w.offset + w.amplitude,
+            Shape::Hold => w.offset,
+            _ => return false,
+        };
+        return amplitude.is_none_or(|a| close(level, a, tolerance)) && level != 0.0;
+    }
+    w.shape == shape
+        && amplitude.is_none_or(|a| close(w.amplitude.abs(), a, tolerance))
+        && frequency.is_none_or(|f| close(w.frequency, f, tolerance))
+}
+
 impl Grader {
-    /// A grader for these criteria, at the start of the lesson.
+    /// A grader for a lesson's criteria under its rules, at the start of the lesson.
     #[must_use]
-    pub fn new(goals: &[Goal]) -> Self {
+    pub fn new(criteria: &[Criterion], rules: Rules) -> Self {
         Self {
-            criteria: goals
+            criteria: criteria
                 .iter()
-                .map(|g| Graded {
-                    goal: g.clone(),
+                .map(|c| Graded {
+                    goal: c.goal.clone(),
+                    optional: c.optional,
                     verdict: Verdict::Waiting,
                     measured: String::new(),
                     progress: Progress::default(),
                 })
                 .collect(),
+            rules,
+            flags: Vec::new(),
             applied_seen: 0,
             alarms_seen: 0,
             faults: Faults::default(),
+            unacknowledged: 0,
+            switches: [0; 2],
+            supply: None,
+            controller: None,
             last: None,
             finished: false,
         }
@@ -548,23 +732,47 @@ impl Grader {
         &self.criteria
     }
 
+    /// The flagged actions, in the order first seen.
+    #[must_use]
+    pub fn flags(&self) -> &[Flag] {
+        &self.flags
+    }
+
+    /// The rules graded by.
+    #[must_use]
+    pub fn rules(&self) -> Rules {
+        self.rules
+    }
+
     /// Whether [`Grader::finish`] has judged the lesson.
     #[must_use]
     pub fn finished(&self) -> bool {
         self.finished
     }
 
-    /// Passed: every criterion passed or did not apply, and at least one passed. `None`
-    /// while a criterion is still open.
+    /// Passed: every criterion met (passed, or optional and never applicable) and no flag
+    /// that fails. `None` while a criterion is still open.
     #[must_use]
     pub fn passed(&self) -> Option<bool> {
-        if self.criteria.iter().any(|c| c.verdict == Verdict::Failed) {
+        if self.criteria.iter().any(|c| c.verdict == Verdict::Failed) || self.flags.iter().any(|f| f.fails) {
             return Some(false);
         }
         if !self.criteria.iter().all(|c| c.verdict.done()) {
             return None;
         }
-        Some(self.criteria.iter().any(|c| c.verdict == Verdict::Passed))
+        Some(self.criteria.iter().all(Graded::met) && self.criteria.iter().any(|c| c.verdict == Verdict::Passed))
+    }
+
+    /// Flag an action at `t` (the session's: freezes, rate changes, rewinds); the same
+    /// words again count as a repeat.
+    pub fn flag(&mut self, t: f64, what: impl Into<String>, fails: bool) {
+        let what = what.into();
+        if let Some(f) = self.flags.iter_mut().find(|f| f.what == what) {
+            f.count += 1;
+            f.fails |= fails;
+        } else {
+            self.flags.push(Flag { t, what, count: 1, fails });
+        }
     }
 
     /// Take in what the engine did since the last call: `samples` are the telemetry rows
@@ -596,42 +804,108 @@ impl Grader {
         }
     }
 
+    /// The blind actions: an acknowledgement with nothing to acknowledge, a switch beyond
+    /// the lesson's allowance.
+    fn watch_actions(&mut self, t: f64, h: &Happening<'_>) {
+        match h {
+            Happening::Alarm(_) => self.unacknowledged += 1,
+            Happening::Event(e) => match e.inner() {
+                Event::Acknowledge => {
+                    if e.by_operator() && self.unacknowledged == 0 {
+                        const BLIND: &str = "acknowledged with nothing to acknowledge";
+                        self.flag(t, BLIND, false);
+                        if let Some(f) = self.flags.iter_mut().find(|f| f.what == BLIND) {
+                            f.fails = f.count > BLIND_ACKS_ALLOWED;
+                        }
+                    }
+                    self.unacknowledged = 0;
+                }
+                Event::Supply(_) | Event::Controller(_) if e.by_operator() => {
+                    let (i, what) =
+                        if matches!(e.inner(), Event::Supply(_)) { (0, "supply") } else { (1, "controller") };
+                    self.switches[i] += 1;
+                    if self.switches[i] > self.rules.max_switches {
+                        let allowed = self.rules.max_switches;
+                        self.flag(t, format!("more than {allowed} {what} switches: guessing"), true);
+                    }
+                }
+                _ => {}
+            },
+        }
+    }
+
     fn happen(&mut self, t: f64, h: &Happening<'_>) {
         if let Happening::Event(e) = h {
             self.faults.apply(e);
+            match e.inner() {
+                Event::Supply(k) => self.supply = Some(*k),
+                Event::Controller(k) => self.controller = Some(*k),
+                _ => {}
+            }
         }
+        self.watch_actions(t, h);
         let last = self.last;
+        let early = self.rules.early;
+        let (supply, controller) = (self.supply, self.controller);
         for c in &mut self.criteria {
-            if c.verdict.done() {
+            if c.settled() {
                 continue;
             }
             let p = &mut c.progress;
             match (&c.goal, h) {
                 (Goal::Respond { to, by, target, within }, _) => {
-                    let stimulus = match (to, h) {
+                    let cue = match (to, h) {
                         (Stimulus::Alarm(name), Happening::Alarm(k)) => name.is_none_or(|n| n == k.name()),
                         (Stimulus::Fault(class), Happening::Event(e)) => class.matches(e),
                         _ => false,
                     };
-                    if stimulus && p.since.is_none() {
-                        p.since = Some(t);
-                        c.verdict = Verdict::Watching;
-                        c.measured = format!("since {t:.2} s");
-                    } else if let (Some(t0), Happening::Event(e)) = (p.since, h)
-                        && e.by_operator()
-                        && OperatorAction::of(e) == Some(*by)
-                        && target.is_none_or(|want| match (want, e.inner()) {
-                            (Target::Supply(k), Event::Supply(s)) => k == *s,
-                            (Target::Controller(k), Event::Controller(s)) => k == *s,
+                    let response = matches!(h, Happening::Event(e)
+                    if e.by_operator()
+                    && OperatorAction::of(e) == Some(*by)
+                    && target.is_none_or(|want| match (want, e.inner()) {
+                        (Target::Supply(k), Event::Supply(s)) => k == *s,
+                        (Target::Controller(k), Event::Controller(s)) => k == *s,
+                        _ => false,
+                    }));
+                    // A switch the trainee made for an earlier cue still in force answers a
+                    // later one (the supply-low alarm of the second actuator, after the
+                    // switch the first one's asked for).
+                    let in_force = p.answered > 0
+                        && match (by, target) {
+                            (_, Some(Target::Supply(k))) => supply == Some(*k),
+                            (_, Some(Target::Controller(k))) => controller == Some(*k),
+                            (OperatorAction::Supply | OperatorAction::Controller, None) => true,
                             _ => false,
-                        })
-                    {
-                        let took = t - t0;
-                        c.verdict = if took <= within + 1e-9 { Verdict::Passed } else { Verdict::Failed };
-                        c.measured = format!(
-                            "{} after {took:.2} s",
-                            if *by == OperatorAction::Acknowledge { "acknowledged" } else { "done" }
-                        );
+                        };
+                    if cue {
+                        // A cue while one is open is the same occurrence (an alarm that
+                        // rises on both axes at once, say).
+                        if p.since.is_none() && !in_force {
+                            p.since = Some(t);
+                            p.occurrences += 1;
+                            c.verdict = Verdict::Watching;
+                            c.measured = format!("occurrence {} since {t:.2} s", p.occurrences);
+                        }
+                    } else if response {
+                        if let Some(t0) = p.since {
+                            let took = t - t0;
+                            if took <= within + 1e-9 {
+                                p.since = None;
+                                p.answered += 1;
+                                p.slowest = p.slowest.max(took);
+                                c.verdict = Verdict::Passed;
+                                let what = if *by == OperatorAction::Acknowledge { "acknowledged" } else { "done" };
+                                c.measured = format!(
+                                    "{what} {} of {} in time, the slowest after {:.2} s",
+                                    p.answered, p.occurrences, p.slowest
+                                );
+                            }
+                        } else if p.occurrences == 0 && early == Early::Fail && *by != OperatorAction::Acknowledge {
+                            // Acknowledging before an alarm is judged as a blind action
+                            // (a flag) instead: another alarm may have been up.
+                            c.verdict = Verdict::Failed;
+                            c.measured = format!("early: done at {t:.2} s, before its cue");
+                        }
                     }
                 }
                 (Goal::Command { channel, shape, amplitude, frequency, tolerance, by, .. }, Happening::Event(e))
@@ -641,18 +915,24 @@ impl Grader {
                     if ch != channel {
                         continue;
                     }
-                    let matches = w.shape == *shape
-                        && amplitude.is_none_or(|a| close(w.amplitude.abs(), a, *tolerance))
-                        && frequency.is_none_or(|f| close(w.frequency, f, *tolerance));
-                    if matches && t <= *by + 1e-9 {
-                        p.since = Some(t);
-                        c.verdict = Verdict::Watching;
-                        c.measured = format!("commanded at {t:.2} s");
-                    } else if p.since.is_some() {
-                        // Replaced before it had run long enough: start again (or fail at the deadline).
-                        p.since = None;
-                        c.verdict = Verdict::Waiting;
-                        c.measured = format!("replaced at {t:.2} s");
+                    let achieved = achieves(w, *shape, *amplitude, *frequency, *tolerance);
+                    match (achieved, p.since) {
+                        // The same target again: still in force since it was first given.
+                        (true, Some(_)) => {}
+                        (true, None) if t <= *by + 1e-9 => {
+                            p.since = Some(t);
+                            c.verdict = Verdict::Watching;
+                            c.measured = format!("commanded at {t:.2} s");
+                        }
+                        (true, None) => c.measured = format!("commanded at {t:.2} s, after the deadline"),
+                        (false, Some(_)) => {
+                            // Replaced before it had run long enough: start again (or fail at
+                            // the deadline).
+                            p.since = None;
+                            c.verdict = Verdict::Waiting;
+                            c.measured = format!("replaced at {t:.2} s");
+                        }
+                        (false, None) => {}
                     }
                 }
                 (Goal::Steps { .. }, Happening::Event(e)) if matches!(e.inner(), Event::Command { .. }) => {
@@ -666,11 +946,12 @@ impl Grader {
                     }
                     let p = &mut c.progress;
                     if e.by_operator()
-                        && matches!(waveform.shape, Shape::Step | Shape::Square)
+                        && matches!(waveform.shape, Shape::Step | Shape::Square | Shape::Hold)
                         && channel.unit() == "deg"
                     {
                         // Steps are found in the commanded angle: from its value before this
-                        // command (a square's later edges follow the same way).
+                        // command (a square's later edges follow the same way; a hold is a
+                        // step to its level).
                         p.stepping.push((*channel, last.map_or(0.0, |l| columns(*channel, &l).0)));
                     }
                 }
@@ -681,7 +962,7 @@ impl Grader {
 
     fn judge(c: &mut Graded, w: &StepWatch) {
         let span = w.t.last().copied().unwrap_or(0.0);
-        if span + 1e-9 < STEP_MIN_WINDOW {
+        if span + 1e-9 < STEP_MIN_WINDOW || c.verdict == Verdict::Failed {
             return;
         }
         let checks = check_step(&StepResponse { t: w.t.clone(), y: w.y.clone(), command: w.size });
@@ -710,17 +991,20 @@ impl Grader {
         let t = s.t_s;
         let fault = self.faults.any();
         for c in &mut self.criteria {
-            if matches!(c.verdict, Verdict::Failed | Verdict::NotApplicable) {
+            if c.settled() {
                 continue;
             }
             match &c.goal {
                 Goal::Respond { within, .. } => {
-                    if c.verdict == Verdict::Watching
-                        && let Some(t0) = c.progress.since
+                    let p = &c.progress;
+                    if let Some(t0) = p.since
                         && t > t0 + within + 1e-9
                     {
                         c.verdict = Verdict::Failed;
-                        c.measured = format!("no response within {within} s of {t0:.2} s");
+                        c.measured = format!(
+                            "occurrence {} at {t0:.2} s: no response within {within} s ({} of {} answered in time)",
+                            p.occurrences, p.answered, p.occurrences
+                        );
                     }
                 }
                 Goal::Command { by, hold_for, .. } => {
@@ -753,10 +1037,10 @@ impl Grader {
                     } else {
                         p.over_since = None;
                     }
-                    if c.verdict == Verdict::Passed {
-                        continue;
-                    }
-                    c.measured = format!("peak {:.3}°, longest excursion {:.2} s", p.peak, p.longest);
+                    c.measured = format!(
+                        "peak {:.3}° (limit ±{limit}°), longest excursion {:.2} s (allowed {grace} s)",
+                        p.peak, p.longest
+                    );
                     c.verdict = if p.longest > *grace + 1e-9 { Verdict::Failed } else { Verdict::Watching };
                 }
                 Goal::Steps { .. } => {
@@ -816,19 +1100,40 @@ impl Grader {
             for w in cut {
                 Self::judge(c, &w);
             }
-            if c.verdict.done() {
+            if c.settled() {
                 continue;
+            }
+            let p = &mut c.progress;
+            if let (Goal::Respond { within, .. }, Some(t0)) = (&c.goal, p.since)
+                && t_end < t0 + within - 1e-9
+            {
+                // The lesson ended inside its window: the trainee still had time, so that
+                // occurrence is not judged.
+                p.since = None;
+                p.occurrences -= 1;
+                if p.occurrences > 0 {
+                    // Every earlier occurrence was answered in time (a miss fails at once).
+                    c.verdict = Verdict::Passed;
+                    c.measured = format!(
+                        "answered {} of {} in time, the slowest after {:.2} s (the cue at {t0:.2} s came too late to judge)",
+                        p.answered, p.occurrences, p.slowest
+                    );
+                }
             }
             let p = &c.progress;
             match &c.goal {
-                Goal::Respond { .. } if p.since.is_none() => {
+                Goal::Respond { .. } if p.occurrences == 0 => {
                     c.verdict = Verdict::NotApplicable;
-                    c.measured = "its stimulus never came".into();
+                    c.measured = "its cue never came".into();
                 }
-                Goal::Respond { .. } => {
+                Goal::Respond { .. } if p.since.is_some() => {
                     c.verdict = Verdict::Failed;
-                    c.measured = format!("no response by the end ({t_end:.2} s)");
+                    c.measured = format!(
+                        "occurrence {}: no response by the end ({t_end:.2} s); {} of {} answered in time",
+                        p.occurrences, p.answered, p.occurrences
+                    );
                 }
+                Goal::Respond { .. } => {}
                 Goal::Hold { .. } if !p.watched => {
                     c.verdict = Verdict::NotApplicable;
                     c.measured = "no fault was in force".into();

@@ -46,7 +46,8 @@ use crate::diag::{FieldError, FileError, from_toml, in_range, short};
 use crate::kinds::ControllerKind;
 use crate::kinds::SupplyKind;
 use crate::model::axes::Axis;
-use crate::operation::grading::{Goal, RawGoal};
+use crate::operation::authority::Privilege;
+use crate::operation::grading::{Criterion, Early, GradedAttempt, Grader, RawGoal, Rules};
 use crate::params::Params;
 use crate::sim::alarms::AlarmKind;
 use crate::sim::engine::{DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig};
@@ -96,6 +97,13 @@ struct RawLesson {
     objectives: Vec<String>,
     #[serde(default)]
     criteria: Vec<RawGoal>,
+    #[serde(default)]
+    trainee_may: Vec<String>,
+    #[serde(default)]
+    instructor_notes: Vec<String>,
+    early: Option<String>,
+    max_switches: Option<u32>,
+    graded_attempt: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -194,17 +202,25 @@ struct RawEvent {
 }
 
 /// What a lesson is for: its title and objectives, shown by the consoles, and the criteria
-/// it is graded on ([`crate::operation::grading`]). The instructor's notes are events
+/// it is graded on ([`crate::operation::grading`]). Cues to the trainee are note events
 /// (`action = "note"`), at a time or on a trigger; the model answer is the events marked
-/// `by = "operator"`.
+/// `by = "operator"`; the failure schedule and the instructor's notes are never shown to
+/// the trainee.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lesson {
     /// Title.
     pub title: String,
-    /// What the trainee is to learn or show.
+    /// What the trainee is to learn or show: the task, not the failure schedule.
     pub objectives: Vec<String>,
     /// What the trainee must achieve.
-    pub criteria: Vec<Goal>,
+    pub criteria: Vec<Criterion>,
+    /// How it is graded beyond the criteria.
+    pub rules: Rules,
+    /// The instructor's privileges this lesson lends the trainee (a practice lesson may
+    /// allow `freeze`, say).
+    pub trainee_may: Vec<Privilege>,
+    /// For the instructor's eyes only: the failure schedule, what to watch for.
+    pub instructor_notes: Vec<String>,
 }
 
 impl Lesson {
@@ -212,7 +228,60 @@ impl Lesson {
     /// actions must fail).
     #[must_use]
     pub fn asks_for_action(&self) -> bool {
-        self.criteria.iter().any(Goal::asks_for_action)
+        self.criteria.iter().any(|c| c.goal.asks_for_action())
+    }
+
+    /// A grader for its criteria under its rules (none when it has no criteria).
+    #[must_use]
+    pub fn grader(&self) -> Option<Grader> {
+        (!self.criteria.is_empty()).then(|| Grader::new(&self.criteria, self.rules))
+    }
+
+    /// Whether the trainee may use this privilege in this lesson.
+    #[must_use]
+    pub fn allows(&self, p: Privilege) -> bool {
+        self.trainee_may.contains(&p)
+    }
+
+    /// A lesson from its file form; errors name `lesson.…` fields.
+    fn from_raw(l: RawLesson) -> Result<Self, FieldError> {
+        let mut criteria = Vec::with_capacity(l.criteria.len());
+        for (i, c) in l.criteria.into_iter().enumerate() {
+            criteria.push(c.validate(&|name: &str| format!("lesson.criteria[{i}].{name}"))?);
+        }
+        let mut trainee_may = Vec::new();
+        for (i, name) in l.trainee_may.iter().enumerate() {
+            let p = Privilege::from_name(name).ok_or_else(|| {
+                let all: Vec<&str> = Privilege::ALL.iter().map(|p| p.name()).collect();
+                FieldError::new(format!("lesson.trainee_may[{i}]"), format!("unknown `{name}`: {}", all.join(", ")))
+            })?;
+            trainee_may.push(p);
+        }
+        let mut rules = Rules::default();
+        match l.early.as_deref() {
+            None | Some("fail") => {}
+            Some("allow") => rules.early = Early::Allow,
+            Some(o) => return Err(FieldError::new("lesson.early", format!("`{o}`: fail or allow"))),
+        }
+        if let Some(n) = l.max_switches {
+            if n > 1000 {
+                return Err(FieldError::new("lesson.max_switches", format!("{n} is outside [0, 1000]")));
+            }
+            rules.max_switches = n;
+        }
+        match l.graded_attempt.as_deref() {
+            None | Some("first") => {}
+            Some("last") => rules.graded = GradedAttempt::Last,
+            Some(o) => return Err(FieldError::new("lesson.graded_attempt", format!("`{o}`: first or last"))),
+        }
+        Ok(Self {
+            title: l.title,
+            objectives: l.objectives,
+            criteria,
+            rules,
+            trainee_may,
+            instructor_notes: l.instructor_notes,
+        })
     }
 }
 
@@ -711,7 +780,8 @@ impl Scenario {
                 }
             };
             let event = match e.by.as_deref() {
-                None | Some("instructor") => event,
+                None => event,
+                Some("instructor") => Event::Instructor(Box::new(event)),
                 Some("operator") if OperatorAction::of(&event).is_some() => Event::Operator(Box::new(event)),
                 Some("operator") => {
                     return Err(FieldError::new(
@@ -761,13 +831,7 @@ impl Scenario {
         }
         let lesson = match raw.lesson {
             None => None,
-            Some(l) => {
-                let mut criteria = Vec::with_capacity(l.criteria.len());
-                for (i, c) in l.criteria.into_iter().enumerate() {
-                    criteria.push(c.validate(&|name: &str| format!("lesson.criteria[{i}].{name}"))?);
-                }
-                Some(Lesson { title: l.title, objectives: l.objectives, criteria })
-            }
+            Some(l) => Some(Lesson::from_raw(l)?),
         };
         Ok(Self {
             name: raw.name,
@@ -967,6 +1031,7 @@ fn raw_action(e: &Event) -> RawEvent {
         Event::Note(text) => RawEvent { action: Action::Note, text: Some(text.clone()), ..base },
         Event::Acknowledge => RawEvent { action: Action::Acknowledge, ..base },
         Event::Operator(inner) => RawEvent { by: Some("operator".into()), ..raw_action(inner) },
+        Event::Instructor(inner) => RawEvent { by: Some("instructor".into()), ..raw_action(inner) },
         Event::Transducer { axis, kind, channel, fault } => RawEvent {
             action: Action::Transducer,
             axis: Some(axis.name().into()),

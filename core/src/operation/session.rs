@@ -13,6 +13,7 @@ pub use rewind::{Kept, REWIND_INTERVAL, REWIND_POINTS};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 
+use crate::operation::authority::Role;
 use crate::operation::grading::Grader;
 use crate::operation::scenario::Scenario;
 use crate::sim::clock::{SharedClock, WallClock};
@@ -30,6 +31,8 @@ pub enum RunState {
     Frozen,
     /// Stopped by the engine (a state diverged); only a reset goes on.
     Halted,
+    /// A lesson's briefing is up: `start` begins the lesson.
+    Briefing,
 }
 
 impl RunState {
@@ -40,6 +43,7 @@ impl RunState {
             RunState::Running => "running",
             RunState::Frozen => "frozen",
             RunState::Halted => "halted",
+            RunState::Briefing => "briefing",
         }
     }
 }
@@ -57,6 +61,26 @@ pub struct ScenarioInfo {
     pub ended: bool,
     /// The lesson it teaches, if it is one.
     pub lesson: Option<crate::operation::scenario::Lesson>,
+}
+
+/// One attempt at a lesson that a rewind, a restore or a reset cut short: what its grade
+/// was when it ended. The debrief keeps every attempt; the lesson's rule says which counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Attempt {
+    /// 1 for the first.
+    pub number: u32,
+    /// Simulated time it started and was cut at, s.
+    pub from: f64,
+    /// Simulated time it was cut at, s.
+    pub to: f64,
+    /// What ended it, with its author (`rewound to 5.000 s by the instructor`).
+    pub ended_by: String,
+    /// Whether it had passed when it ended (a criterion still open is not a pass).
+    pub passed: bool,
+    /// Its criteria as they stood.
+    pub criteria: Vec<String>,
+    /// Its flagged actions.
+    pub flags: Vec<String>,
 }
 
 /// Typed command lines kept for recall.
@@ -84,6 +108,15 @@ pub struct Session {
     records: u32,
     last_report: PaceReport,
     params_source: String,
+    /// The authority of this console's commands (a lesson opens as the trainee's).
+    role: Role,
+    /// A lesson's briefing is up.
+    briefing: bool,
+    /// The attempts cut short so far, and when the present one started.
+    attempts: Vec<Attempt>,
+    attempt_from: f64,
+    /// A freeze in a lesson: since when (simulated and wall time), by whom.
+    frozen_since: Option<(f64, Option<f64>, Role)>,
 }
 
 impl std::fmt::Debug for Session {
@@ -111,13 +144,19 @@ impl Session {
             ended: false,
             lesson: s.lesson.clone(),
         });
-        session.grader = s.lesson.as_ref().filter(|l| !l.criteria.is_empty()).map(|l| Grader::new(&l.criteria));
+        session.grader = s.lesson.as_ref().and_then(crate::operation::scenario::Lesson::grader);
         session.rewind.clear();
         session.keep_rewind_point();
         session.pacer.set_stop_time(Some(s.duration));
         // What is running, on the message line from the start.
         let what = if s.description.is_empty() { String::new() } else { format!(": {}", s.description) };
         session.say(format!("scenario {}{what} ({:.1} s)", s.name, s.duration));
+        if let Some(l) = &s.lesson {
+            // A lesson opens on its briefing, as the trainee's console, and starts when asked.
+            session.role = Role::Trainee;
+            session.briefing = true;
+            session.say(format!("briefing: {} — `start` (Enter) begins the lesson", l.title));
+        }
         session
     }
 
@@ -143,6 +182,11 @@ impl Session {
             record_dir: PathBuf::from("."),
             records: 0,
             last_report: PaceReport::default(),
+            role: Role::Instructor,
+            briefing: false,
+            attempts: Vec::new(),
+            attempt_from: 0.0,
+            frozen_since: None,
         };
         s.keep_rewind_point();
         s
@@ -236,7 +280,8 @@ impl Session {
     /// The engine halted.
     pub fn run_headless(&mut self, t_end: f64) -> Result<(), crate::sim::engine::Halt> {
         while self.engine.time() < t_end - 0.5 * self.engine.dt() {
-            let until = (self.engine.time() + 1.0).min(t_end);
+            // In chunks that end on every rewind point, so each sits on its exact time.
+            let until = (self.engine.time() + 1.0).min(t_end).min(self.next_rewind_time());
             let r = self.engine.run_until(until);
             self.sync_history();
             r?;
@@ -256,11 +301,43 @@ impl Session {
         self.wall_clock = Some(clock);
     }
 
-    /// Running, frozen or halted.
+    /// The authority this console's commands carry.
+    #[must_use]
+    pub fn role(&self) -> Role {
+        self.role
+    }
+
+    /// Give this console's commands another authority (`--instructor` on a lesson).
+    pub fn set_role(&mut self, role: Role) {
+        self.role = role;
+    }
+
+    /// The lesson being run, if the session is on one.
+    #[must_use]
+    pub fn lesson(&self) -> Option<&crate::operation::scenario::Lesson> {
+        self.scenario.as_ref().and_then(|i| i.lesson.as_ref())
+    }
+
+    /// Whether this console may see the lesson's schedule: what is armed, the instructor's
+    /// notes, the failure times. Outside a lesson there is nothing to hide.
+    #[must_use]
+    pub fn sees_schedule(&self) -> bool {
+        self.lesson().is_none() || self.role == Role::Instructor
+    }
+
+    /// The attempts a rewind, restore or reset cut short, oldest first.
+    #[must_use]
+    pub fn attempts(&self) -> &[Attempt] {
+        &self.attempts
+    }
+
+    /// Running, frozen, halted, or on a lesson's briefing.
     #[must_use]
     pub fn run_state(&self) -> RunState {
         if self.engine.halt().is_some() {
             RunState::Halted
+        } else if self.briefing {
+            RunState::Briefing
         } else if self.pacer.paused() {
             RunState::Frozen
         } else {
@@ -301,10 +378,30 @@ impl Session {
 
     /// Advance with the wall clock, spending at most `budget` seconds.
     pub fn tick(&mut self, clock: &dyn WallClock, budget: f64) -> PaceReport {
-        if self.engine.halt().is_some() {
+        if self.engine.halt().is_some() || self.briefing {
             return PaceReport::default();
         }
-        let advanced = self.pacer.advance(&mut self.engine, clock, budget);
+        let start = clock.now();
+        let mut steps = 0;
+        let advanced = loop {
+            // Stop on each rewind point's exact time on the way (it is taken there), then go on.
+            let hold = self.next_rewind_time();
+            self.pacer.set_hold_at(Some(hold));
+            let left = (budget - (clock.now() - start)).max(0.0);
+            let r = self.pacer.advance(&mut self.engine, clock, left);
+            self.pacer.set_hold_at(None);
+            self.sync_history();
+            match r {
+                Ok(r) if self.engine.time() >= hold - 0.5 * self.engine.dt() && clock.now() - start < budget => {
+                    steps += r.steps;
+                }
+                Ok(mut r) => {
+                    r.steps += steps;
+                    break Ok(r);
+                }
+                Err(h) => break Err(h),
+            }
+        };
         self.engine.hand_over_recording(self.engine.time(), false);
         self.sync_history();
         self.check_scenario_end();
@@ -326,10 +423,11 @@ impl Session {
         self.last_report
     }
 
-    /// What is armed, numbered as `disarm` takes them.
+    /// What is armed, with the identifiers `disarm` takes (stable: disarming one renumbers
+    /// none of the others).
     #[must_use]
     pub fn armed(&self) -> Vec<(usize, &Trigger)> {
-        self.engine.triggers().iter().enumerate().filter(|(_, t)| !t.spent()).map(|(i, t)| (i + 1, t)).collect()
+        self.engine.triggers().iter().filter(|t| !t.spent()).map(|t| (t.id(), t)).collect()
     }
 
     /// The command language, for help screens.

@@ -648,6 +648,7 @@ impl Engine {
                 self.watch.alarms.acknowledge(t);
                 self.occurred(&Occurrence::Acknowledged);
             }
+            Event::Instructor(inner) => self.effect(inner, t),
             Event::Operator(inner) => {
                 self.effect(inner, t);
                 if let Some(action) = OperatorAction::of(inner) {
@@ -1078,19 +1079,22 @@ impl Engine {
         self.schedule.note_shown.as_ref()
     }
 
-    /// Arm a trigger.
-    pub fn arm(&mut self, trigger: Trigger) {
-        self.log_push((self.time(), format!("armed: {trigger}")));
+    /// Arm a trigger; returns its identifier.
+    pub fn arm(&mut self, mut trigger: Trigger) -> usize {
+        self.schedule.next_id += 1;
+        let id = self.schedule.next_id;
+        trigger.set_id(id);
+        self.log_push((self.time(), format!("armed #{id}: {trigger}")));
         self.schedule.triggers.push(trigger);
+        id
     }
 
-    /// Disarm the trigger at `index` (in [`Engine::triggers`] order).
-    pub fn disarm(&mut self, index: usize) -> Option<Trigger> {
-        (index < self.schedule.triggers.len()).then(|| {
-            let t = self.schedule.triggers.remove(index);
-            self.log_push((self.time(), format!("disarmed: {t}")));
-            t
-        })
+    /// Disarm the trigger with this identifier ([`Trigger::id`]).
+    pub fn disarm(&mut self, id: usize) -> Option<Trigger> {
+        let index = self.schedule.triggers.iter().position(|t| t.id() == id)?;
+        let t = self.schedule.triggers.remove(index);
+        self.log_push((self.time(), format!("disarmed #{id}: {t}")));
+        Some(t)
     }
 
     /// The triggers, armed or spent, in the order armed.

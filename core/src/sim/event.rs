@@ -111,6 +111,10 @@ pub enum Event {
     /// grading. Scenario files write it `by = "operator"`; a lesson's model answer is made of
     /// these.
     Operator(Box<Event>),
+    /// The instructor did this at a console (not the lesson's schedule): a fault, its
+    /// repair, or an operator's action taken for the trainee. Scenario files write it
+    /// `by = "instructor"`; it is never the trainee's response.
+    Instructor(Box<Event>),
 }
 
 impl Event {
@@ -118,7 +122,7 @@ impl Event {
     #[must_use]
     pub fn inner(&self) -> &Event {
         match self {
-            Event::Operator(e) => e.inner(),
+            Event::Operator(e) | Event::Instructor(e) => e.inner(),
             e => e,
         }
     }
@@ -148,6 +152,7 @@ impl fmt::Display for Event {
             Event::Note(text) => write!(f, "note: {text}"),
             Event::Acknowledge => write!(f, "alarms acknowledged"),
             Event::Operator(e) => write!(f, "operator: {e}"),
+            Event::Instructor(e) => write!(f, "instructor: {e}"),
             Event::Transducer { axis, kind, channel, fault } => write!(
                 f,
                 "{} {} transducer {}: {}",

@@ -63,13 +63,29 @@ pub struct Pacer {
     overruns: u64,
     worst_lag: f64,
     stop_at: Option<f64>,
+    hold_at: Option<f64>,
 }
 
 impl Pacer {
     /// A pacer at `rate`, running.
     #[must_use]
     pub fn new(rate: Rate) -> Self {
-        Self { rate, paused: false, anchor: None, max_lag: 0.1, overruns: 0, worst_lag: 0.0, stop_at: None }
+        Self {
+            rate,
+            paused: false,
+            anchor: None,
+            max_lag: 0.1,
+            overruns: 0,
+            worst_lag: 0.0,
+            stop_at: None,
+            hold_at: None,
+        }
+    }
+
+    /// Stop this advance at simulated time `t` without freezing (a point the caller wants
+    /// the engine to sit on exactly, a rewind point say); the next advance goes on past it.
+    pub fn set_hold_at(&mut self, t: Option<f64>) {
+        self.hold_at = t;
     }
 
     /// Never step past simulated time `t` (a run's end); `None` lifts the limit.
@@ -130,14 +146,16 @@ impl Pacer {
         let (wall0, sim0) = *self.anchor.get_or_insert((start, engine.time()));
         let mut report = PaceReport::default();
         const CHUNK: u64 = 32;
-        let n_stop = self.stop_at.map_or(u64::MAX, |t| (t / engine.dt() - 1e-9).ceil().max(0.0) as u64);
+        let steps_to = |t: f64| (t / engine.dt() - 1e-9).ceil().max(0.0) as u64;
+        let n_stop = self.stop_at.map_or(u64::MAX, steps_to);
+        let n_hold = self.hold_at.map_or(u64::MAX, steps_to);
         // Unlimited runs to the stop (or the budget); a factor runs to the wall clock's target.
         let target = match self.rate {
             Rate::Unlimited => None,
             Rate::Factor(r) => Some(sim0 + r * (start - wall0)),
         };
         // (A margin for the float rounding of t/dt: 0.15 s / 200 µs is 749.999….)
-        let n_target = target.map_or(n_stop, |t| ((t / engine.dt() + 1e-9).floor() as u64).min(n_stop));
+        let n_target = target.map_or(n_stop, |t| ((t / engine.dt() + 1e-9).floor() as u64).min(n_stop)).min(n_hold);
         while engine.steps() < n_target {
             let n = (n_target - engine.steps()).min(CHUNK);
             for _ in 0..n {
@@ -149,7 +167,8 @@ impl Pacer {
             }
         }
         if let Some(target) = target {
-            report.lag = (target.min(self.stop_at.unwrap_or(f64::INFINITY)) - engine.time()).max(0.0);
+            let limit = self.stop_at.unwrap_or(f64::INFINITY).min(self.hold_at.unwrap_or(f64::INFINITY));
+            report.lag = (target.min(limit) - engine.time()).max(0.0);
             self.worst_lag = self.worst_lag.max(report.lag);
             if report.lag > self.max_lag {
                 report.overrun = true;

@@ -124,6 +124,9 @@ pub struct Trigger {
     pub after: f64,
     /// Times it has fired.
     pub fired: u32,
+    /// Its identifier, given when armed (from 1, never reused in a run): what `disarm`
+    /// names, stable however the list changes.
+    id: usize,
     /// Whether a signal condition held at the last sample (fires on the change to holding).
     holding: bool,
 }
@@ -132,7 +135,18 @@ impl Trigger {
     /// A trigger armed from `after`.
     #[must_use]
     pub fn new(condition: Condition, event: Event, delay: f64, repeat: Repeat, after: f64) -> Self {
-        Self { condition, delay, repeat, event, after, fired: 0, holding: false }
+        Self { condition, delay, repeat, event, after, fired: 0, id: 0, holding: false }
+    }
+
+    /// Its identifier (0 until armed).
+    #[must_use]
+    pub fn id(&self) -> usize {
+        self.id
+    }
+
+    /// Given its identifier by the engine that arms it.
+    pub(crate) fn set_id(&mut self, id: usize) {
+        self.id = id;
     }
 
     /// Armed again as new (a reset starts the session over).

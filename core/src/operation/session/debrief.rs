@@ -39,12 +39,10 @@ impl Session {
         self.say(m);
         if let Some(g) = &mut self.grader {
             g.finish(t);
-            let word = match g.passed() {
-                Some(true) => "PASSED",
-                Some(false) => "FAILED",
-                None => "not graded",
+            let m = match self.graded_attempt() {
+                Some((passed, which)) => format!("lesson {}{which}", if passed { "PASSED" } else { "FAILED" }),
+                None => "lesson not graded".into(),
             };
-            let m = format!("lesson {word}");
             self.engine.note(&m);
             self.say(m);
         }
@@ -106,10 +104,28 @@ impl Session {
     /// (`lesson PASSED · debrief PATH`).
     #[must_use]
     pub fn lesson_outcome(&self) -> Option<(bool, String)> {
-        let g = self.grader.as_ref().filter(|g| g.finished())?;
-        let passed = g.passed()?;
+        self.grader.as_ref().filter(|g| g.finished())?;
+        let (passed, which) = self.graded_attempt()?;
         let debrief = self.debrief.as_ref().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
-        Some((passed, format!("lesson {}{debrief}", if passed { "PASSED" } else { "FAILED" })))
+        Some((passed, format!("lesson {}{which}{debrief}", if passed { "PASSED" } else { "FAILED" })))
+    }
+
+    /// The grade by the lesson's rule on attempts: whether the graded attempt passed, and
+    /// which it was in words (empty when the run was never rewound). `None` while the
+    /// present attempt is open and is the one graded.
+    #[must_use]
+    pub fn graded_attempt(&self) -> Option<(bool, String)> {
+        let g = self.grader.as_ref()?;
+        let n = self.attempts.len() + 1;
+        match (g.rules().graded, self.attempts.first()) {
+            (crate::operation::grading::GradedAttempt::First, Some(first)) => {
+                Some((first.passed, format!(" (attempt 1 of {n} graded: the lesson grades the first)")))
+            }
+            (_, None) => Some((g.passed()?, String::new())),
+            (crate::operation::grading::GradedAttempt::Last, Some(_)) => {
+                Some((g.passed()?, format!(" (attempt {n} of {n} graded: the lesson grades the last)")))
+            }
+        }
     }
 
     /// The debrief written at the end of the lesson, if one was.

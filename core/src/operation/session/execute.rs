@@ -3,10 +3,10 @@
 
 use crate::control::sensing::SensorFault;
 use crate::kinds::{ControllerKind, SupplyKind};
+use crate::operation::authority::Role;
 use crate::operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
-use crate::operation::grading::Grader;
-use crate::operation::scenario::Scenario;
-use crate::operation::session::{Kept, LINE_HISTORY, Session};
+use crate::operation::scenario::{Lesson, Scenario};
+use crate::operation::session::{Attempt, Kept, LINE_HISTORY, Session};
 use crate::sim::event::Event;
 use crate::sim::pacing::Rate;
 use crate::sim::trigger::{Condition, Trigger};
@@ -43,7 +43,17 @@ impl Session {
     /// # Errors
     /// The command was refused, with why.
     pub fn execute(&mut self, c: Command) -> Result<Outcome, CommandError> {
-        let r = self.apply(c);
+        self.execute_as(self.role, c)
+    }
+
+    /// Execute a command with an author's authority: in a lesson a trainee's attempt at what
+    /// is the instructor's is refused with the reason, and kept in the event log; what is
+    /// done lands in the log with its author.
+    ///
+    /// # Errors
+    /// The command was refused, with why.
+    pub fn execute_as(&mut self, role: Role, c: Command) -> Result<Outcome, CommandError> {
+        let r = self.permitted(role, &c).and_then(|()| self.apply(c, role));
         self.sync_history();
         match &r {
             Ok(o) => self.say(o.message.clone()),
@@ -104,10 +114,63 @@ impl Session {
         }
     }
 
-    pub(super) fn apply(&mut self, c: Command) -> Result<Outcome, CommandError> {
+    /// Whether `role` may give `c` here: anything outside a lesson; in a lesson, the
+    /// trainee what needs no privilege or what the lesson lends. A refusal is logged.
+    fn permitted(&mut self, role: Role, c: &Command) -> Result<(), CommandError> {
+        let Some(lesson) = self.lesson() else { return Ok(()) };
+        let needed = c.privilege().or_else(|| self.resolve(c.clone()).privilege());
+        match needed {
+            Some(p) if role == Role::Trainee && !lesson.allows(p) => {
+                let e = CommandError::NotAllowed { command: c.to_string(), role, reason: p.reason() };
+                self.engine.note(&format!("refused ({role}): {c} — {}", p.reason()));
+                Err(e)
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// An operator's action as the event the engine applies, marked with its author: the
+    /// trainee's (or a console's outside a lesson) count as the operator's; the instructor's
+    /// in a lesson never count as the trainee's response.
+    fn by(&self, role: Role, e: Event) -> Event {
+        if self.lesson().is_some() && role == Role::Instructor {
+            Event::Instructor(Box::new(e))
+        } else {
+            Event::Operator(Box::new(e))
+        }
+    }
+
+    /// The lesson's grade takes note of something the session did (a freeze, a rate, a
+    /// rewind), in the log too.
+    fn note_for_grade(&mut self, what: String, fails: bool) {
+        let t = self.engine.time();
+        self.engine.note(&what);
+        if let Some(g) = &mut self.grader {
+            g.flag(t, what, fails);
+        }
+    }
+
+    /// A rewind, restore or reset in a lesson ends the attempt under way: its grade as it
+    /// stood is kept.
+    fn end_attempt(&mut self, ended_by: String) {
+        let Some(g) = &self.grader else { return };
+        let t = self.engine.time();
+        self.attempts.push(Attempt {
+            number: u32::try_from(self.attempts.len()).unwrap_or(u32::MAX).saturating_add(1),
+            from: self.attempt_from,
+            to: t,
+            ended_by,
+            passed: g.passed() == Some(true),
+            criteria: g.criteria().iter().map(crate::operation::grading::Graded::summary).collect(),
+            flags: g.flags().iter().map(crate::operation::grading::Flag::summary).collect(),
+        });
+    }
+
+    pub(super) fn apply(&mut self, c: Command, role: Role) -> Result<Outcome, CommandError> {
         use Effect::{Jump, Model, Pacing, Recording, Report};
         let t = self.engine.time();
         let p = self.engine.params();
+        let in_lesson = self.lesson().is_some();
         match self.resolve(c) {
             Command::Set { channel, mut waveform } => {
                 // The same rules as a scenario file's, so that whatever is accepted here
@@ -124,26 +187,67 @@ impl Session {
                     others,
                 )
                 .map_err(|e| CommandError::Rule { field: e.field, reason: e.message })?;
-                self.engine.apply(Event::Operator(Box::new(Event::Command { channel, waveform })));
+                self.engine.apply(self.by(role, Event::Command { channel, waveform }));
                 Ok(Outcome::new(Model, format!("{} ← {waveform}", channel.name())))
             }
             Command::Controller(k) => {
-                self.engine.apply(Event::Operator(Box::new(Event::Controller(k))));
+                self.engine.apply(self.by(role, Event::Controller(k)));
                 Ok(Outcome::new(Model, format!("controller {}", k.name())))
             }
             Command::Supply(k) => {
-                self.engine.apply(Event::Operator(Box::new(Event::Supply(k))));
+                self.engine.apply(self.by(role, Event::Supply(k)));
                 Ok(Outcome::new(Model, format!("supply {} ({})", k.name(), self.engine.supply().describe())))
             }
             Command::Fault(fault) => {
-                self.engine.apply(fault.event());
+                // Made at a console: the instructor's (or the free-play operator's, who
+                // holds that authority), never the lesson's schedule.
+                self.engine.apply(Event::Instructor(Box::new(fault.event())));
                 Ok(Outcome::new(Model, self.fault_message(fault)))
             }
             Command::Freeze(f) => {
+                if self.briefing {
+                    return Err(CommandError::NotNow("the lesson has not started: `start` begins it".into()));
+                }
+                if in_lesson {
+                    let wall = self.wall_clock.as_ref().map(|c| c.now());
+                    match (f, self.frozen_since.take()) {
+                        (true, None) => self.frozen_since = Some((t, wall, role)),
+                        (true, since @ Some(_)) => self.frozen_since = since,
+                        (false, Some((at, w0, by))) => {
+                            let held = match (w0, wall) {
+                                (Some(a), Some(b)) => format!(" for {:.1} s of wall time", b - a),
+                                _ => String::new(),
+                            };
+                            self.note_for_grade(format!("frozen at {at:.2} s{held} (by the {by})"), false);
+                        }
+                        (false, None) => {}
+                    }
+                }
                 self.pacer.set_paused(f);
                 Ok(Outcome::new(Pacing, if f { "frozen" } else { "running" }))
             }
+            Command::Start => {
+                if !self.briefing {
+                    return Err(CommandError::NotNow(if in_lesson {
+                        "the lesson is under way".into()
+                    } else {
+                        "no lesson to start: this session is not a lesson".into()
+                    }));
+                }
+                self.briefing = false;
+                self.pacer.set_paused(false);
+                self.engine.note(&format!("lesson started (by the {role})"));
+                Ok(Outcome::new(Pacing, "lesson started"))
+            }
+            Command::Note(text) => {
+                self.engine.apply(Event::Instructor(Box::new(Event::Note(text.clone()))));
+                Ok(Outcome::new(Model, format!("note: {text}")))
+            }
             Command::Reset => {
+                if in_lesson {
+                    self.end_attempt(format!("reset at {t:.3} s by the {role}"));
+                    self.attempt_from = 0.0;
+                }
                 self.engine.reset();
                 self.history.clear();
                 self.history_seen = 0;
@@ -151,8 +255,7 @@ impl Session {
                 if let Some(info) = &mut self.scenario {
                     info.ended = false;
                     self.pacer.set_stop_time(Some(info.duration));
-                    self.grader =
-                        info.lesson.as_ref().filter(|l| !l.criteria.is_empty()).map(|l| Grader::new(&l.criteria));
+                    self.grader = info.lesson.as_ref().and_then(Lesson::grader);
                 }
                 self.debrief = None;
                 self.keep_rewind_point();
@@ -170,6 +273,9 @@ impl Session {
                     });
                 }
                 self.pacer.set_rate(r);
+                if in_lesson {
+                    self.note_for_grade(format!("rate {r} from {t:.2} s (by the {role})"), false);
+                }
                 Ok(Outcome::new(Pacing, format!("rate {r}")))
             }
             Command::MotorTime(tm) => {
@@ -216,11 +322,11 @@ impl Session {
                 None => Err(CommandError::NotNow("not recording".into())),
             },
             Command::Acknowledge => {
-                self.engine.apply(Event::Operator(Box::new(Event::Acknowledge)));
+                self.engine.apply(self.by(role, Event::Acknowledge));
                 Ok(Outcome::new(Model, "alarms acknowledged"))
             }
             Command::Arm { fault, when: When::Now, .. } => {
-                let event = fault.event();
+                let event = Event::Instructor(Box::new(fault.event()));
                 self.engine.apply(event.clone());
                 Ok(Outcome::new(Model, format!("malfunction now: {event}")))
             }
@@ -240,17 +346,16 @@ impl Session {
                     When::Now => unreachable!("matched above"),
                 };
                 let trigger = Trigger::new(condition, fault.event(), delay, repeat, t);
-                let m = format!("armed: {trigger}");
-                self.engine.arm(trigger);
-                Ok(Outcome::new(Model, m))
+                let m = format!("{trigger}");
+                let id = self.engine.arm(trigger);
+                Ok(Outcome::new(Model, format!("armed #{id}: {m}")))
             }
-            Command::Disarm(n) => {
-                let i = n - 1;
-                if self.engine.triggers().get(i).is_none_or(Trigger::spent) {
-                    return Err(CommandError::NotNow(format!("nothing armed as number {n} (see `armed`)")));
+            Command::Disarm(id) => {
+                if !self.engine.triggers().iter().any(|t| t.id() == id && !t.spent()) {
+                    return Err(CommandError::NotNow(format!("nothing armed as #{id} (see `armed`)")));
                 }
-                let gone = self.engine.disarm(i).unwrap_or_else(|| unreachable!("checked above"));
-                Ok(Outcome::new(Model, format!("disarmed: {gone}")))
+                let gone = self.engine.disarm(id).unwrap_or_else(|| unreachable!("checked above"));
+                Ok(Outcome::new(Model, format!("disarmed #{id}: {gone}")))
             }
             Command::Armed => {
                 let list = self.armed();
@@ -259,7 +364,7 @@ impl Session {
                     if list.is_empty() {
                         "nothing armed".into()
                     } else {
-                        list.iter().map(|(n, t)| format!("{n}: {t}")).collect::<Vec<_>>().join(" · ")
+                        list.iter().map(|(n, t)| format!("#{n}: {t}")).collect::<Vec<_>>().join(" · ")
                     },
                 ))
             }
@@ -279,7 +384,15 @@ impl Session {
                     ))
                 })?;
                 let snap = self.snapshots.remove(i);
+                let at = snap.1.time();
+                if in_lesson {
+                    self.end_attempt(format!("restored to {at:.3} s at {t:.3} s by the {role}"));
+                    self.attempt_from = at;
+                }
                 self.restore_snapshot(&snap.1);
+                if in_lesson {
+                    self.note_for_grade(format!("restore from {t:.2} s to {at:.2} s (by the {role})"), false);
+                }
                 let t = snap.1.time();
                 self.snapshots.insert(i, snap);
                 Ok(Outcome::new(Jump, format!("restored snapshot {name}: t = {t:.3} s")))
@@ -292,8 +405,15 @@ impl Session {
                     ))
                 })?;
                 let snap = self.rewind.remove(i).unwrap_or_else(|| unreachable!("index from rposition"));
-                self.restore_snapshot(&snap);
                 let at = snap.time();
+                if in_lesson {
+                    self.end_attempt(format!("rewound to {at:.3} s at {t:.3} s by the {role}"));
+                    self.attempt_from = at;
+                }
+                self.restore_snapshot(&snap);
+                if in_lesson {
+                    self.note_for_grade(format!("rewind from {t:.2} s to {at:.2} s (by the {role})"), false);
+                }
                 self.rewind.push_back(snap);
                 Ok(Outcome::new(Jump, format!("rewound to t = {at:.3} s")))
             }

@@ -27,10 +27,19 @@ impl Kept {
 }
 
 impl Session {
-    /// Take an automatic rewind point when [`REWIND_INTERVAL`] has passed since the last.
-    pub(super) fn keep_rewind_point(&mut self) {
+    /// The time of the next automatic rewind point after now: the next whole multiple of
+    /// [`REWIND_INTERVAL`].
+    pub(super) fn next_rewind_time(&self) -> f64 {
         let t = self.engine.time();
-        let due = self.rewind.back().is_none_or(|s| t >= s.time() + REWIND_INTERVAL - 1e-9);
+        ((t + 0.5 * self.engine.dt()) / REWIND_INTERVAL).floor().mul_add(REWIND_INTERVAL, REWIND_INTERVAL)
+    }
+
+    /// Take an automatic rewind point when the engine sits on a whole multiple of
+    /// [`REWIND_INTERVAL`] (the session's stepping stops there) and none is kept for it.
+    pub(super) fn keep_rewind_point(&mut self) {
+        let (t, half) = (self.engine.time(), 0.5 * self.engine.dt());
+        let on_point = (t - (t / REWIND_INTERVAL).round() * REWIND_INTERVAL).abs() < half;
+        let due = on_point && self.rewind.back().is_none_or(|s| s.time() < t - half);
         if due && self.engine.halt().is_none() {
             if self.rewind.len() == REWIND_POINTS {
                 self.rewind.pop_front();

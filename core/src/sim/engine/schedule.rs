@@ -13,6 +13,8 @@ pub(super) struct Schedule {
     /// Armed or spent, in the order armed.
     pub(super) triggers: Vec<Trigger>,
     pub(super) note_shown: Option<(f64, String)>,
+    /// The identifier the next trigger armed gets.
+    pub(super) next_id: usize,
 }
 
 impl Schedule {
