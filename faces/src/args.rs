@@ -23,6 +23,17 @@ pub struct OpenArgs {
     /// Run a lesson with its model answer (the operator's actions it scripts), to show it.
     #[arg(long)]
     pub answer: bool,
+    /// Open a lesson with the instructor's authority (faults, freeze, rate, rewind; the
+    /// armed malfunctions and the instructor's notes in view); a lesson opens as the
+    /// trainee's console otherwise.
+    #[arg(long)]
+    pub instructor: bool,
+    /// The trainee's name, for the debrief.
+    #[arg(long)]
+    pub trainee: Option<String>,
+    /// Where debriefs go (default: the per-user data folder, never the current one).
+    #[arg(long)]
+    pub debrief_dir: Option<PathBuf>,
 }
 
 impl OpenArgs {
@@ -35,6 +46,15 @@ impl OpenArgs {
         let opening = Opening::resolve(self.config.as_deref(), self.scenario.as_deref(), remembered)?;
         let mut session = opening.session(self.answer);
         crate::install(&mut session);
+        if self.instructor {
+            session.set_role(tvc_core::Role::Instructor);
+        }
+        if let Some(name) = &self.trainee {
+            session.set_trainee(name);
+        }
+        if let Some(dir) = &self.debrief_dir {
+            session.set_debrief_dir(dir);
+        }
         Ok((session, opening.config_name()))
     }
 }

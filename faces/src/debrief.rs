@@ -108,6 +108,13 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
     let info = session.scenario();
     let title = info.and_then(|i| i.lesson.as_ref()).map_or("session", |l| l.title.as_str());
     let _ = writeln!(s, "# Debrief: {title}\n");
+    let _ = writeln!(
+        s,
+        "- trainee: **{}** · written {} (UTC) · console authority: {}",
+        session.trainee().unwrap_or("not named (--trainee)"),
+        stamp(),
+        session.role()
+    );
     if let Some(i) = info {
         let _ = writeln!(s, "- scenario: **{}**, {}", i.name, i.description);
     }
@@ -129,7 +136,6 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
             None => ("not finished", String::new()),
         };
         let _ = writeln!(s, "- grade: **{word}** ({passed} of {n} criteria passed{which})");
-        let _ = writeln!(s, "- console authority: {}", session.role());
     }
     if let Some(l) = info.and_then(|i| i.lesson.as_ref())
         && !l.objectives.is_empty()
@@ -394,6 +400,25 @@ impl tvc_core::DebriefWriter for Writer {
     fn default_dir(&self) -> PathBuf {
         default_dir()
     }
+
+    fn stamp(&self) -> String {
+        stamp()
+    }
+}
+
+/// Now, UTC, as a debrief's name carries it: `20261217T143005Z`.
+#[must_use]
+pub fn stamp() -> String {
+    let t = time::OffsetDateTime::now_utc();
+    format!(
+        "{:04}{:02}{:02}T{:02}{:02}{:02}Z",
+        t.year(),
+        u8::from(t.month()),
+        t.day(),
+        t.hour(),
+        t.minute(),
+        t.second()
+    )
 }
 
 /// The per-user folder for debriefs: `$XDG_DATA_HOME/tvc/debriefs`, else

@@ -366,6 +366,15 @@ impl ConsoleApp {
         if self.help {
             egui::Window::new("keys").open(&mut self.help).show(&ctx, panels::key_help);
         }
+        if self.session.run_state() == RunState::Briefing {
+            let mut start = false;
+            egui::Window::new("briefing").collapsible(false).resizable(false).default_width(560.0).show(&ctx, |ui| {
+                start = panels::briefing(ui, &self.session);
+            });
+            if start {
+                let _reply = self.command(Command::Start);
+            }
+        }
         // Real time is independent of the frame rate: the pacer follows the wall clock; while
         // running the app repaints at the display rate, frozen it asks for nothing.
         if self.session.run_state() == RunState::Running {
@@ -509,6 +518,7 @@ fn console_key(key: egui::Key, shift: bool) -> Option<Key> {
         E::Home => Some(Key::Home),
         E::End => Some(Key::End),
         E::F1 => Some(Key::F1),
+        E::Enter => Some(Key::Enter),
         k => {
             let name = k.name();
             let mut chars = name.chars();

@@ -419,6 +419,35 @@ impl View for FaultsPanel {
     }
 }
 
+/// A lesson's briefing: the title, the objectives, what is graded with every tolerance,
+/// this console's authority; true when the start button was pressed.
+pub fn briefing(ui: &mut egui::Ui, session: &Session) -> bool {
+    let Some(lesson) = session.lesson() else { return false };
+    ui.heading(&lesson.title);
+    ui.label(RichText::new("objectives").strong());
+    for o in &lesson.objectives {
+        ui.label(format!("· {o}"));
+    }
+    ui.label(RichText::new("graded on").strong());
+    for c in &lesson.criteria {
+        ui.label(format!("· {}{}", c.goal, if c.optional { " (optional: only if it happens)" } else { "" }));
+    }
+    ui.label("· every action counts: acknowledging blind and guessing switches are flagged");
+    if session.sees_schedule() && !lesson.instructor_notes.is_empty() {
+        ui.label(RichText::new("instructor's notes").strong());
+        for n in &lesson.instructor_notes {
+            ui.colored_label(WARN, format!("· {n}"));
+        }
+    }
+    ui.separator();
+    ui.label(format!(
+        "this console has the {}'s authority{}",
+        session.role(),
+        if session.sees_schedule() { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
+    ));
+    ui.button("start the lesson (Enter)").clicked()
+}
+
 fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
     let mut command = None;
     if let Some(l) = session.scenario().and_then(|sc| sc.lesson.as_ref()) {
@@ -446,12 +475,26 @@ fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
     if let Some((t, note)) = session.engine().note_shown() {
         ui.colored_label(Color32::from_rgb(120, 200, 240), format!("{t:.1} s: {note}"));
     }
-    let armed: Vec<(usize, String)> = session.armed().iter().map(|(n, t)| (*n, t.to_string())).collect();
+    // The schedule is the instructor's: a trainee's console shows neither what is armed nor
+    // the instructor's notes.
+    let armed: Vec<(usize, String)> = if session.sees_schedule() {
+        session.armed().iter().map(|(n, t)| (*n, t.to_string())).collect()
+    } else {
+        Vec::new()
+    };
+    if let Some(l) = session.lesson().filter(|_| session.sees_schedule())
+        && !l.instructor_notes.is_empty()
+    {
+        ui.label(RichText::new("instructor's notes").strong());
+        for n in &l.instructor_notes {
+            ui.colored_label(WARN, format!("· {n}"));
+        }
+    }
     if !armed.is_empty() {
         ui.label(RichText::new("armed malfunctions").strong());
         for (n, text) in armed {
             ui.horizontal_wrapped(|ui| {
-                if ui.button(format!("disarm {n}")).clicked() {
+                if ui.button(format!("disarm #{n}")).clicked() {
                     command = Some(Command::Disarm(n));
                 }
                 ui.colored_label(WARN, text);

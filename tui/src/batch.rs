@@ -20,9 +20,10 @@ use tvc_core::Session;
 pub enum Grade {
     /// Not a lesson (or no criteria).
     Ungraded,
-    /// Every criterion passed or did not apply.
+    /// Every criterion met (passed, or optional and never applicable) and nothing flagged
+    /// that fails.
     Passed,
-    /// A criterion failed.
+    /// A criterion failed, or a flag that fails was raised.
     Failed,
 }
 
@@ -45,6 +46,10 @@ pub struct Run {
     pub grade: Grade,
     /// The criteria that failed, in words.
     pub failed: Vec<String>,
+    /// Every criterion as it was judged, in words (`[PASS] …: …`).
+    pub criteria: Vec<String>,
+    /// The flagged actions, in words.
+    pub flags: Vec<String>,
     /// Largest |commanded − measured| tilt/rock angle, deg (closed loop; 0 in open loop).
     pub peak_error_deg: f64,
     /// Largest nozzle rate, deg/s.
@@ -117,20 +122,24 @@ pub fn run_scenario(scenario: &Scenario, debrief: Option<(&Path, &str)>) -> Run 
     let closed_loop = engine.initial_controller() != tvc_core::ControllerKind::OpenLoop;
     let peak_error_deg =
         if closed_loop { tvc_faces::debrief::peak_error(session.history()).unwrap_or(0.0) } else { 0.0 };
-    let (grade, failed) = match session.grader() {
-        None => (Grade::Ungraded, Vec::new()),
+    let (grade, failed, criteria, flags) = match session.grader() {
+        None => (Grade::Ungraded, Vec::new(), Vec::new(), Vec::new()),
         Some(g) => {
             let failed: Vec<String> = g
                 .criteria()
                 .iter()
                 .filter(|c| c.verdict == tvc_core::Verdict::Failed)
                 .map(|c| format!("{}: {}", c.goal, c.measured))
+                .chain(g.flags().iter().filter(|f| f.fails).map(|f| format!("flagged: {}", f.summary())))
                 .collect();
-            match g.passed() {
-                Some(true) => (Grade::Passed, failed),
-                Some(false) => (Grade::Failed, failed),
-                None => (Grade::Ungraded, failed),
-            }
+            let criteria = g.criteria().iter().map(tvc_core::grading::Graded::summary).collect();
+            let flags = g.flags().iter().map(tvc_core::grading::Flag::summary).collect();
+            let grade = match session.graded_attempt() {
+                Some((true, _)) => Grade::Passed,
+                Some((false, _)) => Grade::Failed,
+                None => Grade::Ungraded,
+            };
+            (grade, failed, criteria, flags)
         }
     };
     let stats = *engine.stats();
@@ -139,6 +148,8 @@ pub fn run_scenario(scenario: &Scenario, debrief: Option<(&Path, &str)>) -> Run 
         simulated: engine.time(),
         grade,
         failed,
+        criteria,
+        flags,
         peak_error_deg,
         peak_rate_dps: stats.peak_rate_dps,
         min_supply_psi: stats.min_supply_psi,

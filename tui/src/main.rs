@@ -476,8 +476,30 @@ fn run(
     if let Some(e) = engine.record_error() {
         eprintln!("ALARM: recording failed: {e}");
     }
+    // A lesson is graded as a trainee's run of it would be (its model answer is the
+    // trainee's actions here), and a fail is the run's status.
+    let mut lesson_failed = false;
+    if let Some(lesson) = &scenario.lesson {
+        let graded = tvc_tui::batch::run_scenario(&scenario, None);
+        let word = match graded.grade {
+            tvc_tui::batch::Grade::Passed => "PASSED",
+            tvc_tui::batch::Grade::Failed => "FAILED",
+            tvc_tui::batch::Grade::Ungraded => "not graded",
+        };
+        println!("lesson: {}: {word}", lesson.title);
+        for c in &graded.criteria {
+            println!("  {c}");
+        }
+        for f in &graded.flags {
+            println!("  flagged: {f}");
+        }
+        lesson_failed = graded.grade == tvc_tui::batch::Grade::Failed;
+    }
     if result.is_err() || !untrustworthy.is_empty() {
         eprintln!("this run is not trustworthy: {}", untrustworthy.join(", "));
+        ExitCode::from(1)
+    } else if lesson_failed {
+        eprintln!("the lesson failed");
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS

@@ -154,35 +154,66 @@ fn keys_command_a_step_switch_the_controller_inject_faults_and_record() {
 }
 
 #[test]
-fn lesson_view_shows_objectives_criteria_and_armed_malfunctions() {
+fn a_lesson_opens_on_its_briefing_as_the_trainees_console() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-lvdt-hard-over.toml");
-    // The trainee's console: the lesson without its model answer.
-    let lesson = tvc_core::Scenario::load(&path).expect("lesson").without_operator();
+    let lesson = tvc_core::Scenario::load(&path).expect("lesson").for_trainee();
     let mut a = App::new(Session::from_scenario(&lesson));
     a.session.set_auto_debrief(false);
+    let s = screen(&a, 140, 45);
+    let text = format!("{}", s.backend());
+    assert!(text.contains("BRIEFING · Position transducers failing hard-over"), "{text}");
+    assert!(text.contains("graded on"), "{text}");
+    assert!(text.contains("trainee's authority: faults, freeze, rate and rewind are the instructor's"), "{text}");
+    assert!(!text.contains("at 2 s") && !text.contains("instructor's notes"), "no failure schedule: {text}");
+    insta::assert_snapshot!("lesson_briefing", s.backend());
+    // The trainee may not arm a malfunction (the refusal is on the message line), nor freeze.
+    type_line(&mut a, "arm pump b fail when rock_deg above 3");
+    let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(text.contains("armed malfunctions are the instructor's"), "{text}");
+    // Enter starts the lesson.
+    key(&mut a, KeyCode::Enter);
+    assert_eq!(a.session.run_state(), tvc_core::RunState::Running);
+    key(&mut a, KeyCode::Char(' '));
+    assert_eq!(a.session.run_state(), tvc_core::RunState::Running, "freeze is the instructor's");
+}
+
+#[test]
+fn lesson_view_shows_objectives_criteria_and_armed_malfunctions() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-lvdt-hard-over.toml");
+    // The trainee's console (the lesson without its model answer) with the instructor at it.
+    let lesson = tvc_core::Scenario::load(&path).expect("lesson").for_trainee();
+    let mut a = App::new(Session::from_scenario(&lesson));
+    a.session.set_auto_debrief(false);
+    a.session.set_role(tvc_core::Role::Instructor);
+    type_line(&mut a, "start");
     type_line(&mut a, "arm pump b fail when rock_deg above 3");
     a.session.run_headless(2.5).expect("run");
-    type_line(&mut a, "ack");
+    // The trainee acknowledges (the instructor's acknowledgement would not be theirs).
+    a.session.execute_as(tvc_core::Role::Trainee, tvc_core::Command::Acknowledge).expect("ack");
     a.session.run_headless(3.0).expect("run");
     let s = screen(&a, 140, 45);
     let text = format!("{}", s.backend());
     assert!(text.contains("Position transducers failing hard-over"), "{text}");
     assert!(text.contains("[PASS] transducer_failed rises:"), "{text}");
     assert!(text.contains("[waiting] position_error"), "{text}");
-    assert!(text.contains("armed 1: when rock_deg above 3:"), "{text}");
+    assert!(text.contains("when rock_deg above 3:"), "the instructor sees what is armed: {text}");
     insta::assert_snapshot!("lesson_side_block", s.backend());
-    // `l` opens the lesson view over the charts: the objectives and criteria in full.
+    // `l` opens the lesson view over the charts: the objectives and criteria in full, and
+    // for the instructor the armed list and the instructor's notes.
     key(&mut a, KeyCode::Char('l'));
     let s = screen(&a, 140, 45);
     let text = format!("{}", s.backend());
-    assert!(text.contains("· The first rock LVDT goes hard-over at 2 s"), "{text}");
-    assert!(
-        text.contains("[PASS] transducer_failed rises: acknowledge within 3 s: acknowledged after 0.50 s"),
-        "{text}"
-    );
+    assert!(text.contains("· Hold 0.5° rock on the FLCU"), "{text}");
+    assert!(text.contains("[PASS] transducer_failed rises: acknowledge within 3 s, each time:"), "{text}");
     assert!(text.contains("[waiting] position_error rises: controller to open_loop within 1 s"), "{text}");
-    assert!(text.contains("1: when rock_deg above 3: pump B: FAILED"), "{text}");
+    assert!(text.contains("when rock_deg above 3: pump B: FAILED"), "{text}");
+    assert!(text.contains("· The first rock LVDT goes hard-over at 2 s"), "the instructor's notes: {text}");
     insta::assert_snapshot!("lesson_view", s.backend());
+    // The same moment on the trainee's console: no armed list, no instructor's notes.
+    a.session.set_role(tvc_core::Role::Trainee);
+    let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(!text.contains("rock_deg above 3") && !text.contains("hard-over at 2 s"), "{text}");
+    assert!(text.contains("[PASS] transducer_failed rises:"), "the criteria stay: {text}");
     key(&mut a, KeyCode::Char('l'));
     assert!(!a.lesson_view);
 }

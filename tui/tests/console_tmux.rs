@@ -70,20 +70,32 @@ fn console_in_tmux_takes_keys_and_restores_the_terminal() {
     let _ = std::fs::remove_file(stats);
 }
 
+/// Whether a process is still there.
+fn alive(pid: &str) -> bool {
+    Command::new("kill").args(["-0", pid]).status().is_ok_and(|s| s.success())
+}
+
 #[test]
-fn a_lesson_in_tmux_is_graded_live_and_writes_its_debrief() {
+fn a_lesson_in_tmux_briefs_refuses_grades_and_exits_on_sigterm_when_frozen() {
     let session = format!("tvc-lesson-{}", std::process::id());
     let bin = env!("CARGO_BIN_EXE_tvc");
-    let lesson =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
-    // The debrief goes to the recording folder, the working directory here.
-    let dir = std::env::temp_dir().join("tvc-tmux-lesson");
+    let dir = std::env::temp_dir().join(format!("tvc-tmux-lesson-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("dir");
+    // The shipped lesson, lending the trainee the rate (so that the test's reaction time
+    // stays well inside the lesson's limits at half speed).
+    let shipped =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let text =
+        std::fs::read_to_string(shipped).expect("lesson").replace("[lesson]\n", "[lesson]\ntrainee_may = [\"rate\"]\n");
+    let lesson = dir.join("both-pumps-fail.toml");
+    std::fs::write(&lesson, text).expect("lesson copy");
+    let pidfile = dir.join("pid");
     // The debrief goes to the per-user data folder (here the test's own), never the current one.
     let cmd = format!(
-        "cd {} && XDG_DATA_HOME={} {bin} {}; echo CONSOLE-EXITED; sleep 30",
+        "cd {} && sh -c 'echo $$ > {}; exec env XDG_DATA_HOME={} {bin} {} --trainee ada'; echo CONSOLE-EXITED $?; sleep 30",
         dir.display(),
+        pidfile.display(),
         dir.join("data").display(),
         lesson.display()
     );
@@ -91,31 +103,96 @@ fn a_lesson_in_tmux_is_graded_live_and_writes_its_debrief() {
         .args(["new-session", "-d", "-s", &session, "-x", "160", "-y", "50", &cmd])
         .status()
         .expect("tmux");
-    let first = wait_for(&session, "Both pumps fail");
-    assert!(first.contains("[waiting] pump_failed"), "the criteria are shown from the start:\n{first}");
-    // Half speed, so that the test's reaction time stays well inside the lesson's limits.
+    let brief = wait_for(&session, "BRIEFING · Both pumps fail");
+    assert!(brief.contains("graded on") && brief.contains("Enter (or :start) begins the lesson"), "{brief}");
+    assert!(!brief.contains("fails at 2 s"), "the trainee is not told the failure schedule:\n{brief}");
+    // The trainee's fault command is refused, on screen.
+    tmux(&["send-keys", "-t", &session, ":"]);
+    tmux(&["send-keys", "-t", &session, "pump a fail", "Enter"]);
+    wait_for(&session, "faults and their repair are the instructor's");
     tmux(&["send-keys", "-t", &session, ":"]);
     tmux(&["send-keys", "-t", &session, "rate 0.5", "Enter"]);
+    tmux(&["send-keys", "-t", &session, "Enter"]);
+    let first = wait_for(&session, "lesson started");
+    assert!(first.contains("[waiting] pump_failed"), "the criteria are shown:\n{first}");
     wait_for(&session, "pump A failed");
     tmux(&["send-keys", "-t", &session, "a"]);
     wait_for(&session, "[PASS] pump_failed");
+    wait_for(&session, "pump B failed");
+    tmux(&["send-keys", "-t", &session, "a"]);
     wait_for(&session, "supply pressure low");
     tmux(&["send-keys", "-t", &session, ":"]);
     tmux(&["send-keys", "-t", &session, "supply ghu", "Enter"]);
     let end = wait_for(&session, "lesson PASSED");
-    assert!(end.contains("[PASS] supply_low"), "{end}");
-    tmux(&["send-keys", "-t", &session, "q"]);
-    wait_for(&session, "CONSOLE-EXITED");
+    assert!(end.contains("FROZEN") && end.contains("[PASS] supply_low"), "frozen with the grade:\n{end}");
+    // Frozen at the end, SIGTERM ends it.
+    let pid = std::fs::read_to_string(&pidfile).expect("pid").trim().to_string();
+    let _ = Command::new("kill").args(["-TERM", &pid]).status().expect("kill");
+    wait_for(&session, "CONSOLE-EXITED 143");
     tmux(&["kill-session", "-t", &session]);
     assert!(!dir.join("tvc-both-pumps-fail-debrief.md").exists(), "nothing written into the current folder");
     let debriefs = dir.join("data/tvc/debriefs");
-    let md = std::fs::read_to_string(debriefs.join("tvc-both-pumps-fail-debrief.md")).expect("debrief");
+    let names: Vec<String> = std::fs::read_dir(&debriefs)
+        .expect("debrief folder")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    let md_name = names
+        .iter()
+        .find(|n| n.starts_with("tvc-both-pumps-fail-ada-") && n.ends_with("-debrief.md"))
+        .unwrap_or_else(|| panic!("named after the lesson, the trainee and the time: {names:?}"));
+    let md = std::fs::read_to_string(debriefs.join(md_name)).expect("debrief");
     assert!(md.contains("grade: **PASSED** (2 of 2 criteria passed)"), "{md}");
+    assert!(md.contains("trainee: **ada**"), "{md}");
     assert!(md.contains("| pump A failed | 2.000 |"), "{md}");
-    for png in ["tvc-both-pumps-fail-angles.png", "tvc-both-pumps-fail-hydraulics.png"] {
-        let bytes = std::fs::read(debriefs.join(png)).expect(png);
+    assert!(md.contains("0.00 s: rate 0.5× (by the trainee)"), "the lent rate is flagged:\n{md}");
+    let stem = md_name.trim_end_matches("-debrief.md");
+    for png in ["angles", "hydraulics"] {
+        let bytes = std::fs::read(debriefs.join(format!("{stem}-{png}.png"))).expect(png);
         assert_eq!(&bytes[..4], b"\x89PNG");
     }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn a_console_frozen_at_a_lessons_end_exits_when_its_terminal_goes_away() {
+    let session = format!("tvc-gone-{}", std::process::id());
+    let bin = env!("CARGO_BIN_EXE_tvc");
+    let dir = std::env::temp_dir().join(format!("tvc-tmux-gone-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let lesson =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let pidfile = dir.join("pid");
+    // The instructor's console, run to the end at the maximum rate.
+    let cmd = format!(
+        "sh -c 'echo $$ > {}; exec env XDG_DATA_HOME={} {bin} {} --instructor'; sleep 30",
+        pidfile.display(),
+        dir.join("data").display(),
+        lesson.display()
+    );
+    let _ = Command::new("tmux")
+        .args(["new-session", "-d", "-s", &session, "-x", "160", "-y", "50", &cmd])
+        .status()
+        .expect("tmux");
+    wait_for(&session, "BRIEFING · Both pumps fail");
+    tmux(&["send-keys", "-t", &session, "Enter"]);
+    tmux(&["send-keys", "-t", &session, "4"]);
+    wait_for(&session, "lesson FAILED");
+    let pid = std::fs::read_to_string(&pidfile).expect("pid").trim().to_string();
+    assert!(alive(&pid));
+    tmux(&["kill-session", "-t", &session]);
+    for _ in 0..50 {
+        if !alive(&pid) {
+            break;
+        }
+        sleep(Duration::from_millis(100));
+    }
+    let gone = !alive(&pid);
+    if !gone {
+        let _ = Command::new("kill").args(["-KILL", &pid]).status();
+    }
+    assert!(gone, "the console outlived its terminal by 5 s");
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]

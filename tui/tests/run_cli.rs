@@ -211,7 +211,11 @@ fn run_all_prints_a_table_of_every_scenario_and_fails_on_a_broken_one() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("| fail | fail |") && stdout.contains("NOT AS EXPECTED"), "{stdout}");
-    assert!(stdout.contains("supply_low rises: supply to ghu within 0.1 s: no response within 0.1 s"), "{stdout}");
+    assert!(
+        stdout.contains("supply_low rises: supply to ghu within 0.1 s, each time: occurrence 1 at")
+            && stdout.contains("no response within 0.1 s"),
+        "{stdout}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
     // A folder with a broken file: the table says which, and the exit status is 1.
     let out = tvc()
@@ -331,4 +335,26 @@ fn a_headless_run_stopped_by_a_signal_hands_over_every_row_and_says_so() {
     assert_eq!(text.lines().count(), rows + 1, "every row the run made is in the file (and the header)");
     assert!(rows > 100, "{rows} rows");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn run_on_a_lesson_prints_the_grade_and_fails_on_a_fail() {
+    let lesson = root().join("assets/scenarios/lesson-both-pumps-fail.toml");
+    let out = tvc().arg("run").arg(&lesson).output().expect("run");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "the model answer passes: {stdout}");
+    assert!(stdout.contains("lesson: Both pumps fail: PASSED"), "{stdout}");
+    assert!(stdout.contains("[PASS] supply_low rises: supply to ghu within 1 s, each time:"), "{stdout}");
+    // Without the model answer's switch to the GHU the lesson fails, and so does the run.
+    let dir = std::env::temp_dir().join(format!("tvc-run-lesson-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let text = std::fs::read_to_string(&lesson).expect("lesson");
+    let cut = text.find("[[events]]\nwhen = { alarm = \"supply_low\" }").expect("the answer's switch");
+    std::fs::write(dir.join("no-switch.toml"), &text[..cut]).expect("write");
+    let out = tvc().arg("run").arg(dir.join("no-switch.toml")).output().expect("run");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("lesson: Both pumps fail: FAILED") && stdout.contains("[FAIL] supply_low"), "{stdout}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("the lesson failed"));
+    let _ = std::fs::remove_dir_all(dir);
 }

@@ -31,6 +31,8 @@ pub enum Key {
     End,
     /// F1.
     F1,
+    /// Enter (outside the command line).
+    Enter,
 }
 
 /// A change of a face's own view.
@@ -156,6 +158,7 @@ pub fn bindings() -> Vec<Binding> {
     vec![
         row(C('?'), V(View::ToggleHelp), "?  F1", "this help (any key closes it)"),
         row(Key::F1, V(View::ToggleHelp), "", ""),
+        row(Key::Enter, Bound::Command(Command::Start), "Enter", "start the lesson from its briefing"),
         row(C(':'), V(View::OpenCommandLine), ":", "command line (Enter runs, Esc cancels, ↑ ↓ recall)"),
         row(C(' '), Bound::Command(Command::ToggleFreeze), "space", "freeze / resume the simulation"),
         row(C('r'), V(View::Reset), "r", "reset to initial conditions (asks first: r again confirms)"),

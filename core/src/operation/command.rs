@@ -166,7 +166,7 @@ impl Command {
             Command::Freeze(_) | Command::ToggleFreeze => Some(Privilege::Freeze),
             Command::Rate(_) => Some(Privilege::Rate),
             Command::Snapshot(_) | Command::Restore(_) | Command::Rewind(_) => Some(Privilege::Rewind),
-            Command::Reset | Command::Load(_) | Command::Start => Some(Privilege::LessonControl),
+            Command::Reset | Command::Load(_) => Some(Privilege::LessonControl),
             Command::Note(_) => Some(Privilege::Notes),
             Command::Set { .. }
             | Command::Nudge(..)
@@ -179,7 +179,8 @@ impl Command {
             | Command::ToggleRecording
             | Command::Acknowledge
             | Command::Save(_)
-            | Command::Debrief => None,
+            | Command::Debrief
+            | Command::Start => None,
         }
     }
 }

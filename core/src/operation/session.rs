@@ -115,6 +115,8 @@ pub struct Session {
     /// The attempts cut short so far, and when the present one started.
     attempts: Vec<Attempt>,
     attempt_from: f64,
+    /// The trainee's name, as the debrief gives it.
+    trainee: Option<String>,
     /// A freeze in a lesson: since when (simulated and wall time), by whom.
     frozen_since: Option<(f64, Option<f64>, Role)>,
 }
@@ -148,8 +150,10 @@ impl Session {
         session.rewind.clear();
         session.keep_rewind_point();
         session.pacer.set_stop_time(Some(s.duration));
-        // What is running, on the message line from the start.
-        let what = if s.description.is_empty() { String::new() } else { format!(": {}", s.description) };
+        // What is running, on the message line from the start (a lesson's description may
+        // tell its failure schedule: the briefing says what the trainee is to know).
+        let what =
+            if s.description.is_empty() || s.lesson.is_some() { String::new() } else { format!(": {}", s.description) };
         session.say(format!("scenario {}{what} ({:.1} s)", s.name, s.duration));
         if let Some(l) = &s.lesson {
             // A lesson opens on its briefing, as the trainee's console, and starts when asked.
@@ -187,6 +191,7 @@ impl Session {
             attempts: Vec::new(),
             attempt_from: 0.0,
             frozen_since: None,
+            trainee: None,
         };
         s.keep_rewind_point();
         s
@@ -310,6 +315,17 @@ impl Session {
     /// Give this console's commands another authority (`--instructor` on a lesson).
     pub fn set_role(&mut self, role: Role) {
         self.role = role;
+    }
+
+    /// Name the trainee (the debrief's name and page carry it).
+    pub fn set_trainee(&mut self, name: &str) {
+        self.trainee = Some(name.to_string());
+    }
+
+    /// The trainee's name, if given.
+    #[must_use]
+    pub fn trainee(&self) -> Option<&str> {
+        self.trainee.as_deref()
     }
 
     /// The lesson being run, if the session is on one.

@@ -215,7 +215,9 @@ pub fn draw(app: &App, f: &mut Frame) {
     draw_side(app, f, side);
     draw_log(app, f, log);
     draw_cmdline(app, f, cmdline);
-    if app.lesson_view {
+    if app.session.run_state() == tvc_core::RunState::Briefing {
+        draw_briefing(app, f, charts);
+    } else if app.lesson_view {
         draw_lesson(app, f, charts);
     }
     if app.help {
@@ -223,15 +225,58 @@ pub fn draw(app: &App, f: &mut Frame) {
     }
 }
 
+/// A lesson's briefing over the charts, until it is started: the title, the objectives,
+/// what will be graded with every tolerance, and what this console may do.
+fn draw_briefing(app: &App, f: &mut Frame, area: Rect) {
+    let s = &app.session;
+    let Some(lesson) = s.lesson() else { return };
+    let mut lines = vec![
+        Line::from(format!("BRIEFING · {}", lesson.title)).bold(),
+        Line::from(""),
+        Line::styled("objectives", Style::new().bold()),
+    ];
+    lines.extend(lesson.objectives.iter().map(|o| Line::from(format!("· {o}"))));
+    lines.push(Line::from(""));
+    lines.push(Line::styled("graded on", Style::new().bold()));
+    lines.extend(lesson.criteria.iter().map(|c| {
+        Line::from(format!("· {}{}", c.goal, if c.optional { " (optional: only if it happens)" } else { "" }))
+    }));
+    lines.push(Line::from("· every action counts: acknowledging blind and guessing switches are flagged"));
+    if s.sees_schedule() && !lesson.instructor_notes.is_empty() {
+        lines.push(Line::from(""));
+        lines.push(Line::styled("instructor's notes", Style::new().bold()));
+        lines.extend(lesson.instructor_notes.iter().map(|n| Line::from(format!("· {n}")).yellow()));
+    }
+    lines.push(Line::from(""));
+    lines.push(Line::from(format!(
+        "this console has the {}'s authority{}",
+        s.role(),
+        if s.sees_schedule() { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
+    )));
+    lines.push(Line::from("Enter (or :start) begins the lesson").cyan().bold());
+    let w = area.width.saturating_sub(4).max(20);
+    let inner = usize::from(w.saturating_sub(2)).max(1);
+    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
+    let h = u16::try_from(rows + 2).unwrap_or(u16::MAX).min(area.height.saturating_sub(2));
+    let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + 1, width: w, height: h };
+    f.render_widget(Clear, rect);
+    f.render_widget(
+        Paragraph::new(lines).wrap(Wrap { trim: false }).block(Block::bordered().title(" briefing ")),
+        rect,
+    );
+}
+
 /// The lesson over the charts: what it is, how far it has run, its objectives, each
-/// criterion with its state and figure, the last note and the armed malfunctions.
+/// criterion with its state and figure, the last note and (for the instructor) the armed
+/// malfunctions and the instructor's notes.
 fn draw_lesson(app: &App, f: &mut Frame, area: Rect) {
     let s = &app.session;
     let Some(info) = s.scenario() else { return };
     let Some(lesson) = &info.lesson else { return };
     let mut lines = vec![
         Line::from(lesson.title.clone()).bold(),
-        Line::from(format!("{}: {}", info.name, info.description)).dark_gray(),
+        Line::from(if s.sees_schedule() { format!("{}: {}", info.name, info.description) } else { info.name.clone() })
+            .dark_gray(),
         Line::from(format!(
             "t {:.1} / {:.1} s{}",
             s.engine().time(),
@@ -249,11 +294,18 @@ fn draw_lesson(app: &App, f: &mut Frame, area: Rect) {
         lines.push(Line::from(""));
         lines.push(Line::from(format!("note at {t:.1} s: {note}")).cyan());
     }
-    let armed = s.armed();
-    if !armed.is_empty() {
-        lines.push(Line::from(""));
-        lines.push(Line::styled("armed malfunctions (disarm N)", Style::new().bold()));
-        lines.extend(armed.iter().map(|(n, tr)| Line::from(format!("{n}: {tr}")).yellow()));
+    if s.sees_schedule() {
+        let armed = s.armed();
+        if !armed.is_empty() {
+            lines.push(Line::from(""));
+            lines.push(Line::styled("armed malfunctions (disarm ID)", Style::new().bold()));
+            lines.extend(armed.iter().map(|(n, tr)| Line::from(format!("#{n}: {tr}")).yellow()));
+        }
+        if !lesson.instructor_notes.is_empty() {
+            lines.push(Line::from(""));
+            lines.push(Line::styled("instructor's notes", Style::new().bold()));
+            lines.extend(lesson.instructor_notes.iter().map(|n| Line::from(format!("· {n}")).yellow()));
+        }
     }
     let w = area.width.saturating_sub(4).max(20);
     let inner = usize::from(w.saturating_sub(2)).max(1);
@@ -295,6 +347,8 @@ fn draw_status(app: &App, f: &mut Frame, area: Rect) {
     let e = s.engine();
     let state = if e.halt().is_some() {
         Span::styled(" HALTED ", Style::new().black().on_red())
+    } else if s.run_state() == tvc_core::RunState::Briefing {
+        Span::styled(" BRIEFING ", Style::new().black().on_cyan())
     } else if s.pacer().paused() {
         Span::styled(" FROZEN ", Style::new().black().on_yellow())
     } else {
@@ -539,8 +593,10 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     if let Some((t, note)) = e.note_shown() {
         lesson.push(Line::from(format!("{t:.1} s: {note}")).cyan());
     }
-    for (n, tr) in s.armed() {
-        lesson.push(Line::from(format!("armed {n}: {tr}")).yellow());
+    if s.sees_schedule() {
+        for (n, tr) in s.armed() {
+            lesson.push(Line::from(format!("armed #{n}: {tr}")).yellow());
+        }
     }
     // The objectives last: the criteria say the same in figures, and must stay in view.
     if let Some(l) = objectives {
@@ -549,13 +605,16 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     let alarms = if lesson.is_empty() {
         alarms
     } else {
-        // Rows after wrapping, so that the criteria are not cut off below the title.
-        let inner = usize::from(alarms.width.saturating_sub(2)).max(1);
-        let rows: usize = lesson.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
-        let h = u16::try_from(rows + 2).unwrap_or(u16::MAX).min(alarms.height.saturating_sub(3));
+        // A row a line, cut at the edge: every criterion stays in view under the title (the
+        // lesson view, `l`, has them in full).
+        let h = u16::try_from(lesson.len() + 2).unwrap_or(u16::MAX).min(alarms.height.saturating_sub(3));
         let [top, rest] = Layout::vertical([Constraint::Length(h), Constraint::Min(3)]).areas(alarms);
         f.render_widget(
-            Paragraph::new(lesson).wrap(Wrap { trim: true }).block(Block::bordered().title(" lesson · armed ")),
+            Paragraph::new(lesson).block(Block::bordered().title(if s.sees_schedule() {
+                " lesson · armed "
+            } else {
+                " lesson "
+            })),
             top,
         );
         rest

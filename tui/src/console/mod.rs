@@ -136,6 +136,7 @@ impl App {
             KeyCode::Home => Key::Home,
             KeyCode::End => Key::End,
             KeyCode::F(1) => Key::F1,
+            KeyCode::Enter => Key::Enter,
             _ => return None,
         };
         let bound = bindings::lookup(key, shift, true)?;

@@ -1,10 +1,17 @@
 //! The console in a real terminal: raw mode, alternate screen, mouse, bracketed paste; a
 //! frame loop at 30 frames per second that steps the session's pacer between draws and reads
 //! every pending input event each frame. The terminal is restored, and a recording in
-//! progress closed, on every way out: quit, Ctrl-C (a key in raw mode), a panic, and SIGTERM,
-//! SIGHUP or SIGINT.
+//! progress closed, on every way out: quit, Ctrl-C (a key in raw mode), a panic, SIGTERM,
+//! SIGHUP or SIGINT, and the terminal going away, in every state (running, frozen, at a
+//! lesson's end).
+//!
+//! Input is read on a thread of its own and handed over a channel: crossterm's reader spins
+//! without returning once its terminal is gone (a read that keeps failing), so the frame
+//! loop never waits inside it, and always gets back to the stop signal and to a draw that
+//! fails when the terminal has gone.
 
 use std::io::{IsTerminal as _, stdout};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, sync_channel};
 use std::time::Duration;
 
 use anyhow::{Result, bail};
@@ -85,6 +92,22 @@ pub fn run(app: &mut App, max_wall: Option<f64>) -> Result<RunStats> {
     result
 }
 
+/// The terminal's input events, read on their own thread (see the module's doc); the
+/// channel closes after a read fails.
+fn input_thread() -> Result<Receiver<std::io::Result<Event>>> {
+    let (tx, rx) = sync_channel(4096);
+    std::thread::Builder::new().name("tvc-input".into()).spawn(move || {
+        loop {
+            let next = event::read();
+            let failed = next.is_err();
+            if tx.send(next).is_err() || failed {
+                break;
+            }
+        }
+    })?;
+    Ok(rx)
+}
+
 fn frame_loop(
     terminal: &mut ratatui::DefaultTerminal,
     app: &mut App,
@@ -92,6 +115,7 @@ fn frame_loop(
     signal: &StopSignal,
 ) -> Result<RunStats> {
     let clock = tvc_faces::clock::SystemClock::default();
+    let input = input_thread()?;
     let cpu0 = tvc_core::pacing::process_cpu_seconds();
     let sim0 = app.session.engine().time();
     let frame = 1.0 / FRAME_RATE;
@@ -120,11 +144,16 @@ fn frame_loop(
         let mut taken = 0usize;
         loop {
             let left = (frame - (clock.now() - start)).max(0.0);
-            if taken >= 100_000 || !event::poll(Duration::from_secs_f64(left))? {
+            if taken >= 100_000 {
                 break;
             }
+            let next = match input.recv_timeout(Duration::from_secs_f64(left)) {
+                Ok(next) => next?,
+                Err(RecvTimeoutError::Timeout) => break,
+                Err(RecvTimeoutError::Disconnected) => bail!("the terminal's input has gone"),
+            };
             taken += 1;
-            match event::read()? {
+            match next {
                 Event::Key(k) if k.kind == event::KeyEventKind::Press => app.on_key(k),
                 Event::Paste(text) => app.on_paste(&text),
                 Event::Mouse(m) => {

@@ -17,6 +17,12 @@ pub trait DebriefWriter: Send + Sync {
 
     /// Where a debrief goes when the session recorded nothing (never the current folder).
     fn default_dir(&self) -> PathBuf;
+
+    /// The date and time a debrief in the debrief folder is named with, so that each run's
+    /// is its own (the face reads the clock; the core reads none). Empty: no stamp.
+    fn stamp(&self) -> String {
+        String::new()
+    }
 }
 
 impl Session {
@@ -92,7 +98,14 @@ impl Session {
                     .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
                     .collect();
                 let dir = self.debrief_dir.clone().unwrap_or_else(|| writer.default_dir());
-                (dir, format!("tvc-{}", slug.trim_matches('-')))
+                let mut stem = format!("tvc-{}", slug.trim_matches('-'));
+                for part in [self.trainee.clone().unwrap_or_default(), writer.stamp()] {
+                    let part: String = part.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect();
+                    if !part.trim_matches('-').is_empty() {
+                        stem = format!("{stem}-{}", part.trim_matches('-'));
+                    }
+                }
+                (dir, stem)
             }
         };
         let path = writer.write(self, &dir, &stem)?;

@@ -274,7 +274,7 @@ impl Session {
                 }
                 self.pacer.set_rate(r);
                 if in_lesson {
-                    self.note_for_grade(format!("rate {r} from {t:.2} s (by the {role})"), false);
+                    self.note_for_grade(format!("rate {r} (by the {role})"), false);
                 }
                 Ok(Outcome::new(Pacing, format!("rate {r}")))
             }

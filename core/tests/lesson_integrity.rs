@@ -1,0 +1,280 @@
+//! A grade an instructor can trust: each way a trainee was found to game a lesson now fails
+//! (or is flagged), correct actions spelled differently pass, and the trainee's console
+//! refuses what is the instructor's. The lessons are the shipped ones, opened as a trainee's
+//! console opens them (without the model answer), and driven headless at chosen times.
+
+use std::path::Path;
+
+use proptest::prelude::*;
+use tvc_core::{CommandError, Role, Scenario, Session, Verdict};
+
+fn lesson(name: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../assets/scenarios/{name}.toml"));
+    Scenario::load(&path).unwrap_or_else(|e| panic!("{e}")).for_trainee()
+}
+
+/// A trainee's session on a lesson, started from its briefing.
+fn trainee(s: &Scenario) -> Session {
+    let mut session = Session::from_scenario(s);
+    session.set_auto_debrief(false);
+    assert_eq!(session.role(), Role::Trainee, "a lesson opens as the trainee's console");
+    session.run_line("start").expect("start");
+    session
+}
+
+/// Run to each time and type its line (refusals allowed), then to the lesson's end.
+fn drive(session: &mut Session, s: &Scenario, script: &[(f64, &str)]) {
+    for (t, line) in script {
+        session.run_headless(*t).expect("run");
+        let _ = session.run_line(line);
+    }
+    session.run_headless(s.duration).expect("run to the end");
+}
+
+fn verdicts(s: &Session) -> Vec<(Verdict, String)> {
+    s.grader().expect("graded").criteria().iter().map(|c| (c.verdict, c.measured.clone())).collect()
+}
+
+fn passed(s: &Session) -> Option<bool> {
+    s.graded_attempt().map(|(p, _)| p)
+}
+
+#[test]
+fn the_trainee_cannot_repair_the_fault() {
+    let s = lesson("lesson-both-pumps-fail");
+    let mut session = trainee(&s);
+    session.run_headless(2.5).expect("run");
+    // The key `a` and the desktop's "restore pump A" button both build this command.
+    let e = session.run_line("toggle pump a").expect_err("refused");
+    assert!(
+        matches!(&e, CommandError::NotAllowed { role: Role::Trainee, reason, .. } if reason.contains("instructor")),
+        "{e}"
+    );
+    assert!(session.engine().supply().pump_failed[0], "pump A stays failed");
+    assert!(session.messages().back().is_some_and(|m| m.contains("refused") && m.contains("instructor's")));
+    let log: Vec<&str> = session.engine().event_log().iter().map(|(_, l)| l.as_str()).collect();
+    assert!(log.iter().any(|l| l.starts_with("refused (trainee): toggle pump a")), "logged: {log:?}");
+    drive(&mut session, &s, &[(2.6, "ack"), (5.2, "ack"), (5.7, "supply ghu")]);
+    assert_eq!(passed(&session), Some(true), "the honest answer still passes: {:?}", verdicts(&session));
+}
+
+#[test]
+fn every_instructor_privilege_is_refused_to_the_trainee_and_allowed_to_the_instructor() {
+    let s = lesson("lesson-both-pumps-fail");
+    let lines = [
+        "pump a fail",
+        "tm tilt 2",
+        "xducer rock position 1 hard_over",
+        "arm pump b fail at 6",
+        "armed",
+        "disarm 1",
+        "freeze",
+        "rate 0.5",
+        "snapshot here",
+        "rewind 0",
+        "reset",
+        "note watch the supply",
+        "motor 40",
+    ];
+    let mut session = trainee(&s);
+    session.run_headless(1.0).expect("run");
+    for line in lines {
+        let e = session.run_line(line).expect_err(line);
+        assert!(matches!(e, CommandError::NotAllowed { .. }), "{line}: {e}");
+    }
+    let mut instructor = trainee(&s);
+    instructor.set_role(Role::Instructor);
+    instructor.run_headless(1.0).expect("run");
+    for line in ["pump a fail", "arm pump b fail at 6", "armed", "freeze", "resume", "snapshot here", "note hi"] {
+        instructor.run_line(line).unwrap_or_else(|e| panic!("{line}: {e}"));
+    }
+    let log: Vec<&str> = instructor.engine().event_log().iter().map(|(_, l)| l.as_str()).collect();
+    assert!(log.iter().any(|l| l.starts_with("instructor: pump A: FAILED")), "the author is in the log: {log:?}");
+}
+
+#[test]
+fn a_lesson_may_lend_the_trainee_a_privilege_and_the_freeze_is_flagged() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let text =
+        std::fs::read_to_string(&path).expect("lesson").replace("[lesson]\n", "[lesson]\ntrainee_may = [\"freeze\"]\n");
+    let s = Scenario::from_toml_str(&path, &text).expect("practice").for_trainee();
+    let mut session = trainee(&s);
+    drive(&mut session, &s, &[(2.5, "ack"), (5.5, "freeze"), (5.5, "resume"), (5.6, "ack"), (5.7, "supply ghu")]);
+    let flags = session.grader().expect("graded").flags();
+    assert!(flags.iter().any(|f| f.what.starts_with("frozen at 5.50 s") && !f.fails), "{flags:?}");
+    assert!(session.engine().event_log().iter().any(|(_, l)| l.starts_with("frozen at 5.50 s")));
+}
+
+#[test]
+fn a_rewind_past_a_failure_starts_a_new_attempt_and_the_first_is_graded() {
+    let s = lesson("lesson-both-pumps-fail");
+    let mut session = trainee(&s);
+    session.set_role(Role::Instructor);
+    // The first attempt misses the supply-low deadline; the instructor rewinds to 5 s.
+    session.run_line("start").expect_err("already started");
+    let script_first = [(2.5, "ack"), (5.2, "ack")];
+    for (t, line) in script_first {
+        session.run_headless(t).expect("run");
+        session.execute_as(Role::Trainee, line.parse().expect(line)).expect(line);
+    }
+    session.run_headless(6.6).expect("run");
+    assert!(verdicts(&session)[1].0 == Verdict::Failed, "{:?}", verdicts(&session));
+    let out = session.run_line("rewind 5").expect("rewind");
+    assert_eq!(out.message, "rewound to t = 5.000 s", "rewind points sit on exact multiples");
+    session.run_headless(5.6).expect("run");
+    session.execute_as(Role::Trainee, "supply ghu".parse().expect("cmd")).expect("switch");
+    session.run_headless(s.duration).expect("run");
+    assert_eq!(session.attempts().len(), 1, "the cut attempt is kept");
+    assert!(!session.attempts()[0].passed);
+    assert!(session.attempts()[0].ended_by.contains("rewound to 5.000 s"), "{:?}", session.attempts());
+    assert_eq!(session.grader().and_then(tvc_core::Grader::passed), Some(true), "the second attempt passes");
+    let (graded, which) = session.graded_attempt().expect("graded");
+    assert!(!graded && which.contains("attempt 1 of 2"), "the first attempt is graded: {which}");
+    assert!(session.grader().expect("graded").flags().iter().any(|f| f.what.starts_with("rewind from 6.60 s")));
+}
+
+#[test]
+fn acting_before_the_cue_is_early_and_fails() {
+    // The GHU at 4.9 s, before pump B fails: the supply never runs low.
+    let s = lesson("lesson-both-pumps-fail");
+    let mut session = trainee(&s);
+    drive(&mut session, &s, &[(2.5, "ack"), (4.9, "supply ghu"), (5.5, "ack")]);
+    let v = verdicts(&session);
+    assert_eq!(v[1], (Verdict::Failed, "early: done at 4.90 s, before its cue".into()), "{v:?}");
+    assert_eq!(passed(&session), Some(false));
+    // Open loop before the hard-over has driven the nozzle away.
+    let s = lesson("lesson-lvdt-hard-over");
+    let mut session = trainee(&s);
+    drive(&mut session, &s, &[(2.5, "ack"), (4.0, "controller open_loop"), (5.5, "ack")]);
+    let v = verdicts(&session);
+    assert!(v[1].0 == Verdict::Failed && v[1].1.starts_with("early: done at 4.00 s"), "{v:?}");
+}
+
+#[test]
+fn each_occurrence_is_judged() {
+    let s = lesson("lesson-torque-motors-lost");
+    let mut only_first = trainee(&s);
+    drive(&mut only_first, &s, &[(4.0, "ack")]);
+    let v = verdicts(&only_first);
+    assert!(v[0].0 == Verdict::Failed && v[0].1.contains("occurrence 2 at 6.00 s"), "{v:?}");
+    let mut both = trainee(&s);
+    drive(&mut both, &s, &[(4.0, "ack"), (7.0, "ack")]);
+    let v = verdicts(&both);
+    assert_eq!(v[0].0, Verdict::Passed, "{v:?}");
+    assert!(v[0].1.starts_with("acknowledged 2 of 2 in time"), "the count is shown: {v:?}");
+}
+
+#[test]
+fn blind_actions_are_flagged_and_fail() {
+    let s = lesson("lesson-both-pumps-fail");
+    let mut blind = trainee(&s);
+    let acks: Vec<(f64, String)> = (1..80).map(|i| (f64::from(i) * 0.1, "ack".to_string())).collect();
+    let mut script: Vec<(f64, &str)> = acks.iter().map(|(t, l)| (*t, l.as_str())).collect();
+    script.push((5.7, "supply ghu"));
+    script.sort_by(|a, b| a.0.total_cmp(&b.0));
+    drive(&mut blind, &s, &script);
+    let flags = blind.grader().expect("graded").flags();
+    assert!(flags.iter().any(|f| f.what.contains("nothing to acknowledge") && f.fails && f.count > 10), "{flags:?}");
+    assert_eq!(passed(&blind), Some(false));
+    // Switching the controller 19 times.
+    let mut guessing = trainee(&s);
+    let switches: Vec<(f64, &str)> = (0..19)
+        .map(|i| (2.2 + f64::from(i) * 0.1, if i % 2 == 0 { "controller ilcu" } else { "controller flcu" }))
+        .collect();
+    let mut script = vec![(2.1, "ack")];
+    script.extend(switches);
+    script.extend([(5.2, "ack"), (5.7, "supply ghu")]);
+    drive(&mut guessing, &s, &script);
+    let flags = guessing.grader().expect("graded").flags();
+    assert!(flags.iter().any(|f| f.what.contains("controller switches") && f.fails), "{flags:?}");
+    assert_eq!(passed(&guessing), Some(false));
+}
+
+#[test]
+fn the_commanded_target_counts_not_the_spelling() {
+    // The 1° pitch step with the arrow keys: ten nudges, a hold at 1°.
+    let s = lesson("lesson-flight-ignition");
+    let mut keys = trainee(&s);
+    let nudges: Vec<(f64, &str)> = (0..10).map(|i| (1.0 + f64::from(i) * 0.02, "nudge pitch 0.1")).collect();
+    drive(&mut keys, &s, &nudges);
+    let v = verdicts(&keys);
+    assert_eq!(v[1].0, Verdict::Passed, "a hold at 1° is the 1° step: {v:?}");
+    // `hold rock 0.3` is the rock step, judged by Sec 2.8.
+    let s = lesson("lesson-pqm1-prime-rock-step");
+    let mut hold = trainee(&s);
+    drive(&mut hold, &s, &[(0.5, "hold rock 0.3")]);
+    let v = verdicts(&hold);
+    assert_eq!((v[0].0, v[1].0), (Verdict::Passed, Verdict::Passed), "{v:?}");
+    // The same sine again at 3 s: still commanded since 1.0 s.
+    let s = lesson("lesson-pqm1-tilt-sine-1hz");
+    let mut again = trainee(&s);
+    drive(&mut again, &s, &[(1.0, "sine tilt 1 1"), (3.0, "sine tilt 1 1")]);
+    let v = verdicts(&again);
+    assert_eq!(v[0], (Verdict::Passed, "commanded at 1.00 s, kept 6 s".into()), "{v:?}");
+}
+
+#[test]
+fn every_tolerance_and_grace_is_printed_with_its_criterion() {
+    let s = lesson("lesson-pqm1-tilt-sine-1hz");
+    let session = trainee(&s);
+    let lines: Vec<String> = session.grader().expect("graded").criteria().iter().map(|c| c.goal.to_string()).collect();
+    assert!(lines[0].contains("(within 10 %)"), "{lines:?}");
+    assert!(lines[1].contains("±0.23°") && lines[1].contains("an excursion may last 0.5 s"), "{lines:?}");
+}
+
+#[test]
+fn a_criterion_never_judged_is_not_a_pass() {
+    // Without the pump failures there is no cue: nothing the trainee did is judged.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let text = std::fs::read_to_string(&path).expect("lesson").replace("failed = true", "failed = false");
+    let s = Scenario::from_toml_str(&path, &text).expect("no failures").for_trainee();
+    let mut session = trainee(&s);
+    drive(&mut session, &s, &[]);
+    let v = verdicts(&session);
+    assert!(v.iter().all(|(v, _)| *v == Verdict::NotApplicable), "{v:?}");
+    assert_eq!(passed(&session), Some(false), "n/a is not a pass");
+}
+
+/// What a trainee may type in the both-pumps lesson, at a time.
+fn trainee_action() -> impl Strategy<Value = (f64, String)> {
+    let line = prop_oneof![
+        Just("ack".to_string()),
+        Just("controller ilcu".to_string()),
+        Just("controller flcu".to_string()),
+        Just("controller open_loop".to_string()),
+        Just("supply hpu".to_string()),
+        Just("supply ghu_accumulator".to_string()),
+        (-2.0..2.0f64).prop_map(|a| format!("step pitch {a:.2}")),
+        (-2.0..2.0f64).prop_map(|a| format!("hold yaw {a:.2}")),
+        (-0.5..0.5f64).prop_map(|d| format!("nudge pitch {d:.2}")),
+        Just("toggle pump a".to_string()),
+        Just("pump b ok".to_string()),
+        Just("freeze".to_string()),
+        Just("rewind 0".to_string()),
+        Just("rate 0.1".to_string()),
+    ];
+    (0.0..7.9f64, line)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    /// The class, not the instances: no sequence of the trainee's actions passes the lesson
+    /// when its required response (the switch to the GHU after the supply runs low) never
+    /// happened, whatever else they do and even with the GHU selected early.
+    #[test]
+    fn no_trainee_actions_pass_without_the_required_response(
+        mut actions in proptest::collection::vec(trainee_action(), 0..25),
+        early_ghu in proptest::option::of(0.0..4.9f64),
+    ) {
+        let s = lesson("lesson-both-pumps-fail");
+        if let Some(t) = early_ghu {
+            actions.push((t, "supply ghu".to_string()));
+        }
+        actions.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut session = trainee(&s);
+        let script: Vec<(f64, &str)> = actions.iter().map(|(t, l)| (*t, l.as_str())).collect();
+        drive(&mut session, &s, &script);
+        prop_assert_ne!(passed(&session), Some(true), "{:?} {:?}", script, verdicts(&session));
+    }
+}
