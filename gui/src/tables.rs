@@ -61,10 +61,11 @@ pub const LOG_TABLE_LINES: usize = 20_000;
 /// containing the filter text.
 #[must_use]
 pub fn log_rows(session: &Session, view: &TableView) -> Vec<LogLine> {
-    let mut rows: Vec<LogLine> = collapsed(session.engine().event_log(), view.log_filter, LOG_TABLE_LINES)
-        .into_iter()
-        .filter(|l| matches(&view.filter, &l.text))
-        .collect();
+    let mut rows: Vec<LogLine> =
+        collapsed(session.engine().event_log(), view.log_filter, LOG_TABLE_LINES, session.sees_schedule())
+            .into_iter()
+            .filter(|l| matches(&view.filter, &l.text))
+            .collect();
     if view.newest_first {
         rows.reverse();
     }

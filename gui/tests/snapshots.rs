@@ -4,7 +4,7 @@
 //! `UPDATE_SNAPSHOTS=1` rewrites an image that no longer matches.
 
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT as _, Queryable};
 use tvc_faces::clock::ManualClock;
 use tvc_gui::{ConsoleApp, Prefs, Tab};
 
@@ -57,4 +57,68 @@ fn analysis_view_of_the_flcu() {
     h.state_mut().analysis_mut().expect("job").wait();
     h.run();
     h.snapshot("analysis_flcu");
+}
+
+/// A console on a lesson as the trainee's console opens it (without the model answer).
+fn on_lesson(name: &str) -> (Harness<'static, ConsoleApp>, ManualClock) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../assets/scenarios/{name}.toml"));
+    let lesson = tvc_core::Scenario::load(&path).expect("lesson").for_trainee();
+    let mut session = tvc_core::Session::from_scenario(&lesson);
+    session.set_auto_debrief(false);
+    let clock = ManualClock::default();
+    let mut app = ConsoleApp::new(session, Box::new(clock.clone()), Prefs::default());
+    app.set_show_timing(false);
+    let h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
+        tvc_gui::app::install_fonts(&cc.egui_ctx);
+        app
+    });
+    (h, clock)
+}
+
+#[test]
+fn a_lessons_briefing() {
+    let (mut h, _clock) = on_lesson("lesson-both-pumps-fail");
+    h.run();
+    h.get_by_label("start the lesson (Enter)");
+    h.get_by_label("· supply_low rises: supply to ghu within 1 s, each time");
+    h.get_by_label_contains("this console has the trainee's authority");
+    assert_eq!(h.query_all_by_label_contains("Pump A fails at 2 s").count(), 0, "no failure schedule");
+    h.snapshot("lesson_briefing");
+    // The button starts it.
+    h.get_by_label("start the lesson (Enter)").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().session().run_state(), tvc_core::RunState::Running);
+}
+
+#[test]
+fn the_trainees_view_shows_no_armed_malfunction() {
+    let (mut h, clock) = on_lesson("lesson-lvdt-hard-over");
+    let s = h.state_mut().session_mut();
+    s.execute_as(tvc_core::Role::Instructor, "arm pump b fail when rock_deg above 3".parse().expect("arm"))
+        .expect("the instructor arms");
+    s.run_line("start").expect("start");
+    for _ in 0..150 {
+        clock.advance(1.0 / 60.0);
+        h.step();
+    }
+    h.state_mut()
+        .session_mut()
+        .execute_as(tvc_core::Role::Instructor, tvc_core::Command::Freeze(true))
+        .expect("freeze");
+    h.run();
+    assert_eq!(h.query_all_by_label_contains("armed malfunctions").count(), 0);
+    let leaks: Vec<String> = h
+        .query_all_by_label_contains("rock_deg above 3")
+        .map(|n| format!("{:?}", n.accesskit_node().label()))
+        .collect();
+    assert!(leaks.is_empty(), "{leaks:?}");
+    assert_eq!(h.query_all_by_label_contains("instructor's notes").count(), 0);
+    h.get_by_label_contains("[waiting] position_error rises");
+    h.snapshot("trainee_view");
+    // The same console with the instructor's authority shows the schedule.
+    h.state_mut().session_mut().set_role(tvc_core::Role::Instructor);
+    h.run();
+    h.get_by_label_contains("rock_deg above 3");
+    h.get_by_label("instructor's notes");
 }

@@ -211,7 +211,11 @@ fn lesson_view_shows_objectives_criteria_and_armed_malfunctions() {
     insta::assert_snapshot!("lesson_view", s.backend());
     // The same moment on the trainee's console: no armed list, no instructor's notes.
     a.session.set_role(tvc_core::Role::Trainee);
+    // (The message line held the instructor's own last reply: the trainee's next command
+    // replaces it.)
+    type_line(&mut a, "pump a fail");
     let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(text.contains("faults and their repair are the instructor's"), "{text}");
     assert!(!text.contains("rock_deg above 3") && !text.contains("hard-over at 2 s"), "{text}");
     assert!(text.contains("[PASS] transducer_failed rises:"), "the criteria stay: {text}");
     key(&mut a, KeyCode::Char('l'));

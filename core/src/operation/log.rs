@@ -90,12 +90,21 @@ impl std::fmt::Display for LogLine {
     }
 }
 
-/// The last `newest` entries of `log` that pass `filter`, with repeats merged into the line
-/// they repeat (within the last [`MERGE_WINDOW`] lines).
+/// Whether a log line tells the lesson's schedule (what is armed, what a trigger will do):
+/// the instructor's to read, never the trainee's.
 #[must_use]
-pub fn collapsed(log: &Chunked<(f64, String)>, filter: LogFilter, newest: usize) -> Vec<LogLine> {
+pub fn tells_the_schedule(text: &str) -> bool {
+    text.starts_with("armed #") || text.starts_with("disarmed #") || text.starts_with("trigger fired")
+}
+
+/// The last `newest` entries of `log` that pass `filter`, with repeats merged into the line
+/// they repeat (within the last [`MERGE_WINDOW`] lines); the lines that tell the schedule
+/// only when `schedule` (the console may see it: `Session::sees_schedule`).
+#[must_use]
+pub fn collapsed(log: &Chunked<(f64, String)>, filter: LogFilter, newest: usize, schedule: bool) -> Vec<LogLine> {
     let mut out: Vec<LogLine> = Vec::new();
-    for (t, text) in log.iter_from(log.len().saturating_sub(newest)).filter(|(_, m)| filter.matches(m)) {
+    let shown = |m: &str| filter.matches(m) && (schedule || !tells_the_schedule(m));
+    for (t, text) in log.iter_from(log.len().saturating_sub(newest)).filter(|(_, m)| shown(m)) {
         let from = out.len().saturating_sub(MERGE_WINDOW);
         if let Some(line) = out[from..].iter_mut().find(|l| l.text == *text) {
             line.count += 1;
@@ -138,12 +147,24 @@ mod tests {
             log.push((t, "ALARM tilt spool at stop".to_string()));
             log.push((t + 0.01, "ALARM rock spool at stop".to_string()));
         }
-        let lines = collapsed(&log, LogFilter::All, 1000);
+        let lines = collapsed(&log, LogFilter::All, 1000, true);
         assert_eq!(lines.len(), 3, "{lines:?}");
         assert_eq!(lines[1].to_string(), "    1.000–10.000  ALARM tilt spool at stop (×10)");
         assert_eq!(lines[0].text, "operator: controller: ilcu", "the switch stays in view");
-        assert_eq!(collapsed(&log, LogFilter::Operator, 1000).len(), 1);
-        assert_eq!(collapsed(&log, LogFilter::Alarms, 1000).len(), 2);
-        assert!(collapsed(&log, LogFilter::Faults, 1000).is_empty());
+        assert_eq!(collapsed(&log, LogFilter::Operator, 1000, true).len(), 1);
+        assert_eq!(collapsed(&log, LogFilter::Alarms, 1000, true).len(), 2);
+        assert!(collapsed(&log, LogFilter::Faults, 1000, true).is_empty());
+    }
+
+    #[test]
+    fn the_schedule_is_shown_only_to_who_may_see_it() {
+        let mut log = Chunked::default();
+        log.push((0.0, "armed #1: when t_s above 5: pump B: FAILED".to_string()));
+        log.push((5.0, "trigger fired (t_s above 5): pump B: FAILED at 5.000 s".to_string()));
+        log.push((5.0, "pump B: FAILED".to_string()));
+        log.push((6.0, "disarmed #2: when alarm any: note".to_string()));
+        assert_eq!(collapsed(&log, LogFilter::All, 100, true).len(), 4);
+        let trainee = collapsed(&log, LogFilter::All, 100, false);
+        assert_eq!(trainee.iter().map(|l| l.text.as_str()).collect::<Vec<_>>(), ["pump B: FAILED"]);
     }
 }

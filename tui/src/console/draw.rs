@@ -644,7 +644,7 @@ fn draw_log(app: &App, f: &mut Frame, area: Rect) {
     let e = app.session.engine();
     let rows = usize::from(area.height.saturating_sub(2));
     // Repeats collapsed, filtered, scrolled back `log_scroll` lines from the newest.
-    let all = tvc_core::log::collapsed(e.event_log(), app.log_filter, 5_000);
+    let all = tvc_core::log::collapsed(e.event_log(), app.log_filter, 5_000, app.session.sees_schedule());
     let end = all.len().saturating_sub(app.log_scroll.min(all.len().saturating_sub(1)));
     let mut lines: Vec<Line> = all[end.saturating_sub(rows)..end]
         .iter()

@@ -48,16 +48,22 @@ impl Session {
 
     /// Execute a command with an author's authority: in a lesson a trainee's attempt at what
     /// is the instructor's is refused with the reason, and kept in the event log; what is
-    /// done lands in the log with its author.
+    /// done lands in the log with its author. The reply is on this console's message line
+    /// only when `role` is this console's own.
     ///
     /// # Errors
     /// The command was refused, with why.
     pub fn execute_as(&mut self, role: Role, c: Command) -> Result<Outcome, CommandError> {
         let r = self.permitted(role, &c).and_then(|()| self.apply(c, role));
         self.sync_history();
-        match &r {
-            Ok(o) => self.say(o.message.clone()),
-            Err(e) => self.say(format!("refused: {e}")),
+        // The answer goes on this console's message line when the command is its own; one
+        // given with another authority (the instructor's, from elsewhere) is answered to
+        // its caller only: its reply may tell what is armed.
+        if role == self.role {
+            match &r {
+                Ok(o) => self.say(o.message.clone()),
+                Err(e) => self.say(format!("refused: {e}")),
+            }
         }
         r
     }
