@@ -19,8 +19,12 @@ use tvc_core::telemetry::column;
 pub const CHART_SIZE: (u32, u32) = (1200, 900);
 /// Event-log lines written in full; a longer log is cut with a count.
 pub const LOG_LINES: usize = 400;
-/// Events labelled on a chart; beyond that they are drawn as marks only.
-const LABELLED_MARKS: usize = 14;
+/// Rows the marks' numbers are staggered over at the top of the first strip, so that marks
+/// close in time do not overprint.
+const MARK_ROWS: usize = 4;
+/// The smallest y span of an angle strip, deg: a quiet trace is drawn at a readable scale,
+/// never as a flat line filling the panel at ±0.001°.
+const MIN_ANGLE_SPAN: f64 = 0.2;
 
 /// What is marked on the charts.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,12 +55,14 @@ pub fn marks(session: &Session) -> Vec<Mark> {
     let e = session.engine();
     let mut m: Vec<Mark> = Vec::new();
     for (t, ev) in e.applied_events() {
-        let kind = match ev {
-            Event::Operator(_) => MarkKind::Operator,
-            Event::Pump { .. } | Event::TorqueMotors { .. } | Event::Transducer { .. } => MarkKind::Fault,
+        let kind = match (ev, ev.inner()) {
+            (Event::Operator(_), _) => MarkKind::Operator,
+            (_, Event::Pump { .. } | Event::TorqueMotors { .. } | Event::Transducer { .. }) => MarkKind::Fault,
             _ => continue,
         };
-        m.push(Mark { t: *t, label: ev.inner().to_string(), kind });
+        // An instructor's fault from a console says so; a scripted one is the lesson's.
+        let label = if matches!(ev, Event::Instructor(_)) { ev.to_string() } else { ev.inner().to_string() };
+        m.push(Mark { t: *t, label, kind });
     }
     for r in e.alarms().history().iter().filter(|r| !r.kind.is_fault()) {
         m.push(Mark { t: r.raised, label: r.kind.to_string(), kind: MarkKind::Alarm });
@@ -76,13 +82,22 @@ pub fn write(session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathB
     let (t0, t1) = span(session);
     let marks = marks(session);
     let h = session.history();
+    // A lesson flown in pitch and yaw is charted in pitch and yaw; one on an actuator (a
+    // tilt or rock test point) in tilt and rock.
+    let vehicle = session.engine().applied_events().iter().any(|(_, e)| {
+        matches!(e.inner(), Event::Command { channel: tvc_core::Channel::Pitch | tvc_core::Channel::Yaw, .. })
+    });
+    let [a, b] = if vehicle { ["pitch", "yaw"] } else { ["tilt", "rock"] };
+    let limit = tvc_core::alarms::POSITION_ERROR_LIMIT;
     let angles = [
-        Panel::new("tilt angle (deg)", &[("tilt_cmd_deg", "commanded"), ("tilt_deg", "tilt")]),
-        Panel::new("rock angle (deg)", &[("rock_cmd_deg", "commanded"), ("rock_deg", "rock")]),
-        Panel::error(),
+        Panel::angle(if vehicle { "pitch angle (deg)" } else { "tilt angle (deg)" }, a),
+        Panel::angle(if vehicle { "yaw angle (deg)" } else { "rock angle (deg)" }, b),
+        Panel::error([a, b]).with_limits(vec![(limit, "±0.23° position-error limit"), (-limit, "")]),
     ];
+    let alarm = session.engine().params().supply.alarm_pressure;
     let hydraulics = [
-        Panel::new("supply pressure (psi)", &[("tilt_ps_psi", "tilt"), ("rock_ps_psi", "rock")]),
+        Panel::new("supply pressure (psi)", &[("tilt_ps_psi", "tilt"), ("rock_ps_psi", "rock")])
+            .with_limits(vec![(alarm, "supply-low alarm")]),
         Panel::new("load pressure P1 − P2 (psi)", &[("tilt_dp_psi", "tilt"), ("rock_dp_psi", "rock")]),
         Panel::new("servovalve current (mA)", &[("tilt_ic_ma", "tilt"), ("rock_ic_ma", "rock")]),
     ];
@@ -206,8 +221,21 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
     if !charts.is_empty() {
         let _ = writeln!(
             s,
-            "\n## Strip charts\n\nMarks: red a fault injected, green an operator's action, orange an alarm rising.\n"
+            "\n## Strip charts\n\nMarks, numbered on the charts: red a fault injected, green an operator's action, orange an alarm rising.\n"
         );
+        let marks = marks(session);
+        if !marks.is_empty() {
+            let _ = writeln!(s, "| mark | t (s) | what |\n|---|---|---|");
+            for (n, m) in marks.iter().enumerate() {
+                let kind = match m.kind {
+                    MarkKind::Fault => "fault",
+                    MarkKind::Operator => "operator",
+                    MarkKind::Alarm => "alarm",
+                };
+                let _ = writeln!(s, "| {} | {:.3} | {kind}: {} |", n + 1, m.t, cell(&m.label));
+            }
+            let _ = writeln!(s);
+        }
         for c in charts {
             let _ = writeln!(s, "![{c}]({c})\n");
         }
@@ -240,30 +268,57 @@ pub fn peak_error(h: &History) -> Option<f64> {
         .reduce(f64::max)
 }
 
-/// One strip of a chart: traces of telemetry columns, or the position error.
+/// One strip of a chart: traces of telemetry columns, or the position error, with the limit
+/// lines that belong on it (always in view: the y axis is scaled to the data and them).
 struct Panel {
     title: &'static str,
     traces: Vec<(usize, &'static str)>,
-    error: bool,
+    /// The two axes whose command − angle is drawn, for the error strip.
+    error: Option<[&'static str; 2]>,
+    limits: Vec<(f64, &'static str)>,
+    min_span: f64,
 }
 
 impl Panel {
     fn new(title: &'static str, traces: &[(&'static str, &'static str)]) -> Self {
         let traces = traces.iter().filter_map(|(c, l)| column(c).map(|i| (i, *l))).collect();
-        Self { title, traces, error: false }
+        Self { title, traces, error: None, limits: Vec::new(), min_span: 0.0 }
     }
 
-    fn error() -> Self {
-        Self { title: "position error, commanded − angle (deg)", traces: Vec::new(), error: true }
+    /// An axis' commanded and measured angle.
+    fn angle(title: &'static str, axis: &'static str) -> Self {
+        let (cmd, angle) = match axis {
+            "pitch" => ("pitch_cmd_deg", "pitch_deg"),
+            "yaw" => ("yaw_cmd_deg", "yaw_deg"),
+            "tilt" => ("tilt_cmd_deg", "tilt_deg"),
+            _ => ("rock_cmd_deg", "rock_deg"),
+        };
+        Self { min_span: MIN_ANGLE_SPAN, ..Self::new(title, &[(cmd, "commanded"), (angle, axis)]) }
+    }
+
+    fn error(axes: [&'static str; 2]) -> Self {
+        Self {
+            title: "position error, commanded − angle (deg)",
+            min_span: MIN_ANGLE_SPAN,
+            error: Some(axes),
+            ..Self::new("", &[])
+        }
+    }
+
+    fn with_limits(mut self, limits: Vec<(f64, &'static str)>) -> Self {
+        self.limits = limits;
+        self
     }
 
     fn series(&self, h: &History, t0: f64, t1: f64, buckets: usize) -> Vec<(&'static str, Vec<[f64; 2]>)> {
-        if !self.error {
+        let Some(axes) = self.error else {
             return self.traces.iter().map(|(c, l)| (*l, h.trace(*c, t0, t1, buckets))).collect();
-        }
-        let cols = ["tilt_cmd_deg", "tilt_deg", "rock_cmd_deg", "rock_deg"].map(|c| column(c).unwrap_or(0));
-        [("tilt", cols[0], cols[1]), ("rock", cols[2], cols[3])]
-            .into_iter()
+        };
+        axes.into_iter()
+            .map(|l| {
+                let (c, a) = (column(&format!("{l}_cmd_deg")).unwrap_or(0), column(&format!("{l}_deg")).unwrap_or(0));
+                (l, c, a)
+            })
             .map(|(l, c, a)| {
                 let mut d = Decimator::new(t0, t1, buckets);
                 for r in h.recent_between(t0, t1) {
@@ -329,6 +384,13 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
         if !lo.is_finite() {
             (lo, hi) = (-1.0, 1.0);
         }
+        for (v, _) in &panel.limits {
+            (lo, hi) = (lo.min(*v), hi.max(*v));
+        }
+        if hi - lo < panel.min_span {
+            let mid = 0.5 * (hi + lo);
+            (lo, hi) = (mid - 0.5 * panel.min_span, mid + 0.5 * panel.min_span);
+        }
         let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
         let (lo, hi) = (lo - pad, hi + pad);
         let mut chart = ChartBuilder::on(area)
@@ -351,7 +413,8 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
             let colour = if *label == "commanded" {
                 COMMAND_COLOUR
             } else {
-                let c = if *label == "rock" { TRACE_COLOURS[1] } else { TRACE_COLOURS[traces.min(1)] };
+                let second = matches!(*label, "rock" | "yaw");
+                let c = if second { TRACE_COLOURS[1] } else { TRACE_COLOURS[traces.min(1)] };
                 traces += 1;
                 c
             };
@@ -361,15 +424,24 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
                 .label(*label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
         }
+        for (v, label) in &panel.limits {
+            let style = RGBColor(200, 40, 40).mix(0.7).stroke_width(1);
+            let dashes = DashedLineSeries::new([(t0, *v), (t1, *v)], 6, 4, style);
+            let drawn = chart.draw_series(dashes)?;
+            if !label.is_empty() {
+                drawn.label(*label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            }
+        }
+        // Each mark a line on every strip, numbered on the first (the numbers staggered over
+        // a few rows, so that marks close in time never overprint); the page's table of
+        // marks says what each number is.
         for (n, m) in marks.iter().enumerate() {
             let colour = mark_colour(m.kind);
             chart.draw_series(std::iter::once(PathElement::new(vec![(m.t, lo), (m.t, hi)], colour.stroke_width(1))))?;
-            if k == 0 && marks.len() <= LABELLED_MARKS {
-                // Labels staggered down the first strip so neighbours do not overprint.
-                let y = hi - (hi - lo) * (0.08 + 0.11 * (n % 6) as f64);
-                let text: String = m.label.chars().take(34).collect();
+            if k == 0 {
+                let y = hi - (hi - lo) * (0.03 + 0.09 * (n % MARK_ROWS) as f64);
                 chart.draw_series(std::iter::once(Text::new(
-                    text,
+                    format!("{}", n + 1),
                     (m.t, y),
                     ("sans-serif", 13).into_font().color(&colour),
                 )))?;
