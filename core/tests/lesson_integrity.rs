@@ -278,3 +278,26 @@ proptest! {
         prop_assert_ne!(passed(&session), Some(true), "{:?} {:?}", script, verdicts(&session));
     }
 }
+
+#[test]
+fn a_saved_lesson_run_keeps_its_lesson_and_grades_the_same_again() {
+    let s = lesson("lesson-both-pumps-fail");
+    let mut live = trainee(&s);
+    drive(&mut live, &s, &[(2.5, "ack"), (4.0, "controller ilcu"), (5.2, "ack"), (5.7, "supply ghu")]);
+    let dir = std::env::temp_dir().join(format!("tvc-saved-lesson-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("ada.toml");
+    live.run_line(&format!("save {}", file.display())).expect("save");
+    let saved = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    let kept = saved.lesson.as_ref().expect("the lesson is kept");
+    assert_eq!(kept, s.lesson.as_ref().expect("lesson"), "objectives, criteria, notes and rules as they were");
+    // Graded again from the saved run: the trainee's recorded actions, the same verdicts.
+    let mut again = Session::from_scenario(&saved);
+    again.set_auto_debrief(false);
+    again.run_headless(saved.duration).expect("replay");
+    assert_eq!(verdicts(&again), verdicts(&live));
+    assert_eq!(passed(&again), passed(&live));
+    let text = std::fs::read_to_string(&file).expect("file");
+    assert!(text.contains("by = \"operator\""), "the trainee's actions keep their author:\n{text}");
+    let _ = std::fs::remove_dir_all(dir);
+}

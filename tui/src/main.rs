@@ -90,14 +90,15 @@ enum Command {
         #[arg(long)]
         ranges: Option<PathBuf>,
     },
-    /// Re-run a saved session headless and compare it with a recording made while it ran:
-    /// prints "identical" or the first row and column that differ (exit status 1).
+    /// Re-run a saved session headless: compared with a recording made while it ran
+    /// (`--against`: prints "identical" or the first row and column that differ, exit status
+    /// 1), or, for a saved lesson run, graded again (the grade, exit status 1 on a fail).
     Replay {
         /// The session saved with `save FILE.toml`.
         session: PathBuf,
         /// The CSV recorded during it.
         #[arg(long)]
-        against: PathBuf,
+        against: Option<PathBuf>,
     },
     /// List the embedded configurations.
     Configs,
@@ -246,6 +247,9 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
+            let Some(against) = against else {
+                return regrade(&scenario);
+            };
             match tvc_core::replay::compare(&scenario, &against) {
                 Ok(c @ tvc_core::replay::Comparison::Identical { .. }) => {
                     println!("{c}");
@@ -352,6 +356,24 @@ fn run_paced(
     engine.run_until(duration)?;
     engine.log_final_sample();
     Ok((pacer.overruns(), pacer.worst_lag(), None))
+}
+
+/// `tvc replay SAVED.toml` of a lesson run: the trainee's recorded actions graded again.
+fn regrade(scenario: &Scenario) -> ExitCode {
+    let Some(lesson) = &scenario.lesson else {
+        eprintln!("error: {} is not a lesson run: compare it with a recording (--against FILE.csv)", scenario.name);
+        return ExitCode::from(2);
+    };
+    let graded = tvc_tui::batch::run_scenario(scenario, None);
+    let passed = graded.grade == tvc_tui::batch::Grade::Passed;
+    println!("lesson: {}: {}", lesson.title, if passed { "PASSED" } else { "FAILED" });
+    for c in &graded.criteria {
+        println!("  {c}");
+    }
+    for f in &graded.flags {
+        println!("  flagged: {f}");
+    }
+    if passed { ExitCode::SUCCESS } else { ExitCode::from(1) }
 }
 
 fn run(

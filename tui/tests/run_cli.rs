@@ -358,3 +358,18 @@ fn run_on_a_lesson_prints_the_grade_and_fails_on_a_fail() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("the lesson failed"));
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn replay_grades_a_saved_lesson_run_again() {
+    // A lesson file with its operator events is what a saved trainee's run looks like.
+    let lesson = root().join("assets/scenarios/lesson-torque-motors-lost.toml");
+    let out = tvc().arg("replay").arg(&lesson).output().expect("replay");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("lesson: Torque motors lost during a sine: PASSED"), "{stdout}");
+    assert!(stdout.contains("acknowledged 2 of 2 in time"), "{stdout}");
+    // Not a lesson: only a comparison with a recording makes sense.
+    let out = tvc().arg("replay").arg(root().join("assets/scenarios/flight-pitch-step.toml")).output().expect("replay");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a lesson run"));
+}

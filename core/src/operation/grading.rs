@@ -335,27 +335,44 @@ impl fmt::Display for Goal {
     }
 }
 
-/// A criterion as written in a lesson.
-#[derive(Debug, Clone, Deserialize)]
+/// A criterion as written in a lesson (and written back with a saved run).
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawGoal {
     kind: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     alarm: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     by: Option<toml::Value>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     within: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     after: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     to: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     target: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     limit: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     during: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     grace: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     min_steps: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     channel: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     shape: Option<Shape>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     amplitude: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     frequency: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     tolerance: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     hold_for: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     optional: Option<bool>,
 }
 

@@ -83,26 +83,28 @@ struct RawScenario {
     initial: RawInitial,
     #[serde(default)]
     events: Vec<RawEvent>,
-    // A saved session is a recorded run, not a lesson (the lesson's grading is the
-    // console's; issue 20 keeps it with the run).
-    #[serde(skip_serializing)]
+    // A saved lesson run keeps its lesson, so that it can be graded again and reviewed.
+    #[serde(skip_serializing_if = "Option::is_none")]
     lesson: Option<RawLesson>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct RawLesson {
+pub(crate) struct RawLesson {
     title: String,
     #[serde(default)]
     objectives: Vec<String>,
     #[serde(default)]
     criteria: Vec<RawGoal>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     trainee_may: Vec<String>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     instructor_notes: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     early: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     max_switches: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     graded_attempt: Option<String>,
 }
 
@@ -221,6 +223,8 @@ pub struct Lesson {
     pub trainee_may: Vec<Privilege>,
     /// For the instructor's eyes only: the failure schedule, what to watch for.
     pub instructor_notes: Vec<String>,
+    /// As written, for a saved run to carry.
+    raw: RawLesson,
 }
 
 impl Lesson {
@@ -245,6 +249,7 @@ impl Lesson {
 
     /// A lesson from its file form; errors name `lesson.…` fields.
     fn from_raw(l: RawLesson) -> Result<Self, FieldError> {
+        let raw = l.clone();
         let mut criteria = Vec::with_capacity(l.criteria.len());
         for (i, c) in l.criteria.into_iter().enumerate() {
             criteria.push(c.validate(&|name: &str| format!("lesson.criteria[{i}].{name}"))?);
@@ -281,6 +286,7 @@ impl Lesson {
             rules,
             trainee_may,
             instructor_notes: l.instructor_notes,
+            raw,
         })
     }
 }
@@ -946,10 +952,12 @@ fn parse_axis(name: Option<&str>, field: &str) -> Result<Axis, FieldError> {
 }
 
 /// The scenario file of a session so far: its configuration and start, every event it
-/// applied at its time, and the triggers still armed. Written through serde with the types
-/// a scenario is read with, so that a saved session always loads, and replays bit for bit.
+/// applied at its time (with its author), the triggers still armed, and the lesson it ran,
+/// if any (so that a trainee's saved run is graded again by `tvc replay`). Written through
+/// serde with the types a scenario is read with, so that a saved session always loads, and
+/// replays bit for bit.
 #[must_use]
-pub fn write_toml(name: &str, params: &str, engine: &Engine, duration: f64) -> String {
+pub fn write_toml(name: &str, params: &str, engine: &Engine, duration: f64, lesson: Option<&Lesson>) -> String {
     let [tilt, rock] = engine.initial_angles();
     let mut events: Vec<RawEvent> =
         engine.applied_events().iter().map(|(t, e)| RawEvent { t: Some(*t), ..raw_action(e) }).collect();
@@ -995,7 +1003,7 @@ pub fn write_toml(name: &str, params: &str, engine: &Engine, duration: f64) -> S
         tilt_only: engine.plant().active_axes == 1,
         initial: RawInitial { tilt, rock },
         events,
-        lesson: None,
+        lesson: lesson.map(|l| l.raw.clone()),
     };
     toml::to_string(&raw).unwrap_or_else(|e| unreachable!("a scenario of finite numbers serializes: {e}"))
 }

@@ -216,6 +216,7 @@ impl Session {
                 &self.params_source,
                 &self.engine,
                 self.engine.time().max(self.engine.dt()),
+                self.lesson(),
             ),
         )
     }
