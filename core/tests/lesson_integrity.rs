@@ -301,3 +301,46 @@ fn a_saved_lesson_run_keeps_its_lesson_and_grades_the_same_again() {
     assert!(text.contains("by = \"operator\""), "the trainee's actions keep their author:\n{text}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn failure_times_may_be_drawn_from_a_range_with_a_seed_the_saved_run_keeps() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let text = std::fs::read_to_string(&path).expect("lesson");
+    let text = text.replacen("t = 5.0\naction = \"pump\"", "t_range = [4.5, 6.0]\naction = \"pump\"", 1);
+    let s = Scenario::from_toml_str(&path, &text).expect("randomised");
+    assert!(s.is_randomised());
+    let pump_b = |s: &Scenario| {
+        s.events
+            .iter()
+            .find(|(_, e)| matches!(e, tvc_core::Event::Pump { pump: tvc_core::Axis::Rock, failed: true }))
+            .map(|(t, _)| *t)
+            .expect("pump B fails")
+    };
+    let times: Vec<f64> = (1..=8).map(|seed| pump_b(&s.with_seed(seed))).collect();
+    assert!(times.iter().all(|t| (4.5..6.0).contains(t)), "within the range: {times:?}");
+    assert!(times.windows(2).any(|w| w[0] != w[1]), "seeds draw different times: {times:?}");
+    assert_eq!(pump_b(&s.with_seed(3)), pump_b(&s.with_seed(3)), "the same seed, the same time");
+    // A trainee's run on seed 3, saved: the seed and the drawn time are in the file, and the
+    // run graded again is the same run.
+    let seeded = s.with_seed(3).for_trainee();
+    let mut live = trainee(&seeded);
+    let t_b = pump_b(&seeded);
+    drive(&mut live, &seeded, &[(2.5, "ack"), (t_b + 0.2, "ack")]);
+    let dir = std::env::temp_dir().join(format!("tvc-seeded-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("run.toml");
+    live.run_line(&format!("save {}", file.display())).expect("save");
+    let saved = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(saved.seed, Some(3));
+    assert!(!saved.is_randomised(), "the saved run carries the times drawn");
+    assert!((pump_b(&saved) - t_b).abs() < 1e-9, "{} against {t_b}", pump_b(&saved));
+    let mut again = Session::from_scenario(&saved);
+    again.set_auto_debrief(false);
+    again.run_headless(saved.duration).expect("replay");
+    assert_eq!(verdicts(&again), verdicts(&live));
+    // A range must be a range, on a failure.
+    let bad = text.replacen("t_range = [4.5, 6.0]", "t_range = [6.0, 4.5]", 1);
+    let e = Scenario::from_toml_str(&path, &bad).expect_err("reversed");
+    assert!(e.to_string().contains("t_range") && e.to_string().contains("earliest time first"), "{e}");
+    let _ = std::fs::remove_dir_all(dir);
+}

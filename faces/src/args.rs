@@ -34,6 +34,10 @@ pub struct OpenArgs {
     /// Where debriefs go (default: the per-user data folder, never the current one).
     #[arg(long)]
     pub debrief_dir: Option<PathBuf>,
+    /// The seed a lesson's randomised failure times are drawn with (default: a new one each
+    /// time, from the clock; the saved run keeps it).
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
 
 impl OpenArgs {
@@ -43,7 +47,15 @@ impl OpenArgs {
     /// # Errors
     /// A file named cannot be read or is invalid, or no configuration has that name.
     pub fn open(&self, remembered: &str) -> Result<(tvc_core::Session, String), FileError> {
-        let opening = Opening::resolve(self.config.as_deref(), self.scenario.as_deref(), remembered)?;
+        let mut opening = Opening::resolve(self.config.as_deref(), self.scenario.as_deref(), remembered)?;
+        if opening.is_randomised() {
+            // A new draw each run unless one is asked for: a trainee cannot learn the times.
+            let seed = self.seed.unwrap_or_else(|| {
+                let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+                u64::try_from(now.as_nanos() % u128::from(u64::MAX)).unwrap_or(0)
+            });
+            opening = opening.with_seed(seed);
+        }
         let mut session = opening.session(self.answer);
         crate::install(&mut session);
         if self.instructor {

@@ -43,6 +43,21 @@ impl Opening {
         }
     }
 
+    /// A scenario's randomised failure times drawn with `seed` (nothing else changes).
+    #[must_use]
+    pub fn with_seed(self, seed: u64) -> Self {
+        match self {
+            Opening::Scenario(s) => Opening::Scenario(Box::new(s.with_seed(seed))),
+            other => other,
+        }
+    }
+
+    /// Whether it is a scenario whose failure times are drawn at random.
+    #[must_use]
+    pub fn is_randomised(&self) -> bool {
+        matches!(self, Opening::Scenario(s) if s.is_randomised())
+    }
+
     /// How the configuration is named in a saved session and the preferences.
     #[must_use]
     pub fn config_name(&self) -> String {

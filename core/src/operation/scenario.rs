@@ -35,7 +35,17 @@
 //! action = "pump"
 //! pump = "b"
 //! failed = true
+//!
+//! [[events]]                   # a failure at a time drawn in a range: `t_range` instead of `t`
+//! t_range = [4.0, 7.0]         # s; drawn uniformly, to the millisecond, from the seed
+//! action = "torque_motors"     # pump, torque_motors or transducer
+//! axis = "rock"
+//! working = 2
 //! ```
+//!
+//! `seed = 7` (top level) fixes the draw; without it a console draws a new seed each run
+//! (`--seed` chooses one) and `tvc run` uses 0. A saved run writes its seed and the times
+//! drawn, so it replays exactly.
 
 use std::path::Path;
 
@@ -79,6 +89,10 @@ struct RawScenario {
     log_interval: Option<f64>,
     #[serde(default)]
     tilt_only: bool,
+    // The seed a lesson's randomised failure times were drawn with (written with a saved
+    // run; its events carry the times drawn, so a replay is exact whatever the seed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    seed: Option<u64>,
     #[serde(default)]
     initial: RawInitial,
     #[serde(default)]
@@ -156,6 +170,8 @@ struct RawWhen {
 struct RawEvent {
     #[serde(skip_serializing_if = "Option::is_none")]
     t: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    t_range: Option<[f64; 2]>,
     #[serde(skip_serializing_if = "Option::is_none")]
     when: Option<RawWhen>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -324,6 +340,10 @@ pub struct Scenario {
     pub lesson: Option<Lesson>,
     /// The configuration as named: an embedded name, or the parameter file's path.
     pub params_source: String,
+    /// The seed its randomised failure times were drawn with, when one was given.
+    pub seed: Option<u64>,
+    /// The events whose time is drawn: (index in `events`, earliest, latest), s.
+    ranges: Vec<(usize, f64, f64)>,
 }
 
 /// A condition from its fields; errors name the field (`name` maps a key to its path).
@@ -648,6 +668,7 @@ impl Scenario {
         positive("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
         positive("initial.rock", raw.initial.rock.abs(), 0.0, gimbal)?;
         let mut events = Vec::with_capacity(raw.events.len());
+        let mut ranges: Vec<(usize, f64, f64)> = Vec::new();
         let mut event_index = Vec::with_capacity(raw.events.len());
         let mut triggers = Vec::new();
         for (i, e) in raw.events.into_iter().enumerate() {
@@ -671,7 +692,28 @@ impl Scenario {
             if let Some(field) = crate::diag::first_not_allowed(&given, allowed) {
                 return Err(FieldError::new(f(field), format!("an event of action {:?} has no `{field}`", e.action)));
             }
-            let t = match (e.t, &e.when) {
+            if let Some([lo, hi]) = e.t_range {
+                if e.t.is_some() || e.when.is_some() {
+                    return Err(FieldError::new(
+                        f("t_range"),
+                        "an event has a time `t`, a range `t_range` or a condition `when`: one of them",
+                    ));
+                }
+                if !matches!(e.action, Action::Pump | Action::TorqueMotors | Action::Transducer) {
+                    return Err(FieldError::new(
+                        f("t_range"),
+                        "only a failure (pump, torque_motors, transducer) has a randomised time",
+                    ));
+                }
+                let within = |field: &str, v: f64| positive(field, v, 0.0, duration);
+                within(&f("t_range[0]"), lo)?;
+                within(&f("t_range[1]"), hi)?;
+                if hi < lo {
+                    return Err(FieldError::new(f("t_range"), format!("[{lo}, {hi}]: the earliest time first")));
+                }
+                ranges.push((events.len(), lo, hi));
+            }
+            let t = match (e.t.or(e.t_range.map(|r| r[0])), &e.when) {
                 (Some(t), None) => positive(&f("t"), t, 0.0, duration).map_err(|err| {
                     FieldError::new(err.field, format!("{}: events come within the duration", err.message))
                 })?,
@@ -839,7 +881,7 @@ impl Scenario {
             None => None,
             Some(l) => Some(Lesson::from_raw(l)?),
         };
-        Ok(Self {
+        let mut s = Self {
             name: raw.name,
             description: raw.description,
             params,
@@ -855,7 +897,38 @@ impl Scenario {
             triggers,
             lesson,
             params_source: String::new(),
-        })
+            seed: raw.seed,
+            ranges,
+        };
+        s.draw_times(raw.seed.unwrap_or(0));
+        Ok(s)
+    }
+
+    /// Whether some failure times are drawn at random (`t_range`).
+    #[must_use]
+    pub fn is_randomised(&self) -> bool {
+        !self.ranges.is_empty()
+    }
+
+    /// The scenario with its randomised failure times drawn with `seed` (the same seed, the
+    /// same times); the seed is kept, and a saved run writes it.
+    #[must_use]
+    pub fn with_seed(&self, seed: u64) -> Self {
+        let mut s = self.clone();
+        s.seed = Some(seed);
+        s.draw_times(seed);
+        s
+    }
+
+    /// Each `t_range` event's time, uniform over its range, drawn in file order, to the
+    /// millisecond (a time on the step grid, as a log and a debrief show it).
+    fn draw_times(&mut self, seed: u64) {
+        use rand::{Rng as _, SeedableRng as _};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        for &(i, lo, hi) in &self.ranges {
+            let t = if hi > lo { rng.gen_range(lo..hi) } else { lo };
+            self.events[i].0 = ((t * 1e3).round() / 1e3).clamp(lo, hi);
+        }
     }
 
     /// Every controller the run uses: the starting one and those its events switch to.
@@ -957,7 +1030,14 @@ fn parse_axis(name: Option<&str>, field: &str) -> Result<Axis, FieldError> {
 /// serde with the types a scenario is read with, so that a saved session always loads, and
 /// replays bit for bit.
 #[must_use]
-pub fn write_toml(name: &str, params: &str, engine: &Engine, duration: f64, lesson: Option<&Lesson>) -> String {
+pub fn write_toml(
+    name: &str,
+    params: &str,
+    engine: &Engine,
+    duration: f64,
+    lesson: Option<&Lesson>,
+    seed: Option<u64>,
+) -> String {
     let [tilt, rock] = engine.initial_angles();
     let mut events: Vec<RawEvent> =
         engine.applied_events().iter().map(|(t, e)| RawEvent { t: Some(*t), ..raw_action(e) }).collect();
@@ -1001,6 +1081,7 @@ pub fn write_toml(name: &str, params: &str, engine: &Engine, duration: f64, less
         scheme: Some(engine.scheme().name().to_string()),
         log_interval: Some(engine.log_interval()),
         tilt_only: engine.plant().active_axes == 1,
+        seed,
         initial: RawInitial { tilt, rock },
         events,
         lesson: lesson.map(|l| l.raw.clone()),

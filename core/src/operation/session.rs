@@ -61,6 +61,8 @@ pub struct ScenarioInfo {
     pub ended: bool,
     /// The lesson it teaches, if it is one.
     pub lesson: Option<crate::operation::scenario::Lesson>,
+    /// The seed its randomised failure times were drawn with, if any.
+    pub seed: Option<u64>,
 }
 
 /// One attempt at a lesson that a rewind, a restore or a reset cut short: what its grade
@@ -145,6 +147,7 @@ impl Session {
             duration: s.duration,
             ended: false,
             lesson: s.lesson.clone(),
+            seed: s.seed,
         });
         session.grader = s.lesson.as_ref().and_then(crate::operation::scenario::Lesson::grader);
         session.rewind.clear();
@@ -217,6 +220,7 @@ impl Session {
                 &self.engine,
                 self.engine.time().max(self.engine.dt()),
                 self.lesson(),
+                self.scenario.as_ref().and_then(|i| i.seed),
             ),
         )
     }
