@@ -68,6 +68,12 @@ pub use operation::session::{
 };
 pub use operation::{bindings, grading, log, replay};
 pub use params::Params;
+
+/// Review of a saved run: its timeline of marks and the whole chart history
+/// ([`Session::review`]).
+pub mod review {
+    pub use crate::operation::session::{MarkKind, Timeline, TimelineMark, VERDICT_LOOK};
+}
 pub use sim::alarms::{self, Alarm, AlarmKind, Alarms};
 pub use sim::chunked::Chunked;
 pub use sim::engine::{Commands, DEFAULT_DT, Engine, EngineConfig, Faults, Halt, LOG_KEPT, RunStats, Snapshot};

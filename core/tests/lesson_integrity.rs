@@ -344,3 +344,44 @@ fn failure_times_may_be_drawn_from_a_range_with_a_seed_the_saved_run_keeps() {
     assert!(e.to_string().contains("t_range") && e.to_string().contains("earliest time first"), "{e}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn a_saved_run_reviewed_shows_each_moment_and_steps_from_mark_to_mark() {
+    let s = lesson("lesson-both-pumps-fail");
+    let mut live = trainee(&s);
+    drive(&mut live, &s, &[(2.5, "ack"), (5.2, "ack"), (5.7, "supply ghu")]);
+    let dir = std::env::temp_dir().join(format!("tvc-review-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("run.toml");
+    live.run_line(&format!("save {}", file.display())).expect("save");
+    let saved = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    let mut review = Session::review(&saved).expect("review");
+    let tl = review.timeline().expect("a timeline").clone();
+    assert!((tl.end - s.duration).abs() < 1e-9);
+    let kinds = |k: tvc_core::review::MarkKind| tl.marks.iter().filter(|m| m.kind == k).count();
+    assert_eq!(kinds(tvc_core::review::MarkKind::Fault), 2, "{:?}", tl.marks);
+    assert_eq!(kinds(tvc_core::review::MarkKind::Action), 3, "the trainee's three actions: {:?}", tl.marks);
+    assert!(kinds(tvc_core::review::MarkKind::Alarm) >= 3);
+    assert!(tl.marks.iter().any(|m| m.text.starts_with("criterion 2: PASS")), "{:?}", tl.marks);
+    // To 1.0 s: before the first failure, nothing judged yet; the timeline keeps the whole run.
+    review.run_line("seek 1").expect("seek");
+    assert!((review.engine().time() - 1.0).abs() < 1e-9);
+    assert!(verdicts(&review).iter().all(|(v, _)| *v == Verdict::Waiting), "{:?}", verdicts(&review));
+    assert!(!review.engine().supply().pump_failed[0]);
+    assert!(review.timeline().expect("timeline").history.latest().is_some_and(|r| r[0] > 7.9));
+    // The next mark is pump A's failure at 2 s; the state there has it failed.
+    let out = review.run_line("mark next").expect("next");
+    assert!(out.message.contains("t = 2.000 s") && out.message.contains("pump A"), "{}", out.message);
+    assert!(review.engine().supply().pump_failed[0]);
+    // Back and forth is the same moment, exactly.
+    review.run_line("seek 5.3").expect("seek");
+    let there = review.engine().sample(review.engine().time());
+    review.run_line("seek 0.5").expect("seek");
+    review.run_line("seek 5.3").expect("seek");
+    assert_eq!(review.engine().sample(review.engine().time()), there, "a moment is the same however reached");
+    let v = verdicts(&review);
+    assert_eq!((v[0].0, v[1].0), (Verdict::Passed, Verdict::Watching), "the supply-low cue open at 5.3 s: {v:?}");
+    // Outside a review there is no timeline to seek in.
+    assert!(live.run_line("seek 1").is_err());
+    let _ = std::fs::remove_dir_all(dir);
+}

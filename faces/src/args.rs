@@ -34,6 +34,10 @@ pub struct OpenArgs {
     /// Where debriefs go (default: the per-user data folder, never the current one).
     #[arg(long)]
     pub debrief_dir: Option<PathBuf>,
+    /// Open the saved run named (`save FILE.toml`) for review: replayed to its end, its
+    /// timeline of marks to step through and seek in.
+    #[arg(long, requires = "scenario")]
+    pub review: bool,
     /// The seed a lesson's randomised failure times are drawn with (default: a new one each
     /// time, from the clock; the saved run keeps it).
     #[arg(long)]
@@ -56,7 +60,17 @@ impl OpenArgs {
             });
             opening = opening.with_seed(seed);
         }
-        let mut session = opening.session(self.answer);
+        let mut session = match &opening {
+            tvc_core::Opening::Scenario(s) if self.review => {
+                tvc_core::Session::review(s).map_err(|h| tvc_core::diag::FileError {
+                    file: self.scenario.clone().unwrap_or_default(),
+                    line: None,
+                    field: "events".into(),
+                    message: format!("the run halted in review: {h}"),
+                })?
+            }
+            _ => opening.session(self.answer),
+        };
         crate::install(&mut session);
         if self.instructor {
             session.set_role(tvc_core::Role::Instructor);

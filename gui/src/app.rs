@@ -325,6 +325,13 @@ impl ConsoleApp {
         }
         let (mut console, views) = self.console();
         egui::Panel::top("status").show(ui, |ui| views.status.ui(ui, &mut console));
+        if console.session.timeline().is_some() {
+            egui::Panel::bottom("timeline").show(ui, |ui| {
+                if let Some(c) = panels::timeline(ui, console.session) {
+                    let _reply = console.command(c);
+                }
+            });
+        }
         egui::Panel::left("commands").resizable(true).default_size(300.0).show(ui, |ui| {
             egui::ScrollArea::vertical().id_salt("commands-scroll").show(ui, |ui| views.commands.ui(ui, &mut console));
         });

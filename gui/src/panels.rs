@@ -419,6 +419,57 @@ impl View for FaultsPanel {
     }
 }
 
+/// A review's timeline: the whole run as a strip with every mark (red a fault, green an
+/// action, orange an alarm, blue a criterion's verdict), the moment shown as a cursor; a
+/// click or a drag on the strip seeks there, the buttons step from mark to mark. The
+/// command to run, if one was asked for.
+pub fn timeline(ui: &mut egui::Ui, session: &Session) -> Option<Command> {
+    let tl = session.timeline()?;
+    let now = session.engine().time();
+    let mut command = None;
+    ui.horizontal(|ui| {
+        ui.label(RichText::new(format!("review t = {now:.3} / {:.3} s", tl.end)).strong());
+        if ui.button("◀ previous mark (,)").clicked() {
+            command = Some(Command::Mark(false));
+        }
+        if ui.button("next mark (.) ▶").clicked() {
+            command = Some(Command::Mark(true));
+        }
+        let near = tl.last_before(now + 1e-6).map_or(String::new(), |m| format!("{:.3} s {}", m.t, m.text));
+        ui.label(near);
+    });
+    let width = ui.available_width();
+    let (rect, response) = ui.allocate_exact_size(egui::vec2(width, 34.0), egui::Sense::click_and_drag());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, ui.visuals().extreme_bg_color);
+    let x = |t: f64| rect.left() + (t / tl.end.max(1e-9)).clamp(0.0, 1.0) as f32 * rect.width();
+    // Alarms and verdicts first, faults and actions over them (what caused them stays seen).
+    let under = |m: &&tvc_core::review::TimelineMark| {
+        matches!(m.kind, tvc_core::review::MarkKind::Alarm | tvc_core::review::MarkKind::Criterion)
+    };
+    let ordered = tl.marks.iter().filter(under).chain(tl.marks.iter().filter(|m| !under(m)));
+    for m in ordered {
+        let colour = match m.kind {
+            tvc_core::review::MarkKind::Fault => BAD,
+            tvc_core::review::MarkKind::Action => OK,
+            tvc_core::review::MarkKind::Alarm => WARN,
+            tvc_core::review::MarkKind::Criterion => Color32::from_rgb(120, 200, 240),
+        };
+        let xm = x(m.t);
+        painter.line_segment([egui::pos2(xm, rect.top() + 4.0), egui::pos2(xm, rect.bottom() - 4.0)], (2.0, colour));
+    }
+    let xc = x(now);
+    painter.line_segment([egui::pos2(xc, rect.top()), egui::pos2(xc, rect.bottom())], (2.0, Color32::WHITE));
+    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "review timeline"));
+    if (response.clicked() || response.drag_stopped())
+        && let Some(p) = response.interact_pointer_pos()
+    {
+        let t = f64::from((p.x - rect.left()) / rect.width().max(1.0)) * tl.end;
+        command = Some(Command::Seek((t * 1000.0).round() / 1000.0));
+    }
+    command
+}
+
 /// A lesson's briefing: the title, the objectives, what is graded with every tolerance,
 /// this console's authority; true when the start button was pressed.
 pub fn briefing(ui: &mut egui::Ui, session: &Session) -> bool {

@@ -122,3 +122,32 @@ fn the_trainees_view_shows_no_armed_malfunction() {
     h.get_by_label_contains("rock_deg above 3");
     h.get_by_label("instructor's notes");
 }
+
+#[test]
+fn a_reviewed_run_with_its_timeline() {
+    // A lesson with its model answer is what a trainee's saved run looks like.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let saved = tvc_core::Scenario::load(&path).expect("lesson");
+    let session = tvc_core::Session::review(&saved).expect("review");
+    let clock = ManualClock::default();
+    let mut app = ConsoleApp::new(session, Box::new(clock.clone()), Prefs::default());
+    app.set_show_timing(false);
+    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
+        tvc_gui::app::install_fonts(&cc.egui_ctx);
+        app
+    });
+    h.run();
+    h.get_by_label_contains("review t = 8.000 / 8.000 s");
+    h.get_by_label("review timeline");
+    h.snapshot("review_timeline");
+    // A click in the middle of the strip puts the run at half its length; the next-mark
+    // button then goes to the next mark after it (pump B's failure at 5 s).
+    h.get_by_label("review timeline").click();
+    h.run();
+    let t = h.state().session().engine().time();
+    assert!((t - 4.0).abs() < 0.05, "seeked to the middle: {t}");
+    h.get_by_label("next mark (.) ▶").click();
+    h.run();
+    let e = h.state().session().engine();
+    assert!(e.supply().pump_failed[1] && (e.time() - 5.0).abs() < 0.01, "pump B failed at the mark, {} s", e.time());
+}

@@ -321,3 +321,24 @@ fn a_flooding_condition_is_one_line_with_a_count_and_the_log_filters_and_scrolls
     key(&mut a, KeyCode::Char('{'));
     assert_eq!(a.log_scroll, 3);
 }
+
+#[test]
+fn a_reviewed_run_shows_its_timeline_and_steps_from_mark_to_mark() {
+    // A lesson with its model answer is what a trainee's saved run looks like.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let saved = tvc_core::Scenario::load(&path).expect("lesson");
+    let mut a = App::new(Session::review(&saved).expect("review"));
+    let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(text.contains("review t = 8.000 / 8.000 s"), "{text}");
+    assert!(text.contains('F') && text.contains('A') && text.contains('▲'), "marks and the cursor: {text}");
+    // `,` steps back to the last mark, `.` forward; `seek` goes anywhere.
+    key(&mut a, KeyCode::Char(','));
+    let back = a.session.engine().time();
+    assert!(back < 8.0, "{back}");
+    type_line(&mut a, "seek 2.1");
+    assert!((a.session.engine().time() - 2.1).abs() < 1e-9);
+    key(&mut a, KeyCode::Char('.'));
+    assert!(a.session.engine().time() > 2.1);
+    let s = screen(&a, 140, 45);
+    insta::assert_snapshot!("review_timeline", s.backend());
+}

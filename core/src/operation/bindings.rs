@@ -238,6 +238,8 @@ pub fn bindings() -> Vec<Binding> {
         terminal(C('z'), V(View::ToggleAutoscale), "z", "autoscale / fixed ranges"),
         row(C('v'), V(View::NextChannels), "v", "lower charts: currents & supply / spools & flows"),
         row(C('x'), V(View::ToggleExpert), "x", "expert view: tilt/rock commands, open loop"),
+        row(C('.'), Bound::Command(Command::Mark(true)), ".  ,", "review: to the next / previous mark of the timeline"),
+        row(C(','), Bound::Command(Command::Mark(false)), "", ""),
         row(C('q'), V(View::Quit), "q", "quit"),
     ]
 }

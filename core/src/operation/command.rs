@@ -149,6 +149,10 @@ pub enum Command {
     Start,
     /// Write a note in the event log (the instructor's, in a lesson).
     Note(String),
+    /// In review: put the run at this time, s.
+    Seek(f64),
+    /// In review: to the next mark on the timeline (true) or the previous one.
+    Mark(bool),
 }
 
 impl Command {
@@ -165,7 +169,9 @@ impl Command {
             Command::Arm { .. } | Command::Disarm(_) | Command::Armed => Some(Privilege::Arming),
             Command::Freeze(_) | Command::ToggleFreeze => Some(Privilege::Freeze),
             Command::Rate(_) => Some(Privilege::Rate),
-            Command::Snapshot(_) | Command::Restore(_) | Command::Rewind(_) => Some(Privilege::Rewind),
+            Command::Snapshot(_) | Command::Restore(_) | Command::Rewind(_) | Command::Seek(_) | Command::Mark(_) => {
+                Some(Privilege::Rewind)
+            }
             Command::Reset | Command::Load(_) => Some(Privilege::LessonControl),
             Command::Note(_) => Some(Privilege::Notes),
             Command::Set { .. }
@@ -275,7 +281,7 @@ xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze ·
 motor T · record [FILE] · stop · toggle record · ack · save FILE.toml (replayable scenario) · load FILE.toml (back to where it was saved) · snapshot NAME · restore NAME · debrief · \
 rewind T (to the latest automatic point, every 5 s, at or before T) · \
 arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm ID · \
-start (a lesson, from its briefing) · note TEXT";
+start (a lesson, from its briefing) · note TEXT · in review: seek T · mark next|prev (. ,)";
 
 /// A number as the language writes it: the shortest digits that read back to the same
 /// value, with an exponent when plain digits would be long.
@@ -363,6 +369,9 @@ impl fmt::Display for Command {
             Command::Armed => write!(f, "armed"),
             Command::Start => write!(f, "start"),
             Command::Note(text) => write!(f, "note {text}"),
+            Command::Seek(t) => write!(f, "seek {}", Num(*t)),
+            Command::Mark(true) => write!(f, "mark next"),
+            Command::Mark(false) => write!(f, "mark prev"),
         }
     }
 }
@@ -604,6 +613,12 @@ impl FromStr for Command {
             }
             "armed" => Command::Armed,
             "start" => Command::Start,
+            "seek" => Command::Seek(number(w.get(1), "time to review (s)")?),
+            "mark" => match w.get(1).copied() {
+                Some("next") => Command::Mark(true),
+                Some("prev") => Command::Mark(false),
+                _ => return Err(syntax("mark next · mark prev")),
+            },
             "note" => Command::Note(rest(line, 1).ok_or_else(|| syntax("note TEXT"))?),
             "snapshot" => Command::Snapshot(rest(line, 1).ok_or_else(|| syntax("snapshot NAME"))?),
             "load" => {
@@ -719,6 +734,8 @@ mod tests {
             Just(Command::Armed),
             Just(Command::Start),
             name().prop_map(Command::Note),
+            finite().prop_map(Command::Seek),
+            any::<bool>().prop_map(Command::Mark),
         ]
     }
 

@@ -5,9 +5,11 @@
 
 mod debrief;
 mod execute;
+mod review;
 mod rewind;
 
 pub use debrief::DebriefWriter;
+pub use review::{MarkKind, Timeline, TimelineMark, VERDICT_LOOK};
 pub use rewind::{Kept, REWIND_INTERVAL, REWIND_POINTS};
 
 use std::collections::VecDeque;
@@ -119,6 +121,8 @@ pub struct Session {
     attempt_from: f64,
     /// The trainee's name, as the debrief gives it.
     trainee: Option<String>,
+    /// A review's whole run (`Session::review`).
+    timeline: Option<Box<Timeline>>,
     /// A freeze in a lesson: since when (simulated and wall time), by whom.
     frozen_since: Option<(f64, Option<f64>, Role)>,
 }
@@ -195,6 +199,7 @@ impl Session {
             attempt_from: 0.0,
             frozen_since: None,
             trainee: None,
+            timeline: None,
         };
         s.keep_rewind_point();
         s

@@ -202,13 +202,16 @@ pub fn draw(app: &App, f: &mut Frame) {
     // panel and a shorter log.
     let compact = area.width < COMPACT_BELOW.0 || area.height < COMPACT_BELOW.1;
     let (log_rows, side_cols, count) = if compact { (4, 32, 2) } else { (7, 40, 4) };
-    let [status, main, log, cmdline] = Layout::vertical([
+    let review_rows = if app.session.timeline().is_some() { 3 } else { 0 };
+    let [status, main, timeline, log, cmdline] = Layout::vertical([
         Constraint::Length(1),
         Constraint::Min(10),
+        Constraint::Length(review_rows),
         Constraint::Length(log_rows),
         Constraint::Length(1),
     ])
     .areas(area);
+    draw_timeline(app, f, timeline);
     let [charts, side] = Layout::horizontal([Constraint::Min(40), Constraint::Length(side_cols)]).areas(main);
     draw_status(app, f, status);
     draw_charts(app, f, charts, count);
@@ -223,6 +226,51 @@ pub fn draw(app: &App, f: &mut Frame) {
     if app.help {
         draw_help(f, area);
     }
+}
+
+/// A review's timeline: the whole run as a bar, each mark a letter where it falls (F a fault,
+/// A an action, ! an alarm, C a criterion's verdict changing), the moment shown under a ▲,
+/// and the nearest marks in words.
+fn draw_timeline(app: &App, f: &mut Frame, area: Rect) {
+    let s = &app.session;
+    let Some(tl) = s.timeline() else { return };
+    if area.height == 0 {
+        return;
+    }
+    let now = s.engine().time();
+    let w = usize::from(area.width.saturating_sub(2)).max(10);
+    let col = |t: f64| ((t / tl.end.max(1e-9)) * (w - 1) as f64).round().clamp(0.0, (w - 1) as f64) as usize;
+    let mut bar: Vec<(char, Style)> = vec![('─', Style::new().dark_gray()); w];
+    for m in &tl.marks {
+        let (c, style) = match m.kind {
+            tvc_core::review::MarkKind::Fault => ('F', Style::new().red().bold()),
+            tvc_core::review::MarkKind::Action => ('A', Style::new().green().bold()),
+            tvc_core::review::MarkKind::Alarm => ('!', Style::new().yellow()),
+            tvc_core::review::MarkKind::Criterion => ('C', Style::new().cyan()),
+        };
+        let i = col(m.t);
+        // A fault or an action outranks an alarm or a verdict in the same cell.
+        if !matches!(bar[i].0, 'F' | 'A') {
+            bar[i] = (c, style);
+        }
+    }
+    let mut cursor = vec![' '; w];
+    cursor[col(now)] = '▲';
+    let near = |m: Option<&tvc_core::review::TimelineMark>| {
+        m.map_or_else(|| "—".to_string(), |m| format!("{:.3} s {}", m.t, m.text.chars().take(48).collect::<String>()))
+    };
+    let lines = vec![
+        Line::from(bar.into_iter().map(|(c, st)| Span::styled(c.to_string(), st)).collect::<Vec<_>>()),
+        Line::from(cursor.into_iter().collect::<String>()).cyan(),
+    ];
+    let title = format!(
+        " review t = {now:.3} / {:.3} s · , {} · . {} · seek T ",
+        tl.end,
+        near(tl.last_before(now)),
+        near(tl.next_after(now))
+    );
+    let block = Block::new().borders(ratatui::widgets::Borders::TOP).title(title);
+    f.render_widget(Paragraph::new(lines).block(block), area);
 }
 
 /// A lesson's briefing over the charts, until it is started: the title, the objectives,

@@ -245,6 +245,29 @@ impl Session {
                 self.engine.note(&format!("lesson started (by the {role})"));
                 Ok(Outcome::new(Pacing, "lesson started"))
             }
+            Command::Seek(to) => {
+                if self.timeline().is_none() {
+                    return Err(CommandError::NotNow("not a review: open a saved run with --review".into()));
+                }
+                let at = self.seek(to).map_err(CommandError::Failed)?;
+                Ok(Outcome::new(Jump, format!("review at t = {at:.3} s")))
+            }
+            Command::Mark(forward) => {
+                let Some(tl) = self.timeline() else {
+                    return Err(CommandError::NotNow("not a review: open a saved run with --review".into()));
+                };
+                let mark = if forward { tl.next_after(t) } else { tl.last_before(t) };
+                let Some(mark) = mark.cloned() else {
+                    return Err(CommandError::NotNow(format!(
+                        "no mark {} {t:.3} s",
+                        if forward { "after" } else { "before" }
+                    )));
+                };
+                // One step past the mark: an event at t is applied by the step from t, so the
+                // state shows it from then on.
+                self.seek(mark.t + self.engine.dt()).map_err(CommandError::Failed)?;
+                Ok(Outcome::new(Jump, format!("review at t = {:.3} s: {} {}", mark.t, mark.kind.name(), mark.text)))
+            }
             Command::Note(text) => {
                 self.engine.apply(Event::Instructor(Box::new(Event::Note(text.clone()))));
                 Ok(Outcome::new(Model, format!("note: {text}")))
