@@ -52,9 +52,17 @@ pub enum MarkKind {
 /// (fault alarms are the fault's own mark already).
 #[must_use]
 pub fn marks(session: &Session) -> Vec<Mark> {
+    marks_between(session, f64::NEG_INFINITY, f64::INFINITY)
+}
+
+/// The marks from `t0` to `t1` (what a live chart's window shows: the same marks as the
+/// debrief's charts).
+#[must_use]
+pub fn marks_between(session: &Session, t0: f64, t1: f64) -> Vec<Mark> {
     let e = session.engine();
     let mut m: Vec<Mark> = Vec::new();
-    for (t, ev) in e.applied_events() {
+    let inside = |t: f64| (t0..=t1).contains(&t);
+    for (t, ev) in e.applied_events().iter().filter(|(t, _)| inside(*t)) {
         let kind = match (ev, ev.inner()) {
             (Event::Operator(_), _) => MarkKind::Operator,
             (_, Event::Pump { .. } | Event::TorqueMotors { .. } | Event::Transducer { .. }) => MarkKind::Fault,
@@ -64,7 +72,7 @@ pub fn marks(session: &Session) -> Vec<Mark> {
         let label = if matches!(ev, Event::Instructor(_)) { ev.to_string() } else { ev.inner().to_string() };
         m.push(Mark { t: *t, label, kind });
     }
-    for r in e.alarms().history().iter().filter(|r| !r.kind.is_fault()) {
+    for r in e.alarms().history().iter().filter(|r| !r.kind.is_fault() && inside(r.raised)) {
         m.push(Mark { t: r.raised, label: r.kind.to_string(), kind: MarkKind::Alarm });
     }
     m.sort_by(|a, b| a.t.total_cmp(&b.t));

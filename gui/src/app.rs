@@ -408,7 +408,13 @@ impl ConsoleApp {
                 let (mut console, views) = self.console();
                 views.chart_controls.ui(ui, &mut console);
                 let layout = charts::layout(self.session.engine(), self.prefs.expert, self.prefs.lower);
-                charts::show(ui, self.session.history(), &layout, &mut self.chart_view, now);
+                // The debrief's marks, in the window shown.
+                let (t0, t1) = self.chart_view.range(now);
+                let marks: Vec<(f64, egui::Color32)> = tvc_faces::debrief::marks_between(&self.session, t0, t1)
+                    .into_iter()
+                    .map(|m| (m.t, panels::mark_colour(m.kind)))
+                    .collect();
+                charts::show(ui, self.session.history(), &layout, &mut self.chart_view, now, &marks);
             }
             Tab::Circuit => {
                 if let Some(part) = circuit::show(ui, &self.session) {

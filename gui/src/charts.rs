@@ -3,7 +3,7 @@
 //! of every trace, box zoom, pause and scroll-back over the whole session.
 
 use egui::{Color32, Id};
-use egui_plot::{HLine, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints};
+use egui_plot::{HLine, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 use serde::{Deserialize, Serialize};
 use tvc_core::Engine;
 use tvc_core::alarms::POSITION_ERROR_LIMIT;
@@ -229,9 +229,17 @@ pub fn fmt_value(v: f64) -> String {
     }
 }
 
-/// Draw the charts stacked in `ui`, sharing the time axis; updates `view` when the operator
+/// Draw the charts stacked in `ui`, sharing the time axis, with `marks` (time, colour: the
+/// debrief's faults, actions and alarms) as vertical lines; updates `view` when the operator
 /// box-zooms (which pauses at the zoomed range) or double-clicks (back to live).
-pub fn show(ui: &mut egui::Ui, history: &History, charts: &[Chart], view: &mut ChartView, now: f64) {
+pub fn show(
+    ui: &mut egui::Ui,
+    history: &History,
+    charts: &[Chart],
+    view: &mut ChartView,
+    now: f64,
+    marks: &[(f64, egui::Color32)],
+) {
     let (t0, t1) = view.range(now);
     let height = ((ui.available_height() - 4.0 * ui.spacing().item_spacing.y) / charts.len() as f32).max(60.0);
     let link = Id::unique("strip-charts");
@@ -286,6 +294,10 @@ pub fn show(ui: &mut egui::Ui, history: &History, charts: &[Chart], view: &mut C
                             );
                         }
                     }
+                }
+                // Unnamed, so that they stay out of the legend.
+                for (t, colour) in marks {
+                    plot_ui.vline(VLine::new("", *t).color(colour.gamma_multiply(0.7)).width(1.0));
                 }
                 for (tr, pts) in series {
                     let mut line = Line::new(tr.name.clone(), PlotPoints::from(pts)).color(tr.color);

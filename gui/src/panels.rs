@@ -419,6 +419,17 @@ impl View for FaultsPanel {
     }
 }
 
+/// The colour of a debrief mark on a live chart: red a fault, green an action, orange an
+/// alarm (the debrief's own colours).
+#[must_use]
+pub fn mark_colour(kind: tvc_faces::debrief::MarkKind) -> Color32 {
+    match kind {
+        tvc_faces::debrief::MarkKind::Fault => Color32::from_rgb(210, 30, 30),
+        tvc_faces::debrief::MarkKind::Operator => Color32::from_rgb(20, 150, 50),
+        tvc_faces::debrief::MarkKind::Alarm => Color32::from_rgb(230, 140, 0),
+    }
+}
+
 /// A review's timeline: the whole run as a strip with every mark (red a fault, green an
 /// action, orange an alarm, blue a criterion's verdict), the moment shown as a cursor; a
 /// click or a drag on the strip seeks there, the buttons step from mark to mark. The
