@@ -385,3 +385,24 @@ fn a_saved_run_reviewed_shows_each_moment_and_steps_from_mark_to_mark() {
     assert!(live.run_line("seek 1").is_err());
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn armed_malfunctions_keep_their_identifiers() {
+    // The lesson's own armed note is listed too; disarming by identifier never removes the
+    // wrong one, however the list changed.
+    let s = lesson("lesson-both-pumps-fail");
+    let mut session = trainee(&s);
+    session.set_role(Role::Instructor);
+    let a = session.run_line("arm pump b fail at 6").expect("arm");
+    let b = session.run_line("arm tm rock 2 on alarm supply_low").expect("arm");
+    let id = |m: &str| m.split_once('#').and_then(|(_, r)| r.split(':').next()).map(str::to_string).expect("id");
+    let (ia, ib) = (id(&a.message), id(&b.message));
+    assert_ne!(ia, ib);
+    session.run_line(&format!("disarm {ia}")).expect("disarm the first");
+    let left: Vec<String> = session.armed().iter().map(|(n, t)| format!("#{n}: {t}")).collect();
+    assert!(left.iter().any(|l| l.starts_with(&format!("#{ib}:")) && l.contains("rock")), "{left:?}");
+    assert!(!left.iter().any(|l| l.starts_with(&format!("#{ia}:"))), "{left:?}");
+    // The identifier of the one left is still its own.
+    session.run_line(&format!("disarm {ib}")).expect("disarm the second by its own id");
+    assert!(session.run_line(&format!("disarm {ia}")).is_err(), "an identifier is never reused");
+}
