@@ -75,34 +75,51 @@ fn alive(pid: &str) -> bool {
     Command::new("kill").args(["-0", pid]).status().is_ok_and(|s| s.success())
 }
 
-#[test]
-fn a_lesson_in_tmux_briefs_refuses_grades_and_exits_on_sigterm_when_frozen() {
-    let session = format!("tvc-lesson-{}", std::process::id());
+/// The both-pumps lesson's console in a tmux session of its own, `tag`ged, in a fresh folder
+/// whose `data` is its per-user data folder, with `args`; `lesson` replaces the shipped
+/// file's text when given. The pid file names the console itself (`exec` keeps the shell's
+/// pid). Returns the tmux session's name, the folder and the pid file.
+fn lesson_in_tmux(tag: &str, lesson: Option<String>, args: &str) -> (String, std::path::PathBuf, std::path::PathBuf) {
+    let session = format!("tvc-{tag}-{}", std::process::id());
     let bin = env!("CARGO_BIN_EXE_tvc");
-    let dir = std::env::temp_dir().join(format!("tvc-tmux-lesson-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("tvc-tmux-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("dir");
-    // The shipped lesson, lending the trainee the rate (so that the test's reaction time
-    // stays well inside the lesson's limits at half speed).
     let shipped =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
-    let text =
-        std::fs::read_to_string(shipped).expect("lesson").replace("[lesson]\n", "[lesson]\ntrainee_may = [\"rate\"]\n");
-    let lesson = dir.join("both-pumps-fail.toml");
-    std::fs::write(&lesson, text).expect("lesson copy");
+    let file = match lesson {
+        Some(text) => {
+            let copy = dir.join("both-pumps-fail.toml");
+            std::fs::write(&copy, text).expect("lesson copy");
+            copy
+        }
+        None => shipped,
+    };
     let pidfile = dir.join("pid");
-    // The debrief goes to the per-user data folder (here the test's own), never the current one.
     let cmd = format!(
-        "cd {} && sh -c 'echo $$ > {}; exec env XDG_DATA_HOME={} {bin} {} --trainee ada'; echo CONSOLE-EXITED $?; sleep 30",
+        "cd {} && sh -c 'echo $$ > {}; exec env XDG_DATA_HOME={} {bin} {} {args}'; echo CONSOLE-EXITED $?; sleep 30",
         dir.display(),
         pidfile.display(),
         dir.join("data").display(),
-        lesson.display()
+        file.display()
     );
     let _ = Command::new("tmux")
         .args(["new-session", "-d", "-s", &session, "-x", "160", "-y", "50", &cmd])
         .status()
         .expect("tmux");
+    (session, dir, pidfile)
+}
+
+#[test]
+fn a_lesson_in_tmux_briefs_refuses_grades_and_exits_on_sigterm_when_frozen() {
+    // The shipped lesson, lending the trainee the rate (so that the test's reaction time
+    // stays well inside the lesson's limits at half speed); the debrief goes to the per-user
+    // data folder (here the test's own), never the current one.
+    let shipped =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let text =
+        std::fs::read_to_string(shipped).expect("lesson").replace("[lesson]\n", "[lesson]\ntrainee_may = [\"rate\"]\n");
+    let (session, dir, pidfile) = lesson_in_tmux("lesson", Some(text), "--trainee ada");
     let brief = wait_for(&session, "BRIEFING · Both pumps fail");
     assert!(brief.contains("graded on") && brief.contains("Enter (or :start) begins the lesson"), "{brief}");
     assert!(!brief.contains("fails at 2 s"), "the trainee is not told the failure schedule:\n{brief}");
@@ -155,25 +172,8 @@ fn a_lesson_in_tmux_briefs_refuses_grades_and_exits_on_sigterm_when_frozen() {
 
 #[test]
 fn a_console_frozen_at_a_lessons_end_exits_when_its_terminal_goes_away() {
-    let session = format!("tvc-gone-{}", std::process::id());
-    let bin = env!("CARGO_BIN_EXE_tvc");
-    let dir = std::env::temp_dir().join(format!("tvc-tmux-gone-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("dir");
-    let lesson =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
-    let pidfile = dir.join("pid");
     // The instructor's console, run to the end at the maximum rate.
-    let cmd = format!(
-        "sh -c 'echo $$ > {}; exec env XDG_DATA_HOME={} {bin} {} --instructor'; sleep 30",
-        pidfile.display(),
-        dir.join("data").display(),
-        lesson.display()
-    );
-    let _ = Command::new("tmux")
-        .args(["new-session", "-d", "-s", &session, "-x", "160", "-y", "50", &cmd])
-        .status()
-        .expect("tmux");
+    let (session, dir, pidfile) = lesson_in_tmux("gone", None, "--instructor");
     wait_for(&session, "BRIEFING · Both pumps fail");
     tmux(&["send-keys", "-t", &session, "Enter"]);
     tmux(&["send-keys", "-t", &session, "4"]);

@@ -302,16 +302,18 @@ fn draw_briefing(app: &App, f: &mut Frame, area: Rect) {
         if s.sees_schedule() { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
     )));
     lines.push(Line::from("Enter (or :start) begins the lesson").cyan().bold());
+    overlay(f, area, lines, " briefing ");
+}
+
+/// A bordered box over the top of `area`, as tall as its wrapped lines (within the area).
+fn overlay(f: &mut Frame, area: Rect, lines: Vec<Line<'_>>, title: &str) {
     let w = area.width.saturating_sub(4).max(20);
     let inner = usize::from(w.saturating_sub(2)).max(1);
     let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
     let h = u16::try_from(rows + 2).unwrap_or(u16::MAX).min(area.height.saturating_sub(2));
     let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + 1, width: w, height: h };
     f.render_widget(Clear, rect);
-    f.render_widget(
-        Paragraph::new(lines).wrap(Wrap { trim: false }).block(Block::bordered().title(" briefing ")),
-        rect,
-    );
+    f.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }).block(Block::bordered().title(title)), rect);
 }
 
 /// The lesson over the charts: what it is, how far it has run, its objectives, each
@@ -355,16 +357,7 @@ fn draw_lesson(app: &App, f: &mut Frame, area: Rect) {
             lines.extend(lesson.instructor_notes.iter().map(|n| Line::from(format!("· {n}")).yellow()));
         }
     }
-    let w = area.width.saturating_sub(4).max(20);
-    let inner = usize::from(w.saturating_sub(2)).max(1);
-    let rows: usize = lines.iter().map(|l| l.width().div_ceil(inner).max(1)).sum();
-    let h = u16::try_from(rows + 2).unwrap_or(u16::MAX).min(area.height.saturating_sub(2));
-    let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + 1, width: w, height: h };
-    f.render_widget(Clear, rect);
-    f.render_widget(
-        Paragraph::new(lines).wrap(Wrap { trim: false }).block(Block::bordered().title(" lesson (l closes) ")),
-        rect,
-    );
+    overlay(f, area, lines, " lesson (l closes) ");
 }
 
 /// The criteria with their state, and the grade when the lesson is over.
