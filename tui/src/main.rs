@@ -364,16 +364,27 @@ fn regrade(scenario: &Scenario) -> ExitCode {
         eprintln!("error: {} is not a lesson run: compare it with a recording (--against FILE.csv)", scenario.name);
         return ExitCode::from(2);
     };
+    let passed = print_grade(&lesson.title, scenario) == tvc_tui::batch::Grade::Passed;
+    if passed { ExitCode::SUCCESS } else { ExitCode::from(1) }
+}
+
+/// Grade a lesson headless as a trainee's run of it (its operator events are the trainee's
+/// actions) and print the grade, every criterion and every flag; returns the grade.
+fn print_grade(title: &str, scenario: &Scenario) -> tvc_tui::batch::Grade {
     let graded = tvc_tui::batch::run_scenario(scenario, None);
-    let passed = graded.grade == tvc_tui::batch::Grade::Passed;
-    println!("lesson: {}: {}", lesson.title, if passed { "PASSED" } else { "FAILED" });
+    let word = match graded.grade {
+        tvc_tui::batch::Grade::Passed => "PASSED",
+        tvc_tui::batch::Grade::Failed => "FAILED",
+        tvc_tui::batch::Grade::Ungraded => "not graded",
+    };
+    println!("lesson: {title}: {word}");
     for c in &graded.criteria {
         println!("  {c}");
     }
     for f in &graded.flags {
         println!("  flagged: {f}");
     }
-    if passed { ExitCode::SUCCESS } else { ExitCode::from(1) }
+    graded.grade
 }
 
 fn run(
@@ -502,20 +513,7 @@ fn run(
     // trainee's actions here), and a fail is the run's status.
     let mut lesson_failed = false;
     if let Some(lesson) = &scenario.lesson {
-        let graded = tvc_tui::batch::run_scenario(&scenario, None);
-        let word = match graded.grade {
-            tvc_tui::batch::Grade::Passed => "PASSED",
-            tvc_tui::batch::Grade::Failed => "FAILED",
-            tvc_tui::batch::Grade::Ungraded => "not graded",
-        };
-        println!("lesson: {}: {word}", lesson.title);
-        for c in &graded.criteria {
-            println!("  {c}");
-        }
-        for f in &graded.flags {
-            println!("  flagged: {f}");
-        }
-        lesson_failed = graded.grade == tvc_tui::batch::Grade::Failed;
+        lesson_failed = print_grade(&lesson.title, &scenario) == tvc_tui::batch::Grade::Failed;
     }
     if result.is_err() || !untrustworthy.is_empty() {
         eprintln!("this run is not trustworthy: {}", untrustworthy.join(", "));

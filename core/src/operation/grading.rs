@@ -821,9 +821,16 @@ impl Grader {
         }
     }
 
-    /// The blind actions: an acknowledgement with nothing to acknowledge, a switch beyond
-    /// the lesson's allowance.
+    /// What is in force and the blind actions: the supply and the controller switched to,
+    /// an acknowledgement with nothing to acknowledge, a switch beyond the lesson's allowance.
     fn watch_actions(&mut self, t: f64, h: &Happening<'_>) {
+        if let Happening::Event(e) = h {
+            match e.inner() {
+                Event::Supply(k) => self.supply = Some(*k),
+                Event::Controller(k) => self.controller = Some(*k),
+                _ => {}
+            }
+        }
         match h {
             Happening::Alarm(_) => self.unacknowledged += 1,
             Happening::Event(e) => match e.inner() {
@@ -854,11 +861,6 @@ impl Grader {
     fn happen(&mut self, t: f64, h: &Happening<'_>) {
         if let Happening::Event(e) = h {
             self.faults.apply(e);
-            match e.inner() {
-                Event::Supply(k) => self.supply = Some(*k),
-                Event::Controller(k) => self.controller = Some(*k),
-                _ => {}
-            }
         }
         self.watch_actions(t, h);
         let last = self.last;

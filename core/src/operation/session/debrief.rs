@@ -45,10 +45,7 @@ impl Session {
         self.say(m);
         if let Some(g) = &mut self.grader {
             g.finish(t);
-            let m = match self.graded_attempt() {
-                Some((passed, which)) => format!("lesson {}{which}", if passed { "PASSED" } else { "FAILED" }),
-                None => "lesson not graded".into(),
-            };
+            let m = self.grade_line().unwrap_or_else(|| "lesson not graded".into());
             self.engine.note(&m);
             self.say(m);
         }
@@ -118,9 +115,15 @@ impl Session {
     #[must_use]
     pub fn lesson_outcome(&self) -> Option<(bool, String)> {
         self.grader.as_ref().filter(|g| g.finished())?;
-        let (passed, which) = self.graded_attempt()?;
+        let (passed, _) = self.graded_attempt()?;
         let debrief = self.debrief.as_ref().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
-        Some((passed, format!("lesson {}{which}{debrief}", if passed { "PASSED" } else { "FAILED" })))
+        Some((passed, format!("{}{debrief}", self.grade_line()?)))
+    }
+
+    /// `lesson PASSED (attempt 1 of 2 graded: …)`: the grade by the lesson's attempt rule.
+    fn grade_line(&self) -> Option<String> {
+        let (passed, which) = self.graded_attempt()?;
+        Some(format!("lesson {}{which}", if passed { "PASSED" } else { "FAILED" }))
     }
 
     /// The grade by the lesson's rule on attempts: whether the graded attempt passed, and
