@@ -59,6 +59,7 @@ pub use control::controller::Controller;
 pub use kinds::{ControllerKind, SupplyKind};
 pub use model::axes::Axis;
 pub use operation::authority::{Privilege, Role};
+pub use operation::board::{Board, View};
 pub use operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
 pub use operation::grading::{Graded, Grader, Verdict};
 pub use operation::open::Opening;
@@ -66,7 +67,7 @@ pub use operation::scenario::{Lesson, Scenario, write_toml as write_scenario};
 pub use operation::session::{
     Attempt, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo, Session,
 };
-pub use operation::{bindings, grading, log, replay};
+pub use operation::{bindings, board, grading, log, replay};
 pub use params::Params;
 
 /// Review of a saved run: its timeline of marks and the whole chart history

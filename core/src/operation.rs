@@ -2,6 +2,7 @@
 
 pub mod authority;
 pub mod bindings;
+pub mod board;
 pub mod command;
 pub mod grading;
 pub mod log;

@@ -6,7 +6,8 @@
 use std::fmt;
 
 /// Who issued a command.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Role {
     /// The trainee at the console: commands, switches, acknowledgements.
     Trainee,

@@ -509,7 +509,8 @@ impl RawGoal {
 }
 
 /// Where a criterion stands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Verdict {
     /// Its cue has not come yet.
     Waiting,

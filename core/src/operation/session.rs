@@ -25,7 +25,8 @@ use crate::sim::pacing::{PaceReport, Pacer, Rate};
 use crate::sim::trigger::Trigger;
 
 /// Whether simulated time is moving.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum RunState {
     /// Following the wall clock at the chosen rate.
     Running,
@@ -125,6 +126,9 @@ pub struct Session {
     timeline: Option<Box<Timeline>>,
     /// A freeze in a lesson: since when (simulated and wall time), by whom.
     frozen_since: Option<(f64, Option<f64>, Role)>,
+    /// The instructor's privileges are the instructor's outside a lesson too (a served
+    /// session: its trainee is at another console than its instructor).
+    authority_everywhere: bool,
 }
 
 impl std::fmt::Debug for Session {
@@ -198,6 +202,7 @@ impl Session {
             attempts: Vec::new(),
             attempt_from: 0.0,
             frozen_since: None,
+            authority_everywhere: false,
             trainee: None,
             timeline: None,
         };
@@ -332,6 +337,12 @@ impl Session {
         self.trainee = Some(name.to_string());
     }
 
+    /// Keep the instructor's privileges the instructor's outside a lesson too: what a server
+    /// sets on the sessions it serves, where trainee and instructor sit at different consoles.
+    pub fn set_authority_everywhere(&mut self, on: bool) {
+        self.authority_everywhere = on;
+    }
+
     /// The trainee's name, if given.
     #[must_use]
     pub fn trainee(&self) -> Option<&str> {
@@ -348,7 +359,15 @@ impl Session {
     /// notes, the failure times. Outside a lesson there is nothing to hide.
     #[must_use]
     pub fn sees_schedule(&self) -> bool {
-        self.lesson().is_none() || self.role == Role::Instructor
+        self.sees_schedule_as(self.role)
+    }
+
+    /// Whether a console with `role`'s authority sees the schedule: the instructor always,
+    /// anyone outside a lesson unless the session keeps the instructor's authority apart
+    /// ([`Session::set_authority_everywhere`]).
+    #[must_use]
+    pub fn sees_schedule_as(&self, role: Role) -> bool {
+        role == Role::Instructor || (self.lesson().is_none() && !self.authority_everywhere)
     }
 
     /// The attempts a rewind, restore or reset cut short, oldest first.

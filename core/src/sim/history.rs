@@ -149,7 +149,12 @@ impl History {
 
     /// Add a sample (times must not decrease).
     pub fn push(&mut self, s: &Sample) {
-        let r = s.values();
+        self.push_row(s.values());
+    }
+
+    /// Add a row as its columns (times must not decrease): what a console attached to a
+    /// remote session keeps of the rows the server sends.
+    pub fn push_row(&mut self, r: Row) {
         if self.recent.len() == self.recent_capacity {
             self.recent.pop_front();
         }
@@ -217,6 +222,17 @@ impl History {
         let row = std::mem::size_of::<Row>();
         let span = std::mem::size_of::<Span>();
         self.recent.len() * row + self.levels.iter().map(|l| (l.spans.len() + 1) * span).sum::<usize>()
+    }
+
+    /// The coarsest level's spans, oldest first: the whole session at its lowest resolution.
+    pub fn coarsest(&self) -> impl Iterator<Item = &Span> {
+        self.levels.last().into_iter().flat_map(Level::spans)
+    }
+
+    /// The oldest full-resolution row's time.
+    #[must_use]
+    pub fn recent_start(&self) -> Option<f64> {
+        self.recent.front().map(|r| r[0])
     }
 
     /// Full-resolution rows with `t0 ≤ t ≤ t1`.

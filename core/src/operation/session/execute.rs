@@ -123,10 +123,14 @@ impl Session {
     /// Whether `role` may give `c` here: anything outside a lesson; in a lesson, the
     /// trainee what needs no privilege or what the lesson lends. A refusal is logged.
     fn permitted(&mut self, role: Role, c: &Command) -> Result<(), CommandError> {
-        let Some(lesson) = self.lesson() else { return Ok(()) };
+        let lent = match self.lesson() {
+            Some(lesson) => lesson.trainee_may.clone(),
+            None if self.authority_everywhere => Vec::new(),
+            None => return Ok(()),
+        };
         let needed = c.privilege().or_else(|| self.resolve(c.clone()).privilege());
         match needed {
-            Some(p) if role == Role::Trainee && !lesson.allows(p) => {
+            Some(p) if role == Role::Trainee && !lent.contains(&p) => {
                 let e = CommandError::NotAllowed { command: c.to_string(), role, reason: p.reason() };
                 self.engine.note(&format!("refused ({role}): {c} — {}", p.reason()));
                 Err(e)
@@ -137,9 +141,10 @@ impl Session {
 
     /// An operator's action as the event the engine applies, marked with its author: the
     /// trainee's (or a console's outside a lesson) count as the operator's; the instructor's
-    /// in a lesson never count as the trainee's response.
+    /// in a lesson (or a served session, where the two are at different consoles) never
+    /// count as the trainee's response.
     fn by(&self, role: Role, e: Event) -> Event {
-        if self.lesson().is_some() && role == Role::Instructor {
+        if (self.lesson().is_some() || self.authority_everywhere) && role == Role::Instructor {
             Event::Instructor(Box::new(e))
         } else {
             Event::Operator(Box::new(e))

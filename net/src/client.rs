@@ -1,0 +1,502 @@
+//! A console's side of the link: [`Remote`], a [`View`] of a session on a server.
+//!
+//! The link runs on its own thread (a small tokio runtime): it says hello with the token,
+//! hands what arrives to the console's thread, sends what the console asks, probes the round
+//! trip every second, and, when the connection drops, says so and tries again (every 0.25 s
+//! at first, then at most every 5 s), getting the whole state back on each attach. The
+//! console's thread owns the mirror (board, chart history, log, parameters) and folds in what
+//! arrived at each [`Remote::poll`], so drawing reads plain fields, as from a local session.
+
+use std::collections::VecDeque;
+use std::path::Path;
+use std::sync::mpsc as std_mpsc;
+use std::time::{Duration, Instant};
+
+use futures_util::{SinkExt, StreamExt};
+use tokio::sync::mpsc;
+use tokio_tungstenite::tungstenite::protocol::WebSocketConfig;
+use tvc_core::history::{History, HistoryConfig};
+use tvc_core::review::Timeline;
+use tvc_core::{Board, Chunked, Command, Params, View};
+
+use crate::protocol::{ClassRow, ClientMsg, Framing, MAX_SERVER_MESSAGE, PROTOCOL, Seat, ServerMsg, decode, encode};
+
+/// The state of the link, as a status bar says it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Link {
+    /// Attached; the last round trip, when measured.
+    Connected {
+        /// Round trip, ms.
+        rtt_ms: Option<f64>,
+    },
+    /// Lost; trying again.
+    Disconnected {
+        /// Why it was lost.
+        reason: String,
+    },
+    /// The server refused this console (a wrong token, another protocol): no retry.
+    Refused {
+        /// The server's reason.
+        reason: String,
+    },
+}
+
+enum Incoming {
+    Msg(Box<ServerMsg>),
+    Link(Link),
+}
+
+/// Longest a console waits for the first state, connecting.
+pub const ATTACH_WITHIN: Duration = Duration::from_secs(5);
+
+/// Log lines a remote console keeps.
+pub const LOG_KEPT: usize = 20_000;
+
+/// A session on a server, as a console draws it.
+pub struct Remote {
+    addr: String,
+    seat: Seat,
+    sessions: Vec<String>,
+    selected: usize,
+    board: Board,
+    history: History,
+    log: Chunked<(f64, String)>,
+    params: Params,
+    class: Vec<ClassRow>,
+    messages: VecDeque<String>,
+    link: Link,
+    seq: u32,
+    incoming: std_mpsc::Receiver<Incoming>,
+    out: mpsc::Sender<ClientMsg>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl std::fmt::Debug for Remote {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Remote").field("addr", &self.addr).field("seat", &self.seat).field("link", &self.link).finish()
+    }
+}
+
+/// The chart history a remote console keeps: rows come every 5 ms, so five minutes at that
+/// resolution, then the same min/max levels as a local session's.
+fn remote_history() -> History {
+    History::new(&HistoryConfig { recent: 60_000, ..HistoryConfig::default() })
+}
+
+impl Remote {
+    /// Attach to the server at `addr` (`host:port`) with `token`, and wait for the first
+    /// state of the session this seat follows.
+    ///
+    /// # Errors
+    /// The server cannot be reached, refused the token, or sent no state in time.
+    pub fn connect(addr: &str, token: &str) -> Result<Self, String> {
+        Self::connect_with(addr, token, Framing::Binary)
+    }
+
+    /// As [`Remote::connect`], with the messages framed as asked (JSON for a script's view).
+    ///
+    /// # Errors
+    /// As [`Remote::connect`].
+    pub fn connect_with(addr: &str, token: &str, framing: Framing) -> Result<Self, String> {
+        let (to_ui, incoming) = std_mpsc::channel();
+        let (out, from_ui) = mpsc::channel(64);
+        let (a, t) = (addr.to_string(), token.to_string());
+        let thread = std::thread::Builder::new()
+            .name("link".into())
+            .spawn(move || link_thread(&a, &t, framing, &to_ui, from_ui))
+            .map_err(|e| e.to_string())?;
+        let deadline = Instant::now() + ATTACH_WITHIN;
+        let mut welcome = None;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match incoming.recv_timeout(left) {
+                Ok(Incoming::Msg(m)) => match *m {
+                    ServerMsg::Welcome { seat, sessions, .. } => welcome = Some((seat, sessions)),
+                    ServerMsg::Resync { params_toml, board, rows, log, .. } => {
+                        let Some((seat, sessions)) = welcome else {
+                            return Err(format!("{addr}: state before welcome"));
+                        };
+                        let params = parse_params(addr, &params_toml)?;
+                        let mut r = Self {
+                            addr: addr.to_string(),
+                            seat,
+                            sessions,
+                            selected: 0,
+                            board: *board.clone(),
+                            history: remote_history(),
+                            log: Chunked::default(),
+                            params,
+                            class: Vec::new(),
+                            messages: VecDeque::new(),
+                            link: Link::Connected { rtt_ms: None },
+                            seq: 0,
+                            incoming,
+                            out,
+                            thread: Some(thread),
+                        };
+                        r.apply(ServerMsg::Resync { session: 0, params_toml, board, rows, log });
+                        return Ok(r);
+                    }
+                    ServerMsg::Closing { reason } => return Err(format!("{addr}: {reason}")),
+                    _ => {}
+                },
+                Ok(Incoming::Link(Link::Refused { reason } | Link::Disconnected { reason })) => {
+                    return Err(format!("{addr}: {reason}"));
+                }
+                Ok(Incoming::Link(_)) => {}
+                Err(_) => return Err(format!("{addr}: no state from the server within {} s", ATTACH_WITHIN.as_secs())),
+            }
+        }
+    }
+
+    /// Fold in what arrived since the last call (a console calls it every frame).
+    pub fn poll(&mut self) {
+        while let Ok(i) = self.incoming.try_recv() {
+            match i {
+                Incoming::Msg(m) => self.apply(*m),
+                Incoming::Link(l) => {
+                    if let Link::Disconnected { reason } | Link::Refused { reason } = &l {
+                        self.say(format!("disconnected from {}: {reason}", self.addr));
+                    }
+                    self.link = l;
+                }
+            }
+        }
+    }
+
+    fn apply(&mut self, m: ServerMsg) {
+        match m {
+            ServerMsg::Welcome { seat, sessions, .. } => {
+                self.seat = seat;
+                self.sessions = sessions;
+                self.link = Link::Connected { rtt_ms: None };
+                self.say(format!("connected to {} as {}", self.addr, seat.name()));
+                // After a reconnect the server starts at the first session: follow ours again.
+                if self.selected != 0 {
+                    self.send(ClientMsg::Select { session: u32::try_from(self.selected).unwrap_or(0) });
+                }
+            }
+            ServerMsg::Resync { session, params_toml, board, rows, log } => {
+                if usize::try_from(session).ok() != Some(self.selected) {
+                    return;
+                }
+                match parse_params(&self.addr, &params_toml) {
+                    Ok(p) => self.params = p,
+                    Err(e) => self.say(e),
+                }
+                self.history = remote_history();
+                self.log = Chunked::default();
+                self.take_board(*board);
+                self.add_rows(&rows);
+                self.add_log(log);
+            }
+            ServerMsg::Frame { session, rows, board, log } => {
+                if usize::try_from(session).ok() != Some(self.selected) {
+                    return;
+                }
+                if let Some(b) = board {
+                    self.take_board(*b);
+                }
+                self.add_rows(&rows);
+                self.add_log(log);
+            }
+            ServerMsg::Reply { ok, text, .. } => {
+                self.say(if ok || text.starts_with("refused") { text } else { format!("refused: {text}") });
+            }
+            ServerMsg::Class { rows } => self.class = rows,
+            ServerMsg::Pong { .. } => {}
+            ServerMsg::Closing { reason } => self.say(format!("the server closed the link: {reason}")),
+        }
+    }
+
+    fn take_board(&mut self, b: Board) {
+        if b.message.is_some() && b.message != self.board.message {
+            if let Some(m) = &b.message {
+                self.say(m.clone());
+            }
+        }
+        self.board = b;
+    }
+
+    fn add_rows(&mut self, rows: &crate::protocol::Rows) {
+        match rows.rows() {
+            Ok(rows) => {
+                let mut last = self.history.latest().map_or(f64::NEG_INFINITY, |r| r[0]);
+                for r in rows {
+                    if r[0] >= last {
+                        last = r[0];
+                        self.history.push_row(r);
+                    }
+                }
+            }
+            Err(e) => self.say(format!("a malformed frame from the server, dropped: {e}")),
+        }
+    }
+
+    fn add_log(&mut self, lines: Vec<(f64, String)>) {
+        for l in lines {
+            self.log.push(l);
+        }
+        while self.log.len() > LOG_KEPT {
+            if self.log.drop_oldest_chunk() == 0 {
+                break;
+            }
+        }
+    }
+
+    fn say(&mut self, m: String) {
+        if self.messages.len() == 50 {
+            self.messages.pop_front();
+        }
+        self.messages.push_back(m);
+    }
+
+    fn send(&mut self, m: ClientMsg) {
+        if self.out.try_send(m).is_err() {
+            self.say("not sent: the link is busy or down".into());
+        }
+    }
+
+    /// Send a command to the session; the reply lands on the message line when it comes.
+    pub fn execute(&mut self, c: &Command) {
+        self.seq = self.seq.wrapping_add(1);
+        self.send(ClientMsg::Command { seq: self.seq, line: c.to_string() });
+    }
+
+    /// Send a command line as typed.
+    pub fn run_line(&mut self, line: &str) {
+        self.seq = self.seq.wrapping_add(1);
+        self.send(ClientMsg::Command { seq: self.seq, line: line.to_string() });
+    }
+
+    /// Follow another session (instructor, observer).
+    pub fn select(&mut self, session: usize) {
+        if session < self.sessions.len() {
+            self.selected = session;
+            self.send(ClientMsg::Select { session: u32::try_from(session).unwrap_or(0) });
+        } else {
+            self.say(format!("no session {session}: there are {}", self.sessions.len()));
+        }
+    }
+
+    /// The instructor takes control of the followed session, or gives it back.
+    pub fn control(&mut self, take: bool) {
+        self.send(if take { ClientMsg::TakeControl } else { ClientMsg::ReleaseControl });
+    }
+
+    /// Put a message on this console's message line.
+    pub fn tell(&mut self, m: impl Into<String>) {
+        self.say(m.into());
+    }
+
+    /// The messages, newest last.
+    #[must_use]
+    pub fn messages(&self) -> &VecDeque<String> {
+        &self.messages
+    }
+
+    /// The seat the token gave.
+    #[must_use]
+    pub fn seat(&self) -> Seat {
+        self.seat
+    }
+
+    /// The server's address.
+    #[must_use]
+    pub fn addr(&self) -> &str {
+        &self.addr
+    }
+
+    /// The sessions on the server (a trainee's: their own).
+    #[must_use]
+    pub fn sessions(&self) -> &[String] {
+        &self.sessions
+    }
+
+    /// The session followed.
+    #[must_use]
+    pub fn selected(&self) -> usize {
+        self.selected
+    }
+
+    /// The instructor's class view (empty for other seats).
+    #[must_use]
+    pub fn class(&self) -> &[ClassRow] {
+        &self.class
+    }
+
+    /// The link's state.
+    #[must_use]
+    pub fn link(&self) -> &Link {
+        &self.link
+    }
+
+    /// The status bar's words for the link: where, and the round trip or the trouble.
+    #[must_use]
+    pub fn link_line(&self) -> String {
+        match &self.link {
+            Link::Connected { rtt_ms: Some(ms) } => format!("{} {} · {ms:.1} ms", self.seat.name(), self.addr),
+            Link::Connected { rtt_ms: None } => format!("{} {}", self.seat.name(), self.addr),
+            Link::Disconnected { .. } => format!("DISCONNECTED from {}, retrying", self.addr),
+            Link::Refused { reason } => format!("REFUSED by {}: {reason}", self.addr),
+        }
+    }
+}
+
+impl View for Remote {
+    fn board(&self) -> Board {
+        let mut b = self.board.clone();
+        b.message = self.messages.back().cloned();
+        b
+    }
+
+    fn history(&self) -> &History {
+        &self.history
+    }
+
+    fn event_log(&self) -> &Chunked<(f64, String)> {
+        &self.log
+    }
+
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn timeline(&self) -> Option<&Timeline> {
+        None
+    }
+}
+
+impl Drop for Remote {
+    fn drop(&mut self) {
+        // Closing the channel ends the link thread.
+        let (dead, _) = mpsc::channel(1);
+        drop(std::mem::replace(&mut self.out, dead));
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn parse_params(addr: &str, text: &str) -> Result<Params, String> {
+    Params::from_toml_str(Path::new(&format!("{addr} (parameters)")), text).map_err(|e| e.to_string())
+}
+
+enum End {
+    Lost(String),
+    Refused(String),
+    Quit,
+}
+
+fn link_thread(
+    addr: &str,
+    token: &str,
+    framing: Framing,
+    to_ui: &std_mpsc::Sender<Incoming>,
+    mut from_ui: mpsc::Receiver<ClientMsg>,
+) {
+    let Ok(rt) = tokio::runtime::Builder::new_current_thread().enable_all().build() else {
+        let _ = to_ui.send(Incoming::Link(Link::Refused { reason: "no async runtime".into() }));
+        return;
+    };
+    rt.block_on(async {
+        let mut backoff = Duration::from_millis(250);
+        loop {
+            match attach(addr, token, framing, to_ui, &mut from_ui).await {
+                End::Quit => return,
+                End::Refused(reason) => {
+                    let _ = to_ui.send(Incoming::Link(Link::Refused { reason }));
+                    return;
+                }
+                End::Lost(reason) => {
+                    if to_ui.send(Incoming::Link(Link::Disconnected { reason })).is_err() {
+                        return;
+                    }
+                    // Wait, but leave at once when the console goes.
+                    tokio::select! {
+                        () = tokio::time::sleep(backoff) => {}
+                        m = from_ui.recv() => if m.is_none() { return },
+                    }
+                    backoff = (backoff * 2).min(Duration::from_secs(5));
+                }
+            }
+        }
+    });
+}
+
+async fn attach(
+    addr: &str,
+    token: &str,
+    framing: Framing,
+    to_ui: &std_mpsc::Sender<Incoming>,
+    from_ui: &mut mpsc::Receiver<ClientMsg>,
+) -> End {
+    let tcp = match tokio::time::timeout(Duration::from_secs(3), tokio::net::TcpStream::connect(addr)).await {
+        Ok(Ok(t)) => t,
+        Ok(Err(e)) => return End::Lost(e.to_string()),
+        Err(_) => return End::Lost("no answer within 3 s".into()),
+    };
+    let _ = tcp.set_nodelay(true);
+    let config =
+        WebSocketConfig::default().max_message_size(Some(MAX_SERVER_MESSAGE)).max_frame_size(Some(MAX_SERVER_MESSAGE));
+    let ws = match tokio_tungstenite::client_async_with_config(format!("ws://{addr}/"), tcp, Some(config)).await {
+        Ok((ws, _)) => ws,
+        Err(e) => return End::Lost(e.to_string()),
+    };
+    let (mut sink, mut stream) = ws.split();
+    let Ok(hello) = encode(&ClientMsg::Hello { protocol: PROTOCOL, token: token.to_string() }, framing) else {
+        return End::Refused("the hello does not encode".into());
+    };
+    if let Err(e) = sink.send(hello).await {
+        return End::Lost(e.to_string());
+    }
+    let start = Instant::now();
+    let mut welcomed = false;
+    let mut ping = tokio::time::interval(Duration::from_secs(1));
+    loop {
+        tokio::select! {
+            m = stream.next() => {
+                let Some(Ok(m)) = m else {
+                    return End::Lost(if welcomed { "the server went away".into() } else { "closed before welcome".into() });
+                };
+                let Some(decoded) = decode::<ServerMsg>(&m) else { continue };
+                let msg = match decoded {
+                    Ok((msg, _)) => msg,
+                    Err(e) => return End::Lost(format!("a malformed message from the server: {e}")),
+                };
+                match msg {
+                    ServerMsg::Closing { reason } if !welcomed => return End::Refused(reason),
+                    ServerMsg::Closing { reason } => return End::Lost(reason),
+                    ServerMsg::Pong { nonce } => {
+                        let sent = Duration::from_micros(nonce);
+                        let rtt = start.elapsed().saturating_sub(sent);
+                        let _ = to_ui.send(Incoming::Link(Link::Connected { rtt_ms: Some(rtt.as_secs_f64() * 1e3) }));
+                    }
+                    msg => {
+                        welcomed |= matches!(msg, ServerMsg::Welcome { .. });
+                        if to_ui.send(Incoming::Msg(Box::new(msg))).is_err() {
+                            return End::Quit;
+                        }
+                    }
+                }
+            }
+            out = from_ui.recv() => {
+                let Some(out) = out else {
+                    let _ = sink.close().await;
+                    return End::Quit;
+                };
+                let Ok(m) = encode(&out, framing) else { continue };
+                if let Err(e) = sink.send(m).await {
+                    return End::Lost(e.to_string());
+                }
+            }
+            _ = ping.tick() => {
+                let nonce = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
+                let Ok(m) = encode(&ClientMsg::Ping { nonce }, framing) else { continue };
+                if let Err(e) = sink.send(m).await {
+                    return End::Lost(e.to_string());
+                }
+            }
+        }
+    }
+}

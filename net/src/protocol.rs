@@ -1,0 +1,336 @@
+//! The messages between a server and its consoles, and how they are framed.
+//!
+//! Every message is a WebSocket message: binary ones carry postcard (compact: a telemetry
+//! frame of seven rows is about a kilobyte), text ones carry the same messages as JSON, for
+//! scripts. The mode is the client's: the server answers in the framing of the client's
+//! `Hello`. Commands travel as the command language's text (`step pitch 1`), the same line a
+//! console's command line takes, parsed on the server by the same parser; nothing the client
+//! says about who it is counts, only its token.
+
+use serde::{Deserialize, Serialize};
+use tvc_core::Board;
+use tvc_core::history::{Row, WIDTH};
+
+/// The protocol's version: a client speaking another is refused with both numbers.
+pub const PROTOCOL: u32 = 1;
+
+/// Longest message a client may send, bytes: a command line is at most a few hundred.
+pub const MAX_CLIENT_MESSAGE: usize = 8 * 1024;
+
+/// Longest message a server sends, bytes: a full-state resync of a long session.
+pub const MAX_SERVER_MESSAGE: usize = 32 * 1024 * 1024;
+
+/// Longest command line a client may send, characters.
+pub const MAX_LINE: usize = 1_000;
+
+/// Longest token, characters.
+pub const MAX_TOKEN: usize = 200;
+
+/// Rows sent live are at most this far apart in simulated time, s (200 a second: the charts
+/// draw at most a few hundred points a trace, and a frame stays near a kilobyte).
+pub const ROW_INTERVAL: f64 = 0.005;
+
+/// What a token entitles its holder to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Seat {
+    /// The instructor: every session, every command, authority to take control.
+    Instructor,
+    /// A trainee: their own session, with the trainee's authority.
+    Trainee,
+    /// Watches, commands nothing.
+    Observer,
+}
+
+impl Seat {
+    /// Its name in messages.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Seat::Instructor => "instructor",
+            Seat::Trainee => "trainee",
+            Seat::Observer => "observer",
+        }
+    }
+}
+
+/// What a console sends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ClientMsg {
+    /// The first message, and only the first: the protocol spoken and the token.
+    Hello {
+        /// [`PROTOCOL`].
+        protocol: u32,
+        /// The token the server printed for this seat.
+        token: String,
+    },
+    /// A command line, numbered by the client for its reply.
+    Command {
+        /// The client's number for it.
+        seq: u32,
+        /// The command language's text.
+        line: String,
+    },
+    /// Follow another session (instructor and observer).
+    Select {
+        /// Its index in the welcome's list.
+        session: u32,
+    },
+    /// The instructor takes command of the selected session from its trainee.
+    TakeControl,
+    /// The instructor gives it back.
+    ReleaseControl,
+    /// A round-trip probe; the server answers with the same nonce.
+    Ping {
+        /// Anything; echoed.
+        nonce: u64,
+    },
+}
+
+/// One trainee's line in the instructor's class view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClassRow {
+    /// The trainee's name.
+    pub trainee: String,
+    /// The lesson or scenario's name.
+    pub lesson: String,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Running, frozen, briefing, halted.
+    pub state: String,
+    /// The grade so far (`2/3 passed`, or the outcome once over).
+    pub grade: String,
+    /// Alarms standing (active or not acknowledged).
+    pub alarms: usize,
+    /// Who commands it.
+    pub control: String,
+    /// Consoles attached to it.
+    pub clients: usize,
+}
+
+/// Telemetry rows, column-major free: `values` holds each row's columns after the time, as
+/// `f32` (a chart's resolution), `times` the rows' times in full.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Rows {
+    /// Each row's time, s.
+    pub times: Vec<f64>,
+    /// `(WIDTH − 1)` values a row, in the telemetry's column order after `t_s`.
+    pub values: Vec<f32>,
+}
+
+impl Rows {
+    /// Add a row.
+    pub fn push(&mut self, r: &Row) {
+        self.times.push(r[0]);
+        #[allow(clippy::cast_possible_truncation)]
+        self.values.extend(r[1..].iter().map(|v| *v as f32));
+    }
+
+    /// How many rows.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    /// No rows.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+
+    /// The rows back as telemetry rows, or why they are malformed.
+    ///
+    /// # Errors
+    /// The value count is not the row count times the columns, or the times go backwards
+    /// or are not finite.
+    pub fn rows(&self) -> Result<Vec<Row>, String> {
+        let per = WIDTH - 1;
+        if self.values.len() != self.times.len() * per {
+            return Err(format!("{} values for {} rows of {per}", self.values.len(), self.times.len()));
+        }
+        let mut out = Vec::with_capacity(self.times.len());
+        let mut last = f64::NEG_INFINITY;
+        for (i, t) in self.times.iter().enumerate() {
+            if !t.is_finite() || *t < last {
+                return Err(format!("row {i}: time {t} after {last}"));
+            }
+            last = *t;
+            let mut r = [0.0; WIDTH];
+            r[0] = *t;
+            for (dst, src) in r[1..].iter_mut().zip(&self.values[i * per..(i + 1) * per]) {
+                *dst = f64::from(*src);
+            }
+            out.push(r);
+        }
+        Ok(out)
+    }
+}
+
+/// What a server sends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ServerMsg {
+    /// The answer to a good `Hello`.
+    Welcome {
+        /// [`PROTOCOL`].
+        protocol: u32,
+        /// The seat the token gives.
+        seat: Seat,
+        /// The sessions on this server, by trainee (a trainee's list is their own).
+        sessions: Vec<String>,
+    },
+    /// The whole state of the followed session: on attach, on a change of session, after
+    /// falling behind, after time went back (a rewind, a reset).
+    Resync {
+        /// Which session, in the welcome's list.
+        session: u32,
+        /// Its parameter set, as a parameter file's text.
+        params_toml: String,
+        /// Its board.
+        board: Box<Board>,
+        /// Its chart history so far (coarse long ago, every [`ROW_INTERVAL`] recently).
+        rows: Rows,
+        /// Its event log as this seat may see it.
+        log: Vec<(f64, String)>,
+    },
+    /// What changed since the last frame: about 30 a second.
+    Frame {
+        /// Which session.
+        session: u32,
+        /// New rows.
+        rows: Rows,
+        /// The board, when it changed.
+        board: Option<Box<Board>>,
+        /// New log lines.
+        log: Vec<(f64, String)>,
+    },
+    /// The answer to a command.
+    Reply {
+        /// The command's number.
+        seq: u32,
+        /// Accepted.
+        ok: bool,
+        /// The outcome's message, or the refusal's reason.
+        text: String,
+    },
+    /// The instructor's class: every session in a line (twice a second).
+    Class {
+        /// A row per session, in the welcome's order.
+        rows: Vec<ClassRow>,
+    },
+    /// The answer to a ping.
+    Pong {
+        /// The ping's nonce.
+        nonce: u64,
+    },
+    /// The server closes this connection, and why (a refusal, a malformed message).
+    Closing {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// How a connection frames its messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Framing {
+    /// postcard in binary messages.
+    Binary,
+    /// JSON in text messages.
+    Json,
+}
+
+/// A message as the WebSocket message it travels in.
+///
+/// # Errors
+/// Serialization failed (it does not for these types; the error is passed on, not hidden).
+pub fn encode<T: Serialize>(m: &T, framing: Framing) -> Result<tokio_tungstenite::tungstenite::Message, String> {
+    use tokio_tungstenite::tungstenite::Message;
+    match framing {
+        Framing::Binary => postcard::to_stdvec(m).map(|b| Message::Binary(b.into())).map_err(|e| e.to_string()),
+        Framing::Json => serde_json::to_string(m).map(|s| Message::Text(s.into())).map_err(|e| e.to_string()),
+    }
+}
+
+/// A WebSocket message's payload decoded, with its framing; `None` for control messages.
+///
+/// # Errors
+/// The payload is not a message of this type (the reason names what is wrong).
+pub fn decode<T: for<'de> Deserialize<'de>>(
+    m: &tokio_tungstenite::tungstenite::Message,
+) -> Option<Result<(T, Framing), String>> {
+    use tokio_tungstenite::tungstenite::Message;
+    match m {
+        Message::Binary(b) => {
+            Some(postcard::from_bytes(b).map(|v| (v, Framing::Binary)).map_err(|e| format!("binary message: {e}")))
+        }
+        Message::Text(t) => {
+            Some(serde_json::from_str(t.as_str()).map(|v| (v, Framing::Json)).map_err(|e| format!("text message: {e}")))
+        }
+        _ => None,
+    }
+}
+
+impl ClientMsg {
+    /// Check what a type cannot: lengths and characters.
+    ///
+    /// # Errors
+    /// What is wrong, naming the field.
+    pub fn validate(&self) -> Result<(), String> {
+        match self {
+            ClientMsg::Hello { token, .. } if token.len() > MAX_TOKEN => {
+                Err(format!("hello.token: longer than {MAX_TOKEN} characters"))
+            }
+            ClientMsg::Command { line, .. } if line.chars().count() > MAX_LINE => {
+                Err(format!("command.line: longer than {MAX_LINE} characters"))
+            }
+            ClientMsg::Command { line, .. } if line.chars().any(|c| c.is_control() && c != '\t') => {
+                Err("command.line: control characters".into())
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_framings_carry_the_same_message() {
+        let m = ClientMsg::Command { seq: 7, line: "step pitch 1".into() };
+        for f in [Framing::Binary, Framing::Json] {
+            let wire = encode(&m, f).expect("encodes");
+            let (back, framing) = decode::<ClientMsg>(&wire).expect("a data message").expect("decodes");
+            assert_eq!((back, framing), (m.clone(), f));
+        }
+    }
+
+    #[test]
+    fn json_refuses_unknown_fields_and_variants() {
+        use tokio_tungstenite::tungstenite::Message;
+        for text in [
+            r#"{"hello":{"protocol":1,"token":"x","role":"instructor"}}"#,
+            r#"{"become_instructor":null}"#,
+            r#"{"command":{"seq":1}}"#,
+        ] {
+            let r = decode::<ClientMsg>(&Message::Text(text.into())).expect("data");
+            assert!(r.is_err(), "{text} accepted");
+        }
+    }
+
+    #[test]
+    fn rows_round_trip_and_refuse_a_ragged_payload() {
+        let mut r = [0.5; WIDTH];
+        r[0] = 1.25;
+        let mut rows = Rows::default();
+        rows.push(&r);
+        rows.push(&[2.0; WIDTH]);
+        let back = rows.rows().expect("well formed");
+        assert_eq!(back[0], r);
+        rows.values.pop();
+        assert!(rows.rows().is_err());
+        let backwards = Rows { times: vec![2.0, 1.0], values: vec![0.0; 2 * (WIDTH - 1)] };
+        assert!(backwards.rows().is_err());
+    }
+}

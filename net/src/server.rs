@@ -1,0 +1,714 @@
+//! The server: live sessions paced at real time, one per trainee, and the consoles attached.
+//!
+//! Each session steps on its own thread (its pacer against the wall clock, as a console's
+//! does) behind a mutex held only for a tick or to read a frame. Each client has a task on
+//! one tokio runtime that reads its messages and, 30 times a second, reads what changed in
+//! the session it follows into a frame. What goes out waits in a short per-client queue; a
+//! client that falls behind loses frames (never the session's time) and is sent the whole
+//! state once it reads again. Nothing a client sends can reach further than its token's
+//! seat: a malformed, oversized or out-of-order message closes that client, with the reason.
+
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+use futures_util::{SinkExt, StreamExt};
+use tokio::sync::mpsc;
+use tokio_tungstenite::tungstenite::Message;
+use tokio_tungstenite::tungstenite::protocol::WebSocketConfig;
+use tvc_core::{Board, Command, Role, Session, View};
+
+use crate::protocol::{
+    ClassRow, ClientMsg, Framing, MAX_CLIENT_MESSAGE, PROTOCOL, ROW_INTERVAL, Rows, Seat, ServerMsg, decode, encode,
+};
+use crate::tokens::{Grant, Tokens};
+
+/// How a server runs.
+#[derive(Debug, Clone)]
+pub struct ServeConfig {
+    /// Where it listens (loopback unless told otherwise).
+    pub listen: SocketAddr,
+    /// Who may attach.
+    pub tokens: Tokens,
+    /// Between two frames to a client.
+    pub frame_interval: Duration,
+    /// Between two class views to the instructor.
+    pub class_interval: Duration,
+    /// Commands a client may send a second, sustained.
+    pub commands_per_second: f64,
+    /// Commands it may send at once.
+    pub command_burst: f64,
+    /// Messages of any kind a second beyond which a client is closed as a flood.
+    pub messages_per_second: f64,
+    /// The fastest rate a remote console may set (a session at `max` would take the core
+    /// the other sessions step on).
+    pub max_rate: f64,
+}
+
+/// The port `tvc serve` listens on unless told.
+pub const DEFAULT_PORT: u16 = 7878;
+
+/// Messages waiting for one client; frames only go in while more than [`FRAME_ROOM`] are free.
+pub const QUEUE: usize = 32;
+
+/// Slots a frame leaves free for replies.
+pub const FRAME_ROOM: usize = 8;
+
+/// A client must say hello within this.
+pub const HELLO_WITHIN: Duration = Duration::from_secs(5);
+
+impl ServeConfig {
+    /// Loopback on the default port, these tokens, 30 frames a second.
+    #[must_use]
+    pub fn new(tokens: Tokens) -> Self {
+        Self {
+            listen: SocketAddr::from(([127, 0, 0, 1], DEFAULT_PORT)),
+            tokens,
+            frame_interval: Duration::from_millis(33),
+            class_interval: Duration::from_millis(500),
+            commands_per_second: 20.0,
+            command_burst: 40.0,
+            messages_per_second: 200.0,
+            max_rate: 10.0,
+        }
+    }
+}
+
+/// One session the server hosts, with who commands it.
+pub struct Host {
+    /// The trainee's name.
+    pub trainee: String,
+    state: Mutex<Hosted>,
+    clients: AtomicUsize,
+}
+
+/// A hosted session and its command authority.
+pub struct Hosted {
+    /// The session.
+    pub session: Session,
+    /// The instructor has taken control from the trainee.
+    pub instructor_has_control: bool,
+}
+
+impl Host {
+    fn lock(&self) -> MutexGuard<'_, Hosted> {
+        // A poisoned lock means a tick panicked; the session's state is still whole (a
+        // tick changes it through the engine only), so go on serving it.
+        self.state.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Run `f` on the hosted session (what a test or the serve command reads).
+    pub fn with<R>(&self, f: impl FnOnce(&mut Hosted) -> R) -> R {
+        f(&mut self.lock())
+    }
+
+    /// Consoles attached to it now.
+    #[must_use]
+    pub fn clients(&self) -> usize {
+        self.clients.load(Ordering::Relaxed)
+    }
+}
+
+/// A running server.
+pub struct Running {
+    /// The address it listens on (the port chosen when 0 was asked).
+    pub addr: SocketAddr,
+    hosts: Vec<Arc<Host>>,
+    stop: Arc<AtomicBool>,
+    shutdown: Option<tokio::sync::oneshot::Sender<()>>,
+    threads: Vec<std::thread::JoinHandle<()>>,
+}
+
+impl Running {
+    /// The sessions, in the welcome's order.
+    #[must_use]
+    pub fn hosts(&self) -> &[Arc<Host>] {
+        &self.hosts
+    }
+
+    /// Stop accepting, close every client, stop pacing; the sessions are left as they are
+    /// for the caller to save and close.
+    pub fn shutdown(mut self) -> Vec<Arc<Host>> {
+        self.stop_all();
+        std::mem::take(&mut self.hosts)
+    }
+
+    fn stop_all(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(s) = self.shutdown.take() {
+            let _ = s.send(());
+        }
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        self.stop_all();
+    }
+}
+
+/// Serve `sessions` (trainee name, session): bind, start pacing each, accept consoles.
+///
+/// # Errors
+/// The address cannot be bound, or the runtime cannot start.
+pub fn serve(
+    sessions: Vec<(String, Session)>,
+    clock: tvc_core::pacing::SharedClock,
+    config: ServeConfig,
+) -> Result<Running, String> {
+    let listener = std::net::TcpListener::bind(config.listen).map_err(|e| format!("{}: {e}", config.listen))?;
+    listener.set_nonblocking(true).map_err(|e| e.to_string())?;
+    let addr = listener.local_addr().map_err(|e| e.to_string())?;
+    let hosts: Vec<Arc<Host>> = sessions
+        .into_iter()
+        .map(|(trainee, mut session)| {
+            session.set_authority_everywhere(true);
+            session.set_role(Role::Trainee);
+            session.set_trainee(&trainee);
+            Arc::new(Host {
+                trainee,
+                state: Mutex::new(Hosted { session, instructor_has_control: false }),
+                clients: AtomicUsize::new(0),
+            })
+        })
+        .collect();
+    let stop = Arc::new(AtomicBool::new(false));
+    let mut threads = Vec::new();
+    for host in &hosts {
+        let (host, stop, clock) = (Arc::clone(host), Arc::clone(&stop), Arc::clone(&clock));
+        threads.push(
+            std::thread::Builder::new()
+                .name(format!("session {}", host.trainee))
+                .spawn(move || pace(&host, &stop, &*clock))
+                .map_err(|e| e.to_string())?,
+        );
+    }
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    let shared = Arc::new(Shared { hosts: hosts.clone(), config });
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(|e| e.to_string())?;
+    threads.push(
+        std::thread::Builder::new()
+            .name("server".into())
+            .spawn(move || rt.block_on(accept(listener, shared, rx)))
+            .map_err(|e| e.to_string())?,
+    );
+    Ok(Running { addr, hosts, stop, shutdown: Some(tx), threads })
+}
+
+/// A session's own thread: step it at its pace until the server stops. A client never
+/// holds its lock for longer than reading a frame.
+fn pace(host: &Host, stop: &AtomicBool, clock: &dyn tvc_core::pacing::WallClock) {
+    while !stop.load(Ordering::Relaxed) {
+        host.lock().session.tick(clock, 0.010);
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+struct Shared {
+    hosts: Vec<Arc<Host>>,
+    config: ServeConfig,
+}
+
+async fn accept(
+    listener: std::net::TcpListener,
+    shared: Arc<Shared>,
+    mut shutdown: tokio::sync::oneshot::Receiver<()>,
+) {
+    let Ok(listener) = tokio::net::TcpListener::from_std(listener) else { return };
+    let mut tasks = tokio::task::JoinSet::new();
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => break,
+            accepted = listener.accept() => {
+                if let Ok((stream, _peer)) = accepted {
+                    let _ = stream.set_nodelay(true);
+                    tasks.spawn(client(stream, Arc::clone(&shared)));
+                }
+            }
+            Some(_) = tasks.join_next(), if !tasks.is_empty() => {}
+        }
+    }
+    tasks.shutdown().await;
+}
+
+/// What a client is following, and how far it has been sent.
+struct Cursor {
+    session: usize,
+    /// The time of the newest row sent, and when the next may go.
+    last_row: f64,
+    next_row: f64,
+    /// Simulated time at the last frame.
+    time: f64,
+    /// Log lines read so far (of the session's whole log).
+    log_seen: usize,
+    board: Option<Board>,
+    /// The next frame must be a resync.
+    resync: bool,
+}
+
+impl Cursor {
+    fn on(session: usize) -> Self {
+        Self { session, last_row: f64::NEG_INFINITY, next_row: 0.0, time: 0.0, log_seen: 0, board: None, resync: true }
+    }
+}
+
+/// A token bucket: what a client may still do now.
+struct Bucket {
+    level: f64,
+    per_second: f64,
+    burst: f64,
+    at: tokio::time::Instant,
+}
+
+impl Bucket {
+    fn new(per_second: f64, burst: f64) -> Self {
+        Self { level: burst, per_second, burst, at: tokio::time::Instant::now() }
+    }
+
+    fn take(&mut self) -> bool {
+        let now = tokio::time::Instant::now();
+        self.level = (self.level + (now - self.at).as_secs_f64() * self.per_second).min(self.burst);
+        self.at = now;
+        if self.level >= 1.0 {
+            self.level -= 1.0;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+fn ws_config(max: usize) -> WebSocketConfig {
+    WebSocketConfig::default().max_message_size(Some(max)).max_frame_size(Some(max))
+}
+
+async fn client(stream: tokio::net::TcpStream, shared: Arc<Shared>) {
+    let Ok(Ok(ws)) = tokio::time::timeout(
+        HELLO_WITHIN,
+        tokio_tungstenite::accept_async_with_config(stream, Some(ws_config(MAX_CLIENT_MESSAGE))),
+    )
+    .await
+    else {
+        return;
+    };
+    let (mut sink, mut incoming) = ws.split();
+    // The hello, first and within the bound; anything else is refused with the reason.
+    let hello = tokio::time::timeout(HELLO_WITHIN, incoming.next()).await;
+    let (grant, framing) = match hello {
+        Ok(Some(Ok(m))) => match decode::<ClientMsg>(&m) {
+            Some(Ok((ClientMsg::Hello { protocol, token }, framing))) => {
+                if protocol != PROTOCOL {
+                    let _ = refuse(
+                        &mut sink,
+                        framing,
+                        format!("protocol {protocol} is not spoken here (this server speaks {PROTOCOL})"),
+                    )
+                    .await;
+                    return;
+                }
+                if let Some(g) = shared.config.tokens.check(&token) {
+                    (g, framing)
+                } else {
+                    let _ = refuse(&mut sink, framing, "refused: wrong or missing token".into()).await;
+                    return;
+                }
+            }
+            Some(Ok((_, framing))) => {
+                let _ = refuse(&mut sink, framing, "refused: say hello first".into()).await;
+                return;
+            }
+            Some(Err(e)) => {
+                let _ = refuse(&mut sink, framing_of(&m), format!("refused: {e}")).await;
+                return;
+            }
+            None => return,
+        },
+        Ok(_) => return,
+        Err(_) => {
+            let _ = refuse(&mut sink, Framing::Json, "refused: no hello within 5 s".into()).await;
+            return;
+        }
+    };
+    let (tx, mut rx) = mpsc::channel::<Message>(QUEUE);
+    let writer = tokio::spawn(async move {
+        while let Some(m) = rx.recv().await {
+            let closing = matches!(m, Message::Close(_));
+            if sink.send(m).await.is_err() || closing {
+                break;
+            }
+        }
+        let _ = sink.close().await;
+    });
+    let sessions: Vec<String> = match grant.session {
+        Some(i) => vec![shared.hosts[i].trainee.clone()],
+        None => shared.hosts.iter().map(|h| h.trainee.clone()).collect(),
+    };
+    let welcome = ServerMsg::Welcome { protocol: PROTOCOL, seat: grant.seat, sessions };
+    if let Ok(m) = encode(&welcome, framing) {
+        let _ = tx.send(m).await;
+    }
+    let mut c = Attached {
+        grant,
+        framing,
+        cursor: Cursor::on(grant.session.unwrap_or(0)),
+        commands: Bucket::new(shared.config.commands_per_second, shared.config.command_burst),
+        messages: Bucket::new(shared.config.messages_per_second, 2.0 * shared.config.messages_per_second),
+        shared: Arc::clone(&shared),
+        tx,
+    };
+    c.host().clients.fetch_add(1, Ordering::Relaxed);
+    let mut frames = tokio::time::interval(shared.config.frame_interval);
+    frames.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let mut class = tokio::time::interval(shared.config.class_interval);
+    class.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    let reason = loop {
+        tokio::select! {
+            m = incoming.next() => match m {
+                Some(Ok(m)) => {
+                    if let Err(reason) = c.on_message(&m) {
+                        break Some(reason);
+                    }
+                }
+                // Gone, or a protocol error (an oversized message among them).
+                Some(Err(e)) => break Some(format!("closed: {e}")),
+                None => break None,
+            },
+            _ = frames.tick() => c.send_frame(),
+            _ = class.tick(), if grant.seat == Seat::Instructor => c.send_class(),
+        }
+    };
+    c.host().clients.fetch_sub(1, Ordering::Relaxed);
+    if let Some(reason) = reason {
+        if let Ok(m) = encode(&ServerMsg::Closing { reason }, framing) {
+            let _ = c.tx.try_send(m);
+        }
+        let _ = c.tx.try_send(Message::Close(None));
+    }
+    drop(c);
+    let _ = tokio::time::timeout(Duration::from_secs(1), writer).await;
+}
+
+fn framing_of(m: &Message) -> Framing {
+    if matches!(m, Message::Binary(_)) { Framing::Binary } else { Framing::Json }
+}
+
+async fn refuse<S>(sink: &mut S, framing: Framing, reason: String) -> Result<(), ()>
+where
+    S: futures_util::Sink<Message> + Unpin,
+{
+    let m = encode(&ServerMsg::Closing { reason }, framing).map_err(|_| ())?;
+    sink.send(m).await.map_err(|_| ())?;
+    sink.send(Message::Close(None)).await.map_err(|_| ())?;
+    sink.close().await.map_err(|_| ())
+}
+
+/// One attached client.
+struct Attached {
+    grant: Grant,
+    framing: Framing,
+    cursor: Cursor,
+    commands: Bucket,
+    messages: Bucket,
+    shared: Arc<Shared>,
+    tx: mpsc::Sender<Message>,
+}
+
+impl Attached {
+    fn host(&self) -> &Arc<Host> {
+        &self.shared.hosts[self.cursor.session]
+    }
+
+    fn role(&self) -> Role {
+        if self.grant.seat == Seat::Instructor { Role::Instructor } else { Role::Trainee }
+    }
+
+    /// Queue a message that must not be lost (a reply): it waits for room only in the sense
+    /// that frames leave it some; a client that reads nothing at all loses it.
+    fn send(&self, m: &ServerMsg) {
+        if let Ok(m) = encode(m, self.framing) {
+            let _ = self.tx.try_send(m);
+        }
+    }
+
+    fn on_message(&mut self, m: &Message) -> Result<(), String> {
+        if !self.messages.take() {
+            return Err(format!("flooding: more than {} messages a second", self.shared.config.messages_per_second));
+        }
+        let msg = match decode::<ClientMsg>(m) {
+            None => return Ok(()),
+            Some(Err(e)) => return Err(format!("malformed: {e}")),
+            Some(Ok((msg, _))) => msg,
+        };
+        msg.validate().map_err(|e| format!("malformed: {e}"))?;
+        match msg {
+            ClientMsg::Hello { .. } => Err("out of order: hello twice".into()),
+            ClientMsg::Ping { nonce } => {
+                self.send(&ServerMsg::Pong { nonce });
+                Ok(())
+            }
+            ClientMsg::Select { session } => {
+                let i = usize::try_from(session).unwrap_or(usize::MAX);
+                let text = if self.grant.seat == Seat::Trainee {
+                    Err("a trainee follows their own session".to_string())
+                } else if i >= self.shared.hosts.len() {
+                    Err(format!("no session {session} (there are {})", self.shared.hosts.len()))
+                } else {
+                    self.host().clients.fetch_sub(1, Ordering::Relaxed);
+                    self.cursor = Cursor::on(i);
+                    self.host().clients.fetch_add(1, Ordering::Relaxed);
+                    Ok(format!("following {}", self.host().trainee))
+                };
+                self.reply(0, text);
+                Ok(())
+            }
+            ClientMsg::TakeControl | ClientMsg::ReleaseControl => {
+                let take = matches!(msg, ClientMsg::TakeControl);
+                let text = if self.grant.seat == Seat::Instructor {
+                    let mut h = self.host().lock();
+                    h.instructor_has_control = take;
+                    let text = if take {
+                        "the instructor has taken control of this session"
+                    } else {
+                        "the instructor has given control back to the trainee"
+                    };
+                    h.session.tell(text);
+                    Ok(text.to_string())
+                } else {
+                    Err("only the instructor takes and releases control".to_string())
+                };
+                self.reply(0, text);
+                Ok(())
+            }
+            ClientMsg::Command { seq, line } => {
+                let text = if self.commands.take() {
+                    self.command(&line)
+                } else {
+                    Err(format!(
+                        "refused: more than {} commands a second; slow down",
+                        self.shared.config.commands_per_second
+                    ))
+                };
+                self.reply(seq, text);
+                Ok(())
+            }
+        }
+    }
+
+    fn reply(&self, seq: u32, r: Result<String, String>) {
+        let (ok, text) = match r {
+            Ok(t) => (true, t),
+            Err(t) => (false, t),
+        };
+        self.send(&ServerMsg::Reply { seq, ok, text });
+    }
+
+    /// A command line, with this seat's authority and the server's rules.
+    fn command(&self, line: &str) -> Result<String, String> {
+        let c: Command = line.parse().map_err(|e: tvc_core::CommandError| format!("refused: {e}"))?;
+        if self.grant.seat == Seat::Observer {
+            return Err("refused: an observer only watches".into());
+        }
+        refuse_remote(&c, self.shared.config.max_rate)?;
+        let mut h = self.host().lock();
+        let operator_command = c.privilege().is_none();
+        if operator_command && self.grant.seat == Seat::Trainee && h.instructor_has_control {
+            return Err(format!("refused: {c}: the instructor has control of this session"));
+        }
+        if operator_command
+            && self.grant.seat == Seat::Instructor
+            && !h.instructor_has_control
+            && commands_the_plant(&c)
+        {
+            return Err(format!("refused: {c}: the trainee has control; take it first (:take)"));
+        }
+        h.session.execute_as(self.role(), c).map(|o| o.message).map_err(|e| format!("refused: {e}"))
+    }
+
+    fn send_frame(&mut self) {
+        // A client behind on reading gets no frame now, and the whole state once it catches up.
+        if self.tx.capacity() <= FRAME_ROOM {
+            self.cursor.resync = true;
+            return;
+        }
+        let msg = {
+            let host = Arc::clone(self.host());
+            let h = host.lock();
+            self.frame(&h)
+        };
+        if let Some(msg) = msg {
+            self.send(&msg);
+        }
+    }
+
+    /// What changed since the last frame, or the whole state.
+    fn frame(&mut self, h: &Hosted) -> Option<ServerMsg> {
+        let s = &h.session;
+        let role = self.role();
+        let c = &mut self.cursor;
+        let now = s.engine().time();
+        let history = View::history(s);
+        let log = s.engine().event_log();
+        let fell_out = history.recent_start().is_some_and(|t| t > c.last_row + ROW_INTERVAL) && c.last_row.is_finite();
+        if c.resync || now < c.time || log.len() < c.log_seen || fell_out {
+            return Some(self.resync(h));
+        }
+        let mut rows = Rows::default();
+        for r in history.recent_between(c.last_row + 1e-9, now) {
+            if r[0] >= c.next_row {
+                rows.push(r);
+                c.last_row = r[0];
+                c.next_row = r[0] + ROW_INTERVAL * 0.999;
+            }
+        }
+        let schedule = s.sees_schedule_as(role);
+        let lines: Vec<(f64, String)> = log
+            .iter_from(c.log_seen)
+            .filter(|(_, m)| schedule || !tvc_core::log::tells_the_schedule(m))
+            .cloned()
+            .collect();
+        c.log_seen = log.len();
+        c.time = now;
+        let board = board(h, role);
+        let changed = c.board.as_ref() != Some(&board);
+        if changed {
+            c.board = Some(board.clone());
+        }
+        if rows.is_empty() && lines.is_empty() && !changed {
+            return None;
+        }
+        let session = u32::try_from(self.shown_index()).unwrap_or(0);
+        Some(ServerMsg::Frame { session, rows, board: changed.then(|| Box::new(board)), log: lines })
+    }
+
+    /// The session's index as this client's welcome numbered it.
+    fn shown_index(&self) -> usize {
+        if self.grant.session.is_some() { 0 } else { self.cursor.session }
+    }
+
+    fn resync(&mut self, h: &Hosted) -> ServerMsg {
+        let s = &h.session;
+        let history = View::history(s);
+        let now = s.engine().time();
+        let recent_from = history.recent_start().unwrap_or(now);
+        let mut rows = Rows::default();
+        // Long ago at the coarsest level (each span's lows then highs), then the recent
+        // past: every 20 ms up to ten seconds ago, every ROW_INTERVAL since.
+        for span in history.coarsest().filter(|sp| sp.t1 < recent_from) {
+            let mut lo = span.lo;
+            lo[0] = span.t0;
+            let mut hi = span.hi;
+            hi[0] = span.t1;
+            rows.push(&lo);
+            rows.push(&hi);
+        }
+        let mut next = f64::NEG_INFINITY;
+        let mut last = f64::NEG_INFINITY;
+        for r in history.recent_between(recent_from, now) {
+            if r[0] >= next {
+                rows.push(r);
+                last = r[0];
+                let every = if now - r[0] > 10.0 { 0.020 } else { ROW_INTERVAL };
+                next = r[0] + every * 0.999;
+            }
+        }
+        let schedule = s.sees_schedule_as(self.role());
+        let log = s.engine().event_log();
+        let lines: Vec<(f64, String)> =
+            log.iter().filter(|(_, m)| schedule || !tvc_core::log::tells_the_schedule(m)).cloned().collect();
+        let board = board(h, self.role());
+        let params_toml = toml::to_string(View::params(s)).unwrap_or_default();
+        let c = &mut self.cursor;
+        c.last_row = last;
+        c.next_row = last + ROW_INTERVAL * 0.999;
+        c.time = now;
+        c.log_seen = log.len();
+        c.board = Some(board.clone());
+        c.resync = false;
+        ServerMsg::Resync {
+            session: u32::try_from(self.shown_index()).unwrap_or(0),
+            params_toml,
+            board: Box::new(board),
+            rows,
+            log: lines,
+        }
+    }
+
+    fn send_class(&self) {
+        if self.tx.capacity() <= FRAME_ROOM {
+            return;
+        }
+        let rows = self.shared.hosts.iter().map(|host| class_row(host)).collect();
+        self.send(&ServerMsg::Class { rows });
+    }
+}
+
+fn board(h: &Hosted, role: Role) -> Board {
+    let mut b = h.session.board_for(role);
+    b.control = Some(if h.instructor_has_control { "instructor".into() } else { "trainee".into() });
+    b
+}
+
+fn class_row(host: &Host) -> ClassRow {
+    let h = host.lock();
+    let s = &h.session;
+    let b = s.board_for(Role::Instructor);
+    let grade = match (&b.outcome, &b.criteria) {
+        (Some((_, line)), _) => line.clone(),
+        (None, Some(c)) => {
+            let passed = c.iter().filter(|(_, v)| *v == tvc_core::Verdict::Passed).count();
+            let failed = c.iter().filter(|(_, v)| *v == tvc_core::Verdict::Failed).count();
+            format!(
+                "{passed}/{} passed{}",
+                c.len(),
+                if failed > 0 { format!(", {failed} failed") } else { String::new() }
+            )
+        }
+        (None, None) => "not graded".into(),
+    };
+    ClassRow {
+        trainee: host.trainee.clone(),
+        lesson: b
+            .lesson
+            .as_ref()
+            .map(|l| l.title.clone())
+            .or(b.scenario.as_ref().map(|s| s.name.clone()))
+            .unwrap_or_else(|| b.params_name.clone()),
+        time: b.time,
+        state: b.run_state.name().into(),
+        grade,
+        alarms: b.alarms.iter().filter(|a| a.active || !a.acknowledged).count(),
+        control: if h.instructor_has_control { "instructor".into() } else { "trainee".into() },
+        clients: host.clients(),
+    }
+}
+
+/// What no remote console may ask of a server, whatever its seat: files on the server's
+/// disk named by the client, the recording the server keeps, a rate that would take the
+/// core the other sessions step on.
+fn refuse_remote(c: &Command, max_rate: f64) -> Result<(), String> {
+    match c {
+        Command::Save(_) | Command::Load(_) | Command::Record(Some(_)) => {
+            Err(format!("refused: {c}: names a file on the server; not from a remote console"))
+        }
+        Command::Record(None) | Command::StopRecording | Command::ToggleRecording => {
+            Err(format!("refused: {c}: the server records every session itself"))
+        }
+        Command::Rate(tvc_core::pacing::Rate::Unlimited) => {
+            Err(format!("refused: {c}: a served session runs at most at {max_rate}×"))
+        }
+        Command::Rate(tvc_core::pacing::Rate::Factor(x)) if *x > max_rate => {
+            Err(format!("refused: {c}: a served session runs at most at {max_rate}×"))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Whether a command drives the plant (what needs the control of the session): a command,
+/// the controller, the supply, an acknowledgement; not what only reads or annotates.
+fn commands_the_plant(c: &Command) -> bool {
+    !matches!(c, Command::Armed | Command::Snapshot(_) | Command::Mark(_) | Command::Seek(_))
+}

@@ -1,0 +1,245 @@
+//! A server and its consoles in one process, on 127.0.0.1 only: authority, refusals, a
+//! client that never reads, a lost server and the reconnect, hostile messages.
+//!
+//! Every wait is bounded (a few seconds at most) and ends by itself.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use futures_util::{SinkExt, StreamExt};
+use tokio_tungstenite::tungstenite::Message;
+use tvc_core::{Scenario, Session, View};
+use tvc_net::protocol::{ClientMsg, Framing, PROTOCOL, ServerMsg, decode, encode};
+use tvc_net::{Link, Remote, Running, ServeConfig, Tokens, serve};
+
+fn lesson(name: &str) -> Session {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios").join(name);
+    let s = Scenario::load(&path).expect("a shipped lesson");
+    Session::from_scenario(&s)
+}
+
+fn start(port: u16, tokens: &Tokens, sessions: Vec<(String, Session)>) -> Running {
+    let mut config = ServeConfig::new(tokens.clone());
+    config.listen = std::net::SocketAddr::from(([127, 0, 0, 1], port));
+    serve(sessions, Arc::new(tvc_faces::clock::SystemClock::default()), config).expect("binds loopback")
+}
+
+fn class() -> (Tokens, Vec<(String, Session)>) {
+    let names = vec!["ada".to_string(), "bo".to_string()];
+    let tokens = Tokens::generate(&names).expect("random");
+    let sessions = vec![
+        ("ada".to_string(), lesson("lesson-pump-failure-at-40s.toml")),
+        ("bo".to_string(), lesson("lesson-torque-motors-lost.toml")),
+    ];
+    (tokens, sessions)
+}
+
+fn token(tokens: &Tokens, label: &str) -> String {
+    tokens.listing().into_iter().find(|(l, _)| l == label).map(|(_, t)| t).expect("a seat")
+}
+
+/// Poll `r` until `done` holds, for at most five seconds.
+fn until(r: &mut Remote, what: &str, done: impl Fn(&Remote) -> bool) {
+    let end = Instant::now() + Duration::from_secs(5);
+    loop {
+        r.poll();
+        if done(r) {
+            return;
+        }
+        assert!(Instant::now() < end, "waited 5 s for {what}; messages {:?}", r.messages());
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn last_message(r: &Remote) -> String {
+    r.messages().back().cloned().unwrap_or_default()
+}
+
+#[test]
+fn the_trainee_is_refused_what_is_the_instructors_and_sees_it_done() {
+    let (tokens, sessions) = class();
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
+    let mut instructor = Remote::connect(&addr, &token(&tokens, "instructor")).expect("attaches");
+    assert_eq!(instructor.sessions(), ["ada", "bo"]);
+    assert_eq!(trainee.sessions(), ["ada"]);
+    trainee.run_line("start");
+    until(&mut trainee, "the lesson started", |r| r.board().run_state == tvc_core::RunState::Running);
+    trainee.run_line("pump b fail");
+    until(&mut trainee, "the refusal", |r| last_message(r).starts_with("refused"));
+    assert!(last_message(&trainee).contains("instructor"), "{}", last_message(&trainee));
+    instructor.run_line("pump b fail");
+    until(&mut instructor, "the instructor's reply", |r| last_message(r).contains("pump B"));
+    until(&mut trainee, "the failure on the trainee's board", |r| r.board().pump_failed[1]);
+    // The trainee's board never carries the schedule.
+    instructor.run_line("arm tm tilt 1 at 9");
+    until(&mut instructor, "the armed list", |r| !r.board().armed.is_empty());
+    std::thread::sleep(Duration::from_millis(200));
+    trainee.poll();
+    assert!(trainee.board().armed.is_empty());
+    assert!(trainee.board().lesson.as_ref().is_some_and(|l| l.instructor_notes.is_empty()));
+    assert!(!trainee.event_log().iter().any(|(_, m)| m.starts_with("armed #")));
+    // Files on the server's disk are no remote console's to name.
+    instructor.run_line("save /tmp/anything.toml");
+    until(&mut instructor, "the refusal of save", |r| last_message(r).contains("names a file on the server"));
+    // An observer watches only.
+    let mut observer = Remote::connect(&addr, &token(&tokens, "observer")).expect("attaches");
+    observer.run_line("ack");
+    until(&mut observer, "the observer's refusal", |r| last_message(r).contains("observer only watches"));
+    drop(server.shutdown());
+}
+
+#[test]
+fn the_instructor_takes_and_releases_control() {
+    let (tokens, sessions) = class();
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
+    let mut instructor = Remote::connect(&addr, &token(&tokens, "instructor")).expect("attaches");
+    trainee.run_line("start");
+    until(&mut trainee, "running", |r| r.board().run_state == tvc_core::RunState::Running);
+    instructor.run_line("step pitch 0.5");
+    until(&mut instructor, "refused without control", |r| last_message(r).contains("take it first"));
+    instructor.control(true);
+    until(&mut trainee, "control shown to the trainee", |r| r.board().control.as_deref() == Some("instructor"));
+    trainee.run_line("step pitch 0.5");
+    until(&mut trainee, "the trainee refused", |r| last_message(r).contains("the instructor has control"));
+    instructor.run_line("step pitch 0.5");
+    until(&mut instructor, "the instructor's step", |r| last_message(r).starts_with("pitch"));
+    instructor.control(false);
+    until(&mut trainee, "control back", |r| r.board().control.as_deref() == Some("trainee"));
+    trainee.run_line("step pitch 0.25");
+    until(&mut trainee, "the trainee's step", |r| last_message(r).starts_with("pitch"));
+    drop(server.shutdown());
+}
+
+#[test]
+fn a_wrong_token_is_refused_with_nothing_else() {
+    let (tokens, sessions) = class();
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let e = Remote::connect(&addr, "not-a-token").expect_err("refused");
+    assert!(e.contains("wrong or missing token"), "{e}");
+    let e = Remote::connect(&addr, "").expect_err("refused");
+    assert!(e.contains("wrong or missing token"), "{e}");
+    drop(server.shutdown());
+}
+
+/// A raw WebSocket on loopback, for what a console never sends.
+async fn raw(addr: &str) -> tokio_tungstenite::WebSocketStream<tokio::net::TcpStream> {
+    let tcp = tokio::net::TcpStream::connect(addr).await.expect("loopback");
+    tokio_tungstenite::client_async(format!("ws://{addr}/"), tcp).await.expect("handshake").0
+}
+
+/// What the server says before it closes, within two seconds.
+async fn closing_reason(ws: &mut tokio_tungstenite::WebSocketStream<tokio::net::TcpStream>) -> Option<String> {
+    let end = tokio::time::Instant::now() + Duration::from_secs(2);
+    while let Ok(Some(Ok(m))) = tokio::time::timeout_at(end, ws.next()).await {
+        if let Some(Ok((ServerMsg::Closing { reason }, _))) = decode::<ServerMsg>(&m) {
+            return Some(reason);
+        }
+    }
+    None
+}
+
+#[test]
+fn a_client_that_never_reads_slows_nothing() {
+    let (tokens, sessions) = class();
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("runtime");
+    // It says hello, then reads nothing for three seconds while frames pile up.
+    let stalled = rt.block_on(async {
+        let mut ws = raw(&addr).await;
+        let hello =
+            encode(&ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "instructor") }, Framing::Binary)
+                .expect("encodes");
+        ws.send(hello).await.expect("sent");
+        ws
+    });
+    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
+    trainee.run_line("start");
+    until(&mut trainee, "running", |r| r.board().run_state == tvc_core::RunState::Running);
+    let t0 = trainee.board().time;
+    let wall = Instant::now();
+    std::thread::sleep(Duration::from_secs(3));
+    until(&mut trainee, "fresh frames", |r| r.board().time > t0 + 2.5);
+    let simulated = trainee.board().time - t0;
+    let elapsed = wall.elapsed().as_secs_f64();
+    assert!(simulated > 0.9 * elapsed - 0.2, "simulated {simulated:.3} s in {elapsed:.3} s");
+    drop(stalled);
+    drop(server.shutdown());
+}
+
+#[test]
+fn a_console_outlives_its_server_and_resumes_with_the_whole_state() {
+    let (tokens, sessions) = class();
+    // A free port, then the server on it twice.
+    let port = std::net::TcpListener::bind("127.0.0.1:0").expect("loopback").local_addr().expect("addr").port();
+    let server = start(port, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
+    trainee.run_line("start");
+    until(&mut trainee, "a second of charts", |r| r.history().latest().is_some_and(|row| row[0] > 1.0));
+    drop(server.shutdown());
+    until(&mut trainee, "disconnected", |r| matches!(r.link(), Link::Disconnected { .. }));
+    assert!(trainee.link_line().starts_with("DISCONNECTED"), "{}", trainee.link_line());
+    let (_, sessions) = class();
+    let again = start(port, &tokens, sessions);
+    until(&mut trainee, "reconnected", |r| matches!(r.link(), Link::Connected { .. }) && r.board().time < 1.0);
+    // The new server's session starts at its briefing, with the whole state sent.
+    until(&mut trainee, "the new state", |r| r.board().run_state == tvc_core::RunState::Briefing);
+    drop(again.shutdown());
+}
+
+#[test]
+fn hostile_messages_close_only_their_client() {
+    let (tokens, sessions) = class();
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("runtime");
+    let cases: Vec<(Option<ClientMsg>, Message, &str)> = vec![
+        (None, Message::Text(r#"{"command":{"seq":1,"line":"ack"}}"#.into()), "say hello first"),
+        (None, Message::Binary(vec![0xff; 40].into()), "refused"),
+        (None, Message::Text(r#"{"hello":{"protocol":1,"token":"x","seat":"instructor"}}"#.into()), "refused"),
+        (None, Message::Text(r#"{"hello":{"protocol":9,"token":"x"}}"#.into()), "protocol 9"),
+        (
+            Some(ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "trainee ada") }),
+            Message::Text(r#"{"hello":{"protocol":1,"token":"again"}}"#.into()),
+            "hello twice",
+        ),
+        (
+            Some(ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "trainee ada") }),
+            Message::Text("x".repeat(20_000).into()),
+            "",
+        ),
+        (
+            Some(ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "trainee ada") }),
+            Message::Text(format!(r#"{{"command":{{"seq":1,"line":"{}"}}}}"#, "a".repeat(2_000)).into()),
+            "longer than",
+        ),
+    ];
+    for (hello, hostile, expected) in cases {
+        let reason = rt.block_on(async {
+            let mut ws = raw(&addr).await;
+            if let Some(h) = hello {
+                ws.send(encode(&h, Framing::Json).expect("encodes")).await.expect("sent");
+            }
+            let _ = ws.send(hostile).await;
+            closing_reason(&mut ws).await
+        });
+        match reason {
+            Some(r) => assert!(r.contains(expected), "{expected:?} not in {r:?}"),
+            // An oversized message is cut at the socket: no reason can follow it.
+            None => assert!(expected.is_empty(), "no reason for a case expecting {expected:?}"),
+        }
+    }
+    trainee.run_line("start");
+    until(&mut trainee, "the session undisturbed", |r| {
+        r.board().time > 0.3 && matches!(r.link(), Link::Connected { .. })
+    });
+    drop(server.shutdown());
+}
