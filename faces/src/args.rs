@@ -42,6 +42,26 @@ pub struct OpenArgs {
     /// time, from the clock; the saved run keeps it).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Attach to a session on a server (`tvc serve`) at HOST:PORT instead of opening one here.
+    #[arg(long, value_name = "HOST:PORT", conflicts_with_all = ["config", "scenario", "answer", "instructor", "review", "seed"])]
+    pub connect: Option<String>,
+    /// The token the server printed for this seat (instructor, trainee or observer).
+    #[arg(long, env = "TVC_TOKEN", hide_env_values = true, requires = "connect")]
+    pub token: Option<String>,
+}
+
+impl OpenArgs {
+    /// The session on the server named by `--connect`, attached with `--token`.
+    ///
+    /// # Errors
+    /// No token was given, or the server cannot be reached or refused it.
+    pub fn attach(&self) -> Result<Option<tvc_net::Remote>, String> {
+        let Some(addr) = &self.connect else { return Ok(None) };
+        let Some(token) = &self.token else {
+            return Err(format!("--connect {addr}: give the token the server printed (--token, or TVC_TOKEN)"));
+        };
+        tvc_net::Remote::connect(addr, token).map(Some)
+    }
 }
 
 impl OpenArgs {

@@ -6,6 +6,9 @@
 pub mod args;
 pub mod clock;
 pub mod debrief;
+pub mod seat;
+
+pub use seat::Seat;
 
 use std::sync::Arc;
 

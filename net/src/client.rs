@@ -295,6 +295,18 @@ impl Remote {
         &self.messages
     }
 
+    /// Simulated time of the followed session, as last sent.
+    #[must_use]
+    pub fn board_time(&self) -> f64 {
+        self.board.time
+    }
+
+    /// The followed session's lag behind the server's wall clock, s.
+    #[must_use]
+    pub fn board_lag(&self) -> f64 {
+        self.board.lag_ms * 1e-3
+    }
+
     /// The seat the token gave.
     #[must_use]
     pub fn seat(&self) -> Seat {

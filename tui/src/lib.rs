@@ -7,4 +7,5 @@ pub mod batch;
 pub mod console;
 pub mod dispersion;
 pub mod plots;
+pub mod serve;
 pub mod signals;

@@ -100,6 +100,40 @@ enum Command {
         #[arg(long)]
         against: Option<PathBuf>,
     },
+    /// Serve live sessions to consoles over the network: one per trainee, paced at real
+    /// time, recorded, graded and debriefed here; consoles attach with `--connect`.
+    Serve {
+        /// The scenario or lesson every trainee runs (unless --lesson names one each).
+        scenario: Option<PathBuf>,
+        /// The configuration, when no scenario is named.
+        #[arg(long)]
+        config: Option<String>,
+        /// A lesson: one for every trainee, or one per --trainee in their order.
+        #[arg(long = "lesson")]
+        lessons: Vec<PathBuf>,
+        /// A trainee's name; repeat for a class (one session each).
+        #[arg(long = "trainee")]
+        trainees: Vec<String>,
+        /// Where to listen: loopback unless told otherwise.
+        #[arg(long, default_value = "127.0.0.1:7878")]
+        listen: std::net::SocketAddr,
+        /// Read the tokens from this TOML file (instructor, observer, [trainees]) instead
+        /// of printing fresh ones.
+        #[arg(long)]
+        tokens: Option<PathBuf>,
+        /// Where the recordings and saved sessions go, a folder per trainee.
+        #[arg(long, default_value = "served")]
+        record_dir: PathBuf,
+        /// Where the debriefs go.
+        #[arg(long)]
+        debrief_dir: Option<PathBuf>,
+        /// Stop after this many wall seconds.
+        #[arg(long)]
+        quit_after: Option<f64>,
+        /// The seed of randomised failure times.
+        #[arg(long)]
+        seed: Option<u64>,
+    },
     /// List the embedded configurations.
     Configs,
 }
@@ -110,6 +144,14 @@ use tvc_tui::{analyze, console};
 /// Open the terminal console: flight, FLCU, two HPUs unless a configuration or scenario says.
 fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
     let (quit_after, stats) = (args.quit_after, args.stats.as_deref());
+    match args.attach() {
+        Ok(Some(remote)) => return run_console(console::App::new(remote), quit_after, stats),
+        Ok(None) => {}
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    }
     let session = match args.open("flight") {
         Ok((session, _)) => session,
         Err(e) => {
@@ -117,7 +159,15 @@ fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let mut app = console::App::new(session);
+    run_console(console::App::new(session), quit_after, stats)
+}
+
+/// Run a console on its seat until it quits; its exit status.
+fn run_console<S: tvc_faces::Seat>(
+    mut app: console::App<S>,
+    quit_after: Option<f64>,
+    stats: Option<&std::path::Path>,
+) -> ExitCode {
     match console::terminal::run(&mut app, quit_after) {
         Ok(s) => {
             if let Some(path) = stats
@@ -261,6 +311,39 @@ fn main() -> ExitCode {
                 }
                 Err(e) => {
                     eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
+        Command::Serve {
+            scenario,
+            config,
+            lessons,
+            trainees,
+            listen,
+            tokens,
+            record_dir,
+            debrief_dir,
+            quit_after,
+            seed,
+        } => {
+            let a = tvc_tui::serve::ServeArgs {
+                scenario,
+                config,
+                lessons,
+                trainees,
+                listen,
+                tokens,
+                record_dir,
+                debrief_dir,
+                quit_after,
+                seed,
+            };
+            match tvc_tui::serve::run(&a) {
+                Ok(None) => ExitCode::SUCCESS,
+                Ok(Some(sig)) => ExitCode::from(u8::try_from(128 + sig).unwrap_or(1)),
+                Err(e) => {
+                    eprintln!("error: {e:#}");
                     ExitCode::from(2)
                 }
             }

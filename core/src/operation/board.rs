@@ -74,6 +74,8 @@ pub struct Board {
     pub lag_ms: f64,
     /// The parameter set's name.
     pub params_name: String,
+    /// The gimbal limit, deg (the piston's half stroke over the arm at centre).
+    pub gimbal_limit_deg: f64,
     /// The controller in the loop.
     pub controller: ControllerKind,
     /// The supply feeding the actuators.
@@ -182,6 +184,7 @@ impl Session {
             rate: self.pacer().rate().to_string(),
             lag_ms: self.last_report().lag * 1e3,
             params_name: e.params().name.clone(),
+            gimbal_limit_deg: e.plant().gimbal_limit_deg(),
             controller: e.controller_kind(),
             supply: e.supply().kind,
             supply_route: e.supply().describe(),

@@ -8,11 +8,8 @@ use ratatui::style::{Color, Modifier, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis as ChartAxis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Wrap};
-use tvc_core::Session;
-use tvc_core::Verdict;
-use tvc_core::control::sensing::Transducer;
-use tvc_core::pacing::Rate;
-use tvc_core::{Axis, Channel, Shape, Waveform};
+use tvc_core::{Board, Channel, RunState, Session, Shape, Verdict, Waveform};
+use tvc_faces::Seat;
 
 use super::{App, ChannelSet};
 
@@ -45,7 +42,7 @@ fn col(name: &str) -> usize {
 }
 
 /// A trace of the chart history over `[t0, t1]` in `buckets`; while paused, as first drawn.
-fn trace(app: &App, column: usize, t0: f64, t1: f64, buckets: usize) -> Vec<(f64, f64)> {
+fn trace<S: Seat>(app: &App<S>, column: usize, t0: f64, t1: f64, buckets: usize) -> Vec<(f64, f64)> {
     let fresh = || app.session.history().trace(column, t0, t1, buckets).into_iter().map(|[t, v]| (t, v)).collect();
     if app.chart_end.is_none() {
         return fresh();
@@ -62,7 +59,7 @@ fn trace(app: &App, column: usize, t0: f64, t1: f64, buckets: usize) -> Vec<(f64
 
 /// A column's value at `t` for a legend; while paused, as first read (the history may
 /// coarsen the row under the cursor into a min/max span later).
-fn value_at(app: &App, column: usize, t: f64) -> Option<(f64, f64)> {
+fn value_at<S: Seat>(app: &App<S>, column: usize, t: f64) -> Option<(f64, f64)> {
     let read = || app.session.history().value_at(column, t);
     if app.chart_end.is_none() {
         return read();
@@ -104,9 +101,9 @@ fn tilt_rock(
     Panel { title, traces, range, limits }
 }
 
-fn panels(app: &App) -> [Panel; 4] {
-    let p = app.session.engine().params();
-    let gimbal = app.session.engine().plant().gimbal_limit_deg();
+fn panels<S: Seat>(app: &App<S>, b: &Board) -> [Panel; 4] {
+    let p = app.session.params();
+    let gimbal = b.gimbal_limit_deg;
     let limit = p.lcu.current_limit;
     // Commanded and measured angles: pitch/yaw, or tilt/rock in the expert view.
     let (title, names, fields): (&str, [&'static str; 4], [&'static str; 4]) = if app.expert {
@@ -177,16 +174,10 @@ fn panels(app: &App) -> [Panel; 4] {
     [angles, dp, third, fourth]
 }
 
-fn fmt_rate(r: Rate) -> String {
-    match r {
-        Rate::Factor(x) => format!("{x}×"),
-        Rate::Unlimited => "max".into(),
-    }
-}
-
 /// Draw the whole console.
-pub fn draw(app: &App, f: &mut Frame) {
+pub fn draw<S: Seat>(app: &App<S>, f: &mut Frame) {
     let area = f.area();
+    let b = app.session.board();
     if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {
         let msg = format!(
             "Terminal too small: the console needs {}×{}, this one is {}×{}.\nEnlarge the window, or press q to quit.",
@@ -211,17 +202,17 @@ pub fn draw(app: &App, f: &mut Frame) {
         Constraint::Length(1),
     ])
     .areas(area);
-    draw_timeline(app, f, timeline);
+    draw_timeline(app, &b, f, timeline);
     let [charts, side] = Layout::horizontal([Constraint::Min(40), Constraint::Length(side_cols)]).areas(main);
-    draw_status(app, f, status);
-    draw_charts(app, f, charts, count);
-    draw_side(app, f, side);
-    draw_log(app, f, log);
-    draw_cmdline(app, f, cmdline);
-    if app.session.run_state() == tvc_core::RunState::Briefing {
-        draw_briefing(app, f, charts);
+    draw_status(app, &b, f, status);
+    draw_charts(app, &b, f, charts, count);
+    draw_side(app, &b, f, side);
+    draw_log(app, &b, f, log);
+    draw_cmdline(app, &b, f, cmdline);
+    if b.run_state == RunState::Briefing {
+        draw_briefing(&b, f, charts);
     } else if app.lesson_view {
-        draw_lesson(app, f, charts);
+        draw_lesson(&b, f, charts);
     }
     if app.help {
         draw_help(f, area);
@@ -231,13 +222,12 @@ pub fn draw(app: &App, f: &mut Frame) {
 /// A review's timeline: the whole run as a bar, each mark a letter where it falls (F a fault,
 /// A an action, ! an alarm, C a criterion's verdict changing), the moment shown under a ▲,
 /// and the nearest marks in words.
-fn draw_timeline(app: &App, f: &mut Frame, area: Rect) {
-    let s = &app.session;
-    let Some(tl) = s.timeline() else { return };
+fn draw_timeline<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
+    let Some(tl) = app.session.timeline() else { return };
     if area.height == 0 {
         return;
     }
-    let now = s.engine().time();
+    let now = b.time;
     let w = usize::from(area.width.saturating_sub(2)).max(10);
     let col = |t: f64| ((t / tl.end.max(1e-9)) * (w - 1) as f64).round().clamp(0.0, (w - 1) as f64) as usize;
     let mut bar: Vec<(char, Style)> = vec![('─', Style::new().dark_gray()); w];
@@ -275,9 +265,8 @@ fn draw_timeline(app: &App, f: &mut Frame, area: Rect) {
 
 /// A lesson's briefing over the charts, until it is started: the title, the objectives,
 /// what will be graded with every tolerance, and what this console may do.
-fn draw_briefing(app: &App, f: &mut Frame, area: Rect) {
-    let s = &app.session;
-    let Some(lesson) = s.lesson() else { return };
+fn draw_briefing(b: &Board, f: &mut Frame, area: Rect) {
+    let Some(lesson) = &b.lesson else { return };
     let mut lines = vec![
         Line::from(format!("BRIEFING · {}", lesson.title)).bold(),
         Line::from(""),
@@ -286,11 +275,11 @@ fn draw_briefing(app: &App, f: &mut Frame, area: Rect) {
     lines.extend(lesson.objectives.iter().map(|o| Line::from(format!("· {o}"))));
     lines.push(Line::from(""));
     lines.push(Line::styled("graded on", Style::new().bold()));
-    lines.extend(lesson.criteria.iter().map(|c| {
-        Line::from(format!("· {}{}", c.goal, if c.optional { " (optional: only if it happens)" } else { "" }))
+    lines.extend(lesson.goals.iter().map(|(goal, optional)| {
+        Line::from(format!("· {goal}{}", if *optional { " (optional: only if it happens)" } else { "" }))
     }));
     lines.push(Line::from("· every action counts: acknowledging blind and guessing switches are flagged"));
-    if s.sees_schedule() && !lesson.instructor_notes.is_empty() {
+    if b.sees_schedule && !lesson.instructor_notes.is_empty() {
         lines.push(Line::from(""));
         lines.push(Line::styled("instructor's notes", Style::new().bold()));
         lines.extend(lesson.instructor_notes.iter().map(|n| Line::from(format!("· {n}")).yellow()));
@@ -298,8 +287,8 @@ fn draw_briefing(app: &App, f: &mut Frame, area: Rect) {
     lines.push(Line::from(""));
     lines.push(Line::from(format!(
         "this console has the {}'s authority{}",
-        s.role(),
-        if s.sees_schedule() { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
+        b.role,
+        if b.sees_schedule { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
     )));
     lines.push(Line::from("Enter (or :start) begins the lesson").cyan().bold());
     overlay(f, area, lines, " briefing ");
@@ -319,33 +308,27 @@ fn overlay(f: &mut Frame, area: Rect, lines: Vec<Line<'_>>, title: &str) {
 /// The lesson over the charts: what it is, how far it has run, its objectives, each
 /// criterion with its state and figure, the last note and (for the instructor) the armed
 /// malfunctions and the instructor's notes.
-fn draw_lesson(app: &App, f: &mut Frame, area: Rect) {
-    let s = &app.session;
-    let Some(info) = s.scenario() else { return };
-    let Some(lesson) = &info.lesson else { return };
+fn draw_lesson(b: &Board, f: &mut Frame, area: Rect) {
+    let Some(info) = &b.scenario else { return };
+    let Some(lesson) = &b.lesson else { return };
     let mut lines = vec![
         Line::from(lesson.title.clone()).bold(),
-        Line::from(if s.sees_schedule() { format!("{}: {}", info.name, info.description) } else { info.name.clone() })
+        Line::from(if b.sees_schedule { format!("{}: {}", info.name, info.description) } else { info.name.clone() })
             .dark_gray(),
-        Line::from(format!(
-            "t {:.1} / {:.1} s{}",
-            s.engine().time(),
-            info.duration,
-            if info.ended { " · ended" } else { "" }
-        )),
+        Line::from(format!("t {:.1} / {:.1} s{}", b.time, info.duration, if info.ended { " · ended" } else { "" })),
         Line::from(""),
         Line::styled("objectives", Style::new().bold()),
     ];
     lines.extend(lesson.objectives.iter().map(|o| Line::from(format!("· {o}"))));
     lines.push(Line::from(""));
     lines.push(Line::styled("criteria", Style::new().bold()));
-    lines.extend(criteria_lines(s));
-    if let Some((t, note)) = s.engine().note_shown() {
+    lines.extend(criteria_lines(b));
+    if let Some((t, note)) = &b.note {
         lines.push(Line::from(""));
         lines.push(Line::from(format!("note at {t:.1} s: {note}")).cyan());
     }
-    if s.sees_schedule() {
-        let armed = s.armed();
+    if b.sees_schedule {
+        let armed = &b.armed;
         if !armed.is_empty() {
             lines.push(Line::from(""));
             lines.push(Line::styled("armed malfunctions (disarm ID)", Style::new().bold()));
@@ -361,56 +344,51 @@ fn draw_lesson(app: &App, f: &mut Frame, area: Rect) {
 }
 
 /// The criteria with their state, and the grade when the lesson is over.
-fn criteria_lines(s: &Session) -> Vec<Line<'static>> {
-    let Some(g) = s.grader() else { return vec![Line::from("no criteria: this lesson is not graded").dark_gray()] };
-    let mut lines: Vec<Line<'static>> = g
-        .criteria()
+fn criteria_lines(b: &Board) -> Vec<Line<'static>> {
+    let Some(criteria) = &b.criteria else {
+        return vec![Line::from("no criteria: this lesson is not graded").dark_gray()];
+    };
+    let mut lines: Vec<Line<'static>> = criteria
         .iter()
-        .map(|c| {
-            let style = match c.verdict {
+        .map(|(summary, verdict)| {
+            let style = match verdict {
                 Verdict::Passed => Style::new().green(),
                 Verdict::Failed => Style::new().red().add_modifier(Modifier::BOLD),
                 Verdict::Watching => Style::new().yellow(),
                 Verdict::Waiting | Verdict::NotApplicable => Style::new().dark_gray(),
             };
-            Line::styled(c.summary(), style)
+            Line::styled(summary.clone(), style)
         })
         .collect();
-    if let Some((passed, line)) = s.lesson_outcome() {
+    if let Some((passed, line)) = b.outcome.clone() {
         let style = if passed { Style::new().green() } else { Style::new().red() };
         lines.push(Line::styled(line, style.add_modifier(Modifier::BOLD)));
     }
     lines
 }
 
-fn draw_status(app: &App, f: &mut Frame, area: Rect) {
-    let s = &app.session;
-    let e = s.engine();
-    let state = if e.halt().is_some() {
-        Span::styled(" HALTED ", Style::new().black().on_red())
-    } else if s.run_state() == tvc_core::RunState::Briefing {
-        Span::styled(" BRIEFING ", Style::new().black().on_cyan())
-    } else if s.pacer().paused() {
-        Span::styled(" FROZEN ", Style::new().black().on_yellow())
-    } else {
-        Span::styled(" RUN ", Style::new().black().on_green())
+fn draw_status<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
+    let state = match b.run_state {
+        RunState::Halted => Span::styled(" HALTED ", Style::new().black().on_red()),
+        RunState::Briefing => Span::styled(" BRIEFING ", Style::new().black().on_cyan()),
+        RunState::Frozen => Span::styled(" FROZEN ", Style::new().black().on_yellow()),
+        RunState::Running => Span::styled(" RUN ", Style::new().black().on_green()),
     };
-    let rec = match e.recording() {
-        Some(r) => Span::styled(format!(" ● REC {} ", r.path().display()), Style::new().white().on_red()),
+    let rec = match &b.recording {
+        Some(path) => Span::styled(format!(" ● REC {path} "), Style::new().white().on_red()),
         None => Span::raw(""),
     };
-    let alarms = e.alarms().unacknowledged();
-    let alarm = if alarms > 0 {
-        Span::styled(format!(" {alarms} ALARM "), Style::new().black().on_red().bold())
+    let alarm = if b.unacknowledged > 0 {
+        Span::styled(format!(" {} ALARM ", b.unacknowledged), Style::new().black().on_red().bold())
     } else {
         Span::raw("")
     };
-    let scenario = match s.scenario() {
+    let scenario = match &b.scenario {
         Some(sc) => Span::styled(
             format!(
                 " {} {:.1}/{:.1} s{} ",
                 sc.name,
-                e.time().min(sc.duration.max(e.time())),
+                b.time.min(sc.duration.max(b.time)),
                 sc.duration,
                 if sc.ended { " END" } else { "" }
             ),
@@ -418,17 +396,30 @@ fn draw_status(app: &App, f: &mut Frame, area: Rect) {
         ),
         None => Span::raw(""),
     };
+    // On a server's session: where, who commands it, and the link's round trip (or trouble).
+    let link = match app.session.remote() {
+        Some(r) => {
+            let control = b.control.as_deref().map_or(String::new(), |c| format!(" · {c} commands"));
+            let style = match r.link() {
+                tvc_net::Link::Connected { .. } => Style::new().black().on_blue(),
+                _ => Style::new().white().on_red().bold(),
+            };
+            Span::styled(format!(" {}{control} ", r.link_line()), style)
+        }
+        None => Span::raw(""),
+    };
     let line = Line::from(vec![
         Span::styled(" TVC ", Style::new().black().on_cyan().bold()),
         state,
         scenario,
+        link,
         Span::raw(format!(
             " t {:9.3} s │ rate {} │ lag {:5.1} ms │ {} │ {} │ {:4.0} fps ",
-            e.time(),
-            fmt_rate(s.pacer().rate()),
-            s.last_report().lag * 1e3,
-            e.params().name,
-            e.controller_kind().name(),
+            b.time,
+            b.rate,
+            b.lag_ms,
+            b.params_name,
+            b.controller.name(),
             app.fps
         )),
         alarm,
@@ -438,13 +429,13 @@ fn draw_status(app: &App, f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(line), area);
 }
 
-fn draw_charts(app: &App, f: &mut Frame, area: Rect, count: usize) {
+fn draw_charts<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect, count: usize) {
     let h = app.session.history();
-    let latest = h.latest().map_or(app.session.engine().time(), |r| r[0]);
+    let latest = h.latest().map_or(b.time, |r| r[0]);
     let t_end = app.chart_end.unwrap_or(latest);
     let t0 = t_end - app.window;
     let paused = app.chart_end.is_some();
-    let all = panels(app);
+    let all = panels(app, b);
     // The compact layout keeps the angles and the third chart (currents, or spools).
     let shown: Vec<&Panel> = if count >= 4 { all.iter().collect() } else { vec![&all[0], &all[2]] };
     let areas = Layout::vertical(vec![Constraint::Ratio(1, shown.len() as u32); shown.len()]).split(area);
@@ -557,35 +548,30 @@ fn short_waveform(w: &Waveform, unit: &str) -> String {
     }
 }
 
-fn draw_side(app: &App, f: &mut Frame, area: Rect) {
-    let s: &Session = &app.session;
-    let e = s.engine();
+fn draw_side<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let [sys, cmds, faults, alarms] =
         Layout::vertical([Constraint::Length(8), Constraint::Length(6), Constraint::Length(8), Constraint::Min(3)])
             .areas(area);
-    let last = e.telemetry().latest().copied().unwrap_or_default();
-    let motor = if e.params().torques.motor_firing {
-        format!("motor time {:.1} s", e.motor_time())
-    } else {
-        "idle motor (test stand)".into()
-    };
-    let describe = e.supply().describe();
+    let latest = app.session.history().latest().copied();
+    let last = |name: &str| latest.map_or(0.0, |r| r[col(name)]);
+    let motor =
+        if b.motor_firing { format!("motor time {:.1} s", b.motor_time) } else { "idle motor (test stand)".into() };
+    let describe = &b.supply_route;
     let route = describe.split_once(" rock").unwrap_or((describe.as_str(), ""));
     let sys_text = vec![
-        Line::from(vec![Span::raw("controller "), Span::styled(e.controller_kind().name(), Style::new().bold())]),
-        Line::from(format!("supply {}", e.supply().kind.name())),
+        Line::from(vec![Span::raw("controller "), Span::styled(b.controller.name(), Style::new().bold())]),
+        Line::from(format!("supply {}", b.supply.name())),
         // The selector valve's routing on two lines: "rock←none (decaying)" fits either way.
         Line::from(format!("selector {}", route.0)),
         Line::from(format!("         rock{}", route.1)),
-        Line::from(format!("Ps {:.0} / {:.0} psi", last.tilt_ps_psi, last.rock_ps_psi)),
+        Line::from(format!("Ps {:.0} / {:.0} psi", last("tilt_ps_psi"), last("rock_ps_psi"))),
         Line::from(motor),
     ];
     f.render_widget(Paragraph::new(sys_text).block(Block::bordered().title(" system ")), sys);
-    let c = e.commands();
-    let ch = |x: Channel| Line::from(format!("{:5} {}", x.name(), short_waveform(c.get(x), x.unit())));
+    let ch = |x: Channel| Line::from(format!("{:5} {}", x.name(), short_waveform(b.command(x), x.unit())));
     // Pitch and yaw, and tilt or rock whenever they carry a command (a scenario stepping
     // rock shows it, not "pitch hold 0" alone).
-    let in_use = |x: Channel| *c.get(x) != Waveform::hold(0.0);
+    let in_use = |x: Channel| *b.command(x) != Waveform::hold(0.0);
     let mut cmd_text: Vec<Line> = vec![ch(Channel::Pitch), ch(Channel::Yaw)];
     for x in [Channel::Tilt, Channel::Rock] {
         if app.expert || in_use(x) {
@@ -593,49 +579,40 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
         }
     }
     if cmd_text.len() < 4 {
-        cmd_text.push(Line::from(format!("meas pitch {:+.3}° yaw {:+.3}°", last.pitch_deg, last.yaw_deg)));
+        cmd_text.push(Line::from(format!("meas pitch {:+.3}° yaw {:+.3}°", last("pitch_deg"), last("yaw_deg"))));
     }
     f.render_widget(Paragraph::new(cmd_text).block(Block::bordered().title(" commands ")), cmds);
-    let tm = e.faults().torque_motors;
-    let pump = |a: Axis| if e.supply().pump_failed[a.index()] { "FAILED" } else { "ok" };
+    let tm = b.torque_motors;
+    let pump = |i: usize| if b.pump_failed[i] { "FAILED" } else { "ok" };
     let mut fault_text = vec![
         {
             let line = Line::from(format!("torque motors tilt {}/3 rock {}/3", tm[0], tm[1]));
             if tm.iter().any(|n| *n < 3) { line.red() } else { line }
         },
         {
-            let line = Line::from(format!("pump A {}  pump B {}", pump(Axis::Tilt), pump(Axis::Rock)));
-            if e.supply().pump_failed.iter().any(|f| *f) { line.red() } else { line }
+            let line = Line::from(format!("pump A {}  pump B {}", pump(0), pump(1)));
+            if b.pump_failed.iter().any(|f| *f) { line.red() } else { line }
         },
     ];
-    for axis in [Axis::Tilt, Axis::Rock] {
-        for kind in [Transducer::Position, Transducer::Pressure] {
-            let t = e.sensors().triplex(axis.index(), kind);
-            let list: Vec<String> =
-                t.faults().iter().map(|f| f.map_or("ok".to_string(), |x| x.name().to_string())).collect();
-            if t.faults().iter().any(Option::is_some) {
-                fault_text.push(Line::from(format!("{} {} {}", axis.name(), kind.name(), list.join("/"))).yellow());
-            }
-        }
-    }
+    fault_text.extend(b.transducer_faults.iter().map(|l| Line::from(l.clone()).yellow()));
     if fault_text.len() == 2 {
         fault_text.push(Line::from("transducers all healthy"));
     }
     f.render_widget(Paragraph::new(fault_text).block(Block::bordered().title(" faults ")), faults);
     // The lesson (title, objectives, the last note) and the armed malfunctions, when there are any.
     let mut lesson: Vec<Line> = Vec::new();
-    let objectives = s.scenario().and_then(|sc| sc.lesson.as_ref());
+    let objectives = b.lesson.as_ref();
     if let Some(l) = objectives {
         lesson.push(Line::from(l.title.clone()).bold());
     }
-    if s.grader().is_some() {
-        lesson.extend(criteria_lines(s));
+    if b.criteria.is_some() {
+        lesson.extend(criteria_lines(b));
     }
-    if let Some((t, note)) = e.note_shown() {
+    if let Some((t, note)) = &b.note {
         lesson.push(Line::from(format!("{t:.1} s: {note}")).cyan());
     }
-    if s.sees_schedule() {
-        for (n, tr) in s.armed() {
+    if b.sees_schedule {
+        for (n, tr) in &b.armed {
             lesson.push(Line::from(format!("armed #{n}: {tr}")).yellow());
         }
     }
@@ -651,7 +628,7 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
         let h = u16::try_from(lesson.len() + 2).unwrap_or(u16::MAX).min(alarms.height.saturating_sub(3));
         let [top, rest] = Layout::vertical([Constraint::Length(h), Constraint::Min(3)]).areas(alarms);
         f.render_widget(
-            Paragraph::new(lesson).block(Block::bordered().title(if s.sees_schedule() {
+            Paragraph::new(lesson).block(Block::bordered().title(if b.sees_schedule {
                 " lesson · armed "
             } else {
                 " lesson "
@@ -660,11 +637,11 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
         );
         rest
     };
-    let alarm_lines: Vec<Line> = if e.alarms().list().is_empty() {
+    let alarm_lines: Vec<Line> = if b.alarms.is_empty() {
         vec![Line::from("none").dark_gray()]
     } else {
         // Newest first, by the time each rose, with its state in words.
-        let mut list: Vec<_> = e.alarms().list().iter().collect();
+        let mut list: Vec<_> = b.alarms.iter().collect();
         list.sort_by(|a, b| b.raised.total_cmp(&a.raised));
         list.into_iter()
             .map(|a| {
@@ -681,11 +658,10 @@ fn draw_side(app: &App, f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(alarm_lines).block(Block::bordered().title(" alarms (a: acknowledge) ")), alarms);
 }
 
-fn draw_log(app: &App, f: &mut Frame, area: Rect) {
-    let e = app.session.engine();
+fn draw_log<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let rows = usize::from(area.height.saturating_sub(2));
     // Repeats collapsed, filtered, scrolled back `log_scroll` lines from the newest.
-    let all = tvc_core::log::collapsed(e.event_log(), app.log_filter, 5_000, app.session.sees_schedule());
+    let all = tvc_core::log::collapsed(app.session.event_log(), app.log_filter, 5_000, b.sees_schedule);
     let end = all.len().saturating_sub(app.log_scroll.min(all.len().saturating_sub(1)));
     let mut lines: Vec<Line> = all[end.saturating_sub(rows)..end]
         .iter()
@@ -712,14 +688,14 @@ fn draw_log(app: &App, f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 
-fn draw_cmdline(app: &App, f: &mut Frame, area: Rect) {
+fn draw_cmdline<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let line = match &app.input {
         Some(s) => Line::from(vec![
             Span::styled(":", Style::new().cyan().bold()),
             Span::raw(s.clone()),
             Span::styled("█", Style::new().cyan()),
         ]),
-        None => match app.session.messages().back() {
+        None => match &b.message {
             Some(m) if m.starts_with("refused") => Line::styled(m.clone(), Style::new().yellow()),
             Some(m) => Line::from(m.clone()),
             None => Line::styled("press : to type a command, ? for help", Style::new().dark_gray()),
@@ -747,7 +723,7 @@ fn draw_help(f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }).block(Block::bordered().title(" help ")), rect);
 }
 
-impl App {
+impl<S: Seat> App<S> {
     /// Draw the console into a frame.
     pub fn draw(&self, f: &mut Frame) {
         draw(self, f);

@@ -10,6 +10,7 @@ pub mod terminal;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseEvent, MouseEventKind};
 use tvc_core::bindings::{self, Bound, Key, View};
 use tvc_core::{Command, CommandError, Effect, Outcome, Session};
+use tvc_faces::Seat;
 
 /// What a key or the mouse asks for: a key typed into the command line, a session command,
 /// or a change of this face's view (the one key table's [`View`]).
@@ -41,10 +42,11 @@ pub enum ChannelSet {
 /// Longest command line kept, characters (a paste beyond it is cut, with a message).
 pub const MAX_LINE: usize = 4_000;
 
-/// The console's state.
-pub struct App {
+/// The console's state, on a session here ([`Session`]) or on a server
+/// ([`tvc_net::Remote`]): it draws from the seat's view and sends through it.
+pub struct App<S: Seat = Session> {
     /// The session it drives.
-    pub session: Session,
+    pub session: S,
     /// Help overlay shown.
     pub help: bool,
     /// The lesson view is over the charts (other keys still act).
@@ -77,10 +79,10 @@ pub struct App {
     pub quit: bool,
 }
 
-impl App {
+impl<S: Seat> App<S> {
     /// A console on a session.
     #[must_use]
-    pub fn new(session: Session) -> Self {
+    pub fn new(session: S) -> Self {
         Self {
             session,
             help: false,
@@ -202,8 +204,8 @@ impl App {
 
     /// Follow the session's reply to a command: the message line already shows it (a
     /// refusal in red); a jump in simulated time takes paused charts back to live.
-    fn follow(&mut self, reply: Result<Outcome, CommandError>) {
-        if let Ok(Outcome { effect: Effect::Jump, .. }) = reply {
+    fn follow(&mut self, reply: Option<Result<Outcome, CommandError>>) {
+        if let Some(Ok(Outcome { effect: Effect::Jump, .. })) = reply {
             (self.chart_end, self.cursor) = (None, None);
         }
     }
@@ -214,7 +216,7 @@ impl App {
             Action::View(View::Quit) => self.quit = true,
             Action::View(View::ToggleHelp) => self.help = !self.help,
             Action::View(View::ToggleLesson) => {
-                if self.session.scenario().is_some_and(|s| s.lesson.is_some()) {
+                if self.session.board().lesson.is_some() {
                     self.lesson_view = !self.lesson_view;
                 } else {
                     self.lesson_view = false;

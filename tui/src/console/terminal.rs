@@ -20,6 +20,8 @@ use crossterm::event::{
 };
 use tvc_core::pacing::WallClock;
 
+use tvc_faces::Seat;
+
 use super::App;
 use crate::signals::StopSignal;
 
@@ -68,7 +70,7 @@ impl std::fmt::Display for RunStats {
 ///
 /// # Errors
 /// The terminal cannot be set up or drawn to.
-pub fn run(app: &mut App, max_wall: Option<f64>) -> Result<RunStats> {
+pub fn run<S: Seat>(app: &mut App<S>, max_wall: Option<f64>) -> Result<RunStats> {
     if !std::io::stdin().is_terminal() || !stdout().is_terminal() {
         bail!("the console needs a terminal; to run a scenario without one, use `tvc run SCENARIO.toml`");
     }
@@ -84,9 +86,7 @@ pub fn run(app: &mut App, max_wall: Option<f64>) -> Result<RunStats> {
     let result = frame_loop(&mut terminal, app, max_wall, &signal);
     let _ = crossterm::execute!(stdout(), DisableMouseCapture, DisableBracketedPaste);
     ratatui::restore();
-    if app.session.engine().recording().is_some()
-        && let Err(e) = app.session.execute(tvc_core::Command::StopRecording)
-    {
+    if let Err(e) = app.session.close() {
         eprintln!("error: the recording was not closed: {e}");
     }
     result
@@ -108,16 +108,16 @@ fn input_thread() -> Result<Receiver<std::io::Result<Event>>> {
     Ok(rx)
 }
 
-fn frame_loop(
+fn frame_loop<S: Seat>(
     terminal: &mut ratatui::DefaultTerminal,
-    app: &mut App,
+    app: &mut App<S>,
     max_wall: Option<f64>,
     signal: &StopSignal,
 ) -> Result<RunStats> {
     let clock = tvc_faces::clock::SystemClock::default();
     let input = input_thread()?;
     let cpu0 = tvc_core::pacing::process_cpu_seconds();
-    let sim0 = app.session.engine().time();
+    let sim0 = app.session.time();
     let frame = 1.0 / FRAME_RATE;
     let mut stats = RunStats::default();
     let (mut fps_frames, mut fps_since) = (0u32, clock.now());
@@ -130,7 +130,7 @@ fn frame_loop(
             stats.signal = Some(sig);
             break;
         }
-        let report = app.session.tick(&clock, 0.6 * frame);
+        let report = app.session.advance(&clock, 0.6 * frame);
         stats.worst_lag = stats.worst_lag.max(report.lag);
         terminal.draw(|f| app.draw(f))?;
         stats.frames += 1;
@@ -169,8 +169,8 @@ fn frame_loop(
         }
     }
     stats.wall = clock.now();
-    stats.simulated = app.session.engine().time() - sim0;
-    stats.overruns = app.session.pacer().overruns();
+    stats.simulated = app.session.time() - sim0;
+    stats.overruns = app.session.overruns();
     stats.cpu = tvc_core::pacing::process_cpu_seconds() - cpu0;
     Ok(stats)
 }

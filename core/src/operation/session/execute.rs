@@ -379,7 +379,9 @@ impl Session {
                     When::On(c) => c,
                     When::Now => unreachable!("matched above"),
                 };
-                let trigger = Trigger::new(condition, fault.event(), delay, repeat, t);
+                // An armed malfunction is the instructor's when it fires, as one fired now is:
+                // the saved session says who, and it never counts as the trainee's action.
+                let trigger = Trigger::new(condition, Event::Instructor(Box::new(fault.event())), delay, repeat, t);
                 let m = format!("{trigger}");
                 let id = self.engine.arm(trigger);
                 Ok(Outcome::new(Model, format!("armed #{id}: {m}")))

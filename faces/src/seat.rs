@@ -1,0 +1,121 @@
+//! The seat a console sits at: a session on this machine, or one on a server.
+//!
+//! A console draws from the [`View`] and sends what the operator asks through the
+//! [`Seat`]; it never asks which it has, except to show the link (the status bar's
+//! connection and round trip) and the instructor's class, which only a server has.
+
+use tvc_core::pacing::{PaceReport, WallClock};
+use tvc_core::{Command, CommandError, Outcome, Session, View};
+use tvc_net::Remote;
+
+/// What a console drives.
+pub trait Seat: View {
+    /// Carry out a command: the outcome now (a local session), or `None` when it was sent
+    /// and its reply will land on the message line (a remote one).
+    fn execute(&mut self, c: Command) -> Option<Result<Outcome, CommandError>>;
+    /// Carry out a command line, as [`Seat::execute`].
+    fn run_line(&mut self, line: &str) -> Option<Result<Outcome, CommandError>>;
+    /// Put a message on this console's message line.
+    fn tell<M: Into<String>>(&mut self, m: M);
+    /// What the reset key asks before it resets.
+    fn reset_prompt(&self) -> String;
+    /// Move on with the wall clock: step a local session within `budget` seconds, or fold
+    /// in what a server sent.
+    fn advance(&mut self, clock: &dyn WallClock, budget: f64) -> PaceReport;
+    /// Simulated time.
+    fn time(&self) -> f64;
+    /// Times the pacer fell too far behind and re-anchored (a local session's).
+    fn overruns(&self) -> u64 {
+        0
+    }
+    /// Leave the seat: close a local session's recording.
+    ///
+    /// # Errors
+    /// The recording could not be closed (the reason).
+    fn close(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+    /// The session on a server, when it is one.
+    fn remote(&self) -> Option<&Remote> {
+        None
+    }
+    /// The same, to send to.
+    fn remote_mut(&mut self) -> Option<&mut Remote> {
+        None
+    }
+}
+
+impl Seat for Session {
+    fn execute(&mut self, c: Command) -> Option<Result<Outcome, CommandError>> {
+        Some(Session::execute(self, c))
+    }
+
+    fn run_line(&mut self, line: &str) -> Option<Result<Outcome, CommandError>> {
+        Some(Session::run_line(self, line))
+    }
+
+    fn tell<M: Into<String>>(&mut self, m: M) {
+        Session::tell(self, m);
+    }
+
+    fn reset_prompt(&self) -> String {
+        Session::reset_prompt(self)
+    }
+
+    fn advance(&mut self, clock: &dyn WallClock, budget: f64) -> PaceReport {
+        self.tick(clock, budget)
+    }
+
+    fn time(&self) -> f64 {
+        self.engine().time()
+    }
+
+    fn overruns(&self) -> u64 {
+        self.pacer().overruns()
+    }
+
+    fn close(&mut self) -> Result<(), String> {
+        if self.engine().recording().is_some() {
+            Session::execute(self, Command::StopRecording).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+}
+
+impl Seat for Remote {
+    fn execute(&mut self, c: Command) -> Option<Result<Outcome, CommandError>> {
+        Remote::execute(self, &c);
+        None
+    }
+
+    fn run_line(&mut self, line: &str) -> Option<Result<Outcome, CommandError>> {
+        Remote::run_line(self, line);
+        None
+    }
+
+    fn tell<M: Into<String>>(&mut self, m: M) {
+        Remote::tell(self, m);
+    }
+
+    fn reset_prompt(&self) -> String {
+        "reset? the session on the server back to t = 0, its charts emptied; press r again to reset, any other key cancels"
+            .into()
+    }
+
+    fn advance(&mut self, _clock: &dyn WallClock, _budget: f64) -> PaceReport {
+        self.poll();
+        PaceReport { lag: self.board_lag(), ..PaceReport::default() }
+    }
+
+    fn time(&self) -> f64 {
+        self.board_time()
+    }
+
+    fn remote(&self) -> Option<&Remote> {
+        Some(self)
+    }
+
+    fn remote_mut(&mut self) -> Option<&mut Remote> {
+        Some(self)
+    }
+}

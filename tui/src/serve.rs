@@ -1,0 +1,164 @@
+//! `tvc serve`: a class's sessions on one server, until a signal or `--quit-after`.
+//!
+//! Each trainee's session opens as the console would open it (a scenario, a lesson or a
+//! configuration), records from its start into the record folder, and on the way out is
+//! closed: the recording finished, the session saved (`TRAINEE-session.toml`, every remote
+//! command in it with its author and simulated time: `tvc replay` re-runs it) and, for a
+//! lesson, the debrief written. The tokens are printed once at start.
+
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use tvc_core::{Command, Opening, Session};
+use tvc_net::{ServeConfig, Tokens};
+
+use crate::signals::StopSignal;
+
+/// What `tvc serve` was asked.
+#[derive(Debug, Clone)]
+pub struct ServeArgs {
+    /// The scenario or lesson every trainee runs unless `lessons` pairs one with each.
+    pub scenario: Option<PathBuf>,
+    /// The configuration, when no scenario is named.
+    pub config: Option<String>,
+    /// One lesson per trainee, in the trainees' order (or one for all).
+    pub lessons: Vec<PathBuf>,
+    /// The trainees' names.
+    pub trainees: Vec<String>,
+    /// Where it listens.
+    pub listen: SocketAddr,
+    /// A token file instead of fresh tokens.
+    pub tokens: Option<PathBuf>,
+    /// Where recordings and saved sessions go.
+    pub record_dir: PathBuf,
+    /// Where debriefs go.
+    pub debrief_dir: Option<PathBuf>,
+    /// Stop after this many wall seconds.
+    pub quit_after: Option<f64>,
+    /// The seed of randomised failure times.
+    pub seed: Option<u64>,
+}
+
+/// Open each trainee's session.
+///
+/// # Errors
+/// A file cannot be opened, the lessons and trainees do not pair, or a name repeats.
+pub fn sessions(a: &ServeArgs) -> Result<Vec<(String, Session)>> {
+    let trainees = if a.trainees.is_empty() { vec!["trainee".to_string()] } else { a.trainees.clone() };
+    for (i, t) in trainees.iter().enumerate() {
+        if t.is_empty() || t.len() > 64 || !t.chars().all(|c| c.is_alphanumeric() || "-_.".contains(c)) {
+            bail!("--trainee {t:?}: a name is 1 to 64 letters, digits, '-', '_' or '.'");
+        }
+        if trainees[..i].contains(t) {
+            bail!("--trainee {t}: named twice");
+        }
+    }
+    let lesson_for = |i: usize| -> Result<Option<&Path>> {
+        Ok(match a.lessons.len() {
+            0 => a.scenario.as_deref(),
+            1 => Some(a.lessons[0].as_path()),
+            n if n == trainees.len() => Some(a.lessons[i].as_path()),
+            n => bail!("{n} --lesson for {} --trainee: give one lesson for all, or one each", trainees.len()),
+        })
+    };
+    let mut out = Vec::new();
+    for (i, name) in trainees.iter().enumerate() {
+        let mut opening = Opening::resolve(a.config.as_deref(), lesson_for(i)?, "flight")?;
+        if opening.is_randomised() {
+            opening = opening.with_seed(a.seed.unwrap_or_else(clock_seed).wrapping_add(i as u64));
+        }
+        let mut s = opening.session(false);
+        tvc_faces::install(&mut s);
+        let dir = a.record_dir.join(name);
+        std::fs::create_dir_all(&dir).with_context(|| format!("{}", dir.display()))?;
+        s.set_record_dir(&dir);
+        if let Some(d) = &a.debrief_dir {
+            s.set_debrief_dir(d);
+        }
+        s.execute(Command::Record(None)).map_err(|e| anyhow::anyhow!("{name}: recording: {e}"))?;
+        out.push((name.clone(), s));
+    }
+    Ok(out)
+}
+
+fn clock_seed() -> u64 {
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+    u64::try_from(now.as_nanos() % u128::from(u64::MAX)).unwrap_or(0)
+}
+
+/// Serve until a signal or the time is up; then close every session. Returns the signal.
+///
+/// # Errors
+/// The sessions cannot open, the tokens cannot be had, or the address cannot be bound.
+pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
+    let signal = StopSignal::register()?;
+    let sessions = sessions(a)?;
+    let names: Vec<String> = sessions.iter().map(|(n, _)| n.clone()).collect();
+    let tokens = match &a.tokens {
+        Some(f) => Tokens::from_file(f, &names).map_err(anyhow::Error::msg)?,
+        None => Tokens::generate(&names).map_err(anyhow::Error::msg)?,
+    };
+    let mut config = ServeConfig::new(tokens.clone());
+    config.listen = a.listen;
+    let server = tvc_net::serve(sessions, Arc::new(tvc_faces::clock::SystemClock::default()), config)
+        .map_err(anyhow::Error::msg)?;
+    println!("tvc serve: {} session(s) on ws://{}", names.len(), server.addr);
+    if !server.addr.ip().is_loopback() {
+        println!("listening beyond this machine without TLS: stay on a trusted network");
+    }
+    if a.tokens.is_none() {
+        println!("tokens (shown once; the seat comes from the token):");
+        for (seat, token) in tokens.listing() {
+            println!("  {seat:20} {token}");
+        }
+        println!("attach: tvc --connect {} --token TOKEN   (or TVC_TOKEN=TOKEN tvc --connect …)", server.addr);
+    }
+    use std::io::Write as _;
+    let _ = std::io::stdout().flush();
+    let start = Instant::now();
+    let sig = loop {
+        if let Some(s) = signal.received() {
+            break Some(s);
+        }
+        if a.quit_after.is_some_and(|q| start.elapsed().as_secs_f64() >= q) {
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    for host in server.shutdown() {
+        host.with(|h| close(&host.trainee, &mut h.session, &a.record_dir));
+    }
+    Ok(sig)
+}
+
+/// A line on standard output that cannot fail the shutdown (a closed pipe, a gone terminal).
+fn say(line: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stdout(), "{line}");
+}
+
+/// Finish a served session: the recording closed, the session saved, the debrief written.
+fn close(trainee: &str, s: &mut Session, dir: &Path) {
+    if s.engine().recording().is_some()
+        && let Err(e) = s.execute(Command::StopRecording)
+    {
+        eprintln!("{trainee}: the recording was not closed: {e}");
+    }
+    let saved = dir.join(trainee).join(format!("{trainee}-session.toml"));
+    match s.save_scenario(&saved) {
+        Ok(()) => say(&format!("{trainee}: session saved to {}", saved.display())),
+        Err(e) => eprintln!("{trainee}: {}: {e}", saved.display()),
+    }
+    if s.lesson().is_some() {
+        match s.debrief().map(Path::to_path_buf) {
+            Some(p) => say(&format!("{trainee}: debrief {}", p.display())),
+            None => match s.write_debrief() {
+                Ok(p) => say(&format!("{trainee}: debrief {}", p.display())),
+                Err(e) => eprintln!("{trainee}: debrief not written: {e}"),
+            },
+        }
+    }
+}
