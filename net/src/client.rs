@@ -42,8 +42,27 @@ pub enum Link {
 }
 
 enum Incoming {
-    Msg(Box<ServerMsg>),
+    /// A message and when it arrived (a reply's time is the link's, not the console's frame's).
+    Msg(Box<ServerMsg>, Instant),
     Link(Link),
+}
+
+/// What a link has carried, for a benchmark or a status line.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LinkStats {
+    /// Frames received.
+    pub frames: u64,
+    /// Full-state resyncs received.
+    pub resyncs: u64,
+    /// Payload bytes received.
+    pub bytes: u64,
+}
+
+#[derive(Default)]
+struct Counters {
+    frames: std::sync::atomic::AtomicU64,
+    resyncs: std::sync::atomic::AtomicU64,
+    bytes: std::sync::atomic::AtomicU64,
 }
 
 /// Longest a console waits for the first state, connecting.
@@ -66,6 +85,11 @@ pub struct Remote {
     messages: VecDeque<String>,
     link: Link,
     seq: u32,
+    /// Commands sent and not yet answered: their number and when they went.
+    pending: VecDeque<(u32, Instant)>,
+    /// Each answered command's time from sending to its reply, s (the newest kept).
+    reply_times: VecDeque<f64>,
+    counters: std::sync::Arc<Counters>,
     incoming: std_mpsc::Receiver<Incoming>,
     out: mpsc::Sender<ClientMsg>,
     thread: Option<std::thread::JoinHandle<()>>,
@@ -101,16 +125,18 @@ impl Remote {
         let (to_ui, incoming) = std_mpsc::channel();
         let (out, from_ui) = mpsc::channel(64);
         let (a, t) = (addr.to_string(), token.to_string());
+        let counters = std::sync::Arc::new(Counters::default());
+        let c = std::sync::Arc::clone(&counters);
         let thread = std::thread::Builder::new()
             .name("link".into())
-            .spawn(move || link_thread(&a, &t, framing, &to_ui, from_ui))
+            .spawn(move || link_thread(&a, &t, framing, &to_ui, from_ui, &c))
             .map_err(|e| e.to_string())?;
         let deadline = Instant::now() + ATTACH_WITHIN;
         let mut welcome = None;
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             match incoming.recv_timeout(left) {
-                Ok(Incoming::Msg(m)) => match *m {
+                Ok(Incoming::Msg(m, _)) => match *m {
                     ServerMsg::Welcome { seat, sessions, .. } => welcome = Some((seat, sessions)),
                     ServerMsg::Resync { params_toml, board, rows, log, .. } => {
                         let Some((seat, sessions)) = welcome else {
@@ -130,11 +156,14 @@ impl Remote {
                             messages: VecDeque::new(),
                             link: Link::Connected { rtt_ms: None },
                             seq: 0,
+                            pending: VecDeque::new(),
+                            reply_times: VecDeque::new(),
+                            counters,
                             incoming,
                             out,
                             thread: Some(thread),
                         };
-                        r.apply(ServerMsg::Resync { session: 0, params_toml, board, rows, log });
+                        r.apply(ServerMsg::Resync { session: 0, params_toml, board, rows, log }, Instant::now());
                         return Ok(r);
                     }
                     ServerMsg::Closing { reason } => return Err(format!("{addr}: {reason}")),
@@ -153,7 +182,7 @@ impl Remote {
     pub fn poll(&mut self) {
         while let Ok(i) = self.incoming.try_recv() {
             match i {
-                Incoming::Msg(m) => self.apply(*m),
+                Incoming::Msg(m, at) => self.apply(*m, at),
                 Incoming::Link(l) => {
                     if let Link::Disconnected { reason } | Link::Refused { reason } = &l {
                         self.say(format!("disconnected from {}: {reason}", self.addr));
@@ -164,7 +193,7 @@ impl Remote {
         }
     }
 
-    fn apply(&mut self, m: ServerMsg) {
+    fn apply(&mut self, m: ServerMsg, arrived: Instant) {
         match m {
             ServerMsg::Welcome { seat, sessions, .. } => {
                 self.seat = seat;
@@ -190,17 +219,25 @@ impl Remote {
                 self.add_rows(&rows);
                 self.add_log(log);
             }
-            ServerMsg::Frame { session, rows, board, log } => {
+            ServerMsg::Frame { session, clock, rows, board, log } => {
                 if usize::try_from(session).ok() != Some(self.selected) {
                     return;
                 }
                 if let Some(b) = board {
                     self.take_board(*b);
                 }
+                [self.board.time, self.board.lag_ms, self.board.motor_time] = clock;
                 self.add_rows(&rows);
                 self.add_log(log);
             }
-            ServerMsg::Reply { ok, text, .. } => {
+            ServerMsg::Reply { seq, ok, text } => {
+                if let Some(i) = self.pending.iter().position(|(s, _)| *s == seq) {
+                    let (_, sent) = self.pending.remove(i).unwrap_or((seq, Instant::now()));
+                    if self.reply_times.len() == 100_000 {
+                        self.reply_times.pop_front();
+                    }
+                    self.reply_times.push_back(arrived.saturating_duration_since(sent).as_secs_f64());
+                }
                 self.say(if ok || text.starts_with("refused") { text } else { format!("refused: {text}") });
             }
             ServerMsg::Class { rows } => self.class = rows,
@@ -259,14 +296,34 @@ impl Remote {
 
     /// Send a command to the session; the reply lands on the message line when it comes.
     pub fn execute(&mut self, c: &Command) {
-        self.seq = self.seq.wrapping_add(1);
-        self.send(ClientMsg::Command { seq: self.seq, line: c.to_string() });
+        self.run_line(&c.to_string());
     }
 
     /// Send a command line as typed.
     pub fn run_line(&mut self, line: &str) {
-        self.seq = self.seq.wrapping_add(1);
+        // Numbered from 1: 0 is the server's number for what answers no command.
+        self.seq = self.seq.wrapping_add(1).max(1);
+        if self.pending.len() == 1_000 {
+            self.pending.pop_front();
+        }
+        self.pending.push_back((self.seq, Instant::now()));
         self.send(ClientMsg::Command { seq: self.seq, line: line.to_string() });
+    }
+
+    /// The answered commands' times from sending to reply, s, oldest first; taken.
+    pub fn take_reply_times(&mut self) -> Vec<f64> {
+        self.reply_times.drain(..).collect()
+    }
+
+    /// What the link has carried so far.
+    #[must_use]
+    pub fn stats(&self) -> LinkStats {
+        use std::sync::atomic::Ordering::Relaxed;
+        LinkStats {
+            frames: self.counters.frames.load(Relaxed),
+            resyncs: self.counters.resyncs.load(Relaxed),
+            bytes: self.counters.bytes.load(Relaxed),
+        }
     }
 
     /// Follow another session (instructor, observer).
@@ -406,6 +463,7 @@ fn link_thread(
     framing: Framing,
     to_ui: &std_mpsc::Sender<Incoming>,
     mut from_ui: mpsc::Receiver<ClientMsg>,
+    counters: &Counters,
 ) {
     let Ok(rt) = tokio::runtime::Builder::new_current_thread().enable_all().build() else {
         let _ = to_ui.send(Incoming::Link(Link::Refused { reason: "no async runtime".into() }));
@@ -414,7 +472,7 @@ fn link_thread(
     rt.block_on(async {
         let mut backoff = Duration::from_millis(250);
         loop {
-            match attach(addr, token, framing, to_ui, &mut from_ui).await {
+            match attach(addr, token, framing, to_ui, &mut from_ui, counters).await {
                 End::Quit => return,
                 End::Refused(reason) => {
                     let _ = to_ui.send(Incoming::Link(Link::Refused { reason }));
@@ -442,6 +500,7 @@ async fn attach(
     framing: Framing,
     to_ui: &std_mpsc::Sender<Incoming>,
     from_ui: &mut mpsc::Receiver<ClientMsg>,
+    counters: &Counters,
 ) -> End {
     let tcp = match tokio::time::timeout(Duration::from_secs(3), tokio::net::TcpStream::connect(addr)).await {
         Ok(Ok(t)) => t,
@@ -471,6 +530,8 @@ async fn attach(
                 let Some(Ok(m)) = m else {
                     return End::Lost(if welcomed { "the server went away".into() } else { "closed before welcome".into() });
                 };
+                use std::sync::atomic::Ordering::Relaxed;
+                counters.bytes.fetch_add(m.len() as u64, Relaxed);
                 let Some(decoded) = decode::<ServerMsg>(&m) else { continue };
                 let msg = match decoded {
                     Ok((msg, _)) => msg,
@@ -486,7 +547,12 @@ async fn attach(
                     }
                     msg => {
                         welcomed |= matches!(msg, ServerMsg::Welcome { .. });
-                        if to_ui.send(Incoming::Msg(Box::new(msg))).is_err() {
+                        match msg {
+                            ServerMsg::Frame { .. } => counters.frames.fetch_add(1, Relaxed),
+                            ServerMsg::Resync { .. } => counters.resyncs.fetch_add(1, Relaxed),
+                            _ => 0,
+                        };
+                        if to_ui.send(Incoming::Msg(Box::new(msg), Instant::now())).is_err() {
                             return End::Quit;
                         }
                     }

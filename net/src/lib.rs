@@ -11,7 +11,7 @@ pub mod protocol;
 pub mod server;
 pub mod tokens;
 
-pub use client::{Link, Remote};
+pub use client::{Link, LinkStats, Remote};
 pub use protocol::Seat;
 pub use server::{Running, ServeConfig, serve};
 pub use tokens::Tokens;

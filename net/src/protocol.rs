@@ -198,9 +198,11 @@ pub enum ServerMsg {
     Frame {
         /// Which session.
         session: u32,
+        /// The board's clock, in every frame: simulated time, lag (ms), motor time (s).
+        clock: [f64; 3],
         /// New rows.
         rows: Rows,
-        /// The board, when it changed.
+        /// The board, when more than its clock changed.
         board: Option<Box<Board>>,
         /// New log lines.
         log: Vec<(f64, String)>,

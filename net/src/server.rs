@@ -65,7 +65,8 @@ impl ServeConfig {
         Self {
             listen: SocketAddr::from(([127, 0, 0, 1], DEFAULT_PORT)),
             tokens,
-            frame_interval: Duration::from_millis(33),
+            // 33 a second: at least 30 whatever the scheduling jitter.
+            frame_interval: Duration::from_millis(30),
             class_interval: Duration::from_millis(500),
             commands_per_second: 20.0,
             command_burst: 40.0,
@@ -246,13 +247,24 @@ struct Cursor {
     /// Log lines read so far (of the session's whole log).
     log_seen: usize,
     board: Option<Board>,
+    /// The board's clock as last sent.
+    clock: [f64; 3],
     /// The next frame must be a resync.
     resync: bool,
 }
 
 impl Cursor {
     fn on(session: usize) -> Self {
-        Self { session, last_row: f64::NEG_INFINITY, next_row: 0.0, time: 0.0, log_seen: 0, board: None, resync: true }
+        Self {
+            session,
+            last_row: f64::NEG_INFINITY,
+            next_row: 0.0,
+            time: 0.0,
+            log_seen: 0,
+            board: None,
+            clock: [0.0; 3],
+            resync: true,
+        }
     }
 }
 
@@ -573,15 +585,18 @@ impl Attached {
         c.log_seen = log.len();
         c.time = now;
         let board = board(h, role);
-        let changed = c.board.as_ref() != Some(&board);
+        // The clock changes every frame and goes in every frame; the rest only when it changed.
+        let clock = [board.time, board.lag_ms, board.motor_time];
+        let changed = c.board.as_ref().is_none_or(|old| !same_but_clock(old, &board));
         if changed {
             c.board = Some(board.clone());
         }
-        if rows.is_empty() && lines.is_empty() && !changed {
+        if rows.is_empty() && lines.is_empty() && !changed && c.clock == clock {
             return None;
         }
+        c.clock = clock;
         let session = u32::try_from(self.shown_index()).unwrap_or(0);
-        Some(ServerMsg::Frame { session, rows, board: changed.then(|| Box::new(board)), log: lines })
+        Some(ServerMsg::Frame { session, clock, rows, board: changed.then(|| Box::new(board)), log: lines })
     }
 
     /// The session's index as this client's welcome numbered it.
@@ -596,7 +611,8 @@ impl Attached {
         let recent_from = history.recent_start().unwrap_or(now);
         let mut rows = Rows::default();
         // Long ago at the coarsest level (each span's lows then highs), then the recent
-        // past: every 20 ms up to ten seconds ago, every ROW_INTERVAL since.
+        // past: every 50 ms up to ten seconds ago, every 10 ms since (the live rows go on
+        // every ROW_INTERVAL): about 2,000 rows, a quarter of a megabyte.
         for span in history.coarsest().filter(|sp| sp.t1 < recent_from) {
             let mut lo = span.lo;
             lo[0] = span.t0;
@@ -611,7 +627,7 @@ impl Attached {
             if r[0] >= next {
                 rows.push(r);
                 last = r[0];
-                let every = if now - r[0] > 10.0 { 0.020 } else { ROW_INTERVAL };
+                let every = if now - r[0] > 10.0 { 0.050 } else { 0.010 };
                 next = r[0] + every * 0.999;
             }
         }
@@ -644,6 +660,13 @@ impl Attached {
         let rows = self.shared.hosts.iter().map(|host| class_row(host)).collect();
         self.send(&ServerMsg::Class { rows });
     }
+}
+
+/// Whether two boards differ in their clock only.
+fn same_but_clock(a: &Board, b: &Board) -> bool {
+    let mut a = a.clone();
+    (a.time, a.lag_ms, a.motor_time) = (b.time, b.lag_ms, b.motor_time);
+    a == *b
 }
 
 fn board(h: &Hosted, role: Role) -> Board {
