@@ -60,7 +60,7 @@ pub use kinds::{ControllerKind, SupplyKind};
 pub use model::axes::Axis;
 pub use operation::authority::{Privilege, Role};
 pub use operation::board::{Board, View};
-pub use operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
+pub use operation::command::{Command, CommandError, Effect, Fault, Outcome, When, malfunctions};
 pub use operation::grading::{Graded, Grader, Verdict};
 pub use operation::open::Opening;
 pub use operation::scenario::{Lesson, Scenario, write_toml as write_scenario};

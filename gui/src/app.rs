@@ -303,6 +303,10 @@ impl ConsoleApp {
             // table (the table never binds them here).
             View::Cursor(_) | View::ToggleAutoscale | View::NextLogFilter | View::ScrollLog(_) | View::ToggleLesson => {
             }
+            // A server's: this desktop console drives a session here.
+            View::ToggleClass | View::NextTrainee(_) | View::ToggleControl => {
+                self.session.tell("the class, other trainees and control are at a server's console (tvc --connect)");
+            }
         }
     }
 

@@ -206,7 +206,7 @@ fn lesson_view_shows_objectives_criteria_and_armed_malfunctions() {
     assert!(text.contains("· Hold 0.5° rock on the FLCU"), "{text}");
     assert!(text.contains("[PASS] transducer_failed rises: acknowledge within 3 s, each time:"), "{text}");
     assert!(text.contains("[waiting] position_error rises: controller to open_loop within 1 s"), "{text}");
-    assert!(text.contains("when rock_deg above 3: pump B: FAILED"), "{text}");
+    assert!(text.contains("when rock_deg above 3: instructor: pump B: FAILED"), "{text}");
     assert!(text.contains("· The first rock LVDT goes hard-over at 2 s"), "the instructor's notes: {text}");
     insta::assert_snapshot!("lesson_view", s.backend());
     // The same moment on the trainee's console: no armed list, no instructor's notes.

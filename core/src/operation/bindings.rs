@@ -72,6 +72,12 @@ pub enum View {
     NextLogFilter,
     /// Scroll the event log by this many lines (positive: back to older lines).
     ScrollLog(i32),
+    /// The instructor's class view and malfunction menu (a console on a server).
+    ToggleClass,
+    /// Follow the next (+1) or previous (−1) trainee's session (instructor, observer).
+    NextTrainee(i32),
+    /// The instructor takes control of the followed session, or gives it back.
+    ToggleControl,
 }
 
 /// What a key does.
@@ -240,6 +246,10 @@ pub fn bindings() -> Vec<Binding> {
         row(C('x'), V(View::ToggleExpert), "x", "expert view: tilt/rock commands, open loop"),
         row(C('.'), Bound::Command(Command::Mark(true)), ".  ,", "review: to the next / previous mark of the timeline"),
         row(C(','), Bound::Command(Command::Mark(false)), "", ""),
+        row(C('k'), V(View::ToggleClass), "k", "on a server, the instructor's class and malfunction menu"),
+        row(C('n'), V(View::NextTrainee(1)), "n  N", "on a server, follow the next / previous trainee"),
+        row(C('N'), V(View::NextTrainee(-1)), "", ""),
+        row(C('K'), V(View::ToggleControl), "K", "on a server, the instructor takes / gives back control"),
         row(C('q'), V(View::Quit), "q", "quit"),
     ]
 }

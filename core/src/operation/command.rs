@@ -46,6 +46,28 @@ impl Fault {
     }
 }
 
+/// The malfunctions the engine knows, by category, as an instructor's menu lists them:
+/// each a fault to fire now, at a time or on a condition (`arm FAULT …`).
+#[must_use]
+pub fn malfunctions() -> Vec<(&'static str, Fault)> {
+    use crate::control::sensing::SensorFault as S;
+    let mut out =
+        vec![("supply and pumps", Fault::Pump(Axis::Tilt, true)), ("supply and pumps", Fault::Pump(Axis::Rock, true))];
+    for axis in [Axis::Tilt, Axis::Rock] {
+        for n in [2, 1, 0] {
+            out.push(("servovalves and torque motors", Fault::TorqueMotors(axis, n)));
+        }
+    }
+    for axis in [Axis::Tilt, Axis::Rock] {
+        for kind in [Transducer::Position, Transducer::Pressure] {
+            for f in [S::HardOver, S::Stuck, S::FailZero] {
+                out.push(("transducers", Fault::Transducer(axis, kind, 0, Some(f))));
+            }
+        }
+    }
+    out
+}
+
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

@@ -209,7 +209,9 @@ pub fn draw<S: Seat>(app: &App<S>, f: &mut Frame) {
     draw_side(app, &b, f, side);
     draw_log(app, &b, f, log);
     draw_cmdline(app, &b, f, cmdline);
-    if b.run_state == RunState::Briefing {
+    if app.class_view {
+        draw_class(app, f, charts);
+    } else if b.run_state == RunState::Briefing {
         draw_briefing(&b, f, charts);
     } else if app.lesson_view {
         draw_lesson(&b, f, charts);
@@ -292,6 +294,60 @@ fn draw_briefing(b: &Board, f: &mut Frame, area: Rect) {
     )));
     lines.push(Line::from("Enter (or :start) begins the lesson").cyan().bold());
     overlay(f, area, lines, " briefing ");
+}
+
+/// The instructor's class view: a line per trainee (the followed one marked), and the
+/// malfunction menu by category, its cursor's entry ready to go on the command line.
+fn draw_class<S: Seat>(app: &App<S>, f: &mut Frame, area: Rect) {
+    let Some(r) = app.session.remote() else { return };
+    let mut lines = vec![
+        Line::from("n N follow next / previous · K take / give back control · ↑ ↓ Enter a malfunction · k closes")
+            .dark_gray(),
+    ];
+    for (i, row) in r.class().iter().enumerate() {
+        let mark = if i == r.selected() { "▶" } else { " " };
+        let line = Line::from(format!(
+            "{mark} {:8} {:22} {:6.1} s {:8} {:16} alarms {} · {} commands · {} on",
+            row.trainee.chars().take(8).collect::<String>(),
+            row.lesson.chars().take(22).collect::<String>(),
+            row.time,
+            row.state,
+            row.grade.chars().take(16).collect::<String>(),
+            row.alarms,
+            row.control,
+            row.clients,
+        ));
+        lines.push(if row.alarms > 0 {
+            line.red()
+        } else if i == r.selected() {
+            line.bold()
+        } else {
+            line
+        });
+    }
+    if r.class().is_empty() {
+        lines.push(Line::from("(the class arrives twice a second)").dark_gray());
+    }
+    lines.push(Line::from(""));
+    lines.push(Line::styled(
+        "malfunctions (Enter puts it on the command line to fire now, or to arm)",
+        Style::new().bold(),
+    ));
+    let menu = tvc_core::malfunctions();
+    // As many entries as fit, around the cursor.
+    let room = usize::from(area.height.saturating_sub(4)).saturating_sub(lines.len() + 2).max(3);
+    let first = app.menu.saturating_sub(room / 2).min(menu.len().saturating_sub(room));
+    let mut category = "";
+    for (i, (cat, fault)) in menu.iter().enumerate().skip(first).take(room) {
+        if *cat != category {
+            category = cat;
+            lines.push(Line::from(format!("  {cat}")).dark_gray());
+        }
+        let line = Line::from(format!("  {} {fault}", if i == app.menu { "›" } else { " " }));
+        lines.push(if i == app.menu { line.yellow().bold() } else { line });
+    }
+    let title = format!(" class · following {} ", r.sessions().get(r.selected()).map_or("—", String::as_str));
+    overlay(f, area, lines, &title);
 }
 
 /// A bordered box over the top of `area`, as tall as its wrapped lines (within the area).

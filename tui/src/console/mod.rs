@@ -28,6 +28,10 @@ pub enum Action {
     Session(Command),
     /// A change of the console's view.
     View(View),
+    /// Move the malfunction menu's cursor (the class view is open).
+    Menu(i32),
+    /// Put the malfunction under the menu's cursor on the command line, to fire or arm.
+    MenuPick,
 }
 
 /// Which lower chart channels are shown.
@@ -51,6 +55,10 @@ pub struct App<S: Seat = Session> {
     pub help: bool,
     /// The lesson view is over the charts (other keys still act).
     pub lesson_view: bool,
+    /// The instructor's class view and malfunction menu are over the charts.
+    pub class_view: bool,
+    /// The malfunction menu's cursor.
+    pub menu: usize,
     /// The command line, while typing.
     pub input: Option<String>,
     /// Charts paused at this end time (s), or following the simulation.
@@ -87,6 +95,8 @@ impl<S: Seat> App<S> {
             session,
             help: false,
             lesson_view: false,
+            class_view: false,
+            menu: 0,
             input: None,
             chart_end: None,
             cursor: None,
@@ -120,6 +130,16 @@ impl<S: Seat> App<S> {
         }
         if self.help {
             return Some(Action::View(View::ToggleHelp));
+        }
+        // The class view's menu takes the arrows and Enter; every other key acts as ever.
+        if self.class_view {
+            match key.code {
+                KeyCode::Up => return Some(Action::Menu(-1)),
+                KeyCode::Down => return Some(Action::Menu(1)),
+                KeyCode::Enter => return Some(Action::MenuPick),
+                KeyCode::Esc => return Some(Action::View(View::ToggleClass)),
+                _ => {}
+            }
         }
         // A hotkey is a plain key: Ctrl or Alt with a letter (a terminal's own shortcuts,
         // a slip of the finger) must not fail a pump or switch the supply.
@@ -334,6 +354,47 @@ impl<S: Seat> App<S> {
                 }
             }
             Action::View(View::ToggleExpert) => self.expert = !self.expert,
+            Action::View(View::ToggleClass) => match self.session.remote().map(tvc_net::Remote::seat) {
+                Some(tvc_net::Seat::Instructor) => self.class_view = !self.class_view,
+                Some(_) => self.session.tell("the class view is the instructor's"),
+                None => self.session.tell(
+                    "the class view is an instructor's at a server: tvc serve, then tvc --connect ADDR with the instructor's token",
+                ),
+            },
+            Action::View(View::NextTrainee(step)) => {
+                let Some(r) = self.session.remote_mut() else {
+                    self.session.tell("one session here: other trainees' are on a server (tvc --connect)");
+                    return;
+                };
+                let n = r.sessions().len();
+                if n < 2 {
+                    r.tell("this link follows one session");
+                    return;
+                }
+                let i = (r.selected() as i64 + i64::from(step)).rem_euclid(n as i64) as usize;
+                r.select(i);
+                (self.chart_end, self.cursor) = (None, None);
+            }
+            Action::View(View::ToggleControl) => {
+                let taken = self.session.board().control.as_deref() == Some("instructor");
+                match self.session.remote_mut() {
+                    Some(r) if r.seat() == tvc_net::Seat::Instructor => r.control(!taken),
+                    Some(r) => r.tell("only the instructor takes and gives back control"),
+                    None => self.session.tell("control is shared on a server's session only (tvc --connect)"),
+                }
+            }
+            Action::Menu(step) => {
+                let n = tvc_core::malfunctions().len();
+                self.menu = (self.menu as i64 + i64::from(step)).rem_euclid(n as i64) as usize;
+            }
+            Action::MenuPick => {
+                if let Some((_, fault)) = tvc_core::malfunctions().get(self.menu) {
+                    self.input = Some(format!("arm {fault} "));
+                    self.session.tell(
+                        "Enter fires it now; or add: at T · when SIGNAL above|below V · on alarm NAME · on ack · delay D · every",
+                    );
+                }
+            }
         }
     }
 }
