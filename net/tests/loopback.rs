@@ -16,7 +16,11 @@ use tvc_net::{Link, Remote, Running, ServeConfig, Tokens, serve};
 fn lesson(name: &str) -> Session {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios").join(name);
     let s = Scenario::load(&path).expect("a shipped lesson");
-    Session::from_scenario(&s)
+    let mut session = Session::from_scenario(&s);
+    // A face's clock (a recording's flush bound), and no debrief left behind by a test.
+    tvc_faces::install(&mut session);
+    session.set_auto_debrief(false);
+    session
 }
 
 fn start(port: u16, tokens: &Tokens, sessions: Vec<(String, Session)>) -> Running {
@@ -242,4 +246,104 @@ fn hostile_messages_close_only_their_client() {
         r.board().time > 0.3 && matches!(r.link(), Link::Connected { .. })
     });
     drop(server.shutdown());
+}
+
+#[test]
+fn a_networked_session_replays_bit_for_bit() {
+    let (tokens, sessions) = class();
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let dir = std::env::temp_dir().join(format!("tvc-net-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp");
+    let csv = dir.join("ada.csv");
+    server.hosts()[0]
+        .with(|h| h.session.execute(tvc_core::Command::Record(Some(csv.clone()))).map(|_| ()))
+        .expect("records");
+    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
+    let mut instructor = Remote::connect(&addr, &token(&tokens, "instructor")).expect("attaches");
+    trainee.run_line("start");
+    until(&mut trainee, "running", |r| r.board().time > 0.3);
+    instructor.run_line("arm tm tilt 1 when pitch_deg above 0.5");
+    until(&mut instructor, "armed", |r| last_message(&*r).starts_with("armed #"));
+    trainee.run_line("step yaw 0.3");
+    until(&mut trainee, "the step", |r| last_message(r).starts_with("yaw"));
+    instructor.run_line("pump b fail");
+    until(&mut trainee, "the fault", |r| r.board().pump_failed[1]);
+    trainee.run_line("ack");
+    until(&mut trainee, "the acknowledgement", |r| r.board().time > 2.0);
+    let hosts = server.shutdown();
+    let saved = dir.join("ada-session.toml");
+    hosts[0].with(|h| {
+        h.session.execute(tvc_core::Command::StopRecording).expect("closes the recording");
+        h.session.save_scenario(&saved).expect("saves");
+    });
+    let text = std::fs::read_to_string(&saved).expect("saved");
+    assert!(text.contains("by = \"instructor\""), "the instructor's commands carry their author:\n{text}");
+    assert!(text.contains("by = \"operator\""), "the trainee's too:\n{text}");
+    let scenario = Scenario::load(&saved).expect("loads");
+    match tvc_core::replay::compare(&scenario, &csv).expect("compares") {
+        c @ tvc_core::replay::Comparison::Identical { .. } => println!("{c}"),
+        c => panic!("the replay differs: {c}"),
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+mod hostile {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// What a hostile or broken client might send after (or instead of) a hello.
+    fn payload() -> impl Strategy<Value = Message> {
+        prop_oneof![
+            proptest::collection::vec(any::<u8>(), 0..300).prop_map(|b| Message::Binary(b.into())),
+            "\\PC{0,200}".prop_map(|s| Message::Text(s.into())),
+            // Near-valid JSON: real variants with odd fields and values.
+            (0usize..6, "\\PC{0,40}", any::<i64>()).prop_map(|(k, s, n)| {
+                let text = match k {
+                    0 => format!(r#"{{"command":{{"seq":{n},"line":"{s}"}}}}"#),
+                    1 => format!(r#"{{"select":{{"session":{n}}}}}"#),
+                    2 => format!(r#"{{"ping":{{"nonce":"{s}"}}}}"#),
+                    3 => format!(r#"{{"take_control":{n}}}"#),
+                    4 => format!(r#"{{"hello":{{"protocol":{n},"token":"{s}"}}}}"#),
+                    _ => format!(r#"["command",{n},"{s}"]"#),
+                };
+                Message::Text(text.into())
+            }),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+        /// Whatever arrives, the server neither panics nor disturbs the session: it goes on
+        /// in pace, and a good console still attaches and commands.
+        #[test]
+        fn malformed_messages_never_disturb_the_session(hello in any::<bool>(), messages in proptest::collection::vec(payload(), 1..4)) {
+            let (tokens, sessions) = class();
+            let server = start(0, &tokens, sessions);
+            let addr = server.addr.to_string();
+            let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("runtime");
+            rt.block_on(async {
+                let mut ws = raw(&addr).await;
+                if hello {
+                    let h = ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "trainee ada") };
+                    let _ = ws.send(encode(&h, Framing::Binary).expect("encodes")).await;
+                }
+                for m in messages {
+                    if ws.send(m).await.is_err() {
+                        break;
+                    }
+                }
+                // Read what comes for a moment; a close, a reason or frames are all fine.
+                let end = tokio::time::Instant::now() + Duration::from_millis(150);
+                while let Ok(Some(Ok(_))) = tokio::time::timeout_at(end, ws.next()).await {}
+            });
+            let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("a good console still attaches");
+            trainee.run_line("start");
+            until(&mut trainee, "the session running", |r| r.board().time > 0.2);
+            trainee.run_line("step pitch 0.5");
+            until(&mut trainee, "a command still answered", |r| last_message(r).starts_with("pitch"));
+            drop(server.shutdown());
+        }
+    }
 }
