@@ -264,7 +264,7 @@ fn a_networked_session_replays_bit_for_bit() {
     trainee.run_line("start");
     until(&mut trainee, "running", |r| r.board().time > 0.3);
     instructor.run_line("arm tm tilt 1 when pitch_deg above 0.5");
-    until(&mut instructor, "armed", |r| last_message(&*r).starts_with("armed #"));
+    until(&mut instructor, "armed", |r| last_message(r).starts_with("armed #"));
     trainee.run_line("step yaw 0.3");
     until(&mut trainee, "the step", |r| last_message(r).starts_with("yaw"));
     instructor.run_line("pump b fail");
