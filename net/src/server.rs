@@ -395,12 +395,19 @@ async fn client(stream: tokio::net::TcpStream, shared: Arc<Shared>) {
     };
     c.host().clients.fetch_sub(1, Ordering::Relaxed);
     if let Some(reason) = reason {
+        // The reason waits for room behind what is queued (a second at most): it is the
+        // one thing a closed client must be told.
+        let wait = Duration::from_secs(1);
         if let Ok(m) = encode(&ServerMsg::Closing { reason }, framing) {
-            let _ = c.tx.try_send(m);
+            let _ = tokio::time::timeout(wait, c.tx.send(m)).await;
         }
-        let _ = c.tx.try_send(Message::Close(None));
+        let _ = tokio::time::timeout(wait, c.tx.send(Message::Close(None))).await;
     }
     drop(c);
+    // Read on (and drop) what the client still sends while the reason goes out: a socket
+    // closed with unread data resets the connection, and the client would lose the reason.
+    let _ =
+        tokio::time::timeout(Duration::from_secs(1), async { while let Some(Ok(_)) = incoming.next().await {} }).await;
     let _ = tokio::time::timeout(Duration::from_secs(1), writer).await;
 }
 

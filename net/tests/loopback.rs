@@ -347,3 +347,36 @@ mod hostile {
         }
     }
 }
+
+#[test]
+fn a_flood_of_commands_is_rate_limited_and_a_flood_of_messages_closed() {
+    let (tokens, sessions) = class();
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
+    // Sixty commands at once: the burst of forty is carried out, what comes faster than the
+    // bucket refills is refused with the limit.
+    for _ in 0..60 {
+        trainee.run_line("armed");
+    }
+    until(&mut trainee, "the limit", |r| r.messages().iter().any(|m| m.contains("more than 20 commands a second")));
+    // A raw client sending a thousand pings at once is closed as a flood.
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("runtime");
+    let reason = rt.block_on(async {
+        let mut ws = raw(&addr).await;
+        let hello = ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "observer") };
+        ws.send(encode(&hello, Framing::Binary).expect("encodes")).await.expect("sent");
+        for nonce in 0..1_000 {
+            if ws.send(encode(&ClientMsg::Ping { nonce }, Framing::Binary).expect("encodes")).await.is_err() {
+                break;
+            }
+        }
+        closing_reason(&mut ws).await
+    });
+    assert!(reason.is_some_and(|r| r.contains("flooding")), "the flood is closed with its reason");
+    // The trainee's bucket refills (20 a second) and the session was never disturbed.
+    std::thread::sleep(Duration::from_millis(500));
+    trainee.run_line("start");
+    until(&mut trainee, "the session undisturbed", |r| r.board().time > 0.2);
+    drop(server.shutdown());
+}
