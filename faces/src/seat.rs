@@ -4,6 +4,8 @@
 //! [`Seat`]; it never asks which it has, except to show the link (the status bar's
 //! connection and round trip) and the instructor's class, which only a server has.
 
+use std::collections::VecDeque;
+
 use tvc_core::pacing::{PaceReport, WallClock};
 use tvc_core::{Command, CommandError, Outcome, Session, View};
 use tvc_net::Remote;
@@ -22,8 +24,18 @@ pub trait Seat: View {
     /// Move on with the wall clock: step a local session within `budget` seconds, or fold
     /// in what a server sent.
     fn advance(&mut self, clock: &dyn WallClock, budget: f64) -> PaceReport;
+    /// Whether [`Seat::advance`] has anything to do now: a local session that runs (not
+    /// frozen, halted or on its briefing); a remote one always (its frames arrive).
+    fn moves(&self) -> bool {
+        true
+    }
     /// Simulated time.
     fn time(&self) -> f64;
+    /// The state now in the operator's units: a local engine's sample at this instant, a
+    /// remote session's newest row.
+    fn sample_now(&self) -> tvc_core::telemetry::Sample {
+        self.history().latest().map(tvc_core::telemetry::Sample::from_values).unwrap_or_default()
+    }
     /// Times the pacer fell too far behind and re-anchored (a local session's).
     fn overruns(&self) -> u64 {
         0
@@ -34,6 +46,15 @@ pub trait Seat: View {
     /// The recording could not be closed (the reason).
     fn close(&mut self) -> Result<(), String> {
         Ok(())
+    }
+    /// Messages for the message line, newest last.
+    fn messages(&self) -> &VecDeque<String>;
+    /// Command lines typed, oldest first, for recall.
+    fn line_history(&self) -> &VecDeque<String>;
+    /// The debrief's marks (faults, actions, alarms) between two times, for live charts
+    /// (a local session's, which has its applied events).
+    fn marks_between(&self, _t0: f64, _t1: f64) -> Vec<crate::debrief::Mark> {
+        Vec::new()
     }
     /// The session on a server, when it is one.
     fn remote(&self) -> Option<&Remote> {
@@ -74,6 +95,27 @@ impl Seat for Session {
         self.pacer().overruns()
     }
 
+    fn moves(&self) -> bool {
+        self.run_state() == tvc_core::RunState::Running
+    }
+
+    fn sample_now(&self) -> tvc_core::telemetry::Sample {
+        let e = self.engine();
+        e.sample(e.time())
+    }
+
+    fn messages(&self) -> &VecDeque<String> {
+        Session::messages(self)
+    }
+
+    fn line_history(&self) -> &VecDeque<String> {
+        Session::line_history(self)
+    }
+
+    fn marks_between(&self, t0: f64, t1: f64) -> Vec<crate::debrief::Mark> {
+        crate::debrief::marks_between(self, t0, t1)
+    }
+
     fn close(&mut self) -> Result<(), String> {
         if self.engine().recording().is_some() {
             Session::execute(self, Command::StopRecording).map_err(|e| e.to_string())?;
@@ -109,6 +151,14 @@ impl Seat for Remote {
 
     fn time(&self) -> f64 {
         self.board_time()
+    }
+
+    fn messages(&self) -> &VecDeque<String> {
+        Remote::messages(self)
+    }
+
+    fn line_history(&self) -> &VecDeque<String> {
+        Remote::line_history(self)
     }
 
     fn remote(&self) -> Option<&Remote> {

@@ -8,7 +8,8 @@ use tvc_core::Opening;
 use tvc_core::RunState;
 use tvc_core::bindings::{self, Bound, Key, View};
 use tvc_core::pacing::WallClock;
-use tvc_core::{Command, CommandError, Outcome, Session};
+use tvc_core::{Board, Command, CommandError, Outcome, Session};
+use tvc_faces::Seat;
 
 use crate::analysis::AnalysisJob;
 use crate::charts::{self, ChartView, LowerChannels};
@@ -28,8 +29,10 @@ use crate::tables::{self, TableView};
 /// The desktop console: the session, its wall clock, and the views around it. Its state is
 /// its own: the views draw from a [`Console`] it hands them, and tests read it through the
 /// accessors.
-pub struct ConsoleApp {
-    session: Session,
+pub struct ConsoleApp<S: Seat = Session> {
+    session: S,
+    /// The session's board, filled once a frame after it moved on.
+    board: Board,
     clock: Box<dyn WallClock>,
     prefs: Prefs,
     chart_view: ChartView,
@@ -40,6 +43,10 @@ pub struct ConsoleApp {
     alarm_view: TableView,
     log_view: TableView,
     part_menu: Option<Part>,
+    /// The instructor's class view is open (a console on a server).
+    class_view: bool,
+    /// The malfunction menu's chosen entry.
+    menu: usize,
     help: bool,
     confirm_reset: bool,
     analysis: Option<AnalysisJob>,
@@ -53,7 +60,7 @@ pub struct ConsoleApp {
     worst_lag: f64,
 }
 
-impl std::fmt::Debug for ConsoleApp {
+impl<S: Seat + std::fmt::Debug> std::fmt::Debug for ConsoleApp<S> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ConsoleApp").field("session", &self.session).field("prefs", &self.prefs).finish_non_exhaustive()
     }
@@ -63,13 +70,31 @@ impl std::fmt::Debug for ConsoleApp {
 pub const STEP_BUDGET: f64 = 0.008;
 
 impl ConsoleApp {
-    /// A console on a session, paced by `clock`.
+    /// A console on a configuration (an embedded name or a parameter file) with its default
+    /// controller (the ILCU on the PQM-1 Pathfinder stand, the FLCU elsewhere).
+    ///
+    /// # Errors
+    /// No configuration has that name, or its file is invalid.
+    pub fn on_config(name: &str, clock: Box<dyn WallClock>, prefs: Prefs) -> Result<Self, String> {
+        let opening = Opening::resolve(Some(name), None, name).map_err(|e| e.to_string())?;
+        let mut session = opening.session(false);
+        tvc_faces::install(&mut session);
+        let mut prefs = prefs;
+        prefs.config = opening.config_name();
+        Ok(Self::new(session, clock, prefs))
+    }
+}
+
+impl<S: Seat> ConsoleApp<S> {
+    /// A console on a session (here, or on a server), paced by `clock`.
     #[must_use]
-    pub fn new(session: Session, clock: Box<dyn WallClock>, prefs: Prefs) -> Self {
+    pub fn new(session: S, clock: Box<dyn WallClock>, prefs: Prefs) -> Self {
         let chart_view = ChartView { window: prefs.window, ..ChartView::default() };
-        let sim_start = session.engine().time();
+        let sim_start = session.time();
+        let board = session.board();
         Self {
             session,
+            board,
             clock,
             prefs,
             chart_view,
@@ -80,6 +105,8 @@ impl ConsoleApp {
             alarm_view: TableView { newest_first: true, ..TableView::default() },
             log_view: TableView::default(),
             part_menu: None,
+            class_view: false,
+            menu: 0,
             help: false,
             confirm_reset: false,
             analysis: None,
@@ -94,35 +121,32 @@ impl ConsoleApp {
         }
     }
 
-    /// A console on a configuration (an embedded name or a parameter file) with its default
-    /// controller (the ILCU on the PQM-1 Pathfinder stand, the FLCU elsewhere).
-    ///
-    /// # Errors
-    /// No configuration has that name, or its file is invalid.
-    pub fn on_config(name: &str, clock: Box<dyn WallClock>, prefs: Prefs) -> Result<Self, String> {
-        let opening = Opening::resolve(Some(name), None, name).map_err(|e| e.to_string())?;
-        let mut session = opening.session(false);
-        tvc_faces::install(&mut session);
-        let mut prefs = prefs;
-        prefs.config = opening.config_name();
-        Ok(Self::new(session, clock, prefs))
-    }
-
     /// Start the analysis of the present configuration and controller.
     pub fn start_analysis(&mut self) {
-        let e = self.session.engine();
-        let kind = match e.controller_kind() {
+        let kind = match self.board.controller {
             k if ControllerKind::LOOP_CLOSURE.contains(&k) => k,
             _ => ControllerKind::Flcu,
         };
-        self.analysis = Some(AnalysisJob::start(e.params(), kind));
+        self.analysis = Some(AnalysisJob::start(self.session.params(), kind));
+    }
+
+    /// The board as the last frame filled it.
+    #[must_use]
+    pub fn board(&self) -> &Board {
+        &self.board
     }
 
     /// The views' shared state, for one view's frame.
-    fn console(&mut self) -> (Console<'_>, ViewsMut<'_>) {
+    fn console(&mut self) -> (Console<'_, S>, ViewsMut<'_>) {
         let timing = self.show_timing.then_some(&self.timing);
         (
-            Console { session: &mut self.session, prefs: &mut self.prefs, chart_view: &mut self.chart_view, timing },
+            Console {
+                session: &mut self.session,
+                board: &self.board,
+                prefs: &mut self.prefs,
+                chart_view: &mut self.chart_view,
+                timing,
+            },
             ViewsMut {
                 status: &mut self.status,
                 commands: &mut self.commands,
@@ -134,10 +158,11 @@ impl ConsoleApp {
 
     /// Carry out a command as a key, a button or a menu does (see [`Console::command`]).
     ///
-    /// # Errors
-    /// The session refused it.
-    pub fn command(&mut self, c: Command) -> Result<Outcome, CommandError> {
-        self.console().0.command(c)
+    /// `None` when it went to a server, whose answer lands on the message line.
+    pub fn command(&mut self, c: Command) -> Option<Result<Outcome, CommandError>> {
+        let reply = self.console().0.command(c);
+        self.board = self.session.board();
+        reply
     }
 
     /// Run a command line as the command line's Enter does.
@@ -153,12 +178,12 @@ impl ConsoleApp {
 
     /// The session it drives.
     #[must_use]
-    pub fn session(&self) -> &Session {
+    pub fn session(&self) -> &S {
         &self.session
     }
 
     /// The session, to act on it as a test or a script would.
-    pub fn session_mut(&mut self) -> &mut Session {
+    pub fn session_mut(&mut self) -> &mut S {
         &mut self.session
     }
 
@@ -269,7 +294,7 @@ impl ConsoleApp {
 
     /// A key that changes only the view.
     fn view(&mut self, ctx: &egui::Context, v: View) {
-        let now = self.session.engine().time();
+        let now = self.session.time();
         let oldest = self.session.history().start().unwrap_or(0.0);
         let cv = &mut self.chart_view;
         match v {
@@ -304,20 +329,50 @@ impl ConsoleApp {
             View::Cursor(_) | View::ToggleAutoscale | View::NextLogFilter | View::ScrollLog(_) | View::ToggleLesson => {
             }
             // A server's: this desktop console drives a session here.
-            View::ToggleClass | View::NextTrainee(_) | View::ToggleControl => {
-                self.session.tell("the class, other trainees and control are at a server's console (tvc --connect)");
+            View::ToggleClass => match self.session.remote().map(tvc_net::Remote::seat) {
+                Some(tvc_net::Seat::Instructor) => self.class_view = !self.class_view,
+                Some(_) => self.session.tell("the class view is the instructor's"),
+                None => self.session.tell(
+                    "the class view is an instructor's at a server: tvc serve, then tvc-gui --connect ADDR with the instructor's token",
+                ),
+            },
+            View::NextTrainee(step) => self.follow_next(step),
+            View::ToggleControl => {
+                let taken = self.board.control.as_deref() == Some("instructor");
+                match self.session.remote_mut() {
+                    Some(r) if r.seat() == tvc_net::Seat::Instructor => r.control(!taken),
+                    Some(r) => r.tell("only the instructor takes and gives back control"),
+                    None => self.session.tell("control is shared on a server's session only (tvc-gui --connect)"),
+                }
             }
         }
     }
 
-    /// One frame: step the session from wall time, then draw.
+    /// Follow the next (+1) or previous (−1) trainee's session on the server.
+    fn follow_next(&mut self, step: i32) {
+        let Some(r) = self.session.remote_mut() else {
+            self.session.tell("one session here: other trainees' are on a server (tvc-gui --connect)");
+            return;
+        };
+        let n = r.sessions().len();
+        if n < 2 {
+            r.tell("this link follows one session");
+            return;
+        }
+        let i = (r.selected() as i64 + i64::from(step)).rem_euclid(n as i64) as usize;
+        r.select(i);
+        self.chart_view.paused_end = None;
+    }
+
+    /// One frame: step the session from wall time (or take in what the server sent), then draw.
     pub fn frame(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         let t_step = Instant::now();
-        if self.session.run_state() == RunState::Running {
-            let r = self.session.tick(self.clock.as_ref(), STEP_BUDGET);
+        if self.session.moves() {
+            let r = self.session.advance(self.clock.as_ref(), STEP_BUDGET);
             self.worst_lag = self.worst_lag.max(r.lag);
         }
+        self.board = self.session.board();
         let stepping = t_step.elapsed().as_secs_f64();
         let t_ui = Instant::now();
         let cpu_ui = cpu_time::ThreadTime::try_now().ok();
@@ -346,7 +401,7 @@ impl ConsoleApp {
             ui.horizontal(|ui| {
                 for tab in Tab::ALL {
                     let title = if tab == Tab::Alarms {
-                        format!("alarms ({})", self.session.engine().alarms().unacknowledged())
+                        format!("alarms ({})", self.board.unacknowledged)
                     } else {
                         tab.title().to_string()
                     };
@@ -360,7 +415,7 @@ impl ConsoleApp {
             let mut open = true;
             let mut chosen = None;
             egui::Window::new(format!("{} faults", part.label())).open(&mut open).collapsible(false).show(&ctx, |ui| {
-                for (label, command) in circuit::faults_of(&self.session, part) {
+                for (label, command) in circuit::faults_of(&self.board, part) {
                     if ui.button(&label).clicked() {
                         chosen = Some(command);
                     }
@@ -377,10 +432,41 @@ impl ConsoleApp {
         if self.help {
             egui::Window::new("keys").open(&mut self.help).show(&ctx, panels::key_help);
         }
-        if self.session.run_state() == RunState::Briefing {
+        if self.class_view {
+            let mut open = true;
+            let mut picked = None;
+            if let Some(r) = self.session.remote() {
+                egui::Window::new("class").open(&mut open).default_width(720.0).show(&ctx, |ui| {
+                    picked = panels::class(ui, r, &mut self.menu);
+                });
+            }
+            match picked {
+                Some(panels::ClassPick::Follow(i)) => {
+                    if let Some(r) = self.session.remote_mut() {
+                        r.select(i);
+                    }
+                    self.chart_view.paused_end = None;
+                }
+                Some(panels::ClassPick::Control(take)) => {
+                    if let Some(r) = self.session.remote_mut() {
+                        r.control(take);
+                    }
+                }
+                Some(panels::ClassPick::Line(line)) => {
+                    self.commands.line = line;
+                    ctx.memory_mut(|m| m.request_focus(egui::Id::unique(panels::COMMAND_LINE)));
+                }
+                Some(panels::ClassPick::Fire(line)) => {
+                    let _reply = self.session.run_line(&line);
+                }
+                None => {}
+            }
+            self.class_view = open;
+        }
+        if self.board.run_state == RunState::Briefing {
             let mut start = false;
             egui::Window::new("briefing").collapsible(false).resizable(false).default_width(560.0).show(&ctx, |ui| {
-                start = panels::briefing(ui, &self.session);
+                start = panels::briefing(ui, &self.board);
             });
             if start {
                 let _reply = self.command(Command::Start);
@@ -388,8 +474,11 @@ impl ConsoleApp {
         }
         // Real time is independent of the frame rate: the pacer follows the wall clock; while
         // running the app repaints at the display rate, frozen it asks for nothing.
-        if self.session.run_state() == RunState::Running {
+        if self.board.run_state == RunState::Running {
             ctx.request_repaint();
+        } else if self.session.remote().is_some() {
+            // A server's session moves on its own: look for its frames.
+            ctx.request_repaint_after(std::time::Duration::from_millis(30));
         }
         if let Some(q) = self.quit_after {
             let left = q - self.started.elapsed().as_secs_f64();
@@ -406,33 +495,41 @@ impl ConsoleApp {
     }
 
     fn main_area(&mut self, ui: &mut egui::Ui) {
-        let now = self.session.engine().time();
+        let now = self.session.time();
         match self.prefs.tab {
             Tab::Charts => {
                 let (mut console, views) = self.console();
                 views.chart_controls.ui(ui, &mut console);
-                let layout = charts::layout(self.session.engine(), self.prefs.expert, self.prefs.lower);
+                let layout = charts::layout(
+                    self.session.params(),
+                    self.board.gimbal_limit_deg,
+                    self.prefs.expert,
+                    self.prefs.lower,
+                );
                 // The debrief's marks, in the window shown.
                 let (t0, t1) = self.chart_view.range(now);
-                let marks: Vec<(f64, egui::Color32)> = tvc_faces::debrief::marks_between(&self.session, t0, t1)
+                let marks: Vec<(f64, egui::Color32)> = self
+                    .session
+                    .marks_between(t0, t1)
                     .into_iter()
                     .map(|m| (m.t, panels::mark_colour(m.kind)))
                     .collect();
                 charts::show(ui, self.session.history(), &layout, &mut self.chart_view, now, &marks);
             }
             Tab::Circuit => {
-                if let Some(part) = circuit::show(ui, &self.session) {
+                let now = self.session.sample_now();
+                if let Some(part) = circuit::show(ui, &self.board, &now, self.session.params()) {
                     self.part_menu = Some(part);
                 }
             }
-            Tab::Attitude => crate::attitude::show(ui, &self.session),
-            Tab::Alarms => tables::show_alarms(ui, &mut self.session, &mut self.alarm_view),
-            Tab::Log => tables::show_log(ui, &self.session, &mut self.log_view),
+            Tab::Attitude => crate::attitude::show(ui, &self.board, &self.session.sample_now(), self.session.history()),
+            Tab::Alarms => tables::show_alarms(ui, &mut self.session, &self.board, &mut self.alarm_view),
+            Tab::Log => tables::show_log(ui, &self.session, &self.board, &mut self.log_view),
             Tab::Analysis => {
-                let stale = self.analysis.as_ref().is_none_or(|j| {
-                    j.config != self.session.engine().params().name
-                        || j.controller != self.session.engine().controller_kind()
-                });
+                let stale = self
+                    .analysis
+                    .as_ref()
+                    .is_none_or(|j| j.config != self.session.params().name || j.controller != self.board.controller);
                 ui.horizontal(|ui| {
                     let label = if self.analysis.is_some() { "re-run analysis" } else { "run analysis" };
                     if ui.button(label).clicked() {
@@ -463,14 +560,14 @@ pub fn install_fonts(ctx: &egui::Context) {
     ctx.set_fonts(fonts);
 }
 
-impl ConsoleApp {
+impl<S: Seat> ConsoleApp<S> {
     /// The run's figures: frames and frame rate, UI time per frame, simulated against wall
     /// time, worst lag, overruns, CPU.
     #[must_use]
     pub fn run_figures(&self) -> String {
         let wall = self.started.elapsed().as_secs_f64().max(1e-9);
         let t = &self.timing;
-        let simulated = self.session.engine().time() - self.sim_start;
+        let simulated = self.session.time() - self.sim_start;
         let cpu = tvc_core::pacing::process_cpu_seconds() - self.cpu_start;
         format!(
             "frames {} in {wall:.1} s ({:.1} fps); ui {:.2} ms mean, {:.2} ms worst per frame ({:.2} ms after warm-up); simulated {simulated:.2} s ({:.4}× real time); worst lag {:.1} ms; overruns {}; cpu {cpu:.2} s ({:.1} % of one core)",
@@ -481,22 +578,20 @@ impl ConsoleApp {
             1e3 * t.worst_ui_steady,
             simulated / wall,
             1e3 * self.worst_lag,
-            self.session.pacer().overruns(),
+            self.session.overruns(),
             100.0 * cpu / wall,
         )
     }
 }
 
-impl eframe::App for ConsoleApp {
+impl<S: Seat> eframe::App for ConsoleApp<S> {
     fn on_exit(&mut self, _gl: Option<&eframe::glow::Context>) {
         if let Some(path) = &self.stats_path
             && let Err(e) = std::fs::write(path, format!("{}\n", self.run_figures()))
         {
             eprintln!("error: writing {}: {e}", path.display());
         }
-        if self.session.engine().recording().is_some()
-            && let Err(e) = self.session.execute(Command::StopRecording)
-        {
+        if let Err(e) = self.session.close() {
             eprintln!("error: the recording was not closed: {e}");
         }
     }

@@ -3,7 +3,9 @@
 
 use egui::Color32;
 use egui_plot::{Legend, Line, MarkerShape, Plot, PlotPoints, Points};
-use tvc_core::Session;
+use tvc_core::Board;
+use tvc_core::history::History;
+use tvc_core::telemetry::Sample;
 use tvc_core::telemetry::column;
 
 /// How far back the trail reaches, s.
@@ -13,26 +15,23 @@ const TRAIL_POINTS: usize = 120;
 
 /// The trail as (pitch, yaw) points, oldest first, decimated to at most `TRAIL_POINTS`.
 #[must_use]
-pub fn trail(session: &Session) -> Vec<[f64; 2]> {
+pub fn trail(history: &History, now: f64) -> Vec<[f64; 2]> {
     let (pc, yc) = (column("pitch_deg").unwrap_or(3), column("yaw_deg").unwrap_or(4));
-    let now = session.engine().time();
-    let rows: Vec<&[f64; 33]> = session.history().recent_between(now - TRAIL, now).collect();
+    let rows: Vec<&[f64; 33]> = history.recent_between(now - TRAIL, now).collect();
     let every = rows.len().div_ceil(TRAIL_POINTS).max(1);
     rows.iter().step_by(every).map(|r| [r[pc], r[yc]]).collect()
 }
 
 /// Draw the attitude plane.
-pub fn show(ui: &mut egui::Ui, session: &Session) {
-    let e = session.engine();
-    let limit = e.plant().gimbal_limit_deg();
-    let s = e.sample(e.time());
+pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, history: &History) {
+    let limit = b.gimbal_limit_deg;
     let circle: Vec<[f64; 2]> = (0..=180)
         .map(|k| {
             let a = f64::from(k) * std::f64::consts::TAU / 180.0;
             [limit * a.cos(), limit * a.sin()]
         })
         .collect();
-    let trail = trail(session);
+    let trail = trail(history, b.time);
     let n = trail.len().max(1);
     let side = ui.available_height().min(ui.available_width()).max(200.0);
     Plot::new("attitude")

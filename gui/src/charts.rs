@@ -5,7 +5,7 @@
 use egui::{Color32, Id};
 use egui_plot::{HLine, HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, VLine};
 use serde::{Deserialize, Serialize};
-use tvc_core::Engine;
+use tvc_core::Params;
 use tvc_core::alarms::POSITION_ERROR_LIMIT;
 use tvc_core::history::History;
 use tvc_core::telemetry::column;
@@ -86,9 +86,7 @@ fn tilt_rock(title: &'static str, what: &str, suffix: &str, unit: &str, limit: O
 /// The four charts for an engine's configuration: angles, pressure differences, currents or
 /// spools, supply pressures or flows, with their limit lines.
 #[must_use]
-pub fn layout(engine: &Engine, expert: bool, lower: LowerChannels) -> Vec<Chart> {
-    let p = engine.params();
-    let gimbal = engine.plant().gimbal_limit_deg();
+pub fn layout(p: &Params, gimbal: f64, expert: bool, lower: LowerChannels) -> Vec<Chart> {
     let (a, b) = if expert { ("tilt", "rock") } else { ("pitch", "yaw") };
     let angles = Chart {
         title: "nozzle angle (deg)",
@@ -343,14 +341,20 @@ mod tests {
     #[test]
     fn four_charts_with_the_limits_of_the_configuration() {
         let s = session_after(&[], 0.01);
-        let charts = layout(s.engine(), false, LowerChannels::CurrentsAndPressures);
+        let charts = layout(
+            s.engine().params(),
+            s.engine().plant().gimbal_limit_deg(),
+            false,
+            LowerChannels::CurrentsAndPressures,
+        );
         assert_eq!(charts.len(), 4);
         let gimbal = s.engine().plant().gimbal_limit_deg();
         assert_eq!(charts[0].limits[0].values, vec![gimbal, -gimbal]);
         assert_eq!(charts[2].limits[0].values, vec![60.0, -60.0], "the ±60 mA current limit");
         assert_eq!(charts[3].limits[0].values, vec![s.engine().params().supply.alarm_pressure]);
         assert!(charts[0].traces.iter().any(|t| t.commanded), "commanded traces are marked to draw on top");
-        let spools = layout(s.engine(), true, LowerChannels::SpoolsAndFlows);
+        let spools =
+            layout(s.engine().params(), s.engine().plant().gimbal_limit_deg(), true, LowerChannels::SpoolsAndFlows);
         assert!(spools[0].traces[0].name.starts_with("tilt"), "expert view charts tilt and rock");
         assert_eq!(spools[2].limits[0].values[0], s.engine().params().servovalve.spool_limit);
     }
@@ -358,7 +362,12 @@ mod tests {
     #[test]
     fn a_trace_never_has_more_points_than_twice_its_pixels_and_keeps_the_peak() {
         let s = session_after(&["step pitch 2"], 3.0);
-        let charts = layout(s.engine(), false, LowerChannels::CurrentsAndPressures);
+        let charts = layout(
+            s.engine().params(),
+            s.engine().plant().gimbal_limit_deg(),
+            false,
+            LowerChannels::CurrentsAndPressures,
+        );
         let measured = &charts[0].traces[0];
         for pixels in [50, 300, 1200] {
             let pts = points(s.history(), measured, 0.0, 3.0, pixels);
@@ -372,7 +381,12 @@ mod tests {
     #[test]
     fn the_readout_names_every_trace_with_its_value() {
         let s = session_after(&["step pitch 1"], 1.0);
-        let charts = layout(s.engine(), false, LowerChannels::CurrentsAndPressures);
+        let charts = layout(
+            s.engine().params(),
+            s.engine().plant().gimbal_limit_deg(),
+            false,
+            LowerChannels::CurrentsAndPressures,
+        );
         let text = readout(s.history(), &charts[0], 0.5);
         assert!(text.starts_with("t = 0.500 s"), "{text}");
         for tr in &charts[0].traces {

@@ -7,8 +7,9 @@
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, StrokeKind, Vec2, WidgetInfo, pos2, vec2};
 use tvc_core::control::sensing::{SensorFault, Transducer};
 use tvc_core::model::supply::Feed;
+use tvc_core::telemetry::Sample;
 use tvc_core::{Axis, SupplyKind};
-use tvc_core::{Command, Fault, Session};
+use tvc_core::{Board, Command, Fault, Params};
 
 /// A part of the circuit that has faults.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,9 +59,7 @@ pub fn pressure_color(p: f64, max: f64) -> Color32 {
 }
 
 /// Draw the circuit; returns the part clicked, if any.
-pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
-    let e = session.engine();
-    let p = e.params();
+pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, p: &Params) -> Option<Part> {
     let size = vec2(ui.available_width().max(640.0), ui.available_height().clamp(420.0, 620.0));
     let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
     let painter = ui.painter_at(rect);
@@ -81,27 +80,25 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
         }
     };
     let at = |fx: f32, fy: f32| pos2(rect.left() + fx * rect.width(), rect.top() + fy * rect.height());
-    let supply = e.supply();
-    let reading = e.supply_reading();
-    let routing = supply.routing();
-    let max_p = match supply.kind {
+    let routing = b.routing;
+    let max_p = match b.supply {
         SupplyKind::Hpu => p.supply.hpu.pressure,
         SupplyKind::Ghu => p.supply.ghu.pressure,
         SupplyKind::GhuAccumulator => p.supply.accumulator.pressure,
     } * 1.1;
 
     // Supply units, left.
-    let unit_name = match supply.kind {
+    let unit_name = match b.supply {
         SupplyKind::Hpu => "HPU",
         SupplyKind::Ghu | SupplyKind::GhuAccumulator => "GHU",
     };
     let mut unit_ports = [Pos2::ZERO; 2];
     for (i, axis) in [Axis::Tilt, Axis::Rock].into_iter().enumerate() {
         let r = Rect::from_center_size(at(0.09, 0.25 + 0.5 * i as f32), vec2(130.0, 86.0));
-        let failed = supply.pump_failed[i];
+        let failed = b.pump_failed[i];
         let feeds: Vec<usize> = (0..2).filter(|&j| routing[j] == Feed::Unit(i)).collect();
-        let flow: f64 = feeds.iter().map(|&j| reading.flow[j]).sum();
-        let pressure = feeds.first().map(|&j| reading.pressure[j]);
+        let flow: f64 = feeds.iter().map(|&j| b.supply_cis[j]).sum();
+        let pressure = feeds.first().map(|&j| b.supply_psi[j]);
         painter.rect_filled(r, 6.0, if failed { FAILED.gamma_multiply(0.35) } else { DARK });
         painter.rect_stroke(r, 6.0, Stroke::new(2.0, if failed { FAILED } else { HEALTHY }), StrokeKind::Inside);
         painter.text(
@@ -113,7 +110,7 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
         );
         let status = if failed {
             "FAILED".to_string()
-        } else if supply.kind == SupplyKind::GhuAccumulator {
+        } else if b.supply == SupplyKind::GhuAccumulator {
             "standby (accumulator)".to_string()
         } else {
             match pressure {
@@ -129,14 +126,14 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
         part(ui, r, Part::Pump(axis));
         unit_ports[i] = r.right_center();
     }
-    let accumulator = supply.kind == SupplyKind::GhuAccumulator;
+    let accumulator = b.supply == SupplyKind::GhuAccumulator;
     if accumulator {
         let r = Rect::from_center_size(at(0.09, 0.5), vec2(130.0, 30.0));
-        painter.rect_filled(r, 12.0, pressure_color(reading.pressure[0], max_p));
+        painter.rect_filled(r, 12.0, pressure_color(b.supply_psi[0], max_p));
         painter.text(
             r.center(),
             Align2::CENTER_CENTER,
-            format!("accumulator {:.0} psi", reading.pressure[0]),
+            format!("accumulator {:.0} psi", b.supply_psi[0]),
             small.clone(),
             Color32::BLACK,
         );
@@ -151,13 +148,13 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
     let sel_in = [sel.left_center() - vec2(0.0, 40.0), sel.left_center() + vec2(0.0, 40.0)];
     let sel_out = [sel.right_center() - vec2(0.0, 40.0), sel.right_center() + vec2(0.0, 40.0)];
     for i in 0..2 {
-        let color = if supply.pump_failed[i] && !accumulator { FAILED.gamma_multiply(0.5) } else { LINE };
+        let color = if b.pump_failed[i] && !accumulator { FAILED.gamma_multiply(0.5) } else { LINE };
         painter.line_segment([unit_ports[i], sel_in[i]], Stroke::new(3.0, color));
     }
     for j in 0..2 {
         let (from, stroke) = match routing[j] {
-            Feed::Unit(i) => (sel_in[i], Stroke::new(3.0, pressure_color(reading.pressure[j], max_p))),
-            Feed::Accumulator => (sel_in[j], Stroke::new(3.0, pressure_color(reading.pressure[j], max_p))),
+            Feed::Unit(i) => (sel_in[i], Stroke::new(3.0, pressure_color(b.supply_psi[j], max_p))),
+            Feed::Accumulator => (sel_in[j], Stroke::new(3.0, pressure_color(b.supply_psi[j], max_p))),
             Feed::Decaying => (sel_in[j], Stroke::new(1.5, FAILED)),
         };
         painter.line_segment([from, sel_out[j]], stroke);
@@ -166,8 +163,6 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
     // Per axis: servovalve, actuator, transducers.
     let stroke_half = p.piston.total_stroke / 2.0;
     let mut nozzle_ports = [Pos2::ZERO; 2];
-    // The state now, in the operator's units, once for the whole picture.
-    let s = e.sample(e.time());
     for (i, axis) in [Axis::Tilt, Axis::Rock].into_iter().enumerate() {
         let y = 0.25 + 0.5 * i as f32;
         let (xsv, xp, p1, p2, ps) = if i == 0 {
@@ -179,7 +174,7 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
         let sv = Rect::from_center_size(at(0.45, y), vec2(120.0, 92.0));
         painter.line_segment([sel_out[i], sv.left_center()], Stroke::new(3.0, pressure_color(ps, max_p)));
         painter.rect_filled(sv, 6.0, DARK);
-        let working = e.faults().torque_motors[i];
+        let working = b.torque_motors[i];
         painter.rect_stroke(
             sv,
             6.0,
@@ -282,8 +277,8 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
 
         // Transducer triplexes under the actuator.
         for (row, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
-            let vote = e.vote(axis, kind);
-            let faults = e.sensors().triplex(i, kind).faults();
+            let disagreeing = b.disagreeing[i][row];
+            let faults = b.channel_faults[i][row];
             let y0 = act.bottom() + 26.0 + 22.0 * row as f32;
             let name = match kind {
                 Transducer::Position => "LVDT",
@@ -294,7 +289,7 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
                 let r = Rect::from_center_size(pos2(act.left() + 8.0 + 34.0 * f32::from(c), y0), vec2(30.0, 18.0));
                 let color = if faults[usize::from(c)].is_some() {
                     FAILED
-                } else if vote.disagreeing[usize::from(c)] {
+                } else if disagreeing[usize::from(c)] {
                     WARN
                 } else {
                     HEALTHY
@@ -316,7 +311,7 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
             painter.text(
                 pos2(act.left() + 112.0, y0),
                 Align2::LEFT_CENTER,
-                format!("vote {}{unit}", crate::charts::fmt_value(vote.selected)),
+                format!("vote {}{unit}", crate::charts::fmt_value(b.voted[i][row])),
                 FontId::proportional(10.0),
                 text,
             );
@@ -348,7 +343,7 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
     painter.text(
         rect.left_bottom() + vec2(6.0, -10.0),
         Align2::LEFT_CENTER,
-        format!("selector valve: {}", supply.describe()),
+        format!("selector valve: {}", b.supply_route),
         small,
         text,
     );
@@ -357,11 +352,10 @@ pub fn show(ui: &mut egui::Ui, session: &Session) -> Option<Part> {
 
 /// The faults a part offers, each as (button label, the session command).
 #[must_use]
-pub fn faults_of(session: &Session, part: Part) -> Vec<(String, Command)> {
-    let e = session.engine();
+pub fn faults_of(b: &Board, part: Part) -> Vec<(String, Command)> {
     match part {
         Part::Pump(a) => {
-            let failed = e.supply().pump_failed[a.index()];
+            let failed = b.pump_failed[a.index()];
             let label = if failed {
                 format!("restore pump {}", pump_letter(a))
             } else {

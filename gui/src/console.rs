@@ -6,7 +6,8 @@
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
-use tvc_core::{Command, CommandError, Effect, Outcome, Session};
+use tvc_core::{Board, Command, CommandError, Effect, Outcome, Session};
+use tvc_faces::Seat;
 
 use crate::charts::{self, ChartView, LowerChannels};
 
@@ -126,10 +127,13 @@ impl FrameTiming {
     }
 }
 
-/// What a view draws from and acts on: the session and the state every view shares.
-pub struct Console<'a> {
+/// What a view draws from and acts on: the session (here, or on a server), its board as
+/// this frame shows it, and the state every view shares.
+pub struct Console<'a, S: Seat = Session> {
     /// The session.
-    pub session: &'a mut Session,
+    pub session: &'a mut S,
+    /// Its board, filled once a frame.
+    pub board: &'a Board,
     /// The preferences (tab, expert view, lower charts).
     pub prefs: &'a mut Prefs,
     /// The chart window.
@@ -138,16 +142,17 @@ pub struct Console<'a> {
     pub timing: Option<&'a FrameTiming>,
 }
 
-impl Console<'_> {
+impl<S: Seat> Console<'_, S> {
     /// Carry out a command from a key, a button or a menu: the session answers on its
     /// message line (a refusal with its reason); a jump in simulated time (reset, restore,
     /// rewind, load) takes paused charts back to live.
     ///
     /// # Errors
-    /// The session refused the command.
-    pub fn command(&mut self, c: Command) -> Result<Outcome, CommandError> {
+    /// The session refused the command (`None`: it went to the server, whose answer lands
+    /// on the message line).
+    pub fn command(&mut self, c: Command) -> Option<Result<Outcome, CommandError>> {
         let reply = self.session.execute(c);
-        if let Ok(Outcome { effect: Effect::Jump, .. }) = &reply {
+        if let Some(Ok(Outcome { effect: Effect::Jump, .. })) = &reply {
             self.chart_view.paused_end = None;
         }
         reply
@@ -157,5 +162,5 @@ impl Console<'_> {
 /// A panel of the console: it owns its own state and draws itself from a [`Console`].
 pub trait View {
     /// Draw and handle input for one frame.
-    fn ui(&mut self, ui: &mut egui::Ui, console: &mut Console<'_>);
+    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, console: &mut Console<'_, S>);
 }

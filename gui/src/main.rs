@@ -2,7 +2,8 @@
 //!
 //! `tvc-gui` opens on the configuration used last (the embedded `flight` the first time);
 //! `tvc-gui --config pqm1` on another embedded configuration or a parameter file;
-//! `tvc-gui SCENARIO.toml` on a scenario.
+//! `tvc-gui SCENARIO.toml` on a scenario; `tvc-gui --connect HOST:PORT` (with the token in
+//! `TVC_TOKEN` or `--token`) on a session served by `tvc serve`.
 
 use std::process::ExitCode;
 
@@ -25,8 +26,17 @@ fn session_for(cli: &Cli, remembered: &str) -> Result<(Session, String), String>
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    // Fail on a bad file before a window opens, with the file's own message.
-    if let Err(e) = session_for(&cli, "flight") {
+    // Attach before a window opens, and fail on a refusal or a bad file with its message.
+    let remote = match cli.open.attach() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if remote.is_none()
+        && let Err(e) = session_for(&cli, "flight")
+    {
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }
@@ -43,6 +53,12 @@ fn main() -> ExitCode {
             tvc_gui::app::install_fonts(&cc.egui_ctx);
             let mut prefs: Prefs =
                 cc.storage.and_then(|s| eframe::get_value(s, tvc_gui::console::PREFS_KEY)).unwrap_or_default();
+            if let Some(remote) = remote {
+                let mut app = ConsoleApp::new(remote, Box::new(SystemClock::default()), prefs);
+                app.set_quit_after(cli.open.quit_after);
+                app.set_stats_path(stats);
+                return Ok(Box::new(app));
+            }
             let (session, name) = session_for(&cli, &prefs.config).or_else(|_| session_for(&cli, "flight"))?;
             prefs.config = name;
             let mut app = ConsoleApp::new(session, Box::new(SystemClock::default()), prefs);

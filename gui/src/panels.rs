@@ -8,7 +8,8 @@ use tvc_core::Verdict;
 use tvc_core::control::sensing::{SensorFault, Transducer};
 use tvc_core::pacing::Rate;
 use tvc_core::{Axis, Channel, ControllerKind, Shape, SupplyKind, Waveform};
-use tvc_core::{Command, CommandError, Fault, Outcome, Session};
+use tvc_core::{Board, Command, CommandError, Fault, Outcome};
+use tvc_faces::Seat;
 
 use crate::console::{Console, Tab, View};
 
@@ -68,8 +69,9 @@ impl CommandForm {
     }
 
     /// Apply it through the session; the answer shows beside the form.
-    pub fn apply(&mut self, session: &mut Session) {
-        self.feedback = Some(session.execute(Command::Set { channel: self.channel, waveform: self.waveform() }));
+    /// On a server's session the answer comes later, on the message line.
+    pub fn apply<S: Seat>(&mut self, session: &mut S) {
+        self.feedback = session.execute(Command::Set { channel: self.channel, waveform: self.waveform() });
     }
 }
 
@@ -83,11 +85,10 @@ const WARN: Color32 = Color32::from_rgb(240, 180, 40);
 pub struct StatusBar;
 
 impl View for StatusBar {
-    fn ui(&mut self, ui: &mut egui::Ui, c: &mut Console<'_>) {
-        let s = &*c.session;
-        let e = s.engine();
+    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+        let b = c.board;
         ui.horizontal_wrapped(|ui| {
-            let (word, color) = match s.run_state() {
+            let (word, color) = match b.run_state {
                 RunState::Running => ("● RUNNING", OK),
                 RunState::Frozen => ("■ FROZEN", WARN),
                 RunState::Halted => ("■ HALTED", BAD),
@@ -95,38 +96,47 @@ impl View for StatusBar {
             };
             ui.label(RichText::new(word).color(color).strong());
             ui.separator();
-            ui.label(format!("t = {:.3} s", e.time()));
+            // On a server's session: where, who commands it, the round trip (or the trouble).
+            if let Some(r) = c.session.remote() {
+                let colour = if matches!(r.link(), tvc_net::Link::Connected { .. }) { OK } else { BAD };
+                ui.label(RichText::new(r.link_line()).color(colour).strong());
+                if let Some(control) = &b.control {
+                    ui.label(format!("{control} commands"));
+                }
+                ui.separator();
+            }
+            ui.label(format!("t = {:.3} s", b.time));
             ui.separator();
-            if let Some(sc) = s.scenario() {
+            if let Some(sc) = &b.scenario {
                 let text = format!(
                     "scenario {}: {:.1} / {:.1} s{}",
                     sc.name,
-                    e.time(),
+                    b.time,
                     sc.duration,
                     if sc.ended { " (ended)" } else { "" }
                 );
                 ui.label(RichText::new(text).strong()).on_hover_text(&sc.description);
                 ui.separator();
             }
-            ui.label(format!("rate {}  lag {:.1} ms", s.pacer().rate(), s.last_report().lag * 1e3));
+            ui.label(format!("rate {}  lag {:.1} ms", b.rate, b.lag_ms));
             ui.separator();
             if let Some(timing) = c.timing {
                 ui.label(format!("{:.0} fps  ui {:.2} ms", timing.fps, timing.ui_mean * 1e3));
                 ui.separator();
             }
-            ui.label(format!("config {}", e.params().name));
+            ui.label(format!("config {}", b.params_name));
             ui.separator();
-            ui.label(format!("controller {}", e.controller_kind().name()));
+            ui.label(format!("controller {}", b.controller.name()));
             ui.separator();
-            ui.label(format!("supply {}", e.supply().kind.name()));
+            ui.label(format!("supply {}", b.supply.name()));
             ui.separator();
-            ui.label(format!("selector valve {}", e.supply().describe()));
+            ui.label(format!("selector valve {}", b.supply_route));
             ui.separator();
-            if e.params().torques.motor_firing {
-                ui.label(format!("motor time {:.2} s", e.motor_time()));
+            if b.motor_firing {
+                ui.label(format!("motor time {:.2} s", b.motor_time));
                 ui.separator();
             }
-            let unack = e.alarms().unacknowledged();
+            let unack = b.unacknowledged;
             let badge = if unack > 0 {
                 RichText::new(format!("{unack} alarm{}", if unack == 1 { "" } else { "s" }))
                     .color(Color32::BLACK)
@@ -138,14 +148,12 @@ impl View for StatusBar {
                 c.prefs.tab = Tab::Alarms;
             }
             ui.separator();
-            match e.recording() {
-                Some(r) => {
-                    ui.label(RichText::new(format!("● REC {} ({} rows)", r.path().display(), r.rows())).color(BAD))
-                }
+            match &b.recording {
+                Some(path) => ui.label(RichText::new(format!("● REC {path} ({} rows)", b.recorded_rows)).color(BAD)),
                 None => ui.label("not recording"),
             };
         });
-        if let Some(h) = e.halt() {
+        if let Some(h) = &b.halt {
             ui.colored_label(BAD, format!("ALARM {h}: reset to go on"));
         }
     }
@@ -177,7 +185,7 @@ pub struct CommandsPanel {
 
 impl CommandsPanel {
     /// Run the command line (the terminal's language); the session keeps it for recall.
-    pub fn submit_line(&mut self, session: &mut Session) {
+    pub fn submit_line<S: Seat>(&mut self, session: &mut S) {
         let line = std::mem::take(&mut self.line);
         if !line.trim().is_empty() {
             let _reply = session.run_line(&line); // answered on the message line
@@ -186,7 +194,7 @@ impl CommandsPanel {
     }
 
     /// Recall an older (`-1`) or newer (`+1`) command line.
-    pub fn recall_line(&mut self, session: &Session, dir: i32) {
+    pub fn recall_line<S: Seat>(&mut self, session: &S, dir: i32) {
         let h = session.line_history();
         if h.is_empty() {
             return;
@@ -204,13 +212,13 @@ impl CommandsPanel {
 
 impl View for CommandsPanel {
     #[allow(clippy::too_many_lines)] // one panel, read top to bottom as it is drawn
-    fn ui(&mut self, ui: &mut egui::Ui, c: &mut Console<'_>) {
+    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
         commands(self, ui, c);
     }
 }
 
 #[allow(clippy::too_many_lines)] // one panel, read top to bottom as it is drawn
-fn commands(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_>) {
+fn commands<S: Seat>(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_, S>) {
     let expert = app.prefs.expert;
     ui.heading("commands");
     ui.checkbox(&mut app.prefs.expert, "expert view (tilt/rock, open loop)");
@@ -262,7 +270,7 @@ fn commands(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_>)
     let (a, b) = if expert { (Channel::Tilt, Channel::Rock) } else { (Channel::Pitch, Channel::Yaw) };
     for c in [a, b] {
         ui.horizontal(|ui| {
-            let w = app.session.engine().commands().get(c);
+            let w = app.board.command(c);
             ui.label(format!("{}: {w}", c.name()));
         });
         ui.horizontal(|ui| {
@@ -300,7 +308,7 @@ fn commands(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_>)
     }
     ui.separator();
     ui.label(RichText::new("controller").strong());
-    let now = app.session.engine().controller_kind();
+    let now = app.board.controller;
     let mut kinds = ControllerKind::LOOP_CLOSURE.to_vec();
     if expert {
         kinds.push(ControllerKind::OpenLoop);
@@ -313,7 +321,7 @@ fn commands(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_>)
         }
     });
     ui.label(RichText::new("supply").strong());
-    let now = app.session.engine().supply().kind;
+    let now = app.board.supply;
     ui.horizontal_wrapped(|ui| {
         for k in SupplyKind::ALL {
             if ui.selectable_label(now == k, k.name()).clicked() && now != k {
@@ -324,27 +332,27 @@ fn commands(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_>)
     ui.separator();
     ui.label(RichText::new("run").strong());
     ui.horizontal_wrapped(|ui| {
-        let frozen = app.session.pacer().paused();
+        let frozen = app.board.run_state == RunState::Frozen;
         if ui.button(if frozen { "resume" } else { "freeze" }).clicked() {
             let _reply = app.command(Command::ToggleFreeze);
         }
         if ui.button("reset").on_hover_text("back to the initial conditions, controller and supply").clicked() {
             let _reply = app.command(Command::Reset);
         }
-        let rec = app.session.engine().recording().is_some();
+        let rec = app.board.recording.is_some();
         if ui.button(if rec { "stop recording" } else { "record" }).clicked() {
             let _reply = app.command(Command::ToggleRecording);
         }
     });
     ui.horizontal_wrapped(|ui| {
-        let rate = app.session.pacer().rate();
+        let rate = app.board.rate.clone();
         for (label, r) in [
             ("0.1×", Rate::Factor(0.1)),
             ("0.5×", Rate::Factor(0.5)),
             ("1×", Rate::Factor(1.0)),
             ("max", Rate::Unlimited),
         ] {
-            if ui.selectable_label(rate == r, format!("rate {label}")).clicked() {
+            if ui.selectable_label(rate == r.to_string(), format!("rate {label}")).clicked() {
                 let _reply = app.command(Command::Rate(r));
             }
         }
@@ -357,8 +365,8 @@ fn commands(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_>)
 pub struct ChartControls;
 
 impl View for ChartControls {
-    fn ui(&mut self, ui: &mut egui::Ui, app: &mut Console<'_>) {
-        let now = app.session.engine().time();
+    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, app: &mut Console<'_, S>) {
+        let now = app.session.time();
         let oldest = app.session.history().start().unwrap_or(0.0);
         let v = &mut *app.chart_view;
         ui.horizontal_wrapped(|ui| {
@@ -413,9 +421,9 @@ impl View for ChartControls {
 pub struct FaultsPanel;
 
 impl View for FaultsPanel {
-    fn ui(&mut self, ui: &mut egui::Ui, c: &mut Console<'_>) {
+    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
         let expert = c.prefs.expert;
-        faults(ui, c.session, expert);
+        faults(ui, c.session, c.board, expert);
     }
 }
 
@@ -434,9 +442,9 @@ pub fn mark_colour(kind: tvc_faces::debrief::MarkKind) -> Color32 {
 /// action, orange an alarm, blue a criterion's verdict), the moment shown as a cursor; a
 /// click or a drag on the strip seeks there, the buttons step from mark to mark. The
 /// command to run, if one was asked for.
-pub fn timeline(ui: &mut egui::Ui, session: &Session) -> Option<Command> {
+pub fn timeline<S: Seat>(ui: &mut egui::Ui, session: &S) -> Option<Command> {
     let tl = session.timeline()?;
-    let now = session.engine().time();
+    let now = session.time();
     let mut command = None;
     ui.horizontal(|ui| {
         ui.label(RichText::new(format!("review t = {now:.3} / {:.3} s", tl.end)).strong());
@@ -483,19 +491,19 @@ pub fn timeline(ui: &mut egui::Ui, session: &Session) -> Option<Command> {
 
 /// A lesson's briefing: the title, the objectives, what is graded with every tolerance,
 /// this console's authority; true when the start button was pressed.
-pub fn briefing(ui: &mut egui::Ui, session: &Session) -> bool {
-    let Some(lesson) = session.lesson() else { return false };
+pub fn briefing(ui: &mut egui::Ui, b: &Board) -> bool {
+    let Some(lesson) = &b.lesson else { return false };
     ui.heading(&lesson.title);
     ui.label(RichText::new("objectives").strong());
     for o in &lesson.objectives {
         ui.label(format!("· {o}"));
     }
     ui.label(RichText::new("graded on").strong());
-    for c in &lesson.criteria {
-        ui.label(format!("· {}{}", c.goal, if c.optional { " (optional: only if it happens)" } else { "" }));
+    for (goal, optional) in &lesson.goals {
+        ui.label(format!("· {goal}{}", if *optional { " (optional: only if it happens)" } else { "" }));
     }
     ui.label("· every action counts: acknowledging blind and guessing switches are flagged");
-    if session.sees_schedule() && !lesson.instructor_notes.is_empty() {
+    if b.sees_schedule && !lesson.instructor_notes.is_empty() {
         ui.label(RichText::new("instructor's notes").strong());
         for n in &lesson.instructor_notes {
             ui.colored_label(WARN, format!("· {n}"));
@@ -504,47 +512,43 @@ pub fn briefing(ui: &mut egui::Ui, session: &Session) -> bool {
     ui.separator();
     ui.label(format!(
         "this console has the {}'s authority{}",
-        session.role(),
-        if session.sees_schedule() { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
+        b.role,
+        if b.sees_schedule { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
     ));
     ui.button("start the lesson (Enter)").clicked()
 }
 
-fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
+fn faults<S: Seat>(ui: &mut egui::Ui, session: &mut S, b: &Board, expert: bool) {
     let mut command = None;
-    if let Some(l) = session.scenario().and_then(|sc| sc.lesson.as_ref()) {
+    if let Some(l) = &b.lesson {
         ui.heading(format!("lesson: {}", l.title));
         for o in &l.objectives {
             ui.label(format!("· {o}"));
         }
     }
-    if let Some(g) = session.grader() {
+    if let Some(criteria) = &b.criteria {
         ui.label(RichText::new("criteria").strong());
-        for c in g.criteria() {
-            let colour = match c.verdict {
+        for (summary, verdict) in criteria {
+            let colour = match verdict {
                 Verdict::Passed => OK,
                 Verdict::Failed => BAD,
                 Verdict::Watching => WARN,
                 Verdict::Waiting | Verdict::NotApplicable => ui.visuals().weak_text_color(),
             };
-            ui.colored_label(colour, c.summary());
+            ui.colored_label(colour, summary);
         }
-        if let Some((passed, line)) = session.lesson_outcome() {
-            ui.colored_label(if passed { OK } else { BAD }, RichText::new(line).strong());
+        if let Some((passed, line)) = &b.outcome {
+            ui.colored_label(if *passed { OK } else { BAD }, RichText::new(line).strong());
         }
         ui.separator();
     }
-    if let Some((t, note)) = session.engine().note_shown() {
+    if let Some((t, note)) = &b.note {
         ui.colored_label(Color32::from_rgb(120, 200, 240), format!("{t:.1} s: {note}"));
     }
     // The schedule is the instructor's: a trainee's console shows neither what is armed nor
     // the instructor's notes.
-    let armed: Vec<(usize, String)> = if session.sees_schedule() {
-        session.armed().iter().map(|(n, t)| (*n, t.to_string())).collect()
-    } else {
-        Vec::new()
-    };
-    if let Some(l) = session.lesson().filter(|_| session.sees_schedule())
+    let armed: Vec<(usize, String)> = if b.sees_schedule { b.armed.clone() } else { Vec::new() };
+    if let Some(l) = b.lesson.as_ref().filter(|_| b.sees_schedule)
         && !l.instructor_notes.is_empty()
     {
         ui.label(RichText::new("instructor's notes").strong());
@@ -568,7 +572,7 @@ fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
     for axis in [Axis::Tilt, Axis::Rock] {
         let i = axis.index();
         ui.label(RichText::new(format!("{} servovalve", axis.name())).strong());
-        let working = session.engine().faults().torque_motors[i];
+        let working = b.torque_motors[i];
         ui.horizontal(|ui| {
             ui.label("torque motors");
             for n in 0..=3u8 {
@@ -596,7 +600,7 @@ fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
     ui.label(RichText::new("pumps").strong());
     ui.horizontal(|ui| {
         for pump in [Axis::Tilt, Axis::Rock] {
-            let failed = session.engine().supply().pump_failed[pump.index()];
+            let failed = b.pump_failed[pump.index()];
             let letter = ["A", "B"][pump.index()];
             let text = if failed {
                 RichText::new(format!("restore pump {letter}")).color(BAD)
@@ -608,14 +612,14 @@ fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
             }
         }
     });
-    ui.label(RichText::new(session.engine().supply().describe()).small());
+    ui.label(RichText::new(&b.supply_route).small());
     ui.separator();
     ui.label(RichText::new("transducers").strong());
     let choices = [None, Some(SensorFault::FailZero), Some(SensorFault::HardOver), Some(SensorFault::Stuck)];
     let name = |f: Option<SensorFault>| f.map_or("healthy", SensorFault::name);
     for axis in [Axis::Tilt, Axis::Rock] {
-        for kind in [Transducer::Position, Transducer::Pressure] {
-            let faults = session.engine().sensors().triplex(axis.index(), kind).faults();
+        for (k, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
+            let faults = b.channel_faults[axis.index()][k];
             for ch in 0..3u8 {
                 let now = faults[usize::from(ch)];
                 ui.horizontal(|ui| {
@@ -649,4 +653,90 @@ fn faults(ui: &mut egui::Ui, session: &mut Session, expert: bool) {
     if let Some(c) = command {
         let _reply = session.execute(c); // answered on the message line
     }
+}
+
+/// What the instructor chose in the class view.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ClassPick {
+    /// Follow this session.
+    Follow(usize),
+    /// Take (true) or give back control of the followed session.
+    Control(bool),
+    /// Put this line on the command line, to complete (a time, a condition).
+    Line(String),
+    /// Run this line now.
+    Fire(String),
+}
+
+/// The instructor's class view: a row per trainee (the followed one marked, a click follows
+/// another), control of the followed session, and the malfunction menu by category, each to
+/// fire now or to arm at a time or on a condition.
+pub fn class(ui: &mut egui::Ui, r: &tvc_net::Remote, menu: &mut usize) -> Option<ClassPick> {
+    let mut pick = None;
+    egui::Grid::new("class").num_columns(8).striped(true).show(ui, |ui| {
+        for h in ["trainee", "lesson", "t (s)", "state", "grade so far", "alarms", "commands", "consoles"] {
+            ui.label(RichText::new(h).strong());
+        }
+        ui.end_row();
+        for (i, row) in r.class().iter().enumerate() {
+            let followed = i == r.selected();
+            if ui.selectable_label(followed, &row.trainee).on_hover_text("follow this trainee").clicked() && !followed {
+                pick = Some(ClassPick::Follow(i));
+            }
+            ui.label(&row.lesson);
+            ui.label(format!("{:.1}", row.time));
+            ui.label(&row.state);
+            ui.label(&row.grade);
+            if row.alarms > 0 {
+                ui.colored_label(BAD, format!("{}", row.alarms));
+            } else {
+                ui.label("0");
+            }
+            ui.label(&row.control);
+            ui.label(format!("{}", row.clients));
+            ui.end_row();
+        }
+    });
+    if r.class().is_empty() {
+        ui.label(RichText::new("the class arrives twice a second").weak());
+    }
+    let followed = r.sessions().get(r.selected()).map_or("—", String::as_str);
+    ui.horizontal(|ui| {
+        ui.label(format!("following {followed}"));
+        let has = r.class().get(r.selected()).is_some_and(|row| row.control == "instructor");
+        if ui.button(if has { "give control back" } else { "take control" }).clicked() {
+            pick = Some(ClassPick::Control(!has));
+        }
+    });
+    ui.separator();
+    ui.label(RichText::new("malfunctions").strong());
+    let all = tvc_core::malfunctions();
+    *menu = (*menu).min(all.len().saturating_sub(1));
+    let mut category = "";
+    egui::ScrollArea::vertical().id_salt("malfunctions").max_height(300.0).show(ui, |ui| {
+        for (i, (cat, fault)) in all.iter().enumerate() {
+            if *cat != category {
+                category = cat;
+                ui.label(RichText::new(*cat).weak());
+            }
+            ui.horizontal(|ui| {
+                if ui.selectable_label(*menu == i, fault.to_string()).clicked() {
+                    *menu = i;
+                }
+                if *menu == i {
+                    if ui.button("fire now").clicked() {
+                        pick = Some(ClassPick::Fire(format!("arm {fault}")));
+                    }
+                    if ui
+                        .button("arm…")
+                        .on_hover_text("on the command line: add at T, when SIGNAL above V, on alarm NAME")
+                        .clicked()
+                    {
+                        pick = Some(ClassPick::Line(format!("arm {fault} ")));
+                    }
+                }
+            });
+        }
+    });
+    pick
 }

@@ -2,9 +2,10 @@
 //! acknowledged from the table.
 
 use egui::{Color32, RichText};
-use tvc_core::alarms::Alarm;
+use tvc_core::board::AlarmLine;
 use tvc_core::log::{LogFilter, LogLine, collapsed};
-use tvc_core::{Command, Session};
+use tvc_core::{Board, Command};
+use tvc_faces::Seat;
 
 /// What the tables show.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -21,7 +22,7 @@ pub struct TableView {
 
 /// An alarm's state in words.
 #[must_use]
-pub fn alarm_state(a: &Alarm) -> &'static str {
+pub fn alarm_state(a: &AlarmLine) -> &'static str {
     match (a.active, a.acknowledged) {
         (true, false) => "active, unacknowledged",
         (true, true) => "active, acknowledged",
@@ -36,14 +37,12 @@ fn matches(filter: &str, text: &str) -> bool {
 
 /// The alarm rows shown: (raised s, text, state), sorted by time and filtered.
 #[must_use]
-pub fn alarm_rows(session: &Session, view: &TableView) -> Vec<(f64, String, &'static str)> {
-    let mut rows: Vec<(f64, String, &'static str)> = session
-        .engine()
-        .alarms()
-        .list()
+pub fn alarm_rows(b: &Board, view: &TableView) -> Vec<(f64, String, &'static str)> {
+    let mut rows: Vec<(f64, String, &'static str)> = b
+        .alarms
         .iter()
         .filter(|a| !(view.unacknowledged_only && a.acknowledged))
-        .map(|a| (a.raised, a.kind.to_string(), alarm_state(a)))
+        .map(|a| (a.raised, a.kind.clone(), alarm_state(a)))
         .filter(|(_, text, state)| matches(&view.filter, text) || matches(&view.filter, state))
         .collect();
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -60,12 +59,11 @@ pub const LOG_TABLE_LINES: usize = 20_000;
 /// (the core's [`collapsed`], as the terminal console shows them), of the chosen kind,
 /// containing the filter text.
 #[must_use]
-pub fn log_rows(session: &Session, view: &TableView) -> Vec<LogLine> {
-    let mut rows: Vec<LogLine> =
-        collapsed(session.engine().event_log(), view.log_filter, LOG_TABLE_LINES, session.sees_schedule())
-            .into_iter()
-            .filter(|l| matches(&view.filter, &l.text))
-            .collect();
+pub fn log_rows<S: Seat>(session: &S, b: &Board, view: &TableView) -> Vec<LogLine> {
+    let mut rows: Vec<LogLine> = collapsed(session.event_log(), view.log_filter, LOG_TABLE_LINES, b.sees_schedule)
+        .into_iter()
+        .filter(|l| matches(&view.filter, &l.text))
+        .collect();
     if view.newest_first {
         rows.reverse();
     }
@@ -84,17 +82,17 @@ fn header(ui: &mut egui::Ui, view: &mut TableView, alarms: bool) {
 }
 
 /// The alarm table.
-pub fn show_alarms(ui: &mut egui::Ui, session: &mut Session, view: &mut TableView) {
+pub fn show_alarms<S: Seat>(ui: &mut egui::Ui, session: &mut S, b: &Board, view: &mut TableView) {
     header(ui, view, true);
-    let unack = session.engine().alarms().unacknowledged();
+    let unack = b.unacknowledged;
     ui.horizontal(|ui| {
-        ui.label(format!("{unack} unacknowledged of {}", session.engine().alarms().list().len()));
+        ui.label(format!("{unack} unacknowledged of {}", b.alarms.len()));
         if ui.add_enabled(unack > 0, egui::Button::new("acknowledge all")).clicked() {
             let _reply = session.execute(Command::Acknowledge); // answered on the message line
         }
     });
     ui.separator();
-    let rows = alarm_rows(session, view);
+    let rows = alarm_rows(b, view);
     let mut ack = false;
     egui::ScrollArea::vertical().id_salt("alarm-table").show(ui, |ui| {
         egui::Grid::new("alarms").striped(true).num_columns(4).show(ui, |ui| {
@@ -128,7 +126,7 @@ pub fn show_alarms(ui: &mut egui::Ui, session: &mut Session, view: &mut TableVie
 }
 
 /// The event-log table.
-pub fn show_log(ui: &mut egui::Ui, session: &Session, view: &mut TableView) {
+pub fn show_log<S: Seat>(ui: &mut egui::Ui, session: &S, b: &Board, view: &mut TableView) {
     header(ui, view, false);
     ui.horizontal(|ui| {
         ui.label("show");
@@ -137,7 +135,7 @@ pub fn show_log(ui: &mut egui::Ui, session: &Session, view: &mut TableView) {
         }
     });
     ui.separator();
-    let rows = log_rows(session, view);
+    let rows = log_rows(session, b, view);
     egui::ScrollArea::vertical().id_salt("log-table").stick_to_bottom(!view.newest_first).show_rows(
         ui,
         ui.text_style_height(&egui::TextStyle::Body),

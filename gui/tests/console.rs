@@ -348,7 +348,7 @@ fn the_alarm_table_sorts_by_time_and_filters() {
     frames(&mut h, &clock, 30);
     let _ = h.state_mut().session_mut().run_line("xducer rock pressure 1 hard_over");
     frames(&mut h, &clock, 30);
-    let s = &h.state().session();
+    let s = h.state().board();
     let all = tvc_gui::tables::alarm_rows(s, &tvc_gui::tables::TableView::default());
     assert!(all.len() >= 2 && all.windows(2).all(|w| w[0].0 <= w[1].0), "oldest first: {all:?}");
     let newest =

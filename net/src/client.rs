@@ -85,6 +85,8 @@ pub struct Remote {
     messages: VecDeque<String>,
     link: Link,
     seq: u32,
+    /// Command lines sent, oldest first, for recall.
+    lines: VecDeque<String>,
     /// Commands sent and not yet answered: their number and when they went.
     pending: VecDeque<(u32, Instant)>,
     /// Each answered command's time from sending to its reply, s (the newest kept).
@@ -156,6 +158,7 @@ impl Remote {
                             messages: VecDeque::new(),
                             link: Link::Connected { rtt_ms: None },
                             seq: 0,
+                            lines: VecDeque::new(),
                             pending: VecDeque::new(),
                             reply_times: VecDeque::new(),
                             counters,
@@ -299,8 +302,15 @@ impl Remote {
         self.run_line(&c.to_string());
     }
 
-    /// Send a command line as typed.
+    /// Send a command line as typed (kept for recall, as a local session keeps it).
     pub fn run_line(&mut self, line: &str) {
+        let typed = line.trim();
+        if !typed.is_empty() && self.lines.back().is_none_or(|l| l != typed) {
+            if self.lines.len() == tvc_core::LINE_HISTORY {
+                self.lines.pop_front();
+            }
+            self.lines.push_back(typed.to_string());
+        }
         // Numbered from 1: 0 is the server's number for what answers no command.
         self.seq = self.seq.wrapping_add(1).max(1);
         if self.pending.len() == 1_000 {
@@ -344,6 +354,12 @@ impl Remote {
     /// Put a message on this console's message line.
     pub fn tell(&mut self, m: impl Into<String>) {
         self.say(m.into());
+    }
+
+    /// Command lines sent, oldest first.
+    #[must_use]
+    pub fn line_history(&self) -> &VecDeque<String> {
+        &self.lines
     }
 
     /// The messages, newest last.

@@ -51,7 +51,8 @@ impl Transducer {
 }
 
 /// How a channel fails.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum SensorFault {
     /// Reads zero.
     FailZero,

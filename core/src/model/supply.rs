@@ -95,7 +95,7 @@ fn solve_drooped(unit: UnitLine, demands: &[Demand], pilot: f64, pr: f64, delta:
 }
 
 /// Which source feeds an actuator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Feed {
     /// Pump unit `0` (A, tilt's own) or `1` (B, rock's own).
     Unit(usize),

@@ -84,6 +84,20 @@ pub struct Board {
     pub supply_route: String,
     /// Failed pumps (tilt's A, rock's B).
     pub pump_failed: [bool; 2],
+    /// What feeds each actuator (the selector valve's routing).
+    pub routing: [crate::model::supply::Feed; 2],
+    /// Each actuator's supply pressure and flow at the last step, psi and cis.
+    pub supply_psi: [f64; 2],
+    /// Each actuator's supply flow, cis.
+    pub supply_cis: [f64; 2],
+    /// Per axis (tilt, rock) and transducer (position, pressure): each channel's fault.
+    pub channel_faults: [[[Option<crate::control::sensing::SensorFault>; 3]; 2]; 2],
+    /// The same: each channel disagreeing with the mid value at the last vote.
+    pub disagreeing: [[[bool; 3]; 2]; 2],
+    /// The same: the mid value the last vote selected (deg, psi).
+    pub voted: [[f64; 2]; 2],
+    /// Rows recorded so far, while recording.
+    pub recorded_rows: u64,
     /// Working torque motors per servovalve.
     pub torque_motors: [u8; 2],
     /// Failed transducers, a line per triplex with a fault (`tilt position ok/stuck/ok`).
@@ -189,6 +203,22 @@ impl Session {
             supply: e.supply().kind,
             supply_route: e.supply().describe(),
             pump_failed: e.supply().pump_failed,
+            routing: e.supply().routing(),
+            supply_psi: e.supply_reading().pressure,
+            supply_cis: e.supply_reading().flow,
+            channel_faults: [0, 1].map(|i| {
+                [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
+                    .map(|k| e.sensors().triplex(i, k).faults())
+            }),
+            disagreeing: [crate::model::axes::Axis::Tilt, crate::model::axes::Axis::Rock].map(|a| {
+                [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
+                    .map(|k| e.vote(a, k).disagreeing)
+            }),
+            voted: [crate::model::axes::Axis::Tilt, crate::model::axes::Axis::Rock].map(|a| {
+                [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
+                    .map(|k| e.vote(a, k).selected)
+            }),
+            recorded_rows: e.recording().map_or(0, |r| r.rows()),
             torque_motors: e.faults().torque_motors,
             transducer_faults,
             motor_firing: e.params().torques.motor_firing,

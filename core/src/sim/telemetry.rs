@@ -139,6 +139,47 @@ impl Sample {
             self.rock_meas_dp_psi,
         ]
     }
+
+    /// A sample from its CSV columns (the inverse of [`Sample::values`]): what a console on
+    /// a remote session reads its newest row as.
+    #[must_use]
+    pub fn from_values(v: &[f64; 33]) -> Self {
+        Self {
+            t_s: v[0],
+            pitch_cmd_deg: v[1],
+            yaw_cmd_deg: v[2],
+            pitch_deg: v[3],
+            yaw_deg: v[4],
+            tilt_cmd_deg: v[5],
+            rock_cmd_deg: v[6],
+            tilt_deg: v[7],
+            rock_deg: v[8],
+            tilt_rate_dps: v[9],
+            rock_rate_dps: v[10],
+            tilt_ic_ma: v[11],
+            rock_ic_ma: v[12],
+            tilt_xsv_in: v[13],
+            rock_xsv_in: v[14],
+            tilt_xp_in: v[15],
+            rock_xp_in: v[16],
+            tilt_p1_psi: v[17],
+            tilt_p2_psi: v[18],
+            rock_p1_psi: v[19],
+            rock_p2_psi: v[20],
+            tilt_dp_psi: v[21],
+            rock_dp_psi: v[22],
+            tilt_ps_psi: v[23],
+            rock_ps_psi: v[24],
+            tilt_qs_cis: v[25],
+            rock_qs_cis: v[26],
+            tilt_th_inlbf: v[27],
+            rock_th_inlbf: v[28],
+            tilt_meas_deg: v[29],
+            rock_meas_deg: v[30],
+            tilt_meas_dp_psi: v[31],
+            rock_meas_dp_psi: v[32],
+        }
+    }
 }
 
 /// The index of a column by its `telemetry.md` name.
