@@ -98,8 +98,16 @@ impl View for StatusBar {
             ui.separator();
             // On a server's session: where, who commands it, the round trip (or the trouble).
             if let Some(r) = c.session.remote() {
-                let colour = if matches!(r.link(), tvc_net::Link::Connected { .. }) { OK } else { BAD };
-                ui.label(RichText::new(r.link_line()).color(colour).strong());
+                let connected = matches!(r.link(), tvc_net::Link::Connected { .. });
+                let colour = if connected { OK } else { BAD };
+                // Without the frame timing (an image snapshot) no address or round trip
+                // either: they change from run to run.
+                let text = match c.timing {
+                    Some(_) => r.link_line(),
+                    None if connected => format!("{} · connected", r.seat().name()),
+                    None => r.link_line(),
+                };
+                ui.label(RichText::new(text).color(colour).strong());
                 if let Some(control) = &b.control {
                     ui.label(format!("{control} commands"));
                 }
