@@ -346,6 +346,17 @@ impl Remote {
         }
     }
 
+    /// Follow the next (+1) or previous (−1) session on the server, round the list.
+    pub fn follow_next(&mut self, step: i32) {
+        let n = self.sessions.len();
+        if n < 2 {
+            self.say("this link follows one session".into());
+            return;
+        }
+        let i = (self.selected as i64 + i64::from(step)).rem_euclid(n as i64) as usize;
+        self.select(i);
+    }
+
     /// The instructor takes control of the followed session, or gives it back.
     pub fn control(&mut self, take: bool) {
         self.send(if take { ClientMsg::TakeControl } else { ClientMsg::ReleaseControl });

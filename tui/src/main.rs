@@ -102,38 +102,7 @@ enum Command {
     },
     /// Serve live sessions to consoles over the network: one per trainee, paced at real
     /// time, recorded, graded and debriefed here; consoles attach with `--connect`.
-    Serve {
-        /// The scenario or lesson every trainee runs (unless --lesson names one each).
-        scenario: Option<PathBuf>,
-        /// The configuration, when no scenario is named.
-        #[arg(long)]
-        config: Option<String>,
-        /// A lesson: one for every trainee, or one per --trainee in their order.
-        #[arg(long = "lesson")]
-        lessons: Vec<PathBuf>,
-        /// A trainee's name; repeat for a class (one session each).
-        #[arg(long = "trainee")]
-        trainees: Vec<String>,
-        /// Where to listen: loopback unless told otherwise.
-        #[arg(long, default_value = "127.0.0.1:7878")]
-        listen: std::net::SocketAddr,
-        /// Read the tokens from this TOML file (instructor, observer, [trainees]) instead
-        /// of printing fresh ones.
-        #[arg(long)]
-        tokens: Option<PathBuf>,
-        /// Where the recordings and saved sessions go, a folder per trainee.
-        #[arg(long, default_value = "served")]
-        record_dir: PathBuf,
-        /// Where the debriefs go.
-        #[arg(long)]
-        debrief_dir: Option<PathBuf>,
-        /// Stop after this many wall seconds.
-        #[arg(long)]
-        quit_after: Option<f64>,
-        /// The seed of randomised failure times.
-        #[arg(long)]
-        seed: Option<u64>,
-    },
+    Serve(tvc_tui::serve::ServeArgs),
     /// List the embedded configurations.
     Configs,
 }
@@ -315,39 +284,14 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Serve {
-            scenario,
-            config,
-            lessons,
-            trainees,
-            listen,
-            tokens,
-            record_dir,
-            debrief_dir,
-            quit_after,
-            seed,
-        } => {
-            let a = tvc_tui::serve::ServeArgs {
-                scenario,
-                config,
-                lessons,
-                trainees,
-                listen,
-                tokens,
-                record_dir,
-                debrief_dir,
-                quit_after,
-                seed,
-            };
-            match tvc_tui::serve::run(&a) {
-                Ok(None) => ExitCode::SUCCESS,
-                Ok(Some(sig)) => ExitCode::from(u8::try_from(128 + sig).unwrap_or(1)),
-                Err(e) => {
-                    eprintln!("error: {e:#}");
-                    ExitCode::from(2)
-                }
+        Command::Serve(a) => match tvc_tui::serve::run(&a) {
+            Ok(None) => ExitCode::SUCCESS,
+            Ok(Some(sig)) => ExitCode::from(u8::try_from(128 + sig).unwrap_or(1)),
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
             }
-        }
+        },
         Command::Configs => {
             for (name, _) in EMBEDDED {
                 match Params::embedded(name) {

@@ -18,27 +18,37 @@ use tvc_net::{ServeConfig, Tokens};
 use crate::signals::StopSignal;
 
 /// What `tvc serve` was asked.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct ServeArgs {
-    /// The scenario or lesson every trainee runs unless `lessons` pairs one with each.
+    /// The scenario or lesson every trainee runs (unless --lesson names one each).
     pub scenario: Option<PathBuf>,
     /// The configuration, when no scenario is named.
+    #[arg(long)]
     pub config: Option<String>,
-    /// One lesson per trainee, in the trainees' order (or one for all).
+    /// A lesson: one for every trainee, or one per --trainee in their order.
+    #[arg(long = "lesson")]
     pub lessons: Vec<PathBuf>,
-    /// The trainees' names.
+    /// A trainee's name; repeat for a class (one session each).
+    #[arg(long = "trainee")]
     pub trainees: Vec<String>,
-    /// Where it listens.
+    /// Where to listen: loopback unless told otherwise.
+    #[arg(long, default_value = "127.0.0.1:7878")]
     pub listen: SocketAddr,
-    /// A token file instead of fresh tokens.
+    /// Read the tokens from this TOML file (instructor, observer, [trainees]) instead of
+    /// printing fresh ones.
+    #[arg(long)]
     pub tokens: Option<PathBuf>,
-    /// Where recordings and saved sessions go.
+    /// Where the recordings and saved sessions go, a folder per trainee.
+    #[arg(long, default_value = "served")]
     pub record_dir: PathBuf,
-    /// Where debriefs go.
+    /// Where the debriefs go.
+    #[arg(long)]
     pub debrief_dir: Option<PathBuf>,
     /// Stop after this many wall seconds.
+    #[arg(long)]
     pub quit_after: Option<f64>,
     /// The seed of randomised failure times.
+    #[arg(long)]
     pub seed: Option<u64>,
 }
 

@@ -366,13 +366,7 @@ impl<S: Seat> App<S> {
                     self.session.tell("one session here: other trainees' are on a server (tvc --connect)");
                     return;
                 };
-                let n = r.sessions().len();
-                if n < 2 {
-                    r.tell("this link follows one session");
-                    return;
-                }
-                let i = (r.selected() as i64 + i64::from(step)).rem_euclid(n as i64) as usize;
-                r.select(i);
+                r.follow_next(step);
                 (self.chart_end, self.cursor) = (None, None);
             }
             Action::View(View::ToggleControl) => {
