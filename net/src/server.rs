@@ -613,35 +613,16 @@ impl Attached {
 
     fn resync(&mut self, h: &Hosted) -> ServerMsg {
         let s = &h.session;
-        let history = View::history(s);
         let now = s.engine().time();
-        let recent_from = history.recent_start().unwrap_or(now);
-        let mut rows = Rows::default();
-        // Long ago at the coarsest level (each span's lows then highs), then the recent
-        // past: every 50 ms up to ten seconds ago, every 10 ms since (the live rows go on
-        // every ROW_INTERVAL): about 2,000 rows, a quarter of a megabyte.
-        for span in history.coarsest().filter(|sp| sp.t1 < recent_from) {
-            let mut lo = span.lo;
-            lo[0] = span.t0;
-            let mut hi = span.hi;
-            hi[0] = span.t1;
-            rows.push(&lo);
-            rows.push(&hi);
-        }
-        let mut next = f64::NEG_INFINITY;
-        let mut last = f64::NEG_INFINITY;
-        for r in history.recent_between(recent_from, now) {
-            if r[0] >= next {
-                rows.push(r);
-                last = r[0];
-                let every = if now - r[0] > 10.0 { 0.050 } else { 0.010 };
-                next = r[0] + every * 0.999;
-            }
-        }
+        let (rows, last) = resync_rows(View::history(s), now);
         let schedule = s.sees_schedule_as(self.role());
         let log = s.engine().event_log();
-        let lines: Vec<(f64, String)> =
-            log.iter().filter(|(_, m)| schedule || !tvc_core::log::tells_the_schedule(m)).cloned().collect();
+        let from = log.len().saturating_sub(RESYNC_LOG_LINES);
+        let lines: Vec<(f64, String)> = log
+            .iter_from(from)
+            .filter(|(_, m)| schedule || !tvc_core::log::tells_the_schedule(m))
+            .cloned()
+            .collect();
         let board = board(h, self.role());
         let params_toml = toml::to_string(View::params(s)).unwrap_or_default();
         let c = &mut self.cursor;
@@ -667,6 +648,49 @@ impl Attached {
         let rows = self.shared.hosts.iter().map(|host| class_row(host)).collect();
         self.send(&ServerMsg::Class { rows });
     }
+}
+
+/// Coarse spans a resync sends at most for the time before the last minute (merged in
+/// groups when the session is longer): 800 rows, about 110 kB, for a day as for an hour.
+pub const RESYNC_SPANS: usize = 400;
+
+/// Log lines a resync sends at most, the newest (what follows comes line by line).
+pub const RESYNC_LOG_LINES: usize = 500;
+
+/// A session's chart history as a resync sends it, and the newest row's time: long ago at
+/// the coarsest level (at most [`RESYNC_SPANS`], each the lows then the highs), then the last
+/// minute every 100 ms up to ten seconds ago and every 20 ms since (the live rows go on every
+/// [`ROW_INTERVAL`]): at most about 1,800 rows, a quarter of a megabyte however long the
+/// session, so an instructor following each trainee in turn stays within a console's budget.
+#[must_use]
+pub fn resync_rows(history: &tvc_core::history::History, now: f64) -> (Rows, f64) {
+    let recent_from = history.recent_start().unwrap_or(now);
+    let mut rows = Rows::default();
+    let old: Vec<&tvc_core::history::Span> = history.coarsest().filter(|sp| sp.t1 < recent_from).collect();
+    for group in old.chunks(old.len().div_ceil(RESYNC_SPANS).max(1)) {
+        let (first, last) = (group[0], group[group.len() - 1]);
+        let (mut lo, mut hi) = (first.lo, first.hi);
+        for sp in &group[1..] {
+            for k in 1..lo.len() {
+                lo[k] = lo[k].min(sp.lo[k]);
+                hi[k] = hi[k].max(sp.hi[k]);
+            }
+        }
+        (lo[0], hi[0]) = (first.t0, last.t1);
+        rows.push(&lo);
+        rows.push(&hi);
+    }
+    let mut next = f64::NEG_INFINITY;
+    let mut newest = f64::NEG_INFINITY;
+    for r in history.recent_between(recent_from, now) {
+        if r[0] >= next {
+            rows.push(r);
+            newest = r[0];
+            let every = if now - r[0] > 10.0 { 0.100 } else { 0.020 };
+            next = r[0] + every * 0.999;
+        }
+    }
+    (rows, newest)
 }
 
 /// Whether two boards differ in their clock only.
@@ -741,4 +765,32 @@ fn refuse_remote(c: &Command, max_rate: f64) -> Result<(), String> {
 /// the controller, the supply, an acknowledgement; not what only reads or annotates.
 fn commands_the_plant(c: &Command) -> bool {
     !matches!(c, Command::Armed | Command::Snapshot(_) | Command::Mark(_) | Command::Seek(_))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tvc_core::history::{History, WIDTH};
+
+    /// An hour of 1 kHz rows (a sine on one column): the resync stays within its bound, its
+    /// times never go back, and the envelope keeps the sine's extremes.
+    #[test]
+    fn a_resync_of_an_hour_is_a_quarter_of_a_megabyte() {
+        let mut h = History::default();
+        for i in 0..3_600_000u32 {
+            let t = f64::from(i) * 1e-3;
+            let mut r = [0.0; WIDTH];
+            r[0] = t;
+            r[3] = (t * std::f64::consts::TAU).sin();
+            h.push_row(r);
+        }
+        let (rows, newest) = resync_rows(&h, 3_599.999);
+        // The newest row sent is within one thinning step of now; the live rows go on from it.
+        assert!(3_599.999 - newest < 0.020 + 1e-9, "{newest}");
+        let bytes = postcard::to_stdvec(&rows).expect("encodes").len();
+        assert!(bytes < 300_000, "{bytes} bytes in {} rows", rows.len());
+        let back = rows.rows().expect("times in order");
+        let (lo, hi) = back.iter().fold((f64::MAX, f64::MIN), |(lo, hi), r| (lo.min(r[3]), hi.max(r[3])));
+        assert!(lo < -0.99 && hi > 0.99, "the envelope keeps the extremes: {lo} {hi}");
+    }
 }
