@@ -618,11 +618,8 @@ impl Attached {
         let schedule = s.sees_schedule_as(self.role());
         let log = s.engine().event_log();
         let from = log.len().saturating_sub(RESYNC_LOG_LINES);
-        let lines: Vec<(f64, String)> = log
-            .iter_from(from)
-            .filter(|(_, m)| schedule || !tvc_core::log::tells_the_schedule(m))
-            .cloned()
-            .collect();
+        let lines: Vec<(f64, String)> =
+            log.iter_from(from).filter(|(_, m)| schedule || !tvc_core::log::tells_the_schedule(m)).cloned().collect();
         let board = board(h, self.role());
         let params_toml = toml::to_string(View::params(s)).unwrap_or_default();
         let c = &mut self.cursor;
