@@ -380,3 +380,28 @@ fn a_flood_of_commands_is_rate_limited_and_a_flood_of_messages_closed() {
     until(&mut trainee, "the session undisturbed", |r| r.board().time > 0.2);
     drop(server.shutdown());
 }
+
+#[test]
+fn the_instructors_rewind_resyncs_every_console_on_the_session() {
+    let (tokens, sessions) = class();
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
+    let mut instructor = Remote::connect(&addr, &token(&tokens, "instructor")).expect("attaches");
+    trainee.run_line("start");
+    until(&mut trainee, "running", |r| r.board().run_state == tvc_core::RunState::Running);
+    // Ten times real time (the fastest a served session may run), past the 5 s rewind point.
+    instructor.run_line("rate 10");
+    until(&mut trainee, "past 6 s", |r| r.board().time > 6.0);
+    instructor.run_line("rate 20");
+    until(&mut instructor, "the rate refused", |r| last_message(r).contains("at most at 10×"));
+    let resyncs = trainee.stats().resyncs;
+    instructor.run_line("freeze");
+    instructor.run_line("rewind 5");
+    until(&mut instructor, "the rewind", |r| last_message(r).contains("rewound"));
+    // Time went back: the trainee's console has the whole state again, charts to 5 s.
+    until(&mut trainee, "the resync", |r| r.stats().resyncs > resyncs && r.board().time < 5.1);
+    let latest = trainee.history().latest().map_or(f64::NAN, |row| row[0]);
+    assert!(latest <= 5.0 + 1e-9, "no row after the rewind point: {latest}");
+    drop(server.shutdown());
+}
