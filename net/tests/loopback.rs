@@ -56,6 +56,18 @@ fn until(r: &mut Remote, what: &str, done: impl Fn(&Remote) -> bool) {
     }
 }
 
+/// A class served with ada's and the instructor's consoles attached, ada's lesson started.
+fn started() -> (Running, Remote, Remote) {
+    let (tokens, sessions) = class();
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
+    let instructor = Remote::connect(&addr, &token(&tokens, "instructor")).expect("attaches");
+    trainee.run_line("start");
+    until(&mut trainee, "running", |r| r.board().run_state == tvc_core::RunState::Running);
+    (server, trainee, instructor)
+}
+
 fn last_message(r: &Remote) -> String {
     r.messages().back().cloned().unwrap_or_default()
 }
@@ -97,13 +109,7 @@ fn the_trainee_is_refused_what_is_the_instructors_and_sees_it_done() {
 
 #[test]
 fn the_instructor_takes_and_releases_control() {
-    let (tokens, sessions) = class();
-    let server = start(0, &tokens, sessions);
-    let addr = server.addr.to_string();
-    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
-    let mut instructor = Remote::connect(&addr, &token(&tokens, "instructor")).expect("attaches");
-    trainee.run_line("start");
-    until(&mut trainee, "running", |r| r.board().run_state == tvc_core::RunState::Running);
+    let (server, mut trainee, mut instructor) = started();
     instructor.run_line("step pitch 0.5");
     until(&mut instructor, "refused without control", |r| last_message(r).contains("take it first"));
     instructor.control(true);
@@ -383,13 +389,7 @@ fn a_flood_of_commands_is_rate_limited_and_a_flood_of_messages_closed() {
 
 #[test]
 fn the_instructors_rewind_resyncs_every_console_on_the_session() {
-    let (tokens, sessions) = class();
-    let server = start(0, &tokens, sessions);
-    let addr = server.addr.to_string();
-    let mut trainee = Remote::connect(&addr, &token(&tokens, "trainee ada")).expect("attaches");
-    let mut instructor = Remote::connect(&addr, &token(&tokens, "instructor")).expect("attaches");
-    trainee.run_line("start");
-    until(&mut trainee, "running", |r| r.board().run_state == tvc_core::RunState::Running);
+    let (server, mut trainee, mut instructor) = started();
     // Ten times real time (the fastest a served session may run), past the 5 s rewind point.
     instructor.run_line("rate 10");
     until(&mut trainee, "past 6 s", |r| r.board().time > 6.0);
