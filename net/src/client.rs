@@ -222,14 +222,14 @@ impl Remote {
                 self.add_rows(&rows);
                 self.add_log(log);
             }
-            ServerMsg::Frame { session, clock, rows, board, log } => {
+            ServerMsg::Frame { session, live, rows, board, log } => {
                 if usize::try_from(session).ok() != Some(self.selected) {
                     return;
                 }
                 if let Some(b) = board {
                     self.take_board(*b);
                 }
-                [self.board.time, self.board.lag_ms, self.board.motor_time] = clock;
+                live.apply(&mut self.board);
                 self.add_rows(&rows);
                 self.add_log(log);
             }

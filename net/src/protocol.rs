@@ -109,6 +109,49 @@ pub struct ClassRow {
     pub clients: usize,
 }
 
+/// What changes on a board at every step, sent in every frame: the rest of the board only
+/// when it changed, so a running session's frames stay small.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Live {
+    /// Simulated time, s.
+    pub time: f64,
+    /// The last tick's lag, ms.
+    pub lag_ms: f64,
+    /// Motor time, s.
+    pub motor_time: f64,
+    /// Supply pressure per actuator, psi.
+    pub supply_psi: [f64; 2],
+    /// Supply flow per actuator, cis.
+    pub supply_cis: [f64; 2],
+    /// The last votes' mid values (per axis: position, pressure).
+    pub voted: [[f64; 2]; 2],
+    /// Rows recorded so far.
+    pub recorded_rows: u64,
+}
+
+impl Live {
+    /// A board's live part.
+    #[must_use]
+    pub fn of(b: &Board) -> Self {
+        Self {
+            time: b.time,
+            lag_ms: b.lag_ms,
+            motor_time: b.motor_time,
+            supply_psi: b.supply_psi,
+            supply_cis: b.supply_cis,
+            voted: b.voted,
+            recorded_rows: b.recorded_rows,
+        }
+    }
+
+    /// Put it on a board.
+    pub fn apply(&self, b: &mut Board) {
+        (b.time, b.lag_ms, b.motor_time) = (self.time, self.lag_ms, self.motor_time);
+        (b.supply_psi, b.supply_cis, b.voted, b.recorded_rows) =
+            (self.supply_psi, self.supply_cis, self.voted, self.recorded_rows);
+    }
+}
+
 /// Telemetry rows, column-major free: `values` holds each row's columns after the time, as
 /// `f32` (a chart's resolution), `times` the rows' times in full.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -198,11 +241,11 @@ pub enum ServerMsg {
     Frame {
         /// Which session.
         session: u32,
-        /// The board's clock, in every frame: simulated time, lag (ms), motor time (s).
-        clock: [f64; 3],
+        /// The board's live part, in every frame.
+        live: Live,
         /// New rows.
         rows: Rows,
-        /// The board, when more than its clock changed.
+        /// The board, when more than its live part changed.
         board: Option<Box<Board>>,
         /// New log lines.
         log: Vec<(f64, String)>,

@@ -20,7 +20,8 @@ use tokio_tungstenite::tungstenite::protocol::WebSocketConfig;
 use tvc_core::{Board, Command, Role, Session, View};
 
 use crate::protocol::{
-    ClassRow, ClientMsg, Framing, MAX_CLIENT_MESSAGE, PROTOCOL, ROW_INTERVAL, Rows, Seat, ServerMsg, decode, encode,
+    ClassRow, ClientMsg, Framing, Live, MAX_CLIENT_MESSAGE, PROTOCOL, ROW_INTERVAL, Rows, Seat, ServerMsg, decode,
+    encode,
 };
 use crate::tokens::{Grant, Tokens};
 
@@ -247,8 +248,8 @@ struct Cursor {
     /// Log lines read so far (of the session's whole log).
     log_seen: usize,
     board: Option<Board>,
-    /// The board's clock as last sent.
-    clock: [f64; 3],
+    /// The board's live part as last sent.
+    live: Live,
     /// The next frame must be a resync.
     resync: bool,
 }
@@ -262,7 +263,7 @@ impl Cursor {
             time: 0.0,
             log_seen: 0,
             board: None,
-            clock: [0.0; 3],
+            live: Live::default(),
             resync: true,
         }
     }
@@ -592,18 +593,19 @@ impl Attached {
         c.log_seen = log.len();
         c.time = now;
         let board = board(h, role);
-        // The clock changes every frame and goes in every frame; the rest only when it changed.
-        let clock = [board.time, board.lag_ms, board.motor_time];
-        let changed = c.board.as_ref().is_none_or(|old| !same_but_clock(old, &board));
+        // The live part changes at every step and goes in every frame; the rest only when it
+        // changed.
+        let live = Live::of(&board);
+        let changed = c.board.as_ref().is_none_or(|old| !same_but_live(old, &board));
         if changed {
             c.board = Some(board.clone());
         }
-        if rows.is_empty() && lines.is_empty() && !changed && c.clock == clock {
+        if rows.is_empty() && lines.is_empty() && !changed && c.live == live {
             return None;
         }
-        c.clock = clock;
+        c.live = live;
         let session = u32::try_from(self.shown_index()).unwrap_or(0);
-        Some(ServerMsg::Frame { session, clock, rows, board: changed.then(|| Box::new(board)), log: lines })
+        Some(ServerMsg::Frame { session, live, rows, board: changed.then(|| Box::new(board)), log: lines })
     }
 
     /// The session's index as this client's welcome numbered it.
@@ -690,10 +692,10 @@ pub fn resync_rows(history: &tvc_core::history::History, now: f64) -> (Rows, f64
     (rows, newest)
 }
 
-/// Whether two boards differ in their clock only.
-fn same_but_clock(a: &Board, b: &Board) -> bool {
+/// Whether two boards differ in their live part only.
+fn same_but_live(a: &Board, b: &Board) -> bool {
     let mut a = a.clone();
-    (a.time, a.lag_ms, a.motor_time) = (b.time, b.lag_ms, b.motor_time);
+    Live::of(b).apply(&mut a);
     a == *b
 }
 
