@@ -169,3 +169,37 @@ impl Seat for Remote {
         Some(self)
     }
 }
+
+/// The class view's key on any console (`face`: the binary, for the hint): open or close it
+/// for an instructor at a server, else say whose it is.
+pub fn toggle_class<S: Seat>(seat: &mut S, open: &mut bool, face: &str) {
+    match seat.remote().map(Remote::seat) {
+        Some(tvc_net::Seat::Instructor) => *open = !*open,
+        Some(_) => seat.tell("the class view is the instructor's"),
+        None => seat.tell(format!(
+            "the class view is an instructor's at a server: tvc serve, then {face} --connect ADDR with the instructor's token"
+        )),
+    }
+}
+
+/// The control key on any console: the instructor takes or gives back control.
+pub fn toggle_control<S: Seat>(seat: &mut S, face: &str) {
+    match seat.remote_mut() {
+        Some(r) => r.toggle_control(),
+        None => seat.tell(format!("control is shared on a server's session only ({face} --connect)")),
+    }
+}
+
+/// The next-trainee key on any console; whether another session is now followed.
+pub fn follow_next<S: Seat>(seat: &mut S, step: i32, face: &str) -> bool {
+    match seat.remote_mut() {
+        Some(r) => {
+            r.follow_next(step);
+            true
+        }
+        None => {
+            seat.tell(format!("one session here: other trainees' are on a server ({face} --connect)"));
+            false
+        }
+    }
+}

@@ -329,33 +329,14 @@ impl<S: Seat> ConsoleApp<S> {
             View::Cursor(_) | View::ToggleAutoscale | View::NextLogFilter | View::ScrollLog(_) | View::ToggleLesson => {
             }
             // A server's: this desktop console drives a session here.
-            View::ToggleClass => match self.session.remote().map(tvc_net::Remote::seat) {
-                Some(tvc_net::Seat::Instructor) => self.class_view = !self.class_view,
-                Some(_) => self.session.tell("the class view is the instructor's"),
-                None => self.session.tell(
-                    "the class view is an instructor's at a server: tvc serve, then tvc-gui --connect ADDR with the instructor's token",
-                ),
-            },
-            View::NextTrainee(step) => self.follow_next(step),
-            View::ToggleControl => {
-                let taken = self.board.control.as_deref() == Some("instructor");
-                match self.session.remote_mut() {
-                    Some(r) if r.seat() == tvc_net::Seat::Instructor => r.control(!taken),
-                    Some(r) => r.tell("only the instructor takes and gives back control"),
-                    None => self.session.tell("control is shared on a server's session only (tvc-gui --connect)"),
+            View::ToggleClass => tvc_faces::seat::toggle_class(&mut self.session, &mut self.class_view, "tvc-gui"),
+            View::NextTrainee(step) => {
+                if tvc_faces::seat::follow_next(&mut self.session, step, "tvc-gui") {
+                    self.chart_view.paused_end = None;
                 }
             }
+            View::ToggleControl => tvc_faces::seat::toggle_control(&mut self.session, "tvc-gui"),
         }
-    }
-
-    /// Follow the next (+1) or previous (−1) trainee's session on the server.
-    fn follow_next(&mut self, step: i32) {
-        let Some(r) = self.session.remote_mut() else {
-            self.session.tell("one session here: other trainees' are on a server (tvc-gui --connect)");
-            return;
-        };
-        r.follow_next(step);
-        self.chart_view.paused_end = None;
     }
 
     /// One frame: step the session from wall time (or take in what the server sent), then draw.

@@ -357,6 +357,17 @@ impl Remote {
         self.select(i);
     }
 
+    /// The instructor takes control of the followed session if the trainee has it, else
+    /// gives it back; another seat is told it is the instructor's.
+    pub fn toggle_control(&mut self) {
+        if self.seat == Seat::Instructor {
+            let taken = self.board.control.as_deref() == Some("instructor");
+            self.control(!taken);
+        } else {
+            self.say("only the instructor takes and gives back control".into());
+        }
+    }
+
     /// The instructor takes control of the followed session, or gives it back.
     pub fn control(&mut self, take: bool) {
         self.send(if take { ClientMsg::TakeControl } else { ClientMsg::ReleaseControl });

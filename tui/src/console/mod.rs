@@ -354,29 +354,15 @@ impl<S: Seat> App<S> {
                 }
             }
             Action::View(View::ToggleExpert) => self.expert = !self.expert,
-            Action::View(View::ToggleClass) => match self.session.remote().map(tvc_net::Remote::seat) {
-                Some(tvc_net::Seat::Instructor) => self.class_view = !self.class_view,
-                Some(_) => self.session.tell("the class view is the instructor's"),
-                None => self.session.tell(
-                    "the class view is an instructor's at a server: tvc serve, then tvc --connect ADDR with the instructor's token",
-                ),
-            },
-            Action::View(View::NextTrainee(step)) => {
-                let Some(r) = self.session.remote_mut() else {
-                    self.session.tell("one session here: other trainees' are on a server (tvc --connect)");
-                    return;
-                };
-                r.follow_next(step);
-                (self.chart_end, self.cursor) = (None, None);
+            Action::View(View::ToggleClass) => {
+                tvc_faces::seat::toggle_class(&mut self.session, &mut self.class_view, "tvc");
             }
-            Action::View(View::ToggleControl) => {
-                let taken = self.session.board().control.as_deref() == Some("instructor");
-                match self.session.remote_mut() {
-                    Some(r) if r.seat() == tvc_net::Seat::Instructor => r.control(!taken),
-                    Some(r) => r.tell("only the instructor takes and gives back control"),
-                    None => self.session.tell("control is shared on a server's session only (tvc --connect)"),
+            Action::View(View::NextTrainee(step)) => {
+                if tvc_faces::seat::follow_next(&mut self.session, step, "tvc") {
+                    (self.chart_end, self.cursor) = (None, None);
                 }
             }
+            Action::View(View::ToggleControl) => tvc_faces::seat::toggle_control(&mut self.session, "tvc"),
             Action::Menu(step) => {
                 let n = tvc_core::malfunctions().len();
                 self.menu = (self.menu as i64 + i64::from(step)).rem_euclid(n as i64) as usize;
