@@ -42,12 +42,17 @@ pub struct OpenArgs {
     /// time, from the clock; the saved run keeps it).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Attach to a session on a server (`tvc serve`) at HOST:PORT instead of opening one here.
+    /// Attach to a session on a server (`tvc serve`) at HOST:PORT instead of opening one
+    /// here; `wss://HOST:PORT` for a server started with `--tls`.
     #[arg(long, value_name = "HOST:PORT", conflicts_with_all = ["config", "scenario", "answer", "instructor", "review", "seed"])]
     pub connect: Option<String>,
     /// The token the server printed for this seat (instructor, trainee or observer).
     #[arg(long, env = "TVC_TOKEN", hide_env_values = true, requires = "connect")]
     pub token: Option<String>,
+    /// The certificate (PEM) a `wss://` server is trusted by: its own self-signed one, or
+    /// the CA that signed it. Without it, the system's roots.
+    #[arg(long, value_name = "PEM", requires = "connect")]
+    pub tls_ca: Option<PathBuf>,
 }
 
 impl OpenArgs {
@@ -60,7 +65,8 @@ impl OpenArgs {
         let Some(token) = &self.token else {
             return Err(format!("--connect {addr}: give the token the server printed (--token, or TVC_TOKEN)"));
         };
-        tvc_net::Remote::connect(addr, token).map(Some)
+        let options = tvc_net::Options { tls_ca: self.tls_ca.clone(), ..tvc_net::Options::default() };
+        tvc_net::Remote::connect_with(addr, token, &options).map(Some)
     }
 }
 

@@ -20,6 +20,7 @@ use tvc_core::review::Timeline;
 use tvc_core::{Board, Chunked, Command, Params, View};
 
 use crate::protocol::{ClassRow, ClientMsg, Framing, MAX_SERVER_MESSAGE, PROTOCOL, Seat, ServerMsg, decode, encode};
+use crate::tls::Address;
 
 /// The state of the link, as a status bar says it.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,22 +117,33 @@ impl Remote {
     /// # Errors
     /// The server cannot be reached, refused the token, or sent no state in time.
     pub fn connect(addr: &str, token: &str) -> Result<Self, String> {
-        Self::connect_with(addr, token, Framing::Binary)
+        Self::connect_with(addr, token, &Options::default())
     }
 
-    /// As [`Remote::connect`], with the messages framed as asked (JSON for a script's view).
+    /// As [`Remote::connect`], with the messages framed as asked (JSON for a script's view)
+    /// and, for a `wss://` address, the certificates to trust.
     ///
     /// # Errors
-    /// As [`Remote::connect`].
-    pub fn connect_with(addr: &str, token: &str, framing: Framing) -> Result<Self, String> {
+    /// As [`Remote::connect`], and a `--tls-ca` file that cannot be read.
+    pub fn connect_with(addr: &str, token: &str, options: &Options) -> Result<Self, String> {
+        let target = Address::parse(addr)?;
+        let tls = match (target.tls, &options.tls_ca) {
+            (true, ca) => Some(crate::tls::client_config(ca.as_deref())?),
+            (false, Some(ca)) => {
+                return Err(format!("--tls-ca {}: {addr} is not a TLS address (wss://HOST:PORT)", ca.display()));
+            }
+            (false, None) => None,
+        };
+        let dial = Dial { tls, server_name: if target.tls { Some(target.server_name()?) } else { None }, target };
+        let framing = options.framing;
         let (to_ui, incoming) = std_mpsc::channel();
         let (out, from_ui) = mpsc::channel(64);
-        let (a, t) = (addr.to_string(), token.to_string());
+        let t = token.to_string();
         let counters = std::sync::Arc::new(Counters::default());
         let c = std::sync::Arc::clone(&counters);
         let thread = std::thread::Builder::new()
             .name("link".into())
-            .spawn(move || link_thread(&a, &t, framing, &to_ui, from_ui, &c))
+            .spawn(move || link_thread(&dial, &t, framing, &to_ui, from_ui, &c))
             .map_err(|e| e.to_string())?;
         let deadline = Instant::now() + ATTACH_WITHIN;
         let mut welcome = None;
@@ -495,8 +507,24 @@ enum End {
     Quit,
 }
 
+/// How a console attaches, beyond the address and the token.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// How the messages are framed (binary postcard unless asked for JSON).
+    pub framing: Framing,
+    /// The certificates a `wss://` link trusts (PEM); the system's roots without it.
+    pub tls_ca: Option<std::path::PathBuf>,
+}
+
+/// Where the link thread connects, and how.
+struct Dial {
+    target: Address,
+    tls: Option<std::sync::Arc<tokio_rustls::rustls::ClientConfig>>,
+    server_name: Option<tokio_rustls::rustls::pki_types::ServerName<'static>>,
+}
+
 fn link_thread(
-    addr: &str,
+    dial: &Dial,
     token: &str,
     framing: Framing,
     to_ui: &std_mpsc::Sender<Incoming>,
@@ -510,7 +538,7 @@ fn link_thread(
     rt.block_on(async {
         let mut backoff = Duration::from_millis(250);
         loop {
-            match attach(addr, token, framing, to_ui, &mut from_ui, counters).await {
+            match attach(dial, token, framing, to_ui, &mut from_ui, counters).await {
                 End::Quit => return,
                 End::Refused(reason) => {
                     let _ = to_ui.send(Incoming::Link(Link::Refused { reason }));
@@ -533,22 +561,58 @@ fn link_thread(
 }
 
 async fn attach(
-    addr: &str,
+    dial: &Dial,
     token: &str,
     framing: Framing,
     to_ui: &std_mpsc::Sender<Incoming>,
     from_ui: &mut mpsc::Receiver<ClientMsg>,
     counters: &Counters,
 ) -> End {
-    let tcp = match tokio::time::timeout(Duration::from_secs(3), tokio::net::TcpStream::connect(addr)).await {
+    let addr = dial.target.authority.as_str();
+    let within = Duration::from_secs(3);
+    let tcp = match tokio::time::timeout(within, tokio::net::TcpStream::connect(addr)).await {
         Ok(Ok(t)) => t,
         Ok(Err(e)) => return End::Lost(e.to_string()),
         Err(_) => return End::Lost("no answer within 3 s".into()),
     };
     let _ = tcp.set_nodelay(true);
+    match (&dial.tls, &dial.server_name) {
+        (Some(config), Some(name)) => {
+            let connector = tokio_rustls::TlsConnector::from(std::sync::Arc::clone(config));
+            match tokio::time::timeout(within, connector.connect(name.clone(), tcp)).await {
+                Ok(Ok(tls)) => talk(tls, &format!("wss://{addr}/"), token, framing, to_ui, from_ui, counters).await,
+                // A certificate the console does not trust will not become trusted by
+                // retrying: say so and stop.
+                Ok(Err(e)) if e.get_ref().is_some_and(|inner| inner.is::<tokio_rustls::rustls::Error>()) => {
+                    End::Refused(format!(
+                        "TLS: the server's certificate is not trusted here ({e}); name it, or the CA that \
+                         signed it, with --tls-ca"
+                    ))
+                }
+                Ok(Err(e)) => End::Lost(format!("TLS: {e}")),
+                Err(_) => End::Lost("no TLS handshake within 3 s".into()),
+            }
+        }
+        _ => talk(tcp, &format!("ws://{addr}/"), token, framing, to_ui, from_ui, counters).await,
+    }
+}
+
+/// The WebSocket over an open stream: the hello, then messages both ways until one side goes.
+async fn talk<S>(
+    stream: S,
+    url: &str,
+    token: &str,
+    framing: Framing,
+    to_ui: &std_mpsc::Sender<Incoming>,
+    from_ui: &mut mpsc::Receiver<ClientMsg>,
+    counters: &Counters,
+) -> End
+where
+    S: tokio::io::AsyncRead + tokio::io::AsyncWrite + Unpin,
+{
     let config =
         WebSocketConfig::default().max_message_size(Some(MAX_SERVER_MESSAGE)).max_frame_size(Some(MAX_SERVER_MESSAGE));
-    let ws = match tokio_tungstenite::client_async_with_config(format!("ws://{addr}/"), tcp, Some(config)).await {
+    let ws = match tokio_tungstenite::client_async_with_config(url, stream, Some(config)).await {
         Ok((ws, _)) => ws,
         Err(e) => return End::Lost(e.to_string()),
     };

@@ -277,9 +277,10 @@ pub enum ServerMsg {
 }
 
 /// How a connection frames its messages.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Framing {
     /// postcard in binary messages.
+    #[default]
     Binary,
     /// JSON in text messages.
     Json,

@@ -45,6 +45,8 @@ pub struct ServeConfig {
     /// The fastest rate a remote console may set (a session at `max` would take the core
     /// the other sessions step on).
     pub max_rate: f64,
+    /// TLS, for a station used beyond one machine ([`crate::tls::server_config`]).
+    pub tls: Option<Arc<tokio_rustls::rustls::ServerConfig>>,
 }
 
 /// The port `tvc serve` listens on unless told.
@@ -73,6 +75,7 @@ impl ServeConfig {
             command_burst: 40.0,
             messages_per_second: 200.0,
             max_rate: 10.0,
+            tls: None,
         }
     }
 }
@@ -221,6 +224,7 @@ async fn accept(
     mut shutdown: tokio::sync::oneshot::Receiver<()>,
 ) {
     let Ok(listener) = tokio::net::TcpListener::from_std(listener) else { return };
+    let tls = shared.config.tls.clone().map(tokio_rustls::TlsAcceptor::from);
     let mut tasks = tokio::task::JoinSet::new();
     loop {
         tokio::select! {
@@ -228,7 +232,20 @@ async fn accept(
             accepted = listener.accept() => {
                 if let Ok((stream, _peer)) = accepted {
                     let _ = stream.set_nodelay(true);
-                    tasks.spawn(client(stream, Arc::clone(&shared)));
+                    let shared = Arc::clone(&shared);
+                    match &tls {
+                        None => { tasks.spawn(client(stream, shared)); }
+                        // The TLS handshake within the hello's bound too: a client that
+                        // opens a socket and says nothing holds nothing for long.
+                        Some(acceptor) => {
+                            let handshake = acceptor.accept(stream);
+                            tasks.spawn(async move {
+                                if let Ok(Ok(stream)) = tokio::time::timeout(HELLO_WITHIN, handshake).await {
+                                    client(stream, shared).await;
+                                }
+                            });
+                        }
+                    }
                 }
             }
             Some(_) = tasks.join_next(), if !tasks.is_empty() => {}
@@ -299,7 +316,10 @@ fn ws_config(max: usize) -> WebSocketConfig {
     WebSocketConfig::default().max_message_size(Some(max)).max_frame_size(Some(max))
 }
 
-async fn client(stream: tokio::net::TcpStream, shared: Arc<Shared>) {
+async fn client<S>(stream: S, shared: Arc<Shared>)
+where
+    S: tokio::io::AsyncRead + tokio::io::AsyncWrite + Unpin + Send + 'static,
+{
     let Ok(Ok(ws)) = tokio::time::timeout(
         HELLO_WITHIN,
         tokio_tungstenite::accept_async_with_config(stream, Some(ws_config(MAX_CLIENT_MESSAGE))),

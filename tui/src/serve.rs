@@ -50,6 +50,10 @@ pub struct ServeArgs {
     /// The seed of randomised failure times.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Serve over TLS (wss://) with this certificate chain and private key (PEM), for use
+    /// beyond one machine; consoles attach with `--connect wss://HOST:PORT`.
+    #[arg(long, num_args = 2, value_names = ["CERT", "KEY"])]
+    pub tls: Option<Vec<PathBuf>>,
 }
 
 /// Open each trainee's session.
@@ -105,6 +109,11 @@ fn clock_seed() -> u64 {
 /// The sessions cannot open, the tokens cannot be had, or the address cannot be bound.
 pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
     let signal = StopSignal::register()?;
+    // The certificate first: a bad one is refused before anything is opened or recorded.
+    let tls = match a.tls.as_deref() {
+        Some([cert, key]) => Some(tvc_net::tls::server_config(cert, key).map_err(anyhow::Error::msg)?),
+        _ => None,
+    };
     let sessions = sessions(a)?;
     let names: Vec<String> = sessions.iter().map(|(n, _)| n.clone()).collect();
     let tokens = match &a.tokens {
@@ -113,10 +122,12 @@ pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
     };
     let mut config = ServeConfig::new(tokens.clone());
     config.listen = a.listen;
+    config.tls = tls;
+    let scheme = if config.tls.is_some() { "wss" } else { "ws" };
     let server = tvc_net::serve(sessions, Arc::new(tvc_faces::clock::SystemClock::default()), config)
         .map_err(anyhow::Error::msg)?;
-    println!("tvc serve: {} session(s) on ws://{}", names.len(), server.addr);
-    if !server.addr.ip().is_loopback() {
+    println!("tvc serve: {} session(s) on {scheme}://{}", names.len(), server.addr);
+    if !server.addr.ip().is_loopback() && scheme == "ws" {
         println!("listening beyond this machine without TLS: stay on a trusted network");
     }
     if a.tokens.is_none() {
@@ -124,7 +135,16 @@ pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
         for (seat, token) in tokens.listing() {
             println!("  {seat:20} {token}");
         }
-        println!("attach: tvc --connect {} --token TOKEN   (or TVC_TOKEN=TOKEN tvc --connect …)", server.addr);
+        match &a.tls {
+            Some(files) => println!(
+                "attach: tvc --connect wss://{} --tls-ca {} --token TOKEN   (or TVC_TOKEN=TOKEN tvc --connect …)",
+                server.addr,
+                files[0].display()
+            ),
+            None => {
+                println!("attach: tvc --connect {} --token TOKEN   (or TVC_TOKEN=TOKEN tvc --connect …)", server.addr)
+            }
+        }
     }
     use std::io::Write as _;
     let _ = std::io::stdout().flush();
