@@ -6,6 +6,7 @@ pub mod board;
 pub mod command;
 pub mod grading;
 pub mod log;
+pub mod marks;
 pub mod open;
 pub mod replay;
 pub mod scenario;

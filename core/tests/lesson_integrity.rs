@@ -51,6 +51,15 @@ fn the_trainee_cannot_repair_the_fault() {
         "{e}"
     );
     assert!(session.engine().supply().pump_failed[0], "pump A stays failed");
+    // And the board says so before anything is tried: a console greys out what is withheld.
+    let withheld = session.board_for(Role::Trainee).withheld;
+    assert!(withheld.contains(&tvc_core::Privilege::Faults), "{withheld:?}");
+    assert!(session.board_for(Role::Instructor).withheld.is_empty());
+    for p in tvc_core::Privilege::ALL {
+        let refused =
+            tvc_core::Command::Fault(tvc_core::Fault::Pump(tvc_core::Axis::Tilt, false)).privilege() == Some(p);
+        assert!(!refused || withheld.contains(&p), "{p:?} refused but not withheld");
+    }
     assert!(session.messages().back().is_some_and(|m| m.contains("refused") && m.contains("instructor's")));
     let log: Vec<&str> = session.engine().event_log().iter().map(|(_, l)| l.as_str()).collect();
     assert!(log.iter().any(|l| l.starts_with("refused (trainee): toggle pump a")), "logged: {log:?}");

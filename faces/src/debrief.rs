@@ -26,27 +26,7 @@ const MARK_ROWS: usize = 4;
 /// never as a flat line filling the panel at ±0.001°.
 const MIN_ANGLE_SPAN: f64 = 0.2;
 
-/// What is marked on the charts.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Mark {
-    /// Time, s.
-    pub t: f64,
-    /// Short label.
-    pub label: String,
-    /// What kind of event.
-    pub kind: MarkKind,
-}
-
-/// A mark's kind, which sets its colour.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MarkKind {
-    /// A fault injected (red).
-    Fault,
-    /// An operator's action (green).
-    Operator,
-    /// An alarm rising (orange).
-    Alarm,
-}
+pub use tvc_core::marks::{Mark, MarkKind};
 
 /// The marks of a session: faults and operator actions from the applied events, alarm risings
 /// (fault alarms are the fault's own mark already).
@@ -59,24 +39,7 @@ pub fn marks(session: &Session) -> Vec<Mark> {
 /// debrief's charts).
 #[must_use]
 pub fn marks_between(session: &Session, t0: f64, t1: f64) -> Vec<Mark> {
-    let e = session.engine();
-    let mut m: Vec<Mark> = Vec::new();
-    let inside = |t: f64| (t0..=t1).contains(&t);
-    for (t, ev) in e.applied_events().iter().filter(|(t, _)| inside(*t)) {
-        let kind = match (ev, ev.inner()) {
-            (Event::Operator(_), _) => MarkKind::Operator,
-            (_, Event::Pump { .. } | Event::TorqueMotors { .. } | Event::Transducer { .. }) => MarkKind::Fault,
-            _ => continue,
-        };
-        // An instructor's fault from a console says so; a scripted one is the lesson's.
-        let label = if matches!(ev, Event::Instructor(_)) { ev.to_string() } else { ev.inner().to_string() };
-        m.push(Mark { t: *t, label, kind });
-    }
-    for r in e.alarms().history().iter().filter(|r| !r.kind.is_fault() && inside(r.raised)) {
-        m.push(Mark { t: r.raised, label: r.kind.to_string(), kind: MarkKind::Alarm });
-    }
-    m.sort_by(|a, b| a.t.total_cmp(&b.t));
-    m
+    session.marks_between(t0, t1)
 }
 
 /// Write the debrief of `session` into `dir`: `STEM-debrief.md`, `STEM-angles.png` and

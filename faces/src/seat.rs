@@ -51,11 +51,6 @@ pub trait Seat: View {
     fn messages(&self) -> &VecDeque<String>;
     /// Command lines typed, oldest first, for recall.
     fn line_history(&self) -> &VecDeque<String>;
-    /// The debrief's marks (faults, actions, alarms) between two times, for live charts
-    /// (a local session's, which has its applied events).
-    fn marks_between(&self, _t0: f64, _t1: f64) -> Vec<crate::debrief::Mark> {
-        Vec::new()
-    }
     /// The session on a server, when it is one.
     fn remote(&self) -> Option<&Remote> {
         None
@@ -110,10 +105,6 @@ impl Seat for Session {
 
     fn line_history(&self) -> &VecDeque<String> {
         Session::line_history(self)
-    }
-
-    fn marks_between(&self, t0: f64, t1: f64) -> Vec<crate::debrief::Mark> {
-        crate::debrief::marks_between(self, t0, t1)
     }
 
     fn close(&mut self) -> Result<(), String> {

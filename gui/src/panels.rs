@@ -339,12 +339,25 @@ fn commands<S: Seat>(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Con
     });
     ui.separator();
     ui.label(RichText::new("run").strong());
+    // A command this seat may not give is greyed, its reason on hover.
+    let may = |b: &Board, c: &Command| c.privilege().is_none_or(|p| !b.withheld.contains(&p));
+    let why = |c: &Command| c.privilege().map_or("", tvc_core::Privilege::reason);
     ui.horizontal_wrapped(|ui| {
         let frozen = app.board.run_state == RunState::Frozen;
-        if ui.button(if frozen { "resume" } else { "freeze" }).clicked() {
+        let freeze = ui
+            .add_enabled(
+                may(app.board, &Command::ToggleFreeze),
+                egui::Button::new(if frozen { "resume" } else { "freeze" }),
+            )
+            .on_disabled_hover_text(why(&Command::ToggleFreeze));
+        if freeze.clicked() {
             let _reply = app.command(Command::ToggleFreeze);
         }
-        if ui.button("reset").on_hover_text("back to the initial conditions, controller and supply").clicked() {
+        let reset = ui
+            .add_enabled(may(app.board, &Command::Reset), egui::Button::new("reset"))
+            .on_hover_text("back to the initial conditions, controller and supply")
+            .on_disabled_hover_text(why(&Command::Reset));
+        if reset.clicked() {
             let _reply = app.command(Command::Reset);
         }
         let rec = app.board.recording.is_some();
@@ -360,8 +373,15 @@ fn commands<S: Seat>(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Con
             ("1×", Rate::Factor(1.0)),
             ("max", Rate::Unlimited),
         ] {
-            if ui.selectable_label(rate == r.to_string(), format!("rate {label}")).clicked() {
-                let _reply = app.command(Command::Rate(r));
+            let c = Command::Rate(r);
+            let button = ui
+                .add_enabled(
+                    may(app.board, &c),
+                    egui::Button::selectable(rate == r.to_string(), format!("rate {label}")),
+                )
+                .on_disabled_hover_text(why(&c));
+            if button.clicked() {
+                let _reply = app.command(c);
             }
         }
     });
@@ -577,83 +597,91 @@ fn faults<S: Seat>(ui: &mut egui::Ui, session: &mut S, b: &Board, expert: bool) 
         ui.separator();
     }
     ui.heading("faults");
-    for axis in [Axis::Tilt, Axis::Rock] {
-        let i = axis.index();
-        ui.label(RichText::new(format!("{} servovalve", axis.name())).strong());
-        let working = b.torque_motors[i];
-        ui.horizontal(|ui| {
-            ui.label("torque motors");
-            for n in 0..=3u8 {
-                let text = RichText::new(format!("{n}")).color(if n < 3 && n == working {
-                    BAD
-                } else {
-                    ui.visuals().text_color()
-                });
-                let r = ui.selectable_label(working == n, text).on_hover_text(format!("{n} of 3 working"));
-                r.widget_info(|| {
-                    egui::WidgetInfo::selected(
-                        egui::Role::Button,
-                        true,
-                        working == n,
-                        format!("{} torque motors {n}", axis.name()),
-                    )
-                });
-                if r.clicked() && working != n {
-                    command = Some(Command::Fault(Fault::TorqueMotors(axis, n)));
-                }
-            }
-        });
+    // What this seat may not do is shown, greyed, not offered to be refused.
+    let may = !b.withheld.contains(&tvc_core::Privilege::Faults);
+    if !may {
+        ui.label(RichText::new(tvc_core::Privilege::Faults.reason()).weak().italics());
     }
-    ui.separator();
-    ui.label(RichText::new("pumps").strong());
-    ui.horizontal(|ui| {
-        for pump in [Axis::Tilt, Axis::Rock] {
-            let failed = b.pump_failed[pump.index()];
-            let letter = ["A", "B"][pump.index()];
-            let text = if failed {
-                RichText::new(format!("restore pump {letter}")).color(BAD)
-            } else {
-                RichText::new(format!("fail pump {letter}"))
-            };
-            if ui.button(text).clicked() {
-                command = Some(Command::Fault(Fault::Pump(pump, !failed)));
-            }
-        }
-    });
-    ui.label(RichText::new(&b.supply_route).small());
-    ui.separator();
-    ui.label(RichText::new("transducers").strong());
-    let choices = [None, Some(SensorFault::FailZero), Some(SensorFault::HardOver), Some(SensorFault::Stuck)];
-    let name = |f: Option<SensorFault>| f.map_or("healthy", SensorFault::name);
-    for axis in [Axis::Tilt, Axis::Rock] {
-        for (k, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
-            let faults = b.channel_faults[axis.index()][k];
-            for ch in 0..3u8 {
-                let now = faults[usize::from(ch)];
-                ui.horizontal(|ui| {
-                    let label = format!("{} {} {}", axis.name(), kind.name(), ch + 1);
-                    let l = ui.label(RichText::new(&label).color(if now.is_some() {
+    ui.add_enabled_ui(may, |ui| {
+        for axis in [Axis::Tilt, Axis::Rock] {
+            let i = axis.index();
+            ui.label(RichText::new(format!("{} servovalve", axis.name())).strong());
+            let working = b.torque_motors[i];
+            ui.horizontal(|ui| {
+                ui.label("torque motors");
+                for n in 0..=3u8 {
+                    let text = RichText::new(format!("{n}")).color(if n < 3 && n == working {
                         BAD
                     } else {
                         ui.visuals().text_color()
-                    }));
-                    egui::ComboBox::from_id_salt(("xducer", i32::from(ch), axis.index(), kind.name()))
-                        .selected_text(name(now))
-                        .width(90.0)
-                        .show_ui(ui, |ui| {
-                            for f in choices {
-                                if ui.selectable_label(now == f, format!("{label}: {}", name(f))).clicked() && now != f
-                                {
-                                    command = Some(Command::Fault(Fault::Transducer(axis, kind, ch, f)));
+                    });
+                    let r = ui.selectable_label(working == n, text).on_hover_text(format!("{n} of 3 working"));
+                    r.widget_info(|| {
+                        egui::WidgetInfo::selected(
+                            egui::Role::Button,
+                            true,
+                            working == n,
+                            format!("{} torque motors {n}", axis.name()),
+                        )
+                    });
+                    if r.clicked() && working != n {
+                        command = Some(Command::Fault(Fault::TorqueMotors(axis, n)));
+                    }
+                }
+            });
+        }
+        ui.separator();
+        ui.label(RichText::new("pumps").strong());
+        ui.horizontal(|ui| {
+            for pump in [Axis::Tilt, Axis::Rock] {
+                let failed = b.pump_failed[pump.index()];
+                let letter = ["A", "B"][pump.index()];
+                let text = if failed {
+                    RichText::new(format!("restore pump {letter}")).color(BAD)
+                } else {
+                    RichText::new(format!("fail pump {letter}"))
+                };
+                if ui.button(text).clicked() {
+                    command = Some(Command::Fault(Fault::Pump(pump, !failed)));
+                }
+            }
+        });
+        ui.label(RichText::new(&b.supply_route).small());
+        ui.separator();
+        ui.label(RichText::new("transducers").strong());
+        let choices = [None, Some(SensorFault::FailZero), Some(SensorFault::HardOver), Some(SensorFault::Stuck)];
+        let name = |f: Option<SensorFault>| f.map_or("healthy", SensorFault::name);
+        for axis in [Axis::Tilt, Axis::Rock] {
+            for (k, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
+                let faults = b.channel_faults[axis.index()][k];
+                for ch in 0..3u8 {
+                    let now = faults[usize::from(ch)];
+                    ui.horizontal(|ui| {
+                        let label = format!("{} {} {}", axis.name(), kind.name(), ch + 1);
+                        let l = ui.label(RichText::new(&label).color(if now.is_some() {
+                            BAD
+                        } else {
+                            ui.visuals().text_color()
+                        }));
+                        egui::ComboBox::from_id_salt(("xducer", i32::from(ch), axis.index(), kind.name()))
+                            .selected_text(name(now))
+                            .width(90.0)
+                            .show_ui(ui, |ui| {
+                                for f in choices {
+                                    if ui.selectable_label(now == f, format!("{label}: {}", name(f))).clicked()
+                                        && now != f
+                                    {
+                                        command = Some(Command::Fault(Fault::Transducer(axis, kind, ch, f)));
+                                    }
                                 }
-                            }
-                        })
-                        .response
-                        .labelled_by(l.id);
-                });
+                            })
+                            .response
+                            .labelled_by(l.id);
+                    });
+                }
             }
         }
-    }
+    });
     if expert {
         ui.separator();
         ui.label("Open-loop currents: choose the open_loop controller and the tilt_current / rock_current channels.");

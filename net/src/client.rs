@@ -81,6 +81,8 @@ pub struct Remote {
     board: Board,
     history: History,
     log: Chunked<(f64, String)>,
+    /// The charts' marks, oldest first (the newest [`REMOTE_MARKS`]).
+    marks: VecDeque<tvc_core::marks::Mark>,
     params: Params,
     class: Vec<ClassRow>,
     messages: VecDeque<String>,
@@ -109,6 +111,9 @@ impl std::fmt::Debug for Remote {
 fn remote_history() -> History {
     History::new(&HistoryConfig { recent: 60_000, ..HistoryConfig::default() })
 }
+
+/// The chart marks a remote console keeps.
+pub const REMOTE_MARKS: usize = 5000;
 
 impl Remote {
     /// Attach to the server at `addr` (`host:port`) with `token`, and wait for the first
@@ -152,7 +157,7 @@ impl Remote {
             match incoming.recv_timeout(left) {
                 Ok(Incoming::Msg(m, _)) => match *m {
                     ServerMsg::Welcome { seat, sessions, .. } => welcome = Some((seat, sessions)),
-                    ServerMsg::Resync { params_toml, board, rows, log, .. } => {
+                    ServerMsg::Resync { params_toml, board, rows, log, marks, .. } => {
                         let Some((seat, sessions)) = welcome else {
                             return Err(format!("{addr}: state before welcome"));
                         };
@@ -165,6 +170,7 @@ impl Remote {
                             board: *board.clone(),
                             history: remote_history(),
                             log: Chunked::default(),
+                            marks: VecDeque::new(),
                             params,
                             class: Vec::new(),
                             messages: VecDeque::new(),
@@ -178,7 +184,7 @@ impl Remote {
                             out,
                             thread: Some(thread),
                         };
-                        r.apply(ServerMsg::Resync { session: 0, params_toml, board, rows, log }, Instant::now());
+                        r.apply(ServerMsg::Resync { session: 0, params_toml, board, rows, log, marks }, Instant::now());
                         return Ok(r);
                     }
                     ServerMsg::Closing { reason } => return Err(format!("{addr}: {reason}")),
@@ -220,7 +226,7 @@ impl Remote {
                     self.send(ClientMsg::Select { session: u32::try_from(self.selected).unwrap_or(0) });
                 }
             }
-            ServerMsg::Resync { session, params_toml, board, rows, log } => {
+            ServerMsg::Resync { session, params_toml, board, rows, log, marks } => {
                 if usize::try_from(session).ok() != Some(self.selected) {
                     return;
                 }
@@ -230,11 +236,13 @@ impl Remote {
                 }
                 self.history = remote_history();
                 self.log = Chunked::default();
+                self.marks.clear();
                 self.take_board(*board);
                 self.add_rows(&rows);
                 self.add_log(log);
+                self.add_marks(marks);
             }
-            ServerMsg::Frame { session, live, rows, board, log } => {
+            ServerMsg::Frame { session, live, rows, board, log, marks } => {
                 if usize::try_from(session).ok() != Some(self.selected) {
                     return;
                 }
@@ -244,6 +252,7 @@ impl Remote {
                 live.apply(&mut self.board);
                 self.add_rows(&rows);
                 self.add_log(log);
+                self.add_marks(marks);
             }
             ServerMsg::Reply { seq, ok, text } => {
                 if let Some(i) = self.pending.iter().position(|(s, _)| *s == seq) {
@@ -259,6 +268,12 @@ impl Remote {
             ServerMsg::Pong { .. } => {}
             ServerMsg::Closing { reason } => self.say(format!("the server closed the link: {reason}")),
         }
+    }
+
+    fn add_marks(&mut self, marks: Vec<tvc_core::marks::Mark>) {
+        self.marks.extend(marks);
+        let over = self.marks.len().saturating_sub(REMOTE_MARKS);
+        self.marks.drain(..over);
     }
 
     fn take_board(&mut self, b: Board) {
@@ -483,6 +498,12 @@ impl View for Remote {
 
     fn timeline(&self) -> Option<&Timeline> {
         None
+    }
+
+    fn marks_between(&self, t0: f64, t1: f64) -> Vec<tvc_core::marks::Mark> {
+        // Kept oldest first: the window's start is a binary search.
+        let first = self.marks.partition_point(|m| m.t < t0);
+        self.marks.range(first..).take_while(|m| m.t <= t1).cloned().collect()
     }
 }
 

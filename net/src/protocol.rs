@@ -12,7 +12,7 @@ use tvc_core::Board;
 use tvc_core::history::{Row, WIDTH};
 
 /// The protocol's version: a client speaking another is refused with both numbers.
-pub const PROTOCOL: u32 = 1;
+pub const PROTOCOL: u32 = 2;
 
 /// Longest message a client may send, bytes: a command line is at most a few hundred.
 pub const MAX_CLIENT_MESSAGE: usize = 8 * 1024;
@@ -236,6 +236,8 @@ pub enum ServerMsg {
         rows: Rows,
         /// Its event log as this seat may see it.
         log: Vec<(f64, String)>,
+        /// The charts' marks so far (the newest [`crate::server::RESYNC_MARKS`]).
+        marks: Vec<tvc_core::marks::Mark>,
     },
     /// What changed since the last frame: about 30 a second.
     Frame {
@@ -249,6 +251,8 @@ pub enum ServerMsg {
         board: Option<Box<Board>>,
         /// New log lines.
         log: Vec<(f64, String)>,
+        /// New marks for the charts (faults, actions, alarm risings).
+        marks: Vec<tvc_core::marks::Mark>,
     },
     /// The answer to a command.
     Reply {

@@ -267,6 +267,8 @@ struct Cursor {
     board: Option<Board>,
     /// The board's live part as last sent.
     live: Live,
+    /// The marks read so far.
+    marks: tvc_core::marks::MarkCursor,
     /// The next frame must be a resync.
     resync: bool,
 }
@@ -281,6 +283,7 @@ impl Cursor {
             log_seen: 0,
             board: None,
             live: Live::default(),
+            marks: tvc_core::marks::MarkCursor::default(),
             resync: true,
         }
     }
@@ -620,12 +623,13 @@ impl Attached {
         if changed {
             c.board = Some(board.clone());
         }
-        if rows.is_empty() && lines.is_empty() && !changed && c.live == live {
+        let marks = s.marks_since(&mut c.marks);
+        if rows.is_empty() && lines.is_empty() && marks.is_empty() && !changed && c.live == live {
             return None;
         }
         c.live = live;
         let session = u32::try_from(self.shown_index()).unwrap_or(0);
-        Some(ServerMsg::Frame { session, live, rows, board: changed.then(|| Box::new(board)), log: lines })
+        Some(ServerMsg::Frame { session, live, rows, board: changed.then(|| Box::new(board)), log: lines, marks })
     }
 
     /// The session's index as this client's welcome numbered it.
@@ -645,6 +649,9 @@ impl Attached {
         let board = board(h, self.role());
         let params_toml = toml::to_string(View::params(s)).unwrap_or_default();
         let c = &mut self.cursor;
+        c.marks = tvc_core::marks::MarkCursor::default();
+        let mut marks = s.marks_since(&mut c.marks);
+        marks.drain(..marks.len().saturating_sub(RESYNC_MARKS));
         c.last_row = last;
         c.next_row = last + ROW_INTERVAL * 0.999;
         c.time = now;
@@ -657,6 +664,7 @@ impl Attached {
             board: Box::new(board),
             rows,
             log: lines,
+            marks,
         }
     }
 
@@ -675,6 +683,10 @@ pub const RESYNC_SPANS: usize = 400;
 
 /// Log lines a resync sends at most, the newest (what follows comes line by line).
 pub const RESYNC_LOG_LINES: usize = 500;
+
+/// The newest chart marks a resync carries (a chart shows a few; an hour of a trainee's
+/// commands every second is 3,600).
+pub const RESYNC_MARKS: usize = 1000;
 
 /// A session's chart history as a resync sends it, and the newest row's time: long ago at
 /// the coarsest level (at most [`RESYNC_SPANS`], each the lows then the highs), then the last

@@ -89,6 +89,15 @@ fn the_trainee_is_refused_what_is_the_instructors_and_sees_it_done() {
     instructor.run_line("pump b fail");
     until(&mut instructor, "the instructor's reply", |r| last_message(r).contains("pump B"));
     until(&mut trainee, "the failure on the trainee's board", |r| r.board().pump_failed[1]);
+    // The fault is marked on the trainee's charts as on the server's, with who fired it.
+    until(&mut trainee, "the fault's mark", |r| {
+        r.marks_between(0.0, f64::INFINITY).iter().any(|m| m.kind == tvc_core::marks::MarkKind::Fault)
+    });
+    let served = server.hosts()[0].with(|h| h.session.marks_between(0.0, f64::INFINITY));
+    let fault = |m: &&tvc_core::marks::Mark| m.kind == tvc_core::marks::MarkKind::Fault;
+    let remote = trainee.marks_between(0.0, f64::INFINITY);
+    assert_eq!(remote.iter().filter(fault).collect::<Vec<_>>(), served.iter().filter(fault).collect::<Vec<_>>());
+    assert!(remote.iter().any(|m| m.label.starts_with("instructor")), "{remote:?}");
     // The trainee's board never carries the schedule.
     instructor.run_line("arm tm tilt 1 at 9");
     until(&mut instructor, "the armed list", |r| !r.board().armed.is_empty());

@@ -34,7 +34,7 @@ impl fmt::Display for Role {
 }
 
 /// What is the instructor's in a lesson, as a lesson file names it in `trainee_may`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Privilege {
     /// Inject a fault or repair one (pumps, torque motors, transducers), or move motor time.
     Faults,

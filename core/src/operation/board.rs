@@ -136,6 +136,9 @@ pub struct Board {
     pub message: Option<String>,
     /// Who commands the session now, on a shared one (`trainee`, `instructor (taken)`).
     pub control: Option<String>,
+    /// What this role may not do here (a trainee in a lesson, or at a served session): a
+    /// console greys those controls out rather than offer what will be refused.
+    pub withheld: Vec<crate::Privilege>,
 }
 
 impl Board {
@@ -160,6 +163,8 @@ pub trait View {
     fn timeline(&self) -> Option<&Timeline> {
         None
     }
+    /// The charts' marks (faults, operator actions, alarm risings) from `t0` to `t1`.
+    fn marks_between(&self, t0: f64, t1: f64) -> Vec<crate::marks::Mark>;
 }
 
 impl Session {
@@ -252,6 +257,7 @@ impl Session {
             },
             message: self.messages().back().cloned(),
             control: None,
+            withheld: crate::Privilege::ALL.into_iter().filter(|p| !self.may(role, *p)).collect(),
         }
     }
 }
@@ -275,5 +281,9 @@ impl View for Session {
 
     fn timeline(&self) -> Option<&Timeline> {
         Session::timeline(self)
+    }
+
+    fn marks_between(&self, t0: f64, t1: f64) -> Vec<crate::marks::Mark> {
+        Session::marks_between(self, t0, t1)
     }
 }

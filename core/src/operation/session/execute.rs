@@ -3,7 +3,7 @@
 
 use crate::control::sensing::SensorFault;
 use crate::kinds::{ControllerKind, SupplyKind};
-use crate::operation::authority::Role;
+use crate::operation::authority::{Privilege, Role};
 use crate::operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
 use crate::operation::scenario::{Lesson, Scenario};
 use crate::operation::session::{Attempt, Kept, LINE_HISTORY, Session};
@@ -120,17 +120,28 @@ impl Session {
         }
     }
 
+    /// Whether `role` may do what needs `p` here: the instructor always; the trainee
+    /// outside a lesson (unless the session is served), and in one what the lesson lends.
+    #[must_use]
+    pub fn may(&self, role: Role, p: Privilege) -> bool {
+        if role != Role::Trainee {
+            return true;
+        }
+        match self.lesson() {
+            Some(lesson) => lesson.trainee_may.contains(&p),
+            None => !self.authority_everywhere,
+        }
+    }
+
     /// Whether `role` may give `c` here: anything outside a lesson; in a lesson, the
     /// trainee what needs no privilege or what the lesson lends. A refusal is logged.
     fn permitted(&mut self, role: Role, c: &Command) -> Result<(), CommandError> {
-        let lent = match self.lesson() {
-            Some(lesson) => lesson.trainee_may.clone(),
-            None if self.authority_everywhere => Vec::new(),
-            None => return Ok(()),
-        };
+        if role != Role::Trainee || (self.lesson().is_none() && !self.authority_everywhere) {
+            return Ok(());
+        }
         let needed = c.privilege().or_else(|| self.resolve(c.clone()).privilege());
         match needed {
-            Some(p) if role == Role::Trainee && !lent.contains(&p) => {
+            Some(p) if !self.may(role, p) => {
                 let e = CommandError::NotAllowed { command: c.to_string(), role, reason: p.reason() };
                 self.engine.note(&format!("refused ({role}): {c} — {}", p.reason()));
                 Err(e)
