@@ -100,6 +100,18 @@ pub fn short(x: f64) -> String {
     }
 }
 
+/// A number as the command language and the trigger lines write it: the shortest digits
+/// that read back to the same value, with an exponent when plain digits would be long
+/// (1e308, not 309 digits).
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x != 0.0 && !(1e-4..1e9).contains(&x.abs()) { write!(f, "{x:e}") } else { write!(f, "{x}") }
+    }
+}
+
 /// `x` if it is finite and within `[lo, hi]`, else an error on `field` saying so, with
 /// short numbers: the one range rule of scenario fields, commands and lesson criteria.
 ///

@@ -4,6 +4,7 @@
 pub mod alarms;
 pub mod chunked;
 pub mod clock;
+pub mod command_rule;
 pub mod engine;
 pub mod event;
 pub mod history;

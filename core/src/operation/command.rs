@@ -13,6 +13,7 @@ use std::path::PathBuf;
 use std::str::FromStr;
 
 use crate::control::sensing::{SensorFault, Transducer};
+use crate::diag::Num;
 use crate::kinds::{ControllerKind, SupplyKind};
 use crate::model::axes::Axis;
 use crate::operation::authority::{Privilege, Role};
@@ -220,7 +221,7 @@ pub enum CommandError {
     #[error("{0}")]
     Syntax(String),
     /// A number outside what the console or the model allows.
-    #[error("{what} {value}: {limit}")]
+    #[error("{what} {}: {limit}", crate::diag::short(*value))]
     OutOfRange {
         /// What the number is.
         what: &'static str,
@@ -304,17 +305,6 @@ motor T · record [FILE] · stop · toggle record · ack · save FILE.toml (repl
 rewind T (to the latest automatic point, every 5 s, at or before T) · \
 arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm ID · \
 start (a lesson, from its briefing) · note TEXT · in review: seek T · mark next|prev (. ,)";
-
-/// A number as the language writes it: the shortest digits that read back to the same
-/// value, with an exponent when plain digits would be long.
-struct Num(f64);
-
-impl fmt::Display for Num {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let x = self.0;
-        if x != 0.0 && !(1e-4..1e9).contains(&x.abs()) { write!(f, "{x:e}") } else { write!(f, "{x}") }
-    }
-}
 
 impl fmt::Display for Command {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -499,7 +489,11 @@ fn arm(w: &[&str]) -> Result<Command, CommandError> {
     while i < rest.len() {
         match rest[i] {
             "at" => {
-                when = When::At(number(rest.get(i + 1), "time (s)")?);
+                let at = number(rest.get(i + 1), "time (s)")?;
+                if !(0.0..=crate::sim::command_rule::MAX_DURATION).contains(&at) {
+                    return Err(CommandError::OutOfRange { what: "time", value: at, limit: "choose 0 to 86400 s" });
+                }
+                when = When::At(at);
                 i += 2;
             }
             "when" => {
@@ -508,6 +502,9 @@ fn arm(w: &[&str]) -> Result<Command, CommandError> {
                     syntax(format!("unknown signal `{sig}` (a telemetry column: pitch_deg, tilt_ps_psi, …)"))
                 })?;
                 let value = number(rest.get(i + 3), "threshold")?;
+                // The file's rule, so that a session saved with it loads.
+                crate::sim::trigger::check_threshold(value)
+                    .map_err(|m| CommandError::Rule { field: "threshold".into(), reason: m })?;
                 when = When::On(match rest.get(i + 2).copied() {
                     Some("above") => Condition::Above { column, value },
                     Some("below") => Condition::Below { column, value },
@@ -539,7 +536,7 @@ fn arm(w: &[&str]) -> Result<Command, CommandError> {
             },
             "delay" => {
                 delay = number(rest.get(i + 1), "delay (s)")?;
-                if !(0.0..=86_400.0).contains(&delay) {
+                if !(0.0..=crate::sim::trigger::MAX_DELAY).contains(&delay) {
                     return Err(CommandError::OutOfRange { what: "delay", value: delay, limit: "choose 0 to 86400 s" });
                 }
                 i += 2;
@@ -663,6 +660,10 @@ mod tests {
         prop_oneof![-1e3..1e3f64, any::<f64>().prop_filter("finite", |x| x.is_finite()), Just(0.0), Just(0.5)]
     }
 
+    fn threshold() -> impl Strategy<Value = f64> {
+        prop_oneof![-1e3..1e3f64, -1e7..=1e7f64, Just(0.0), Just(1e7), Just(-1e7)]
+    }
+
     fn name() -> impl Strategy<Value = String> {
         "[a-z0-9_./-]{1,12}( [a-z0-9_.-]{1,6})?"
     }
@@ -692,9 +693,11 @@ mod tests {
 
     fn when() -> impl Strategy<Value = When> {
         prop_oneof![
-            finite().prop_map(When::At),
-            (0..COLUMNS.len(), finite()).prop_map(|(column, value)| When::On(Condition::Above { column, value })),
-            (0..COLUMNS.len(), finite()).prop_map(|(column, value)| When::On(Condition::Below { column, value })),
+            // What the language accepts (a file's ranges): times within a day, thresholds
+            // within ±1e7.
+            (0.0..=86_400.0f64).prop_map(When::At),
+            (0..COLUMNS.len(), threshold()).prop_map(|(column, value)| When::On(Condition::Above { column, value })),
+            (0..COLUMNS.len(), threshold()).prop_map(|(column, value)| When::On(Condition::Below { column, value })),
             Just(When::On(Condition::AlarmRaised(None))),
             (0..AlarmKind::NAMES.len())
                 .prop_map(|i| When::On(Condition::AlarmRaised(Some(AlarmKind::NAMES[i].to_string())))),

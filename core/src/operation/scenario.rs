@@ -67,8 +67,7 @@ use crate::sim::telemetry::{COLUMNS, column};
 use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
 use crate::sim::waveform::{Shape, Waveform};
 
-/// Highest command frequency accepted, Hz: well past the servovalve's 52 Hz bandwidth.
-pub const MAX_COMMAND_FREQUENCY: f64 = 200.0;
+pub use crate::sim::command_rule::{MAX_DURATION, check_command, gimbal_limit, other_peaks};
 
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -362,13 +361,8 @@ fn parse_condition(w: &RawWhen, name: &dyn Fn(&str) -> String) -> Result<Conditi
                 format!("unknown signal `{sig}`: a telemetry column ({} …)", COLUMNS[1..6].join(", ")),
             )
         })?;
-        let finite = |key: &str, v: f64| {
-            if v.is_finite() && v.abs() <= 1e7 {
-                Ok(v)
-            } else {
-                Err(FieldError::new(name(key), format!("{v} is outside [-1e7, 1e7]")))
-            }
-        };
+        let finite =
+            |key: &str, v: f64| crate::sim::trigger::check_threshold(v).map_err(|m| FieldError::new(name(key), m));
         return match (w.above, w.below) {
             (Some(v), None) => Ok(Condition::Above { column: col, value: finite("above", v)? }),
             (None, Some(v)) => Ok(Condition::Below { column: col, value: finite("below", v)? }),
@@ -427,9 +421,6 @@ pub fn max_supported_dt(kind: ControllerKind, scheme: Scheme) -> f64 {
         (Scheme::Rk4, _) => 100e-6,
     }
 }
-
-/// Longest run, s (a day).
-pub const MAX_DURATION: f64 = 86_400.0;
 
 /// The timing rules every way in shares (a scenario file, `tvc run --duration/--dt`): the
 /// duration from one step to a day, the step within what the accuracy study supports for
@@ -505,106 +496,52 @@ pub fn check_timing(
     Ok(())
 }
 
-/// Check a command the way every way in checks it (a scenario event, a typed console line,
-/// a button): finite fields within range, a frequency for a sine or a square, a width for a
-/// pulse, no amplitude on a hold, currents only in open loop, and the nozzle angle the command
-/// asks for, with the other channels' commands in force (`others`: the peak tilt/rock
-/// command they add, deg), inside the gimbal limit.
-///
-/// # Errors
-/// The field at fault (`amplitude`, `frequency`, `offset`, `width`, `start`, `channel`).
-pub fn check_command(
-    params: &Params,
+/// What a scenario's triggers can never do, refused at load (`index`: each trigger's
+/// `events[i]`): set each other off with no delay in a circle (they would fire for ever at
+/// one instant), or command a servovalve current where nothing ever switches to open loop.
+/// What depends on the moment (the gimbal limit with the commands then in force) is checked
+/// when the trigger fires, with the same rule as a timed command.
+fn check_triggers(
+    triggers: &[Trigger],
+    index: &[usize],
     controller: ControllerKind,
-    channel: Channel,
-    w: &Waveform,
-    amplitude_given: bool,
-    others: [f64; 2],
+    events: &[(f64, Event)],
 ) -> Result<(), FieldError> {
-    let range = |field: &str, x: f64, lo: f64, hi: f64| in_range(field, x, lo, hi).map(|_| ());
-    range("offset", w.offset, -1e6, 1e6)?;
-    range("start", w.start, 0.0, MAX_DURATION)?;
-    if w.shape == Shape::Hold {
-        if amplitude_given && w.amplitude != 0.0 {
-            return Err(FieldError::new("amplitude", "a hold has no amplitude: the value it holds is its `offset`"));
-        }
-    } else {
-        range("amplitude", w.amplitude, -1e6, 1e6)?;
-    }
-    if matches!(w.shape, Shape::Sine | Shape::Square) {
-        range("frequency", w.frequency, 1e-3, MAX_COMMAND_FREQUENCY)?;
-    }
-    if w.shape == Shape::Pulse {
-        range("width", w.width, 1e-6, MAX_DURATION)?;
-    }
-    let current = channel.unit() == "mA";
-    if current && controller != ControllerKind::OpenLoop {
-        return Err(FieldError::new(
-            "channel",
-            format!(
-                "{} is a servovalve current, for open loop only (the controller is {})",
-                channel.name(),
-                controller.name()
-            ),
-        ));
-    }
-    let (limit, what) =
-        if current { (params.lcu.current_limit, "current limit") } else { (gimbal_limit(params), "gimbal limit") };
-    if w.peak() > limit {
-        let field = if w.offset.abs() > limit { "offset" } else { "amplitude" };
-        return Err(FieldError::new(
-            field,
-            format!(
-                "{} peaks at {} {}, beyond the {what} of {}",
-                channel.name(),
-                short(w.peak()),
-                channel.unit(),
-                short(limit)
-            ),
-        ));
-    }
-    if !current {
-        // Pitch/yaw turn onto tilt/rock: what the actuators are asked for is the sum.
-        let phi = params.axes.rotation.to_radians();
-        let (c, s) = (phi.cos().abs(), phi.sin().abs());
-        let p = w.peak();
-        let own = match channel {
-            Channel::Pitch => [c * p, s * p],
-            Channel::Yaw => [s * p, c * p],
-            Channel::Tilt => [p, 0.0],
-            _ => [0.0, p],
+    if let Some(circle) = crate::sim::trigger::zero_delay_cycle(triggers) {
+        let names: Vec<String> = circle.iter().map(|&k| format!("events[{}]", index[k])).collect();
+        let what = if circle.len() == 1 {
+            format!("{} sets off its own condition", names[0])
+        } else {
+            format!("{} set each other off", names.join(" → "))
         };
-        for (axis, (a, o)) in ["tilt", "rock"].iter().zip(own.iter().zip(others)) {
-            if a + o > limit * (1.0 + 1e-9) && *a > 0.0 {
-                return Err(FieldError::new(
-                    "amplitude",
-                    format!(
-                        "with the commands in force the {axis} actuator would be asked for {}°, beyond the gimbal limit of {}°",
-                        short(a + o),
-                        short(limit)
-                    ),
-                ));
-            }
+        return Err(FieldError::new(
+            format!("events[{}].when", index[circle[0]]),
+            format!(
+                "{what} with no delay, every time: it would fire for ever at one instant (give a delay, or repeat once)"
+            ),
+        ));
+    }
+    let open_loop = controller == ControllerKind::OpenLoop
+        || events
+            .iter()
+            .map(|(_, e)| e)
+            .chain(triggers.iter().map(|t| &t.event))
+            .any(|e| matches!(e.inner(), Event::Controller(ControllerKind::OpenLoop)));
+    for (k, t) in triggers.iter().enumerate() {
+        if let Event::Command { channel, .. } = t.event.inner()
+            && channel.unit() == "mA"
+            && !open_loop
+        {
+            return Err(FieldError::new(
+                format!("events[{}].channel", index[k]),
+                format!(
+                    "{} is a servovalve current, for open loop only, and nothing in this scenario switches to open loop",
+                    channel.name()
+                ),
+            ));
         }
     }
     Ok(())
-}
-
-/// The peak tilt/rock command the channels other than `except` add, deg, for commands in
-/// force `get(channel)`.
-#[must_use]
-pub fn other_peaks(params: &Params, except: Channel, get: impl Fn(Channel) -> Waveform) -> [f64; 2] {
-    let phi = params.axes.rotation.to_radians();
-    let (c, s) = (phi.cos().abs(), phi.sin().abs());
-    let peak = |ch: Channel| if ch == except { 0.0 } else { get(ch).peak() };
-    let (pitch, yaw, tilt, rock) = (peak(Channel::Pitch), peak(Channel::Yaw), peak(Channel::Tilt), peak(Channel::Rock));
-    [c * pitch + s * yaw + tilt, s * pitch + c * yaw + rock]
-}
-
-/// Largest commandable nozzle angle, deg: the stroke stop seen through the moment arm.
-#[must_use]
-pub fn gimbal_limit(params: &Params) -> f64 {
-    crate::model::plant::Plant::new(params).gimbal_limit_deg()
 }
 
 impl Scenario {
@@ -671,6 +608,7 @@ impl Scenario {
         let mut ranges: Vec<(usize, f64, f64)> = Vec::new();
         let mut event_index = Vec::with_capacity(raw.events.len());
         let mut triggers = Vec::new();
+        let mut trigger_index = Vec::new();
         for (i, e) in raw.events.into_iter().enumerate() {
             let f = |name: &str| format!("events[{i}].{name}");
             let need = |name: &str, v: Option<f64>| {
@@ -846,33 +784,34 @@ impl Scenario {
                 }
                 Some(w) => {
                     let condition = parse_condition(w, &|name: &str| f(&format!("when.{name}")))?;
-                    let delay = positive(&f("delay"), e.delay.unwrap_or(0.0), 0.0, 86_400.0)?;
+                    let delay = positive(&f("delay"), e.delay.unwrap_or(0.0), 0.0, crate::sim::trigger::MAX_DELAY)?;
                     // A trigger may wait past the end: a saved session loaded and continued
                     // still has it armed.
                     let after = positive(&f("after"), e.after.unwrap_or(0.0), 0.0, MAX_DURATION)?;
                     triggers.push(Trigger::new(condition, event, delay, e.repeat.unwrap_or(Repeat::Once), after));
+                    trigger_index.push(i);
                 }
             }
         }
+        check_triggers(&triggers, &trigger_index, raw.controller, &events)?;
         // In time order, with the controller and the commands in force at each event.
         let mut order: Vec<usize> = (0..events.len()).collect();
         order.sort_by(|a, b| events[*a].0.total_cmp(&events[*b].0));
         let mut controller = raw.controller;
-        let mut in_force: Vec<(Channel, Waveform)> = Vec::new();
+        // The newest command on each channel: one look per event, so validation is linear
+        // in the events however many there are.
+        let mut in_force = [Waveform::hold(0.0); Channel::ALL.len()];
         for k in order {
             let (_, e) = &events[k];
             match e.inner() {
                 Event::Controller(c) => controller = *c,
                 Event::Command { channel, waveform } => {
-                    let get = |ch: Channel| {
-                        in_force.iter().rev().find(|(c, _)| *c == ch).map_or(Waveform::hold(0.0), |(_, w)| *w)
-                    };
-                    let others = other_peaks(&params, *channel, get);
+                    let others = other_peaks(&params, *channel, |ch| in_force[ch as usize]);
                     check_command(&params, controller, *channel, waveform, false, others).map_err(|err| {
                         let i = event_index[k];
                         FieldError::new(format!("events[{i}].{}", err.field), err.message)
                     })?;
-                    in_force.push((*channel, *waveform));
+                    in_force[*channel as usize] = *waveform;
                 }
                 _ => {}
             }

@@ -42,11 +42,14 @@ pub enum AlarmKind {
     TorqueMotorsLost(Axis, u8),
     /// A transducer channel has a fault injected (failed to zero, hard-over, stuck).
     TransducerFailed(Axis, Transducer, u8),
+    /// A trigger fired without end at one instant (its event sets off its own condition)
+    /// and was stopped.
+    TriggerCycle,
 }
 
 impl AlarmKind {
     /// Every kind's name, as triggers and lessons name them.
-    pub const NAMES: [&'static str; 11] = [
+    pub const NAMES: [&'static str; 12] = [
         "position_error",
         "spool_at_stop",
         "stroke_at_stop",
@@ -58,6 +61,7 @@ impl AlarmKind {
         "pump_failed",
         "torque_motors_lost",
         "transducer_failed",
+        "trigger_cycle",
     ];
 
     /// The kind's name, without its axis or channel.
@@ -75,6 +79,7 @@ impl AlarmKind {
             AlarmKind::PumpFailed(_) => "pump_failed",
             AlarmKind::TorqueMotorsLost(..) => "torque_motors_lost",
             AlarmKind::TransducerFailed(..) => "transducer_failed",
+            AlarmKind::TriggerCycle => "trigger_cycle",
         }
     }
 
@@ -103,6 +108,7 @@ impl fmt::Display for AlarmKind {
             AlarmKind::PumpFailed(a) => write!(f, "pump {} failed", ["A", "B"][a.index()]),
             AlarmKind::TorqueMotorsLost(a, n) => write!(f, "{} servovalve on {n} of 3 torque motors", a.name()),
             AlarmKind::TransducerFailed(a, k, c) => write!(f, "{} {} {} failed", a.name(), short(*k), c + 1),
+            AlarmKind::TriggerCycle => write!(f, "trigger stopped: it fired without end at one instant"),
             AlarmKind::Diverged => write!(f, "engine halted: state diverged"),
             AlarmKind::RecordingFailed => write!(f, "recording failed"),
             AlarmKind::OutOfBounds => write!(f, "engine halted: a state left its physical bounds"),

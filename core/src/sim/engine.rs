@@ -21,7 +21,7 @@ mod watch;
 
 use integrator::Integrator;
 use log::EventLog;
-use schedule::Schedule;
+use schedule::{FireRule, Fired, Schedule};
 use watch::{Looked, Watch};
 
 use crate::control::controller::{ControlInput, Controller};
@@ -1110,7 +1110,18 @@ impl Engine {
 
     fn occurred(&mut self, what: &Occurrence) {
         let t = self.time();
-        self.schedule.occurred(t, what, &mut self.log);
+        let rule = FireRule { params: &self.params, controller: self.controller.kind(), commands: &self.commands };
+        let fired = self.schedule.occurred(t, what, &mut self.log, &rule);
+        self.after_firing(fired, t);
+    }
+
+    /// A trigger stopped for a cycle raises its alarm (which may itself fire triggers,
+    /// bounded the same way).
+    fn after_firing(&mut self, fired: Fired, t: f64) {
+        if fired.cycle_stopped && self.watch.alarms.set(AlarmKind::TriggerCycle, true, t) {
+            self.log_push((t, format!("ALARM {}", AlarmKind::TriggerCycle)));
+            self.occurred(&Occurrence::Raised(AlarmKind::TriggerCycle));
+        }
     }
 
     /// Write a line in the event log at the present time (what the session tells the operator
@@ -1178,7 +1189,9 @@ impl Engine {
     fn log_sample(&mut self, t: f64) {
         let s = self.sample(t);
         self.ring.push(s);
-        self.schedule.sampled(t, &s, &mut self.log);
+        let rule = FireRule { params: &self.params, controller: self.controller.kind(), commands: &self.commands };
+        let fired = self.schedule.sampled(t, &s, &mut self.log, &rule);
+        self.after_firing(fired, t);
         if let Some(rec) = &mut self.recorder
             && let Err(e) = rec.write(&s)
         {

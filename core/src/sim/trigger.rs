@@ -7,6 +7,8 @@
 
 use std::fmt;
 
+use crate::diag::Num;
+
 use crate::sim::alarms::AlarmKind;
 use crate::sim::event::Event;
 use crate::sim::telemetry::COLUMNS;
@@ -61,6 +63,21 @@ impl OperatorAction {
     }
 }
 
+/// The largest threshold a signal condition takes, in the column's unit: far beyond any
+/// signal (pressures are thousands of psi), and short enough to read.
+pub const MAX_THRESHOLD: f64 = 1e7;
+
+/// The longest delay from a condition to its event, s (a day, the longest run).
+pub const MAX_DELAY: f64 = 86_400.0;
+
+/// A signal condition's threshold as a file and a console both check it.
+///
+/// # Errors
+/// Not finite, or beyond ±[`MAX_THRESHOLD`]; the message gives the range.
+pub fn check_threshold(v: f64) -> Result<f64, String> {
+    if v.is_finite() && v.abs() <= MAX_THRESHOLD { Ok(v) } else { Err(format!("{} is outside [-1e7, 1e7]", Num(v))) }
+}
+
 /// What a trigger waits for.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Condition {
@@ -89,8 +106,8 @@ pub enum Condition {
 impl fmt::Display for Condition {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Condition::Above { column, value } => write!(f, "{} above {value}", COLUMNS[*column]),
-            Condition::Below { column, value } => write!(f, "{} below {value}", COLUMNS[*column]),
+            Condition::Above { column, value } => write!(f, "{} above {}", COLUMNS[*column], Num(*value)),
+            Condition::Below { column, value } => write!(f, "{} below {}", COLUMNS[*column], Num(*value)),
             Condition::AlarmRaised(None) => write!(f, "any alarm rises"),
             Condition::AlarmRaised(Some(k)) => write!(f, "alarm {k} rises"),
             Condition::AlarmAcknowledged => write!(f, "alarms acknowledged"),
@@ -129,13 +146,15 @@ pub struct Trigger {
     id: usize,
     /// Whether a signal condition held at the last sample (fires on the change to holding).
     holding: bool,
+    /// Stopped by the engine for firing without end at one instant.
+    stopped: bool,
 }
 
 impl Trigger {
     /// A trigger armed from `after`.
     #[must_use]
     pub fn new(condition: Condition, event: Event, delay: f64, repeat: Repeat, after: f64) -> Self {
-        Self { condition, delay, repeat, event, after, fired: 0, id: 0, holding: false }
+        Self { condition, delay, repeat, event, after, fired: 0, id: 0, holding: false, stopped: false }
     }
 
     /// Its identifier (0 until armed).
@@ -153,12 +172,24 @@ impl Trigger {
     pub fn rearm(&mut self) {
         self.fired = 0;
         self.holding = false;
+        self.stopped = false;
     }
 
     /// Whether it can fire no more.
     #[must_use]
     pub fn spent(&self) -> bool {
-        self.repeat == Repeat::Once && self.fired > 0
+        self.stopped || (self.repeat == Repeat::Once && self.fired > 0)
+    }
+
+    /// Whether the engine stopped it for firing without end at one instant.
+    #[must_use]
+    pub fn stopped(&self) -> bool {
+        self.stopped
+    }
+
+    /// Fire no more (the engine's bound on a cycle).
+    pub(crate) fn stop(&mut self) {
+        self.stopped = true;
     }
 
     /// For a signal condition: whether it fires on this sample's row (it holds now and did
@@ -182,6 +213,12 @@ impl Trigger {
         if t + 1e-12 < self.after || self.spent() {
             return false;
         }
+        self.matches(what)
+    }
+
+    /// Whether its condition is this occurrence (armed or not).
+    #[must_use]
+    pub(crate) fn matches(&self, what: &Occurrence) -> bool {
         match (&self.condition, what) {
             (Condition::AlarmRaised(filter), Occurrence::Raised(kind)) => {
                 filter.as_deref().is_none_or(|name| name == kind.name())
@@ -211,7 +248,7 @@ impl fmt::Display for Trigger {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "when {}", self.condition)?;
         if self.delay > 0.0 {
-            write!(f, " + {} s", self.delay)?;
+            write!(f, " + {} s", Num(self.delay))?;
         }
         write!(f, ": {}", self.event)?;
         if self.repeat == Repeat::Every {
@@ -233,4 +270,115 @@ pub enum Occurrence {
     Acknowledged,
     /// The operator did this.
     Operator(OperatorAction),
+}
+
+/// What applying `event` sets off at once, every time (before the next step): an
+/// acknowledgement and the operator's actions occur each time they are applied. A fault
+/// raises its alarm only when the part changes, so a circle through faults ends unless it
+/// also repairs the part; that one the engine bounds at run time (`MAX_FIRINGS_AT_ONCE` in
+/// the engine's schedule) with an alarm.
+fn may_set_off(event: &Event) -> Vec<Occurrence> {
+    let mut out = Vec::new();
+    match event {
+        Event::Acknowledge => out.push(Occurrence::Acknowledged),
+        Event::Operator(inner) => {
+            out.extend(may_set_off(inner));
+            if let Some(a) = OperatorAction::of(inner) {
+                out.push(Occurrence::Operator(a));
+            }
+        }
+        Event::Instructor(inner) => out.extend(may_set_off(inner)),
+        _ => {}
+    }
+    out
+}
+
+/// Triggers that set each other (or themselves) off with no delay, in a circle: the first
+/// such circle found, as indices into `triggers` in firing order. Armed together they
+/// would fire for ever at one instant, so a file or a console refuses them.
+#[must_use]
+pub fn zero_delay_cycle(triggers: &[Trigger]) -> Option<Vec<usize>> {
+    let n = triggers.len();
+    // Only what can fire again and again at one instant: a trigger repeating every time,
+    // on an occurrence (a signal's fires at a logged sample, never twice within one), with
+    // no delay. A trigger that fires once cannot go round a circle for ever.
+    let looping = |t: &Trigger| {
+        t.repeat == Repeat::Every
+            && t.delay == 0.0
+            && !matches!(t.condition, Condition::Above { .. } | Condition::Below { .. })
+    };
+    let next: Vec<Vec<usize>> = (0..n)
+        .map(|i| {
+            if !looping(&triggers[i]) {
+                return Vec::new();
+            }
+            let set_off = may_set_off(&triggers[i].event);
+            (0..n).filter(|&j| looping(&triggers[j]) && set_off.iter().any(|o| triggers[j].matches(o))).collect()
+        })
+        .collect();
+    // Depth-first, iterative: 0 unseen, 1 on the path, 2 done.
+    let mut state = vec![0u8; n];
+    for start in 0..n {
+        if state[start] != 0 {
+            continue;
+        }
+        let mut path: Vec<(usize, usize)> = vec![(start, 0)];
+        state[start] = 1;
+        while let Some(&mut (node, ref mut k)) = path.last_mut() {
+            if let Some(&succ) = next[node].get(*k) {
+                *k += 1;
+                match state[succ] {
+                    0 => {
+                        state[succ] = 1;
+                        path.push((succ, 0));
+                    }
+                    1 => {
+                        let from = path.iter().position(|(v, _)| *v == succ).unwrap_or(0);
+                        return Some(path[from..].iter().map(|(v, _)| *v).collect());
+                    }
+                    _ => {}
+                }
+            } else {
+                state[node] = 2;
+                path.pop();
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ack_trigger(on: Condition, repeat: Repeat, delay: f64) -> Trigger {
+        Trigger::new(on, Event::Operator(Box::new(Event::Acknowledge)), delay, repeat, 0.0)
+    }
+
+    #[test]
+    fn a_trigger_that_sets_off_its_own_condition_is_a_cycle() {
+        let t = ack_trigger(Condition::Operator(OperatorAction::Acknowledge), Repeat::Every, 0.0);
+        assert_eq!(zero_delay_cycle(std::slice::from_ref(&t)), Some(vec![0]));
+        let t = ack_trigger(Condition::AlarmAcknowledged, Repeat::Every, 0.0);
+        assert_eq!(zero_delay_cycle(&[t]), Some(vec![0]));
+        // With a delay it fires once a delay, not for ever at one instant.
+        let t = ack_trigger(Condition::Operator(OperatorAction::Acknowledge), Repeat::Every, 0.5);
+        assert_eq!(zero_delay_cycle(&[t]), None);
+    }
+
+    #[test]
+    fn two_triggers_that_set_each_other_off_are_a_cycle() {
+        let command = Event::Operator(Box::new(Event::Command {
+            channel: crate::sim::event::Channel::Pitch,
+            waveform: crate::sim::waveform::Waveform::hold(0.1),
+        }));
+        let a = Trigger::new(Condition::Operator(OperatorAction::Acknowledge), command, 0.0, Repeat::Every, 0.0);
+        let b = ack_trigger(Condition::Operator(OperatorAction::Command), Repeat::Every, 0.0);
+        let quiet = ack_trigger(Condition::AlarmRaised(Some("supply_low".into())), Repeat::Every, 0.0);
+        assert_eq!(zero_delay_cycle(&[quiet.clone(), a.clone(), b]), Some(vec![1, 2]));
+        assert_eq!(zero_delay_cycle(&[quiet, a.clone()]), None);
+        // Once is once: a circle through a trigger that fires once ends.
+        let b_once = ack_trigger(Condition::Operator(OperatorAction::Command), Repeat::Once, 0.0);
+        assert_eq!(zero_delay_cycle(&[a, b_once]), None);
+    }
 }

@@ -1,0 +1,106 @@
+//! The training layer's classes of failure (issue 24), each closed with a test: triggers
+//! that fire themselves for ever, triggered commands that skipped the rules, console
+//! commands a file would refuse, and validation that grew with the square of the events.
+
+use std::path::Path;
+
+use tvc_core::alarms::AlarmKind;
+use tvc_core::{
+    Condition, ControllerKind, Engine, EngineConfig, Event, OperatorAction, Params, Repeat, Scenario, Session, Trigger,
+};
+
+fn flight() -> EngineConfig {
+    EngineConfig::new(Params::embedded("flight").expect("flight")).controller(ControllerKind::Flcu)
+}
+
+fn log_has(e: &Engine, fragment: &str) -> bool {
+    e.event_log().iter().any(|(_, l)| l.contains(fragment))
+}
+
+#[test]
+fn a_cycle_armed_past_the_validator_is_stopped_within_the_step_with_an_alarm() {
+    // What a file or a console now refuses, armed on the engine directly: acknowledge on
+    // acknowledge, every time, no delay. It used to loop inside one step for ever.
+    let mut e = Engine::new(flight());
+    let ack = Event::Operator(Box::new(Event::Acknowledge));
+    e.arm(Trigger::new(Condition::Operator(OperatorAction::Acknowledge), ack.clone(), 0.0, Repeat::Every, 0.0));
+    e.run_until(0.1).expect("run");
+    e.apply(ack);
+    e.run_until(0.2).expect("the run goes on");
+    assert!(e.alarms().list().iter().any(|a| a.kind == AlarmKind::TriggerCycle), "no cycle alarm");
+    assert!(log_has(&e, "trigger #1 stopped: more than 1000 firings"), "no log line");
+    assert!(e.triggers()[0].stopped());
+    let fired = e.triggers()[0].fired;
+    assert!(fired <= 1000, "fired {fired} times");
+    // Stopped stays stopped: acknowledging again fires nothing more.
+    e.apply(Event::Operator(Box::new(Event::Acknowledge)));
+    e.run_until(0.3).expect("run");
+    assert_eq!(e.triggers()[0].fired, fired);
+}
+
+#[test]
+fn a_triggered_command_meets_the_gimbal_rule_when_it_fires() {
+    // A timed pitch 6° in force, then a triggered yaw 6°: together past the 7.11° gimbal
+    // limit. Refused when it fires, with the rule's message; the nozzle is never asked more.
+    let text = r#"
+name = "timed pitch, triggered yaw"
+params = "flight"
+controller = "flcu"
+duration = 1.0
+
+[[events]]
+t = 0.1
+action = "command"
+channel = "pitch"
+shape = "step"
+amplitude = 6.0
+
+[[events]]
+when = { signal = "t_s", above = 0.5 }
+action = "command"
+channel = "yaw"
+shape = "step"
+amplitude = 6.0
+"#;
+    let s = Scenario::from_toml_str(Path::new("pitch-and-yaw.toml"), text).expect("loads: each alone is in range");
+    let mut session = Session::from_scenario(&s);
+    session.run_headless(1.0).expect("run");
+    let e = session.engine();
+    assert!(log_has(e, "refused (trigger #1)"), "the refusal is logged");
+    assert!(log_has(e, "beyond the gimbal limit"), "with the rule's message");
+    assert_eq!(e.commands().get(tvc_core::Channel::Yaw).amplitude, 0.0, "the yaw step was not applied");
+    assert!(!e.alarms().list().iter().any(|a| matches!(a.kind, AlarmKind::StrokeAtStop(_))));
+}
+
+#[test]
+fn the_console_refuses_what_a_file_would_refuse() {
+    let mut s = Session::new(flight());
+    for line in ["arm pump a fail when pitch_deg above 1e9", "arm pump a fail at 1e308", "arm pump a fail at -1"] {
+        let e = s.run_line(line).expect_err(line);
+        let m = e.to_string();
+        assert!(m.len() < 120 && !m.contains("000000000"), "{line}: a long number in {m}");
+    }
+    // The accepted ones save to a file that loads.
+    s.run_line("arm pump a fail when pitch_deg above 1e7").expect("in range");
+    s.run_line("arm tm tilt 1 at 86400 delay 5").expect("in range");
+    let dir = std::env::temp_dir().join(format!("tvc-validator-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let saved = dir.join("saved.toml");
+    s.save_scenario(&saved).expect("saves");
+    Scenario::load(&saved).expect("what the console accepted loads");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn validation_is_linear_in_the_events() {
+    // 130,000 commands at one instant (an 11 MB scenario) took over a minute: the commands
+    // in force were searched back through every event before. Now each event is one look.
+    let mut text = String::from("name = \"many\"\nparams = \"flight\"\ncontroller = \"flcu\"\nduration = 2.0\n");
+    for _ in 0..130_000 {
+        text.push_str(
+            "\n[[events]]\nt = 1.0\naction = \"command\"\nchannel = \"pitch\"\nshape = \"step\"\namplitude = 0.5\n",
+        );
+    }
+    let s = Scenario::from_toml_str(Path::new("many.toml"), &text).expect("loads");
+    assert_eq!(s.events.len(), 130_000);
+}
