@@ -137,23 +137,29 @@ fn run_console<S: tvc_faces::Seat>(
     quit_after: Option<f64>,
     stats: Option<&std::path::Path>,
 ) -> ExitCode {
+    // Standard error may have gone with the terminal: nothing here may panic writing to it.
+    let say = console::terminal::say_error;
     match console::terminal::run(&mut app, quit_after) {
         Ok(s) => {
             if let Some(path) = stats
                 && let Err(e) = std::fs::write(path, format!("{s}\n"))
             {
-                eprintln!("error: writing {}: {e}", path.display());
+                say(&format!("error: writing {}: {e}", path.display()));
             }
             match s.signal {
+                Some(_) if s.terminal_lost => {
+                    say("the terminal went away: a hang-up; recording and event log closed");
+                    ExitCode::from(129)
+                }
                 Some(sig) => {
-                    eprintln!("stopped by signal {sig}: terminal restored, recording closed");
+                    say(&format!("stopped by signal {sig}: terminal restored, recording closed"));
                     ExitCode::from(u8::try_from(128 + sig).unwrap_or(1))
                 }
                 None => ExitCode::SUCCESS,
             }
         }
         Err(e) => {
-            eprintln!("error: {e:#}");
+            say(&format!("error: {e:#}"));
             ExitCode::from(1)
         }
     }

@@ -96,8 +96,10 @@ fn lesson_in_tmux(tag: &str, lesson: Option<String>, args: &str) -> (String, std
         None => shipped,
     };
     let pidfile = dir.join("pid");
+    // The outer shell ignores the hang-up a killed session sends, to write the console's
+    // exit status (`status`) after it; the console installs its own handler.
     let cmd = format!(
-        "cd {} && sh -c 'echo $$ > {}; exec env XDG_DATA_HOME={} {bin} {} {args}'; echo CONSOLE-EXITED $?; sleep 30",
+        "cd {} && trap '' HUP; sh -c 'echo $$ > {}; exec env XDG_DATA_HOME={} {bin} {} {args}'; s=$?; echo $s > status; echo CONSOLE-EXITED $s; sleep 30",
         dir.display(),
         pidfile.display(),
         dir.join("data").display(),
@@ -176,11 +178,25 @@ fn a_console_frozen_at_a_lessons_end_exits_when_its_terminal_goes_away() {
     let (session, dir, pidfile) = lesson_in_tmux("gone", None, "--instructor");
     wait_for(&session, "BRIEFING · Both pumps fail");
     tmux(&["send-keys", "-t", &session, "Enter"]);
+    tmux(&["send-keys", "-t", &session, "w"]);
     tmux(&["send-keys", "-t", &session, "4"]);
     wait_for(&session, "lesson FAILED");
     let pid = std::fs::read_to_string(&pidfile).expect("pid").trim().to_string();
     assert!(alive(&pid));
     tmux(&["kill-session", "-t", &session]);
+    // A lost terminal is a hang-up: the recording closed with its event log, status 129.
+    let status = dir.join("status");
+    for _ in 0..50 {
+        if status.exists() {
+            break;
+        }
+        sleep(Duration::from_millis(100));
+    }
+    let code = std::fs::read_to_string(&status).unwrap_or_default();
+    assert_eq!(code.trim(), "129", "the console's exit status");
+    let files: Vec<String> =
+        std::fs::read_dir(&dir).expect("dir").filter_map(|e| e.ok()?.file_name().into_string().ok()).collect();
+    assert!(files.iter().any(|f| f.ends_with("-events.log")), "the event log beside the recording: {files:?}");
     for _ in 0..50 {
         if !alive(&pid) {
             break;

@@ -44,8 +44,10 @@ pub struct RunStats {
     pub overruns: u64,
     /// CPU time used by the process, s (user + system).
     pub cpu: f64,
-    /// The signal that ended the run, if one did.
+    /// The signal that ended the run, if one did (a hang-up when the terminal went away).
     pub signal: Option<i32>,
+    /// The terminal went away (closed, its tmux session killed).
+    pub terminal_lost: bool,
 }
 
 impl std::fmt::Display for RunStats {
@@ -84,13 +86,31 @@ pub fn run<S: Seat>(app: &mut App<S>, max_wall: Option<f64>) -> Result<RunStats>
         previous(info);
     }));
     let result = frame_loop(&mut terminal, app, max_wall, &signal);
+    if result.as_ref().is_ok_and(|s| s.terminal_lost) {
+        // Its drop would show the cursor on a terminal that is gone and report the failure
+        // on a standard error gone with it (a panic): there is nothing left to restore.
+        std::mem::forget(terminal);
+    }
+    // The recording and its event log first: whatever the terminal does next (it may be
+    // gone, and writing to it fail), what was recorded is kept.
+    let closed = app.session.close();
     let _ = crossterm::execute!(stdout(), DisableMouseCapture, DisableBracketedPaste);
-    ratatui::restore();
-    if let Err(e) = app.session.close() {
-        eprintln!("error: the recording was not closed: {e}");
+    let _ = ratatui::try_restore();
+    if let Err(e) = closed {
+        say_error(&format!("error: the recording was not closed: {e}"));
     }
     result
 }
+
+/// A line on standard error that cannot panic: when the terminal has gone, so has the
+/// console's standard error, and `eprintln!` would abort the way out.
+pub fn say_error(line: &str) {
+    use std::io::Write as _;
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+/// The signal a lost terminal counts as: a hang-up (exit status 129).
+pub const HANGUP: i32 = 1;
 
 /// The terminal's input events, read on their own thread (see the module's doc); the
 /// channel closes after a read fails.
@@ -132,7 +152,12 @@ fn frame_loop<S: Seat>(
         }
         let report = app.session.advance(&clock, 0.6 * frame);
         stats.worst_lag = stats.worst_lag.max(report.lag);
-        terminal.draw(|f| app.draw(f))?;
+        // A draw that fails is a terminal gone: a hang-up.
+        if terminal.draw(|f| app.draw(f)).is_err() {
+            stats.signal = Some(HANGUP);
+            stats.terminal_lost = true;
+            break;
+        }
         stats.frames += 1;
         fps_frames += 1;
         if clock.now() - fps_since >= 1.0 {
@@ -148,9 +173,15 @@ fn frame_loop<S: Seat>(
                 break;
             }
             let next = match input.recv_timeout(Duration::from_secs_f64(left)) {
-                Ok(next) => next?,
+                Ok(Ok(next)) => next,
                 Err(RecvTimeoutError::Timeout) => break,
-                Err(RecvTimeoutError::Disconnected) => bail!("the terminal's input has gone"),
+                // The terminal's input failed or has gone: a hang-up.
+                Ok(Err(_)) | Err(RecvTimeoutError::Disconnected) => {
+                    stats.signal = Some(HANGUP);
+                    stats.terminal_lost = true;
+                    app.quit = true;
+                    break;
+                }
             };
             taken += 1;
             match next {
