@@ -48,7 +48,7 @@ pub fn marks_between(session: &Session, t0: f64, t1: f64) -> Vec<Mark> {
 /// # Errors
 /// A file cannot be written, or a chart cannot be drawn.
 pub fn write(session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathBuf> {
-    std::fs::create_dir_all(dir)?;
+    std::fs::create_dir_all(dir).map_err(|e| named(dir, &e))?;
     let charts = [format!("{stem}-angles.png"), format!("{stem}-hydraulics.png")];
     let (t0, t1) = span(session);
     let marks = marks(session);
@@ -75,8 +75,36 @@ pub fn write(session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathB
     chart_png(&dir.join(&charts[0]), h, &angles, &marks, t0, t1)?;
     chart_png(&dir.join(&charts[1]), h, &hydraulics, &marks, t0, t1)?;
     let path = dir.join(format!("{stem}-debrief.md"));
-    std::fs::write(&path, markdown(session, &charts))?;
+    atomically(&path, |f| std::io::Write::write_all(f, markdown(session, &charts).as_bytes()))?;
     Ok(path)
+}
+
+/// An I/O error that names the path it happened on.
+fn named(path: &Path, e: &std::io::Error) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("{}: {e}", path.display()))
+}
+
+/// Write `path` whole or not at all: into a temporary name beside it, synced, then renamed
+/// over it. A full disk or a failed write leaves no truncated file behind, and the error
+/// names the path.
+fn atomically(
+    path: &Path,
+    body: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    use std::io::Write as _;
+    let name = path.file_name().map_or_else(|| "debrief".into(), |n| n.to_string_lossy().into_owned());
+    let partial = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&partial)?);
+        body(&mut f)?;
+        f.flush()?;
+        f.get_ref().sync_all()?;
+        std::fs::rename(&partial, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    result.map_err(|e| named(path, &e))
 }
 
 fn span(session: &Session) -> (f64, f64) {
@@ -328,13 +356,14 @@ fn chart_png(path: &Path, h: &History, panels: &[Panel], marks: &[Mark], t0: f64
     let mut buf = vec![255u8; (w * ht * 3) as usize];
     draw(&mut buf, h, panels, marks, t0, t1)
         .map_err(|e| std::io::Error::other(format!("drawing {}: {e}", path.display())))?;
-    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let mut enc = png::Encoder::new(file, w, ht);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-    writer.write_image_data(&buf).map_err(std::io::Error::other)?;
-    writer.finish().map_err(std::io::Error::other)
+    atomically(path, |file| {
+        let mut enc = png::Encoder::new(file, w, ht);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(std::io::Error::other)?;
+        writer.write_image_data(&buf).map_err(std::io::Error::other)?;
+        writer.finish().map_err(std::io::Error::other)
+    })
 }
 
 type DrawResult = Result<(), Box<dyn std::error::Error>>;

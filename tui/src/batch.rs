@@ -56,8 +56,8 @@ pub struct Run {
     pub peak_rate_dps: f64,
     /// Lowest supply pressure, psi.
     pub min_supply_psi: f64,
-    /// The debrief written, if one was asked for.
-    pub debrief: Option<PathBuf>,
+    /// The debrief written, if one was asked for: its path, or why it was not written.
+    pub debrief: Option<Result<PathBuf, String>>,
     /// `Err` when the engine halted.
     pub outcome: Result<(), String>,
 }
@@ -143,7 +143,7 @@ pub fn run_scenario(scenario: &Scenario, debrief: Option<(&Path, &str)>) -> Run 
         }
     };
     let stats = *engine.stats();
-    let debrief = debrief.and_then(|(dir, stem)| tvc_faces::debrief::write(&session, dir, stem).ok());
+    let debrief = debrief.map(|(dir, stem)| tvc_faces::debrief::write(&session, dir, stem).map_err(|e| e.to_string()));
     Run {
         simulated: engine.time(),
         grade,

@@ -40,9 +40,9 @@ enum Command {
         /// Run every scenario of this folder instead, in parallel, and print a table.
         #[arg(long, conflicts_with_all = ["scenario", "csv", "rate"])]
         all: Option<PathBuf>,
-        /// Threads for `--all` (default: every core).
-        #[arg(long, requires = "all")]
-        jobs: Option<usize>,
+        /// Threads for `--all`, 1 to 256 (default: every core; never more than the files).
+        #[arg(long, requires = "all", value_parser = clap::value_parser!(u16).range(1..=256))]
+        jobs: Option<u16>,
         /// With `--all`: write each lesson's debrief (markdown and PNG charts) into this folder.
         #[arg(long, requires = "all")]
         debrief: Option<PathBuf>,
@@ -238,7 +238,7 @@ fn main() -> ExitCode {
         return console(&cli.open);
     };
     match command {
-        Command::Run { all: Some(dir), jobs, debrief, .. } => run_all(&dir, jobs, debrief.as_deref()),
+        Command::Run { all: Some(dir), jobs, debrief, .. } => run_all(&dir, jobs.map(usize::from), debrief.as_deref()),
         Command::Run { scenario: Some(scenario), csv, duration, dt, scheme, rate, .. } => {
             run(&scenario, csv, (duration, dt, scheme), rate)
         }
@@ -324,7 +324,15 @@ fn run_all(dir: &std::path::Path, jobs: Option<usize>, debrief: Option<&std::pat
         }
     };
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    let jobs = jobs.unwrap_or(cores).max(1);
+    // As many threads as asked, but never more than there are files to run (what the
+    // summary reports is what ran).
+    let jobs = jobs.unwrap_or(cores).clamp(1, files.len());
+    if let Some(d) = debrief
+        && let Err(e) = std::fs::create_dir_all(d)
+    {
+        eprintln!("error: --debrief {}: {e}", d.display());
+        return ExitCode::from(2);
+    }
     let wall = Instant::now();
     let rows = tvc_tui::batch::run_all(&files, jobs, debrief);
     let elapsed = wall.elapsed().as_secs_f64();
@@ -336,8 +344,18 @@ fn run_all(dir: &std::path::Path, jobs: Option<usize>, debrief: Option<&std::pat
         if jobs == 1 { "" } else { "s" },
         simulated / elapsed.max(1e-9)
     );
+    // A debrief asked for and not written is a failure of the run, said with its path
+    // and cause, never a silent success.
+    let unwritten: Vec<&String> =
+        rows.iter().flat_map(|r| r.run.iter()).filter_map(|r| r.debrief.as_ref()?.as_ref().err()).collect();
+    for e in &unwritten {
+        eprintln!("error: debrief not written: {e}");
+    }
     let unexpected = rows.iter().filter(|r| !r.as_expected()).count();
-    if unexpected > 0 {
+    if !unwritten.is_empty() {
+        println!("{} debrief(s) not written", unwritten.len());
+        ExitCode::from(1)
+    } else if unexpected > 0 {
         println!("{unexpected} not as expected");
         ExitCode::from(1)
     } else {

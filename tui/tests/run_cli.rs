@@ -373,3 +373,49 @@ fn replay_grades_a_saved_lesson_run_again() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a lesson run"));
 }
+
+#[test]
+fn run_all_says_which_debrief_was_not_written_and_fails() {
+    let dir = std::env::temp_dir().join(format!("tvc-batch-debrief-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let lessons = dir.join("lessons");
+    std::fs::create_dir_all(&lessons).expect("dir");
+    std::fs::copy(root().join("assets/scenarios/lesson-both-pumps-fail.toml"), lessons.join("pumps.toml"))
+        .expect("copy");
+    let run = |debrief: &std::path::Path, jobs: &str| {
+        let mut cmd = tvc();
+        cmd.arg("run").arg("--all").arg(&lessons).arg("--debrief").arg(debrief).args(["--jobs", jobs]);
+        let out = cmd.output().expect("run");
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    // A debrief folder that is a file, or under /proc: said at once, with the path.
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").expect("write");
+    for d in [file.clone(), std::path::PathBuf::from("/proc/tvc-debriefs")] {
+        let (code, _, stderr) = run(&d, "1");
+        assert_eq!(code, Some(2), "{stderr}");
+        assert!(stderr.contains(&d.display().to_string()), "{stderr}");
+    }
+    // A debrief that cannot be written (a folder stands where the page goes): named, exit 1,
+    // and nothing half-written left behind.
+    let out = dir.join("out");
+    std::fs::create_dir_all(out.join("pumps-debrief.md")).expect("dir");
+    let (code, stdout, stderr) = run(&out, "8");
+    assert_eq!(code, Some(1), "{stdout}{stderr}");
+    assert!(stderr.contains("debrief not written") && stderr.contains("pumps-debrief.md"), "{stderr}");
+    // What ran is what is reported: one file, one thread, whatever --jobs asked.
+    assert!(stdout.contains("on 1 thread "), "{stdout}");
+    let left: Vec<String> =
+        std::fs::read_dir(&out).expect("out").filter_map(|e| e.ok()?.file_name().into_string().ok()).collect();
+    assert!(!left.iter().any(|n| n.contains("partial")), "{left:?}");
+    // --jobs 0 and --jobs 100000 are refused.
+    for jobs in ["0", "100000"] {
+        let (code, _, stderr) = run(&out, jobs);
+        assert_eq!(code, Some(2), "--jobs {jobs}: {stderr}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

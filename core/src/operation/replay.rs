@@ -64,8 +64,8 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
         Ok(_) => return Err(format!("{}: not a regular file: a recording is a CSV file", csv.display())),
         Err(e) => return Err(format!("{}: {e}", csv.display())),
     }
-    let mut reader =
-        csv::ReaderBuilder::new().has_headers(true).from_path(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let file = std::fs::File::open(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(LineBounded::new(file, MAX_LINE_BYTES));
     let header = reader.headers().map_err(|e| format!("{}:1: {e}", csv.display()))?.clone();
     let names: Vec<&str> = header.iter().collect();
     if names != COLUMNS {
@@ -77,6 +77,8 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
     let mut pending: std::collections::VecDeque<[f64; 33]> = std::collections::VecDeque::new();
     let mut row = 0u64;
     let mut matched_start = false;
+    let mut finished = false;
+    let mut last_t = f64::NEG_INFINITY;
     for record in reader.records() {
         row += 1;
         let line = row + 1;
@@ -87,6 +89,18 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
                 .parse()
                 .map_err(|_| format!("{}:{line}: field `{}`: `{field}` is not a number", csv.display(), COLUMNS[k]))?;
         }
+        if recorded[0] < last_t {
+            return Ok(Comparison::Unmatched {
+                row,
+                why: format!(
+                    "the recording's time goes back from {} s to {} s (line {line}): it went on after a rewind or a \
+                     restore, and a replay re-runs one run from its start",
+                    crate::diag::Num(last_t),
+                    crate::diag::Num(recorded[0])
+                ),
+            });
+        }
+        last_t = recorded[0];
         // Step the replay until it has logged a sample at or past this row's time.
         loop {
             if let Some(front) = pending.front() {
@@ -96,16 +110,19 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
                 }
                 break;
             }
-            if engine.time() >= end + 0.5 * engine.dt() {
+            // Every sample the replay logs is out (its end reached and the final one logged):
+            // a row more is past its end.
+            if finished {
                 return Ok(Comparison::Unmatched {
                     row,
-                    why: format!("the recording goes on past the replay's end at {end} s"),
+                    why: format!("the recording goes on past the replay's end at {} s", crate::diag::Num(end)),
                 });
             }
             let until = (engine.time() + 0.1).min(end);
             engine.run_until(until).map_err(|h| format!("the replay halted: {h}"))?;
             if engine.time() >= end - 0.5 * engine.dt() {
                 engine.log_final_sample();
+                finished = true;
             }
             let ring = engine.telemetry();
             pending.extend(ring.since(seen).map(crate::sim::telemetry::Sample::values));
@@ -130,7 +147,44 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
             });
         }
     }
+    if row == 0 {
+        return Err(format!("{}: a header and no rows: nothing was recorded to compare", csv.display()));
+    }
     Ok(Comparison::Identical { rows: row })
+}
+
+/// The longest line a recording's reader takes, bytes: a row of 33 shortest round-trip
+/// numbers is under 1 kB. A file without newlines is refused at this, not read whole.
+pub const MAX_LINE_BYTES: usize = 64 * 1024;
+
+/// A reader that fails once a line runs past `limit` bytes (the csv reader would otherwise
+/// gather a newline-free file into one record, a gigabyte in memory).
+struct LineBounded<R> {
+    inner: R,
+    limit: usize,
+    run: usize,
+}
+
+impl<R> LineBounded<R> {
+    fn new(inner: R, limit: usize) -> Self {
+        Self { inner, limit, run: 0 }
+    }
+}
+
+impl<R: std::io::Read> std::io::Read for LineBounded<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            self.run = if b == b'\n' { 0 } else { self.run + 1 };
+            if self.run > self.limit {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("a line longer than {} kB: not a recording", self.limit / 1024),
+                ));
+            }
+        }
+        Ok(n)
+    }
 }
 
 #[cfg(test)]
@@ -181,6 +235,66 @@ mod tests {
             Comparison::Differs { row, line, column, .. } => assert_eq!((row, line, column), (100, 101, "yaw_deg")),
             other => panic!("expected a difference, got {other}"),
         }
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn a_recording_past_the_end_going_back_or_empty_is_told_not_hung() {
+        let dir = std::env::temp_dir().join(format!("tvc-replay-end-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("dir");
+        let (csv, saved) = (dir.join("run.csv"), dir.join("session.toml"));
+        let p = Params::embedded("flight").expect("flight");
+        let mut s = Session::new(EngineConfig::new(p).controller(ControllerKind::Flcu));
+        s.set_wall_clock(std::sync::Arc::new(Still));
+        s.run_line(&format!("record {}", csv.display())).expect("record");
+        s.run_line("step pitch 1").expect("step");
+        s.engine_mut().run_until(0.3).expect("run");
+        s.run_line(&format!("save {}", saved.display())).expect("save");
+        s.run_line("stop").expect("stop");
+        let scenario = Scenario::load(&saved).expect("saved session loads");
+        // The recording of the whole replay, to its final sample (as `tvc run --csv` writes
+        // one; Rust's shortest round-trip digits read back bit for bit).
+        let mut e = scenario.engine();
+        e.run_until(scenario.duration).expect("run");
+        e.log_final_sample();
+        let mut text = COLUMNS.join(",") + "\n";
+        for sample in e.telemetry().since(0) {
+            let row: Vec<String> = sample.values().iter().map(|v| format!("{v}")).collect();
+            text.push_str(&(row.join(",") + "\n"));
+        }
+        std::fs::write(&csv, &text).expect("write");
+        let same = compare(&scenario, &csv).expect("compare");
+        assert!(matches!(same, Comparison::Identical { .. }), "{same}");
+        let lines: Vec<&str> = text.lines().collect();
+        let write = |rows: &[&str]| std::fs::write(&csv, rows.join("\n") + "\n").expect("write");
+
+        // The last row twice: one more than the replay logs.
+        let mut twice = lines.clone();
+        twice.push(lines[lines.len() - 1]);
+        write(&twice);
+        let past = compare(&scenario, &csv).expect("compare");
+        assert!(past.to_string().contains("goes on past the replay's end"), "{past}");
+        assert!(matches!(past, Comparison::Unmatched { row, .. } if row as usize == lines.len()), "{past}");
+
+        // Time going back (a recording continued after a rewind).
+        let mut back = lines.clone();
+        back.push(lines[50]);
+        write(&back);
+        let r = compare(&scenario, &csv).expect("compare");
+        assert!(r.to_string().contains("time goes back"), "{r}");
+
+        // A header alone is not "identical: 0 rows".
+        write(&lines[..1]);
+        let e = compare(&scenario, &csv).expect_err("nothing to compare");
+        assert!(e.contains("no rows"), "{e}");
+
+        // A file with no newline is refused at the line bound, not read whole.
+        let mut long = lines[0].to_string();
+        long.push('\n');
+        long.push_str(&"1".repeat(1 << 20));
+        std::fs::write(&csv, long).expect("write");
+        let e = compare(&scenario, &csv).expect_err("refused");
+        assert!(e.contains("longer than 64 kB"), "{e}");
         let _ = std::fs::remove_dir_all(dir);
     }
 }

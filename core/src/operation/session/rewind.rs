@@ -53,7 +53,16 @@ impl Session {
     }
 
     pub(super) fn restore_snapshot(&mut self, k: &Kept) {
+        let from = self.engine.time();
         self.engine.restore(&k.snapshot);
+        if self.engine.recording().is_some() {
+            // The recording goes on from the earlier time: its rows' time goes back here,
+            // and its event log says where and why (a replay compares one run).
+            let to = self.engine.time();
+            self.engine.note(&format!(
+                "recording: time goes back from {from:.3} s to {to:.3} s (rewind or restore); its rows continue from {to:.3} s"
+            ));
+        }
         self.grader.clone_from(&k.grader);
         if let Some(info) = &mut self.scenario {
             info.ended = false;
