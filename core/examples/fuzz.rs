@@ -1,14 +1,14 @@
 //! The long fuzz run: `cargo run --release -p tvc-core --example fuzz -- [N] [SEED]` feeds N
 //! hostile inputs of each kind (mutated scenario files, mutated parameter files, command
-//! lines) through the parsers and the command language, and prints what was accepted and
-//! refused and how long it took. Any panic, a refusal without a line, or a session that does
+//! lines, random trigger chains) through the parsers, the command language and the engine,
+//! and prints what was accepted and refused and how long it took. Any panic, a refusal without a line, or a session that does
 //! not replay from its save stops it with the seed and the input.
 
 #[path = "../tests/common/fuzz.rs"]
 #[allow(dead_code)]
 mod fuzz;
 
-use fuzz::{Gen, Tally, parameters, scenarios, sessions, shipped_scenarios};
+use fuzz::{Gen, Tally, parameters, scenarios, sessions, shipped_scenarios, trigger_chains};
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -41,4 +41,8 @@ fn main() {
         t.add(sessions(&mut g, 2, &std::env::temp_dir(), true).unwrap_or_else(|e| panic!("seed {seed}: {e}")));
     }
     report("command lines", t, start.elapsed().as_secs_f64());
+    let start = std::time::Instant::now();
+    let (t, slowest) = trigger_chains(&mut g, n).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+    report("trigger chains", t, start.elapsed().as_secs_f64());
+    println!("slowest trigger chain: {:.3} s (bound {} s)", slowest, fuzz::CHAIN_BOUND);
 }

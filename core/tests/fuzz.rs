@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::fuzz::{Gen, parameters, scenarios, sessions, shipped_scenarios};
+use common::fuzz::{Gen, parameters, scenarios, sessions, shipped_scenarios, trigger_chains};
 
 #[test]
 fn mutated_scenario_files_are_refused_with_a_line_or_run() {
@@ -26,4 +26,11 @@ fn mutated_parameter_files_are_refused_with_a_line() {
 fn hostile_command_sessions_never_panic_and_replay_from_their_save() {
     let t = sessions(&mut Gen::new(12), 300, &std::env::temp_dir(), true).unwrap_or_else(|e| panic!("{e}"));
     assert!(t.accepted > 100 && t.refused > 300, "both sides exercised: {t:?}");
+}
+
+#[test]
+fn random_trigger_chains_end_within_their_bound() {
+    let (t, slowest) = trigger_chains(&mut Gen::new(14), 300).unwrap_or_else(|e| panic!("{e}"));
+    assert!(t.accepted > 30 && t.refused > 30, "both sides exercised: {t:?}");
+    assert!(slowest < common::fuzz::CHAIN_BOUND);
 }

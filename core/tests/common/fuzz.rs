@@ -106,8 +106,35 @@ impl Gen {
         }
     }
 
-    /// A command line: a verb and up to six words or numbers.
+    /// An `arm` line as the language writes it, with hostile numbers: the console must
+    /// refuse what a file would (a threshold past 1e7, a time past a day), so that every
+    /// session it accepts saves to a file that loads.
+    pub fn arm_line(&mut self) -> String {
+        let fault =
+            self.pick(&["pump a fail", "pump b restore", "tm tilt 1", "tm rock 0", "xducer tilt position 2 stuck"]);
+        let when = match self.below(5) {
+            0 => format!("at {}", self.number()),
+            1 => format!(
+                "when {} {} {}",
+                self.pick(&["pitch_deg", "tilt_ps_psi", "t_s"]),
+                self.pick(&["above", "below"]),
+                self.number()
+            ),
+            2 => format!("on alarm {}", self.pick(&["any", "supply_low", "pump_failed", "trigger_cycle"])),
+            3 => "on ack".to_string(),
+            _ => format!("on operator {}", self.pick(&["acknowledge", "command", "supply", "controller"])),
+        };
+        let delay = if self.below(2) == 0 { format!(" delay {}", self.number()) } else { String::new() };
+        let every = if self.below(2) == 0 { " every" } else { "" };
+        format!("arm {fault} {when}{delay}{every}")
+    }
+
+    /// A command line: a verb and up to six words or numbers (a quarter of them a
+    /// well-formed `arm` with hostile numbers).
     pub fn command_line(&mut self) -> String {
+        if self.below(4) == 0 {
+            return self.arm_line();
+        }
         // No verb that writes files (save, record, debrief, load): the harness saves itself.
         let verb = self.pick(&[
             "step",
@@ -308,6 +335,121 @@ pub fn sessions(g: &mut Gen, n: usize, dir: &Path, steps: bool) -> Result<Tally,
     }
     let _ = std::fs::remove_file(file);
     Ok(t)
+}
+
+/// The longest an input of the trigger-chain fuzz may take, s of wall time: a chain that
+/// fires for ever inside a step (before the runtime bound) took minutes and gigabytes.
+pub const CHAIN_BOUND: f64 = 10.0;
+
+/// Random trigger chains in a scenario file: one to six triggers on operator actions,
+/// acknowledgements, alarms or a signal, firing acknowledgements, commands, switches and
+/// faults, mostly with no delay and every time, and timed operator events that set them
+/// off. Accepted, the scenario runs; refused (a cycle, a current never in open loop), its
+/// triggers are armed on an engine directly, past the validator, and run: the engine's
+/// bound must end every cycle within its step. No panic, and no input over
+/// [`CHAIN_BOUND`]; returns the slowest input's seconds too.
+pub fn trigger_chains(g: &mut Gen, n: usize) -> Result<(Tally, f64), String> {
+    let mut t = Tally::default();
+    let mut slowest = 0.0f64;
+    let file = Path::new("chain.toml");
+    for _ in 0..n {
+        let start = std::time::Instant::now();
+        let text = chain(g);
+        t.inputs += 1;
+        match Scenario::from_toml_str(file, &text) {
+            Ok(s) => {
+                t.accepted += 1;
+                let mut session = Session::from_scenario(&s);
+                session.set_auto_debrief(false);
+                let _ = session.run_headless(s.duration);
+            }
+            Err(e) => {
+                t.refused += 1;
+                check_refusal(file, &e, &text)?;
+                // The same triggers past the validator: only the step's bound stands.
+                let loose = Scenario::from_toml_str(file, &text.replace("repeat = \"every\"", "repeat = \"once\""));
+                if let Ok(s) = loose {
+                    let mut e = s.engine();
+                    for tr in &s.triggers {
+                        let mut again = tr.clone();
+                        again.repeat = tvc_core::Repeat::Every;
+                        e.arm(again);
+                    }
+                    let _ = e.run_until(s.duration);
+                }
+            }
+        }
+        let took = start.elapsed().as_secs_f64();
+        slowest = slowest.max(took);
+        if took > CHAIN_BOUND {
+            return Err(format!("an input took {took:.1} s (bound {CHAIN_BOUND} s):\n{text}"));
+        }
+    }
+    Ok((t, slowest))
+}
+
+fn chain(g: &mut Gen) -> String {
+    let mut text = String::from("name = \"chain\"\nparams = \"flight\"\ncontroller = \"flcu\"\nduration = 0.2\n");
+    for _ in 0..1 + g.below(3) {
+        let (t, what) = match g.below(3) {
+            0 => (g.below(150), "action = \"acknowledge\"\nby = \"operator\""),
+            1 => (
+                g.below(150),
+                "action = \"command\"\nby = \"operator\"\nchannel = \"pitch\"\nshape = \"step\"\namplitude = 0.5",
+            ),
+            _ => (g.below(150), "action = \"pump\"\npump = \"a\"\nfailed = true"),
+        };
+        text.push_str(&format!("\n[[events]]\nt = {:.3}\n{what}\n", t as f64 / 1000.0));
+    }
+    for _ in 0..1 + g.below(6) {
+        let when = match g.below(6) {
+            0 => "{ operator = \"acknowledge\" }".to_string(),
+            1 => "{ operator = \"command\" }".to_string(),
+            2 => format!("{{ operator = \"{}\" }}", g.pick(&["supply", "controller"])),
+            3 => "{ alarm = \"any\", on = \"acknowledged\" }".to_string(),
+            4 => format!(
+                "{{ alarm = \"{}\" }}",
+                g.pick(&["any", "pump_failed", "supply_low", "trigger_cycle", "spool_at_stop"])
+            ),
+            _ => format!(
+                "{{ signal = \"{}\", above = {} }}",
+                g.pick(&["t_s", "pitch_deg", "tilt_ic_ma"]),
+                g.below(100) as f64 / 100.0
+            ),
+        };
+        let action = match g.below(7) {
+            0 | 1 => "action = \"acknowledge\"".to_string(),
+            2 => format!(
+                "action = \"command\"\nchannel = \"{}\"\nshape = \"step\"\namplitude = {}",
+                g.pick(&["pitch", "yaw", "tilt", "tilt_current"]),
+                g.pick(&["0.5", "3", "6"])
+            ),
+            3 => format!("action = \"supply\"\nsupply = \"{}\"", g.pick(&["hpu", "ghu"])),
+            4 => format!("action = \"controller\"\ncontroller = \"{}\"", g.pick(&["ilcu", "flcu"])),
+            5 => format!(
+                "action = \"pump\"\npump = \"{}\"\nfailed = {}",
+                g.pick(&["a", "b"]),
+                g.pick(&["true", "false"])
+            ),
+            _ => format!("action = \"torque_motors\"\naxis = \"tilt\"\nworking = {}", g.below(4)),
+        };
+        let by = if action.contains("acknowledge")
+            || action.contains("command")
+            || action.contains("supply\"")
+            || action.contains("controller\"")
+        {
+            if g.below(2) == 0 { "\nby = \"operator\"" } else { "" }
+        } else {
+            ""
+        };
+        let delay = match g.below(4) {
+            0 => "\ndelay = 0.001",
+            _ => "",
+        };
+        let repeat = if g.below(4) == 0 { "" } else { "\nrepeat = \"every\"" };
+        text.push_str(&format!("\n[[events]]\nwhen = {when}\n{action}{by}{delay}{repeat}\n"));
+    }
+    text
 }
 
 /// The shipped scenarios' texts, as seeds for mutation.
