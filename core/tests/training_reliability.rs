@@ -75,7 +75,9 @@ amplitude = 6.0
 #[test]
 fn the_console_refuses_what_a_file_would_refuse() {
     let mut s = Session::new(flight());
-    for line in ["arm pump a fail when pitch_deg above 1e9", "arm pump a fail at 1e308", "arm pump a fail at -1"] {
+    for line in
+        ["arm pump a fail when pitch_deg above 1e9", "arm pump a fail at 1e308", "arm pump a fail at -1", "rate 1e308"]
+    {
         let e = s.run_line(line).expect_err(line);
         let m = e.to_string();
         assert!(m.len() < 120 && !m.contains("000000000"), "{line}: a long number in {m}");
@@ -103,4 +105,26 @@ fn validation_is_linear_in_the_events() {
     }
     let s = Scenario::from_toml_str(Path::new("many.toml"), &text).expect("loads");
     assert_eq!(s.events.len(), 130_000);
+}
+
+#[test]
+fn a_rewind_while_recording_marks_the_jump_in_the_event_log() {
+    struct Still;
+    impl tvc_core::pacing::WallClock for Still {
+        fn now(&self) -> f64 {
+            0.0
+        }
+    }
+    let mut s = Session::new(flight());
+    s.set_wall_clock(std::sync::Arc::new(Still));
+    let dir = std::env::temp_dir().join(format!("tvc-rewind-mark-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    s.run_line(&format!("record {}", dir.join("r.csv").display())).expect("record");
+    s.run_headless(0.5).expect("run");
+    s.run_line("snapshot here").expect("snapshot");
+    s.run_headless(1.0).expect("run");
+    s.run_line("restore here").expect("restore");
+    assert!(log_has(s.engine(), "recording: time goes back from 1.000 s to 0.500 s"), "no mark of the jump");
+    s.run_line("stop").expect("stop");
+    let _ = std::fs::remove_dir_all(&dir);
 }

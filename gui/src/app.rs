@@ -89,6 +89,7 @@ impl<S: Seat> ConsoleApp<S> {
     /// A console on a session (here, or on a server), paced by `clock`.
     #[must_use]
     pub fn new(session: S, clock: Box<dyn WallClock>, prefs: Prefs) -> Self {
+        let prefs = prefs.sanitized();
         let chart_view = ChartView { window: prefs.window, ..ChartView::default() };
         let sim_start = session.time();
         let board = session.board();

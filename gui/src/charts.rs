@@ -12,6 +12,10 @@ use tvc_core::telemetry::column;
 
 /// The default chart window, s.
 pub const DEFAULT_WINDOW: f64 = 5.0;
+/// The narrowest chart window, s.
+pub const MIN_WINDOW: f64 = 0.05;
+/// The widest chart window, s (an hour).
+pub const MAX_WINDOW: f64 = 3_600.0;
 
 /// One trace: a telemetry column drawn in a colour.
 #[derive(Debug, Clone, PartialEq)]
@@ -183,7 +187,7 @@ impl ChartView {
 
     /// Widen or narrow the window.
     pub fn zoom(&mut self, factor: f64) {
-        self.window = (self.window * factor).clamp(0.05, 3_600.0);
+        self.window = (self.window * factor).clamp(MIN_WINDOW, MAX_WINDOW);
     }
 
     /// Back to the live default: following, default window, no box zoom.

@@ -74,6 +74,22 @@ impl Default for Prefs {
     }
 }
 
+impl Prefs {
+    /// Remembered preferences made safe to open with: a chart window that is not a number,
+    /// not positive or beyond an hour (a stored 1e308 opened empty charts labelled with 309
+    /// digits) is brought within [`charts::MIN_WINDOW`], [`charts::MAX_WINDOW`]; not a
+    /// number, the default.
+    #[must_use]
+    pub fn sanitized(mut self) -> Self {
+        self.window = if self.window.is_nan() {
+            charts::DEFAULT_WINDOW
+        } else {
+            self.window.clamp(charts::MIN_WINDOW, charts::MAX_WINDOW)
+        };
+        self
+    }
+}
+
 /// The storage key of [`Prefs`].
 pub const PREFS_KEY: &str = "tvc-console";
 
@@ -163,4 +179,20 @@ impl<S: Seat> Console<'_, S> {
 pub trait View {
     /// Draw and handle input for one frame.
     fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, console: &mut Console<'_, S>);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn remembered_windows_are_brought_within_range_both_ends() {
+        let window = |w: f64| Prefs { window: w, ..Prefs::default() }.sanitized().window;
+        assert_eq!(window(1e308), charts::MAX_WINDOW);
+        assert_eq!(window(f64::INFINITY), charts::MAX_WINDOW);
+        assert_eq!(window(-5.0), charts::MIN_WINDOW);
+        assert_eq!(window(0.0), charts::MIN_WINDOW);
+        assert_eq!(window(f64::NAN), charts::DEFAULT_WINDOW);
+        assert_eq!(window(12.0), 12.0);
+    }
 }

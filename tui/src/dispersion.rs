@@ -15,7 +15,7 @@ use crate::plots;
 ///
 /// # Errors
 /// A sample leaves a parameter's sane range.
-pub fn run(plan: &Plan) -> Result<Dispersion> {
+pub fn run(plan: &Plan, ranges_file: Option<&Path>) -> Result<Dispersion> {
     let bar = indicatif::ProgressBar::new(plan.samples as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} samples, {elapsed} (eta {eta})")
@@ -23,9 +23,14 @@ pub fn run(plan: &Plan) -> Result<Dispersion> {
             .progress_chars("=> "),
     );
     bar.set_prefix(format!("dispersion of {} on {} threads", plan.nominal.name, rayon::current_num_threads()));
-    let d = plan
-        .run(&|| bar.inc(1))
-        .map_err(|e| anyhow::anyhow!("a sample is out of range: field `{}`: {}", e.field, e.message))?;
+    let d = plan.run(&|| bar.inc(1)).map_err(|e| {
+        bar.finish_and_clear();
+        // Named in the ranges file, with its line, when the ranges came from one.
+        match ranges_file.and_then(|f| Some((f, std::fs::read_to_string(f).ok()?))) {
+            Some((f, text)) => anyhow::anyhow!("{}", e.in_file(f, &text)),
+            None => anyhow::anyhow!("a sample is out of range: field `{}`: {}", e.field, e.message),
+        }
+    })?;
     bar.finish_and_clear();
     Ok(d)
 }
@@ -78,11 +83,17 @@ pub fn markdown(d: &Dispersion, ranges_name: &str) -> String {
         }
         let stable = d.values(*kind, |c| c.bandwidth.map(|b| f64::from(u8::from(b.1))));
         if !stable.is_empty() {
-            let _ = writeln!(
-                s,
-                "\nLinear closed loop stable in {:.1} % of the samples.",
-                100.0 * stable.iter().sum::<f64>() / stable.len() as f64
-            );
+            let fraction = stable.iter().sum::<f64>() / stable.len() as f64;
+            let _ = writeln!(s, "\nLinear closed loop stable in {:.1} % of the samples.", 100.0 * fraction);
+            if fraction < 1.0 {
+                let _ = writeln!(
+                    s,
+                    "\n**Warning:** the linear closed loop is unstable in {:.1} % of the samples. Their step \
+                     pass rates below come from short nonlinear steps, which saturation can keep bounded: an \
+                     unstable sample that passes its steps is not a sound design.",
+                    100.0 * (1.0 - fraction)
+                );
+            }
         }
         let heads: Vec<String> = STEPS.iter().map(|a| format!("{a}° step")).collect();
         let _ = writeln!(s, "\n| pass rate | {} |\n|---|{}", heads.join(" | "), "---|".repeat(STEPS.len()));

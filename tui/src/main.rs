@@ -210,6 +210,7 @@ fn dispersion_command(
             _ => anyhow::bail!("--controller {name}: choose ilcu, flcu or feedback_linearized"),
         },
     };
+    let ranges_file = ranges;
     let (ranges, ranges_name) = match ranges {
         Some(path) => (tvc_core::analysis::dispersion::Ranges::load(path)?, path.display().to_string()),
         None => (tvc_core::analysis::dispersion::Ranges::embedded(), "assets/dispersion.toml".to_string()),
@@ -222,7 +223,7 @@ fn dispersion_command(
         seed,
         controllers: &controllers,
     };
-    let d = tvc_tui::dispersion::run(&plan)?;
+    let d = tvc_tui::dispersion::run(&plan, ranges_file)?;
     print!("{}", tvc_tui::dispersion::markdown(&d, &ranges_name));
     println!("\n{n} samples in {:.1} s on {} threads.", started.elapsed().as_secs_f64(), rayon::current_num_threads());
     let dir = plots.map_or_else(|| std::path::PathBuf::from("dispersion-plots"), std::path::Path::to_path_buf);
@@ -447,7 +448,7 @@ fn run(
     if let Some(r) = rate
         && !(r.is_finite() && (0.01..=100.0).contains(&r))
     {
-        eprintln!("error: --rate {r}: must lie in [0.01, 100]");
+        eprintln!("error: --rate {}: must lie in [0.01, 100]", tvc_core::diag::Num(r));
         return ExitCode::from(2);
     }
     let mut scenario = match Opening::resolve(None, Some(path), "flight") {

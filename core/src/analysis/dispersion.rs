@@ -82,6 +82,10 @@ impl Ranges {
                 let msg = format!("`{}` cannot be dispersed; choose one of {}", r.field, DISPERSABLE.join(", "));
                 return Err(FieldError::new(at("field"), msg).in_file(file, text));
             }
+            if let Some(j) = raw.parameter[..i].iter().position(|o| o.field == r.field) {
+                let msg = format!("`{}` is listed twice (parameter[{j}] too): give one range per parameter", r.field);
+                return Err(FieldError::new(at("field"), msg).in_file(file, text));
+            }
             if !(r.low.is_finite() && r.low > 0.0) {
                 return Err(FieldError::new(at("low"), "a factor must be positive").in_file(file, text));
             }
@@ -166,7 +170,26 @@ pub fn draw(nominal: &Params, ranges: &Ranges, n: usize, seed: u64) -> Result<Ve
                     f
                 })
                 .collect();
-            p.validate()?;
+            // A sample out of a parameter's sane range is the ranges file's fault: named by
+            // the range that reached too far, so the caller can give its file and line.
+            // (`supply.pressure` scales the pressure of the supply in use: `supply.hpu.pressure`.)
+            let reaches = |r: &Range, field: &str| {
+                r.field == field
+                    || (r.field.split('.').next() == field.split('.').next()
+                        && r.field.rsplit('.').next() == field.rsplit('.').next())
+            };
+            p.validate().map_err(|e| match ranges.0.iter().position(|r| reaches(r, &e.field)) {
+                Some(i) => FieldError::new(
+                    format!("parameter[{i}].high"),
+                    format!(
+                        "a sample at factor {} puts `{}` out of its sane range ({}): narrow the range",
+                        crate::diag::short(factors[i]),
+                        e.field,
+                        e.message
+                    ),
+                ),
+                None => e,
+            })?;
             Ok(Sample { factors, params: p })
         })
         .collect()
@@ -385,6 +408,22 @@ mod tests {
         let text = "[[parameter]]\nfield = \"nozzle.inertia\"\nlow = 1.2\nhigh = 1.1\n";
         let e = Ranges::parse(Path::new("r.toml"), text).expect_err("empty range");
         assert_eq!(e.line, Some(4), "{e}");
+    }
+
+    #[test]
+    fn a_parameter_twice_or_a_range_that_reaches_too_far_is_named() {
+        let twice = "[[parameter]]\nfield = \"nozzle.inertia\"\nlow = 0.9\nhigh = 1.1\n\n[[parameter]]\nfield = \"nozzle.inertia\"\nlow = 0.9\nhigh = 1.0\n";
+        let e = Ranges::parse(Path::new("r.toml"), twice).expect_err("listed twice");
+        assert_eq!((e.line, e.field.as_str()), (Some(7), "parameter[1].field"), "{e}");
+        assert!(e.message.contains("listed twice"), "{e}");
+        // A supply pressure is sane up to 20,000 psi: eight times the HPU's 3,200 is not.
+        let far = "[[parameter]]\nfield = \"supply.pressure\"\nlow = 8.0\nhigh = 9.0\n";
+        let ranges = Ranges::parse(Path::new("r.toml"), far).expect("parses");
+        let nominal = Params::embedded("flight").expect("flight");
+        let Err(e) = draw(&nominal, &ranges, 4, 1) else { panic!("out of range accepted") };
+        let e = e.in_file(Path::new("r.toml"), far);
+        assert_eq!((e.line, e.field.as_str()), (Some(4), "parameter[0].high"), "{e}");
+        assert!(e.message.contains("supply.hpu.pressure"), "{e}");
     }
 
     #[test]

@@ -544,6 +544,68 @@ fn check_triggers(
     Ok(())
 }
 
+/// What a lesson asks that its own file makes impossible, refused at load: an empty title,
+/// a command criterion whose amplitude the gimbal cannot reach, whose deadline or hold
+/// falls after the lesson's end, or a frequency on a shape that has none; a trigger whose
+/// delay alone takes it past the end (it can never fire within the lesson).
+fn lesson_can_be_met(
+    lesson: &Lesson,
+    duration: f64,
+    gimbal: f64,
+    triggers: &[Trigger],
+    index: &[usize],
+) -> Result<(), FieldError> {
+    use crate::diag::Num;
+    use crate::operation::grading::Goal;
+    if lesson.title.trim().is_empty() {
+        return Err(FieldError::new("lesson.title", "a lesson has a title (what the trainee is briefed on)"));
+    }
+    let end = |field: String, what: &str, v: f64| {
+        FieldError::new(
+            field,
+            format!("{what} {} s goes past the lesson's end at {} s: it can never be met", Num(v), Num(duration)),
+        )
+    };
+    for (i, c) in lesson.criteria.iter().enumerate() {
+        let f = |name: &str| format!("lesson.criteria[{i}].{name}");
+        if let Goal::Command { shape, amplitude, frequency, by, hold_for, .. } = &c.goal {
+            if let Some(a) = amplitude
+                && *a > gimbal
+            {
+                return Err(FieldError::new(
+                    f("amplitude"),
+                    format!("{}° is beyond the gimbal limit of {}°: no command can match it", Num(*a), Num(gimbal)),
+                ));
+            }
+            if frequency.is_some() && !matches!(shape, Shape::Sine | Shape::Square) {
+                return Err(FieldError::new(
+                    f("frequency"),
+                    format!("a {} has no frequency: only a sine or a square does", shape.name()),
+                ));
+            }
+            if *by > duration {
+                return Err(end(f("by"), "the deadline", *by));
+            }
+            if *hold_for > duration {
+                return Err(end(f("hold_for"), "a hold of", *hold_for));
+            }
+        }
+    }
+    for (k, t) in triggers.iter().enumerate() {
+        if t.delay > duration {
+            return Err(FieldError::new(
+                format!("events[{}].delay", index[k]),
+                format!(
+                    "{} s after its condition is past the lesson's end at {} s: it can never fire in the lesson",
+                    Num(t.delay),
+                    Num(duration)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl Scenario {
     /// Load and validate a scenario file.
     ///
@@ -818,7 +880,11 @@ impl Scenario {
         }
         let lesson = match raw.lesson {
             None => None,
-            Some(l) => Some(Lesson::from_raw(l)?),
+            Some(l) => {
+                let lesson = Lesson::from_raw(l)?;
+                lesson_can_be_met(&lesson, duration, gimbal, &triggers, &trigger_index)?;
+                Some(lesson)
+            }
         };
         let mut s = Self {
             name: raw.name,
