@@ -128,3 +128,47 @@ fn a_rewind_while_recording_marks_the_jump_in_the_event_log() {
     s.run_line("stop").expect("stop");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_long_load_goes_on_a_slice_a_frame_and_can_be_cancelled() {
+    // A clock that moves 50 ms at every look: each frame's budget is spent in a slice or two.
+    struct Ticking(std::sync::atomic::AtomicU64);
+    impl tvc_core::pacing::WallClock for Ticking {
+        fn now(&self) -> f64 {
+            self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed) as f64 * 0.05
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("tvc-long-load-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let saved = dir.join("long.toml");
+    let mut long = Session::new(flight());
+    long.run_line("sine pitch 1 0.5").expect("sine");
+    long.run_headless(30.0).expect("run");
+    long.save_scenario(&saved).expect("save");
+
+    let clock = std::sync::Arc::new(Ticking(std::sync::atomic::AtomicU64::new(0)));
+    let mut s = Session::new(flight());
+    s.set_wall_clock(clock.clone());
+    let m = s.run_line(&format!("load {}", saved.display())).expect("load starts");
+    assert!(m.message.contains("cancel load"), "{m}");
+    let (_, done, end) = s.loading().expect("under way");
+    assert!(done < end && (end - 30.0).abs() < 1e-9, "{done} of {end}");
+    // The console answers meanwhile: a frame, a command, a cancel.
+    let _ = s.tick(clock.as_ref(), 0.03);
+    assert!(s.loading().is_some_and(|(_, d, _)| d > done), "the load went on");
+    s.run_line("cancel load").expect("cancelled");
+    assert!(s.loading().is_none());
+    assert!(s.engine().time() < 1e-9, "the session before the load is kept");
+    // Loaded again and left to the frames, it arrives where it was saved.
+    s.run_line(&format!("load {}", saved.display())).expect("load starts");
+    for _ in 0..10_000 {
+        if s.loading().is_none() {
+            break;
+        }
+        let _ = s.tick(clock.as_ref(), 0.03);
+    }
+    assert!(s.loading().is_none(), "the load never finished");
+    assert!((s.engine().time() - 30.0).abs() < 1e-9, "at the saved time");
+    assert!(s.messages().back().is_some_and(|m| m.starts_with("loaded ")), "{:?}", s.messages());
+    let _ = std::fs::remove_dir_all(&dir);
+}

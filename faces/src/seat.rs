@@ -91,7 +91,8 @@ impl Seat for Session {
     }
 
     fn moves(&self) -> bool {
-        self.run_state() == tvc_core::RunState::Running
+        // A load under way goes on a slice a frame, whatever the state shown.
+        self.run_state() == tvc_core::RunState::Running || self.loading().is_some()
     }
 
     fn sample_now(&self) -> tvc_core::telemetry::Sample {

@@ -146,6 +146,8 @@ pub enum Command {
     /// Open a saved session at its end: replayed headless, it reaches the state it was saved
     /// in exactly (the engine is deterministic), so a saved session is a snapshot on file.
     Load(PathBuf),
+    /// Stop a load under way (a long saved session replays over many frames).
+    CancelLoad,
     /// Write the debrief now.
     Debrief,
     /// Return to a named snapshot exactly.
@@ -195,7 +197,7 @@ impl Command {
             Command::Snapshot(_) | Command::Restore(_) | Command::Rewind(_) | Command::Seek(_) | Command::Mark(_) => {
                 Some(Privilege::Rewind)
             }
-            Command::Reset | Command::Load(_) => Some(Privilege::LessonControl),
+            Command::Reset | Command::Load(_) | Command::CancelLoad => Some(Privilege::LessonControl),
             Command::Note(_) => Some(Privilege::Notes),
             Command::Set { .. }
             | Command::Nudge(..)
@@ -301,7 +303,7 @@ pub const HELP: &str = "step|hold CH A [offset] · sine|square CH A F [offset] �
 nudge CH D · controller ilcu|flcu|flp|open_loop · next controller [open_loop] · supply hpu|ghu|ghu_accumulator · next supply · \
 tm tilt|rock N · next tm tilt|rock · pump a|b fail|restore · toggle pump a|b · \
 xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · toggle freeze · reset · rate F (0.01 to 10) | max · \
-motor T · record [FILE] · stop · toggle record · ack · save FILE.toml (replayable scenario) · load FILE.toml (back to where it was saved) · snapshot NAME · restore NAME · debrief · \
+motor T · record [FILE] · stop · toggle record · ack · save FILE.toml (replayable scenario) · load FILE.toml (back to where it was saved) · cancel load · snapshot NAME · restore NAME · debrief · \
 rewind T (to the latest automatic point, every 5 s, at or before T) · \
 arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm ID · \
 start (a lesson, from its briefing) · note TEXT · in review: seek T · mark next|prev (. ,)";
@@ -350,6 +352,7 @@ impl fmt::Display for Command {
             Command::Save(p) => write!(f, "save {}", p.display()),
             Command::Snapshot(n) => write!(f, "snapshot {n}"),
             Command::Load(p) => write!(f, "load {}", p.display()),
+            Command::CancelLoad => write!(f, "cancel load"),
             Command::Debrief => write!(f, "debrief"),
             Command::Restore(n) => write!(f, "restore {n}"),
             Command::Rewind(t) => write!(f, "rewind {}", Num(*t)),
@@ -644,6 +647,10 @@ impl FromStr for Command {
                 Command::Load(PathBuf::from(rest(line, 1).ok_or_else(|| syntax("load FILE.toml (a saved session)"))?))
             }
             "debrief" => Command::Debrief,
+            "cancel" => match w.get(1).copied() {
+                Some("load") | None => Command::CancelLoad,
+                _ => return Err(syntax("cancel load")),
+            },
             "restore" => Command::Restore(rest(line, 1).ok_or_else(|| syntax("restore NAME"))?),
             "rewind" => Command::Rewind(number(w.get(1), "time to rewind to (s)")?),
             _ => return Err(syntax(format!("unknown command `{verb}` (press ? for help)"))),
@@ -742,6 +749,7 @@ mod tests {
             name().prop_map(Command::Snapshot),
             name().prop_map(|p| Command::Load(PathBuf::from(p))),
             Just(Command::Debrief),
+            Just(Command::CancelLoad),
             name().prop_map(Command::Restore),
             finite().prop_map(Command::Rewind),
             (fault(), prop_oneof![Just(When::Now), when()], 0.0..86_400.0f64, any::<bool>()).prop_map(

@@ -129,6 +129,8 @@ pub struct Session {
     /// The instructor's privileges are the instructor's outside a lesson too (a served
     /// session: its trainee is at another console than its instructor).
     authority_everywhere: bool,
+    /// A saved session being replayed to where it was saved, a slice a frame.
+    loading: Option<Box<Loading>>,
 }
 
 impl std::fmt::Debug for Session {
@@ -136,6 +138,25 @@ impl std::fmt::Debug for Session {
         f.debug_struct("Session").field("engine", &self.engine).finish_non_exhaustive()
     }
 }
+
+/// A load under way: the saved session replaying to where it was saved.
+pub(crate) struct Loading {
+    pub(crate) path: PathBuf,
+    pub(crate) next: Box<Session>,
+    pub(crate) end: f64,
+}
+
+impl std::fmt::Debug for Loading {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Loading").field("path", &self.path).field("end", &self.end).finish_non_exhaustive()
+    }
+}
+
+/// Wall time a `load` replays before it answers, s: a short saved session loads at once.
+pub const LOAD_AT_ONCE: f64 = 0.2;
+
+/// Simulated time replayed between two looks at the clock while loading, s.
+pub const LOAD_SLICE: f64 = 0.5;
 
 impl Session {
     /// A session on an engine configuration, at 1× real time.
@@ -203,6 +224,7 @@ impl Session {
             attempt_from: 0.0,
             frozen_since: None,
             authority_everywhere: false,
+            loading: None,
             trainee: None,
             timeline: None,
         };
@@ -414,6 +436,26 @@ impl Session {
         self.say(m.into());
     }
 
+    /// The load's progress on the message line, in place of the last progress line.
+    fn say_progress(&mut self) {
+        let Some((path, done, end)) = self.loading() else { return };
+        let line = format!(
+            "loading {}: {:.0} % ({done:.1} of {end:.1} s replayed) · `cancel load` stops it",
+            path.display(),
+            100.0 * done / end.max(1e-9)
+        );
+        if self.messages.back().is_some_and(|m| m.starts_with("loading ")) {
+            self.messages.pop_back();
+        }
+        self.say(line);
+    }
+
+    /// The load under way: the file, the simulated time replayed and the time it goes to.
+    #[must_use]
+    pub fn loading(&self) -> Option<(&Path, f64, f64)> {
+        self.loading.as_ref().map(|l| (l.path.as_path(), l.next.engine.time(), l.end))
+    }
+
     fn say(&mut self, m: String) {
         if self.messages.len() == 50 {
             self.messages.pop_front();
@@ -423,6 +465,15 @@ impl Session {
 
     /// Advance with the wall clock, spending at most `budget` seconds.
     pub fn tick(&mut self, clock: &dyn WallClock, budget: f64) -> PaceReport {
+        if self.loading.is_some() {
+            // A load under way takes the frame's budget; this session stays as it is.
+            match self.continue_loading(Some(clock), budget) {
+                Ok(Some(done)) => self.say(done.message),
+                Ok(None) => self.say_progress(),
+                Err(e) => self.say(e.to_string()),
+            }
+            return PaceReport::default();
+        }
         if self.engine.halt().is_some() || self.briefing {
             return PaceReport::default();
         }

@@ -6,7 +6,7 @@ use crate::kinds::{ControllerKind, SupplyKind};
 use crate::operation::authority::{Privilege, Role};
 use crate::operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
 use crate::operation::scenario::{Lesson, Scenario};
-use crate::operation::session::{Attempt, Kept, LINE_HISTORY, Session};
+use crate::operation::session::{Attempt, Kept, LINE_HISTORY, LOAD_AT_ONCE, LOAD_SLICE, Loading, Session};
 use crate::sim::event::Event;
 use crate::sim::pacing::Rate;
 use crate::sim::trigger::{Condition, Trigger};
@@ -118,6 +118,57 @@ impl Session {
             }
             c => c,
         }
+    }
+
+    /// Replay the load under way for at most `budget` seconds of `clock` (to its end without
+    /// a clock); once at the saved time, this session becomes the loaded one.
+    ///
+    /// # Errors
+    /// The replay halted (the load is dropped).
+    pub(crate) fn continue_loading(
+        &mut self,
+        clock: Option<&dyn crate::sim::clock::WallClock>,
+        budget: f64,
+    ) -> Result<Option<Outcome>, CommandError> {
+        let Some(l) = self.loading.as_mut() else { return Ok(None) };
+        let start = clock.map(|c| c.now());
+        loop {
+            let t = l.next.engine.time();
+            if t >= l.end - 0.5 * l.next.engine.dt() {
+                break;
+            }
+            let until = match clock {
+                Some(_) => (t + LOAD_SLICE).min(l.end),
+                None => l.end,
+            };
+            if let Err(h) = l.next.run_headless(until) {
+                let path = self.loading.take().map(|l| l.path).unwrap_or_default();
+                return Err(CommandError::Failed(format!("replaying {}: {h}", path.display())));
+            }
+            if let (Some(c), Some(s0)) = (clock, start)
+                && c.now() - s0 >= budget
+            {
+                return Ok(None);
+            }
+        }
+        let Some(l) = self.loading.take() else { return Ok(None) };
+        let (path, mut next) = (l.path, l.next);
+        next.pacer.set_paused(true);
+        next.record_dir = std::mem::take(&mut self.record_dir);
+        next.debrief_writer = self.debrief_writer.take();
+        next.debrief_dir = self.debrief_dir.take();
+        next.wall_clock = self.wall_clock.take();
+        next.lines = std::mem::take(&mut self.lines);
+        next.messages = std::mem::take(&mut self.messages);
+        if next.messages.back().is_some_and(|m| m.starts_with("loading ")) {
+            next.messages.pop_back();
+        }
+        next.records = self.records;
+        *self = *next;
+        Ok(Some(Outcome::new(
+            Effect::Jump,
+            format!("loaded {} at t = {:.3} s: frozen", path.display(), self.engine.time()),
+        )))
     }
 
     /// Whether `role` may do what needs `p` here: the instructor always; the trainee
@@ -469,19 +520,32 @@ impl Session {
                 let mut next = Session::from_scenario(&scenario);
                 next.scenario = None;
                 next.pacer.set_stop_time(None);
-                next.run_headless(scenario.duration)
-                    .map_err(|h| CommandError::Failed(format!("replaying {}: {h}", path.display())))?;
-                next.pacer.set_paused(true);
-                next.record_dir = std::mem::take(&mut self.record_dir);
-                next.debrief_writer = self.debrief_writer.take();
-                next.debrief_dir = self.debrief_dir.take();
-                next.wall_clock = self.wall_clock.take();
-                next.lines = std::mem::take(&mut self.lines);
-                next.messages = std::mem::take(&mut self.messages);
-                next.records = self.records;
-                *self = next;
-                Ok(Outcome::new(Jump, format!("loaded {} at t = {:.3} s: frozen", path.display(), self.engine.time())))
+                self.loading = Some(Box::new(Loading { path, next: Box::new(next), end: scenario.duration }));
+                // A short replay finishes now; a long one goes on a slice a frame, the
+                // console answering (and `cancel load` stopping it) meanwhile.
+                let clock = self.wall_clock.clone();
+                let clock = clock.as_deref().map(|c| c as &dyn crate::sim::clock::WallClock);
+                match self.continue_loading(clock, LOAD_AT_ONCE)? {
+                    Some(done) => Ok(done),
+                    None => {
+                        let (p, done, end) = self.loading().unwrap_or_else(|| unreachable!("under way"));
+                        Ok(Outcome::new(
+                            Report,
+                            format!(
+                                "loading {}: {done:.1} of {end:.1} s replayed · `cancel load` stops it",
+                                p.display()
+                            ),
+                        ))
+                    }
+                }
             }
+            Command::CancelLoad => match self.loading.take() {
+                Some(l) => Ok(Outcome::new(
+                    Report,
+                    format!("load of {} cancelled at {:.1} of {:.1} s", l.path.display(), l.next.engine.time(), l.end),
+                )),
+                None => Err(CommandError::NotNow("no load under way".into())),
+            },
             Command::Debrief => {
                 let path =
                     self.write_debrief().map_err(|e| CommandError::Failed(format!("debrief not written: {e}")))?;
