@@ -7,5 +7,6 @@ pub mod batch;
 pub mod console;
 pub mod dispersion;
 pub mod plots;
+pub mod render;
 pub mod serve;
 pub mod signals;

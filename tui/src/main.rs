@@ -105,6 +105,9 @@ enum Command {
     Serve(tvc_tui::serve::ServeArgs),
     /// List the embedded configurations.
     Configs,
+    /// Draw the console's screen at a simulated time, headless: text, ANSI or SVG; or check
+    /// a folder of such snapshots against fresh renders.
+    Render(tvc_tui::render::RenderArgs),
 }
 
 use tvc_tui::signals::StopSignal;
@@ -294,6 +297,14 @@ fn main() -> ExitCode {
         Command::Serve(a) => match tvc_tui::serve::run(&a) {
             Ok(None) => ExitCode::SUCCESS,
             Ok(Some(sig)) => ExitCode::from(u8::try_from(128 + sig).unwrap_or(1)),
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Render(a) => match tvc_tui::render::run(&a) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::from(1),
             Err(e) => {
                 eprintln!("error: {e:#}");
                 ExitCode::from(2)
