@@ -54,7 +54,12 @@ fn a_render_is_byte_identical_run_after_run_in_every_format() {
     let ansi = stdout(&render(&pumps, "5.1", &["--format", "ansi"]));
     assert!(ansi.contains("\x1b[0;") && ansi.contains('m'), "colours as SGR escapes");
     let svg = stdout(&render(&pumps, "5.1", &["--format", "svg"]));
-    assert!(svg.starts_with("<svg ") && svg.trim_end().ends_with("</svg>") && svg.contains("pump B failed"));
+    assert!(svg.starts_with("<svg ") && svg.trim_end().ends_with("</svg>"), "{svg}");
+    // Every glyph of the screen is in the picture, each at its own cell.
+    let text = stdout(&render(&pumps, "5.1", &[]));
+    let glyphs = text.chars().filter(|c| !c.is_whitespace()).count();
+    assert_eq!(svg.matches("<text ").count(), glyphs, "one element a glyph");
+    assert!(svg.contains(">&lt;</text>") || !text.contains('<'), "escaped");
 }
 
 #[test]
