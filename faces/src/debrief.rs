@@ -32,14 +32,7 @@ pub use tvc_core::marks::{Mark, MarkKind};
 /// (fault alarms are the fault's own mark already).
 #[must_use]
 pub fn marks(session: &Session) -> Vec<Mark> {
-    marks_between(session, f64::NEG_INFINITY, f64::INFINITY)
-}
-
-/// The marks from `t0` to `t1` (what a live chart's window shows: the same marks as the
-/// debrief's charts).
-#[must_use]
-pub fn marks_between(session: &Session, t0: f64, t1: f64) -> Vec<Mark> {
-    session.marks_between(t0, t1)
+    session.marks_between(f64::NEG_INFINITY, f64::INFINITY)
 }
 
 /// Write the debrief of `session` into `dir`: `STEM-debrief.md`, `STEM-angles.png` and

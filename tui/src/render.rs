@@ -31,16 +31,13 @@ pub enum View {
 }
 
 impl View {
-    fn name(self) -> &'static str {
-        match self {
-            View::Charts => "charts",
-            View::Lesson => "lesson",
-            View::Help => "help",
-        }
+    /// Its name on the command line and in a snapshot's file name (clap's, one spelling).
+    fn name(self) -> String {
+        clap::ValueEnum::to_possible_value(&self).map_or_else(String::new, |v| v.get_name().to_string())
     }
 
     fn from_name(s: &str) -> Option<Self> {
-        [View::Charts, View::Lesson, View::Help].into_iter().find(|v| v.name() == s)
+        <Self as clap::ValueEnum>::from_str(s, false).ok()
     }
 }
 

@@ -48,6 +48,11 @@ fn event_mark(t: f64, ev: &Event) -> Option<Mark> {
     Some(Mark { t, label, kind })
 }
 
+/// An alarm's rising as a mark (fault alarms are not marked: the fault is).
+fn alarm_mark(r: &crate::sim::alarms::AlarmRecord) -> Option<Mark> {
+    (!r.kind.is_fault()).then(|| Mark { t: r.raised, label: r.kind.to_string(), kind: MarkKind::Alarm })
+}
+
 impl Session {
     /// The marks from `t0` to `t1`, oldest first (fault alarms are the fault's own mark
     /// already, so only the other alarms' risings are marked).
@@ -57,9 +62,7 @@ impl Session {
         let inside = |t: f64| (t0..=t1).contains(&t);
         let mut m: Vec<Mark> =
             e.applied_events().iter().filter(|(t, _)| inside(*t)).filter_map(|(t, ev)| event_mark(*t, ev)).collect();
-        for r in e.alarms().history().iter().filter(|r| !r.kind.is_fault() && inside(r.raised)) {
-            m.push(Mark { t: r.raised, label: r.kind.to_string(), kind: MarkKind::Alarm });
-        }
+        m.extend(e.alarms().history().iter().filter(|r| inside(r.raised)).filter_map(alarm_mark));
         m.sort_by(|a, b| a.t.total_cmp(&b.t));
         m
     }
@@ -73,9 +76,7 @@ impl Session {
         cursor.events = events.len();
         let alarms = e.alarms();
         let from = cursor.risings.saturating_sub(alarms.dropped());
-        for r in alarms.history().iter_from(from).filter(|r| !r.kind.is_fault()) {
-            m.push(Mark { t: r.raised, label: r.kind.to_string(), kind: MarkKind::Alarm });
-        }
+        m.extend(alarms.history().iter_from(from).filter_map(alarm_mark));
         cursor.risings = alarms.dropped() + alarms.history().len();
         m.sort_by(|a, b| a.t.total_cmp(&b.t));
         m
