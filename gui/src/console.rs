@@ -12,7 +12,7 @@ use tvc_faces::Seat;
 use crate::charts::{self, ChartView, LowerChannels};
 
 /// The main area's views.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 pub enum Tab {
     /// Strip charts.
     Charts,

@@ -14,6 +14,7 @@ pub mod charts;
 pub mod circuit;
 pub mod console;
 pub mod panels;
+pub mod render;
 pub mod tables;
 
 pub use app::ConsoleApp;

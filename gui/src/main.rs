@@ -3,7 +3,9 @@
 //! `tvc-gui` opens on the configuration used last (the embedded `flight` the first time);
 //! `tvc-gui --config pqm1` on another embedded configuration or a parameter file;
 //! `tvc-gui SCENARIO.toml` on a scenario; `tvc-gui --connect HOST:PORT` (with the token in
-//! `TVC_TOKEN` or `--token`) on a session served by `tvc serve`.
+//! `TVC_TOKEN` or `--token`) on a session served by `tvc serve`;
+//! `tvc-gui --render SCENARIO.toml --at T --out FILE.png` draws the window at simulated
+//! time T on the CPU, with no display.
 
 use std::process::ExitCode;
 
@@ -18,14 +20,46 @@ use tvc_gui::{ConsoleApp, Prefs};
 struct Cli {
     #[command(flatten)]
     open: OpenArgs,
+    #[command(flatten)]
+    render: tvc_gui::render::RenderArgs,
 }
 
 fn session_for(cli: &Cli, remembered: &str) -> Result<(Session, String), String> {
     cli.open.open(remembered).map_err(|e| e.to_string())
 }
 
+/// `--render`: the window at a simulated time as a PNG, no window opened.
+fn render(cli: &Cli, scenario: &std::path::Path) -> ExitCode {
+    let (Some(at), Some(out)) = (cli.render.at, &cli.render.out) else {
+        eprintln!("error: --render needs --at T and --out FILE.png");
+        return ExitCode::from(2);
+    };
+    if cli.open.connect.is_some() || cli.open.scenario.is_some() || cli.open.config.is_some() {
+        eprintln!("error: --render opens its own scenario; it takes no --connect, --config or scenario");
+        return ExitCode::from(2);
+    }
+    let shot = tvc_gui::render::Shot {
+        scenario,
+        at,
+        size: cli.render.size,
+        tab: cli.render.tab,
+        answer: cli.open.answer,
+        seed: cli.open.seed.unwrap_or(1),
+    };
+    match tvc_gui::render::run(&shot, out) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(scenario) = &cli.render.render {
+        return render(&cli, scenario);
+    }
     // Attach before a window opens, and fail on a refusal or a bad file with its message.
     let remote = match cli.open.attach() {
         Ok(r) => r,

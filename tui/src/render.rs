@@ -6,6 +6,8 @@
 //! (colours, for a terminal) or SVG (a picture of the cells). The figures a wall clock would
 //! move (the frame rate, the lag) show fixed values. `--check DIR` renders every snapshot a
 //! folder holds again and says which differ, with a unified diff; `--update` rewrites them.
+//! The folder may hold the desktop console's PNG snapshots too: `tvc-gui --render` draws
+//! them afresh and they are compared pixel by pixel.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -15,7 +17,6 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
 use ratatui::style::{Color, Modifier};
-use tvc_core::{Command, Opening, RunState};
 
 use crate::console::App;
 
@@ -130,6 +131,12 @@ pub struct RenderArgs {
     /// With --check: rewrite the snapshots that differ instead of failing.
     #[arg(long, requires = "check")]
     pub update: bool,
+    /// With --check: how far a PNG pixel's channel may move and still count as the same.
+    #[arg(long, requires = "check", default_value_t = 0)]
+    pub tolerance: u8,
+    /// With --check: how many pixels of a PNG may differ and it still pass.
+    #[arg(long, requires = "check", default_value_t = 0)]
+    pub allow: u64,
 }
 
 /// One screen to render.
@@ -154,24 +161,8 @@ pub struct Shot<'a> {
 /// # Errors
 /// The scenario does not load, the time is past its end, or the run halts before it.
 pub fn screen(shot: &Shot<'_>) -> Result<Buffer> {
-    let mut opening = Opening::resolve(None, Some(shot.scenario), "flight")?;
-    if opening.is_randomised() {
-        opening = opening.with_seed(shot.seed);
-    }
-    let Opening::Scenario(s) = &opening else { bail!("{}: not a scenario", shot.scenario.display()) };
-    let end = s.duration;
-    if !(shot.at.is_finite() && (0.0..=end).contains(&shot.at)) {
-        bail!("--at {}: outside the scenario, which runs from 0 to {} s", tvc_core::diag::Num(shot.at), end);
-    }
-    let mut session = opening.session(shot.answer);
-    // No wall clock, no debrief: nothing of the machine or the moment is in the picture.
-    session.set_auto_debrief(false);
-    if session.run_state() == RunState::Briefing {
-        session.execute(Command::Start).map_err(|e| anyhow::anyhow!("starting the lesson: {e}"))?;
-    }
-    session
-        .run_headless(shot.at)
-        .map_err(|h| anyhow::anyhow!("{}: the run halted before {} s: {h}", shot.scenario.display(), shot.at))?;
+    let session =
+        tvc_faces::render::session_at(shot.scenario, shot.at, shot.answer, shot.seed).map_err(anyhow::Error::msg)?;
     let mut app = App::new(session);
     app.lesson_view = shot.view == View::Lesson;
     app.help = shot.view == View::Help;
@@ -397,57 +388,182 @@ fn svg(buffer: &Buffer) -> String {
 /// A snapshot's file name: `STEM@Ts.VIEW.SIZE.EXT` (`lesson-both-pumps-fail@5.1s.charts.120x40.txt`).
 #[must_use]
 pub fn snapshot_name(scenario: &Path, at: f64, view: View, size: Size, format: Format) -> String {
-    let stem = scenario.file_stem().map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
-    format!("{stem}@{}s.{}.{size}.{}", tvc_core::diag::Num(at), view.name(), format.extension())
+    tvc_faces::render::snapshot_name(scenario, at, &view.name(), &size.to_string(), format.extension())
 }
 
-/// What a snapshot's name says.
-fn parse_name(name: &str) -> Option<(String, f64, View, Size, Format)> {
-    let (stem, rest) = name.rsplit_once('@')?;
-    let (at, rest) = rest.split_once("s.")?;
-    let mut parts = rest.split('.');
-    let view = View::from_name(parts.next()?)?;
-    let size: Size = parts.next()?.parse().ok()?;
-    let format = Format::from_extension(parts.next()?)?;
-    if parts.next().is_some() {
-        return None;
+/// The desktop console's picture of a snapshot, and the fresh render and the difference
+/// beside it when they differ.
+const PNG: &str = "png";
+const NEW: &str = ".new.png";
+const DIFF: &str = ".diff.png";
+
+/// What `tvc render --check` compares.
+#[derive(Debug, Clone)]
+pub struct Check {
+    /// The snapshot folder.
+    pub dir: PathBuf,
+    /// Where the scenarios the snapshots name are.
+    pub scenarios: PathBuf,
+    /// Rewrite what differs instead of failing.
+    pub update: bool,
+    /// The desktop console, which renders the PNG snapshots.
+    pub gui: PathBuf,
+    /// How far a pixel's channel may move and the pixel still count as the same (0 to 255).
+    pub tolerance: u8,
+    /// How many pixels of a PNG may differ and the snapshot still pass.
+    pub allow: u64,
+}
+
+/// The desktop console's program: `TVC_GUI`, else `tvc-gui` beside this program, else the
+/// one on the `PATH`.
+#[must_use]
+pub fn gui_program() -> PathBuf {
+    if let Some(p) = std::env::var_os("TVC_GUI") {
+        return PathBuf::from(p);
     }
-    Some((stem.to_string(), at.parse().ok()?, view, size, format))
+    let beside = std::env::current_exe()
+        .ok()
+        .and_then(|e| Some(e.parent()?.join(format!("tvc-gui{}", std::env::consts::EXE_SUFFIX))));
+    beside.filter(|p| p.is_file()).unwrap_or_else(|| PathBuf::from("tvc-gui"))
 }
 
-/// `tvc render --check DIR`: every snapshot in `dir` rendered again from its scenario (in
-/// `scenarios`), compared; returns the number that differ (rewritten with `update`).
+/// How two pictures differ: the pixels whose channels move by more than `tolerance`, and a
+/// picture of where (the expected one dimmed, the differing pixels red). Pictures of
+/// different sizes differ everywhere.
+#[must_use]
+pub fn compare_pictures(
+    expected: &image::RgbaImage,
+    fresh: &image::RgbaImage,
+    tolerance: u8,
+) -> (u64, image::RgbaImage) {
+    let (w, h) = expected.dimensions();
+    if fresh.dimensions() != (w, h) {
+        let (fw, fh) = fresh.dimensions();
+        return (
+            u64::from(w.max(fw)) * u64::from(h.max(fh)),
+            image::RgbaImage::from_pixel(fw, fh, image::Rgba([255, 0, 0, 255])),
+        );
+    }
+    let mut differ = 0;
+    let mut picture = image::RgbaImage::new(w, h);
+    for ((a, b), d) in expected.pixels().zip(fresh.pixels()).zip(picture.pixels_mut()) {
+        let moved = a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > tolerance);
+        *d = if moved {
+            differ += 1;
+            image::Rgba([255, 0, 0, 255])
+        } else {
+            let [r, g, b, _] = a.0;
+            let luma = u8::try_from((u32::from(r) * 3 + u32::from(g) * 6 + u32::from(b)) / 30).unwrap_or(u8::MAX);
+            image::Rgba([luma, luma, luma, 255])
+        };
+    }
+    (differ, picture)
+}
+
+fn read_picture(path: &Path) -> Result<image::RgbaImage> {
+    Ok(image::open(path).with_context(|| format!("{}: not a PNG picture", path.display()))?.to_rgba8())
+}
+
+/// A PNG snapshot rendered again by the desktop console into `NAME.new.png` beside it.
+fn render_picture(c: &Check, scenario: &Path, at: f64, tab: &str, size: &str, fresh: &Path) -> Result<()> {
+    let o = std::process::Command::new(&c.gui)
+        .arg("--render")
+        .arg(scenario)
+        .args(["--at", &tvc_core::diag::Num(at).to_string(), "--tab", tab, "--size", size, "--out"])
+        .arg(fresh)
+        .output()
+        .with_context(|| {
+            format!(
+                "{}: the desktop console renders the PNG snapshots; build it (cargo build --release -p tvc-gui) \
+                 or name it with TVC_GUI",
+                c.gui.display()
+            )
+        })?;
+    if !o.status.success() {
+        bail!("{} --render: {}", c.gui.display(), String::from_utf8_lossy(&o.stderr).trim());
+    }
+    Ok(())
+}
+
+/// `tvc render --check DIR`: every snapshot in the folder rendered again from its scenario,
+/// compared (text: a unified diff; PNG: the pixels that differ, and a diff picture beside
+/// it); returns the number that differ (rewritten with `update`).
 ///
 /// # Errors
 /// The folder cannot be read, a snapshot's name says nothing, or its scenario fails.
-pub fn check(dir: &Path, scenarios: &Path, update: bool, out: &mut dyn std::io::Write) -> Result<usize> {
+pub fn check(c: &Check, out: &mut dyn std::io::Write) -> Result<usize> {
+    let dir = &c.dir;
+    let is_snapshot = |n: &str| {
+        let ext = n.rsplit('.').next().unwrap_or("");
+        n.contains('@')
+            && !n.ends_with(NEW)
+            && !n.ends_with(DIFF)
+            && (ext == PNG || Format::from_extension(ext).is_some())
+    };
     let mut names: Vec<String> = std::fs::read_dir(dir)
         .with_context(|| format!("{}", dir.display()))?
         .filter_map(|e| e.ok()?.file_name().into_string().ok())
-        .filter(|n| n.contains('@') && Format::from_extension(n.rsplit('.').next().unwrap_or("")).is_some())
+        .filter(|n| is_snapshot(n))
         .collect();
     names.sort();
     if names.is_empty() {
-        bail!("{}: no snapshots (named SCENARIO@Ts.VIEW.COLSxROWS.txt|ansi|svg)", dir.display());
+        bail!("{}: no snapshots (named SCENARIO@Ts.VIEW.SIZE.txt|ansi|svg|png)", dir.display());
     }
     let mut differ = 0;
     for name in &names {
-        let (stem, at, view, size, format) = parse_name(name).ok_or_else(|| {
-            anyhow::anyhow!("{}: not a snapshot name (SCENARIO@Ts.VIEW.COLSxROWS.EXT)", dir.join(name).display())
-        })?;
-        let scenario = scenarios.join(format!("{stem}.toml"));
+        let bad_name =
+            || anyhow::anyhow!("{}: not a snapshot name (SCENARIO@Ts.VIEW.SIZE.EXT)", dir.join(name).display());
+        let (stem, at, view, size, ext) = tvc_faces::render::parse_snapshot_name(name).ok_or_else(bad_name)?;
+        let scenario = c.scenarios.join(format!("{stem}.toml"));
+        let path = dir.join(name);
+        if ext == PNG {
+            let base = name.trim_end_matches(".png");
+            let (fresh_path, diff_path) = (dir.join(format!("{base}{NEW}")), dir.join(format!("{base}{DIFF}")));
+            render_picture(c, &scenario, at, view, size, &fresh_path).with_context(|| format!("{name}: rendering"))?;
+            let (n, picture) = compare_pictures(&read_picture(&path)?, &read_picture(&fresh_path)?, c.tolerance);
+            if n <= c.allow {
+                let _ = std::fs::remove_file(&fresh_path);
+                let _ = std::fs::remove_file(&diff_path);
+                writeln!(
+                    out,
+                    "same     {name}{}",
+                    if n > 0 { format!(" ({n} pixels within --allow)") } else { String::new() }
+                )?;
+                continue;
+            }
+            differ += 1;
+            if c.update {
+                std::fs::rename(&fresh_path, &path).with_context(|| format!("{}", path.display()))?;
+                let _ = std::fs::remove_file(&diff_path);
+                writeln!(out, "updated  {name}")?;
+            } else {
+                picture.save(&diff_path).with_context(|| format!("{}", diff_path.display()))?;
+                writeln!(
+                    out,
+                    "DIFFERS  {name}: {n} pixels differ by more than {} a channel; rendered {}, difference {}",
+                    c.tolerance,
+                    fresh_path.display(),
+                    diff_path.display()
+                )?;
+            }
+            continue;
+        }
+        let (Some(view), Ok(size), Some(format)) =
+            (View::from_name(view), size.parse::<Size>(), Format::from_extension(ext))
+        else {
+            return Err(bad_name());
+        };
         let answer = false;
         let buffer = screen(&Shot { scenario: &scenario, at, size, view, answer, seed: 1 })
             .with_context(|| format!("{name}: rendering {}", scenario.display()))?;
         let fresh = write(&buffer, format);
-        let path = dir.join(name);
         let expected = std::fs::read_to_string(&path).with_context(|| format!("{}", path.display()))?;
         if expected == fresh {
             writeln!(out, "same     {name}")?;
             continue;
         }
         differ += 1;
-        if update {
+        if c.update {
             std::fs::write(&path, &fresh).with_context(|| format!("{}", path.display()))?;
             writeln!(out, "updated  {name}")?;
         } else {
@@ -456,8 +572,8 @@ pub fn check(dir: &Path, scenarios: &Path, update: bool, out: &mut dyn std::io::
             write!(out, "{}", diff.unified_diff().context_radius(2).header("expected", "rendered"))?;
         }
     }
-    writeln!(out, "{} snapshot(s), {differ} {}", names.len(), if update { "updated" } else { "differ" })?;
-    Ok(if update { 0 } else { differ })
+    writeln!(out, "{} snapshot(s), {differ} {}", names.len(), if c.update { "updated" } else { "differ" })?;
+    Ok(if c.update { 0 } else { differ })
 }
 
 /// `tvc render`: one screen to a file or standard output, or the check of a folder.
@@ -466,8 +582,15 @@ pub fn check(dir: &Path, scenarios: &Path, update: bool, out: &mut dyn std::io::
 /// As [`screen`] and [`check`], or the output cannot be written.
 pub fn run(a: &RenderArgs) -> Result<bool> {
     if let Some(dir) = &a.check {
-        let scenarios = a.scenarios.clone().unwrap_or_else(|| dir.clone());
-        let differ = check(dir, &scenarios, a.update, &mut std::io::stdout())?;
+        let c = Check {
+            dir: dir.clone(),
+            scenarios: a.scenarios.clone().unwrap_or_else(|| dir.clone()),
+            update: a.update,
+            gui: gui_program(),
+            tolerance: a.tolerance,
+            allow: a.allow,
+        };
+        let differ = check(&c, &mut std::io::stdout())?;
         return Ok(differ == 0);
     }
     let (Some(scenario), Some(at)) = (&a.scenario, a.at) else { bail!("name a scenario and --at T") };

@@ -1,0 +1,128 @@
+//! `tvc-gui --render`: the desktop console's window at a simulated time, drawn on the CPU
+//! through wgpu (Mesa's lavapipe or llvmpipe: the path of the project's own image
+//! snapshots), no display needed.
+//!
+//! The scenario runs on the engine alone ([`tvc_faces::render::session_at`], as the terminal
+//! console's `tvc render` does), the console opens on it with a manual clock that never
+//! moves, and the figures a wall clock would move (frame rate, UI time, lag) are not drawn.
+//! The same inputs give the same pixels on the same machine.
+
+use std::path::{Path, PathBuf};
+
+use egui_kittest::Harness;
+use tvc_faces::clock::ManualClock;
+
+use crate::{ConsoleApp, Prefs, Tab};
+
+/// A window size in pixels, `WIDTHxHEIGHT`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PixelSize {
+    /// Width, px.
+    pub width: u32,
+    /// Height, px.
+    pub height: u32,
+}
+
+impl std::str::FromStr for PixelSize {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (w, h) = s.split_once('x').ok_or_else(|| format!("{s}: a size is WIDTHxHEIGHT, as 1600x1000"))?;
+        let n = |v: &str| v.parse::<u32>().ok().filter(|n| (320..=8192).contains(n));
+        match (n(w), n(h)) {
+            (Some(width), Some(height)) => Ok(Self { width, height }),
+            _ => Err(format!("{s}: width and height from 320 to 8192 pixels")),
+        }
+    }
+}
+
+impl std::fmt::Display for PixelSize {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}x{}", self.width, self.height)
+    }
+}
+
+/// What `tvc-gui --render` was asked, beside the opening's `--answer` and `--seed`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RenderArgs {
+    /// Render this scenario's window at --at to --out (a PNG) instead of opening a window.
+    #[arg(long, value_name = "SCENARIO", requires_all = ["at", "out"])]
+    pub render: Option<PathBuf>,
+    /// With --render: the simulated time of the picture, s (within the scenario).
+    #[arg(long, requires = "render")]
+    pub at: Option<f64>,
+    /// With --render: the window's size, px.
+    #[arg(long, requires = "render", default_value = "1600x1000")]
+    pub size: PixelSize,
+    /// With --render: the view in the main area.
+    #[arg(long, requires = "render", value_enum, default_value = "charts")]
+    pub tab: Tab,
+    /// With --render: the PNG to write.
+    #[arg(long, requires = "render")]
+    pub out: Option<PathBuf>,
+}
+
+/// One window to render.
+#[derive(Debug, Clone)]
+pub struct Shot<'a> {
+    /// The scenario file.
+    pub scenario: &'a Path,
+    /// Simulated time, s.
+    pub at: f64,
+    /// Window size.
+    pub size: PixelSize,
+    /// The main area's view.
+    pub tab: Tab,
+    /// With the lesson's model answer.
+    pub answer: bool,
+    /// Seed of randomised failure times.
+    pub seed: u64,
+}
+
+/// Frames drawn before the picture: plots fit their bounds and auto-sized tables their
+/// columns over the first frames.
+const SETTLING_FRAMES: usize = 8;
+
+/// The console on the shot's session, its frames drawn and settled, ready to render (a
+/// test may query what it shows).
+///
+/// # Errors
+/// The scenario does not load, the time is outside it, or the run halts before it.
+pub fn harness(shot: &Shot<'_>) -> Result<Harness<'static, ConsoleApp>, String> {
+    let session = tvc_faces::render::session_at(shot.scenario, shot.at, shot.answer, shot.seed)?;
+    let mut app = ConsoleApp::new(session, Box::new(ManualClock::default()), Prefs::default());
+    app.set_show_timing(false);
+    app.set_tab(shot.tab);
+    if shot.tab == Tab::Analysis {
+        app.start_analysis();
+        if let Some(job) = app.analysis_mut() {
+            job.wait();
+        }
+    }
+    let size = [shot.size.width as f32, shot.size.height as f32];
+    let mut harness = Harness::builder().with_size(size).wgpu().build_eframe(move |cc| {
+        crate::app::install_fonts(&cc.egui_ctx);
+        app
+    });
+    harness.run_steps(SETTLING_FRAMES);
+    Ok(harness)
+}
+
+/// The console's window at the shot's time.
+///
+/// # Errors
+/// As [`harness`], or no wgpu adapter renders (the message says so).
+pub fn picture(shot: &Shot<'_>) -> Result<image::RgbaImage, String> {
+    harness(shot)?
+        .render()
+        .map_err(|e| format!("rendering on the CPU through wgpu (is Mesa's lavapipe installed?): {e}"))
+}
+
+/// `tvc-gui --render`: the picture written as a PNG.
+///
+/// # Errors
+/// As [`picture`], or the file cannot be written.
+pub fn run(shot: &Shot<'_>, out: &Path) -> Result<(), String> {
+    let image = picture(shot)?;
+    image.save_with_format(out, image::ImageFormat::Png).map_err(|e| format!("{}: {e}", out.display()))
+}
