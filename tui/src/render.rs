@@ -25,6 +25,10 @@ use crate::console::App;
 pub enum View {
     /// The charts, the system panel and the log (the console as it opens).
     Charts,
+    /// The charts with the spool positions and supply flows below.
+    Spools,
+    /// The expert view: tilt and rock actuator coordinates.
+    Expert,
     /// A lesson's view: objectives, criteria and their verdicts.
     Lesson,
     /// The help overlay over the charts.
@@ -166,6 +170,10 @@ pub fn screen(shot: &Shot<'_>) -> Result<Buffer> {
     let mut app = App::new(session);
     app.lesson_view = shot.view == View::Lesson;
     app.help = shot.view == View::Help;
+    app.expert = shot.view == View::Expert;
+    if shot.view == View::Spools {
+        app.channels = crate::console::ChannelSet::SpoolsAndFlows;
+    }
     let mut terminal = Terminal::new(TestBackend::new(shot.size.cols, shot.size.rows))?;
     terminal.draw(|f| app.draw(f))?;
     Ok(terminal.backend().buffer().clone())

@@ -40,6 +40,11 @@ fn the_screen_at_several_times_of_two_lessons_says_what_happened_then() {
     assert_eq!(view.lines().count(), 30);
     assert!(view.lines().all(|l| l.chars().count() <= 100));
     assert!(view.contains("criteria") || view.contains("objectives"), "{view}");
+    // The chart variants: spools and flows below, the actuators' own coordinates.
+    let spools = stdout(&render(&pumps, "5.1", &["--view", "spools"]));
+    assert!(spools.contains("spool position (in)") && !spools.contains("servovalve current"), "{spools}");
+    let expert = stdout(&render(&pumps, "5.1", &["--view", "expert"]));
+    assert!(expert.contains("tilt / rock (deg)") && !expert.contains("pitch / yaw (deg)"), "{expert}");
 }
 
 #[test]
