@@ -1,7 +1,11 @@
-//! Engineering analysis: linear models and margins, the Section 2.8 requirement checks, and
-//! the step-size accuracy study.
+//! Engineering analysis: linear models and margins, the Section 2.8 requirement checks, the
+//! step-size accuracy study, and the workbench's reading of a run (signals, cursor
+//! statistics, window metrics, spectra, XY loops).
 
 pub mod accuracy;
 pub mod checks;
 pub mod dispersion;
 pub mod report;
+pub mod signals;
+pub mod spectrum;
+pub mod window;

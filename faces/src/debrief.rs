@@ -80,7 +80,7 @@ fn named(path: &Path, e: &std::io::Error) -> std::io::Error {
 /// Write `path` whole or not at all: into a temporary name beside it, synced, then renamed
 /// over it. A full disk or a failed write leaves no truncated file behind, and the error
 /// names the path.
-fn atomically(
+pub(crate) fn atomically(
     path: &Path,
     body: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> std::io::Result<()> {

@@ -11,6 +11,7 @@ use std::time::Instant;
 use clap::{Parser, Subcommand};
 use tvc_core::Opening;
 use tvc_core::Scheme;
+use tvc_core::analysis::window::Window;
 use tvc_core::pacing::{Pacer, Rate, WallClock};
 use tvc_core::params::EMBEDDED;
 use tvc_core::{ControllerKind, Engine, Halt, Params, Scenario};
@@ -63,6 +64,15 @@ enum Command {
         /// running as fast as possible.
         #[arg(long)]
         rate: Option<f64>,
+        /// Print the metrics of this window per axis, `T0..T1` s (as 4..8): peak and RMS
+        /// position error, peak rate, peak current, minimum supply pressure, time at the
+        /// spool stops.
+        #[arg(long, value_name = "T0..T1")]
+        metrics: Option<tvc_core::analysis::window::Window>,
+        /// How the summary and metrics are written: text, or json (for scripts; the
+        /// summary goes to standard error).
+        #[arg(long, value_enum, default_value = "text", requires = "metrics")]
+        format: OutputFormat,
     },
     /// Linear analysis, nonlinear frequency response and requirement checks, as markdown.
     Analyze {
@@ -108,6 +118,9 @@ enum Command {
     /// Draw the console's screen at a simulated time, headless: text, ANSI or SVG; or check
     /// a folder of such snapshots against fresh renders.
     Render(tvc_tui::render::RenderArgs),
+    /// Compare two recordings: the largest differences, a window's metrics side by side,
+    /// the traces overlaid in a PNG.
+    Compare(tvc_tui::compare::CompareArgs),
 }
 
 use tvc_tui::signals::StopSignal;
@@ -132,6 +145,15 @@ fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
         }
     };
     run_console(console::App::new(session), quit_after, stats)
+}
+
+/// How `tvc run --metrics` and `tvc compare` write their figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum OutputFormat {
+    /// A summary and markdown tables.
+    Text,
+    /// One JSON object, for scripts.
+    Json,
 }
 
 /// Run a console on its seat until it quits; its exit status.
@@ -243,8 +265,8 @@ fn main() -> ExitCode {
     };
     match command {
         Command::Run { all: Some(dir), jobs, debrief, .. } => run_all(&dir, jobs.map(usize::from), debrief.as_deref()),
-        Command::Run { scenario: Some(scenario), csv, duration, dt, scheme, rate, .. } => {
-            run(&scenario, csv, (duration, dt, scheme), rate)
+        Command::Run { scenario: Some(scenario), csv, duration, dt, scheme, rate, metrics, format, .. } => {
+            run(&scenario, csv, (duration, dt, scheme), rate, metrics.map(|w| (w, format)))
         }
         Command::Run { .. } => {
             eprintln!("error: tvc run needs a SCENARIO.toml or --all DIR");
@@ -297,6 +319,13 @@ fn main() -> ExitCode {
         Command::Serve(a) => match tvc_tui::serve::run(&a) {
             Ok(None) => ExitCode::SUCCESS,
             Ok(Some(sig)) => ExitCode::from(u8::try_from(128 + sig).unwrap_or(1)),
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Compare(a) => match tvc_tui::compare::run(&a) {
+            Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: {e:#}");
                 ExitCode::from(2)
@@ -382,15 +411,48 @@ const SIGNAL_SLICE: f64 = 0.5;
 
 /// Run to `duration` as fast as possible, stopping early (with the signal's number) when a
 /// signal arrives; slicing the run changes no step.
-fn run_free(engine: &mut Engine, duration: f64, signal: &StopSignal) -> Result<Option<i32>, Halt> {
+/// The rows of a `--metrics` window, taken from the engine's log as the run goes (the log
+/// keeps the newest rows only).
+struct Collect {
+    window: Window,
+    rows: Vec<[f64; 33]>,
+    seen: u64,
+}
+
+impl Collect {
+    fn new(window: Window) -> Self {
+        Self { window, rows: Vec::new(), seen: 0 }
+    }
+
+    fn take(&mut self, engine: &Engine) {
+        let ring = engine.telemetry();
+        let w = self.window;
+        self.rows.extend(ring.since(self.seen).filter(|s| s.t_s >= w.t0 && s.t_s <= w.t1).map(|s| s.values()));
+        self.seen = ring.total();
+    }
+}
+
+fn run_free(
+    engine: &mut Engine,
+    duration: f64,
+    signal: &StopSignal,
+    mut window: Option<&mut Collect>,
+) -> Result<Option<i32>, Halt> {
     while engine.time() < duration - 0.5 * engine.dt() {
         if let Some(sig) = signal.received() {
             return Ok(Some(sig));
         }
-        engine.run_until((engine.time() + SIGNAL_SLICE).min(duration))?;
+        let r = engine.run_until((engine.time() + SIGNAL_SLICE).min(duration));
+        if let Some(w) = window.as_deref_mut() {
+            w.take(engine);
+        }
+        r?;
     }
     engine.run_until(duration)?;
     engine.log_final_sample();
+    if let Some(w) = window {
+        w.take(engine);
+    }
     Ok(None)
 }
 
@@ -399,6 +461,7 @@ fn run_paced(
     duration: f64,
     rate: f64,
     signal: &StopSignal,
+    mut window: Option<&mut Collect>,
 ) -> Result<(u64, f64, Option<i32>), Halt> {
     let clock = SystemClock::default();
     let mut pacer = Pacer::new(Rate::Factor(rate));
@@ -409,7 +472,11 @@ fn run_paced(
             return Ok((pacer.overruns(), pacer.worst_lag(), Some(sig)));
         }
         let t0 = clock.now();
-        pacer.advance(engine, &clock, frame)?;
+        let r = pacer.advance(engine, &clock, frame);
+        if let Some(w) = window.as_deref_mut() {
+            w.take(engine);
+        }
+        r?;
         engine.hand_over_recording(engine.time(), false);
         let spare = frame - (clock.now() - t0);
         if spare > 0.0 {
@@ -418,6 +485,9 @@ fn run_paced(
     }
     engine.run_until(duration)?;
     engine.log_final_sample();
+    if let Some(w) = window {
+        w.take(engine);
+    }
     Ok((pacer.overruns(), pacer.worst_lag(), None))
 }
 
@@ -434,18 +504,24 @@ fn regrade(scenario: &Scenario) -> ExitCode {
 /// Grade a lesson headless as a trainee's run of it (its operator events are the trainee's
 /// actions) and print the grade, every criterion and every flag; returns the grade.
 fn print_grade(title: &str, scenario: &Scenario) -> tvc_tui::batch::Grade {
+    write_grade(title, scenario, &mut std::io::stdout())
+}
+
+/// [`print_grade`] to `out` (standard error when standard output holds JSON).
+fn write_grade(title: &str, scenario: &Scenario, out: &mut dyn std::io::Write) -> tvc_tui::batch::Grade {
     let graded = tvc_tui::batch::run_scenario(scenario, None);
     let word = match graded.grade {
         tvc_tui::batch::Grade::Passed => "PASSED",
         tvc_tui::batch::Grade::Failed => "FAILED",
         tvc_tui::batch::Grade::Ungraded => "not graded",
     };
-    println!("lesson: {title}: {word}");
+    // A closed output (a pipe whose reader left) loses these lines, not the status.
+    let _ = writeln!(out, "lesson: {title}: {word}");
     for c in &graded.criteria {
-        println!("  {c}");
+        let _ = writeln!(out, "  {c}");
     }
     for f in &graded.flags {
-        println!("  flagged: {f}");
+        let _ = writeln!(out, "  flagged: {f}");
     }
     graded.grade
 }
@@ -455,6 +531,7 @@ fn run(
     csv: Option<PathBuf>,
     (duration, dt, scheme): (Option<f64>, Option<f64>, Option<String>),
     rate: Option<f64>,
+    metrics: Option<(Window, OutputFormat)>,
 ) -> ExitCode {
     if let Some(r) = rate
         && !(r.is_finite() && (0.01..=100.0).contains(&r))
@@ -501,9 +578,16 @@ fn run(
     let wall = Instant::now();
     let mut pacing = None;
     let mut stopped_by = None;
+    if let Some((w, _)) = metrics
+        && w.t0 >= scenario.duration
+    {
+        eprintln!("error: --metrics {w}: the scenario runs from 0 to {} s", tvc_core::diag::Num(scenario.duration));
+        return ExitCode::from(2);
+    }
+    let mut window = metrics.map(|(w, _)| Collect::new(w));
     let result = match rate {
-        None => run_free(&mut engine, scenario.duration, &signal).map(|s| stopped_by = s),
-        Some(r) => run_paced(&mut engine, scenario.duration, r, &signal).map(|(o, l, s)| {
+        None => run_free(&mut engine, scenario.duration, &signal, window.as_mut()).map(|s| stopped_by = s),
+        Some(r) => run_paced(&mut engine, scenario.duration, r, &signal, window.as_mut()).map(|(o, l, s)| {
             pacing = Some((o, l));
             stopped_by = s;
         }),
@@ -516,51 +600,82 @@ fn run(
         return ExitCode::from(u8::try_from(128 + sig).unwrap_or(1));
     }
     let elapsed = wall.elapsed().as_secs_f64();
+    // With --format json the summary goes to standard error and standard output holds the
+    // JSON alone.
+    let to_stderr = metrics.is_some_and(|(_, f)| f == OutputFormat::Json);
+    macro_rules! say {
+        ($($a:tt)*) => {
+            if to_stderr { eprintln!($($a)*) } else { println!($($a)*) }
+        };
+    }
     let stats = *engine.stats();
     let sample = engine.sample(engine.time());
-    println!(
+    say!(
         "scenario: {} ({}; {}; {})",
         scenario.name,
         scenario.params.name,
         engine.controller_kind().name(),
         engine.supply().describe()
     );
-    println!(
+    say!(
         "simulated: {:.4} s in {} steps of {} µs ({})",
         engine.time(),
         stats.steps,
         engine.dt() * 1e6,
         scenario.scheme
     );
-    println!("peak rate: {:.3} deg/s", stats.peak_rate_dps);
-    println!("peak pressure difference: {:.1} psi", stats.peak_dp_psi);
-    println!("minimum supply pressure: {:.1} psi", stats.min_supply_psi);
+    say!("peak rate: {:.3} deg/s", stats.peak_rate_dps);
+    say!("peak pressure difference: {:.1} psi", stats.peak_dp_psi);
+    say!("minimum supply pressure: {:.1} psi", stats.min_supply_psi);
     if result.is_ok() {
-        println!(
+        say!(
             "final angles: pitch {:.4}° yaw {:.4}° (tilt {:.4}° rock {:.4}°)",
-            sample.pitch_deg, sample.yaw_deg, sample.tilt_deg, sample.rock_deg
+            sample.pitch_deg,
+            sample.yaw_deg,
+            sample.tilt_deg,
+            sample.rock_deg
         );
     } else {
-        println!("final angles: none (the engine halted; figures above are up to the halt)");
+        say!("final angles: none (the engine halted; figures above are up to the halt)");
     }
     if let Some(r) = engine.recording() {
-        println!("recorded: {} rows to {}", r.rows(), r.path().display());
+        say!("recorded: {} rows to {}", r.rows(), r.path().display());
     }
     if let Some(e) = engine.record_error() {
-        println!("ALARM: {e}");
+        say!("ALARM: {e}");
     }
     if let Some((overruns, lag)) = pacing {
-        println!("pacing: {overruns} overruns, worst lag {:.1} ms", lag * 1e3);
+        say!("pacing: {overruns} overruns, worst lag {:.1} ms", lag * 1e3);
     }
-    println!("speed: {:.1}× real time", engine.time() / elapsed.max(1e-9));
+    say!("speed: {:.1}× real time", engine.time() / elapsed.max(1e-9));
     let risings = engine.alarms().history();
     if !risings.is_empty() {
-        println!("alarms that rose: {}", risings.len());
+        say!("alarms that rose: {}", risings.len());
         for r in risings.iter().take(40) {
-            println!("  {:>9.3} s  {}", r.raised, r.kind);
+            say!("  {:>9.3} s  {}", r.raised, r.kind);
         }
         if risings.len() > 40 {
-            println!("  … and {} more", risings.len() - 40);
+            say!("  … and {} more", risings.len() - 40);
+        }
+    }
+    if let (Some((_, format)), Some(window)) = (metrics, &window) {
+        match tvc_core::analysis::window::metrics(&window.rows, window.window, scenario.params.servovalve.spool_limit) {
+            Ok(m) => match format {
+                OutputFormat::Text => println!("\nmetrics over {}, {} rows:\n\n{}", m.window, m.rows, m.table(None)),
+                OutputFormat::Json => {
+                    let doc = serde_json::json!({
+                        "scenario": scenario.name,
+                        "config": scenario.params.name,
+                        "controller": engine.controller_kind().name(),
+                        "metrics": m,
+                    });
+                    println!("{doc}");
+                }
+            },
+            Err(e) => {
+                eprintln!("error: --metrics: {e}");
+                return ExitCode::from(2);
+            }
         }
     }
     // A run that halted or lost its recording is not to be trusted: say so in the status.
@@ -576,7 +691,12 @@ fn run(
     // trainee's actions here), and a fail is the run's status.
     let mut lesson_failed = false;
     if let Some(lesson) = &scenario.lesson {
-        lesson_failed = print_grade(&lesson.title, &scenario) == tvc_tui::batch::Grade::Failed;
+        let grade = if metrics.is_some_and(|(_, f)| f == OutputFormat::Json) {
+            write_grade(&lesson.title, &scenario, &mut std::io::stderr())
+        } else {
+            print_grade(&lesson.title, &scenario)
+        };
+        lesson_failed = grade == tvc_tui::batch::Grade::Failed;
     }
     if result.is_err() || !untrustworthy.is_empty() {
         eprintln!("this run is not trustworthy: {}", untrustworthy.join(", "));

@@ -52,6 +52,40 @@ impl std::fmt::Display for Comparison {
     }
 }
 
+/// The rows of a telemetry recording, in [`COLUMNS`] order (for the workbench's metrics,
+/// overlays and comparisons).
+///
+/// # Errors
+/// The file cannot be read or is not a regular file, its header is not the telemetry
+/// columns, a row is short, or a value is not a number; each names the file, the line and
+/// the field.
+pub fn read_recording(csv: &Path) -> Result<Vec<[f64; 33]>, String> {
+    match std::fs::metadata(csv) {
+        Ok(m) if m.is_file() => {}
+        Ok(_) => return Err(format!("{}: not a regular file: a recording is a CSV file", csv.display())),
+        Err(e) => return Err(format!("{}: {e}", csv.display())),
+    }
+    let file = std::fs::File::open(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(LineBounded::new(file, MAX_LINE_BYTES));
+    let header = reader.headers().map_err(|e| format!("{}:1: {e}", csv.display()))?.clone();
+    if header.iter().collect::<Vec<_>>() != COLUMNS {
+        return Err(format!("{}:1: the header is not the telemetry columns of telemetry.md", csv.display()));
+    }
+    let mut rows = Vec::new();
+    for (k, record) in reader.records().enumerate() {
+        let line = k + 2;
+        let record = record.map_err(|e| format!("{}:{line}: {e}", csv.display()))?;
+        let mut row = [0.0; 33];
+        for (c, field) in record.iter().enumerate().take(33) {
+            row[c] = field
+                .parse()
+                .map_err(|_| format!("{}:{line}: field `{}`: `{field}` is not a number", csv.display(), COLUMNS[c]))?;
+        }
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
 /// Replay `session` and compare it with the recording `csv`.
 ///
 /// # Errors
