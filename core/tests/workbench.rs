@@ -150,3 +150,46 @@ fn the_cursor_statistics_equal_those_of_the_csv_read_by_hand() {
     assert_eq!(m.rows, inside.len());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_lost_torque_motor_is_a_third_of_the_servovalve_drive_in_the_linear_plant() {
+    use tvc_core::analysis::report::Faults;
+    use tvc_core::control::lcu::linear_plant;
+    let p = tvc_core::Params::resolve("flight", None).expect("flight");
+    // Eq 3.22's servovalve rows: (τs + 1)·Qa = Kq·(Ic − Kv1·xsv) and (A1·s + Qx0)·xsv =
+    // Ntm·Qa, so xsv/Ic = Ntm·Kq / ((τs + 1)(A1·s + Qx0) + Ntm·Kq·Kv1); the current reaches
+    // the rest of the plant only through xsv. One motor of three changes the plant's
+    // response by exactly R(s) = [1·D(s, 3)] / [3·D(s, 1)], D(s, n) the denominator above:
+    // less than a third of the drive's gain is lost, the spool's feedback making up part.
+    let f = Faults { axis: tvc_core::Axis::Tilt, torque_motors: Some(1), ..Faults::default() };
+    let (healthy, degraded) = (linear_plant(&p), linear_plant(&f.linear_params(&p)));
+    let sv = tvc_core::model::plant::Plant::new(&p).parts.servovalve;
+    let d = |s: nalgebra::Complex<f64>, n: f64| (s * sv.tau + 1.0) * (s * sv.a1 + sv.qx0) + n * sv.kq * sv.kv1;
+    for hz in [0.5, 3.0, 20.0, 150.0] {
+        let s = nalgebra::Complex::new(0.0, std::f64::consts::TAU * hz);
+        let r = d(s, 3.0) / (d(s, 1.0) * 3.0);
+        for out in [tvc_core::linear::thesis::OUT_THETA, tvc_core::linear::thesis::OUT_PL] {
+            let (h, g) = (healthy.siso(out, 0).at_hz(hz), degraded.siso(out, 0).at_hz(hz));
+            let ratio = g / h;
+            assert!((ratio - r).norm() < 1e-6 * r.norm(), "{hz} Hz, output {out}: {ratio} against {r}");
+        }
+        eprintln!(
+            "{hz} Hz: one torque motor of three scales the plant by {:.4} ({:.2} dB, {:+.2}°)",
+            r.norm(),
+            20.0 * r.norm().log10(),
+            r.arg().to_degrees()
+        );
+    }
+    // The flight GHU regulates the HPUs' 3200 psi with a third of their flow (135 against
+    // 396 cis, Appendix A): at rest, where the linear model is taken, nothing changes; its
+    // cost is in the flow-limited nonlinear runs.
+    let g = Faults { supply: Some(tvc_core::SupplyKind::Ghu), ..Faults::default() };
+    let ps = |q: &tvc_core::Params| tvc_core::linear::thesis::rest_supply_pressure(q, q.supply.kind);
+    assert_eq!(ps(&g.linear_params(&p)), ps(&p));
+    assert_eq!(linear_plant(&g.linear_params(&p)).a, healthy.a);
+    // A failed pump leaves the linear plant as it was: at rest the selector valve gives the
+    // actuator the other pump's pressure.
+    let a = Faults { failed_pump: Some(tvc_core::Axis::Tilt), ..Faults::default() };
+    assert_eq!(a.linear_params(&p), p);
+    assert_eq!(a.describe(), "pump A failed");
+}

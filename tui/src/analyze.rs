@@ -6,7 +6,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
-pub use tvc_core::analysis::report::{Analysis, ControllerResult, SINE_AMPLITUDES, STEPS, analyze};
+pub use tvc_core::analysis::report::{
+    Analysis, ControllerResult, Faults, SINE_AMPLITUDES, STEPS, analyze, analyze_degraded,
+};
 use tvc_core::linear::frequency::{self, BodePoint, log_grid};
 
 use crate::plots;
@@ -228,4 +230,154 @@ pub const MARGIN_TOLERANCE: (f64, f64) = (0.5, 3.0);
 fn against_target(d_gm: f64, d_pm: f64) -> String {
     let pass = d_gm >= -MARGIN_TOLERANCE.0 && d_pm >= -MARGIN_TOLERANCE.1;
     format!("{} ({d_gm:+.2} dB, {d_pm:+.1}°)", if pass { "PASS" } else { "FAIL" })
+}
+
+/// The faults `tvc analyze` was given: `--torque-motors AXIS=N`, `--supply KIND`,
+/// `--pump-failed a|b`. The actuator analysed is the one whose torque motors are lost, else
+/// the failed pump's, else rock (the thesis' stand).
+///
+/// # Errors
+/// A value is not one of those (the message names the option).
+pub fn parse_faults(torque_motors: Option<&str>, supply: Option<&str>, pump: Option<&str>) -> Result<Faults, String> {
+    use tvc_core::Axis;
+    let mut f = Faults::default();
+    let axis = |name: &str| match name {
+        "tilt" => Some(Axis::Tilt),
+        "rock" => Some(Axis::Rock),
+        _ => None,
+    };
+    let failed_pump = match pump {
+        None => None,
+        Some("a" | "A") => Some(Axis::Tilt),
+        Some("b" | "B") => Some(Axis::Rock),
+        Some(other) => return Err(format!("--pump-failed {other}: a (feeds tilt) or b (feeds rock)")),
+    };
+    f.failed_pump = failed_pump;
+    if let Some(p) = failed_pump {
+        f.axis = p;
+    }
+    if let Some(tm) = torque_motors {
+        let (a, n) = tm.split_once('=').ok_or_else(|| format!("--torque-motors {tm}: AXIS=N, as tilt=1"))?;
+        f.axis = axis(a).ok_or_else(|| format!("--torque-motors {tm}: the axis is tilt or rock"))?;
+        let n: u8 = n
+            .parse()
+            .ok()
+            .filter(|n| *n <= 2)
+            .ok_or_else(|| format!("--torque-motors {tm}: 0, 1 or 2 working (3 is healthy)"))?;
+        f.torque_motors = Some(n);
+    }
+    if let Some(k) = supply {
+        f.supply = Some(
+            tvc_core::SupplyKind::ALL
+                .into_iter()
+                .find(|s| s.name() == k)
+                .ok_or_else(|| format!("--supply {k}: hpu, ghu or ghu_accumulator"))?,
+        );
+    }
+    Ok(f)
+}
+
+fn delta(a: f64, b: f64, digits: usize) -> String {
+    if a.is_finite() && b.is_finite() { format!("{:+.digits$}", b - a) } else { "—".into() }
+}
+
+fn num(v: f64, digits: usize) -> String {
+    if v.is_finite() { format!("{v:.digits$}") } else { "—".into() }
+}
+
+/// The degraded system beside the healthy one: each loop's margins and crossovers, each
+/// controller's bandwidths and step criteria, healthy, degraded and the change.
+#[must_use]
+pub fn degraded_markdown(healthy: &Analysis, degraded: &Analysis) -> String {
+    let mut s = String::new();
+    let p = &healthy.params;
+    let _ = writeln!(
+        s,
+        "# TVC analysis: {} with {}
+",
+        p.name,
+        degraded.faults.describe()
+    );
+    let _ = writeln!(
+        s,
+        "The plant degraded, the loop closure units as designed on the healthy configuration; the nonlinear runs \
+         command and measure the {} actuator with the faults in force from the start.\n",
+        degraded.faults.axis.name()
+    );
+    let _ = writeln!(s, "## Loop margins, healthy against degraded\n");
+    let _ = writeln!(
+        s,
+        "| loop | GM healthy (dB) | GM degraded (dB) | Δ | PM healthy (deg) | PM degraded (deg) | Δ | gain crossover healthy → degraded (Hz) |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---|");
+    for ((l, h), (_, d)) in healthy.loops.iter().zip(&degraded.loops) {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} → {} |",
+            l.name,
+            num(h.gain_margin_db, 2),
+            num(d.gain_margin_db, 2),
+            delta(h.gain_margin_db, d.gain_margin_db, 2),
+            num(h.phase_margin_deg, 1),
+            num(d.phase_margin_deg, 1),
+            delta(h.phase_margin_deg, d.phase_margin_deg, 1),
+            hz(h.gain_crossover_hz),
+            hz(d.gain_crossover_hz),
+        );
+    }
+    let _ = writeln!(s, "\n## Closed-loop bandwidth (−3 dB, Hz), healthy against degraded\n");
+    let _ = writeln!(s, "| controller | linear | nonlinear 0.25° | nonlinear 0.5° | step criteria passed |");
+    let _ = writeln!(s, "|---|---|---|---|---|");
+    for (h, d) in healthy.controllers.iter().zip(&degraded.controllers) {
+        let lin = |c: &ControllerResult| c.linear.as_ref().map_or(f64::NAN, |(_, bw, _)| *bw);
+        let nl = |c: &ControllerResult, k: usize| c.nonlinear.get(k).map_or(f64::NAN, |(_, bw, _)| *bw);
+        let passed = |c: &ControllerResult| {
+            let all: Vec<bool> = c.steps.iter().flat_map(|(_, cs)| cs.iter().map(|k| k.pass)).collect();
+            format!("{}/{}", all.iter().filter(|p| **p).count(), all.len())
+        };
+        let pair = |a: f64, b: f64| format!("{} → {} ({})", hz(a), hz(b), delta(a, b, 2));
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} → {} |",
+            h.kind.name(),
+            if d.linear.is_none() && h.linear.is_some() {
+                format!("{} → — (its design model's; see the nonlinear)", hz(lin(h)))
+            } else {
+                pair(lin(h), lin(d))
+            },
+            pair(nl(h, 0), nl(d, 0)),
+            pair(nl(h, 1), nl(d, 1)),
+            passed(h),
+            passed(d),
+        );
+    }
+    let _ = writeln!(s, "\n## The degraded system in full\n");
+    s.push_str(&markdown(degraded));
+    s
+}
+
+/// Bode plots of each loop healthy and degraded on one picture, and the degraded system's
+/// own plots. Returns the files written.
+///
+/// # Errors
+/// The folder or a file cannot be written.
+pub fn write_degraded_plots(healthy: &Analysis, degraded: &Analysis, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
+    let mut out = write_plots(degraded, dir)?;
+    let grid = log_grid(0.1, 1000.0, 800);
+    for ((l, h), (ld, d)) in healthy.loops.iter().zip(&degraded.loops) {
+        let file = dir.join(format!("bode-{}-healthy-against-degraded.svg", slug(l.name)));
+        let series = [
+            (
+                format!("healthy: GM {:.2} dB, PM {:.1}°", h.gain_margin_db, h.phase_margin_deg),
+                frequency::bode(&l.open_loop, &grid),
+            ),
+            (
+                format!("{}: GM {:.2} dB, PM {:.1}°", degraded.faults.describe(), d.gain_margin_db, d.phase_margin_deg),
+                frequency::bode(&ld.open_loop, &grid),
+            ),
+        ];
+        plots::bodes(&file, &format!("{} ({})", l.name, healthy.params.name), &series)?;
+        out.push(file);
+    }
+    Ok(out)
 }

@@ -99,6 +99,17 @@ enum Command {
         /// Ranges file of the dispersion (default: the embedded `assets/dispersion.toml`).
         #[arg(long)]
         ranges: Option<PathBuf>,
+        /// Analyse with this servovalve on fewer torque motors, `AXIS=N` (tilt=1): the
+        /// degraded system beside the healthy one.
+        #[arg(long, value_name = "AXIS=N", conflicts_with = "dispersion")]
+        torque_motors: Option<String>,
+        /// Analyse on this supply (hpu, ghu, ghu_accumulator) beside the configuration's own.
+        #[arg(long, value_name = "KIND", conflicts_with = "dispersion")]
+        supply: Option<String>,
+        /// Analyse with this pump failed (a feeds tilt, b rock; the selector valve puts its
+        /// actuator on the other) beside the healthy system.
+        #[arg(long, value_name = "a|b", conflicts_with = "dispersion")]
+        pump_failed: Option<String>,
     },
     /// Re-run a saved session headless: compared with a recording made while it ran
     /// (`--against`: prints "identical" or the first row and column that differ, exit status
@@ -195,6 +206,7 @@ fn analyze_command(
     controller: Option<&str>,
     plots: Option<&std::path::Path>,
     export: Option<&std::path::Path>,
+    faults: &analyze::Faults,
 ) -> anyhow::Result<()> {
     let params = Params::resolve(config, None)?;
     let only = match controller {
@@ -204,6 +216,21 @@ fn analyze_command(
             _ => anyhow::bail!("--controller {name}: choose ilcu, flcu or feedback_linearized"),
         },
     };
+    if !faults.is_healthy() {
+        let healthy = analyze::analyze(&params, only)?;
+        let degraded = analyze::analyze_degraded(&params, only, faults, &mut |_, _, _| {})?;
+        print!("{}", analyze::degraded_markdown(&healthy, &degraded));
+        if let Some(dir) = plots {
+            for f in analyze::write_degraded_plots(&healthy, &degraded, dir)? {
+                eprintln!("wrote {}", f.display());
+            }
+        }
+        if let Some(file) = export {
+            std::fs::write(file, analyze::export_linear(&degraded)?)?;
+            eprintln!("wrote {}", file.display());
+        }
+        return Ok(());
+    }
     let a = analyze::analyze(&params, only)?;
     print!("{}", analyze::markdown(&a));
     if let Some(dir) = plots {
@@ -281,8 +308,16 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Analyze { config, controller, plots, export_linear, .. } => {
-            match analyze_command(&config, controller.as_deref(), plots.as_deref(), export_linear.as_deref()) {
+        Command::Analyze { config, controller, plots, export_linear, torque_motors, supply, pump_failed, .. } => {
+            let faults =
+                match analyze::parse_faults(torque_motors.as_deref(), supply.as_deref(), pump_failed.as_deref()) {
+                    Ok(f) => f,
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return ExitCode::from(2);
+                    }
+                };
+            match analyze_command(&config, controller.as_deref(), plots.as_deref(), export_linear.as_deref(), &faults) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("error: {e:#}");

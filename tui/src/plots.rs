@@ -105,6 +105,60 @@ pub fn bode(file: &Path, title: &str, pts: &[BodePoint]) -> Result<()> {
     Ok(())
 }
 
+/// Several open loops' Bode plots on one picture (magnitude above, phase below), with a
+/// legend: a healthy loop against its degraded self.
+///
+/// # Errors
+/// The file cannot be written.
+pub fn bodes(file: &Path, title: &str, series: &[(String, Vec<BodePoint>)]) -> Result<()> {
+    tvc_faces::debrief::register_font();
+    let root = SVGBackend::new(file, (900, 680)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
+    let (upper, lower) = root.split_vertically(320);
+    let all = || series.iter().flat_map(|(_, p)| p.iter());
+    let f0 = all().map(|p| p.hz).fold(f64::INFINITY, f64::min);
+    let f1 = all().map(|p| p.hz).fold(0.0, f64::max);
+    let (f0, f1) = if f0 < f1 { (f0, f1) } else { (0.1, 1000.0) };
+    for (area, db) in [(&upper, true), (&lower, false)] {
+        let value = |p: &BodePoint| if db { p.db } else { p.deg };
+        let (v0, v1) = range(all().map(value), if db { 5.0 } else { 20.0 });
+        let mut c = ChartBuilder::on(area)
+            .margin(10)
+            .margin_right(30)
+            .x_label_area_size(32)
+            .y_label_area_size(60)
+            .build_cartesian_2d((f0..f1).log_scale().with_key_points(log_ticks(f0, f1)), v0..v1)
+            .map_err(err)?;
+        c.configure_mesh()
+            .x_desc("frequency (Hz)")
+            .y_desc(if db { "magnitude (dB)" } else { "phase (deg)" })
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .draw()
+            .map_err(err)?;
+        for (i, (name, pts)) in series.iter().enumerate() {
+            let color = COLORS[i % COLORS.len()];
+            c.draw_series(LineSeries::new(pts.iter().map(|p| (p.hz, value(p))), color.stroke_width(2)))
+                .map_err(err)?
+                .label(name.as_str())
+                .legend(move |(px, py)| PathElement::new(vec![(px, py), (px + 20, py)], color));
+        }
+        let guides: Vec<f64> = if db { vec![0.0] } else { (-3..=1).map(|k| -180.0 + 360.0 * f64::from(k)).collect() };
+        for g in guides.into_iter().filter(|g| *g > v0 && *g < v1) {
+            c.draw_series(LineSeries::new([(f0, g), (f1, g)], BLACK.mix(0.5))).map_err(err)?;
+        }
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(err)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
 fn lines(
     file: &Path,
     title: &str,

@@ -82,3 +82,49 @@ fn analyze_refuses_an_unknown_controller() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--controller pid"));
 }
+
+/// A cell of a markdown table row that starts with `loop`, by column.
+fn cell(table: &str, row: &str, col: usize) -> f64 {
+    let line = table.lines().find(|l| l.starts_with(&format!("| {row} |"))).unwrap_or_else(|| panic!("{row}: {table}"));
+    line.split('|').nth(col + 1).and_then(|c| c.trim().parse().ok()).unwrap_or_else(|| panic!("{line}"))
+}
+
+#[test]
+fn analyze_with_two_tilt_torque_motors_lost_sets_the_degraded_system_beside_the_healthy() {
+    let dir = std::env::temp_dir().join(format!("tvc-analyze-faults-{}", std::process::id()));
+    let o = tvc()
+        .args(["analyze", "--controller", "flcu", "--torque-motors", "tilt=1", "--plots"])
+        .arg(&dir)
+        .output()
+        .expect("tvc analyze");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = String::from_utf8_lossy(&o.stdout);
+    assert!(md.starts_with("# TVC analysis: flight with tilt servovalve on 1 torque motor"), "{md}");
+    // The servovalve on one motor is slower (its spool's own loop has a third of its drive):
+    // the inner loop's crossover falls and its phase margin with it; the outer loop, which
+    // sees the slower inner loop, loses gain margin.
+    let row = "FLCU inner pressure loop";
+    let (pm_h, pm_d) = (cell(&md, row, 4), cell(&md, row, 5));
+    assert!(pm_d < pm_h - 5.0, "inner PM {pm_h} → {pm_d}");
+    let row = "FLCU outer position loop";
+    let (gm_h, gm_d) = (cell(&md, row, 1), cell(&md, row, 2));
+    assert!(gm_d < gm_h - 1.0, "outer GM {gm_h} → {gm_d}");
+    // The healthy column is the healthy analysis' own figure.
+    let healthy = tvc().args(["analyze", "--controller", "flcu"]).output().expect("healthy");
+    let healthy = String::from_utf8_lossy(&healthy.stdout);
+    let gm = healthy.lines().find(|l| l.starts_with("| FLCU outer position loop |")).expect("row");
+    assert!(gm.contains(&format!("| {gm_h:.2} |")), "{gm}");
+    assert!(dir.join("bode-flcu-outer-position-loop-healthy-against-degraded.svg").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+    // Bad faults are refused by name.
+    for (args, says) in [
+        (["--torque-motors", "tilt=3"], "0, 1 or 2 working"),
+        (["--torque-motors", "pitch=1"], "tilt or rock"),
+        (["--supply", "nitrogen"], "hpu, ghu or ghu_accumulator"),
+        (["--pump-failed", "c"], "a (feeds tilt)"),
+    ] {
+        let o = tvc().arg("analyze").args(args).output().expect("tvc analyze");
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{args:?}");
+    }
+}

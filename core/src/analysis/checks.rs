@@ -1,7 +1,8 @@
 //! Requirement checks (Sec 2.8) and the nonlinear frequency response, both on the engine.
 //! The criteria themselves are [`crate::requirements`], shared with lesson grading.
 
-use crate::kinds::ControllerKind;
+use crate::kinds::{ControllerKind, SupplyKind};
+use crate::model::axes::Axis;
 use crate::params::Params;
 pub use crate::requirements::{Criterion, LARGE_STEP, OVERSHOOT_BOUND, StepResponse, check_step};
 use crate::sim::engine::{Engine, EngineConfig, Halt};
@@ -17,13 +18,61 @@ pub fn test_stand(params: &Params) -> Params {
     p
 }
 
+/// What a check runs on beyond the configuration: the parameters the controller was
+/// designed on (a dispersion sample's nominal; the configuration's own when `None`), the
+/// actuator driven, and the faults in force from the start (torque motors lost, a pump
+/// failed, another supply), which degrade the plant and leave the controller as designed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stand<'a> {
+    /// The design the controller was made on.
+    pub design: Option<&'a Params>,
+    /// The actuator commanded and measured.
+    pub axis: Axis,
+    /// The supply, when not the configuration's own.
+    pub supply: Option<SupplyKind>,
+    /// Applied to the engine at t = 0, before any command (the selector valve reroutes a
+    /// failed pump's actuator at once, Sec 2.4).
+    pub faults: Vec<Event>,
+}
+
+impl Default for Stand<'_> {
+    /// The rock actuator, healthy, designed on its own configuration (the thesis' figures).
+    fn default() -> Self {
+        Self { design: None, axis: Axis::Rock, supply: None, faults: Vec::new() }
+    }
+}
+
+impl Stand<'_> {
+    fn engine(&self, params: &Params, controller: ControllerKind) -> Engine {
+        let mut config = EngineConfig::new(test_stand(params)).controller(controller);
+        if let Some(d) = self.design {
+            config = config.designed_on(test_stand(d));
+        }
+        if let Some(kind) = self.supply {
+            config = config.supply(kind);
+        }
+        let mut e = Engine::new(config);
+        for f in &self.faults {
+            e.apply(f.clone());
+        }
+        e
+    }
+
+    fn channel(&self) -> Channel {
+        match self.axis {
+            Axis::Tilt => Channel::Tilt,
+            Axis::Rock => Channel::Rock,
+        }
+    }
+}
+
 /// Simulate a rock step of `amplitude` deg with `controller` and return the response (1 ms
 /// samples, 1.2 s after the step).
 ///
 /// # Errors
 /// The engine diverged.
 pub fn simulate_step(params: &Params, controller: ControllerKind, amplitude: f64) -> Result<StepResponse, Halt> {
-    simulate_step_designed(params, None, controller, amplitude)
+    simulate_step_on(params, &Stand::default(), controller, amplitude)
 }
 
 /// [`simulate_step`] on the plant `params` with the controller designed on `design` (the
@@ -37,15 +86,28 @@ pub fn simulate_step_designed(
     controller: ControllerKind,
     amplitude: f64,
 ) -> Result<StepResponse, Halt> {
-    let mut config = EngineConfig::new(test_stand(params)).controller(controller);
-    if let Some(d) = design {
-        config = config.designed_on(test_stand(d));
-    }
-    let mut e = Engine::new(config);
+    simulate_step_on(params, &Stand { design, ..Stand::default() }, controller, amplitude)
+}
+
+/// A step of `amplitude` deg on the stand's actuator (1 ms samples, 1.2 s after the step).
+///
+/// # Errors
+/// The engine diverged.
+pub fn simulate_step_on(
+    params: &Params,
+    stand: &Stand<'_>,
+    controller: ControllerKind,
+    amplitude: f64,
+) -> Result<StepResponse, Halt> {
+    let mut e = stand.engine(params, controller);
     let t0 = 0.05;
-    e.schedule(t0, Event::Command { channel: Channel::Rock, waveform: Waveform::step(amplitude, t0) });
+    e.schedule(t0, Event::Command { channel: stand.channel(), waveform: Waveform::step(amplitude, t0) });
     e.run_until(t0 + 1.2)?;
-    let (t, y) = e.telemetry().iter().filter(|s| s.t_s >= t0).map(|s| (s.t_s - t0, s.rock_deg)).unzip();
+    let angle = |s: &crate::sim::telemetry::Sample| match stand.axis {
+        Axis::Tilt => s.tilt_deg,
+        Axis::Rock => s.rock_deg,
+    };
+    let (t, y) = e.telemetry().iter().filter(|s| s.t_s >= t0).map(|s| (s.t_s - t0, angle(s))).unzip();
     Ok(StepResponse { t, y, command: amplitude })
 }
 
@@ -55,16 +117,31 @@ pub fn simulate_step_designed(
 /// # Errors
 /// The engine diverged.
 pub fn sine_test(params: &Params, controller: ControllerKind, amplitude: f64, f: f64) -> Result<(f64, f64), Halt> {
-    let mut e = Engine::new(EngineConfig::new(test_stand(params)).controller(controller));
-    e.apply(Event::Command { channel: Channel::Rock, waveform: Waveform::sine(amplitude, f, 0.0) });
+    sine_test_on(params, &Stand::default(), controller, amplitude, f)
+}
+
+/// [`sine_test`] on the stand's actuator, with its faults and design.
+///
+/// # Errors
+/// The engine diverged.
+pub fn sine_test_on(
+    params: &Params,
+    stand: &Stand<'_>,
+    controller: ControllerKind,
+    amplitude: f64,
+    f: f64,
+) -> Result<(f64, f64), Halt> {
+    let mut e = stand.engine(params, controller);
+    e.apply(Event::Command { channel: stand.channel(), waveform: Waveform::sine(amplitude, f, 0.0) });
     let periods = (3.0 * f).ceil().clamp(3.0, 20.0);
     e.run_until(0.3 + 2.0 / f)?;
     let w = std::f64::consts::TAU * f;
     let n = (periods / f / e.dt()).round() as u64;
+    let theta = stand.axis.index() * crate::model::plant::AXIS_STATES + crate::model::plant::THETA;
     let (mut si, mut co) = (0.0, 0.0);
     for _ in 0..n {
         let t = e.time();
-        let y = e.state()[crate::model::plant::AXIS_STATES + crate::model::plant::THETA].to_degrees();
+        let y = e.state()[theta].to_degrees();
         si += y * (w * t).sin();
         co += y * (w * t).cos();
         e.step()?;
@@ -86,11 +163,25 @@ pub fn nonlinear_bandwidth(
     amplitude: f64,
     grid: &[f64],
 ) -> Result<(f64, Vec<SinePoint>), Halt> {
+    nonlinear_bandwidth_on(params, &Stand::default(), controller, amplitude, grid)
+}
+
+/// [`nonlinear_bandwidth`] on the stand's actuator, with its faults and design.
+///
+/// # Errors
+/// The engine diverged.
+pub fn nonlinear_bandwidth_on(
+    params: &Params,
+    stand: &Stand<'_>,
+    controller: ControllerKind,
+    amplitude: f64,
+    grid: &[f64],
+) -> Result<(f64, Vec<SinePoint>), Halt> {
     let mut points: Vec<SinePoint> = Vec::new();
     let target = 1.0 / 2f64.sqrt();
     let mut bw = f64::INFINITY;
     for &f in grid {
-        let (g, ph) = sine_test(params, controller, amplitude, f)?;
+        let (g, ph) = sine_test_on(params, stand, controller, amplitude, f)?;
         if bw.is_infinite()
             && g < target
             && let Some(&(f0, g0, _)) = points.last()
