@@ -50,6 +50,7 @@ pub struct ConsoleApp<S: Seat = Session> {
     help: bool,
     confirm_reset: bool,
     analysis: Option<AnalysisJob>,
+    workbench: crate::workbench::Workbench,
     timing: FrameTiming,
     quit_after: Option<f64>,
     stats_path: Option<std::path::PathBuf>,
@@ -111,6 +112,7 @@ impl<S: Seat> ConsoleApp<S> {
             help: false,
             confirm_reset: false,
             analysis: None,
+            workbench: crate::workbench::Workbench::default(),
             timing: FrameTiming::default(),
             quit_after: None,
             stats_path: None,
@@ -129,6 +131,22 @@ impl<S: Seat> ConsoleApp<S> {
             _ => ControllerKind::Flcu,
         };
         self.analysis = Some(AnalysisJob::start(self.session.params(), kind));
+    }
+
+    /// The workbench.
+    #[must_use]
+    pub fn workbench(&self) -> &crate::workbench::Workbench {
+        &self.workbench
+    }
+
+    /// Keep the session's run as the workbench's ghost (its button).
+    pub fn keep_run_as_ghost(&mut self) {
+        self.workbench.keep_run(&self.session);
+    }
+
+    /// The workbench, to arrange (tests, a layout from the command line).
+    pub fn workbench_mut(&mut self) -> &mut crate::workbench::Workbench {
+        &mut self.workbench
     }
 
     /// The board as the last frame filled it.
@@ -501,6 +519,10 @@ impl<S: Seat> ConsoleApp<S> {
             Tab::Attitude => crate::attitude::show(ui, &self.board, &self.session.sample_now(), self.session.history()),
             Tab::Alarms => tables::show_alarms(ui, &mut self.session, &self.board, &mut self.alarm_view),
             Tab::Log => tables::show_log(ui, &self.session, &self.board, &mut self.log_view),
+            Tab::Workbench => {
+                let (t0, t1) = self.chart_view.range(now);
+                crate::workbench::show(ui, &mut self.workbench, &self.session, &mut self.prefs.layouts, t0, t1);
+            }
             Tab::Analysis => {
                 let stale = self
                     .analysis

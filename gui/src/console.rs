@@ -26,11 +26,14 @@ pub enum Tab {
     Log,
     /// Bode plots, margins, step check.
     Analysis,
+    /// The fault exploration workbench: any signal, XY, spectrum, cursors, overlays.
+    Workbench,
 }
 
 impl Tab {
     /// Every tab, in order.
-    pub const ALL: [Tab; 6] = [Tab::Charts, Tab::Circuit, Tab::Attitude, Tab::Alarms, Tab::Log, Tab::Analysis];
+    pub const ALL: [Tab; 7] =
+        [Tab::Charts, Tab::Circuit, Tab::Attitude, Tab::Alarms, Tab::Log, Tab::Analysis, Tab::Workbench];
 
     /// Its title.
     #[must_use]
@@ -42,6 +45,7 @@ impl Tab {
             Tab::Alarms => "alarms",
             Tab::Log => "event log",
             Tab::Analysis => "analysis",
+            Tab::Workbench => "workbench",
         }
     }
 }
@@ -60,6 +64,8 @@ pub struct Prefs {
     pub expert: bool,
     /// Lower chart channels.
     pub lower: LowerChannels,
+    /// The workbench's layouts the operator saved.
+    pub layouts: Vec<crate::workbench::Layout>,
 }
 
 impl Default for Prefs {
@@ -70,6 +76,7 @@ impl Default for Prefs {
             window: charts::DEFAULT_WINDOW,
             expert: false,
             lower: LowerChannels::CurrentsAndPressures,
+            layouts: Vec::new(),
         }
     }
 }

@@ -16,6 +16,7 @@ pub mod console;
 pub mod panels;
 pub mod render;
 pub mod tables;
+pub mod workbench;
 
 pub use app::ConsoleApp;
 pub use console::{Prefs, Tab};

@@ -22,6 +22,24 @@ struct Cli {
     open: OpenArgs,
     #[command(flatten)]
     render: tvc_gui::render::RenderArgs,
+    /// Open on the workbench with this layout (a built-in one: tracking, flexseal
+    /// hysteresis, eight charts, XY and spectrum; or one saved, or a layout file).
+    #[arg(long, value_name = "LAYOUT")]
+    workbench: Option<String>,
+}
+
+/// The layout `--workbench` names: a built-in or saved one by name, else a file.
+fn layout_named(name: &str, saved: &[tvc_gui::workbench::Layout]) -> Result<tvc_gui::workbench::Layout, String> {
+    let known =
+        tvc_gui::workbench::built_in_layouts().into_iter().chain(saved.iter().cloned()).find(|l| l.name == name);
+    match known {
+        Some(l) => Ok(l),
+        None if std::path::Path::new(name).is_file() => tvc_gui::workbench::import_layout(std::path::Path::new(name)),
+        None => {
+            let names: Vec<String> = tvc_gui::workbench::built_in_layouts().into_iter().map(|l| l.name).collect();
+            Err(format!("--workbench {name}: no such layout or file (built in: {})", names.join("; ")))
+        }
+    }
 }
 
 fn session_for(cli: &Cli, remembered: &str) -> Result<(Session, String), String> {
@@ -74,6 +92,15 @@ fn main() -> ExitCode {
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }
+    // A layout file is read before the window opens; a saved layout's name is looked up in
+    // the preferences the window opens with.
+    if let Some(name) = &cli.workbench
+        && (name.contains('/') || name.ends_with(".json"))
+        && let Err(e) = layout_named(name, &[])
+    {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Glow,
         viewport: egui::ViewportBuilder::default().with_title("TVC console").with_inner_size([1400.0, 900.0]),
@@ -95,9 +122,15 @@ fn main() -> ExitCode {
             }
             let (session, name) = session_for(&cli, &prefs.config).or_else(|_| session_for(&cli, "flight"))?;
             prefs.config = name;
+            let saved = prefs.layouts.clone();
             let mut app = ConsoleApp::new(session, Box::new(SystemClock::default()), prefs);
             app.set_quit_after(cli.open.quit_after);
             app.set_stats_path(stats);
+            if let Some(name) = &cli.workbench {
+                let layout = layout_named(name, &saved)?;
+                app.set_tab(tvc_gui::Tab::Workbench);
+                app.workbench_mut().load_layout(&layout);
+            }
             Ok(Box::new(app))
         }),
     );

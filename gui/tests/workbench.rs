@@ -1,0 +1,138 @@
+//! The workbench in the desktop console, headless: the signal browser, the flexseal's
+//! hysteresis as an XY plot beside a spectrum, the A/B cursors with their read-out, and a
+//! run overlaid on a ghost of another; and the read-out's figures against the rows.
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use tvc_core::View as _;
+use tvc_faces::clock::ManualClock;
+use tvc_gui::workbench::{Pane, built_in_layouts};
+use tvc_gui::{ConsoleApp, Prefs, Tab};
+
+/// A console on the PQM-1' stand (FLCU, ground unit with accumulator) running `lines` for
+/// `seconds` of a 60 Hz manual clock, on the workbench with a window of `window` s.
+fn workbench(lines: &[&str], seconds: f64, window: f64) -> (Harness<'static, ConsoleApp>, ManualClock) {
+    let clock = ManualClock::default();
+    let mut app = ConsoleApp::on_config("pqm1-prime", Box::new(clock.clone()), Prefs::default()).expect("pqm1-prime");
+    app.set_show_timing(false);
+    app.set_tab(Tab::Workbench);
+    app.chart_view_mut().window = window;
+    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
+        tvc_gui::app::install_fonts(&cc.egui_ctx);
+        app
+    });
+    for line in lines {
+        h.state_mut().session_mut().run_line(line).expect(line);
+    }
+    advance(&mut h, &clock, seconds);
+    (h, clock)
+}
+
+fn advance(h: &mut Harness<'static, ConsoleApp>, clock: &ManualClock, seconds: f64) {
+    for _ in 0..(seconds * 60.0).round() as usize {
+        clock.advance(1.0 / 60.0);
+        h.step();
+    }
+}
+
+fn freeze(h: &mut Harness<'static, ConsoleApp>) {
+    h.state_mut().session_mut().run_line("freeze").expect("freeze");
+    h.run();
+}
+
+#[test]
+fn the_signal_browser_searches_every_signal_with_its_unit_and_adds_one() {
+    let (mut h, _clock) = workbench(&["sine rock 0.5 2"], 1.0, 1.0);
+    freeze(&mut h);
+    h.get_by_label("tilt_qs_cis (in³/s)");
+    h.get_by_label("tilt_t4_inlbf (in·lbf)");
+    h.state_mut().workbench_mut().search = "rock pressure".into();
+    h.run();
+    h.get_by_label("rock_p1_psi (psi)");
+    assert_eq!(h.query_all_by_label("tilt_p1_psi (psi)").count(), 0, "filtered");
+    h.snapshot("workbench_browser");
+    // The + of a signal found alone puts it on the first time chart.
+    h.state_mut().workbench_mut().search = "rock_p1".into();
+    h.run();
+    h.get_by_label("+").click();
+    h.run();
+    assert!(h.state().workbench().charted().contains(&"rock_p1_psi".to_string()));
+}
+
+#[test]
+fn the_flexseal_hysteresis_as_xy_beside_the_spectrum_of_the_error() {
+    let layout = built_in_layouts().into_iter().find(|l| l.name == "flexseal hysteresis").expect("layout");
+    let clock = ManualClock::default();
+    let mut app = ConsoleApp::on_config("pqm1-prime", Box::new(clock.clone()), Prefs::default()).expect("config");
+    app.set_show_timing(false);
+    app.set_tab(Tab::Workbench);
+    app.chart_view_mut().window = 2.0;
+    app.workbench_mut().load_layout(&layout);
+    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
+        tvc_gui::app::install_fonts(&cc.egui_ctx);
+        app
+    });
+    h.state_mut().session_mut().run_line("sine tilt 1 1").expect("sine");
+    advance(&mut h, &clock, 4.0);
+    freeze(&mut h);
+    assert!(matches!(h.state().workbench().panes()[1], Pane::Xy { .. }));
+    h.get_by_label_contains("colour: time, blue");
+    h.get_by_label_contains("area enclosed");
+    h.get_by_label_contains("peak 1.000 Hz");
+    h.snapshot("workbench_flexseal_xy_spectrum");
+}
+
+#[test]
+fn the_cursors_read_both_values_the_deltas_and_the_statistics_between() {
+    let (mut h, _clock) = workbench(&["sine pitch 1 1"], 3.0, 2.0);
+    freeze(&mut h);
+    let wb = h.state_mut().workbench_mut();
+    wb.set_cursor(true, 1.25);
+    wb.set_cursor(false, 2.0);
+    h.run();
+    h.get_by_label("A 1.250 s, B 2.000 s, Δt 0.7500 s");
+    // The read-out's figures are the window module's over the session's rows.
+    let rows: Vec<[f64; 33]> = h.state().session().history().recent_between(0.0, 3.0).copied().collect();
+    let ks = h.state().session().params().flexseal.spring_rate;
+    let readout = h.state().workbench().readout(&rows, ks);
+    let pitch = readout.iter().find(|r| r.trace == "pitch_deg").expect("pitch");
+    let col = tvc_core::telemetry::column("pitch_deg").expect("column");
+    let inside: Vec<f64> = rows.iter().filter(|r| (1.25..=2.0).contains(&r[0])).map(|r| r[col]).collect();
+    let mean = inside.iter().sum::<f64>() / inside.len() as f64;
+    assert!((pitch.between.mean - mean).abs() < 1e-12);
+    assert_eq!(pitch.between.samples, inside.len());
+    h.get_by_label(&tvc_gui::charts::fmt_value(pitch.between.rms));
+    h.snapshot("workbench_cursors");
+}
+
+#[test]
+fn a_run_over_the_ghost_of_the_last_one() {
+    let (mut h, clock) = workbench(&["step pitch 1"], 1.5, 2.0);
+    h.state_mut().keep_run_as_ghost();
+    h.state_mut().session_mut().run_line("reset").expect("reset");
+    h.state_mut().session_mut().run_line("tm tilt 1").expect("torque motors");
+    h.state_mut().session_mut().run_line("step pitch 1").expect("step");
+    advance(&mut h, &clock, 1.5);
+    freeze(&mut h);
+    assert!(h.state().session().engine().time() > 1.4, "the second run ran");
+    h.get_by_label_contains("ghost: last run");
+    assert!(h.query_all_by_label_contains("(last run)").count() > 0, "ghost traces in the legends");
+    h.snapshot("workbench_overlay");
+}
+
+#[test]
+fn a_layout_goes_to_a_file_and_back_and_a_bad_one_is_named() {
+    let dir = std::env::temp_dir().join(format!("tvc-layout-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let l = built_in_layouts().pop().expect("dense");
+    let path = dir.join("dense.json");
+    tvc_gui::workbench::export_layout(&l, &path).expect("export");
+    assert_eq!(tvc_gui::workbench::import_layout(&path).expect("import"), l);
+    std::fs::write(&path, std::fs::read_to_string(&path).expect("read").replace("pitch_deg", "pitch_flux")).expect("w");
+    let e = tvc_gui::workbench::import_layout(&path).expect_err("unknown signal");
+    assert!(e.contains("pitch_flux"), "{e}");
+    std::fs::write(&path, "{ not json").expect("w");
+    let e = tvc_gui::workbench::import_layout(&path).expect_err("bad");
+    assert!(e.contains("dense.json:1:"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
