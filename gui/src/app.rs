@@ -345,8 +345,12 @@ impl<S: Seat> ConsoleApp<S> {
             }
             // The terminal's: the desktop reads out under the mouse and lists the log in a
             // table (the table never binds them here).
-            View::Cursor(_) | View::ToggleAutoscale | View::NextLogFilter | View::ScrollLog(_) | View::ToggleLesson => {
-            }
+            View::Cursor(_)
+            | View::ToggleAutoscale
+            | View::NextLogFilter
+            | View::ScrollLog(_)
+            | View::ToggleLesson
+            | View::ToggleWorkbench => {}
             // A server's: this desktop console drives a session here.
             View::ToggleClass => tvc_faces::seat::toggle_class(&mut self.session, &mut self.class_view, "tvc-gui"),
             View::NextTrainee(step) => {

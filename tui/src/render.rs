@@ -33,6 +33,8 @@ pub enum View {
     Lesson,
     /// The help overlay over the charts.
     Help,
+    /// The workbench over the charts: the flexseal's XY loop, the tilt error's spectrum.
+    Workbench,
 }
 
 impl View {
@@ -171,6 +173,9 @@ pub fn screen(shot: &Shot<'_>) -> Result<Buffer> {
     app.lesson_view = shot.view == View::Lesson;
     app.help = shot.view == View::Help;
     app.expert = shot.view == View::Expert;
+    if shot.view == View::Workbench {
+        app.bench = Some(crate::console::bench::Bench::default());
+    }
     if shot.view == View::Spools {
         app.channels = crate::console::ChannelSet::SpoolsAndFlows;
     }

@@ -342,3 +342,48 @@ fn a_reviewed_run_shows_its_timeline_and_steps_from_mark_to_mark() {
     let s = screen(&a, 140, 45);
     insta::assert_snapshot!("review_timeline", s.backend());
 }
+
+#[test]
+fn the_workbench_picks_signals_plots_xy_and_spectrum_and_reads_the_cursors() {
+    let mut a = app();
+    type_line(&mut a, "sine pitch 1 1");
+    run(&mut a, 4.0);
+    key(&mut a, KeyCode::Char('b'));
+    assert!(a.bench.is_some());
+    // Tab to the y slot, Enter, search, take: the picker sets it.
+    key(&mut a, KeyCode::Tab);
+    key(&mut a, KeyCode::Enter);
+    for c in "rock_p1".chars() {
+        key(&mut a, KeyCode::Char(c));
+    }
+    let t = screen(&a, 140, 45);
+    let text = format!("{}", t.backend());
+    assert!(text.contains("pick the y signal: 1 found") && text.contains("rock_p1_psi (psi)"), "{text}");
+    key(&mut a, KeyCode::Enter);
+    assert_eq!(a.bench.as_ref().map(|b| b.y.as_str()), Some("rock_p1_psi"));
+    // Keys that are hotkeys elsewhere type into the picker ('f' would fail pump A).
+    key(&mut a, KeyCode::Enter);
+    key(&mut a, KeyCode::Char('f'));
+    key(&mut a, KeyCode::Esc);
+    assert!(!a.session.engine().supply().pump_failed[0], "typed, not a hotkey");
+    // Cursors at the paused charts' cursor: ( at the end, ← moves it, ) there.
+    key(&mut a, KeyCode::Char('p'));
+    key(&mut a, KeyCode::Char('('));
+    for _ in 0..10 {
+        key(&mut a, KeyCode::Left);
+    }
+    key(&mut a, KeyCode::Char(')'));
+    let (ta, tb) = a.bench.as_ref().map(|b| (b.a.expect("A"), b.b.expect("B"))).expect("bench");
+    // The charts paused at the newest row; ten steps of 2 % of the 5 s window back is 1 s.
+    let end = a.session.history().latest().map(|r| r[0]).expect("rows");
+    assert!((ta - end).abs() < 1e-9 && (tb - (end - 1.0)).abs() < 1e-6, "A {ta}, B {tb}");
+    let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(text.contains(&format!("A {ta:.3} s  B {tb:.3} s  Δt -1.0000 s")), "{text}");
+    assert!(text.contains("XY y rock_p1_psi (psi) against x tilt_deg (deg)"), "{text}");
+    assert!(text.contains("peak 1.00"), "{text}");
+    assert!(text.contains("rock_p1_psi (psi)"));
+    insta::assert_snapshot!("workbench", screen(&a, 140, 45).backend());
+    // Esc closes it, and the charts are back.
+    key(&mut a, KeyCode::Esc);
+    assert!(a.bench.is_none());
+}

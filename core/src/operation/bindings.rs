@@ -78,6 +78,8 @@ pub enum View {
     NextTrainee(i32),
     /// The instructor takes control of the followed session, or gives it back.
     ToggleControl,
+    /// The terminal's workbench: XY, spectrum and A/B cursors over the charts' window.
+    ToggleWorkbench,
 }
 
 /// What a key does.
@@ -213,6 +215,12 @@ pub fn bindings() -> Vec<Binding> {
             V(View::ToggleLesson),
             "l",
             "lesson view: objectives, criteria as judged, notes, armed malfunctions",
+        ),
+        terminal(
+            C('b'),
+            V(View::ToggleWorkbench),
+            "b",
+            "workbench: XY and spectrum of any signals, A/B cursors ( ), over the charts' window",
         ),
         row(C('w'), Bound::Command(Command::ToggleRecording), "w", "start / stop recording to CSV"),
         row(C('p'), V(View::ToggleChartPause), "p", "pause / follow the charts (the simulation runs on)"),

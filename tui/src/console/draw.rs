@@ -213,6 +213,8 @@ pub fn draw<S: Seat>(app: &App<S>, f: &mut Frame) {
         draw_class(app, f, charts);
     } else if b.run_state == RunState::Briefing {
         draw_briefing(&b, f, charts);
+    } else if let Some(bench) = &app.bench {
+        super::bench::draw(app, bench, f, charts);
     } else if app.lesson_view {
         draw_lesson(&b, f, charts);
     }

@@ -4,6 +4,7 @@
 //! paused view, help, command line); keys become [`Action`]s in [`App::on_key`]; [`App::draw`]
 //! only reads. The simulation runs in the session's pacer; drawing never steps it.
 
+pub mod bench;
 mod draw;
 pub mod terminal;
 
@@ -16,6 +17,8 @@ use tvc_faces::Seat;
 /// or a change of this face's view (the one key table's [`View`]).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
+    /// A key of the workbench (while it is open).
+    Bench(bench::BenchAction),
     /// A key typed into the command line.
     Type(char),
     /// Delete the last character of the command line.
@@ -57,6 +60,8 @@ pub struct App<S: Seat = Session> {
     pub lesson_view: bool,
     /// The instructor's class view and malfunction menu are over the charts.
     pub class_view: bool,
+    /// The workbench over the charts, while open.
+    pub bench: Option<bench::Bench>,
     /// The malfunction menu's cursor.
     pub menu: usize,
     /// The command line, while typing.
@@ -96,6 +101,7 @@ impl<S: Seat> App<S> {
             help: false,
             lesson_view: false,
             class_view: false,
+            bench: None,
             menu: 0,
             input: None,
             chart_end: None,
@@ -138,6 +144,29 @@ impl<S: Seat> App<S> {
                 KeyCode::Down => return Some(Action::Menu(1)),
                 KeyCode::Enter => return Some(Action::MenuPick),
                 KeyCode::Esc => return Some(Action::View(View::ToggleClass)),
+                _ => {}
+            }
+        }
+        // The workbench's picker takes every key; the workbench itself Tab, Enter, ( ) and Esc.
+        if let Some(b) = &self.bench {
+            use bench::BenchAction as B;
+            if b.picking.is_some() {
+                return match key.code {
+                    KeyCode::Char(c) => Some(Action::Bench(B::Type(c))),
+                    KeyCode::Backspace => Some(Action::Bench(B::Backspace)),
+                    KeyCode::Up => Some(Action::Bench(B::Move(-1))),
+                    KeyCode::Down => Some(Action::Bench(B::Move(1))),
+                    KeyCode::Enter => Some(Action::Bench(B::Take)),
+                    KeyCode::Esc => Some(Action::Bench(B::Close)),
+                    _ => None,
+                };
+            }
+            match key.code {
+                KeyCode::Tab => return Some(Action::Bench(B::NextSlot)),
+                KeyCode::Enter => return Some(Action::Bench(B::Pick)),
+                KeyCode::Char('(') => return Some(Action::Bench(B::Cursor(true))),
+                KeyCode::Char(')') => return Some(Action::Bench(B::Cursor(false))),
+                KeyCode::Esc => return Some(Action::Bench(B::Close)),
                 _ => {}
             }
         }
@@ -233,6 +262,18 @@ impl<S: Seat> App<S> {
     /// Apply an action.
     pub fn apply(&mut self, a: Action) {
         match a {
+            Action::Bench(b) => {
+                let latest = self.session.history().latest().map_or(0.0, |r| r[0]);
+                let at = self.cursor.filter(|_| self.chart_end.is_some()).unwrap_or(self.chart_end.unwrap_or(latest));
+                if let Some(bench) = &mut self.bench
+                    && !bench.apply(b, at)
+                {
+                    self.bench = None;
+                }
+            }
+            Action::View(View::ToggleWorkbench) => {
+                self.bench = if self.bench.is_some() { None } else { Some(bench::Bench::default()) };
+            }
             Action::View(View::Quit) => self.quit = true,
             Action::View(View::ToggleHelp) => self.help = !self.help,
             Action::View(View::ToggleLesson) => {
