@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Instructions per engine step (and per recorded CSV row) for a scenario, counted by
+# Instructions per engine step (and per recorded CSV and MCAP row) for a scenario, counted by
 # valgrind's callgrind: two run lengths are differenced so that start-up drops out.
 #
 #   scripts/instructions-per-step.sh [SCENARIO.toml] [SHORT_S] [LONG_S] [-- TVC_RUN_ARGS...]
@@ -41,9 +41,17 @@ read -r ir_lc _ < <(count "$long" --csv "$tmp/long.csv")
 rows_s=$(( $(wc -l < "$tmp/short.csv") - 1 ))
 rows_l=$(( $(wc -l < "$tmp/long.csv") - 1 ))
 per_row=$(( ((ir_lc - ir_sc) - (ir_l - ir_s)) / (rows_l - rows_s) ))
+read -r ir_sm _ < <(count "$short" --record "$tmp/short.mcap")
+read -r ir_lm _ < <(count "$long" --record "$tmp/long.mcap")
+per_mcap=$(( ((ir_lm - ir_sm) - (ir_l - ir_s)) / (rows_l - rows_s) ))
 echo "scenario: $scenario"
 echo "instructions per step: $per_step ($steps_s and $steps_l steps of $step_us µs)"
 awk -v s="$per_step" -v us="$step_us" 'BEGIN { printf "instructions per simulated 50 µs: %.0f\n", s * 50 / us }'
 echo "instructions per CSV row: $per_row ($rows_s and $rows_l rows)"
 awk -v s="$per_step" -v r="$per_row" -v n="$(( (steps_l - steps_s) / (rows_l - rows_s) ))" \
     'BEGIN { printf "recording at one row per %d steps: %.1f %% of all instructions, most on the writer thread, which runs on a second core (wall time: docs/performance.md)\n", n, 100 * r / (r + n * s) }'
+echo "instructions per MCAP row: $per_mcap"
+awk -v s="$per_step" -v r="$per_mcap" -v n="$(( (steps_l - steps_s) / (rows_l - rows_s) ))" \
+    'BEGIN { printf "MCAP recording at one row per %d steps: %.1f %% of the simulation'"'"'s instructions\n", n, 100 * r / (n * s) }'
+awk -v s="$per_step" -v r="$per_row" -v n="$(( (steps_l - steps_s) / (rows_l - rows_s) ))" \
+    'BEGIN { printf "CSV recording at one row per %d steps: %.1f %% of the simulation'"'"'s instructions\n", n, 100 * r / (n * s) }'

@@ -47,8 +47,8 @@ enum Command {
         /// With `--all`: write each lesson's debrief (markdown and PNG charts) into this folder.
         #[arg(long, requires = "all")]
         debrief: Option<PathBuf>,
-        /// Record telemetry to this CSV file.
-        #[arg(long)]
+        /// Record telemetry to this file: CSV, or MCAP when it ends in `.mcap`.
+        #[arg(long, visible_alias = "record", value_name = "FILE")]
         csv: Option<PathBuf>,
         /// Override the scenario's duration, s.
         #[arg(long)]
@@ -132,6 +132,15 @@ enum Command {
     /// Compare two recordings: the largest differences, a window's metrics side by side,
     /// the traces overlaid in a PNG.
     Compare(tvc_tui::compare::CompareArgs),
+    /// Turn an MCAP recording into the CSV of telemetry.md, byte for byte what recording to
+    /// CSV gives.
+    Export {
+        /// The MCAP recording (`tvc run --record RUN.mcap`, or `record RUN.mcap` in a console).
+        recording: PathBuf,
+        /// Write the CSV here (standard output without it).
+        #[arg(long, value_name = "OUT.csv")]
+        csv: Option<PathBuf>,
+    },
 }
 
 use tvc_tui::signals::StopSignal;
@@ -156,6 +165,44 @@ fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
         }
     };
     run_console(console::App::new(session), quit_after, stats)
+}
+
+/// `tvc export REC.mcap --csv OUT.csv`.
+fn export(recording: &std::path::Path, csv: Option<&std::path::Path>) -> ExitCode {
+    let (rows, cut_short) = match tvc_core::telemetry::read_mcap(recording) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if cut_short {
+        eprintln!(
+            "{}: the recording ends without its summary (the program stopped while recording); {} whole rows read",
+            recording.display(),
+            rows.len()
+        );
+    }
+    let written = match csv {
+        Some(path) => std::fs::File::create(path).and_then(|f| {
+            let mut w = std::io::BufWriter::new(f);
+            tvc_core::telemetry::write_csv(&rows, &mut w)?;
+            std::io::Write::flush(&mut w)
+        }),
+        None => tvc_core::telemetry::write_csv(&rows, &mut std::io::stdout().lock()),
+    };
+    match written {
+        Ok(()) => {
+            if let Some(path) = csv {
+                eprintln!("{} rows to {}", rows.len(), path.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {}: {e}", csv.map_or_else(|| "standard output".into(), |p| p.display().to_string()));
+            ExitCode::from(1)
+        }
+    }
 }
 
 /// How `tvc run --metrics` and `tvc compare` write their figures.
@@ -359,6 +406,7 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Command::Export { recording, csv } => export(&recording, csv.as_deref()),
         Command::Compare(a) => match tvc_tui::compare::run(&a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {

@@ -113,3 +113,21 @@ fn compare_puts_two_runs_side_by_side_and_overlays_them() {
     assert!(e.contains("bad.csv:4: field `pitch_cmd_deg`"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_mcap_recording_exports_to_the_csv_recording_byte_for_byte() {
+    let dir = temp_dir("mcap");
+    let s = sine_with_lost_motors(&dir, "flcu", 2);
+    let (mcap, csv, back) = (dir.join("run.mcap"), dir.join("run.csv"), dir.join("back.csv"));
+    let o = tvc().arg("run").arg(&s).arg("--record").arg(&mcap).output().expect("run");
+    assert!(o.status.success() && stdout(&o).contains("recorded: 8001 rows"), "{}", stdout(&o));
+    assert!(tvc().arg("run").arg(&s).arg("--csv").arg(&csv).output().expect("run").status.success());
+    let o = tvc().arg("export").arg(&mcap).arg("--csv").arg(&back).output().expect("export");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(&back).expect("back") == std::fs::read(&csv).expect("csv"), "not byte-identical");
+    // A CSV is not an MCAP file, and is refused by name.
+    let o = tvc().arg("export").arg(&csv).output().expect("export");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("run.csv: not an MCAP file"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -301,7 +301,7 @@ enum Message {
     Sync(mpsc::SyncSender<()>),
 }
 
-/// A CSV recording of telemetry.
+/// A recording of telemetry: CSV, or MCAP for a path ending in `.mcap`.
 ///
 /// Rows are formatted as csv's serializer formats them (`ryu`'s shortest round-trip form, a
 /// comma between fields, `\n` after each row), byte for byte, by a writer thread: the
@@ -347,16 +347,18 @@ impl Recorder {
     /// The file cannot be created or written, or the thread cannot be started.
     pub fn create(path: &Path, clock: SharedClock) -> Result<Self, RecordError> {
         let err = |source| RecordError { path: path.to_path_buf(), source };
-        let (mut file, replaced) = create_fresh(path).map_err(err)?;
-        let mut header = COLUMNS.join(",");
-        header.push('\n');
-        file.write_all(header.as_bytes()).map_err(err)?;
+        let (file, replaced) = create_fresh(path).map_err(err)?;
+        let sink = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
+            Sink::mcap(file).map_err(err)?
+        } else {
+            Sink::csv(file).map_err(err)?
+        };
         let (failed, failure) = (Arc::new(AtomicBool::new(false)), Arc::new(Mutex::new(None)));
         let (tx, rx) = mpsc::sync_channel(QUEUE);
         let (f, e, p) = (Arc::clone(&failed), Arc::clone(&failure), path.to_path_buf());
         let thread = std::thread::Builder::new()
             .name("tvc-recorder".into())
-            .spawn(move || write_rows(file, &p, &rx, &f, &e))
+            .spawn(move || write_rows(sink, &p, &rx, &f, &e))
             .map_err(err)?;
         Ok(Self {
             path: path.to_path_buf(),
@@ -469,38 +471,237 @@ impl Drop for Recorder {
     }
 }
 
-/// The writer thread: format each batch and write it, until the recorder hangs up; after a
-/// failed write, cut the file after its last whole row and drop what comes.
+/// Where the writer thread puts the rows: a CSV file, or an MCAP file with a declared schema.
+enum Sink {
+    /// The telemetry.md layout.
+    Csv { file: File, text: Box<RowFormatter>, out: Vec<u8> },
+    /// MCAP (the format Foxglove and PlotJuggler open): one channel, [`MCAP_TOPIC`], whose
+    /// messages are the row's 33 values as little-endian f64 in [`COLUMNS`] order, declared
+    /// as the ROS 1 message [`MCAP_SCHEMA`] (`float64` fields, encoding `ros1`), logged at
+    /// the row's simulated time. Unchunked (a message record is written as it comes: chunks
+    /// and their indexes cost more a row than the simulation can spare), each batch flushed
+    /// to the operating system, so a file cut short by a kill holds every batch handed over,
+    /// whole; the summary and footer are written when the recorder closes.
+    Mcap { writer: Box<mcap::Writer<std::io::BufWriter<File>>>, channel: u16, sequence: u32 },
+}
+
+/// The MCAP channel's topic.
+pub const MCAP_TOPIC: &str = "/tvc/telemetry";
+/// The MCAP schema's name (a ROS 1 message definition of the 33 columns).
+pub const MCAP_SCHEMA: &str = "tvc/Telemetry";
+
+/// The ROS 1 message definition of a row: one `float64` per column, in order.
+#[must_use]
+pub fn mcap_schema_text() -> String {
+    COLUMNS.iter().map(|c| format!("float64 {c}\n")).collect()
+}
+
+fn mcap_error(e: mcap::McapError) -> std::io::Error {
+    match e {
+        mcap::McapError::Io(e) => e,
+        other => std::io::Error::other(other.to_string()),
+    }
+}
+
+impl Sink {
+    fn csv(mut file: File) -> std::io::Result<Self> {
+        let mut header = COLUMNS.join(",");
+        header.push('\n');
+        file.write_all(header.as_bytes())?;
+        Ok(Sink::Csv { file, text: Box::default(), out: Vec::with_capacity(BATCH * 400) })
+    }
+
+    fn mcap(file: File) -> std::io::Result<Self> {
+        // No CRCs (MCAP's are optional) and no chunks: what is left is the message records
+        // themselves, about 1,200 instructions a row (docs/performance.md).
+        let options = mcap::WriteOptions::new()
+            .compression(None)
+            .profile("tvc")
+            .library("tvc-core")
+            .calculate_chunk_crcs(false)
+            .calculate_data_section_crc(false)
+            .use_chunks(false);
+        let mut writer = options.create(std::io::BufWriter::new(file)).map_err(mcap_error)?;
+        let schema = writer.add_schema(MCAP_SCHEMA, "ros1msg", mcap_schema_text().as_bytes()).map_err(mcap_error)?;
+        let mut metadata = std::collections::BTreeMap::new();
+        metadata.insert("columns".to_string(), COLUMNS.join(","));
+        let channel = writer.add_channel(schema, MCAP_TOPIC, "ros1", &metadata).map_err(mcap_error)?;
+        writer.flush().map_err(mcap_error)?;
+        Ok(Sink::Mcap { writer: Box::new(writer), channel, sequence: 0 })
+    }
+
+    /// Write a batch and hand it to the operating system.
+    fn write(&mut self, rows: &[Row]) -> std::io::Result<()> {
+        match self {
+            Sink::Csv { file, text, out } => {
+                out.clear();
+                for r in rows {
+                    text.row(r, out);
+                }
+                file.write_all(out)
+            }
+            Sink::Mcap { writer, channel, sequence } => {
+                let mut out = [0u8; 33 * 8];
+                for r in rows {
+                    for (b, v) in out.chunks_exact_mut(8).zip(r) {
+                        b.copy_from_slice(&v.to_le_bytes());
+                    }
+                    let time = mcap_time(r[0]);
+                    let header = mcap::records::MessageHeader {
+                        channel_id: *channel,
+                        sequence: *sequence,
+                        log_time: time,
+                        publish_time: time,
+                    };
+                    *sequence = sequence.wrapping_add(1);
+                    writer.write_to_known_channel(&header, &out).map_err(mcap_error)?;
+                }
+                writer.flush().map_err(mcap_error)
+            }
+        }
+    }
+
+    /// Close the file: an MCAP file gets its summary and footer.
+    fn finish(&mut self) -> std::io::Result<()> {
+        match self {
+            Sink::Csv { .. } => Ok(()),
+            Sink::Mcap { writer, .. } => writer.finish().map(|_| ()).map_err(mcap_error),
+        }
+    }
+
+    /// Cut the file after its last whole row (CSV) or chunk (MCAP), after a failed write.
+    fn cut(&self, path: &Path, good: u64) {
+        match self {
+            Sink::Csv { .. } => {
+                let _ = truncate_to_last_row(path);
+            }
+            Sink::Mcap { .. } => {
+                if let Ok(f) = std::fs::OpenOptions::new().write(true).open(path) {
+                    let _ = f.set_len(good);
+                }
+            }
+        }
+    }
+}
+
+/// A row's simulated time as MCAP's nanoseconds (negative times, which a run never logs,
+/// at zero).
+#[must_use]
+pub fn mcap_time(t_s: f64) -> u64 {
+    (t_s.max(0.0) * 1e9).round() as u64
+}
+
+/// The writer thread: write each batch, until the recorder hangs up; after a failed write,
+/// cut the file after its last whole row and drop what comes. An MCAP file is finished with
+/// its summary when the recorder closes.
 fn write_rows(
-    mut file: File,
+    mut sink: Sink,
     path: &Path,
     rx: &mpsc::Receiver<Message>,
     failed: &AtomicBool,
     failure: &Mutex<Option<std::io::Error>>,
 ) {
-    let mut out = Vec::with_capacity(BATCH * 400);
-    let mut rows_text = RowFormatter::default();
+    let fail = |e: std::io::Error| {
+        if let Ok(mut slot) = failure.lock() {
+            *slot = Some(e);
+        }
+        failed.store(true, Ordering::Release);
+    };
+    // The length of the file after the last batch written whole (MCAP's cut).
+    let mut good = std::fs::metadata(path).map_or(0, |m| m.len());
     for message in rx {
         match message {
-            Message::Rows(rows) if !failed.load(Ordering::Relaxed) => {
-                out.clear();
-                for r in &rows {
-                    rows_text.row(r, &mut out);
-                }
-                if let Err(e) = file.write_all(&out) {
-                    let _ = truncate_to_last_row(path);
-                    if let Ok(mut slot) = failure.lock() {
-                        *slot = Some(e);
+            Message::Rows(rows) if !failed.load(Ordering::Relaxed) => match sink.write(&rows) {
+                Ok(()) => {
+                    if matches!(sink, Sink::Mcap { .. }) {
+                        good = std::fs::metadata(path).map_or(good, |m| m.len());
                     }
-                    failed.store(true, Ordering::Release);
                 }
-            }
+                Err(e) => {
+                    sink.cut(path, good);
+                    fail(e);
+                }
+            },
             Message::Rows(_) => {}
             Message::Sync(ack) => {
                 let _ = ack.send(());
             }
         }
     }
+    if !failed.load(Ordering::Relaxed)
+        && let Err(e) = sink.finish()
+    {
+        fail(e);
+    }
+}
+
+/// The rows of an MCAP recording made by [`Recorder`], and whether it ends without its
+/// summary (the program died while recording: every chunk before is whole and read).
+///
+/// # Errors
+/// The file cannot be read, is not MCAP, or holds no [`MCAP_TOPIC`] channel of rows; a
+/// message that is not a row is named by its sequence number.
+pub fn read_mcap(path: &Path) -> Result<(Vec<Row>, bool), String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(format!("{}: not an MCAP file (it does not start with MCAP's magic bytes)", path.display()));
+    }
+    let options = enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic);
+    let stream = mcap::MessageStream::new_with_options(&bytes, options)
+        .map_err(|e| format!("{}: not an MCAP file: {e}", path.display()))?;
+    let mut rows = Vec::new();
+    let mut cut_short = false;
+    for m in stream {
+        let m = match m {
+            Ok(m) => m,
+            // The end of a file cut short: what came before stands.
+            Err(_) if !rows.is_empty() => {
+                cut_short = true;
+                break;
+            }
+            Err(e) => return Err(format!("{}: {e}", path.display())),
+        };
+        if m.channel.topic != MCAP_TOPIC {
+            continue;
+        }
+        if m.data.len() != 33 * 8 {
+            return Err(format!(
+                "{}: message {} on {MCAP_TOPIC} holds {} bytes, not a row's 264",
+                path.display(),
+                m.sequence,
+                m.data.len()
+            ));
+        }
+        let mut r = [0.0; 33];
+        for (v, b) in r.iter_mut().zip(m.data.chunks_exact(8)) {
+            *v = f64::from_le_bytes(b.try_into().unwrap_or([0; 8]));
+        }
+        rows.push(r);
+    }
+    // A finished file ends with the magic its start has; one cut short by a kill does not.
+    cut_short |= !bytes.ends_with(mcap::MAGIC);
+    if rows.is_empty() && !cut_short {
+        return Err(format!("{}: no rows on {MCAP_TOPIC}", path.display()));
+    }
+    Ok((rows, cut_short))
+}
+
+/// Rows as the CSV recording writes them, header first: byte for byte what recording the
+/// same run to a CSV file gives.
+pub fn write_csv(rows: &[Row], out: &mut dyn std::io::Write) -> std::io::Result<()> {
+    let mut header = COLUMNS.join(",");
+    header.push('\n');
+    out.write_all(header.as_bytes())?;
+    let mut text = RowFormatter::default();
+    let mut buf = Vec::with_capacity(BATCH * 400);
+    for chunk in rows.chunks(BATCH) {
+        buf.clear();
+        for r in chunk {
+            text.row(r, &mut buf);
+        }
+        out.write_all(&buf)?;
+    }
+    Ok(())
 }
 
 /// Formats rows as csv's serializer writes an all-float record, remembering each column's
