@@ -117,6 +117,8 @@ pub struct Ghost {
     pub rows: Vec<Row>,
     /// Its first fault, s, when known (to align on).
     pub first_fault: Option<f64>,
+    /// Its marks (faults, actions, alarms: time and label), when known, to align on.
+    pub marks: Vec<(f64, String)>,
     /// Added to its times, s.
     pub offset: f64,
 }
@@ -568,20 +570,39 @@ impl Workbench {
         let h = session.history();
         let rows: Vec<Row> = h.recent_between(f64::NEG_INFINITY, f64::INFINITY).copied().collect();
         let first_fault = first_fault(session, rows.first().map_or(0.0, |r| r[0]), session.time());
+        let marks =
+            session.marks_between(f64::NEG_INFINITY, f64::INFINITY).into_iter().map(|m| (m.t, m.label)).collect();
         self.message = format!("kept this run to {:.2} s as the ghost ({} rows)", session.time(), rows.len());
-        self.ghost = Some(Ghost { label: "last run".into(), rows, first_fault, offset: 0.0 });
+        self.ghost = Some(Ghost { label: "last run".into(), rows, first_fault, marks, offset: 0.0 });
     }
 
-    /// Load a recording as the ghost.
+    /// Load a recording (CSV, or MCAP for a `.mcap` file) as the ghost.
     ///
     /// # Errors
     /// It cannot be read (file, line, field).
     pub fn load_ghost(&mut self, path: &Path) -> Result<(), String> {
-        let rows = tvc_core::replay::read_recording(path)?;
+        let rows = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
+            tvc_core::telemetry::read_mcap(path)?.0
+        } else {
+            tvc_core::replay::read_recording(path)?
+        };
         self.message = format!("overlaid {} ({} rows)", path.display(), rows.len());
         let label = path.file_name().map_or_else(|| "recording".into(), |n| n.to_string_lossy().into_owned());
-        self.ghost = Some(Ghost { label, rows, first_fault: None, offset: 0.0 });
+        self.ghost = Some(Ghost { label, rows, first_fault: None, marks: Vec::new(), offset: 0.0 });
         Ok(())
+    }
+
+    /// Shift the ghost so that its mark `label` falls on the live run's mark of that label
+    /// (the first of each); says why not when either run lacks it.
+    ///
+    /// # Errors
+    /// No ghost, or either run has no such mark.
+    pub fn align_on(&mut self, label: &str, live: &[(f64, String)]) -> Result<f64, String> {
+        let g = self.ghost.as_mut().ok_or("no ghost to align")?;
+        let theirs = g.marks.iter().find(|m| m.1 == label).ok_or_else(|| format!("the ghost has no mark {label}"))?;
+        let ours = live.iter().find(|m| m.1 == label).ok_or_else(|| format!("this run has no mark {label}"))?;
+        g.offset = ours.0 - theirs.0;
+        Ok(g.offset)
     }
 
     /// The visible window's rows of the charted signals as CSV (`t_s` first).
@@ -803,7 +824,35 @@ fn controls<S: Seat>(
             {
                 g.offset = live - theirs;
             }
-            if ui.button("drop ghost").clicked() {
+            if !g.marks.is_empty() {
+                let mut pick = None;
+                let align = ui.label("align on");
+                egui::ComboBox::from_id_salt("wb-align")
+                    .selected_text("an event")
+                    .show_ui(ui, |ui| {
+                        let mut seen = std::collections::BTreeSet::new();
+                        for (_, label) in &g.marks {
+                            if seen.insert(label.clone()) && ui.selectable_label(false, label).clicked() {
+                                pick = Some(label.clone());
+                            }
+                        }
+                    })
+                    .response
+                    .labelled_by(align.id)
+                    .on_hover_text("shift the ghost so that this event falls on the same event of this run");
+                if let Some(label) = pick {
+                    let live: Vec<(f64, String)> = session
+                        .marks_between(f64::NEG_INFINITY, f64::INFINITY)
+                        .into_iter()
+                        .map(|m| (m.t, m.label))
+                        .collect();
+                    wb.message = match wb.align_on(&label, &live) {
+                        Ok(offset) => format!("ghost aligned on {label}: shifted by {offset:.3} s"),
+                        Err(e) => e,
+                    };
+                }
+            }
+            if wb.ghost.is_some() && ui.button("drop ghost").clicked() {
                 wb.ghost = None;
             }
         } else {

@@ -136,3 +136,44 @@ fn a_layout_goes_to_a_file_and_back_and_a_bad_one_is_named() {
     assert!(e.contains("dense.json:1:"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_ghost_aligns_on_a_chosen_event_and_the_view_exports_as_csv_and_png() {
+    // A run whose pump fails at 0.5 s, kept; a second whose pump fails at 0.8 s.
+    let (mut h, clock) = workbench(&["step pitch 1"], 0.5, 2.0);
+    h.state_mut().session_mut().run_line("pump a fail").expect("fail");
+    advance(&mut h, &clock, 1.0);
+    h.state_mut().keep_run_as_ghost();
+    for line in ["reset", "step pitch 1"] {
+        h.state_mut().session_mut().run_line(line).expect(line);
+    }
+    advance(&mut h, &clock, 0.8);
+    h.state_mut().session_mut().run_line("pump a fail").expect("fail");
+    advance(&mut h, &clock, 0.7);
+    freeze(&mut h);
+    let live: Vec<(f64, String)> =
+        tvc_core::View::marks_between(h.state().session(), 0.0, 2.0).into_iter().map(|m| (m.t, m.label)).collect();
+    let label = live.iter().find(|m| m.1.contains("pump A")).map(|m| m.1.clone()).expect("the live failure's mark");
+    let offset = h.state_mut().workbench_mut().align_on(&label, &live).expect("aligned");
+    assert!((offset - 0.3).abs() < 0.02, "shifted by {offset}: {live:?}");
+    assert!(h.state_mut().workbench_mut().align_on("no such event", &live).is_err());
+    // Export: the visible data as CSV and the window as a PNG, from the buttons.
+    let dir = std::env::temp_dir().join(format!("tvc-wb-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let csv = dir.join("visible.csv");
+    h.state_mut().workbench_mut().file = csv.display().to_string();
+    h.run();
+    h.get_by_label("export visible CSV").click();
+    h.run();
+    let text = std::fs::read_to_string(&csv).expect("the CSV");
+    assert!(text.starts_with("t_s,pitch_cmd_deg,pitch_deg,yaw_cmd_deg,yaw_deg,pitch_error_deg"), "{text}");
+    assert!(text.lines().count() > 1000, "the window's rows");
+    let png = dir.join("view.png");
+    h.state_mut().workbench_mut().file = png.display().to_string();
+    h.run();
+    h.get_by_label("export PNG").click();
+    h.run();
+    let picture = image::open(&png).expect("the PNG").to_rgba8();
+    assert_eq!(picture.dimensions(), (1500, 950));
+    let _ = std::fs::remove_dir_all(&dir);
+}
