@@ -80,7 +80,7 @@ fn named(path: &Path, e: &std::io::Error) -> std::io::Error {
 /// Write `path` whole or not at all: into a temporary name beside it, synced, then renamed
 /// over it. A full disk or a failed write leaves no truncated file behind, and the error
 /// names the path.
-pub(crate) fn atomically(
+fn atomically(
     path: &Path,
     body: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
@@ -349,12 +349,17 @@ fn chart_png(path: &Path, h: &History, panels: &[Panel], marks: &[Mark], t0: f64
     let mut buf = vec![255u8; (w * ht * 3) as usize];
     draw(&mut buf, h, panels, marks, t0, t1)
         .map_err(|e| std::io::Error::other(format!("drawing {}: {e}", path.display())))?;
+    write_rgb_png(path, (w, ht), &buf)
+}
+
+/// An 8-bit RGB buffer of `size` pixels as a PNG at `path`, written whole or not at all.
+pub(crate) fn write_rgb_png(path: &Path, (w, h): (u32, u32), rgb: &[u8]) -> std::io::Result<()> {
     atomically(path, |file| {
-        let mut enc = png::Encoder::new(file, w, ht);
+        let mut enc = png::Encoder::new(file, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-        writer.write_image_data(&buf).map_err(std::io::Error::other)?;
+        writer.write_image_data(rgb).map_err(std::io::Error::other)?;
         writer.finish().map_err(std::io::Error::other)
     })
 }

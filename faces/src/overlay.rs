@@ -42,14 +42,7 @@ pub fn write_png(path: &Path, title: &str, strips: &[Strip], t0: f64, t1: f64) -
     let mut buf = vec![255u8; (w * h * 3) as usize];
     draw(&mut buf, (w, h), title, strips, t0, t1)
         .map_err(|e| std::io::Error::other(format!("drawing {}: {e}", path.display())))?;
-    crate::debrief::atomically(path, |file| {
-        let mut enc = png::Encoder::new(file, w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-        writer.write_image_data(&buf).map_err(std::io::Error::other)?;
-        writer.finish().map_err(std::io::Error::other)
-    })
+    crate::debrief::write_rgb_png(path, (w, h), &buf)
 }
 
 fn draw(

@@ -60,6 +60,17 @@ impl std::fmt::Display for Comparison {
 /// columns, a row is short, or a value is not a number; each names the file, the line and
 /// the field.
 pub fn read_recording(csv: &Path) -> Result<Vec<[f64; 33]>, String> {
+    let mut reader = open_recording(csv)?;
+    let mut rows = Vec::new();
+    for (k, record) in reader.records().enumerate() {
+        rows.push(parse_row(csv, (k + 2) as u64, record)?);
+    }
+    Ok(rows)
+}
+
+/// A recording opened for reading, its header checked: a regular file (a device or a pipe
+/// would be read forever), lines bounded, the telemetry columns.
+fn open_recording(csv: &Path) -> Result<csv::Reader<LineBounded<std::fs::File>>, String> {
     match std::fs::metadata(csv) {
         Ok(m) if m.is_file() => {}
         Ok(_) => return Err(format!("{}: not a regular file: a recording is a CSV file", csv.display())),
@@ -71,19 +82,19 @@ pub fn read_recording(csv: &Path) -> Result<Vec<[f64; 33]>, String> {
     if header.iter().collect::<Vec<_>>() != COLUMNS {
         return Err(format!("{}:1: the header is not the telemetry columns of telemetry.md", csv.display()));
     }
-    let mut rows = Vec::new();
-    for (k, record) in reader.records().enumerate() {
-        let line = k + 2;
-        let record = record.map_err(|e| format!("{}:{line}: {e}", csv.display()))?;
-        let mut row = [0.0; 33];
-        for (c, field) in record.iter().enumerate().take(33) {
-            row[c] = field
-                .parse()
-                .map_err(|_| format!("{}:{line}: field `{}`: `{field}` is not a number", csv.display(), COLUMNS[c]))?;
-        }
-        rows.push(row);
+    Ok(reader)
+}
+
+/// One record of a recording as its values, a bad field named with its line.
+fn parse_row(csv: &Path, line: u64, record: Result<csv::StringRecord, csv::Error>) -> Result<[f64; 33], String> {
+    let record = record.map_err(|e| format!("{}:{line}: {e}", csv.display()))?;
+    let mut row = [0.0; 33];
+    for (c, field) in record.iter().enumerate().take(33) {
+        row[c] = field
+            .parse()
+            .map_err(|_| format!("{}:{line}: field `{}`: `{field}` is not a number", csv.display(), COLUMNS[c]))?;
     }
-    Ok(rows)
+    Ok(row)
 }
 
 /// Replay `session` and compare it with the recording `csv`.
@@ -92,19 +103,7 @@ pub fn read_recording(csv: &Path) -> Result<Vec<[f64; 33]>, String> {
 /// The recording cannot be read, its header is not the telemetry columns, a value is not a
 /// number, or the replay halted; each names the file and line.
 pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
-    // A recording is a regular file (a device or a pipe would be read forever).
-    match std::fs::metadata(csv) {
-        Ok(m) if m.is_file() => {}
-        Ok(_) => return Err(format!("{}: not a regular file: a recording is a CSV file", csv.display())),
-        Err(e) => return Err(format!("{}: {e}", csv.display())),
-    }
-    let file = std::fs::File::open(csv).map_err(|e| format!("{}: {e}", csv.display()))?;
-    let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(LineBounded::new(file, MAX_LINE_BYTES));
-    let header = reader.headers().map_err(|e| format!("{}:1: {e}", csv.display()))?.clone();
-    let names: Vec<&str> = header.iter().collect();
-    if names != COLUMNS {
-        return Err(format!("{}:1: the header is not the telemetry columns of telemetry.md", csv.display()));
-    }
+    let mut reader = open_recording(csv)?;
     let mut engine = session.engine();
     let end = session.duration;
     let mut seen = 0u64;
@@ -116,13 +115,7 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
     for record in reader.records() {
         row += 1;
         let line = row + 1;
-        let record = record.map_err(|e| format!("{}:{line}: {e}", csv.display()))?;
-        let mut recorded = [0.0; 33];
-        for (k, field) in record.iter().enumerate().take(33) {
-            recorded[k] = field
-                .parse()
-                .map_err(|_| format!("{}:{line}: field `{}`: `{field}` is not a number", csv.display(), COLUMNS[k]))?;
-        }
+        let recorded = parse_row(csv, line, record)?;
         if recorded[0] < last_t {
             return Ok(Comparison::Unmatched {
                 row,
