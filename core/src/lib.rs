@@ -63,7 +63,7 @@ pub use operation::board::{Board, View};
 pub use operation::command::{Command, CommandError, Effect, Fault, Outcome, When, malfunctions};
 pub use operation::grading::{Graded, Grader, Verdict};
 pub use operation::open::Opening;
-pub use operation::scenario::{Lesson, Scenario, write_toml as write_scenario};
+pub use operation::scenario::{Lesson, Scenario, max_supported_dt, write_toml as write_scenario};
 pub use operation::session::{
     Attempt, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo, Session,
 };

@@ -76,6 +76,19 @@ impl Session {
         self.pacer.reanchor();
     }
 
+    /// The whole state now, with the lesson's grading: what a script keeps to come back to
+    /// ([`Session::restore_kept`]); the console's named snapshots are the `snapshot` command's.
+    #[must_use]
+    pub fn kept(&self) -> Kept {
+        self.keep()
+    }
+
+    /// Return exactly to a state [`Session::kept`] took (of this session or another): the
+    /// chart history and the rewind points after it are let go, as a restore does.
+    pub fn restore_kept(&mut self, k: &Kept) {
+        self.restore_snapshot(k);
+    }
+
     /// Named snapshots, in the order taken.
     #[must_use]
     pub fn snapshots(&self) -> &[(String, Kept)] {

@@ -1,0 +1,227 @@
+//! `tvc.analyze` and `tvc.dispersion`: the linear analysis and the requirement checks of
+//! `tvc analyze`, as dictionaries of numbers and NumPy arrays.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use tvc_core::ControllerKind;
+use tvc_core::analysis::{dispersion as spread, report};
+use tvc_core::linear::frequency::{self, log_grid};
+
+use crate::PyParams;
+use crate::convert::config_error;
+
+/// The Bode plots' grid, as `tvc analyze --plots` draws them: 0.1–1000 Hz, 800 points.
+const BODE: (f64, f64, usize) = (0.1, 1000.0, 800);
+
+fn params_from(any: Option<&Bound<'_, PyAny>>) -> PyResult<tvc_core::Params> {
+    let Some(any) = any else {
+        return tvc_core::Params::embedded("flight").map_err(config_error);
+    };
+    if let Ok(p) = any.cast::<PyParams>() {
+        return Ok(p.get().inner.clone());
+    }
+    let name: String = any.extract()?;
+    tvc_core::Params::resolve(&name, None).map_err(config_error)
+}
+
+fn controller_from(name: Option<&str>) -> PyResult<Option<ControllerKind>> {
+    name.map(|n| {
+        ControllerKind::from_name(n).ok_or_else(|| {
+            let names: Vec<&str> = ControllerKind::LOOP_CLOSURE.iter().map(|k| k.name()).collect();
+            pyo3::exceptions::PyValueError::new_err(format!("controller `{n}`: one of {}", names.join(", ")))
+        })
+    })
+    .transpose()
+}
+
+fn array<'py>(py: Python<'py>, v: impl IntoIterator<Item = f64>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_iter(py, v)
+}
+
+/// The analysis of `tvc analyze`: every loop's margins with its Bode data, and per
+/// controller the linear bandwidth, the nonlinear bandwidths with their sine points and the
+/// Section 2.8 steps with their criteria. Runs without the interpreter lock.
+#[pyfunction]
+#[pyo3(signature = (config=None, controller=None))]
+pub(crate) fn analyze<'py>(
+    py: Python<'py>,
+    config: Option<&Bound<'py, PyAny>>,
+    controller: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let params = params_from(config)?;
+    let only = controller_from(controller)?;
+    let a = py
+        .detach(|| report::analyze(&params, only))
+        .map_err(|e| crate::EngineHalted::new_err(format!("{}: {}", e.what, e.halt)))?;
+    let out = PyDict::new(py);
+    out.set_item("config", &a.params.name)?;
+    let grid = log_grid(BODE.0, BODE.1, BODE.2);
+    let loops = PyList::empty(py);
+    for (l, m) in &a.loops {
+        let d = PyDict::new(py);
+        d.set_item("name", l.name)?;
+        d.set_item("input", l.input)?;
+        d.set_item("output", l.output)?;
+        d.set_item("gain_margin_db", m.gain_margin_db)?;
+        d.set_item("phase_crossover_hz", m.phase_crossover_hz)?;
+        d.set_item("phase_margin_deg", m.phase_margin_deg)?;
+        d.set_item("gain_crossover_hz", m.gain_crossover_hz)?;
+        d.set_item("target_gain_margin_db", l.target.0)?;
+        d.set_item("target_phase_margin_deg", l.target.1)?;
+        let pts = frequency::bode(&l.open_loop, &grid);
+        let bode = PyDict::new(py);
+        bode.set_item("hz", array(py, pts.iter().map(|p| p.hz)))?;
+        bode.set_item("db", array(py, pts.iter().map(|p| p.db)))?;
+        bode.set_item("deg", array(py, pts.iter().map(|p| p.deg)))?;
+        d.set_item("bode", bode)?;
+        loops.append(d)?;
+    }
+    out.set_item("loops", loops)?;
+    let controllers = PyDict::new(py);
+    for c in &a.controllers {
+        let d = PyDict::new(py);
+        if let Some((_, bw, stable)) = &c.linear {
+            d.set_item("linear_bandwidth_hz", *bw)?;
+            d.set_item("linear_stable", *stable)?;
+        } else {
+            d.set_item("linear_bandwidth_hz", py.None())?;
+            d.set_item("linear_stable", py.None())?;
+        }
+        let sines = PyList::empty(py);
+        for (amplitude, bw, points) in &c.nonlinear {
+            let s = PyDict::new(py);
+            s.set_item("amplitude_deg", *amplitude)?;
+            s.set_item("bandwidth_hz", *bw)?;
+            s.set_item("hz", array(py, points.iter().map(|p| p.0)))?;
+            s.set_item("gain", array(py, points.iter().map(|p| p.1)))?;
+            s.set_item("phase_deg", array(py, points.iter().map(|p| p.2)))?;
+            sines.append(s)?;
+        }
+        d.set_item("nonlinear", sines)?;
+        let steps = PyList::empty(py);
+        for (response, criteria) in &c.steps {
+            let s = PyDict::new(py);
+            s.set_item("command_deg", response.command)?;
+            s.set_item("t", array(py, response.t.iter().copied()))?;
+            s.set_item("y", array(py, response.y.iter().copied()))?;
+            let list = PyList::empty(py);
+            for k in criteria.iter().filter(|k| k.applies) {
+                let cd = PyDict::new(py);
+                cd.set_item("name", k.name)?;
+                cd.set_item("measured", k.measured)?;
+                cd.set_item("bound", &k.bound)?;
+                cd.set_item("unit", k.unit)?;
+                cd.set_item("passed", k.pass)?;
+                list.append(cd)?;
+            }
+            s.set_item("criteria", list)?;
+            steps.append(s)?;
+        }
+        d.set_item("steps", steps)?;
+        controllers.set_item(c.kind.name(), d)?;
+    }
+    out.set_item("controllers", controllers)?;
+    Ok(out)
+}
+
+/// A dispersion as `tvc analyze --dispersion`: `plan` is a dict with ``samples`` and
+/// optionally ``config`` (default flight), ``seed`` (1), ``controllers`` (all three) and
+/// ``ranges`` (a ranges file; default the embedded one). Returns, per controller, each
+/// quantity per sample as arrays, and the factors drawn. Runs on every core, without the
+/// interpreter lock.
+#[pyfunction]
+pub(crate) fn dispersion<'py>(py: Python<'py>, plan: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
+    const KEYS: [&str; 5] = ["samples", "config", "seed", "controllers", "ranges"];
+    for k in plan.keys() {
+        let k: String = k.extract()?;
+        if !KEYS.contains(&k.as_str()) {
+            return Err(pyo3::exceptions::PyKeyError::new_err(format!(
+                "plan: unknown key `{k}` (known: {})",
+                KEYS.join(", ")
+            )));
+        }
+    }
+    let samples: usize = plan
+        .get_item("samples")?
+        .ok_or_else(|| pyo3::exceptions::PyKeyError::new_err("plan: `samples` is required"))?
+        .extract()?;
+    if !(1..=100_000).contains(&samples) {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!("plan: samples {samples}: 1 to 100000")));
+    }
+    let nominal = params_from(plan.get_item("config")?.as_ref())?;
+    let seed: u64 = plan.get_item("seed")?.map_or(Ok(1), |s| s.extract())?;
+    let controllers: Vec<ControllerKind> = match plan.get_item("controllers")? {
+        None => spread::CONTROLLERS.to_vec(),
+        Some(list) => {
+            let names: Vec<String> = list.extract()?;
+            names
+                .iter()
+                .map(|n| controller_from(Some(n)).map(|k| k.unwrap_or(ControllerKind::Flcu)))
+                .collect::<PyResult<_>>()?
+        }
+    };
+    let ranges = match plan.get_item("ranges")? {
+        None => spread::Ranges::embedded(),
+        Some(p) => {
+            let path: std::path::PathBuf = p.extract()?;
+            spread::Ranges::load(&path).map_err(config_error)?
+        }
+    };
+    let plan = spread::Plan { nominal: &nominal, ranges: &ranges, samples, seed, controllers: &controllers };
+    let d = py.detach(|| plan.run(&|| {})).map_err(|e| {
+        crate::ConfigError::new_err(format!("a sample is out of range: field `{}`: {}", e.field, e.message))
+    })?;
+    let out = PyDict::new(py);
+    out.set_item("config", &d.nominal.name)?;
+    out.set_item("seed", d.seed)?;
+    let fields: Vec<&str> = d.ranges.0.iter().map(|r| r.field.as_str()).collect();
+    out.set_item("parameters", fields.clone())?;
+    let factors = PyDict::new(py);
+    for (i, f) in fields.iter().enumerate() {
+        factors.set_item(*f, array(py, d.samples.iter().map(|s| s.factors[i])))?;
+    }
+    out.set_item("factors", factors)?;
+    let per = PyDict::new(py);
+    for kind in &controllers {
+        let c = PyDict::new(py);
+        let of = |f: &dyn Fn(&spread::ControllerOutcome) -> Option<f64>| array(py, d.values(*kind, f));
+        let loops: Vec<String> = d
+            .nominal_outcome
+            .iter()
+            .find(|o| o.kind == *kind)
+            .map(|o| o.margins.iter().map(|m| m.0.clone()).collect())
+            .unwrap_or_default();
+        for name in loops {
+            c.set_item(
+                format!("{name}: gain margin (dB)"),
+                of(&|o| o.margins.iter().find(|m| m.0 == name).map(|m| m.1)),
+            )?;
+            c.set_item(
+                format!("{name}: phase margin (deg)"),
+                of(&|o| o.margins.iter().find(|m| m.0 == name).map(|m| m.2)),
+            )?;
+        }
+        c.set_item("linear bandwidth (Hz)", of(&|o| o.bandwidth.map(|b| b.0)))?;
+        c.set_item("all criteria passed", d.all_pass_rate(*kind))?;
+        let rates = PyDict::new(py);
+        for &step in &report::STEPS {
+            let names: Vec<&str> = d
+                .nominal_outcome
+                .iter()
+                .find(|o| o.kind == *kind)
+                .and_then(|o| o.steps.iter().find(|s| s.0 == step))
+                .map(|s| s.1.iter().map(|c| c.0).collect())
+                .unwrap_or_default();
+            let r = PyDict::new(py);
+            for n in names {
+                r.set_item(n, d.pass_rate(*kind, step, n))?;
+            }
+            rates.set_item(step, r)?;
+        }
+        c.set_item("pass rates", rates)?;
+        per.set_item(kind.name(), c)?;
+    }
+    out.set_item("controllers", per)?;
+    Ok(out)
+}

@@ -1,0 +1,295 @@
+//! `tvc.Session`: the core's operator session, driven by a script with the consoles'
+//! command language, keeping the whole run's telemetry at full resolution.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Instant;
+
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use tvc_core::pacing::WallClock;
+use tvc_core::telemetry::Sample;
+use tvc_core::{ControllerKind, Effect, EngineConfig, Kept, Session, SupplyKind};
+
+use crate::convert::{columns, config_error, scenario_from, tvc_error};
+use crate::{CommandRefused, EngineHalted, PyParams, SLICE, events, parse_scheme, risings, take_rows};
+
+/// The monotonic clock a `record` command bounds its flush with (the core reads none).
+struct Monotonic(Instant);
+
+impl WallClock for Monotonic {
+    fn now(&self) -> f64 {
+        self.0.elapsed().as_secs_f64()
+    }
+}
+
+/// The session and every telemetry row it logged, in time order (after a restore or a
+/// reset, the rows past the new time are let go, as the consoles' charts let them go).
+struct Inner {
+    session: Session,
+    rows: Vec<Sample>,
+    seen: u64,
+}
+
+impl Inner {
+    fn new(mut session: Session) -> Self {
+        session.set_wall_clock(Arc::new(Monotonic(Instant::now())));
+        let mut inner = Self { session, rows: Vec::new(), seen: 0 };
+        inner.take();
+        inner
+    }
+
+    fn take(&mut self) {
+        take_rows(self.session.engine(), &mut self.rows, &mut self.seen);
+    }
+
+    /// After time jumped: keep the rows up to what the engine's ring still holds.
+    fn resync(&mut self) {
+        let ring = self.session.engine().telemetry();
+        let last = ring.latest().map_or(f64::NEG_INFINITY, |s| s.t_s);
+        self.rows.retain(|r| r.t_s <= last);
+        self.seen = ring.total();
+    }
+}
+
+/// An operator session on a configuration, as a console opens it.
+///
+/// ``Session(config="flight", controller=None, supply=None, dt=None, scheme=None)``: the
+/// controller defaults to the configuration's own (the ILCU on the PQM-1 stand, the FLCU
+/// elsewhere), the supply to its flight units.
+#[pyclass(name = "Session", module = "tvc")]
+pub(crate) struct PySession {
+    inner: Mutex<Inner>,
+}
+
+/// A kept state of a session, to return to with `Session.restore`.
+#[pyclass(name = "Snapshot", module = "tvc", frozen)]
+pub(crate) struct PySnapshot {
+    kept: Mutex<Kept>,
+    time: f64,
+}
+
+#[pymethods]
+impl PySnapshot {
+    /// Simulated time it was taken at, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Snapshot(t={:.4})", self.time)
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    // A poisoned lock means a panic mid-step, which pyo3 raised already; the state is the
+    // last whole step's.
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+#[pymethods]
+impl PySession {
+    #[new]
+    #[pyo3(signature = (config=None, controller=None, supply=None, dt=None, scheme=None))]
+    fn new(
+        config: Option<&Bound<'_, PyAny>>,
+        controller: Option<&str>,
+        supply: Option<&str>,
+        dt: Option<f64>,
+        scheme: Option<&str>,
+    ) -> PyResult<Self> {
+        let (params, source) = match config {
+            Some(c) if c.cast::<PyParams>().is_ok() => {
+                let p = c.cast::<PyParams>()?.get();
+                (p.inner.clone(), p.source.clone())
+            }
+            Some(c) => {
+                let name: String = c.extract()?;
+                (tvc_core::Params::resolve(&name, None).map_err(config_error)?, name)
+            }
+            None => (tvc_core::Params::embedded("flight").map_err(config_error)?, "flight".to_string()),
+        };
+        let kind = match controller {
+            None => params.lcu.default_controller,
+            Some(name) => ControllerKind::from_name(name).ok_or_else(|| {
+                let names: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
+                pyo3::exceptions::PyValueError::new_err(format!("controller `{name}`: one of {}", names.join(", ")))
+            })?,
+        };
+        let mut cfg = EngineConfig::new(params).controller(kind);
+        if let Some(name) = supply {
+            cfg = cfg.supply(SupplyKind::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| {
+                let names: Vec<&str> = SupplyKind::ALL.iter().map(|k| k.name()).collect();
+                pyo3::exceptions::PyValueError::new_err(format!("supply `{name}`: one of {}", names.join(", ")))
+            })?);
+        }
+        if let Some(dt) = dt {
+            if !(dt.is_finite() && dt > 0.0 && dt <= 1e-3) {
+                return Err(pyo3::exceptions::PyValueError::new_err(format!("dt {dt}: must lie in (0, 1e-3] s")));
+            }
+            cfg = cfg.dt(dt);
+        }
+        if let Some(name) = scheme {
+            cfg = cfg.scheme(parse_scheme(name)?);
+        }
+        let mut session = Session::new(cfg);
+        session.set_params_source(&source);
+        Ok(Self { inner: Mutex::new(Inner::new(session)) })
+    }
+
+    /// A session running a scenario's events (a lesson with its model answer unless
+    /// ``answer=False``, as the consoles' ``--answer``).
+    #[staticmethod]
+    #[pyo3(signature = (scenario, answer=true))]
+    fn from_scenario(scenario: &Bound<'_, PyAny>, answer: bool) -> PyResult<Self> {
+        let s = scenario_from(scenario)?;
+        let s = if answer { s } else { s.for_trainee() };
+        Ok(Self { inner: Mutex::new(Inner::new(Session::from_scenario(&s))) })
+    }
+
+    /// Carry out one line of the consoles' command language (``step pitch 1``, ``pump a
+    /// fail``, ``controller ilcu``); returns the confirmation, raises ``CommandRefused`` with
+    /// the reason.
+    fn execute(&self, line: &str) -> PyResult<String> {
+        let mut g = lock(&self.inner);
+        let out = g.session.run_line(line).map_err(|e| CommandRefused::new_err(e.to_string()))?;
+        if out.effect == Effect::Jump {
+            g.resync();
+        } else {
+            g.take();
+        }
+        Ok(out.message)
+    }
+
+    /// Run `seconds` of simulated time as fast as the machine goes, without the interpreter
+    /// lock; Ctrl-C stops it within a second of simulated time, at a whole step.
+    fn run(&self, py: Python<'_>, seconds: f64) -> PyResult<()> {
+        if !(seconds.is_finite() && seconds >= 0.0) {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!("run {seconds}: a finite time ≥ 0 s")));
+        }
+        let end = lock(&self.inner).session.engine().time() + seconds;
+        loop {
+            let r = py.detach(|| {
+                let mut g = lock(&self.inner);
+                let dt = g.session.engine().dt();
+                if g.session.engine().time() >= end - 0.5 * dt {
+                    return Ok(true);
+                }
+                let until = (g.session.engine().time() + SLICE).min(end);
+                let r = g.session.run_headless(until);
+                g.take();
+                r.map(|()| false)
+            });
+            match r {
+                Ok(true) => return Ok(()),
+                Ok(false) => py.check_signals()?,
+                Err(h) => return Err(EngineHalted::new_err(h.to_string())),
+            }
+        }
+    }
+
+    /// Keep the whole state now, to come back to with ``restore``.
+    fn snapshot(&self) -> PySnapshot {
+        let g = lock(&self.inner);
+        PySnapshot { kept: Mutex::new(g.session.kept()), time: g.session.engine().time() }
+    }
+
+    /// Return exactly to a snapshot; the telemetry after it is let go.
+    fn restore(&self, snap: &PySnapshot) {
+        let mut g = lock(&self.inner);
+        let kept = lock(&snap.kept);
+        g.session.restore_kept(&kept);
+        g.resync();
+    }
+
+    /// Every row logged so far as a (columns, rows) array.
+    fn telemetry_array(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        columns(py, &lock(&self.inner).rows)
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        lock(&self.inner).session.engine().time()
+    }
+
+    /// Integration step, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        lock(&self.inner).session.engine().dt()
+    }
+
+    /// The loop closure unit in force.
+    #[getter]
+    fn controller(&self) -> &'static str {
+        lock(&self.inner).session.engine().controller_kind().name()
+    }
+
+    /// The supply in force, in words.
+    #[getter]
+    fn supply(&self) -> String {
+        lock(&self.inner).session.engine().supply().describe()
+    }
+
+    /// The configuration's name.
+    #[getter]
+    fn config(&self) -> String {
+        lock(&self.inner).session.engine().params().name.clone()
+    }
+
+    /// The halt, if the engine stopped.
+    #[getter]
+    fn halt(&self) -> Option<String> {
+        lock(&self.inner).session.engine().halt().map(ToString::to_string)
+    }
+
+    /// The alarms now: one dict each (``kind``, ``raised``, ``active``, ``acknowledged``).
+    #[getter]
+    fn alarms<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let g = lock(&self.inner);
+        g.session
+            .engine()
+            .alarms()
+            .list()
+            .iter()
+            .map(|a| {
+                let d = PyDict::new(py);
+                d.set_item("kind", a.kind.to_string())?;
+                d.set_item("raised", a.raised)?;
+                d.set_item("active", a.active)?;
+                d.set_item("acknowledged", a.acknowledged)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Every alarm that rose, as (time s, alarm), oldest first.
+    #[getter]
+    fn alarm_history(&self) -> Vec<(f64, String)> {
+        risings(lock(&self.inner).session.engine())
+    }
+
+    /// The event log as (time s, line), oldest first.
+    #[getter]
+    fn events(&self) -> Vec<(f64, String)> {
+        events(lock(&self.inner).session.engine())
+    }
+
+    /// The console's message line, oldest first (confirmations and refusals).
+    #[getter]
+    fn messages(&self) -> Vec<String> {
+        lock(&self.inner).session.messages().iter().cloned().collect()
+    }
+
+    /// Save the session so far as a scenario file that ``tvc run`` replays bit for bit.
+    fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
+        lock(&self.inner).session.save_scenario(&path).map_err(|e| tvc_error(format!("{}: {e}", path.display())))
+    }
+
+    fn __repr__(&self) -> String {
+        let g = lock(&self.inner);
+        let e = g.session.engine();
+        format!("Session({}, {}, t={:.4} s)", e.params().name, e.controller_kind().name(), e.time())
+    }
+}
