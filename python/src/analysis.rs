@@ -1,6 +1,8 @@
 //! `tvc.analyze` and `tvc.dispersion`: the linear analysis and the requirement checks of
 //! `tvc analyze`, as dictionaries of numbers and NumPy arrays.
 
+use std::sync::atomic::Ordering;
+
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -129,7 +131,7 @@ pub(crate) fn analyze<'py>(
 /// optionally ``config`` (default flight), ``seed`` (1), ``controllers`` (all three) and
 /// ``ranges`` (a ranges file; default the embedded one). Returns, per controller, each
 /// quantity per sample as arrays, and the factors drawn. Runs on every core, without the
-/// interpreter lock.
+/// interpreter lock; Ctrl-C stops it once the samples under way are done.
 #[pyfunction]
 pub(crate) fn dispersion<'py>(py: Python<'py>, plan: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
     const KEYS: [&str; 5] = ["samples", "config", "seed", "controllers", "ranges"];
@@ -169,9 +171,11 @@ pub(crate) fn dispersion<'py>(py: Python<'py>, plan: &Bound<'py, PyDict>) -> PyR
         }
     };
     let plan = spread::Plan { nominal: &nominal, ranges: &ranges, samples, seed, controllers: &controllers };
-    let d = py.detach(|| plan.run(&|| {})).map_err(|e| {
-        crate::ConfigError::new_err(format!("a sample is out of range: field `{}`: {}", e.field, e.message))
-    })?;
+    let d = crate::interruptible(py, |cancel| plan.run_unless(&|| {}, &|| cancel.load(Ordering::Relaxed)))?
+        .map_err(|e| {
+            crate::ConfigError::new_err(format!("a sample is out of range: field `{}`: {}", e.field, e.message))
+        })?
+        .ok_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err("dispersion interrupted"))?;
     let out = PyDict::new(py);
     out.set_item("config", &d.nominal.name)?;
     out.set_item("seed", d.seed)?;

@@ -16,6 +16,7 @@ mod convert;
 mod session;
 
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use pyo3::prelude::*;
 use tvc_core::{Engine, Halt, Scheme, telemetry};
@@ -230,6 +231,25 @@ fn run(
     };
     let array = convert::columns(py, &rows)?;
     Ok((array, events(&engine), risings(&engine), halt.as_ref().map(Halt::to_string)))
+}
+
+/// Run `work` on a thread of its own while this one, holding the interpreter lock between
+/// naps, looks for Ctrl-C; on a signal `work` is told to stop (through the flag it is
+/// handed), is waited for, and the signal's exception is raised.
+pub(crate) fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Send) -> PyResult<T> {
+    let cancel = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(|| work(&cancel));
+        while !worker.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(20)));
+            if let Err(e) = py.check_signals() {
+                cancel.store(true, Ordering::Relaxed);
+                let _ = py.detach(|| worker.join());
+                return Err(e);
+            }
+        }
+        worker.join().map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("the engine's thread panicked"))
+    })
 }
 
 /// The rows the engine logged since `seen` (its ring holds two minutes; a slice is one second).

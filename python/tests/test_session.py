@@ -216,3 +216,39 @@ def test_the_fault_study_example_runs_and_draws(tmp_path):
     assert motors > healthy * 1.05
     assert pump == pytest.approx(healthy, abs=1e-3)
     assert out.stat().st_size > 10_000 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_type_stubs_match_the_native_module_and_type_check(tmp_path):
+    # stubtest imports the installed package and compares every name and signature of
+    # tvc._tvc with its stub; mypy --strict checks the pure-Python half against it.
+    stubtest = subprocess.run([sys.executable, "-m", "mypy.stubtest", "--ignore-disjoint-bases", "tvc._tvc"],
+                              capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert stubtest.returncode == 0, stubtest.stdout
+    strict = subprocess.run([sys.executable, "-m", "mypy", "--strict", "-p", "tvc"],
+                            capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert strict.returncode == 0, strict.stdout
+
+
+def test_ctrl_c_stops_a_dispersion():
+    code = textwrap.dedent(
+        """
+        import time, tvc
+        print("ready", flush=True)
+        t0 = time.perf_counter()
+        try:
+            tvc.dispersion({"samples": 5000, "seed": 1, "controllers": ["ilcu"]})
+        except KeyboardInterrupt:
+            print("interrupted", time.perf_counter() - t0, flush=True)
+        """
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "ready"
+        time.sleep(1.0)
+        p.send_signal(signal.SIGINT)
+        out, _ = p.communicate(timeout=60)
+    finally:
+        p.kill()
+    word, seconds = out.split()
+    # 5000 samples take minutes; stopped, it ends with the samples under way.
+    assert word == "interrupted" and float(seconds) < 30

@@ -21,7 +21,7 @@ diverged), all :class:`TvcError`.
 from __future__ import annotations
 
 from os import PathLike
-from typing import Any, Optional, Union
+from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 
@@ -62,7 +62,7 @@ __all__ = [
 COLUMNS: tuple[str, ...] = tuple(_tvc.columns())
 
 
-class Telemetry(dict):
+class Telemetry(dict[str, np.ndarray]):
     """Telemetry columns by name (``t_s``, ``pitch_deg``, ...), each a 1-D float64 array.
 
     ``events`` and ``alarms`` are the run's event log and the alarms that rose, as
@@ -72,8 +72,8 @@ class Telemetry(dict):
     def __init__(
         self,
         array: np.ndarray,
-        events: list[tuple[float, str]] = (),
-        alarms: list[tuple[float, str]] = (),
+        events: Sequence[tuple[float, str]] = (),
+        alarms: Sequence[tuple[float, str]] = (),
         halt: Optional[str] = None,
     ) -> None:
         super().__init__(zip(COLUMNS, array))
@@ -98,7 +98,7 @@ class Telemetry(dict):
     def frame(self) -> Any:
         """The rows as a pandas DataFrame (pandas must be installed)."""
         try:
-            import pandas as pd
+            import pandas as pd  # type: ignore[import-untyped]
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise ImportError("Telemetry.frame() needs pandas: pip install pandas") from e
         return pd.DataFrame({c: self[c] for c in COLUMNS})

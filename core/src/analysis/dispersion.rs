@@ -314,25 +314,44 @@ impl Plan<'_> {
     /// # Errors
     /// A sample breaks a parameter's sane range.
     pub fn run(&self, progress: &(dyn Fn() + Sync)) -> Result<Dispersion, FieldError> {
+        Ok(self.run_unless(progress, &|| false)?.expect("never cancelled"))
+    }
+
+    /// [`Plan::run`], stopping early (`None`) once `cancelled()` turns true: each sample
+    /// asks before it starts, so a script's Ctrl-C waits for the samples under way only.
+    ///
+    /// # Errors
+    /// A sample breaks a parameter's sane range.
+    pub fn run_unless(
+        &self,
+        progress: &(dyn Fn() + Sync),
+        cancelled: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Option<Dispersion>, FieldError> {
         let (nominal, controllers) = (self.nominal, self.controllers);
         let samples = draw(nominal, self.ranges, self.samples, self.seed)?;
-        let outcomes = samples
+        let outcomes: Option<Vec<_>> = samples
             .par_iter()
             .map(|s| {
+                if cancelled() {
+                    return None;
+                }
                 let o = evaluate(nominal, &s.params, controllers);
                 progress();
-                o
+                Some(o)
             })
             .collect();
+        let Some(outcomes) = outcomes else {
+            return Ok(None);
+        };
         let nominal_outcome = evaluate(nominal, nominal, controllers);
-        Ok(Dispersion {
+        Ok(Some(Dispersion {
             nominal: nominal.clone(),
             ranges: self.ranges.clone(),
             seed: self.seed,
             samples,
             outcomes,
             nominal_outcome,
-        })
+        }))
     }
 }
 
