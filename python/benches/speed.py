@@ -3,8 +3,11 @@
     python python/benches/speed.py [TVC] [SCENARIO] [--runs N]
 
 Runs `tvc run SCENARIO --duration 60` and `tvc.run(SCENARIO, duration=60)` alternately,
-N times each, and prints the median simulated seconds per wall second of each (`tvc run`'s
-own figure, which times the run without the process's start) and their ratio. Build both
+N times each, and prints the median and the best simulated seconds per wall second of each
+(`tvc run`'s own figure, which times the run without the process's start; `tvc.run`'s
+includes handing the arrays to NumPy) and their ratios. On a virtual machine a run that
+touches fresh memory pays for its page faults (about 3 µs each here): the best runs are
+those that find it mapped. Build both
 in release first: `cargo build --release -p tvc-tui --bin tvc` and `pip install ./python`.
 """
 
@@ -39,10 +42,10 @@ def main() -> None:
         py.append(a.duration / (time.perf_counter() - t0))
         assert t["t_s"][-1] == a.duration
     c, p = statistics.median(cli), statistics.median(py)
-    print(f"scenario {Path(a.scenario).name}, {a.duration:g} s simulated, median of {a.runs}")
-    print(f"tvc run:  {c:8.1f} simulated s per wall s   (runs: {', '.join(f'{x:.0f}' for x in cli)})")
-    print(f"tvc.run:  {p:8.1f} simulated s per wall s   (runs: {', '.join(f'{x:.0f}' for x in py)})")
-    print(f"Python / CLI: {p / c:.3f}")
+    print(f"scenario {Path(a.scenario).name}, {a.duration:g} s simulated, {a.runs} runs each")
+    print(f"tvc run:  median {c:6.1f}, best {max(cli):6.1f} simulated s per wall s   ({', '.join(f'{x:.0f}' for x in cli)})")
+    print(f"tvc.run:  median {p:6.1f}, best {max(py):6.1f} simulated s per wall s   ({', '.join(f'{x:.0f}' for x in py)})")
+    print(f"Python / CLI: median {p / c:.3f}, best {max(py) / max(cli):.3f}")
 
 
 if __name__ == "__main__":

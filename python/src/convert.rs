@@ -41,15 +41,61 @@ pub(crate) fn scenario_from(any: &Bound<'_, PyAny>) -> PyResult<tvc_core::Scenar
     tvc_core::Scenario::load(Path::new(&path)).map_err(config_error)
 }
 
-/// Rows as a (columns, rows) array: each column's values contiguous, so the package hands
-/// out each column as a plain one-dimensional view.
-pub(crate) fn columns(py: Python<'_>, rows: &[Sample]) -> PyResult<Py<PyArray2<f64>>> {
-    let n = rows.len();
-    let mut flat = vec![0.0; COLUMNS.len() * n];
-    for (i, s) in rows.iter().enumerate() {
+/// Telemetry rows kept as columns, each contiguous: what the arrays are made of, written
+/// once as the engine logs (a run's length is known, so its buffer is allocated once and
+/// handed to NumPy without a copy).
+pub(crate) struct Columns {
+    flat: Vec<f64>,
+    cap: usize,
+    len: usize,
+}
+
+impl Columns {
+    /// Room for `rows` rows (more grow the buffer).
+    pub(crate) fn with_capacity(rows: usize) -> Self {
+        let cap = rows.max(16);
+        Self { flat: vec![0.0; COLUMNS.len() * cap], cap, len: 0 }
+    }
+
+    pub(crate) fn push(&mut self, s: &Sample) {
+        if self.len == self.cap {
+            self.grow(2 * self.cap);
+        }
         for (c, v) in s.values().into_iter().enumerate() {
-            flat[c * n + i] = v;
+            self.flat[c * self.cap + self.len] = v;
+        }
+        self.len += 1;
+    }
+
+    fn grow(&mut self, cap: usize) {
+        let mut flat = vec![0.0; COLUMNS.len() * cap];
+        for c in 0..COLUMNS.len() {
+            flat[c * cap..c * cap + self.len].copy_from_slice(&self.flat[c * self.cap..c * self.cap + self.len]);
+        }
+        (self.flat, self.cap) = (flat, cap);
+    }
+
+    /// Let go of the rows after time `t`, s.
+    pub(crate) fn truncate_after(&mut self, t: f64) {
+        while self.len > 0 && self.flat[self.len - 1] > t {
+            self.len -= 1;
         }
     }
-    Ok(PyArray1::from_vec(py, flat).reshape([COLUMNS.len(), n])?.unbind())
+
+    /// A (columns, rows) copy.
+    pub(crate) fn to_array(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        let mut flat = Vec::with_capacity(COLUMNS.len() * self.len);
+        for c in 0..COLUMNS.len() {
+            flat.extend_from_slice(&self.flat[c * self.cap..c * self.cap + self.len]);
+        }
+        Ok(PyArray1::from_vec(py, flat).reshape([COLUMNS.len(), self.len])?.unbind())
+    }
+
+    /// The (columns, rows) array, the buffer itself (a view of its first rows).
+    pub(crate) fn into_array(self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let whole = PyArray1::from_vec(py, self.flat).reshape([COLUMNS.len(), self.cap])?;
+        let rows = pyo3::types::PySlice::new(py, 0, self.len as isize, 1);
+        let all = pyo3::types::PySlice::full(py);
+        Ok(whole.into_any().get_item((all, rows))?.unbind())
+    }
 }

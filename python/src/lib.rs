@@ -187,7 +187,7 @@ pub(crate) fn parse_scheme(name: &str) -> PyResult<Scheme> {
 
 /// What a headless run hands back: columns × rows, the event log, the alarms that rose, and
 /// the halt if the engine stopped early.
-type RunResult = (Py<numpy::PyArray2<f64>>, Vec<(f64, String)>, Vec<(f64, String)>, Option<String>);
+type RunResult = (Py<PyAny>, Vec<(f64, String)>, Vec<(f64, String)>, Option<String>);
 
 /// Run a scenario to its end as `tvc run` does (same engine, same steps, the same rows as
 /// its CSV) and return the telemetry as a (columns, rows) array.
@@ -207,8 +207,10 @@ fn run(
             .with_timing(duration, dt, scheme)
             .map_err(|e| ConfigError::new_err(format!("{}: {}", e.field, e.message)))?;
     }
-    let mut engine = s.engine();
-    let mut rows: Vec<telemetry::Sample> = Vec::new();
+    // The ring holds two slices' rows: they are taken after each slice.
+    let mut engine = s.engine_keeping((2.0 * SLICE / s.log_interval).ceil() as usize + 16);
+    // One row per logging interval from t = 0 to the end, both included.
+    let mut rows = convert::Columns::with_capacity((s.duration / s.log_interval).round() as usize + 2);
     let mut seen = 0;
     let end = s.duration;
     let halt = loop {
@@ -229,7 +231,7 @@ fn run(
             Ok(()) => py.check_signals()?,
         }
     };
-    let array = convert::columns(py, &rows)?;
+    let array = rows.into_array(py)?;
     Ok((array, events(&engine), risings(&engine), halt.as_ref().map(Halt::to_string)))
 }
 
@@ -253,9 +255,11 @@ pub(crate) fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBo
 }
 
 /// The rows the engine logged since `seen` (its ring holds two minutes; a slice is one second).
-pub(crate) fn take_rows(engine: &Engine, rows: &mut Vec<telemetry::Sample>, seen: &mut u64) {
+pub(crate) fn take_rows(engine: &Engine, rows: &mut convert::Columns, seen: &mut u64) {
     let ring = engine.telemetry();
-    rows.extend(ring.since(*seen).copied());
+    for s in ring.since(*seen) {
+        rows.push(s);
+    }
     *seen = ring.total();
 }
 

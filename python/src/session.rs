@@ -8,10 +8,9 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tvc_core::pacing::WallClock;
-use tvc_core::telemetry::Sample;
 use tvc_core::{ControllerKind, Effect, EngineConfig, Kept, Session, SupplyKind};
 
-use crate::convert::{columns, config_error, scenario_from, tvc_error};
+use crate::convert::{Columns, config_error, scenario_from, tvc_error};
 use crate::{CommandRefused, EngineHalted, PyParams, SLICE, events, parse_scheme, risings, take_rows};
 
 /// The monotonic clock a `record` command bounds its flush with (the core reads none).
@@ -27,14 +26,14 @@ impl WallClock for Monotonic {
 /// reset, the rows past the new time are let go, as the consoles' charts let them go).
 struct Inner {
     session: Session,
-    rows: Vec<Sample>,
+    rows: Columns,
     seen: u64,
 }
 
 impl Inner {
     fn new(mut session: Session) -> Self {
         session.set_wall_clock(Arc::new(Monotonic(Instant::now())));
-        let mut inner = Self { session, rows: Vec::new(), seen: 0 };
+        let mut inner = Self { session, rows: Columns::with_capacity(1 << 14), seen: 0 };
         inner.take();
         inner
     }
@@ -47,7 +46,7 @@ impl Inner {
     fn resync(&mut self) {
         let ring = self.session.engine().telemetry();
         let last = ring.latest().map_or(f64::NEG_INFINITY, |s| s.t_s);
-        self.rows.retain(|r| r.t_s <= last);
+        self.rows.truncate_after(last);
         self.seen = ring.total();
     }
 }
@@ -205,7 +204,7 @@ impl PySession {
 
     /// Every row logged so far as a (columns, rows) array.
     fn telemetry_array(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        columns(py, &lock(&self.inner).rows)
+        lock(&self.inner).rows.to_array(py)
     }
 
     /// Simulated time, s.

@@ -1001,6 +1001,14 @@ impl Scenario {
     /// The engine this scenario describes, with its events scheduled.
     #[must_use]
     pub fn engine(&self) -> Engine {
+        self.engine_keeping(DEFAULT_RING)
+    }
+
+    /// [`Scenario::engine`] whose telemetry ring keeps the newest `rows` samples: a caller
+    /// that takes the rows as they come (a script's run) needs only a slice's worth, and a
+    /// smaller ring is memory never touched. The steps are the same.
+    #[must_use]
+    pub fn engine_keeping(&self, rows: usize) -> Engine {
         let config = EngineConfig {
             params: self.params.clone(),
             controller: self.controller,
@@ -1008,7 +1016,7 @@ impl Scenario {
             dt: self.dt,
             scheme: self.scheme,
             log_interval: self.log_interval,
-            ring_capacity: DEFAULT_RING,
+            ring_capacity: rows,
             initial_angles: self.initial,
             tilt_only: self.tilt_only,
             design: None,
