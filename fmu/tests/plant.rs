@@ -95,26 +95,10 @@ fn bad_values_are_refused_with_the_reason() {
     assert!(fmu.do_step(0.5, 1e-3).expect_err("refused").contains("the FMU is at 0 s"));
 }
 
-#[test]
-fn the_c_functions_check_the_token_and_the_counts() {
+/// An instance through the C function, as an importer makes one (no logger).
+fn instantiate(token: &std::ffi::CStr) -> *mut c_void {
     unsafe {
-        let wrong = tvc_plant::fmi3InstantiateCoSimulation(
-            c"x".as_ptr(),
-            c"{not-this-one}".as_ptr(),
-            std::ptr::null(),
-            false,
-            false,
-            false,
-            false,
-            std::ptr::null(),
-            0,
-            std::ptr::null_mut(),
-            None,
-            std::ptr::null(),
-        );
-        assert!(wrong.is_null());
-        let token = std::ffi::CString::new(INSTANTIATION_TOKEN).expect("no NUL");
-        let i: *mut c_void = tvc_plant::fmi3InstantiateCoSimulation(
+        tvc_plant::fmi3InstantiateCoSimulation(
             c"x".as_ptr(),
             token.as_ptr(),
             std::ptr::null(),
@@ -127,7 +111,16 @@ fn the_c_functions_check_the_token_and_the_counts() {
             std::ptr::null_mut(),
             None,
             std::ptr::null(),
-        );
+        )
+    }
+}
+
+#[test]
+fn the_c_functions_check_the_token_and_the_counts() {
+    unsafe {
+        assert!(instantiate(c"{not-this-one}").is_null());
+        let token = std::ffi::CString::new(INSTANTIATION_TOKEN).expect("no NUL");
+        let i = instantiate(&token);
         assert!(!i.is_null());
         let refs = [vr::OUTPUT0 + 3, vr::TIME];
         let mut out = [f64::NAN; 2];

@@ -49,10 +49,12 @@ for name, t in runs.items():
 fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
 first = next(iter(runs.values()))
 ax1.plot(first["t_s"], first["pitch_cmd_deg"], "k--", lw=1, label="command")
-for name, t in runs.items():
-    ax1.plot(t["t_s"], t["pitch_deg"], label=name)
-    ax2.plot(t["t_s"], t["pitch_cmd_deg"] - t["pitch_deg"], label=name)
-    ax3.plot(t["t_s"], t["tilt_xsv_in"], label=name)
+for k, (name, t) in enumerate(runs.items()):
+    # The healthy run drawn wide and pale: a fault that costs nothing lies on it.
+    style = {"lw": 4, "alpha": 0.35} if k == 0 else {"lw": 1.5}
+    ax1.plot(t["t_s"], t["pitch_deg"], label=name, **style)
+    ax2.plot(t["t_s"], t["pitch_cmd_deg"] - t["pitch_deg"], label=name, **style)
+    ax3.plot(t["t_s"], t["tilt_xsv_in"], label=name, **style)
 ax1.set_ylabel("pitch (deg)")
 ax2.set_ylabel("pitch error (deg)")
 ax3.set_ylabel("tilt spool (in)")

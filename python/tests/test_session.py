@@ -119,6 +119,20 @@ def test_a_run_releases_the_gil():
     assert len(during) >= 5, (len(during), t1 - t0)
 
 
+def interrupted(code, after):
+    """What a Python process running `code` prints when it gets SIGINT `after` seconds
+    past printing "ready" (bounded: it is killed after a minute)."""
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "ready"
+        time.sleep(after)
+        p.send_signal(signal.SIGINT)
+        out, _ = p.communicate(timeout=60)
+    finally:
+        p.kill()
+    return out
+
+
 def test_ctrl_c_stops_a_long_run_at_a_whole_step():
     code = textwrap.dedent(
         """
@@ -132,14 +146,7 @@ def test_ctrl_c_stops_a_long_run_at_a_whole_step():
             print("interrupted", t, round(t / s.dt, 6) == round(t / s.dt), flush=True)
         """
     )
-    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    try:
-        assert p.stdout.readline().strip() == "ready"
-        time.sleep(0.5)
-        p.send_signal(signal.SIGINT)
-        out, _ = p.communicate(timeout=30)
-    finally:
-        p.kill()
+    out = interrupted(code, after=0.5)
     word, t, whole = out.split()
     assert word == "interrupted" and 0 < float(t) < 1e6 and whole == "True"
 
@@ -241,14 +248,7 @@ def test_ctrl_c_stops_a_dispersion():
             print("interrupted", time.perf_counter() - t0, flush=True)
         """
     )
-    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    try:
-        assert p.stdout.readline().strip() == "ready"
-        time.sleep(1.0)
-        p.send_signal(signal.SIGINT)
-        out, _ = p.communicate(timeout=60)
-    finally:
-        p.kill()
+    out = interrupted(code, after=1.0)
     word, seconds = out.split()
     # 5000 samples take minutes; stopped, it ends with the samples under way.
     assert word == "interrupted" and float(seconds) < 30
