@@ -77,7 +77,9 @@ pub mod review {
 }
 pub use sim::alarms::{self, Alarm, AlarmKind, Alarms};
 pub use sim::chunked::Chunked;
-pub use sim::engine::{Commands, DEFAULT_DT, Engine, EngineConfig, Faults, Halt, LOG_KEPT, RunStats, Snapshot};
+pub use sim::engine::{
+    Commands, DEFAULT_DT, DEFAULT_RING, Engine, EngineConfig, Faults, Halt, LOG_KEPT, RunStats, Snapshot,
+};
 pub use sim::event::{Channel, Event};
 pub use sim::scheme::Scheme;
 pub use sim::trigger::{Condition, OperatorAction, Repeat, Trigger};

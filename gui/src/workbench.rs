@@ -282,7 +282,7 @@ impl Data<'_> {
             names.remove(i);
         }
         let pixels = ui.available_width().max(10.0) as usize;
-        let chosen: Vec<Signal> = names.iter().filter_map(|n| signals::find(n)).collect();
+        let chosen: Vec<&Signal> = names.iter().filter_map(|n| signals::find(n)).collect();
         let (t0, t1) = (self.t0, self.t1);
         let live: Vec<(String, Vec<[f64; 2]>)> =
             chosen.iter().map(|s| (s.label(), decimated(s, self.rows, self.ks, t0, t1, pixels))).collect();
@@ -431,7 +431,8 @@ fn signal_picker(ui: &mut egui::Ui, id: impl std::hash::Hash + std::fmt::Debug, 
     let label = ui.label(label);
     let r = egui::ComboBox::from_id_salt(id).selected_text(value.as_str()).height(400.0).show_ui(ui, |ui| {
         for s in signals::catalogue() {
-            ui.selectable_value(value, s.name.clone(), format!("{} ({})", s.name, s.unit)).on_hover_text(s.description);
+            ui.selectable_value(value, s.name.clone(), format!("{} ({})", s.name, s.unit))
+                .on_hover_text(&s.description);
         }
     });
     r.response.labelled_by(label.id);
@@ -553,11 +554,11 @@ impl Workbench {
         let mut out = Vec::new();
         for name in self.charted() {
             let Some(s) = signals::find(&name) else { continue };
-            if let Some(between) = window::between(&full(&s, rows, ks), a, b) {
+            if let Some(between) = window::between(&full(s, rows, ks), a, b) {
                 out.push(Readout { trace: s.name.clone(), unit: s.unit, between });
             }
             if let Some((label, g)) = &ghost
-                && let Some(between) = window::between(&full(&s, g, ks), a, b)
+                && let Some(between) = window::between(&full(s, g, ks), a, b)
             {
                 out.push(Readout { trace: format!("{} ({label})", s.name), unit: s.unit, between });
             }
@@ -608,7 +609,7 @@ impl Workbench {
     /// The visible window's rows of the charted signals as CSV (`t_s` first).
     #[must_use]
     pub fn visible_csv(&self, rows: &[Row], ks: f64) -> String {
-        let chosen: Vec<Signal> = self.charted().iter().filter_map(|n| signals::find(n)).collect();
+        let chosen: Vec<&Signal> = self.charted().iter().filter_map(|n| signals::find(n)).collect();
         let mut out = String::from("t_s");
         for s in &chosen {
             out.push(',');

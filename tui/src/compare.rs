@@ -66,7 +66,7 @@ pub struct Comparison {
     pub metrics: Option<[Metrics; 2]>,
 }
 
-fn resolve(names: &[String]) -> Result<Vec<Signal>> {
+fn resolve(names: &[String]) -> Result<Vec<&'static Signal>> {
     names
         .iter()
         .map(|n| {
@@ -74,7 +74,7 @@ fn resolve(names: &[String]) -> Result<Vec<Signal>> {
                 let close: Vec<String> = signals::search(n.trim().split('_').next().unwrap_or(""))
                     .into_iter()
                     .take(8)
-                    .map(|s| s.name)
+                    .map(|s| s.name.clone())
                     .collect();
                 anyhow::anyhow!(
                     "--signals: no signal `{n}`{}",

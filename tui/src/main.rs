@@ -492,6 +492,9 @@ fn run_all(dir: &std::path::Path, jobs: Option<usize>, debrief: Option<&std::pat
 /// Simulated time between two looks at the stop signal in a free run, s (a few ms of wall).
 const SIGNAL_SLICE: f64 = 0.5;
 
+/// Simulated time the telemetry ring of a free `tvc run` holds, s: its slice many times over.
+const RUN_RING: f64 = 8.0;
+
 /// Run to `duration` as fast as possible, stopping early (with the signal's number) when a
 /// signal arrives; slicing the run changes no step.
 /// The rows of a `--metrics` window, taken from the engine's log as the run goes (the log
@@ -648,7 +651,15 @@ fn run(
             }
         };
     }
-    let mut engine = scenario.engine();
+    // A free run takes its rows (a --metrics window) after every slice, so its telemetry
+    // ring need hold only that much: RUN_RING of simulated time, not the console's two
+    // minutes, is memory a 60 s run never has to touch (docs/performance.md). A paced run,
+    // whose frame after a stall may catch up by more, keeps the console's ring.
+    let ring = match rate {
+        None => ((RUN_RING / scenario.log_interval).ceil() as usize + 16).min(tvc_core::DEFAULT_RING),
+        Some(_) => tvc_core::DEFAULT_RING,
+    };
+    let mut engine = scenario.engine_keeping(ring);
     if let Some(csv) = &csv
         && let Err(e) = engine.start_recording(csv, std::sync::Arc::new(SystemClock::default()))
     {

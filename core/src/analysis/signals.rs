@@ -80,9 +80,15 @@ fn col(name: &str) -> usize {
     crate::sim::telemetry::column(name).unwrap_or_else(|| unreachable!("{name} is a telemetry column"))
 }
 
-/// The whole catalogue: the columns in CSV order, then the derived signals.
+/// The whole catalogue: the columns in CSV order, then the derived signals (built once: a
+/// workbench looks its signals up by name on every frame).
 #[must_use]
-pub fn catalogue() -> Vec<Signal> {
+pub fn catalogue() -> &'static [Signal] {
+    static ALL: std::sync::OnceLock<Vec<Signal>> = std::sync::OnceLock::new();
+    ALL.get_or_init(build)
+}
+
+fn build() -> Vec<Signal> {
     let mut all: Vec<Signal> = COLUMNS
         .iter()
         .enumerate()
@@ -120,17 +126,17 @@ pub fn catalogue() -> Vec<Signal> {
 
 /// A signal by name.
 #[must_use]
-pub fn find(name: &str) -> Option<Signal> {
-    catalogue().into_iter().find(|s| s.name == name)
+pub fn find(name: &str) -> Option<&'static Signal> {
+    catalogue().iter().find(|s| s.name == name)
 }
 
 /// The signals whose name or description holds every word of `query` (case-insensitive),
 /// as a signal browser's search box filters.
 #[must_use]
-pub fn search(query: &str) -> Vec<Signal> {
+pub fn search(query: &str) -> Vec<&'static Signal> {
     let words: Vec<String> = query.split_whitespace().map(str::to_lowercase).collect();
     catalogue()
-        .into_iter()
+        .iter()
         .filter(|s| {
             let hay = format!("{} {} {}", s.name, s.description, s.unit).to_lowercase();
             words.iter().all(|w| hay.contains(w.as_str()))
@@ -174,7 +180,7 @@ mod tests {
         assert_eq!(all.len(), 33 + 4 + 2 + 1);
         assert!(all.iter().all(|s| !s.unit.is_empty()), "every signal has a unit");
         assert_eq!(find("tilt_qs_cis").map(|s| s.unit), Some("in³/s"));
-        assert_eq!(find("rock_rate_dps").map(|s| s.description), Some("rock nozzle rate".into()));
+        assert_eq!(find("rock_rate_dps").map(|s| s.description.as_str()), Some("rock nozzle rate"));
         let names: std::collections::HashSet<_> = all.iter().map(|s| s.name.clone()).collect();
         assert_eq!(names.len(), all.len(), "names are unique");
     }
@@ -198,7 +204,7 @@ mod tests {
 
     #[test]
     fn the_search_matches_every_word() {
-        let names: Vec<String> = search("rock pressure").into_iter().map(|s| s.name).collect();
+        let names: Vec<String> = search("rock pressure").into_iter().map(|s| s.name.clone()).collect();
         assert!(names.contains(&"rock_p1_psi".to_string()) && names.contains(&"rock_ps_psi".to_string()));
         assert!(names.iter().all(|n| n.starts_with("rock")), "{names:?}");
         assert_eq!(search("flexseal torque").len(), 4, "Th and T4 per axis");

@@ -1,5 +1,8 @@
 //! `cargo fmu [OUT.fmu]`: build the FMU's library in release and zip it with its
 //! `modelDescription.xml` into `target/fmu/tvc-plant.fmu` (or OUT.fmu).
+//!
+//! `tvc-fmu-bundle --lib LIB.so [OUT.fmu]` zips a library already built instead (the test
+//! suite's, which `cargo test` builds beside the fmu crate's tests).
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -23,17 +26,31 @@ fn main() -> ExitCode {
 fn bundle() -> Result<PathBuf, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().ok_or("no workspace root")?.to_path_buf();
     let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
-    let out = std::env::args_os().nth(1).map_or_else(|| target.join("fmu").join("tvc-plant.fmu"), PathBuf::from);
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let status = Command::new(cargo)
-        .args(["build", "--release", "--quiet", "-p", "tvc-fmu", "--lib"])
-        .current_dir(&root)
-        .status()
-        .map_err(|e| format!("cargo build: {e}"))?;
-    if !status.success() {
-        return Err("cargo build of the FMU's library failed".into());
+    let mut args = std::env::args_os().skip(1);
+    let (mut built, mut out) = (None, None);
+    while let Some(a) = args.next() {
+        if a == "--lib" {
+            built = Some(PathBuf::from(args.next().ok_or("--lib: the library's path")?));
+        } else {
+            out = Some(PathBuf::from(a));
+        }
     }
-    let lib = target.join("release").join(format!("lib{MODEL_IDENTIFIER}.so"));
+    let out = out.unwrap_or_else(|| target.join("fmu").join("tvc-plant.fmu"));
+    let lib = match built {
+        Some(lib) => lib,
+        None => {
+            let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+            let status = Command::new(cargo)
+                .args(["build", "--release", "--quiet", "-p", "tvc-fmu", "--lib"])
+                .current_dir(&root)
+                .status()
+                .map_err(|e| format!("cargo build: {e}"))?;
+            if !status.success() {
+                return Err("cargo build of the FMU's library failed".into());
+            }
+            target.join("release").join(format!("lib{MODEL_IDENTIFIER}.so"))
+        }
+    };
     let binary = std::fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;

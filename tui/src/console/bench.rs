@@ -115,7 +115,7 @@ impl Bench {
 
     /// The signals the picker offers for its search.
     #[must_use]
-    pub fn matches(&self) -> Vec<Signal> {
+    pub fn matches(&self) -> Vec<&'static Signal> {
         self.picking.as_ref().map(|(q, _)| signals::search(q)).unwrap_or_default()
     }
 
@@ -140,7 +140,7 @@ impl Bench {
             (BenchAction::Take, Some(_)) => {
                 let picked = self.matches().into_iter().nth(self.picking.as_ref().map_or(0, |p| p.1));
                 if let Some(s) = picked {
-                    *self.slot_mut() = s.name;
+                    *self.slot_mut() = s.name.clone();
                 }
                 self.picking = None;
             }
