@@ -10,32 +10,10 @@ use tvc_core::ControllerKind;
 use tvc_core::analysis::{dispersion as spread, report};
 use tvc_core::linear::frequency::{self, log_grid};
 
-use crate::PyParams;
-use crate::convert::config_error;
+use crate::convert::{config_error, controller, params_from};
 
 /// The Bode plots' grid, as `tvc analyze --plots` draws them: 0.1–1000 Hz, 800 points.
 const BODE: (f64, f64, usize) = (0.1, 1000.0, 800);
-
-fn params_from(any: Option<&Bound<'_, PyAny>>) -> PyResult<tvc_core::Params> {
-    let Some(any) = any else {
-        return tvc_core::Params::embedded("flight").map_err(config_error);
-    };
-    if let Ok(p) = any.cast::<PyParams>() {
-        return Ok(p.get().inner.clone());
-    }
-    let name: String = any.extract()?;
-    tvc_core::Params::resolve(&name, None).map_err(config_error)
-}
-
-fn controller_from(name: Option<&str>) -> PyResult<Option<ControllerKind>> {
-    name.map(|n| {
-        ControllerKind::from_name(n).ok_or_else(|| {
-            let names: Vec<&str> = ControllerKind::LOOP_CLOSURE.iter().map(|k| k.name()).collect();
-            pyo3::exceptions::PyValueError::new_err(format!("controller `{n}`: one of {}", names.join(", ")))
-        })
-    })
-    .transpose()
-}
 
 fn array<'py>(py: Python<'py>, v: impl IntoIterator<Item = f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_iter(py, v)
@@ -51,8 +29,8 @@ pub(crate) fn analyze<'py>(
     config: Option<&Bound<'py, PyAny>>,
     controller: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let params = params_from(config)?;
-    let only = controller_from(controller)?;
+    let (params, _) = params_from(config)?;
+    let only = controller.map(|n| crate::convert::controller(n, &ControllerKind::LOOP_CLOSURE)).transpose()?;
     let a = py
         .detach(|| report::analyze(&params, only))
         .map_err(|e| crate::EngineHalted::new_err(format!("{}: {}", e.what, e.halt)))?;
@@ -151,16 +129,13 @@ pub(crate) fn dispersion<'py>(py: Python<'py>, plan: &Bound<'py, PyDict>) -> PyR
     if !(1..=100_000).contains(&samples) {
         return Err(pyo3::exceptions::PyValueError::new_err(format!("plan: samples {samples}: 1 to 100000")));
     }
-    let nominal = params_from(plan.get_item("config")?.as_ref())?;
+    let (nominal, _) = params_from(plan.get_item("config")?.as_ref())?;
     let seed: u64 = plan.get_item("seed")?.map_or(Ok(1), |s| s.extract())?;
     let controllers: Vec<ControllerKind> = match plan.get_item("controllers")? {
         None => spread::CONTROLLERS.to_vec(),
         Some(list) => {
             let names: Vec<String> = list.extract()?;
-            names
-                .iter()
-                .map(|n| controller_from(Some(n)).map(|k| k.unwrap_or(ControllerKind::Flcu)))
-                .collect::<PyResult<_>>()?
+            names.iter().map(|n| controller(n, &ControllerKind::LOOP_CLOSURE)).collect::<PyResult<_>>()?
         }
     };
     let ranges = match plan.get_item("ranges")? {

@@ -8,7 +8,9 @@ use pyo3::prelude::*;
 use tvc_core::diag::FileError;
 use tvc_core::telemetry::{COLUMNS, Sample};
 
-use crate::{ConfigError, PyScenario, TvcError};
+use tvc_core::ControllerKind;
+
+use crate::{ConfigError, PyParams, PyScenario, TvcError, parse_scheme};
 
 /// A file error as `ConfigError`, its message the core's (`file:line: field `x`: why`) and
 /// its parts as attributes.
@@ -28,6 +30,39 @@ pub(crate) fn config_error(e: FileError) -> PyErr {
 /// Any other failure of the engine's side.
 pub(crate) fn tvc_error(message: impl Into<String>) -> PyErr {
     TvcError::new_err(message.into())
+}
+
+/// A configuration given as a loaded `Params`, a name or a path (none: flight), with how it
+/// was named.
+pub(crate) fn params_from(any: Option<&Bound<'_, PyAny>>) -> PyResult<(tvc_core::Params, String)> {
+    let Some(any) = any else {
+        return Ok((tvc_core::Params::embedded("flight").map_err(config_error)?, "flight".into()));
+    };
+    if let Ok(p) = any.cast::<PyParams>() {
+        return Ok((p.get().inner.clone(), p.get().source.clone()));
+    }
+    let name: String = any.extract()?;
+    Ok((tvc_core::Params::resolve(&name, None).map_err(config_error)?, name))
+}
+
+/// A controller by name; an unknown one is refused with `listed`, the ones the caller offers.
+pub(crate) fn controller(name: &str, listed: &[ControllerKind]) -> PyResult<ControllerKind> {
+    ControllerKind::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = listed.iter().map(|k| k.name()).collect();
+        pyo3::exceptions::PyValueError::new_err(format!("controller `{name}`: one of {}", names.join(", ")))
+    })
+}
+
+/// The scenario with the timing of `tvc run --duration --dt --scheme`, the error naming the
+/// option.
+pub(crate) fn timed(
+    s: &tvc_core::Scenario,
+    duration: Option<f64>,
+    dt: Option<f64>,
+    scheme: Option<&str>,
+) -> PyResult<tvc_core::Scenario> {
+    let scheme = scheme.map(parse_scheme).transpose()?;
+    s.with_timing(duration, dt, scheme).map_err(|e| ConfigError::new_err(format!("{}: {}", e.field, e.message)))
 }
 
 /// A scenario given as a loaded `Scenario` or as a path.

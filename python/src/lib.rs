@@ -113,12 +113,7 @@ impl PyScenario {
     /// rules of `tvc run --duration --dt --scheme`.
     #[pyo3(signature = (duration=None, dt=None, scheme=None))]
     fn with_timing(&self, duration: Option<f64>, dt: Option<f64>, scheme: Option<&str>) -> PyResult<Self> {
-        let scheme = scheme.map(parse_scheme).transpose()?;
-        let inner = self
-            .inner
-            .with_timing(duration, dt, scheme)
-            .map_err(|e| ConfigError::new_err(format!("{}: {}", e.field, e.message)))?;
-        Ok(Self { inner, path: self.path.clone() })
+        Ok(Self { inner: convert::timed(&self.inner, duration, dt, scheme)?, path: self.path.clone() })
     }
 
     #[getter]
@@ -202,10 +197,7 @@ fn run(
 ) -> PyResult<RunResult> {
     let mut s = scenario_from(scenario)?;
     if duration.is_some() || dt.is_some() || scheme.is_some() {
-        let scheme = scheme.map(parse_scheme).transpose()?;
-        s = s
-            .with_timing(duration, dt, scheme)
-            .map_err(|e| ConfigError::new_err(format!("{}: {}", e.field, e.message)))?;
+        s = convert::timed(&s, duration, dt, scheme)?;
     }
     // The ring holds two slices' rows: they are taken after each slice.
     let mut engine = s.engine_keeping((2.0 * SLICE / s.log_interval).ceil() as usize + 16);

@@ -10,8 +10,8 @@ use pyo3::types::PyDict;
 use tvc_core::pacing::WallClock;
 use tvc_core::{ControllerKind, Effect, EngineConfig, Kept, Session, SupplyKind};
 
-use crate::convert::{Columns, config_error, scenario_from, tvc_error};
-use crate::{CommandRefused, EngineHalted, PyParams, SLICE, events, parse_scheme, risings, take_rows};
+use crate::convert::{Columns, params_from, scenario_from, tvc_error};
+use crate::{CommandRefused, EngineHalted, SLICE, events, parse_scheme, risings, take_rows};
 
 /// The monotonic clock a `record` command bounds its flush with (the core reads none).
 struct Monotonic(Instant);
@@ -98,23 +98,10 @@ impl PySession {
         dt: Option<f64>,
         scheme: Option<&str>,
     ) -> PyResult<Self> {
-        let (params, source) = match config {
-            Some(c) if c.cast::<PyParams>().is_ok() => {
-                let p = c.cast::<PyParams>()?.get();
-                (p.inner.clone(), p.source.clone())
-            }
-            Some(c) => {
-                let name: String = c.extract()?;
-                (tvc_core::Params::resolve(&name, None).map_err(config_error)?, name)
-            }
-            None => (tvc_core::Params::embedded("flight").map_err(config_error)?, "flight".to_string()),
-        };
+        let (params, source) = params_from(config)?;
         let kind = match controller {
             None => params.lcu.default_controller,
-            Some(name) => ControllerKind::from_name(name).ok_or_else(|| {
-                let names: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
-                pyo3::exceptions::PyValueError::new_err(format!("controller `{name}`: one of {}", names.join(", ")))
-            })?,
+            Some(name) => crate::convert::controller(name, &ControllerKind::ALL)?,
         };
         let mut cfg = EngineConfig::new(params).controller(kind);
         if let Some(name) = supply {
