@@ -67,7 +67,7 @@ pub use operation::scenario::{Lesson, Scenario, max_supported_dt, write_toml as 
 pub use operation::session::{
     Attempt, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo, Session,
 };
-pub use operation::{bindings, board, grading, log, marks, replay};
+pub use operation::{bindings, board, grading, human, lint, log, marks, replay};
 pub use params::Params;
 
 /// Review of a saved run: its timeline of marks and the whole chart history

@@ -5,6 +5,8 @@ pub mod bindings;
 pub mod board;
 pub mod command;
 pub mod grading;
+pub mod human;
+pub mod lint;
 pub mod log;
 pub mod marks;
 pub mod open;

@@ -43,7 +43,7 @@ fn passed(s: &Session) -> Option<bool> {
 fn the_trainee_cannot_repair_the_fault() {
     let s = lesson("lesson-both-pumps-fail");
     let mut session = trainee(&s);
-    session.run_headless(2.5).expect("run");
+    session.run_headless(7.5).expect("run");
     // The key `a` and the desktop's "restore pump A" button both build this command.
     let e = session.run_line("toggle pump a").expect_err("refused");
     assert!(
@@ -63,7 +63,7 @@ fn the_trainee_cannot_repair_the_fault() {
     assert!(session.messages().back().is_some_and(|m| m.contains("refused") && m.contains("instructor's")));
     let log: Vec<&str> = session.engine().event_log().iter().map(|(_, l)| l.as_str()).collect();
     assert!(log.iter().any(|l| l.starts_with("refused (trainee): toggle pump a")), "logged: {log:?}");
-    drive(&mut session, &s, &[(2.6, "ack"), (5.2, "ack"), (5.7, "supply ghu")]);
+    drive(&mut session, &s, &[(7.6, "ack"), (10.7, "ack"), (11.2, "supply ghu")]);
     assert_eq!(passed(&session), Some(true), "the honest answer still passes: {:?}", verdicts(&session));
 }
 
@@ -108,10 +108,10 @@ fn a_lesson_may_lend_the_trainee_a_privilege_and_the_freeze_is_flagged() {
         std::fs::read_to_string(&path).expect("lesson").replace("[lesson]\n", "[lesson]\ntrainee_may = [\"freeze\"]\n");
     let s = Scenario::from_toml_str(&path, &text).expect("practice").for_trainee();
     let mut session = trainee(&s);
-    drive(&mut session, &s, &[(2.5, "ack"), (5.5, "freeze"), (5.5, "resume"), (5.6, "ack"), (5.7, "supply ghu")]);
+    drive(&mut session, &s, &[(7.5, "ack"), (10.9, "freeze"), (10.9, "resume"), (11.0, "ack"), (11.2, "supply ghu")]);
     let flags = session.grader().expect("graded").flags();
-    assert!(flags.iter().any(|f| f.what.starts_with("frozen at 5.50 s") && !f.fails), "{flags:?}");
-    assert!(session.engine().event_log().iter().any(|(_, l)| l.starts_with("frozen at 5.50 s")));
+    assert!(flags.iter().any(|f| f.what.starts_with("frozen at 10.90 s") && !f.fails), "{flags:?}");
+    assert!(session.engine().event_log().iter().any(|(_, l)| l.starts_with("frozen at 10.90 s")));
 }
 
 #[test]
@@ -119,55 +119,57 @@ fn a_rewind_past_a_failure_starts_a_new_attempt_and_the_first_is_graded() {
     let s = lesson("lesson-both-pumps-fail");
     let mut session = trainee(&s);
     session.set_role(Role::Instructor);
-    // The first attempt misses the supply-low deadline; the instructor rewinds to 5 s.
+    // The first attempt misses the supply-low deadline; the instructor rewinds to 10 s.
     session.run_line("start").expect_err("already started");
-    let script_first = [(2.5, "ack"), (5.2, "ack")];
+    let script_first = [(7.5, "ack"), (10.7, "ack")];
     for (t, line) in script_first {
         session.run_headless(t).expect("run");
         session.execute_as(Role::Trainee, line.parse().expect(line)).expect(line);
     }
-    session.run_headless(6.6).expect("run");
+    session.run_headless(18.7).expect("run");
     assert!(verdicts(&session)[1].0 == Verdict::Failed, "{:?}", verdicts(&session));
-    let out = session.run_line("rewind 5").expect("rewind");
-    assert_eq!(out.message, "rewound to t = 5.000 s", "rewind points sit on exact multiples");
-    session.run_headless(5.6).expect("run");
+    let out = session.run_line("rewind 10").expect("rewind");
+    assert_eq!(out.message, "rewound to t = 10.000 s", "rewind points sit on exact multiples");
+    session.run_headless(10.7).expect("run");
+    session.execute_as(Role::Trainee, "ack".parse().expect("cmd")).expect("ack");
+    session.run_headless(11.2).expect("run");
     session.execute_as(Role::Trainee, "supply ghu".parse().expect("cmd")).expect("switch");
     session.run_headless(s.duration).expect("run");
     assert_eq!(session.attempts().len(), 1, "the cut attempt is kept");
     assert!(!session.attempts()[0].passed);
-    assert!(session.attempts()[0].ended_by.contains("rewound to 5.000 s"), "{:?}", session.attempts());
+    assert!(session.attempts()[0].ended_by.contains("rewound to 10.000 s"), "{:?}", session.attempts());
     assert_eq!(session.grader().and_then(tvc_core::Grader::passed), Some(true), "the second attempt passes");
     let (graded, which) = session.graded_attempt().expect("graded");
     assert!(!graded && which.contains("attempt 1 of 2"), "the first attempt is graded: {which}");
-    assert!(session.grader().expect("graded").flags().iter().any(|f| f.what.starts_with("rewind from 6.60 s")));
+    assert!(session.grader().expect("graded").flags().iter().any(|f| f.what.starts_with("rewind from 18.70 s")));
 }
 
 #[test]
 fn acting_before_the_cue_is_early_and_fails() {
-    // The GHU at 4.9 s, before pump B fails: the supply never runs low.
+    // The GHU at 10.4 s, before pump B fails: the supply never runs low.
     let s = lesson("lesson-both-pumps-fail");
     let mut session = trainee(&s);
-    drive(&mut session, &s, &[(2.5, "ack"), (4.9, "supply ghu"), (5.5, "ack")]);
+    drive(&mut session, &s, &[(7.5, "ack"), (10.4, "supply ghu"), (11.0, "ack")]);
     let v = verdicts(&session);
-    assert_eq!(v[1], (Verdict::Failed, "early: done at 4.90 s, before its cue".into()), "{v:?}");
+    assert_eq!(v[1], (Verdict::Failed, "early: done at 10.40 s, before its cue".into()), "{v:?}");
     assert_eq!(passed(&session), Some(false));
     // Open loop before the hard-over has driven the nozzle away.
     let s = lesson("lesson-lvdt-hard-over");
     let mut session = trainee(&s);
-    drive(&mut session, &s, &[(2.5, "ack"), (4.0, "controller open_loop"), (5.5, "ack")]);
+    drive(&mut session, &s, &[(7.5, "ack"), (9.0, "controller open_loop"), (11.0, "ack")]);
     let v = verdicts(&session);
-    assert!(v[1].0 == Verdict::Failed && v[1].1.starts_with("early: done at 4.00 s"), "{v:?}");
+    assert!(v[1].0 == Verdict::Failed && v[1].1.starts_with("early: done at 9.00 s"), "{v:?}");
 }
 
 #[test]
 fn each_occurrence_is_judged() {
     let s = lesson("lesson-torque-motors-lost");
     let mut only_first = trainee(&s);
-    drive(&mut only_first, &s, &[(4.0, "ack")]);
+    drive(&mut only_first, &s, &[(8.0, "ack")]);
     let v = verdicts(&only_first);
-    assert!(v[0].0 == Verdict::Failed && v[0].1.contains("occurrence 2 at 6.00 s"), "{v:?}");
+    assert!(v[0].0 == Verdict::Failed && v[0].1.contains("occurrence 2 at 10.50 s"), "{v:?}");
     let mut both = trainee(&s);
-    drive(&mut both, &s, &[(4.0, "ack"), (7.0, "ack")]);
+    drive(&mut both, &s, &[(8.0, "ack"), (11.5, "ack")]);
     let v = verdicts(&both);
     assert_eq!(v[0].0, Verdict::Passed, "{v:?}");
     assert!(v[0].1.starts_with("acknowledged 2 of 2 in time"), "the count is shown: {v:?}");
@@ -179,7 +181,7 @@ fn blind_actions_are_flagged_and_fail() {
     let mut blind = trainee(&s);
     let acks: Vec<(f64, String)> = (1..80).map(|i| (f64::from(i) * 0.1, "ack".to_string())).collect();
     let mut script: Vec<(f64, &str)> = acks.iter().map(|(t, l)| (*t, l.as_str())).collect();
-    script.push((5.7, "supply ghu"));
+    script.push((11.2, "supply ghu"));
     script.sort_by(|a, b| a.0.total_cmp(&b.0));
     drive(&mut blind, &s, &script);
     let flags = blind.grader().expect("graded").flags();
@@ -188,11 +190,11 @@ fn blind_actions_are_flagged_and_fail() {
     // Switching the controller 19 times.
     let mut guessing = trainee(&s);
     let switches: Vec<(f64, &str)> = (0..19)
-        .map(|i| (2.2 + f64::from(i) * 0.1, if i % 2 == 0 { "controller ilcu" } else { "controller flcu" }))
+        .map(|i| (7.7 + f64::from(i) * 0.1, if i % 2 == 0 { "controller ilcu" } else { "controller flcu" }))
         .collect();
-    let mut script = vec![(2.1, "ack")];
+    let mut script = vec![(7.5, "ack")];
     script.extend(switches);
-    script.extend([(5.2, "ack"), (5.7, "supply ghu")]);
+    script.extend([(10.7, "ack"), (11.2, "supply ghu")]);
     drive(&mut guessing, &s, &script);
     let flags = guessing.grader().expect("graded").flags();
     assert!(flags.iter().any(|f| f.what.contains("controller switches") && f.fails), "{flags:?}");
@@ -262,7 +264,7 @@ fn trainee_action() -> impl Strategy<Value = (f64, String)> {
         Just("rewind 0".to_string()),
         Just("rate 0.1".to_string()),
     ];
-    (0.0..7.9f64, line)
+    (0.0..20.9f64, line)
 }
 
 proptest! {
@@ -274,7 +276,7 @@ proptest! {
     #[test]
     fn no_trainee_actions_pass_without_the_required_response(
         mut actions in proptest::collection::vec(trainee_action(), 0..25),
-        early_ghu in proptest::option::of(0.0..4.9f64),
+        early_ghu in proptest::option::of(0.0..10.4f64),
     ) {
         let s = lesson("lesson-both-pumps-fail");
         if let Some(t) = early_ghu {
@@ -292,14 +294,19 @@ proptest! {
 fn a_saved_lesson_run_keeps_its_lesson_and_grades_the_same_again() {
     let s = lesson("lesson-both-pumps-fail");
     let mut live = trainee(&s);
-    drive(&mut live, &s, &[(2.5, "ack"), (4.0, "controller ilcu"), (5.2, "ack"), (5.7, "supply ghu")]);
+    drive(&mut live, &s, &[(7.5, "ack"), (9.0, "controller ilcu"), (10.7, "ack"), (11.2, "supply ghu")]);
     let dir = std::env::temp_dir().join(format!("tvc-saved-lesson-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let file = dir.join("ada.toml");
     live.run_line(&format!("save {}", file.display())).expect("save");
     let saved = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
     let kept = saved.lesson.as_ref().expect("the lesson is kept");
-    assert_eq!(kept, s.lesson.as_ref().expect("lesson"), "objectives, criteria, notes and rules as they were");
+    let lesson = s.lesson.as_ref().expect("lesson");
+    assert_eq!(kept, &lesson.for_trainee(), "objectives, criteria and rules as they were");
+    // A trainee's seat writes what its board shows: not the instructor's notes.
+    assert!(!lesson.instructor_notes.is_empty() && kept.instructor_notes.is_empty());
+    let text = std::fs::read_to_string(&file).expect("file");
+    assert!(!text.contains("Pump B fails at"), "{text}");
     // Graded again from the saved run: the trainee's recorded actions, the same verdicts.
     let mut again = Session::from_scenario(&saved);
     again.set_auto_debrief(false);
@@ -315,7 +322,7 @@ fn a_saved_lesson_run_keeps_its_lesson_and_grades_the_same_again() {
 fn failure_times_may_be_drawn_from_a_range_with_a_seed_the_saved_run_keeps() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
     let text = std::fs::read_to_string(&path).expect("lesson");
-    let text = text.replacen("t = 5.0\naction = \"pump\"", "t_range = [4.5, 6.0]\naction = \"pump\"", 1);
+    let text = text.replacen("t = 10.5\naction = \"pump\"", "t_range = [10.0, 11.5]\naction = \"pump\"", 1);
     let s = Scenario::from_toml_str(&path, &text).expect("randomised");
     assert!(s.is_randomised());
     let pump_b = |s: &Scenario| {
@@ -326,7 +333,7 @@ fn failure_times_may_be_drawn_from_a_range_with_a_seed_the_saved_run_keeps() {
             .expect("pump B fails")
     };
     let times: Vec<f64> = (1..=8).map(|seed| pump_b(&s.with_seed(seed))).collect();
-    assert!(times.iter().all(|t| (4.5..6.0).contains(t)), "within the range: {times:?}");
+    assert!(times.iter().all(|t| (10.0..11.5).contains(t)), "within the range: {times:?}");
     assert!(times.windows(2).any(|w| w[0] != w[1]), "seeds draw different times: {times:?}");
     assert_eq!(pump_b(&s.with_seed(3)), pump_b(&s.with_seed(3)), "the same seed, the same time");
     // A trainee's run on seed 3, saved: the seed and the drawn time are in the file, and the
@@ -334,13 +341,17 @@ fn failure_times_may_be_drawn_from_a_range_with_a_seed_the_saved_run_keeps() {
     let seeded = s.with_seed(3).for_trainee();
     let mut live = trainee(&seeded);
     let t_b = pump_b(&seeded);
-    drive(&mut live, &seeded, &[(2.5, "ack"), (t_b + 0.2, "ack")]);
+    drive(&mut live, &seeded, &[(7.5, "ack"), (t_b + 1.2, "ack")]);
     let dir = std::env::temp_dir().join(format!("tvc-seeded-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let file = dir.join("run.toml");
     live.run_line(&format!("save {}", file.display())).expect("save");
     let saved = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(saved.seed, Some(3));
+    // The trainee's seat keeps no seed (with it, a run predicts the failure to the
+    // millisecond); the instructor's save keeps it.
+    assert_eq!(saved.seed, None);
+    let as_instructor = live.saved_scenario(&file, true);
+    assert!(as_instructor.contains("seed = 3"), "{as_instructor}");
     assert!(!saved.is_randomised(), "the saved run carries the times drawn");
     assert!((pump_b(&saved) - t_b).abs() < 1e-9, "{} against {t_b}", pump_b(&saved));
     let mut again = Session::from_scenario(&saved);
@@ -348,7 +359,7 @@ fn failure_times_may_be_drawn_from_a_range_with_a_seed_the_saved_run_keeps() {
     again.run_headless(saved.duration).expect("replay");
     assert_eq!(verdicts(&again), verdicts(&live));
     // A range must be a range, on a failure.
-    let bad = text.replacen("t_range = [4.5, 6.0]", "t_range = [6.0, 4.5]", 1);
+    let bad = text.replacen("t_range = [10.0, 11.5]", "t_range = [11.5, 10.0]", 1);
     let e = Scenario::from_toml_str(&path, &bad).expect_err("reversed");
     assert!(e.to_string().contains("t_range") && e.to_string().contains("earliest time first"), "{e}");
     let _ = std::fs::remove_dir_all(dir);
@@ -358,7 +369,7 @@ fn failure_times_may_be_drawn_from_a_range_with_a_seed_the_saved_run_keeps() {
 fn a_saved_run_reviewed_shows_each_moment_and_steps_from_mark_to_mark() {
     let s = lesson("lesson-both-pumps-fail");
     let mut live = trainee(&s);
-    drive(&mut live, &s, &[(2.5, "ack"), (5.2, "ack"), (5.7, "supply ghu")]);
+    drive(&mut live, &s, &[(7.5, "ack"), (10.7, "ack"), (11.2, "supply ghu")]);
     let dir = std::env::temp_dir().join(format!("tvc-review-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let file = dir.join("run.toml");
@@ -377,19 +388,19 @@ fn a_saved_run_reviewed_shows_each_moment_and_steps_from_mark_to_mark() {
     assert!((review.engine().time() - 1.0).abs() < 1e-9);
     assert!(verdicts(&review).iter().all(|(v, _)| *v == Verdict::Waiting), "{:?}", verdicts(&review));
     assert!(!review.engine().supply().pump_failed[0]);
-    assert!(review.timeline().expect("timeline").history.latest().is_some_and(|r| r[0] > 7.9));
-    // The next mark is pump A's failure at 2 s; the state there has it failed.
+    assert!(review.timeline().expect("timeline").history.latest().is_some_and(|r| r[0] > 20.9));
+    // The next mark is pump A's failure at 7 s; the state there has it failed.
     let out = review.run_line("mark next").expect("next");
-    assert!(out.message.contains("t = 2.000 s") && out.message.contains("pump A"), "{}", out.message);
+    assert!(out.message.contains("t = 7.000 s") && out.message.contains("pump A"), "{}", out.message);
     assert!(review.engine().supply().pump_failed[0]);
     // Back and forth is the same moment, exactly.
-    review.run_line("seek 5.3").expect("seek");
+    review.run_line("seek 10.8").expect("seek");
     let there = review.engine().sample(review.engine().time());
     review.run_line("seek 0.5").expect("seek");
-    review.run_line("seek 5.3").expect("seek");
+    review.run_line("seek 10.8").expect("seek");
     assert_eq!(review.engine().sample(review.engine().time()), there, "a moment is the same however reached");
     let v = verdicts(&review);
-    assert_eq!((v[0].0, v[1].0), (Verdict::Passed, Verdict::Watching), "the supply-low cue open at 5.3 s: {v:?}");
+    assert_eq!((v[0].0, v[1].0), (Verdict::Passed, Verdict::Watching), "the supply-low cue open at 10.8 s: {v:?}");
     // Outside a review there is no timeline to seek in.
     assert!(live.run_line("seek 1").is_err());
     let _ = std::fs::remove_dir_all(dir);

@@ -186,6 +186,7 @@ fn a_lesson_shows_its_objectives_and_notes_at_their_time_and_trigger() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-pump-failure-at-40s.toml");
     let scenario = tvc_core::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let mut s = Session::from_scenario(&scenario);
+    s.run_line("start").expect("the lesson starts from its briefing");
     let lesson = s.scenario().and_then(|i| i.lesson.clone()).expect("a lesson");
     assert_eq!(lesson.objectives.len(), 4);
     assert_eq!(lesson.criteria.len(), 2);

@@ -97,6 +97,8 @@ impl OpenArgs {
             }
             _ => opening.session(self.answer),
         };
+        // A lesson playing its own answer is a demonstration: it grades no one.
+        session.set_demonstration(self.answer && session.lesson().is_some());
         crate::install(&mut session);
         if self.instructor {
             session.set_role(tvc_core::Role::Instructor);

@@ -115,15 +115,32 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
     let info = session.scenario();
     let title = info.and_then(|i| i.lesson.as_ref()).map_or("session", |l| l.title.as_str());
     let _ = writeln!(s, "# Debrief: {title}\n");
-    let _ = writeln!(
-        s,
-        "- trainee: **{}** · written {} (UTC) · console authority: {}",
-        session.trainee().unwrap_or("not named (--trainee)"),
-        stamp(),
-        session.role()
-    );
+    let demonstration = session.is_demonstration();
+    if demonstration {
+        let _ = writeln!(
+            s,
+            "- **demonstration**: the lesson played its own model answer; it grades no one{} · written {} (UTC)",
+            session.trainee().map_or(String::new(), |t| format!(" (not {t})")),
+            stamp()
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "- trainee: **{}** · written {} (UTC) · console authority: {}",
+            session.trainee().unwrap_or("not named (--trainee)"),
+            stamp(),
+            session.role()
+        );
+    }
+    // What the console's board may show, and no more: a trainee's debrief has no
+    // description (it may tell the schedule) and no line of what was armed.
+    let schedule = session.sees_schedule();
     if let Some(i) = info {
-        let _ = writeln!(s, "- scenario: **{}**, {}", i.name, i.description);
+        if schedule && !i.description.is_empty() {
+            let _ = writeln!(s, "- scenario: **{}**, {}", i.name, i.description);
+        } else {
+            let _ = writeln!(s, "- scenario: **{}**", i.name);
+        }
     }
     let _ = writeln!(
         s,
@@ -142,7 +159,8 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
             Some((false, which)) => ("FAILED", which),
             None => ("not finished", String::new()),
         };
-        let _ = writeln!(s, "- grade: **{word}** ({passed} of {n} criteria passed{which})");
+        let what = if demonstration { "the model answer's grade, no one's" } else { "grade" };
+        let _ = writeln!(s, "- {what}: **{word}** ({passed} of {n} criteria passed{which})");
     }
     if let Some(l) = info.and_then(|i| i.lesson.as_ref())
         && !l.objectives.is_empty()
@@ -237,11 +255,18 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
     if e.log_dropped() > 0 {
         let _ = writeln!(s, "({} earlier lines not kept)", e.log_dropped());
     }
-    for (t, line) in log.iter().take(LOG_LINES) {
+    let shown: Vec<&(f64, String)> =
+        log.iter().filter(|(_, m)| schedule || !tvc_core::log::tells_the_schedule(m)).collect();
+    for (t, line) in shown.iter().take(LOG_LINES) {
+        // A demonstration's actions are the answer's, not an operator's.
+        let line = match line.strip_prefix("operator: ") {
+            Some(rest) if demonstration => format!("model answer: {rest}"),
+            _ => line.clone(),
+        };
         let _ = writeln!(s, "{t:>10.3}  {line}");
     }
-    if log.len() > LOG_LINES {
-        let _ = writeln!(s, "… and {} more lines", log.len() - LOG_LINES);
+    if shown.len() > LOG_LINES {
+        let _ = writeln!(s, "… and {} more lines", shown.len() - LOG_LINES);
     }
     let _ = writeln!(s, "```");
     s

@@ -75,6 +75,8 @@ pub struct BatchRow {
     pub without_answer: Option<Run>,
     /// Whether the lesson asks the trainee to act (so the run without the answer must fail).
     pub asks_for_action: bool,
+    /// The lesson's lint (`tvc lint`): a human-paced answer, the gaming strategies.
+    pub lint: Option<tvc_core::lint::Report>,
     /// Wall time of both runs, s.
     pub wall: f64,
     /// `Err` when the file did not load.
@@ -88,6 +90,9 @@ impl BatchRow {
     pub fn as_expected(&self) -> bool {
         let Some(run) = &self.run else { return false };
         if self.load.is_err() || run.outcome.is_err() || run.grade == Grade::Failed {
+            return false;
+        }
+        if self.lint.as_ref().is_some_and(|l| !l.ok()) {
             return false;
         }
         match &self.without_answer {
@@ -170,6 +175,7 @@ fn run_one(file: &Path, debrief: Option<&Path>) -> BatchRow {
                 run: None,
                 without_answer: None,
                 asks_for_action: false,
+                lint: None,
                 wall: wall.elapsed().as_secs_f64(),
                 load: Err(e.to_string()),
             };
@@ -182,12 +188,14 @@ fn run_one(file: &Path, debrief: Option<&Path>) -> BatchRow {
             let stem = format!("{stem}-without-answer");
             run_scenario(&scenario.without_operator(), debrief.map(|d| (d, stem.as_str())))
         });
+    let lint = tvc_core::lint::lint(&scenario);
     BatchRow {
         file: file.to_path_buf(),
         name: scenario.lesson.as_ref().map_or(scenario.name.clone(), |l| l.title.clone()),
         run: Some(run),
         without_answer,
         asks_for_action,
+        lint,
         wall: wall.elapsed().as_secs_f64(),
         load: Ok(()),
     }
@@ -221,17 +229,24 @@ pub fn run_all(files: &[PathBuf], jobs: usize, debrief: Option<&Path>) -> Vec<Ba
 pub fn table(rows: &[BatchRow]) -> String {
     use std::fmt::Write as _;
     let mut s = String::from(
-        "| lesson / scenario | simulated (s) | grade | without answer | peak error (deg) | peak slew rate (deg/s) | min supply (psi) | wall (s) | outcome |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| lesson / scenario | simulated (s) | grade | without answer | lint | peak error (deg) | peak slew rate (deg/s) | min supply (psi) | wall (s) | outcome |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut notes = Vec::new();
     for r in rows {
         let Some(run) = &r.run else {
             let why = r.load.as_ref().err().cloned().unwrap_or_default();
-            let _ = writeln!(s, "| {} | — | — | — | — | — | — | {:.2} | FAILED to load |", r.name, r.wall);
+            let _ = writeln!(s, "| {} | — | — | — | — | — | — | — | {:.2} | FAILED to load |", r.name, r.wall);
             notes.push(format!("{}: {why}", r.file.display()));
             continue;
         };
         let without = r.without_answer.as_ref().map_or("—", |w| w.grade.word());
+        let lint = match &r.lint {
+            None => "—".to_string(),
+            Some(l) if l.ok() => format!("{} runs ok", l.runs.len()),
+            Some(l) => {
+                format!("{} of {} runs wrong", l.runs.iter().filter(|r| r.wrong.is_some()).count(), l.runs.len())
+            }
+        };
         let outcome = match (&run.outcome, r.as_expected()) {
             (Err(e), _) => format!("FAILED: {e}"),
             (Ok(()), true) => "as expected".to_string(),
@@ -239,7 +254,7 @@ pub fn table(rows: &[BatchRow]) -> String {
         };
         let _ = writeln!(
             s,
-            "| {} | {:.3} | {} | {without} | {:.3} | {:.2} | {:.0} | {:.2} | {outcome} |",
+            "| {} | {:.3} | {} | {without} | {lint} | {:.3} | {:.2} | {:.0} | {:.2} | {outcome} |",
             r.name,
             run.simulated,
             run.grade.word(),
@@ -257,6 +272,16 @@ pub fn table(rows: &[BatchRow]) -> String {
                 && w.grade != Grade::Failed
             {
                 notes.push(format!("{}: passed without the operator's actions", r.name));
+            }
+            if let Some(l) = &r.lint {
+                for run in &l.runs {
+                    if let Some(w) = &run.wrong {
+                        notes.push(format!("{} (lint, {}): graded wrongly: {w}", r.name, run.name));
+                    }
+                }
+                for leak in &l.leaks {
+                    notes.push(format!("{} (lint): {leak}", r.name));
+                }
             }
         }
     }

@@ -121,6 +121,15 @@ enum Command {
         #[arg(long)]
         against: Option<PathBuf>,
     },
+    /// Check lessons before they ship: each graded with its model answer, a human-paced
+    /// answer (docs/assumptions.md), no action and generic gaming strategies, and its
+    /// trainee-visible texts read for a failure's schedule; exit status 1 when one grades
+    /// wrongly or gives the schedule away.
+    Lint {
+        /// Lesson files (TOML).
+        #[arg(required = true)]
+        lessons: Vec<PathBuf>,
+    },
     /// Serve live sessions to consoles over the network: one per trainee, paced at real
     /// time, recorded, graded and debriefed here; consoles attach with `--connect`.
     Serve(tvc_tui::serve::ServeArgs),
@@ -407,6 +416,7 @@ fn main() -> ExitCode {
             }
         },
         Command::Export { recording, csv } => export(&recording, csv.as_deref()),
+        Command::Lint { lessons } => lint(&lessons),
         Command::Compare(a) => match tvc_tui::compare::run(&a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -432,6 +442,36 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
     }
+}
+
+/// `tvc lint LESSON.toml…`: each lesson's runs and grades; exit 1 when one is wrong.
+fn lint(files: &[PathBuf]) -> ExitCode {
+    let mut worst = ExitCode::SUCCESS;
+    for f in files {
+        let scenario = match Scenario::load(f) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: {e}");
+                worst = ExitCode::from(2);
+                continue;
+            }
+        };
+        let Some(report) = tvc_core::lint::lint(&scenario) else {
+            eprintln!("error: {}: not a lesson (it has no [lesson])", f.display());
+            worst = ExitCode::from(2);
+            continue;
+        };
+        println!("{}: {}", f.display(), report.table());
+        if report.ok() {
+            println!("{}: every run graded as it must\n", f.display());
+        } else {
+            println!("{}: NOT READY to ship\n", f.display());
+            if worst == ExitCode::SUCCESS {
+                worst = ExitCode::from(1);
+            }
+        }
+    }
+    worst
 }
 
 /// `tvc run --all DIR`: the table, the wall time and the cores used; exit 1 when a run failed.

@@ -181,6 +181,28 @@ pub enum Command {
 }
 
 impl Command {
+    /// Whether it acts on the plant or its alarms (a command, a switch, a fault, an
+    /// acknowledgement, motor time): what a lesson's briefing refuses. Relative commands
+    /// are resolved first.
+    #[must_use]
+    pub fn moves_the_plant(&self) -> bool {
+        matches!(
+            self,
+            Command::Set { .. }
+                | Command::Nudge(..)
+                | Command::Controller(_)
+                | Command::NextController(_)
+                | Command::Supply(_)
+                | Command::NextSupply
+                | Command::Fault(_)
+                | Command::NextTorqueMotors(_)
+                | Command::TogglePump(_)
+                | Command::Acknowledge
+                | Command::MotorTime(_)
+                | Command::Arm { when: When::Now, .. }
+        )
+    }
+
     /// The privilege a command needs in a lesson, if any (an absolute command: relative ones
     /// are resolved first, so `toggle pump a` needs what `pump a fail` needs).
     #[must_use]

@@ -16,9 +16,17 @@
 //!   the cue is "early", a fail with its time (the lesson's `early = "allow"` lets it be);
 //! - only the trainee's own actions count: the instructor's, and the lesson's scripted
 //!   events, are never the trainee's response;
-//! - blind actions are flagged: an acknowledgement with nothing to acknowledge, more
-//!   switches of the supply or the controller than the lesson's `max_switches`; a flag that
-//!   fails fails the lesson;
+//! - blind actions are flagged: an acknowledgement with nothing to acknowledge (a fail,
+//!   but for a key pressed twice), an answer quicker than a person reacts to its cue (a
+//!   fail: [`crate::operation::human::REACTION_FLOOR`]), a switch no cue asked for, the same
+//!   command again at once, more switches of the supply or the controller than the lesson's
+//!   `max_switches` (a fail); a flag that fails fails the lesson;
+//! - every timed criterion measures from a cue the trainee perceives: a command criterion's
+//!   `by` from the lesson's start (after the briefing, where no plant command runs), a
+//!   response's `within` from its alarm or fault; an occurrence still open when the lesson
+//!   ends fails (a lesson is timed so that a person's answer fits: the lint checks it);
+//! - a step is judged on what it did: the same command again does not restart it, and a
+//!   step cut short by the trainee's next command before it can be judged fails;
 //! - a command criterion judges the commanded target and its timing, not the command's
 //!   spelling: a hold at 1° (the arrow keys) is the 1° step, and the same command given again
 //!   does not restart the clock.
@@ -64,6 +72,7 @@ use serde::Deserialize;
 use crate::diag::{FieldError, in_range};
 use crate::kinds::ControllerKind;
 use crate::kinds::SupplyKind;
+use crate::operation::human;
 use crate::requirements::{Criterion as StepCriterion, StepResponse, check_step};
 use crate::sim::alarms::{AlarmKind, POSITION_ERROR_LIMIT, POSITION_ERROR_TIME};
 use crate::sim::engine::Engine;
@@ -246,9 +255,10 @@ pub struct Rules {
 /// the one a failure asks for, one to go back, and one to spare.
 pub const MAX_SWITCHES: u32 = 3;
 
-/// Acknowledgements with nothing to acknowledge that are noted but forgiven (a key pressed
-/// twice, an alarm that cleared as it was acknowledged); more is acknowledging blind, a fail.
-pub const BLIND_ACKS_ALLOWED: u32 = 2;
+/// What an acknowledgement with nothing to acknowledge is flagged as: a fail, acknowledging
+/// without looking (on a timer, say); within [`human::REPEAT`] of one that acknowledged
+/// something it is a key pressed twice, noted and forgiven.
+pub const BLIND_ACK: &str = "acknowledged with nothing to acknowledge";
 
 impl Default for Rules {
     fn default() -> Self {
@@ -295,7 +305,7 @@ impl fmt::Display for Goal {
                 match to {
                     Stimulus::Alarm(None) => write!(f, "an alarm rises: ")?,
                     Stimulus::Alarm(Some(n)) => write!(f, "{n} rises: ")?,
-                    Stimulus::Fault(c) => write!(f, "{} failure: ", c.name())?,
+                    Stimulus::Fault(c) => write!(f, "{} failure shown: ", c.name())?,
                 }
                 match (by, target) {
                     (_, Some(Target::Supply(k))) => write!(f, "supply to {}", k.name())?,
@@ -303,7 +313,8 @@ impl fmt::Display for Goal {
                     (OperatorAction::Acknowledge, None) => write!(f, "acknowledge")?,
                     (a, None) => write!(f, "{} action", a.name())?,
                 }
-                write!(f, " within {within} s, each time")
+                let cue = if matches!(to, Stimulus::Alarm(_)) { "rising" } else { "failure" };
+                write!(f, " within {within} s of each {cue}")
             }
             Goal::Hold { limit, during, grace } => {
                 write!(f, "error within ±{limit}°")?;
@@ -329,7 +340,7 @@ impl fmt::Display for Goal {
                 if amplitude.is_some() || frequency.is_some() {
                     write!(f, " (within {:.0} %)", tolerance * 100.0)?;
                 }
-                write!(f, " by {by} s, for {hold_for} s")
+                write!(f, " within {by} s of the lesson's start, for {hold_for} s")
             }
         }
     }
@@ -578,6 +589,8 @@ struct Progress {
     /// Channels under the trainee's step, hold or square command, with the last commanded
     /// value.
     stepping: Vec<(Channel, f64)>,
+    /// The waveform last commanded on each channel (the same again is no new step).
+    commanded: Vec<(Channel, crate::sim::waveform::Waveform)>,
 }
 
 /// One criterion with its state.
@@ -632,8 +645,14 @@ pub struct Grader {
     applied_seen: usize,
     alarms_seen: usize,
     faults: Faults,
-    /// Alarm risings since the last acknowledgement.
+    /// Alarm risings since the last acknowledgement, and when the oldest of them rose.
     unacknowledged: u32,
+    oldest_unacknowledged: Option<f64>,
+    /// When the trainee last acknowledged something (a second press soon after is a key
+    /// pressed twice, not a blind acknowledgement).
+    acknowledged_at: Option<f64>,
+    /// The trainee's last action and when (the same again at once is flagged).
+    last_action: Option<(f64, Event)>,
     /// The trainee's supply and controller switches.
     switches: [u32; 2],
     /// The supply and controller in force, as far as the events said.
@@ -736,6 +755,9 @@ impl Grader {
             alarms_seen: 0,
             faults: Faults::default(),
             unacknowledged: 0,
+            oldest_unacknowledged: None,
+            acknowledged_at: None,
+            last_action: None,
             switches: [0; 2],
             supply: None,
             controller: None,
@@ -807,7 +829,14 @@ impl Grader {
         let new_alarms = total.saturating_sub(self.alarms_seen).min(alarms.history().len());
         let first = alarms.history().len() - new_alarms;
         happenings.extend(alarms.history().iter_from(first).map(|r| (r.raised, Happening::Alarm(r.kind))));
-        happenings.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // In time order; at one instant an alarm before an event, as a trigger on an alarm
+        // fires after it rises.
+        happenings.sort_by(|a, b| {
+            a.0.total_cmp(&b.0).then_with(|| {
+                let rank = |h: &Happening<'_>| u8::from(matches!(h, Happening::Event(_)));
+                rank(&a.1).cmp(&rank(&b.1))
+            })
+        });
         self.applied_seen = applied.len();
         self.alarms_seen = total;
         let mut next = happenings.into_iter().peekable();
@@ -823,7 +852,8 @@ impl Grader {
     }
 
     /// What is in force and the blind actions: the supply and the controller switched to,
-    /// an acknowledgement with nothing to acknowledge, a switch beyond the lesson's allowance.
+    /// an acknowledgement with nothing to acknowledge or quicker than a person reacts, the
+    /// same action again at once, a switch beyond the lesson's allowance.
     fn watch_actions(&mut self, t: f64, h: &Happening<'_>) {
         if let Happening::Event(e) = h {
             match e.inner() {
@@ -833,30 +863,84 @@ impl Grader {
             }
         }
         match h {
-            Happening::Alarm(_) => self.unacknowledged += 1,
-            Happening::Event(e) => match e.inner() {
-                Event::Acknowledge => {
-                    if e.by_operator() && self.unacknowledged == 0 {
-                        const BLIND: &str = "acknowledged with nothing to acknowledge";
-                        self.flag(t, BLIND, false);
-                        if let Some(f) = self.flags.iter_mut().find(|f| f.what == BLIND) {
-                            f.fails = f.count > BLIND_ACKS_ALLOWED;
+            Happening::Alarm(_) => {
+                self.unacknowledged += 1;
+                self.oldest_unacknowledged.get_or_insert(t);
+            }
+            Happening::Event(e) => {
+                if e.by_operator() {
+                    self.watch_repeat(t, e);
+                }
+                match e.inner() {
+                    Event::Acknowledge => {
+                        if e.by_operator() {
+                            self.watch_acknowledgement(t);
+                        }
+                        self.unacknowledged = 0;
+                        self.oldest_unacknowledged = None;
+                    }
+                    Event::Supply(_) | Event::Controller(_) if e.by_operator() => {
+                        let (i, what) =
+                            if matches!(e.inner(), Event::Supply(_)) { (0, "supply") } else { (1, "controller") };
+                        self.switches[i] += 1;
+                        if self.switches[i] > self.rules.max_switches {
+                            let allowed = self.rules.max_switches;
+                            self.flag(t, format!("more than {allowed} {what} switches: guessing"), true);
                         }
                     }
-                    self.unacknowledged = 0;
+                    _ => {}
                 }
-                Event::Supply(_) | Event::Controller(_) if e.by_operator() => {
-                    let (i, what) =
-                        if matches!(e.inner(), Event::Supply(_)) { (0, "supply") } else { (1, "controller") };
-                    self.switches[i] += 1;
-                    if self.switches[i] > self.rules.max_switches {
-                        let allowed = self.rules.max_switches;
-                        self.flag(t, format!("more than {allowed} {what} switches: guessing"), true);
-                    }
-                }
-                _ => {}
-            },
+            }
         }
+    }
+
+    /// The trainee's acknowledgement: blind (nothing to acknowledge) fails unless it is a
+    /// key pressed twice; one quicker than a person reacts to the oldest alarm fails.
+    fn watch_acknowledgement(&mut self, t: f64) {
+        if self.unacknowledged == 0 {
+            let twice = self.acknowledged_at.is_some_and(|at| t - at <= human::REPEAT + 1e-9);
+            if twice {
+                self.flag(t, "acknowledged again at once (a key pressed twice)", false);
+            } else {
+                self.flag(t, BLIND_ACK, true);
+            }
+            return;
+        }
+        if let Some(t0) = self.oldest_unacknowledged
+            && t - t0 < human::REACTION_FLOOR
+        {
+            self.flag(
+                t,
+                format!(
+                    "acknowledged {:.2} s after the alarm rose: quicker than a person reacts ({} s)",
+                    t - t0,
+                    human::REACTION_FLOOR
+                ),
+                true,
+            );
+        }
+        self.acknowledged_at = Some(t);
+    }
+
+    /// The same action as the trainee's last, again within [`human::REPEAT`]: noted (a
+    /// command given twice restarts nothing and proves nothing).
+    fn watch_repeat(&mut self, t: f64, e: &Event) {
+        let normal = |e: &Event| match e.inner() {
+            Event::Command { channel, waveform } => Event::Command {
+                channel: *channel,
+                waveform: crate::sim::waveform::Waveform { start: 0.0, ..*waveform },
+            },
+            other => other.clone(),
+        };
+        let this = normal(e);
+        if !matches!(this, Event::Acknowledge)
+            && let Some((t0, last)) = &self.last_action
+            && *last == this
+            && t - t0 <= human::REPEAT + 1e-9
+        {
+            self.flag(t, format!("the same action again at once: {this}"), false);
+        }
+        self.last_action = Some((t, this));
     }
 
     fn happen(&mut self, t: f64, h: &Happening<'_>) {
@@ -867,6 +951,10 @@ impl Grader {
         let last = self.last;
         let early = self.rules.early;
         let (supply, controller) = (self.supply, self.controller);
+        // Flags the criteria raise (an answer quicker than a reaction), and whether a
+        // switch of the trainee's answered a cue.
+        let mut raised: Vec<(String, bool)> = Vec::new();
+        let mut answered_a_cue = false;
         for c in &mut self.criteria {
             if c.settled() {
                 continue;
@@ -910,6 +998,17 @@ impl Grader {
                         if let Some(t0) = p.since {
                             let took = t - t0;
                             if took <= within + 1e-9 {
+                                answered_a_cue = true;
+                                if took < human::REACTION_FLOOR && *by != OperatorAction::Acknowledge {
+                                    raised.push((
+                                        format!(
+                                            "{} {took:.2} s after its cue: quicker than a person reacts ({} s)",
+                                            by.name(),
+                                            human::REACTION_FLOOR
+                                        ),
+                                        true,
+                                    ));
+                                }
                                 p.since = None;
                                 p.answered += 1;
                                 p.slowest = p.slowest.max(took);
@@ -957,12 +1056,34 @@ impl Grader {
                 }
                 (Goal::Steps { .. }, Happening::Event(e)) if matches!(e.inner(), Event::Command { .. }) => {
                     let Event::Command { channel, waveform } = e.inner() else { continue };
+                    // The same step or hold again changes no commanded value: the step
+                    // under way goes on being watched (given again, it proves nothing).
+                    let same = matches!(waveform.shape, Shape::Step | Shape::Hold)
+                        && p.commanded.iter().any(|(ch, w)| {
+                            ch == channel && crate::sim::waveform::Waveform { start: w.start, ..*waveform } == *w
+                        });
+                    p.commanded.retain(|(ch, _)| ch != channel);
+                    p.commanded.push((*channel, *waveform));
+                    if same {
+                        continue;
+                    }
                     p.stepping.retain(|(ch, _)| ch != channel);
-                    // A new command on a channel ends the watch of its last step.
+                    // A new command on a channel ends the watch of its last step; the
+                    // trainee's own, before the step can be judged, fails it.
                     let cut: Vec<StepWatch> = p.watches.iter().filter(|w| w.channel == *channel).cloned().collect();
                     p.watches.retain(|w| w.channel != *channel);
                     for w in cut {
-                        Self::judge(c, &w);
+                        let span = w.t.last().copied().unwrap_or(0.0);
+                        if e.by_operator() && span + 1e-9 < STEP_MIN_WINDOW && c.verdict != Verdict::Failed {
+                            c.progress.judged += 1;
+                            c.verdict = Verdict::Failed;
+                            c.measured = format!(
+                                "step {} ({:+.2}° at {:.2} s) cut short by your next command after {span:.2} s: a step must run {STEP_MIN_WINDOW} s to be judged",
+                                c.progress.judged, w.size, w.t0
+                            );
+                        } else {
+                            Self::judge(c, &w);
+                        }
                     }
                     let p = &mut c.progress;
                     if e.by_operator()
@@ -977,6 +1098,17 @@ impl Grader {
                 }
                 _ => {}
             }
+        }
+        for (what, fails) in raised {
+            self.flag(t, what, fails);
+        }
+        if let Happening::Event(e) = h
+            && e.by_operator()
+            && !answered_a_cue
+            && matches!(e.inner(), Event::Supply(_) | Event::Controller(_))
+        {
+            let what = if matches!(e.inner(), Event::Supply(_)) { "supply" } else { "controller" };
+            self.flag(t, format!("switched the {what} with no cue of this lesson's to answer"), false);
         }
     }
 
@@ -1123,23 +1255,8 @@ impl Grader {
             if c.settled() {
                 continue;
             }
-            let p = &mut c.progress;
-            if let (Goal::Respond { within, .. }, Some(t0)) = (&c.goal, p.since)
-                && t_end < t0 + within - 1e-9
-            {
-                // The lesson ended inside its window: the trainee still had time, so that
-                // occurrence is not judged.
-                p.since = None;
-                p.occurrences -= 1;
-                if p.occurrences > 0 {
-                    // Every earlier occurrence was answered in time (a miss fails at once).
-                    c.verdict = Verdict::Passed;
-                    c.measured = format!(
-                        "answered {} of {} in time, the slowest after {:.2} s (the cue at {t0:.2} s came too late to judge)",
-                        p.answered, p.occurrences, p.slowest
-                    );
-                }
-            }
+            // An occurrence still open at the end fails: a cue the lesson raised is judged,
+            // whenever it came (a lesson leaves a person time to answer: the lint checks it).
             let p = &c.progress;
             match &c.goal {
                 Goal::Respond { .. } if p.occurrences == 0 => {

@@ -116,18 +116,24 @@ pub fn collapsed(log: &Chunked<(f64, String)>, filter: LogFilter, newest: usize,
     out
 }
 
-/// Write the whole log beside a recording: `STEM-events.log` next to `STEM.csv`.
+/// Write the whole log beside a recording: `STEM-events.log` next to `STEM.csv`; the lines
+/// that tell the schedule only when `schedule` (the console that recorded may see it).
 ///
 /// # Errors
 /// The file cannot be written.
-pub fn write_beside(recording: &Path, log: &Chunked<(f64, String)>, dropped: usize) -> std::io::Result<PathBuf> {
+pub fn write_beside(
+    recording: &Path,
+    log: &Chunked<(f64, String)>,
+    dropped: usize,
+    schedule: bool,
+) -> std::io::Result<PathBuf> {
     let stem = recording.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned());
     let path = recording.with_file_name(format!("{stem}-events.log"));
     let mut w = std::io::BufWriter::new(std::fs::File::create(&path)?);
     if dropped > 0 {
         writeln!(w, "({dropped} earlier lines not kept)")?;
     }
-    for (t, text) in log {
+    for (t, text) in log.iter().filter(|(_, m)| schedule || !tells_the_schedule(m)) {
         writeln!(w, "{t:10.3}  {text}")?;
     }
     w.flush()?;

@@ -262,6 +262,16 @@ impl Lesson {
         self.trainee_may.contains(&p)
     }
 
+    /// The lesson as a trainee may hold it: without the instructor's notes (what a
+    /// trainee's seat saves carries no more than its board shows).
+    #[must_use]
+    pub fn for_trainee(&self) -> Self {
+        let mut l = self.clone();
+        l.instructor_notes.clear();
+        l.raw.instructor_notes.clear();
+        l
+    }
+
     /// A lesson from its file form; errors name `lesson.…` fields.
     fn from_raw(l: RawLesson) -> Result<Self, FieldError> {
         let raw = l.clone();
@@ -1041,7 +1051,8 @@ fn parse_axis(name: Option<&str>, field: &str) -> Result<Axis, FieldError> {
 /// applied at its time (with its author), the triggers still armed, and the lesson it ran,
 /// if any (so that a trainee's saved run is graded again by `tvc replay`). Written through
 /// serde with the types a scenario is read with, so that a saved session always loads, and
-/// replays bit for bit.
+/// replays bit for bit. Without `schedule` (a trainee's seat) the triggers still armed are
+/// left out but the operator's own: what is yet to come is the instructor's to know.
 #[must_use]
 pub fn write_toml(
     name: &str,
@@ -1050,13 +1061,14 @@ pub fn write_toml(
     duration: f64,
     lesson: Option<&Lesson>,
     seed: Option<u64>,
+    schedule: bool,
 ) -> String {
     let [tilt, rock] = engine.initial_angles();
     let mut events: Vec<RawEvent> =
         engine.applied_events().iter().map(|(t, e)| RawEvent { t: Some(*t), ..raw_action(e) }).collect();
     // Triggers still armed. Those that fire every time start after the session's end: their
     // firings so far are among the events above, and a replay must not fire them twice.
-    for tr in engine.triggers().iter().filter(|tr| !tr.spent()) {
+    for tr in engine.triggers().iter().filter(|tr| !tr.spent() && (schedule || tr.event.by_operator())) {
         let when = match &tr.condition {
             Condition::Above { column, value } => {
                 RawWhen { signal: Some(COLUMNS[*column].into()), above: Some(*value), ..RawWhen::default() }

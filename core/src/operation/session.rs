@@ -131,6 +131,8 @@ pub struct Session {
     authority_everywhere: bool,
     /// A saved session being replayed to where it was saved, a slice a frame.
     loading: Option<Box<Loading>>,
+    /// The lesson runs its own model answer: a demonstration, which grades no one.
+    demonstration: bool,
 }
 
 impl std::fmt::Debug for Session {
@@ -227,6 +229,7 @@ impl Session {
             loading: None,
             trainee: None,
             timeline: None,
+            demonstration: false,
         };
         s.keep_rewind_point();
         s
@@ -237,23 +240,32 @@ impl Session {
         self.params_source = source.to_string();
     }
 
-    /// Write the session so far as a scenario file that replays it exactly.
+    /// Write the session so far as a scenario file that replays it exactly. A console
+    /// that may not see the lesson's schedule writes no more than its board shows: no
+    /// instructor's notes, no seed of the randomised failure times, nothing still armed.
     ///
     /// # Errors
     /// The file cannot be written.
     pub fn save_scenario(&self, path: &Path) -> std::io::Result<()> {
+        std::fs::write(path, self.saved_scenario(path, self.sees_schedule()))
+    }
+
+    /// The saved scenario's text (see [`Session::save_scenario`]), as a console that sees
+    /// the schedule (`schedule`) or not would write it.
+    #[must_use]
+    pub fn saved_scenario(&self, path: &Path, schedule: bool) -> String {
         let name = path.file_stem().map_or("session".into(), |s| s.to_string_lossy().into_owned());
-        std::fs::write(
-            path,
-            // At least one step: a session saved at t = 0 (after a reset) still replays.
-            crate::operation::scenario::write_toml(
-                &name,
-                &self.params_source,
-                &self.engine,
-                self.engine.time().max(self.engine.dt()),
-                self.lesson(),
-                self.scenario.as_ref().and_then(|i| i.seed),
-            ),
+        let trainee_lesson = self.lesson().map(crate::operation::scenario::Lesson::for_trainee);
+        let lesson = if schedule { self.lesson().cloned() } else { trainee_lesson };
+        // At least one step: a session saved at t = 0 (after a reset) still replays.
+        crate::operation::scenario::write_toml(
+            &name,
+            &self.params_source,
+            &self.engine,
+            self.engine.time().max(self.engine.dt()),
+            lesson.as_ref(),
+            if schedule { self.scenario.as_ref().and_then(|i| i.seed) } else { None },
+            schedule,
         )
     }
 
@@ -369,6 +381,18 @@ impl Session {
     #[must_use]
     pub fn trainee(&self) -> Option<&str> {
         self.trainee.as_deref()
+    }
+
+    /// Mark the run as a demonstration: the lesson plays its own model answer, so its
+    /// grade is the answer's, never a trainee's (`--answer`).
+    pub fn set_demonstration(&mut self, on: bool) {
+        self.demonstration = on;
+    }
+
+    /// Whether the run is a demonstration of the model answer (it grades no one).
+    #[must_use]
+    pub fn is_demonstration(&self) -> bool {
+        self.demonstration
     }
 
     /// The lesson being run, if the session is on one.

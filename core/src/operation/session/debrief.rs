@@ -120,10 +120,15 @@ impl Session {
         Some((passed, format!("{}{debrief}", self.grade_line()?)))
     }
 
-    /// `lesson PASSED (attempt 1 of 2 graded: …)`: the grade by the lesson's attempt rule.
+    /// `lesson PASSED (attempt 1 of 2 graded: …)`: the grade by the lesson's attempt rule;
+    /// a demonstration's says that it grades no one.
     fn grade_line(&self) -> Option<String> {
         let (passed, which) = self.graded_attempt()?;
-        Some(format!("lesson {}{which}", if passed { "PASSED" } else { "FAILED" }))
+        let word = if passed { "PASSED" } else { "FAILED" };
+        if self.demonstration {
+            return Some(format!("demonstration of the model answer: {word}{which}, grades no one"));
+        }
+        Some(format!("lesson {word}{which}"))
     }
 
     /// The grade by the lesson's rule on attempts: whether the graded attempt passed, and

@@ -244,7 +244,15 @@ impl Session {
         let t = self.engine.time();
         let p = self.engine.params();
         let in_lesson = self.lesson().is_some();
-        match self.resolve(c) {
+        let c = self.resolve(c);
+        if self.briefing && c.moves_the_plant() {
+            // Nothing runs before the lesson does: a command typed on the briefing would be
+            // in force at its start, before the trainee has seen anything.
+            return Err(CommandError::NotNow(
+                "the lesson has not started: nothing runs on the briefing; `start` (Enter) begins it".into(),
+            ));
+        }
+        match c {
             Command::Set { channel, mut waveform } => {
                 // The same rules as a scenario file's, so that whatever is accepted here
                 // replays from a saved session.
@@ -407,12 +415,16 @@ impl Session {
             Command::StopRecording => match self.engine.stop_recording() {
                 Some((path, rows)) => {
                     // The event log goes with the CSV, whole (the console shows it collapsed).
-                    let log =
-                        crate::operation::log::write_beside(&path, self.engine.event_log(), self.engine.log_dropped())
-                            .map_or_else(
-                                |e| format!(" (event log not written: {e})"),
-                                |p| format!(", events in {}", p.display()),
-                            );
+                    let log = crate::operation::log::write_beside(
+                        &path,
+                        self.engine.event_log(),
+                        self.engine.log_dropped(),
+                        self.sees_schedule(),
+                    )
+                    .map_or_else(
+                        |e| format!(" (event log not written: {e})"),
+                        |p| format!(", events in {}", p.display()),
+                    );
                     Ok(Outcome::new(Recording, format!("recorded {rows} rows to {}{log}", path.display())))
                 }
                 None => Err(CommandError::NotNow("not recording".into())),
