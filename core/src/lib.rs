@@ -63,11 +63,13 @@ pub use operation::board::{Board, View};
 pub use operation::command::{Command, CommandError, Effect, Fault, Outcome, When, malfunctions};
 pub use operation::grading::{Graded, Grader, Verdict};
 pub use operation::open::Opening;
-pub use operation::scenario::{Lesson, Scenario, max_supported_dt, write_toml as write_scenario};
+pub use operation::scenario::{
+    Lesson, SavedAttempt, SavedRun, Scenario, max_supported_dt, write_toml as write_scenario,
+};
 pub use operation::session::{
     Attempt, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo, Session,
 };
-pub use operation::{bindings, board, grading, human, lint, log, marks, replay};
+pub use operation::{bindings, board, grading, human, lint, log, marks, regrade, replay};
 pub use params::Params;
 
 /// Review of a saved run: its timeline of marks and the whole chart history

@@ -1,5 +1,6 @@
 //! Operating the simulator: the operator session both consoles drive, and scenario files.
 
+pub mod attempt;
 pub mod authority;
 pub mod bindings;
 pub mod board;
@@ -10,6 +11,7 @@ pub mod lint;
 pub mod log;
 pub mod marks;
 pub mod open;
+pub mod regrade;
 pub mod replay;
 pub mod scenario;
 pub mod session;

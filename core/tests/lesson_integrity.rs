@@ -141,7 +141,27 @@ fn a_rewind_past_a_failure_starts_a_new_attempt_and_the_first_is_graded() {
     assert_eq!(session.grader().and_then(tvc_core::Grader::passed), Some(true), "the second attempt passes");
     let (graded, which) = session.graded_attempt().expect("graded");
     assert!(!graded && which.contains("attempt 1 of 2"), "the first attempt is graded: {which}");
-    assert!(session.grader().expect("graded").flags().iter().any(|f| f.what.starts_with("rewind from 18.70 s")));
+    let rewind_flag =
+        session.grader().expect("graded").flags().iter().find(|f| f.what.starts_with("rewind from 18.70 s"));
+    assert!(
+        rewind_flag.is_some_and(|f| (f.t - 18.7).abs() < 1e-6),
+        "flagged when it was asked for, not at 0: {rewind_flag:?}"
+    );
+    // Saved, and graded again: every attempt is kept and the graded one is the first, as it
+    // was live (gamed pass 3: the replay graded the last).
+    let dir = std::env::temp_dir().join(format!("tvc-rewound-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("rewound.toml");
+    std::fs::write(&file, session.saved_scenario(&file, true)).expect("save");
+    let saved = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(saved.attempts.len(), 1, "the cut attempt is in the saved run");
+    let r = tvc_core::regrade::regrade(&saved).expect("a lesson run");
+    assert_eq!(r.attempts.len(), 2);
+    assert_eq!(r.graded, 0);
+    assert!(!r.passed && !r.attempts[0].passed && r.attempts[1].passed, "{r:?}");
+    assert!(r.headline().starts_with("FAILED (attempt 1 of 2 graded"), "{}", r.headline());
+    assert!((r.attempts[1].from - 10.0).abs() < 1e-9, "the second attempt starts at the rewind point");
+    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]

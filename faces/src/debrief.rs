@@ -185,18 +185,7 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
             let _ = writeln!(s, "- {}", f.summary());
         }
         if !session.attempts().is_empty() {
-            let _ = writeln!(s, "\n## Attempts\n");
-            for a in session.attempts() {
-                let word = if a.passed { "passed" } else { "not passed" };
-                let _ = writeln!(s, "- attempt {} ({:.3}–{:.3} s, {}): {word}", a.number, a.from, a.to, a.ended_by);
-                for c in &a.criteria {
-                    let _ = writeln!(s, "  - {c}");
-                }
-                for f in &a.flags {
-                    let _ = writeln!(s, "  - flag: {f}");
-                }
-            }
-            let _ = writeln!(s, "- attempt {} (the present one): the criteria above", session.attempts().len() + 1);
+            attempts(&mut s, session);
         }
     }
     let stats = e.stats();
@@ -239,6 +228,7 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
             for (n, m) in marks.iter().enumerate() {
                 let kind = match m.kind {
                     MarkKind::Fault => "fault",
+                    MarkKind::Operator if demonstration => "model answer",
                     MarkKind::Operator => "operator",
                     MarkKind::Alarm => "alarm",
                 };
@@ -270,6 +260,62 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
     }
     let _ = writeln!(s, "```");
     s
+}
+
+/// Each attempt a rewind, restore or reset cut short, and the present one: its span, what
+/// ended it, its criteria and flags, the trainee's actions and the alarms in it; the one the
+/// lesson grades named.
+fn attempts(s: &mut String, session: &Session) {
+    let cut = session.attempts();
+    let n = cut.len() + 1;
+    let graded = match session.grader().map(|g| g.rules().graded) {
+        Some(tvc_core::grading::GradedAttempt::Last) => n,
+        _ => 1,
+    };
+    let mark = |k: usize| if k == graded { " — **the graded attempt**" } else { "" };
+    let _ = writeln!(
+        s,
+        "\n## Attempts\n\n{n} attempts; the lesson grades the {}.\n",
+        if graded == 1 { "first" } else { "last" }
+    );
+    for a in cut {
+        let word = if a.passed { "passed" } else { "not passed" };
+        let k = a.number as usize;
+        let _ = writeln!(s, "### Attempt {} ({:.3}–{:.3} s): {word}{}\n", a.number, a.from, a.to, mark(k));
+        let _ = writeln!(s, "- ended: {}", a.ended_by);
+        for c in &a.criteria {
+            let _ = writeln!(s, "- {c}");
+        }
+        for f in &a.flags {
+            let _ = writeln!(s, "- flag: {f}");
+        }
+        let actions: Vec<String> = a
+            .events
+            .iter()
+            .filter(|(t, e)| e.by_operator() && *t >= a.from - 1e-9)
+            .map(|(t, e)| format!("{t:.3} s {e}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "- the trainee's actions: {}",
+            if actions.is_empty() { "none".into() } else { actions.join(" · ") }
+        );
+        let alarms: Vec<String> =
+            a.alarms.iter().filter(|(t, _)| *t >= a.from - 1e-9).map(|(t, k)| format!("{t:.3} s {k}")).collect();
+        let _ = writeln!(s, "- alarms: {}\n", if alarms.is_empty() { "none".into() } else { alarms.join(" · ") });
+    }
+    let from = cut.last().map_or(0.0, |a| a.resumed_from);
+    let word = match session.grader().and_then(tvc_core::Grader::passed) {
+        Some(true) => "passed",
+        Some(false) => "not passed",
+        None => "open",
+    };
+    let _ = writeln!(
+        s,
+        "### Attempt {n} ({from:.3}–{:.3} s): {word}{}\n\nIts criteria, flags, alarms, log and charts are those above.",
+        session.engine().time(),
+        mark(n)
+    );
 }
 
 fn cell(text: &str) -> String {

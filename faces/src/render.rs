@@ -77,6 +77,6 @@ mod tests {
     fn a_time_past_the_end_is_refused_with_the_end() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
         let Err(e) = session_at(&path, 99.0, false, 1) else { panic!("a time past the end ran") };
-        assert!(e.contains("--at 99") && e.contains("0 to 8 s"), "{e}");
+        assert!(e.contains("--at 99") && e.contains("0 to 21 s"), "{e}");
     }
 }

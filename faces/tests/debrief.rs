@@ -25,9 +25,9 @@ fn the_debrief_holds_criteria_alarms_log_and_charts() {
     for needle in [
         "# Debrief: Both pumps fail",
         "grade: **PASSED** (2 of 2 criteria passed)",
-        "| pump_failed rises: acknowledge within 5 s, each time | PASS | acknowledged 2 of 2 in time, the slowest after 1.50 s |",
+        "| pump_failed rises: acknowledge within 3 s of each rising | PASS | acknowledged 2 of 2 in time, the slowest after 1.50 s |",
         "## Flagged actions",
-        "| pump A failed | 2.000 | 3.500 | 1.50 |",
+        "| pump A failed | 7.000 | 8.500 | 1.50 |",
         "![run-angles.png](run-angles.png)",
         "operator: supply: ghu",
     ] {
@@ -55,4 +55,58 @@ fn the_default_folder_is_per_user_never_the_current_one() {
     let d = tvc_faces::debrief::default_dir();
     assert!(d.is_absolute() || d.starts_with(std::env::temp_dir()), "{}", d.display());
     assert!(d.ends_with("tvc/debriefs"), "{}", d.display());
+}
+
+#[test]
+fn a_trainees_debrief_holds_only_what_the_board_shows_and_names_never_collide() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-pump-failure-at-40s.toml");
+    let s = Scenario::load(&path).expect("lesson").for_trainee();
+    let dir = std::env::temp_dir().join(format!("tvc-debrief-leak-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let open = || {
+        let mut session = Session::from_scenario(&s);
+        tvc_faces::install(&mut session);
+        session.set_debrief_dir(&dir);
+        session.set_trainee("ada");
+        session
+    };
+    let mut session = open();
+    // The instructor arms a malfunction; the trainee asks for a debrief on the briefing.
+    session
+        .execute_as(tvc_core::Role::Instructor, "arm pump b fail at 12".parse().expect("arm"))
+        .expect("the instructor arms");
+    let md = std::fs::read_to_string(session.write_debrief().expect("debrief")).expect("read");
+    assert!(!md.contains("pump A fails at 40 s motor time"), "no description: {md}");
+    assert!(!md.contains("armed #"), "no line of what is armed: {md}");
+    assert!(md.contains("console authority: trainee"), "{md}");
+    // Another run of the same lesson by the same trainee in the same second: its own name.
+    let mut other = open();
+    let first = session.debrief().expect("written").to_path_buf();
+    let second = other.write_debrief().expect("debrief");
+    assert_ne!(first, second, "two runs' debriefs never overwrite each other");
+    // The same session writing again (at its end, say) writes its own again.
+    assert_eq!(session.write_debrief().expect("again"), first);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_demonstration_says_so_and_grades_no_one() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-pqm1-prime-rock-step.toml");
+    let s = Scenario::load(&path).expect("lesson");
+    let dir = std::env::temp_dir().join(format!("tvc-debrief-demo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut session = Session::from_scenario(&s);
+    tvc_faces::install(&mut session);
+    session.set_debrief_dir(&dir);
+    session.set_trainee("ada");
+    session.set_demonstration(true);
+    session.run_line("start").expect("start");
+    session.run_headless(s.duration).expect("run");
+    let (_, line) = session.lesson_outcome().expect("judged");
+    assert!(line.contains("demonstration of the model answer: PASSED") && line.contains("grades no one"), "{line}");
+    let md = std::fs::read_to_string(session.debrief().expect("written at the end")).expect("read");
+    assert!(md.contains("**demonstration**") && md.contains("grades no one (not ada)"), "{md}");
+    assert!(!md.contains("trainee: **ada**"), "{md}");
+    assert!(md.contains("model answer: rock") && !md.contains("operator: rock"), "{md}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -366,7 +366,8 @@ fn a_lesson_shows_its_criteria_as_they_are_judged() {
     let lesson = tvc_core::Scenario::load(&path).expect("lesson").for_trainee();
     let mut session = tvc_core::Session::from_scenario(&lesson);
     session.set_auto_debrief(false);
-    session.run_headless(2.5).expect("run");
+    session.run_line("start").expect("start");
+    session.run_headless(7.5).expect("run");
     let clock = ManualClock::default();
     let app = ConsoleApp::new(session, Box::new(clock.clone()), Prefs::default());
     let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
@@ -375,14 +376,14 @@ fn a_lesson_shows_its_criteria_as_they_are_judged() {
     });
     frames(&mut h, &clock, 2);
     h.get_by_label_contains(
-        "[watching] pump_failed rises: acknowledge within 5 s, each time: occurrence 1 since 2.00 s",
+        "[watching] pump_failed rises: acknowledge within 3 s of each rising: occurrence 1 since 7.00 s",
     );
-    h.get_by_label_contains("[waiting] supply_low rises: supply to ghu within 1 s, each time");
+    h.get_by_label_contains("[waiting] supply_low rises: supply to ghu within 8 s of each rising");
     // The trainee acknowledges from the alarm bar: the criterion passes on screen.
     h.state_mut().session_mut().run_line("ack").expect("ack");
     frames(&mut h, &clock, 2);
     h.get_by_label_contains(
-        "[PASS] pump_failed rises: acknowledge within 5 s, each time: acknowledged 1 of 1 in time, the slowest after 0.5",
+        "[PASS] pump_failed rises: acknowledge within 3 s of each rising: acknowledged 1 of 1 in time, the slowest after 0.5",
     );
 }
 

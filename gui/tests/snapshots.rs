@@ -80,9 +80,9 @@ fn a_lessons_briefing() {
     let (mut h, _clock) = on_lesson("lesson-both-pumps-fail");
     h.run();
     h.get_by_label("start the lesson (Enter)");
-    h.get_by_label("· supply_low rises: supply to ghu within 1 s, each time");
+    h.get_by_label("· supply_low rises: supply to ghu within 8 s of each rising");
     h.get_by_label_contains("this console has the trainee's authority");
-    assert_eq!(h.query_all_by_label_contains("Pump A fails at 2 s").count(), 0, "no failure schedule");
+    assert_eq!(h.query_all_by_label_contains("Pump A fails at 7 s").count(), 0, "no failure schedule");
     h.snapshot("lesson_briefing");
     // The button starts it.
     h.get_by_label("start the lesson (Enter)").click();
@@ -137,17 +137,18 @@ fn a_reviewed_run_with_its_timeline() {
         app
     });
     h.run();
-    h.get_by_label_contains("review t = 8.000 / 8.000 s");
+    h.get_by_label_contains("review t = 21.000 / 21.000 s");
     h.get_by_label("review timeline");
     h.snapshot("review_timeline");
     // A click in the middle of the strip puts the run at half its length; the next-mark
-    // button then goes to the next mark after it (pump B's failure at 5 s).
+    // button then goes to the next mark after it (pump B's failure at 10.5 s, or the alarm
+    // it raises just after).
     h.get_by_label("review timeline").click();
     h.run();
     let t = h.state().session().engine().time();
-    assert!((t - 4.0).abs() < 0.05, "seeked to the middle: {t}");
+    assert!((t - 10.5).abs() < 0.05, "seeked to the middle: {t}");
     h.get_by_label("next mark (.) ▶").click();
     h.run();
     let e = h.state().session().engine();
-    assert!(e.supply().pump_failed[1] && (e.time() - 5.0).abs() < 0.01, "pump B failed at the mark, {} s", e.time());
+    assert!(e.supply().pump_failed[1] && e.time() > t && e.time() < 10.7, "pump B failed at the mark, {} s", e.time());
 }

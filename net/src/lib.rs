@@ -5,11 +5,13 @@
 //! `--connect ADDR` and draw from a [`client::Remote`], a [`tvc_core::View`] of the session
 //! on the server, as they draw from a local session. The seat (instructor, trainee, observer)
 //! comes from the token ([`tokens`]); the messages and their framing are in [`protocol`];
-//! TLS, for use beyond one machine, in [`tls`].
+//! TLS, for use beyond one machine, in [`tls`]; the signature that makes a saved run an
+//! official grade in [`signing`].
 
 pub mod client;
 pub mod protocol;
 pub mod server;
+pub mod signing;
 pub mod tls;
 pub mod tokens;
 

@@ -42,6 +42,9 @@ pub struct ServeConfig {
     pub command_burst: f64,
     /// Messages of any kind a second beyond which a client is closed as a flood.
     pub messages_per_second: f64,
+    /// Selections of the session followed a client may make a second (each costs a whole
+    /// resync), sustained; twice this at once.
+    pub selects_per_second: f64,
     /// The fastest rate a remote console may set (a session at `max` would take the core
     /// the other sessions step on).
     pub max_rate: f64,
@@ -74,6 +77,7 @@ impl ServeConfig {
             commands_per_second: 20.0,
             command_burst: 40.0,
             messages_per_second: 200.0,
+            selects_per_second: 2.0,
             max_rate: 10.0,
             tls: None,
         }
@@ -101,6 +105,16 @@ impl Host {
         // A poisoned lock means a tick panicked; the session's state is still whole (a
         // tick changes it through the engine only), so go on serving it.
         self.state.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// The session now if nothing holds it (the network thread never waits on a tick, a
+    /// debrief being written or another client's command).
+    fn try_lock(&self) -> Option<MutexGuard<'_, Hosted>> {
+        match self.state.try_lock() {
+            Ok(g) => Some(g),
+            Err(std::sync::TryLockError::Poisoned(p)) => Some(p.into_inner()),
+            Err(std::sync::TryLockError::WouldBlock) => None,
+        }
     }
 
     /// Run `f` on the hosted session (what a test or the serve command reads).
@@ -205,12 +219,23 @@ pub fn serve(
 }
 
 /// A session's own thread: step it at its pace until the server stops. A client never
-/// holds its lock for longer than reading a frame.
+/// holds its lock for longer than reading a frame or carrying out a command (on the
+/// blocking pool, never on the network thread).
 fn pace(host: &Host, stop: &AtomicBool, clock: &dyn tvc_core::pacing::WallClock) {
     while !stop.load(Ordering::Relaxed) {
         host.lock().session.tick(clock, 0.010);
         std::thread::sleep(Duration::from_millis(2));
     }
+}
+
+/// What a client's message asks of its task beyond what it answered at once.
+enum Next {
+    /// Nothing: answered.
+    Done,
+    /// Carry out this command line (on the blocking pool: it takes the session's lock).
+    Command(u32, String),
+    /// Take (true) or give back the control of the session.
+    Control(bool),
 }
 
 struct Shared {
@@ -393,6 +418,7 @@ where
         cursor: Cursor::on(grant.session.unwrap_or(0)),
         commands: Bucket::new(shared.config.commands_per_second, shared.config.command_burst),
         messages: Bucket::new(shared.config.messages_per_second, 2.0 * shared.config.messages_per_second),
+        selects: Bucket::new(shared.config.selects_per_second, 2.0 * shared.config.selects_per_second),
         shared: Arc::clone(&shared),
         tx,
     };
@@ -404,11 +430,24 @@ where
     let reason = loop {
         tokio::select! {
             m = incoming.next() => match m {
-                Some(Ok(m)) => {
-                    if let Err(reason) = c.on_message(&m) {
-                        break Some(reason);
+                Some(Ok(m)) => match c.on_message(&m) {
+                    Err(reason) => break Some(reason),
+                    Ok(Next::Done) => {}
+                    // The session's lock is taken on the blocking pool: a tick, a debrief
+                    // being written or another client's command never stalls the thread
+                    // every console is served from. This client's own messages wait (in
+                    // order) for the answer.
+                    Ok(Next::Command(seq, line)) => {
+                        let (shared, grant, session) = (Arc::clone(&c.shared), c.grant, c.cursor.session);
+                        let r = tokio::task::spawn_blocking(move || command(&shared, grant, session, &line)).await;
+                        c.reply(seq, r.unwrap_or_else(|e| Err(format!("refused: the command failed: {e}"))));
                     }
-                }
+                    Ok(Next::Control(take)) => {
+                        let host = Arc::clone(c.host());
+                        let r = tokio::task::spawn_blocking(move || control(&host, take)).await;
+                        c.reply(0, r.unwrap_or_else(|e| Err(format!("refused: {e}"))));
+                    }
+                },
                 // Gone, or a protocol error (an oversized message among them).
                 Some(Err(e)) => break Some(format!("closed: {e}")),
                 None => break None,
@@ -456,8 +495,42 @@ struct Attached {
     cursor: Cursor,
     commands: Bucket,
     messages: Bucket,
+    selects: Bucket,
     shared: Arc<Shared>,
     tx: mpsc::Sender<Message>,
+}
+
+/// Carry out a command line on session `session` with `grant`'s authority and the server's
+/// rules (on the blocking pool: it waits for the session's lock).
+fn command(shared: &Shared, grant: Grant, session: usize, line: &str) -> Result<String, String> {
+    let c: Command = line.parse().map_err(|e: tvc_core::CommandError| format!("refused: {e}"))?;
+    if grant.seat == Seat::Observer {
+        return Err("refused: an observer only watches".into());
+    }
+    refuse_remote(&c, shared.config.max_rate)?;
+    let mut h = shared.hosts[session].lock();
+    let operator_command = c.privilege().is_none();
+    if operator_command && grant.seat == Seat::Trainee && h.instructor_has_control {
+        return Err(format!("refused: {c}: the instructor has control of this session"));
+    }
+    if operator_command && grant.seat == Seat::Instructor && !h.instructor_has_control && commands_the_plant(&c) {
+        return Err(format!("refused: {c}: the trainee has control; take it first (:take)"));
+    }
+    let role = if grant.seat == Seat::Instructor { Role::Instructor } else { Role::Trainee };
+    h.session.execute_as(role, c).map(|o| o.message).map_err(|e| format!("refused: {e}"))
+}
+
+/// The instructor takes (true) or gives back the control of a session.
+fn control(host: &Host, take: bool) -> Result<String, String> {
+    let mut h = host.lock();
+    h.instructor_has_control = take;
+    let text = if take {
+        "the instructor has taken control of this session"
+    } else {
+        "the instructor has given control back to the trainee"
+    };
+    h.session.tell(text);
+    Ok(text.to_string())
 }
 
 impl Attached {
@@ -477,12 +550,12 @@ impl Attached {
         }
     }
 
-    fn on_message(&mut self, m: &Message) -> Result<(), String> {
+    fn on_message(&mut self, m: &Message) -> Result<Next, String> {
         if !self.messages.take() {
             return Err(format!("flooding: more than {} messages a second", self.shared.config.messages_per_second));
         }
         let msg = match decode::<ClientMsg>(m) {
-            None => return Ok(()),
+            None => return Ok(Next::Done),
             Some(Err(e)) => return Err(format!("malformed: {e}")),
             Some(Ok((msg, _))) => msg,
         };
@@ -491,11 +564,18 @@ impl Attached {
             ClientMsg::Hello { .. } => Err("out of order: hello twice".into()),
             ClientMsg::Ping { nonce } => {
                 self.send(&ServerMsg::Pong { nonce });
-                Ok(())
+                Ok(Next::Done)
             }
             ClientMsg::Select { session } => {
                 let i = usize::try_from(session).unwrap_or(usize::MAX);
-                let text = if self.grant.seat == Seat::Trainee {
+                let text = if !self.selects.take() {
+                    // Each selection is a whole resync: budgeted, so that twenty observers
+                    // clicking through the class cannot slow anyone's console.
+                    Err(format!(
+                        "refused: more than {} selections a second; slow down",
+                        self.shared.config.selects_per_second
+                    ))
+                } else if self.grant.seat == Seat::Trainee {
                     Err("a trainee follows their own session".to_string())
                 } else if i >= self.shared.hosts.len() {
                     Err(format!("no session {session} (there are {})", self.shared.hosts.len()))
@@ -506,37 +586,32 @@ impl Attached {
                     Ok(format!("following {}", self.host().trainee))
                 };
                 self.reply(0, text);
-                Ok(())
+                Ok(Next::Done)
             }
             ClientMsg::TakeControl | ClientMsg::ReleaseControl => {
                 let take = matches!(msg, ClientMsg::TakeControl);
-                let text = if self.grant.seat == Seat::Instructor {
-                    let mut h = self.host().lock();
-                    h.instructor_has_control = take;
-                    let text = if take {
-                        "the instructor has taken control of this session"
-                    } else {
-                        "the instructor has given control back to the trainee"
-                    };
-                    h.session.tell(text);
-                    Ok(text.to_string())
-                } else {
-                    Err("only the instructor takes and releases control".to_string())
-                };
-                self.reply(0, text);
-                Ok(())
+                if self.grant.seat != Seat::Instructor {
+                    self.reply(0, Err("only the instructor takes and releases control".to_string()));
+                    return Ok(Next::Done);
+                }
+                if !self.commands.take() {
+                    self.reply(0, Err("refused: too many requests a second; slow down".to_string()));
+                    return Ok(Next::Done);
+                }
+                Ok(Next::Control(take))
             }
             ClientMsg::Command { seq, line } => {
-                let text = if self.commands.take() {
-                    self.command(&line)
-                } else {
+                if self.commands.take() {
+                    return Ok(Next::Command(seq, line));
+                }
+                self.reply(
+                    seq,
                     Err(format!(
                         "refused: more than {} commands a second; slow down",
                         self.shared.config.commands_per_second
-                    ))
-                };
-                self.reply(seq, text);
-                Ok(())
+                    )),
+                );
+                Ok(Next::Done)
             }
         }
     }
@@ -549,37 +624,17 @@ impl Attached {
         self.send(&ServerMsg::Reply { seq, ok, text });
     }
 
-    /// A command line, with this seat's authority and the server's rules.
-    fn command(&self, line: &str) -> Result<String, String> {
-        let c: Command = line.parse().map_err(|e: tvc_core::CommandError| format!("refused: {e}"))?;
-        if self.grant.seat == Seat::Observer {
-            return Err("refused: an observer only watches".into());
-        }
-        refuse_remote(&c, self.shared.config.max_rate)?;
-        let mut h = self.host().lock();
-        let operator_command = c.privilege().is_none();
-        if operator_command && self.grant.seat == Seat::Trainee && h.instructor_has_control {
-            return Err(format!("refused: {c}: the instructor has control of this session"));
-        }
-        if operator_command
-            && self.grant.seat == Seat::Instructor
-            && !h.instructor_has_control
-            && commands_the_plant(&c)
-        {
-            return Err(format!("refused: {c}: the trainee has control; take it first (:take)"));
-        }
-        h.session.execute_as(self.role(), c).map(|o| o.message).map_err(|e| format!("refused: {e}"))
-    }
-
     fn send_frame(&mut self) {
         // A client behind on reading gets no frame now, and the whole state once it catches up.
         if self.tx.capacity() <= FRAME_ROOM {
             self.cursor.resync = true;
             return;
         }
+        // Never waiting on the session: while a tick or a command holds it, this client's
+        // frame waits for the next interval (30 ms), and no other client waits at all.
         let msg = {
             let host = Arc::clone(self.host());
-            let h = host.lock();
+            let Some(h) = host.try_lock() else { return };
             self.frame(&h)
         };
         if let Some(msg) = msg {
@@ -672,7 +727,11 @@ impl Attached {
         if self.tx.capacity() <= FRAME_ROOM {
             return;
         }
-        let rows = self.shared.hosts.iter().map(|host| class_row(host)).collect();
+        // A session busy now (a tick, a debrief being written) leaves this view out: the
+        // next comes within half a second.
+        let Some(rows) = self.shared.hosts.iter().map(|host| class_row(host)).collect::<Option<Vec<_>>>() else {
+            return;
+        };
         self.send(&ServerMsg::Class { rows });
     }
 }
@@ -737,8 +796,9 @@ fn board(h: &Hosted, role: Role) -> Board {
     b
 }
 
-fn class_row(host: &Host) -> ClassRow {
-    let h = host.lock();
+/// A session's row of the class view, if nothing holds it now.
+fn class_row(host: &Host) -> Option<ClassRow> {
+    let h = host.try_lock()?;
     let s = &h.session;
     let b = s.board_for(Role::Instructor);
     let grade = match (&b.outcome, &b.criteria) {
@@ -754,7 +814,7 @@ fn class_row(host: &Host) -> ClassRow {
         }
         (None, None) => "not graded".into(),
     };
-    ClassRow {
+    Some(ClassRow {
         trainee: host.trainee.clone(),
         lesson: b
             .lesson
@@ -768,7 +828,7 @@ fn class_row(host: &Host) -> ClassRow {
         alarms: b.alarms.iter().filter(|a| a.active || !a.acknowledged).count(),
         control: if h.instructor_has_control { "instructor".into() } else { "trainee".into() },
         clients: host.clients(),
-    }
+    })
 }
 
 /// What no remote console may ask of a server, whatever its seat: files on the server's
@@ -782,6 +842,9 @@ fn refuse_remote(c: &Command, max_rate: f64) -> Result<(), String> {
         Command::Record(None) | Command::StopRecording | Command::ToggleRecording => {
             Err(format!("refused: {c}: the server records every session itself"))
         }
+        // The debrief handed in is the station's, over the whole run, written at its end
+        // or at shutdown; a console's own would be a file written under the session's lock.
+        Command::Debrief => Err(format!("refused: {c}: the station writes the run's debrief at its end")),
         Command::Rate(tvc_core::pacing::Rate::Unlimited) => {
             Err(format!("refused: {c}: a served session runs at most at {max_rate}×"))
         }

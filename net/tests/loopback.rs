@@ -414,3 +414,168 @@ fn the_instructors_rewind_resyncs_every_console_on_the_session() {
     assert!(latest <= 5.0 + 1e-9, "no row after the rewind point: {latest}");
     drop(server.shutdown());
 }
+
+/// One flooding client of the class: `lines` over and over as fast as the message limit
+/// allows (with pings, selections and control requests between), until `stop`.
+async fn flood(addr: String, token: String, lines: Vec<&'static str>, stop: Arc<std::sync::atomic::AtomicBool>) {
+    let mut ws = raw(&addr).await;
+    let hello = ClientMsg::Hello { protocol: PROTOCOL, token };
+    if ws.send(encode(&hello, Framing::Binary).expect("encodes")).await.is_err() {
+        return;
+    }
+    let (mut tx, mut rx) = ws.split();
+    // Read (and drop) what comes back, so that the server never holds the flood's replies.
+    let reader = tokio::spawn(async move { while let Some(Ok(_)) = rx.next().await {} });
+    let mut seq = 0u32;
+    let mut tick = tokio::time::interval(Duration::from_micros(5_500));
+    while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+        tick.tick().await;
+        seq += 1;
+        let msg = match seq % 8 {
+            0 => ClientMsg::Ping { nonce: u64::from(seq) },
+            1 => ClientMsg::Select { session: seq % 2 },
+            2 => ClientMsg::TakeControl,
+            _ => ClientMsg::Command { seq, line: lines[seq as usize % lines.len()].to_string() },
+        };
+        if tx.send(encode(&msg, Framing::Binary).expect("encodes")).await.is_err() {
+            break;
+        }
+    }
+    reader.abort();
+}
+
+#[test]
+fn one_trainee_flooding_every_kind_of_command_never_fails_another() {
+    // Bo flies the pump failure (cut to 9 s) while ada floods every kind of command within
+    // the limits (about 180 messages a second: debrief, save, snapshots, rewinds, steps,
+    // selections, control requests, pings) and twenty observers select a session 90 times
+    // a second each (every one a resync, were it not budgeted).
+    let names = vec!["ada".to_string(), "bo".to_string()];
+    let tokens = Tokens::generate(&names).expect("random");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-pump-failure-at-40s.toml");
+    let text = std::fs::read_to_string(&path).expect("lesson").replace("duration = 17.0", "duration = 9.0");
+    let mut bo = Session::from_scenario(&Scenario::from_toml_str(&path, &text).expect("lesson").for_trainee());
+    tvc_faces::install(&mut bo);
+    bo.set_auto_debrief(false);
+    let sessions = vec![("ada".to_string(), lesson("lesson-both-pumps-fail.toml")), ("bo".to_string(), bo)];
+    let server = start(0, &tokens, sessions);
+    let addr = server.addr.to_string();
+    let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flooders = {
+        let (addr, stop) = (addr.clone(), Arc::clone(&stop));
+        let ada = token(&tokens, "trainee ada");
+        let observer = token(&tokens, "observer");
+        std::thread::spawn(move || {
+            let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("runtime");
+            rt.block_on(async move {
+                let lines = vec![
+                    "debrief",
+                    "save /tmp/x.toml",
+                    "armed",
+                    "ack",
+                    "step pitch 0.1",
+                    "snapshot a",
+                    "rewind 0",
+                    "note hi",
+                    "record",
+                    "rate 0.5",
+                    "controller ilcu",
+                    "start",
+                    "freeze",
+                    "hold yaw 0.2",
+                ];
+                let mut tasks = vec![tokio::spawn(flood(addr.clone(), ada, lines, Arc::clone(&stop)))];
+                for _ in 0..20 {
+                    tasks.push(tokio::spawn(flood(addr.clone(), observer.clone(), vec!["armed"], Arc::clone(&stop))));
+                }
+                for t in tasks {
+                    let _ = t.await;
+                }
+            });
+        })
+    };
+    // Bo's console, raw, measuring: each command's round trip (an upper bound on the time
+    // from its arrival to its being applied) and the frames it gets.
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("runtime");
+    let (latencies, frames, seconds, acked) = rt.block_on(async {
+        let mut ws = raw(&addr).await;
+        let hello = ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "trainee bo") };
+        ws.send(encode(&hello, Framing::Binary).expect("encodes")).await.expect("hello");
+        let send = |seq: u32, line: &str| encode(&ClientMsg::Command { seq, line: line.into() }, Framing::Binary);
+        ws.send(send(1, "start").expect("encodes")).await.expect("start");
+        let t0 = Instant::now();
+        let mut sent: Vec<(u32, Instant)> = Vec::new();
+        let (mut latencies, mut frames, mut seq) = (Vec::new(), 0u32, 1u32);
+        let mut alarm_seen: Option<Instant> = None;
+        let mut acked = false;
+        let mut probe = tokio::time::interval(Duration::from_millis(100));
+        let end = t0 + Duration::from_secs(12);
+        loop {
+            tokio::select! {
+                _ = probe.tick() => {
+                    seq += 1;
+                    // A person's acknowledgement 1.4 s after the alarm shows; else a probe.
+                    let line = if !acked && alarm_seen.is_some_and(|t| t.elapsed() > Duration::from_millis(1400)) {
+                        acked = true;
+                        "ack"
+                    } else {
+                        "armed"
+                    };
+                    sent.push((seq, Instant::now()));
+                    ws.send(send(seq, line).expect("encodes")).await.expect("command");
+                }
+                m = tokio::time::timeout_at(end.into(), ws.next()) => {
+                    let Ok(Some(Ok(m))) = m else { break };
+                    match decode::<ServerMsg>(&m) {
+                        Some(Ok((ServerMsg::Reply { seq: s, .. }, _))) => {
+                            if let Some((_, at)) = sent.iter().find(|(q, _)| *q == s) {
+                                latencies.push(at.elapsed().as_secs_f64());
+                            }
+                        }
+                        Some(Ok((ServerMsg::Frame { board, .. }, _))) => {
+                            frames += 1;
+                            if let Some(b) = board
+                                && alarm_seen.is_none()
+                                && b.alarms.iter().any(|a| a.kind.contains("pump A failed"))
+                            {
+                                alarm_seen = Some(Instant::now());
+                            }
+                            if b_outcome_done(&m) { break; }
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+        (latencies, frames, t0.elapsed().as_secs_f64(), acked)
+    });
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let _ = flooders.join();
+    let hosts = server.shutdown();
+    let (passed, flags) = hosts[1].with(|h| {
+        let g = h.session.grader().expect("graded");
+        (h.session.lesson_outcome().map(|(p, _)| p), g.flags().iter().map(|f| f.what.clone()).collect::<Vec<_>>())
+    });
+    let mut sorted = latencies.clone();
+    sorted.sort_by(f64::total_cmp);
+    let p99 = sorted[((sorted.len() as f64 * 0.99).ceil() as usize).min(sorted.len()) - 1];
+    let fps = f64::from(frames) / seconds;
+    eprintln!(
+        "flood: {} probes, round trip p50 {:.2} ms p99 {:.2} ms max {:.2} ms; {fps:.1} frames/s over {seconds:.1} s",
+        sorted.len(),
+        sorted[sorted.len() / 2] * 1e3,
+        p99 * 1e3,
+        sorted[sorted.len() - 1] * 1e3
+    );
+    assert!(acked, "bo acknowledged");
+    assert!(sorted.len() > 50, "{} replies", sorted.len());
+    assert!(p99 <= 0.020, "bo's commands answered within 20 ms at the 99th percentile: {:.2} ms", p99 * 1e3);
+    assert!(fps >= 30.0, "bo's frames: {fps:.1} a second");
+    assert_eq!(passed, Some(true), "bo's grade is the one he earned: {flags:?}");
+    assert!(!flags.iter().any(|f| f.contains("fell behind")), "bo's session kept real time: {flags:?}");
+}
+
+/// Whether a frame's board says the lesson is judged.
+fn b_outcome_done(m: &Message) -> bool {
+    matches!(decode::<ServerMsg>(m), Some(Ok((ServerMsg::Frame { board: Some(b), .. }, _))) if b.outcome.is_some())
+}

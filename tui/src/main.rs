@@ -113,13 +113,20 @@ enum Command {
     },
     /// Re-run a saved session headless: compared with a recording made while it ran
     /// (`--against`: prints "identical" or the first row and column that differ, exit status
-    /// 1), or, for a saved lesson run, graded again (the grade, exit status 1 on a fail).
+    /// 1), or, for a saved lesson run, graded again: every attempt it kept, and the one the
+    /// lesson grades (exit status 1 on a fail). First it says what the run is: "official,
+    /// unchanged" (signed by a station), "edited: not an official grade" (exit status 3) or
+    /// "practice: unsigned".
     Replay {
-        /// The session saved with `save FILE.toml`.
+        /// The session saved with `save FILE.toml` (or by `tvc serve`).
         session: PathBuf,
         /// The CSV recorded during it.
         #[arg(long)]
         against: Option<PathBuf>,
+        /// A station's public key file to trust (repeatable); without it, the
+        /// `station.key.pub` kept beside the server's data above the run.
+        #[arg(long, value_name = "FILE")]
+        station_key: Vec<PathBuf>,
     },
     /// Check lessons before they ship: each graded with its model answer, a human-paced
     /// answer (docs/assumptions.md), no action and generic gaming strategies, and its
@@ -381,7 +388,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Replay { session, against } => {
+        Command::Replay { session, against, station_key } => {
             let scenario = match Scenario::load(&session) {
                 Ok(s) => s,
                 Err(e) => {
@@ -389,23 +396,43 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            let Some(against) = against else {
-                return regrade(&scenario);
-            };
-            match tvc_core::replay::compare(&scenario, &against) {
-                Ok(c @ tvc_core::replay::Comparison::Identical { .. }) => {
-                    println!("{c}");
-                    ExitCode::SUCCESS
-                }
-                Ok(c) => {
-                    println!("{c}");
-                    ExitCode::from(1)
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(2)
+            let mut trusted = Vec::new();
+            for f in &station_key {
+                match std::fs::read_to_string(f)
+                    .map_err(|e| e.to_string())
+                    .and_then(|t| tvc_net::signing::public_key(&t))
+                {
+                    Ok(k) => trusted.push(k),
+                    Err(e) => {
+                        eprintln!("error: --station-key {}: {e}", f.display());
+                        return ExitCode::from(2);
+                    }
                 }
             }
+            if station_key.is_empty() {
+                trusted = tvc_net::signing::trusted_beside(&session);
+            }
+            let standing = tvc_net::signing::standing(&session, &trusted);
+            println!("{}: {standing}", session.display());
+            let code = match against {
+                None => regrade(&scenario),
+                Some(against) => match tvc_core::replay::compare(&scenario, &against) {
+                    Ok(c @ tvc_core::replay::Comparison::Identical { .. }) => {
+                        println!("{c}");
+                        ExitCode::SUCCESS
+                    }
+                    Ok(c) => {
+                        println!("{c}");
+                        ExitCode::from(1)
+                    }
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        ExitCode::from(2)
+                    }
+                },
+            };
+            // An edited run is no grade, whatever it replays to.
+            if matches!(standing, tvc_net::signing::Standing::Edited { .. }) { ExitCode::from(3) } else { code }
         }
         Command::Serve(a) => match tvc_tui::serve::run(&a) {
             Ok(None) => ExitCode::SUCCESS,
@@ -623,8 +650,28 @@ fn regrade(scenario: &Scenario) -> ExitCode {
         eprintln!("error: {} is not a lesson run: compare it with a recording (--against FILE.csv)", scenario.name);
         return ExitCode::from(2);
     };
-    let passed = print_grade(&lesson.title, scenario) == tvc_tui::batch::Grade::Passed;
-    if passed { ExitCode::SUCCESS } else { ExitCode::from(1) }
+    let Some(r) = tvc_core::regrade::regrade(scenario) else { return ExitCode::from(2) };
+    println!("lesson: {}: {}", lesson.title, r.headline());
+    if let Some(h) = &r.halted {
+        println!("  not graded: the run halted ({h})");
+    }
+    let many = r.attempts.len() > 1;
+    for (i, a) in r.attempts.iter().enumerate() {
+        if many {
+            let graded = if i == r.graded { " — graded" } else { "" };
+            let ended = if a.ended_by.is_empty() { String::new() } else { format!(", {}", a.ended_by) };
+            let word = if a.passed { "passed" } else { "not passed" };
+            println!("  attempt {} ({:.3}–{:.3} s{ended}): {word}{graded}", a.number, a.from, a.to);
+        }
+        let pad = if many { "    " } else { "  " };
+        for c in &a.criteria {
+            println!("{pad}{c}");
+        }
+        for f in &a.flags {
+            println!("{pad}flagged: {f}");
+        }
+    }
+    if r.passed { ExitCode::SUCCESS } else { ExitCode::from(1) }
 }
 
 /// Grade a lesson headless as a trainee's run of it (its operator events are the trainee's

@@ -54,6 +54,11 @@ pub struct ServeArgs {
     /// beyond one machine; consoles attach with `--connect wss://HOST:PORT`.
     #[arg(long, num_args = 2, value_names = ["CERT", "KEY"])]
     pub tls: Option<Vec<PathBuf>>,
+    /// The station's signing key (64 hex digits; made there once if missing): each saved
+    /// run is signed with it, so that `tvc replay` tells an official grade from an edited
+    /// file. Default: `station.key` in the record folder, its public half beside it.
+    #[arg(long, value_name = "FILE")]
+    pub signing_key: Option<PathBuf>,
 }
 
 /// Open each trainee's session.
@@ -114,6 +119,8 @@ pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
         Some([cert, key]) => Some(tvc_net::tls::server_config(cert, key).map_err(anyhow::Error::msg)?),
         _ => None,
     };
+    let key_file = a.signing_key.clone().unwrap_or_else(|| a.record_dir.join("station.key"));
+    let key = tvc_net::signing::StationKey::load_or_create(&key_file).map_err(anyhow::Error::msg)?;
     let sessions = sessions(a)?;
     let names: Vec<String> = sessions.iter().map(|(n, _)| n.clone()).collect();
     let tokens = match &a.tokens {
@@ -127,6 +134,11 @@ pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
     let server = tvc_net::serve(sessions, Arc::new(tvc_faces::clock::SystemClock::default()), config)
         .map_err(anyhow::Error::msg)?;
     println!("tvc serve: {} session(s) on {scheme}://{}", names.len(), server.addr);
+    println!(
+        "saved runs are signed by station key {} ({})",
+        key.fingerprint(),
+        tvc_net::signing::public_path(&key_file).display()
+    );
     if !server.addr.ip().is_loopback() && scheme == "ws" {
         println!("listening beyond this machine without TLS: stay on a trusted network");
     }
@@ -159,7 +171,7 @@ pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
         std::thread::sleep(Duration::from_millis(50));
     };
     for host in server.shutdown() {
-        host.with(|h| close(&host.trainee, &mut h.session, &a.record_dir));
+        host.with(|h| close(&host.trainee, &mut h.session, &a.record_dir, &key));
     }
     Ok(sig)
 }
@@ -170,25 +182,39 @@ fn say(line: &str) {
     let _ = writeln!(std::io::stdout(), "{line}");
 }
 
-/// Finish a served session: the recording closed, the session saved, the debrief written.
-fn close(trainee: &str, s: &mut Session, dir: &Path) {
-    if s.engine().recording().is_some()
+/// Finish a served session: the recording closed, the session saved (as the station sees
+/// it: the schedule, the seed, every attempt), the debrief written over the whole run, and
+/// the run signed with the station's key.
+fn close(trainee: &str, s: &mut Session, dir: &Path, key: &tvc_net::signing::StationKey) {
+    let recording = s.engine().recording().map(|r| r.path().to_path_buf());
+    if recording.is_some()
         && let Err(e) = s.execute(Command::StopRecording)
     {
         eprintln!("{trainee}: the recording was not closed: {e}");
     }
     let saved = dir.join(trainee).join(format!("{trainee}-session.toml"));
-    match s.save_scenario(&saved) {
+    let text = s.saved_scenario(&saved, true);
+    match std::fs::write(&saved, text) {
         Ok(()) => say(&format!("{trainee}: session saved to {}", saved.display())),
         Err(e) => eprintln!("{trainee}: {}: {e}", saved.display()),
     }
     if s.lesson().is_some() {
-        match s.debrief().map(Path::to_path_buf) {
-            Some(p) => say(&format!("{trainee}: debrief {}", p.display())),
-            None => match s.write_debrief() {
-                Ok(p) => say(&format!("{trainee}: debrief {}", p.display())),
-                Err(e) => eprintln!("{trainee}: debrief not written: {e}"),
-            },
+        // The station's debrief, over the whole run, whatever a console asked for before.
+        match s.write_debrief() {
+            Ok(p) => say(&format!("{trainee}: debrief {}", p.display())),
+            Err(e) => eprintln!("{trainee}: debrief not written: {e}"),
         }
+    }
+    let mut files: Vec<std::path::PathBuf> = Vec::new();
+    if let Some(r) = &recording {
+        files.push(r.clone());
+        let log = tvc_core::log::events_path(r);
+        if log.exists() {
+            files.push(log);
+        }
+    }
+    match key.sign_run(&saved, &files) {
+        Ok(p) => say(&format!("{trainee}: signed {} ({} files)", p.display(), files.len() + 1)),
+        Err(e) => eprintln!("{trainee}: the run was not signed: {e}"),
     }
 }

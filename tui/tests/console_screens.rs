@@ -164,7 +164,7 @@ fn a_lesson_opens_on_its_briefing_as_the_trainees_console() {
     assert!(text.contains("BRIEFING · Position transducers failing hard-over"), "{text}");
     assert!(text.contains("graded on"), "{text}");
     assert!(text.contains("trainee's authority: faults, freeze, rate and rewind are the instructor's"), "{text}");
-    assert!(!text.contains("at 2 s") && !text.contains("instructor's notes"), "no failure schedule: {text}");
+    assert!(!text.contains("at 7 s") && !text.contains("instructor's notes"), "no failure schedule: {text}");
     insta::assert_snapshot!("lesson_briefing", s.backend());
     // The trainee may not arm a malfunction (the refusal is on the message line), nor freeze.
     type_line(&mut a, "arm pump b fail when rock_deg above 3");
@@ -187,10 +187,10 @@ fn lesson_view_shows_objectives_criteria_and_armed_malfunctions() {
     a.session.set_role(tvc_core::Role::Instructor);
     type_line(&mut a, "start");
     type_line(&mut a, "arm pump b fail when rock_deg above 3");
-    a.session.run_headless(2.5).expect("run");
+    a.session.run_headless(7.5).expect("run");
     // The trainee acknowledges (the instructor's acknowledgement would not be theirs).
     a.session.execute_as(tvc_core::Role::Trainee, tvc_core::Command::Acknowledge).expect("ack");
-    a.session.run_headless(3.0).expect("run");
+    a.session.run_headless(8.0).expect("run");
     let s = screen(&a, 140, 45);
     let text = format!("{}", s.backend());
     assert!(text.contains("Position transducers failing hard-over"), "{text}");
@@ -204,10 +204,10 @@ fn lesson_view_shows_objectives_criteria_and_armed_malfunctions() {
     let s = screen(&a, 140, 45);
     let text = format!("{}", s.backend());
     assert!(text.contains("· Hold 0.5° rock on the FLCU"), "{text}");
-    assert!(text.contains("[PASS] transducer_failed rises: acknowledge within 3 s, each time:"), "{text}");
-    assert!(text.contains("[waiting] position_error rises: controller to open_loop within 1 s"), "{text}");
+    assert!(text.contains("[PASS] transducer_failed rises: acknowledge within 3 s of each rising:"), "{text}");
+    assert!(text.contains("[waiting] position_error rises: controller to open_loop within 12 s"), "{text}");
     assert!(text.contains("when rock_deg above 3: instructor: pump B: FAILED"), "{text}");
-    assert!(text.contains("· The first rock LVDT goes hard-over at 2 s"), "the instructor's notes: {text}");
+    assert!(text.contains("· The first rock LVDT goes hard-over at 7 s"), "the instructor's notes: {text}");
     insta::assert_snapshot!("lesson_view", s.backend());
     // The same moment on the trainee's console: no armed list, no instructor's notes.
     a.session.set_role(tvc_core::Role::Trainee);
@@ -329,16 +329,16 @@ fn a_reviewed_run_shows_its_timeline_and_steps_from_mark_to_mark() {
     let saved = tvc_core::Scenario::load(&path).expect("lesson");
     let mut a = App::new(Session::review(&saved).expect("review"));
     let text = format!("{}", screen(&a, 140, 45).backend());
-    assert!(text.contains("review t = 8.000 / 8.000 s"), "{text}");
+    assert!(text.contains("review t = 21.000 / 21.000 s"), "{text}");
     assert!(text.contains('F') && text.contains('A') && text.contains('▲'), "marks and the cursor: {text}");
     // `,` steps back to the last mark, `.` forward; `seek` goes anywhere.
     key(&mut a, KeyCode::Char(','));
     let back = a.session.engine().time();
-    assert!(back < 8.0, "{back}");
-    type_line(&mut a, "seek 2.1");
-    assert!((a.session.engine().time() - 2.1).abs() < 1e-9);
+    assert!(back < 21.0, "{back}");
+    type_line(&mut a, "seek 7.1");
+    assert!((a.session.engine().time() - 7.1).abs() < 1e-9);
     key(&mut a, KeyCode::Char('.'));
-    assert!(a.session.engine().time() > 2.1);
+    assert!(a.session.engine().time() > 7.1);
     let s = screen(&a, 140, 45);
     insta::assert_snapshot!("review_timeline", s.backend());
 }

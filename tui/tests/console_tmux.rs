@@ -20,7 +20,12 @@ fn screen(session: &str) -> String {
 }
 
 fn wait_for(session: &str, needle: &str) -> String {
-    for _ in 0..100 {
+    wait_within(session, needle, 10.0)
+}
+
+/// Wait up to `seconds` for `needle` on the screen.
+fn wait_within(session: &str, needle: &str, seconds: f64) -> String {
+    for _ in 0..(seconds * 10.0).ceil() as u32 {
         let s = screen(session);
         if s.contains(needle) {
             return s;
@@ -80,16 +85,25 @@ fn alive(pid: &str) -> bool {
 /// file's text when given. The pid file names the console itself (`exec` keeps the shell's
 /// pid). Returns the tmux session's name, the folder and the pid file.
 fn lesson_in_tmux(tag: &str, lesson: Option<String>, args: &str) -> (String, std::path::PathBuf, std::path::PathBuf) {
+    lesson_file_in_tmux(tag, "lesson-both-pumps-fail.toml", lesson, args)
+}
+
+/// [`lesson_in_tmux`] on the shipped lesson `name`.
+fn lesson_file_in_tmux(
+    tag: &str,
+    name: &str,
+    lesson: Option<String>,
+    args: &str,
+) -> (String, std::path::PathBuf, std::path::PathBuf) {
     let session = format!("tvc-{tag}-{}", std::process::id());
     let bin = env!("CARGO_BIN_EXE_tvc");
     let dir = std::env::temp_dir().join(format!("tvc-tmux-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("dir");
-    let shipped =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios").join(name);
     let file = match lesson {
         Some(text) => {
-            let copy = dir.join("both-pumps-fail.toml");
+            let copy = dir.join(name.trim_start_matches("lesson-"));
             std::fs::write(&copy, text).expect("lesson copy");
             copy
         }
@@ -114,9 +128,9 @@ fn lesson_in_tmux(tag: &str, lesson: Option<String>, args: &str) -> (String, std
 
 #[test]
 fn a_lesson_in_tmux_briefs_refuses_grades_and_exits_on_sigterm_when_frozen() {
-    // The shipped lesson, lending the trainee the rate (so that the test's reaction time
-    // stays well inside the lesson's limits at half speed); the debrief goes to the per-user
-    // data folder (here the test's own), never the current one.
+    // The shipped lesson, lending the trainee the rate (twice real time, so that the test
+    // takes half the lesson's 21 s); the debrief goes to the per-user data folder (here the
+    // test's own), never the current one.
     let shipped =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
     let text =
@@ -124,20 +138,28 @@ fn a_lesson_in_tmux_briefs_refuses_grades_and_exits_on_sigterm_when_frozen() {
     let (session, dir, pidfile) = lesson_in_tmux("lesson", Some(text), "--trainee ada");
     let brief = wait_for(&session, "BRIEFING · Both pumps fail");
     assert!(brief.contains("graded on") && brief.contains("Enter (or :start) begins the lesson"), "{brief}");
-    assert!(!brief.contains("fails at 2 s"), "the trainee is not told the failure schedule:\n{brief}");
+    assert!(!brief.contains("fails at 7 s"), "the trainee is not told the failure schedule:\n{brief}");
     // The trainee's fault command is refused, on screen.
     tmux(&["send-keys", "-t", &session, ":"]);
     tmux(&["send-keys", "-t", &session, "pump a fail", "Enter"]);
     wait_for(&session, "faults and their repair are the instructor's");
     tmux(&["send-keys", "-t", &session, ":"]);
-    tmux(&["send-keys", "-t", &session, "rate 0.5", "Enter"]);
+    // A refused line stays on the command line for correcting: Escape leaves it.
+    tmux(&["send-keys", "-t", &session, "Escape"]);
+    tmux(&["send-keys", "-t", &session, ":"]);
+    tmux(&["send-keys", "-t", &session, "rate 2", "Enter"]);
+    wait_for(&session, "rate 2×");
     tmux(&["send-keys", "-t", &session, "Enter"]);
     let first = wait_for(&session, "lesson started");
     assert!(first.contains("[waiting] pump_failed"), "the criteria are shown:\n{first}");
+    // A person's reaction to each alarm (a key pressed at once would be quicker than anyone
+    // reacts, and flagged): half a second of wall time, a second of the lesson's at 2×.
     wait_for(&session, "pump A failed");
+    sleep(Duration::from_millis(500));
     tmux(&["send-keys", "-t", &session, "a"]);
     wait_for(&session, "[PASS] pump_failed");
     wait_for(&session, "pump B failed");
+    sleep(Duration::from_millis(500));
     tmux(&["send-keys", "-t", &session, "a"]);
     wait_for(&session, "supply pressure low");
     tmux(&["send-keys", "-t", &session, ":"]);
@@ -162,8 +184,8 @@ fn a_lesson_in_tmux_briefs_refuses_grades_and_exits_on_sigterm_when_frozen() {
     let md = std::fs::read_to_string(debriefs.join(md_name)).expect("debrief");
     assert!(md.contains("grade: **PASSED** (2 of 2 criteria passed)"), "{md}");
     assert!(md.contains("trainee: **ada**"), "{md}");
-    assert!(md.contains("| pump A failed | 2.000 |"), "{md}");
-    assert!(md.contains("0.00 s: rate 0.5× (by the trainee)"), "the lent rate is flagged:\n{md}");
+    assert!(md.contains("| pump A failed | 7.000 |"), "{md}");
+    assert!(md.contains("s: rate 2× (by the trainee)"), "the lent rate is flagged:\n{md}");
     let stem = md_name.trim_end_matches("-debrief.md");
     for png in ["angles", "hydraulics"] {
         let bytes = std::fs::read(debriefs.join(format!("{stem}-{png}.png"))).expect(png);
@@ -266,4 +288,26 @@ fn paused_at_the_maximum_rate_the_charts_keep_their_data_back_to_the_start() {
     tmux(&["send-keys", "-t", &session, "q"]);
     wait_for(&session, "CONSOLE-EXITED");
     tmux(&["kill-session", "-t", &session]);
+}
+
+#[test]
+fn a_trainee_typing_the_asked_command_after_enter_at_a_persons_pace_passes() {
+    // The rock step at real time: Enter on the briefing, a second to read the screen, then
+    // `:step rock 0.3` and Enter at three keys a second (docs/assumptions.md, the human
+    // allowance): in force about 6 s into the lesson, inside its 8 s.
+    let (session, dir, _pidfile) = lesson_file_in_tmux("human", "lesson-pqm1-prime-rock-step.toml", None, "");
+    wait_for(&session, "BRIEFING");
+    tmux(&["send-keys", "-t", &session, "Enter"]);
+    wait_for(&session, "lesson started");
+    sleep(Duration::from_secs(1));
+    for key in std::iter::once(":".to_string()).chain("step rock 0.3".chars().map(String::from)) {
+        // tmux reads `;` and some words as its own: each key as a literal.
+        tmux(&["send-keys", "-t", &session, "-l", &key]);
+        sleep(Duration::from_millis(333));
+    }
+    tmux(&["send-keys", "-t", &session, "Enter"]);
+    let end = wait_within(&session, "lesson PASSED", 15.0);
+    assert!(end.contains("[PASS] command rock"), "{end}");
+    tmux(&["kill-session", "-t", &session]);
+    let _ = std::fs::remove_dir_all(dir);
 }

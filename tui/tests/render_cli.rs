@@ -24,26 +24,26 @@ fn stdout(o: &Output) -> String {
 fn the_screen_at_several_times_of_two_lessons_says_what_happened_then() {
     let pumps = lesson("lesson-both-pumps-fail");
     // Before the first failure, between the two, after the second (the alarm standing).
-    let before = stdout(&render(&pumps, "1.5", &[]));
-    assert!(!before.contains("pump A FAILED") && before.contains(" 1.5/8.0 s"), "{before}");
-    let between = stdout(&render(&pumps, "3", &[]));
+    let before = stdout(&render(&pumps, "5", &[]));
+    assert!(!before.contains("pump A FAILED") && before.contains(" 5.0/21.0 s"), "{before}");
+    let between = stdout(&render(&pumps, "8.5", &[]));
     assert!(between.contains("pump A FAILED") && !between.contains("pump B FAILED"), "{between}");
-    let after = stdout(&render(&pumps, "5.1", &[]));
+    let after = stdout(&render(&pumps, "10.6", &[]));
     assert!(after.contains("pump A FAILED  pump B FAILED") && after.contains("ACTIVE: pump B failed"), "{after}");
-    assert!(after.contains(" 5.1/8.0 s") && after.contains("0 fps"), "fixed figures, the time: {after}");
+    assert!(after.contains(" 10.6/21.0 s") && after.contains("0 fps"), "fixed figures, the time: {after}");
     assert_eq!(after.lines().count(), 40, "120x40 by default");
     // The other lesson, in its lesson view and at another size.
     let motors = lesson("lesson-torque-motors-lost");
-    let o = render(&motors, "6.5", &["--view", "lesson", "--size", "100x30"]);
+    let o = render(&motors, "11", &["--view", "lesson", "--size", "100x30"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let view = stdout(&o);
     assert_eq!(view.lines().count(), 30);
     assert!(view.lines().all(|l| l.chars().count() <= 100));
     assert!(view.contains("criteria") || view.contains("objectives"), "{view}");
     // The chart variants: spools and flows below, the actuators' own coordinates.
-    let spools = stdout(&render(&pumps, "5.1", &["--view", "spools"]));
+    let spools = stdout(&render(&pumps, "10.6", &["--view", "spools"]));
     assert!(spools.contains("spool position (in)") && !spools.contains("servovalve current"), "{spools}");
-    let expert = stdout(&render(&pumps, "5.1", &["--view", "expert"]));
+    let expert = stdout(&render(&pumps, "10.6", &["--view", "expert"]));
     assert!(expert.contains("tilt / rock (deg)") && !expert.contains("pitch / yaw (deg)"), "{expert}");
 }
 
@@ -51,17 +51,17 @@ fn the_screen_at_several_times_of_two_lessons_says_what_happened_then() {
 fn a_render_is_byte_identical_run_after_run_in_every_format() {
     let pumps = lesson("lesson-both-pumps-fail");
     for format in ["text", "ansi", "svg"] {
-        let a = render(&pumps, "5.1", &["--format", format]);
-        let b = render(&pumps, "5.1", &["--format", format]);
+        let a = render(&pumps, "10.6", &["--format", format]);
+        let b = render(&pumps, "10.6", &["--format", format]);
         assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
         assert_eq!(a.stdout, b.stdout, "{format} differs between two runs");
     }
-    let ansi = stdout(&render(&pumps, "5.1", &["--format", "ansi"]));
+    let ansi = stdout(&render(&pumps, "10.6", &["--format", "ansi"]));
     assert!(ansi.contains("\x1b[0;") && ansi.contains('m'), "colours as SGR escapes");
-    let svg = stdout(&render(&pumps, "5.1", &["--format", "svg"]));
+    let svg = stdout(&render(&pumps, "10.6", &["--format", "svg"]));
     assert!(svg.starts_with("<svg ") && svg.trim_end().ends_with("</svg>"), "{svg}");
     // Every glyph of the screen is in the picture, each at its own cell.
-    let text = stdout(&render(&pumps, "5.1", &[]));
+    let text = stdout(&render(&pumps, "10.6", &[]));
     let glyphs = text.chars().filter(|c| !c.is_whitespace()).count();
     assert_eq!(svg.matches("<text ").count(), glyphs, "one element a glyph");
     assert!(svg.contains(">&lt;</text>") || !text.contains('<'), "escaped");
@@ -69,10 +69,10 @@ fn a_render_is_byte_identical_run_after_run_in_every_format() {
 
 #[test]
 fn a_time_past_the_end_is_refused_with_the_end() {
-    let o = render(&lesson("lesson-both-pumps-fail"), "9", &[]);
+    let o = render(&lesson("lesson-both-pumps-fail"), "22", &[]);
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("--at 9") && e.contains("to 8 s"), "{e}");
+    assert!(e.contains("--at 22") && e.contains("to 21 s"), "{e}");
 }
 
 #[test]
@@ -84,25 +84,25 @@ fn check_passes_an_unchanged_lesson_and_catches_a_loss_moved_by_half_a_second() 
     let scenario = dir.join("motors.toml");
     std::fs::write(&scenario, &text).expect("copy");
     // The expected screens: just after the second loss, as text and as SVG.
-    for (format, name) in [("text", "motors@6.2s.charts.120x40.txt"), ("svg", "motors@6.2s.charts.120x40.svg")] {
-        let o = render(&scenario, "6.2", &["--format", format, "--out", dir.join(name).to_str().expect("utf-8")]);
+    for (format, name) in [("text", "motors@10.7s.charts.120x40.txt"), ("svg", "motors@10.7s.charts.120x40.svg")] {
+        let o = render(&scenario, "10.7", &["--format", format, "--out", dir.join(name).to_str().expect("utf-8")]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let check = |extra: &[&str]| tvc().arg("render").arg("--check").arg(&dir).args(extra).output().expect("check");
     let same = check(&[]);
     assert!(same.status.success(), "{}{}", stdout(&same), String::from_utf8_lossy(&same.stderr));
     assert!(stdout(&same).contains("2 snapshot(s), 0 differ"), "{}", stdout(&same));
-    // The second loss half a second later: the screen at 6.2 s differs, and the diff shows it.
-    assert!(text.contains("t = 6.0\naction = \"torque_motors\""), "the lesson's second loss moved");
+    // The second loss half a second later: the screen at 10.7 s differs, and the diff shows it.
+    assert!(text.contains("t = 10.5\naction = \"torque_motors\""), "the lesson's second loss moved");
     std::fs::write(
         &scenario,
-        text.replace("t = 6.0\naction = \"torque_motors\"", "t = 6.5\naction = \"torque_motors\""),
+        text.replace("t = 10.5\naction = \"torque_motors\"", "t = 11.0\naction = \"torque_motors\""),
     )
     .expect("write");
     let moved = check(&[]);
     assert_eq!(moved.status.code(), Some(1), "{}", stdout(&moved));
     let report = stdout(&moved);
-    assert!(report.contains("DIFFERS  motors@6.2s.charts.120x40.txt") && report.contains("@@"), "{report}");
+    assert!(report.contains("DIFFERS  motors@10.7s.charts.120x40.txt") && report.contains("@@"), "{report}");
     assert!(report.contains("2 snapshot(s), 2 differ"), "{report}");
     // --update takes the new screens; the next check passes.
     assert!(check(&["--update"]).status.success());

@@ -168,7 +168,7 @@ fn replay_says_identical_or_names_the_first_difference() {
     let out = tvc().arg("replay").arg(&scenario).arg("--against").arg(&csv).output().expect("replay");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
-        out.status.success() && stdout.starts_with("identical: 2001 rows"),
+        out.status.success() && stdout.contains("practice: unsigned\nidentical: 2001 rows"),
         "{stdout}{}",
         String::from_utf8_lossy(&out.stderr)
     );
@@ -201,18 +201,22 @@ fn run_all_prints_a_table_of_every_scenario_and_fails_on_a_broken_one() {
         .filter(|e| e.as_ref().is_ok_and(|e| e.file_name().to_string_lossy().starts_with("lesson-")))
         .count();
     assert!(lessons >= 8);
-    assert_eq!(stdout.lines().filter(|l| l.contains(" | pass | fail | ")).count(), lessons, "{stdout}");
+    assert_eq!(
+        stdout.lines().filter(|l| l.contains(" | pass | fail | ") && l.contains(" runs ok |")).count(),
+        lessons,
+        "{stdout}"
+    );
     // A lesson whose answer comes too late is not as expected: the batch says so and fails.
     let dir = std::env::temp_dir().join(format!("tvc-batch-late-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
     let text = std::fs::read_to_string(root().join("assets/scenarios/lesson-both-pumps-fail.toml")).expect("lesson");
-    std::fs::write(dir.join("late.toml"), text.replace("within = 1.0", "within = 0.1")).expect("write");
+    std::fs::write(dir.join("late.toml"), text.replace("within = 8.0", "within = 0.1")).expect("write");
     let out = tvc().arg("run").arg("--all").arg(&dir).output().expect("run");
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("| fail | fail |") && stdout.contains("NOT AS EXPECTED"), "{stdout}");
     assert!(
-        stdout.contains("supply_low rises: supply to ghu within 0.1 s, each time: occurrence 1 at")
+        stdout.contains("supply_low rises: supply to ghu within 0.1 s of each rising: occurrence 1 at")
             && stdout.contains("no response within 0.1 s"),
         "{stdout}"
     );
@@ -344,7 +348,7 @@ fn run_on_a_lesson_prints_the_grade_and_fails_on_a_fail() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "the model answer passes: {stdout}");
     assert!(stdout.contains("lesson: Both pumps fail: PASSED"), "{stdout}");
-    assert!(stdout.contains("[PASS] supply_low rises: supply to ghu within 1 s, each time:"), "{stdout}");
+    assert!(stdout.contains("[PASS] supply_low rises: supply to ghu within 8 s of each rising:"), "{stdout}");
     // Without the model answer's switch to the GHU the lesson fails, and so does the run.
     let dir = std::env::temp_dir().join(format!("tvc-run-lesson-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
@@ -417,5 +421,59 @@ fn run_all_says_which_debrief_was_not_written_and_fails() {
         let (code, _, stderr) = run(&out, jobs);
         assert_eq!(code, Some(2), "--jobs {jobs}: {stderr}");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn replay_tells_an_official_run_from_an_edited_one_and_from_practice() {
+    // A station's run, signed at shutdown with the key it makes beside its data.
+    let dir = std::env::temp_dir().join(format!("tvc-signed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let lesson = root().join("assets/scenarios/lesson-pump-failure-at-40s.toml");
+    let out = tvc()
+        .args(["serve", "--trainee", "ada", "--listen", "127.0.0.1:0", "--quit-after", "0.5", "--record-dir"])
+        .arg(&dir)
+        .arg(&lesson)
+        .output()
+        .expect("serve");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("saved runs are signed by station key") && stdout.contains("ada: signed"), "{stdout}");
+    let saved = dir.join("ada/ada-session.toml");
+    let replay = |path: &std::path::Path| tvc().arg("replay").arg(path).output().expect("replay");
+    let official = replay(&saved);
+    let text = String::from_utf8_lossy(&official.stdout);
+    assert!(text.contains("official, unchanged (signed by station key "), "{text}");
+    // Three actions added by hand to the saved run: edited, not a grade, a non-zero status.
+    let original = std::fs::read_to_string(&saved).expect("saved");
+    let ack = "{ t = 0.0, by = \"operator\", action = \"acknowledge\" }";
+    let edited_text = if original.contains("events = []") {
+        original.replacen("events = []", &format!("events = [{ack}, {ack}, {ack}]"), 1)
+    } else {
+        let event = "\n[[events]]\nt = 0.0\nby = \"operator\"\naction = \"acknowledge\"\n";
+        format!("{original}{}", event.repeat(3))
+    };
+    assert!(tvc_core::Scenario::from_toml_str(&saved, &edited_text).is_ok(), "the edited run loads:\n{edited_text}");
+    std::fs::write(&saved, &edited_text).expect("edit");
+    let edited = replay(&saved);
+    let text = String::from_utf8_lossy(&edited.stdout);
+    assert!(
+        text.contains("edited: not an official grade (ada-session.toml differs from what the station signed)"),
+        "{text}"
+    );
+    assert_eq!(edited.status.code(), Some(3), "{text}");
+    // Its recording changed instead: edited too.
+    std::fs::write(&saved, &original).expect("restore");
+    let csv = dir.join("ada/tvc-recording-001.csv");
+    let mut rows = std::fs::read_to_string(&csv).expect("csv");
+    rows.push_str("0.001\n");
+    std::fs::write(&csv, rows).expect("edit csv");
+    let text = String::from_utf8_lossy(&replay(&saved).stdout).into_owned();
+    assert!(text.contains("tvc-recording-001.csv differs"), "{text}");
+    // A run saved on a trainee's own console is practice.
+    let practice = dir.join("practice.toml");
+    std::fs::write(&practice, &original).expect("copy");
+    let text = String::from_utf8_lossy(&replay(&practice).stdout).into_owned();
+    assert!(text.contains("practice: unsigned"), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
 }

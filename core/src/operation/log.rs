@@ -116,6 +116,13 @@ pub fn collapsed(log: &Chunked<(f64, String)>, filter: LogFilter, newest: usize,
     out
 }
 
+/// Where a recording's event log goes: `STEM-events.log` next to `STEM.csv`.
+#[must_use]
+pub fn events_path(recording: &Path) -> PathBuf {
+    let stem = recording.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned());
+    recording.with_file_name(format!("{stem}-events.log"))
+}
+
 /// Write the whole log beside a recording: `STEM-events.log` next to `STEM.csv`; the lines
 /// that tell the schedule only when `schedule` (the console that recorded may see it).
 ///
@@ -127,8 +134,7 @@ pub fn write_beside(
     dropped: usize,
     schedule: bool,
 ) -> std::io::Result<PathBuf> {
-    let stem = recording.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned());
-    let path = recording.with_file_name(format!("{stem}-events.log"));
+    let path = events_path(recording);
     let mut w = std::io::BufWriter::new(std::fs::File::create(&path)?);
     if dropped > 0 {
         writeln!(w, "({dropped} earlier lines not kept)")?;

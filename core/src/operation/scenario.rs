@@ -69,7 +69,7 @@ use crate::sim::waveform::{Shape, Waveform};
 
 pub use crate::sim::command_rule::{MAX_DURATION, check_command, gimbal_limit, other_peaks};
 
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawScenario {
     name: String,
@@ -99,6 +99,49 @@ struct RawScenario {
     // A saved lesson run keeps its lesson, so that it can be graded again and reviewed.
     #[serde(skip_serializing_if = "Option::is_none")]
     lesson: Option<RawLesson>,
+    // A saved lesson run keeps every attempt a rewind, restore or reset cut short, with the
+    // events it ran, so that a replay grades the attempt the lesson grades.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    attempts: Vec<RawAttempt>,
+}
+
+/// An attempt cut short, as a saved run writes it.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawAttempt {
+    number: u32,
+    from: f64,
+    to: f64,
+    ended_by: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    wall_s: Option<f64>,
+    #[serde(default)]
+    resumed_from: f64,
+    passed: bool,
+    #[serde(default)]
+    events: Vec<RawEvent>,
+}
+
+/// An attempt a rewind, restore or reset cut short, from a saved run: the run it was, to
+/// be graded again to where it was cut.
+#[derive(Debug, Clone)]
+pub struct SavedAttempt {
+    /// 1 for the first.
+    pub number: u32,
+    /// Simulated time it started from and was cut at, s.
+    pub from: f64,
+    /// Simulated time it was cut at, s.
+    pub to: f64,
+    /// What ended it, with its author and when.
+    pub ended_by: String,
+    /// The wall clock when it was cut, s since the epoch (where the face gave a clock).
+    pub wall: Option<f64>,
+    /// Whether it had passed when it was cut, as the live session judged it.
+    pub passed_live: bool,
+    /// Where the next attempt started from, s.
+    pub resumed_from: f64,
+    /// Its run from the start: the events it applied (its lesson, no triggers).
+    pub scenario: Box<Scenario>,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -121,7 +164,7 @@ pub(crate) struct RawLesson {
     graded_attempt: Option<String>,
 }
 
-#[derive(Debug, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawInitial {
     #[serde(default)]
@@ -147,7 +190,7 @@ enum Action {
 
 /// A trigger's condition as written: exactly one of `signal` (with `above` or `below`),
 /// `alarm` (with `on = "raised"` or `"acknowledged"`), or `operator`.
-#[derive(Debug, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawWhen {
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -164,7 +207,7 @@ struct RawWhen {
     operator: Option<String>,
 }
 
-#[derive(Debug, Default, Deserialize, Serialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawEvent {
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -353,6 +396,8 @@ pub struct Scenario {
     pub seed: Option<u64>,
     /// The events whose time is drawn: (index in `events`, earliest, latest), s.
     ranges: Vec<(usize, f64, f64)>,
+    /// A saved lesson run's attempts cut short before its last, oldest first.
+    pub attempts: Vec<SavedAttempt>,
 }
 
 /// A condition from its fields; errors name the field (`name` maps a key to its path).
@@ -630,7 +675,48 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::load`].
     pub fn from_toml_str(file: &Path, text: &str) -> Result<Self, FileError> {
-        let raw: RawScenario = from_toml(file, text)?;
+        let mut raw: RawScenario = from_toml(file, text)?;
+        let raw_attempts = std::mem::take(&mut raw.attempts);
+        let header = RawScenario { events: Vec::new(), ..raw.clone() };
+        let mut s = Self::from_raw(file, text, raw)?;
+        for (i, a) in raw_attempts.into_iter().enumerate() {
+            // Each attempt is the run it was: the saved header with its own events, over the
+            // lesson's duration (it is graded to where it was cut, not ended).
+            let run = RawScenario { events: a.events, ..header.clone() };
+            let text = toml::to_string(&run).map_err(|e| FileError {
+                file: file.to_path_buf(),
+                line: None,
+                field: format!("attempts[{i}]"),
+                message: e.to_string(),
+            })?;
+            let scenario = Self::from_toml_str(file, &text).map_err(|e| FileError {
+                field: format!("attempts[{i}].{}", e.field),
+                line: None,
+                ..e
+            })?;
+            if !(a.from.is_finite() && a.to.is_finite() && a.from <= a.to && a.to <= s.duration) {
+                return Err(FileError {
+                    file: file.to_path_buf(),
+                    line: None,
+                    field: format!("attempts[{i}].to"),
+                    message: format!("{}..{}: an attempt lies within the run, from before to", a.from, a.to),
+                });
+            }
+            s.attempts.push(SavedAttempt {
+                number: a.number,
+                from: a.from,
+                to: a.to,
+                ended_by: a.ended_by,
+                wall: a.wall_s,
+                passed_live: a.passed,
+                resumed_from: a.resumed_from,
+                scenario: Box::new(scenario),
+            });
+        }
+        Ok(s)
+    }
+
+    fn from_raw(file: &Path, text: &str, raw: RawScenario) -> Result<Self, FileError> {
         let params = Params::resolve(&raw.params, file.parent()).map_err(|e| {
             // An error inside the parameter file names that file and its line; one about
             // the file itself (missing, unreadable, not a file) names the scenario's field.
@@ -914,6 +1000,7 @@ impl Scenario {
             params_source: String::new(),
             seed: raw.seed,
             ranges,
+            attempts: Vec::new(),
         };
         s.draw_times(raw.seed.unwrap_or(0));
         Ok(s)
@@ -1047,6 +1134,25 @@ fn parse_axis(name: Option<&str>, field: &str) -> Result<Axis, FieldError> {
     Axis::from_name(name).ok_or_else(|| FieldError::new(field, format!("unknown `{name}`: tilt (A) or rock (B)")))
 }
 
+/// What a saved run writes beside the engine's events and state.
+#[derive(Debug, Clone, Copy)]
+pub struct SavedRun<'a> {
+    /// The scenario's name.
+    pub name: &'a str,
+    /// The configuration as named (an embedded name or a parameter file's path).
+    pub params: &'a str,
+    /// Its duration, s.
+    pub duration: f64,
+    /// The lesson it ran, if any.
+    pub lesson: Option<&'a Lesson>,
+    /// The seed of its randomised failure times.
+    pub seed: Option<u64>,
+    /// Whether the writer may see the schedule (what is still armed is written then only).
+    pub schedule: bool,
+    /// The attempts a rewind, restore or reset cut short.
+    pub attempts: &'a [crate::operation::attempt::Attempt],
+}
+
 /// The scenario file of a session so far: its configuration and start, every event it
 /// applied at its time (with its author), the triggers still armed, and the lesson it ran,
 /// if any (so that a trainee's saved run is graded again by `tvc replay`). Written through
@@ -1054,15 +1160,8 @@ fn parse_axis(name: Option<&str>, field: &str) -> Result<Axis, FieldError> {
 /// replays bit for bit. Without `schedule` (a trainee's seat) the triggers still armed are
 /// left out but the operator's own: what is yet to come is the instructor's to know.
 #[must_use]
-pub fn write_toml(
-    name: &str,
-    params: &str,
-    engine: &Engine,
-    duration: f64,
-    lesson: Option<&Lesson>,
-    seed: Option<u64>,
-    schedule: bool,
-) -> String {
+pub fn write_toml(engine: &Engine, run: &SavedRun<'_>) -> String {
+    let SavedRun { name, params, duration, lesson, seed, schedule, attempts } = *run;
     let [tilt, rock] = engine.initial_angles();
     let mut events: Vec<RawEvent> =
         engine.applied_events().iter().map(|(t, e)| RawEvent { t: Some(*t), ..raw_action(e) }).collect();
@@ -1110,6 +1209,19 @@ pub fn write_toml(
         initial: RawInitial { tilt, rock },
         events,
         lesson: lesson.map(|l| l.raw.clone()),
+        attempts: attempts
+            .iter()
+            .map(|a| RawAttempt {
+                number: a.number,
+                from: a.from,
+                to: a.to,
+                ended_by: a.ended_by.clone(),
+                wall_s: a.wall,
+                resumed_from: a.resumed_from,
+                passed: a.passed,
+                events: a.events.iter().map(|(t, e)| RawEvent { t: Some(*t), ..raw_action(e) }).collect(),
+            })
+            .collect(),
     };
     toml::to_string(&raw).unwrap_or_else(|e| unreachable!("a scenario of finite numbers serializes: {e}"))
 }

@@ -68,25 +68,7 @@ pub struct ScenarioInfo {
     pub seed: Option<u64>,
 }
 
-/// One attempt at a lesson that a rewind, a restore or a reset cut short: what its grade
-/// was when it ended. The debrief keeps every attempt; the lesson's rule says which counts.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Attempt {
-    /// 1 for the first.
-    pub number: u32,
-    /// Simulated time it started and was cut at, s.
-    pub from: f64,
-    /// Simulated time it was cut at, s.
-    pub to: f64,
-    /// What ended it, with its author (`rewound to 5.000 s by the instructor`).
-    pub ended_by: String,
-    /// Whether it had passed when it ended (a criterion still open is not a pass).
-    pub passed: bool,
-    /// Its criteria as they stood.
-    pub criteria: Vec<String>,
-    /// Its flagged actions.
-    pub flags: Vec<String>,
-}
+pub use crate::operation::attempt::Attempt;
 
 /// Typed command lines kept for recall.
 pub const LINE_HISTORY: usize = 200;
@@ -258,15 +240,16 @@ impl Session {
         let trainee_lesson = self.lesson().map(crate::operation::scenario::Lesson::for_trainee);
         let lesson = if schedule { self.lesson().cloned() } else { trainee_lesson };
         // At least one step: a session saved at t = 0 (after a reset) still replays.
-        crate::operation::scenario::write_toml(
-            &name,
-            &self.params_source,
-            &self.engine,
-            self.engine.time().max(self.engine.dt()),
-            lesson.as_ref(),
-            if schedule { self.scenario.as_ref().and_then(|i| i.seed) } else { None },
+        let run = crate::operation::scenario::SavedRun {
+            name: &name,
+            params: &self.params_source,
+            duration: self.engine.time().max(self.engine.dt()),
+            lesson: lesson.as_ref(),
+            seed: if schedule { self.scenario.as_ref().and_then(|i| i.seed) } else { None },
             schedule,
-        )
+            attempts: &self.attempts,
+        };
+        crate::operation::scenario::write_toml(&self.engine, &run)
     }
 
     /// Where recordings without a name go.
@@ -532,6 +515,12 @@ impl Session {
                     // command stays in view.
                     self.engine
                         .note(&format!("overrun: simulation {:.0} ms behind the wall clock, re-anchored", r.lag * 1e3));
+                    // A lesson's grade says that its time did not follow the trainee's: the
+                    // station fell behind (a stalled or overloaded server).
+                    let t = self.engine.time();
+                    if let Some(g) = &mut self.grader {
+                        g.flag(t, "the simulation fell behind real time (the station stalled); its timing there was not the trainee's", false);
+                    }
                 }
                 self.last_report = r;
             }

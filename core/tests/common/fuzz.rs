@@ -260,7 +260,18 @@ pub fn scenarios(g: &mut Gen, seeds: &[(String, String)], n: usize, run_accepted
                 if run_accepted {
                     let mut e = s.engine();
                     let _ = e.run_until(s.duration.min(0.02));
-                    let saved = tvc_core::write_scenario("again", "flight", &e, e.time().max(e.dt()), None, None, true);
+                    let saved = tvc_core::write_scenario(
+                        &e,
+                        &tvc_core::SavedRun {
+                            name: "again",
+                            params: "flight",
+                            duration: e.time().max(e.dt()),
+                            lesson: None,
+                            seed: None,
+                            schedule: true,
+                            attempts: &[],
+                        },
+                    );
                     if s.params_source == "flight"
                         && let Err(err) = Scenario::from_toml_str(file, &saved)
                     {

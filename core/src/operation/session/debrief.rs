@@ -83,28 +83,48 @@ impl Session {
             return Err(std::io::Error::other("no debrief writer in this face"));
         };
         let recording = self.engine.recording().map(|r| r.path().to_path_buf()).or_else(|| self.last_recording.clone());
-        let (dir, stem) = match &recording {
-            Some(p) => (
-                p.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf),
-                p.file_stem().map_or_else(|| "session".into(), |s| s.to_string_lossy().into_owned()),
-            ),
-            None => {
-                let name = self.scenario.as_ref().map_or("session", |i| i.name.as_str());
-                let slug: String = name
-                    .chars()
-                    .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
-                    .collect();
-                let dir = self.debrief_dir.clone().unwrap_or_else(|| writer.default_dir());
-                let mut stem = format!("tvc-{}", slug.trim_matches('-'));
-                for part in [self.trainee.clone().unwrap_or_default(), writer.stamp()] {
-                    let part: String = part.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect();
-                    if !part.trim_matches('-').is_empty() {
-                        stem = format!("{stem}-{}", part.trim_matches('-'));
+        // A debrief this run wrote before is written again where it is (the end's, then
+        // the station's at shutdown, over the whole run).
+        let own = self.debrief.as_ref().and_then(|p| {
+            let name = p.file_name()?.to_str()?.strip_suffix("-debrief.md")?.to_string();
+            Some((p.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf), name))
+        });
+        let (dir, stem) = match (&recording, own) {
+            (_, Some(own)) => own,
+            (recording, None) => match recording {
+                Some(p) => (
+                    p.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+                    p.file_stem().map_or_else(|| "session".into(), |s| s.to_string_lossy().into_owned()),
+                ),
+                None => {
+                    let name = self.scenario.as_ref().map_or("session", |i| i.name.as_str());
+                    let slug: String = name
+                        .chars()
+                        .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+                        .collect();
+                    let dir = self.debrief_dir.clone().unwrap_or_else(|| writer.default_dir());
+                    let mut stem = format!("tvc-{}", slug.trim_matches('-'));
+                    for part in [self.trainee.clone().unwrap_or_default(), writer.stamp()] {
+                        let part: String =
+                            part.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect();
+                        if !part.trim_matches('-').is_empty() {
+                            stem = format!("{stem}-{}", part.trim_matches('-'));
+                        }
                     }
+                    (dir, stem)
                 }
-                (dir, stem)
-            }
+            },
         };
+        // Names never collide: a debrief this session wrote before is written again over the
+        // whole run; another run's (two ending in the same second) is never overwritten.
+        let mine = |s: &str| self.debrief.as_ref().is_some_and(|p| p.ends_with(format!("{s}-debrief.md")));
+        let mut stem = stem;
+        let base = stem.clone();
+        let mut n = 1;
+        while !mine(&stem) && dir.join(format!("{stem}-debrief.md")).exists() {
+            n += 1;
+            stem = format!("{base}-{n}");
+        }
         let path = writer.write(self, &dir, &stem)?;
         self.debrief = Some(path.clone());
         Ok(path)

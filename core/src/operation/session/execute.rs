@@ -217,6 +217,12 @@ impl Session {
     /// rewind), in the log too.
     fn note_for_grade(&mut self, what: String, fails: bool) {
         let t = self.engine.time();
+        self.note_for_grade_at(t, what, fails);
+    }
+
+    /// [`Session::note_for_grade`] flagged at `t` (a rewind's at the moment it was asked
+    /// for, not at the time it went back to).
+    fn note_for_grade_at(&mut self, t: f64, what: String, fails: bool) {
         self.engine.note(&what);
         if let Some(g) = &mut self.grader {
             g.flag(t, what, fails);
@@ -236,7 +242,19 @@ impl Session {
             passed: g.passed() == Some(true),
             criteria: g.criteria().iter().map(crate::operation::grading::Graded::summary).collect(),
             flags: g.flags().iter().map(crate::operation::grading::Flag::summary).collect(),
+            events: self.engine.applied_events().iter().cloned().collect(),
+            alarms: self.engine.alarms().history().iter().map(|r| (r.raised, r.kind.to_string())).collect(),
+            wall: self.wall_clock.as_ref().map(|c| c.now()),
+            resumed_from: 0.0,
         });
+    }
+
+    /// Where the attempt under way started: the point a rewind or restore went back to.
+    fn resume_attempt(&mut self, from: f64) {
+        self.attempt_from = from;
+        if let Some(a) = self.attempts.last_mut() {
+            a.resumed_from = from;
+        }
     }
 
     pub(super) fn apply(&mut self, c: Command, role: Role) -> Result<Outcome, CommandError> {
@@ -350,7 +368,7 @@ impl Session {
             Command::Reset => {
                 if in_lesson {
                     self.end_attempt(format!("reset at {t:.3} s by the {role}"));
-                    self.attempt_from = 0.0;
+                    self.resume_attempt(0.0);
                 }
                 self.engine.reset();
                 self.history.clear();
@@ -497,11 +515,11 @@ impl Session {
                 let at = snap.1.time();
                 if in_lesson {
                     self.end_attempt(format!("restored to {at:.3} s at {t:.3} s by the {role}"));
-                    self.attempt_from = at;
+                    self.resume_attempt(at);
                 }
                 self.restore_snapshot(&snap.1);
                 if in_lesson {
-                    self.note_for_grade(format!("restore from {t:.2} s to {at:.2} s (by the {role})"), false);
+                    self.note_for_grade_at(t, format!("restore from {t:.2} s to {at:.2} s (by the {role})"), false);
                 }
                 let t = snap.1.time();
                 self.snapshots.insert(i, snap);
@@ -518,11 +536,11 @@ impl Session {
                 let at = snap.time();
                 if in_lesson {
                     self.end_attempt(format!("rewound to {at:.3} s at {t:.3} s by the {role}"));
-                    self.attempt_from = at;
+                    self.resume_attempt(at);
                 }
                 self.restore_snapshot(&snap);
                 if in_lesson {
-                    self.note_for_grade(format!("rewind from {t:.2} s to {at:.2} s (by the {role})"), false);
+                    self.note_for_grade_at(t, format!("rewind from {t:.2} s to {at:.2} s (by the {role})"), false);
                 }
                 self.rewind.push_back(snap);
                 Ok(Outcome::new(Jump, format!("rewound to t = {at:.3} s")))

@@ -1,0 +1,32 @@
+//! An attempt at a lesson that a rewind, a restore or a reset cut short: what a session, a
+//! saved run and its debrief keep of it.
+
+/// One attempt at a lesson that a rewind, a restore or a reset cut short: what its grade
+/// was when it ended. The debrief keeps every attempt; the lesson's rule says which counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Attempt {
+    /// 1 for the first.
+    pub number: u32,
+    /// Simulated time it started and was cut at, s.
+    pub from: f64,
+    /// Simulated time it was cut at, s.
+    pub to: f64,
+    /// What ended it, with its author (`rewound to 5.000 s by the instructor`).
+    pub ended_by: String,
+    /// Whether it had passed when it ended (a criterion still open is not a pass).
+    pub passed: bool,
+    /// Its criteria as they stood.
+    pub criteria: Vec<String>,
+    /// Its flagged actions.
+    pub flags: Vec<String>,
+    /// The events it applied from the start, with their times: a saved run keeps the
+    /// attempt, so that a replay grades the one the lesson grades.
+    pub events: Vec<(f64, crate::sim::event::Event)>,
+    /// The alarms that rose in it: when, and what.
+    pub alarms: Vec<(f64, String)>,
+    /// The wall clock when it was cut, s (where the face gave the session a clock).
+    pub wall: Option<f64>,
+    /// Where the next attempt started from, s (the rewind's or restore's point; 0 after a
+    /// reset).
+    pub resumed_from: f64,
+}
