@@ -66,6 +66,13 @@ pub fn write(session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathB
         Panel::new("servovalve current (mA)", &[("tilt_ic_ma", "tilt"), ("rock_ic_ma", "rock")]),
     ];
     chart_png(&dir.join(&charts[0]), h, &angles, &marks, t0, t1)?;
+    // Each attempt a rewind cut short, charted as it was when it was cut.
+    for a in session.attempts() {
+        let Some(history) = &a.history else { continue };
+        let marks = attempt_marks(a);
+        let name = attempt_chart(stem, a.number);
+        chart_png(&dir.join(&name), history, &angles, &marks, history.start().unwrap_or(0.0), a.to.max(t0 + 1e-3))?;
+    }
     chart_png(&dir.join(&charts[1]), h, &hydraulics, &marks, t0, t1)?;
     let path = dir.join(format!("{stem}-debrief.md"));
     atomically(&path, |f| std::io::Write::write_all(f, markdown(session, &charts).as_bytes()))?;
@@ -185,7 +192,7 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
             let _ = writeln!(s, "- {}", f.summary());
         }
         if !session.attempts().is_empty() {
-            attempts(&mut s, session);
+            attempts(&mut s, session, charts);
         }
     }
     let stats = e.stats();
@@ -262,10 +269,34 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
     s
 }
 
+/// The chart of a cut attempt: `STEM-attempt-N-angles.png`.
+fn attempt_chart(stem: &str, number: u32) -> String {
+    format!("{stem}-attempt-{number}-angles.png")
+}
+
+/// A cut attempt's marks: its faults and the trainee's actions, and the alarms that rose.
+fn attempt_marks(a: &tvc_core::Attempt) -> Vec<Mark> {
+    let mut m: Vec<Mark> = a
+        .events
+        .iter()
+        .filter_map(|(t, e)| {
+            let kind = match e.inner() {
+                _ if e.by_operator() => MarkKind::Operator,
+                Event::Pump { .. } | Event::TorqueMotors { .. } | Event::Transducer { .. } => MarkKind::Fault,
+                _ => return None,
+            };
+            Some(Mark { t: *t, label: e.to_string(), kind })
+        })
+        .collect();
+    m.extend(a.alarms.iter().map(|(t, k)| Mark { t: *t, label: k.clone(), kind: MarkKind::Alarm }));
+    m.sort_by(|x, y| x.t.total_cmp(&y.t));
+    m
+}
+
 /// Each attempt a rewind, restore or reset cut short, and the present one: its span, what
 /// ended it, its criteria and flags, the trainee's actions and the alarms in it; the one the
 /// lesson grades named.
-fn attempts(s: &mut String, session: &Session) {
+fn attempts(s: &mut String, session: &Session, charts: &[String]) {
     let cut = session.attempts();
     let n = cut.len() + 1;
     let graded = match session.grader().map(|g| g.rules().graded) {
@@ -303,6 +334,12 @@ fn attempts(s: &mut String, session: &Session) {
         let alarms: Vec<String> =
             a.alarms.iter().filter(|(t, _)| *t >= a.from - 1e-9).map(|(t, k)| format!("{t:.3} s {k}")).collect();
         let _ = writeln!(s, "- alarms: {}\n", if alarms.is_empty() { "none".into() } else { alarms.join(" · ") });
+        if a.history.is_some()
+            && let Some(stem) = charts.first().and_then(|c| c.strip_suffix("-angles.png"))
+        {
+            let c = attempt_chart(stem, a.number);
+            let _ = writeln!(s, "![{c}]({c})\n");
+        }
     }
     let from = cut.last().map_or(0.0, |a| a.resumed_from);
     let word = match session.grader().and_then(tvc_core::Grader::passed) {

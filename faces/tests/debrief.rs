@@ -110,3 +110,36 @@ fn a_demonstration_says_so_and_grades_no_one() {
     assert!(md.contains("model answer: rock") && !md.contains("operator: rock"), "{md}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn after_a_rewind_the_debrief_shows_each_attempt_and_names_the_graded_one() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let s = Scenario::load(&path).expect("lesson");
+    let dir = std::env::temp_dir().join(format!("tvc-debrief-attempts-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let mut session = Session::from_scenario(&s);
+    tvc_faces::install(&mut session);
+    session.set_role(tvc_core::Role::Instructor);
+    session.run_line(&format!("record {}", dir.join("run.csv").display())).expect("record");
+    session.run_line("start").expect("start");
+    session.run_headless(12.0).expect("run");
+    session.run_line("rewind 10").expect("rewind");
+    session.run_headless(s.duration).expect("run");
+    let md = std::fs::read_to_string(session.debrief().expect("written at the end")).expect("read");
+    for needle in [
+        "2 attempts; the lesson grades the first.",
+        "### Attempt 1 (0.000–12.000 s)",
+        "**the graded attempt**",
+        "- ended: rewound to 10.000 s at 12.000 s by the instructor",
+        "- alarms: 7.000 s pump A failed",
+        "![run-attempt-1-angles.png](run-attempt-1-angles.png)",
+        "### Attempt 2 (10.000–21.000 s)",
+        "12.00 s: rewind from 12.00 s to 10.00 s (by the instructor)",
+    ] {
+        assert!(md.contains(needle), "`{needle}` in:\n{md}");
+    }
+    let png = std::fs::read(dir.join("run-attempt-1-angles.png")).expect("the first attempt's chart");
+    assert_eq!(&png[..4], b"\x89PNG");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,9 +1,13 @@
 //! An attempt at a lesson that a rewind, a restore or a reset cut short: what a session, a
 //! saved run and its debrief keep of it.
 
+/// Cut attempts whose chart history is kept for the debrief (a history is bounded, but a
+/// class rewound all day need not keep every one).
+pub const CHARTED_ATTEMPTS: usize = 8;
+
 /// One attempt at a lesson that a rewind, a restore or a reset cut short: what its grade
 /// was when it ended. The debrief keeps every attempt; the lesson's rule says which counts.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Attempt {
     /// 1 for the first.
     pub number: u32,
@@ -24,6 +28,9 @@ pub struct Attempt {
     pub events: Vec<(f64, crate::sim::event::Event)>,
     /// The alarms that rose in it: when, and what.
     pub alarms: Vec<(f64, String)>,
+    /// Its chart history as it stood when it was cut (the debrief charts each attempt);
+    /// only the first [`CHARTED_ATTEMPTS`] keep one.
+    pub history: Option<std::sync::Arc<crate::sim::history::History>>,
     /// The wall clock when it was cut, s (where the face gave the session a clock).
     pub wall: Option<f64>,
     /// Where the next attempt started from, s (the rewind's or restore's point; 0 after a

@@ -244,6 +244,8 @@ impl Session {
             flags: g.flags().iter().map(crate::operation::grading::Flag::summary).collect(),
             events: self.engine.applied_events().iter().cloned().collect(),
             alarms: self.engine.alarms().history().iter().map(|r| (r.raised, r.kind.to_string())).collect(),
+            history: (self.attempts.len() < crate::operation::attempt::CHARTED_ATTEMPTS)
+                .then(|| std::sync::Arc::new(self.history.clone())),
             wall: self.wall_clock.as_ref().map(|c| c.now()),
             resumed_from: 0.0,
         });
