@@ -67,7 +67,8 @@ pub use operation::scenario::{
     Lesson, SavedAttempt, SavedRun, Scenario, max_supported_dt, write_toml as write_scenario,
 };
 pub use operation::session::{
-    Attempt, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo, Session,
+    Attempt, DebriefJob, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo,
+    Session,
 };
 pub use operation::{bindings, board, grading, human, lint, log, marks, regrade, replay};
 pub use params::Params;

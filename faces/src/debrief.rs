@@ -41,11 +41,18 @@ pub fn marks(session: &Session) -> Vec<Mark> {
 /// # Errors
 /// A file cannot be written, or a chart cannot be drawn.
 pub fn write(session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathBuf> {
-    std::fs::create_dir_all(dir).map_err(|e| named(dir, &e))?;
+    prepare(session, dir, stem)()
+}
+
+/// The debrief of `session` as it stands now, to be drawn and written later: what it says
+/// is taken now (cheap: the page's text, the chart histories, the marks); the drawing and
+/// the files are the job's, which a server runs after letting go of the session's lock.
+#[must_use]
+pub fn prepare(session: &Session, dir: &Path, stem: &str) -> tvc_core::DebriefJob {
     let charts = [format!("{stem}-angles.png"), format!("{stem}-hydraulics.png")];
     let (t0, t1) = span(session);
     let marks = marks(session);
-    let h = session.history();
+    let h = session.history().clone();
     // A lesson flown in pitch and yaw is charted in pitch and yaw; one on an actuator (a
     // tilt or rock test point) in tilt and rock.
     let vehicle = session.engine().applied_events().iter().any(|(_, e)| {
@@ -65,18 +72,28 @@ pub fn write(session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathB
         Panel::new("load pressure P1 − P2 (psi)", &[("tilt_dp_psi", "tilt"), ("rock_dp_psi", "rock")]),
         Panel::new("servovalve current (mA)", &[("tilt_ic_ma", "tilt"), ("rock_ic_ma", "rock")]),
     ];
-    chart_png(&dir.join(&charts[0]), h, &angles, &marks, t0, t1)?;
     // Each attempt a rewind cut short, charted as it was when it was cut.
-    for a in session.attempts() {
-        let Some(history) = &a.history else { continue };
-        let marks = attempt_marks(a);
-        let name = attempt_chart(stem, a.number);
-        chart_png(&dir.join(&name), history, &angles, &marks, history.start().unwrap_or(0.0), a.to.max(t0 + 1e-3))?;
-    }
-    chart_png(&dir.join(&charts[1]), h, &hydraulics, &marks, t0, t1)?;
-    let path = dir.join(format!("{stem}-debrief.md"));
-    atomically(&path, |f| std::io::Write::write_all(f, markdown(session, &charts).as_bytes()))?;
-    Ok(path)
+    let attempts: Vec<(String, std::sync::Arc<History>, Vec<Mark>, f64)> = session
+        .attempts()
+        .iter()
+        .filter_map(|a| {
+            Some((attempt_chart(stem, a.number), std::sync::Arc::clone(a.history.as_ref()?), attempt_marks(a), a.to))
+        })
+        .collect();
+    let page = markdown(session, &charts);
+    let dir = dir.to_path_buf();
+    let stem = stem.to_string();
+    Box::new(move || {
+        std::fs::create_dir_all(&dir).map_err(|e| named(&dir, &e))?;
+        chart_png(&dir.join(&charts[0]), &h, &angles, &marks, t0, t1)?;
+        for (name, history, marks, to) in &attempts {
+            chart_png(&dir.join(name), history, &angles, marks, history.start().unwrap_or(0.0), to.max(t0 + 1e-3))?;
+        }
+        chart_png(&dir.join(&charts[1]), &h, &hydraulics, &marks, t0, t1)?;
+        let path = dir.join(format!("{stem}-debrief.md"));
+        atomically(&path, |f| std::io::Write::write_all(f, page.as_bytes()))?;
+        Ok(path)
+    })
 }
 
 /// An I/O error that names the path it happened on.
@@ -573,6 +590,10 @@ pub struct Writer;
 impl tvc_core::DebriefWriter for Writer {
     fn write(&self, session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathBuf> {
         write(session, dir, stem)
+    }
+
+    fn prepare(&self, session: &Session, dir: &Path, stem: &str) -> tvc_core::DebriefJob {
+        prepare(session, dir, stem)
     }
 
     fn default_dir(&self) -> PathBuf {

@@ -143,3 +143,27 @@ fn after_a_rewind_the_debrief_shows_each_attempt_and_names_the_graded_one() {
     assert_eq!(&png[..4], b"\x89PNG");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_deferred_debrief_is_taken_at_the_end_and_drawn_by_the_job() {
+    // A server's session: the tick that ends the lesson only takes the debrief; the drawing
+    // and the files are the job's, run with the session's lock let go.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-pqm1-prime-rock-step.toml");
+    let s = Scenario::load(&path).expect("lesson");
+    let dir = std::env::temp_dir().join(format!("tvc-debrief-deferred-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut session = Session::from_scenario(&s);
+    tvc_faces::install(&mut session);
+    session.set_debrief_dir(&dir);
+    session.set_defer_debrief(true);
+    session.run_line("start").expect("start");
+    session.run_headless(s.duration).expect("run");
+    let named = session.debrief().expect("named at the end").to_path_buf();
+    assert!(!named.exists(), "nothing drawn in the tick that ended the lesson");
+    let job = session.take_debrief_job().expect("the job");
+    assert!(session.take_debrief_job().is_none(), "taken once");
+    assert_eq!(job().expect("written"), named);
+    let md = std::fs::read_to_string(&named).expect("read");
+    assert!(md.contains("grade: **PASSED**"), "{md}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -186,6 +186,7 @@ pub fn serve(
         .into_iter()
         .map(|(trainee, mut session)| {
             session.set_authority_everywhere(true);
+            session.set_defer_debrief(true);
             session.set_role(Role::Trainee);
             session.set_trainee(&trainee);
             Arc::new(Host {
@@ -223,7 +224,19 @@ pub fn serve(
 /// blocking pool, never on the network thread).
 fn pace(host: &Host, stop: &AtomicBool, clock: &dyn tvc_core::pacing::WallClock) {
     while !stop.load(Ordering::Relaxed) {
-        host.lock().session.tick(clock, 0.010);
+        let job = {
+            let mut h = host.lock();
+            h.session.tick(clock, 0.010);
+            h.session.take_debrief_job()
+        };
+        // The lesson's end: its debrief drawn and written with the lock let go.
+        if let Some(job) = job {
+            let said = match job() {
+                Ok(path) => format!("debrief written to {}", path.display()),
+                Err(e) => format!("debrief not written: {e}"),
+            };
+            host.lock().session.tell(said);
+        }
         std::thread::sleep(Duration::from_millis(2));
     }
 }

@@ -8,7 +8,7 @@ mod execute;
 mod review;
 mod rewind;
 
-pub use debrief::DebriefWriter;
+pub use debrief::{DebriefJob, DebriefWriter};
 pub use review::{MarkKind, Timeline, TimelineMark, VERDICT_LOOK};
 pub use rewind::{Kept, REWIND_INTERVAL, REWIND_POINTS};
 
@@ -115,6 +115,9 @@ pub struct Session {
     loading: Option<Box<Loading>>,
     /// The lesson runs its own model answer: a demonstration, which grades no one.
     demonstration: bool,
+    /// The lesson's end leaves its debrief as a job (a server's sessions).
+    defer_debrief: bool,
+    debrief_job: Option<DebriefJob>,
 }
 
 impl std::fmt::Debug for Session {
@@ -212,6 +215,8 @@ impl Session {
             trainee: None,
             timeline: None,
             demonstration: false,
+            defer_debrief: false,
+            debrief_job: None,
         };
         s.keep_rewind_point();
         s

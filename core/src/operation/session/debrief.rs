@@ -5,6 +5,9 @@ use std::path::{Path, PathBuf};
 
 use crate::operation::session::Session;
 
+/// A debrief taken from a session, to be drawn and written: the markdown's path, or why not.
+pub type DebriefJob = Box<dyn FnOnce() -> std::io::Result<PathBuf> + Send>;
+
 /// Writes a session's debrief (its page and charts) into `dir` under names that start with
 /// `stem`, and returns the page's path. The core draws nothing: a face installs one (the
 /// `tvc-faces` crate's), and without one a lesson's end says that no debrief was written.
@@ -14,6 +17,14 @@ pub trait DebriefWriter: Send + Sync {
     /// # Errors
     /// A file cannot be written.
     fn write(&self, session: &Session, dir: &Path, stem: &str) -> std::io::Result<PathBuf>;
+
+    /// The debrief of `session` as it stands, drawn and written when the job runs (a
+    /// server runs it after letting go of the session's lock). By default it is written
+    /// now and the job only answers.
+    fn prepare(&self, session: &Session, dir: &Path, stem: &str) -> DebriefJob {
+        let written = self.write(session, dir, stem);
+        Box::new(move || written)
+    }
 
     /// Where a debrief goes when the session recorded nothing (never the current folder).
     fn default_dir(&self) -> PathBuf;
@@ -49,7 +60,13 @@ impl Session {
             self.engine.note(&m);
             self.say(m);
         }
-        if lesson && self.auto_debrief {
+        if lesson && self.auto_debrief && self.defer_debrief {
+            // Taken now, drawn by whoever runs the job (a server, outside the lock).
+            match self.prepare_debrief() {
+                Ok(job) => self.debrief_job = Some(job),
+                Err(e) => self.say(format!("debrief not written: {e}")),
+            }
+        } else if lesson && self.auto_debrief {
             match self.write_debrief() {
                 Ok(path) => self.say(format!("debrief written to {}", path.display())),
                 Err(e) => self.say(format!("debrief not written: {e}")),
@@ -61,6 +78,18 @@ impl Session {
     /// a recording turns it off).
     pub fn set_auto_debrief(&mut self, on: bool) {
         self.auto_debrief = on;
+    }
+
+    /// Whether the debrief at a lesson's end is left as a job ([`Session::take_debrief_job`])
+    /// for the caller to run outside whatever lock holds the session (a server's), instead
+    /// of being drawn in the tick that ends the lesson.
+    pub fn set_defer_debrief(&mut self, on: bool) {
+        self.defer_debrief = on;
+    }
+
+    /// The debrief job the lesson's end left, if any.
+    pub fn take_debrief_job(&mut self) -> Option<DebriefJob> {
+        self.debrief_job.take()
     }
 
     /// Install what writes the debrief (a face's: the core draws nothing).
@@ -79,6 +108,19 @@ impl Session {
     /// # Errors
     /// No writer is installed, or a file cannot be written.
     pub fn write_debrief(&mut self) -> std::io::Result<PathBuf> {
+        let written = self.prepare_debrief()?();
+        if written.is_err() {
+            self.debrief = None;
+        }
+        written
+    }
+
+    /// [`Session::write_debrief`] as a job: its name chosen and its content taken now, the
+    /// drawing and the files left to the job.
+    ///
+    /// # Errors
+    /// No writer is installed.
+    pub fn prepare_debrief(&mut self) -> std::io::Result<DebriefJob> {
         let Some(writer) = self.debrief_writer.clone() else {
             return Err(std::io::Error::other("no debrief writer in this face"));
         };
@@ -125,9 +167,8 @@ impl Session {
             n += 1;
             stem = format!("{base}-{n}");
         }
-        let path = writer.write(self, &dir, &stem)?;
-        self.debrief = Some(path.clone());
-        Ok(path)
+        self.debrief = Some(dir.join(format!("{stem}-debrief.md")));
+        Ok(writer.prepare(self, &dir, &stem))
     }
 
     /// Once the lesson is judged: whether it passed, and the line a console shows
