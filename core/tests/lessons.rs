@@ -282,3 +282,36 @@ fn a_switch_no_cue_asked_for_is_flagged() {
     let session = graded(&s);
     assert!(flags(&session).iter().any(|f| f.contains("switched the controller with no cue")), "{:?}", flags(&session));
 }
+
+/// A wall clock that moves a millisecond each time it is read (so a tick's budget runs out).
+struct Stepping(std::cell::Cell<f64>);
+
+impl tvc_core::pacing::WallClock for Stepping {
+    fn now(&self) -> f64 {
+        let t = self.0.get() + 1e-3;
+        self.0.set(t);
+        t
+    }
+}
+
+#[test]
+fn a_session_that_falls_behind_real_time_says_so_in_its_log_and_grade() {
+    let s = lesson("lesson-pump-failure-at-40s.toml", &|t| t).for_trainee();
+    let mut session = Session::from_scenario(&s);
+    session.set_auto_debrief(false);
+    session.run_line("start").expect("start");
+    let clock = Stepping(std::cell::Cell::new(0.0));
+    for _ in 0..20 {
+        session.tick(&clock, 0.010);
+    }
+    assert!(flags(&session).iter().all(|f| !f.contains("fell behind")), "kept pace: {:?}", flags(&session));
+    // The station stalls for five seconds (SIGSTOP, an overloaded core).
+    clock.0.set(clock.0.get() + 5.0);
+    session.tick(&clock, 0.010);
+    assert!(
+        flags(&session).iter().any(|f| f.contains("the simulation fell behind real time")),
+        "{:?}",
+        flags(&session)
+    );
+    assert!(session.engine().event_log().iter().any(|(_, l)| l.starts_with("overrun: simulation")));
+}
