@@ -513,6 +513,12 @@ struct Attached {
     tx: mpsc::Sender<Message>,
 }
 
+/// The authority a seat's commands carry: an observer commands nothing, so only the
+/// instructor's differs from the trainee's.
+fn role_of(seat: Seat) -> Role {
+    if seat == Seat::Instructor { Role::Instructor } else { Role::Trainee }
+}
+
 /// Carry out a command line on session `session` with `grant`'s authority and the server's
 /// rules (on the blocking pool: it waits for the session's lock).
 fn command(shared: &Shared, grant: Grant, session: usize, line: &str) -> Result<String, String> {
@@ -529,8 +535,7 @@ fn command(shared: &Shared, grant: Grant, session: usize, line: &str) -> Result<
     if operator_command && grant.seat == Seat::Instructor && !h.instructor_has_control && commands_the_plant(&c) {
         return Err(format!("refused: {c}: the trainee has control; take it first (:take)"));
     }
-    let role = if grant.seat == Seat::Instructor { Role::Instructor } else { Role::Trainee };
-    h.session.execute_as(role, c).map(|o| o.message).map_err(|e| format!("refused: {e}"))
+    h.session.execute_as(role_of(grant.seat), c).map(|o| o.message).map_err(|e| format!("refused: {e}"))
 }
 
 /// The instructor takes (true) or gives back the control of a session.
@@ -552,7 +557,7 @@ impl Attached {
     }
 
     fn role(&self) -> Role {
-        if self.grant.seat == Seat::Instructor { Role::Instructor } else { Role::Trainee }
+        role_of(self.grant.seat)
     }
 
     /// Queue a message that must not be lost (a reply): it waits for room only in the sense
