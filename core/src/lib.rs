@@ -60,15 +60,16 @@ pub use kinds::{ControllerKind, SupplyKind};
 pub use model::axes::Axis;
 pub use operation::authority::{Privilege, Role};
 pub use operation::board::{Board, View};
-pub use operation::command::{Command, CommandError, Effect, Fault, Outcome, When, malfunctions};
+pub use operation::command::{Command, CommandError, Effect, Fault, MAX_LINE, Outcome, When, malfunctions};
 pub use operation::grading::{Graded, Grader, Verdict};
 pub use operation::open::Opening;
+pub use operation::remote::{Reach, Refusal, remote_rule};
 pub use operation::scenario::{
-    Lesson, SavedAttempt, SavedRun, Scenario, max_supported_dt, write_toml as write_scenario,
+    Lesson, SavedAttempt, SavedRun, Scenario, check_timing, max_supported_dt, write_toml as write_scenario,
 };
 pub use operation::session::{
-    Attempt, DebriefJob, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState, ScenarioInfo,
-    Session,
+    Attempt, CHECKPOINT_EVERY, DebriefJob, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState,
+    ScenarioInfo, Session,
 };
 pub use operation::{bindings, board, grading, human, lint, log, marks, regrade, replay};
 pub use params::Params;
@@ -80,8 +81,10 @@ pub mod review {
 }
 pub use sim::alarms::{self, Alarm, AlarmKind, Alarms};
 pub use sim::chunked::Chunked;
+pub use sim::command_rule;
 pub use sim::engine::{
-    Commands, DEFAULT_DT, DEFAULT_RING, Engine, EngineConfig, Faults, Halt, LOG_KEPT, RunStats, Snapshot,
+    Commands, DEFAULT_DT, DEFAULT_LOG_INTERVAL, DEFAULT_RING, Engine, EngineConfig, Faults, Halt, LOG_KEPT, RunStats,
+    Snapshot,
 };
 pub use sim::event::{Channel, Event};
 pub use sim::scheme::Scheme;

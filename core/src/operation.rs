@@ -12,6 +12,7 @@ pub mod log;
 pub mod marks;
 pub mod open;
 pub mod regrade;
+pub mod remote;
 pub mod replay;
 pub mod scenario;
 pub mod session;

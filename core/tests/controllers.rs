@@ -163,3 +163,55 @@ fn one_failed_transducer_is_voted_out_a_second_degrades_the_loop() {
     eprintln!("1° step: healthy {healthy:.3}°, two stuck position channels {two:.3}°");
     assert!((healthy - 1.0).abs() < 0.05 && two > 3.0, "healthy {healthy}, degraded {two}");
 }
+
+/// The proportional smoke-test loop `Kp·G_θ` on the linear plant, stable with margin on every
+/// configuration. A plain gain sees the nozzle mode near 10 Hz undamped by any filter: its
+/// peak stands some 26 dB above the low-frequency line at 10 mA/deg, and the phase passes
+/// −180° there, so the margin that counts is at that phase crossover (every crossover, the
+/// ones already below 0 dB included: the loop at 10 mA/deg was unstable, 1.4× in 4 s).
+#[test]
+fn the_proportional_loop_has_margin_on_every_configuration() {
+    use tvc_core::control::lcu::{linear_plant, proportional_open_loop};
+    for config in ["flight", "pqm1", "pqm1-prime"] {
+        let p = params(config);
+        let l = proportional_open_loop(&linear_plant(&p), p.lcu.proportional_gain);
+        let m = margins(&l, 0.01, 2000.0);
+        let worst_gm = m.phase_crossovers.iter().map(|c| c.margin).fold(f64::INFINITY, f64::min);
+        let pm = m.gain_crossovers.iter().map(|c| c.margin).fold(f64::INFINITY, f64::min);
+        eprintln!("{config}: gain margin {worst_gm:.2} dB at the nozzle mode, phase margin {pm:.1}°");
+        assert!(worst_gm >= 6.0 && pm >= 45.0, "{config}: gain margin {worst_gm} dB, phase margin {pm}°");
+        assert!(is_stable(&linear_closed_loop(&p, ControllerKind::Proportional).expect("closed")), "{config}");
+    }
+}
+
+/// The nonlinear model under the proportional loop agrees with the linear margin: a 1° pitch
+/// step held 8 s on every configuration climbs toward its command while whatever the step
+/// set ringing at the nozzle mode dies away (at 10 mA/deg the PQM-1' stand held a 1.1°
+/// peak-to-peak 10 Hz oscillation and flight grew one 1.41× in 4 s).
+#[test]
+fn the_proportional_loop_holds_a_step_without_oscillating() {
+    let pitch = tvc_core::telemetry::column("pitch_deg").expect("column");
+    for config in ["flight", "pqm1", "pqm1-prime"] {
+        let p = params(config);
+        let gain = p.lcu.proportional_gain;
+        let mut e = Engine::new(EngineConfig::new(p).controller(ControllerKind::Proportional));
+        e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::hold(1.0) });
+        let mut series = Vec::new();
+        while e.time() < 8.0 - 1e-9 {
+            e.run_until(e.time() + 0.005).expect("runs");
+            series.push(e.sample(e.time()).values()[pitch]);
+        }
+        // The ringing in each second: each 5 ms sample against the mean of the 105 ms about
+        // it (a 10 Hz period), the slow climb taken out.
+        let ringing = |from: f64| {
+            let k = (from / 0.005) as usize;
+            series[k..k + 200].windows(21).map(|w| (w[10] - w.iter().sum::<f64>() / 21.0).abs()).fold(0.0, f64::max)
+        };
+        let (early, late) = (ringing(2.0), ringing(7.0));
+        assert!(late < 0.5 * early || late < 1e-3, "{config}: ringing {early}° at 2–3 s, {late}° at 7–8 s");
+        assert!(late < 0.05, "{config}: {late}° of ringing after 7 s");
+        // Climbing toward the command, as the loop's 0.026 Hz crossover says (a 6 s lag).
+        let last = *series.last().expect("samples");
+        assert!(last > 0.1 && last < 1.05, "{config}: pitch {last}° after 8 s at {gain} mA/deg");
+    }
+}

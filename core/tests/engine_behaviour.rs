@@ -29,7 +29,7 @@ fn positive_current_drives_every_state_of_the_chain_positive() {
 
 #[test]
 fn pitch_command_reaches_both_actuators_through_the_rotation() {
-    let mut e = Engine::new(EngineConfig::new(params("pqm1-prime")));
+    let mut e = Engine::new(EngineConfig::new(params("pqm1-prime")).controller(ControllerKind::Ilcu));
     e.apply(Event::Command { channel: Channel::Pitch, waveform: Waveform::step(1.0, 0.0) });
     e.run_until(1.5).expect("run");
     let s = e.telemetry().latest().copied().expect("sample");

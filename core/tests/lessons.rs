@@ -313,5 +313,14 @@ fn a_session_that_falls_behind_real_time_says_so_in_its_log_and_grade() {
         "{:?}",
         flags(&session)
     );
-    assert!(session.engine().event_log().iter().any(|(_, l)| l.starts_with("overrun: simulation")));
+    // The log says how much wall time went unsimulated, and when.
+    let gap = session.engine().event_log().iter().find(|(_, l)| l.starts_with("overrun:")).cloned();
+    let (_, line) = gap.expect("the gap is logged");
+    let lag: f64 = line
+        .split("fell ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    assert!(lag > 4.0 && lag < 5.01 && line.contains("not simulated"), "{line}");
 }

@@ -19,6 +19,12 @@ pub trait Seat: View {
     fn run_line(&mut self, line: &str) -> Option<Result<Outcome, CommandError>>;
     /// Put a message on this console's message line.
     fn tell<M: Into<String>>(&mut self, m: M);
+    /// What commands sent to a server changed, as their replies came (a local session's
+    /// outcome comes back from [`Seat::execute`] itself): the console follows each as it
+    /// follows a local one.
+    fn take_effects(&mut self) -> Vec<tvc_core::Effect> {
+        Vec::new()
+    }
     /// What the reset key asks before it resets.
     fn reset_prompt(&self) -> String;
     /// Move on with the wall clock: step a local session within `budget` seconds, or fold
@@ -129,6 +135,10 @@ impl Seat for Remote {
 
     fn tell<M: Into<String>>(&mut self, m: M) {
         Remote::tell(self, m);
+    }
+
+    fn take_effects(&mut self) -> Vec<tvc_core::Effect> {
+        Remote::take_effects(self)
     }
 
     fn reset_prompt(&self) -> String {

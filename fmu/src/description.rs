@@ -2,7 +2,10 @@
 
 use std::fmt::Write as _;
 
-use crate::variables::{self, CONFIGURATIONS, CONTROLLERS, SUPPLIES, Type, UNITS};
+use tvc_core::Params;
+use tvc_core::command_rule::gimbal_limit;
+
+use crate::variables::{self, CONFIGURATIONS, CONTROLLERS, SUPPLIES, Type, UNITS, vr};
 
 /// The model's name and its binary's name in the FMU.
 pub const MODEL_NAME: &str = "tvc-plant";
@@ -13,6 +16,16 @@ pub const INSTANTIATION_TOKEN: &str = "{6c1f2d0e-7a4b-4c55-9e0d-tvc-plant-0001}"
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// The widest input ranges of the configurations: the gimbal limit (deg) and the current
+/// limit (mA). An instance holds its own configuration's, which may be narrower.
+#[must_use]
+pub fn input_limits() -> (f64, f64) {
+    CONFIGURATIONS.iter().fold((0.0, 0.0), |(g, c), name| {
+        let p = Params::embedded(name).expect("the embedded configurations load");
+        (f64::max(g, gimbal_limit(&p)), f64::max(c, p.lcu.current_limit))
+    })
 }
 
 /// The whole model description.
@@ -28,8 +41,7 @@ pub fn model_description() -> String {
     );
     let _ = writeln!(
         x,
-        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="{}" canReturnEarlyAfterIntermediateUpdate="false" canGetAndSetFMUState="false" canSerializeFMUState="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false"/>"#,
-        tvc_core::DEFAULT_DT
+        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canReturnEarlyAfterIntermediateUpdate="false" canGetAndSetFMUState="false" canSerializeFMUState="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false"/>"#,
     );
     x.push_str("  <UnitDefinitions>\n");
     for (name, [kg, m, s, a, rad], factor) in UNITS {
@@ -94,6 +106,7 @@ pub fn model_description() -> String {
     let _ = writeln!(x, r#"  <DefaultExperiment startTime="0" stopTime="2" stepSize="0.001"/>"#);
     x.push_str("  <ModelVariables>\n");
     let all = variables::all();
+    let (gimbal, current) = input_limits();
     for v in &all {
         let (tag, declared) = match v.ty {
             Type::Float64 => ("Float64", String::new()),
@@ -103,9 +116,11 @@ pub fn model_description() -> String {
         };
         let unit = v.unit.map_or(String::new(), |u| format!(r#" unit="{}""#, escape(u)));
         let start = v.start.map_or(String::new(), |s| format!(r#" start="{s}""#));
-        let min_max = match (v.ty, v.name) {
-            (Type::Int32, _) => r#" min="0" max="3""#,
-            _ => "",
+        let min_max = match v.vr {
+            vr::TILT_TORQUE_MOTORS | vr::ROCK_TORQUE_MOTORS => r#" min="0" max="3""#.to_string(),
+            vr::PITCH_COMMAND | vr::YAW_COMMAND => format!(r#" min="{}" max="{gimbal}""#, -gimbal),
+            vr::TILT_CURRENT | vr::ROCK_CURRENT => format!(r#" min="{}" max="{current}""#, -current),
+            _ => String::new(),
         };
         let _ = writeln!(
             x,
@@ -118,8 +133,10 @@ pub fn model_description() -> String {
         );
     }
     x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+    // An output is the state at the communication point: no input reaches it before the
+    // next `doStep` (no direct feedthrough), so it depends on none.
     for v in all.iter().filter(|v| v.causality == "output") {
-        let _ = writeln!(x, r#"    <Output valueReference="{}"/>"#, v.vr);
+        let _ = writeln!(x, r#"    <Output valueReference="{}" dependencies=""/>"#, v.vr);
     }
     for v in all.iter().filter(|v| v.causality == "output") {
         let _ = writeln!(x, r#"    <InitialUnknown valueReference="{}"/>"#, v.vr);

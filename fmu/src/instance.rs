@@ -6,6 +6,7 @@
 //! steps to the step's end on its own fixed internal step. A scenario whose events fall on
 //! communication points therefore runs the very steps `tvc run` runs.
 
+use tvc_core::command_rule::{check_command, other_peaks};
 use tvc_core::{Axis, Channel, ControllerKind, Engine, EngineConfig, Event, Params, Scheme, SupplyKind, Waveform};
 
 use crate::variables::{CONFIGURATIONS, CONTROLLERS, SUPPLIES, output_column, vr};
@@ -84,11 +85,33 @@ fn item<T: Copy>(items: &[T], value: i64, what: &str) -> Result<T, Refusal> {
         .ok_or_else(|| format!("{what} = {value}: one of 1 to {}", items.len()))
 }
 
+/// A pitch (`i` 0) or yaw (1) command set with the other held, checked by the rule every
+/// console's command meets: the nozzle angle, and what the two ask of each actuator, inside
+/// the gimbal limit.
+fn check_angle_command(p: &Params, kind: ControllerKind, commands: [f64; 2], i: usize) -> Result<(), Refusal> {
+    let held = |ch: Channel| match ch {
+        Channel::Pitch => Waveform::hold(commands[0]),
+        Channel::Yaw => Waveform::hold(commands[1]),
+        _ => Waveform::hold(0.0),
+    };
+    let (channel, name) = if i == 0 { (Channel::Pitch, "pitch_command") } else { (Channel::Yaw, "yaw_command") };
+    check_command(p, kind, channel, &held(channel), false, other_peaks(p, channel, held))
+        .map_err(|e| format!("{name} = {} deg: {}", commands[i], e.message))
+}
+
 impl Instance {
     /// The configuration's embedded parameters.
     fn params(&self) -> Result<Params, Refusal> {
         let name = item(&CONFIGURATIONS, self.configuration, "configuration")?;
         Params::embedded(name).map_err(|e| e.to_string())
+    }
+
+    /// `f` of the parameters in force: the engine's once built, else the configuration's.
+    fn with_params<T>(&self, f: impl FnOnce(&Params) -> T) -> Result<T, Refusal> {
+        match &self.engine {
+            Some(engine) => Ok(f(engine.params())),
+            None => Ok(f(&self.params()?)),
+        }
     }
 
     fn controller_kind(&self) -> Result<ControllerKind, Refusal> {
@@ -100,11 +123,12 @@ impl Instance {
     fn build(&mut self) -> Result<&mut Engine, Refusal> {
         if self.engine.is_none() {
             let kind = self.controller_kind()?;
-            let max = tvc_core::max_supported_dt(kind, Scheme::default());
-            if !(self.step.is_finite() && self.step > 0.0 && self.step <= max * (1.0 + 1e-12)) {
-                return Err(format!("step = {} s: must lie in (0, {max}] s for {}", self.step, kind.name()));
-            }
-            let mut config = EngineConfig::new(self.params()?).controller(kind).dt(self.step);
+            let params = self.params()?;
+            // The rule of a scenario's `dt` and `tvc run --dt`, for this controller.
+            let step = self.step;
+            tvc_core::check_timing(step, step, Scheme::default(), step, false, &[kind], params.flp.sample_time)
+                .map_err(|e| format!("step = {step} s: {}", e.message))?;
+            let mut config = EngineConfig::new(params).controller(kind).dt(self.step);
             if self.inputs.supply != 0 {
                 config = config.supply(item(&SUPPLIES, self.inputs.supply, "supply")?);
             }
@@ -161,10 +185,22 @@ impl Instance {
                 self.engine = None;
                 if vr == vr::STEP { self.step = v } else { self.motor_time = v }
             }
-            vr::TILT_CURRENT => self.inputs.currents[0] = v,
-            vr::ROCK_CURRENT => self.inputs.currents[1] = v,
-            vr::PITCH_COMMAND => self.inputs.commands[0] = v,
-            vr::YAW_COMMAND => self.inputs.commands[1] = v,
+            vr::TILT_CURRENT | vr::ROCK_CURRENT => {
+                let limit = self.with_params(|p| p.lcu.current_limit)?;
+                if v.abs() > limit {
+                    let name = if vr == vr::TILT_CURRENT { "tilt_current" } else { "rock_current" };
+                    return Err(format!("{name} = {v} mA: beyond the current limit of ±{limit} mA"));
+                }
+                self.inputs.currents[usize::from(vr == vr::ROCK_CURRENT)] = v;
+            }
+            vr::PITCH_COMMAND | vr::YAW_COMMAND => {
+                let i = usize::from(vr == vr::YAW_COMMAND);
+                let mut commands = self.inputs.commands;
+                commands[i] = v;
+                let kind = self.controller_kind()?;
+                self.with_params(|p| check_angle_command(p, kind, commands, i))??;
+                self.inputs.commands = commands;
+            }
             _ => return Err(format!("value reference {vr} is not a settable Float64")),
         }
         Ok(())
@@ -214,7 +250,8 @@ impl Instance {
             vr::PUMP_B_FAILED => self.inputs.pump_failed[1] = v != 0,
             vr::SUPPLY => {
                 if v != 0 {
-                    item(&SUPPLIES, v, "supply")?;
+                    item(&SUPPLIES, v, "supply")
+                        .map_err(|_| format!("supply = {v}: 0 (as configured) or one of 1 to {}", SUPPLIES.len()))?;
                 }
                 self.inputs.supply = v;
             }
@@ -280,12 +317,13 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi3DoStep`: the engine stepped from `t` by `h`, to the first of its steps at or
-    /// after `t + h`; returns the time reached.
+    /// `fmi3DoStep`: the engine stepped from `t` by `h`, a whole number of its internal
+    /// steps; returns the time reached.
     ///
     /// # Errors
-    /// Not in step mode, a communication point that is not the FMU's time, or the engine
-    /// halted (the message says which state diverged).
+    /// Not in step mode, a communication step that is not a whole number of internal steps,
+    /// a communication point that is not the FMU's time, or the engine halted (the message
+    /// says which state diverged).
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<f64, Refusal> {
         if self.mode != Mode::Step {
             return Err("doStep only in step mode".into());
@@ -293,12 +331,23 @@ impl Instance {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!("communication step {h} s: must be positive"));
         }
-        self.apply_inputs()?;
-        let engine = self.engine.as_mut().expect("built when initialization ended");
-        let (now, dt) = (engine.time(), engine.dt());
-        if (t - now).abs() > dt * (1.0 + 1e-9) {
+        let (now, dt) = {
+            let engine = self.engine.as_ref().expect("built when initialization ended");
+            (engine.time(), engine.dt())
+        };
+        // The engine steps only whole internal steps: a communication step of a fraction
+        // would end off its point and the error would add up step after step.
+        let steps = h / dt;
+        if steps.round() < 1.0 || (steps - steps.round()).abs() > 1e-6 * steps {
+            return Err(format!(
+                "communication step {h} s: not a whole number of internal steps of {dt} s (set `step` to divide it)"
+            ));
+        }
+        if (t - now).abs() > 0.5 * dt {
             return Err(format!("communication point {t} s: the FMU is at {now} s"));
         }
+        self.apply_inputs()?;
+        let engine = self.engine.as_mut().expect("built when initialization ended");
         if let Err(halt) = engine.run_until(t + h) {
             self.mode = Mode::Terminated;
             return Err(format!("the engine halted: {halt}"));

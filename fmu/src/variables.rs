@@ -186,8 +186,8 @@ const INPUTS: [Variable; 9] = [
         causality: "input",
         variability: "discrete",
         unit: None,
-        description: "The hydraulic supply: flight HPUs or a ground unit",
-        start: Some("1"),
+        description: "The hydraulic supply: the configuration's own, flight HPUs or a ground unit",
+        start: Some("0"),
     },
 ];
 

@@ -151,3 +151,87 @@ fn the_description_has_every_variable_with_its_unit() {
     assert_eq!(outputs, COLUMNS.len() - 1);
     assert_eq!(xml.matches("<Output ").count(), outputs);
 }
+
+/// The value of the XML attribute `name` on a line of the description.
+fn attribute<'a>(line: &'a str, name: &str) -> Option<&'a str> {
+    let start = line.find(&format!(" {name}=\""))? + name.len() + 3;
+    line[start..].split('"').next()
+}
+
+/// Every start value the description declares is the value a fresh instance reads back:
+/// an importer that trusts the XML starts where the instance does.
+#[test]
+fn every_declared_start_value_is_what_the_instance_starts_with() {
+    let xml = model_description();
+    let mut checked = 0;
+    for line in xml.lines().filter(|l| l.contains(" valueReference=") && l.contains(" start=")) {
+        let tag = line.trim_start().trim_start_matches('<').split(' ').next().expect("a tag");
+        let (name, start) = (attribute(line, "name").expect("a name"), attribute(line, "start").expect("a start"));
+        let reference: u32 = attribute(line, "valueReference").expect("a reference").parse().expect("a number");
+        let mut fmu = Instance::default();
+        match tag {
+            "Float64" => {
+                let declared: f64 = start.parse().expect("a number");
+                assert_eq!(fmu.get_f64(reference).expect("readable"), declared, "{name}");
+            }
+            "Boolean" => assert_eq!(fmu.get_int(reference).expect("readable") != 0, start == "true", "{name}"),
+            _ => assert_eq!(fmu.get_int(reference).expect("readable").to_string(), start, "{name}"),
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, variables::all().iter().filter(|v| v.start.is_some()).count());
+}
+
+/// A communication step of a fraction of an internal step is refused (it would end off its
+/// point, and the error would grow step after step); whole steps land on the point exactly.
+#[test]
+fn a_communication_step_is_a_whole_number_of_internal_steps() {
+    let mut fmu = Instance::default();
+    fmu.enter_initialization(0.0).expect("enters");
+    fmu.exit_initialization().expect("builds");
+    let why = fmu.do_step(0.0, 2.5e-4).expect_err("refused");
+    assert!(why.contains("not a whole number of internal steps of 0.0002 s"), "{why}");
+    let mut t = 0.0;
+    for _ in 0..37 {
+        let reached = fmu.do_step(t, 6e-4).expect("three internal steps");
+        t += 6e-4;
+        assert!((reached - t).abs() < 1e-12, "reached {reached} s at the point {t} s");
+    }
+    let mut fmu = Instance::default();
+    fmu.set_f64(vr::STEP, 1e-4).expect("a parameter before initialization");
+    fmu.enter_initialization(0.0).expect("enters");
+    fmu.exit_initialization().expect("builds");
+    assert!((fmu.do_step(0.0, 2.5e-4).expect_err("2.5 steps of 100 µs")).contains("0.0001 s"));
+}
+
+/// The inputs are the consoles' commands: beyond the gimbal or current limit refused with the
+/// limit named, the declared `min`/`max` the widest any configuration allows.
+#[test]
+fn inputs_beyond_their_limits_are_refused_and_declared() {
+    let mut fmu = Instance::default();
+    let why = fmu.set_f64(vr::PITCH_COMMAND, 99.0).expect_err("refused");
+    assert!(why.contains("pitch_command = 99 deg") && why.contains("gimbal limit"), "{why}");
+    assert_eq!(fmu.get_f64(vr::PITCH_COMMAND).expect("readable"), 0.0, "a refused value is not held");
+    let (gimbal, current) = tvc_plant::description::input_limits();
+    let near = (0.9 * gimbal * 1e3).round() / 1e3;
+    fmu.set_f64(vr::PITCH_COMMAND, near).expect("inside the limit");
+    // Pitch and yaw together ask each actuator for the sum of their parts (φ = 45° on flight).
+    let why = fmu.set_f64(vr::YAW_COMMAND, near).expect_err("the two together exceed it");
+    assert!(why.contains(&format!("yaw_command = {near} deg")) && why.contains("gimbal limit"), "{why}");
+    fmu.set_f64(vr::YAW_COMMAND, -0.05).expect("a small one with it");
+    assert!(fmu.set_f64(vr::TILT_CURRENT, 61.0).expect_err("refused").contains("current limit of ±60 mA"));
+    let why = fmu.set_int(vr::SUPPLY, 7).expect_err("refused");
+    assert!(why.contains("0 (as configured)"), "{why}");
+    let xml = model_description();
+    let line =
+        |name: &str| xml.lines().find(|l| l.contains(&format!(r#"name="{name}""#))).expect("declared").to_string();
+    for name in ["pitch_command", "yaw_command"] {
+        assert_eq!(attribute(&line(name), "max").map(str::parse::<f64>), Some(Ok(gimbal)), "{name}");
+        assert_eq!(attribute(&line(name), "min").map(str::parse::<f64>), Some(Ok(-gimbal)), "{name}");
+    }
+    assert_eq!(attribute(&line("tilt_current"), "max").map(str::parse::<f64>), Some(Ok(current)));
+    // The internal step is the `step` parameter, not a fixed attribute; outputs have no
+    // direct feedthrough.
+    assert!(!xml.contains("fixedInternalStepSize"));
+    assert_eq!(xml.matches(r#"<Output valueReference"#).count(), xml.matches(r#"dependencies="""#).count());
+}

@@ -370,6 +370,10 @@ impl<S: Seat> ConsoleApp<S> {
             let r = self.session.advance(self.clock.as_ref(), STEP_BUDGET);
             self.worst_lag = self.worst_lag.max(r.lag);
         }
+        // A server's reply that time jumped takes paused charts back to live, as a local one.
+        if self.session.take_effects().contains(&tvc_core::Effect::Jump) {
+            self.chart_view.paused_end = None;
+        }
         self.board = self.session.board();
         let stepping = t_step.elapsed().as_secs_f64();
         let t_ui = Instant::now();

@@ -295,6 +295,7 @@ fn commands<S: Seat>(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Con
         egui::TextEdit::singleline(&mut panel.line)
             .id(egui::Id::unique(COMMAND_LINE))
             .hint_text("step pitch 2 · sine yaw 0.5 2 · help: ?")
+            .char_limit(tvc_core::MAX_LINE)
             .desired_width(f32::INFINITY),
     );
     let resp = resp.labelled_by(line_label.id);

@@ -19,7 +19,9 @@ use tvc_core::history::{History, HistoryConfig};
 use tvc_core::review::Timeline;
 use tvc_core::{Board, Chunked, Command, Params, View};
 
-use crate::protocol::{ClassRow, ClientMsg, Framing, MAX_SERVER_MESSAGE, PROTOCOL, Seat, ServerMsg, decode, encode};
+use crate::protocol::{
+    ClassRow, ClientMsg, Framing, MAX_SERVER_MESSAGE, PROTOCOL, Reply, Seat, ServerMsg, decode, encode,
+};
 use crate::tls::Address;
 
 /// The state of the link, as a status bar says it.
@@ -94,6 +96,8 @@ pub struct Remote {
     pending: VecDeque<(u32, Instant)>,
     /// Each answered command's time from sending to its reply, s (the newest kept).
     reply_times: VecDeque<f64>,
+    /// What the commands carried out changed, as their replies came, not yet taken.
+    effects: VecDeque<tvc_core::Effect>,
     counters: std::sync::Arc<Counters>,
     incoming: std_mpsc::Receiver<Incoming>,
     out: mpsc::Sender<ClientMsg>,
@@ -179,6 +183,7 @@ impl Remote {
                             lines: VecDeque::new(),
                             pending: VecDeque::new(),
                             reply_times: VecDeque::new(),
+                            effects: VecDeque::new(),
                             counters,
                             incoming,
                             out,
@@ -254,7 +259,7 @@ impl Remote {
                 self.add_log(log);
                 self.add_marks(marks);
             }
-            ServerMsg::Reply { seq, ok, text } => {
+            ServerMsg::Reply { seq, reply } => {
                 if let Some(i) = self.pending.iter().position(|(s, _)| *s == seq) {
                     let (_, sent) = self.pending.remove(i).unwrap_or((seq, Instant::now()));
                     if self.reply_times.len() == 100_000 {
@@ -262,7 +267,12 @@ impl Remote {
                     }
                     self.reply_times.push_back(arrived.saturating_duration_since(sent).as_secs_f64());
                 }
-                self.say(if ok || text.starts_with("refused") { text } else { format!("refused: {text}") });
+                let text = reply.text().to_string();
+                let refused = matches!(reply, Reply::Refused { .. });
+                if let Reply::Done { effect, .. } = reply {
+                    self.effects.push_back(effect);
+                }
+                self.say(if !refused || text.starts_with("refused") { text } else { format!("refused: {text}") });
             }
             ServerMsg::Class { rows } => self.class = rows,
             ServerMsg::Pong { .. } => {}
@@ -324,13 +334,27 @@ impl Remote {
         }
     }
 
+    /// What the commands this console sent changed, as their replies came (oldest first):
+    /// a face follows a [`tvc_core::Effect::Jump`] as it follows a local one.
+    pub fn take_effects(&mut self) -> Vec<tvc_core::Effect> {
+        self.effects.drain(..).collect()
+    }
+
     /// Send a command to the session; the reply lands on the message line when it comes.
     pub fn execute(&mut self, c: &Command) {
         self.run_line(&c.to_string());
     }
 
-    /// Send a command line as typed (kept for recall, as a local session keeps it).
+    /// Send a command line as typed (kept for recall, as a local session keeps it). A line
+    /// no command could be (past [`tvc_core::MAX_LINE`]) is refused here, as a local session
+    /// refuses it, and never sent.
     pub fn run_line(&mut self, line: &str) {
+        if line.chars().count() > tvc_core::MAX_LINE
+            && let Err(e) = line.parse::<Command>()
+        {
+            self.say(format!("refused: {e}"));
+            return;
+        }
         let typed = line.trim();
         if !typed.is_empty() && self.lines.back().is_none_or(|l| l != typed) {
             if self.lines.len() == tvc_core::LINE_HISTORY {
@@ -662,6 +686,11 @@ where
                 };
                 match msg {
                     ServerMsg::Closing { reason } if !welcomed => return End::Refused(reason),
+                    // Another console took this seat: attaching again would take it back, and
+                    // the two would take it from each other for ever.
+                    ServerMsg::Closing { reason } if reason.starts_with(crate::protocol::TAKEN_OVER) => {
+                        return End::Refused(reason);
+                    }
                     ServerMsg::Closing { reason } => return End::Lost(reason),
                     ServerMsg::Pong { nonce } => {
                         let sent = Duration::from_micros(nonce);

@@ -12,7 +12,7 @@ use tvc_core::Board;
 use tvc_core::history::{Row, WIDTH};
 
 /// The protocol's version: a client speaking another is refused with both numbers.
-pub const PROTOCOL: u32 = 2;
+pub const PROTOCOL: u32 = 3;
 
 /// Longest message a client may send, bytes: a command line is at most a few hundred.
 pub const MAX_CLIENT_MESSAGE: usize = 8 * 1024;
@@ -21,7 +21,11 @@ pub const MAX_CLIENT_MESSAGE: usize = 8 * 1024;
 pub const MAX_SERVER_MESSAGE: usize = 32 * 1024 * 1024;
 
 /// Longest command line a client may send, characters.
-pub const MAX_LINE: usize = 1_000;
+pub const MAX_LINE: usize = tvc_core::MAX_LINE;
+
+/// The reason a console is closed with when another attached with its seat's token (it does
+/// not attach again: the two would take the seat from each other for ever).
+pub const TAKEN_OVER: &str = "taken over: another console attached with this seat's token";
 
 /// Longest token, characters.
 pub const MAX_TOKEN: usize = 200;
@@ -31,7 +35,7 @@ pub const MAX_TOKEN: usize = 200;
 pub const ROW_INTERVAL: f64 = 0.005;
 
 /// What a token entitles its holder to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Seat {
     /// The instructor: every session, every command, authority to take control.
@@ -254,14 +258,12 @@ pub enum ServerMsg {
         /// New marks for the charts (faults, actions, alarm risings).
         marks: Vec<tvc_core::marks::Mark>,
     },
-    /// The answer to a command.
+    /// The answer to a command (or to a selection or a control request: number 0).
     Reply {
         /// The command's number.
         seq: u32,
-        /// Accepted.
-        ok: bool,
-        /// The outcome's message, or the refusal's reason.
-        text: String,
+        /// What it did, or why not.
+        reply: Reply,
     },
     /// The instructor's class: every session in a line (twice a second).
     Class {
@@ -311,14 +313,58 @@ pub fn decode<T: for<'de> Deserialize<'de>>(
 ) -> Option<Result<(T, Framing), String>> {
     use tokio_tungstenite::tungstenite::Message;
     match m {
-        Message::Binary(b) => {
-            Some(postcard::from_bytes(b).map(|v| (v, Framing::Binary)).map_err(|e| format!("binary message: {e}")))
-        }
+        // Strict as JSON is: a message is the whole frame, with nothing after it.
+        Message::Binary(b) => Some(match postcard::take_from_bytes(b) {
+            Ok((v, [])) => Ok((v, Framing::Binary)),
+            Ok((_, rest)) => Err(format!("binary message: {} bytes after the message", rest.len())),
+            Err(e) => Err(format!("binary message: {e}")),
+        }),
         Message::Text(t) => {
             Some(serde_json::from_str(t.as_str()).map(|v| (v, Framing::Json)).map_err(|e| format!("text message: {e}")))
         }
         _ => None,
     }
+}
+
+/// A command's answer as the core gave it: its effect (a jump in time takes a remote
+/// console's paused charts back to live, as a local one's), or who refused it and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Reply {
+    /// Carried out.
+    Done {
+        /// What it changed.
+        effect: tvc_core::Effect,
+        /// The confirmation.
+        text: String,
+    },
+    /// Refused.
+    Refused {
+        /// By whom.
+        why: Why,
+        /// The reason, as the console shows it.
+        text: String,
+    },
+}
+
+impl Reply {
+    /// Its text, as the message line shows it.
+    #[must_use]
+    pub fn text(&self) -> &str {
+        match self {
+            Reply::Done { text, .. } | Reply::Refused { text, .. } => text,
+        }
+    }
+}
+
+/// Who refused a command.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Why {
+    /// The session: the language, a rule of the configuration, the lesson's authority.
+    Command,
+    /// The station's rules for remote consoles ([`tvc_core::remote_rule`]).
+    Station(tvc_core::Refusal),
+    /// The link: too many requests a second, a selection the seat may not make.
+    Link,
 }
 
 impl ClientMsg {

@@ -20,8 +20,8 @@ use tokio_tungstenite::tungstenite::protocol::WebSocketConfig;
 use tvc_core::{Board, Command, Role, Session, View};
 
 use crate::protocol::{
-    ClassRow, ClientMsg, Framing, Live, MAX_CLIENT_MESSAGE, PROTOCOL, ROW_INTERVAL, Rows, Seat, ServerMsg, decode,
-    encode,
+    ClassRow, ClientMsg, Framing, Live, MAX_CLIENT_MESSAGE, PROTOCOL, ROW_INTERVAL, Reply, Rows, Seat, ServerMsg, Why,
+    decode, encode,
 };
 use crate::tokens::{Grant, Tokens};
 
@@ -50,6 +50,16 @@ pub struct ServeConfig {
     pub max_rate: f64,
     /// TLS, for a station used beyond one machine ([`crate::tls::server_config`]).
     pub tls: Option<Arc<tokio_rustls::rustls::ServerConfig>>,
+    /// Browser origins allowed to attach (`--allow-origin`): a WebSocket upgrade that
+    /// carries any other `Origin` is refused (a console sends none).
+    pub allowed_origins: Vec<String>,
+    /// Connections held at most (lowered to what the process's file limit leaves room for).
+    pub max_connections: usize,
+    /// Connections that have not yet said a valid hello, at most; past it the oldest is let
+    /// go, so a console with a valid token always gets in.
+    pub max_unauthenticated: usize,
+    /// The same, from one address.
+    pub max_unauthenticated_per_address: usize,
 }
 
 /// The port `tvc serve` listens on unless told.
@@ -80,9 +90,55 @@ impl ServeConfig {
             selects_per_second: 2.0,
             max_rate: 10.0,
             tls: None,
+            allowed_origins: Vec::new(),
+            max_connections: 1024,
+            max_unauthenticated: 64,
+            max_unauthenticated_per_address: 16,
         }
     }
 }
+
+/// Files a server leaves for everything but its connections (sessions' recordings and
+/// logs, the runtime's own).
+const FILES_KEPT: usize = 64;
+
+/// The process's limit on open files (`RLIMIT_NOFILE`'s soft value), as Linux reports it.
+fn open_file_limit() -> Option<usize> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = limits.lines().find(|l| l.starts_with("Max open files"))?;
+    line.split_whitespace().nth(3)?.parse().ok()
+}
+
+/// The connections' slots: the unauthenticated ones oldest first, each with the switch that
+/// lets it go.
+#[derive(Default)]
+struct Slots {
+    next_id: u64,
+    open: usize,
+    unauthenticated: std::collections::VecDeque<(u64, std::net::IpAddr, tokio::sync::oneshot::Sender<()>)>,
+}
+
+impl Slots {
+    /// Let the oldest unauthenticated connection go (of `from`, if given); whether one was.
+    fn evict_oldest(&mut self, from: Option<std::net::IpAddr>) -> bool {
+        let i = self.unauthenticated.iter().position(|(_, ip, _)| from.is_none_or(|f| *ip == f));
+        match i.and_then(|i| self.unauthenticated.remove(i)) {
+            Some((_, _, kill)) => {
+                let _ = kill.send(());
+                true
+            }
+            None => false,
+        }
+    }
+
+    fn from(&self, ip: std::net::IpAddr) -> usize {
+        self.unauthenticated.iter().filter(|(_, a, _)| *a == ip).count()
+    }
+}
+
+/// A seat that takes one console at a time: the trainee's of a session, the instructor's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct SeatKey(Seat, Option<usize>);
 
 /// One session the server hosts, with who commands it.
 pub struct Host {
@@ -208,7 +264,17 @@ pub fn serve(
         );
     }
     let (tx, rx) = tokio::sync::oneshot::channel();
-    let shared = Arc::new(Shared { hosts: hosts.clone(), config });
+    let mut config = config;
+    if let Some(limit) = open_file_limit() {
+        config.max_connections = config.max_connections.min(limit.saturating_sub(FILES_KEPT).max(8));
+    }
+    config.max_unauthenticated = config.max_unauthenticated.min(config.max_connections / 2).max(1);
+    let shared = Arc::new(Shared {
+        hosts: hosts.clone(),
+        config,
+        slots: Mutex::new(Slots::default()),
+        seated: Mutex::new(std::collections::HashMap::new()),
+    });
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(|e| e.to_string())?;
     threads.push(
         std::thread::Builder::new()
@@ -231,11 +297,11 @@ fn pace(host: &Host, stop: &AtomicBool, clock: &dyn tvc_core::pacing::WallClock)
         };
         // The lesson's end: its debrief drawn and written with the lock let go.
         if let Some(job) = job {
-            let said = match job() {
-                Ok(path) => format!("debrief written to {}", path.display()),
-                Err(e) => format!("debrief not written: {e}"),
-            };
-            host.lock().session.tell(said);
+            match job() {
+                Ok(path) => host.lock().session.tell(format!("debrief written to {}", path.display())),
+                // Said on the consoles and kept for the station to report (and fail by).
+                Err(e) => host.lock().session.note_file_failure(format!("debrief not written: {e}")),
+            }
         }
         std::thread::sleep(Duration::from_millis(2));
     }
@@ -254,6 +320,16 @@ enum Next {
 struct Shared {
     hosts: Vec<Arc<Host>>,
     config: ServeConfig,
+    slots: Mutex<Slots>,
+    /// The console at each single seat: its connection's number and the switch that tells
+    /// it another console took the seat over.
+    seated: Mutex<std::collections::HashMap<SeatKey, (u64, tokio::sync::oneshot::Sender<String>)>>,
+}
+
+impl Shared {
+    fn slots(&self) -> MutexGuard<'_, Slots> {
+        self.slots.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
 }
 
 async fn accept(
@@ -264,32 +340,91 @@ async fn accept(
     let Ok(listener) = tokio::net::TcpListener::from_std(listener) else { return };
     let tls = shared.config.tls.clone().map(tokio_rustls::TlsAcceptor::from);
     let mut tasks = tokio::task::JoinSet::new();
+    // After a failed accept (out of file descriptors, say) the next waits, doubling to a
+    // second: a failing accept must not spin a core.
+    let mut backoff = Duration::ZERO;
     loop {
         tokio::select! {
             _ = &mut shutdown => break,
-            accepted = listener.accept() => {
-                if let Ok((stream, _peer)) = accepted {
+            accepted = listener.accept() => match accepted {
+                Ok((stream, peer)) => {
+                    backoff = Duration::ZERO;
+                    let Some((id, kill)) = admit(&shared, peer.ip()) else { continue };
                     let _ = stream.set_nodelay(true);
                     let shared = Arc::clone(&shared);
-                    match &tls {
-                        None => { tasks.spawn(client(stream, shared)); }
-                        // The TLS handshake within the hello's bound too: a client that
-                        // opens a socket and says nothing holds nothing for long.
-                        Some(acceptor) => {
-                            let handshake = acceptor.accept(stream);
-                            tasks.spawn(async move {
-                                if let Ok(Ok(stream)) = tokio::time::timeout(HELLO_WITHIN, handshake).await {
-                                    client(stream, shared).await;
+                    let tls = tls.clone();
+                    tasks.spawn(async move {
+                        let slot = SlotGuard { shared: Arc::clone(&shared), id };
+                        let served = async {
+                            match &tls {
+                                None => client(stream, Arc::clone(&shared), id).await,
+                                // The TLS handshake within the hello's bound too: a client
+                                // that opens a socket and says nothing holds nothing for long.
+                                Some(acceptor) => {
+                                    if let Ok(Ok(stream)) = tokio::time::timeout(HELLO_WITHIN, acceptor.accept(stream)).await {
+                                        client(stream, Arc::clone(&shared), id).await;
+                                    }
                                 }
-                            });
+                            }
+                        };
+                        // Let go unheard when a newer connection needs the slot (the switch
+                        // is dropped, not fired, once the hello is valid).
+                        tokio::select! {
+                            () = served => {}
+                            Ok(()) = kill => {}
                         }
-                    }
+                        drop(slot);
+                    });
                 }
-            }
+                Err(e) => {
+                    // Out of descriptors: free the oldest unheard connection's for a console.
+                    if matches!(e.raw_os_error(), Some(23 | 24)) {
+                        shared.slots().evict_oldest(None);
+                    }
+                    backoff = (backoff * 2).clamp(Duration::from_millis(10), Duration::from_secs(1));
+                    tokio::time::sleep(backoff).await;
+                }
+            },
             Some(_) = tasks.join_next(), if !tasks.is_empty() => {}
         }
     }
     tasks.shutdown().await;
+}
+
+/// A new connection from `ip` given a slot, the oldest unheard one let go to make room
+/// (never one with a valid hello); `None` when every slot is an attached console's.
+fn admit(shared: &Shared, ip: std::net::IpAddr) -> Option<(u64, tokio::sync::oneshot::Receiver<()>)> {
+    let c = &shared.config;
+    let mut slots = shared.slots();
+    if slots.from(ip) >= c.max_unauthenticated_per_address {
+        slots.evict_oldest(Some(ip));
+    }
+    if slots.unauthenticated.len() >= c.max_unauthenticated {
+        slots.evict_oldest(None);
+    }
+    if slots.open >= c.max_connections && !slots.evict_oldest(None) {
+        return None;
+    }
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    slots.next_id += 1;
+    let id = slots.next_id;
+    slots.open += 1;
+    slots.unauthenticated.push_back((id, ip, tx));
+    Some((id, rx))
+}
+
+/// A connection's slot, given back when its task ends however it ends.
+struct SlotGuard {
+    shared: Arc<Shared>,
+    id: u64,
+}
+
+impl Drop for SlotGuard {
+    fn drop(&mut self) {
+        let mut slots = self.shared.slots();
+        slots.open -= 1;
+        slots.unauthenticated.retain(|(id, _, _)| *id != self.id);
+    }
 }
 
 /// What a client is following, and how far it has been sent.
@@ -357,13 +492,40 @@ fn ws_config(max: usize) -> WebSocketConfig {
     WebSocketConfig::default().max_message_size(Some(max)).max_frame_size(Some(max))
 }
 
-async fn client<S>(stream: S, shared: Arc<Shared>)
+/// Whether a WebSocket upgrade may go on: a browser's page sends its `Origin`, which must
+/// be one `--allow-origin` names (a console sends none). Refused with 403 and the reason.
+fn check_origin(
+    allowed: &[String],
+    request: &tokio_tungstenite::tungstenite::handshake::server::Request,
+    response: tokio_tungstenite::tungstenite::handshake::server::Response,
+) -> Result<
+    tokio_tungstenite::tungstenite::handshake::server::Response,
+    tokio_tungstenite::tungstenite::handshake::server::ErrorResponse,
+> {
+    let Some(origin) = request.headers().get("origin") else { return Ok(response) };
+    let origin = origin.to_str().unwrap_or("");
+    if allowed.iter().any(|a| a == origin) {
+        return Ok(response);
+    }
+    let mut refusal = tokio_tungstenite::tungstenite::handshake::server::ErrorResponse::new(Some(format!(
+        "a page from origin {origin:?} may not attach here (tvc serve --allow-origin names the ones that may)"
+    )));
+    *refusal.status_mut() = tokio_tungstenite::tungstenite::http::StatusCode::FORBIDDEN;
+    Err(refusal)
+}
+
+async fn client<S>(stream: S, shared: Arc<Shared>, id: u64)
 where
     S: tokio::io::AsyncRead + tokio::io::AsyncWrite + Unpin + Send + 'static,
 {
+    let allowed = shared.config.allowed_origins.clone();
     let Ok(Ok(ws)) = tokio::time::timeout(
         HELLO_WITHIN,
-        tokio_tungstenite::accept_async_with_config(stream, Some(ws_config(MAX_CLIENT_MESSAGE))),
+        tokio_tungstenite::accept_hdr_async_with_config(
+            stream,
+            move |req: &_, resp| check_origin(&allowed, req, resp),
+            Some(ws_config(MAX_CLIENT_MESSAGE)),
+        ),
     )
     .await
     else {
@@ -407,6 +569,32 @@ where
             return;
         }
     };
+    // Heard: this connection keeps its slot now.
+    shared.slots().unauthenticated.retain(|(i, _, _)| *i != id);
+    // One console per single seat: a second attach with the same token takes the seat over,
+    // the first told why (README: "One seat, one console").
+    let (taken_tx, mut taken_over) = tokio::sync::oneshot::channel::<String>();
+    let key = (grant.seat != Seat::Observer).then_some(SeatKey(grant.seat, grant.session));
+    if let Some(key) = key {
+        let before =
+            shared.seated.lock().unwrap_or_else(std::sync::PoisonError::into_inner).insert(key, (id, taken_tx));
+        if let Some((_, kick)) = before {
+            let _ = kick.send(crate::protocol::TAKEN_OVER.into());
+            let who = match grant.seat {
+                Seat::Instructor => "the instructor's seat".to_string(),
+                _ => format!("{}'s seat", grant.session.map_or("a trainee", |i| shared.hosts[i].trainee.as_str())),
+            };
+            // In the sessions' logs, off the network thread (it would wait on a tick).
+            let hosts: Vec<Arc<Host>> =
+                grant.session.map_or(shared.hosts.clone(), |i| vec![Arc::clone(&shared.hosts[i])]);
+            let line = format!("console take-over: {who} attached from another console");
+            drop(tokio::task::spawn_blocking(move || {
+                for host in hosts {
+                    host.lock().session.log_line(&line);
+                }
+            }));
+        }
+    }
     let (tx, mut rx) = mpsc::channel::<Message>(QUEUE);
     let writer = tokio::spawn(async move {
         while let Some(m) = rx.recv().await {
@@ -453,7 +641,10 @@ where
                     Ok(Next::Command(seq, line)) => {
                         let (shared, grant, session) = (Arc::clone(&c.shared), c.grant, c.cursor.session);
                         let r = tokio::task::spawn_blocking(move || command(&shared, grant, session, &line)).await;
-                        c.reply(seq, r.unwrap_or_else(|e| Err(format!("refused: the command failed: {e}"))));
+                        c.answer(seq, r.unwrap_or_else(|e| Reply::Refused {
+                            why: Why::Link,
+                            text: format!("refused: the command failed: {e}"),
+                        }));
                     }
                     Ok(Next::Control(take)) => {
                         let host = Arc::clone(c.host());
@@ -467,9 +658,16 @@ where
             },
             _ = frames.tick() => c.send_frame(),
             _ = class.tick(), if grant.seat == Seat::Instructor => c.send_class(),
+            Ok(why) = &mut taken_over => break Some(why),
         }
     };
     c.host().clients.fetch_sub(1, Ordering::Relaxed);
+    if let Some(key) = key {
+        let mut seated = shared.seated.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if seated.get(&key).is_some_and(|(i, _)| *i == id) {
+            seated.remove(&key);
+        }
+    }
     if let Some(reason) = reason {
         // The reason waits for room behind what is queued (a second at most): it is the
         // one thing a closed client must be told.
@@ -519,23 +717,23 @@ fn role_of(seat: Seat) -> Role {
     if seat == Seat::Instructor { Role::Instructor } else { Role::Trainee }
 }
 
-/// Carry out a command line on session `session` with `grant`'s authority and the server's
-/// rules (on the blocking pool: it waits for the session's lock).
-fn command(shared: &Shared, grant: Grant, session: usize, line: &str) -> Result<String, String> {
-    let c: Command = line.parse().map_err(|e: tvc_core::CommandError| format!("refused: {e}"))?;
-    if grant.seat == Seat::Observer {
-        return Err("refused: an observer only watches".into());
-    }
-    refuse_remote(&c, shared.config.max_rate)?;
+/// Carry out a command line on session `session` with `grant`'s authority and the station's
+/// rules (the core's [`tvc_core::remote_rule`], then the session's own), on the blocking
+/// pool: it waits for the session's lock.
+fn command(shared: &Shared, grant: Grant, session: usize, line: &str) -> Reply {
+    let c: Command = match line.parse() {
+        Ok(c) => c,
+        Err(e) => return Reply::Refused { why: Why::Command, text: format!("refused: {e}") },
+    };
+    let role = (grant.seat != Seat::Observer).then(|| role_of(grant.seat));
     let mut h = shared.hosts[session].lock();
-    let operator_command = c.privilege().is_none();
-    if operator_command && grant.seat == Seat::Trainee && h.instructor_has_control {
-        return Err(format!("refused: {c}: the instructor has control of this session"));
+    if let Err(r) = tvc_core::remote_rule(&c, role, h.instructor_has_control, shared.config.max_rate) {
+        return Reply::Refused { text: format!("refused: {c}: {r}"), why: Why::Station(r) };
     }
-    if operator_command && grant.seat == Seat::Instructor && !h.instructor_has_control && commands_the_plant(&c) {
-        return Err(format!("refused: {c}: the trainee has control; take it first (:take)"));
+    match h.session.execute_as(role_of(grant.seat), c) {
+        Ok(o) => Reply::Done { effect: o.effect, text: o.message },
+        Err(e) => Reply::Refused { why: Why::Command, text: format!("refused: {e}") },
     }
-    h.session.execute_as(role_of(grant.seat), c).map(|o| o.message).map_err(|e| format!("refused: {e}"))
 }
 
 /// The instructor takes (true) or gives back the control of a session.
@@ -634,12 +832,19 @@ impl Attached {
         }
     }
 
+    /// The link's own answer (a selection, a control request, a limit).
     fn reply(&self, seq: u32, r: Result<String, String>) {
-        let (ok, text) = match r {
-            Ok(t) => (true, t),
-            Err(t) => (false, t),
-        };
-        self.send(&ServerMsg::Reply { seq, ok, text });
+        self.answer(
+            seq,
+            match r {
+                Ok(text) => Reply::Done { effect: tvc_core::Effect::Report, text },
+                Err(text) => Reply::Refused { why: Why::Link, text },
+            },
+        );
+    }
+
+    fn answer(&self, seq: u32, reply: Reply) {
+        self.send(&ServerMsg::Reply { seq, reply });
     }
 
     fn send_frame(&mut self) {
@@ -847,36 +1052,6 @@ fn class_row(host: &Host) -> Option<ClassRow> {
         control: if h.instructor_has_control { "instructor".into() } else { "trainee".into() },
         clients: host.clients(),
     })
-}
-
-/// What no remote console may ask of a server, whatever its seat: files on the server's
-/// disk named by the client, the recording the server keeps, a rate that would take the
-/// core the other sessions step on.
-fn refuse_remote(c: &Command, max_rate: f64) -> Result<(), String> {
-    match c {
-        Command::Save(_) | Command::Load(_) | Command::Record(Some(_)) => {
-            Err(format!("refused: {c}: names a file on the server; not from a remote console"))
-        }
-        Command::Record(None) | Command::StopRecording | Command::ToggleRecording => {
-            Err(format!("refused: {c}: the server records every session itself"))
-        }
-        // The debrief handed in is the station's, over the whole run, written at its end
-        // or at shutdown; a console's own would be a file written under the session's lock.
-        Command::Debrief => Err(format!("refused: {c}: the station writes the run's debrief at its end")),
-        Command::Rate(tvc_core::pacing::Rate::Unlimited) => {
-            Err(format!("refused: {c}: a served session runs at most at {max_rate}×"))
-        }
-        Command::Rate(tvc_core::pacing::Rate::Factor(x)) if *x > max_rate => {
-            Err(format!("refused: {c}: a served session runs at most at {max_rate}×"))
-        }
-        _ => Ok(()),
-    }
-}
-
-/// Whether a command drives the plant (what needs the control of the session): a command,
-/// the controller, the supply, an acknowledgement; not what only reads or annotates.
-fn commands_the_plant(c: &Command) -> bool {
-    !matches!(c, Command::Armed | Command::Snapshot(_) | Command::Mark(_) | Command::Seek(_))
 }
 
 #[cfg(test)]

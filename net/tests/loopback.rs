@@ -215,6 +215,8 @@ fn a_console_outlives_its_server_and_resumes_with_the_whole_state() {
 
 #[test]
 fn hostile_messages_close_only_their_client() {
+    // Authenticated as an observer: a seat of many, so the hostile clients do not take
+    // the trainee's seat over (a second console on it would).
     let (tokens, sessions) = class();
     let server = start(0, &tokens, sessions);
     let addr = server.addr.to_string();
@@ -226,17 +228,17 @@ fn hostile_messages_close_only_their_client() {
         (None, Message::Text(r#"{"hello":{"protocol":1,"token":"x","seat":"instructor"}}"#.into()), "refused"),
         (None, Message::Text(r#"{"hello":{"protocol":9,"token":"x"}}"#.into()), "protocol 9"),
         (
-            Some(ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "trainee ada") }),
+            Some(ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "observer") }),
             Message::Text(r#"{"hello":{"protocol":1,"token":"again"}}"#.into()),
             "hello twice",
         ),
         (
-            Some(ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "trainee ada") }),
+            Some(ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "observer") }),
             Message::Text("x".repeat(20_000).into()),
             "",
         ),
         (
-            Some(ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "trainee ada") }),
+            Some(ClientMsg::Hello { protocol: PROTOCOL, token: token(&tokens, "observer") }),
             Message::Text(format!(r#"{{"command":{{"seq":1,"line":"{}"}}}}"#, "a".repeat(2_000)).into()),
             "longer than",
         ),

@@ -435,8 +435,15 @@ fn main() -> ExitCode {
             if matches!(standing, tvc_net::signing::Standing::Edited { .. }) { ExitCode::from(3) } else { code }
         }
         Command::Serve(a) => match tvc_tui::serve::run(&a) {
-            Ok(None) => ExitCode::SUCCESS,
-            Ok(Some(sig)) => ExitCode::from(u8::try_from(128 + sig).unwrap_or(1)),
+            // A file of the run that failed outranks how it was stopped: the run is not whole.
+            Ok(served) if !served.failures.is_empty() => {
+                eprintln!("tvc serve: {} of this run's writes failed (each said above)", served.failures.len());
+                ExitCode::from(4)
+            }
+            Ok(tvc_tui::serve::Served { signal: None, .. }) => ExitCode::SUCCESS,
+            Ok(tvc_tui::serve::Served { signal: Some(sig), .. }) => {
+                ExitCode::from(u8::try_from(128 + sig).unwrap_or(1))
+            }
             Err(e) => {
                 eprintln!("error: {e:#}");
                 ExitCode::from(2)

@@ -38,7 +38,8 @@ pub struct ServeArgs {
     /// printing fresh ones.
     #[arg(long)]
     pub tokens: Option<PathBuf>,
-    /// Where the recordings and saved sessions go, a folder per trainee.
+    /// Where the recordings and saved sessions go: a folder per run (its UTC start time),
+    /// in it a folder per trainee; the station's key beside them.
     #[arg(long, default_value = "served")]
     pub record_dir: PathBuf,
     /// Where the debriefs go.
@@ -54,6 +55,11 @@ pub struct ServeArgs {
     /// beyond one machine; consoles attach with `--connect wss://HOST:PORT`.
     #[arg(long, num_args = 2, value_names = ["CERT", "KEY"])]
     pub tls: Option<Vec<PathBuf>>,
+    /// A browser origin (`https://host:port`) whose pages may attach over WebSocket;
+    /// repeat for more. A WebSocket upgrade carrying any other `Origin` is refused (the
+    /// consoles send none).
+    #[arg(long = "allow-origin", value_name = "ORIGIN")]
+    pub allow_origins: Vec<String>,
     /// The station's signing key (64 hex digits; made there once if missing): each saved
     /// run is signed with it, so that `tvc replay` tells an official grade from an edited
     /// file. Default: `station.key` in the record folder, its public half beside it.
@@ -61,11 +67,31 @@ pub struct ServeArgs {
     pub signing_key: Option<PathBuf>,
 }
 
-/// Open each trainee's session.
+/// A folder of this run's own under the record folder, named by the UTC time it starts
+/// (`20261224T094100Z`, then `…Z-2`, `…Z-3` for runs started the same second): created
+/// new, never one that exists, so no run's files ever replace another's.
+///
+/// # Errors
+/// The record folder cannot be made or written.
+pub fn new_run_folder(record_dir: &Path) -> Result<PathBuf> {
+    std::fs::create_dir_all(record_dir).with_context(|| format!("--record-dir {}", record_dir.display()))?;
+    let stamp = tvc_faces::debrief::stamp();
+    for k in 1..1000 {
+        let dir = record_dir.join(if k == 1 { stamp.clone() } else { format!("{stamp}-{k}") });
+        match std::fs::create_dir(&dir) {
+            Ok(()) => return Ok(dir),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) => return Err(e).with_context(|| format!("{}", dir.display())),
+        }
+    }
+    bail!("{}: a thousand runs started in the same second", record_dir.display())
+}
+
+/// Open each trainee's session, recording into `run_dir/TRAINEE/`.
 ///
 /// # Errors
 /// A file cannot be opened, the lessons and trainees do not pair, or a name repeats.
-pub fn sessions(a: &ServeArgs) -> Result<Vec<(String, Session)>> {
+pub fn sessions(a: &ServeArgs, run_dir: &Path) -> Result<Vec<(String, Session)>> {
     let trainees = if a.trainees.is_empty() { vec!["trainee".to_string()] } else { a.trainees.clone() };
     for (i, t) in trainees.iter().enumerate() {
         if t.is_empty() || t.len() > 64 || !t.chars().all(|c| c.is_alphanumeric() || "-_.".contains(c)) {
@@ -91,16 +117,34 @@ pub fn sessions(a: &ServeArgs) -> Result<Vec<(String, Session)>> {
         }
         let mut s = opening.session(false);
         tvc_faces::install(&mut s);
-        let dir = a.record_dir.join(name);
+        let dir = run_dir.join(name);
         std::fs::create_dir_all(&dir).with_context(|| format!("{}", dir.display()))?;
         s.set_record_dir(&dir);
         if let Some(d) = &a.debrief_dir {
             s.set_debrief_dir(d);
         }
         s.execute(Command::Record(None)).map_err(|e| anyhow::anyhow!("{name}: recording: {e}"))?;
+        // The saved session kept on disk as the run goes: a station killed outright leaves
+        // its runs to replay up to their last second.
+        s.set_checkpoint(&saved_path(&dir, name), true);
         out.push((name.clone(), s));
     }
     Ok(out)
+}
+
+/// Where a trainee's saved session goes in the run's folder.
+fn saved_path(trainee_dir: &Path, trainee: &str) -> PathBuf {
+    trainee_dir.join(format!("{trainee}-session.toml"))
+}
+
+/// How a station's run ended: the signal that stopped it, if one did, and every write that
+/// failed on the way (each was said at the moment; any makes the exit status 4).
+#[derive(Debug, Default)]
+pub struct Served {
+    /// The signal.
+    pub signal: Option<i32>,
+    /// The writes that failed, `trainee: what`.
+    pub failures: Vec<String>,
 }
 
 fn clock_seed() -> u64 {
@@ -108,11 +152,13 @@ fn clock_seed() -> u64 {
     u64::try_from(now.as_nanos() % u128::from(u64::MAX)).unwrap_or(0)
 }
 
-/// Serve until a signal or the time is up; then close every session. Returns the signal.
+/// Serve until a signal or the time is up; then close every session. Every file that fails
+/// to be written (a recording cut by a full disk, an events log, a saved session, a debrief,
+/// a signature) is said on standard error when it fails, and kept for the exit status.
 ///
 /// # Errors
 /// The sessions cannot open, the tokens cannot be had, or the address cannot be bound.
-pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
+pub fn run(a: &ServeArgs) -> Result<Served> {
     let signal = StopSignal::register()?;
     // The certificate first: a bad one is refused before anything is opened or recorded.
     let tls = match a.tls.as_deref() {
@@ -121,7 +167,8 @@ pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
     };
     let key_file = a.signing_key.clone().unwrap_or_else(|| a.record_dir.join("station.key"));
     let key = tvc_net::signing::StationKey::load_or_create(&key_file).map_err(anyhow::Error::msg)?;
-    let sessions = sessions(a)?;
+    let run_dir = new_run_folder(&a.record_dir)?;
+    let sessions = sessions(a, &run_dir)?;
     let names: Vec<String> = sessions.iter().map(|(n, _)| n.clone()).collect();
     let tokens = match &a.tokens {
         Some(f) => Tokens::from_file(f, &names).map_err(anyhow::Error::msg)?,
@@ -130,10 +177,12 @@ pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
     let mut config = ServeConfig::new(tokens.clone());
     config.listen = a.listen;
     config.tls = tls;
+    config.allowed_origins.clone_from(&a.allow_origins);
     let scheme = if config.tls.is_some() { "wss" } else { "ws" };
     let server = tvc_net::serve(sessions, Arc::new(tvc_faces::clock::SystemClock::default()), config)
         .map_err(anyhow::Error::msg)?;
     println!("tvc serve: {} session(s) on {scheme}://{}", names.len(), server.addr);
+    println!("this run's files: {}", run_dir.display());
     println!(
         "saved runs are signed by station key {} ({})",
         key.fingerprint(),
@@ -161,6 +210,7 @@ pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
     use std::io::Write as _;
     let _ = std::io::stdout().flush();
     let start = Instant::now();
+    let mut failures = Vec::new();
     let sig = loop {
         if let Some(s) = signal.received() {
             break Some(s);
@@ -168,12 +218,26 @@ pub fn run(a: &ServeArgs) -> Result<Option<i32>> {
         if a.quit_after.is_some_and(|q| start.elapsed().as_secs_f64() >= q) {
             break None;
         }
+        for host in server.hosts() {
+            for f in host.with(|h| h.session.take_file_failures()) {
+                failed(&mut failures, &host.trainee, f);
+            }
+        }
         std::thread::sleep(Duration::from_millis(50));
     };
     for host in server.shutdown() {
-        host.with(|h| close(&host.trainee, &mut h.session, &a.record_dir, &key));
+        for f in host.with(|h| close(&host.trainee, &mut h.session, &run_dir, &key)) {
+            failed(&mut failures, &host.trainee, f);
+        }
     }
-    Ok(sig)
+    Ok(Served { signal: sig, failures })
+}
+
+/// A write that failed, said now on standard error and kept for the exit status.
+fn failed(failures: &mut Vec<String>, trainee: &str, what: String) {
+    let line = format!("{trainee}: {what}");
+    eprintln!("{line}");
+    failures.push(line);
 }
 
 /// A line on standard output that cannot fail the shutdown (a closed pipe, a gone terminal).
@@ -184,25 +248,24 @@ fn say(line: &str) {
 
 /// Finish a served session: the recording closed, the session saved (as the station sees
 /// it: the schedule, the seed, every attempt), the debrief written over the whole run, and
-/// the run signed with the station's key.
-fn close(trainee: &str, s: &mut Session, dir: &Path, key: &tvc_net::signing::StationKey) {
-    let recording = s.engine().recording().map(|r| r.path().to_path_buf());
-    if recording.is_some()
+/// the run signed with the station's key. Returns the writes that failed.
+fn close(trainee: &str, s: &mut Session, dir: &Path, key: &tvc_net::signing::StationKey) -> Vec<String> {
+    let recording = s.last_recording().map(Path::to_path_buf);
+    if s.engine().recording().is_some()
         && let Err(e) = s.execute(Command::StopRecording)
     {
-        eprintln!("{trainee}: the recording was not closed: {e}");
+        s.note_file_failure(format!("the recording was not closed: {e}"));
     }
-    let saved = dir.join(trainee).join(format!("{trainee}-session.toml"));
-    let text = s.saved_scenario(&saved, true);
-    match std::fs::write(&saved, text) {
+    let saved = saved_path(&dir.join(trainee), trainee);
+    match s.write_saved(&saved, true) {
         Ok(()) => say(&format!("{trainee}: session saved to {}", saved.display())),
-        Err(e) => eprintln!("{trainee}: {}: {e}", saved.display()),
+        Err(e) => s.note_file_failure(format!("saved session {} not written: {e}", saved.display())),
     }
     if s.lesson().is_some() {
         // The station's debrief, over the whole run, whatever a console asked for before.
         match s.write_debrief() {
             Ok(p) => say(&format!("{trainee}: debrief {}", p.display())),
-            Err(e) => eprintln!("{trainee}: debrief not written: {e}"),
+            Err(e) => s.note_file_failure(format!("debrief not written: {e}")),
         }
     }
     let mut files: Vec<std::path::PathBuf> = Vec::new();
@@ -215,6 +278,7 @@ fn close(trainee: &str, s: &mut Session, dir: &Path, key: &tvc_net::signing::Sta
     }
     match key.sign_run(&saved, &files) {
         Ok(p) => say(&format!("{trainee}: signed {} ({} files)", p.display(), files.len() + 1)),
-        Err(e) => eprintln!("{trainee}: the run was not signed: {e}"),
+        Err(e) => s.note_file_failure(format!("the run was not signed: {e}")),
     }
+    s.take_file_failures()
 }

@@ -2,6 +2,7 @@
 //! prints the summary with the speed line, and turns bad input into a clear error and exit 2.
 
 use std::process::Command;
+use std::time::{Duration, Instant};
 
 fn tvc() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tvc"))
@@ -9,6 +10,15 @@ fn tvc() -> Command {
 
 fn root() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The run folders `tvc serve` made under a record folder, oldest first.
+fn run_folders(record_dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut runs: Vec<_> = std::fs::read_dir(record_dir)
+        .map(|d| d.map(|e| e.expect("entry").path()).filter(|p| p.is_dir()).collect())
+        .unwrap_or_default();
+    runs.sort();
+    runs
 }
 
 #[test]
@@ -439,7 +449,8 @@ fn replay_tells_an_official_run_from_an_edited_one_and_from_practice() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
     assert!(stdout.contains("saved runs are signed by station key") && stdout.contains("ada: signed"), "{stdout}");
-    let saved = dir.join("ada/ada-session.toml");
+    let run = run_folders(&dir).pop().expect("the run's folder");
+    let saved = run.join("ada/ada-session.toml");
     let replay = |path: &std::path::Path| tvc().arg("replay").arg(path).output().expect("replay");
     let official = replay(&saved);
     let text = String::from_utf8_lossy(&official.stdout);
@@ -464,7 +475,7 @@ fn replay_tells_an_official_run_from_an_edited_one_and_from_practice() {
     assert_eq!(edited.status.code(), Some(3), "{text}");
     // Its recording changed instead: edited too.
     std::fs::write(&saved, &original).expect("restore");
-    let csv = dir.join("ada/tvc-recording-001.csv");
+    let csv = run.join("ada/tvc-recording-001.csv");
     let mut rows = std::fs::read_to_string(&csv).expect("csv");
     rows.push_str("0.001\n");
     std::fs::write(&csv, rows).expect("edit csv");
@@ -476,4 +487,140 @@ fn replay_tells_an_official_run_from_an_edited_one_and_from_practice() {
     let text = String::from_utf8_lossy(&replay(&practice).stdout).into_owned();
     assert!(text.contains("practice: unsigned"), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn two_station_runs_on_one_record_folder_keep_each_others_files() {
+    let dir = std::env::temp_dir().join(format!("tvc-two-runs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for _ in 0..2 {
+        let out = tvc()
+            .args(["serve", "--trainee", "ada", "--listen", "127.0.0.1:0", "--quit-after", "0.3", "--record-dir"])
+            .arg(&dir)
+            .output()
+            .expect("serve");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(out.status.success() && stdout.contains("this run's files: "), "{stdout}");
+    }
+    let runs = run_folders(&dir);
+    assert_eq!(runs.len(), 2, "a folder per run: {runs:?}");
+    for run in &runs {
+        for file in ["ada/ada-session.toml", "ada/ada-session.sig.toml", "ada/tvc-recording-001.csv"] {
+            assert!(run.join(file).is_file(), "{}", run.join(file).display());
+        }
+    }
+    // The second run's files are its own: the first's replay as official still.
+    let first = tvc().arg("replay").arg(runs[0].join("ada/ada-session.toml")).output().expect("replay");
+    assert!(String::from_utf8_lossy(&first.stdout).contains("official, unchanged"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `tvc serve` under a shell that first runs `pre` (a file-size limit, say), for `seconds`.
+fn serve_under(pre: &str, dir: &std::path::Path, seconds: &str) -> std::process::Output {
+    let script = format!(
+        "{pre}; exec \"$0\" serve --trainee ada --listen 127.0.0.1:0 --quit-after {seconds} --record-dir \"$1\""
+    );
+    Command::new("sh").args(["-c", &script, env!("CARGO_BIN_EXE_tvc")]).arg(dir).output().expect("sh")
+}
+
+#[test]
+fn a_recording_cut_by_a_full_disk_is_said_at_once_in_the_status_and_by_the_replay() {
+    // The file-size limit stands in for a full disk: writes past 512 kB fail (EFBIG, the
+    // signal that would kill the process ignored, as a full disk sends none). The CSV grows
+    // some 300 kB a simulated second, so it fails within two.
+    let dir = std::env::temp_dir().join(format!("tvc-full-disk-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = serve_under("trap '' XFSZ; ulimit -f 1000", &dir, "3");
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(4), "{stdout}{stderr}");
+    assert!(stderr.contains("ada: recording stopped: recording "), "{stderr}");
+    assert!(stderr.contains("of this run's writes failed"), "{stderr}");
+    // The events log and the saved session were written all the same (small files), and the
+    // replay tells the recording is unfinished: its rows agree, it is not the whole run.
+    let run = run_folders(&dir).pop().expect("the run's folder");
+    let csv = run.join("ada/tvc-recording-001.csv");
+    assert_eq!(tvc_core::log::recording_complete(&csv), Some(false));
+    let replay =
+        tvc().arg("replay").arg(run.join("ada/ada-session.toml")).arg("--against").arg(&csv).output().expect("replay");
+    let text = String::from_utf8_lossy(&replay.stdout);
+    assert!(text.contains("unfinished: the recording's "), "{text}{}", String::from_utf8_lossy(&replay.stderr));
+    assert_eq!(replay.status.code(), Some(1), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_station_killed_outright_leaves_its_log_and_its_session_to_replay() {
+    let dir = std::env::temp_dir().join(format!("tvc-killed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut child = tvc()
+        .args(["serve", "--trainee", "ada", "--listen", "127.0.0.1:0", "--quit-after", "30", "--record-dir"])
+        .arg(&dir)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("serve");
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    child.kill().expect("SIGKILL");
+    let _ = child.wait();
+    let run = run_folders(&dir).pop().expect("the run's folder");
+    let (saved, csv) = (run.join("ada/ada-session.toml"), run.join("ada/tvc-recording-001.csv"));
+    let kept = tvc_core::Scenario::load(&saved).expect("the checkpoint of the last second loads");
+    assert!(kept.duration > 0.5, "{}", kept.duration);
+    let log = std::fs::read_to_string(tvc_core::log::events_path(&csv)).expect("the events log");
+    assert!(log.contains("recording to"), "{log}");
+    assert_eq!(tvc_core::log::recording_complete(&csv), Some(false));
+    let c = tvc_core::replay::compare(&kept, &csv).expect("compares");
+    assert!(matches!(c, tvc_core::replay::Comparison::Unfinished { .. }), "{c}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// CPU seconds a process has used (user and system), from `/proc/PID/stat`.
+fn cpu_seconds(pid: u32) -> f64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).expect("stat");
+    let fields: Vec<&str> = stat.rsplit_once(") ").expect("fields").1.split(' ').collect();
+    let ticks: f64 = fields[11].parse::<f64>().expect("utime") + fields[12].parse::<f64>().expect("stime");
+    ticks / 100.0
+}
+
+#[test]
+fn a_station_out_of_file_descriptors_backs_off_and_still_lets_a_console_in() {
+    // 64 descriptors and 150 sockets opened at it, all on 127.0.0.1: the server's slots stay
+    // under what its limit leaves, the oldest unheard sockets make room, and a failing
+    // accept waits instead of spinning.
+    let dir = std::env::temp_dir().join(format!("tvc-emfile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let tokens = dir.join("tokens.toml");
+    std::fs::write(&tokens, "instructor = \"i-secret-000000000001\"\nobserver = \"o-secret-000000000001\"\n[trainees]\nada = \"a-secret-000000000001\"\n").expect("tokens");
+    let port = std::net::TcpListener::bind("127.0.0.1:0").expect("a free port").local_addr().expect("addr").port();
+    let script = format!(
+        "ulimit -n 64; exec \"$0\" serve --trainee ada --tokens \"$1\" --listen 127.0.0.1:{port} --quit-after 20 --record-dir \"$2\""
+    );
+    let mut server = Command::new("sh")
+        .args(["-c", &script, env!("CARGO_BIN_EXE_tvc")])
+        .arg(&tokens)
+        .arg(dir.join("served"))
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("serve");
+    let addr = format!("127.0.0.1:{port}");
+    let end = Instant::now() + Duration::from_secs(10);
+    while std::net::TcpStream::connect(&addr).is_err() {
+        assert!(Instant::now() < end, "the server never listened");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let crowd: Vec<std::net::TcpStream> = (0..150).filter_map(|_| std::net::TcpStream::connect(&addr).ok()).collect();
+    std::thread::sleep(Duration::from_millis(300));
+    let before = cpu_seconds(server.id());
+    std::thread::sleep(Duration::from_secs(2));
+    let spent = cpu_seconds(server.id()) - before;
+    let t0 = Instant::now();
+    let console = tvc_net::Remote::connect(&addr, "a-secret-000000000001");
+    let attach = t0.elapsed();
+    let _ = server.kill();
+    let _ = server.wait();
+    drop(crowd);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(spent < 0.4, "{spent} s of CPU in 2 s with {} sockets held", 150);
+    assert!(console.is_ok(), "{:?}", console.err());
+    assert!(attach < Duration::from_secs(3), "{attach:?} to attach");
 }

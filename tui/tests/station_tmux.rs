@@ -138,6 +138,13 @@ fn an_instructor_arms_a_failure_the_trainee_sees_only_when_it_fires() {
     let text = std::fs::read_to_string(&debriefs[0]).expect("debrief");
     assert!(text.contains("trainee: **ada**"), "{text}");
     assert!(text.contains("instructor: pump B: FAILED"), "{text}");
-    assert!(dir.join("served/ada/ada-session.toml").is_file(), "the session is saved");
+    // In the run's own folder under the record folder.
+    let runs: Vec<_> = std::fs::read_dir(dir.join("served"))
+        .expect("record folder")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.is_dir())
+        .collect();
+    assert_eq!(runs.len(), 1, "{runs:?}");
+    assert!(runs[0].join("ada/ada-session.toml").is_file(), "the session is saved");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -217,33 +217,49 @@ pub fn bode_grid() -> Vec<f64> {
     log_grid(0.5, 100.0, 60)
 }
 
+/// The open loops (named) and the closed position loop of `kind`, designed on `nominal`, on
+/// the linear plant of `sample`: the ILCU's and FLCU's loops as the analysis breaks them, the
+/// feedback-linearized controller's loop broken at the current (only on the plant of its
+/// design model's order; none otherwise). What the dispersion and `tvc.analyze` report.
+#[must_use]
+pub fn linear_loops(
+    nominal: &Params,
+    sample: &Params,
+    kind: ControllerKind,
+) -> (Vec<(String, StateSpace)>, Option<StateSpace>) {
+    let plant = linear_plant(sample);
+    match kind {
+        ControllerKind::FeedbackLinearized if plant.order() == 7 => {
+            let (open, closed) = Design::new(nominal).on_plant(&plant);
+            (vec![(FLP_LOOP.to_string(), open)], Some(closed))
+        }
+        ControllerKind::FeedbackLinearized => (Vec::new(), None),
+        ControllerKind::Ilcu | ControllerKind::Flcu => {
+            let prefix = if kind == ControllerKind::Ilcu { "ILCU" } else { "FLCU" };
+            let open = analysed_loops(sample)
+                .into_iter()
+                .filter(|l| l.name.starts_with(prefix))
+                .map(|l| (l.name.to_string(), l.open_loop))
+                .collect();
+            (open, linear_closed_loop(sample, kind))
+        }
+        ControllerKind::OpenLoop | ControllerKind::Proportional => (Vec::new(), linear_closed_loop(sample, kind)),
+    }
+}
+
+/// The feedback-linearized controller's loop, as the dispersion names it.
+pub const FLP_LOOP: &str = "feedback-linearized loop at the current";
+
 /// The controllers a dispersion runs.
 pub const CONTROLLERS: [ControllerKind; 3] = ControllerKind::LOOP_CLOSURE;
 
 /// One sample's outcome for every controller.
 #[must_use]
 pub fn evaluate(nominal: &Params, sample: &Params, controllers: &[ControllerKind]) -> Vec<ControllerOutcome> {
-    let plant = linear_plant(sample);
-    let loops = analysed_loops(sample);
     controllers
         .iter()
         .map(|&kind| {
-            let (open, closed): (Vec<(String, StateSpace)>, Option<StateSpace>) = match kind {
-                ControllerKind::FeedbackLinearized if plant.order() == 7 => {
-                    let (open, closed) = Design::new(nominal).on_plant(&plant);
-                    (vec![("feedback-linearized loop at the current".to_string(), open)], Some(closed))
-                }
-                ControllerKind::FeedbackLinearized => (Vec::new(), None),
-                _ => {
-                    let prefix = if kind == ControllerKind::Ilcu { "ILCU" } else { "FLCU" };
-                    let open = loops
-                        .iter()
-                        .filter(|l| l.name.starts_with(prefix))
-                        .map(|l| (l.name.to_string(), l.open_loop.clone()))
-                        .collect();
-                    (open, linear_closed_loop(sample, kind))
-                }
-            };
+            let (open, closed) = linear_loops(nominal, sample, kind);
             let margins = open
                 .iter()
                 .map(|(name, l)| {

@@ -178,6 +178,22 @@ pub fn analyze_degraded(
     faults: &Faults,
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<Analysis, AnalysisError> {
+    let never = || false;
+    Ok(analyze_unless(params, only, faults, progress, &never)?.unwrap_or_else(|| unreachable!("never cancelled")))
+}
+
+/// [`analyze_degraded`] that stops between two simulations once `cancel` says so (Ctrl-C
+/// in a notebook): `None` then.
+///
+/// # Errors
+/// A simulation diverged.
+pub fn analyze_unless(
+    params: &Params,
+    only: Option<ControllerKind>,
+    faults: &Faults,
+    progress: &mut dyn FnMut(usize, usize, &str),
+    cancel: &dyn Fn() -> bool,
+) -> Result<Option<Analysis>, AnalysisError> {
     let plant = faults.linear_params(params);
     let stand = faults.stand();
     let loops = lcu::analysed_loops(&plant)
@@ -206,6 +222,9 @@ pub fn analyze_degraded(
         });
         let mut nonlinear = Vec::new();
         for a in SINE_AMPLITUDES {
+            if cancel() {
+                return Ok(None);
+            }
             let (bw, pts) = checks::nonlinear_bandwidth_on(params, &stand, kind, a, &grid)
                 .map_err(|halt| AnalysisError { what: format!("{} {a}° sine tests", kind.name()), halt })?;
             nonlinear.push((a, bw, pts));
@@ -214,6 +233,9 @@ pub fn analyze_degraded(
         }
         let mut steps = Vec::new();
         for a in STEPS {
+            if cancel() {
+                return Ok(None);
+            }
             let r = checks::simulate_step_on(params, &stand, kind, a)
                 .map_err(|halt| AnalysisError { what: format!("{} {a}° step", kind.name()), halt })?;
             let c = checks::check_step(&r);
@@ -223,5 +245,5 @@ pub fn analyze_degraded(
         }
         controllers.push(ControllerResult { kind, linear, nonlinear, steps });
     }
-    Ok(Analysis { params: params.clone(), faults: faults.clone(), loops, controllers })
+    Ok(Some(Analysis { params: params.clone(), faults: faults.clone(), loops, controllers }))
 }

@@ -328,10 +328,16 @@ pub fn analysed_loops(p: &Params) -> Vec<NamedLoop> {
     ]
 }
 
-/// The linear closed position loop `θ/θcmd` of a loop closure controller: the ILCU and FLCU
-/// on the linear plant; the feedback-linearized controller's state feedback on its design
-/// model, sampling and observer neglected (`None` for open loop and the proportional
-/// smoke-test loop).
+/// The proportional smoke-test loop broken at the position error: `gain·G_θ` (deg/deg); the
+/// measured angle is fed back as it is, with no filter.
+#[must_use]
+pub fn proportional_open_loop(plant: &StateSpace, gain: f64) -> StateSpace {
+    plant.siso(OUT_THETA, 0).scale(gain)
+}
+
+/// The linear closed position loop `θ/θcmd` of a controller: the ILCU, the FLCU and the
+/// proportional loop on the linear plant; the feedback-linearized controller's state
+/// feedback on its design model, sampling and observer neglected (`None` for open loop).
 #[must_use]
 pub fn linear_closed_loop(p: &Params, kind: ControllerKind) -> Option<StateSpace> {
     let plant = linear_plant(p);
@@ -339,6 +345,9 @@ pub fn linear_closed_loop(p: &Params, kind: ControllerKind) -> Option<StateSpace
         ControllerKind::Ilcu => Some(ilcu_closed_loop(p, &plant)),
         ControllerKind::Flcu => Some(flcu_closed_loop(p, &plant)),
         ControllerKind::FeedbackLinearized => Some(crate::control::flp::Design::new(p).closed_loop()),
-        ControllerKind::OpenLoop | ControllerKind::Proportional => None,
+        ControllerKind::Proportional => {
+            Some(proportional_open_loop(&plant, 1.0).scale(p.lcu.proportional_gain).feedback(&StateSpace::gain(1.0)))
+        }
+        ControllerKind::OpenLoop => None,
     }
 }

@@ -284,7 +284,7 @@ pub enum CommandError {
 
 /// What a carried-out command changed, so that a face can follow (charts back to live after
 /// a jump in time, say) without reading the message.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Effect {
     /// The model: a command, a switch, a fault, an acknowledgement, an armed trigger.
     Model,
@@ -579,11 +579,18 @@ fn arm(w: &[&str]) -> Result<Command, CommandError> {
     Ok(Command::Arm { fault, when, delay, repeat })
 }
 
+/// Longest command line, characters: the same on every face (a console's line, a remote
+/// console's message, a script's `execute`); the longest command is some 80.
+pub const MAX_LINE: usize = 1_000;
+
 impl FromStr for Command {
     type Err = CommandError;
 
     /// One line of the language (see [`Session::HELP`](crate::Session::HELP)).
     fn from_str(line: &str) -> Result<Self, CommandError> {
+        if line.chars().count() > MAX_LINE {
+            return Err(syntax(format!("a line longer than {MAX_LINE} characters: no command is")));
+        }
         let w: Vec<&str> = line.split_whitespace().collect();
         let Some(&verb) = w.first() else { return Err(syntax("empty command")) };
         Ok(match verb {

@@ -3,7 +3,6 @@
 //! at its stop every few tens of milliseconds), and filtered to what is being looked for.
 //! Both consoles draw it; the full log stays in the engine and goes to the recording folder.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::sim::chunked::Chunked;
@@ -116,34 +115,24 @@ pub fn collapsed(log: &Chunked<(f64, String)>, filter: LogFilter, newest: usize,
     out
 }
 
+/// The last line of a recording's events log when the recording was closed whole (a
+/// recording stopped by a failure, or by the program's death, has none).
+pub const COMPLETE: &str = "recording complete";
+
+/// Whether the recording at `csv` was closed whole, as its events log says: `None` when it
+/// has none (a `tvc run --csv` file, say), else whether its last line is the mark.
+#[must_use]
+pub fn recording_complete(csv: &Path) -> Option<bool> {
+    let text = std::fs::read_to_string(events_path(csv)).ok()?;
+    let last = text.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("");
+    Some(last.trim_start().split_once("  ").is_some_and(|(_, m)| m.starts_with(COMPLETE)))
+}
+
 /// Where a recording's event log goes: `STEM-events.log` next to `STEM.csv`.
 #[must_use]
 pub fn events_path(recording: &Path) -> PathBuf {
     let stem = recording.file_stem().map_or_else(|| "recording".into(), |s| s.to_string_lossy().into_owned());
     recording.with_file_name(format!("{stem}-events.log"))
-}
-
-/// Write the whole log beside a recording: `STEM-events.log` next to `STEM.csv`; the lines
-/// that tell the schedule only when `schedule` (the console that recorded may see it).
-///
-/// # Errors
-/// The file cannot be written.
-pub fn write_beside(
-    recording: &Path,
-    log: &Chunked<(f64, String)>,
-    dropped: usize,
-    schedule: bool,
-) -> std::io::Result<PathBuf> {
-    let path = events_path(recording);
-    let mut w = std::io::BufWriter::new(std::fs::File::create(&path)?);
-    if dropped > 0 {
-        writeln!(w, "({dropped} earlier lines not kept)")?;
-    }
-    for (t, text) in log.iter().filter(|(_, m)| schedule || !tells_the_schedule(m)) {
-        writeln!(w, "{t:10.3}  {text}")?;
-    }
-    w.flush()?;
-    Ok(path)
 }
 
 #[cfg(test)]

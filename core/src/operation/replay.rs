@@ -30,6 +30,14 @@ pub enum Comparison {
         /// Time of the row, s.
         t: f64,
     },
+    /// Every recorded row was replayed exactly, but the recording was never finished: its
+    /// events log has no completion mark (a write failed, or the program died).
+    Unfinished {
+        /// Rows compared.
+        rows: u64,
+        /// The last recorded row's time, s.
+        until: f64,
+    },
     /// The recording goes on past the replay, or starts at a time the replay never logs.
     Unmatched {
         /// Data row.
@@ -46,6 +54,12 @@ impl std::fmt::Display for Comparison {
             Comparison::Differs { row, line, column, recorded, replayed, t } => write!(
                 f,
                 "differ at row {row} (line {line}, t = {t} s), column {column}: recorded {recorded}, replayed {replayed}"
+            ),
+            Comparison::Unfinished { rows, until } => write!(
+                f,
+                "unfinished: the recording's {rows} rows replay bit for bit, but it ends at t = {} s and was never \
+                 closed (its events log has no completion mark: a write failed or the program died)",
+                crate::diag::Num(*until)
             ),
             Comparison::Unmatched { row, why } => write!(f, "differ at row {row}: {why}"),
         }
@@ -104,6 +118,9 @@ fn parse_row(csv: &Path, line: u64, record: Result<csv::StringRecord, csv::Error
 /// number, or the replay halted; each names the file and line.
 pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
     let mut reader = open_recording(csv)?;
+    // A recording never closed whole (a failure, a crash) is compared as far as the session
+    // saved with it goes, and said to be unfinished.
+    let unfinished = crate::operation::log::recording_complete(csv) == Some(false);
     let mut engine = session.engine();
     let end = session.duration;
     let mut seen = 0u64;
@@ -127,6 +144,7 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
                 ),
             });
         }
+        let prev_t = last_t;
         last_t = recorded[0];
         // Step the replay until it has logged a sample at or past this row's time.
         loop {
@@ -140,6 +158,12 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
             // Every sample the replay logs is out (its end reached and the final one logged):
             // a row more is past its end.
             if finished {
+                // A recording never closed outlives the saved session a station last
+                // checkpointed (a second before it was killed): that is its end, not a
+                // difference.
+                if unfinished {
+                    return Ok(Comparison::Unfinished { rows: row - 1, until: prev_t });
+                }
                 return Ok(Comparison::Unmatched {
                     row,
                     why: format!("the recording goes on past the replay's end at {} s", crate::diag::Num(end)),
@@ -156,6 +180,12 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
             seen = ring.total();
         }
         let replayed = pending.pop_front().unwrap_or_else(|| unreachable!("filled above"));
+        // The replay's last row is its end's state logged at the end; the unfinished
+        // recording's row of that time was logged by the step after, with that step's
+        // commands and currents: the saved session ends before it.
+        if unfinished && finished && pending.is_empty() && row > 1 {
+            return Ok(Comparison::Unfinished { rows: row - 1, until: prev_t });
+        }
         if !matched_start && replayed[0].to_bits() != recorded[0].to_bits() {
             return Ok(Comparison::Unmatched {
                 row,
@@ -176,6 +206,9 @@ pub fn compare(session: &Scenario, csv: &Path) -> Result<Comparison, String> {
     }
     if row == 0 {
         return Err(format!("{}: a header and no rows: nothing was recorded to compare", csv.display()));
+    }
+    if crate::operation::log::recording_complete(csv) == Some(false) {
+        return Ok(Comparison::Unfinished { rows: row, until: last_t });
     }
     Ok(Comparison::Identical { rows: row })
 }

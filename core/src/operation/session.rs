@@ -5,6 +5,7 @@
 
 mod debrief;
 mod execute;
+mod files;
 mod review;
 mod rewind;
 
@@ -118,7 +119,11 @@ pub struct Session {
     /// The lesson's end leaves its debrief as a job (a server's sessions).
     defer_debrief: bool,
     debrief_job: Option<DebriefJob>,
+    /// The events log and the checkpoint written as it goes, and the writes that failed.
+    files: files::Files,
 }
+
+pub use files::CHECKPOINT_EVERY;
 
 impl std::fmt::Debug for Session {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -217,6 +222,7 @@ impl Session {
             demonstration: false,
             defer_debrief: false,
             debrief_job: None,
+            files: files::Files::default(),
         };
         s.keep_rewind_point();
         s
@@ -255,6 +261,12 @@ impl Session {
             attempts: &self.attempts,
         };
         crate::operation::scenario::write_toml(&self.engine, &run)
+    }
+
+    /// The recording under way, or else the last one made (the one a failure stopped, say).
+    #[must_use]
+    pub fn last_recording(&self) -> Option<&Path> {
+        self.last_recording.as_deref()
     }
 
     /// Where recordings without a name go.
@@ -442,6 +454,12 @@ impl Session {
         &self.messages
     }
 
+    /// Put a line in the event log (what the face that hosts the session saw happen: a
+    /// console taking over a seat, say).
+    pub fn log_line(&mut self, text: &str) {
+        self.engine.note(text);
+    }
+
     /// Put a message on the operator's message line (what a console tells the operator of
     /// its own view: a refusal of a key, say).
     pub fn tell(&mut self, m: impl Into<String>) {
@@ -518,8 +536,11 @@ impl Session {
                 if r.overrun {
                     // In the log, not on the message line: the reply to the operator's last
                     // command stays in view.
-                    self.engine
-                        .note(&format!("overrun: simulation {:.0} ms behind the wall clock, re-anchored", r.lag * 1e3));
+                    self.engine.note(&format!(
+                        "overrun: the simulation fell {:.3} s behind the wall clock at t = {:.3} s; that wall time was not simulated (re-anchored)",
+                        r.lag,
+                        self.engine.time()
+                    ));
                     // A lesson's grade says that its time did not follow the trainee's: the
                     // station fell behind (a stalled or overloaded server).
                     let t = self.engine.time();
@@ -534,6 +555,7 @@ impl Session {
                 self.last_report = PaceReport::default();
             }
         }
+        self.keep_files(Some(clock.now()));
         self.last_report
     }
 

@@ -335,6 +335,12 @@ impl std::fmt::Debug for Snapshot {
 }
 
 impl Snapshot {
+    /// The engine as it was kept (its configuration, step and scheme).
+    #[must_use]
+    pub(crate) fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
     /// Simulated time of the snapshot, s.
     #[must_use]
     pub fn time(&self) -> f64 {

@@ -46,8 +46,9 @@ pub enum ChannelSet {
     SpoolsAndFlows,
 }
 
-/// Longest command line kept, characters (a paste beyond it is cut, with a message).
-pub const MAX_LINE: usize = 4_000;
+/// Longest command line kept, characters (a paste beyond it is cut, with a message): the
+/// core's, the same on every face and over the network.
+pub const MAX_LINE: usize = tvc_core::MAX_LINE;
 
 /// The console's state, on a session here ([`Session`]) or on a server
 /// ([`tvc_net::Remote`]): it draws from the seat's view and sends through it.
@@ -254,8 +255,22 @@ impl<S: Seat> App<S> {
     /// Follow the session's reply to a command: the message line already shows it (a
     /// refusal in red); a jump in simulated time takes paused charts back to live.
     fn follow(&mut self, reply: Option<Result<Outcome, CommandError>>) {
-        if let Some(Ok(Outcome { effect: Effect::Jump, .. })) = reply {
+        if let Some(Ok(Outcome { effect, .. })) = reply {
+            self.follow_effect(effect);
+        }
+    }
+
+    fn follow_effect(&mut self, effect: Effect) {
+        if effect == Effect::Jump {
             (self.chart_end, self.cursor) = (None, None);
+        }
+    }
+
+    /// Follow what the server's replies say this console's commands changed, as a local
+    /// session's outcome is followed.
+    pub fn follow_replies(&mut self) {
+        for effect in self.session.take_effects() {
+            self.follow_effect(effect);
         }
     }
 

@@ -151,6 +151,7 @@ fn frame_loop<S: Seat>(
             break;
         }
         let report = app.session.advance(&clock, 0.6 * frame);
+        app.follow_replies();
         stats.worst_lag = stats.worst_lag.max(report.lag);
         // A draw that fails is a terminal gone: a hang-up.
         if terminal.draw(|f| app.draw(f)).is_err() {

@@ -56,6 +56,8 @@ impl Session {
     pub fn execute_as(&mut self, role: Role, c: Command) -> Result<Outcome, CommandError> {
         let r = self.permitted(role, &c).and_then(|()| self.apply(c, role));
         self.sync_history();
+        let now = self.wall_clock.as_ref().map(|c| c.now());
+        self.keep_files(now);
         // The answer goes on this console's message line when the command is its own; one
         // given with another authority (the instructor's, from elsewhere) is answered to
         // its caller only: its reply may tell what is armed.
@@ -292,6 +294,19 @@ impl Session {
                 Ok(Outcome::new(Model, format!("{} ← {waveform}", channel.name())))
             }
             Command::Controller(k) => {
+                // The step this session runs must be one the controller is supported at, as a
+                // scenario's is: the saved session then runs under `tvc run`.
+                let dt = self.engine.dt();
+                crate::operation::scenario::check_timing(
+                    dt,
+                    dt,
+                    self.engine.scheme(),
+                    dt,
+                    false,
+                    &[k],
+                    self.engine.params().flp.sample_time,
+                )
+                .map_err(|e| CommandError::NotNow(format!("controller {}: step {}", k.name(), e.message)))?;
                 self.engine.apply(self.by(role, Event::Controller(k)));
                 Ok(Outcome::new(Model, format!("controller {}", k.name())))
             }
@@ -430,19 +445,16 @@ impl Session {
                 });
                 self.engine.start_recording(&path, clock).map_err(|e| CommandError::Failed(e.to_string()))?;
                 self.last_recording = Some(path.clone());
+                // The event log goes beside the CSV as it is logged (the console shows it
+                // collapsed), so a program killed mid-run leaves both.
+                self.open_events_log(&path);
                 Ok(Outcome::new(Recording, format!("recording to {}", path.display())))
             }
             Command::StopRecording => match self.engine.stop_recording() {
                 Some((path, rows)) => {
-                    // The event log goes with the CSV, whole (the console shows it collapsed).
-                    let log = crate::operation::log::write_beside(
-                        &path,
-                        self.engine.event_log(),
-                        self.engine.log_dropped(),
-                        self.sees_schedule(),
-                    )
-                    .map_or_else(
-                        |e| format!(" (event log not written: {e})"),
+                    let whole = self.engine.record_error().is_none();
+                    let log = self.close_events_log(whole.then_some(rows)).map_or_else(
+                        || " (no event log: it could not be written)".to_string(),
                         |p| format!(", events in {}", p.display()),
                     );
                     Ok(Outcome::new(Recording, format!("recorded {rows} rows to {}{log}", path.display())))

@@ -83,10 +83,33 @@ impl Session {
         self.keep()
     }
 
-    /// Return exactly to a state [`Session::kept`] took (of this session or another): the
-    /// chart history and the rewind points after it are let go, as a restore does.
-    pub fn restore_kept(&mut self, k: &Kept) {
+    /// Return exactly to a state [`Session::kept`] took (of this session or another of the
+    /// same configuration, step and scheme): the chart history and the rewind points after
+    /// it are let go, as a restore does.
+    ///
+    /// # Errors
+    /// The state is of another configuration, step or scheme: restored, the session would be
+    /// that other one under this one's name, its telemetry mixing both.
+    pub fn restore_kept(&mut self, k: &Kept) -> Result<(), String> {
+        let (theirs, ours) = (k.snapshot.engine(), &self.engine);
+        if theirs.params() != ours.params() {
+            return Err(format!(
+                "the snapshot is of {}, this session of {}: a snapshot restores only into a session of its own configuration",
+                theirs.params().name,
+                ours.params().name
+            ));
+        }
+        if theirs.dt().to_bits() != ours.dt().to_bits() || theirs.scheme() != ours.scheme() {
+            return Err(format!(
+                "the snapshot steps {} s by {}, this session {} s by {}: a snapshot restores only into a session of its own step and scheme",
+                theirs.dt(),
+                theirs.scheme(),
+                ours.dt(),
+                ours.scheme()
+            ));
+        }
         self.restore_snapshot(k);
+        Ok(())
     }
 
     /// Named snapshots, in the order taken.
