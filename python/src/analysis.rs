@@ -10,13 +10,24 @@ use tvc_core::ControllerKind;
 use tvc_core::analysis::{dispersion as spread, report};
 use tvc_core::linear::frequency::{self, log_grid};
 
-use crate::convert::{config_error, controller, params_from};
+use crate::convert::{argument_error, config_error, controller, extract, params_from};
 
 /// The Bode plots' grid, as `tvc analyze --plots` draws them: 0.1–1000 Hz, 800 points.
 const BODE: (f64, f64, usize) = (0.1, 1000.0, 800);
 
 fn array<'py>(py: Python<'py>, v: impl IntoIterator<Item = f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_iter(py, v)
+}
+
+/// A loop the analysis reports.
+struct LoopRow<'a> {
+    name: String,
+    input: &'static str,
+    output: &'static str,
+    /// The thesis' targets (gain margin dB, phase margin deg), where it sets them.
+    target: Option<(f64, f64)>,
+    open_loop: std::borrow::Cow<'a, tvc_core::linear::StateSpace>,
+    margins: frequency::Margins,
 }
 
 /// The analysis of `tvc analyze`: every loop's margins with its Bode data, and per
@@ -31,24 +42,59 @@ pub(crate) fn analyze<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (params, _) = params_from(config)?;
     let only = controller.map(|n| crate::convert::controller(n, &ControllerKind::LOOP_CLOSURE)).transpose()?;
-    let a = py
-        .detach(|| report::analyze(&params, only))
-        .map_err(|e| crate::EngineHalted::new_err(format!("{}: {}", e.what, e.halt)))?;
+    // Touch NumPy's API before the work: a Ctrl-C pending when it is first reached would
+    // fail its import inside rust-numpy.
+    let _ = PyArray1::<f64>::zeros(py, 0, false);
+    let faults = report::Faults::default();
+    let a = crate::interruptible(py, |cancel| {
+        report::analyze_unless(&params, only, &faults, &mut |_, _, _| {}, &|| cancel.load(Ordering::Relaxed))
+    })?
+    .map_err(|e| crate::EngineHalted::new_err(format!("{}: {}", e.what, e.halt)))?
+    .ok_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err("analyze interrupted"))?;
+    py.check_signals()?;
     let out = PyDict::new(py);
     out.set_item("config", &a.params.name)?;
     let grid = log_grid(BODE.0, BODE.1, BODE.2);
     let loops = PyList::empty(py);
-    for (l, m) in &a.loops {
+    // The loop closure units' loops as `tvc analyze` breaks them, and the feedback-linearized
+    // controller's at the current as the dispersion does: the same loops from both.
+    let mut loops_of: Vec<LoopRow<'_>> = a
+        .loops
+        .iter()
+        .map(|(l, m)| LoopRow {
+            name: l.name.to_string(),
+            input: l.input,
+            output: l.output,
+            target: Some(l.target),
+            open_loop: std::borrow::Cow::Borrowed(&l.open_loop),
+            margins: m.clone(),
+        })
+        .collect();
+    if only.is_none_or(|k| k == ControllerKind::FeedbackLinearized) {
+        for (name, open_loop) in spread::linear_loops(&params, &params, ControllerKind::FeedbackLinearized).0 {
+            let margins = frequency::margins(&open_loop, 0.01, 2000.0);
+            loops_of.push(LoopRow {
+                name,
+                input: "valve current, mA",
+                output: "the state feedback's current (observer, design model, gains), mA",
+                target: None,
+                open_loop: std::borrow::Cow::Owned(open_loop),
+                margins,
+            });
+        }
+    }
+    for l in &loops_of {
+        let m = &l.margins;
         let d = PyDict::new(py);
-        d.set_item("name", l.name)?;
+        d.set_item("name", &l.name)?;
         d.set_item("input", l.input)?;
         d.set_item("output", l.output)?;
         d.set_item("gain_margin_db", m.gain_margin_db)?;
         d.set_item("phase_crossover_hz", m.phase_crossover_hz)?;
         d.set_item("phase_margin_deg", m.phase_margin_deg)?;
         d.set_item("gain_crossover_hz", m.gain_crossover_hz)?;
-        d.set_item("target_gain_margin_db", l.target.0)?;
-        d.set_item("target_phase_margin_deg", l.target.1)?;
+        d.set_item("target_gain_margin_db", l.target.map(|t| t.0))?;
+        d.set_item("target_phase_margin_deg", l.target.map(|t| t.1))?;
         let pts = frequency::bode(&l.open_loop, &grid);
         let bode = PyDict::new(py);
         bode.set_item("hz", array(py, pts.iter().map(|p| p.hz)))?;
@@ -114,37 +160,35 @@ pub(crate) fn analyze<'py>(
 pub(crate) fn dispersion<'py>(py: Python<'py>, plan: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
     const KEYS: [&str; 5] = ["samples", "config", "seed", "controllers", "ranges"];
     for k in plan.keys() {
-        let k: String = k.extract()?;
+        let k: String = extract(&k, "plan", "a dict keyed by str")?;
         if !KEYS.contains(&k.as_str()) {
-            return Err(pyo3::exceptions::PyKeyError::new_err(format!(
-                "plan: unknown key `{k}` (known: {})",
-                KEYS.join(", ")
-            )));
+            return Err(argument_error("plan", format!("unknown key `{k}` (known: {})", KEYS.join(", "))));
         }
     }
-    let samples: usize = plan
-        .get_item("samples")?
-        .ok_or_else(|| pyo3::exceptions::PyKeyError::new_err("plan: `samples` is required"))?
-        .extract()?;
+    let samples: usize = match plan.get_item("samples")? {
+        None => return Err(argument_error("plan", "`samples` is required")),
+        Some(n) => extract(&n, "plan[\"samples\"]", "a whole number")?,
+    };
     if !(1..=100_000).contains(&samples) {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!("plan: samples {samples}: 1 to 100000")));
+        return Err(argument_error("plan[\"samples\"]", format!("{samples}: 1 to 100000")));
     }
     let (nominal, _) = params_from(plan.get_item("config")?.as_ref())?;
-    let seed: u64 = plan.get_item("seed")?.map_or(Ok(1), |s| s.extract())?;
+    let seed: u64 = plan.get_item("seed")?.map_or(Ok(1), |s| extract(&s, "plan[\"seed\"]", "a whole number ≥ 0"))?;
     let controllers: Vec<ControllerKind> = match plan.get_item("controllers")? {
         None => spread::CONTROLLERS.to_vec(),
         Some(list) => {
-            let names: Vec<String> = list.extract()?;
+            let names: Vec<String> = extract(&list, "plan[\"controllers\"]", "a list of controller names")?;
             names.iter().map(|n| controller(n, &ControllerKind::LOOP_CLOSURE)).collect::<PyResult<_>>()?
         }
     };
     let ranges = match plan.get_item("ranges")? {
         None => spread::Ranges::embedded(),
         Some(p) => {
-            let path: std::path::PathBuf = p.extract()?;
+            let path: std::path::PathBuf = extract(&p, "plan[\"ranges\"]", "a ranges file's path")?;
             spread::Ranges::load(&path).map_err(config_error)?
         }
     };
+    let _ = PyArray1::<f64>::zeros(py, 0, false);
     let plan = spread::Plan { nominal: &nominal, ranges: &ranges, samples, seed, controllers: &controllers };
     let d = crate::interruptible(py, |cancel| plan.run_unless(&|| {}, &|| cancel.load(Ordering::Relaxed)))?
         .map_err(|e| {
@@ -171,18 +215,16 @@ pub(crate) fn dispersion<'py>(py: Python<'py>, plan: &Bound<'py, PyDict>) -> PyR
             .find(|o| o.kind == *kind)
             .map(|o| o.margins.iter().map(|m| m.0.clone()).collect())
             .unwrap_or_default();
+        let spreads = PyDict::new(py);
         for name in loops {
-            c.set_item(
-                format!("{name}: gain margin (dB)"),
-                of(&|o| o.margins.iter().find(|m| m.0 == name).map(|m| m.1)),
-            )?;
-            c.set_item(
-                format!("{name}: phase margin (deg)"),
-                of(&|o| o.margins.iter().find(|m| m.0 == name).map(|m| m.2)),
-            )?;
+            let l = PyDict::new(py);
+            l.set_item("gain_margin_db", of(&|o| o.margins.iter().find(|m| m.0 == name).map(|m| m.1)))?;
+            l.set_item("phase_margin_deg", of(&|o| o.margins.iter().find(|m| m.0 == name).map(|m| m.2)))?;
+            spreads.set_item(name, l)?;
         }
-        c.set_item("linear bandwidth (Hz)", of(&|o| o.bandwidth.map(|b| b.0)))?;
-        c.set_item("all criteria passed", d.all_pass_rate(*kind))?;
+        c.set_item("loops", spreads)?;
+        c.set_item("linear_bandwidth_hz", of(&|o| o.bandwidth.map(|b| b.0)))?;
+        c.set_item("all_criteria_pass_rate", d.all_pass_rate(*kind))?;
         let rates = PyDict::new(py);
         for &step in &report::STEPS {
             let names: Vec<&str> = d
@@ -198,7 +240,7 @@ pub(crate) fn dispersion<'py>(py: Python<'py>, plan: &Bound<'py, PyDict>) -> PyR
             }
             rates.set_item(step, r)?;
         }
-        c.set_item("pass rates", rates)?;
+        c.set_item("pass_rates", rates)?;
         per.set_item(kind.name(), c)?;
     }
     out.set_item("controllers", per)?;

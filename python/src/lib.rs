@@ -30,6 +30,12 @@ pyo3::create_exception!(
     TvcError,
     "A parameter, scenario or plan file (or name) that is invalid: `file`, `line` and `field` say where."
 );
+pyo3::create_exception!(
+    tvc,
+    ArgumentError,
+    TvcError,
+    "An argument of a call that is of the wrong kind or out of range: the message starts with its name."
+);
 pyo3::create_exception!(tvc, CommandRefused, TvcError, "A command the session refused; the message says why.");
 pyo3::create_exception!(
     tvc,
@@ -176,7 +182,7 @@ impl PyScenario {
 pub(crate) fn parse_scheme(name: &str) -> PyResult<Scheme> {
     Scheme::from_name(name).ok_or_else(|| {
         let names: Vec<&str> = Scheme::ALL.iter().map(|s| s.name()).collect();
-        pyo3::exceptions::PyValueError::new_err(format!("scheme `{name}`: one of {}", names.join(", ")))
+        convert::argument_error("scheme", format!("`{name}` is not one of {}", names.join(", ")))
     })
 }
 
@@ -271,6 +277,7 @@ fn _tvc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("TvcError", py.get_type::<TvcError>())?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("ArgumentError", py.get_type::<ArgumentError>())?;
     m.add("CommandRefused", py.get_type::<CommandRefused>())?;
     m.add("EngineHalted", py.get_type::<EngineHalted>())?;
     m.add("DEFAULT_DT", tvc_core::DEFAULT_DT)?;

@@ -1,5 +1,6 @@
 //! `tvc.Session`: the core's operator session, driven by a script with the consoles'
-//! command language, keeping the whole run's telemetry at full resolution.
+//! command language, keeping the last `keep` seconds of telemetry at full resolution (a
+//! ring: a session of hours costs what its last minutes do).
 
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
@@ -8,10 +9,10 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tvc_core::pacing::WallClock;
-use tvc_core::{ControllerKind, Effect, EngineConfig, Kept, Session, SupplyKind};
+use tvc_core::{ControllerKind, Effect, EngineConfig, Kept, Session};
 
-use crate::convert::{Columns, params_from, scenario_from, tvc_error};
-use crate::{CommandRefused, EngineHalted, SLICE, events, parse_scheme, risings, take_rows};
+use crate::convert::{Ring, argument_error, params_from, scenario_from, tvc_error};
+use crate::{CommandRefused, EngineHalted, SLICE, events, parse_scheme, risings};
 
 /// The monotonic clock a `record` command bounds its flush with (the core reads none).
 struct Monotonic(Instant);
@@ -22,24 +23,48 @@ impl WallClock for Monotonic {
     }
 }
 
-/// The session and every telemetry row it logged, in time order (after a restore or a
-/// reset, the rows past the new time are let go, as the consoles' charts let them go).
+/// The session and the telemetry rows it logged, the newest `keep` seconds of them, in time
+/// order (after a restore or a reset, the rows past the new time are let go, as the
+/// consoles' charts let them go).
 struct Inner {
     session: Session,
-    rows: Columns,
+    rows: Ring,
     seen: u64,
 }
 
+/// Telemetry a session keeps unless told, s of simulated time (the engine's own ring holds
+/// two minutes): 120,000 rows at the 1 ms logging interval, 32 MB.
+const KEEP: f64 = 120.0;
+
 impl Inner {
-    fn new(mut session: Session) -> Self {
+    fn new(mut session: Session, keep: Option<f64>) -> PyResult<Self> {
+        let rows = match keep {
+            None => None,
+            Some(k) if k.is_finite() && k > 0.0 && k <= tvc_core::command_rule::MAX_DURATION => {
+                Some(((k / session.engine().log_interval()).ceil() as usize).max(1))
+            }
+            Some(k) => {
+                return Err(argument_error(
+                    "keep",
+                    format!(
+                        "{k} s: the seconds of telemetry kept lie in (0, {}] (None keeps all)",
+                        tvc_core::command_rule::MAX_DURATION
+                    ),
+                ));
+            }
+        };
         session.set_wall_clock(Arc::new(Monotonic(Instant::now())));
-        let mut inner = Self { session, rows: Columns::with_capacity(1 << 14), seen: 0 };
+        let mut inner = Self { session, rows: Ring::new(rows), seen: 0 };
         inner.take();
-        inner
+        Ok(inner)
     }
 
     fn take(&mut self) {
-        take_rows(self.session.engine(), &mut self.rows, &mut self.seen);
+        let ring = self.session.engine().telemetry();
+        for s in ring.since(self.seen) {
+            self.rows.push(s);
+        }
+        self.seen = ring.total();
     }
 
     /// After time jumped: keep the rows up to what the engine's ring still holds.
@@ -53,9 +78,10 @@ impl Inner {
 
 /// An operator session on a configuration, as a console opens it.
 ///
-/// ``Session(config="flight", controller=None, supply=None, dt=None, scheme=None)``: the
-/// controller defaults to the configuration's own (the ILCU on the PQM-1 stand, the FLCU
-/// elsewhere), the supply to its flight units.
+/// ``Session(config="flight", controller=None, supply=None, dt=None, scheme=None,
+/// keep=120.0)``: the controller defaults to the configuration's own (the ILCU on the PQM-1
+/// stand, the FLCU elsewhere), the supply to its flight units; the newest ``keep`` seconds
+/// of telemetry are kept (``None``: all).
 #[pyclass(name = "Session", module = "tvc")]
 pub(crate) struct PySession {
     inner: Mutex<Inner>,
@@ -90,48 +116,45 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 #[pymethods]
 impl PySession {
     #[new]
-    #[pyo3(signature = (config=None, controller=None, supply=None, dt=None, scheme=None))]
+    #[pyo3(signature = (config=None, controller=None, supply=None, dt=None, scheme=None, keep=Some(KEEP)))]
     fn new(
         config: Option<&Bound<'_, PyAny>>,
         controller: Option<&str>,
         supply: Option<&str>,
         dt: Option<f64>,
         scheme: Option<&str>,
+        keep: Option<f64>,
     ) -> PyResult<Self> {
         let (params, source) = params_from(config)?;
         let kind = match controller {
             None => params.lcu.default_controller,
             Some(name) => crate::convert::controller(name, &ControllerKind::ALL)?,
         };
-        let mut cfg = EngineConfig::new(params).controller(kind);
+        let scheme = scheme.map(parse_scheme).transpose()?.unwrap_or_default();
+        // The rule of a scenario's `dt` and of `tvc run --dt`: what this session saves, `tvc
+        // run` runs.
+        let step = dt.unwrap_or(tvc_core::DEFAULT_DT);
+        let log = tvc_core::DEFAULT_LOG_INTERVAL;
+        tvc_core::check_timing(step, step, scheme, log, false, &[kind], params.flp.sample_time).map_err(|e| {
+            argument_error(if e.field == "dt" { "dt" } else { "dt (against the 1 ms logging interval)" }, e.message)
+        })?;
+        let mut cfg = EngineConfig::new(params).controller(kind).scheme(scheme).dt(step);
         if let Some(name) = supply {
-            cfg = cfg.supply(SupplyKind::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| {
-                let names: Vec<&str> = SupplyKind::ALL.iter().map(|k| k.name()).collect();
-                pyo3::exceptions::PyValueError::new_err(format!("supply `{name}`: one of {}", names.join(", ")))
-            })?);
-        }
-        if let Some(dt) = dt {
-            if !(dt.is_finite() && dt > 0.0 && dt <= 1e-3) {
-                return Err(pyo3::exceptions::PyValueError::new_err(format!("dt {dt}: must lie in (0, 1e-3] s")));
-            }
-            cfg = cfg.dt(dt);
-        }
-        if let Some(name) = scheme {
-            cfg = cfg.scheme(parse_scheme(name)?);
+            cfg = cfg.supply(crate::convert::supply(name)?);
         }
         let mut session = Session::new(cfg);
         session.set_params_source(&source);
-        Ok(Self { inner: Mutex::new(Inner::new(session)) })
+        Ok(Self { inner: Mutex::new(Inner::new(session, keep)?) })
     }
 
     /// A session running a scenario's events (a lesson with its model answer unless
     /// ``answer=False``, as the consoles' ``--answer``).
     #[staticmethod]
-    #[pyo3(signature = (scenario, answer=true))]
-    fn from_scenario(scenario: &Bound<'_, PyAny>, answer: bool) -> PyResult<Self> {
+    #[pyo3(signature = (scenario, answer=true, keep=Some(KEEP)))]
+    fn from_scenario(scenario: &Bound<'_, PyAny>, answer: bool, keep: Option<f64>) -> PyResult<Self> {
         let s = scenario_from(scenario)?;
         let s = if answer { s } else { s.for_trainee() };
-        Ok(Self { inner: Mutex::new(Inner::new(Session::from_scenario(&s))) })
+        Ok(Self { inner: Mutex::new(Inner::new(Session::from_scenario(&s), keep)?) })
     }
 
     /// Carry out one line of the consoles' command language (``step pitch 1``, ``pump a
@@ -151,8 +174,11 @@ impl PySession {
     /// Run `seconds` of simulated time as fast as the machine goes, without the interpreter
     /// lock; Ctrl-C stops it within a second of simulated time, at a whole step.
     fn run(&self, py: Python<'_>, seconds: f64) -> PyResult<()> {
-        if !(seconds.is_finite() && seconds >= 0.0) {
-            return Err(pyo3::exceptions::PyValueError::new_err(format!("run {seconds}: a finite time ≥ 0 s")));
+        if !(seconds.is_finite() && (0.0..=tvc_core::command_rule::MAX_DURATION).contains(&seconds)) {
+            return Err(argument_error(
+                "seconds",
+                format!("{seconds}: a time from 0 to {} s", tvc_core::command_rule::MAX_DURATION),
+            ));
         }
         let end = lock(&self.inner).session.engine().time() + seconds;
         loop {
@@ -181,17 +207,29 @@ impl PySession {
         PySnapshot { kept: Mutex::new(g.session.kept()), time: g.session.engine().time() }
     }
 
-    /// Return exactly to a snapshot; the telemetry after it is let go.
-    fn restore(&self, snap: &PySnapshot) {
+    /// Return exactly to a snapshot of a session of this configuration, step and scheme;
+    /// the telemetry after it is let go.
+    fn restore(&self, snap: &PySnapshot) -> PyResult<()> {
         let mut g = lock(&self.inner);
         let kept = lock(&snap.kept);
-        g.session.restore_kept(&kept);
+        g.session.restore_kept(&kept).map_err(|why| argument_error("snapshot", why))?;
         g.resync();
+        Ok(())
     }
 
-    /// Every row logged so far as a (columns, rows) array.
-    fn telemetry_array(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
-        lock(&self.inner).rows.to_array(py)
+    /// The rows kept as a (columns, rows) array: all of them, or (`new`) those logged since
+    /// the last call with `new` that are still kept.
+    #[pyo3(signature = (new=false))]
+    fn telemetry_array(&self, py: Python<'_>, new: bool) -> PyResult<Py<PyArray2<f64>>> {
+        let mut g = lock(&self.inner);
+        if new { g.rows.take_new(py) } else { g.rows.to_array(py) }
+    }
+
+    /// Rows kept now, and the most it keeps (`None`: all).
+    #[getter]
+    fn kept_rows(&self) -> (usize, Option<usize>) {
+        let g = lock(&self.inner);
+        (g.rows.len(), g.rows.capacity())
     }
 
     /// Simulated time, s.

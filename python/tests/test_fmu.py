@@ -49,6 +49,37 @@ def test_fmpy_validates_the_fmu(fmu):
     assert names["step"].causality == "parameter"
 
 
+def test_every_declared_start_value_is_what_a_fresh_instance_reads(fmu, tmp_path):
+    # What an importer that trusts the XML sets is what the instance starts with: each
+    # variable with a start value read back through FMPy's FMI 3.0 calls.
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Slave
+
+    md = read_model_description(str(fmu))
+    unzipped = extract(str(fmu), unzipdir=str(tmp_path / "fmu"))
+    instance = FMU3Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                         instanceName="starts")
+    instance.instantiate()
+    try:
+        checked = 0
+        for v in md.modelVariables:
+            if v.start is None:
+                continue
+            ref = [v.valueReference]
+            if v.type == "Float64":
+                assert instance.getFloat64(ref)[0] == float(v.start), v.name
+            elif v.type == "Boolean":
+                assert instance.getBoolean(ref)[0] == (v.start in ("true", "1", True)), v.name
+            elif v.type == "Int32":
+                assert instance.getInt32(ref)[0] == int(v.start), v.name
+            else:  # an enumeration, as Int64
+                assert instance.getInt64(ref)[0] == int(v.start), v.name
+            checked += 1
+        assert checked >= 12
+    finally:
+        instance.freeInstance()
+
+
 def held(t, values):
     """An FMPy input table holding `values` (rows at `t`) between their changes: a change
     is two rows at its time, the old value and the new, which FMPy treats as an event: it

@@ -57,9 +57,11 @@ def test_the_timing_overrides_follow_tvc_run(tvc_exe, tmp_path):
     assert (bits(got.array) == bits(expected)).all()
 
 
-def test_a_bad_override_names_the_option():
+def test_a_bad_override_names_the_argument():
+    # An argument, not a file: ArgumentError, led by the argument's name (the rule is the
+    # one `tvc run --dt` applies).
     scenario = next(p for p in SCENARIOS if p.stem == "flight-pitch-step")
-    with pytest.raises(tvc.ConfigError, match="--dt"):
+    with pytest.raises(tvc.ArgumentError, match="^dt: 0.01 s is outside"):
         tvc.run(scenario, dt=0.01)
 
 

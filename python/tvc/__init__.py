@@ -13,9 +13,11 @@ CSV in between)::
     t = s.telemetry()
     t["pitch_deg"].max()
 
-Errors are this package's exceptions: :class:`ConfigError` (a file, line and field),
-:class:`CommandRefused` (the session's reason) and :class:`EngineHalted` (which state
-diverged), all :class:`TvcError`.
+Errors are this package's exceptions, all :class:`TvcError`, one per kind of mistake:
+:class:`ArgumentError` (an argument of the wrong kind or out of range; the message starts
+with its name), :class:`ConfigError` (a file: its line and field), :class:`CommandRefused`
+(the session's reason) and :class:`EngineHalted` (which state diverged). Ctrl-C stops a
+run, an analysis or a dispersion with ``KeyboardInterrupt``.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import numpy as np
 from . import _tvc
 from ._tvc import (
     DEFAULT_DT,
+    ArgumentError,
     CommandRefused,
     ConfigError,
     EngineHalted,
@@ -35,21 +38,45 @@ from ._tvc import (
     Scenario,
     Snapshot,
     TvcError,
-    analyze,
     configs,
-    dispersion,
+)
+from .results import (
+    Analysis,
+    Bode,
+    ControllerAnalysis,
+    ControllerSpread,
+    Criterion,
+    Dispersion,
+    LoopMargins,
+    LoopSpread,
+    SineSweep,
+    StepCheck,
+    analysis_from,
+    dispersion_from,
 )
 
 __all__ = [
     "COLUMNS",
     "DEFAULT_DT",
+    "KEEP",
+    "Analysis",
+    "ArgumentError",
+    "Bode",
     "CommandRefused",
     "ConfigError",
+    "ControllerAnalysis",
+    "ControllerSpread",
+    "Criterion",
+    "Dispersion",
     "EngineHalted",
+    "LoopMargins",
+    "LoopSpread",
     "Params",
     "Scenario",
     "Session",
+    "SineSweep",
     "Snapshot",
+    "StepCheck",
     "Telemetry",
     "TvcError",
     "analyze",
@@ -57,6 +84,10 @@ __all__ = [
     "dispersion",
     "run",
 ]
+
+#: Seconds of telemetry a :class:`Session` keeps unless told (the newest; ``keep=None``
+#: keeps all): 120,000 rows at the 1 ms logging interval, 32 MB.
+KEEP = 120.0
 
 #: The telemetry columns, in the order of ``tvc run --csv``.
 COLUMNS: tuple[str, ...] = tuple(_tvc.columns())
@@ -118,8 +149,9 @@ def run(
     """Run a scenario to its end, as ``tvc run SCENARIO --csv`` does, and return its telemetry.
 
     ``duration``, ``dt`` and ``scheme`` override the file's, under the rules of ``tvc run
-    --duration --dt --scheme``. Raises :class:`EngineHalted` if the engine stops early; the
-    telemetry up to the halt is its ``telemetry`` attribute.
+    --duration --dt --scheme`` (:class:`ArgumentError` naming the one broken). Raises
+    :class:`EngineHalted` if the engine stops early; the telemetry up to the halt is its
+    ``telemetry`` attribute.
     """
     array, events, alarms, halt = _tvc.run(scenario, duration, dt, scheme)
     t = Telemetry(array, events, alarms, halt)
@@ -137,7 +169,9 @@ class Session:
     ``config`` is an embedded name (``flight``, ``pqm1``, ``pqm1-prime``), a parameter file
     or a :class:`Params`; ``controller`` defaults to the configuration's own (the ILCU on
     the PQM-1 stand, the FLCU elsewhere); ``supply`` is ``hpu``, ``ghu`` or
-    ``ghu_accumulator``.
+    ``ghu_accumulator``; ``dt`` and ``scheme`` follow the rule of a scenario's, so that what
+    :meth:`save` writes ``tvc run`` runs. The newest ``keep`` seconds of telemetry are kept
+    (``None``: all of it, which grows with the run).
     """
 
     def __init__(
@@ -147,15 +181,18 @@ class Session:
         supply: Optional[str] = None,
         dt: Optional[float] = None,
         scheme: Optional[str] = None,
+        keep: Optional[float] = KEEP,
     ) -> None:
-        self._native = _tvc.Session(config, controller, supply, dt, scheme)
+        self._native = _tvc.Session(config, controller, supply, dt, scheme, keep)
 
     @classmethod
-    def from_scenario(cls, scenario: Union[Scenario, str, "PathLike[str]"], answer: bool = True) -> "Session":
+    def from_scenario(
+        cls, scenario: Union[Scenario, str, "PathLike[str]"], answer: bool = True, keep: Optional[float] = KEEP
+    ) -> "Session":
         """A session running a scenario's events (a lesson without its model answer when
         ``answer`` is false, as a trainee's console opens it)."""
         s = cls.__new__(cls)
-        s._native = _tvc.Session.from_scenario(scenario, answer)
+        s._native = _tvc.Session.from_scenario(scenario, answer, keep)
         return s
 
     def execute(self, line: str) -> str:
@@ -173,12 +210,20 @@ class Session:
         return self._native.snapshot()
 
     def restore(self, snapshot: Snapshot) -> None:
-        """Return exactly to a snapshot; the telemetry after it is let go."""
+        """Return exactly to a snapshot of a session of this configuration, step and scheme
+        (another's raises :class:`ArgumentError`); the telemetry after it is let go."""
         self._native.restore(snapshot)
 
-    def telemetry(self) -> Telemetry:
-        """Every row logged so far (one per logging interval), as :class:`Telemetry`."""
-        return Telemetry(self._native.telemetry_array(), self.events, self.alarm_history, self.halt)
+    def telemetry(self, new: bool = False) -> Telemetry:
+        """The rows kept (one per logging interval, the newest ``keep`` seconds), as
+        :class:`Telemetry`; with ``new``, only those logged since the last ``new`` call (a
+        loop that reads as it runs copies each row once)."""
+        return Telemetry(self._native.telemetry_array(new), self.events, self.alarm_history, self.halt)
+
+    @property
+    def kept_rows(self) -> tuple[int, Optional[int]]:
+        """Telemetry rows kept now, and the most it keeps (``None``: no bound)."""
+        return self._native.kept_rows
 
     def save(self, path: Union[str, "PathLike[str]"]) -> None:
         """Save the session so far as a scenario file that ``tvc run`` replays bit for bit."""
@@ -236,3 +281,18 @@ class Session:
 
     def __repr__(self) -> str:
         return repr(self._native)
+
+
+def analyze(config: Union[str, Params, None] = None, controller: Optional[str] = None) -> Analysis:
+    """The analysis of ``tvc analyze`` (runs without the interpreter lock; Ctrl-C stops it):
+    every loop's margins with its Bode data, and per controller (``ilcu``, ``flcu``,
+    ``feedback_linearized``; all three by default) the linear bandwidth, the nonlinear
+    bandwidths with their sine points and the Section 2.8 steps with their criteria."""
+    return analysis_from(_tvc.analyze(config, controller))
+
+
+def dispersion(plan: dict[str, Any]) -> Dispersion:
+    """A dispersion as ``tvc analyze --dispersion``: ``plan`` has ``samples`` and optionally
+    ``config`` (default flight), ``seed`` (1), ``controllers`` (all three) and ``ranges`` (a
+    ranges file). Runs on every core; Ctrl-C stops it once the samples under way are done."""
+    return dispersion_from(_tvc.dispersion(plan))

@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "ArgumentError",
     "CommandRefused",
     "ConfigError",
     "DEFAULT_DT",
@@ -27,6 +28,9 @@ DEFAULT_DT: float
 
 class TvcError(Exception):
     """Every error the engine raises."""
+
+class ArgumentError(TvcError):
+    """An argument of the wrong kind or out of range; the message starts with its name."""
 
 class ConfigError(TvcError):
     """A parameter, scenario or plan file (or name) that is invalid."""
@@ -113,14 +117,19 @@ class Session:
         supply: Optional[str] = None,
         dt: Optional[float] = None,
         scheme: Optional[str] = None,
+        keep: Optional[float] = ...,
     ) -> "Session": ...
     @staticmethod
-    def from_scenario(scenario: Union[Scenario, str, "PathLike[str]"], answer: bool = True) -> "Session": ...
+    def from_scenario(
+        scenario: Union[Scenario, str, "PathLike[str]"], answer: bool = True, keep: Optional[float] = ...
+    ) -> "Session": ...
     def execute(self, line: str) -> str: ...
     def run(self, seconds: float) -> None: ...
     def snapshot(self) -> Snapshot: ...
     def restore(self, snap: Snapshot) -> None: ...
-    def telemetry_array(self) -> npt.NDArray[np.float64]: ...
+    def telemetry_array(self, new: bool = False) -> npt.NDArray[np.float64]: ...
+    @property
+    def kept_rows(self) -> tuple[int, Optional[int]]: ...
     def save(self, path: Union[str, "PathLike[str]"]) -> None: ...
     @property
     def time(self) -> float: ...
@@ -152,8 +161,8 @@ def run(
     """A scenario run as ``tvc run`` runs it: (columns × rows array, events, alarms, halt)."""
 
 def analyze(config: Union[str, Params, None] = None, controller: Optional[str] = None) -> dict[str, Any]:
-    """The analysis of ``tvc analyze``: loops with margins and Bode arrays, per controller the
-    bandwidths and the Section 2.8 steps."""
+    """The analysis of ``tvc analyze`` as plain dictionaries (``tvc.analyze`` types them:
+    :class:`tvc.Analysis`)."""
 
 def dispersion(plan: dict[str, Any]) -> dict[str, Any]:
-    """A dispersion: ``samples`` and optionally ``config``, ``seed``, ``controllers``, ``ranges``."""
+    """A dispersion as plain dictionaries (``tvc.dispersion`` types them: :class:`tvc.Dispersion`)."""
