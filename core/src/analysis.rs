@@ -8,4 +8,5 @@ pub mod dispersion;
 pub mod report;
 pub mod signals;
 pub mod spectrum;
+pub mod sweep;
 pub mod window;

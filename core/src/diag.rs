@@ -4,6 +4,8 @@
 //! `serde_path_to_error` (which knows the field path). Range errors found after
 //! deserialization know only the field path, so [`locate`] finds its line in the text.
 
+pub mod overrides;
+
 use std::fmt;
 use std::path::{Path, PathBuf};
 

@@ -56,6 +56,7 @@ mod sim;
 // session floors are private, and what a face, an example or a script needs of them is
 // re-exported here, so their internals stay inside the crate.
 pub use control::controller::Controller;
+pub use diag::overrides::Override;
 pub use kinds::{ControllerKind, SupplyKind};
 pub use model::axes::Axis;
 pub use operation::authority::{Privilege, Role};

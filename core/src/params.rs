@@ -3,7 +3,7 @@
 //! Values are stored in the thesis' units (per-degree rates included) so a file reads like
 //! the appendix; [`crate::model::plant::Plant`] converts once to the radian state.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -413,6 +413,47 @@ impl Params {
             });
         };
         Self::from_toml_str(Path::new(&format!("<embedded {name}>")), text)
+    }
+
+    /// [`Params::resolve`] with `--set` overrides of its fields (`supply.hpu.max_flow=300`):
+    /// the file as written, then with them, through the same checks.
+    ///
+    /// # Errors
+    /// As [`Params::resolve`], an override that does not fit, or a value out of its range
+    /// (the field and the limit named, with the overrides).
+    pub fn resolve_with(
+        name_or_path: &str,
+        relative_to: Option<&Path>,
+        overrides: &[crate::diag::overrides::Override],
+    ) -> Result<Self, FileError> {
+        let as_written = Self::resolve(name_or_path, relative_to)?;
+        if overrides.is_empty() {
+            return Ok(as_written);
+        }
+        let (file, text) = match EMBEDDED.iter().find(|(n, _)| *n == name_or_path) {
+            Some((n, text)) => (PathBuf::from(format!("<embedded {n}>")), (*text).to_string()),
+            None => {
+                let p = Path::new(name_or_path);
+                let p = match relative_to {
+                    Some(base) if p.is_relative() => base.join(p),
+                    _ => p.to_path_buf(),
+                };
+                let text = crate::diag::read_file(&p)?;
+                (p, text)
+            }
+        };
+        let given = overrides.iter().map(|o| format!("params.{o}")).collect::<Vec<_>>().join(" ");
+        let text = crate::diag::overrides::apply_all(&text, overrides).map_err(|(field, message)| FileError {
+            file: file.clone(),
+            line: None,
+            field,
+            message,
+        })?;
+        Self::from_toml_str(&file, &text).map_err(|e| FileError {
+            line: None,
+            message: format!("{} (with --set {given})", e.message),
+            ..e
+        })
     }
 
     /// A configuration named either as an embedded name or as a path to a TOML file.

@@ -7,6 +7,7 @@ pub mod args;
 pub mod clock;
 pub mod debrief;
 pub mod overlay;
+pub mod plot;
 pub mod render;
 pub mod seat;
 

@@ -11,3 +11,4 @@ pub mod plots;
 pub mod render;
 pub mod serve;
 pub mod signals;
+pub mod sweep;

@@ -73,6 +73,11 @@ enum Command {
         /// summary goes to standard error).
         #[arg(long, value_enum, default_value = "text", requires = "metrics")]
         format: OutputFormat,
+        /// Set a field of the scenario (`duration=12`, `events[1].amplitude=0.5`) or of its
+        /// configuration (`params.supply.hpu.max_flow=300`) for this run; repeat for more.
+        /// Checked as the file is: an error names the file, the field and the limit.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<tvc_core::Override>,
     },
     /// Linear analysis, nonlinear frequency response and requirement checks, as markdown.
     Analyze {
@@ -110,6 +115,10 @@ enum Command {
         /// actuator on the other) beside the healthy system.
         #[arg(long, value_name = "a|b", conflicts_with = "dispersion")]
         pump_failed: Option<String>,
+        /// Set a field of the configuration for this analysis (`params.supply.hpu.max_flow=300`,
+        /// `params.flexseal.stiffness=…`); repeat for more. Checked as the file is.
+        #[arg(long = "set", value_name = "params.PATH=VALUE")]
+        set: Vec<tvc_core::Override>,
     },
     /// Re-run a saved session headless: compared with a recording made while it ran
     /// (`--against`: prints "identical" or the first row and column that differ, exit status
@@ -148,6 +157,10 @@ enum Command {
     /// Compare two recordings: the largest differences, a window's metrics side by side,
     /// the traces overlaid in a PNG.
     Compare(tvc_tui::compare::CompareArgs),
+    /// Run a scenario over a grid (or a random design) of `--set` values, in parallel: each
+    /// run's figures (the window metrics, time beyond ±0.23°, on the flow limit, each step's
+    /// overshoot, rise and settling, the alarms) in one table, and a plot of chosen figures.
+    Sweep(tvc_tui::sweep::SweepArgs),
     /// Turn an MCAP recording into the CSV of telemetry.md, byte for byte what recording to
     /// CSV gives.
     Export {
@@ -264,14 +277,22 @@ fn run_console<S: tvc_faces::Seat>(
     }
 }
 
+/// The configuration `--config` names, with `--set params.…` overrides.
+fn configured((config, set): &(String, Vec<tvc_core::Override>)) -> anyhow::Result<Params> {
+    let Opening::Config { params, .. } = Opening::resolve_with(Some(config), None, config, set)? else {
+        unreachable!("no scenario was named")
+    };
+    Ok(*params)
+}
+
 fn analyze_command(
-    config: &str,
+    config: &(String, Vec<tvc_core::Override>),
     controller: Option<&str>,
     plots: Option<&std::path::Path>,
     export: Option<&std::path::Path>,
     faults: &analyze::Faults,
 ) -> anyhow::Result<()> {
-    let params = Params::resolve(config, None)?;
+    let params = configured(config)?;
     let only = match controller {
         None => None,
         Some(name) => match ControllerKind::from_name(name) {
@@ -309,7 +330,7 @@ fn analyze_command(
 }
 
 fn dispersion_command(
-    config: &str,
+    config: &(String, Vec<tvc_core::Override>),
     controller: Option<&str>,
     plots: Option<&std::path::Path>,
     n: usize,
@@ -317,7 +338,7 @@ fn dispersion_command(
     ranges: Option<&std::path::Path>,
 ) -> anyhow::Result<()> {
     anyhow::ensure!((1..=100_000).contains(&n), "--dispersion {n}: between 1 and 100000 samples");
-    let params = Params::resolve(config, None)?;
+    let params = configured(config)?;
     let controllers: Vec<ControllerKind> = match controller {
         None => ControllerKind::LOOP_CLOSURE.to_vec(),
         Some(name) => match ControllerKind::from_name(name) {
@@ -355,15 +376,22 @@ fn main() -> ExitCode {
     };
     match command {
         Command::Run { all: Some(dir), jobs, debrief, .. } => run_all(&dir, jobs.map(usize::from), debrief.as_deref()),
-        Command::Run { scenario: Some(scenario), csv, duration, dt, scheme, rate, metrics, format, .. } => {
-            run(&scenario, csv, (duration, dt, scheme), rate, metrics.map(|w| (w, format)))
+        Command::Run { scenario: Some(scenario), csv, duration, dt, scheme, rate, metrics, format, set, .. } => {
+            run(&scenario, &set, csv, (duration, dt, scheme), rate, metrics.map(|w| (w, format)))
         }
         Command::Run { .. } => {
             eprintln!("error: tvc run needs a SCENARIO.toml or --all DIR");
             ExitCode::from(2)
         }
-        Command::Analyze { config, controller, plots, dispersion: Some(n), seed, ranges, .. } => {
-            match dispersion_command(&config, controller.as_deref(), plots.as_deref(), n, seed, ranges.as_deref()) {
+        Command::Analyze { config, controller, plots, dispersion: Some(n), seed, ranges, set, .. } => {
+            match dispersion_command(
+                &(config, set),
+                controller.as_deref(),
+                plots.as_deref(),
+                n,
+                seed,
+                ranges.as_deref(),
+            ) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("error: {e:#}");
@@ -371,7 +399,9 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Analyze { config, controller, plots, export_linear, torque_motors, supply, pump_failed, .. } => {
+        Command::Analyze {
+            config, controller, plots, export_linear, torque_motors, supply, pump_failed, set, ..
+        } => {
             let faults =
                 match analyze::parse_faults(torque_motors.as_deref(), supply.as_deref(), pump_failed.as_deref()) {
                     Ok(f) => f,
@@ -380,7 +410,13 @@ fn main() -> ExitCode {
                         return ExitCode::from(2);
                     }
                 };
-            match analyze_command(&config, controller.as_deref(), plots.as_deref(), export_linear.as_deref(), &faults) {
+            match analyze_command(
+                &(config, set),
+                controller.as_deref(),
+                plots.as_deref(),
+                export_linear.as_deref(),
+                &faults,
+            ) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("error: {e:#}");
@@ -451,6 +487,13 @@ fn main() -> ExitCode {
         },
         Command::Export { recording, csv } => export(&recording, csv.as_deref()),
         Command::Lint { lessons } => lint(&lessons),
+        Command::Sweep(a) => match tvc_tui::sweep::run(&a) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
         Command::Compare(a) => match tvc_tui::compare::run(&a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -708,6 +751,7 @@ fn write_grade(title: &str, scenario: &Scenario, out: &mut dyn std::io::Write) -
 
 fn run(
     path: &std::path::Path,
+    set: &[tvc_core::Override],
     csv: Option<PathBuf>,
     (duration, dt, scheme): (Option<f64>, Option<f64>, Option<String>),
     rate: Option<f64>,
@@ -719,7 +763,7 @@ fn run(
         eprintln!("error: --rate {}: must lie in [0.01, 100]", tvc_core::diag::Num(r));
         return ExitCode::from(2);
     }
-    let mut scenario = match Opening::resolve(None, Some(path), "flight") {
+    let mut scenario = match Opening::resolve_with(None, Some(path), "flight", set) {
         Ok(Opening::Scenario(s)) => *s,
         Ok(Opening::Config { .. }) => unreachable!("a scenario was named"),
         Err(e) => {

@@ -624,3 +624,115 @@ fn a_station_out_of_file_descriptors_backs_off_and_still_lets_a_console_in() {
     assert!(console.is_ok(), "{:?}", console.err());
     assert!(attach < Duration::from_secs(3), "{attach:?} to attach");
 }
+
+#[test]
+fn an_override_is_checked_as_the_file_is_naming_file_field_and_limit() {
+    let scenario = root().join("assets/scenarios/flight-sine-5hz.toml");
+    let err = |set: &str| {
+        let out = tvc().arg("run").arg(&scenario).args(["--set", set]).output().expect("run");
+        assert_eq!(out.status.code(), Some(2), "{set}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let e = err("events[2].amplitude=99");
+    assert!(
+        e.contains("flight-sine-5hz.toml: field `events[2].amplitude`") && e.contains("gimbal limit of 7.11"),
+        "{e}"
+    );
+    let e = err("params.supply.hpu.flow=-5");
+    assert!(
+        e.contains("<embedded flight>: field `supply.hpu.flow`: -5 is outside the sane range [0.1, 100000]"),
+        "{e}"
+    );
+    let e = err("events[7].t=1");
+    assert!(e.contains("has 3 entries (0 to 2), no [7]"), "{e}");
+    let e = err("duration=1e9");
+    assert!(e.contains("field `duration`"), "{e}");
+    let e = err("params.supply.hpu.flo=200");
+    assert!(e.contains("unknown field `flo`"), "{e}");
+}
+
+#[test]
+fn a_sweeps_table_is_the_runs_made_one_by_one_whatever_the_threads() {
+    // The HPU's flow limit in a 5 Hz sine, healthy and with pump A failed: the engineer's
+    // question in one command. Its figures are those of each run made alone.
+    let scenario = root().join("assets/scenarios/flight-sine-5hz.toml");
+    let sweep = |jobs: &str| {
+        let out = tvc()
+            .arg("sweep")
+            .arg(&scenario)
+            .args(["--set", "events[2].amplitude=0.4..0.6/3", "--set", "events[1].failed=false,true"])
+            .args(["--format", "json", "--jobs", jobs])
+            .output()
+            .expect("sweep");
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).expect("json")
+    };
+    let (one, two) = (sweep("1"), sweep("2"));
+    assert_eq!(one, two, "the same table on one thread and two");
+    let cases = one.as_array().expect("cases");
+    assert_eq!(cases.len(), 6);
+    for case in cases {
+        let set: Vec<String> = case["set"]
+            .as_array()
+            .expect("set")
+            .iter()
+            .map(|p| format!("{}={}", p[0].as_str().expect("path"), p[1].as_str().expect("value")))
+            .collect();
+        let mut run = tvc();
+        run.arg("run").arg(&scenario).args(["--metrics", "0..2.5", "--format", "json"]);
+        for s in &set {
+            run.args(["--set", s]);
+        }
+        let alone: serde_json::Value =
+            serde_json::from_slice(&run.output().expect("run").stdout).expect("the run's json");
+        let figures = &case["outcome"]["Ok"];
+        for k in 0..2 {
+            for f in ["peak_error_deg", "rms_error_deg", "min_supply_psi", "peak_current_ma"] {
+                assert_eq!(figures["axes"][k][f], alone["metrics"]["axes"][k][f], "{set:?} {f}");
+            }
+        }
+    }
+    // With pump A failed, HPU B meets its limit between 0.4° and 0.5° (the healthy pair does
+    // not): the table says where.
+    let on_limit = |i: usize| cases[i]["outcome"]["Ok"]["on_flow_limit_s"].as_f64().expect("figure");
+    assert_eq!((on_limit(0), on_limit(1)), (0.0, 0.0), "0.4°: neither");
+    assert!(on_limit(3) > 0.1 && on_limit(2) == 0.0, "0.5°: only with pump A failed");
+}
+
+#[test]
+fn a_sweep_writes_its_table_and_plot_and_names_a_wrong_figure() {
+    let dir = std::env::temp_dir().join(format!("tvc-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let scenario = root().join("assets/scenarios/flight-sine-5hz.toml");
+    let out = tvc()
+        .arg("sweep")
+        .arg(&scenario)
+        .args(["--set", "events[2].amplitude=0.2..0.8/4", "--format", "csv", "--out"])
+        .arg(dir.join("t.csv"))
+        .arg("--plot")
+        .arg(dir.join("p.png"))
+        .args(["--figure", "tilt lowest supply (psi)"])
+        .output()
+        .expect("sweep");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("t.csv")).expect("table");
+    assert_eq!(csv.lines().count(), 5, "{csv}");
+    assert!(csv.starts_with("events[2].amplitude,tilt peak error (deg)"), "{csv}");
+    assert!(std::fs::read(dir.join("p.png")).expect("png").starts_with(b"\x89PNG"));
+    let out = tvc()
+        .arg("sweep")
+        .arg(&scenario)
+        .args(["--set", "events[2].amplitude=0.2,0.4", "--plot"])
+        .arg(dir.join("q.png"))
+        .args(["--figure", "pressure"])
+        .output()
+        .expect("sweep");
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        e.contains("--figure \"pressure\": not a column; the columns are: events[2].amplitude, tilt peak error"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -6,6 +6,7 @@
 use std::path::Path;
 
 use crate::diag::FileError;
+use crate::diag::overrides::Override;
 use crate::operation::scenario::Scenario;
 use crate::operation::session::Session;
 use crate::params::Params;
@@ -34,11 +35,36 @@ impl Opening {
     /// The file cannot be read or is invalid (file, line and field), or no configuration has
     /// that name.
     pub fn resolve(config: Option<&str>, scenario: Option<&Path>, default_config: &str) -> Result<Self, FileError> {
+        Self::resolve_with(config, scenario, default_config, &[])
+    }
+
+    /// [`Opening::resolve`] with `--set` overrides: a scenario's fields and its
+    /// configuration's (`params.…`), or, for a configuration alone, its fields (`params.…`).
+    ///
+    /// # Errors
+    /// As [`Opening::resolve`], and an override that does not fit or breaks a rule; one that
+    /// names a scenario's field when no scenario is opened.
+    pub fn resolve_with(
+        config: Option<&str>,
+        scenario: Option<&Path>,
+        default_config: &str,
+        overrides: &[Override],
+    ) -> Result<Self, FileError> {
         match scenario {
-            Some(path) => Ok(Opening::Scenario(Box::new(Scenario::load(path)?))),
+            Some(path) => Ok(Opening::Scenario(Box::new(Scenario::load_with(path, overrides)?))),
             None => {
                 let name = config.unwrap_or(default_config);
-                Ok(Opening::Config { params: Box::new(Params::resolve(name, None)?), name: name.to_string() })
+                let mut of_params = Vec::new();
+                for o in overrides {
+                    of_params.push(o.under("params").ok_or_else(|| FileError {
+                        file: name.into(),
+                        line: None,
+                        field: o.path().to_string(),
+                        message: format!("--set {o}: no scenario is opened, so only `params.…` fields can be set"),
+                    })?);
+                }
+                let params = Params::resolve_with(name, None, &of_params)?;
+                Ok(Opening::Config { params: Box::new(params), name: name.to_string() })
             }
         }
     }

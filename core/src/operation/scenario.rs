@@ -52,6 +52,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::control::sensing::{SensorFault, Transducer};
+use crate::diag::overrides::Override;
 use crate::diag::{FieldError, FileError, from_toml, in_range, short};
 use crate::kinds::ControllerKind;
 use crate::kinds::SupplyKind;
@@ -675,10 +676,48 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::load`].
     pub fn from_toml_str(file: &Path, text: &str) -> Result<Self, FileError> {
+        Self::from_toml_str_with(file, text, &[])
+    }
+
+    /// Load a scenario file with `--set` overrides: the file checked as it is, then with the
+    /// overrides written in (`params.…` ones into its configuration's), through the same
+    /// rules; an error names the file, the field and the limit, and the overrides.
+    ///
+    /// # Errors
+    /// As [`Scenario::load`], and an override that does not fit or breaks a rule.
+    pub fn load_with(path: &Path, overrides: &[Override]) -> Result<Self, FileError> {
+        let text = crate::diag::read_file(path)?;
+        let as_written = Self::from_toml_str(path, &text)?;
+        if overrides.is_empty() {
+            return Ok(as_written);
+        }
+        let (params, own): (Vec<&Override>, Vec<&Override>) =
+            overrides.iter().partition(|o| o.under("params").is_some());
+        let own: Vec<Override> = own.into_iter().cloned().collect();
+        let params: Vec<Override> = params.iter().filter_map(|o| o.under("params")).collect();
+        let given = overrides.iter().map(ToString::to_string).collect::<Vec<_>>().join(" ");
+        let text = crate::diag::overrides::apply_all(&text, &own).map_err(|(field, message)| FileError {
+            file: path.to_path_buf(),
+            line: None,
+            field,
+            message,
+        })?;
+        Self::from_toml_str_with(path, &text, &params).map_err(|e| {
+            // The configuration's own errors already say which overrides were given.
+            let message = if e.message.contains("(with --set ") {
+                e.message
+            } else {
+                format!("{} (with --set {given})", e.message)
+            };
+            FileError { line: None, message, ..e }
+        })
+    }
+
+    fn from_toml_str_with(file: &Path, text: &str, params: &[Override]) -> Result<Self, FileError> {
         let mut raw: RawScenario = from_toml(file, text)?;
         let raw_attempts = std::mem::take(&mut raw.attempts);
         let header = RawScenario { events: Vec::new(), ..raw.clone() };
-        let mut s = Self::from_raw(file, text, raw)?;
+        let mut s = Self::from_raw(file, text, raw, params)?;
         for (i, a) in raw_attempts.into_iter().enumerate() {
             // Each attempt is the run it was: the saved header with its own events, over the
             // lesson's duration (it is graded to where it was cut, not ended).
@@ -716,11 +755,12 @@ impl Scenario {
         Ok(s)
     }
 
-    fn from_raw(file: &Path, text: &str, raw: RawScenario) -> Result<Self, FileError> {
-        let params = Params::resolve(&raw.params, file.parent()).map_err(|e| {
-            // An error inside the parameter file names that file and its line; one about
-            // the file itself (missing, unreadable, not a file) names the scenario's field.
-            if e.line.is_some() {
+    fn from_raw(file: &Path, text: &str, raw: RawScenario, overrides: &[Override]) -> Result<Self, FileError> {
+        let params = Params::resolve_with(&raw.params, file.parent(), overrides).map_err(|e| {
+            // An error inside the parameter file names that file and its line (or, set by
+            // an override, its field); one about the file itself (missing, unreadable, not a
+            // file) names the scenario's field.
+            if e.line.is_some() || (!overrides.is_empty() && !e.field.is_empty()) {
                 e
             } else {
                 FieldError::new("params", format!("{}: {}", e.file.display(), e.message)).in_file(file, text)

@@ -1,0 +1,75 @@
+//! A figure against a swept value, as a PNG: what `tvc sweep --plot` draws (one line per
+//! figure, markers on the cases), with the debrief's font and PNG writer.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+/// The plot's size, pixels.
+pub const PLOT_SIZE: (u32, u32) = (900, 520);
+
+const COLOURS: [RGBColor; 4] =
+    [RGBColor(20, 90, 200), RGBColor(200, 120, 0), RGBColor(30, 150, 60), RGBColor(190, 40, 40)];
+
+/// Draw `series` (each a name and its (x, y) points) against `x_label` into `path`.
+///
+/// # Errors
+/// The file cannot be written, or nothing to draw.
+pub fn xy_png(path: &Path, title: &str, x_label: &str, series: &[(String, Vec<(f64, f64)>)]) -> std::io::Result<()> {
+    crate::debrief::register_font();
+    let points = series.iter().flat_map(|(_, s)| s.iter().copied()).filter(|(x, y)| x.is_finite() && y.is_finite());
+    let (x0, x1, y0, y1) = points
+        .fold((f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY), |a, (x, y)| {
+            (a.0.min(x), a.1.max(x), a.2.min(y), a.3.max(y))
+        });
+    if !x0.is_finite() {
+        return Err(std::io::Error::other(format!("{}: no finite point to draw", path.display())));
+    }
+    let pad = |lo: f64, hi: f64| {
+        let p = ((hi - lo) * 0.06).max(1e-9 + 1e-3 * hi.abs().max(lo.abs()));
+        (lo - p, hi + p)
+    };
+    let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
+    let (w, h) = PLOT_SIZE;
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    draw(&mut buf, title, x_label, series, (x0..x1, y0..y1))
+        .map_err(|e| std::io::Error::other(format!("drawing {}: {e}", path.display())))?;
+    crate::debrief::write_rgb_png(path, PLOT_SIZE, &buf)
+}
+
+type Ranges = (std::ops::Range<f64>, std::ops::Range<f64>);
+
+fn draw(
+    buf: &mut [u8],
+    title: &str,
+    x_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+    (xs, ys): Ranges,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let root = BitMapBackend::with_buffer(buf, PLOT_SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xs, ys)?;
+    chart.configure_mesh().x_desc(x_label).label_style(("sans-serif", 14)).draw()?;
+    for (k, (name, s)) in series.iter().enumerate() {
+        let c = COLOURS[k % COLOURS.len()];
+        chart
+            .draw_series(LineSeries::new(s.iter().copied(), c.stroke_width(2)))?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+        chart.draw_series(s.iter().map(|p| Circle::new(*p, 3, c.filled())))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
