@@ -679,7 +679,7 @@ fn a_sweeps_table_is_the_runs_made_one_by_one_whatever_the_threads() {
             .map(|p| format!("{}={}", p[0].as_str().expect("path"), p[1].as_str().expect("value")))
             .collect();
         let mut run = tvc();
-        run.arg("run").arg(&scenario).args(["--metrics", "0..2.5", "--format", "json"]);
+        run.arg("run").arg(&scenario).args(["--metrics", "0..1.5", "--format", "json"]);
         for s in &set {
             run.args(["--set", s]);
         }
