@@ -3,6 +3,7 @@
 //! statistics, window metrics, spectra, XY loops).
 
 pub mod accuracy;
+pub mod campaign;
 pub mod checks;
 pub mod dispersion;
 pub mod report;

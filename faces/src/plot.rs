@@ -73,3 +73,77 @@ fn draw(
     root.present()?;
     Ok(())
 }
+
+/// The colours of severities 1 to 4 (none, minor, major, loss of control).
+const SEVERITY: [RGBColor; 4] =
+    [RGBColor(90, 170, 90), RGBColor(235, 200, 60), RGBColor(240, 130, 40), RGBColor(200, 40, 40)];
+
+/// A campaign's heatmap: a row per failure mode, a column per time, each cell coloured by
+/// its severity (1 to 4; 0 for a case not run), into `path`.
+///
+/// # Errors
+/// The file cannot be written, or nothing to draw.
+pub fn heatmap_png(
+    path: &Path,
+    title: &str,
+    rows: &[String],
+    cols: &[String],
+    cells: &[Vec<u8>],
+) -> std::io::Result<()> {
+    crate::debrief::register_font();
+    if rows.is_empty() || cols.is_empty() {
+        return Err(std::io::Error::other(format!("{}: no case to draw", path.display())));
+    }
+    let label_w = 12 + 8 * rows.iter().map(|r| r.chars().count()).max().unwrap_or(0) as u32;
+    let cell = (34u32, 22u32);
+    let size = (label_w + cell.0 * cols.len() as u32 + 180, 70 + cell.1 * rows.len() as u32 + 40);
+    let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
+    draw_heatmap(&mut buf, size, title, (label_w, cell), rows, cols, cells)
+        .map_err(|e| std::io::Error::other(format!("drawing {}: {e}", path.display())))?;
+    crate::debrief::write_rgb_png(path, size, &buf)
+}
+
+fn draw_heatmap(
+    buf: &mut [u8],
+    size: (u32, u32),
+    title: &str,
+    (label_w, cell): (u32, (u32, u32)),
+    rows: &[String],
+    cols: &[String],
+    cells: &[Vec<u8>],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let root = BitMapBackend::with_buffer(buf, size).into_drawing_area();
+    root.fill(&WHITE)?;
+    let font = ("sans-serif", 14).into_font();
+    root.draw(&Text::new(title.to_string(), (12, 10), ("sans-serif", 18).into_font()))?;
+    let top = 60i32;
+    for (j, c) in cols.iter().enumerate() {
+        let x = label_w as i32 + j as i32 * cell.0 as i32;
+        root.draw(&Text::new(c.clone(), (x + 2, top - 18), font.clone()))?;
+    }
+    for (i, r) in rows.iter().enumerate() {
+        let y = top + i as i32 * cell.1 as i32;
+        root.draw(&Text::new(r.clone(), (8, y + 4), font.clone()))?;
+        for (j, s) in cells[i].iter().enumerate() {
+            let x = label_w as i32 + j as i32 * cell.0 as i32;
+            let colour = match s {
+                1..=4 => SEVERITY[usize::from(*s) - 1].filled(),
+                _ => RGBColor(220, 220, 220).filled(),
+            };
+            root.draw(&Rectangle::new([(x, y), (x + cell.0 as i32 - 2, y + cell.1 as i32 - 2)], colour))?;
+        }
+    }
+    let lx = label_w as i32 + cols.len() as i32 * cell.0 as i32 + 16;
+    for (k, word) in ["none", "minor", "major", "loss of control"].iter().enumerate() {
+        let y = top + k as i32 * 22;
+        root.draw(&Rectangle::new([(lx, y), (lx + 16, y + 16)], SEVERITY[k].filled()))?;
+        root.draw(&Text::new(format!("{} {word}", k + 1), (lx + 22, y + 2), font.clone()))?;
+    }
+    root.draw(&Text::new(
+        "time of the fault, s →".to_string(),
+        (label_w as i32, top + rows.len() as i32 * cell.1 as i32 + 8),
+        font,
+    ))?;
+    root.present()?;
+    Ok(())
+}

@@ -4,6 +4,7 @@
 
 pub mod analyze;
 pub mod batch;
+pub mod campaign;
 pub mod compare;
 pub mod console;
 pub mod dispersion;

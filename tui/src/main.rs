@@ -161,6 +161,10 @@ enum Command {
     /// run's figures (the window metrics, time beyond ±0.23°, on the flow limit, each step's
     /// overshoot, rise and settling, the alarms) in one table, and a plot of chosen figures.
     Sweep(tvc_tui::sweep::SweepArgs),
+    /// The fault analyzer: every malfunction (or a list) at every moment of a grid on a
+    /// manoeuvre, each run beside its healthy twin, as an FMEA worksheet (markdown, CSV) and
+    /// a heatmap; `--shard K/N` for a job array, `tvc campaign merge` to join the shards.
+    Campaign(tvc_tui::campaign::CampaignArgs),
     /// Turn an MCAP recording into the CSV of telemetry.md, byte for byte what recording to
     /// CSV gives.
     Export {
@@ -487,6 +491,13 @@ fn main() -> ExitCode {
         },
         Command::Export { recording, csv } => export(&recording, csv.as_deref()),
         Command::Lint { lessons } => lint(&lessons),
+        Command::Campaign(a) => match tvc_tui::campaign::run(&a) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
         Command::Sweep(a) => match tvc_tui::sweep::run(&a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {

@@ -736,3 +736,43 @@ fn a_sweep_writes_its_table_and_plot_and_names_a_wrong_figure() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_campaign_writes_its_worksheet_and_heatmap_and_shards_merge_to_the_same_bytes() {
+    let dir = std::env::temp_dir().join(format!("tvc-campaign-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let scenario = root().join("assets/scenarios/flight-sine-5hz.toml");
+    let campaign = |extra: &[&str], out: &std::path::Path| {
+        let o = tvc()
+            .arg("campaign")
+            .arg(&scenario)
+            .args(["--faults", "tm rock 2,tm rock 1,pump a fail", "--times", "0.2..1.0/3", "--out"])
+            .arg(out)
+            .args(extra)
+            .output()
+            .expect("campaign");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    campaign(&[], &dir.join("whole"));
+    let csv = std::fs::read_to_string(dir.join("whole/fmea.csv")).expect("worksheet");
+    assert_eq!(csv.lines().count(), 1 + 9, "{csv}");
+    assert!(csv.starts_with("case,controller,failure mode,when (s),local effect,system effect,detection"), "{csv}");
+    let md = std::fs::read_to_string(dir.join("whole/fmea.md")).expect("markdown");
+    assert!(md.contains("| tm rock 1 | 0.6 |"), "{md}");
+    assert!(std::fs::read(dir.join("whole/heatmap.png")).expect("heatmap").starts_with(b"\x89PNG"));
+    for k in 1..=2 {
+        campaign(&["--shard", &format!("{k}/2"), "--jobs", "1"], &dir.join(format!("shard{k}")));
+    }
+    let merged = tvc()
+        .args(["campaign", "merge"])
+        .arg(dir.join("shard2/fmea.csv"))
+        .arg(dir.join("shard1/fmea.csv"))
+        .arg("--out")
+        .arg(dir.join("merged"))
+        .output()
+        .expect("merge");
+    assert!(merged.status.success(), "{}", String::from_utf8_lossy(&merged.stderr));
+    assert_eq!(std::fs::read(dir.join("merged/fmea.csv")).expect("merged"), csv.as_bytes(), "the same bytes");
+    assert_eq!(std::fs::read_to_string(dir.join("merged/fmea.md")).expect("merged"), md);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -192,6 +192,15 @@ pub fn run_case(path: &Path, set: &[(String, String)]) -> Case {
 /// # Errors
 /// The engine halted (the message says which state diverged).
 pub fn figures(s: &Scenario) -> Result<Figures, String> {
+    figures_from(s, 0.0)
+}
+
+/// [`figures`] measured from `from` s to the end (a campaign's: from the fault on); the
+/// alarms and steps are the whole run's.
+///
+/// # Errors
+/// The engine halted (the message says which state diverged).
+pub fn figures_from(s: &Scenario, from: f64) -> Result<Figures, String> {
     let mut engine = s.engine();
     let mut rows: Vec<Row> = Vec::with_capacity((s.duration / s.log_interval) as usize + 2);
     let mut seen = 0;
@@ -210,8 +219,10 @@ pub fn figures(s: &Scenario) -> Result<Figures, String> {
         }
     }
     let spool_limit = s.params.servovalve.spool_limit;
-    let whole = Window { t0: 0.0, t1: s.duration };
-    let m = window::metrics(&rows, whole, spool_limit)?;
+    let window = Window { t0: from, t1: s.duration };
+    let m = window::metrics(&rows, window, spool_limit)?;
+    let all = rows;
+    let rows: Vec<Row> = all.iter().filter(|r| r[0] >= from).copied().collect();
     let interval = s.log_interval;
     let col = |name: &str| column(name).unwrap_or_else(|| unreachable!("{name}"));
     let beyond = ["tilt", "rock"].map(|axis| {
@@ -223,7 +234,7 @@ pub fn figures(s: &Scenario) -> Result<Figures, String> {
     let on_flow_limit_s =
         rows.iter().filter(|r| r[ps_tilt].min(r[ps_rock]) < line.pressure - 1.0).count() as f64 * interval;
     let alarms = engine.alarms().history().iter().map(|a| (a.raised, a.kind.to_string())).collect();
-    Ok(Figures { axes: m.axes, beyond_limit_s: beyond, on_flow_limit_s, steps: steps(s, &rows), alarms })
+    Ok(Figures { axes: m.axes, beyond_limit_s: beyond, on_flow_limit_s, steps: steps(s, &all), alarms })
 }
 
 /// Each step command of the scenario, measured on the angle it commands up to the next

@@ -1,0 +1,409 @@
+//! `tvc campaign`: every fault (or a list) struck at every moment of a grid, on a manoeuvre,
+//! for each controller asked; each run beside its healthy twin, as an FMEA worksheet. A case
+//! is the manoeuvre's scenario with one fault event (or two, for pairs) added at its time,
+//! run headless as `tvc run` runs it and measured as a sweep measures a run
+//! ([`crate::analysis::sweep::figures`]).
+//!
+//! The severity rule (docs/assumptions.md), on the run after the fault against its twin:
+//!
+//! - **4 loss of control**: the engine halted, or the fault added more than half the time
+//!   left after it with the position error beyond ±0.23°;
+//! - **3 major**: it added more than 10 ms beyond ±0.23°, or took a supply below its alarm
+//!   pressure that the twin's stayed above;
+//! - **2 minor**: the peak error after the fault grew by more than 0.02° or a fifth over the
+//!   twin's;
+//! - **1 none**: no effect beyond those.
+//!
+//! Every figure is of the run from the fault on, the twin's of the same stretch.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::analysis::sweep::{self, Figures};
+use crate::kinds::ControllerKind;
+use crate::operation::command::{Command, Fault, malfunctions};
+use crate::operation::scenario::Scenario;
+
+/// Time beyond the band a fault must add to count, s (ten logging intervals).
+pub const MEASURABLE_S: f64 = 0.01;
+
+/// The worksheet's columns, in order (the CSV's header).
+pub const COLUMNS: [&str; 11] = [
+    "case",
+    "controller",
+    "failure mode",
+    "when (s)",
+    "local effect",
+    "system effect",
+    "detection",
+    "detected after (s)",
+    "severity",
+    "peak error (deg)",
+    "beyond ±0.23° (s)",
+];
+
+/// What a campaign runs.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The manoeuvre.
+    pub scenario: Scenario,
+    /// The faults, each one or two struck together (in the command language's words).
+    pub faults: Vec<Vec<Fault>>,
+    /// When they strike, s.
+    pub times: Vec<f64>,
+    /// The controllers (the scenario's own when empty).
+    pub controllers: Vec<ControllerKind>,
+}
+
+/// Every malfunction the engine knows, each alone, or also every pair when `pairs`.
+#[must_use]
+pub fn every_fault(pairs: bool) -> Vec<Vec<Fault>> {
+    let all: Vec<Fault> = malfunctions().into_iter().map(|(_, f)| f).collect();
+    let mut out: Vec<Vec<Fault>> = all.iter().map(|f| vec![*f]).collect();
+    if pairs {
+        for (i, a) in all.iter().enumerate() {
+            for b in &all[i + 1..] {
+                out.push(vec![*a, *b]);
+            }
+        }
+    }
+    out
+}
+
+/// A fault as the command language writes it (`tm rock 1`, `pump a fail`).
+///
+/// # Errors
+/// The words are not a fault.
+pub fn parse_fault(words: &str) -> Result<Fault, String> {
+    match words.parse::<Command>() {
+        Ok(Command::Fault(f)) => Ok(f),
+        Ok(other) => Err(format!("`{words}`: {other} is not a fault (as tm rock 1, pump a fail)")),
+        Err(e) => Err(format!("`{words}`: {e}")),
+    }
+}
+
+/// One case: which controller, which faults, when.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseSpec {
+    /// Its number in the whole campaign (the order shards are merged in).
+    pub index: usize,
+    /// The controller.
+    pub controller: ControllerKind,
+    /// The faults, in words.
+    pub faults: Vec<String>,
+    /// When they strike, s.
+    pub t: f64,
+}
+
+impl Plan {
+    /// The cases, in order: controller, then fault, then time.
+    #[must_use]
+    pub fn cases(&self) -> Vec<(CaseSpec, Vec<Fault>)> {
+        let controllers =
+            if self.controllers.is_empty() { vec![self.scenario.controller] } else { self.controllers.clone() };
+        let mut out = Vec::new();
+        for c in &controllers {
+            for f in &self.faults {
+                for t in &self.times {
+                    let spec = CaseSpec {
+                        index: out.len(),
+                        controller: *c,
+                        faults: f.iter().map(ToString::to_string).collect(),
+                        t: *t,
+                    };
+                    out.push((spec, f.clone()));
+                }
+            }
+        }
+        out
+    }
+
+    /// The manoeuvre for `controller`, with `faults` at `t` (none: the healthy twin).
+    ///
+    /// # Errors
+    /// A time outside the run.
+    pub fn scenario_for(&self, controller: ControllerKind, faults: &[Fault], t: f64) -> Result<Scenario, String> {
+        let mut s = self.scenario.clone();
+        s.controller = controller;
+        if !(0.0..s.duration).contains(&t) {
+            return Err(format!("a fault at {t} s: the manoeuvre runs from 0 to {} s", s.duration));
+        }
+        for f in faults {
+            s.events.push((t, crate::sim::event::Event::Instructor(Box::new(f.event()))));
+        }
+        // Stable: a fault comes after the manoeuvre's own events of the same time.
+        s.events.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(s)
+    }
+}
+
+/// A case's row of the worksheet, and its severity (1 to 4).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    /// The case.
+    pub spec: CaseSpec,
+    /// The worksheet's cells, [`COLUMNS`] in order.
+    pub cells: Vec<String>,
+    /// 1 none, 2 minor, 3 major, 4 loss of control.
+    pub severity: u8,
+}
+
+/// The words of a severity.
+#[must_use]
+pub fn severity_word(s: u8) -> &'static str {
+    match s {
+        4 => "4 loss of control",
+        3 => "3 major",
+        2 => "2 minor",
+        _ => "1 none",
+    }
+}
+
+fn peak(f: &Figures) -> f64 {
+    f.axes.iter().map(|a| a.peak_error_deg).fold(0.0, f64::max)
+}
+
+fn beyond(f: &Figures) -> f64 {
+    f.beyond_limit_s.iter().copied().fold(0.0, f64::max)
+}
+
+fn lowest_supply(f: &Figures) -> f64 {
+    f.axes.iter().map(|a| a.min_supply_psi).fold(f64::INFINITY, f64::min)
+}
+
+/// Measure one case against its twin (the healthy run of the same controller).
+#[must_use]
+pub fn judge(plan: &Plan, spec: &CaseSpec, faulted: &Result<Figures, String>, twin: &Figures) -> Row {
+    let duration = plan.scenario.duration;
+    let alarm_psi = plan.scenario.params.supply.alarm_pressure;
+    let (severity, local, system, detection, latency, pk, bd) = match faulted {
+        Err(why) => (
+            4,
+            "—".to_string(),
+            format!("the run stopped: {why}"),
+            "the halt".to_string(),
+            String::new(),
+            "—".into(),
+            "—".into(),
+        ),
+        Ok(f) => {
+            let (p, p0) = (peak(f), peak(twin));
+            let (b, b0) = (beyond(f), beyond(twin));
+            let low = lowest_supply(f);
+            let left = (duration - spec.t).max(plan.scenario.log_interval);
+            let low0 = lowest_supply(twin);
+            let severity = if b - b0 > 0.5 * left {
+                4
+            } else if b - b0 > MEASURABLE_S || (low < alarm_psi && low0 >= alarm_psi) {
+                3
+            } else if p - p0 > 0.02_f64.max(0.2 * p0) {
+                2
+            } else {
+                1
+            };
+            // The first alarm after the fault that the twin never raised.
+            let twin_kinds: Vec<&str> = twin.alarms.iter().map(|(_, a)| a.as_str()).collect();
+            let detected = f.alarms.iter().find(|(t, a)| *t >= spec.t - 1e-9 && !twin_kinds.contains(&a.as_str()));
+            let (detection, latency) = match detected {
+                Some((t, a)) => (a.clone(), format!("{:.3}", t - spec.t)),
+                None => ("undetected".to_string(), String::new()),
+            };
+            let worst_axis = if f.axes[0].peak_error_deg >= f.axes[1].peak_error_deg { 0 } else { 1 };
+            let a = &f.axes[worst_axis];
+            let local = format!(
+                "{} peak error {:.3}° ({:+.3}), spool on stops {:.3} s",
+                a.axis,
+                a.peak_error_deg,
+                a.peak_error_deg - twin.axes[worst_axis].peak_error_deg,
+                a.at_spool_stops_s
+            );
+            let system = format!(
+                "beyond ±0.23° {:.3} s ({:+.3}), lowest supply {:.0} psi, on the flow limit {:.3} s",
+                b,
+                b - b0,
+                low,
+                f.on_flow_limit_s
+            );
+            (severity, local, system, detection, latency, format!("{p:.4}"), format!("{b:.4}"))
+        }
+    };
+    let cells = vec![
+        spec.index.to_string(),
+        spec.controller.name().to_string(),
+        spec.faults.join(" + "),
+        crate::diag::Num(spec.t).to_string(),
+        local,
+        system,
+        detection,
+        latency,
+        severity_word(severity).to_string(),
+        pk,
+        bd,
+    ];
+    Row { spec: spec.clone(), cells, severity }
+}
+
+/// Run the cases `shard` names (`(k, n)`: every n-th from the k-th, 1-based; `None`: all) on
+/// `jobs` threads; the twins first, one per controller.
+///
+/// # Errors
+/// A twin does not run (the manoeuvre itself halts), or the thread pool cannot be made.
+pub fn run(
+    plan: &Plan,
+    shard: Option<(usize, usize)>,
+    jobs: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Row>, String> {
+    use rayon::prelude::*;
+    let cases: Vec<(CaseSpec, Vec<Fault>)> =
+        plan.cases().into_iter().filter(|(c, _)| shard.is_none_or(|(k, n)| c.index % n == k - 1)).collect();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs.max(1)).build().map_err(|e| e.to_string())?;
+    pool.install(|| {
+        // The twins: the healthy run of each controller, measured from each time a fault
+        // strikes (the same stretch the faulted run is measured over).
+        let mut keys: Vec<(ControllerKind, u64)> = cases.iter().map(|(c, _)| (c.controller, c.t.to_bits())).collect();
+        keys.sort_by_key(|(c, t)| (c.name(), *t));
+        keys.dedup();
+        let twins: Vec<((ControllerKind, u64), Figures)> = keys
+            .par_iter()
+            .map(|&(c, t)| {
+                let s = plan.scenario_for(c, &[], 0.0)?;
+                let f = sweep::figures_from(&s, f64::from_bits(t))
+                    .map_err(|e| format!("the healthy {} run: {e}", c.name()))?;
+                Ok(((c, t), f))
+            })
+            .collect::<Result<_, String>>()?;
+        Ok(cases
+            .par_iter()
+            .map(|(spec, faults)| {
+                let key = (spec.controller, spec.t.to_bits());
+                let twin = &twins.iter().find(|(k, _)| *k == key).unwrap_or_else(|| unreachable!("a twin each")).1;
+                let faulted =
+                    plan.scenario_for(spec.controller, faults, spec.t).and_then(|s| sweep::figures_from(&s, spec.t));
+                let row = judge(plan, spec, &faulted, twin);
+                progress();
+                row
+            })
+            .collect())
+    })
+}
+
+/// The worksheet as CSV.
+///
+/// # Errors
+/// Never in practice (it writes to memory).
+pub fn csv(rows: &[Vec<String>]) -> Result<String, String> {
+    let mut w = ::csv::Writer::from_writer(Vec::new());
+    w.write_record(COLUMNS).map_err(|e| e.to_string())?;
+    for r in rows {
+        w.write_record(r).map_err(|e| e.to_string())?;
+    }
+    String::from_utf8(w.into_inner().map_err(|e| e.to_string())?).map_err(|e| e.to_string())
+}
+
+/// The worksheet as markdown.
+#[must_use]
+pub fn markdown(rows: &[Vec<String>]) -> String {
+    let mut out = format!("| {} |\n|{}|\n", COLUMNS.join(" | "), vec!["---"; COLUMNS.len()].join("|"));
+    for r in rows {
+        out.push_str(&format!("| {} |\n", r.iter().map(|c| c.replace('|', "\\|")).collect::<Vec<_>>().join(" | ")));
+    }
+    out
+}
+
+/// Join shards' worksheets (CSV texts) into the worksheet one run would write: every case
+/// once, in order.
+///
+/// # Errors
+/// A shard is not a worksheet, a case is in two shards, or cases are missing.
+pub fn merge(shards: &[(String, String)]) -> Result<Vec<Vec<String>>, String> {
+    let mut rows: Vec<(usize, Vec<String>)> = Vec::new();
+    for (name, text) in shards {
+        let mut r = ::csv::Reader::from_reader(text.as_bytes());
+        let header: Vec<String> = r.headers().map_err(|e| format!("{name}: {e}"))?.iter().map(str::to_string).collect();
+        if header != COLUMNS {
+            return Err(format!("{name}: not a campaign worksheet (its header is not the worksheet's)"));
+        }
+        for (line, rec) in r.records().enumerate() {
+            let rec = rec.map_err(|e| format!("{name}: line {}: {e}", line + 2))?;
+            let index: usize = rec[0].parse().map_err(|_| format!("{name}: line {}: case `{}`", line + 2, &rec[0]))?;
+            rows.push((index, rec.iter().map(str::to_string).collect()));
+        }
+    }
+    rows.sort_by_key(|(i, _)| *i);
+    for (k, (i, _)) in rows.iter().enumerate() {
+        if *i != k {
+            return Err(if *i < k {
+                format!("case {i} is in two shards")
+            } else {
+                format!("case {k} is in no shard (have you every shard, 1 to N?)")
+            });
+        }
+    }
+    Ok(rows.into_iter().map(|(_, r)| r).collect())
+}
+
+/// A campaign file: what runs, relative paths from the file's folder.
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlan {
+    scenario: String,
+    #[serde(default)]
+    faults: Option<Vec<String>>,
+    #[serde(default)]
+    pairs: bool,
+    times: Vec<f64>,
+    #[serde(default)]
+    controllers: Vec<String>,
+}
+
+/// Load a campaign file (`scenario`, `times`, and optionally `faults` in the command
+/// language, `pairs`, `controllers`).
+///
+/// # Errors
+/// The file or the scenario it names is wrong (file, line, field).
+pub fn load(path: &Path) -> Result<Plan, crate::diag::FileError> {
+    let text = crate::diag::read_file(path)?;
+    let raw: RawPlan = crate::diag::from_toml(path, &text)?;
+    let field = |field: &str, message: String| crate::diag::FieldError::new(field, message).in_file(path, &text);
+    let scenario = Scenario::load(&path.parent().unwrap_or(Path::new(".")).join(&raw.scenario))?;
+    let faults = match raw.faults {
+        None => every_fault(raw.pairs),
+        Some(words) => {
+            let one: Vec<Fault> = words
+                .iter()
+                .enumerate()
+                .map(|(i, w)| parse_fault(w).map_err(|m| field(&format!("faults[{i}]"), m)))
+                .collect::<Result<_, _>>()?;
+            let mut out: Vec<Vec<Fault>> = one.iter().map(|f| vec![*f]).collect();
+            if raw.pairs {
+                for (i, a) in one.iter().enumerate() {
+                    for b in &one[i + 1..] {
+                        out.push(vec![*a, *b]);
+                    }
+                }
+            }
+            out
+        }
+    };
+    for (i, t) in raw.times.iter().enumerate() {
+        if !(t.is_finite() && *t >= 0.0 && *t < scenario.duration) {
+            return Err(field(
+                &format!("times[{i}]"),
+                format!("{t} s: within the manoeuvre, 0 to {} s", scenario.duration),
+            ));
+        }
+    }
+    let controllers = raw
+        .controllers
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            ControllerKind::from_name(c).filter(|k| *k != ControllerKind::OpenLoop).ok_or_else(|| {
+                field(&format!("controllers[{i}]"), format!("`{c}`: proportional, ilcu, flcu or feedback_linearized"))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(Plan { scenario, faults, times: raw.times, controllers })
+}

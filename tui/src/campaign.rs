@@ -1,0 +1,195 @@
+//! `tvc campaign`: the fault analyzer. Every malfunction (or a list) × when it strikes × a
+//! manoeuvre × the controllers asked, each run beside its healthy twin, written as an FMEA
+//! worksheet (markdown and CSV) and a heatmap (fault × time, coloured by severity). `--shard
+//! K/N` runs every N-th case for a job array; `tvc campaign merge` joins the shards' CSVs
+//! into the worksheet one run writes, byte for byte.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use tvc_core::ControllerKind;
+use tvc_core::analysis::campaign::{self, COLUMNS, Plan};
+use tvc_core::analysis::sweep::Swept;
+
+/// What `tvc campaign` was asked.
+#[derive(Debug, Clone, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct CampaignArgs {
+    /// Join shards instead of running.
+    #[command(subcommand)]
+    pub merge: Option<Merge>,
+    /// A campaign file (`scenario`, `times`, optionally `faults`, `pairs`, `controllers`), or
+    /// a scenario: the manoeuvre, with the flags below.
+    pub file: Option<PathBuf>,
+    /// The faults, in the command language, comma-separated (`tm rock 1,pump a fail`), or
+    /// `all` (every malfunction the engine knows).
+    #[arg(long, default_value = "all")]
+    pub faults: String,
+    /// Also every pair of the faults, struck together.
+    #[arg(long)]
+    pub pairs: bool,
+    /// When they strike: `T1,T2,…` or `A..B/N`, s.
+    #[arg(long)]
+    pub times: Option<String>,
+    /// The controllers, comma-separated (default: the manoeuvre's).
+    #[arg(long, value_delimiter = ',')]
+    pub controllers: Vec<String>,
+    /// Threads, 1 to 256 (default: every core); the worksheet is the same whatever.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub jobs: Option<u16>,
+    /// Run only every N-th case from the K-th, `K/N` (a job array's task).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Write `fmea.md`, `fmea.csv` and `heatmap.png` here (default: the markdown on
+    /// standard output).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// `tvc campaign merge`.
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum Merge {
+    /// Join the shards' `fmea.csv` into the worksheet one run writes.
+    Merge {
+        /// The shards' CSV worksheets.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Where the joined `fmea.md`, `fmea.csv` and `heatmap.png` go.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
+}
+
+fn shard(s: &str) -> Result<(usize, usize)> {
+    let (k, n) = s.split_once('/').context("--shard K/N, as 2/8")?;
+    let (k, n): (usize, usize) = (k.trim().parse()?, n.trim().parse()?);
+    if !(1..=n).contains(&k) {
+        bail!("--shard {s}: K is 1 to N");
+    }
+    Ok((k, n))
+}
+
+fn plan(a: &CampaignArgs, file: &Path) -> Result<Plan> {
+    let text = std::fs::read_to_string(file).with_context(|| format!("{}", file.display()))?;
+    // A campaign file names a scenario; a scenario file names a configuration.
+    if text.lines().any(|l| l.trim_start().starts_with("scenario")) {
+        return Ok(campaign::load(file)?);
+    }
+    let scenario = tvc_core::Scenario::load(file)?;
+    let times = a.times.as_deref().context("--times T1,T2 or A..B/N: when the faults strike")?;
+    let swept: Swept = format!("times={times}").parse().map_err(anyhow::Error::msg)?;
+    let times: Vec<f64> = tvc_core::analysis::sweep::cases(&[swept], None)
+        .map_err(anyhow::Error::msg)?
+        .into_iter()
+        .map(|c| c[0].1.parse::<f64>().with_context(|| format!("--times: `{}` is not a time", c[0].1)))
+        .collect::<Result<_>>()?;
+    if let Some(t) = times.iter().find(|t| !(0.0..scenario.duration).contains(*t)) {
+        bail!("--times: {t} s lies outside the manoeuvre's 0 to {} s", scenario.duration);
+    }
+    let faults = if a.faults == "all" {
+        campaign::every_fault(a.pairs)
+    } else {
+        let one: Vec<_> = a
+            .faults
+            .split(',')
+            .map(|w| campaign::parse_fault(w.trim()))
+            .collect::<Result<_, _>>()
+            .map_err(anyhow::Error::msg)?;
+        let mut out: Vec<Vec<_>> = one.iter().map(|f| vec![*f]).collect();
+        if a.pairs {
+            for (i, x) in one.iter().enumerate() {
+                for y in &one[i + 1..] {
+                    out.push(vec![*x, *y]);
+                }
+            }
+        }
+        out
+    };
+    let controllers = a
+        .controllers
+        .iter()
+        .map(|c| {
+            ControllerKind::from_name(c)
+                .filter(|k| *k != ControllerKind::OpenLoop)
+                .with_context(|| format!("--controllers {c}: proportional, ilcu, flcu or feedback_linearized"))
+        })
+        .collect::<Result<_>>()?;
+    Ok(Plan { scenario, faults, times, controllers })
+}
+
+/// Run the campaign, or merge shards.
+///
+/// # Errors
+/// A file is wrong, the manoeuvre halts healthy, or the results cannot be written.
+pub fn run(a: &CampaignArgs) -> Result<()> {
+    if let Some(Merge::Merge { shards, out }) = &a.merge {
+        let texts = shards
+            .iter()
+            .map(|p| {
+                Ok((p.display().to_string(), std::fs::read_to_string(p).with_context(|| format!("{}", p.display()))?))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let rows = campaign::merge(&texts).map_err(anyhow::Error::msg)?;
+        return write(&rows, out.as_deref(), "merged campaign");
+    }
+    let Some(file) = &a.file else {
+        bail!("tvc campaign FILE.toml (a campaign or a scenario with --times), or tvc campaign merge SHARDS")
+    };
+    let plan = plan(a, file)?;
+    let shard = a.shard.as_deref().map(shard).transpose()?;
+    let total = plan.cases().len();
+    let jobs = a.jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, usize::from), usize::from);
+    let count = shard.map_or(total, |(k, n)| (k - 1..total).step_by(n).count());
+    let bar = indicatif::ProgressBar::new(count as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} runs, {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("campaign of {} on {jobs} threads", plan.scenario.name));
+    let rows = campaign::run(&plan, shard, jobs, &|| bar.inc(1)).map_err(anyhow::Error::msg)?;
+    bar.finish_and_clear();
+    let cells: Vec<Vec<String>> = rows.into_iter().map(|r| r.cells).collect();
+    write(&cells, a.out.as_deref(), &plan.scenario.name)
+}
+
+/// The worksheet as markdown (on standard output, or with the CSV and the heatmap in `out`).
+fn write(rows: &[Vec<String>], out: Option<&Path>, title: &str) -> Result<()> {
+    let md = campaign::markdown(rows);
+    let Some(dir) = out else {
+        print!("{md}");
+        return Ok(());
+    };
+    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    std::fs::write(dir.join("fmea.md"), &md)?;
+    std::fs::write(dir.join("fmea.csv"), campaign::csv(rows).map_err(anyhow::Error::msg)?)?;
+    // The heatmap: a row per controller and failure mode, a column per time.
+    let col = |name: &str| COLUMNS.iter().position(|c| *c == name).unwrap_or_else(|| unreachable!("{name}"));
+    let (ctl, mode, when, sev) = (col("controller"), col("failure mode"), col("when (s)"), col("severity"));
+    let mut modes: Vec<String> = Vec::new();
+    let mut times: Vec<String> = Vec::new();
+    for r in rows {
+        let m = format!("{}: {}", r[ctl], r[mode]);
+        if !modes.contains(&m) {
+            modes.push(m);
+        }
+        if !times.contains(&r[when]) {
+            times.push(r[when].clone());
+        }
+    }
+    let mut grid = vec![vec![0u8; times.len()]; modes.len()];
+    for r in rows {
+        let i = modes.iter().position(|m| *m == format!("{}: {}", r[ctl], r[mode])).unwrap_or(0);
+        let j = times.iter().position(|t| *t == r[when]).unwrap_or(0);
+        grid[i][j] = r[sev].chars().next().and_then(|c| c.to_digit(10)).map_or(0, |d| d as u8);
+    }
+    tvc_faces::plot::heatmap_png(
+        &dir.join("heatmap.png"),
+        &format!("{title}: severity by fault and time"),
+        &modes,
+        &times,
+        &grid,
+    )?;
+    eprintln!("wrote {}/fmea.md, fmea.csv and heatmap.png ({} runs)", dir.display(), rows.len());
+    Ok(())
+}
