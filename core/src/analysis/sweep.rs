@@ -387,15 +387,18 @@ pub fn csv(cases: &[Case]) -> Result<String, String> {
     String::from_utf8(w.into_inner().map_err(|e| e.to_string())?).map_err(|e| e.to_string())
 }
 
+/// A plotted line: its label and its (x, y) points.
+pub type Line = (String, Vec<(f64, f64)>);
+
 /// A figure against the swept field `x_field`, for each case that ran: one line per value
 /// of the other fields swept (labelled with them), its points in the cases' order.
 #[must_use]
-pub fn series(cases: &[Case], x_field: &str, figure: &str) -> Option<Vec<(String, Vec<(f64, f64)>)>> {
+pub fn series(cases: &[Case], x_field: &str, figure: &str) -> Option<Vec<Line>> {
     let (header, rows) = table(cases);
     let xi = header.iter().position(|h| h == x_field)?;
     let yi = header.iter().position(|h| h == figure)?;
     let fields = cases.first().map_or(0, |c| c.set.len());
-    let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    let mut lines: Vec<Line> = Vec::new();
     for r in &rows {
         let (Ok(x), Ok(y)) = (r[xi].parse::<f64>(), r[yi].parse::<f64>()) else { continue };
         let others: Vec<String> = (0..fields).filter(|k| *k != xi).map(|k| format!("{}={}", header[k], r[k])).collect();
