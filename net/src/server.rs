@@ -58,7 +58,7 @@ pub struct ServeConfig {
     /// Connections that have not yet said a valid hello, at most; past it the oldest is let
     /// go, so a console with a valid token always gets in.
     pub max_unauthenticated: usize,
-    /// The same, from one address.
+    /// The same, from one address (a class behind NAT shares one).
     pub max_unauthenticated_per_address: usize,
 }
 
@@ -93,7 +93,7 @@ impl ServeConfig {
             allowed_origins: Vec::new(),
             max_connections: 1024,
             max_unauthenticated: 64,
-            max_unauthenticated_per_address: 16,
+            max_unauthenticated_per_address: 32,
         }
     }
 }
@@ -115,24 +115,36 @@ fn open_file_limit() -> Option<usize> {
 struct Slots {
     next_id: u64,
     open: usize,
-    unauthenticated: std::collections::VecDeque<(u64, std::net::IpAddr, tokio::sync::oneshot::Sender<()>)>,
+    /// Each unheard connection: its number, address, when it came and the switch that
+    /// lets it go.
+    unauthenticated: std::collections::VecDeque<Unheard>,
 }
 
+type Unheard = (u64, std::net::IpAddr, std::time::Instant, tokio::sync::oneshot::Sender<()>);
+
+/// An unheard connection younger than this is never let go for a newer one: a console on
+/// its handshake says its hello within milliseconds, so a class starting at once from one
+/// address (a lab behind NAT) is never cut; a crowd that stays silent longer is.
+pub const HANDSHAKE_GRACE: Duration = Duration::from_millis(250);
+
 impl Slots {
-    /// Let the oldest unauthenticated connection go (of `from`, if given); whether one was.
+    /// Let the oldest unheard connection go (of `from`, if given) if it is older than
+    /// [`HANDSHAKE_GRACE`]; whether one was.
     fn evict_oldest(&mut self, from: Option<std::net::IpAddr>) -> bool {
-        let i = self.unauthenticated.iter().position(|(_, ip, _)| from.is_none_or(|f| *ip == f));
-        match i.and_then(|i| self.unauthenticated.remove(i)) {
-            Some((_, _, kill)) => {
-                let _ = kill.send(());
+        let i = self.unauthenticated.iter().position(|(_, ip, _, _)| from.is_none_or(|f| *ip == f));
+        match i {
+            Some(i) if self.unauthenticated[i].2.elapsed() >= HANDSHAKE_GRACE => {
+                if let Some((_, _, _, kill)) = self.unauthenticated.remove(i) {
+                    let _ = kill.send(());
+                }
                 true
             }
-            None => false,
+            _ => false,
         }
     }
 
     fn from(&self, ip: std::net::IpAddr) -> usize {
-        self.unauthenticated.iter().filter(|(_, a, _)| *a == ip).count()
+        self.unauthenticated.iter().filter(|(_, a, _, _)| *a == ip).count()
     }
 }
 
@@ -396,11 +408,12 @@ async fn accept(
 fn admit(shared: &Shared, ip: std::net::IpAddr) -> Option<(u64, tokio::sync::oneshot::Receiver<()>)> {
     let c = &shared.config;
     let mut slots = shared.slots();
-    if slots.from(ip) >= c.max_unauthenticated_per_address {
-        slots.evict_oldest(Some(ip));
+    // Full of connections still on their handshake: this one waits for its turn (refused).
+    if slots.from(ip) >= c.max_unauthenticated_per_address && !slots.evict_oldest(Some(ip)) {
+        return None;
     }
-    if slots.unauthenticated.len() >= c.max_unauthenticated {
-        slots.evict_oldest(None);
+    if slots.unauthenticated.len() >= c.max_unauthenticated && !slots.evict_oldest(None) {
+        return None;
     }
     if slots.open >= c.max_connections && !slots.evict_oldest(None) {
         return None;
@@ -409,7 +422,7 @@ fn admit(shared: &Shared, ip: std::net::IpAddr) -> Option<(u64, tokio::sync::one
     slots.next_id += 1;
     let id = slots.next_id;
     slots.open += 1;
-    slots.unauthenticated.push_back((id, ip, tx));
+    slots.unauthenticated.push_back((id, ip, std::time::Instant::now(), tx));
     Some((id, rx))
 }
 
@@ -423,7 +436,7 @@ impl Drop for SlotGuard {
     fn drop(&mut self) {
         let mut slots = self.shared.slots();
         slots.open -= 1;
-        slots.unauthenticated.retain(|(id, _, _)| *id != self.id);
+        slots.unauthenticated.retain(|(id, _, _, _)| *id != self.id);
     }
 }
 
@@ -570,7 +583,7 @@ where
         }
     };
     // Heard: this connection keeps its slot now.
-    shared.slots().unauthenticated.retain(|(i, _, _)| *i != id);
+    shared.slots().unauthenticated.retain(|(i, _, _, _)| *i != id);
     // One console per single seat: a second attach with the same token takes the seat over,
     // the first told why (README: "One seat, one console").
     let (taken_tx, mut taken_over) = tokio::sync::oneshot::channel::<String>();

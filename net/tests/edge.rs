@@ -164,7 +164,8 @@ fn an_unheard_crowd_leaves_room_for_a_console_with_its_token() {
     // Forty sockets that open and say nothing (each would hold a slot for five seconds).
     let crowd: Vec<std::net::TcpStream> =
         (0..40).map(|_| std::net::TcpStream::connect(server.addr).expect("connects")).collect();
-    std::thread::sleep(Duration::from_millis(200));
+    // Past the handshake's grace: silent long enough to be let go for a console.
+    std::thread::sleep(tvc_net::server::HANDSHAKE_GRACE + Duration::from_millis(150));
     let t0 = Instant::now();
     let mut ada = Remote::connect(&server.addr.to_string(), &token(&tokens, "trainee ada")).expect("attaches");
     assert!(t0.elapsed() < Duration::from_secs(2), "{:?} to attach past the crowd", t0.elapsed());

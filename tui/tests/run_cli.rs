@@ -620,6 +620,7 @@ fn a_station_out_of_file_descriptors_backs_off_and_still_lets_a_console_in() {
     let _ = server.wait();
     drop(crowd);
     let _ = std::fs::remove_dir_all(&dir);
+    eprintln!("out of descriptors: {spent:.3} s of CPU in 2 s with 150 sockets held; a console attached in {attach:?}");
     assert!(spent < 0.4, "{spent} s of CPU in 2 s with {} sockets held", 150);
     assert!(console.is_ok(), "{:?}", console.err());
     assert!(attach < Duration::from_secs(3), "{attach:?} to attach");
