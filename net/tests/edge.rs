@@ -2,10 +2,13 @@
 //! strictly in both framings, one console per seat, browsers' origins, the slots an unheard
 //! crowd may hold, the core's refusals and effects in the replies, one line limit.
 
+mod common;
+
 use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use common::{token, until};
 use futures_util::{SinkExt, StreamExt};
 use tokio_tungstenite::tungstenite::Message;
 use tvc_core::{Effect, Scenario, Session};
@@ -29,23 +32,6 @@ fn start(config: impl FnOnce(&mut ServeConfig)) -> (Running, Tokens) {
         serve(vec![("ada".to_string(), free_session())], Arc::new(tvc_faces::clock::SystemClock::default()), c)
             .expect("binds loopback");
     (server, tokens)
-}
-
-fn token(tokens: &Tokens, label: &str) -> String {
-    tokens.listing().into_iter().find(|(l, _)| l == label).map(|(_, t)| t).expect("a seat")
-}
-
-/// Poll `r` until `done` holds, for at most five seconds.
-fn until(r: &mut Remote, what: &str, done: impl Fn(&Remote) -> bool) {
-    let end = Instant::now() + Duration::from_secs(5);
-    loop {
-        r.poll();
-        if done(r) {
-            return;
-        }
-        assert!(Instant::now() < end, "waited 5 s for {what}; messages {:?}", r.messages());
-        std::thread::sleep(Duration::from_millis(10));
-    }
 }
 
 fn said(r: &Remote, what: &str) -> bool {

@@ -3,10 +3,13 @@
 //!
 //! Every wait is bounded (a few seconds at most) and ends by itself.
 
+mod common;
+
 use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use common::{token, until};
 use futures_util::{SinkExt, StreamExt};
 use tokio_tungstenite::tungstenite::Message;
 use tvc_core::{Scenario, Session, View};
@@ -37,23 +40,6 @@ fn class() -> (Tokens, Vec<(String, Session)>) {
         ("bo".to_string(), lesson("lesson-torque-motors-lost.toml")),
     ];
     (tokens, sessions)
-}
-
-fn token(tokens: &Tokens, label: &str) -> String {
-    tokens.listing().into_iter().find(|(l, _)| l == label).map(|(_, t)| t).expect("a seat")
-}
-
-/// Poll `r` until `done` holds, for at most five seconds.
-fn until(r: &mut Remote, what: &str, done: impl Fn(&Remote) -> bool) {
-    let end = Instant::now() + Duration::from_secs(5);
-    loop {
-        r.poll();
-        if done(r) {
-            return;
-        }
-        assert!(Instant::now() < end, "waited 5 s for {what}; messages {:?}", r.messages());
-        std::thread::sleep(Duration::from_millis(10));
-    }
 }
 
 /// A class served with ada's and the instructor's consoles attached, ada's lesson started.

@@ -104,6 +104,24 @@ pub(crate) fn scenario_from(any: &Bound<'_, PyAny>) -> PyResult<tvc_core::Scenar
     tvc_core::Scenario::load(Path::new(&path)).map_err(config_error)
 }
 
+/// Where telemetry rows are kept as they are taken from the engine.
+pub(crate) trait TakesRows {
+    /// Keep one more row.
+    fn push(&mut self, s: &Sample);
+}
+
+impl TakesRows for Columns {
+    fn push(&mut self, s: &Sample) {
+        Columns::push(self, s);
+    }
+}
+
+impl TakesRows for Ring {
+    fn push(&mut self, s: &Sample) {
+        Ring::push(self, s);
+    }
+}
+
 /// Telemetry rows kept as columns, each contiguous: what the arrays are made of, written
 /// once as the engine logs (a run's length is known, so its buffer is allocated once and
 /// handed to NumPy without a copy).

@@ -252,8 +252,9 @@ pub(crate) fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBo
     })
 }
 
-/// The rows the engine logged since `seen` (its ring holds two minutes; a slice is one second).
-pub(crate) fn take_rows(engine: &Engine, rows: &mut convert::Columns, seen: &mut u64) {
+/// The rows the engine logged since `seen` (its ring holds two minutes; a slice is one
+/// second), into a run's columns or a session's ring.
+pub(crate) fn take_rows(engine: &Engine, rows: &mut impl convert::TakesRows, seen: &mut u64) {
     let ring = engine.telemetry();
     for s in ring.since(*seen) {
         rows.push(s);

@@ -12,7 +12,7 @@ use tvc_core::pacing::WallClock;
 use tvc_core::{ControllerKind, Effect, EngineConfig, Kept, Session};
 
 use crate::convert::{Ring, argument_error, params_from, scenario_from, tvc_error};
-use crate::{CommandRefused, EngineHalted, SLICE, events, parse_scheme, risings};
+use crate::{CommandRefused, EngineHalted, SLICE, events, parse_scheme, risings, take_rows};
 
 /// The monotonic clock a `record` command bounds its flush with (the core reads none).
 struct Monotonic(Instant);
@@ -60,11 +60,7 @@ impl Inner {
     }
 
     fn take(&mut self) {
-        let ring = self.session.engine().telemetry();
-        for s in ring.since(self.seen) {
-            self.rows.push(s);
-        }
-        self.seen = ring.total();
+        take_rows(self.session.engine(), &mut self.rows, &mut self.seen);
     }
 
     /// After time jumped: keep the rows up to what the engine's ring still holds.

@@ -7,7 +7,6 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use tvc_core::ControllerKind;
 use tvc_core::analysis::campaign::{self, COLUMNS, Plan};
 use tvc_core::analysis::sweep::Swept;
 
@@ -95,24 +94,12 @@ fn plan(a: &CampaignArgs, file: &Path) -> Result<Plan> {
             .map(|w| campaign::parse_fault(w.trim()))
             .collect::<Result<_, _>>()
             .map_err(anyhow::Error::msg)?;
-        let mut out: Vec<Vec<_>> = one.iter().map(|f| vec![*f]).collect();
-        if a.pairs {
-            for (i, x) in one.iter().enumerate() {
-                for y in &one[i + 1..] {
-                    out.push(vec![*x, *y]);
-                }
-            }
-        }
-        out
+        campaign::with_pairs(&one, a.pairs)
     };
     let controllers = a
         .controllers
         .iter()
-        .map(|c| {
-            ControllerKind::from_name(c)
-                .filter(|k| *k != ControllerKind::OpenLoop)
-                .with_context(|| format!("--controllers {c}: proportional, ilcu, flcu or feedback_linearized"))
-        })
+        .map(|c| campaign::parse_controller(c).map_err(|m| anyhow::anyhow!("--controllers {m}")))
         .collect::<Result<_>>()?;
     Ok(Plan { scenario, faults, times, controllers })
 }

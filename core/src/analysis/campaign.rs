@@ -59,16 +59,31 @@ pub struct Plan {
 /// Every malfunction the engine knows, each alone, or also every pair when `pairs`.
 #[must_use]
 pub fn every_fault(pairs: bool) -> Vec<Vec<Fault>> {
-    let all: Vec<Fault> = malfunctions().into_iter().map(|(_, f)| f).collect();
-    let mut out: Vec<Vec<Fault>> = all.iter().map(|f| vec![*f]).collect();
+    with_pairs(&malfunctions().into_iter().map(|(_, f)| f).collect::<Vec<_>>(), pairs)
+}
+
+/// Each fault alone, then (when `pairs`) every pair of them struck together.
+#[must_use]
+pub fn with_pairs(faults: &[Fault], pairs: bool) -> Vec<Vec<Fault>> {
+    let mut out: Vec<Vec<Fault>> = faults.iter().map(|f| vec![*f]).collect();
     if pairs {
-        for (i, a) in all.iter().enumerate() {
-            for b in &all[i + 1..] {
+        for (i, a) in faults.iter().enumerate() {
+            for b in &faults[i + 1..] {
                 out.push(vec![*a, *b]);
             }
         }
     }
     out
+}
+
+/// A controller a campaign may run (any but open loop), by name.
+///
+/// # Errors
+/// Not one of them.
+pub fn parse_controller(name: &str) -> Result<ControllerKind, String> {
+    ControllerKind::from_name(name)
+        .filter(|k| *k != ControllerKind::OpenLoop)
+        .ok_or_else(|| format!("`{name}`: proportional, ilcu, flcu or feedback_linearized"))
 }
 
 /// A fault as the command language writes it (`tm rock 1`, `pump a fail`).
@@ -294,22 +309,13 @@ pub fn run(
 /// # Errors
 /// Never in practice (it writes to memory).
 pub fn csv(rows: &[Vec<String>]) -> Result<String, String> {
-    let mut w = ::csv::Writer::from_writer(Vec::new());
-    w.write_record(COLUMNS).map_err(|e| e.to_string())?;
-    for r in rows {
-        w.write_record(r).map_err(|e| e.to_string())?;
-    }
-    String::from_utf8(w.into_inner().map_err(|e| e.to_string())?).map_err(|e| e.to_string())
+    sweep::csv_table(&COLUMNS, rows)
 }
 
 /// The worksheet as markdown.
 #[must_use]
 pub fn markdown(rows: &[Vec<String>]) -> String {
-    let mut out = format!("| {} |\n|{}|\n", COLUMNS.join(" | "), vec!["---"; COLUMNS.len()].join("|"));
-    for r in rows {
-        out.push_str(&format!("| {} |\n", r.iter().map(|c| c.replace('|', "\\|")).collect::<Vec<_>>().join(" | ")));
-    }
-    out
+    sweep::markdown_table(&COLUMNS, rows)
 }
 
 /// Join shards' worksheets (CSV texts) into the worksheet one run would write: every case
@@ -376,15 +382,7 @@ pub fn load(path: &Path) -> Result<Plan, crate::diag::FileError> {
                 .enumerate()
                 .map(|(i, w)| parse_fault(w).map_err(|m| field(&format!("faults[{i}]"), m)))
                 .collect::<Result<_, _>>()?;
-            let mut out: Vec<Vec<Fault>> = one.iter().map(|f| vec![*f]).collect();
-            if raw.pairs {
-                for (i, a) in one.iter().enumerate() {
-                    for b in &one[i + 1..] {
-                        out.push(vec![*a, *b]);
-                    }
-                }
-            }
-            out
+            with_pairs(&one, raw.pairs)
         }
     };
     for (i, t) in raw.times.iter().enumerate() {
@@ -399,11 +397,7 @@ pub fn load(path: &Path) -> Result<Plan, crate::diag::FileError> {
         .controllers
         .iter()
         .enumerate()
-        .map(|(i, c)| {
-            ControllerKind::from_name(c).filter(|k| *k != ControllerKind::OpenLoop).ok_or_else(|| {
-                field(&format!("controllers[{i}]"), format!("`{c}`: proportional, ilcu, flcu or feedback_linearized"))
-            })
-        })
+        .map(|(i, c)| parse_controller(c).map_err(|m| field(&format!("controllers[{i}]"), m)))
         .collect::<Result<_, _>>()?;
     Ok(Plan { scenario, faults, times: raw.times, controllers })
 }

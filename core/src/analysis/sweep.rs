@@ -366,11 +366,7 @@ pub fn table(cases: &[Case]) -> (Vec<String>, Vec<Vec<String>>) {
 #[must_use]
 pub fn markdown(cases: &[Case]) -> String {
     let (header, rows) = table(cases);
-    let mut out = format!("| {} |\n|{}|\n", header.join(" | "), vec!["---"; header.len()].join("|"));
-    for r in rows {
-        out.push_str(&format!("| {} |\n", r.iter().map(|c| c.replace('|', "\\|")).collect::<Vec<_>>().join(" | ")));
-    }
-    out
+    markdown_table(&header, &rows)
 }
 
 /// The table as CSV.
@@ -379,10 +375,29 @@ pub fn markdown(cases: &[Case]) -> String {
 /// Never in practice (it writes to memory).
 pub fn csv(cases: &[Case]) -> Result<String, String> {
     let (header, rows) = table(cases);
-    let mut w = ::csv::Writer::from_writer(Vec::new());
-    w.write_record(&header).map_err(|e| e.to_string())?;
+    csv_table(&header, &rows)
+}
+
+/// A header and rows of text as a markdown table (a `|` in a cell escaped).
+#[must_use]
+pub fn markdown_table<H: AsRef<str>>(header: &[H], rows: &[Vec<String>]) -> String {
+    let header: Vec<&str> = header.iter().map(AsRef::as_ref).collect();
+    let mut out = format!("| {} |\n|{}|\n", header.join(" | "), vec!["---"; header.len()].join("|"));
     for r in rows {
-        w.write_record(&r).map_err(|e| e.to_string())?;
+        out.push_str(&format!("| {} |\n", r.iter().map(|c| c.replace('|', "\\|")).collect::<Vec<_>>().join(" | ")));
+    }
+    out
+}
+
+/// A header and rows of text as CSV.
+///
+/// # Errors
+/// Never in practice (it writes to memory).
+pub fn csv_table<H: AsRef<str>>(header: &[H], rows: &[Vec<String>]) -> Result<String, String> {
+    let mut w = ::csv::Writer::from_writer(Vec::new());
+    w.write_record(header.iter().map(AsRef::as_ref)).map_err(|e| e.to_string())?;
+    for r in rows {
+        w.write_record(r).map_err(|e| e.to_string())?;
     }
     String::from_utf8(w.into_inner().map_err(|e| e.to_string())?).map_err(|e| e.to_string())
 }

@@ -240,7 +240,7 @@ impl Session {
     /// # Errors
     /// The file cannot be written.
     pub fn save_scenario(&self, path: &Path) -> std::io::Result<()> {
-        std::fs::write(path, self.saved_scenario(path, self.sees_schedule()))
+        self.write_saved(path, self.sees_schedule())
     }
 
     /// The saved scenario's text (see [`Session::save_scenario`]), as a console that sees
