@@ -7,7 +7,8 @@
 # defaults: assets/scenarios/flight-pitch-step.toml, 0.5 s and 1.5 s, the scenario's own
 # scheme and step; e.g. `-- --scheme rk4 --dt 5e-5` for the thesis' engine. Prints the
 # instructions per step and per simulated 50 µs (what compares schemes of different steps).
-# Installs valgrind (apt) when it is missing; builds the release `tvc` first.
+# Installs valgrind (apt) when it is missing; builds the release `tvc` first, unless TVC names
+# the binary to count (e.g. TVC=target/debug/tvc, the test profile's, to compare two changes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 args=()
@@ -22,11 +23,12 @@ if ! command -v valgrind >/dev/null; then
     if [ "$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq valgrind >/dev/null
     else sudo apt-get update -qq && sudo apt-get install -y -qq valgrind >/dev/null; fi
 fi
-cargo build --release -q -p tvc-tui
+tvc=${TVC:-target/release/tvc}
+[ -n "${TVC:-}" ] || cargo build --release -q -p tvc-tui
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 count() { # duration [extra args] -> total instructions (Ir) and steps
-    valgrind --tool=callgrind --callgrind-out-file="$tmp/cg" target/release/tvc run "$scenario" --duration "$1" "${extra[@]}" "${@:2}" >"$tmp/out" 2>"$tmp/err"
+    valgrind --tool=callgrind --callgrind-out-file="$tmp/cg" "$tvc" run "$scenario" --duration "$1" "${extra[@]}" "${@:2}" >"$tmp/out" 2>"$tmp/err"
     local ir steps
     ir=$(grep -E '^(summary|totals):' "$tmp/cg" | head -1 | awk '{print $2}')
     steps=$(sed -n 's/^simulated: .* in \([0-9]*\) steps.*/\1/p' "$tmp/out")

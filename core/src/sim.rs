@@ -8,6 +8,7 @@ pub mod command_rule;
 pub mod engine;
 pub mod event;
 pub mod history;
+pub mod mcap_file;
 pub mod pacing;
 pub mod scheme;
 pub mod telemetry;

@@ -124,3 +124,61 @@ fn a_file_that_is_not_mcap_is_refused_by_name() {
     assert!(e.contains("not.mcap: not an MCAP file"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_recording_is_chunked_and_indexed_and_a_window_reads_only_its_chunks() {
+    let dir = temp_dir("seek");
+    let path = dir.join("run.mcap");
+    let s = scenario();
+    drop(record(&s, &path));
+    let bytes = std::fs::read(&path).expect("mcap");
+    let summary = mcap::Summary::read(&bytes).expect("summary").expect("the file has one");
+    let (all, _) = telemetry::read_mcap(&path).expect("read");
+    // A chunk a batch (at most BATCH rows), each indexed by time with its message index,
+    // together every row in order.
+    let chunks = &summary.chunk_indexes;
+    assert!(chunks.len() >= all.len().div_ceil(telemetry::BATCH), "{} chunks of {} rows", chunks.len(), all.len());
+    let mut at = 0;
+    for c in chunks {
+        assert_eq!(c.compression, "", "uncompressed");
+        assert_eq!(c.message_start_time, telemetry::mcap_time(all[at][0]));
+        let index = summary.read_message_indexes(&bytes, c).unwrap_or_else(|e| panic!("{e}: {c:?}"));
+        let entries = index.values().next().expect("one channel");
+        assert!((1..=telemetry::BATCH).contains(&entries.len()));
+        at += entries.len();
+        assert_eq!(c.message_end_time, telemetry::mcap_time(all[at - 1][0]));
+    }
+    assert_eq!(at, all.len());
+    // The footer points at the summary and its offsets, and carries the summary's CRC (of the
+    // summary through the footer's second field).
+    let footer = mcap::read::footer(&bytes).expect("a footer");
+    let (start, offsets) = (footer.summary_start as usize, footer.summary_offset_start as usize);
+    assert!(start < offsets && offsets < bytes.len());
+    assert_eq!(footer.summary_crc, crc32fast::hash(&bytes[start..bytes.len() - 12]));
+    let groups: Vec<u8> = mcap::read::LinearReader::sans_magic(&bytes[offsets..bytes.len() - 8])
+        .filter_map(|r| match r.expect("a record") {
+            mcap::records::Record::SummaryOffset(o) => Some(o.group_opcode),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(groups, [0x03, 0x04, 0x0B, 0x08], "schema, channel, statistics, chunk index groups");
+    let stats = summary.stats.as_ref().expect("statistics");
+    assert_eq!((stats.message_count, stats.chunk_count as usize), (all.len() as u64, chunks.len()));
+    // A window in the middle: the rows of those times, read through the indexes.
+    let (from, to) = (s.duration * 0.45, s.duration * 0.55);
+    let window = telemetry::read_mcap_window(&path, from, to).expect("window");
+    let expected: Vec<_> = all.iter().filter(|r| (from..=to).contains(&r[0])).copied().collect();
+    assert!(!expected.is_empty());
+    assert_eq!(window, expected);
+    // Every row, and none before the start.
+    assert_eq!(telemetry::read_mcap_window(&path, 0.0, s.duration).expect("all"), all);
+    assert!(telemetry::read_mcap_window(&path, -2.0, -1.0).expect("none").is_empty());
+    // A file cut short (no summary) is read whole for the same window.
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).expect("cut");
+    let (whole, short) = telemetry::read_mcap(&cut).expect("cut read");
+    assert!(short);
+    let from_cut = telemetry::read_mcap_window(&cut, 0.0, s.duration).expect("cut window");
+    assert_eq!(from_cut, whole);
+    let _ = std::fs::remove_dir_all(&dir);
+}

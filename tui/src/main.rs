@@ -173,6 +173,13 @@ enum Command {
         /// Write the CSV here (standard output without it).
         #[arg(long, value_name = "OUT.csv")]
         csv: Option<PathBuf>,
+        /// Only the rows from this simulated time, s (read through the file's chunk
+        /// indexes: the middle of a long recording without reading what comes before).
+        #[arg(long, value_name = "S")]
+        from: Option<f64>,
+        /// Only the rows up to this simulated time, s.
+        #[arg(long, value_name = "S")]
+        to: Option<f64>,
     },
 }
 
@@ -200,9 +207,20 @@ fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
     run_console(console::App::new(session), quit_after, stats)
 }
 
-/// `tvc export REC.mcap --csv OUT.csv`.
-fn export(recording: &std::path::Path, csv: Option<&std::path::Path>) -> ExitCode {
-    let (rows, cut_short) = match tvc_core::telemetry::read_mcap(recording) {
+/// `tvc export REC.mcap --csv OUT.csv [--from S] [--to S]`.
+fn export(recording: &std::path::Path, csv: Option<&std::path::Path>, window: (Option<f64>, Option<f64>)) -> ExitCode {
+    let read = match window {
+        (None, None) => tvc_core::telemetry::read_mcap(recording),
+        (from, to) => {
+            let (from, to) = (from.unwrap_or(f64::NEG_INFINITY), to.unwrap_or(f64::INFINITY));
+            if from.is_nan() || to.is_nan() || from > to {
+                eprintln!("error: --from {from} --to {to}: the window's start comes before its end");
+                return ExitCode::from(2);
+            }
+            tvc_core::telemetry::read_mcap_window(recording, from, to).map(|rows| (rows, false))
+        }
+    };
+    let (rows, cut_short) = match read {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");
@@ -231,6 +249,8 @@ fn export(recording: &std::path::Path, csv: Option<&std::path::Path>) -> ExitCod
             }
             ExitCode::SUCCESS
         }
+        // A reader that stops early (`| head`) is not an error of the export's.
+        Err(e) if csv.is_none() && e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}: {e}", csv.map_or_else(|| "standard output".into(), |p| p.display().to_string()));
             ExitCode::from(1)
@@ -489,7 +509,7 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Export { recording, csv } => export(&recording, csv.as_deref()),
+        Command::Export { recording, csv, from, to } => export(&recording, csv.as_deref(), (from, to)),
         Command::Lint { lessons } => lint(&lessons),
         Command::Campaign(a) => match tvc_tui::campaign::run(&a) {
             Ok(()) => ExitCode::SUCCESS,

@@ -478,11 +478,11 @@ enum Sink {
     /// MCAP (the format Foxglove and PlotJuggler open): one channel, [`MCAP_TOPIC`], whose
     /// messages are the row's 33 values as little-endian f64 in [`COLUMNS`] order, declared
     /// as the ROS 1 message [`MCAP_SCHEMA`] (`float64` fields, encoding `ros1`), logged at
-    /// the row's simulated time. Unchunked (a message record is written as it comes: chunks
-    /// and their indexes cost more a row than the simulation can spare), each batch flushed
-    /// to the operating system, so a file cut short by a kill holds every batch handed over,
-    /// whole; the summary and footer are written when the recorder closes.
-    Mcap { writer: Box<mcap::Writer<std::io::BufWriter<File>>>, channel: u16, sequence: u32 },
+    /// the row's simulated time. A batch is one chunk (uncompressed) with its message index,
+    /// flushed to the operating system as it is written, so a file cut short by a kill holds
+    /// every batch handed over, whole; the summary (the chunk indexes a viewer seeks on, the
+    /// statistics) and footer are written when the recorder closes.
+    Mcap { file: Box<super::mcap_file::McapFile>, out: Vec<u8> },
 }
 
 /// The MCAP channel's topic.
@@ -496,13 +496,6 @@ pub fn mcap_schema_text() -> String {
     COLUMNS.iter().map(|c| format!("float64 {c}\n")).collect()
 }
 
-fn mcap_error(e: mcap::McapError) -> std::io::Error {
-    match e {
-        mcap::McapError::Io(e) => e,
-        other => std::io::Error::other(other.to_string()),
-    }
-}
-
 impl Sink {
     fn csv(mut file: File) -> std::io::Result<Self> {
         let mut header = COLUMNS.join(",");
@@ -512,22 +505,17 @@ impl Sink {
     }
 
     fn mcap(file: File) -> std::io::Result<Self> {
-        // No CRCs (MCAP's are optional) and no chunks: what is left is the message records
-        // themselves, about 1,200 instructions a row (docs/performance.md).
-        let options = mcap::WriteOptions::new()
-            .compression(None)
-            .profile("tvc")
-            .library("tvc-core")
-            .calculate_chunk_crcs(false)
-            .calculate_data_section_crc(false)
-            .use_chunks(false);
-        let mut writer = options.create(std::io::BufWriter::new(file)).map_err(mcap_error)?;
-        let schema = writer.add_schema(MCAP_SCHEMA, "ros1msg", mcap_schema_text().as_bytes()).map_err(mcap_error)?;
-        let mut metadata = std::collections::BTreeMap::new();
-        metadata.insert("columns".to_string(), COLUMNS.join(","));
-        let channel = writer.add_channel(schema, MCAP_TOPIC, "ros1", &metadata).map_err(mcap_error)?;
-        writer.flush().map_err(mcap_error)?;
-        Ok(Sink::Mcap { writer: Box::new(writer), channel, sequence: 0 })
+        let schema = mcap_schema_text();
+        let columns = COLUMNS.join(",");
+        let declared = super::mcap_file::Declared {
+            topic: MCAP_TOPIC,
+            schema: (MCAP_SCHEMA, "ros1msg", schema.as_bytes()),
+            message_encoding: "ros1",
+            metadata: &[("columns", &columns)],
+        };
+        let library = concat!("tvc-core ", env!("CARGO_PKG_VERSION"));
+        let file = super::mcap_file::McapFile::create(file, "tvc", library, &declared)?;
+        Ok(Sink::Mcap { file: Box::new(file), out: Vec::with_capacity(BATCH * 33 * 8) })
     }
 
     /// Write a batch and hand it to the operating system.
@@ -540,23 +528,15 @@ impl Sink {
                 }
                 file.write_all(out)
             }
-            Sink::Mcap { writer, channel, sequence } => {
-                let mut out = [0u8; 33 * 8];
+            Sink::Mcap { file, out } => {
+                // The rows encoded once, little-endian, then framed as one chunk.
+                out.clear();
                 for r in rows {
-                    for (b, v) in out.chunks_exact_mut(8).zip(r) {
-                        b.copy_from_slice(&v.to_le_bytes());
+                    for v in r {
+                        out.extend_from_slice(&v.to_le_bytes());
                     }
-                    let time = mcap_time(r[0]);
-                    let header = mcap::records::MessageHeader {
-                        channel_id: *channel,
-                        sequence: *sequence,
-                        log_time: time,
-                        publish_time: time,
-                    };
-                    *sequence = sequence.wrapping_add(1);
-                    writer.write_to_known_channel(&header, &out).map_err(mcap_error)?;
                 }
-                writer.flush().map_err(mcap_error)
+                file.write_chunk(rows.iter().zip(out.chunks_exact(33 * 8)).map(|(r, data)| (mcap_time(r[0]), data)))
             }
         }
     }
@@ -565,7 +545,7 @@ impl Sink {
     fn finish(&mut self) -> std::io::Result<()> {
         match self {
             Sink::Csv { .. } => Ok(()),
-            Sink::Mcap { writer, .. } => writer.finish().map(|_| ()).map_err(mcap_error),
+            Sink::Mcap { file, .. } => file.finish(),
         }
     }
 
@@ -664,19 +644,14 @@ pub fn read_mcap(path: &Path) -> Result<(Vec<Row>, bool), String> {
         if m.channel.topic != MCAP_TOPIC {
             continue;
         }
-        if m.data.len() != 33 * 8 {
-            return Err(format!(
+        rows.push(row_of(&m.data).ok_or_else(|| {
+            format!(
                 "{}: message {} on {MCAP_TOPIC} holds {} bytes, not a row's 264",
                 path.display(),
                 m.sequence,
                 m.data.len()
-            ));
-        }
-        let mut r = [0.0; 33];
-        for (v, b) in r.iter_mut().zip(m.data.chunks_exact(8)) {
-            *v = f64::from_le_bytes(b.try_into().unwrap_or([0; 8]));
-        }
-        rows.push(r);
+            )
+        })?);
     }
     // A finished file ends with the magic its start has; one cut short by a kill does not.
     cut_short |= !bytes.ends_with(mcap::MAGIC);
@@ -684,6 +659,85 @@ pub fn read_mcap(path: &Path) -> Result<(Vec<Row>, bool), String> {
         return Err(format!("{}: no rows on {MCAP_TOPIC}", path.display()));
     }
     Ok((rows, cut_short))
+}
+
+/// The rows of an MCAP recording logged from `from_s` to `to_s` (simulated seconds, both
+/// included), read through the summary's chunk indexes: only the chunks that overlap the
+/// window are read from the disk, so the middle of a ten-minute recording is as near as its
+/// start. A file without a summary (cut short, or written before chunks) is read whole.
+///
+/// # Errors
+/// As [`read_mcap`]; a chunk the summary points at that is not one.
+pub fn read_mcap_window(path: &Path, from_s: f64, to_s: f64) -> Result<Vec<Row>, String> {
+    use std::io::{Read, Seek, SeekFrom};
+    let name = path.display();
+    let mut file = File::open(path).map_err(|e| format!("{name}: {e}"))?;
+    let size = file.metadata().map_err(|e| format!("{name}: {e}"))?.len();
+    let mut magic = [0u8; 8];
+    if file.read_exact(&mut magic).is_err() || magic != mcap::MAGIC {
+        return Err(format!("{name}: not an MCAP file (it does not start with MCAP's magic bytes)"));
+    }
+    let mut reader = mcap::sans_io::SummaryReader::new_with_options(
+        mcap::sans_io::SummaryReaderOptions::default().with_file_size(size),
+    );
+    while let Some(event) = reader.next_event() {
+        match event {
+            Ok(mcap::sans_io::SummaryReadEvent::ReadRequest(n)) => {
+                let read = file.read(reader.insert(n)).map_err(|e| format!("{name}: {e}"))?;
+                reader.notify_read(read);
+            }
+            Ok(mcap::sans_io::SummaryReadEvent::SeekRequest(to)) => {
+                let at = file.seek(to).map_err(|e| format!("{name}: {e}"))?;
+                reader.notify_seeked(at);
+            }
+            // No footer or summary: a recording cut short.
+            Err(_) => break,
+        }
+    }
+    let in_window = |t: f64| (from_s..=to_s).contains(&t);
+    let Some(summary) = reader.finish().filter(|s| !s.chunk_indexes.is_empty()) else {
+        return Ok(read_mcap(path)?.0.into_iter().filter(|r| in_window(r[0])).collect());
+    };
+    let ours: Vec<u16> = summary.channels.values().filter(|c| c.topic == MCAP_TOPIC).map(|c| c.id).collect();
+    let (from_ns, to_ns) = (mcap_time(from_s), mcap_time(to_s.max(0.0)));
+    let mut rows = Vec::new();
+    let mut buf = Vec::new();
+    for index in summary.chunk_indexes.iter().filter(|i| i.message_end_time >= from_ns && i.message_start_time <= to_ns) {
+        let bad = || format!("{name}: the chunk at byte {} is not one the summary describes", index.chunk_start_offset);
+        let length = usize::try_from(index.chunk_length).map_err(|_| bad())?;
+        buf.resize(length, 0);
+        file.seek(SeekFrom::Start(index.chunk_start_offset)).map_err(|e| format!("{name}: {e}"))?;
+        file.read_exact(&mut buf).map_err(|_| bad())?;
+        let Ok(mcap::records::Record::Chunk { header, data }) = buf.get(9..).map_or(Err(()), |body| {
+            mcap::parse_record(mcap::records::op::CHUNK, body).map_err(|_| ())
+        }) else {
+            return Err(bad());
+        };
+        for record in mcap::read::ChunkReader::new(header, &data).map_err(|e| format!("{name}: {e}"))? {
+            let record = record.map_err(|e| format!("{name}: {e}"))?;
+            let mcap::records::Record::Message { header, data } = record else { continue };
+            if !ours.contains(&header.channel_id) {
+                continue;
+            }
+            rows.push(row_of(&data).ok_or_else(|| {
+                format!("{name}: message {} on {MCAP_TOPIC} holds {} bytes, not a row's 264", header.sequence, data.len())
+            })?);
+        }
+    }
+    rows.retain(|r| in_window(r[0]));
+    Ok(rows)
+}
+
+/// A row from its message: 33 little-endian f64.
+fn row_of(data: &[u8]) -> Option<Row> {
+    if data.len() != 33 * 8 {
+        return None;
+    }
+    let mut r = [0.0; 33];
+    for (v, b) in r.iter_mut().zip(data.chunks_exact(8)) {
+        *v = f64::from_le_bytes(b.try_into().ok()?);
+    }
+    Some(r)
 }
 
 /// Rows as the CSV recording writes them, header first: byte for byte what recording the
