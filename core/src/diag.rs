@@ -114,6 +114,18 @@ impl fmt::Display for Num {
     }
 }
 
+/// A change, signed, to `digits` decimals: `+0.0132`, `-0.0132`, and `0.0000` for one that
+/// rounds to nothing (never `-0.0000`, which reads as a loss where there is none).
+pub struct Delta(pub f64, pub usize);
+
+impl fmt::Display for Delta {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Delta(x, digits) = *self;
+        let text = format!("{x:+.digits$}");
+        if text[1..].bytes().all(|b| b == b'0' || b == b'.') { f.write_str(&text[1..]) } else { f.write_str(&text) }
+    }
+}
+
 /// `x` if it is finite and within `[lo, hi]`, else an error on `field` saying so, with
 /// short numbers: the one range rule of scenario fields, commands and lesson criteria.
 ///
@@ -256,6 +268,17 @@ pub(crate) use given;
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn a_delta_that_rounds_to_nothing_has_no_sign() {
+        assert_eq!(Delta(-0.000_01, 4).to_string(), "0.0000");
+        assert_eq!(Delta(0.000_01, 4).to_string(), "0.0000");
+        assert_eq!(Delta(-0.013_24, 4).to_string(), "-0.0132");
+        assert_eq!(Delta(0.5, 1).to_string(), "+0.5");
+        assert_eq!(Delta(-0.0, 0).to_string(), "0");
+        assert_eq!(Delta(f64::NAN, 2).to_string(), "NaN");
+    }
+
     use super::*;
 
     const DOC: &str = "name = \"x\"\n[a]\nb = 1\n[a.c]\nd = { e = 2, f = 3 }\n[[ev]]\nt = 1\n[[ev]]\nt = 2\n";

@@ -582,11 +582,7 @@ impl Workbench {
     /// # Errors
     /// It cannot be read (file, line, field).
     pub fn load_ghost(&mut self, path: &Path) -> Result<(), String> {
-        let rows = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")) {
-            tvc_core::telemetry::read_mcap(path)?.0
-        } else {
-            tvc_core::replay::read_recording(path)?
-        };
+        let rows = tvc_core::replay::read_rows(path)?;
         self.message = format!("overlaid {} ({} rows)", path.display(), rows.len());
         let label = path.file_name().map_or_else(|| "recording".into(), |n| n.to_string_lossy().into_owned());
         self.ghost = Some(Ghost { label, rows, first_fault: None, marks: Vec::new(), offset: 0.0 });

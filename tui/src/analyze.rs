@@ -229,7 +229,8 @@ pub const MARGIN_TOLERANCE: (f64, f64) = (0.5, 3.0);
 /// "PASS (−0.03 dB, +1.2°)" or "FAIL (…)": achieved minus target, within [`MARGIN_TOLERANCE`].
 fn against_target(d_gm: f64, d_pm: f64) -> String {
     let pass = d_gm >= -MARGIN_TOLERANCE.0 && d_pm >= -MARGIN_TOLERANCE.1;
-    format!("{} ({d_gm:+.2} dB, {d_pm:+.1}°)", if pass { "PASS" } else { "FAIL" })
+    let (d_gm, d_pm) = (tvc_core::diag::Delta(d_gm, 2), tvc_core::diag::Delta(d_pm, 1));
+    format!("{} ({d_gm} dB, {d_pm}°)", if pass { "PASS" } else { "FAIL" })
 }
 
 /// The faults `tvc analyze` was given: `--torque-motors AXIS=N`, `--supply KIND`,
@@ -278,7 +279,7 @@ pub fn parse_faults(torque_motors: Option<&str>, supply: Option<&str>, pump: Opt
 }
 
 fn delta(a: f64, b: f64, digits: usize) -> String {
-    if a.is_finite() && b.is_finite() { format!("{:+.digits$}", b - a) } else { "—".into() }
+    if a.is_finite() && b.is_finite() { tvc_core::diag::Delta(b - a, digits).to_string() } else { "—".into() }
 }
 
 fn num(v: f64, digits: usize) -> String {
@@ -349,6 +350,55 @@ pub fn degraded_markdown(healthy: &Analysis, degraded: &Analysis) -> String {
             pair(nl(h, 1), nl(d, 1)),
             passed(h),
             passed(d),
+        );
+    }
+    let _ = writeln!(s, "\n## The supply, healthy against degraded\n");
+    let kind = degraded.faults.supply.unwrap_or(p.supply.kind);
+    let unit = match kind {
+        tvc_core::SupplyKind::Hpu => Some(("HPU", p.supply.hpu)),
+        tvc_core::SupplyKind::Ghu => Some(("GHU", p.supply.ghu)),
+        tvc_core::SupplyKind::GhuAccumulator => None,
+    };
+    match (unit, degraded.faults.failed_pump) {
+        (Some((name, u)), Some(pump)) => {
+            let (failed, left) = if pump == tvc_core::Axis::Tilt { ("A", "B") } else { ("B", "A") };
+            let _ = writeln!(
+                s,
+                "Pump {failed} failed: {name} {left} alone feeds both actuators, so the degraded runs command both alike. \
+                 Its flow limit: {:.0} psi up to {:.0} cis, then {:.2} psi/cis.\n",
+                u.pressure, u.flow, u.droop
+            );
+        }
+        (Some((name, u)), None) => {
+            let _ = writeln!(
+                s,
+                "{name}: {:.0} psi up to {:.0} cis a unit, then {:.2} psi/cis.\n",
+                u.pressure, u.flow, u.droop
+            );
+        }
+        (None, _) => {
+            let _ = writeln!(
+                s,
+                "The ground unit with accumulator: one source of {:.0} psi, unlimited flow.\n",
+                p.supply.accumulator.pressure
+            );
+        }
+    }
+    let regulated = unit.map_or(p.supply.accumulator.pressure, |(_, u)| u.pressure);
+    let _ = writeln!(
+        s,
+        "| controller | lowest supply healthy (psi) | degraded (psi) | droop below {regulated:.0} psi | in |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---|");
+    for (h, d) in healthy.controllers.iter().zip(&degraded.controllers) {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            h.kind.name(),
+            num(h.lowest_supply.0, 0),
+            num(d.lowest_supply.0, 0),
+            num((regulated - d.lowest_supply.0).max(0.0), 0),
+            d.lowest_supply.1
         );
     }
     let _ = writeln!(s, "\n## The degraded system in full\n");

@@ -13,10 +13,15 @@ use tvc_core::analysis::window::{self, Metrics, Window};
 /// What `tvc compare` was asked.
 #[derive(Debug, Clone, clap::Args)]
 pub struct CompareArgs {
-    /// The first recording (CSV, telemetry.md's columns): drawn solid.
-    pub a: PathBuf,
+    /// The first recording (CSV of telemetry.md's columns, or MCAP): drawn solid.
+    #[arg(required_unless_present = "list")]
+    pub a: Option<PathBuf>,
     /// The second recording: drawn dashed over the first.
-    pub b: PathBuf,
+    #[arg(required_unless_present = "list")]
+    pub b: Option<PathBuf>,
+    /// Name every signal `--signals` takes, with its unit and meaning, and stop.
+    #[arg(long)]
+    pub list: bool,
     /// The signals compared and drawn, by name (`tvc compare --list` names them all).
     #[arg(
         long,
@@ -167,21 +172,28 @@ impl Comparison {
 /// A recording cannot be read (file, line and field named), a signal is unknown, or the
 /// picture cannot be written.
 pub fn run(args: &CompareArgs) -> Result<()> {
+    if args.list {
+        for s in signals::search("") {
+            println!("{:<24} {:<8} {}", s.name, s.unit, s.description);
+        }
+        return Ok(());
+    }
+    let (Some(path_a), Some(path_b)) = (&args.a, &args.b) else { bail!("tvc compare A B: two recordings") };
     let params = match tvc_core::Opening::resolve(Some(&args.config), None, "flight") {
         Ok(tvc_core::Opening::Config { params, .. }) => *params,
         Ok(tvc_core::Opening::Scenario(s)) => s.params,
         Err(e) => bail!("--config: {e}"),
     };
-    let a = tvc_core::replay::read_recording(&args.a).map_err(anyhow::Error::msg)?;
-    let b = tvc_core::replay::read_recording(&args.b).map_err(anyhow::Error::msg)?;
+    let a = tvc_core::replay::read_rows(path_a).map_err(anyhow::Error::msg)?;
+    let b = tvc_core::replay::read_rows(path_b).map_err(anyhow::Error::msg)?;
     if a.is_empty() || b.is_empty() {
-        bail!("{}: no rows", if a.is_empty() { args.a.display() } else { args.b.display() });
+        bail!("{}: no rows", if a.is_empty() { path_a.display() } else { path_b.display() });
     }
     let c = compare(&a, &b, &args.signals, args.metrics, &params)?;
     if args.json {
         println!("{}", serde_json::to_string(&c)?);
     } else {
-        print!("{}", c.markdown(&args.a, &args.b));
+        print!("{}", c.markdown(path_a, path_b));
     }
     if let Some(out) = &args.plot {
         let chosen = resolve(&args.signals)?;
@@ -190,7 +202,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
             .iter()
             .map(|s| tvc_faces::overlay::Strip {
                 title: s.label(),
-                series: [(&a, &args.a, 0), (&b, &args.b, 1)]
+                series: [(&a, path_a, 0), (&b, path_b, 1)]
                     .into_iter()
                     .map(|(rows, path, run)| tvc_faces::overlay::Series {
                         label: format!("{} {}", ["A", "B"][run], name(path)),
@@ -201,7 +213,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
             })
             .collect();
         let (t0, t1) = args.metrics.map_or((c.common[0], c.common[1]), |w| (w.t0, w.t1));
-        let title = format!("{} (A, solid) against {} (B, dashed)", name(&args.a), name(&args.b));
+        let title = format!("{} (A, solid) against {} (B, dashed)", name(path_a), name(path_b));
         tvc_faces::overlay::write_png(out, &title, &strips, t0, t1).with_context(|| format!("{}", out.display()))?;
         eprintln!("overlay: {}", out.display());
     }

@@ -643,8 +643,6 @@ const SIGNAL_SLICE: f64 = 0.5;
 /// Simulated time the telemetry ring of a free `tvc run` holds, s: its slice many times over.
 const RUN_RING: f64 = 8.0;
 
-/// Run to `duration` as fast as possible, stopping early (with the signal's number) when a
-/// signal arrives; slicing the run changes no step.
 /// The rows of a `--metrics` window, taken from the engine's log as the run goes (the log
 /// keeps the newest rows only).
 struct Collect {
@@ -666,6 +664,8 @@ impl Collect {
     }
 }
 
+/// Run to `duration` as fast as possible, stopping early (with the signal's number) when a
+/// signal arrives; slicing the run changes no step.
 fn run_free(
     engine: &mut Engine,
     duration: f64,
@@ -841,10 +841,15 @@ fn run(
     let wall = Instant::now();
     let mut pacing = None;
     let mut stopped_by = None;
+    // A window past the end is refused, not cut short under a label that says otherwise.
     if let Some((w, _)) = metrics
-        && w.t0 >= scenario.duration
+        && w.t1 > scenario.duration + 1e-9
     {
-        eprintln!("error: --metrics {w}: the scenario runs from 0 to {} s", tvc_core::diag::Num(scenario.duration));
+        let end = tvc_core::diag::Num(scenario.duration);
+        let from = tvc_core::diag::Num(if w.t0 < scenario.duration { w.t0 } else { 0.0 });
+        eprintln!(
+            "error: --metrics {w}: the scenario runs from 0 to {end} s; ask for a window within it (as {from}..{end})"
+        );
         return ExitCode::from(2);
     }
     let mut window = metrics.map(|(w, _)| Collect::new(w));

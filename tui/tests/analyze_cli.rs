@@ -128,3 +128,50 @@ fn analyze_with_two_tilt_torque_motors_lost_sets_the_degraded_system_beside_the_
         assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{args:?}");
     }
 }
+
+#[test]
+fn a_failed_pump_moves_both_actuators_on_the_shared_unit_and_its_droop_is_printed() {
+    // Pump A failed: the selector valve puts tilt on HPU B, which then feeds both actuators.
+    // One actuator's slew draws less than the unit's 396 cis (Appendix A), both together more:
+    // the supply falls on its droop line only when both move, so the degraded runs must move
+    // both for the failure to cost anything.
+    let o = tvc()
+        .args(["analyze", "--config", "flight", "--controller", "flcu", "--pump-failed", "a"])
+        .output()
+        .expect("tvc analyze");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = String::from_utf8_lossy(&o.stdout);
+    assert!(md.contains("HPU B alone feeds both actuators"), "{md}");
+    assert!(md.contains("3200 psi up to 396 cis, then -40.40 psi/cis"), "{md}");
+    let supply = &md[md.find("## The supply").expect("the supply's section")..];
+    let (healthy, degraded) = (cell(supply, "flcu", 1), cell(supply, "flcu", 2));
+    assert!(healthy >= 3199.0, "healthy, each unit feeds one actuator: {healthy} psi");
+    assert!(degraded < 2500.0, "both on one unit fall on its droop: {degraded} psi");
+    // The degraded bandwidths and steps moved (they printed +0.00 when only tilt moved).
+    let bw = md.lines().find(|l| l.starts_with("| flcu | 19.24")).expect("the bandwidth row");
+    assert!(!bw.contains("13.10 → 13.10"), "{bw}");
+}
+
+#[test]
+fn the_manual_prints_what_the_tool_prints_for_the_flight_configuration() {
+    // docs/controllers.md quotes `tvc analyze --config flight` in its appendix (headings one
+    // level down) and its bandwidths in a table: both must be what the tool prints now.
+    let o = tvc().args(["analyze", "--config", "flight"]).output().expect("tvc analyze");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed = String::from_utf8_lossy(&o.stdout);
+    let quoted: String = printed
+        .lines()
+        .skip(1)
+        .map(|l| if l.starts_with("##") { format!("#{l}\n") } else { format!("{l}\n") })
+        .collect();
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/controllers.md")).expect("doc");
+    let head = "## Appendix: `tvc analyze --config flight`\n";
+    let appendix = &doc[doc.find(head).expect("the appendix") + head.len()..];
+    assert!(appendix == quoted, "docs/controllers.md's appendix is not today's output:\n{quoted}");
+    let table = &printed[printed.find("## Closed-loop bandwidth").expect("bandwidths")..];
+    for (kind, name) in [("flcu", "FLCU"), ("ilcu", "ILCU")] {
+        let (lin, nl25, nl5) = (cell(table, kind, 1), cell(table, kind, 3), cell(table, kind, 4));
+        let row = format!("| flight | {name} | {lin:.2} | {nl25:.2} | {nl5:.2} |");
+        assert!(doc.contains(&row), "docs/controllers.md lacks {row}");
+    }
+}

@@ -59,6 +59,14 @@ fn run_metrics_prints_a_window_per_axis_and_json_for_scripts() {
     let o = tvc().arg("run").arg(&s).args(["--metrics", "9..12"]).output().expect("run");
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("runs from 0 to 8 s"));
+    // One that ends past the run is refused too, not measured over less than it says.
+    let o = tvc().arg("run").arg(&s).args(["--metrics", "4..9"]).output().expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    let says = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        says.contains("--metrics 4..9 s: the scenario runs from 0 to 8 s; ask for a window within it (as 4..8)"),
+        "{says}"
+    );
     let o = tvc().arg("run").arg(&s).args(["--metrics", "5..4"]).output().expect("run");
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("end after it starts"));
@@ -129,5 +137,50 @@ fn an_mcap_recording_exports_to_the_csv_recording_byte_for_byte() {
     let o = tvc().arg("export").arg(&csv).output().expect("export");
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("run.csv: not an MCAP file"));
+    // A window is read through the chunk indexes: the CSV's rows of those times.
+    let o = tvc().arg("export").arg(&mcap).args(["--from", "4", "--to", "4.5"]).output().expect("export");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).expect("csv");
+    let inside: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').next().and_then(|t| t.parse::<f64>().ok()).is_some_and(|t| (4.0..=4.5).contains(&t)))
+        .collect();
+    let window = stdout(&o);
+    assert_eq!(window.lines().skip(1).collect::<Vec<_>>(), inside);
+    assert_eq!(inside.len(), 501);
+    // `compare` reads either kind: the MCAP recording against the CSV of the same run
+    // differs nowhere, and the B − A column says so without a sign.
+    let o = tvc().arg("compare").arg(&mcap).arg(&csv).args(["--metrics", "4..8"]).output().expect("compare");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = stdout(&o);
+    assert!(report.contains("| 0.00000 |") && !report.contains("-0.0"), "{report}");
+    let o = tvc().args(["compare", "--list"]).output().expect("list");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout(&o).lines().any(|l| l.starts_with("total_qs_cis")), "{}", stdout(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_export_into_a_closed_pipe_stops_quietly() {
+    let dir = temp_dir("pipe");
+    let s = sine_with_lost_motors(&dir, "flcu", 3);
+    let mcap = dir.join("run.mcap");
+    assert!(tvc().arg("run").arg(&s).arg("--record").arg(&mcap).output().expect("run").status.success());
+    // `tvc export R.mcap | head -2`: the reader closes the pipe after two lines.
+    let mut child = tvc()
+        .arg("export")
+        .arg(&mcap)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("export");
+    let mut out = child.stdout.take().expect("stdout");
+    let mut first = [0u8; 64];
+    std::io::Read::read_exact(&mut out, &mut first).expect("the first bytes");
+    drop(out);
+    let o = child.wait_with_output().expect("exit");
+    assert!(o.status.success(), "{:?}: {}", o.status, String::from_utf8_lossy(&o.stderr));
+    assert!(o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -227,16 +227,16 @@ pub fn judge(plan: &Plan, spec: &CaseSpec, faulted: &Result<Figures, String>, tw
             let worst_axis = if f.axes[0].peak_error_deg >= f.axes[1].peak_error_deg { 0 } else { 1 };
             let a = &f.axes[worst_axis];
             let local = format!(
-                "{} peak error {:.3}° ({:+.3}), spool on stops {:.3} s",
+                "{} peak error {:.3}° ({}), spool on stops {:.3} s",
                 a.axis,
                 a.peak_error_deg,
-                a.peak_error_deg - twin.axes[worst_axis].peak_error_deg,
+                crate::diag::Delta(a.peak_error_deg - twin.axes[worst_axis].peak_error_deg, 3),
                 a.at_spool_stops_s
             );
             let system = format!(
-                "beyond ±0.23° {:.3} s ({:+.3}), lowest supply {:.0} psi, on the flow limit {:.3} s",
+                "beyond ±0.23° {:.3} s ({}), lowest supply {:.0} psi, on the flow limit {:.3} s",
                 b,
-                b - b0,
+                crate::diag::Delta(b - b0, 3),
                 low,
                 f.on_flow_limit_s
             );

@@ -33,12 +33,15 @@ pub struct Stand<'a> {
     /// Applied to the engine at t = 0, before any command (the selector valve reroutes a
     /// failed pump's actuator at once, Sec 2.4).
     pub faults: Vec<Event>,
+    /// Command the other actuator the same way too: with a pump failed, one pump feeds both
+    /// actuators, and its flow limit is met only when both move.
+    pub both: bool,
 }
 
 impl Default for Stand<'_> {
     /// The rock actuator, healthy, designed on its own configuration (the thesis' figures).
     fn default() -> Self {
-        Self { design: None, axis: Axis::Rock, supply: None, faults: Vec::new() }
+        Self { design: None, axis: Axis::Rock, supply: None, faults: Vec::new(), both: false }
     }
 }
 
@@ -64,6 +67,19 @@ impl Stand<'_> {
             Axis::Rock => Channel::Rock,
         }
     }
+
+    /// The commands of a run: the analysed actuator's, and the other's when both move.
+    fn commands(&self, waveform: Waveform) -> Vec<Event> {
+        let other = match self.axis {
+            Axis::Tilt => Channel::Rock,
+            Axis::Rock => Channel::Tilt,
+        };
+        let mut out = vec![Event::Command { channel: self.channel(), waveform }];
+        if self.both {
+            out.push(Event::Command { channel: other, waveform });
+        }
+        out
+    }
 }
 
 /// Simulate a rock step of `amplitude` deg with `controller` and return the response (1 ms
@@ -72,7 +88,7 @@ impl Stand<'_> {
 /// # Errors
 /// The engine diverged.
 pub fn simulate_step(params: &Params, controller: ControllerKind, amplitude: f64) -> Result<StepResponse, Halt> {
-    simulate_step_on(params, &Stand::default(), controller, amplitude)
+    simulate_step_on(params, &Stand::default(), controller, amplitude).map(|(r, _)| r)
 }
 
 /// [`simulate_step`] on the plant `params` with the controller designed on `design` (the
@@ -86,10 +102,11 @@ pub fn simulate_step_designed(
     controller: ControllerKind,
     amplitude: f64,
 ) -> Result<StepResponse, Halt> {
-    simulate_step_on(params, &Stand { design, ..Stand::default() }, controller, amplitude)
+    simulate_step_on(params, &Stand { design, ..Stand::default() }, controller, amplitude).map(|(r, _)| r)
 }
 
-/// A step of `amplitude` deg on the stand's actuator (1 ms samples, 1.2 s after the step).
+/// A step of `amplitude` deg on the stand's actuator (1 ms samples, 1.2 s after the step),
+/// and the lowest supply pressure either actuator met, psi.
 ///
 /// # Errors
 /// The engine diverged.
@@ -98,17 +115,19 @@ pub fn simulate_step_on(
     stand: &Stand<'_>,
     controller: ControllerKind,
     amplitude: f64,
-) -> Result<StepResponse, Halt> {
+) -> Result<(StepResponse, f64), Halt> {
     let mut e = stand.engine(params, controller);
     let t0 = 0.05;
-    e.schedule(t0, Event::Command { channel: stand.channel(), waveform: Waveform::step(amplitude, t0) });
+    for c in stand.commands(Waveform::step(amplitude, t0)) {
+        e.schedule(t0, c);
+    }
     e.run_until(t0 + 1.2)?;
     let angle = |s: &crate::sim::telemetry::Sample| match stand.axis {
         Axis::Tilt => s.tilt_deg,
         Axis::Rock => s.rock_deg,
     };
     let (t, y) = e.telemetry().iter().filter(|s| s.t_s >= t0).map(|s| (s.t_s - t0, angle(s))).unzip();
-    Ok(StepResponse { t, y, command: amplitude })
+    Ok((StepResponse { t, y, command: amplitude }, e.stats().min_supply_psi))
 }
 
 /// Closed-loop response (gain, phase deg) of rock angle to a rock sine command of
@@ -117,10 +136,11 @@ pub fn simulate_step_on(
 /// # Errors
 /// The engine diverged.
 pub fn sine_test(params: &Params, controller: ControllerKind, amplitude: f64, f: f64) -> Result<(f64, f64), Halt> {
-    sine_test_on(params, &Stand::default(), controller, amplitude, f)
+    sine_test_on(params, &Stand::default(), controller, amplitude, f).map(|(g, ph, _)| (g, ph))
 }
 
-/// [`sine_test`] on the stand's actuator, with its faults and design.
+/// [`sine_test`] on the stand's actuator, with its faults and design: gain, phase (deg) and
+/// the lowest supply pressure either actuator met, psi.
 ///
 /// # Errors
 /// The engine diverged.
@@ -130,9 +150,11 @@ pub fn sine_test_on(
     controller: ControllerKind,
     amplitude: f64,
     f: f64,
-) -> Result<(f64, f64), Halt> {
+) -> Result<(f64, f64, f64), Halt> {
     let mut e = stand.engine(params, controller);
-    e.apply(Event::Command { channel: stand.channel(), waveform: Waveform::sine(amplitude, f, 0.0) });
+    for c in stand.commands(Waveform::sine(amplitude, f, 0.0)) {
+        e.apply(c);
+    }
     let periods = (3.0 * f).ceil().clamp(3.0, 20.0);
     e.run_until(0.3 + 2.0 / f)?;
     let w = std::f64::consts::TAU * f;
@@ -146,7 +168,7 @@ pub fn sine_test_on(
         co += y * (w * t).cos();
         e.step()?;
     }
-    Ok((2.0 * si.hypot(co) / (n as f64 * amplitude), co.atan2(si).to_degrees()))
+    Ok((2.0 * si.hypot(co) / (n as f64 * amplitude), co.atan2(si).to_degrees(), e.stats().min_supply_psi))
 }
 
 /// One sine test: frequency (Hz), gain, phase (deg).
@@ -163,10 +185,11 @@ pub fn nonlinear_bandwidth(
     amplitude: f64,
     grid: &[f64],
 ) -> Result<(f64, Vec<SinePoint>), Halt> {
-    nonlinear_bandwidth_on(params, &Stand::default(), controller, amplitude, grid)
+    nonlinear_bandwidth_on(params, &Stand::default(), controller, amplitude, grid).map(|(bw, pts, _)| (bw, pts))
 }
 
-/// [`nonlinear_bandwidth`] on the stand's actuator, with its faults and design.
+/// [`nonlinear_bandwidth`] on the stand's actuator, with its faults and design; and the
+/// lowest supply pressure any of its sine tests met, psi.
 ///
 /// # Errors
 /// The engine diverged.
@@ -176,12 +199,14 @@ pub fn nonlinear_bandwidth_on(
     controller: ControllerKind,
     amplitude: f64,
     grid: &[f64],
-) -> Result<(f64, Vec<SinePoint>), Halt> {
+) -> Result<(f64, Vec<SinePoint>, f64), Halt> {
     let mut points: Vec<SinePoint> = Vec::new();
     let target = 1.0 / 2f64.sqrt();
     let mut bw = f64::INFINITY;
+    let mut lowest = f64::INFINITY;
     for &f in grid {
-        let (g, ph) = sine_test_on(params, stand, controller, amplitude, f)?;
+        let (g, ph, low) = sine_test_on(params, stand, controller, amplitude, f)?;
+        lowest = lowest.min(low);
         if bw.is_infinite()
             && g < target
             && let Some(&(f0, g0, _)) = points.last()
@@ -191,7 +216,7 @@ pub fn nonlinear_bandwidth_on(
         }
         points.push((f, g, ph));
     }
-    Ok((bw, points))
+    Ok((bw, points, lowest))
 }
 
 #[cfg(test)]

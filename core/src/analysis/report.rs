@@ -99,7 +99,7 @@ impl Faults {
         if let Some(pump) = self.failed_pump {
             faults.push(Event::Pump { pump, failed: true });
         }
-        Stand { design: None, axis: self.axis, supply: self.supply, faults }
+        Stand { design: None, axis: self.axis, supply: self.supply, faults, both: self.failed_pump.is_some() }
     }
 }
 
@@ -127,6 +127,8 @@ pub struct ControllerResult {
     pub nonlinear: Vec<(f64, f64, Vec<checks::SinePoint>)>,
     /// Step responses with their checks.
     pub steps: Vec<(StepResponse, Vec<Criterion>)>,
+    /// The lowest supply pressure any of its runs met, psi, and which run.
+    pub lowest_supply: (f64, String),
 }
 
 fn loops_for(kind: Option<ControllerKind>, name: &str) -> bool {
@@ -221,12 +223,19 @@ pub fn analyze_unless(
             (cl, bw, stable)
         });
         let mut nonlinear = Vec::new();
+        let mut lowest_supply = (f64::INFINITY, String::new());
+        let mut met = |psi: f64, run: String| {
+            if psi < lowest_supply.0 {
+                lowest_supply = (psi, run);
+            }
+        };
         for a in SINE_AMPLITUDES {
             if cancel() {
                 return Ok(None);
             }
-            let (bw, pts) = checks::nonlinear_bandwidth_on(params, &stand, kind, a, &grid)
+            let (bw, pts, low) = checks::nonlinear_bandwidth_on(params, &stand, kind, a, &grid)
                 .map_err(|halt| AnalysisError { what: format!("{} {a}° sine tests", kind.name()), halt })?;
+            met(low, format!("the {a}° sine tests"));
             nonlinear.push((a, bw, pts));
             done += 1;
             progress(done, total, &format!("{} {a}° sine sweep", kind.name()));
@@ -236,14 +245,15 @@ pub fn analyze_unless(
             if cancel() {
                 return Ok(None);
             }
-            let r = checks::simulate_step_on(params, &stand, kind, a)
+            let (r, low) = checks::simulate_step_on(params, &stand, kind, a)
                 .map_err(|halt| AnalysisError { what: format!("{} {a}° step", kind.name()), halt })?;
+            met(low, format!("the {a}° step"));
             let c = checks::check_step(&r);
             steps.push((r, c));
             done += 1;
             progress(done, total, &format!("{} {a}° step", kind.name()));
         }
-        controllers.push(ControllerResult { kind, linear, nonlinear, steps });
+        controllers.push(ControllerResult { kind, linear, nonlinear, steps, lowest_supply });
     }
     Ok(Some(Analysis { params: params.clone(), faults: faults.clone(), loops, controllers }))
 }

@@ -242,7 +242,11 @@ impl Metrics {
                     let cells: Vec<String> = (0..2)
                         .flat_map(|k| {
                             let (x, y) = (get(&self.axes[k]), get(&b.axes[k]));
-                            [format!("{x:.digits$}"), format!("{y:.digits$}"), format!("{:+.digits$}", y - x)]
+                            [
+                                format!("{x:.digits$}"),
+                                format!("{y:.digits$}"),
+                                crate::diag::Delta(y - x, digits).to_string(),
+                            ]
                         })
                         .collect();
                     out.push_str(&format!("| {name} | {} |\n", cells.join(" | ")));

@@ -82,6 +82,19 @@ pub fn read_recording(csv: &Path) -> Result<Vec<[f64; 33]>, String> {
     Ok(rows)
 }
 
+/// A recording of either kind, told by its first bytes: MCAP (`tvc run --record R.mcap`,
+/// read up to its last whole chunk) or the CSV of telemetry.md.
+///
+/// # Errors
+/// As [`read_recording`] or [`crate::telemetry::read_mcap`].
+pub fn read_rows(path: &Path) -> Result<Vec<[f64; 33]>, String> {
+    let mut magic = [0u8; 8];
+    let is_mcap = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
+        .is_ok_and(|()| magic == *crate::sim::mcap_file::MAGIC);
+    if is_mcap { crate::sim::telemetry::read_mcap(path).map(|(rows, _)| rows) } else { read_recording(path) }
+}
+
 /// A recording opened for reading, its header checked: a regular file (a device or a pipe
 /// would be read forever), lines bounded, the telemetry columns.
 fn open_recording(csv: &Path) -> Result<csv::Reader<LineBounded<std::fs::File>>, String> {

@@ -702,15 +702,16 @@ pub fn read_mcap_window(path: &Path, from_s: f64, to_s: f64) -> Result<Vec<Row>,
     let (from_ns, to_ns) = (mcap_time(from_s), mcap_time(to_s.max(0.0)));
     let mut rows = Vec::new();
     let mut buf = Vec::new();
-    for index in summary.chunk_indexes.iter().filter(|i| i.message_end_time >= from_ns && i.message_start_time <= to_ns) {
+    for index in summary.chunk_indexes.iter().filter(|i| i.message_end_time >= from_ns && i.message_start_time <= to_ns)
+    {
         let bad = || format!("{name}: the chunk at byte {} is not one the summary describes", index.chunk_start_offset);
         let length = usize::try_from(index.chunk_length).map_err(|_| bad())?;
         buf.resize(length, 0);
         file.seek(SeekFrom::Start(index.chunk_start_offset)).map_err(|e| format!("{name}: {e}"))?;
         file.read_exact(&mut buf).map_err(|_| bad())?;
-        let Ok(mcap::records::Record::Chunk { header, data }) = buf.get(9..).map_or(Err(()), |body| {
-            mcap::parse_record(mcap::records::op::CHUNK, body).map_err(|_| ())
-        }) else {
+        let Ok(mcap::records::Record::Chunk { header, data }) =
+            buf.get(9..).map_or(Err(()), |body| mcap::parse_record(mcap::records::op::CHUNK, body).map_err(|_| ()))
+        else {
             return Err(bad());
         };
         for record in mcap::read::ChunkReader::new(header, &data).map_err(|e| format!("{name}: {e}"))? {
@@ -720,7 +721,11 @@ pub fn read_mcap_window(path: &Path, from_s: f64, to_s: f64) -> Result<Vec<Row>,
                 continue;
             }
             rows.push(row_of(&data).ok_or_else(|| {
-                format!("{name}: message {} on {MCAP_TOPIC} holds {} bytes, not a row's 264", header.sequence, data.len())
+                format!(
+                    "{name}: message {} on {MCAP_TOPIC} holds {} bytes, not a row's 264",
+                    header.sequence,
+                    data.len()
+                )
             })?);
         }
     }
