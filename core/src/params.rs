@@ -51,6 +51,10 @@ pub struct Params {
     /// The nozzle's optional structural mode (off unless a file turns it on).
     #[serde(default)]
     pub structure: Structure,
+    /// The overrides these parameters were loaded with (`supply.hpu.flow=300`, from `--set
+    /// params.…` or a scenario's `set`), so that a saved run names them and replays on them.
+    #[serde(skip)]
+    pub set: Vec<String>,
 }
 
 /// A flexible mode of the nozzle on its attachment (docs/structural-mode.md): the exit cone,
@@ -449,11 +453,13 @@ impl Params {
             field,
             message,
         })?;
-        Self::from_toml_str(&file, &text).map_err(|e| FileError {
+        let mut params = Self::from_toml_str(&file, &text).map_err(|e| FileError {
             line: None,
             message: format!("{} (with --set {given})", e.message),
             ..e
-        })
+        })?;
+        params.set = overrides.iter().map(ToString::to_string).collect();
+        Ok(params)
     }
 
     /// A configuration named either as an embedded name or as a path to a TOML file.

@@ -42,9 +42,14 @@ pub struct OpenArgs {
     /// time, from the clock; the saved run keeps it).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Set a field of the scenario (`duration=120`, `events[1].amplitude=0.5`) or of the
+    /// configuration (`params.supply.hpu.flow=300`); repeat for more. Checked as the file is;
+    /// a saved run carries the configuration's. Not on a lesson: it is graded as written.
+    #[arg(long = "set", value_name = "PATH=VALUE", conflicts_with = "review")]
+    pub set: Vec<tvc_core::Override>,
     /// Attach to a session on a server (`tvc serve`) at HOST:PORT instead of opening one
     /// here; `wss://HOST:PORT` for a server started with `--tls`.
-    #[arg(long, value_name = "HOST:PORT", conflicts_with_all = ["config", "scenario", "answer", "instructor", "review", "seed"])]
+    #[arg(long, value_name = "HOST:PORT", conflicts_with_all = ["config", "scenario", "answer", "instructor", "review", "seed", "set"])]
     pub connect: Option<String>,
     /// The token the server printed for this seat (instructor, trainee or observer).
     #[arg(long, env = "TVC_TOKEN", hide_env_values = true, requires = "connect")]
@@ -77,7 +82,20 @@ impl OpenArgs {
     /// # Errors
     /// A file named cannot be read or is invalid, or no configuration has that name.
     pub fn open(&self, remembered: &str) -> Result<(tvc_core::Session, String), FileError> {
-        let mut opening = Opening::resolve(self.config.as_deref(), self.scenario.as_deref(), remembered)?;
+        let mut opening =
+            Opening::resolve_with(self.config.as_deref(), self.scenario.as_deref(), remembered, &self.set)?;
+        if let (Opening::Scenario(s), Some(first)) = (&opening, self.set.first())
+            && s.lesson.is_some()
+        {
+            return Err(FileError {
+                file: self.scenario.clone().unwrap_or_default(),
+                line: None,
+                field: first.path().to_string(),
+                message: format!(
+                    "--set {first}: a lesson is graded as written; --set is for scenarios and configurations"
+                ),
+            });
+        }
         if opening.is_randomised() {
             // A new draw each run unless one is asked for: a trainee cannot learn the times.
             let seed = self.seed.unwrap_or_else(|| {

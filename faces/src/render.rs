@@ -12,8 +12,14 @@ use tvc_core::{Command, Opening, RunState, Session};
 /// # Errors
 /// The scenario does not load, `at` is outside it (the message names its end), or the run
 /// halts before `at`.
-pub fn session_at(scenario: &Path, at: f64, answer: bool, seed: u64) -> Result<Session, String> {
-    let mut opening = Opening::resolve(None, Some(scenario), "flight").map_err(|e| e.to_string())?;
+pub fn session_at(
+    scenario: &Path,
+    at: f64,
+    answer: bool,
+    seed: u64,
+    set: &[tvc_core::Override],
+) -> Result<Session, String> {
+    let mut opening = Opening::resolve_with(None, Some(scenario), "flight", set).map_err(|e| e.to_string())?;
     if opening.is_randomised() {
         opening = opening.with_seed(seed);
     }
@@ -35,6 +41,8 @@ pub fn session_at(scenario: &Path, at: f64, answer: bool, seed: u64) -> Result<S
     session
         .run_headless(at)
         .map_err(|h| format!("{}: the run halted before {} s: {h}", scenario.display(), tvc_core::diag::Num(at)))?;
+    // The picture says "t 8.000 s": its charts end on the row of that time.
+    session.log_present_state();
     Ok(session)
 }
 
@@ -76,7 +84,7 @@ mod tests {
     #[test]
     fn a_time_past_the_end_is_refused_with_the_end() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
-        let Err(e) = session_at(&path, 99.0, false, 1) else { panic!("a time past the end ran") };
+        let Err(e) = session_at(&path, 99.0, false, 1, &[]) else { panic!("a time past the end ran") };
         assert!(e.contains("--at 99") && e.contains("0 to 21 s"), "{e}");
     }
 }

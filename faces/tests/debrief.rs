@@ -167,3 +167,13 @@ fn a_deferred_debrief_is_taken_at_the_end_and_drawn_by_the_job() {
     assert!(md.contains("grade: **PASSED**"), "{md}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_picture_at_a_time_draws_its_rows_to_that_time() {
+    // `tvc render --at 8` says "t 8.000 s": the charts' last row is the one of 8 s, not 7.999.
+    let scenario =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-torque-motors-lost.toml");
+    let session = tvc_faces::render::session_at(&scenario, 8.0, false, 0, &[]).expect("session");
+    let last = session.history().latest().expect("rows")[0];
+    assert!((last - 8.0).abs() < 1e-9, "the last row is at {last} s");
+}

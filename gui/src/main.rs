@@ -56,13 +56,24 @@ fn render(cli: &Cli, scenario: &std::path::Path) -> ExitCode {
         eprintln!("error: --render opens its own scenario; it takes no --connect, --config or scenario");
         return ExitCode::from(2);
     }
+    // `--workbench LAYOUT` draws that layout on the workbench tab (and opens on it).
+    let layout = match cli.workbench.as_deref().map(|name| layout_named(name, &[])).transpose() {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let tab = if layout.is_some() { tvc_gui::Tab::Workbench } else { cli.render.tab };
     let shot = tvc_gui::render::Shot {
         scenario,
         at,
         size: cli.render.size,
-        tab: cli.render.tab,
+        tab,
         answer: cli.open.answer,
         seed: cli.open.seed.unwrap_or(1),
+        set: &cli.open.set,
+        layout,
     };
     match tvc_gui::render::run(&shot, out) {
         Ok(()) => ExitCode::SUCCESS,

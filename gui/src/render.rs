@@ -77,6 +77,10 @@ pub struct Shot<'a> {
     pub answer: bool,
     /// Seed of randomised failure times.
     pub seed: u64,
+    /// `--set` overrides of the scenario or its configuration.
+    pub set: &'a [tvc_core::Override],
+    /// The workbench's layout, when the tab is the workbench (its default otherwise).
+    pub layout: Option<crate::workbench::Layout>,
 }
 
 /// Frames drawn before the picture: plots fit their bounds and auto-sized tables their
@@ -89,10 +93,13 @@ const SETTLING_FRAMES: usize = 8;
 /// # Errors
 /// The scenario does not load, the time is outside it, or the run halts before it.
 pub fn harness(shot: &Shot<'_>) -> Result<Harness<'static, ConsoleApp>, String> {
-    let session = tvc_faces::render::session_at(shot.scenario, shot.at, shot.answer, shot.seed)?;
+    let session = tvc_faces::render::session_at(shot.scenario, shot.at, shot.answer, shot.seed, shot.set)?;
     let mut app = ConsoleApp::new(session, Box::new(ManualClock::default()), Prefs::default());
     app.set_show_timing(false);
     app.set_tab(shot.tab);
+    if let Some(layout) = &shot.layout {
+        app.workbench_mut().load_layout(layout);
+    }
     if shot.tab == Tab::Analysis {
         app.start_analysis();
         if let Some(job) = app.analysis_mut() {

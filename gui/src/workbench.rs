@@ -340,14 +340,23 @@ impl Data<'_> {
             return ui.label("pick two signals");
         };
         let pts: Vec<[f64; 2]> = self.rows.iter().map(|r| [sx.value(r, self.ks), sy.value(r, self.ks)]).collect();
+        // The area per cycle of x is the energy a hysteresis loop dissipates in one cycle;
+        // the window's, over however many cycles it holds, is named as such.
         let area = window::loop_area(&pts);
+        let unit = format!("{}·{}", sy.unit, sx.unit);
+        let per_cycle = match window::loop_area_per_cycle(&pts) {
+            Some((a, n)) => format!(
+                "area per cycle {} {unit} ({n} whole cycle{})",
+                fmt_value(a.abs()),
+                if n == 1 { "" } else { "s" }
+            ),
+            None => "no whole cycle of x".to_string(),
+        };
         ui.label(format!(
-            "colour: time, blue {:.2} s → red {:.2} s · area enclosed {} {}·{} ({})",
+            "colour: time, blue {:.2} s → red {:.2} s · {per_cycle} · over the window {} {unit} ({})",
             self.t0,
             self.t1,
             fmt_value(area.abs()),
-            sy.unit,
-            sx.unit,
             if area < 0.0 { "clockwise" } else { "anticlockwise" }
         ));
         // The curve in segments of one colour each, from the window's start to its end.

@@ -22,7 +22,16 @@ fn render(scenario: &Path, at: &str, out: &Path, extra: &[&str]) -> Output {
 }
 
 fn shot(scenario: &Path, at: f64, tab: Tab) -> Shot<'_> {
-    Shot { scenario, at, size: PixelSize { width: 1600, height: 1000 }, tab, answer: false, seed: 1 }
+    Shot {
+        scenario,
+        at,
+        size: PixelSize { width: 1600, height: 1000 },
+        tab,
+        answer: false,
+        seed: 1,
+        set: &[],
+        layout: None,
+    }
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
@@ -106,6 +115,8 @@ fn check_over_png_snapshots_passes_an_unchanged_lesson_and_catches_a_loss_moved_
         view: tvc_tui::render::View::Charts,
         answer: false,
         seed: 1,
+        set: &[],
+        bench: None,
     })
     .expect("screen");
     let text_snapshot = tvc_tui::render::write(&screen, tvc_tui::render::Format::Text);
@@ -148,4 +159,18 @@ fn check_over_png_snapshots_passes_an_unchanged_lesson_and_catches_a_loss_moved_
     assert_eq!(differ, 0, "{report}");
     assert!(!dir.join("motors@10.7s.charts.1200x800.diff.png").exists(), "{report}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_render_of_the_workbench_draws_the_layout_named() {
+    // `tvc-gui --render … --workbench "flexseal hysteresis"`: the XY pane of that layout,
+    // with its area per cycle, and the default layout (tracking) has none.
+    let s = lesson("lesson-pqm1-tilt-sine-1hz");
+    let flexseal = tvc_gui::workbench::built_in_layouts().into_iter().find(|l| l.name == "flexseal hysteresis");
+    let named = Shot { layout: flexseal, answer: true, ..shot(&s, 8.0, Tab::Workbench) };
+    let h = tvc_gui::render::harness(&named).expect("8 s");
+    h.get_by_label_contains("area per cycle");
+    h.get_by_label_contains("over the window");
+    let plain = tvc_gui::render::harness(&shot(&s, 8.0, Tab::Workbench)).expect("8 s");
+    assert_eq!(plain.query_all_by_label_contains("area per cycle").count(), 0, "tracking has no XY pane");
 }

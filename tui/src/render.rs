@@ -125,6 +125,16 @@ pub struct RenderArgs {
     /// Run a lesson with its model answer (the operator's actions it scripts).
     #[arg(long)]
     pub answer: bool,
+    /// Set a field of the scenario or of its configuration (`params.supply.hpu.flow=300`)
+    /// for this picture; repeat for more.
+    #[arg(long = "set", value_name = "PATH=VALUE", conflicts_with = "check")]
+    pub set: Vec<tvc_core::Override>,
+    /// With `--view workbench`: the XY plot's signals, `X,Y` (default tilt_deg,tilt_t4_inlbf).
+    #[arg(long, value_name = "X,Y", conflicts_with = "check")]
+    pub xy: Option<String>,
+    /// With `--view workbench`: the spectrum's signal (default tilt_error_deg).
+    #[arg(long, value_name = "SIGNAL", conflicts_with = "check")]
+    pub spectrum: Option<String>,
     /// The seed of randomised failure times (fixed, so a render repeats).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -160,6 +170,10 @@ pub struct Shot<'a> {
     pub answer: bool,
     /// Seed of randomised failure times.
     pub seed: u64,
+    /// `--set` overrides.
+    pub set: &'a [tvc_core::Override],
+    /// The workbench's signals (the view's defaults when `None`).
+    pub bench: Option<crate::console::bench::Bench>,
 }
 
 /// The console's screen at the shot's time, as a buffer of cells.
@@ -167,14 +181,14 @@ pub struct Shot<'a> {
 /// # Errors
 /// The scenario does not load, the time is past its end, or the run halts before it.
 pub fn screen(shot: &Shot<'_>) -> Result<Buffer> {
-    let session =
-        tvc_faces::render::session_at(shot.scenario, shot.at, shot.answer, shot.seed).map_err(anyhow::Error::msg)?;
+    let session = tvc_faces::render::session_at(shot.scenario, shot.at, shot.answer, shot.seed, shot.set)
+        .map_err(anyhow::Error::msg)?;
     let mut app = App::new(session);
     app.lesson_view = shot.view == View::Lesson;
     app.help = shot.view == View::Help;
     app.expert = shot.view == View::Expert;
     if shot.view == View::Workbench {
-        app.bench = Some(crate::console::bench::Bench::default());
+        app.bench = Some(shot.bench.clone().unwrap_or_default());
     }
     if shot.view == View::Spools {
         app.channels = crate::console::ChannelSet::SpoolsAndFlows;
@@ -567,7 +581,7 @@ pub fn check(c: &Check, out: &mut dyn std::io::Write) -> Result<usize> {
             return Err(bad_name());
         };
         let answer = false;
-        let buffer = screen(&Shot { scenario: &scenario, at, size, view, answer, seed: 1 })
+        let buffer = screen(&Shot { scenario: &scenario, at, size, view, answer, seed: 1, set: &[], bench: None })
             .with_context(|| format!("{name}: rendering {}", scenario.display()))?;
         let fresh = write(&buffer, format);
         let expected = std::fs::read_to_string(&path).with_context(|| format!("{}", path.display()))?;
@@ -607,7 +621,28 @@ pub fn run(a: &RenderArgs) -> Result<bool> {
         return Ok(differ == 0);
     }
     let (Some(scenario), Some(at)) = (&a.scenario, a.at) else { bail!("name a scenario and --at T") };
-    let shot = Shot { scenario, at, size: a.size, view: a.view, answer: a.answer, seed: a.seed };
+    let bench = if a.xy.is_some() || a.spectrum.is_some() {
+        if a.view != View::Workbench {
+            bail!("--xy and --spectrum choose the workbench's signals: add --view workbench");
+        }
+        let mut b = crate::console::bench::Bench::default();
+        if let Some(xy) = &a.xy {
+            let (x, y) = xy.split_once(',').context("--xy X,Y: two signals, as tilt_deg,tilt_t4_inlbf")?;
+            (b.x, b.y) = (x.trim().to_string(), y.trim().to_string());
+        }
+        if let Some(s) = &a.spectrum {
+            b.spectrum = s.trim().to_string();
+        }
+        for (option, name) in [("--xy", &b.x), ("--xy", &b.y), ("--spectrum", &b.spectrum)] {
+            if tvc_core::analysis::signals::find(name).is_none() {
+                bail!("{option}: no signal `{name}` (`tvc compare --list` names them)");
+            }
+        }
+        Some(b)
+    } else {
+        None
+    };
+    let shot = Shot { scenario, at, size: a.size, view: a.view, answer: a.answer, seed: a.seed, set: &a.set, bench };
     let out = write(&screen(&shot)?, a.format);
     match &a.out {
         Some(path) => std::fs::write(path, out).with_context(|| format!("{}", path.display()))?,

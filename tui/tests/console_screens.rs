@@ -379,9 +379,12 @@ fn the_workbench_picks_signals_plots_xy_and_spectrum_and_reads_the_cursors() {
     assert!((ta - end).abs() < 1e-9 && (tb - (end - 1.0)).abs() < 1e-6, "A {ta}, B {tb}");
     let text = format!("{}", screen(&a, 140, 45).backend());
     assert!(text.contains(&format!("A {ta:.3} s  B {tb:.3} s  Δt -1.0000 s")), "{text}");
-    assert!(text.contains("XY y rock_p1_psi (psi) against x tilt_deg (deg)"), "{text}");
+    // At 140 columns the pane's title drops the units (the footing's area carries them).
+    assert!(text.contains("y rock_p1_psi · x tilt_deg"), "{text}");
+    assert!(text.contains("psi·deg"), "{text}");
+    let wide = format!("{}", screen(&a, 220, 45).backend());
+    assert!(wide.contains("XY y rock_p1_psi (psi) against x tilt_deg (deg)"), "{wide}");
     assert!(text.contains("peak 1.00"), "{text}");
-    assert!(text.contains("rock_p1_psi (psi)"));
     insta::assert_snapshot!("workbench", screen(&a, 140, 45).backend());
     // Esc closes it, and the charts are back.
     key(&mut a, KeyCode::Esc);

@@ -109,3 +109,44 @@ fn check_passes_an_unchanged_lesson_and_catches_a_loss_moved_by_half_a_second() 
     assert!(check(&[]).status.success());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn set_changes_a_render_and_the_workbench_takes_its_signals() {
+    // The flight pitch step on a ground unit's regulated pressure of 2500 psi: the system
+    // panel's supply reads the pressure set, not the HPU's 3200.
+    let step = lesson("flight-pitch-step");
+    let plain = stdout(&render(&step, "1", &[]));
+    let set = render(&step, "1", &["--set", "params.supply.hpu.pressure=2500"]);
+    assert!(set.status.success(), "{}", String::from_utf8_lossy(&set.stderr));
+    assert!(plain.contains("/ 3200 psi") && stdout(&set).contains("/ 2500 psi"), "{}", stdout(&set));
+    let bad = render(&step, "1", &["--set", "params.supply.hpu.pressure=-5"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("supply.hpu.pressure"));
+    // The workbench's XY and spectrum signals, named; an unknown one is refused by name.
+    let sine = lesson("lesson-pqm1-tilt-sine-1hz");
+    let args = ["--view", "workbench", "--answer", "--xy", "tilt_p1_psi,tilt_p2_psi", "--spectrum", "tilt_ic_ma"];
+    let bench = stdout(&render(&sine, "8", &args));
+    assert!(bench.contains("y tilt_p2_psi · x tilt_p1_psi") && bench.contains("spectrum tilt_ic_ma"), "{bench}");
+    let unknown = render(&sine, "8", &["--view", "workbench", "--xy", "tilt_deg,flux"]);
+    assert_eq!(unknown.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&unknown.stderr).contains("no signal `flux`"));
+    let wrong_view = render(&sine, "8", &["--xy", "tilt_deg,tilt_t4_inlbf"]);
+    assert!(String::from_utf8_lossy(&wrong_view.stderr).contains("add --view workbench"));
+}
+
+#[test]
+fn the_console_takes_set_but_not_on_a_lesson() {
+    // A lesson is graded as written: `--set` would let a trainee make it easy.
+    let o = tvc()
+        .arg(lesson("lesson-both-pumps-fail"))
+        .args(["--set", "params.supply.alarm_pressure=100", "--quit-after", "0.1"])
+        .output()
+        .expect("tvc");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("a lesson is graded as written"), "{o:?}");
+    // A bad one is refused before any screen opens, with the field and the limit.
+    let o = tvc().args(["--set", "params.supply.hpu.flow=0", "--quit-after", "0.1"]).output().expect("tvc");
+    assert_eq!(o.status.code(), Some(2));
+    let says = String::from_utf8_lossy(&o.stderr);
+    assert!(says.contains("supply.hpu.flow") && says.contains("outside"), "{says}");
+}

@@ -123,6 +123,33 @@ pub fn loop_area(points: &[[f64; 2]]) -> f64 {
     0.5 * twice
 }
 
+/// The area an XY curve encloses per cycle of its x signal: the curve cut where x rises
+/// through the middle of its range (after falling below it by a tenth of the range, so noise
+/// at the middle starts no cycle), each whole cycle's [`loop_area`], averaged. For a
+/// hysteresis loop of torque against angle, the energy dissipated in one cycle. `None`
+/// without one whole cycle.
+#[must_use]
+pub fn loop_area_per_cycle(points: &[[f64; 2]]) -> Option<(f64, usize)> {
+    let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[0]), hi.max(p[0])));
+    let (mid, band) = (0.5 * (lo + hi), 0.1 * (hi - lo));
+    if band.is_nan() || band <= 0.0 {
+        return None;
+    }
+    let mut starts = Vec::new();
+    let mut armed = false;
+    for (k, w) in points.windows(2).enumerate() {
+        if w[0][0] < mid - band {
+            armed = true;
+        }
+        if armed && w[0][0] < mid && w[1][0] >= mid {
+            starts.push(k + 1);
+            armed = false;
+        }
+    }
+    let cycles: Vec<f64> = starts.windows(2).map(|c| loop_area(&points[c[0]..=c[1]])).collect();
+    (!cycles.is_empty()).then(|| (cycles.iter().sum::<f64>() / cycles.len() as f64, cycles.len()))
+}
+
 /// One actuator's metrics over a window.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AxisMetrics {
@@ -295,5 +322,25 @@ mod tests {
             })
             .collect();
         assert!((loop_area(&pts) - std::f64::consts::PI * 4.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_area_per_cycle_is_one_loop_of_many() {
+        // Five and a half turns of a circle of radius 2 starting at the top: the window
+        // encloses about 5.5 × 4π, each of its five whole cycles 4π, clockwise negative.
+        let n = 11_000;
+        let pts: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let a = 5.5 * std::f64::consts::TAU * k as f64 / n as f64 + 0.5 * std::f64::consts::PI;
+                [2.0 * a.cos(), 2.0 * a.sin()]
+            })
+            .collect();
+        let (area, cycles) = loop_area_per_cycle(&pts).expect("whole cycles");
+        assert_eq!(cycles, 4, "five rising crossings after the first fall: four whole cycles between them");
+        assert!((area - 4.0 * std::f64::consts::PI).abs() < 1e-3, "{area}");
+        let reversed: Vec<[f64; 2]> = pts.iter().map(|p| [p[0], -p[1]]).collect();
+        assert!((loop_area_per_cycle(&reversed).expect("cycles").0 + 4.0 * std::f64::consts::PI).abs() < 1e-3);
+        assert!(loop_area_per_cycle(&pts[..1000]).is_none(), "half a turn is no cycle");
+        assert!(loop_area_per_cycle(&[[1.0, 0.0]; 10]).is_none(), "no motion, no cycle");
     }
 }

@@ -11,6 +11,8 @@
 //! scheme = "rk4-foh"           # optional: the default; "rk4" (with dt = 5e-5: the thesis'
 //!                              # engine), "heun", "heun-foh" (docs/accuracy.md)
 //! log_interval = 1e-3          # optional, s
+//! set = ["params.supply.hpu.flow=300"]  # optional: the configuration's fields changed
+//!                              # (as `--set`; a saved run opened with `--set params.…` has it)
 //!
 //! [initial]                    # optional
 //! tilt = 0.0                   # deg
@@ -89,6 +91,9 @@ struct RawScenario {
     log_interval: Option<f64>,
     #[serde(default)]
     tilt_only: bool,
+    // The configuration's fields this scenario changes, as `--set` writes them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    set: Vec<String>,
     // The seed a lesson's randomised failure times were drawn with (written with a saved
     // run; its events carry the times drawn, so a replay is exact whatever the seed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -756,11 +761,27 @@ impl Scenario {
     }
 
     fn from_raw(file: &Path, text: &str, raw: RawScenario, overrides: &[Override]) -> Result<Self, FileError> {
+        // The file's own `set` first, then the command line's: the later wins.
+        let mut all = Vec::with_capacity(raw.set.len() + overrides.len());
+        for (i, words) in raw.set.iter().enumerate() {
+            let field = format!("set[{i}]");
+            let o: Override = words.parse().map_err(|m: String| FieldError::new(&field, m).in_file(file, text))?;
+            let of_params = o.under("params").ok_or_else(|| {
+                FieldError::new(&field, format!("`{words}`: a scenario sets its configuration's fields, `params.…`"))
+                    .in_file(file, text)
+            })?;
+            all.push(of_params);
+        }
+        all.extend_from_slice(overrides);
+        let overrides = &all[..];
         let params = Params::resolve_with(&raw.params, file.parent(), overrides).map_err(|e| {
             // An error inside the parameter file names that file and its line (or, set by
             // an override, its field); one about the file itself (missing, unreadable, not a
             // file) names the scenario's field.
-            if e.line.is_some() || (!overrides.is_empty() && !e.field.is_empty()) {
+            if !raw.set.is_empty() && e.line.is_none() && !e.field.is_empty() {
+                // The file's own `set` is among the causes: the error is the file's, at it.
+                FieldError::new("set", format!("{}: {}", e.field, e.message)).in_file(file, text)
+            } else if e.line.is_some() || (!overrides.is_empty() && !e.field.is_empty()) {
                 e
             } else {
                 FieldError::new("params", format!("{}: {}", e.file.display(), e.message)).in_file(file, text)
@@ -1245,6 +1266,7 @@ pub fn write_toml(engine: &Engine, run: &SavedRun<'_>) -> String {
         scheme: Some(engine.scheme().name().to_string()),
         log_interval: Some(engine.log_interval()),
         tilt_only: engine.plant().active_axes == 1,
+        set: engine.params().set.iter().map(|o| format!("params.{o}")).collect(),
         seed,
         initial: RawInitial { tilt, rock },
         events,

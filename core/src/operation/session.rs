@@ -349,6 +349,14 @@ impl Session {
         Ok(())
     }
 
+    /// Log the state at the present time when it falls on the logging grid, as the end of a
+    /// run does, so a picture taken at `t` draws its rows to `t` (the step from `t` would log
+    /// it, and is never taken). For a session that stops here: a render.
+    pub fn log_present_state(&mut self) {
+        self.engine.log_final_sample();
+        self.sync_history();
+    }
+
     /// Give the session the wall clock that bounds a recording's flush (a face's: the core
     /// reads no clock). Without one, `record` is refused.
     pub fn set_wall_clock(&mut self, clock: SharedClock) {

@@ -198,7 +198,8 @@ pub fn draw<S: Seat>(app: &App<S>, bench: &Bench, f: &mut Frame, area: Rect) {
     let (sx, sy) = (signals::find(&bench.x), signals::find(&bench.y));
     if let (Some(sx), Some(sy)) = (&sx, &sy) {
         let pts: Vec<(f64, f64)> = rows.iter().map(|r| (sx.value(r, ks), sy.value(r, ks))).collect();
-        let area_enclosed = window::loop_area(&pts.iter().map(|p| [p.0, p.1]).collect::<Vec<_>>());
+        let curve: Vec<[f64; 2]> = pts.iter().map(|p| [p.0, p.1]).collect();
+        let (over_window, per_cycle) = (window::loop_area(&curve), window::loop_area_per_cycle(&curve));
         let n = pts.len().max(1);
         let quarters: Vec<&[(f64, f64)]> =
             (0..4).map(|k| &pts[(k * n / 4).min(pts.len())..((k + 1) * n / 4).min(pts.len())]).collect();
@@ -211,20 +212,39 @@ pub fn draw<S: Seat>(app: &App<S>, bench: &Bench, f: &mut Frame, area: Rect) {
             .collect();
         let bx = bounds(pts.iter().map(|p| p.0));
         let by = bounds(pts.iter().map(|p| p.1));
+        // The longest title and footing that fit the pane's border (units and the colour
+        // key go first); the area per cycle is the energy a hysteresis loop dissipates.
+        let room = usize::from(xy.width.saturating_sub(2));
+        let long = format!(" XY y {} against x {} ", sy.label(), sx.label()).chars().count() <= room;
+        let (y_name, x_name) = if long { (sy.label(), sx.label()) } else { (sy.name.clone(), sx.name.clone()) };
         let title = Line::from(vec![
-            Span::raw(" XY "),
-            Span::styled(format!("y {}", sy.label()), focus(Slot::Y)),
-            Span::raw(" against "),
-            Span::styled(format!("x {}", sx.label()), focus(Slot::X)),
+            Span::raw(if long { " XY " } else { " " }),
+            Span::styled(format!("y {y_name}"), focus(Slot::Y)),
+            Span::raw(if long { " against " } else { " · " }),
+            Span::styled(format!("x {x_name}"), focus(Slot::X)),
             Span::raw(" "),
         ]);
+        let unit = format!("{}·{}", sy.unit, sx.unit);
+        let footing = match per_cycle {
+            Some((a, n)) => [
+                format!(
+                    " time: blue → red · area per cycle {} {unit} ({n} cycle{}) · window {} ",
+                    num(a.abs()),
+                    if n == 1 { "" } else { "s" },
+                    num(over_window.abs())
+                ),
+                format!(" area per cycle {} {unit} ({n}) ", num(a.abs())),
+                format!(" area/cycle {} {unit} ", num(a.abs())),
+            ],
+            None => [
+                format!(" time: blue → red · area over the window {} {unit} (no whole cycle) ", num(over_window.abs())),
+                format!(" window area {} {unit} (no whole cycle) ", num(over_window.abs())),
+                format!(" window area {} {unit} ", num(over_window.abs())),
+            ],
+        };
+        let footing = footing.iter().find(|f| f.chars().count() <= room).unwrap_or(&footing[2]).clone();
         let chart = Chart::new(datasets)
-            .block(Block::bordered().title(title).title_bottom(Line::from(format!(
-                " time: blue → red · area {} {}·{} ",
-                num(area_enclosed.abs()),
-                sy.unit,
-                sx.unit
-            ))))
+            .block(Block::bordered().title(title).title_bottom(Line::from(footing)))
             .x_axis(ChartAxis::default().bounds(bx).labels([num(bx[0]), num(bx[1])]).style(Style::new().gray()))
             .y_axis(ChartAxis::default().bounds(by).labels([num(by[0]), num(by[1])]).style(Style::new().gray()))
             .legend_position(None);
