@@ -71,3 +71,59 @@ fn shards_make_the_whole_campaign_and_merge_in_order() {
     let e = campaign::merge(&[shards[0].clone(), shards[0].clone()]).expect_err("twice");
     assert!(e.contains("in two shards"), "{e}");
 }
+
+#[test]
+fn a_written_result_opens_again_with_each_case_and_its_twin() {
+    // What `tvc campaign --out DIR` writes and a console opens: the plan as a campaign file
+    // and the worksheet; each row gives back its case, and its run is the row's run.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/flight-sine-5hz.toml");
+    let singles: Vec<_> = ["tm rock 1", "pump a fail", "xducer tilt position 2 hard_over"]
+        .iter()
+        .map(|w| campaign::parse_fault(w).expect("a fault"))
+        .collect();
+    let plan = Plan {
+        scenario: manoeuvre(),
+        faults: campaign::with_pairs(&singles, true),
+        times: vec![0.3, 1.1],
+        controllers: vec![ControllerKind::Flcu, ControllerKind::Ilcu],
+    };
+    let rows: Vec<Vec<String>> =
+        campaign::run(&plan, None, 2, &|| {}).expect("runs").into_iter().map(|r| r.cells).collect();
+    let dir = std::env::temp_dir().join(format!("tvc-campaign-open-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    std::fs::write(dir.join("campaign.toml"), campaign::plan_toml(&path, &plan).expect("plan")).expect("write");
+    std::fs::write(dir.join("fmea.csv"), campaign::csv(&rows).expect("csv")).expect("write");
+    let w = campaign::Worksheet::open(&dir).expect("opens");
+    assert_eq!(w.plan.faults, plan.faults, "singles and their pairs, read back");
+    assert_eq!((w.plan.times.clone(), w.plan.controllers.clone()), (plan.times.clone(), plan.controllers.clone()));
+    assert_eq!(w.rows, rows);
+    for (k, (spec, faults)) in plan.cases().into_iter().enumerate() {
+        assert_eq!(w.case(k).expect("a case"), (spec.controller, faults, spec.t), "row {k}");
+    }
+    // Row 7's run, made from the opened result, is the run its row was judged on.
+    let (faulted, twin) = w.scenarios(7).expect("scenarios");
+    let (_, _, t) = w.case(7).expect("case");
+    let judged = campaign::judge(
+        &w.plan,
+        &plan.cases()[7].0,
+        &sweep::figures_from(&faulted, t),
+        &sweep::figures_from(&twin, t).expect("twin"),
+    );
+    assert_eq!(judged.cells, rows[7]);
+    // Sorted by severity, worst first, ties in case order; by time as numbers.
+    let sev = campaign::column("severity");
+    let worst = w.order(sev, true);
+    assert!(worst.windows(2).all(|p| w.severity(p[0]) >= w.severity(p[1])));
+    assert!(worst.windows(2).all(|p| w.severity(p[0]) > w.severity(p[1]) || p[0] < p[1]));
+    let by_time = w.order(campaign::column("when (s)"), false);
+    assert!(by_time.windows(2).all(|p| w.case(p[0]).expect("c").2 <= w.case(p[1]).expect("c").2));
+    // The heatmap has a row per controller and failure mode, a column per time.
+    let (modes, times, grid, cases) = campaign::heatmap(&w.rows);
+    assert_eq!((modes.len(), times.len()), (2 * 6, 2));
+    assert_eq!(grid[0][1], w.severity(cases[0][1].expect("a case")));
+    // A shard's worksheet is not the whole result.
+    std::fs::write(dir.join("fmea.csv"), campaign::csv(&rows[..5]).expect("csv")).expect("write");
+    let e = campaign::Worksheet::open(&dir).expect_err("a shard");
+    assert!(e.contains("5 rows") && e.contains("merge them first"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -47,9 +47,13 @@ pub struct OpenArgs {
     /// a saved run carries the configuration's. Not on a lesson: it is graded as written.
     #[arg(long = "set", value_name = "PATH=VALUE", conflicts_with = "review")]
     pub set: Vec<tvc_core::Override>,
+    /// Open a campaign's result (`tvc campaign … --out DIR`): its worksheet to sort and
+    /// select, each case opened as its run with its healthy twin beside it.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "scenario", "review", "set", "answer"])]
+    pub campaign: Option<PathBuf>,
     /// Attach to a session on a server (`tvc serve`) at HOST:PORT instead of opening one
     /// here; `wss://HOST:PORT` for a server started with `--tls`.
-    #[arg(long, value_name = "HOST:PORT", conflicts_with_all = ["config", "scenario", "answer", "instructor", "review", "seed", "set"])]
+    #[arg(long, value_name = "HOST:PORT", conflicts_with_all = ["config", "scenario", "answer", "instructor", "review", "seed", "set", "campaign"])]
     pub connect: Option<String>,
     /// The token the server printed for this seat (instructor, trainee or observer).
     #[arg(long, env = "TVC_TOKEN", hide_env_values = true, requires = "connect")]
@@ -76,6 +80,14 @@ impl OpenArgs {
 }
 
 impl OpenArgs {
+    /// The campaign `--campaign` names, opened.
+    ///
+    /// # Errors
+    /// Its folder lacks the campaign file or the worksheet, or either is wrong.
+    pub fn campaign(&self) -> Result<Option<crate::campaign::CampaignView>, String> {
+        self.campaign.as_deref().map(crate::campaign::CampaignView::open).transpose()
+    }
+
     /// The session they name, with what a face gives it ([`crate::install`]), and the
     /// configuration's name (`remembered` when none is named: the desktop's last one).
     ///

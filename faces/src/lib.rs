@@ -4,6 +4,7 @@
 //! open a session ([`args`]).
 
 pub mod args;
+pub mod campaign;
 pub mod clock;
 pub mod debrief;
 pub mod overlay;

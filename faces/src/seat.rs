@@ -65,9 +65,21 @@ pub trait Seat: View {
     fn remote_mut(&mut self) -> Option<&mut Remote> {
         None
     }
+    /// Sit at `session` instead (a campaign's case opened): a local seat takes it, closing
+    /// its own recording first; a seat on a server refuses, its session being the server's.
+    ///
+    /// # Errors
+    /// A seat on a server, or the recording could not be closed.
+    fn take_session(&mut self, session: Session) -> Result<(), String>;
 }
 
 impl Seat for Session {
+    fn take_session(&mut self, session: Session) -> Result<(), String> {
+        Seat::close(self)?;
+        *self = session;
+        Ok(())
+    }
+
     fn execute(&mut self, c: Command) -> Option<Result<Outcome, CommandError>> {
         Some(Session::execute(self, c))
     }
@@ -123,6 +135,10 @@ impl Seat for Session {
 }
 
 impl Seat for Remote {
+    fn take_session(&mut self, _: Session) -> Result<(), String> {
+        Err("a console on a server runs the server's session: open the campaign on a console of your own".into())
+    }
+
     fn execute(&mut self, c: Command) -> Option<Result<Outcome, CommandError>> {
         Remote::execute(self, &c);
         None

@@ -350,7 +350,8 @@ impl<S: Seat> ConsoleApp<S> {
             | View::NextLogFilter
             | View::ScrollLog(_)
             | View::ToggleLesson
-            | View::ToggleWorkbench => {}
+            | View::ToggleWorkbench
+            | View::ToggleCampaign => {}
             // A server's: this desktop console drives a session here.
             View::ToggleClass => tvc_faces::seat::toggle_class(&mut self.session, &mut self.class_view, "tvc-gui"),
             View::NextTrainee(step) => {

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use tvc_core::analysis::campaign::{self, COLUMNS, Plan};
+use tvc_core::analysis::campaign::{self, Plan};
 use tvc_core::analysis::sweep::Swept;
 
 /// What `tvc campaign` was asked.
@@ -68,11 +68,12 @@ fn shard(s: &str) -> Result<(usize, usize)> {
     Ok((k, n))
 }
 
-fn plan(a: &CampaignArgs, file: &Path) -> Result<Plan> {
+/// The plan, and the path of its manoeuvre's scenario.
+fn plan(a: &CampaignArgs, file: &Path) -> Result<(Plan, PathBuf)> {
     let text = std::fs::read_to_string(file).with_context(|| format!("{}", file.display()))?;
     // A campaign file names a scenario; a scenario file names a configuration.
     if text.lines().any(|l| l.trim_start().starts_with("scenario")) {
-        return Ok(campaign::load(file)?);
+        return Ok(campaign::load_with_source(file)?);
     }
     let scenario = tvc_core::Scenario::load(file)?;
     let times = a.times.as_deref().context("--times T1,T2 or A..B/N: when the faults strike")?;
@@ -101,7 +102,7 @@ fn plan(a: &CampaignArgs, file: &Path) -> Result<Plan> {
         .iter()
         .map(|c| campaign::parse_controller(c).map_err(|m| anyhow::anyhow!("--controllers {m}")))
         .collect::<Result<_>>()?;
-    Ok(Plan { scenario, faults, times, controllers })
+    Ok((Plan { scenario, faults, times, controllers }, file.to_path_buf()))
 }
 
 /// Run the campaign, or merge shards.
@@ -117,12 +118,15 @@ pub fn run(a: &CampaignArgs) -> Result<()> {
             })
             .collect::<Result<Vec<_>>>()?;
         let rows = campaign::merge(&texts).map_err(anyhow::Error::msg)?;
-        return write(&rows, out.as_deref(), "merged campaign");
+        // Each shard's folder holds the whole campaign's file: the first found goes along.
+        let plan_file = shards.iter().filter_map(|p| p.parent()).map(|d| d.join("campaign.toml")).find(|p| p.is_file());
+        let plan = plan_file.as_deref().map(std::fs::read_to_string).transpose()?;
+        return write(&rows, out.as_deref(), "merged campaign", plan.as_deref());
     }
     let Some(file) = &a.file else {
         bail!("tvc campaign FILE.toml (a campaign or a scenario with --times), or tvc campaign merge SHARDS")
     };
-    let plan = plan(a, file)?;
+    let (plan, source) = plan(a, file)?;
     let shard = a.shard.as_deref().map(shard).transpose()?;
     let total = plan.cases().len();
     let jobs = a.jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, usize::from), usize::from);
@@ -137,11 +141,14 @@ pub fn run(a: &CampaignArgs) -> Result<()> {
     let rows = campaign::run(&plan, shard, jobs, &|| bar.inc(1)).map_err(anyhow::Error::msg)?;
     bar.finish_and_clear();
     let cells: Vec<Vec<String>> = rows.into_iter().map(|r| r.cells).collect();
-    write(&cells, a.out.as_deref(), &plan.scenario.name)
+    let source = std::fs::canonicalize(&source).unwrap_or(source);
+    let plan_file = campaign::plan_toml(&source, &plan).map_err(anyhow::Error::msg)?;
+    write(&cells, a.out.as_deref(), &plan.scenario.name, Some(&plan_file))
 }
 
-/// The worksheet as markdown (on standard output, or with the CSV and the heatmap in `out`).
-fn write(rows: &[Vec<String>], out: Option<&Path>, title: &str) -> Result<()> {
+/// The worksheet as markdown (on standard output, or with the CSV, the heatmap and the
+/// campaign file that runs it again in `out`: what a console opens, `tvc --campaign DIR`).
+fn write(rows: &[Vec<String>], out: Option<&Path>, title: &str, plan: Option<&str>) -> Result<()> {
     let md = campaign::markdown(rows);
     let Some(dir) = out else {
         print!("{md}");
@@ -150,26 +157,11 @@ fn write(rows: &[Vec<String>], out: Option<&Path>, title: &str) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
     std::fs::write(dir.join("fmea.md"), &md)?;
     std::fs::write(dir.join("fmea.csv"), campaign::csv(rows).map_err(anyhow::Error::msg)?)?;
+    if let Some(text) = plan {
+        std::fs::write(dir.join("campaign.toml"), text)?;
+    }
     // The heatmap: a row per controller and failure mode, a column per time.
-    let col = |name: &str| COLUMNS.iter().position(|c| *c == name).unwrap_or_else(|| unreachable!("{name}"));
-    let (ctl, mode, when, sev) = (col("controller"), col("failure mode"), col("when (s)"), col("severity"));
-    let mut modes: Vec<String> = Vec::new();
-    let mut times: Vec<String> = Vec::new();
-    for r in rows {
-        let m = format!("{}: {}", r[ctl], r[mode]);
-        if !modes.contains(&m) {
-            modes.push(m);
-        }
-        if !times.contains(&r[when]) {
-            times.push(r[when].clone());
-        }
-    }
-    let mut grid = vec![vec![0u8; times.len()]; modes.len()];
-    for r in rows {
-        let i = modes.iter().position(|m| *m == format!("{}: {}", r[ctl], r[mode])).unwrap_or(0);
-        let j = times.iter().position(|t| *t == r[when]).unwrap_or(0);
-        grid[i][j] = r[sev].chars().next().and_then(|c| c.to_digit(10)).map_or(0, |d| d as u8);
-    }
+    let (modes, times, grid, _) = campaign::heatmap(rows);
     tvc_faces::plot::heatmap_png(
         &dir.join("heatmap.png"),
         &format!("{title}: severity by fault and time"),

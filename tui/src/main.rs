@@ -204,7 +204,20 @@ fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    run_console(console::App::new(session), quit_after, stats)
+    match args.campaign() {
+        Ok(None) => run_console(console::App::new(session), quit_after, stats),
+        Ok(Some(view)) => match console::App::new(session).with_campaign(view) {
+            Ok(app) => run_console(app, quit_after, stats),
+            Err(e) => {
+                eprintln!("error: --campaign: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Err(e) => {
+            eprintln!("error: --campaign: {e}");
+            ExitCode::from(2)
+        }
+    }
 }
 
 /// `tvc export REC.mcap --csv OUT.csv [--from S] [--to S]`.

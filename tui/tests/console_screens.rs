@@ -390,3 +390,62 @@ fn the_workbench_picks_signals_plots_xy_and_spectrum_and_reads_the_cursors() {
     key(&mut a, KeyCode::Esc);
     assert!(a.bench.is_none());
 }
+
+/// A small campaign's result as `tvc campaign --out DIR` writes it.
+fn campaign_dir(tag: &str) -> std::path::PathBuf {
+    use tvc_core::analysis::campaign;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/flight-sine-5hz.toml");
+    let faults = ["tm rock 1", "tm rock 2", "pump a fail"].map(|w| campaign::parse_fault(w).expect("fault"));
+    let plan = campaign::Plan {
+        scenario: tvc_core::Scenario::load(&path).expect("scenario"),
+        faults: campaign::with_pairs(&faults, false),
+        times: vec![0.3, 0.9],
+        controllers: vec![ControllerKind::Flcu],
+    };
+    let rows: Vec<Vec<String>> =
+        campaign::run(&plan, None, 2, &|| {}).expect("runs").into_iter().map(|r| r.cells).collect();
+    let dir = std::env::temp_dir().join(format!("tvc-console-campaign-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    std::fs::write(dir.join("campaign.toml"), campaign::plan_toml(&path, &plan).expect("plan")).expect("write");
+    std::fs::write(dir.join("fmea.csv"), campaign::csv(&rows).expect("csv")).expect("write");
+    dir
+}
+
+#[test]
+fn the_campaign_view_sorts_selects_and_opens_a_case() {
+    let dir = campaign_dir("tui");
+    let view = tvc_faces::campaign::CampaignView::open(&dir).expect("opens");
+    // It opens on the worst case's run, played to its end, with the worksheet shown.
+    let mut a = app().with_campaign(view).expect("the worst case runs");
+    assert!(a.campaign_shown);
+    let worst = a.campaign.as_ref().and_then(|v| v.opened).expect("a case opened");
+    let end = a.session.engine().time();
+    assert!(end > 1.0, "played to its end: {end} s");
+    let text = format!("{}", screen(&a, 140, 45).backend());
+    assert!(text.contains("campaign flight 5 Hz pitch sine: case 1 of 6"), "{text}");
+    assert!(text.contains("severity ▼"), "sorted worst first: {text}");
+    insta::assert_snapshot!("campaign", screen(&a, 140, 45).backend());
+    // ↓ and Enter open the next case: its message names it, the view gives way to the charts.
+    key(&mut a, KeyCode::Down);
+    let next = a.campaign.as_ref().and_then(tvc_faces::campaign::CampaignView::selected_row).expect("row");
+    key(&mut a, KeyCode::Enter);
+    assert!(!a.campaign_shown);
+    assert_eq!(a.campaign.as_ref().and_then(|v| v.opened), Some(next));
+    assert_ne!(next, worst);
+    let said = a.session.messages().back().cloned().unwrap_or_default();
+    assert!(said.starts_with(&format!("case {next}: ")) && said.contains("its healthy twin is the ghost"), "{said}");
+    // `o` brings the table back; `s` sorts on the next column (the failure mode's, then
+    // reversed on a second press of the same column is `s` cycling on).
+    key(&mut a, KeyCode::Char('o'));
+    assert!(a.campaign_shown);
+    key(&mut a, KeyCode::Char('s'));
+    let v = a.campaign.as_ref().expect("view");
+    assert_eq!(v.sort.0, 5, "peak error next");
+    let peaks: Vec<f64> = v.order.iter().map(|&r| v.cells(r)[5].parse().unwrap_or(f64::INFINITY)).collect();
+    assert!(peaks.windows(2).all(|p| p[0] >= p[1]), "peak error, largest first: {peaks:?}");
+    // Without a campaign, `o` says how to open one.
+    let mut plain = app();
+    key(&mut plain, KeyCode::Char('o'));
+    assert!(plain.session.messages().back().is_some_and(|m| m.contains("tvc --campaign DIR")));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -350,6 +350,162 @@ pub fn merge(shards: &[(String, String)]) -> Result<Vec<Vec<String>>, String> {
     Ok(rows.into_iter().map(|(_, r)| r).collect())
 }
 
+/// The campaign file that runs `plan` again, its manoeuvre at `scenario` (written beside
+/// the worksheet, so that a console opening the result can run any case and its twin).
+///
+/// # Errors
+/// The plan's faults cannot be written as singles and their pairs.
+pub fn plan_toml(scenario: &Path, plan: &Plan) -> Result<String, String> {
+    let singles: Vec<Fault> = plan.faults.iter().filter(|f| f.len() == 1).map(|f| f[0]).collect();
+    let pairs = plan.faults.iter().any(|f| f.len() == 2);
+    if with_pairs(&singles, pairs) != plan.faults {
+        return Err("the faults are not a list and (optionally) all its pairs".into());
+    }
+    let words: Vec<String> = singles.iter().map(ToString::to_string).collect();
+    let controllers: Vec<&str> = plan.controllers.iter().map(|c| c.name()).collect();
+    #[derive(Serialize)]
+    struct Written<'a> {
+        scenario: String,
+        faults: &'a [String],
+        pairs: bool,
+        times: &'a [f64],
+        controllers: &'a [&'a str],
+    }
+    let w = Written {
+        scenario: scenario.display().to_string(),
+        faults: &words,
+        pairs,
+        times: &plan.times,
+        controllers: &controllers,
+    };
+    toml::to_string(&w).map_err(|e| e.to_string())
+}
+
+/// A campaign's result as `tvc campaign --out DIR` writes it: the plan and the worksheet.
+#[derive(Debug, Clone)]
+pub struct Worksheet {
+    /// What ran.
+    pub plan: Plan,
+    /// The worksheet's rows, [`COLUMNS`] in order, in case order.
+    pub rows: Vec<Vec<String>>,
+}
+
+/// The column of the worksheet named.
+#[must_use]
+pub fn column(name: &str) -> usize {
+    COLUMNS.iter().position(|c| *c == name).unwrap_or_else(|| unreachable!("no column {name}"))
+}
+
+impl Worksheet {
+    /// Open `DIR/campaign.toml` and `DIR/fmea.csv`.
+    ///
+    /// # Errors
+    /// Either is missing or wrong (the file named).
+    pub fn open(dir: &Path) -> Result<Self, String> {
+        let plan = load(&dir.join("campaign.toml")).map_err(|e| e.to_string())?;
+        let csv_path = dir.join("fmea.csv");
+        let text = std::fs::read_to_string(&csv_path).map_err(|e| format!("{}: {e}", csv_path.display()))?;
+        let rows = merge(&[(csv_path.display().to_string(), text)])?;
+        if rows.len() != plan.cases().len() {
+            return Err(format!(
+                "{}: {} rows, but {} plans {} cases (a shard? merge them first)",
+                csv_path.display(),
+                rows.len(),
+                dir.join("campaign.toml").display(),
+                plan.cases().len()
+            ));
+        }
+        Ok(Self { plan, rows })
+    }
+
+    /// Row `k`'s case: its controller, faults and time, read back from its cells.
+    ///
+    /// # Errors
+    /// A cell is not what the worksheet writes.
+    pub fn case(&self, k: usize) -> Result<(ControllerKind, Vec<Fault>, f64), String> {
+        let r = self.rows.get(k).ok_or_else(|| format!("no case {k}"))?;
+        let controller = parse_controller(&r[column("controller")])?;
+        let faults = r[column("failure mode")].split(" + ").map(parse_fault).collect::<Result<_, _>>()?;
+        let t: f64 = r[column("when (s)")]
+            .parse()
+            .map_err(|_| format!("case {k}: `{}` is not a time", r[column("when (s)")]))?;
+        Ok((controller, faults, t))
+    }
+
+    /// Row `k`'s run and its healthy twin, as scenarios.
+    ///
+    /// # Errors
+    /// As [`Worksheet::case`] and [`Plan::scenario_for`].
+    pub fn scenarios(&self, k: usize) -> Result<(Scenario, Scenario), String> {
+        let (controller, faults, t) = self.case(k)?;
+        Ok((self.plan.scenario_for(controller, &faults, t)?, self.plan.scenario_for(controller, &[], 0.0)?))
+    }
+
+    /// Row `k`'s severity, 1 to 4 (0 when the cell is not one).
+    #[must_use]
+    pub fn severity(&self, k: usize) -> u8 {
+        severity_of(&self.rows[k])
+    }
+
+    /// The rows in the order of column `col`, descending when asked: numbers as numbers,
+    /// words as words, ties in case order.
+    #[must_use]
+    pub fn order(&self, col: usize, descending: bool) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.rows.len()).collect();
+        let key = |k: usize| {
+            let cell = &self.rows[k][col];
+            let number = cell.split_whitespace().next().and_then(|w| w.parse::<f64>().ok());
+            (number, cell.clone())
+        };
+        order.sort_by(|&a, &b| {
+            let (ka, kb) = (key(a), key(b));
+            let o = match (ka.0, kb.0) {
+                (Some(x), Some(y)) => x.total_cmp(&y),
+                (Some(_), None) => std::cmp::Ordering::Less,
+                (None, Some(_)) => std::cmp::Ordering::Greater,
+                (None, None) => ka.1.cmp(&kb.1),
+            };
+            if descending { o.reverse() } else { o }
+        });
+        order
+    }
+}
+
+/// A row's severity from its cell, 1 to 4 (0 when it is not one).
+#[must_use]
+pub fn severity_of(cells: &[String]) -> u8 {
+    cells.get(column("severity")).and_then(|c| c.chars().next()).and_then(|c| c.to_digit(10)).map_or(0, |d| d as u8)
+}
+
+/// The heatmap of a worksheet: a row per controller and failure mode (`flcu: tm rock 1`), a
+/// column per time, each cell a severity (0 where no case is), and each cell's row index.
+#[must_use]
+pub fn heatmap(rows: &[Vec<String>]) -> (Vec<String>, Vec<String>, Vec<Vec<u8>>, Vec<Vec<Option<usize>>>) {
+    let (ctl, mode, when) = (column("controller"), column("failure mode"), column("when (s)"));
+    let mut modes: Vec<String> = Vec::new();
+    let mut times: Vec<String> = Vec::new();
+    for r in rows {
+        let m = format!("{}: {}", r[ctl], r[mode]);
+        if !modes.contains(&m) {
+            modes.push(m);
+        }
+        if !times.contains(&r[when]) {
+            times.push(r[when].clone());
+        }
+    }
+    let mut grid = vec![vec![0u8; times.len()]; modes.len()];
+    let mut cases = vec![vec![None; times.len()]; modes.len()];
+    for (k, r) in rows.iter().enumerate() {
+        let m = format!("{}: {}", r[ctl], r[mode]);
+        let (Some(i), Some(j)) = (modes.iter().position(|x| *x == m), times.iter().position(|t| *t == r[when])) else {
+            continue;
+        };
+        grid[i][j] = severity_of(r);
+        cases[i][j] = Some(k);
+    }
+    (modes, times, grid, cases)
+}
+
 /// A campaign file: what runs, relative paths from the file's folder.
 #[derive(Debug, Clone, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -370,10 +526,19 @@ struct RawPlan {
 /// # Errors
 /// The file or the scenario it names is wrong (file, line, field).
 pub fn load(path: &Path) -> Result<Plan, crate::diag::FileError> {
+    load_with_source(path).map(|(plan, _)| plan)
+}
+
+/// [`load`], and the path of the manoeuvre's scenario it names.
+///
+/// # Errors
+/// As [`load`].
+pub fn load_with_source(path: &Path) -> Result<(Plan, std::path::PathBuf), crate::diag::FileError> {
     let text = crate::diag::read_file(path)?;
     let raw: RawPlan = crate::diag::from_toml(path, &text)?;
     let field = |field: &str, message: String| crate::diag::FieldError::new(field, message).in_file(path, &text);
-    let scenario = Scenario::load(&path.parent().unwrap_or(Path::new(".")).join(&raw.scenario))?;
+    let source = path.parent().unwrap_or(Path::new(".")).join(&raw.scenario);
+    let scenario = Scenario::load(&source)?;
     let faults = match raw.faults {
         None => every_fault(raw.pairs),
         Some(words) => {
@@ -399,5 +564,5 @@ pub fn load(path: &Path) -> Result<Plan, crate::diag::FileError> {
         .enumerate()
         .map(|(i, c)| parse_controller(c).map_err(|m| field(&format!("controllers[{i}]"), m)))
         .collect::<Result<_, _>>()?;
-    Ok(Plan { scenario, faults, times: raw.times, controllers })
+    Ok((Plan { scenario, faults, times: raw.times, controllers }, source))
 }

@@ -80,6 +80,9 @@ pub enum View {
     ToggleControl,
     /// The terminal's workbench: XY, spectrum and A/B cursors over the charts' window.
     ToggleWorkbench,
+    /// The terminal's campaign view (a console opened with `--campaign DIR`): the FMEA
+    /// worksheet, sorted and selected, the case under the selection opened by Enter.
+    ToggleCampaign,
 }
 
 /// What a key does.
@@ -221,6 +224,12 @@ pub fn bindings() -> Vec<Binding> {
             V(View::ToggleWorkbench),
             "b",
             "workbench: XY and spectrum of any signals, A/B cursors ( ), over the charts' window",
+        ),
+        terminal(
+            C('o'),
+            V(View::ToggleCampaign),
+            "o",
+            "campaign view (tvc --campaign DIR): ↑ ↓ select, s sort, Enter opens the case, its twin beside",
         ),
         row(C('w'), Bound::Command(Command::ToggleRecording), "w", "start / stop recording to CSV"),
         row(C('p'), V(View::ToggleChartPause), "p", "pause / follow the charts (the simulation runs on)"),

@@ -7,7 +7,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Axis as ChartAxis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Wrap};
+use ratatui::widgets::{Axis as ChartAxis, Block, Cell, Chart, Clear, Dataset, GraphType, Paragraph, Row, Table, Wrap};
 use tvc_core::{Board, Channel, RunState, Session, Shape, Verdict, Waveform};
 use tvc_faces::Seat;
 
@@ -213,6 +213,8 @@ pub fn draw<S: Seat>(app: &App<S>, f: &mut Frame) {
         draw_class(app, f, charts);
     } else if b.run_state == RunState::Briefing {
         draw_briefing(&b, f, charts);
+    } else if let (true, Some(view)) = (app.campaign_shown, &app.campaign) {
+        draw_campaign(view, f, charts);
     } else if let Some(bench) = &app.bench {
         super::bench::draw(app, bench, f, charts);
     } else if app.lesson_view {
@@ -221,6 +223,50 @@ pub fn draw<S: Seat>(app: &App<S>, f: &mut Frame) {
     if app.help {
         draw_help(f, area);
     }
+}
+
+/// The campaign's worksheet over the charts: a row per case, the selection highlighted
+/// and kept in view, the sorted column marked, the severity coloured as the heatmap is.
+fn draw_campaign(view: &tvc_faces::campaign::CampaignView, f: &mut Frame, area: Rect) {
+    use tvc_faces::campaign::SHOWN;
+    f.render_widget(Clear, area);
+    let header = Row::new(SHOWN.iter().enumerate().map(|(k, (_, h))| {
+        let mark = if view.sort.0 == k { if view.sort.1 { " ▼" } else { " ▲" } } else { "" };
+        Cell::from(format!("{h}{mark}"))
+    }))
+    .style(Style::new().bold());
+    let visible = usize::from(area.height.saturating_sub(4)).max(1);
+    let first = view.selected.saturating_sub(visible.saturating_sub(1));
+    let rows = view.order.iter().enumerate().skip(first).take(visible).map(|(k, &r)| {
+        let colour = match view.worksheet.severity(r) {
+            4 => Color::Red,
+            3 => Color::LightRed,
+            2 => Color::Yellow,
+            _ => Color::Green,
+        };
+        let cells = view.cells(r).into_iter().enumerate().map(|(c, text)| {
+            let cell = Cell::from(text.to_string());
+            if c == 4 { cell.style(Style::new().fg(colour)) } else { cell }
+        });
+        let row = Row::new(cells);
+        if k == view.selected { row.style(Style::new().reversed()) } else { row }
+    });
+    let widths = [
+        Constraint::Length(4),
+        Constraint::Length(10),
+        Constraint::Fill(1),
+        Constraint::Length(9),
+        Constraint::Length(18),
+        Constraint::Length(10),
+        Constraint::Fill(2),
+    ];
+    let title = format!(
+        " campaign {}: case {} of {} · ↑ ↓ · s sort · Enter opens · Esc ",
+        view.worksheet.plan.scenario.name,
+        view.selected + 1,
+        view.order.len()
+    );
+    f.render_widget(Table::new(rows, widths).header(header).block(Block::bordered().title(title)), area);
 }
 
 /// A review's timeline: the whole run as a bar, each mark a letter where it falls (F a fault,

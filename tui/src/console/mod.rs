@@ -35,6 +35,19 @@ pub enum Action {
     Menu(i32),
     /// Put the malfunction under the menu's cursor on the command line, to fire or arm.
     MenuPick,
+    /// A key of the campaign view (while it is shown).
+    Campaign(CampaignKey),
+}
+
+/// What a key does in the campaign view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CampaignKey {
+    /// Move the selection by rows.
+    Move(isize),
+    /// Sort on the next column (again on the same: reversed).
+    NextSort,
+    /// Open the selected case: its run to the end, its twin's rows for the workbench.
+    Open,
 }
 
 /// Which lower chart channels are shown.
@@ -91,6 +104,10 @@ pub struct App<S: Seat = Session> {
     pub fps: f64,
     /// Quit requested.
     pub quit: bool,
+    /// A campaign's result (`--campaign DIR`), and whether its view is over the charts.
+    pub campaign: Option<tvc_faces::campaign::CampaignView>,
+    /// The campaign view is shown.
+    pub campaign_shown: bool,
 }
 
 impl<S: Seat> App<S> {
@@ -117,7 +134,29 @@ impl<S: Seat> App<S> {
             expert: false,
             fps: 0.0,
             quit: false,
+            campaign: None,
+            campaign_shown: false,
         }
+    }
+
+    /// A console on a campaign's result: its view shown, on the worst case's run.
+    ///
+    /// # Errors
+    /// The seat cannot take the case's session (a seat on a server), or the case does not run.
+    pub fn with_campaign(mut self, view: tvc_faces::campaign::CampaignView) -> Result<Self, String> {
+        self.campaign = Some(view);
+        self.open_case()?;
+        self.campaign_shown = true;
+        Ok(self)
+    }
+
+    /// Open the campaign's selected case as the session.
+    fn open_case(&mut self) -> Result<(), String> {
+        let Some(view) = &mut self.campaign else { return Err("no campaign: open one with tvc --campaign DIR".into()) };
+        let opened = view.open_selected()?;
+        self.session.take_session(opened.session)?;
+        (self.chart_end, self.cursor) = (None, None);
+        Ok(())
     }
 
     /// Map a key to an action (the command line takes keys while open).
@@ -145,6 +184,19 @@ impl<S: Seat> App<S> {
                 KeyCode::Down => return Some(Action::Menu(1)),
                 KeyCode::Enter => return Some(Action::MenuPick),
                 KeyCode::Esc => return Some(Action::View(View::ToggleClass)),
+                _ => {}
+            }
+        }
+        // The campaign view takes the arrows, s, Enter and Esc; other keys act as ever.
+        if self.campaign_shown && self.campaign.is_some() {
+            match key.code {
+                KeyCode::Up => return Some(Action::Campaign(CampaignKey::Move(-1))),
+                KeyCode::Down => return Some(Action::Campaign(CampaignKey::Move(1))),
+                KeyCode::PageUp => return Some(Action::Campaign(CampaignKey::Move(-10))),
+                KeyCode::PageDown => return Some(Action::Campaign(CampaignKey::Move(10))),
+                KeyCode::Char('s') => return Some(Action::Campaign(CampaignKey::NextSort)),
+                KeyCode::Enter => return Some(Action::Campaign(CampaignKey::Open)),
+                KeyCode::Esc => return Some(Action::View(View::ToggleCampaign)),
                 _ => {}
             }
         }
@@ -284,6 +336,27 @@ impl<S: Seat> App<S> {
                     && !bench.apply(b, at)
                 {
                     self.bench = None;
+                }
+            }
+            Action::Campaign(k) => {
+                if let Some(view) = &mut self.campaign {
+                    match k {
+                        CampaignKey::Move(d) => view.step(d),
+                        CampaignKey::NextSort => view.next_sort(),
+                        CampaignKey::Open => match self.open_case() {
+                            Ok(()) => self.campaign_shown = false,
+                            Err(e) => self.session.tell(format!("the case did not open: {e}")),
+                        },
+                    }
+                }
+            }
+            Action::View(View::ToggleCampaign) => {
+                if self.campaign.is_some() {
+                    self.campaign_shown = !self.campaign_shown;
+                } else {
+                    self.campaign_shown = false;
+                    self.session
+                        .tell("no campaign: open one with tvc --campaign DIR (written by tvc campaign --out DIR)");
                 }
             }
             Action::View(View::ToggleWorkbench) => {
