@@ -90,9 +90,7 @@ fn a_written_result_opens_again_with_each_case_and_its_twin() {
     let rows: Vec<Vec<String>> =
         campaign::run(&plan, None, 2, &|| {}).expect("runs").into_iter().map(|r| r.cells).collect();
     let dir = std::env::temp_dir().join(format!("tvc-campaign-open-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
-    std::fs::write(dir.join("campaign.toml"), campaign::plan_toml(&path, &plan).expect("plan")).expect("write");
-    std::fs::write(dir.join("fmea.csv"), campaign::csv(&rows).expect("csv")).expect("write");
+    campaign::save(&dir, &rows, Some(&campaign::plan_toml(&path, &plan).expect("plan"))).expect("save");
     let w = campaign::Worksheet::open(&dir).expect("opens");
     assert_eq!(w.plan.faults, plan.faults, "singles and their pairs, read back");
     assert_eq!((w.plan.times.clone(), w.plan.controllers.clone()), (plan.times.clone(), plan.controllers.clone()));
@@ -118,9 +116,9 @@ fn a_written_result_opens_again_with_each_case_and_its_twin() {
     let by_time = w.order(campaign::column("when (s)"), false);
     assert!(by_time.windows(2).all(|p| w.case(p[0]).expect("c").2 <= w.case(p[1]).expect("c").2));
     // The heatmap has a row per controller and failure mode, a column per time.
-    let (modes, times, grid, cases) = campaign::heatmap(&w.rows);
-    assert_eq!((modes.len(), times.len()), (2 * 6, 2));
-    assert_eq!(grid[0][1], w.severity(cases[0][1].expect("a case")));
+    let map = campaign::heatmap(&w.rows);
+    assert_eq!((map.modes.len(), map.times.len()), (2 * 6, 2));
+    assert_eq!(map.severity[0][1], w.severity(map.cases[0][1].expect("a case")));
     // A shard's worksheet is not the whole result.
     std::fs::write(dir.join("fmea.csv"), campaign::csv(&rows[..5]).expect("csv")).expect("write");
     let e = campaign::Worksheet::open(&dir).expect_err("a shard");

@@ -19,6 +19,10 @@ pub const SHOWN: [(&str, &str); 7] = [
     ("detection", "detection"),
 ];
 
+/// The colours of severities 1 to 4 (none, minor, major, loss of control), as RGB: the
+/// heatmap's PNG and the desktop console's heatmap paint with them.
+pub const SEVERITY_RGB: [(u8, u8, u8); 4] = [(90, 170, 90), (235, 200, 60), (240, 130, 40), (200, 40, 40)];
+
 /// A campaign's result, as a console shows it.
 #[derive(Debug, Clone)]
 pub struct CampaignView {

@@ -75,8 +75,15 @@ fn draw(
 }
 
 /// The colours of severities 1 to 4 (none, minor, major, loss of control).
-const SEVERITY: [RGBColor; 4] =
-    [RGBColor(90, 170, 90), RGBColor(235, 200, 60), RGBColor(240, 130, 40), RGBColor(200, 40, 40)];
+const SEVERITY: [RGBColor; 4] = {
+    let c = crate::campaign::SEVERITY_RGB;
+    [
+        RGBColor(c[0].0, c[0].1, c[0].2),
+        RGBColor(c[1].0, c[1].1, c[1].2),
+        RGBColor(c[2].0, c[2].1, c[2].2),
+        RGBColor(c[3].0, c[3].1, c[3].2),
+    ]
+};
 
 /// A campaign's heatmap: a row per failure mode, a column per time, each cell coloured by
 /// its severity (1 to 4; 0 for a case not run), into `path`.

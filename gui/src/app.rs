@@ -51,6 +51,8 @@ pub struct ConsoleApp<S: Seat = Session> {
     confirm_reset: bool,
     analysis: Option<AnalysisJob>,
     workbench: crate::workbench::Workbench,
+    /// A campaign's result, when opened with one.
+    campaign: Option<tvc_faces::campaign::CampaignView>,
     timing: FrameTiming,
     quit_after: Option<f64>,
     stats_path: Option<std::path::PathBuf>,
@@ -113,6 +115,7 @@ impl<S: Seat> ConsoleApp<S> {
             confirm_reset: false,
             analysis: None,
             workbench: crate::workbench::Workbench::default(),
+            campaign: None,
             timing: FrameTiming::default(),
             quit_after: None,
             stats_path: None,
@@ -122,6 +125,41 @@ impl<S: Seat> ConsoleApp<S> {
             cpu_start: tvc_core::pacing::process_cpu_seconds(),
             worst_lag: 0.0,
         }
+    }
+
+    /// A console on a campaign's result: on its tab, the worst case's run the session.
+    ///
+    /// # Errors
+    /// The seat cannot take a case's session (a seat on a server), or the case does not run.
+    pub fn with_campaign(mut self, view: tvc_faces::campaign::CampaignView) -> Result<Self, String> {
+        self.campaign = Some(view);
+        self.open_case()?;
+        self.prefs.tab = Tab::Campaign;
+        Ok(self)
+    }
+
+    /// The campaign's result, when opened with one.
+    #[must_use]
+    pub fn campaign(&self) -> Option<&tvc_faces::campaign::CampaignView> {
+        self.campaign.as_ref()
+    }
+
+    /// Open the campaign's selected case: its run the session, its healthy twin the
+    /// workbench's ghost.
+    fn open_case(&mut self) -> Result<(), String> {
+        let Some(view) = &mut self.campaign else { return Err("no campaign: open one with --campaign DIR".into()) };
+        let opened = view.open_selected()?;
+        self.session.take_session(opened.session)?;
+        self.board = self.session.board();
+        self.workbench.ghost = Some(crate::workbench::Ghost {
+            label: "healthy twin".into(),
+            rows: opened.twin,
+            first_fault: None,
+            marks: Vec::new(),
+            offset: 0.0,
+        });
+        self.workbench.message = format!("{}: the ghost is its healthy twin", opened.label);
+        Ok(())
     }
 
     /// Start the analysis of the present configuration and controller.
@@ -402,7 +440,8 @@ impl<S: Seat> ConsoleApp<S> {
         });
         egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {
-                for tab in Tab::ALL {
+                // The campaign's tab is there when one is open.
+                for tab in Tab::ALL.into_iter().filter(|t| *t != Tab::Campaign || self.campaign.is_some()) {
                     let title = if tab == Tab::Alarms {
                         format!("alarms ({})", self.board.unacknowledged)
                     } else {
@@ -531,6 +570,18 @@ impl<S: Seat> ConsoleApp<S> {
             Tab::Workbench => {
                 let (t0, t1) = self.chart_view.range(now);
                 crate::workbench::show(ui, &mut self.workbench, &self.session, &mut self.prefs.layouts, t0, t1);
+            }
+            Tab::Campaign => {
+                let Some(view) = &mut self.campaign else {
+                    ui.label("No campaign is open: tvc campaign SCENARIO --times … --out DIR writes one, tvc-gui --campaign DIR opens it here.");
+                    return;
+                };
+                if crate::campaign::show(ui, view) {
+                    match self.open_case() {
+                        Ok(()) => self.prefs.tab = Tab::Workbench,
+                        Err(e) => self.session.tell(format!("the case did not open: {e}")),
+                    }
+                }
             }
             Tab::Analysis => {
                 let stale = self

@@ -28,12 +28,14 @@ pub enum Tab {
     Analysis,
     /// The fault exploration workbench: any signal, XY, spectrum, cursors, overlays.
     Workbench,
+    /// A campaign's heatmap and worksheet (`--campaign DIR`).
+    Campaign,
 }
 
 impl Tab {
     /// Every tab, in order.
-    pub const ALL: [Tab; 7] =
-        [Tab::Charts, Tab::Circuit, Tab::Attitude, Tab::Alarms, Tab::Log, Tab::Analysis, Tab::Workbench];
+    pub const ALL: [Tab; 8] =
+        [Tab::Charts, Tab::Circuit, Tab::Attitude, Tab::Alarms, Tab::Log, Tab::Analysis, Tab::Workbench, Tab::Campaign];
 
     /// Its title.
     #[must_use]
@@ -46,6 +48,7 @@ impl Tab {
             Tab::Log => "event log",
             Tab::Analysis => "analysis",
             Tab::Workbench => "workbench",
+            Tab::Campaign => "campaign",
         }
     }
 }

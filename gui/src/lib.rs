@@ -10,6 +10,7 @@
 pub mod analysis;
 pub mod app;
 pub mod attitude;
+pub mod campaign;
 pub mod charts;
 pub mod circuit;
 pub mod console;

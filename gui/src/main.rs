@@ -103,6 +103,14 @@ fn main() -> ExitCode {
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }
+    // A campaign's result is read before the window opens, and its bad file named.
+    let campaign = match cli.open.campaign() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: --campaign: {e}");
+            return ExitCode::from(2);
+        }
+    };
     // A layout file is read before the window opens; a saved layout's name is looked up in
     // the preferences the window opens with.
     if let Some(name) = &cli.workbench
@@ -141,6 +149,9 @@ fn main() -> ExitCode {
                 let layout = layout_named(name, &saved)?;
                 app.set_tab(tvc_gui::Tab::Workbench);
                 app.workbench_mut().load_layout(&layout);
+            }
+            if let Some(view) = campaign {
+                app = app.with_campaign(view)?;
             }
             Ok(Box::new(app))
         }),

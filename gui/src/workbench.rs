@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use egui::{Color32, RichText};
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{Line, LineStyle, Plot, PlotPoints, VLine};
 use egui_tiles::{SimplificationOptions, TileId, Tiles, Tree, UiResponse};
 use serde::{Deserialize, Serialize};
 use tvc_core::analysis::signals::{self, Row, Signal};
@@ -192,6 +192,8 @@ struct Data<'a> {
     rows: &'a [Row],
     ghost: &'a [Row],
     ghost_label: &'a str,
+    /// The faults in the window (time, what), marked on every time pane.
+    faults: &'a [(f64, String)],
     ks: f64,
     t0: f64,
     t1: f64,
@@ -204,6 +206,9 @@ struct Data<'a> {
     /// The pane last clicked, for the + buttons.
     target: Option<TileId>,
 }
+
+/// The faults' lines on the time panes (the charts' and the timeline's red).
+const FAULT: Color32 = Color32::from_rgb(210, 30, 30);
 
 const COLOURS: [Color32; 6] = [
     Color32::from_rgb(80, 200, 240),
@@ -274,6 +279,14 @@ impl Data<'_> {
                     remove = Some(i);
                 }
             }
+            // The names above are the key (each in its trace's colour): a legend inside the
+            // plot would cover the traces.
+            if !self.ghost.is_empty() {
+                ui.label(RichText::new(format!("dashed: {}", self.ghost_label)).weak());
+            }
+            if !self.faults.is_empty() {
+                ui.label(RichText::new("red lines: faults").color(FAULT));
+            }
             if self.target == Some(tile_id) {
                 ui.label(RichText::new("(+ adds here)").weak());
             }
@@ -297,8 +310,8 @@ impl Data<'_> {
                 .collect()
         };
         let (a, b) = (self.a, self.b);
+        let faults = self.faults;
         let r = Plot::new(("wb-time", tile_id))
-            .legend(Legend::default().position(egui_plot::Corner::LeftTop).background_alpha(0.6))
             .allow_drag(false)
             .allow_scroll(false)
             .allow_zoom(false)
@@ -314,6 +327,10 @@ impl Data<'_> {
                 }
                 for (i, (name, pts)) in live.into_iter().enumerate() {
                     plot_ui.line(Line::new(name, PlotPoints::from(pts)).color(COLOURS[i % COLOURS.len()]).width(1.5));
+                }
+                for (t, what) in faults {
+                    plot_ui
+                        .vline(VLine::new(what.clone(), *t).color(FAULT).width(1.0).style(LineStyle::dashed_dense()));
                 }
                 for (t, c, n) in [(a, CURSOR_A, "A"), (b, CURSOR_B, "B")] {
                     if let Some(t) = t {
@@ -652,6 +669,10 @@ fn first_fault<S: Seat>(session: &S, t0: f64, t1: f64) -> Option<f64> {
 /// Draw the workbench over the session's visible window `t0..t1`; `layouts` are the saved
 /// ones (the preferences').
 pub fn show<S: Seat>(ui: &mut egui::Ui, wb: &mut Workbench, session: &S, layouts: &mut Vec<Layout>, t0: f64, t1: f64) {
+    // A window reaching before the session's first row starts at that row instead: at 2.5 s
+    // a 5 s window shows 0 to 5 s, not an empty −2.5 to 0 s.
+    let start = session.history().start().unwrap_or(0.0);
+    let (t0, t1) = if t0 < start { (start, start + (t1 - t0)) } else { (t0, t1) };
     let ks = session.params().flexseal.spring_rate;
     let rows: Vec<Row> = session.history().recent_between(t0, t1).copied().collect();
     if let Some(said) = wb.shot.lock().ok().and_then(|mut m| m.take()) {
@@ -667,10 +688,17 @@ pub fn show<S: Seat>(ui: &mut egui::Ui, wb: &mut Workbench, session: &S, layouts
     });
     let ghost_rows = wb.ghost.as_ref().map(|g| g.between(t0, t1)).unwrap_or_default();
     let ghost_label = wb.ghost.as_ref().map(|g| g.label.clone()).unwrap_or_default();
+    let faults: Vec<(f64, String)> = session
+        .marks_between(t0, t1)
+        .into_iter()
+        .filter(|m| m.kind == tvc_core::marks::MarkKind::Fault)
+        .map(|m| (m.t, m.label))
+        .collect();
     let mut data = Data {
         rows: &rows,
         ghost: &ghost_rows,
         ghost_label: &ghost_label,
+        faults: &faults,
         ks,
         t0,
         t1,

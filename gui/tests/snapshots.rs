@@ -152,3 +152,58 @@ fn a_reviewed_run_with_its_timeline() {
     let e = h.state().session().engine();
     assert!(e.supply().pump_failed[1] && e.time() > t && e.time() < 10.7, "pump B failed at the mark, {} s", e.time());
 }
+
+/// A small campaign's result as `tvc campaign --out DIR` writes it.
+fn campaign_dir() -> std::path::PathBuf {
+    use tvc_core::analysis::campaign;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/flight-sine-5hz.toml");
+    let faults = ["tm rock 1", "tm rock 2", "pump a fail"].map(|w| campaign::parse_fault(w).expect("fault"));
+    let plan = campaign::Plan {
+        scenario: tvc_core::Scenario::load(&path).expect("scenario"),
+        faults: campaign::with_pairs(&faults, false),
+        times: vec![0.3, 0.6, 0.9],
+        controllers: vec![tvc_core::ControllerKind::Flcu, tvc_core::ControllerKind::Ilcu],
+    };
+    let rows: Vec<Vec<String>> =
+        campaign::run(&plan, None, 2, &|| {}).expect("runs").into_iter().map(|r| r.cells).collect();
+    let dir = std::env::temp_dir().join(format!("tvc-gui-campaign-{}", std::process::id()));
+    campaign::save(&dir, &rows, Some(&campaign::plan_toml(&path, &plan).expect("plan"))).expect("save");
+    dir
+}
+
+#[test]
+fn the_campaign_tab_shows_the_heatmap_and_opens_a_case_beside_its_twin() {
+    let dir = campaign_dir();
+    let view = tvc_faces::campaign::CampaignView::open(&dir).expect("opens");
+    let app = ConsoleApp::on_config("flight", Box::new(ManualClock::default()), Prefs::default()).expect("flight");
+    let mut app = app.with_campaign(view).expect("the worst case runs");
+    app.set_show_timing(false);
+    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
+        tvc_gui::app::install_fonts(&cc.egui_ctx);
+        app
+    });
+    h.run();
+    h.get_by_label("campaign of flight 5 Hz pitch sine");
+    h.get_by_label("flcu: tm rock 1");
+    h.get_by_label("ilcu: pump a fail");
+    h.get_by_label("severity ▼");
+    h.snapshot("campaign");
+    // Sorting by the failure mode: a click on its heading.
+    h.get_by_label("failure mode").click();
+    h.run();
+    assert_eq!(h.state().campaign().map(|v| v.sort), Some((2, false)));
+    // A click on a case's row selects it; "open case N" runs it, on the workbench, with its
+    // healthy twin as the ghost.
+    let target = h.state().campaign().map(|v| v.order[3]).expect("a row");
+    let mode = h.state().campaign().map(|v| v.cells(target)[2].to_string()).expect("cell");
+    h.get_by_label(&target.to_string()).click();
+    h.run();
+    h.get_by_label(&format!("open case {target}")).click();
+    h.run();
+    let app = h.state();
+    assert_eq!(app.prefs().tab, Tab::Workbench);
+    assert_eq!(app.campaign().and_then(|v| v.opened), Some(target));
+    assert_eq!(app.workbench().ghost.as_ref().map(|g| g.label.as_str()), Some("healthy twin"));
+    assert!(app.workbench().message.starts_with(&format!("case {target}: {mode} at ")), "{}", app.workbench().message);
+    let _ = std::fs::remove_dir_all(&dir);
+}

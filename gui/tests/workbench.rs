@@ -77,7 +77,8 @@ fn the_flexseal_hysteresis_as_xy_beside_the_spectrum_of_the_error() {
     freeze(&mut h);
     assert!(matches!(h.state().workbench().panes()[1], Pane::Xy { .. }));
     h.get_by_label_contains("colour: time, blue");
-    h.get_by_label_contains("area enclosed");
+    h.get_by_label_contains("area per cycle");
+    h.get_by_label_contains("over the window");
     h.get_by_label_contains("peak 1.000 Hz");
     h.snapshot("workbench_flexseal_xy_spectrum");
 }
@@ -116,7 +117,7 @@ fn a_run_over_the_ghost_of_the_last_one() {
     freeze(&mut h);
     assert!(h.state().session().engine().time() > 1.4, "the second run ran");
     h.get_by_label_contains("ghost: last run");
-    assert!(h.query_all_by_label_contains("(last run)").count() > 0, "ghost traces in the legends");
+    assert!(h.query_all_by_label("dashed: last run").count() > 0, "the ghost's key above each time pane");
     h.snapshot("workbench_overlay");
 }
 
@@ -176,4 +177,17 @@ fn the_ghost_aligns_on_a_chosen_event_and_the_view_exports_as_csv_and_png() {
     let picture = image::open(&png).expect("the PNG").to_rgba8();
     assert_eq!(picture.dimensions(), (1500, 950));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_time_panes_mark_the_faults_and_start_at_the_first_row() {
+    // At 2.5 s with a 5 s window the panes show 0 to 5 s (no empty −2.5 to 0 s), the lost
+    // torque motor at 1 s marked, and no legend over the traces (the names above are the key).
+    let (mut h, clock) = workbench(&["sine rock 0.5 2"], 1.0, 5.0);
+    h.state_mut().session_mut().run_line("tm rock 1").expect("fault");
+    advance(&mut h, &clock, 1.5);
+    freeze(&mut h);
+    assert!(h.query_all_by_label("red lines: faults").count() > 0, "each time pane keys its fault lines");
+    h.get_by_label_contains("t = 2.5");
+    h.snapshot("workbench_fault_marks_from_the_start");
 }

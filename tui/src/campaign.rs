@@ -154,20 +154,16 @@ fn write(rows: &[Vec<String>], out: Option<&Path>, title: &str, plan: Option<&st
         print!("{md}");
         return Ok(());
     };
-    std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    campaign::save(dir, rows, plan).with_context(|| format!("{}", dir.display()))?;
     std::fs::write(dir.join("fmea.md"), &md)?;
-    std::fs::write(dir.join("fmea.csv"), campaign::csv(rows).map_err(anyhow::Error::msg)?)?;
-    if let Some(text) = plan {
-        std::fs::write(dir.join("campaign.toml"), text)?;
-    }
     // The heatmap: a row per controller and failure mode, a column per time.
-    let (modes, times, grid, _) = campaign::heatmap(rows);
+    let map = campaign::heatmap(rows);
     tvc_faces::plot::heatmap_png(
         &dir.join("heatmap.png"),
         &format!("{title}: severity by fault and time"),
-        &modes,
-        &times,
-        &grid,
+        &map.modes,
+        &map.times,
+        &map.severity,
     )?;
     eprintln!("wrote {}/fmea.md, fmea.csv and heatmap.png ({} runs)", dir.display(), rows.len());
     Ok(())

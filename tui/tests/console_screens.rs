@@ -405,9 +405,7 @@ fn campaign_dir(tag: &str) -> std::path::PathBuf {
     let rows: Vec<Vec<String>> =
         campaign::run(&plan, None, 2, &|| {}).expect("runs").into_iter().map(|r| r.cells).collect();
     let dir = std::env::temp_dir().join(format!("tvc-console-campaign-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
-    std::fs::write(dir.join("campaign.toml"), campaign::plan_toml(&path, &plan).expect("plan")).expect("write");
-    std::fs::write(dir.join("fmea.csv"), campaign::csv(&rows).expect("csv")).expect("write");
+    campaign::save(&dir, &rows, Some(&campaign::plan_toml(&path, &plan).expect("plan"))).expect("save");
     dir
 }
 

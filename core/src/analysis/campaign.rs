@@ -381,6 +381,20 @@ pub fn plan_toml(scenario: &Path, plan: &Plan) -> Result<String, String> {
     toml::to_string(&w).map_err(|e| e.to_string())
 }
 
+/// Write a campaign's result into `dir` as [`Worksheet::open`] reads it: `fmea.csv`, and
+/// `campaign.toml` (the campaign file that runs it again, [`plan_toml`]) when given.
+///
+/// # Errors
+/// The folder or a file cannot be written.
+pub fn save(dir: &Path, rows: &[Vec<String>], plan: Option<&str>) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    std::fs::write(dir.join("fmea.csv"), csv(rows).map_err(std::io::Error::other)?)?;
+    if let Some(text) = plan {
+        std::fs::write(dir.join("campaign.toml"), text)?;
+    }
+    Ok(())
+}
+
 /// A campaign's result as `tvc campaign --out DIR` writes it: the plan and the worksheet.
 #[derive(Debug, Clone)]
 pub struct Worksheet {
@@ -477,10 +491,22 @@ pub fn severity_of(cells: &[String]) -> u8 {
     cells.get(column("severity")).and_then(|c| c.chars().next()).and_then(|c| c.to_digit(10)).map_or(0, |d| d as u8)
 }
 
-/// The heatmap of a worksheet: a row per controller and failure mode (`flcu: tm rock 1`), a
-/// column per time, each cell a severity (0 where no case is), and each cell's row index.
+/// A worksheet's heatmap: a row per controller and failure mode, a column per time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heatmap {
+    /// The rows' labels, `flcu: tm rock 1`.
+    pub modes: Vec<String>,
+    /// The columns' labels, the times as the worksheet writes them.
+    pub times: Vec<String>,
+    /// Each cell's severity, 1 to 4 (0 where no case is).
+    pub severity: Vec<Vec<u8>>,
+    /// Each cell's row of the worksheet.
+    pub cases: Vec<Vec<Option<usize>>>,
+}
+
+/// The heatmap of a worksheet.
 #[must_use]
-pub fn heatmap(rows: &[Vec<String>]) -> (Vec<String>, Vec<String>, Vec<Vec<u8>>, Vec<Vec<Option<usize>>>) {
+pub fn heatmap(rows: &[Vec<String>]) -> Heatmap {
     let (ctl, mode, when) = (column("controller"), column("failure mode"), column("when (s)"));
     let mut modes: Vec<String> = Vec::new();
     let mut times: Vec<String> = Vec::new();
@@ -503,7 +529,7 @@ pub fn heatmap(rows: &[Vec<String>]) -> (Vec<String>, Vec<String>, Vec<Vec<u8>>,
         grid[i][j] = severity_of(r);
         cases[i][j] = Some(k);
     }
-    (modes, times, grid, cases)
+    Heatmap { modes, times, severity: grid, cases }
 }
 
 /// A campaign file: what runs, relative paths from the file's folder.

@@ -124,8 +124,8 @@ pub fn loop_area(points: &[[f64; 2]]) -> f64 {
 }
 
 /// The area an XY curve encloses per cycle of its x signal: the curve cut where x rises
-/// through the middle of its range (after falling below it by a tenth of the range, so noise
-/// at the middle starts no cycle), each whole cycle's [`loop_area`], averaged. For a
+/// through the middle of its range (from below it at the start, or after falling below it by
+/// a tenth of the range, so noise at the middle starts no second cycle), each whole cycle's [`loop_area`], averaged. For a
 /// hysteresis loop of torque against angle, the energy dissipated in one cycle. `None`
 /// without one whole cycle.
 #[must_use]
@@ -136,7 +136,8 @@ pub fn loop_area_per_cycle(points: &[[f64; 2]]) -> Option<(f64, usize)> {
         return None;
     }
     let mut starts = Vec::new();
-    let mut armed = false;
+    // A curve that starts below the middle may rise through it at once: that is a start.
+    let mut armed = points[0][0] < mid;
     for (k, w) in points.windows(2).enumerate() {
         if w[0][0] < mid - band {
             armed = true;
