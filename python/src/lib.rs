@@ -14,6 +14,7 @@
 mod analysis;
 mod convert;
 mod session;
+mod studies;
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -287,6 +288,14 @@ fn _tvc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::analyze, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::dispersion, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::campaign_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::campaign_size, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::campaign_run, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::campaign_case, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::sweep_cases, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::sweep_case, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::sweep_table, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::sweep_run, m)?)?;
     m.add_class::<PyParams>()?;
     m.add_class::<PyScenario>()?;
     m.add_class::<session::PySession>()?;

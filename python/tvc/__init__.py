@@ -54,6 +54,7 @@ from .results import (
     analysis_from,
     dispersion_from,
 )
+from .studies import Table, campaign, sweep
 
 __all__ = [
     "COLUMNS",
@@ -77,12 +78,15 @@ __all__ = [
     "SineSweep",
     "Snapshot",
     "StepCheck",
+    "Table",
     "Telemetry",
     "TvcError",
     "analyze",
+    "campaign",
     "configs",
     "dispersion",
     "run",
+    "sweep",
 ]
 
 #: Seconds of telemetry a :class:`Session` keeps unless told (the newest; ``keep=None``

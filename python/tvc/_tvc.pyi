@@ -18,10 +18,18 @@ __all__ = [
     "Snapshot",
     "TvcError",
     "analyze",
+    "campaign_case",
+    "campaign_columns",
+    "campaign_run",
+    "campaign_size",
     "columns",
     "configs",
     "dispersion",
     "run",
+    "sweep_case",
+    "sweep_cases",
+    "sweep_run",
+    "sweep_table",
 ]
 
 DEFAULT_DT: float
@@ -166,3 +174,29 @@ def analyze(config: Union[str, Params, None] = None, controller: Optional[str] =
 
 def dispersion(plan: dict[str, Any]) -> dict[str, Any]:
     """A dispersion as plain dictionaries (``tvc.dispersion`` types them: :class:`tvc.Dispersion`)."""
+
+def campaign_columns() -> list[str]:
+    """The FMEA worksheet's columns."""
+
+def campaign_size(text: str, base: str) -> int:
+    """How many cases a campaign file's text plans."""
+
+def campaign_run(text: str, base: str, jobs: Optional[int] = None) -> list[list[str]]:
+    """The whole campaign on this machine's cores: the worksheet's rows."""
+
+def campaign_case(text: str, base: str, index: int) -> list[str]:
+    """One case's worksheet row, judged against its healthy twin."""
+
+def sweep_cases(set: list[str], random: Optional[int] = None, seed: int = 0) -> list[list[tuple[str, str]]]:
+    """A sweep's cases: the grid of ``PATH=…`` fields, or a seeded random design."""
+
+def sweep_case(path: Union[str, "PathLike[str]"], set: list[tuple[str, str]]) -> bytes:
+    """One sweep case's figures, as bytes for :func:`sweep_table`."""
+
+def sweep_table(cases: list[bytes]) -> tuple[list[str], list[list[str]]]:
+    """A sweep's table from its cases' bytes: header and rows."""
+
+def sweep_run(
+    path: Union[str, "PathLike[str]"], cases: list[list[tuple[str, str]]], jobs: Optional[int] = None
+) -> tuple[list[str], list[list[str]]]:
+    """The whole sweep on this machine's cores: header and rows."""

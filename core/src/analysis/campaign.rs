@@ -560,7 +560,16 @@ pub fn load(path: &Path) -> Result<Plan, crate::diag::FileError> {
 /// # Errors
 /// As [`load`].
 pub fn load_with_source(path: &Path) -> Result<(Plan, std::path::PathBuf), crate::diag::FileError> {
-    let text = crate::diag::read_file(path)?;
+    from_toml_str(path, &crate::diag::read_file(path)?)
+}
+
+/// A campaign file's text, as [`load_with_source`] reads it from `path` (which names it in
+/// errors, and whose folder a relative scenario is found from).
+///
+/// # Errors
+/// As [`load`].
+pub fn from_toml_str(path: &Path, text: &str) -> Result<(Plan, std::path::PathBuf), crate::diag::FileError> {
+    let text = text.to_string();
     let raw: RawPlan = crate::diag::from_toml(path, &text)?;
     let field = |field: &str, message: String| crate::diag::FieldError::new(field, message).in_file(path, &text);
     let source = path.parent().unwrap_or(Path::new(".")).join(&raw.scenario);

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use rand::{Rng, SeedableRng};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::analysis::signals::Row;
 use crate::analysis::window::{self, Window};
@@ -134,10 +134,10 @@ pub fn cases(swept: &[Swept], random: Option<(usize, u64)>) -> Result<Vec<Vec<(S
 }
 
 /// One step of the scenario and how the nozzle answered it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StepFigures {
     /// The channel stepped (pitch, yaw, tilt, rock).
-    pub channel: &'static str,
+    pub channel: String,
     /// When, s.
     pub t: f64,
     /// By how much, deg.
@@ -151,7 +151,7 @@ pub struct StepFigures {
 }
 
 /// One run's figures, over the whole run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Figures {
     /// Per actuator: the figures of `tvc run --metrics` over the whole run.
     pub axes: Vec<window::AxisMetrics>,
@@ -167,7 +167,7 @@ pub struct Figures {
 }
 
 /// A case and what it gave.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Case {
     /// The fields set and their values.
     pub set: Vec<(String, String)>,
@@ -283,7 +283,7 @@ fn steps(s: &Scenario, rows: &[Row]) -> Vec<StepFigures> {
         let band = 0.02 * amplitude.abs();
         let settling_s = span.iter().rev().find(|(_, y)| (y - last).abs() > band).map_or(0.0, |(t, _)| *t);
         out.push(StepFigures {
-            channel: channel.name(),
+            channel: channel.name().to_string(),
             t: at,
             amplitude: *amplitude,
             overshoot_pct,

@@ -2,7 +2,7 @@
 //! metrics of a window per axis (`tvc run --metrics`, `tvc compare`), and the area of an XY
 //! loop (the energy a hysteresis dissipates per cycle).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::analysis::signals::Row;
 use crate::sim::telemetry::column;
@@ -152,10 +152,10 @@ pub fn loop_area_per_cycle(points: &[[f64; 2]]) -> Option<(f64, usize)> {
 }
 
 /// One actuator's metrics over a window.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AxisMetrics {
     /// `tilt` or `rock`.
-    pub axis: &'static str,
+    pub axis: String,
     /// Largest |commanded − measured| angle, deg.
     pub peak_error_deg: f64,
     /// RMS of the position error, deg.
@@ -208,7 +208,7 @@ pub fn metrics(rows: &[Row], window: Window, spool_limit: f64) -> Result<Metrics
             let (cmd, deg, rate, ic, ps, xsv) =
                 (c("cmd_deg"), c("deg"), c("rate_dps"), c("ic_ma"), c("ps_psi"), c("xsv_in"));
             let mut m = AxisMetrics {
-                axis,
+                axis: axis.to_string(),
                 peak_error_deg: 0.0,
                 rms_error_deg: 0.0,
                 peak_rate_dps: 0.0,
