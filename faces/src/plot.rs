@@ -102,7 +102,9 @@ pub fn heatmap_png(
         return Err(std::io::Error::other(format!("{}: no case to draw", path.display())));
     }
     let label_w = 12 + 8 * rows.iter().map(|r| r.chars().count()).max().unwrap_or(0) as u32;
-    let cell = (34u32, 22u32);
+    // Wide enough for the longest time's label (8 px a character at 14 px), so none overlap.
+    let longest = cols.iter().map(|c| c.chars().count()).max().unwrap_or(0) as u32;
+    let cell = ((8 * longest + 8).max(34), 22u32);
     let size = (label_w + cell.0 * cols.len() as u32 + 180, 70 + cell.1 * rows.len() as u32 + 40);
     let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
     draw_heatmap(&mut buf, size, title, (label_w, cell), rows, cols, cells)
