@@ -25,14 +25,21 @@ fn wait_for(session: &str, needle: &str) -> String {
 
 /// Wait up to `seconds` for `needle` on the screen.
 fn wait_within(session: &str, needle: &str, seconds: f64) -> String {
-    for _ in 0..(seconds * 10.0).ceil() as u32 {
+    wait_for_any(session, &[needle], seconds)
+}
+
+/// Wait up to `seconds` for any of `needles` on the screen, looking every 25 ms: a message
+/// line can be replaced within a tenth of a second of wall time at twice real time.
+fn wait_for_any(session: &str, needles: &[&str], seconds: f64) -> String {
+    let until = std::time::Instant::now() + Duration::from_secs_f64(seconds);
+    while std::time::Instant::now() < until {
         let s = screen(session);
-        if s.contains(needle) {
+        if needles.iter().any(|n| s.contains(n)) {
             return s;
         }
-        sleep(Duration::from_millis(100));
+        sleep(Duration::from_millis(25));
     }
-    panic!("`{needle}` never appeared:\n{}", screen(session));
+    panic!("none of {needles:?} appeared:\n{}", screen(session));
 }
 
 #[test]
@@ -161,7 +168,10 @@ fn a_lesson_in_tmux_briefs_refuses_grades_and_exits_on_sigterm_when_frozen() {
     wait_for(&session, "pump B failed");
     sleep(Duration::from_millis(500));
     tmux(&["send-keys", "-t", &session, "a"]);
-    wait_for(&session, "supply pressure low");
+    // The alarm's message may be replaced by the spool and position alarms that follow it
+    // within 0.3 s of the lesson; its row in the alarm list (cut to the panel, "ACTIVE: rock
+    // supply pressu…") stays.
+    wait_for_any(&session, &["supply pressure low", ": rock supply", ": tilt supply"], 10.0);
     tmux(&["send-keys", "-t", &session, ":"]);
     tmux(&["send-keys", "-t", &session, "supply ghu", "Enter"]);
     let end = wait_for(&session, "lesson PASSED");
