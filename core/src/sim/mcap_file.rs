@@ -71,8 +71,9 @@ pub struct McapFile {
     file: File,
     /// Bytes written so far (the next record's offset).
     at: u64,
-    /// The schema and channel records, written again in the summary.
-    declarations: Vec<u8>,
+    /// The schema's and the channel's records, written again in the summary.
+    schema: Vec<u8>,
+    channel: Vec<u8>,
     chunks: Vec<ChunkEntry>,
     sequence: u32,
     messages: u64,
@@ -104,14 +105,14 @@ impl McapFile {
         put_str(&mut body, profile);
         put_str(&mut body, library);
         record(&mut out, op::HEADER, &body);
-        let mut declarations = Vec::new();
+        let (mut schema, mut channel_record) = (Vec::new(), Vec::new());
         body.clear();
         body.extend_from_slice(&ID.to_le_bytes());
         put_str(&mut body, channel.schema.0);
         put_str(&mut body, channel.schema.1);
         body.extend_from_slice(&(channel.schema.2.len() as u32).to_le_bytes());
         body.extend_from_slice(channel.schema.2);
-        record(&mut declarations, op::SCHEMA, &body);
+        record(&mut schema, op::SCHEMA, &body);
         body.clear();
         body.extend_from_slice(&ID.to_le_bytes());
         body.extend_from_slice(&ID.to_le_bytes());
@@ -124,13 +125,15 @@ impl McapFile {
         }
         body.extend_from_slice(&(map.len() as u32).to_le_bytes());
         body.extend_from_slice(&map);
-        record(&mut declarations, op::CHANNEL, &body);
-        out.extend_from_slice(&declarations);
+        record(&mut channel_record, op::CHANNEL, &body);
+        out.extend_from_slice(&schema);
+        out.extend_from_slice(&channel_record);
         file.write_all(&out)?;
         Ok(Self {
             file,
             at: out.len() as u64,
-            declarations,
+            schema,
+            channel: channel_record,
             chunks: Vec::new(),
             sequence: 0,
             messages: 0,
@@ -208,22 +211,18 @@ impl McapFile {
         let mut out = Vec::new();
         record(&mut out, op::DATA_END, &0u32.to_le_bytes());
         let summary_start = self.at + out.len() as u64;
-        let mut groups: Vec<(u8, usize, usize)> = Vec::new();
-        let mut group = |out: &mut Vec<u8>, opcode: u8, write: &mut dyn FnMut(&mut Vec<u8>)| {
-            let from = out.len();
-            write(out);
-            if out.len() > from {
-                groups.push((opcode, from, out.len() - from));
-            }
+        // The summary, a group of records of one opcode after another, each group's place kept
+        // for its summary offset.
+        let mut summary = Vec::new();
+        let mut groups: Vec<(u8, usize, usize)> = Vec::with_capacity(4);
+        let mut group = |summary: &mut Vec<u8>, opcode: u8, records: &[u8]| {
+            groups.push((opcode, summary.len(), records.len()));
+            summary.extend_from_slice(records);
         };
-        let declarations = self.declarations.clone();
-        let schema_len = 9 + u64::from_le_bytes(declarations[1..9].try_into().unwrap_or_default()) as usize;
-        group(&mut out, op::SCHEMA, &mut |o| o.extend_from_slice(&declarations[..schema_len]));
-        group(&mut out, op::CHANNEL, &mut |o| o.extend_from_slice(&declarations[schema_len..]));
-        let (start, end) = (
-            self.chunks.iter().map(|c| c.start_ns).min().unwrap_or(0),
-            self.chunks.iter().map(|c| c.end_ns).max().unwrap_or(0),
-        );
+        group(&mut summary, op::SCHEMA, &self.schema);
+        group(&mut summary, op::CHANNEL, &self.channel);
+        let (start, end) =
+            (self.chunks.first().map_or(0, |c| c.start_ns), self.chunks.iter().map(|c| c.end_ns).max().unwrap_or(0));
         let mut stats = Vec::new();
         stats.extend_from_slice(&self.messages.to_le_bytes());
         stats.extend_from_slice(&1u16.to_le_bytes());
@@ -236,41 +235,44 @@ impl McapFile {
         stats.extend_from_slice(&10u32.to_le_bytes());
         stats.extend_from_slice(&ID.to_le_bytes());
         stats.extend_from_slice(&self.messages.to_le_bytes());
-        group(&mut out, op::STATISTICS, &mut |o| record(o, op::STATISTICS, &stats));
-        let chunks = &self.chunks;
-        group(&mut out, op::CHUNK_INDEX, &mut |o| {
-            for c in chunks {
-                let mut b = Vec::with_capacity(80);
-                b.extend_from_slice(&c.start_ns.to_le_bytes());
-                b.extend_from_slice(&c.end_ns.to_le_bytes());
-                b.extend_from_slice(&c.offset.to_le_bytes());
-                b.extend_from_slice(&c.length.to_le_bytes());
-                b.extend_from_slice(&10u32.to_le_bytes());
-                b.extend_from_slice(&ID.to_le_bytes());
-                b.extend_from_slice(&c.index_offset.to_le_bytes());
-                b.extend_from_slice(&c.index_length.to_le_bytes());
-                put_str(&mut b, "");
-                b.extend_from_slice(&c.records.to_le_bytes());
-                b.extend_from_slice(&c.records.to_le_bytes());
-                record(o, op::CHUNK_INDEX, &b);
-            }
-        });
-        let data_end_len = 13;
-        let summary_offset_start = summary_start + (out.len() - data_end_len) as u64;
+        let mut records = Vec::new();
+        record(&mut records, op::STATISTICS, &stats);
+        group(&mut summary, op::STATISTICS, &records);
+        records.clear();
+        for c in &self.chunks {
+            let mut b = Vec::with_capacity(80);
+            b.extend_from_slice(&c.start_ns.to_le_bytes());
+            b.extend_from_slice(&c.end_ns.to_le_bytes());
+            b.extend_from_slice(&c.offset.to_le_bytes());
+            b.extend_from_slice(&c.length.to_le_bytes());
+            b.extend_from_slice(&10u32.to_le_bytes());
+            b.extend_from_slice(&ID.to_le_bytes());
+            b.extend_from_slice(&c.index_offset.to_le_bytes());
+            b.extend_from_slice(&c.index_length.to_le_bytes());
+            put_str(&mut b, "");
+            b.extend_from_slice(&c.records.to_le_bytes());
+            b.extend_from_slice(&c.records.to_le_bytes());
+            record(&mut records, op::CHUNK_INDEX, &b);
+        }
+        if !records.is_empty() {
+            group(&mut summary, op::CHUNK_INDEX, &records);
+        }
+        let summary_offset_start = summary_start + summary.len() as u64;
         for (opcode, from, len) in groups {
             let mut b = vec![opcode];
-            b.extend_from_slice(&(summary_start + (from - data_end_len) as u64).to_le_bytes());
+            b.extend_from_slice(&(summary_start + from as u64).to_le_bytes());
             b.extend_from_slice(&(len as u64).to_le_bytes());
-            record(&mut out, op::SUMMARY_OFFSET, &b);
+            record(&mut summary, op::SUMMARY_OFFSET, &b);
         }
-        out.push(op::FOOTER);
-        out.extend_from_slice(&20u64.to_le_bytes());
-        out.extend_from_slice(&summary_start.to_le_bytes());
-        out.extend_from_slice(&summary_offset_start.to_le_bytes());
+        summary.push(op::FOOTER);
+        summary.extend_from_slice(&20u64.to_le_bytes());
+        summary.extend_from_slice(&summary_start.to_le_bytes());
+        summary.extend_from_slice(&summary_offset_start.to_le_bytes());
         // The CRC of the summary through the footer's summary_offset_start.
-        let crc = crc32fast::hash(&out[data_end_len..]);
-        out.extend_from_slice(&crc.to_le_bytes());
-        out.extend_from_slice(MAGIC);
+        let crc = crc32fast::hash(&summary);
+        summary.extend_from_slice(&crc.to_le_bytes());
+        summary.extend_from_slice(MAGIC);
+        out.extend_from_slice(&summary);
         self.file.write_all(&out)?;
         self.at += out.len() as u64;
         self.file.flush()
