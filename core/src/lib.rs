@@ -62,7 +62,7 @@ pub use model::axes::Axis;
 pub use operation::authority::{Privilege, Role};
 pub use operation::board::{Board, View};
 pub use operation::command::{Command, CommandError, Effect, Fault, MAX_LINE, Outcome, When, malfunctions};
-pub use operation::grading::{Graded, Grader, Verdict};
+pub use operation::grading::{Figure, Graded, Grader, Verdict};
 pub use operation::open::Opening;
 pub use operation::remote::{Reach, Refusal, remote_rule};
 pub use operation::scenario::{

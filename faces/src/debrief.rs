@@ -379,10 +379,7 @@ fn cell(text: &str) -> String {
 /// Largest |commanded − measured| tilt or rock angle over the full-resolution history, deg.
 #[must_use]
 pub fn peak_error(h: &History) -> Option<f64> {
-    let (tc, ta, rc, ra) = (column("tilt_cmd_deg")?, column("tilt_deg")?, column("rock_cmd_deg")?, column("rock_deg")?);
-    h.recent_between(f64::NEG_INFINITY, f64::INFINITY)
-        .map(|r| (r[tc] - r[ta]).abs().max((r[rc] - r[ra]).abs()))
-        .reduce(f64::max)
+    h.peak_position_error()
 }
 
 /// One strip of a chart: traces of telemetry columns, or the position error, with the limit

@@ -101,6 +101,15 @@ impl StationKey {
         fingerprint(&self.key.verifying_key())
     }
 
+    /// Sign a training record's digest (`tvc-records`): the public key and the signature,
+    /// both in hex.
+    #[must_use]
+    pub fn sign_record(&self, digest: &[u8; 32]) -> (String, String) {
+        let mut message = format!("{RECORD_FORMAT}\n").into_bytes();
+        message.extend_from_slice(digest);
+        (self.public_hex(), hex(&self.key.sign(&message).to_bytes()))
+    }
+
     /// Sign a saved run: the session file and `files` beside it (the recording, the event
     /// log), digested as they are now. Writes `STEM.sig.toml` beside the session and
     /// returns its path.
@@ -124,6 +133,18 @@ impl StationKey {
         std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(path)
     }
+}
+
+/// What a training record's signature signs: this line, then the record's digest.
+pub const RECORD_FORMAT: &str = "tvc-signed-record/1";
+
+/// Whether `signature` (hex) by `key` (hex) signs a record's `digest`.
+#[must_use]
+pub fn verify_record(key: &str, digest: &[u8; 32], signature: &str) -> bool {
+    let (Ok(key), Some(bytes)) = (public_key(key), unhex::<64>(signature)) else { return false };
+    let mut message = format!("{RECORD_FORMAT}\n").into_bytes();
+    message.extend_from_slice(digest);
+    key.verify(&message, &Signature::from_bytes(&bytes)).is_ok()
 }
 
 /// Where a key's public half is written: `station.key` → `station.key.pub`.

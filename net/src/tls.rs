@@ -19,8 +19,10 @@ pub const MAX_PEM_BYTES: u64 = 1 << 20;
 // rustls 0.23.48 deprecates ring's provider for lacking the post-quantum key exchange that
 // aws-lc-rs has; aws-lc-rs needs cmake and a long C build, beyond this project's CI budget.
 // The classical suites and groups ring offers are rustls' safe defaults otherwise.
+/// The TLS crypto provider: ring's (the one a client of an LRS uses too).
 #[allow(deprecated)]
-fn provider() -> Arc<rustls::crypto::CryptoProvider> {
+#[must_use]
+pub fn provider() -> Arc<rustls::crypto::CryptoProvider> {
     Arc::new(rustls::crypto::ring::default_provider())
 }
 

@@ -23,6 +23,8 @@ pub struct Attempt {
     pub criteria: Vec<String>,
     /// Its flagged actions.
     pub flags: Vec<String>,
+    /// Its grading as it stood, figures and cues with it (a training record keeps them).
+    pub grader: Option<crate::operation::grading::Grader>,
     /// The events it applied from the start, with their times: a saved run keeps the
     /// attempt, so that a replay grades the one the lesson grades.
     pub events: Vec<(f64, crate::sim::event::Event)>,

@@ -577,6 +577,8 @@ struct Progress {
     occurrences: u32,
     answered: u32,
     slowest: f64,
+    /// Respond: each cue's time and how long its answer took (None: not answered).
+    cues: Vec<(f64, Option<f64>)>,
     /// Hold: peak error seen while watching, deg; excursion start; longest excursion, s.
     peak: f64,
     over_since: Option<f64>,
@@ -619,6 +621,30 @@ impl Graded {
         }
     }
 
+    /// The figure it is judged on as a number, with the bound it is judged against: a
+    /// response's slowest answer against its time allowed (s), a hold's peak error against
+    /// its limit (deg), the steps that passed against the steps asked, a command's time
+    /// against its deadline (s). `None` before there is a figure.
+    #[must_use]
+    pub fn figure(&self) -> Option<Figure> {
+        let p = &self.progress;
+        let (value, tolerance, unit) = match &self.goal {
+            Goal::Respond { within, .. } if p.answered > 0 => (p.slowest, *within, "s"),
+            Goal::Hold { limit, .. } if p.watched => (p.peak, *limit, "deg"),
+            Goal::Steps { min_steps } if p.judged > 0 => (f64::from(p.passed), f64::from(*min_steps), "steps"),
+            Goal::Command { by, .. } => (p.since?, *by, "s"),
+            _ => return None,
+        };
+        Some(Figure { value, tolerance, unit })
+    }
+
+    /// A response criterion's cues: when each came and how long its answer took (`None`:
+    /// not answered in time). Empty for the other goals.
+    #[must_use]
+    pub fn cues(&self) -> &[(f64, Option<f64>)] {
+        &self.progress.cues
+    }
+
     /// Whether nothing more can change it: failed, not applicable, or passed on a criterion
     /// judged once. A response or a step criterion that passed so far is judged again on
     /// its next occurrence.
@@ -634,6 +660,18 @@ impl Graded {
     fn met(&self) -> bool {
         self.verdict == Verdict::Passed || (self.optional && self.verdict == Verdict::NotApplicable)
     }
+}
+
+/// A criterion's figure as a number: what was measured, the bound it is judged against,
+/// and their unit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Figure {
+    /// What was measured.
+    pub value: f64,
+    /// The bound it is judged against.
+    pub tolerance: f64,
+    /// Their unit (`s`, `deg`, `steps`).
+    pub unit: &'static str,
 }
 
 /// The lesson's grading as it runs.
@@ -991,6 +1029,7 @@ impl Grader {
                         if p.since.is_none() && !in_force {
                             p.since = Some(t);
                             p.occurrences += 1;
+                            p.cues.push((t, None));
                             c.verdict = Verdict::Watching;
                             c.measured = format!("occurrence {} since {t:.2} s", p.occurrences);
                         }
@@ -1012,6 +1051,9 @@ impl Grader {
                                 p.since = None;
                                 p.answered += 1;
                                 p.slowest = p.slowest.max(took);
+                                if let Some(cue) = p.cues.last_mut() {
+                                    cue.1 = Some(took);
+                                }
                                 c.verdict = Verdict::Passed;
                                 let what = if *by == OperatorAction::Acknowledge { "acknowledged" } else { "done" };
                                 c.measured = format!(

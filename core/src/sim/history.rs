@@ -242,6 +242,18 @@ impl History {
         self.recent.range(a..b.max(a))
     }
 
+    /// The largest |commanded − measured| tilt or rock angle over the full-resolution rows,
+    /// deg (a debrief's and a training record's peak error).
+    #[must_use]
+    pub fn peak_position_error(&self) -> Option<f64> {
+        use crate::sim::telemetry::column;
+        let (tc, ta, rc, ra) =
+            (column("tilt_cmd_deg")?, column("tilt_deg")?, column("rock_cmd_deg")?, column("rock_deg")?);
+        self.recent_between(f64::NEG_INFINITY, f64::INFINITY)
+            .map(|r| (r[tc] - r[ta]).abs().max((r[rc] - r[ra]).abs()))
+            .reduce(f64::max)
+    }
+
     /// Which source serves a window `[t0, t1]` drawn in `buckets` buckets: among those that
     /// still hold `t0`, the coarsest whose spans are no wider than a bucket; if none is fine
     /// enough, the finest that holds `t0`; if none holds it, the coarsest (the oldest data).

@@ -244,6 +244,7 @@ impl Session {
             passed: g.passed() == Some(true),
             criteria: g.criteria().iter().map(crate::operation::grading::Graded::summary).collect(),
             flags: g.flags().iter().map(crate::operation::grading::Flag::summary).collect(),
+            grader: Some(g.clone()),
             events: self.engine.applied_events().iter().cloned().collect(),
             alarms: self.engine.alarms().history().iter().map(|r| (r.raised, r.kind.to_string())).collect(),
             history: (self.attempts.len() < crate::operation::attempt::CHARTED_ATTEMPTS)
