@@ -70,7 +70,7 @@ pub use operation::scenario::{
 };
 pub use operation::session::{
     Attempt, CHECKPOINT_EVERY, DebriefJob, DebriefWriter, Kept, LINE_HISTORY, REWIND_INTERVAL, REWIND_POINTS, RunState,
-    ScenarioInfo, Session,
+    RunWatcher, ScenarioInfo, Session,
 };
 pub use operation::{bindings, board, grading, human, lint, log, marks, regrade, replay};
 pub use params::Params;

@@ -51,6 +51,14 @@ pub struct OpenArgs {
     /// select, each case opened as its run with its healthy twin beside it.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "scenario", "review", "set", "answer"])]
     pub campaign: Option<PathBuf>,
+    /// The training records: a SQLite file, or a `postgres://` URL (default: the per-user
+    /// data folder's `tvc/records.sqlite`). A lesson run here is recorded there.
+    #[arg(long, env = "TVC_RECORDS", value_name = "FILE|URL")]
+    pub records: Option<String>,
+    /// A curriculum: a lesson whose prerequisites the trainee has not passed says so on its
+    /// briefing (an instructor's console overrides it, logged in the records).
+    #[arg(long, value_name = "FILE")]
+    pub curriculum: Option<PathBuf>,
     /// Attach to a session on a server (`tvc serve`) at HOST:PORT instead of opening one
     /// here; `wss://HOST:PORT` for a server started with `--tls`.
     #[arg(long, value_name = "HOST:PORT", conflicts_with_all = ["config", "scenario", "answer", "instructor", "review", "seed", "set", "campaign"])]
@@ -77,6 +85,80 @@ impl OpenArgs {
         let options = tvc_net::Options { tls_ca: self.tls_ca.clone(), ..tvc_net::Options::default() };
         tvc_net::Remote::connect_with(addr, token, &options).map(Some)
     }
+}
+
+impl OpenArgs {
+    /// The store `--records` names, or the per-user default.
+    #[must_use]
+    pub fn records_target(&self) -> String {
+        self.records.clone().unwrap_or_else(|| tvc_records::default_store().display().to_string())
+    }
+
+    /// Keep the record of a lesson run on this console (nothing for a session that is not a
+    /// lesson, or a review): begun in the store now, kept up to date after every tick by the
+    /// session's watcher, and, with `--curriculum`, the lesson's unmet prerequisites said on
+    /// its briefing.
+    ///
+    /// # Errors
+    /// The store cannot be opened, or the curriculum cannot be read.
+    pub fn keep_records(&self, session: &mut tvc_core::Session) -> Result<(), String> {
+        if session.lesson().is_none() || self.review {
+            return Ok(());
+        }
+        let target = self.records_target();
+        let store = tvc_records::Store::open(&target).map_err(|e| e.to_string())?;
+        if let Some(file) = &self.curriculum {
+            let course = tvc_records::curriculum::Curriculum::load(file).map_err(|e| e.to_string())?;
+            prerequisites(session, &course, &store, self.instructor).map_err(|e| e.to_string())?;
+        }
+        let writer = tvc_records::Writer::start(store);
+        if let Some(j) =
+            tvc_records::Journal::new(writer, tvc_records::Route::Console, session, self.scenario.as_deref())
+        {
+            session.set_run_watcher(Box::new(j));
+        }
+        Ok(())
+    }
+}
+
+/// Say on a lesson's briefing which prerequisites of `course` its trainee has not passed;
+/// on an instructor's console the lesson is let through, and the override logged.
+///
+/// # Errors
+/// The store cannot be read or written.
+pub fn prerequisites(
+    session: &mut tvc_core::Session,
+    course: &tvc_records::curriculum::Curriculum,
+    store: &tvc_records::Store,
+    instructor: bool,
+) -> Result<(), tvc_records::StoreError> {
+    let Some(title) = session.lesson().map(|l| l.title.clone()) else { return Ok(()) };
+    let trainee = session.trainee().unwrap_or(tvc_records::UNNAMED).to_string();
+    let outcomes = store.outcomes(Some(&trainee))?;
+    let overrides = store.overrides(Some(&trainee))?;
+    let unmet = course.unmet(&trainee, &title, &outcomes, &overrides);
+    if unmet.is_empty() {
+        return Ok(());
+    }
+    let names = unmet.join(", ");
+    let line = if instructor {
+        store.add_override(&tvc_records::Override {
+            trainee: trainee.clone(),
+            lesson: title.clone(),
+            instructor: "instructor's console".into(),
+            reason: format!("opened with --instructor before {names} was passed"),
+            at: tvc_records::now(),
+        })?;
+        format!("prerequisite not met for {trainee}: {names}; overridden by the instructor (logged in the records)")
+    } else {
+        format!(
+            "prerequisite not met for {trainee}: {names} (curriculum {}); an instructor may override it: tvc records override {trainee} \"{title}\" --by NAME --reason TEXT",
+            course.title
+        )
+    };
+    session.log_line(&line);
+    session.tell(line);
+    Ok(())
 }
 
 impl OpenArgs {

@@ -42,8 +42,11 @@ fn layout_named(name: &str, saved: &[tvc_gui::workbench::Layout]) -> Result<tvc_
     }
 }
 
+/// The session the command line names, its lesson runs kept in the training records.
 fn session_for(cli: &Cli, remembered: &str) -> Result<(Session, String), String> {
-    cli.open.open(remembered).map_err(|e| e.to_string())
+    let (mut session, name) = cli.open.open(remembered).map_err(|e| e.to_string())?;
+    cli.open.keep_records(&mut session).map_err(|e| format!("--records: {e}"))?;
+    Ok((session, name))
 }
 
 /// `--render`: the window at a simulated time as a PNG, no window opened.
@@ -97,11 +100,18 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if remote.is_none()
-        && let Err(e) = session_for(&cli, "flight")
-    {
-        eprintln!("error: {e}");
-        return ExitCode::from(2);
+    // What is named is read, and a lesson's records store opened, before the window opens.
+    if remote.is_none() {
+        let checked = cli.open.open("flight").map_err(|e| e.to_string()).and_then(|(s, _)| {
+            if s.lesson().is_some() {
+                tvc_records::Store::open(&cli.open.records_target()).map_err(|e| format!("--records: {e}"))?;
+            }
+            Ok(())
+        });
+        if let Err(e) = checked {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
     }
     // A campaign's result is read before the window opens, and its bad file named.
     let campaign = match cli.open.campaign() {

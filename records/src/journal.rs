@@ -183,3 +183,20 @@ impl Journal {
         &self.writer
     }
 }
+
+/// A console's session keeps its journal up to date after every tick.
+impl tvc_core::RunWatcher for Journal {
+    fn watch(&mut self, session: &Session) {
+        Journal::watch(self, session);
+    }
+}
+
+/// What was sent is written before the journal goes (the console's way out).
+impl Drop for Journal {
+    fn drop(&mut self) {
+        self.writer.flush();
+        for f in self.writer.take_failures() {
+            eprintln!("{f}");
+        }
+    }
+}

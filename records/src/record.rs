@@ -209,7 +209,9 @@ impl RunHead {
     #[must_use]
     pub fn new(route: Route, trainee: &str, lesson_file: Option<&Path>) -> Self {
         let now = time::OffsetDateTime::now_utc();
-        let started = now.format(&time::format_description::well_known::Rfc3339).unwrap_or_default();
+        let started = now
+            .format(time::macros::format_description!("[year]-[month]-[day]T[hour]:[minute]:[second]Z"))
+            .unwrap_or_default();
         let compact = now
             .format(time::macros::format_description!("[year][month][day]T[hour][minute][second]Z"))
             .unwrap_or_default();

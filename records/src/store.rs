@@ -102,10 +102,9 @@ pub struct LessonStats {
     pub passed: u64,
     /// Criteria by how often they failed in the graded attempt: goal, failed, judged.
     pub failing: Vec<(String, u64, u64)>,
-    /// Every answered cue's reaction time in the graded attempts, s, ascending.
-    pub reactions: Vec<f64>,
-    /// Cues not answered in time.
-    pub unanswered: u64,
+    /// Each response criterion's answered cues' reaction times in the graded attempts, s,
+    /// ascending, and how many of its cues were not answered in time; by criterion.
+    pub reactions: Vec<(String, Vec<f64>, u64)>,
 }
 
 /// A trainee's finished graded run of a lesson, for a curriculum's rules.
@@ -596,7 +595,7 @@ impl Store {
                 }
                 s.failing.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
                 let rows = sqlx::query(
-                    "SELECT q.reaction_s
+                    "SELECT q.criterion, q.reaction_s
                      FROM runs r
                      JOIN attempts a ON a.run_id = r.id AND a.graded = 1
                      JOIN cues q ON q.run_id = r.id AND q.attempt = a.number
@@ -606,12 +605,23 @@ impl Store {
                 .fetch_all(&self.pool)
                 .await?;
                 for row in &rows {
-                    match row.try_get::<Option<f64>, _>(0)? {
-                        Some(t) => s.reactions.push(t),
-                        None => s.unanswered += 1,
+                    let criterion: String = row.try_get(0)?;
+                    let k = match s.reactions.iter().position(|(c, ..)| *c == criterion) {
+                        Some(k) => k,
+                        None => {
+                            s.reactions.push((criterion, Vec::new(), 0));
+                            s.reactions.len() - 1
+                        }
+                    };
+                    match row.try_get::<Option<f64>, _>(1)? {
+                        Some(t) => s.reactions[k].1.push(t),
+                        None => s.reactions[k].2 += 1,
                     }
                 }
-                s.reactions.sort_by(f64::total_cmp);
+                s.reactions.sort_by(|a, b| a.0.cmp(&b.0));
+                for (_, times, _) in &mut s.reactions {
+                    times.sort_by(f64::total_cmp);
+                }
                 Ok::<_, sqlx::Error>(s)
             })
             .map_err(|e| self.err(e))
@@ -816,10 +826,12 @@ fn wide(v: i64) -> u64 {
     u64::try_from(v).unwrap_or(0)
 }
 
-/// Now, RFC 3339 UTC.
+/// Now, RFC 3339 UTC to the second (`2026-12-24T09:41:00Z`).
 #[must_use]
 pub fn now() -> String {
-    time::OffsetDateTime::now_utc().format(&time::format_description::well_known::Rfc3339).unwrap_or_default()
+    time::OffsetDateTime::now_utc()
+        .format(time::macros::format_description!("[year]-[month]-[day]T[hour]:[minute]:[second]Z"))
+        .unwrap_or_default()
 }
 
 /// `--since`: a date (`2026-12-01`) or an RFC 3339 time, as the bound started times

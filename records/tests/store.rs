@@ -136,7 +136,11 @@ fn eight_stations_write_at_once_and_lose_nothing() {
     assert_eq!(store.integrity().expect("checks"), "ok");
     let stats = store.lesson_stats("Both pumps fail").expect("stats");
     assert_eq!((stats.runs, stats.graded, stats.passed), (200, 200, 200));
-    assert_eq!(stats.reactions.len(), 200 * template.graded().expect("graded").cues.len());
+    let answered: usize = stats.reactions.iter().map(|(_, t, _)| t.len()).sum();
+    assert_eq!(answered, 200 * template.graded().expect("graded").cues.len());
+    // Both pumps' alarms acknowledged 1.5 s after each, the supply switched 3 s after: by criterion.
+    assert_eq!(stats.reactions.len(), 2);
+    assert_eq!(stats.reactions.iter().map(|(_, t, _)| t.len()).collect::<Vec<_>>(), vec![400, 200]);
 }
 
 #[test]
@@ -213,7 +217,10 @@ fn the_same_schema_on_postgresql() {
     }
     assert_eq!(store.list(&Filter { trainee: Some("pg-class".into()), ..Filter::default() }).expect("lists").len(), 40);
     let stats = store.lesson_stats("Both pumps fail").expect("stats");
-    assert!(stats.passed >= 41 && stats.reactions.len() >= 41, "{stats:?}");
+    assert!(
+        stats.passed >= 41 && stats.reactions.iter().map(|(_, t, _)| t.len()).sum::<usize>() >= 41 * 3,
+        "{stats:?}"
+    );
     assert_eq!(store.forget("pg-class").expect("forgets").0, 40);
     store.forget("pg-ada").expect("forgets");
 }

@@ -117,11 +117,34 @@ pub fn scenario_files(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
     Ok(files)
 }
 
+/// Where `tvc run` of a lesson records it: the store's writer, the lesson's file, the trainee.
+#[derive(Debug, Clone, Copy)]
+pub struct RecordTo<'a> {
+    /// The store's writer.
+    pub writer: &'a tvc_records::Writer,
+    /// The lesson's file (hashed into the record).
+    pub file: &'a Path,
+    /// Whose run it is.
+    pub trainee: &'a str,
+}
+
 /// Run one scenario headless to its end; with a debrief in `debrief` (named after `stem`).
 #[must_use]
 pub fn run_scenario(scenario: &Scenario, debrief: Option<(&Path, &str)>) -> Run {
+    run_scenario_recorded(scenario, debrief, None)
+}
+
+/// [`run_scenario`], a lesson's run kept in the training records when `record` says where.
+#[must_use]
+pub fn run_scenario_recorded(scenario: &Scenario, debrief: Option<(&Path, &str)>, record: Option<RecordTo<'_>>) -> Run {
     let mut session = Session::from_scenario(scenario);
     session.set_auto_debrief(false);
+    if let Some(r) = record {
+        session.set_trainee(r.trainee);
+        if let Some(j) = tvc_records::Journal::new(r.writer.clone(), tvc_records::Route::Run, &session, Some(r.file)) {
+            session.set_run_watcher(Box::new(j));
+        }
+    }
     let outcome = session.run_headless(scenario.duration).map_err(|h| format!("halted: {h}"));
     let engine = session.engine();
     let closed_loop = engine.initial_controller() != tvc_core::ControllerKind::OpenLoop;

@@ -9,6 +9,7 @@ pub mod compare;
 pub mod console;
 pub mod dispersion;
 pub mod plots;
+pub mod records;
 pub mod render;
 pub mod serve;
 pub mod signals;

@@ -78,6 +78,9 @@ enum Command {
         /// Checked as the file is: an error names the file, the field and the limit.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<tvc_core::Override>,
+        /// Where a lesson's run is recorded, and whose it is.
+        #[command(flatten)]
+        records: RecordArgs,
     },
     /// Linear analysis, nonlinear frequency response and requirement checks, as markdown.
     Analyze {
@@ -149,6 +152,9 @@ enum Command {
     /// Serve live sessions to consoles over the network: one per trainee, paced at real
     /// time, recorded, graded and debriefed here; consoles attach with `--connect`.
     Serve(tvc_tui::serve::ServeArgs),
+    /// The training records: runs, a trainee's history, a lesson's statistics, verify,
+    /// export (CSV, xAPI, a learning record store), forget, a curriculum's standing.
+    Records(tvc_tui::records::RecordsArgs),
     /// List the embedded configurations.
     Configs,
     /// Draw the console's screen at a simulated time, headless: text, ANSI or SVG; or check
@@ -197,13 +203,17 @@ fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let session = match args.open("flight") {
+    let mut session = match args.open("flight") {
         Ok((session, _)) => session,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
+    if let Err(e) = args.keep_records(&mut session) {
+        eprintln!("error: --records: {e}");
+        return ExitCode::from(2);
+    }
     match args.campaign() {
         Ok(None) => run_console(console::App::new(session), quit_after, stats),
         Ok(Some(view)) => match console::App::new(session).with_campaign(view) {
@@ -413,9 +423,19 @@ fn main() -> ExitCode {
     };
     match command {
         Command::Run { all: Some(dir), jobs, debrief, .. } => run_all(&dir, jobs.map(usize::from), debrief.as_deref()),
-        Command::Run { scenario: Some(scenario), csv, duration, dt, scheme, rate, metrics, format, set, .. } => {
-            run(&scenario, &set, csv, (duration, dt, scheme), rate, metrics.map(|w| (w, format)))
-        }
+        Command::Run {
+            scenario: Some(scenario),
+            csv,
+            duration,
+            dt,
+            scheme,
+            rate,
+            metrics,
+            format,
+            set,
+            records,
+            ..
+        } => run(&scenario, &set, csv, (duration, dt, scheme), rate, metrics.map(|w| (w, format)), &records),
         Command::Run { .. } => {
             eprintln!("error: tvc run needs a SCENARIO.toml or --all DIR");
             ExitCode::from(2)
@@ -507,6 +527,19 @@ fn main() -> ExitCode {
             // An edited run is no grade, whatever it replays to.
             if matches!(standing, tvc_net::signing::Standing::Edited { .. }) { ExitCode::from(3) } else { code }
         }
+        Command::Records(a) => {
+            let mut out = String::new();
+            let done = tvc_tui::records::run(&a, &mut out);
+            // A reader that stops early (`| head`) loses the rest, not the status.
+            let _ = std::io::Write::write_all(&mut std::io::stdout(), out.as_bytes());
+            match done {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    ExitCode::from(1)
+                }
+            }
+        }
         Command::Serve(a) => match tvc_tui::serve::run(&a) {
             // A file of the run that failed outranks how it was stopped: the run is not whole.
             Ok(served) if !served.failures.is_empty() => {
@@ -564,6 +597,8 @@ fn main() -> ExitCode {
         }
     }
 }
+
+use tvc_tui::records::RecordArgs;
 
 /// `tvc lint LESSON.toml…`: each lesson's runs and grades; exit 1 when one is wrong.
 fn lint(files: &[PathBuf]) -> ExitCode {
@@ -770,13 +805,22 @@ fn regrade(scenario: &Scenario) -> ExitCode {
 
 /// Grade a lesson headless as a trainee's run of it (its operator events are the trainee's
 /// actions) and print the grade, every criterion and every flag; returns the grade.
-fn print_grade(title: &str, scenario: &Scenario) -> tvc_tui::batch::Grade {
-    write_grade(title, scenario, &mut std::io::stdout())
+fn print_grade(
+    title: &str,
+    scenario: &Scenario,
+    record: Option<tvc_tui::batch::RecordTo<'_>>,
+) -> tvc_tui::batch::Grade {
+    write_grade(title, scenario, record, &mut std::io::stdout())
 }
 
 /// [`print_grade`] to `out` (standard error when standard output holds JSON).
-fn write_grade(title: &str, scenario: &Scenario, out: &mut dyn std::io::Write) -> tvc_tui::batch::Grade {
-    let graded = tvc_tui::batch::run_scenario(scenario, None);
+fn write_grade(
+    title: &str,
+    scenario: &Scenario,
+    record: Option<tvc_tui::batch::RecordTo<'_>>,
+    out: &mut dyn std::io::Write,
+) -> tvc_tui::batch::Grade {
+    let graded = tvc_tui::batch::run_scenario_recorded(scenario, None, record);
     let word = match graded.grade {
         tvc_tui::batch::Grade::Passed => "PASSED",
         tvc_tui::batch::Grade::Failed => "FAILED",
@@ -800,6 +844,7 @@ fn run(
     (duration, dt, scheme): (Option<f64>, Option<f64>, Option<String>),
     rate: Option<f64>,
     metrics: Option<(Window, OutputFormat)>,
+    records: &RecordArgs,
 ) -> ExitCode {
     if let Some(r) = rate
         && !(r.is_finite() && (0.01..=100.0).contains(&r))
@@ -972,11 +1017,24 @@ fn run(
     // trainee's actions here), and a fail is the run's status.
     let mut lesson_failed = false;
     if let Some(lesson) = &scenario.lesson {
-        let grade = if metrics.is_some_and(|(_, f)| f == OutputFormat::Json) {
-            write_grade(&lesson.title, &scenario, &mut std::io::stderr())
-        } else {
-            print_grade(&lesson.title, &scenario)
+        let writer = match records.writer() {
+            Ok(w) => w,
+            Err(e) => {
+                eprintln!("error: --records: {e}");
+                return ExitCode::from(2);
+            }
         };
+        let trainee = records.trainee.as_deref().unwrap_or(tvc_records::UNNAMED);
+        let record = Some(tvc_tui::batch::RecordTo { writer: &writer, file: path, trainee });
+        let grade = if metrics.is_some_and(|(_, f)| f == OutputFormat::Json) {
+            write_grade(&lesson.title, &scenario, record, &mut std::io::stderr())
+        } else {
+            print_grade(&lesson.title, &scenario, record)
+        };
+        writer.flush();
+        for f in writer.take_failures() {
+            eprintln!("error: {f}");
+        }
         lesson_failed = grade == tvc_tui::batch::Grade::Failed;
     }
     if result.is_err() || !untrustworthy.is_empty() {

@@ -74,6 +74,13 @@ pub use crate::operation::attempt::Attempt;
 /// Typed command lines kept for recall.
 pub const LINE_HISTORY: usize = 200;
 
+/// What follows a session's run as it goes, after every tick and headless run: a face's
+/// training record (the core keeps none).
+pub trait RunWatcher: Send {
+    /// Look at the session as it stands now.
+    fn watch(&mut self, session: &Session);
+}
+
 /// The operator session.
 pub struct Session {
     engine: Engine,
@@ -87,6 +94,7 @@ pub struct Session {
     debrief: Option<PathBuf>,
     debrief_writer: Option<std::sync::Arc<dyn DebriefWriter>>,
     debrief_dir: Option<PathBuf>,
+    watcher: Option<Box<dyn RunWatcher>>,
     wall_clock: Option<SharedClock>,
     last_recording: Option<PathBuf>,
     auto_debrief: bool,
@@ -202,6 +210,7 @@ impl Session {
             debrief: None,
             debrief_writer: None,
             debrief_dir: None,
+            watcher: None,
             wall_clock: None,
             last_recording: None,
             auto_debrief: true,
@@ -333,6 +342,12 @@ impl Session {
     /// # Errors
     /// The engine halted.
     pub fn run_headless(&mut self, t_end: f64) -> Result<(), crate::sim::engine::Halt> {
+        let r = self.run_headless_to(t_end);
+        self.notify_watcher();
+        r
+    }
+
+    fn run_headless_to(&mut self, t_end: f64) -> Result<(), crate::sim::engine::Halt> {
         while self.engine.time() < t_end - 0.5 * self.engine.dt() {
             // In chunks that end on every rewind point, so each sits on its exact time.
             let until = (self.engine.time() + 1.0).min(t_end).min(self.next_rewind_time());
@@ -503,6 +518,31 @@ impl Session {
 
     /// Advance with the wall clock, spending at most `budget` seconds.
     pub fn tick(&mut self, clock: &dyn WallClock, budget: f64) -> PaceReport {
+        let r = self.tick_once(clock, budget);
+        self.notify_watcher();
+        r
+    }
+
+    /// Install what follows the run (a face's training record), called after every tick
+    /// and headless run.
+    pub fn set_run_watcher(&mut self, watcher: Box<dyn RunWatcher>) {
+        self.watcher = Some(watcher);
+        self.notify_watcher();
+    }
+
+    /// Take the watcher out (to finish it, or to drop it and so flush what it wrote).
+    pub fn take_run_watcher(&mut self) -> Option<Box<dyn RunWatcher>> {
+        self.watcher.take()
+    }
+
+    fn notify_watcher(&mut self) {
+        if let Some(mut w) = self.watcher.take() {
+            w.watch(self);
+            self.watcher = Some(w);
+        }
+    }
+
+    fn tick_once(&mut self, clock: &dyn WallClock, budget: f64) -> PaceReport {
         if self.loading.is_some() {
             // A load under way takes the frame's budget; this session stays as it is.
             match self.continue_loading(Some(clock), budget) {
