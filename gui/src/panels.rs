@@ -710,8 +710,9 @@ pub enum ClassPick {
 /// fire now or to arm at a time or on a condition.
 pub fn class(ui: &mut egui::Ui, r: &tvc_net::Remote, menu: &mut usize) -> Option<ClassPick> {
     let mut pick = None;
-    egui::Grid::new("class").num_columns(8).striped(true).show(ui, |ui| {
-        for h in ["trainee", "lesson", "t (s)", "state", "grade so far", "alarms", "commands", "consoles"] {
+    egui::Grid::new("class").num_columns(9).striped(true).show(ui, |ui| {
+        for h in ["trainee", "lesson", "t (s)", "state", "grade so far", "alarms", "commands", "consoles", "curriculum"]
+        {
             ui.label(RichText::new(h).strong());
         }
         ui.end_row();
@@ -731,6 +732,7 @@ pub fn class(ui: &mut egui::Ui, r: &tvc_net::Remote, menu: &mut usize) -> Option
             }
             ui.label(&row.control);
             ui.label(format!("{}", row.clients));
+            ui.label(if row.progress.is_empty() { "—" } else { &row.progress });
             ui.end_row();
         }
     });

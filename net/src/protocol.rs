@@ -111,6 +111,9 @@ pub struct ClassRow {
     pub control: String,
     /// Consoles attached to it.
     pub clients: usize,
+    /// The trainee's standing in the curriculum (`3 of 7 passed · qualified: supply
+    /// failures`), when the station keeps one; empty otherwise.
+    pub progress: String,
 }
 
 /// What changes on a board at every step, sent in every frame: the rest of the board only

@@ -158,6 +158,8 @@ pub struct Host {
     pub trainee: String,
     state: Mutex<Hosted>,
     clients: AtomicUsize,
+    /// The trainee's standing in the curriculum, for the class view (the station's to set).
+    progress: Mutex<String>,
 }
 
 /// A hosted session and its command authority.
@@ -169,6 +171,17 @@ pub struct Hosted {
 }
 
 impl Host {
+    /// Set the trainee's standing in the curriculum, shown in the instructor's class view.
+    pub fn set_progress(&self, progress: String) {
+        *self.progress.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = progress;
+    }
+
+    /// The trainee's standing in the curriculum, as last set.
+    #[must_use]
+    pub fn progress(&self) -> String {
+        self.progress.lock().unwrap_or_else(std::sync::PoisonError::into_inner).clone()
+    }
+
     fn lock(&self) -> MutexGuard<'_, Hosted> {
         // A poisoned lock means a tick panicked; the session's state is still whole (a
         // tick changes it through the engine only), so go on serving it.
@@ -261,6 +274,7 @@ pub fn serve(
                 trainee,
                 state: Mutex::new(Hosted { session, instructor_has_control: false }),
                 clients: AtomicUsize::new(0),
+                progress: Mutex::new(String::new()),
             })
         })
         .collect();
@@ -1064,6 +1078,7 @@ fn class_row(host: &Host) -> Option<ClassRow> {
         alarms: b.alarms.iter().filter(|a| a.active || !a.acknowledged).count(),
         control: if h.instructor_has_control { "instructor".into() } else { "trainee".into() },
         clients: host.clients(),
+        progress: host.progress(),
     })
 }
 

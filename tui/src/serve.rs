@@ -65,6 +65,57 @@ pub struct ServeArgs {
     /// file. Default: `station.key` in the record folder, its public half beside it.
     #[arg(long, value_name = "FILE")]
     pub signing_key: Option<PathBuf>,
+    /// The training records every served lesson run is kept in (signed by the station: an
+    /// official grade): a SQLite file or a `postgres://` URL (default: the per-user data
+    /// folder's `tvc/records.sqlite`).
+    #[arg(long, env = "TVC_RECORDS", value_name = "FILE|URL")]
+    pub records: Option<String>,
+    /// A curriculum: each trainee without a --lesson is handed their next lesson in it (the
+    /// first not passed whose prerequisites are), and the class view shows their standing.
+    #[arg(long, value_name = "FILE")]
+    pub curriculum: Option<PathBuf>,
+}
+
+/// A trainee's session on the station, with the lesson file it was opened on.
+pub struct Opened {
+    /// The trainee.
+    pub trainee: String,
+    /// The session.
+    pub session: Session,
+    /// The lesson or scenario file, if one.
+    pub file: Option<PathBuf>,
+}
+
+/// The curriculum and the records a station plans its class with.
+pub struct Plan<'a> {
+    /// The curriculum.
+    pub course: &'a tvc_records::curriculum::Curriculum,
+    /// The records.
+    pub store: &'a tvc_records::Store,
+}
+
+impl Plan<'_> {
+    /// `trainee`'s standing, in a line for the class view.
+    ///
+    /// # Errors
+    /// The records cannot be read.
+    pub fn progress(&self, trainee: &str) -> Result<String> {
+        let outcomes = self.store.outcomes(Some(trainee))?;
+        let overrides = self.store.overrides(Some(trainee))?;
+        let standing = self.course.lessons_for(trainee, &outcomes, &overrides);
+        let passed =
+            standing.iter().filter(|s| matches!(s, tvc_records::curriculum::LessonStanding::Passed(_))).count();
+        let qualified: Vec<&str> = self
+            .course
+            .qualifications
+            .iter()
+            .zip(self.course.qualifications_for(trainee, &outcomes, &tvc_records::now()))
+            .filter(|(_, s)| matches!(s, tvc_records::curriculum::QualStanding::Qualified(_)))
+            .map(|(q, _)| q.name.as_str())
+            .collect();
+        let q = if qualified.is_empty() { String::new() } else { format!(" · qualified: {}", qualified.join(", ")) };
+        Ok(format!("{passed} of {} passed{q}", standing.len()))
+    }
 }
 
 /// A folder of this run's own under the record folder, named by the UTC time it starts
@@ -87,11 +138,14 @@ pub fn new_run_folder(record_dir: &Path) -> Result<PathBuf> {
     bail!("{}: a thousand runs started in the same second", record_dir.display())
 }
 
-/// Open each trainee's session, recording into `run_dir/TRAINEE/`.
+/// Open each trainee's session, recording into `run_dir/TRAINEE/`; with a curriculum, a
+/// trainee without a lesson named gets their next one, and an unmet prerequisite is said
+/// on the briefing.
 ///
 /// # Errors
-/// A file cannot be opened, the lessons and trainees do not pair, or a name repeats.
-pub fn sessions(a: &ServeArgs, run_dir: &Path) -> Result<Vec<(String, Session)>> {
+/// A file cannot be opened, the lessons and trainees do not pair, a name repeats, or a
+/// trainee has no lesson left in the curriculum.
+pub fn sessions(a: &ServeArgs, run_dir: &Path, plan: Option<&Plan<'_>>) -> Result<Vec<Opened>> {
     let trainees = if a.trainees.is_empty() { vec!["trainee".to_string()] } else { a.trainees.clone() };
     for (i, t) in trainees.iter().enumerate() {
         if t.is_empty() || t.len() > 64 || !t.chars().all(|c| c.is_alphanumeric() || "-_.".contains(c)) {
@@ -101,17 +155,26 @@ pub fn sessions(a: &ServeArgs, run_dir: &Path) -> Result<Vec<(String, Session)>>
             bail!("--trainee {t}: named twice");
         }
     }
-    let lesson_for = |i: usize| -> Result<Option<&Path>> {
-        Ok(match a.lessons.len() {
-            0 => a.scenario.as_deref(),
-            1 => Some(a.lessons[0].as_path()),
-            n if n == trainees.len() => Some(a.lessons[i].as_path()),
-            n => bail!("{n} --lesson for {} --trainee: give one lesson for all, or one each", trainees.len()),
+    let lesson_for = |i: usize, trainee: &str| -> Result<Option<PathBuf>> {
+        Ok(match (a.lessons.len(), plan) {
+            (0, Some(p)) if a.scenario.is_none() && a.config.is_none() => {
+                let outcomes = p.store.outcomes(Some(trainee))?;
+                let overrides = p.store.overrides(Some(trainee))?;
+                match p.course.next_for(trainee, &outcomes, &overrides) {
+                    Some(l) => Some(l.file.clone()),
+                    None => bail!("--trainee {trainee}: every lesson of {:?} is passed or locked", p.course.title),
+                }
+            }
+            (0, _) => a.scenario.clone(),
+            (1, _) => Some(a.lessons[0].clone()),
+            (n, _) if n == trainees.len() => Some(a.lessons[i].clone()),
+            (n, _) => bail!("{n} --lesson for {} --trainee: give one lesson for all, or one each", trainees.len()),
         })
     };
     let mut out = Vec::new();
     for (i, name) in trainees.iter().enumerate() {
-        let mut opening = Opening::resolve(a.config.as_deref(), lesson_for(i)?, "flight")?;
+        let file = lesson_for(i, name)?;
+        let mut opening = Opening::resolve(a.config.as_deref(), file.as_deref(), "flight")?;
         if opening.is_randomised() {
             opening = opening.with_seed(a.seed.unwrap_or_else(clock_seed).wrapping_add(i as u64));
         }
@@ -127,7 +190,11 @@ pub fn sessions(a: &ServeArgs, run_dir: &Path) -> Result<Vec<(String, Session)>>
         // The saved session kept on disk as the run goes: a station killed outright leaves
         // its runs to replay up to their last second.
         s.set_checkpoint(&saved_path(&dir, name), true);
-        out.push((name.clone(), s));
+        s.set_trainee(name);
+        if let Some(p) = plan {
+            tvc_faces::args::prerequisites(&mut s, p.course, p.store, false)?;
+        }
+        out.push(Opened { trainee: name.clone(), session: s, file });
     }
     Ok(out)
 }
@@ -167,9 +234,29 @@ pub fn run(a: &ServeArgs) -> Result<Served> {
     };
     let key_file = a.signing_key.clone().unwrap_or_else(|| a.record_dir.join("station.key"));
     let key = tvc_net::signing::StationKey::load_or_create(&key_file).map_err(anyhow::Error::msg)?;
+    let target = a.records.clone().unwrap_or_else(|| tvc_records::default_store().display().to_string());
+    let store = tvc_records::Store::open(&target)?;
+    let course = a.curriculum.as_deref().map(tvc_records::curriculum::Curriculum::load).transpose()?;
+    let plan = course.as_ref().map(|course| Plan { course, store: &store });
     let run_dir = new_run_folder(&a.record_dir)?;
-    let sessions = sessions(a, &run_dir)?;
-    let names: Vec<String> = sessions.iter().map(|(n, _)| n.clone()).collect();
+    let opened = sessions(a, &run_dir, plan.as_ref())?;
+    let names: Vec<String> = opened.iter().map(|o| o.trainee.clone()).collect();
+    let progress: Vec<String> =
+        names.iter().map(|n| plan.as_ref().map_or(Ok(String::new()), |p| p.progress(n))).collect::<Result<_>>()?;
+    // Each lesson run in the records from its start (unfinished until the station closes
+    // it, signed), written by the store's own thread, never the network's.
+    let writer = tvc_records::Writer::start(tvc_records::Store::open(&target)?);
+    let mut journals: Vec<Option<tvc_records::Journal>> = Vec::new();
+    let mut sessions = Vec::new();
+    for o in opened {
+        let mut j =
+            tvc_records::Journal::new(writer.clone(), tvc_records::Route::Served, &o.session, o.file.as_deref());
+        if let Some(j) = &mut j {
+            j.watch(&o.session);
+        }
+        journals.push(j);
+        sessions.push((o.trainee, o.session));
+    }
     let tokens = match &a.tokens {
         Some(f) => Tokens::from_file(f, &names).map_err(anyhow::Error::msg)?,
         None => Tokens::generate(&names).map_err(anyhow::Error::msg)?,
@@ -181,7 +268,11 @@ pub fn run(a: &ServeArgs) -> Result<Served> {
     let scheme = if config.tls.is_some() { "wss" } else { "ws" };
     let server = tvc_net::serve(sessions, Arc::new(tvc_faces::clock::SystemClock::default()), config)
         .map_err(anyhow::Error::msg)?;
+    for (host, p) in server.hosts().iter().zip(progress) {
+        host.set_progress(p);
+    }
     println!("tvc serve: {} session(s) on {scheme}://{}", names.len(), server.addr);
+    println!("training records: {}", writer.name());
     println!("this run's files: {}", run_dir.display());
     println!(
         "saved runs are signed by station key {} ({})",
@@ -225,10 +316,14 @@ pub fn run(a: &ServeArgs) -> Result<Served> {
         }
         std::thread::sleep(Duration::from_millis(50));
     };
-    for host in server.shutdown() {
-        for f in host.with(|h| close(&host.trainee, &mut h.session, &run_dir, &key)) {
+    for (host, journal) in server.shutdown().iter().zip(&mut journals) {
+        for f in host.with(|h| close(&host.trainee, &mut h.session, &run_dir, &key, journal.as_mut())) {
             failed(&mut failures, &host.trainee, f);
         }
+    }
+    writer.flush();
+    for f in writer.take_failures() {
+        failed(&mut failures, "records", f);
     }
     Ok(Served { signal: sig, failures })
 }
@@ -249,7 +344,13 @@ fn say(line: &str) {
 /// Finish a served session: the recording closed, the session saved (as the station sees
 /// it: the schedule, the seed, every attempt), the debrief written over the whole run, and
 /// the run signed with the station's key. Returns the writes that failed.
-fn close(trainee: &str, s: &mut Session, dir: &Path, key: &tvc_net::signing::StationKey) -> Vec<String> {
+fn close(
+    trainee: &str,
+    s: &mut Session,
+    dir: &Path,
+    key: &tvc_net::signing::StationKey,
+    journal: Option<&mut tvc_records::Journal>,
+) -> Vec<String> {
     let recording = s.last_recording().map(Path::to_path_buf);
     if s.engine().recording().is_some()
         && let Err(e) = s.execute(Command::StopRecording)
@@ -276,9 +377,28 @@ fn close(trainee: &str, s: &mut Session, dir: &Path, key: &tvc_net::signing::Sta
             files.push(log);
         }
     }
-    match key.sign_run(&saved, &files) {
-        Ok(p) => say(&format!("{trainee}: signed {} ({} files)", p.display(), files.len() + 1)),
-        Err(e) => s.note_file_failure(format!("the run was not signed: {e}")),
+    let signature = match key.sign_run(&saved, &files) {
+        Ok(p) => {
+            say(&format!("{trainee}: signed {} ({} files)", p.display(), files.len() + 1));
+            Some(p)
+        }
+        Err(e) => {
+            s.note_file_failure(format!("the run was not signed: {e}"));
+            None
+        }
+    };
+    // The record last, naming every file with its digest, signed by the same key.
+    if let Some(j) = journal {
+        j.add_file("saved", saved.clone());
+        if let Some(p) = &signature {
+            j.add_file("signature", p.clone());
+        }
+        let sign = |digest: &[u8; 32]| {
+            let (key, signature) = key.sign_record(digest);
+            tvc_records::RecordSignature { key, signature }
+        };
+        j.finish(s, signature.is_some().then_some(&sign as &dyn Fn(&[u8; 32]) -> tvc_records::RecordSignature));
+        say(&format!("{trainee}: recorded as run {}", j.id()));
     }
     s.take_file_failures()
 }

@@ -5,7 +5,10 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 fn tvc() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tvc"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tvc"));
+    // The lessons these runs grade are recorded in a store of the tests' own.
+    c.env("TVC_RECORDS", std::env::temp_dir().join(format!("tvc-run-cli-records-{}.sqlite", std::process::id())));
+    c
 }
 
 fn root() -> std::path::PathBuf {
@@ -520,7 +523,12 @@ fn serve_under(pre: &str, dir: &std::path::Path, seconds: &str) -> std::process:
     let script = format!(
         "{pre}; exec \"$0\" serve --trainee ada --listen 127.0.0.1:0 --quit-after {seconds} --record-dir \"$1\""
     );
-    Command::new("sh").args(["-c", &script, env!("CARGO_BIN_EXE_tvc")]).arg(dir).output().expect("sh")
+    Command::new("sh")
+        .args(["-c", &script, env!("CARGO_BIN_EXE_tvc")])
+        .arg(dir)
+        .env("TVC_RECORDS", dir.with_extension("records.sqlite"))
+        .output()
+        .expect("sh")
 }
 
 #[test]

@@ -355,7 +355,7 @@ fn draw_class<S: Seat>(app: &App<S>, f: &mut Frame, area: Rect) {
     for (i, row) in r.class().iter().enumerate() {
         let mark = if i == r.selected() { "▶" } else { " " };
         let line = Line::from(format!(
-            "{mark} {:8} {:22} {:6.1} s {:8} {:16} alarms {} · {} commands · {} on",
+            "{mark} {:8} {:22} {:6.1} s {:8} {:16} alarms {} · {} commands · {} on{}",
             row.trainee.chars().take(8).collect::<String>(),
             row.lesson.chars().take(22).collect::<String>(),
             row.time,
@@ -364,6 +364,7 @@ fn draw_class<S: Seat>(app: &App<S>, f: &mut Frame, area: Rect) {
             row.alarms,
             row.control,
             row.clients,
+            if row.progress.is_empty() { String::new() } else { format!(" · {}", row.progress) },
         ));
         lines.push(if row.alarms > 0 {
             line.red()
