@@ -53,6 +53,8 @@ pub struct ConsoleApp<S: Seat = Session> {
     workbench: crate::workbench::Workbench,
     /// A campaign's result, when opened with one.
     campaign: Option<tvc_faces::campaign::CampaignView>,
+    /// The training records, when the console keeps them (a local one).
+    records: Option<crate::records::RecordsView>,
     timing: FrameTiming,
     quit_after: Option<f64>,
     stats_path: Option<std::path::PathBuf>,
@@ -116,6 +118,7 @@ impl<S: Seat> ConsoleApp<S> {
             analysis: None,
             workbench: crate::workbench::Workbench::default(),
             campaign: None,
+            records: None,
             timing: FrameTiming::default(),
             quit_after: None,
             stats_path: None,
@@ -136,6 +139,35 @@ impl<S: Seat> ConsoleApp<S> {
         self.open_case()?;
         self.prefs.tab = Tab::Campaign;
         Ok(self)
+    }
+
+    /// A console with the records tab on the store `view` reads.
+    #[must_use]
+    pub fn with_records(mut self, view: crate::records::RecordsView) -> Self {
+        self.records = Some(view);
+        self
+    }
+
+    /// The records tab's view, when there is one.
+    #[must_use]
+    pub fn records_view(&mut self) -> Option<&mut crate::records::RecordsView> {
+        self.records.as_mut()
+    }
+
+    /// Open a recorded run in review: its saved run replayed to its end, its marks to step
+    /// through, on the charts.
+    ///
+    /// # Errors
+    /// The file does not load, the review halts, or the seat cannot take a session.
+    pub fn review_run(&mut self, file: &std::path::Path) -> Result<(), String> {
+        let scenario = tvc_core::Scenario::load(file).map_err(|e| e.to_string())?;
+        let mut session =
+            Session::review(&scenario).map_err(|h| format!("{}: the review halted: {h}", file.display()))?;
+        tvc_faces::install(&mut session);
+        self.session.take_session(session)?;
+        self.board = self.session.board();
+        self.prefs.tab = Tab::Charts;
+        Ok(())
     }
 
     /// The campaign's result, when opened with one.
@@ -441,7 +473,12 @@ impl<S: Seat> ConsoleApp<S> {
         egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {
                 // The campaign's tab is there when one is open.
-                for tab in Tab::ALL.into_iter().filter(|t| *t != Tab::Campaign || self.campaign.is_some()) {
+                let shown = |t: &Tab| match t {
+                    Tab::Campaign => self.campaign.is_some(),
+                    Tab::Records => self.records.is_some(),
+                    _ => true,
+                };
+                for tab in Tab::ALL.into_iter().filter(shown) {
                     let title = if tab == Tab::Alarms {
                         format!("alarms ({})", self.board.unacknowledged)
                     } else {
@@ -581,6 +618,17 @@ impl<S: Seat> ConsoleApp<S> {
                         Ok(()) => self.prefs.tab = Tab::Workbench,
                         Err(e) => self.session.tell(format!("the case did not open: {e}")),
                     }
+                }
+            }
+            Tab::Records => {
+                let Some(view) = &mut self.records else {
+                    ui.label("No training records on this console: a console attached to a station reads them there (tvc records).");
+                    return;
+                };
+                if let Some(file) = crate::records::show(ui, view)
+                    && let Err(e) = self.review_run(&file)
+                {
+                    self.session.tell(format!("the run did not open in review: {e}"));
                 }
             }
             Tab::Analysis => {

@@ -30,12 +30,23 @@ pub enum Tab {
     Workbench,
     /// A campaign's heatmap and worksheet (`--campaign DIR`).
     Campaign,
+    /// The training records: a trainee's history, a lesson's statistics.
+    Records,
 }
 
 impl Tab {
     /// Every tab, in order.
-    pub const ALL: [Tab; 8] =
-        [Tab::Charts, Tab::Circuit, Tab::Attitude, Tab::Alarms, Tab::Log, Tab::Analysis, Tab::Workbench, Tab::Campaign];
+    pub const ALL: [Tab; 9] = [
+        Tab::Charts,
+        Tab::Circuit,
+        Tab::Attitude,
+        Tab::Alarms,
+        Tab::Log,
+        Tab::Analysis,
+        Tab::Workbench,
+        Tab::Campaign,
+        Tab::Records,
+    ];
 
     /// Its title.
     #[must_use]
@@ -49,6 +60,7 @@ impl Tab {
             Tab::Analysis => "analysis",
             Tab::Workbench => "workbench",
             Tab::Campaign => "campaign",
+            Tab::Records => "records",
         }
     }
 }

@@ -15,6 +15,7 @@ pub mod charts;
 pub mod circuit;
 pub mod console;
 pub mod panels;
+pub mod records;
 pub mod render;
 pub mod tables;
 pub mod workbench;

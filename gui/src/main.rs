@@ -153,6 +153,11 @@ fn main() -> ExitCode {
             prefs.config = name;
             let saved = prefs.layouts.clone();
             let mut app = ConsoleApp::new(session, Box::new(SystemClock::default()), prefs);
+            // The records tab reads the store this console writes its lesson runs to.
+            match tvc_gui::records::RecordsView::open(&cli.open.records_target()) {
+                Ok(view) => app = app.with_records(view),
+                Err(e) => eprintln!("the records tab is off: {e}"),
+            }
             app.set_quit_after(cli.open.quit_after);
             app.set_stats_path(stats);
             if let Some(name) = &cli.workbench {

@@ -207,3 +207,74 @@ fn the_campaign_tab_shows_the_heatmap_and_opens_a_case_beside_its_twin() {
     assert!(app.workbench().message.starts_with(&format!("case {target}: {mode} at ")), "{}", app.workbench().message);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A store of ada's four runs of "Both pumps fail", each acknowledged and switched sooner
+/// than the last (real runs: her actions at those times; the first acknowledgement too late,
+/// a fail), and grace's one, late again.
+fn records_store(dir: &std::path::Path) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-both-pumps-fail.toml");
+    let lesson = tvc_core::Scenario::load(&path).expect("lesson").without_operator();
+    let target = dir.join("records.sqlite").display().to_string();
+    let store = tvc_records::Store::open(&target).expect("store");
+    let runs: [(&str, f64, f64); 5] =
+        [("ada", 3.5, 6.0), ("ada", 2.1, 4.5), ("ada", 1.6, 3.6), ("ada", 1.2, 2.9), ("grace", 3.4, 7.0)];
+    for (k, (trainee, ack, supply)) in runs.into_iter().enumerate() {
+        let mut s = tvc_core::Session::from_scenario(&lesson);
+        s.set_trainee(trainee);
+        s.set_auto_debrief(false);
+        s.run_line("start").expect("the briefing ends");
+        // The pumps fail at 7 s and 10.5 s; supply-low rises 0.12 s after the second.
+        for (t, line) in [(7.0 + ack, "ack"), (10.5 + ack.min(2.9), "ack"), (10.62 + supply, "supply ghu")] {
+            s.run_headless(t).expect("runs");
+            s.run_line(line).expect(line);
+        }
+        s.run_headless(lesson.duration).expect("runs");
+        let mut head = tvc_records::RunHead::new(tvc_records::Route::Console, trainee, Some(&path));
+        head.started = format!("2026-12-{:02}T09:00:00Z", 14 + 2 * k);
+        head.id = format!("2026121{k}T090000Z-{trainee}-0000000{k}");
+        let r = tvc_records::RunRecord::of(&s, &head, 30.0, tvc_records::Status::Finished, &[]).expect("a lesson");
+        store.save(&r).expect("saved");
+    }
+    target
+}
+
+#[test]
+fn records_view_of_a_trainees_trend_and_a_lessons_statistics() {
+    let dir = std::env::temp_dir().join(format!("tvc-gui-records-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let target = records_store(&dir);
+    let clock = ManualClock::default();
+    let view = tvc_gui::records::RecordsView::open(&target).expect("opens");
+    let mut app =
+        ConsoleApp::on_config("flight", Box::new(clock.clone()), Prefs::default()).expect("flight").with_records(view);
+    app.set_show_timing(false);
+    app.set_tab(Tab::Records);
+    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
+        tvc_gui::app::install_fonts(&cc.egui_ctx);
+        app
+    });
+    h.state_mut().session_mut().run_line("freeze").expect("freeze");
+    h.run();
+    // ada's runs, oldest first: the slowest reaction in time falls run by run (6.0, 4.5, 3.6,
+    // 2.9 s: the supply switches; her first run's late acknowledgement has none).
+    let slowest: Vec<f64> = h
+        .state_mut()
+        .records_view()
+        .expect("the tab")
+        .runs()
+        .iter()
+        .map(|r| r.graded().expect("graded").cues.iter().filter_map(|c| c.reaction_s).fold(0.0, f64::max))
+        .collect();
+    assert_eq!(slowest.len(), 4);
+    for (got, want) in slowest.iter().zip([6.0, 4.5, 3.6, 2.9]) {
+        assert!((got - want).abs() < 1e-3, "{slowest:?}");
+    }
+    h.get_by_label("Both pumps fail: 3 of 4 passed");
+    h.snapshot("records_trainee");
+    h.get_by_label("Both pumps fail").click();
+    h.run();
+    h.get_by_label("5 run(s) recorded, 5 graded and finished: 3 passed (60 %)");
+    h.snapshot("records_lesson");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -149,7 +149,22 @@ impl Journal {
         }
         self.written = Some(key);
         let status = if graded { Status::Finished } else { Status::Unfinished };
+        if graded && self.head.route == Route::Console {
+            self.save_beside_debrief(session);
+        }
         self.write(session, status, None);
+    }
+
+    /// A console's graded run saved beside its debrief (`STEM-session.toml`, as the
+    /// console's board sees it), so that the records can open it in review.
+    fn save_beside_debrief(&mut self, session: &Session) {
+        let stem = session.debrief().and_then(|d| d.to_str()?.strip_suffix("-debrief.md").map(str::to_string));
+        let Some(stem) = stem else { return };
+        let path = PathBuf::from(format!("{stem}-session.toml"));
+        match session.write_saved(&path, session.sees_schedule()) {
+            Ok(()) => self.add_file("saved", path),
+            Err(e) => self.writer.fail(format!("{}: the run was not saved for review: {e}", path.display())),
+        }
     }
 
     /// Finish the run now, whatever the lesson's state (the station's close, after the

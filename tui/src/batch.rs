@@ -141,7 +141,11 @@ pub fn run_scenario_recorded(scenario: &Scenario, debrief: Option<(&Path, &str)>
     session.set_auto_debrief(false);
     if let Some(r) = record {
         session.set_trainee(r.trainee);
-        if let Some(j) = tvc_records::Journal::new(r.writer.clone(), tvc_records::Route::Run, &session, Some(r.file)) {
+        if let Some(mut j) =
+            tvc_records::Journal::new(r.writer.clone(), tvc_records::Route::Run, &session, Some(r.file))
+        {
+            // The file it ran is what a review replays.
+            j.add_file("scenario", r.file.to_path_buf());
             session.set_run_watcher(Box::new(j));
         }
     }
