@@ -196,7 +196,12 @@ use tvc_tui::{analyze, console};
 fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
     let (quit_after, stats) = (args.quit_after, args.stats.as_deref());
     match args.attach() {
-        Ok(Some(remote)) => return run_console(console::App::new(remote), quit_after, stats),
+        Ok(Some(remote)) => {
+            // The class view's records (h) read the store named, the station's shared one.
+            let mut app = console::App::new(remote);
+            app.records = Some(args.records_target());
+            return run_console(app, quit_after, stats);
+        }
         Ok(None) => {}
         Err(e) => {
             eprintln!("error: {e}");

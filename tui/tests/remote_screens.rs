@@ -81,3 +81,36 @@ fn a_remote_console_draws_the_served_session_for_its_seat() {
     until(&mut instructor, "instructor commands");
     drop(server.shutdown());
 }
+
+#[test]
+fn the_class_view_shows_the_followed_trainees_records() {
+    // ada's run of the torque-motor lesson, recorded by `tvc run`'s path into a store of
+    // the test's own: the instructor's class view reads it with h.
+    let dir = std::env::temp_dir().join(format!("tvc-class-records-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let store = dir.join("records.sqlite").display().to_string();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-torque-motors-lost.toml");
+    let writer = tvc_records::Writer::open(&store).expect("store");
+    let lesson = Scenario::load(&path).expect("lesson");
+    let record = tvc_tui::batch::RecordTo { writer: &writer, file: &path, trainee: "ada" };
+    let run = tvc_tui::batch::run_scenario_recorded(&lesson, None, Some(record));
+    assert_eq!(run.grade, tvc_tui::batch::Grade::Passed);
+    writer.flush();
+    let (server, tokens) = serve_lesson();
+    let mut instructor = attach(&server, &tokens, "instructor");
+    instructor.records = Some(store);
+    instructor.on_key(KeyEvent::new(KeyCode::Char('k'), KeyModifiers::NONE));
+    let s = until(&mut instructor, "▶ ada");
+    assert!(s.contains("h records"), "the class view says the key:\n{s}");
+    instructor.on_key(KeyEvent::new(KeyCode::Char('h'), KeyModifiers::NONE));
+    let s = until(&mut instructor, "training records");
+    assert!(s.contains("# ada: 1 run(s)"), "{s}");
+    assert!(s.contains(": 1 of 1 passed"), "{s}");
+    assert!(s.contains("1 run(s) recorded, 1 graded and finished: 1 passed (100 %)"), "{s}");
+    // Esc (or h) closes the records; the class view is there again.
+    instructor.on_key(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE));
+    until(&mut instructor, "▶ ada");
+    let _ = std::fs::remove_dir_all(&dir);
+}

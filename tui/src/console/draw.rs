@@ -348,9 +348,17 @@ fn draw_briefing(b: &Board, f: &mut Frame, area: Rect) {
 /// malfunction menu by category, its cursor's entry ready to go on the command line.
 fn draw_class<S: Seat>(app: &App<S>, f: &mut Frame, area: Rect) {
     let Some(r) = app.session.remote() else { return };
+    if let Some(text) = &app.records_shown {
+        let mut lines = vec![Line::from("the followed trainee's training records · h or Esc closes").dark_gray()];
+        lines.extend(text.lines().map(|l| Line::from(l.to_string())));
+        overlay(f, area, lines, " training records ");
+        return;
+    }
     let mut lines = vec![
-        Line::from("n N follow next / previous · K take / give back control · ↑ ↓ Enter a malfunction · k closes")
-            .dark_gray(),
+        Line::from(
+            "n N follow next / previous · K take / give back control · ↑ ↓ Enter a malfunction · h records · k closes",
+        )
+        .dark_gray(),
     ];
     for (i, row) in r.class().iter().enumerate() {
         let mark = if i == r.selected() { "▶" } else { " " };

@@ -37,6 +37,8 @@ pub enum Action {
     MenuPick,
     /// A key of the campaign view (while it is shown).
     Campaign(CampaignKey),
+    /// Show (or hide) the followed trainee's training records (the class view is open).
+    Records,
 }
 
 /// What a key does in the campaign view.
@@ -108,9 +110,35 @@ pub struct App<S: Seat = Session> {
     pub campaign: Option<tvc_faces::campaign::CampaignView>,
     /// The campaign view is shown.
     pub campaign_shown: bool,
+    /// The training records the class view reads (`--records`), and their tables for the
+    /// followed trainee while shown.
+    pub records: Option<String>,
+    /// The followed trainee's records as shown, while they are.
+    pub records_shown: Option<String>,
 }
 
 impl<S: Seat> App<S> {
+    /// The followed trainee's history and their lesson's statistics, as `tvc records`
+    /// prints them (the store's error, when it cannot be read).
+    fn followed_records(&self) -> String {
+        let Some(target) = &self.records else {
+            return "no training records on this console: give --records FILE|URL (the station's store)".into();
+        };
+        let Some(row) = self.session.remote().and_then(|r| r.class().get(r.selected()).cloned()) else {
+            return "no trainee followed yet (the class arrives twice a second)".into();
+        };
+        let mut out = String::new();
+        let read = tvc_records::Store::open(target).map_err(anyhow::Error::from).and_then(|store| {
+            crate::records::trainee_table(&store, &row.trainee, &mut out)?;
+            out.push('\n');
+            crate::records::lesson_table(&store, &row.lesson, &mut out)
+        });
+        match read {
+            Ok(()) => out,
+            Err(e) => format!("{e:#}"),
+        }
+    }
+
     /// A console on a session.
     #[must_use]
     pub fn new(session: S) -> Self {
@@ -136,6 +164,8 @@ impl<S: Seat> App<S> {
             quit: false,
             campaign: None,
             campaign_shown: false,
+            records: None,
+            records_shown: None,
         }
     }
 
@@ -183,7 +213,9 @@ impl<S: Seat> App<S> {
                 KeyCode::Up => return Some(Action::Menu(-1)),
                 KeyCode::Down => return Some(Action::Menu(1)),
                 KeyCode::Enter => return Some(Action::MenuPick),
+                KeyCode::Esc if self.records_shown.is_some() => return Some(Action::Records),
                 KeyCode::Esc => return Some(Action::View(View::ToggleClass)),
+                KeyCode::Char('h') => return Some(Action::Records),
                 _ => {}
             }
         }
@@ -495,6 +527,12 @@ impl<S: Seat> App<S> {
             Action::Menu(step) => {
                 let n = tvc_core::malfunctions().len();
                 self.menu = (self.menu as i64 + i64::from(step)).rem_euclid(n as i64) as usize;
+            }
+            Action::Records => {
+                self.records_shown = match self.records_shown.take() {
+                    Some(_) => None,
+                    None => Some(self.followed_records()),
+                };
             }
             Action::MenuPick => {
                 if let Some((_, fault)) = tvc_core::malfunctions().get(self.menu) {
