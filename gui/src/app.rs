@@ -159,11 +159,13 @@ impl<S: Seat> ConsoleApp<S> {
     ///
     /// # Errors
     /// The file does not load, the review halts, or the seat cannot take a session.
-    pub fn review_run(&mut self, file: &std::path::Path) -> Result<(), String> {
+    pub fn review_run(&mut self, run: &crate::records::Review) -> Result<(), String> {
+        let file = &run.file;
         let scenario = tvc_core::Scenario::load(file).map_err(|e| e.to_string())?;
         let mut session =
             Session::review(&scenario).map_err(|h| format!("{}: the review halted: {h}", file.display()))?;
         tvc_faces::install(&mut session);
+        session.set_trainee(&run.trainee);
         self.session.take_session(session)?;
         self.board = self.session.board();
         self.prefs.tab = Tab::Charts;
@@ -625,8 +627,8 @@ impl<S: Seat> ConsoleApp<S> {
                     ui.label("No training records on this console: a console attached to a station reads them there (tvc records).");
                     return;
                 };
-                if let Some(file) = crate::records::show(ui, view)
-                    && let Err(e) = self.review_run(&file)
+                if let Some(run) = crate::records::show(ui, view)
+                    && let Err(e) = self.review_run(&run)
                 {
                     self.session.tell(format!("the run did not open in review: {e}"));
                 }

@@ -126,8 +126,17 @@ pub fn review_file(r: &RunRecord) -> Option<std::path::PathBuf> {
         .filter(|p| p.is_file())
 }
 
-/// Draw the tab; the file of a run to open in review, when one is asked for.
-pub fn show(ui: &mut egui::Ui, view: &mut RecordsView) -> Option<std::path::PathBuf> {
+/// A recorded run to open in review: its file, and whose it was.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Review {
+    /// The saved run (or the scenario it ran).
+    pub file: std::path::PathBuf,
+    /// The trainee (a saved run does not name one).
+    pub trainee: String,
+}
+
+/// Draw the tab; the run to open in review, when one is asked for.
+pub fn show(ui: &mut egui::Ui, view: &mut RecordsView) -> Option<Review> {
     let mut review = None;
     let mut choose = None;
     ui.horizontal(|ui| {
@@ -183,7 +192,7 @@ pub fn show(ui: &mut egui::Ui, view: &mut RecordsView) -> Option<std::path::Path
     review
 }
 
-fn trainee(ui: &mut egui::Ui, name: &str, runs: &[RunRecord]) -> Option<std::path::PathBuf> {
+fn trainee(ui: &mut egui::Ui, name: &str, runs: &[RunRecord]) -> Option<Review> {
     let mut review = None;
     ui.heading(format!("{name}: {} run(s)", runs.len()));
     let mut lessons: Vec<&str> = runs.iter().map(|r| r.lesson.as_str()).collect();
@@ -217,7 +226,7 @@ fn trainee(ui: &mut egui::Ui, name: &str, runs: &[RunRecord]) -> Option<std::pat
                 match review_file(r) {
                     Some(file) => {
                         if ui.button("review").on_hover_text("open this run in review").clicked() {
-                            review = Some(file);
+                            review = Some(Review { file, trainee: r.trainee.clone() });
                         }
                     }
                     None => {

@@ -232,7 +232,11 @@ fn records_store(dir: &std::path::Path) -> String {
         let mut head = tvc_records::RunHead::new(tvc_records::Route::Console, trainee, Some(&path));
         head.started = format!("2026-12-{:02}T09:00:00Z", 14 + 2 * k);
         head.id = format!("2026121{k}T090000Z-{trainee}-0000000{k}");
-        let r = tvc_records::RunRecord::of(&s, &head, 30.0, tvc_records::Status::Finished, &[]).expect("a lesson");
+        // Saved as a console saves a graded run, so that its review opens from the records.
+        let saved = dir.join(format!("run-{k}-session.toml"));
+        s.write_saved(&saved, false).expect("saved run");
+        let files = [("saved", saved)];
+        let r = tvc_records::RunRecord::of(&s, &head, 30.0, tvc_records::Status::Finished, &files).expect("a lesson");
         store.save(&r).expect("saved");
     }
     target
@@ -276,5 +280,14 @@ fn records_view_of_a_trainees_trend_and_a_lessons_statistics() {
     h.run();
     h.get_by_label("5 run(s) recorded, 5 graded and finished: 3 passed (60 %)");
     h.snapshot("records_lesson");
+    // Back on ada, her first run's "review" opens it in review on the charts.
+    h.get_by_label("ada").click();
+    h.run();
+    h.get_all_by_label("review").next().expect("a review button").click();
+    h.run();
+    assert_eq!(h.state().prefs().tab, Tab::Charts);
+    let timeline = h.state().session().timeline().expect("the run is in review");
+    assert!(!timeline.marks.is_empty(), "its marks to step through");
+    assert_eq!(h.state().session().trainee(), Some("ada"));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -58,7 +58,9 @@ fn hundred_thousand(store: &Store, template: &RunRecord) {
              started, status, wall_s, sim_s, CASE WHEN i % 3 = 0 THEN 0 ELSE 1 END, graded_attempt, official,
              signature_key, signature FROM runs, n WHERE id = '{id}'"
         ),
-        format!("{numbers} INSERT INTO attempts SELECT 'run-' || i, number, from_s, to_s, ended_by, passed, graded, peak_error_deg FROM attempts, n WHERE run_id = '{id}'"),
+        format!(
+            "{numbers} INSERT INTO attempts SELECT 'run-' || i, number, from_s, to_s, ended_by, passed, graded, peak_error_deg FROM attempts, n WHERE run_id = '{id}'"
+        ),
         format!(
             "{numbers} INSERT INTO criteria SELECT 'run-' || i, attempt, idx, goal,
              CASE WHEN i % 3 = 0 AND idx = 0 THEN 'FAIL' ELSE verdict END, measured, figure, tolerance, unit
@@ -89,7 +91,9 @@ fn lesson_over_a_hundred_thousand_runs(c: &mut Criterion) {
     );
     let mut group = c.benchmark_group("records lesson");
     group.sample_size(10);
-    group.bench_function("over 100,001 runs (SQLite)", |b| b.iter(|| store.lesson_stats(&template.lesson).expect("stats")));
+    group.bench_function("over 100,001 runs (SQLite)", |b| {
+        b.iter(|| store.lesson_stats(&template.lesson).expect("stats"))
+    });
     group.finish();
 }
 

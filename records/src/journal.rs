@@ -13,6 +13,9 @@ use tvc_core::Session;
 use crate::record::{RecordSignature, Route, RunHead, RunRecord, Status};
 use crate::store::{Store, StoreError};
 
+/// What signs an official run's record: its digest in, the station's signature out.
+pub type Signer<'a> = dyn Fn(&[u8; 32]) -> RecordSignature + 'a;
+
 enum Job {
     Save(Box<RunRecord>),
     Flush(mpsc::Sender<()>),
@@ -169,7 +172,7 @@ impl Journal {
 
     /// Finish the run now, whatever the lesson's state (the station's close, after the
     /// saved run and its signature are written), signed with `sign` when given.
-    pub fn finish(&mut self, session: &Session, sign: Option<&dyn Fn(&[u8; 32]) -> RecordSignature>) {
+    pub fn finish(&mut self, session: &Session, sign: Option<&Signer<'_>>) {
         self.written = Some((session.attempts().len(), true));
         let status = if session.grader().is_some_and(tvc_core::Grader::finished) {
             Status::Finished
@@ -179,7 +182,7 @@ impl Journal {
         self.write(session, status, sign);
     }
 
-    fn write(&self, session: &Session, status: Status, sign: Option<&dyn Fn(&[u8; 32]) -> RecordSignature>) {
+    fn write(&self, session: &Session, status: Status, sign: Option<&Signer<'_>>) {
         let files: Vec<(&str, PathBuf)> = self.files.iter().map(|(r, p)| (r.as_str(), p.clone())).collect();
         let Some(mut record) = RunRecord::of(session, &self.head, self.opened.elapsed().as_secs_f64(), status, &files)
         else {

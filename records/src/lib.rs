@@ -14,7 +14,7 @@ mod schema;
 mod store;
 pub mod xapi;
 
-pub use journal::{Journal, Writer};
+pub use journal::{Journal, Signer, Writer};
 pub use record::{
     AttemptRecord, CriterionRecord, CueRecord, FileRecord, FlagRecord, Kind, RecordSignature, Route, RunHead,
     RunRecord, Status, UNNAMED, hex, sha256_file,

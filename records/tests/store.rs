@@ -67,6 +67,23 @@ fn a_graded_run_is_recorded_with_its_figures_and_read_back_whole() {
 }
 
 #[test]
+fn a_demonstration_is_recorded_as_one_and_grades_no_one() {
+    let dir = temp("demonstration");
+    let store = Store::open(dir.join("d.sqlite").to_str().expect("utf-8")).expect("opens");
+    let (mut s, head) = both_pumps("ada");
+    s.set_demonstration(true);
+    let r = RunRecord::of(&s, &head, 1.0, Status::Finished, &[]).expect("a lesson");
+    assert_eq!((r.kind, r.grade_word()), (tvc_records::Kind::Demonstration, "demonstration"));
+    store.save(&r).expect("written");
+    // In the records, never a grade: not in the lesson's pass rate, not in a curriculum.
+    let stats = store.lesson_stats("Both pumps fail").expect("stats");
+    assert_eq!((stats.runs, stats.graded, stats.passed), (1, 0, 0));
+    assert!(store.outcomes(Some("ada")).expect("outcomes").is_empty());
+    let statements = tvc_records::xapi::statements(&store.load(&r.id).expect("loads"), "https://example.invalid");
+    assert_eq!(statements[1]["verb"]["id"], "http://adlnet.gov/expapi/verbs/experienced");
+}
+
+#[test]
 fn the_first_schema_migrates_and_keeps_its_runs() {
     let dir = temp("migrate");
     let path = dir.join("old.sqlite");

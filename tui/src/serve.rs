@@ -269,6 +269,10 @@ pub fn run(a: &ServeArgs) -> Result<Served> {
     let server = tvc_net::serve(sessions, Arc::new(tvc_faces::clock::SystemClock::default()), config)
         .map_err(anyhow::Error::msg)?;
     for (host, p) in server.hosts().iter().zip(progress) {
+        if !p.is_empty() {
+            let lesson = host.with(|h| h.session.lesson().map(|l| l.title.clone())).unwrap_or_default();
+            println!("{}: {lesson} · curriculum: {p}", host.trainee);
+        }
         host.set_progress(p);
     }
     println!("tvc serve: {} session(s) on {scheme}://{}", names.len(), server.addr);
@@ -397,7 +401,7 @@ fn close(
             let (key, signature) = key.sign_record(digest);
             tvc_records::RecordSignature { key, signature }
         };
-        j.finish(s, signature.is_some().then_some(&sign as &dyn Fn(&[u8; 32]) -> tvc_records::RecordSignature));
+        j.finish(s, signature.is_some().then_some(&sign as &tvc_records::Signer<'_>));
         say(&format!("{trainee}: recorded as run {}", j.id()));
     }
     s.take_file_failures()

@@ -59,6 +59,8 @@ fn console_in_tmux_takes_keys_and_restores_the_terminal() {
     tmux(&["send-keys", "-t", &session, "?"]);
     wait_for(&session, "this help (any key closes it)");
     tmux(&["send-keys", "-t", &session, "Escape"]);
+    // The next key waits: an Escape read with the ':' after it is Alt+':' to a terminal.
+    sleep(Duration::from_millis(150));
     // A typed command.
     tmux(&["send-keys", "-t", &session, ":"]);
     tmux(&["send-keys", "-t", &session, "step pitch 2", "Enter"]);
@@ -151,8 +153,10 @@ fn a_lesson_in_tmux_briefs_refuses_grades_and_exits_on_sigterm_when_frozen() {
     tmux(&["send-keys", "-t", &session, "pump a fail", "Enter"]);
     wait_for(&session, "faults and their repair are the instructor's");
     tmux(&["send-keys", "-t", &session, ":"]);
-    // A refused line stays on the command line for correcting: Escape leaves it.
+    // A refused line stays on the command line for correcting: Escape leaves it. The next
+    // key waits: an Escape read together with the ':' after it is Alt+':' to a terminal.
     tmux(&["send-keys", "-t", &session, "Escape"]);
+    sleep(Duration::from_millis(150));
     tmux(&["send-keys", "-t", &session, ":"]);
     tmux(&["send-keys", "-t", &session, "rate 2", "Enter"]);
     wait_for(&session, "rate 2×");

@@ -142,21 +142,26 @@ fn the_consoles_path_records_a_lesson_begun_then_graded() {
 }
 
 #[test]
-fn a_served_class_is_recorded_signed_and_verify_names_what_was_edited() {
+fn a_served_class_of_eight_is_recorded_signed_and_verify_names_what_was_edited() {
     let dir = temp("served");
     let store = dir.join("records.sqlite");
     let lesson = short_lesson(&dir);
+    // Eight trainees, ada and grace among them, each with a token of the test's own.
+    let names = ["ada", "grace", "t2", "t3", "t4", "t5", "t6", "t7"];
+    let token_of = |n: &str| format!("{n}-secret-00000000000001");
+    let mut listing =
+        "instructor = \"i-secret-000000000001\"\nobserver = \"o-secret-000000000001\"\n[trainees]\n".to_string();
+    for n in names {
+        listing.push_str(&format!("{n} = \"{}\"\n", token_of(n)));
+    }
     let tokens = dir.join("tokens.toml");
-    let (ada_token, grace_token) = ("a-secret-000000000001", "g-secret-000000000001");
-    std::fs::write(
-        &tokens,
-        format!("instructor = \"i-secret-000000000001\"\nobserver = \"o-secret-000000000001\"\n[trainees]\nada = \"{ada_token}\"\ngrace = \"{grace_token}\"\n"),
-    )
-    .expect("tokens");
+    std::fs::write(&tokens, listing).expect("tokens");
     let port = std::net::TcpListener::bind("127.0.0.1:0").expect("a free port").local_addr().expect("addr").port();
     let addr = format!("127.0.0.1:{port}");
     let child = tvc(&store)
-        .args(["serve", "--trainee", "ada", "--trainee", "grace", "--listen", &addr, "--quit-after", "4"])
+        .arg("serve")
+        .args(names.iter().flat_map(|n| ["--trainee", n]))
+        .args(["--listen", &addr, "--quit-after", "5"])
         .arg("--tokens")
         .arg(&tokens)
         .arg("--record-dir")
@@ -168,10 +173,10 @@ fn a_served_class_is_recorded_signed_and_verify_names_what_was_edited() {
         .spawn()
         .expect("serves");
     // Each trainee starts the lesson from its briefing, from a console on 127.0.0.1.
-    for token in [ada_token, grace_token] {
+    for token in names.map(token_of) {
         let deadline = Instant::now() + Duration::from_secs(10);
         let mut remote = loop {
-            match tvc_net::Remote::connect(&addr, token) {
+            match tvc_net::Remote::connect(&addr, &token) {
                 Ok(r) => break r,
                 Err(e) if Instant::now() > deadline => panic!("no station at {addr}: {e}"),
                 Err(_) => std::thread::sleep(Duration::from_millis(50)),
@@ -186,7 +191,7 @@ fn a_served_class_is_recorded_signed_and_verify_names_what_was_edited() {
     assert!(text(&out).contains("ada: recorded as run "), "{}", text(&out));
     let s = Store::open(store.to_str().expect("utf-8")).expect("opens");
     let runs = s.list(&Filter::default()).expect("lists");
-    assert_eq!(runs.len(), 2, "{runs:?}");
+    assert_eq!(runs.len(), 8, "{runs:?}");
     for r in &runs {
         assert_eq!(
             (r.status, r.passed, r.official, r.route),
@@ -194,7 +199,7 @@ fn a_served_class_is_recorded_signed_and_verify_names_what_was_edited() {
         );
     }
     let out = tvc(&store).args(["records", "verify"]).output().expect("verify");
-    assert!(out.status.success() && text(&out).contains("2 of 2 record(s) verify"), "{}", text(&out));
+    assert!(out.status.success() && text(&out).contains("8 of 8 record(s) verify"), "{}", text(&out));
     // A file edited after the station signed: named.
     let ada = s.load(&runs.iter().find(|r| r.trainee == "ada").expect("ada").id).expect("loads");
     let saved = ada.files.iter().find(|f| f.role == "saved").expect("the saved run");
@@ -350,4 +355,60 @@ fn a_curriculum_hands_each_trainee_their_next_lesson() {
     };
     assert_eq!(lesson_of("ada").as_deref(), Some("Both pumps fail"));
     assert_eq!(lesson_of("grace").as_deref(), Some("Short hold"));
+    // The standing the class view shows, said at start too.
+    let t = text(&out);
+    assert!(t.contains("ada: Both pumps fail · curriculum: 1 of 2 passed · qualified: basics"), "{t}");
+    assert!(t.contains("grace: Short hold · curriculum: 0 of 2 passed"), "{t}");
+}
+
+#[test]
+fn a_briefing_says_an_unmet_prerequisite_and_an_instructors_console_overrides_it() {
+    use clap::Parser as _;
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        open: tvc_faces::args::OpenArgs,
+    }
+    let dir = temp("prerequisite");
+    let store = dir.join("records.sqlite");
+    let first = short_lesson(&dir);
+    let both = root().join("assets/scenarios/lesson-both-pumps-fail.toml");
+    let course = dir.join("course.toml");
+    std::fs::write(
+        &course,
+        format!(
+            "title = \"course\"\n\n[[lessons]]\nid = \"short\"\nfile = \"{}\"\n\n[[lessons]]\nid = \"both-pumps\"\nfile = \"{}\"\nrequires = [\"short\"]\n",
+            first.display(),
+            both.display()
+        ),
+    )
+    .expect("course");
+    let open = |extra: &[&str]| {
+        let mut args: Vec<std::ffi::OsString> =
+            vec!["tvc".into(), both.clone().into(), "--trainee".into(), "ada".into()];
+        args.extend(["--records".into(), store.clone().into(), "--curriculum".into(), course.clone().into()]);
+        args.extend(extra.iter().map(Into::into));
+        let cli = Cli::parse_from(args);
+        let (mut session, _) = cli.open.open("flight").expect("opens");
+        cli.open.keep_records(&mut session).expect("the store opens");
+        session.messages().iter().cloned().collect::<Vec<_>>().join("\n")
+    };
+    let said = open(&[]);
+    assert!(
+        said.contains("prerequisite not met for ada: short (curriculum course); an instructor may override it"),
+        "{said}"
+    );
+    let s = Store::open(store.to_str().expect("utf-8")).expect("opens");
+    assert!(s.overrides(Some("ada")).expect("reads").is_empty());
+    // The instructor's console lets the lesson through, and the override is logged.
+    let said = open(&["--instructor"]);
+    assert!(said.contains("overridden by the instructor (logged in the records)"), "{said}");
+    let o = s.overrides(Some("ada")).expect("reads");
+    assert_eq!(
+        (o.len(), o[0].lesson.as_str(), o[0].instructor.as_str()),
+        (1, "Both pumps fail", "instructor's console")
+    );
+    // Overridden, the briefing no longer says it.
+    let said = open(&[]);
+    assert!(!said.contains("prerequisite not met"), "{said}");
 }
