@@ -725,8 +725,8 @@ impl Store {
     }
 
     /// Remove every record of `trainee` (runs, their attempts and files' entries, the
-    /// overrides), in one transaction. Returns the files the records named, for the caller
-    /// to remove.
+    /// overrides), in one transaction. Returns the files of the trainee's own the records
+    /// named (not the scenario a run ran), for the caller to remove.
     ///
     /// # Errors
     /// The store cannot be written.
@@ -734,14 +734,14 @@ impl Store {
         self.rt
             .block_on(async {
                 let mut tx = self.pool.begin().await?;
-                let removed =
-                    sqlx::query("DELETE FROM overrides WHERE trainee = $1").bind(trainee).execute(&mut *tx).await?;
-                let _ = removed;
-                let rows =
-                    sqlx::query("SELECT f.path FROM files f JOIN runs r ON r.id = f.run_id WHERE r.trainee = $1")
-                        .bind(trainee)
-                        .fetch_all(&mut *tx)
-                        .await?;
+                sqlx::query("DELETE FROM overrides WHERE trainee = $1").bind(trainee).execute(&mut *tx).await?;
+                // The run's own files only: a scenario it ran (a shipped lesson) is not its.
+                let rows = sqlx::query(
+                    "SELECT f.path FROM files f JOIN runs r ON r.id = f.run_id WHERE r.trainee = $1 AND f.role <> 'scenario'",
+                )
+                .bind(trainee)
+                .fetch_all(&mut *tx)
+                .await?;
                 let files: Vec<PathBuf> =
                     rows.iter().map(|r| r.try_get::<String, _>(0).map(PathBuf::from)).collect::<Result<_, _>>()?;
                 for table in ["attempts", "criteria", "cues", "flags", "files"] {

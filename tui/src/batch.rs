@@ -126,6 +126,8 @@ pub struct RecordTo<'a> {
     pub file: &'a Path,
     /// Whose run it is.
     pub trainee: &'a str,
+    /// The telemetry `tvc run --csv` recorded of it, if any.
+    pub recording: Option<&'a Path>,
 }
 
 /// Run one scenario headless to its end; with a debrief in `debrief` (named after `stem`).
@@ -146,6 +148,9 @@ pub fn run_scenario_recorded(scenario: &Scenario, debrief: Option<(&Path, &str)>
         {
             // The file it ran is what a review replays.
             j.add_file("scenario", r.file.to_path_buf());
+            if let Some(csv) = r.recording {
+                j.add_file("recording", csv.to_path_buf());
+            }
             session.set_run_watcher(Box::new(j));
         }
     }

@@ -1030,7 +1030,7 @@ fn run(
             }
         };
         let trainee = records.trainee.as_deref().unwrap_or(tvc_records::UNNAMED);
-        let record = Some(tvc_tui::batch::RecordTo { writer: &writer, file: path, trainee });
+        let record = Some(tvc_tui::batch::RecordTo { writer: &writer, file: path, trainee, recording: csv.as_deref() });
         let grade = if metrics.is_some_and(|(_, f)| f == OutputFormat::Json) {
             write_grade(&lesson.title, &scenario, record, &mut std::io::stderr())
         } else {

@@ -219,6 +219,29 @@ fn a_served_class_of_eight_is_recorded_signed_and_verify_names_what_was_edited()
 }
 
 #[test]
+fn forgetting_a_trainee_removes_their_runs_and_their_files_only() {
+    let dir = temp("forget");
+    let store = dir.join("records.sqlite");
+    let lesson = root().join("assets/scenarios/lesson-both-pumps-fail.toml");
+    let csv = dir.join("ada.csv");
+    let out = tvc(&store).arg("run").arg(&lesson).args(["--trainee", "ada", "--csv"]).arg(&csv).output().expect("runs");
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(tvc(&store).arg("run").arg(&lesson).args(["--trainee", "grace"]).output().expect("runs").status.success());
+    // Nothing goes without --yes.
+    let out = tvc(&store).args(["records", "forget", "ada"]).output().expect("forget");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out).contains("ada has 1 run(s) in") && text(&out).contains("--yes"), "{}", text(&out));
+    let out = tvc(&store).args(["records", "forget", "ada", "--yes"]).output().expect("forget");
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(text(&out).contains("ada: 1 run(s) forgotten, 1 of 1 file(s) removed"), "{}", text(&out));
+    // Her recording is gone; the lesson she ran is not hers, and stays; grace's run stays.
+    assert!(!csv.exists());
+    assert!(lesson.is_file());
+    let s = Store::open(store.to_str().expect("utf-8")).expect("opens");
+    assert_eq!(s.trainees().expect("lists"), vec!["grace".to_string()]);
+}
+
+#[test]
 fn a_station_killed_outright_leaves_the_store_whole_and_its_runs_unfinished() {
     let dir = temp("killed");
     let store = dir.join("records.sqlite");

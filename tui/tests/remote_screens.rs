@@ -94,7 +94,7 @@ fn the_class_view_shows_the_followed_trainees_records() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-torque-motors-lost.toml");
     let writer = tvc_records::Writer::open(&store).expect("store");
     let lesson = Scenario::load(&path).expect("lesson");
-    let record = tvc_tui::batch::RecordTo { writer: &writer, file: &path, trainee: "ada" };
+    let record = tvc_tui::batch::RecordTo { writer: &writer, file: &path, trainee: "ada", recording: None };
     let run = tvc_tui::batch::run_scenario_recorded(&lesson, None, Some(record));
     assert_eq!(run.grade, tvc_tui::batch::Grade::Passed);
     writer.flush();
