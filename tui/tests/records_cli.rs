@@ -28,6 +28,17 @@ fn tvc(store: &Path) -> Command {
     c
 }
 
+/// The consoles' opening arguments as a command line gives them.
+fn opening(args: Vec<std::ffi::OsString>) -> tvc_faces::args::OpenArgs {
+    use clap::Parser as _;
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        open: tvc_faces::args::OpenArgs,
+    }
+    Cli::parse_from(args).open
+}
+
 fn text(out: &std::process::Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
 }
@@ -91,26 +102,20 @@ fn tvc_run_of_a_lesson_is_recorded_with_its_reaction_times() {
 
 #[test]
 fn the_consoles_path_records_a_lesson_begun_then_graded() {
-    use clap::Parser as _;
-    #[derive(clap::Parser)]
-    struct Cli {
-        #[command(flatten)]
-        open: tvc_faces::args::OpenArgs,
-    }
     let dir = temp("console");
     let store = dir.join("records.sqlite");
     let lesson = short_lesson(&dir);
-    let cli = Cli::parse_from([
-        "tvc".as_ref(),
-        lesson.as_os_str(),
-        "--trainee".as_ref(),
-        "grace".as_ref(),
-        "--records".as_ref(),
-        store.as_os_str(),
+    let open = opening(vec![
+        "tvc".into(),
+        lesson.clone().into(),
+        "--trainee".into(),
+        "grace".into(),
+        "--records".into(),
+        store.clone().into(),
     ]);
-    let (mut session, _) = cli.open.open("flight").expect("opens");
+    let (mut session, _) = open.open("flight").expect("opens");
     session.set_debrief_dir(&dir);
-    cli.open.keep_records(&mut session).expect("the store opens");
+    open.keep_records(&mut session).expect("the store opens");
     let clock = tvc_faces::clock::ManualClock::default();
     let records =
         || Store::open(store.to_str().expect("utf-8")).expect("reads").list(&Filter::default()).expect("lists");
@@ -386,12 +391,6 @@ fn a_curriculum_hands_each_trainee_their_next_lesson() {
 
 #[test]
 fn a_briefing_says_an_unmet_prerequisite_and_an_instructors_console_overrides_it() {
-    use clap::Parser as _;
-    #[derive(clap::Parser)]
-    struct Cli {
-        #[command(flatten)]
-        open: tvc_faces::args::OpenArgs,
-    }
     let dir = temp("prerequisite");
     let store = dir.join("records.sqlite");
     let first = short_lesson(&dir);
@@ -411,9 +410,9 @@ fn a_briefing_says_an_unmet_prerequisite_and_an_instructors_console_overrides_it
             vec!["tvc".into(), both.clone().into(), "--trainee".into(), "ada".into()];
         args.extend(["--records".into(), store.clone().into(), "--curriculum".into(), course.clone().into()]);
         args.extend(extra.iter().map(Into::into));
-        let cli = Cli::parse_from(args);
-        let (mut session, _) = cli.open.open("flight").expect("opens");
-        cli.open.keep_records(&mut session).expect("the store opens");
+        let open = opening(args);
+        let (mut session, _) = open.open("flight").expect("opens");
+        open.keep_records(&mut session).expect("the store opens");
         session.messages().iter().cloned().collect::<Vec<_>>().join("\n")
     };
     let said = open(&[]);
