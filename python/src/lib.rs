@@ -3,7 +3,7 @@
 //! The native half of the `tvc` package (`python/tvc` is the pure-Python half, which turns
 //! the arrays handed out here into dictionaries, record arrays and DataFrames). Nothing is
 //! computed here that the core does not compute for the consoles: a session is the core's
-//! [`Session`], a run is the engine stepped exactly as `tvc run` steps it, so the arrays are
+//! `Session`, a run is the engine stepped exactly as `tvc run` steps it, so the arrays are
 //! the CSV's numbers without the text in between.
 //!
 //! Long runs release the interpreter lock and look for a pending signal (Ctrl-C) between

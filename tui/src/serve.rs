@@ -34,7 +34,7 @@ pub struct ServeArgs {
     /// Where to listen: loopback unless told otherwise.
     #[arg(long, default_value = "127.0.0.1:7878")]
     pub listen: SocketAddr,
-    /// Read the tokens from this TOML file (instructor, observer, [trainees]) instead of
+    /// Read the tokens from this TOML file (instructor, observer, `[trainees]`) instead of
     /// printing fresh ones.
     #[arg(long)]
     pub tokens: Option<PathBuf>,

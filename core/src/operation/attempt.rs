@@ -31,7 +31,7 @@ pub struct Attempt {
     /// The alarms that rose in it: when, and what.
     pub alarms: Vec<(f64, String)>,
     /// Its chart history as it stood when it was cut (the debrief charts each attempt);
-    /// only the first [`CHARTED_ATTEMPTS`] keep one.
+    /// only the first `CHARTED_ATTEMPTS` (8) keep one.
     pub history: Option<std::sync::Arc<crate::sim::history::History>>,
     /// The wall clock when it was cut, s (where the face gave the session a clock).
     pub wall: Option<f64>,
