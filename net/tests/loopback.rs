@@ -106,7 +106,8 @@ fn the_trainee_is_refused_what_is_the_instructors_and_sees_it_done() {
 fn the_instructor_takes_and_releases_control() {
     let (server, mut trainee, mut instructor) = started();
     instructor.run_line("step pitch 0.5");
-    until(&mut instructor, "refused without control", |r| last_message(r).contains("take it first"));
+    // Any message, not the last: the lesson's start may be told after the refusal.
+    until(&mut instructor, "refused without control", |r| r.messages().iter().any(|m| m.contains("take it first")));
     instructor.control(true);
     until(&mut trainee, "control shown to the trainee", |r| r.board().control.as_deref() == Some("instructor"));
     trainee.run_line("step pitch 0.5");

@@ -150,3 +150,7 @@ fn the_console_takes_set_but_not_on_a_lesson() {
     let says = String::from_utf8_lossy(&o.stderr);
     assert!(says.contains("supply.hpu.flow") && says.contains("outside"), "{says}");
 }
+
+/// The manual's pictures, generated pages and links (a module of this test binary).
+#[path = "cli/book.rs"]
+mod book;

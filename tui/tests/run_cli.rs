@@ -785,3 +785,8 @@ fn a_campaign_writes_its_worksheet_and_heatmap_and_shards_merge_to_the_same_byte
     assert_eq!(std::fs::read_to_string(dir.join("merged/fmea.md")).expect("merged"), md);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The training records through the programs (a module of this test binary: one link of the
+/// whole workspace, not one more).
+#[path = "cli/records.rs"]
+mod records;
