@@ -41,7 +41,12 @@ def test_statements_are_valid_xapi(tvc_exe: Path, tmp_path: Path) -> None:
     for s in got:
         errors = [f"{'/'.join(map(str, e.path))}: {e.message}" for e in validator.iter_errors(s)]
         assert not errors, errors
-    passed = got[1]
+    # Both runs started in the same second: find the pump lesson's statement by its lesson.
+    passed = next(
+        s
+        for s in got
+        if s["verb"]["display"]["en-US"] == "passed" and s["object"]["definition"]["name"]["en-US"] == "Both pumps fail"
+    )
     assert passed["result"]["success"] is True
     assert passed["result"]["score"] == {"scaled": 1.0, "raw": 2, "min": 0, "max": 2}
     ext = passed["result"]["extensions"]
