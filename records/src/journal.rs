@@ -145,7 +145,9 @@ impl Journal {
     /// once, written again when an attempt ends, finished when the lesson is graded and its
     /// debrief written.
     pub fn watch(&mut self, session: &Session) {
-        let graded = session.lesson_outcome().is_some();
+        // Graded: the grader has judged the lesson (what `lesson_outcome` waits for, without
+        // formatting its line on every tick).
+        let graded = session.grader().is_some_and(tvc_core::Grader::finished);
         let key = (session.attempts().len(), graded);
         if self.written == Some(key) {
             return;
