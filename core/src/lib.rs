@@ -60,10 +60,13 @@ pub use diag::overrides::Override;
 pub use kinds::{ControllerKind, SupplyKind};
 pub use model::axes::Axis;
 pub use operation::authority::{Privilege, Role};
-pub use operation::board::{Board, View};
-pub use operation::command::{Command, CommandError, Effect, Fault, MAX_LINE, Outcome, When, malfunctions};
+pub use operation::board::{Board, SessionView};
+pub use operation::command::{
+    Command, CommandError, Effect, FORMS, Fault, Form, MAX_LINE, Outcome, When, malfunctions,
+};
 pub use operation::grading::{Figure, Graded, Grader, Verdict};
 pub use operation::open::Opening;
+pub use operation::recall::Recall;
 pub use operation::remote::{Reach, Refusal, remote_rule};
 pub use operation::scenario::{
     Lesson, SavedAttempt, SavedRun, Scenario, check_timing, max_supported_dt, write_toml as write_scenario,

@@ -11,6 +11,7 @@ pub mod lint;
 pub mod log;
 pub mod marks;
 pub mod open;
+pub mod recall;
 pub mod regrade;
 pub mod remote;
 pub mod replay;

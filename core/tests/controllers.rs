@@ -3,7 +3,7 @@
 //! the Sec 2.8 requirement outcomes, the large-step error the disturbance observer removes, bumpless
 //! switching, and transducer faults voted out.
 
-mod common;
+use crate::common;
 use common::*;
 use tvc_core::analysis::checks::{check_step, nonlinear_bandwidth, simulate_step};
 use tvc_core::control::lcu::{analysed_loops, linear_closed_loop};

@@ -1,7 +1,7 @@
 //! The dispersion (`tvc analyze --dispersion`): a seed gives the same samples and the same
 //! outcomes, whatever the number of threads; the nominal sample reproduces the analysis.
 
-mod common;
+use crate::common;
 use common::*;
 use tvc_core::ControllerKind;
 use tvc_core::analysis::dispersion::{Plan, Ranges, draw, evaluate};

@@ -1,7 +1,7 @@
 //! The engine's contract: signs, faults as events, determinism, divergence alarms, recording
 //! that survives, pacing against a clock, and the geometric moment-arm option.
 
-mod common;
+use crate::common;
 use std::cell::Cell;
 
 use common::*;

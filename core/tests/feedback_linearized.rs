@@ -4,7 +4,7 @@
 //! 4-2..4-5: faster, less overshoot on small steps), and a hold within ±0.23° through the
 //! whole flight timeline, with both pumps and after a pump failure.
 
-mod common;
+use crate::common;
 use common::*;
 use tvc_core::analysis::checks::{check_step, simulate_step, test_stand};
 use tvc_core::model::plant::{AXIS_STATES, THETA};

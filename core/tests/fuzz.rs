@@ -3,7 +3,7 @@
 //! every refused file names its line, every refused command says why in words, and every
 //! session the console accepted saves and replays to the same state bit for bit.
 
-mod common;
+use crate::common;
 
 use common::fuzz::{Gen, parameters, scenarios, sessions, shipped_scenarios, trigger_chains};
 

@@ -8,7 +8,7 @@
 //! zero for the comparison (Eq 3.30 has only springs); with it, the apparent extra stiffness
 //! of small motions (Kfdg, Eq 3.1) raises the frequency, as Sec 3.1 says.
 
-mod common;
+use crate::common;
 use common::*;
 use tvc_core::model::plant::{RATE, THETA};
 use tvc_core::{ControllerKind, Engine, EngineConfig, Params};

@@ -7,7 +7,7 @@
 //! there (|G(ωn)| = K/2ζ for a second-order lag), and the gain from two held currents (their
 //! difference cancels the first-stage threshold's offset).
 
-mod common;
+use crate::common;
 use common::*;
 use tvc_core::model::plant::XSV;
 use tvc_core::{Axis, Event, Waveform};

@@ -13,7 +13,7 @@
 //! because the start of the slew rings the nozzle mode (~9 Hz), which the quasi-static
 //! picture leaves out; over the window the ringing averages out to within 2 %.
 
-mod common;
+use crate::common;
 use common::*;
 use tvc_core::model::orifice::Orifice;
 use tvc_core::model::plant::{THETA, XSV};

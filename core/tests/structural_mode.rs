@@ -1,7 +1,7 @@
 //! The optional structural mode of the nozzle (docs/structural-mode.md): off, every result
 //! stands to the last bit; on, the exit cone rings at its tuned frequency and damping.
 
-mod common;
+use crate::common;
 use common::*;
 use std::f64::consts::TAU;
 use tvc_core::Scheme;

@@ -15,6 +15,8 @@ use tvc_core::Verdict;
 use tvc_core::history::{Decimator, History};
 use tvc_core::telemetry::column;
 
+use crate::strip::{self, DrawResult};
+
 /// Width and height of a strip-chart image, px.
 pub const CHART_SIZE: (u32, u32) = (1200, 900);
 /// Event-log lines written in full; a longer log is cut with a count.
@@ -466,12 +468,7 @@ fn mark_colour(k: MarkKind) -> RGBColor {
 }
 
 fn chart_png(path: &Path, h: &History, panels: &[Panel], marks: &[Mark], t0: f64, t1: f64) -> std::io::Result<()> {
-    register_font();
-    let (w, ht) = CHART_SIZE;
-    let mut buf = vec![255u8; (w * ht * 3) as usize];
-    draw(&mut buf, h, panels, marks, t0, t1)
-        .map_err(|e| std::io::Error::other(format!("drawing {}: {e}", path.display())))?;
-    write_rgb_png(path, (w, ht), &buf)
+    strip::png(path, CHART_SIZE, |buf| draw(buf, h, panels, marks, t0, t1))
 }
 
 /// An 8-bit RGB buffer of `size` pixels as a PNG at `path`, written whole or not at all.
@@ -486,8 +483,6 @@ pub(crate) fn write_rgb_png(path: &Path, (w, h): (u32, u32), rgb: &[u8]) -> std:
     })
 }
 
-type DrawResult = Result<(), Box<dyn std::error::Error>>;
-
 fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, t1: f64) -> DrawResult {
     let root = BitMapBackend::with_buffer(buf, CHART_SIZE).into_drawing_area();
     root.fill(&WHITE)?;
@@ -496,14 +491,7 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
     let last = panels.len() - 1;
     for (k, (panel, area)) in panels.iter().zip(&strips).enumerate() {
         let series = panel.series(h, t0, t1, buckets);
-        let (mut lo, mut hi) = series
-            .iter()
-            .flat_map(|(_, s)| s.iter().map(|p| p[1]))
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-        if !lo.is_finite() {
-            (lo, hi) = (-1.0, 1.0);
-        }
+        let (mut lo, mut hi) = strip::extent(series.iter().flat_map(|(_, s)| s.iter().map(|p| p[1])));
         for (v, _) in &panel.limits {
             (lo, hi) = (lo.min(*v), hi.max(*v));
         }
@@ -511,21 +499,8 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
             let mid = 0.5 * (hi + lo);
             (lo, hi) = (mid - 0.5 * panel.min_span, mid + 0.5 * panel.min_span);
         }
-        let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
-        let (lo, hi) = (lo - pad, hi + pad);
-        let mut chart = ChartBuilder::on(area)
-            .caption(panel.title, ("sans-serif", 18))
-            .margin(8)
-            .margin_right(24)
-            .x_label_area_size(if k == last { 34 } else { 18 })
-            .y_label_area_size(70)
-            .build_cartesian_2d(t0..t1, lo..hi)?;
-        let mut mesh = chart.configure_mesh();
-        mesh.light_line_style(RGBColor(235, 235, 235)).y_labels(5).x_labels(12);
-        if k == last {
-            mesh.x_desc("simulated time (s)");
-        }
-        mesh.draw()?;
+        let (lo, hi) = strip::padded((lo, hi), 1e-3);
+        let mut chart = strip::frame(area, (panel.title, 18), 70, k == last, (t0, t1), (lo, hi))?;
         let mut traces = 0;
         for (label, pts) in &series {
             // The command drawn wide and light underneath, so that a trace tracking it well
@@ -567,13 +542,7 @@ fn draw(buf: &mut [u8], h: &History, panels: &[Panel], marks: &[Mark], t0: f64, 
                 )))?;
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .label_font(("sans-serif", 13))
-            .draw()?;
+        strip::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     }
     root.present()?;
     Ok(())

@@ -1,18 +1,21 @@
 //! tvc-faces: what both consoles share and the core must not hold. The core draws nothing
 //! and reads no clock; a face hands it a wall clock ([`clock`]) and a debrief writer
 //! ([`debrief`]: markdown and PNG strip charts), and reads the same command-line words to
-//! open a session ([`args`]).
+//! open a session ([`args`]); both keep the charts' time window and its keys by one rule
+//! ([`chart_window`]).
 
 pub mod args;
 pub mod campaign;
+pub mod chart_window;
 pub mod clock;
 pub mod debrief;
+pub mod driven;
 pub mod overlay;
 pub mod plot;
 pub mod render;
-pub mod seat;
+mod strip;
 
-pub use seat::Seat;
+pub use driven::Driven;
 
 use std::sync::Arc;
 

@@ -68,9 +68,50 @@ pub fn parse_snapshot_name(name: &str) -> Option<(&str, f64, &str, &str, &str)> 
     Some((stem, at.parse().ok()?, view, size, extension))
 }
 
+/// How a picture's size is written: a terminal's `COLSxROWS` or a window's `WIDTHxHEIGHT`.
+#[derive(Debug, Clone)]
+pub struct SizeForm<T> {
+    /// The form, `"COLSxROWS"`.
+    pub shape: &'static str,
+    /// A good size, `"120x40"`.
+    pub example: &'static str,
+    /// The two numbers' names, `"columns and rows"`.
+    pub names: &'static str,
+    /// The bounds of each.
+    pub range: std::ops::RangeInclusive<T>,
+}
+
+/// A picture's size in `form`: two numbers, an `x` between, each within the form's range;
+/// an error says what a size is, or the bounds.
+///
+/// # Errors
+/// No `x`, or either number is not one or outside the range.
+pub fn parse_size<T>(s: &str, form: &SizeForm<T>) -> Result<(T, T), String>
+where
+    T: std::str::FromStr + PartialOrd + std::fmt::Display,
+{
+    let SizeForm { shape, example, names, range } = form;
+    let (a, b) = s.split_once('x').ok_or_else(|| format!("{s}: a size is {shape}, as {example}"))?;
+    let n = |v: &str| v.parse::<T>().ok().filter(|n| range.contains(n));
+    match (n(a), n(b)) {
+        (Some(a), Some(b)) => Ok((a, b)),
+        _ => Err(format!("{s}: {names} from {} to {}", range.start(), range.end())),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_size_is_two_numbers_within_their_bounds() {
+        let form = SizeForm { shape: "COLSxROWS", example: "120x40", names: "columns and rows", range: 10u16..=1000 };
+        assert_eq!(parse_size("120x40", &form), Ok((120, 40)));
+        assert_eq!(parse_size("120", &form), Err("120: a size is COLSxROWS, as 120x40".into()));
+        assert_eq!(parse_size("9x40", &form), Err("9x40: columns and rows from 10 to 1000".into()));
+        assert_eq!(parse_size("10x1001", &form), Err("10x1001: columns and rows from 10 to 1000".into()));
+        assert!(parse_size("ax40", &form).is_err());
+    }
 
     #[test]
     fn a_snapshot_name_reads_back() {

@@ -249,49 +249,10 @@ pub unsafe extern "C" fn fmi3DoStep(
     status
 }
 
-/// # Safety
-/// `vr` and `values` hold `nvr` and `n` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3GetFloat64(
-    instance: *mut c_void,
-    vr: *const u32,
-    nvr: usize,
-    values: *mut f64,
-    n: usize,
-) -> Status {
-    with(instance, |i| {
-        counts(nvr, n)?;
-        // SAFETY: the importer's arrays of the lengths it gives.
-        let (vr, values) = unsafe { (slice(vr, nvr)?, slice_mut(values, n)?) };
-        for (r, v) in vr.iter().zip(values) {
-            *v = i.get_f64(*r)?;
-        }
-        Ok(())
-    })
-}
-
-/// # Safety
-/// `vr` and `values` hold `nvr` and `n` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi3SetFloat64(
-    instance: *mut c_void,
-    vr: *const u32,
-    nvr: usize,
-    values: *const f64,
-    n: usize,
-) -> Status {
-    with(instance, |i| {
-        counts(nvr, n)?;
-        // SAFETY: the importer's arrays of the lengths it gives.
-        let (vr, values) = unsafe { (slice(vr, nvr)?, slice(values, n)?) };
-        vr.iter().zip(values).try_for_each(|(r, v)| i.set_f64(*r, *v))
-    })
-}
-
-/// Integer getters and setters through `i64` (Int32 variables, enumerations as Int64,
-/// Booleans).
-macro_rules! integers {
-    ($get:ident, $set:ident, $t:ty, $from:expr, $to:expr) => {
+/// A getter and a setter pair of one FMI type: the importer's arrays read or written one value
+/// reference at a time, `$read` giving the value of `$r` on `$i`, `$write` storing `$v`.
+macro_rules! accessors {
+    ($get:ident, $set:ident, $t:ty, |$i:ident, $r:ident| $read:expr, |$wi:ident, $wr:ident, $v:ident| $write:expr) => {
         #[doc = concat!("FMI 3.0 `", stringify!($get), "`.")]
         ///
         /// # Safety
@@ -309,8 +270,8 @@ macro_rules! integers {
                 // SAFETY: the importer's arrays of the lengths it gives.
                 let (vr, values) = unsafe { (slice(vr, nvr)?, slice_mut(values, n)?) };
                 for (r, v) in vr.iter().zip(values) {
-                    let x = i.get_int(*r)?;
-                    *v = $to(x)?;
+                    let ($i, $r) = (&mut *i, *r);
+                    *v = $read;
                 }
                 Ok(())
             })
@@ -332,15 +293,27 @@ macro_rules! integers {
                 counts(nvr, n)?;
                 // SAFETY: the importer's arrays of the lengths it gives.
                 let (vr, values) = unsafe { (slice(vr, nvr)?, slice(values, n)?) };
-                vr.iter().zip(values).try_for_each(|(r, v)| i.set_int(*r, $from(*v)))
+                for (r, v) in vr.iter().zip(values) {
+                    let ($wi, $wr, $v) = (&mut *i, *r, *v);
+                    $write?;
+                }
+                Ok(())
             })
         }
     };
 }
 
-integers!(fmi3GetInt32, fmi3SetInt32, i32, i64::from, |x: i64| i32::try_from(x).map_err(|e| e.to_string()));
-integers!(fmi3GetInt64, fmi3SetInt64, i64, |v: i64| v, |x: i64| Ok::<i64, String>(x));
-integers!(fmi3GetBoolean, fmi3SetBoolean, bool, i64::from, |x: i64| Ok::<bool, String>(x != 0));
+accessors!(fmi3GetFloat64, fmi3SetFloat64, f64, |i, r| i.get_f64(r)?, |i, r, v| i.set_f64(r, v));
+// The integers go through `i64` (Int32 variables, enumerations as Int64, Booleans).
+accessors!(
+    fmi3GetInt32,
+    fmi3SetInt32,
+    i32,
+    |i, r| i32::try_from(i.get_int(r)?).map_err(|e| e.to_string())?,
+    |i, r, v| i.set_int(r, i64::from(v))
+);
+accessors!(fmi3GetInt64, fmi3SetInt64, i64, |i, r| i.get_int(r)?, |i, r, v| i.set_int(r, v));
+accessors!(fmi3GetBoolean, fmi3SetBoolean, bool, |i, r| i.get_int(r)? != 0, |i, r, v| i.set_int(r, i64::from(v)));
 
 /// The getters and setters of types this FMU has no variable of: an error naming the type.
 macro_rules! none_of {

@@ -6,10 +6,11 @@ use std::time::Instant;
 use tvc_core::ControllerKind;
 use tvc_core::Opening;
 use tvc_core::RunState;
-use tvc_core::bindings::{self, Bound, Key, View};
+use tvc_core::bindings::{self, Bound, Key, ViewChange};
 use tvc_core::pacing::WallClock;
 use tvc_core::{Board, Command, CommandError, Outcome, Session};
-use tvc_faces::Seat;
+use tvc_faces::Driven;
+use tvc_faces::chart_window::{ChartWindow, ResetConfirmation, ResetPress};
 
 use crate::analysis::AnalysisJob;
 use crate::charts::{self, ChartView, LowerChannels};
@@ -22,14 +23,14 @@ struct ViewsMut<'a> {
     faults: &'a mut FaultsPanel,
 }
 use crate::circuit::{self, Part};
-use crate::console::{Console, FrameTiming, PREFS_KEY, Prefs, Tab, View as _};
+use crate::console::{Console, FrameTiming, PREFS_KEY, Pane as _, Prefs, Tab};
 use crate::panels::{self, ChartControls, CommandForm, CommandsPanel, FaultsPanel, StatusBar};
 use crate::tables::{self, TableView};
 
 /// The desktop console: the session, its wall clock, and the views around it. Its state is
 /// its own: the views draw from a [`Console`] it hands them, and tests read it through the
 /// accessors.
-pub struct ConsoleApp<S: Seat = Session> {
+pub struct ConsoleApp<S: Driven = Session> {
     session: S,
     /// The session's board, filled once a frame after it moved on.
     board: Board,
@@ -48,7 +49,7 @@ pub struct ConsoleApp<S: Seat = Session> {
     /// The malfunction menu's chosen entry.
     menu: usize,
     help: bool,
-    confirm_reset: bool,
+    reset: ResetConfirmation,
     analysis: Option<AnalysisJob>,
     workbench: crate::workbench::Workbench,
     /// A campaign's result, when opened with one.
@@ -65,7 +66,7 @@ pub struct ConsoleApp<S: Seat = Session> {
     worst_lag: f64,
 }
 
-impl<S: Seat + std::fmt::Debug> std::fmt::Debug for ConsoleApp<S> {
+impl<S: Driven + std::fmt::Debug> std::fmt::Debug for ConsoleApp<S> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ConsoleApp").field("session", &self.session).field("prefs", &self.prefs).finish_non_exhaustive()
     }
@@ -90,12 +91,12 @@ impl ConsoleApp {
     }
 }
 
-impl<S: Seat> ConsoleApp<S> {
+impl<S: Driven> ConsoleApp<S> {
     /// A console on a session (here, or on a server), paced by `clock`.
     #[must_use]
     pub fn new(session: S, clock: Box<dyn WallClock>, prefs: Prefs) -> Self {
         let prefs = prefs.sanitized();
-        let chart_view = ChartView { window: prefs.window, ..ChartView::default() };
+        let chart_view = ChartView { time: ChartWindow::new(prefs.window), ..ChartView::default() };
         let sim_start = session.time();
         let board = session.board();
         Self {
@@ -114,7 +115,7 @@ impl<S: Seat> ConsoleApp<S> {
             class_view: false,
             menu: 0,
             help: false,
-            confirm_reset: false,
+            reset: ResetConfirmation::default(),
             analysis: None,
             workbench: crate::workbench::Workbench::default(),
             campaign: None,
@@ -366,9 +367,8 @@ impl<S: Seat> ConsoleApp<S> {
                 _ => continue,
             };
             let Some(bound) = bindings::lookup(key, shift, false) else { continue };
-            if self.confirm_reset && bound != Bound::View(View::Reset) {
-                self.confirm_reset = false;
-                self.session.tell("reset cancelled");
+            if let Some(said) = self.reset.other_key(bound == Bound::View(ViewChange::Reset)) {
+                self.session.tell(said);
             }
             match bound.command(self.prefs.expert) {
                 Some(c) => {
@@ -384,54 +384,62 @@ impl<S: Seat> ConsoleApp<S> {
     }
 
     /// A key that changes only the view.
-    fn view(&mut self, ctx: &egui::Context, v: View) {
-        let now = self.session.time();
-        let oldest = self.session.history().start().unwrap_or(0.0);
-        let cv = &mut self.chart_view;
+    fn view(&mut self, ctx: &egui::Context, v: ViewChange) {
+        let span = (self.session.history().start().unwrap_or(0.0), self.session.time());
+        let v = match self.chart_view.time.key(v, span) {
+            Ok(said) => {
+                if let Some(said) = said {
+                    self.session.tell(said);
+                }
+                return;
+            }
+            Err(v) => v,
+        };
         match v {
-            View::ToggleChartPause => cv.toggle_pause(now),
-            View::Scroll(f) => cv.scroll(f, oldest, now),
-            View::Zoom(k) => cv.zoom(k),
-            View::ChartsToStart => cv.scroll(-1e12, oldest, now),
-            View::ChartsToLive => cv.paused_end = None,
-            View::DefaultWindow => cv.window = charts::DEFAULT_WINDOW,
-            View::ToggleExpert => self.prefs.expert = !self.prefs.expert,
-            View::NextChannels => {
+            ViewChange::DefaultWindow => self.chart_view.time.set_window(charts::DEFAULT_WINDOW),
+            ViewChange::ToggleExpert => self.prefs.expert = !self.prefs.expert,
+            ViewChange::NextChannels => {
                 self.prefs.lower = match self.prefs.lower {
                     LowerChannels::CurrentsAndPressures => LowerChannels::SpoolsAndFlows,
                     LowerChannels::SpoolsAndFlows => LowerChannels::CurrentsAndPressures,
                 }
             }
-            View::ToggleHelp => self.help = !self.help,
-            View::OpenCommandLine => ctx.memory_mut(|m| m.request_focus(egui::Id::unique(panels::COMMAND_LINE))),
-            View::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
-            View::Reset => {
-                if self.confirm_reset {
-                    self.confirm_reset = false;
+            ViewChange::ToggleHelp => self.help = !self.help,
+            ViewChange::OpenCommandLine => ctx.memory_mut(|m| m.request_focus(egui::Id::unique(panels::COMMAND_LINE))),
+            ViewChange::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+            ViewChange::Reset => {
+                if self.reset.press() == ResetPress::Reset {
                     let _reply = self.command(Command::Reset);
                 } else {
-                    self.confirm_reset = true;
                     let prompt = self.session.reset_prompt();
                     self.session.tell(prompt);
                 }
             }
-            // The terminal's: the desktop reads out under the mouse and lists the log in a
-            // table (the table never binds them here).
-            View::Cursor(_)
-            | View::ToggleAutoscale
-            | View::NextLogFilter
-            | View::ScrollLog(_)
-            | View::ToggleLesson
-            | View::ToggleWorkbench
-            | View::ToggleCampaign => {}
+            // The chart window's, carried out above.
+            ViewChange::ToggleChartPause
+            | ViewChange::Scroll(_)
+            | ViewChange::Cursor(_)
+            | ViewChange::ChartsToStart
+            | ViewChange::ChartsToLive
+            | ViewChange::Zoom(_) => {}
+            // The terminal's: the desktop lists the log in a table and scales its plots itself
+            // (the table never binds them here).
+            ViewChange::ToggleAutoscale
+            | ViewChange::NextLogFilter
+            | ViewChange::ScrollLog(_)
+            | ViewChange::ToggleLesson
+            | ViewChange::ToggleWorkbench
+            | ViewChange::ToggleCampaign => {}
             // A server's: this desktop console drives a session here.
-            View::ToggleClass => tvc_faces::seat::toggle_class(&mut self.session, &mut self.class_view, "tvc-gui"),
-            View::NextTrainee(step) => {
-                if tvc_faces::seat::follow_next(&mut self.session, step, "tvc-gui") {
-                    self.chart_view.paused_end = None;
+            ViewChange::ToggleClass => {
+                tvc_faces::driven::toggle_class(&mut self.session, &mut self.class_view, "tvc-gui")
+            }
+            ViewChange::NextTrainee(step) => {
+                if tvc_faces::driven::follow_next(&mut self.session, step, "tvc-gui") {
+                    self.chart_view.time.live();
                 }
             }
-            View::ToggleControl => tvc_faces::seat::toggle_control(&mut self.session, "tvc-gui"),
+            ViewChange::ToggleControl => tvc_faces::driven::toggle_control(&mut self.session, "tvc-gui"),
         }
     }
 
@@ -445,7 +453,7 @@ impl<S: Seat> ConsoleApp<S> {
         }
         // A server's reply that time jumped takes paused charts back to live, as a local one.
         if self.session.take_effects().contains(&tvc_core::Effect::Jump) {
-            self.chart_view.paused_end = None;
+            self.chart_view.time.live();
         }
         self.board = self.session.board();
         let stepping = t_step.elapsed().as_secs_f64();
@@ -526,7 +534,7 @@ impl<S: Seat> ConsoleApp<S> {
                     if let Some(r) = self.session.remote_mut() {
                         r.select(i);
                     }
-                    self.chart_view.paused_end = None;
+                    self.chart_view.time.live();
                 }
                 Some(panels::ClassPick::Control(take)) => {
                     if let Some(r) = self.session.remote_mut() {
@@ -668,7 +676,7 @@ pub fn install_fonts(ctx: &egui::Context) {
     ctx.set_fonts(fonts);
 }
 
-impl<S: Seat> ConsoleApp<S> {
+impl<S: Driven> ConsoleApp<S> {
     /// The run's figures: frames and frame rate, UI time per frame, simulated against wall
     /// time, worst lag, overruns, CPU.
     #[must_use]
@@ -692,7 +700,7 @@ impl<S: Seat> ConsoleApp<S> {
     }
 }
 
-impl<S: Seat> eframe::App for ConsoleApp<S> {
+impl<S: Driven> eframe::App for ConsoleApp<S> {
     fn on_exit(&mut self, _gl: Option<&eframe::glow::Context>) {
         if let Some(path) = &self.stats_path
             && let Err(e) = std::fs::write(path, format!("{}\n", self.run_figures()))
@@ -709,7 +717,7 @@ impl<S: Seat> eframe::App for ConsoleApp<S> {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        self.prefs.window = self.chart_view.window;
+        self.prefs.window = self.chart_view.time.window();
         eframe::set_value(storage, PREFS_KEY, &self.prefs);
     }
 }

@@ -10,12 +10,8 @@ use tvc_core::alarms::POSITION_ERROR_LIMIT;
 use tvc_core::history::History;
 use tvc_core::telemetry::column;
 
-/// The default chart window, s.
-pub const DEFAULT_WINDOW: f64 = 5.0;
-/// The narrowest chart window, s.
-pub const MIN_WINDOW: f64 = 0.05;
-/// The widest chart window, s (an hour).
-pub const MAX_WINDOW: f64 = 3_600.0;
+use tvc_faces::chart_window::ChartWindow;
+pub use tvc_faces::chart_window::{DEFAULT_WINDOW, MAX_WINDOW, MIN_WINDOW};
 
 /// One trace: a telemetry column drawn in a colour.
 #[derive(Debug, Clone, PartialEq)]
@@ -144,50 +140,21 @@ pub fn layout(p: &Params, gimbal: f64, expert: bool, lower: LowerChannels) -> Ve
     vec![angles, pressures, currents, supply]
 }
 
-/// The time window the charts show: following the simulation, or paused at an end time.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// What the charts show: the time window (kept by the rule both consoles share) and a box
+/// zoom's value ranges.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ChartView {
-    /// Window width, s.
-    pub window: f64,
-    /// Paused at this end time, s; `None` follows the simulation.
-    pub paused_end: Option<f64>,
+    /// Following the simulation or paused at an end time, and the window's width.
+    pub time: ChartWindow,
     /// A box zoom's value range per chart, while zoomed.
-    #[serde(skip)]
     pub zoom_y: [Option<(f64, f64)>; 4],
-}
-
-impl Default for ChartView {
-    fn default() -> Self {
-        Self { window: DEFAULT_WINDOW, paused_end: None, zoom_y: [None; 4] }
-    }
 }
 
 impl ChartView {
     /// The time range shown, `[t0, t1]`, when the simulation is at `now`.
     #[must_use]
     pub fn range(&self, now: f64) -> (f64, f64) {
-        let end = self.paused_end.unwrap_or(now).min(now);
-        (end - self.window, end)
-    }
-
-    /// Pause at `now`, or follow again.
-    pub fn toggle_pause(&mut self, now: f64) {
-        self.paused_end = match self.paused_end {
-            Some(_) => None,
-            None => Some(now),
-        };
-    }
-
-    /// Scroll by a fraction of the window (negative: back), pausing; from the session's start
-    /// (`oldest`) to now.
-    pub fn scroll(&mut self, fraction: f64, oldest: f64, now: f64) {
-        let end = self.paused_end.unwrap_or(now) + fraction * self.window;
-        self.paused_end = Some(end.clamp((oldest + self.window).min(now), now));
-    }
-
-    /// Widen or narrow the window.
-    pub fn zoom(&mut self, factor: f64) {
-        self.window = (self.window * factor).clamp(MIN_WINDOW, MAX_WINDOW);
+        self.time.range(now)
     }
 
     /// Back to the live default: following, default window, no box zoom.
@@ -318,8 +285,8 @@ pub fn show(
         let (x0, x1) = (b.min()[0], b.max()[0]);
         if (x0 - t0).abs() > 1e-9 * (1.0 + t1.abs()) || (x1 - t1).abs() > 1e-9 * (1.0 + t1.abs()) {
             // A box zoom: pause at the zoomed range, keep its value range on this chart.
-            view.window = (x1 - x0).max(1e-3);
-            view.paused_end = Some(x1);
+            view.time.set_window(x1 - x0);
+            view.time.pause_at(x1, (history.start().unwrap_or(0.0), now));
             view.zoom_y[i] = Some((b.min()[1], b.max()[1]));
         }
     }
@@ -337,8 +304,7 @@ mod tests {
         for l in lines {
             s.run_line(l).expect(l);
         }
-        s.engine_mut().run_until(seconds).expect("run");
-        s.sync_history();
+        s.run_headless(seconds).expect("run");
         s
     }
 
@@ -400,18 +366,13 @@ mod tests {
     }
 
     #[test]
-    fn pause_scroll_and_reset_of_the_window() {
+    fn a_reset_view_is_live_at_the_default_width_with_no_box_zoom() {
         let mut v = ChartView::default();
-        assert_eq!(v.range(20.0), (15.0, 20.0));
-        v.toggle_pause(20.0);
-        assert_eq!(v.range(30.0), (15.0, 20.0), "a paused view stays where it was");
-        v.scroll(-10.0, 0.0, 30.0);
-        assert_eq!(v.range(30.0), (0.0, 5.0), "back no further than the start");
-        v.scroll(100.0, 0.0, 30.0);
-        assert_eq!(v.range(30.0), (25.0, 30.0), "forward no further than now");
-        v.zoom(2.0);
-        assert_eq!(v.window, 10.0);
+        v.time.set_window(0.5);
+        v.time.pause_at(10.0, (0.0, 20.0));
+        v.zoom_y[2] = Some((-1.0, 1.0));
+        assert_eq!(v.range(30.0), (9.5, 10.0), "a paused view stays where it was");
         v.reset();
-        assert_eq!((v.paused_end, v.window), (None, DEFAULT_WINDOW));
+        assert_eq!((v.time.end(), v.time.window(), v.zoom_y), (None, DEFAULT_WINDOW, [None; 4]));
     }
 }

@@ -1,5 +1,5 @@
 //! What the desktop console's views share: the preferences, the frame timing, and the
-//! [`View`] trait each panel implements, drawn with a [`Console`] (the session and the
+//! [`Pane`] trait each panel implements, drawn with a [`Console`] (the session and the
 //! state the views have in common). The app owns the views; the views never reach into the
 //! app.
 
@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use tvc_core::{Board, Command, CommandError, Effect, Outcome, Session};
-use tvc_faces::Seat;
+use tvc_faces::Driven;
 
 use crate::charts::{self, ChartView, LowerChannels};
 
@@ -103,11 +103,7 @@ impl Prefs {
     /// number, the default.
     #[must_use]
     pub fn sanitized(mut self) -> Self {
-        self.window = if self.window.is_nan() {
-            charts::DEFAULT_WINDOW
-        } else {
-            self.window.clamp(charts::MIN_WINDOW, charts::MAX_WINDOW)
-        };
+        self.window = tvc_faces::chart_window::sanitized(self.window);
         self
     }
 }
@@ -167,7 +163,7 @@ impl FrameTiming {
 
 /// What a view draws from and acts on: the session (here, or on a server), its board as
 /// this frame shows it, and the state every view shares.
-pub struct Console<'a, S: Seat = Session> {
+pub struct Console<'a, S: Driven = Session> {
     /// The session.
     pub session: &'a mut S,
     /// Its board, filled once a frame.
@@ -180,7 +176,7 @@ pub struct Console<'a, S: Seat = Session> {
     pub timing: Option<&'a FrameTiming>,
 }
 
-impl<S: Seat> Console<'_, S> {
+impl<S: Driven> Console<'_, S> {
     /// Carry out a command from a key, a button or a menu: the session answers on its
     /// message line (a refusal with its reason); a jump in simulated time (reset, restore,
     /// rewind, load) takes paused charts back to live.
@@ -191,16 +187,16 @@ impl<S: Seat> Console<'_, S> {
     pub fn command(&mut self, c: Command) -> Option<Result<Outcome, CommandError>> {
         let reply = self.session.execute(c);
         if let Some(Ok(Outcome { effect: Effect::Jump, .. })) = &reply {
-            self.chart_view.paused_end = None;
+            self.chart_view.time.live();
         }
         reply
     }
 }
 
 /// A panel of the console: it owns its own state and draws itself from a [`Console`].
-pub trait View {
+pub trait Pane {
     /// Draw and handle input for one frame.
-    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, console: &mut Console<'_, S>);
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, console: &mut Console<'_, S>);
 }
 
 #[cfg(test)]

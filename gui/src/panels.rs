@@ -5,13 +5,14 @@
 use egui::{Color32, RichText};
 use tvc_core::RunState;
 use tvc_core::Verdict;
+use tvc_core::bindings::ViewChange;
 use tvc_core::control::sensing::{SensorFault, Transducer};
 use tvc_core::pacing::Rate;
 use tvc_core::{Axis, Channel, ControllerKind, Shape, SupplyKind, Waveform};
 use tvc_core::{Board, Command, CommandError, Fault, Outcome};
-use tvc_faces::Seat;
+use tvc_faces::Driven;
 
-use crate::console::{Console, Tab, View};
+use crate::console::{Console, Pane, Tab};
 
 /// The command line's widget id (focused by `:`).
 pub const COMMAND_LINE: &str = "command-line";
@@ -70,7 +71,7 @@ impl CommandForm {
 
     /// Apply it through the session; the answer shows beside the form.
     /// On a server's session the answer comes later, on the message line.
-    pub fn apply<S: Seat>(&mut self, session: &mut S) {
+    pub fn apply<S: Driven>(&mut self, session: &mut S) {
         self.feedback = session.execute(Command::Set { channel: self.channel, waveform: self.waveform() });
     }
 }
@@ -84,8 +85,8 @@ const WARN: Color32 = Color32::from_rgb(240, 180, 40);
 #[derive(Debug, Default)]
 pub struct StatusBar;
 
-impl View for StatusBar {
-    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+impl Pane for StatusBar {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
         let b = c.board;
         ui.horizontal_wrapped(|ui| {
             let (word, color) = match b.run_state {
@@ -193,7 +194,7 @@ pub struct CommandsPanel {
 
 impl CommandsPanel {
     /// Run the command line (the terminal's language); the session keeps it for recall.
-    pub fn submit_line<S: Seat>(&mut self, session: &mut S) {
+    pub fn submit_line<S: Driven>(&mut self, session: &mut S) {
         let line = std::mem::take(&mut self.line);
         if !line.trim().is_empty() {
             let _reply = session.run_line(&line); // answered on the message line
@@ -202,7 +203,7 @@ impl CommandsPanel {
     }
 
     /// Recall an older (`-1`) or newer (`+1`) command line.
-    pub fn recall_line<S: Seat>(&mut self, session: &S, dir: i32) {
+    pub fn recall_line<S: Driven>(&mut self, session: &S, dir: i32) {
         let h = session.line_history();
         if h.is_empty() {
             return;
@@ -218,15 +219,15 @@ impl CommandsPanel {
     }
 }
 
-impl View for CommandsPanel {
+impl Pane for CommandsPanel {
     #[allow(clippy::too_many_lines)] // one panel, read top to bottom as it is drawn
-    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
         commands(self, ui, c);
     }
 }
 
 #[allow(clippy::too_many_lines)] // one panel, read top to bottom as it is drawn
-fn commands<S: Seat>(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_, S>) {
+fn commands<S: Driven>(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Console<'_, S>) {
     let expert = app.prefs.expert;
     ui.heading("commands");
     ui.checkbox(&mut app.prefs.expert, "expert view (tilt/rock, open loop)");
@@ -393,42 +394,50 @@ fn commands<S: Seat>(panel: &mut CommandsPanel, ui: &mut egui::Ui, app: &mut Con
 #[derive(Debug, Default)]
 pub struct ChartControls;
 
-impl View for ChartControls {
-    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, app: &mut Console<'_, S>) {
+impl Pane for ChartControls {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, app: &mut Console<'_, S>) {
         let now = app.session.time();
-        let oldest = app.session.history().start().unwrap_or(0.0);
-        let v = &mut *app.chart_view;
+        let span = (app.session.history().start().unwrap_or(0.0), now);
+        // The buttons are the keys' own moves (`p`, Home, Shift+← →, the wheel).
+        let mut key = None;
         ui.horizontal_wrapped(|ui| {
-            if ui.button(if v.paused_end.is_some() { "follow live" } else { "pause charts" }).clicked() {
-                v.toggle_pause(now);
+            let paused = app.chart_view.time.paused();
+            if ui.button(if paused { "follow live" } else { "pause charts" }).clicked() {
+                key = Some(ViewChange::ToggleChartPause);
             }
             if ui.button("|◀ start").clicked() {
-                v.scroll(-1e12, oldest, now);
+                key = Some(ViewChange::ChartsToStart);
             }
             if ui.button("◀ back").clicked() {
-                v.scroll(-0.25, oldest, now);
+                key = Some(ViewChange::Scroll(-0.25));
             }
             if ui.button("forward ▶").clicked() {
-                v.scroll(0.25, oldest, now);
+                key = Some(ViewChange::Scroll(0.25));
             }
             if ui.button("narrower").clicked() {
-                v.zoom(0.5);
+                key = Some(ViewChange::Zoom(0.5));
             }
             if ui.button("wider").clicked() {
-                v.zoom(2.0);
+                key = Some(ViewChange::Zoom(2.0));
             }
             if ui.button("reset zoom").clicked() {
-                v.reset();
+                app.chart_view.reset();
             }
-            ui.label(format!("window {} s", crate::charts::fmt_value(v.window)));
+            ui.label(format!("window {} s", crate::charts::fmt_value(app.chart_view.time.window())));
             let lower = &mut app.prefs.lower;
             ui.selectable_value(lower, crate::charts::LowerChannels::CurrentsAndPressures, "currents, pressures");
             ui.selectable_value(lower, crate::charts::LowerChannels::SpoolsAndFlows, "spools, flows");
         });
+        if let Some(k) = key
+            && let Ok(Some(said)) = app.chart_view.time.key(k, span)
+        {
+            app.session.tell(said);
+        }
         // Scroll-back over the whole session: the end of the window, from the start to now.
-        let lo = (oldest + v.window).min(now);
+        let time = &mut app.chart_view.time;
+        let lo = (span.0 + time.window()).min(now);
         if now > lo {
-            let mut end = v.paused_end.unwrap_or(now);
+            let mut end = time.end().unwrap_or(now);
             let l = ui.label("chart end");
             let r = ui
                 .add(
@@ -439,7 +448,7 @@ impl View for ChartControls {
                 )
                 .labelled_by(l.id);
             if r.changed() {
-                v.paused_end = Some(end);
+                time.pause_at(end, span);
             }
         }
     }
@@ -449,8 +458,8 @@ impl View for ChartControls {
 #[derive(Debug, Default)]
 pub struct FaultsPanel;
 
-impl View for FaultsPanel {
-    fn ui<S: Seat>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+impl Pane for FaultsPanel {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
         let expert = c.prefs.expert;
         faults(ui, c.session, c.board, expert);
     }
@@ -471,7 +480,7 @@ pub fn mark_colour(kind: tvc_faces::debrief::MarkKind) -> Color32 {
 /// action, orange an alarm, blue a criterion's verdict), the moment shown as a cursor; a
 /// click or a drag on the strip seeks there, the buttons step from mark to mark. The
 /// command to run, if one was asked for.
-pub fn timeline<S: Seat>(ui: &mut egui::Ui, session: &S) -> Option<Command> {
+pub fn timeline<S: Driven>(ui: &mut egui::Ui, session: &S) -> Option<Command> {
     let tl = session.timeline()?;
     let now = session.time();
     let mut command = None;
@@ -547,7 +556,7 @@ pub fn briefing(ui: &mut egui::Ui, b: &Board) -> bool {
     ui.button("start the lesson (Enter)").clicked()
 }
 
-fn faults<S: Seat>(ui: &mut egui::Ui, session: &mut S, b: &Board, expert: bool) {
+fn faults<S: Driven>(ui: &mut egui::Ui, session: &mut S, b: &Board, expert: bool) {
     let mut command = None;
     if let Some(l) = &b.lesson {
         ui.heading(format!("lesson: {}", l.title));

@@ -6,13 +6,21 @@
 //! console's `tvc render` does), the console opens on it with a manual clock that never
 //! moves, and the figures a wall clock would move (frame rate, UI time, lag) are not drawn.
 //! The same inputs give the same pixels on the same machine.
+//!
+//! The drawing is the `render` feature's (egui_kittest and wgpu are a hundred crates the
+//! window itself never uses); without it `--render` says how to build a `tvc-gui` that has it.
 
 use std::path::{Path, PathBuf};
 
+#[cfg(feature = "render")]
 use egui_kittest::Harness;
+#[cfg(feature = "render")]
 use tvc_faces::clock::ManualClock;
+use tvc_faces::render::{SizeForm, parse_size};
 
-use crate::{ConsoleApp, Prefs, Tab};
+use crate::Tab;
+#[cfg(feature = "render")]
+use crate::{ConsoleApp, Prefs};
 
 /// A window size in pixels, `WIDTHxHEIGHT`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,12 +35,10 @@ impl std::str::FromStr for PixelSize {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        let (w, h) = s.split_once('x').ok_or_else(|| format!("{s}: a size is WIDTHxHEIGHT, as 1600x1000"))?;
-        let n = |v: &str| v.parse::<u32>().ok().filter(|n| (320..=8192).contains(n));
-        match (n(w), n(h)) {
-            (Some(width), Some(height)) => Ok(Self { width, height }),
-            _ => Err(format!("{s}: width and height from 320 to 8192 pixels")),
-        }
+        let form =
+            SizeForm { shape: "WIDTHxHEIGHT", example: "1600x1000", names: "width and height", range: 320..=8192 };
+        let (width, height) = parse_size(s, &form)?;
+        Ok(Self { width, height })
     }
 }
 
@@ -85,6 +91,7 @@ pub struct Shot<'a> {
 
 /// Frames drawn before the picture: plots fit their bounds and auto-sized tables their
 /// columns over the first frames.
+#[cfg(feature = "render")]
 const SETTLING_FRAMES: usize = 8;
 
 /// The console on the shot's session, its frames drawn and settled, ready to render (a
@@ -92,6 +99,7 @@ const SETTLING_FRAMES: usize = 8;
 ///
 /// # Errors
 /// The scenario does not load, the time is outside it, or the run halts before it.
+#[cfg(feature = "render")]
 pub fn harness(shot: &Shot<'_>) -> Result<Harness<'static, ConsoleApp>, String> {
     let session = tvc_faces::render::session_at(shot.scenario, shot.at, shot.answer, shot.seed, shot.set)?;
     let mut app = ConsoleApp::new(session, Box::new(ManualClock::default()), Prefs::default());
@@ -119,6 +127,7 @@ pub fn harness(shot: &Shot<'_>) -> Result<Harness<'static, ConsoleApp>, String> 
 ///
 /// # Errors
 /// As [`harness`], or no wgpu adapter renders (the message says so).
+#[cfg(feature = "render")]
 pub fn picture(shot: &Shot<'_>) -> Result<image::RgbaImage, String> {
     harness(shot)?
         .render()
@@ -129,7 +138,18 @@ pub fn picture(shot: &Shot<'_>) -> Result<image::RgbaImage, String> {
 ///
 /// # Errors
 /// As [`picture`], or the file cannot be written.
+#[cfg(feature = "render")]
 pub fn run(shot: &Shot<'_>, out: &Path) -> Result<(), String> {
     let image = picture(shot)?;
     image.save_with_format(out, image::ImageFormat::Png).map_err(|e| format!("{}: {e}", out.display()))
+}
+
+/// `tvc-gui --render` in a window binary built without the `render` feature: it says how
+/// to build one that renders.
+///
+/// # Errors
+/// Always.
+#[cfg(not(feature = "render"))]
+pub fn run(_: &Shot<'_>, _: &Path) -> Result<(), String> {
+    Err("this tvc-gui was built without --render: cargo build --release -p tvc-gui --features render".into())
 }

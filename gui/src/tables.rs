@@ -5,7 +5,7 @@ use egui::{Color32, RichText};
 use tvc_core::board::AlarmLine;
 use tvc_core::log::{LogFilter, LogLine, collapsed};
 use tvc_core::{Board, Command};
-use tvc_faces::Seat;
+use tvc_faces::Driven;
 
 /// What the tables show.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -59,7 +59,7 @@ pub const LOG_TABLE_LINES: usize = 20_000;
 /// (the core's [`collapsed`], as the terminal console shows them), of the chosen kind,
 /// containing the filter text.
 #[must_use]
-pub fn log_rows<S: Seat>(session: &S, b: &Board, view: &TableView) -> Vec<LogLine> {
+pub fn log_rows<S: Driven>(session: &S, b: &Board, view: &TableView) -> Vec<LogLine> {
     let mut rows: Vec<LogLine> = collapsed(session.event_log(), view.log_filter, LOG_TABLE_LINES, b.sees_schedule)
         .into_iter()
         .filter(|l| matches(&view.filter, &l.text))
@@ -82,7 +82,7 @@ fn header(ui: &mut egui::Ui, view: &mut TableView, alarms: bool) {
 }
 
 /// The alarm table.
-pub fn show_alarms<S: Seat>(ui: &mut egui::Ui, session: &mut S, b: &Board, view: &mut TableView) {
+pub fn show_alarms<S: Driven>(ui: &mut egui::Ui, session: &mut S, b: &Board, view: &mut TableView) {
     header(ui, view, true);
     let unack = b.unacknowledged;
     ui.horizontal(|ui| {
@@ -126,7 +126,7 @@ pub fn show_alarms<S: Seat>(ui: &mut egui::Ui, session: &mut S, b: &Board, view:
 }
 
 /// The event-log table.
-pub fn show_log<S: Seat>(ui: &mut egui::Ui, session: &S, b: &Board, view: &mut TableView) {
+pub fn show_log<S: Driven>(ui: &mut egui::Ui, session: &S, b: &Board, view: &mut TableView) {
     header(ui, view, false);
     ui.horizontal(|ui| {
         ui.label("show");

@@ -15,7 +15,7 @@ use tvc_core::analysis::signals::{self, Row, Signal};
 use tvc_core::analysis::spectrum::{self, Spectrum};
 use tvc_core::analysis::window::{self, Between};
 use tvc_core::history::Decimator;
-use tvc_faces::Seat;
+use tvc_faces::Driven;
 
 use crate::charts::fmt_value;
 
@@ -593,7 +593,7 @@ impl Workbench {
     }
 
     /// Keep the session's run as the ghost.
-    pub fn keep_run<S: Seat>(&mut self, session: &S) {
+    pub fn keep_run<S: Driven>(&mut self, session: &S) {
         let h = session.history();
         let rows: Vec<Row> = h.recent_between(f64::NEG_INFINITY, f64::INFINITY).copied().collect();
         let first_fault = first_fault(session, rows.first().map_or(0.0, |r| r[0]), session.time());
@@ -662,13 +662,20 @@ fn collect<'t>(tiles: &'t Tiles<Pane>, id: TileId, out: &mut Vec<&'t Pane>) {
     }
 }
 
-fn first_fault<S: Seat>(session: &S, t0: f64, t1: f64) -> Option<f64> {
+fn first_fault<S: Driven>(session: &S, t0: f64, t1: f64) -> Option<f64> {
     session.marks_between(t0, t1).into_iter().find(|m| m.kind == tvc_core::marks::MarkKind::Fault).map(|m| m.t)
 }
 
 /// Draw the workbench over the session's visible window `t0..t1`; `layouts` are the saved
 /// ones (the preferences').
-pub fn show<S: Seat>(ui: &mut egui::Ui, wb: &mut Workbench, session: &S, layouts: &mut Vec<Layout>, t0: f64, t1: f64) {
+pub fn show<S: Driven>(
+    ui: &mut egui::Ui,
+    wb: &mut Workbench,
+    session: &S,
+    layouts: &mut Vec<Layout>,
+    t0: f64,
+    t1: f64,
+) {
     // A window reaching before the session's first row starts at that row instead: at 2.5 s
     // a 5 s window shows 0 to 5 s, not an empty −2.5 to 0 s.
     let start = session.history().start().unwrap_or(0.0);
@@ -761,7 +768,7 @@ fn browser(ui: &mut egui::Ui, wb: &mut Workbench) {
     });
 }
 
-fn controls<S: Seat>(
+fn controls<S: Driven>(
     ui: &mut egui::Ui,
     wb: &mut Workbench,
     session: &S,

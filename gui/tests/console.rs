@@ -5,6 +5,7 @@
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use tvc_core::RunState;
+use tvc_core::bindings::ViewChange;
 use tvc_core::control::sensing::{SensorFault, Transducer};
 use tvc_core::{ControllerKind, Shape, SupplyKind};
 use tvc_faces::clock::ManualClock;
@@ -172,7 +173,7 @@ fn preferences_survive_a_restart() {
     let (mut h, clock) = console("pqm1");
     h.get_by_label("nozzle attitude").click();
     frames(&mut h, &clock, 2);
-    h.state_mut().chart_view_mut().zoom(2.0);
+    h.state_mut().chart_view_mut().time.set_window(10.0);
     frames(&mut h, &clock, 1);
     let mut storage = Memory::default();
     eframe::App::save(h.state_mut(), &mut storage);
@@ -300,14 +301,14 @@ fn box_zoom_pauses_the_charts_and_reset_follows_live_again() {
     let (mut h, clock) = console("flight");
     frames(&mut h, &clock, 120);
     let v = &mut h.state_mut().chart_view_mut();
-    v.scroll(-0.5, 0.0, 2.0);
-    assert!(v.paused_end.is_some());
+    v.time.key(ViewChange::Scroll(-0.5), (0.0, 2.0)).expect("a chart key");
+    assert!(v.time.paused());
     frames(&mut h, &clock, 30);
-    let end = h.state().chart_view().paused_end.expect("paused");
+    let end = h.state().chart_view().time.end().expect("paused");
     assert!(end < h.state().session().engine().time(), "a paused view stays where it is while the simulation runs on");
     h.get_by_label("reset zoom").click();
     frames(&mut h, &clock, 1);
-    assert_eq!(h.state().chart_view().paused_end, None);
+    assert_eq!(h.state().chart_view().time.end(), None);
 }
 
 #[test]

@@ -112,7 +112,7 @@ fn check_over_png_snapshots_passes_an_unchanged_lesson_and_catches_a_loss_moved_
         scenario: &scenario,
         at: 10.7,
         size: "120x40".parse().expect("size"),
-        view: tvc_tui::render::View::Charts,
+        view: tvc_tui::render::Screen::Charts,
         answer: false,
         seed: 1,
         set: &[],

@@ -4,7 +4,7 @@
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use tvc_core::View as _;
+use tvc_core::SessionView as _;
 use tvc_faces::clock::ManualClock;
 use tvc_gui::workbench::{Pane, built_in_layouts};
 use tvc_gui::{ConsoleApp, Prefs, Tab};
@@ -16,7 +16,7 @@ fn workbench(lines: &[&str], seconds: f64, window: f64) -> (Harness<'static, Con
     let mut app = ConsoleApp::on_config("pqm1-prime", Box::new(clock.clone()), Prefs::default()).expect("pqm1-prime");
     app.set_show_timing(false);
     app.set_tab(Tab::Workbench);
-    app.chart_view_mut().window = window;
+    app.chart_view_mut().time.set_window(window);
     let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
         tvc_gui::app::install_fonts(&cc.egui_ctx);
         app
@@ -66,7 +66,7 @@ fn the_flexseal_hysteresis_as_xy_beside_the_spectrum_of_the_error() {
     let mut app = ConsoleApp::on_config("pqm1-prime", Box::new(clock.clone()), Prefs::default()).expect("config");
     app.set_show_timing(false);
     app.set_tab(Tab::Workbench);
-    app.chart_view_mut().window = 2.0;
+    app.chart_view_mut().time.set_window(2.0);
     app.workbench_mut().load_layout(&layout);
     let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
         tvc_gui::app::install_fonts(&cc.egui_ctx);
@@ -152,8 +152,10 @@ fn the_ghost_aligns_on_a_chosen_event_and_the_view_exports_as_csv_and_png() {
     h.state_mut().session_mut().run_line("pump a fail").expect("fail");
     advance(&mut h, &clock, 0.7);
     freeze(&mut h);
-    let live: Vec<(f64, String)> =
-        tvc_core::View::marks_between(h.state().session(), 0.0, 2.0).into_iter().map(|m| (m.t, m.label)).collect();
+    let live: Vec<(f64, String)> = tvc_core::SessionView::marks_between(h.state().session(), 0.0, 2.0)
+        .into_iter()
+        .map(|m| (m.t, m.label))
+        .collect();
     let label = live.iter().find(|m| m.1.contains("pump A")).map(|m| m.1.clone()).expect("the live failure's mark");
     let offset = h.state_mut().workbench_mut().align_on(&label, &live).expect("aligned");
     assert!((offset - 0.3).abs() < 0.02, "shifted by {offset}: {live:?}");

@@ -20,7 +20,7 @@ use std::path::PathBuf;
 use std::process::{Child, Command as Process, Stdio};
 use std::time::{Duration, Instant};
 
-use tvc_core::View;
+use tvc_core::SessionView;
 use tvc_net::{Remote, Tokens};
 
 struct Args {

@@ -1,4 +1,4 @@
-//! A console's side of the link: [`Remote`], a [`View`] of a session on a server.
+//! A console's side of the link: [`Remote`], a [`SessionView`] of a session on a server.
 //!
 //! The link runs on its own thread (a small tokio runtime): it says hello with the token,
 //! hands what arrives to the console's thread, sends what the console asks, probes the round
@@ -17,7 +17,7 @@ use tokio::sync::mpsc;
 use tokio_tungstenite::tungstenite::protocol::WebSocketConfig;
 use tvc_core::history::{History, HistoryConfig};
 use tvc_core::review::Timeline;
-use tvc_core::{Board, Chunked, Command, Params, View};
+use tvc_core::{Board, Chunked, Command, Params, Recall, SessionView};
 
 use crate::protocol::{
     ClassRow, ClientMsg, Framing, MAX_SERVER_MESSAGE, PROTOCOL, Reply, Seat, ServerMsg, decode, encode,
@@ -91,7 +91,7 @@ pub struct Remote {
     link: Link,
     seq: u32,
     /// Command lines sent, oldest first, for recall.
-    lines: VecDeque<String>,
+    lines: Recall,
     /// Commands sent and not yet answered: their number and when they went.
     pending: VecDeque<(u32, Instant)>,
     /// Each answered command's time from sending to its reply, s (the newest kept).
@@ -180,7 +180,7 @@ impl Remote {
                             messages: VecDeque::new(),
                             link: Link::Connected { rtt_ms: None },
                             seq: 0,
-                            lines: VecDeque::new(),
+                            lines: Recall::default(),
                             pending: VecDeque::new(),
                             reply_times: VecDeque::new(),
                             effects: VecDeque::new(),
@@ -355,13 +355,7 @@ impl Remote {
             self.say(format!("refused: {e}"));
             return;
         }
-        let typed = line.trim();
-        if !typed.is_empty() && self.lines.back().is_none_or(|l| l != typed) {
-            if self.lines.len() == tvc_core::LINE_HISTORY {
-                self.lines.pop_front();
-            }
-            self.lines.push_back(typed.to_string());
-        }
+        self.lines.keep(line);
         // Numbered from 1: 0 is the server's number for what answers no command.
         self.seq = self.seq.wrapping_add(1).max(1);
         if self.pending.len() == 1_000 {
@@ -432,7 +426,7 @@ impl Remote {
     /// Command lines sent, oldest first.
     #[must_use]
     pub fn line_history(&self) -> &VecDeque<String> {
-        &self.lines
+        self.lines.lines()
     }
 
     /// The messages, newest last.
@@ -501,7 +495,7 @@ impl Remote {
     }
 }
 
-impl View for Remote {
+impl SessionView for Remote {
     fn board(&self) -> Board {
         let mut b = self.board.clone();
         b.message = self.messages.back().cloned();

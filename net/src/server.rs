@@ -17,7 +17,7 @@ use futures_util::{SinkExt, StreamExt};
 use tokio::sync::mpsc;
 use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::tungstenite::protocol::WebSocketConfig;
-use tvc_core::{Board, Command, Role, Session, View};
+use tvc_core::{Board, Command, Role, Session, SessionView};
 
 use crate::protocol::{
     ClassRow, ClientMsg, Framing, Live, MAX_CLIENT_MESSAGE, PROTOCOL, ROW_INTERVAL, Reply, Rows, Seat, ServerMsg, Why,
@@ -898,7 +898,7 @@ impl Attached {
         let role = self.role();
         let c = &mut self.cursor;
         let now = s.engine().time();
-        let history = View::history(s);
+        let history = SessionView::history(s);
         let log = s.engine().event_log();
         let fell_out = history.recent_start().is_some_and(|t| t > c.last_row + ROW_INTERVAL) && c.last_row.is_finite();
         if c.resync || now < c.time || log.len() < c.log_seen || fell_out {
@@ -945,14 +945,14 @@ impl Attached {
     fn resync(&mut self, h: &Hosted) -> ServerMsg {
         let s = &h.session;
         let now = s.engine().time();
-        let (rows, last) = resync_rows(View::history(s), now);
+        let (rows, last) = resync_rows(SessionView::history(s), now);
         let schedule = s.sees_schedule_as(self.role());
         let log = s.engine().event_log();
         let from = log.len().saturating_sub(RESYNC_LOG_LINES);
         let lines: Vec<(f64, String)> =
             log.iter_from(from).filter(|(_, m)| schedule || !tvc_core::log::tells_the_schedule(m)).cloned().collect();
         let board = board(h, self.role());
-        let params_toml = toml::to_string(View::params(s)).unwrap_or_default();
+        let params_toml = toml::to_string(SessionView::params(s)).unwrap_or_default();
         let c = &mut self.cursor;
         c.marks = tvc_core::marks::MarkCursor::default();
         let mut marks = s.marks_since(&mut c.marks);

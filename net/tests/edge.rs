@@ -2,7 +2,7 @@
 //! strictly in both framings, one console per seat, browsers' origins, the slots an unheard
 //! crowd may hold, the core's refusals and effects in the replies, one line limit.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -18,7 +18,7 @@ use tvc_net::{Remote, Running, ServeConfig, Tokens, serve};
 fn free_session() -> Session {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/flight-pitch-step.toml");
     let mut s = Session::from_scenario(&Scenario::load(&path).expect("a shipped scenario"));
-    tvc_faces::install(&mut s);
+    common::install(&mut s);
     s.set_auto_debrief(false);
     s
 }
@@ -28,9 +28,8 @@ fn start(config: impl FnOnce(&mut ServeConfig)) -> (Running, Tokens) {
     let mut c = ServeConfig::new(tokens.clone());
     c.listen = std::net::SocketAddr::from(([127, 0, 0, 1], 0));
     config(&mut c);
-    let server =
-        serve(vec![("ada".to_string(), free_session())], Arc::new(tvc_faces::clock::SystemClock::default()), c)
-            .expect("binds loopback");
+    let server = serve(vec![("ada".to_string(), free_session())], Arc::new(common::Monotonic::default()), c)
+        .expect("binds loopback");
     (server, tokens)
 }
 

@@ -3,7 +3,7 @@
 //!
 //! Every wait is bounded (a few seconds at most) and ends by itself.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use common::{token, until};
 use futures_util::{SinkExt, StreamExt};
 use tokio_tungstenite::tungstenite::Message;
-use tvc_core::{Scenario, Session, View};
+use tvc_core::{Scenario, Session, SessionView};
 use tvc_net::protocol::{ClientMsg, Framing, PROTOCOL, ServerMsg, decode, encode};
 use tvc_net::{Link, Remote, Running, ServeConfig, Tokens, serve};
 
@@ -21,7 +21,7 @@ fn lesson(name: &str) -> Session {
     let s = Scenario::load(&path).expect("a shipped lesson");
     let mut session = Session::from_scenario(&s);
     // A face's clock (a recording's flush bound), and no debrief left behind by a test.
-    tvc_faces::install(&mut session);
+    common::install(&mut session);
     session.set_auto_debrief(false);
     session
 }
@@ -29,7 +29,7 @@ fn lesson(name: &str) -> Session {
 fn start(port: u16, tokens: &Tokens, sessions: Vec<(String, Session)>) -> Running {
     let mut config = ServeConfig::new(tokens.clone());
     config.listen = std::net::SocketAddr::from(([127, 0, 0, 1], port));
-    serve(sessions, Arc::new(tvc_faces::clock::SystemClock::default()), config).expect("binds loopback")
+    serve(sessions, Arc::new(common::Monotonic::default()), config).expect("binds loopback")
 }
 
 fn class() -> (Tokens, Vec<(String, Session)>) {
@@ -444,7 +444,7 @@ fn one_trainee_flooding_every_kind_of_command_never_fails_another() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-pump-failure-at-40s.toml");
     let text = std::fs::read_to_string(&path).expect("lesson").replace("duration = 17.0", "duration = 9.0");
     let mut bo = Session::from_scenario(&Scenario::from_toml_str(&path, &text).expect("lesson").for_trainee());
-    tvc_faces::install(&mut bo);
+    common::install(&mut bo);
     bo.set_auto_debrief(false);
     let sessions = vec![("ada".to_string(), lesson("lesson-both-pumps-fail.toml")), ("bo".to_string(), bo)];
     let server = start(0, &tokens, sessions);

@@ -2,11 +2,12 @@
 //! attaches and commands; one that trusts another certificate, or speaks plain WebSocket to
 //! a TLS server, is refused with the reason. Every wait is bounded and ends by itself.
 
+use crate::common;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use tvc_core::{Scenario, Session, View};
+use tvc_core::{Scenario, Session, SessionView};
 use tvc_net::{Options, Remote, Running, ServeConfig, Tokens, serve};
 
 /// A throwaway self-signed certificate for 127.0.0.1 and localhost, written as PEM files.
@@ -38,7 +39,7 @@ impl Drop for Certificate {
 fn session() -> Session {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios/lesson-pump-failure-at-40s.toml");
     let mut s = Session::from_scenario(&Scenario::load(&path).expect("a shipped lesson"));
-    tvc_faces::install(&mut s);
+    common::install(&mut s);
     s.set_auto_debrief(false);
     s
 }
@@ -48,9 +49,8 @@ fn served(cert: &Certificate) -> (Running, Tokens) {
     let mut config = ServeConfig::new(tokens.clone());
     config.listen = std::net::SocketAddr::from(([127, 0, 0, 1], 0));
     config.tls = Some(tvc_net::tls::server_config(&cert.cert, &cert.key).expect("the certificate loads"));
-    let server =
-        serve(vec![("ada".to_string(), session())], Arc::new(tvc_faces::clock::SystemClock::default()), config)
-            .expect("binds loopback");
+    let server = serve(vec![("ada".to_string(), session())], Arc::new(common::Monotonic::default()), config)
+        .expect("binds loopback");
     (server, tokens)
 }
 

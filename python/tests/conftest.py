@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 from pathlib import Path
@@ -10,6 +11,19 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 SCENARIOS = sorted((REPO / "assets" / "scenarios").glob("*.toml"))
+
+
+def target_dir() -> Path:
+    """Cargo's target directory, as `cargo metadata` names it: the repository's `target/`
+    unless CARGO_TARGET_DIR (or a cargo config) puts it elsewhere."""
+    out = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+        cwd=REPO,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    return Path(json.loads(out)["target_directory"])
 
 
 @pytest.fixture(scope="session")
@@ -25,4 +39,4 @@ def tvc_exe() -> Path:
         cwd=REPO,
         check=True,
     )
-    return REPO / "target" / "debug" / "tvc"
+    return target_dir() / "debug" / "tvc"

@@ -4,7 +4,7 @@
 //! in pace with the wall clock with `--rate`), and prints a summary with the speed in
 //! simulated seconds per wall second.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -296,7 +296,7 @@ enum OutputFormat {
 }
 
 /// Run a console on its seat until it quits; its exit status.
-fn run_console<S: tvc_faces::Seat>(
+fn run_console<S: tvc_faces::Driven>(
     mut app: console::App<S>,
     quit_after: Option<f64>,
     stats: Option<&std::path::Path>,
@@ -445,22 +445,10 @@ fn main() -> ExitCode {
             eprintln!("error: tvc run needs a SCENARIO.toml or --all DIR");
             ExitCode::from(2)
         }
-        Command::Analyze { config, controller, plots, dispersion: Some(n), seed, ranges, set, .. } => {
-            match dispersion_command(
-                &(config, set),
-                controller.as_deref(),
-                plots.as_deref(),
-                n,
-                seed,
-                ranges.as_deref(),
-            ) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: {e:#}");
-                    ExitCode::from(2)
-                }
-            }
-        }
+        Command::Analyze { config, controller, plots, dispersion: Some(n), seed, ranges, set, .. } => status(
+            dispersion_command(&(config, set), controller.as_deref(), plots.as_deref(), n, seed, ranges.as_deref()),
+            2,
+        ),
         Command::Analyze {
             config, controller, plots, export_linear, torque_motors, supply, pump_failed, set, ..
         } => {
@@ -472,78 +460,24 @@ fn main() -> ExitCode {
                         return ExitCode::from(2);
                     }
                 };
-            match analyze_command(
-                &(config, set),
-                controller.as_deref(),
-                plots.as_deref(),
-                export_linear.as_deref(),
-                &faults,
-            ) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: {e:#}");
-                    ExitCode::from(2)
-                }
-            }
+            status(
+                analyze_command(
+                    &(config, set),
+                    controller.as_deref(),
+                    plots.as_deref(),
+                    export_linear.as_deref(),
+                    &faults,
+                ),
+                2,
+            )
         }
-        Command::Replay { session, against, station_key } => {
-            let scenario = match Scenario::load(&session) {
-                Ok(s) => s,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            let mut trusted = Vec::new();
-            for f in &station_key {
-                match std::fs::read_to_string(f)
-                    .map_err(|e| e.to_string())
-                    .and_then(|t| tvc_net::signing::public_key(&t))
-                {
-                    Ok(k) => trusted.push(k),
-                    Err(e) => {
-                        eprintln!("error: --station-key {}: {e}", f.display());
-                        return ExitCode::from(2);
-                    }
-                }
-            }
-            if station_key.is_empty() {
-                trusted = tvc_net::signing::trusted_beside(&session);
-            }
-            let standing = tvc_net::signing::standing(&session, &trusted);
-            println!("{}: {standing}", session.display());
-            let code = match against {
-                None => regrade(&scenario),
-                Some(against) => match tvc_core::replay::compare(&scenario, &against) {
-                    Ok(c @ tvc_core::replay::Comparison::Identical { .. }) => {
-                        println!("{c}");
-                        ExitCode::SUCCESS
-                    }
-                    Ok(c) => {
-                        println!("{c}");
-                        ExitCode::from(1)
-                    }
-                    Err(e) => {
-                        eprintln!("error: {e}");
-                        ExitCode::from(2)
-                    }
-                },
-            };
-            // An edited run is no grade, whatever it replays to.
-            if matches!(standing, tvc_net::signing::Standing::Edited { .. }) { ExitCode::from(3) } else { code }
-        }
+        Command::Replay { session, against, station_key } => replay(&session, against, &station_key),
         Command::Records(a) => {
             let mut out = String::new();
             let done = tvc_tui::records::run(&a, &mut out);
             // A reader that stops early (`| head`) loses the rest, not the status.
             let _ = std::io::Write::write_all(&mut std::io::stdout(), out.as_bytes());
-            match done {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: {e:#}");
-                    ExitCode::from(1)
-                }
-            }
+            status(done, 1)
         }
         Command::Serve(a) => match tvc_tui::serve::run(&a) {
             // A file of the run that failed outranks how it was stopped: the run is not whole.
@@ -562,27 +496,9 @@ fn main() -> ExitCode {
         },
         Command::Export { recording, csv, from, to } => export(&recording, csv.as_deref(), (from, to)),
         Command::Lint { lessons } => lint(&lessons),
-        Command::Campaign(a) => match tvc_tui::campaign::run(&a) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::from(2)
-            }
-        },
-        Command::Sweep(a) => match tvc_tui::sweep::run(&a) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::from(2)
-            }
-        },
-        Command::Compare(a) => match tvc_tui::compare::run(&a) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::from(2)
-            }
-        },
+        Command::Campaign(a) => status(tvc_tui::campaign::run(&a), 2),
+        Command::Sweep(a) => status(tvc_tui::sweep::run(&a), 2),
+        Command::Compare(a) => status(tvc_tui::compare::run(&a), 2),
         Command::Render(a) => match tvc_tui::render::run(&a) {
             Ok(true) => ExitCode::SUCCESS,
             Ok(false) => ExitCode::from(1),
@@ -604,6 +520,63 @@ fn main() -> ExitCode {
 }
 
 use tvc_tui::records::RecordArgs;
+
+/// Success, or the error said (with its causes) and the exit status `failure`.
+fn status(done: anyhow::Result<()>, failure: u8) -> ExitCode {
+    match done {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(failure)
+        }
+    }
+}
+
+/// `tvc replay SESSION [--against RECORDING] [--station-key KEY…]`: whether the run is the
+/// station's as signed, then its regrade or its comparison with a recording.
+fn replay(session: &Path, against: Option<PathBuf>, station_key: &[PathBuf]) -> ExitCode {
+    let scenario = match Scenario::load(session) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut trusted = Vec::new();
+    for f in station_key {
+        match std::fs::read_to_string(f).map_err(|e| e.to_string()).and_then(|t| tvc_net::signing::public_key(&t)) {
+            Ok(k) => trusted.push(k),
+            Err(e) => {
+                eprintln!("error: --station-key {}: {e}", f.display());
+                return ExitCode::from(2);
+            }
+        }
+    }
+    if station_key.is_empty() {
+        trusted = tvc_net::signing::trusted_beside(session);
+    }
+    let standing = tvc_net::signing::standing(session, &trusted);
+    println!("{}: {standing}", session.display());
+    let code = match against {
+        None => regrade(&scenario),
+        Some(against) => match tvc_core::replay::compare(&scenario, &against) {
+            Ok(c @ tvc_core::replay::Comparison::Identical { .. }) => {
+                println!("{c}");
+                ExitCode::SUCCESS
+            }
+            Ok(c) => {
+                println!("{c}");
+                ExitCode::from(1)
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+    };
+    // An edited run is no grade, whatever it replays to.
+    if matches!(standing, tvc_net::signing::Standing::Edited { .. }) { ExitCode::from(3) } else { code }
+}
 
 /// `tvc lint LESSON.toml…`: each lesson's runs and grades; exit 1 when one is wrong.
 fn lint(files: &[PathBuf]) -> ExitCode {
@@ -857,32 +830,13 @@ fn run(
         eprintln!("error: --rate {}: must lie in [0.01, 100]", tvc_core::diag::Num(r));
         return ExitCode::from(2);
     }
-    let mut scenario = match Opening::resolve_with(None, Some(path), "flight", set) {
-        Ok(Opening::Scenario(s)) => *s,
-        Ok(Opening::Config { .. }) => unreachable!("a scenario was named"),
+    let scenario = match prepared(path, set, (duration, dt, scheme)) {
+        Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
-    let scheme = match scheme.as_deref().map(|n| (n, Scheme::from_name(n))) {
-        None => None,
-        Some((_, Some(s))) => Some(s),
-        Some((name, None)) => {
-            let names: Vec<&str> = Scheme::ALL.iter().map(|s| s.name()).collect();
-            eprintln!("error: --scheme {name}: one of {}", names.join(", "));
-            return ExitCode::from(2);
-        }
-    };
-    if duration.is_some() || dt.is_some() || scheme.is_some() {
-        scenario = match scenario.with_timing(duration, dt, scheme) {
-            Ok(s) => s,
-            Err(e) => {
-                eprintln!("error: {}: {}", e.field, e.message);
-                return ExitCode::from(2);
-            }
-        };
-    }
     // A free run takes its rows (a --metrics window) after every slice, so its telemetry
     // ring need hold only that much: RUN_RING of simulated time, not the console's two
     // minutes, is memory a 60 s run never has to touch (docs/performance.md). A paced run,
@@ -934,61 +888,8 @@ fn run(
     // With --format json the summary goes to standard error and standard output holds the
     // JSON alone.
     let to_stderr = metrics.is_some_and(|(_, f)| f == OutputFormat::Json);
-    macro_rules! say {
-        ($($a:tt)*) => {
-            if to_stderr { eprintln!($($a)*) } else { println!($($a)*) }
-        };
-    }
-    let stats = *engine.stats();
-    let sample = engine.sample(engine.time());
-    say!(
-        "scenario: {} ({}; {}; {})",
-        scenario.name,
-        scenario.params.name,
-        engine.controller_kind().name(),
-        engine.supply().describe()
-    );
-    say!(
-        "simulated: {:.4} s in {} steps of {} µs ({})",
-        engine.time(),
-        stats.steps,
-        engine.dt() * 1e6,
-        scenario.scheme
-    );
-    say!("peak rate: {:.3} deg/s", stats.peak_rate_dps);
-    say!("peak pressure difference: {:.1} psi", stats.peak_dp_psi);
-    say!("minimum supply pressure: {:.1} psi", stats.min_supply_psi);
-    if result.is_ok() {
-        say!(
-            "final angles: pitch {:.4}° yaw {:.4}° (tilt {:.4}° rock {:.4}°)",
-            sample.pitch_deg,
-            sample.yaw_deg,
-            sample.tilt_deg,
-            sample.rock_deg
-        );
-    } else {
-        say!("final angles: none (the engine halted; figures above are up to the halt)");
-    }
-    if let Some(r) = engine.recording() {
-        say!("recorded: {} rows to {}", r.rows(), r.path().display());
-    }
-    if let Some(e) = engine.record_error() {
-        say!("ALARM: {e}");
-    }
-    if let Some((overruns, lag)) = pacing {
-        say!("pacing: {overruns} overruns, worst lag {:.1} ms", lag * 1e3);
-    }
-    say!("speed: {:.1}× real time", engine.time() / elapsed.max(1e-9));
+    summary(to_stderr, &scenario, &engine, result.is_ok(), pacing, elapsed);
     let risings = engine.alarms().history();
-    if !risings.is_empty() {
-        say!("alarms that rose: {}", risings.len());
-        for r in risings.iter().take(40) {
-            say!("  {:>9.3} s  {}", r.raised, r.kind);
-        }
-        if risings.len() > 40 {
-            say!("  … and {} more", risings.len() - 40);
-        }
-    }
     if let (Some((_, format)), Some(window)) = (metrics, &window) {
         match tvc_core::analysis::window::metrics(&window.rows, window.window, scenario.params.servovalve.spool_limit) {
             Ok(m) => match format {
@@ -1050,5 +951,98 @@ fn run(
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
+    }
+}
+
+/// The scenario `tvc run` runs: the file (or embedded configuration) with its overrides, and
+/// the timing the command line gives in place of its own.
+fn prepared(
+    path: &std::path::Path,
+    set: &[tvc_core::Override],
+    (duration, dt, scheme): (Option<f64>, Option<f64>, Option<String>),
+) -> Result<Scenario, String> {
+    let scenario = match Opening::resolve_with(None, Some(path), "flight", set).map_err(|e| e.to_string())? {
+        Opening::Scenario(s) => *s,
+        Opening::Config { .. } => unreachable!("a scenario was named"),
+    };
+    let scheme = match scheme.as_deref().map(|n| (n, Scheme::from_name(n))) {
+        None => None,
+        Some((_, Some(s))) => Some(s),
+        Some((name, None)) => {
+            let names: Vec<&str> = Scheme::ALL.iter().map(|s| s.name()).collect();
+            return Err(format!("--scheme {name}: one of {}", names.join(", ")));
+        }
+    };
+    if duration.is_none() && dt.is_none() && scheme.is_none() {
+        return Ok(scenario);
+    }
+    scenario.with_timing(duration, dt, scheme).map_err(|e| format!("{}: {}", e.field, e.message))
+}
+
+/// What `tvc run` says of a run: the scenario, the steps, the peaks, the final angles, the
+/// recording, the pacing, the speed and the alarms that rose (`to_stderr`: standard output
+/// holds a JSON document alone).
+fn summary(
+    to_stderr: bool,
+    scenario: &Scenario,
+    engine: &tvc_core::Engine,
+    whole: bool,
+    pacing: Option<(u64, f64)>,
+    elapsed: f64,
+) {
+    macro_rules! say {
+        ($($a:tt)*) => {
+            if to_stderr { eprintln!($($a)*) } else { println!($($a)*) }
+        };
+    }
+    let stats = *engine.stats();
+    let sample = engine.sample(engine.time());
+    say!(
+        "scenario: {} ({}; {}; {})",
+        scenario.name,
+        scenario.params.name,
+        engine.controller_kind().name(),
+        engine.supply().describe()
+    );
+    say!(
+        "simulated: {:.4} s in {} steps of {} µs ({})",
+        engine.time(),
+        stats.steps,
+        engine.dt() * 1e6,
+        scenario.scheme
+    );
+    say!("peak rate: {:.3} deg/s", stats.peak_rate_dps);
+    say!("peak pressure difference: {:.1} psi", stats.peak_dp_psi);
+    say!("minimum supply pressure: {:.1} psi", stats.min_supply_psi);
+    if whole {
+        say!(
+            "final angles: pitch {:.4}° yaw {:.4}° (tilt {:.4}° rock {:.4}°)",
+            sample.pitch_deg,
+            sample.yaw_deg,
+            sample.tilt_deg,
+            sample.rock_deg
+        );
+    } else {
+        say!("final angles: none (the engine halted; figures above are up to the halt)");
+    }
+    if let Some(r) = engine.recording() {
+        say!("recorded: {} rows to {}", r.rows(), r.path().display());
+    }
+    if let Some(e) = engine.record_error() {
+        say!("ALARM: {e}");
+    }
+    if let Some((overruns, lag)) = pacing {
+        say!("pacing: {overruns} overruns, worst lag {:.1} ms", lag * 1e3);
+    }
+    say!("speed: {:.1}× real time", engine.time() / elapsed.max(1e-9));
+    let risings = engine.alarms().history();
+    if !risings.is_empty() {
+        say!("alarms that rose: {}", risings.len());
+        for r in risings.iter().take(40) {
+            say!("  {:>9.3} s  {}", r.raised, r.kind);
+        }
+        if risings.len() > 40 {
+            say!("  … and {} more", risings.len() - 40);
+        }
     }
 }

@@ -3,6 +3,9 @@
 use std::path::Path;
 
 use anyhow::{Result, anyhow};
+use plotters::coord::Shift;
+use plotters::coord::combinators::{LogCoord, WithKeyPoints};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use tvc_core::linear::frequency::BodePoint;
 
@@ -51,49 +54,77 @@ fn log_ticks(f0: f64, f1: f64) -> Vec<f64> {
     out
 }
 
+type Area<'b> = DrawingArea<SVGBackend<'b>, Shift>;
+type LogFrequencyChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<WithKeyPoints<LogCoord<f64>>, RangedCoordf64>>;
+
+/// A white SVG canvas of `size` px for `file`, with the workspace's font for its text.
+fn canvas(file: &Path, size: (u32, u32)) -> Result<Area<'_>> {
+    tvc_faces::debrief::register_font();
+    let root = SVGBackend::new(file, size).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    Ok(root)
+}
+
+/// A value against log frequency on `area` (its decades and their 2 and 5 as ticks), framed
+/// and labelled alike on every frequency plot.
+fn log_frequency<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: Option<&str>,
+    x_label_px: u32,
+    (f0, f1): (f64, f64),
+    (v0, v1): (f64, f64),
+    y_desc: &str,
+) -> Result<LogFrequencyChart<'a, 'b>> {
+    let mut builder = ChartBuilder::on(area);
+    if let Some(title) = caption {
+        builder.caption(title, ("sans-serif", 18));
+    }
+    let mut c = builder
+        .margin(10)
+        .margin_right(30)
+        .x_label_area_size(x_label_px)
+        .y_label_area_size(60)
+        .build_cartesian_2d((f0..f1).log_scale().with_key_points(log_ticks(f0, f1)), v0..v1)
+        .map_err(err)?;
+    c.configure_mesh()
+        .x_desc("frequency (Hz)")
+        .y_desc(y_desc)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .draw()
+        .map_err(err)?;
+    Ok(c)
+}
+
+/// The legend box of a plot with several series, at `position`.
+fn legend_box<'a, 'b: 'a, CT: CoordTranslate>(
+    c: &mut ChartContext<'a, SVGBackend<'b>, CT>,
+    position: SeriesLabelPosition,
+) -> Result<()> {
+    c.configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)
+}
+
 /// Magnitude and phase against log frequency, with the 0 dB and −180° lines.
 ///
 /// # Errors
 /// The file cannot be written.
 pub fn bode(file: &Path, title: &str, pts: &[BodePoint]) -> Result<()> {
-    tvc_faces::debrief::register_font();
-    let root = SVGBackend::new(file, (900, 640)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
+    let root = canvas(file, (900, 640))?;
     let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
     let (upper, lower) = root.split_vertically(300);
     let (f0, f1) = (pts.first().map_or(0.1, |p| p.hz), pts.last().map_or(1000.0, |p| p.hz));
     let (m0, m1) = range(pts.iter().map(|p| p.db), 5.0);
-    let mut c = ChartBuilder::on(&upper)
-        .margin(10)
-        .margin_right(30)
-        .x_label_area_size(30)
-        .y_label_area_size(60)
-        .build_cartesian_2d((f0..f1).log_scale().with_key_points(log_ticks(f0, f1)), m0..m1)
-        .map_err(err)?;
-    c.configure_mesh()
-        .x_desc("frequency (Hz)")
-        .y_desc("magnitude (dB)")
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .draw()
-        .map_err(err)?;
+    let mut c = log_frequency(&upper, None, 30, (f0, f1), (m0, m1), "magnitude (dB)")?;
     c.draw_series(LineSeries::new(pts.iter().map(|p| (p.hz, p.db)), &BLUE)).map_err(err)?;
     c.draw_series(LineSeries::new([(f0, 0.0), (f1, 0.0)], BLACK.mix(0.5))).map_err(err)?;
     let (p0, p1) = range(pts.iter().map(|p| p.deg), 20.0);
-    let mut c = ChartBuilder::on(&lower)
-        .margin(10)
-        .margin_right(30)
-        .x_label_area_size(35)
-        .y_label_area_size(60)
-        .build_cartesian_2d((f0..f1).log_scale().with_key_points(log_ticks(f0, f1)), p0..p1)
-        .map_err(err)?;
-    c.configure_mesh()
-        .x_desc("frequency (Hz)")
-        .y_desc("phase (deg)")
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .draw()
-        .map_err(err)?;
+    let mut c = log_frequency(&lower, None, 35, (f0, f1), (p0, p1), "phase (deg)")?;
     c.draw_series(LineSeries::new(pts.iter().map(|p| (p.hz, p.deg)), &RED)).map_err(err)?;
     for k in -3..=1 {
         let level = -180.0 + 360.0 * f64::from(k);
@@ -111,9 +142,7 @@ pub fn bode(file: &Path, title: &str, pts: &[BodePoint]) -> Result<()> {
 /// # Errors
 /// The file cannot be written.
 pub fn bodes(file: &Path, title: &str, series: &[(String, Vec<BodePoint>)]) -> Result<()> {
-    tvc_faces::debrief::register_font();
-    let root = SVGBackend::new(file, (900, 680)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
+    let root = canvas(file, (900, 680))?;
     let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
     let (upper, lower) = root.split_vertically(320);
     let all = || series.iter().flat_map(|(_, p)| p.iter());
@@ -123,20 +152,8 @@ pub fn bodes(file: &Path, title: &str, series: &[(String, Vec<BodePoint>)]) -> R
     for (area, db) in [(&upper, true), (&lower, false)] {
         let value = |p: &BodePoint| if db { p.db } else { p.deg };
         let (v0, v1) = range(all().map(value), if db { 5.0 } else { 20.0 });
-        let mut c = ChartBuilder::on(area)
-            .margin(10)
-            .margin_right(30)
-            .x_label_area_size(32)
-            .y_label_area_size(60)
-            .build_cartesian_2d((f0..f1).log_scale().with_key_points(log_ticks(f0, f1)), v0..v1)
-            .map_err(err)?;
-        c.configure_mesh()
-            .x_desc("frequency (Hz)")
-            .y_desc(if db { "magnitude (dB)" } else { "phase (deg)" })
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .draw()
-            .map_err(err)?;
+        let y_desc = if db { "magnitude (dB)" } else { "phase (deg)" };
+        let mut c = log_frequency(area, None, 32, (f0, f1), (v0, v1), y_desc)?;
         for (i, (name, pts)) in series.iter().enumerate() {
             let color = COLORS[i % COLORS.len()];
             c.draw_series(LineSeries::new(pts.iter().map(|p| (p.hz, value(p))), color.stroke_width(2)))
@@ -148,12 +165,7 @@ pub fn bodes(file: &Path, title: &str, series: &[(String, Vec<BodePoint>)]) -> R
         for g in guides.into_iter().filter(|g| *g > v0 && *g < v1) {
             c.draw_series(LineSeries::new([(f0, g), (f1, g)], BLACK.mix(0.5))).map_err(err)?;
         }
-        c.configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()
-            .map_err(err)?;
+        legend_box(&mut c, SeriesLabelPosition::LowerLeft)?;
     }
     root.present().map_err(err)?;
     Ok(())
@@ -168,9 +180,7 @@ fn lines(
     guide: Option<f64>,
     legend: SeriesLabelPosition,
 ) -> Result<()> {
-    tvc_faces::debrief::register_font();
-    let root = SVGBackend::new(file, (900, 520)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
+    let root = canvas(file, (900, 520))?;
     // Time and frequency run edge to edge; only values get room.
     let (x0, x1) = series
         .iter()
@@ -203,12 +213,7 @@ fn lines(
             if let Some(g) = guide {
                 c.draw_series(LineSeries::new([(x0, g), (x1, g)], BLACK.mix(0.4))).map_err(err)?;
             }
-            c.configure_series_labels()
-                .position(legend.clone())
-                .background_style(WHITE.mix(0.9))
-                .border_style(BLACK)
-                .draw()
-                .map_err(err)?;
+            legend_box(&mut c, legend.clone())?;
         }};
     }
     if x.1 {
@@ -279,10 +284,8 @@ pub fn histograms(
     series: &[(String, Vec<f64>, f64)],
     bins: usize,
 ) -> Result<()> {
-    tvc_faces::debrief::register_font();
     let panels = series.len().max(1);
-    let root = SVGBackend::new(file, (900, 40 + 220 * panels as u32)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
+    let root = canvas(file, (900, 40 + 220 * panels as u32))?;
     let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
     for ((name, values, nominal), area) in series.iter().zip(root.split_evenly((panels, 1))) {
         // Each panel on its own range: the controllers' spreads differ by an order.
@@ -350,26 +353,10 @@ pub struct Envelope {
 /// # Errors
 /// The file cannot be written.
 pub fn envelopes(file: &Path, title: &str, grid: &[f64], series: &[Envelope]) -> Result<()> {
-    tvc_faces::debrief::register_font();
-    let root = SVGBackend::new(file, (900, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
+    let root = canvas(file, (900, 560))?;
     let (f0, f1) = (grid.first().copied().unwrap_or(0.5), grid.last().copied().unwrap_or(100.0));
     let (y0, y1) = range(series.iter().flat_map(|e| e.nominal.iter().chain(&e.low).chain(&e.high).copied()), 1.0);
-    let mut c = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(10)
-        .margin_right(30)
-        .x_label_area_size(35)
-        .y_label_area_size(60)
-        .build_cartesian_2d((f0..f1).log_scale().with_key_points(log_ticks(f0, f1)), y0..y1)
-        .map_err(err)?;
-    c.configure_mesh()
-        .x_desc("frequency (Hz)")
-        .y_desc("|θ/θcmd| (dB)")
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .draw()
-        .map_err(err)?;
+    let mut c = log_frequency(&root, Some(title), 35, (f0, f1), (y0, y1), "|θ/θcmd| (dB)")?;
     for (i, Envelope { name, nominal, low: lo, high: hi }) in series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
         let band: Vec<(f64, f64)> = grid
@@ -385,12 +372,7 @@ pub fn envelopes(file: &Path, title: &str, grid: &[f64], series: &[Envelope]) ->
             .legend(move |(px, py)| PathElement::new(vec![(px, py), (px + 20, py)], color.stroke_width(2)));
     }
     c.draw_series(LineSeries::new([(f0, -3.0), (f1, -3.0)], BLACK.mix(0.4))).map_err(err)?;
-    c.configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
+    legend_box(&mut c, SeriesLabelPosition::LowerLeft)?;
     root.present().map_err(err)?;
     Ok(())
 }

@@ -17,12 +17,13 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
 use ratatui::style::{Color, Modifier};
+use tvc_faces::render::{SizeForm, parse_size};
 
 use crate::console::App;
 
 /// What the screen shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum View {
+pub enum Screen {
     /// The charts, the system panel and the log (the console as it opens).
     Charts,
     /// The charts with the spool positions and supply flows below.
@@ -37,7 +38,7 @@ pub enum View {
     Workbench,
 }
 
-impl View {
+impl Screen {
     /// Its name on the command line and in a snapshot's file name (clap's, one spelling).
     fn name(self) -> String {
         clap::ValueEnum::to_possible_value(&self).map_or_else(String::new, |v| v.get_name().to_string())
@@ -86,12 +87,9 @@ impl std::str::FromStr for Size {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        let (c, r) = s.split_once('x').ok_or_else(|| format!("{s}: a size is COLSxROWS, as 120x40"))?;
-        let n = |v: &str| v.parse::<u16>().ok().filter(|n| (10..=1000).contains(n));
-        match (n(c), n(r)) {
-            (Some(cols), Some(rows)) => Ok(Self { cols, rows }),
-            _ => Err(format!("{s}: columns and rows from 10 to 1000")),
-        }
+        let form = SizeForm { shape: "COLSxROWS", example: "120x40", names: "columns and rows", range: 10..=1000 };
+        let (cols, rows) = parse_size(s, &form)?;
+        Ok(Self { cols, rows })
     }
 }
 
@@ -115,7 +113,7 @@ pub struct RenderArgs {
     pub size: Size,
     /// What the screen shows.
     #[arg(long, value_enum, default_value = "charts")]
-    pub view: View,
+    pub view: Screen,
     /// How the cells are written.
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
@@ -165,7 +163,7 @@ pub struct Shot<'a> {
     /// Terminal size.
     pub size: Size,
     /// What it shows.
-    pub view: View,
+    pub view: Screen,
     /// With the model answer.
     pub answer: bool,
     /// Seed of randomised failure times.
@@ -184,13 +182,13 @@ pub fn screen(shot: &Shot<'_>) -> Result<Buffer> {
     let session = tvc_faces::render::session_at(shot.scenario, shot.at, shot.answer, shot.seed, shot.set)
         .map_err(anyhow::Error::msg)?;
     let mut app = App::new(session);
-    app.lesson_view = shot.view == View::Lesson;
-    app.help = shot.view == View::Help;
-    app.expert = shot.view == View::Expert;
-    if shot.view == View::Workbench {
+    app.lesson_view = shot.view == Screen::Lesson;
+    app.help = shot.view == Screen::Help;
+    app.expert = shot.view == Screen::Expert;
+    if shot.view == Screen::Workbench {
         app.bench = Some(shot.bench.clone().unwrap_or_default());
     }
-    if shot.view == View::Spools {
+    if shot.view == Screen::Spools {
         app.channels = crate::console::ChannelSet::SpoolsAndFlows;
     }
     let mut terminal = Terminal::new(TestBackend::new(shot.size.cols, shot.size.rows))?;
@@ -414,7 +412,7 @@ fn svg(buffer: &Buffer) -> String {
 
 /// A snapshot's file name: `STEM@Ts.VIEW.SIZE.EXT` (`lesson-both-pumps-fail@5.1s.charts.120x40.txt`).
 #[must_use]
-pub fn snapshot_name(scenario: &Path, at: f64, view: View, size: Size, format: Format) -> String {
+pub fn snapshot_name(scenario: &Path, at: f64, view: Screen, size: Size, format: Format) -> String {
     tvc_faces::render::snapshot_name(scenario, at, &view.name(), &size.to_string(), format.extension())
 }
 
@@ -576,7 +574,7 @@ pub fn check(c: &Check, out: &mut dyn std::io::Write) -> Result<usize> {
             continue;
         }
         let (Some(view), Ok(size), Some(format)) =
-            (View::from_name(view), size.parse::<Size>(), Format::from_extension(ext))
+            (Screen::from_name(view), size.parse::<Size>(), Format::from_extension(ext))
         else {
             return Err(bad_name());
         };
@@ -622,7 +620,7 @@ pub fn run(a: &RenderArgs) -> Result<bool> {
     }
     let (Some(scenario), Some(at)) = (&a.scenario, a.at) else { bail!("name a scenario and --at T") };
     let bench = if a.xy.is_some() || a.spectrum.is_some() {
-        if a.view != View::Workbench {
+        if a.view != Screen::Workbench {
             bail!("--xy and --spectrum choose the workbench's signals: add --view workbench");
         }
         let mut b = crate::console::bench::Bench::default();

@@ -130,21 +130,21 @@ fn keys_command_a_step_switch_the_controller_inject_faults_and_record() {
     run(&mut a, 1.6);
     assert!(a.session.messages().back().is_some_and(|m| m.starts_with("chart window 0.625 s")), "[ says what it set");
     key(&mut a, KeyCode::Char('p'));
-    let paused_at = a.chart_end.expect("paused");
+    let paused_at = a.charts.end().expect("paused");
     let view = format!("{}", screen(&a, 140, 45).backend());
     run(&mut a, 2.0);
-    assert_eq!(a.chart_end, Some(paused_at), "the view holds while the engine runs");
+    assert_eq!(a.charts.end(), Some(paused_at), "the view holds while the engine runs");
     let charts =
         |s: &str| s.lines().skip(1).take(30).map(|l| l.chars().take(100).collect::<String>()).collect::<Vec<_>>();
     assert_eq!(charts(&format!("{}", screen(&a, 140, 45).backend())), charts(&view), "and looks the same");
     key(&mut a, KeyCode::Left);
-    assert!(a.cursor.expect("cursor") < paused_at, "← moves the readout cursor back");
+    assert!(a.charts.cursor().expect("cursor") < paused_at, "← moves the readout cursor back");
     a.on_key(KeyEvent::new(KeyCode::Left, KeyModifiers::SHIFT));
-    assert!(a.chart_end.expect("scrolled") < paused_at, "Shift+← scrolls");
+    assert!(a.charts.end().expect("scrolled") < paused_at, "Shift+← scrolls");
     key(&mut a, KeyCode::Home);
-    assert!(a.chart_end.expect("start") <= a.window + 1e-9, "Home: the session's start");
+    assert!(a.charts.end().expect("start") <= a.charts.window() + 1e-9, "Home: the session's start");
     key(&mut a, KeyCode::End);
-    assert_eq!(a.chart_end, None, "End: live");
+    assert_eq!(a.charts.end(), None, "End: live");
     // a acknowledges alarms; q quits.
     key(&mut a, KeyCode::Char('a'));
     assert_eq!(a.session.engine().alarms().unacknowledged(), 0);
@@ -266,7 +266,7 @@ fn charts_have_legends_with_values_and_a_readout_cursor_when_paused() {
     for _ in 0..5 {
         key(&mut a, KeyCode::Left);
     }
-    let cursor = a.cursor.expect("cursor");
+    let cursor = a.charts.cursor().expect("cursor");
     assert!((cursor - 1.0).abs() < 0.01, "5 steps of 2 % of 5 s back from 1.5 s: {cursor}");
     let text = format!("{}", screen(&a, 140, 45).backend());
     assert!(text.contains(&format!("PAUSED · cursor {cursor:.3} s")), "{text}");

@@ -9,7 +9,7 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use tvc_core::{Opening, Scenario, Session};
-use tvc_faces::Seat;
+use tvc_faces::Driven;
 use tvc_faces::clock::ManualClock;
 use tvc_net::{Remote, Running, ServeConfig, Tokens};
 use tvc_tui::console::App;

@@ -37,7 +37,7 @@ pub enum Key {
 
 /// A change of a face's own view.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum View {
+pub enum ViewChange {
     /// Leave the console.
     Quit,
     /// Show or hide the key help.
@@ -100,7 +100,7 @@ pub enum Bound {
     /// The next controller (with open loop in the expert view).
     NextController,
     /// A change of the face's view.
-    View(View),
+    View(ViewChange),
 }
 
 impl Bound {
@@ -167,12 +167,12 @@ use Key::Char as C;
 #[must_use]
 pub fn bindings() -> Vec<Binding> {
     vec![
-        row(C('?'), V(View::ToggleHelp), "?  F1", "this help (any key closes it)"),
-        row(Key::F1, V(View::ToggleHelp), "", ""),
+        row(C('?'), V(ViewChange::ToggleHelp), "?  F1", "this help (any key closes it)"),
+        row(Key::F1, V(ViewChange::ToggleHelp), "", ""),
         row(Key::Enter, Bound::Command(Command::Start), "Enter", "start the lesson from its briefing"),
-        row(C(':'), V(View::OpenCommandLine), ":", "command line (Enter runs, Esc cancels, ↑ ↓ recall)"),
+        row(C(':'), V(ViewChange::OpenCommandLine), ":", "command line (Enter runs, Esc cancels, ↑ ↓ recall)"),
         row(C(' '), Bound::Command(Command::ToggleFreeze), "space", "freeze / resume the simulation"),
-        row(C('r'), V(View::Reset), "r", "reset to initial conditions (asks first: r again confirms)"),
+        row(C('r'), V(ViewChange::Reset), "r", "reset to initial conditions (asks first: r again confirms)"),
         row(
             C('1'),
             Bound::Command(Command::Rate(Rate::Factor(0.1))),
@@ -215,59 +215,59 @@ pub fn bindings() -> Vec<Binding> {
         ),
         terminal(
             C('l'),
-            V(View::ToggleLesson),
+            V(ViewChange::ToggleLesson),
             "l",
             "lesson view: objectives, criteria as judged, notes, armed malfunctions",
         ),
         terminal(
             C('b'),
-            V(View::ToggleWorkbench),
+            V(ViewChange::ToggleWorkbench),
             "b",
             "workbench: XY and spectrum of any signals, A/B cursors ( ), over the charts' window",
         ),
         terminal(
             C('o'),
-            V(View::ToggleCampaign),
+            V(ViewChange::ToggleCampaign),
             "o",
             "campaign view (tvc --campaign DIR): ↑ ↓ select, s sort, Enter opens the case, its twin beside",
         ),
         row(C('w'), Bound::Command(Command::ToggleRecording), "w", "start / stop recording to CSV"),
-        row(C('p'), V(View::ToggleChartPause), "p", "pause / follow the charts (the simulation runs on)"),
+        row(C('p'), V(ViewChange::ToggleChartPause), "p", "pause / follow the charts (the simulation runs on)"),
         terminal(
             Key::Left,
-            V(View::Cursor(-0.02)),
+            V(ViewChange::Cursor(-0.02)),
             "← →",
             "pause the charts / move their cursor (values at it in the legends)",
         ),
-        terminal(Key::Right, V(View::Cursor(0.02)), "", ""),
+        terminal(Key::Right, V(ViewChange::Cursor(0.02)), "", ""),
         Binding {
             shift: true,
-            ..row(Key::Left, V(View::Scroll(-0.25)), "Shift+← →", "scroll the paused charts a quarter window")
+            ..row(Key::Left, V(ViewChange::Scroll(-0.25)), "Shift+← →", "scroll the paused charts a quarter window")
         },
-        Binding { shift: true, ..row(Key::Right, V(View::Scroll(0.25)), "", "") },
-        row(Key::Home, V(View::ChartsToStart), "Home End", "charts to the session's start / back to live"),
-        row(Key::End, V(View::ChartsToLive), "", ""),
-        row(C('0'), V(View::DefaultWindow), "0", "default chart window (5 s, autoscale)"),
-        terminal(C('g'), V(View::NextLogFilter), "g", "event log filter: all, operator actions, faults, alarms"),
+        Binding { shift: true, ..row(Key::Right, V(ViewChange::Scroll(0.25)), "", "") },
+        row(Key::Home, V(ViewChange::ChartsToStart), "Home End", "charts to the session's start / back to live"),
+        row(Key::End, V(ViewChange::ChartsToLive), "", ""),
+        row(C('0'), V(ViewChange::DefaultWindow), "0", "default chart window (5 s, autoscale)"),
+        terminal(C('g'), V(ViewChange::NextLogFilter), "g", "event log filter: all, operator actions, faults, alarms"),
         terminal(
             C('{'),
-            V(View::ScrollLog(3)),
+            V(ViewChange::ScrollLog(3)),
             "{ }",
             "scroll the event log back / forward (repeats are one line with a count)",
         ),
-        terminal(C('}'), V(View::ScrollLog(-3)), "", ""),
-        row(C('['), V(View::Zoom(0.5)), "[ ]", "narrower / wider time window (the mouse wheel too)"),
-        row(C(']'), V(View::Zoom(2.0)), "", ""),
-        terminal(C('z'), V(View::ToggleAutoscale), "z", "autoscale / fixed ranges"),
-        row(C('v'), V(View::NextChannels), "v", "lower charts: currents & supply / spools & flows"),
-        row(C('x'), V(View::ToggleExpert), "x", "expert view: tilt/rock commands, open loop"),
+        terminal(C('}'), V(ViewChange::ScrollLog(-3)), "", ""),
+        row(C('['), V(ViewChange::Zoom(0.5)), "[ ]", "narrower / wider time window (the mouse wheel too)"),
+        row(C(']'), V(ViewChange::Zoom(2.0)), "", ""),
+        terminal(C('z'), V(ViewChange::ToggleAutoscale), "z", "autoscale / fixed ranges"),
+        row(C('v'), V(ViewChange::NextChannels), "v", "lower charts: currents & supply / spools & flows"),
+        row(C('x'), V(ViewChange::ToggleExpert), "x", "expert view: tilt/rock commands, open loop"),
         row(C('.'), Bound::Command(Command::Mark(true)), ".  ,", "review: to the next / previous mark of the timeline"),
         row(C(','), Bound::Command(Command::Mark(false)), "", ""),
-        row(C('k'), V(View::ToggleClass), "k", "on a server, the instructor's class and malfunction menu"),
-        row(C('n'), V(View::NextTrainee(1)), "n  N", "on a server, follow the next / previous trainee"),
-        row(C('N'), V(View::NextTrainee(-1)), "", ""),
-        row(C('K'), V(View::ToggleControl), "K", "on a server, the instructor takes / gives back control"),
-        row(C('q'), V(View::Quit), "q", "quit"),
+        row(C('k'), V(ViewChange::ToggleClass), "k", "on a server, the instructor's class and malfunction menu"),
+        row(C('n'), V(ViewChange::NextTrainee(1)), "n  N", "on a server, follow the next / previous trainee"),
+        row(C('N'), V(ViewChange::NextTrainee(-1)), "", ""),
+        row(C('K'), V(ViewChange::ToggleControl), "K", "on a server, the instructor takes / gives back control"),
+        row(C('q'), V(ViewChange::Quit), "q", "quit"),
     ]
 }
 
@@ -315,7 +315,7 @@ mod tests {
             assert_eq!(labels.contains(&"g"), terminal_face, "the log filter is the terminal's");
         }
         assert_eq!(lookup(Key::Char('T'), false, false), Some(Bound::Command(Command::NextTorqueMotors(Axis::Rock))));
-        assert_eq!(lookup(Key::Left, true, false), Some(Bound::View(View::Scroll(-0.25))));
+        assert_eq!(lookup(Key::Left, true, false), Some(Bound::View(ViewChange::Scroll(-0.25))));
         assert_eq!(lookup(Key::Left, false, false), None, "the desktop has no key cursor");
         assert_eq!(
             lookup(Key::Up, false, true).and_then(|b| b.command(true)),

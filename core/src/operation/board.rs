@@ -1,6 +1,6 @@
 //! The board: everything a console draws of a session except its charts, as one value.
 //!
-//! Both consoles draw from a [`View`]: the chart history, the event log, the parameters and
+//! Both consoles draw from a [`SessionView`]: the chart history, the event log, the parameters and
 //! the [`Board`]. A session on this machine is a view ([`Session::board_for`] fills the board
 //! for a role); a session on a server is another (the network client keeps the board, history
 //! and log the server sends). So a console attached to a remote session looks and behaves as
@@ -150,7 +150,7 @@ impl Board {
 }
 
 /// What a console draws from: a session here, or one on a server.
-pub trait View {
+pub trait SessionView {
     /// The board, filled now.
     fn board(&self) -> Board;
     /// The chart history.
@@ -262,7 +262,7 @@ impl Session {
     }
 }
 
-impl View for Session {
+impl SessionView for Session {
     fn board(&self) -> Board {
         self.board_for(self.role())
     }

@@ -320,15 +320,69 @@ impl fmt::Display for Outcome {
     }
 }
 
-/// The command language, for help screens.
-pub const HELP: &str = "step|hold CH A [offset] · sine|square CH A F [offset] · pulse CH A WIDTH [offset] · \
-nudge CH D · controller ilcu|flcu|flp|open_loop · next controller [open_loop] · supply hpu|ghu|ghu_accumulator · next supply · \
-tm tilt|rock N · next tm tilt|rock · pump a|b fail|restore · toggle pump a|b · \
-xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok · freeze · resume · toggle freeze · reset · rate F (0.01 to 10) | max · \
-motor T · record [FILE] · stop · toggle record · ack · save FILE.toml (replayable scenario) · load FILE.toml (back to where it was saved) · cancel load · snapshot NAME · restore NAME · debrief · \
-rewind T (to the latest automatic point, every 5 s, at or before T) · \
-arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every] · armed · disarm ID · \
-start (a lesson, from its briefing) · note TEXT · in review: seek T · mark next|prev (. ,)";
+/// One form of the command language: how it is written (what the help shows) and a line of
+/// it (which the tests parse, so the help cannot name a form the parser does not take).
+#[derive(Debug, Clone, Copy)]
+pub struct Form {
+    /// The form: words, `CH`/`A`/`T` for what is filled in, `[…]` for what may be left out.
+    pub syntax: &'static str,
+    /// A line of this form.
+    pub example: &'static str,
+}
+
+/// The command language, form by form, in the order the help lists them.
+pub const FORMS: &[Form] = &[
+    Form { syntax: "step|hold CH A [offset]", example: "step pitch 1" },
+    Form { syntax: "sine|square CH A F [offset]", example: "sine yaw 0.5 2" },
+    Form { syntax: "pulse CH A WIDTH [offset]", example: "pulse pitch 1 0.2" },
+    Form { syntax: "nudge CH D", example: "nudge pitch 0.5" },
+    Form { syntax: "controller ilcu|flcu|flp|open_loop", example: "controller flcu" },
+    Form { syntax: "next controller [open_loop]", example: "next controller" },
+    Form { syntax: "supply hpu|ghu|ghu_accumulator", example: "supply ghu" },
+    Form { syntax: "next supply", example: "next supply" },
+    Form { syntax: "tm tilt|rock N", example: "tm tilt 1" },
+    Form { syntax: "next tm tilt|rock", example: "next tm rock" },
+    Form { syntax: "pump a|b fail|restore", example: "pump a fail" },
+    Form { syntax: "toggle pump a|b", example: "toggle pump b" },
+    Form {
+        syntax: "xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok",
+        example: "xducer tilt position 2 hard_over",
+    },
+    Form { syntax: "freeze", example: "freeze" },
+    Form { syntax: "resume", example: "resume" },
+    Form { syntax: "toggle freeze", example: "toggle freeze" },
+    Form { syntax: "reset", example: "reset" },
+    Form { syntax: "rate F (0.01 to 10) | max", example: "rate 0.5" },
+    Form { syntax: "motor T", example: "motor 2" },
+    Form { syntax: "record [FILE]", example: "record" },
+    Form { syntax: "stop", example: "stop" },
+    Form { syntax: "toggle record", example: "toggle record" },
+    Form { syntax: "ack", example: "ack" },
+    Form { syntax: "save FILE.toml (replayable scenario)", example: "save run.toml" },
+    Form { syntax: "load FILE.toml (back to where it was saved)", example: "load run.toml" },
+    Form { syntax: "cancel load", example: "cancel load" },
+    Form { syntax: "snapshot NAME", example: "snapshot before" },
+    Form { syntax: "restore NAME", example: "restore before" },
+    Form { syntax: "debrief", example: "debrief" },
+    Form { syntax: "rewind T (to the latest automatic point, every 5 s, at or before T)", example: "rewind 10" },
+    Form {
+        syntax: "arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every]",
+        example: "arm pump a fail at 5 delay 1",
+    },
+    Form { syntax: "armed", example: "armed" },
+    Form { syntax: "disarm ID", example: "disarm 1" },
+    Form { syntax: "start (a lesson, from its briefing)", example: "start" },
+    Form { syntax: "note TEXT", example: "note the trainee hesitated" },
+    Form { syntax: "in review: seek T", example: "seek 12" },
+    Form { syntax: "mark next|prev (. ,)", example: "mark next" },
+];
+
+/// The command language on one line, for help screens: the forms joined by ` · `.
+#[must_use]
+pub fn help() -> &'static str {
+    static HELP: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    HELP.get_or_init(|| FORMS.iter().map(|f| f.syntax).collect::<Vec<_>>().join(" · "))
+}
 
 impl fmt::Display for Command {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -586,7 +640,7 @@ pub const MAX_LINE: usize = 1_000;
 impl FromStr for Command {
     type Err = CommandError;
 
-    /// One line of the language (see [`Session::HELP`](crate::Session::HELP)).
+    /// One line of the language (see [`FORMS`]).
     fn from_str(line: &str) -> Result<Self, CommandError> {
         if line.chars().count() > MAX_LINE {
             return Err(syntax(format!("a line longer than {MAX_LINE} characters: no command is")));
@@ -691,6 +745,19 @@ impl FromStr for Command {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn every_form_of_the_help_parses_and_reads_back() {
+        for f in FORMS {
+            let c: Command = f.example.parse().unwrap_or_else(|e| panic!("{}: {e}", f.example));
+            let verbs = f.syntax.trim_start_matches("in review: ").split(' ').next().unwrap_or("");
+            let verb = f.example.split(' ').next().unwrap_or("");
+            assert!(verbs.split('|').any(|v| v == verb), "{} is not a line of {}", f.example, f.syntax);
+            assert_eq!(c.to_string().parse::<Command>().ok(), Some(c), "{}", f.example);
+        }
+        assert!(help().starts_with("step|hold CH A [offset] · sine|square"));
+        assert_eq!(help().split(" · ").count(), FORMS.len());
+    }
 
     fn finite() -> impl Strategy<Value = f64> {
         prop_oneof![-1e3..1e3f64, any::<f64>().prop_filter("finite", |x| x.is_finite()), Just(0.0), Just(0.5)]

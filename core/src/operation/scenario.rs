@@ -830,9 +830,6 @@ impl Scenario {
         let mut trigger_index = Vec::new();
         for (i, e) in raw.events.into_iter().enumerate() {
             let f = |name: &str| format!("events[{i}].{name}");
-            let need = |name: &str, v: Option<f64>| {
-                v.ok_or_else(|| FieldError::new(f(name), format!("required for action {:?}", e.action)))
-            };
             let allowed: &[&str] = match e.action {
                 Action::Command => &["channel", "shape", "amplitude", "frequency", "offset", "width", "start"],
                 Action::TorqueMotors => &["axis", "working"],
@@ -894,96 +891,7 @@ impl Scenario {
                     }
                 }
             }
-            let event = match e.action {
-                Action::Command => {
-                    let name =
-                        e.channel.as_deref().ok_or_else(|| FieldError::new(f("channel"), "required for a command"))?;
-                    let channel = Channel::from_name(name).ok_or_else(|| {
-                        FieldError::new(
-                            f("channel"),
-                            format!("unknown channel `{name}` (pitch, yaw, tilt, rock, tilt_current, rock_current)"),
-                        )
-                    })?;
-                    let shape = e.shape.ok_or_else(|| FieldError::new(f("shape"), "required for a command"))?;
-                    let amplitude =
-                        if shape == Shape::Hold { e.amplitude.unwrap_or(0.0) } else { need("amplitude", e.amplitude)? };
-                    let frequency = if matches!(shape, Shape::Sine | Shape::Square) {
-                        need("frequency", e.frequency)?
-                    } else {
-                        0.0
-                    };
-                    let width = if shape == Shape::Pulse { need("width", e.width)? } else { 0.0 };
-                    let w = Waveform {
-                        shape,
-                        amplitude,
-                        frequency,
-                        start: e.start.unwrap_or(t),
-                        offset: e.offset.unwrap_or(0.0),
-                        width,
-                    };
-                    // Checked alone here; with the commands and controller in force below.
-                    check_command(&params, ControllerKind::OpenLoop, channel, &w, e.amplitude.is_some(), [0.0; 2])
-                        .map_err(|err| FieldError::new(f(&err.field), err.message))?;
-                    Event::Command { channel, waveform: w }
-                }
-                Action::TorqueMotors => {
-                    let axis = parse_axis(e.axis.as_deref(), &f("axis"))?;
-                    let working = e
-                        .working
-                        .ok_or_else(|| FieldError::new(f("working"), "required: 0 to 3 working torque motors"))?;
-                    if working > 3 {
-                        return Err(FieldError::new(
-                            f("working"),
-                            format!("{working} torque motors: a servovalve has 3"),
-                        ));
-                    }
-                    Event::TorqueMotors { axis, working }
-                }
-                Action::Pump => Event::Pump {
-                    pump: parse_axis(e.pump.as_deref(), &f("pump"))?,
-                    failed: e
-                        .failed
-                        .ok_or_else(|| FieldError::new(f("failed"), "required: true to fail, false to restore"))?,
-                },
-                Action::Controller => {
-                    Event::Controller(e.controller.ok_or_else(|| FieldError::new(f("controller"), "required"))?)
-                }
-                Action::Supply => Event::Supply(e.supply.ok_or_else(|| FieldError::new(f("supply"), "required"))?),
-                Action::Note => {
-                    let text = e.text.clone().ok_or_else(|| FieldError::new(f("text"), "required for a note"))?;
-                    if text.trim().is_empty() || text.len() > 2_000 {
-                        return Err(FieldError::new(f("text"), "a note has 1 to 2000 characters"));
-                    }
-                    Event::Note(text)
-                }
-                Action::Acknowledge => Event::Acknowledge,
-                Action::MotorTime => Event::MotorTime(positive(&f("value"), need("value", e.value)?, 0.0, 1000.0)?),
-                Action::Transducer => {
-                    let axis = parse_axis(e.axis.as_deref(), &f("axis"))?;
-                    let name = e
-                        .transducer
-                        .as_deref()
-                        .ok_or_else(|| FieldError::new(f("transducer"), "required: position or pressure"))?;
-                    let kind = Transducer::from_name(name).ok_or_else(|| {
-                        FieldError::new(f("transducer"), format!("unknown `{name}`: position or pressure"))
-                    })?;
-                    let channel =
-                        e.value.ok_or_else(|| FieldError::new(f("value"), "required: the channel, 1 to 3"))?;
-                    if !(channel == 1.0 || channel == 2.0 || channel == 3.0) {
-                        return Err(FieldError::new(
-                            f("value"),
-                            format!("channel {channel}: a triplex has channels 1, 2 and 3"),
-                        ));
-                    }
-                    let fault = match e.fault.as_deref() {
-                        None | Some("none") => None,
-                        Some(n) => Some(SensorFault::from_name(n).ok_or_else(|| {
-                            FieldError::new(f("fault"), format!("unknown `{n}`: fail_zero, hard_over, stuck or none"))
-                        })?),
-                    };
-                    Event::Transducer { axis, kind, channel: channel as u8 - 1, fault }
-                }
-            };
+            let event = event_of(&e, i, t, &params)?;
             let event = match e.by.as_deref() {
                 None => event,
                 Some("instructor") => Event::Instructor(Box::new(event)),
@@ -1013,28 +921,7 @@ impl Scenario {
             }
         }
         check_triggers(&triggers, &trigger_index, raw.controller, &events)?;
-        // In time order, with the controller and the commands in force at each event.
-        let mut order: Vec<usize> = (0..events.len()).collect();
-        order.sort_by(|a, b| events[*a].0.total_cmp(&events[*b].0));
-        let mut controller = raw.controller;
-        // The newest command on each channel: one look per event, so validation is linear
-        // in the events however many there are.
-        let mut in_force = [Waveform::hold(0.0); Channel::ALL.len()];
-        for k in order {
-            let (_, e) = &events[k];
-            match e.inner() {
-                Event::Controller(c) => controller = *c,
-                Event::Command { channel, waveform } => {
-                    let others = other_peaks(&params, *channel, |ch| in_force[ch as usize]);
-                    check_command(&params, controller, *channel, waveform, false, others).map_err(|err| {
-                        let i = event_index[k];
-                        FieldError::new(format!("events[{i}].{}", err.field), err.message)
-                    })?;
-                    in_force[*channel as usize] = *waveform;
-                }
-                _ => {}
-            }
-        }
+        check_in_force(&events, &event_index, raw.controller, &params)?;
         let lesson = match raw.lesson {
             None => None,
             Some(l) => {
@@ -1329,4 +1216,125 @@ fn raw_action(e: &Event) -> RawEvent {
             ..base
         },
     }
+}
+
+/// The event a scenario's `events[i]` names, each field checked (a command alone here: with
+/// the commands and the controller in force later, in time order).
+fn event_of(e: &RawEvent, i: usize, t: f64, params: &Params) -> Result<Event, FieldError> {
+    let f = |name: &str| format!("events[{i}].{name}");
+    let need = |name: &str, v: Option<f64>| {
+        v.ok_or_else(|| FieldError::new(f(name), format!("required for action {:?}", e.action)))
+    };
+    let event = match e.action {
+        Action::Command => {
+            let name = e.channel.as_deref().ok_or_else(|| FieldError::new(f("channel"), "required for a command"))?;
+            let channel = Channel::from_name(name).ok_or_else(|| {
+                FieldError::new(
+                    f("channel"),
+                    format!("unknown channel `{name}` (pitch, yaw, tilt, rock, tilt_current, rock_current)"),
+                )
+            })?;
+            let shape = e.shape.ok_or_else(|| FieldError::new(f("shape"), "required for a command"))?;
+            let amplitude =
+                if shape == Shape::Hold { e.amplitude.unwrap_or(0.0) } else { need("amplitude", e.amplitude)? };
+            let frequency =
+                if matches!(shape, Shape::Sine | Shape::Square) { need("frequency", e.frequency)? } else { 0.0 };
+            let width = if shape == Shape::Pulse { need("width", e.width)? } else { 0.0 };
+            let w = Waveform {
+                shape,
+                amplitude,
+                frequency,
+                start: e.start.unwrap_or(t),
+                offset: e.offset.unwrap_or(0.0),
+                width,
+            };
+            // Checked alone here; with the commands and controller in force below.
+            check_command(params, ControllerKind::OpenLoop, channel, &w, e.amplitude.is_some(), [0.0; 2])
+                .map_err(|err| FieldError::new(f(&err.field), err.message))?;
+            Event::Command { channel, waveform: w }
+        }
+        Action::TorqueMotors => {
+            let axis = parse_axis(e.axis.as_deref(), &f("axis"))?;
+            let working =
+                e.working.ok_or_else(|| FieldError::new(f("working"), "required: 0 to 3 working torque motors"))?;
+            if working > 3 {
+                return Err(FieldError::new(f("working"), format!("{working} torque motors: a servovalve has 3")));
+            }
+            Event::TorqueMotors { axis, working }
+        }
+        Action::Pump => Event::Pump {
+            pump: parse_axis(e.pump.as_deref(), &f("pump"))?,
+            failed: e.failed.ok_or_else(|| FieldError::new(f("failed"), "required: true to fail, false to restore"))?,
+        },
+        Action::Controller => {
+            Event::Controller(e.controller.ok_or_else(|| FieldError::new(f("controller"), "required"))?)
+        }
+        Action::Supply => Event::Supply(e.supply.ok_or_else(|| FieldError::new(f("supply"), "required"))?),
+        Action::Note => {
+            let text = e.text.clone().ok_or_else(|| FieldError::new(f("text"), "required for a note"))?;
+            if text.trim().is_empty() || text.len() > 2_000 {
+                return Err(FieldError::new(f("text"), "a note has 1 to 2000 characters"));
+            }
+            Event::Note(text)
+        }
+        Action::Acknowledge => Event::Acknowledge,
+        Action::MotorTime => Event::MotorTime(in_range(f("value"), need("value", e.value)?, 0.0, 1000.0)?),
+        Action::Transducer => {
+            let axis = parse_axis(e.axis.as_deref(), &f("axis"))?;
+            let name = e
+                .transducer
+                .as_deref()
+                .ok_or_else(|| FieldError::new(f("transducer"), "required: position or pressure"))?;
+            let kind = Transducer::from_name(name)
+                .ok_or_else(|| FieldError::new(f("transducer"), format!("unknown `{name}`: position or pressure")))?;
+            let channel = e.value.ok_or_else(|| FieldError::new(f("value"), "required: the channel, 1 to 3"))?;
+            if !(channel == 1.0 || channel == 2.0 || channel == 3.0) {
+                return Err(FieldError::new(
+                    f("value"),
+                    format!("channel {channel}: a triplex has channels 1, 2 and 3"),
+                ));
+            }
+            let fault = match e.fault.as_deref() {
+                None | Some("none") => None,
+                Some(n) => Some(SensorFault::from_name(n).ok_or_else(|| {
+                    FieldError::new(f("fault"), format!("unknown `{n}`: fail_zero, hard_over, stuck or none"))
+                })?),
+            };
+            Event::Transducer { axis, kind, channel: channel as u8 - 1, fault }
+        }
+    };
+    Ok(event)
+}
+
+/// Every command checked in time order with the controller and the other channels' commands in
+/// force when it comes (`event_index`: each event's place in the file, for the error).
+fn check_in_force(
+    events: &[(f64, Event)],
+    event_index: &[usize],
+    initial: ControllerKind,
+    params: &Params,
+) -> Result<(), FieldError> {
+    // In time order, with the controller and the commands in force at each event.
+    let mut order: Vec<usize> = (0..events.len()).collect();
+    order.sort_by(|a, b| events[*a].0.total_cmp(&events[*b].0));
+    let mut controller = initial;
+    // The newest command on each channel: one look per event, so validation is linear
+    // in the events however many there are.
+    let mut in_force = [Waveform::hold(0.0); Channel::ALL.len()];
+    for k in order {
+        let (_, e) = &events[k];
+        match e.inner() {
+            Event::Controller(c) => controller = *c,
+            Event::Command { channel, waveform } => {
+                let others = other_peaks(params, *channel, |ch| in_force[ch as usize]);
+                check_command(params, controller, *channel, waveform, false, others).map_err(|err| {
+                    let i = event_index[k];
+                    FieldError::new(format!("events[{i}].{}", err.field), err.message)
+                })?;
+                in_force[*channel as usize] = *waveform;
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }

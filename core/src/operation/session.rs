@@ -71,8 +71,8 @@ pub struct ScenarioInfo {
 
 pub use crate::operation::attempt::Attempt;
 
-/// Typed command lines kept for recall.
-pub const LINE_HISTORY: usize = 200;
+pub use crate::operation::recall::LINE_HISTORY;
+use crate::operation::recall::Recall;
 
 /// What follows a session's run as it goes, after every tick and headless run: a face's
 /// training record (the core keeps none).
@@ -86,7 +86,7 @@ pub struct Session {
     engine: Engine,
     history: History,
     history_seen: u64,
-    lines: VecDeque<String>,
+    lines: Recall,
     snapshots: Vec<(String, Kept)>,
     rewind: VecDeque<Kept>,
     scenario: Option<ScenarioInfo>,
@@ -202,7 +202,7 @@ impl Session {
             engine,
             history: History::default(),
             history_seen: 0,
-            lines: VecDeque::new(),
+            lines: Recall::default(),
             snapshots: Vec::new(),
             rewind: VecDeque::new(),
             scenario: None,
@@ -327,7 +327,7 @@ impl Session {
     /// Command lines typed so far, oldest first (at most [`LINE_HISTORY`]).
     #[must_use]
     pub fn line_history(&self) -> &VecDeque<String> {
-        &self.lines
+        self.lines.lines()
     }
 
     /// The scenario being run, if the session was opened on one.
@@ -614,8 +614,11 @@ impl Session {
         self.engine.triggers().iter().filter(|t| !t.spent()).map(|t| (t.id(), t)).collect()
     }
 
-    /// The command language, for help screens.
-    pub const HELP: &'static str = crate::operation::command::HELP;
+    /// The command language on one line, for help screens ([`crate::operation::command::FORMS`]).
+    #[must_use]
+    pub fn help() -> &'static str {
+        crate::operation::command::help()
+    }
 }
 
 #[cfg(test)]

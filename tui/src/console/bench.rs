@@ -16,7 +16,7 @@ use ratatui::widgets::{Axis as ChartAxis, Block, Chart, Clear, Dataset, GraphTyp
 use tvc_core::analysis::signals::{self, Row, Signal};
 use tvc_core::analysis::spectrum::{self, Spectrum};
 use tvc_core::analysis::window;
-use tvc_faces::Seat;
+use tvc_faces::Driven;
 
 use super::App;
 
@@ -183,12 +183,11 @@ fn num(v: f64) -> String {
 }
 
 /// Draw the workbench over `area` (the charts'), from the rows of the charts' window.
-pub fn draw<S: Seat>(app: &App<S>, bench: &Bench, f: &mut Frame, area: Rect) {
+pub fn draw<S: Driven>(app: &App<S>, bench: &Bench, f: &mut Frame, area: Rect) {
     f.render_widget(Clear, area);
     let h = app.session.history();
     let latest = h.latest().map_or(0.0, |r| r[0]);
-    let t1 = app.chart_end.unwrap_or(latest);
-    let t0 = t1 - app.window;
+    let (t0, t1) = app.charts.range(latest);
     let rows: Vec<Row> = h.recent_between(t0, t1).copied().collect();
     let ks = app.session.params().flexseal.spring_rate;
     let [plots, table] = Layout::vertical([Constraint::Min(8), Constraint::Length(7)]).areas(area);

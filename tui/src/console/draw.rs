@@ -9,7 +9,7 @@ use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis as ChartAxis, Block, Cell, Chart, Clear, Dataset, GraphType, Paragraph, Row, Table, Wrap};
 use tvc_core::{Board, Channel, RunState, Session, Shape, Verdict, Waveform};
-use tvc_faces::Seat;
+use tvc_faces::Driven;
 
 use super::{App, ChannelSet};
 
@@ -42,9 +42,9 @@ fn col(name: &str) -> usize {
 }
 
 /// A trace of the chart history over `[t0, t1]` in `buckets`; while paused, as first drawn.
-fn trace<S: Seat>(app: &App<S>, column: usize, t0: f64, t1: f64, buckets: usize) -> Vec<(f64, f64)> {
+fn trace<S: Driven>(app: &App<S>, column: usize, t0: f64, t1: f64, buckets: usize) -> Vec<(f64, f64)> {
     let fresh = || app.session.history().trace(column, t0, t1, buckets).into_iter().map(|[t, v]| (t, v)).collect();
-    if app.chart_end.is_none() {
+    if !app.charts.paused() {
         return fresh();
     }
     let key = (t0.to_bits(), t1.to_bits(), buckets);
@@ -59,9 +59,9 @@ fn trace<S: Seat>(app: &App<S>, column: usize, t0: f64, t1: f64, buckets: usize)
 
 /// A column's value at `t` for a legend; while paused, as first read (the history may
 /// coarsen the row under the cursor into a min/max span later).
-fn value_at<S: Seat>(app: &App<S>, column: usize, t: f64) -> Option<(f64, f64)> {
+fn value_at<S: Driven>(app: &App<S>, column: usize, t: f64) -> Option<(f64, f64)> {
     let read = || app.session.history().value_at(column, t);
-    if app.chart_end.is_none() {
+    if !app.charts.paused() {
         return read();
     }
     let mut frozen = app.frozen.borrow_mut();
@@ -101,7 +101,7 @@ fn tilt_rock(
     Panel { title, traces, range, limits }
 }
 
-fn panels<S: Seat>(app: &App<S>, b: &Board) -> [Panel; 4] {
+fn panels<S: Driven>(app: &App<S>, b: &Board) -> [Panel; 4] {
     let p = app.session.params();
     let gimbal = b.gimbal_limit_deg;
     let limit = p.lcu.current_limit;
@@ -175,7 +175,7 @@ fn panels<S: Seat>(app: &App<S>, b: &Board) -> [Panel; 4] {
 }
 
 /// Draw the whole console.
-pub fn draw<S: Seat>(app: &App<S>, f: &mut Frame) {
+pub fn draw<S: Driven>(app: &App<S>, f: &mut Frame) {
     let area = f.area();
     let b = app.session.board();
     if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {
@@ -272,7 +272,7 @@ fn draw_campaign(view: &tvc_faces::campaign::CampaignView, f: &mut Frame, area: 
 /// A review's timeline: the whole run as a bar, each mark a letter where it falls (F a fault,
 /// A an action, ! an alarm, C a criterion's verdict changing), the moment shown under a ▲,
 /// and the nearest marks in words.
-fn draw_timeline<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
+fn draw_timeline<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let Some(tl) = app.session.timeline() else { return };
     if area.height == 0 {
         return;
@@ -346,7 +346,7 @@ fn draw_briefing(b: &Board, f: &mut Frame, area: Rect) {
 
 /// The instructor's class view: a line per trainee (the followed one marked), and the
 /// malfunction menu by category, its cursor's entry ready to go on the command line.
-fn draw_class<S: Seat>(app: &App<S>, f: &mut Frame, area: Rect) {
+fn draw_class<S: Driven>(app: &App<S>, f: &mut Frame, area: Rect) {
     let Some(r) = app.session.remote() else { return };
     if let Some(text) = &app.records_shown {
         let mut lines = vec![Line::from("the followed trainee's training records · h or Esc closes").dark_gray()];
@@ -480,7 +480,7 @@ fn criteria_lines(b: &Board) -> Vec<Line<'static>> {
     lines
 }
 
-fn draw_status<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
+fn draw_status<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let state = match b.run_state {
         RunState::Halted => Span::styled(" HALTED ", Style::new().black().on_red()),
         RunState::Briefing => Span::styled(" BRIEFING ", Style::new().black().on_cyan()),
@@ -542,12 +542,11 @@ fn draw_status<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(line), area);
 }
 
-fn draw_charts<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect, count: usize) {
+fn draw_charts<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect, count: usize) {
     let h = app.session.history();
     let latest = h.latest().map_or(b.time, |r| r[0]);
-    let t_end = app.chart_end.unwrap_or(latest);
-    let t0 = t_end - app.window;
-    let paused = app.chart_end.is_some();
+    let (t0, t_end) = app.charts.range(latest);
+    let paused = app.charts.paused();
     let all = panels(app, b);
     // The compact layout keeps the angles and the third chart (currents, or spools).
     let shown: Vec<&Panel> = if count >= 4 { all.iter().collect() } else { vec![&all[0], &all[2]] };
@@ -572,7 +571,7 @@ fn draw_charts<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect, coun
             panel.range
         };
         // The legend's values: at the cursor while paused, the latest while running.
-        let at = if paused { app.cursor.unwrap_or(t_end) } else { latest };
+        let at = if paused { app.charts.cursor().unwrap_or(t_end) } else { latest };
         let value = |c: usize| -> String {
             match value_at(app, c, at) {
                 // A digit more than the axis: a legend is read for the value itself.
@@ -635,7 +634,10 @@ fn draw_charts<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect, coun
             .x_axis(
                 ChartAxis::default()
                     .bounds([t0, t_end])
-                    .labels([value_label(t0, app.window), format!("{} s", value_label(t_end, app.window))])
+                    .labels([
+                        value_label(t0, app.charts.window()),
+                        format!("{} s", value_label(t_end, app.charts.window())),
+                    ])
                     .style(Style::new().gray()),
             )
             .y_axis(
@@ -661,7 +663,7 @@ fn short_waveform(w: &Waveform, unit: &str) -> String {
     }
 }
 
-fn draw_side<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
+fn draw_side<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let [sys, cmds, faults, alarms] =
         Layout::vertical([Constraint::Length(8), Constraint::Length(6), Constraint::Length(8), Constraint::Min(3)])
             .areas(area);
@@ -771,7 +773,7 @@ fn draw_side<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(alarm_lines).block(Block::bordered().title(" alarms (a: acknowledge) ")), alarms);
 }
 
-fn draw_log<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
+fn draw_log<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let rows = usize::from(area.height.saturating_sub(2));
     // Repeats collapsed, filtered, scrolled back `log_scroll` lines from the newest.
     let all = tvc_core::log::collapsed(app.session.event_log(), app.log_filter, 5_000, b.sees_schedule);
@@ -801,7 +803,7 @@ fn draw_log<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     f.render_widget(Paragraph::new(lines).block(Block::bordered().title(title)), area);
 }
 
-fn draw_cmdline<S: Seat>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
+fn draw_cmdline<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let line = match &app.input {
         Some(s) => Line::from(vec![
             Span::styled(":", Style::new().cyan().bold()),
@@ -821,7 +823,7 @@ fn draw_help(f: &mut Frame, area: Rect) {
     let w = 110.min(area.width.saturating_sub(4));
     // The keys, a blank line, a heading, the command language wrapped (with slack for word
     // breaks), the border.
-    let wrapped = Session::HELP.chars().count() / usize::from(w.saturating_sub(2).max(1)) + 2;
+    let wrapped = Session::help().chars().count() / usize::from(w.saturating_sub(2).max(1)) + 2;
     let keys = tvc_core::bindings::help(true);
     let h = (keys.len() as u16 + 4 + u16::try_from(wrapped).unwrap_or(u16::MAX)).min(area.height.saturating_sub(2));
     let rect = Rect { x: area.x + (area.width - w) / 2, y: area.y + (area.height - h) / 2, width: w, height: h };
@@ -831,12 +833,12 @@ fn draw_help(f: &mut Frame, area: Rect) {
         .collect();
     lines.push(Line::from(""));
     lines.push(Line::styled("commands:", Style::new().bold()));
-    lines.push(Line::from(Session::HELP));
+    lines.push(Line::from(Session::help()));
     f.render_widget(Clear, rect);
     f.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }).block(Block::bordered().title(" help ")), rect);
 }
 
-impl<S: Seat> App<S> {
+impl<S: Driven> App<S> {
     /// Draw the console into a frame.
     pub fn draw(&self, f: &mut Frame) {
         draw(self, f);

@@ -9,12 +9,13 @@ mod draw;
 pub mod terminal;
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseEvent, MouseEventKind};
-use tvc_core::bindings::{self, Bound, Key, View};
+use tvc_core::bindings::{self, Bound, Key, ViewChange};
 use tvc_core::{Command, CommandError, Effect, Outcome, Session};
-use tvc_faces::Seat;
+use tvc_faces::Driven;
+use tvc_faces::chart_window::{ChartWindow, DEFAULT_WINDOW, ResetConfirmation, ResetPress};
 
 /// What a key or the mouse asks for: a key typed into the command line, a session command,
-/// or a change of this face's view (the one key table's [`View`]).
+/// or a change of this face's view (the one key table's [`ViewChange`]).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
     /// A key of the workbench (while it is open).
@@ -30,7 +31,7 @@ pub enum Action {
     /// A session command.
     Session(Command),
     /// A change of the console's view.
-    View(View),
+    View(ViewChange),
     /// Move the malfunction menu's cursor (the class view is open).
     Menu(i32),
     /// Put the malfunction under the menu's cursor on the command line, to fire or arm.
@@ -67,7 +68,7 @@ pub const MAX_LINE: usize = tvc_core::MAX_LINE;
 
 /// The console's state, on a session here ([`Session`]) or on a server
 /// ([`tvc_net::Remote`]): it draws from the seat's view and sends through it.
-pub struct App<S: Seat = Session> {
+pub struct App<S: Driven = Session> {
     /// The session it drives.
     pub session: S,
     /// Help overlay shown.
@@ -82,20 +83,16 @@ pub struct App<S: Seat = Session> {
     pub menu: usize,
     /// The command line, while typing.
     pub input: Option<String>,
-    /// Charts paused at this end time (s), or following the simulation.
-    pub chart_end: Option<f64>,
-    /// The readout cursor on the paused charts, s.
-    pub cursor: Option<f64>,
+    /// The charts' time window: following the simulation or paused, the read-out cursor.
+    pub charts: ChartWindow,
     /// `r` was pressed once: the next `r` resets, any other key cancels.
-    pub confirm_reset: bool,
+    pub reset: ResetConfirmation,
     /// What the event log shows.
     pub log_filter: tvc_core::log::LogFilter,
     /// Lines the event log is scrolled back from its newest.
     pub log_scroll: usize,
     /// The paused charts' traces, drawn once and kept, so a paused view never changes.
     pub(crate) frozen: std::cell::RefCell<Option<draw::Frozen>>,
-    /// Chart time window, s.
-    pub window: f64,
     /// Charts autoscale to their data (else fixed physical ranges).
     pub autoscale: bool,
     /// Lower chart channels.
@@ -117,7 +114,7 @@ pub struct App<S: Seat = Session> {
     pub records_shown: Option<String>,
 }
 
-impl<S: Seat> App<S> {
+impl<S: Driven> App<S> {
     /// The followed trainee's history and their lesson's statistics, as `tvc records`
     /// prints them (the store's error, when it cannot be read).
     fn followed_records(&self) -> String {
@@ -150,13 +147,11 @@ impl<S: Seat> App<S> {
             bench: None,
             menu: 0,
             input: None,
-            chart_end: None,
-            cursor: None,
-            confirm_reset: false,
+            charts: ChartWindow::default(),
+            reset: ResetConfirmation::default(),
             log_filter: tvc_core::log::LogFilter::All,
             log_scroll: 0,
             frozen: std::cell::RefCell::new(None),
-            window: 5.0,
             autoscale: true,
             channels: ChannelSet::CurrentsAndSupply,
             expert: false,
@@ -185,7 +180,7 @@ impl<S: Seat> App<S> {
         let Some(view) = &mut self.campaign else { return Err("no campaign: open one with tvc --campaign DIR".into()) };
         let opened = view.open_selected()?;
         self.session.take_session(opened.session)?;
-        (self.chart_end, self.cursor) = (None, None);
+        self.charts.live();
         Ok(())
     }
 
@@ -193,7 +188,7 @@ impl<S: Seat> App<S> {
     #[must_use]
     pub fn key_action(&self, key: KeyEvent) -> Option<Action> {
         if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
-            return Some(Action::View(View::Quit));
+            return Some(Action::View(ViewChange::Quit));
         }
         if self.input.is_some() {
             return match key.code {
@@ -205,7 +200,7 @@ impl<S: Seat> App<S> {
             };
         }
         if self.help {
-            return Some(Action::View(View::ToggleHelp));
+            return Some(Action::View(ViewChange::ToggleHelp));
         }
         // The class view's menu takes the arrows and Enter; every other key acts as ever.
         if self.class_view {
@@ -214,7 +209,7 @@ impl<S: Seat> App<S> {
                 KeyCode::Down => return Some(Action::Menu(1)),
                 KeyCode::Enter => return Some(Action::MenuPick),
                 KeyCode::Esc if self.records_shown.is_some() => return Some(Action::Records),
-                KeyCode::Esc => return Some(Action::View(View::ToggleClass)),
+                KeyCode::Esc => return Some(Action::View(ViewChange::ToggleClass)),
                 KeyCode::Char('h') => return Some(Action::Records),
                 _ => {}
             }
@@ -228,7 +223,7 @@ impl<S: Seat> App<S> {
                 KeyCode::PageDown => return Some(Action::Campaign(CampaignKey::Move(10))),
                 KeyCode::Char('s') => return Some(Action::Campaign(CampaignKey::NextSort)),
                 KeyCode::Enter => return Some(Action::Campaign(CampaignKey::Open)),
-                KeyCode::Esc => return Some(Action::View(View::ToggleCampaign)),
+                KeyCode::Esc => return Some(Action::View(ViewChange::ToggleCampaign)),
                 _ => {}
             }
         }
@@ -287,8 +282,8 @@ impl<S: Seat> App<S> {
     #[must_use]
     pub fn mouse_action(&self, m: MouseEvent) -> Option<Action> {
         match m.kind {
-            MouseEventKind::ScrollUp => Some(Action::View(View::Zoom(0.5))),
-            MouseEventKind::ScrollDown => Some(Action::View(View::Zoom(2.0))),
+            MouseEventKind::ScrollUp => Some(Action::View(ViewChange::Zoom(0.5))),
+            MouseEventKind::ScrollDown => Some(Action::View(ViewChange::Zoom(2.0))),
             _ => None,
         }
     }
@@ -296,9 +291,8 @@ impl<S: Seat> App<S> {
     /// Handle a key.
     pub fn on_key(&mut self, key: KeyEvent) {
         let action = self.key_action(key);
-        if self.confirm_reset && !matches!(action, Some(Action::View(View::Reset))) {
-            self.confirm_reset = false;
-            self.session.tell("reset cancelled");
+        if let Some(said) = self.reset.other_key(matches!(action, Some(Action::View(ViewChange::Reset)))) {
+            self.session.tell(said);
         }
         if let Some(a) = action {
             self.apply(a);
@@ -310,18 +304,6 @@ impl<S: Seat> App<S> {
         let h = self.session.history();
         let latest = h.latest().map_or(0.0, |r| r[0]);
         (h.start().unwrap_or(0.0).min(latest), latest)
-    }
-
-    /// Pause the charts at `end` (clamped to what is held), the cursor kept in view.
-    fn pause_at(&mut self, end: f64) {
-        let (oldest, latest) = self.chart_span();
-        // Not before the first full window, unless the view already sits earlier (a pause in
-        // the session's first seconds stays where it was).
-        let lowest = (oldest + self.window).min(latest).min(self.chart_end.unwrap_or(latest));
-        let end = end.clamp(lowest, latest);
-        self.chart_end = Some(end);
-        let cursor = self.cursor.unwrap_or(end).clamp(end - self.window, end);
-        self.cursor = Some(cursor);
     }
 
     /// Pasted text (bracketed paste): always text for the command line, never keys, so a
@@ -345,9 +327,7 @@ impl<S: Seat> App<S> {
     }
 
     fn follow_effect(&mut self, effect: Effect) {
-        if effect == Effect::Jump {
-            (self.chart_end, self.cursor) = (None, None);
-        }
+        self.charts.follow(effect);
     }
 
     /// Follow what the server's replies say this console's commands changed, as a local
@@ -363,7 +343,7 @@ impl<S: Seat> App<S> {
         match a {
             Action::Bench(b) => {
                 let latest = self.session.history().latest().map_or(0.0, |r| r[0]);
-                let at = self.cursor.filter(|_| self.chart_end.is_some()).unwrap_or(self.chart_end.unwrap_or(latest));
+                let at = self.charts.cursor().filter(|_| self.charts.paused()).unwrap_or(self.charts.range(latest).1);
                 if let Some(bench) = &mut self.bench
                     && !bench.apply(b, at)
                 {
@@ -382,7 +362,7 @@ impl<S: Seat> App<S> {
                     }
                 }
             }
-            Action::View(View::ToggleCampaign) => {
+            Action::View(ViewChange::ToggleCampaign) => {
                 if self.campaign.is_some() {
                     self.campaign_shown = !self.campaign_shown;
                 } else {
@@ -391,12 +371,12 @@ impl<S: Seat> App<S> {
                         .tell("no campaign: open one with tvc --campaign DIR (written by tvc campaign --out DIR)");
                 }
             }
-            Action::View(View::ToggleWorkbench) => {
+            Action::View(ViewChange::ToggleWorkbench) => {
                 self.bench = if self.bench.is_some() { None } else { Some(bench::Bench::default()) };
             }
-            Action::View(View::Quit) => self.quit = true,
-            Action::View(View::ToggleHelp) => self.help = !self.help,
-            Action::View(View::ToggleLesson) => {
+            Action::View(ViewChange::Quit) => self.quit = true,
+            Action::View(ViewChange::ToggleHelp) => self.help = !self.help,
+            Action::View(ViewChange::ToggleLesson) => {
                 if self.session.board().lesson.is_some() {
                     self.lesson_view = !self.lesson_view;
                 } else {
@@ -404,7 +384,7 @@ impl<S: Seat> App<S> {
                     self.session.tell("no lesson loaded: open a lesson file (tvc LESSON.toml)");
                 }
             }
-            Action::View(View::OpenCommandLine) => self.input = Some(String::new()),
+            Action::View(ViewChange::OpenCommandLine) => self.input = Some(String::new()),
             Action::Type(c) => {
                 if let Some(s) = &mut self.input
                     && s.chars().count() < MAX_LINE
@@ -428,56 +408,19 @@ impl<S: Seat> App<S> {
                 let reply = self.session.execute(c);
                 self.follow(reply);
             }
-            Action::View(View::ToggleChartPause) => {
-                if self.chart_end.is_some() {
-                    (self.chart_end, self.cursor) = (None, None);
-                    self.session.tell("charts follow the simulation");
-                } else {
-                    let (_, latest) = self.chart_span();
-                    self.cursor = None;
-                    self.pause_at(latest);
-                    self.session.tell("charts paused: ← → move the cursor, Shift+← → scroll, Home start, End live");
+            Action::View(
+                v @ (ViewChange::ToggleChartPause
+                | ViewChange::Scroll(_)
+                | ViewChange::Cursor(_)
+                | ViewChange::ChartsToStart
+                | ViewChange::ChartsToLive
+                | ViewChange::Zoom(_)),
+            ) => {
+                if let Ok(Some(said)) = self.charts.key(v, self.chart_span()) {
+                    self.session.tell(said);
                 }
             }
-            Action::View(View::Scroll(frac)) => {
-                let (_, latest) = self.chart_span();
-                let end = self.chart_end.unwrap_or(latest) + frac * self.window;
-                self.cursor = self.cursor.map(|c| c + frac * self.window);
-                self.pause_at(end);
-            }
-            Action::View(View::Cursor(frac)) => {
-                let (oldest, latest) = self.chart_span();
-                let end = self.chart_end.unwrap_or(latest);
-                let c = (self.cursor.unwrap_or(end) + frac * self.window).clamp(oldest, latest);
-                self.cursor = Some(c);
-                // A cursor past an edge takes the window with it.
-                let end = if c > end {
-                    c
-                } else if c < end - self.window {
-                    c + self.window
-                } else {
-                    end
-                };
-                self.pause_at(end);
-            }
-            Action::View(View::ChartsToStart) => {
-                let (oldest, _) = self.chart_span();
-                self.cursor = Some(oldest);
-                self.pause_at(oldest + self.window);
-                self.session.tell(format!("charts at the start of the session (t = {oldest:.3} s)"));
-            }
-            Action::View(View::ChartsToLive) => {
-                (self.chart_end, self.cursor) = (None, None);
-                self.session.tell("charts live");
-            }
-            Action::View(View::Zoom(k)) => {
-                self.window = (self.window * k).clamp(0.25, 3600.0);
-                if let Some(end) = self.chart_end {
-                    self.pause_at(end);
-                }
-                self.session.tell(format!("chart window {} s (0: back to 5 s)", self.window));
-            }
-            Action::View(View::ToggleAutoscale) => {
+            Action::View(ViewChange::ToggleAutoscale) => {
                 self.autoscale = !self.autoscale;
                 self.session.tell(if self.autoscale {
                     "charts autoscale to their data"
@@ -485,45 +428,45 @@ impl<S: Seat> App<S> {
                     "charts on fixed physical ranges"
                 });
             }
-            Action::View(View::NextLogFilter) => {
+            Action::View(ViewChange::NextLogFilter) => {
                 self.log_filter = self.log_filter.next();
                 self.log_scroll = 0;
                 self.session.tell(format!("event log: {}", self.log_filter.name()));
             }
-            Action::View(View::ScrollLog(n)) => {
+            Action::View(ViewChange::ScrollLog(n)) => {
                 self.log_scroll = self.log_scroll.saturating_add_signed(n as isize);
             }
-            Action::View(View::DefaultWindow) => {
-                (self.window, self.autoscale) = (5.0, true);
-                self.session.tell("chart window 5 s, autoscale (the default)");
+            Action::View(ViewChange::DefaultWindow) => {
+                self.charts.set_window(DEFAULT_WINDOW);
+                self.autoscale = true;
+                self.session.tell(format!("chart window {DEFAULT_WINDOW} s, autoscale (the default)"));
             }
-            Action::View(View::Reset) => {
-                if self.confirm_reset {
-                    self.confirm_reset = false;
+            Action::View(ViewChange::Reset) => match self.reset.press() {
+                ResetPress::Reset => {
                     let reply = self.session.execute(Command::Reset);
                     self.follow(reply);
-                } else {
-                    self.confirm_reset = true;
+                }
+                ResetPress::Ask => {
                     let prompt = self.session.reset_prompt();
                     self.session.tell(prompt);
                 }
-            }
-            Action::View(View::NextChannels) => {
+            },
+            Action::View(ViewChange::NextChannels) => {
                 self.channels = match self.channels {
                     ChannelSet::CurrentsAndSupply => ChannelSet::SpoolsAndFlows,
                     ChannelSet::SpoolsAndFlows => ChannelSet::CurrentsAndSupply,
                 }
             }
-            Action::View(View::ToggleExpert) => self.expert = !self.expert,
-            Action::View(View::ToggleClass) => {
-                tvc_faces::seat::toggle_class(&mut self.session, &mut self.class_view, "tvc");
+            Action::View(ViewChange::ToggleExpert) => self.expert = !self.expert,
+            Action::View(ViewChange::ToggleClass) => {
+                tvc_faces::driven::toggle_class(&mut self.session, &mut self.class_view, "tvc");
             }
-            Action::View(View::NextTrainee(step)) => {
-                if tvc_faces::seat::follow_next(&mut self.session, step, "tvc") {
-                    (self.chart_end, self.cursor) = (None, None);
+            Action::View(ViewChange::NextTrainee(step)) => {
+                if tvc_faces::driven::follow_next(&mut self.session, step, "tvc") {
+                    self.charts.live();
                 }
             }
-            Action::View(View::ToggleControl) => tvc_faces::seat::toggle_control(&mut self.session, "tvc"),
+            Action::View(ViewChange::ToggleControl) => tvc_faces::driven::toggle_control(&mut self.session, "tvc"),
             Action::Menu(step) => {
                 let n = tvc_core::malfunctions().len();
                 self.menu = (self.menu as i64 + i64::from(step)).rem_euclid(n as i64) as usize;

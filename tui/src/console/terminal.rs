@@ -20,7 +20,7 @@ use crossterm::event::{
 };
 use tvc_core::pacing::WallClock;
 
-use tvc_faces::Seat;
+use tvc_faces::Driven;
 
 use super::App;
 use crate::signals::StopSignal;
@@ -72,7 +72,7 @@ impl std::fmt::Display for RunStats {
 ///
 /// # Errors
 /// The terminal cannot be set up or drawn to.
-pub fn run<S: Seat>(app: &mut App<S>, max_wall: Option<f64>) -> Result<RunStats> {
+pub fn run<S: Driven>(app: &mut App<S>, max_wall: Option<f64>) -> Result<RunStats> {
     if !std::io::stdin().is_terminal() || !stdout().is_terminal() {
         bail!("the console needs a terminal; to run a scenario without one, use `tvc run SCENARIO.toml`");
     }
@@ -128,7 +128,7 @@ fn input_thread() -> Result<Receiver<std::io::Result<Event>>> {
     Ok(rx)
 }
 
-fn frame_loop<S: Seat>(
+fn frame_loop<S: Driven>(
     terminal: &mut ratatui::DefaultTerminal,
     app: &mut App<S>,
     max_wall: Option<f64>,

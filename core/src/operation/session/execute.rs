@@ -1,15 +1,17 @@
 //! Carrying out the operator's commands: the one entry every face calls, the relative
 //! commands resolved against the present state, and each command's refusal or outcome.
 
+use std::path::PathBuf;
+
 use crate::control::sensing::SensorFault;
 use crate::kinds::{ControllerKind, SupplyKind};
 use crate::operation::authority::{Privilege, Role};
 use crate::operation::command::{Command, CommandError, Effect, Fault, Outcome, When};
 use crate::operation::scenario::{Lesson, Scenario};
-use crate::operation::session::{Attempt, Kept, LINE_HISTORY, LOAD_AT_ONCE, LOAD_SLICE, Loading, Session};
-use crate::sim::event::Event;
+use crate::operation::session::{Attempt, Kept, LOAD_AT_ONCE, LOAD_SLICE, Loading, Session};
+use crate::sim::event::{Channel, Event};
 use crate::sim::pacing::Rate;
-use crate::sim::trigger::{Condition, Trigger};
+use crate::sim::trigger::{Condition, Repeat, Trigger};
 use crate::sim::waveform::{Shape, Waveform};
 
 impl Session {
@@ -20,12 +22,7 @@ impl Session {
     /// The line is not a command, or the command was refused.
     pub fn run_line(&mut self, line: &str) -> Result<Outcome, CommandError> {
         let line = line.trim();
-        if !line.is_empty() && self.lines.back().is_none_or(|l| l != line) {
-            if self.lines.len() == LINE_HISTORY {
-                self.lines.pop_front();
-            }
-            self.lines.push_back(line.to_string());
-        }
+        self.lines.keep(line);
         match line.parse::<Command>() {
             Ok(c) => self.execute(c),
             Err(e) => {
@@ -263,10 +260,7 @@ impl Session {
     }
 
     pub(super) fn apply(&mut self, c: Command, role: Role) -> Result<Outcome, CommandError> {
-        use Effect::{Jump, Model, Pacing, Recording, Report};
-        let t = self.engine.time();
-        let p = self.engine.params();
-        let in_lesson = self.lesson().is_some();
+        use Effect::{Jump, Model, Recording, Report};
         let c = self.resolve(c);
         if self.briefing && c.moves_the_plant() {
             // Nothing runs before the lesson does: a command typed on the briefing would be
@@ -276,41 +270,8 @@ impl Session {
             ));
         }
         match c {
-            Command::Set { channel, mut waveform } => {
-                // The same rules as a scenario file's, so that whatever is accepted here
-                // replays from a saved session.
-                let commands = self.engine.commands();
-                let others = crate::operation::scenario::other_peaks(p, channel, |ch| *commands.get(ch));
-                waveform.start = t;
-                crate::operation::scenario::check_command(
-                    p,
-                    self.engine.controller_kind(),
-                    channel,
-                    &waveform,
-                    waveform.shape == Shape::Hold && waveform.amplitude != 0.0,
-                    others,
-                )
-                .map_err(|e| CommandError::Rule { field: e.field, reason: e.message })?;
-                self.engine.apply(self.by(role, Event::Command { channel, waveform }));
-                Ok(Outcome::new(Model, format!("{} ← {waveform}", channel.name())))
-            }
-            Command::Controller(k) => {
-                // The step this session runs must be one the controller is supported at, as a
-                // scenario's is: the saved session then runs under `tvc run`.
-                let dt = self.engine.dt();
-                crate::operation::scenario::check_timing(
-                    dt,
-                    dt,
-                    self.engine.scheme(),
-                    dt,
-                    false,
-                    &[k],
-                    self.engine.params().flp.sample_time,
-                )
-                .map_err(|e| CommandError::NotNow(format!("controller {}: step {}", k.name(), e.message)))?;
-                self.engine.apply(self.by(role, Event::Controller(k)));
-                Ok(Outcome::new(Model, format!("controller {}", k.name())))
-            }
+            Command::Set { channel, waveform } => self.set_command(channel, waveform, role),
+            Command::Controller(k) => self.switch_controller(k, role),
             Command::Supply(k) => {
                 self.engine.apply(self.by(role, Event::Supply(k)));
                 Ok(Outcome::new(Model, format!("supply {} ({})", k.name(), self.engine.supply().describe())))
@@ -321,41 +282,8 @@ impl Session {
                 self.engine.apply(Event::Instructor(Box::new(fault.event())));
                 Ok(Outcome::new(Model, self.fault_message(fault)))
             }
-            Command::Freeze(f) => {
-                if self.briefing {
-                    return Err(CommandError::NotNow("the lesson has not started: `start` begins it".into()));
-                }
-                if in_lesson {
-                    let wall = self.wall_clock.as_ref().map(|c| c.now());
-                    match (f, self.frozen_since.take()) {
-                        (true, None) => self.frozen_since = Some((t, wall, role)),
-                        (true, since @ Some(_)) => self.frozen_since = since,
-                        (false, Some((at, w0, by))) => {
-                            let held = match (w0, wall) {
-                                (Some(a), Some(b)) => format!(" for {:.1} s of wall time", b - a),
-                                _ => String::new(),
-                            };
-                            self.note_for_grade(format!("frozen at {at:.2} s{held} (by the {by})"), false);
-                        }
-                        (false, None) => {}
-                    }
-                }
-                self.pacer.set_paused(f);
-                Ok(Outcome::new(Pacing, if f { "frozen" } else { "running" }))
-            }
-            Command::Start => {
-                if !self.briefing {
-                    return Err(CommandError::NotNow(if in_lesson {
-                        "the lesson is under way".into()
-                    } else {
-                        "no lesson to start: this session is not a lesson".into()
-                    }));
-                }
-                self.briefing = false;
-                self.pacer.set_paused(false);
-                self.engine.note(&format!("lesson started (by the {role})"));
-                Ok(Outcome::new(Pacing, "lesson started"))
-            }
+            Command::Freeze(f) => self.freeze(f, role),
+            Command::Start => self.start_lesson(role),
             Command::Seek(to) => {
                 if self.timeline().is_none() {
                     return Err(CommandError::NotNow("not a review: open a saved run with --review".into()));
@@ -363,94 +291,15 @@ impl Session {
                 let at = self.seek(to).map_err(CommandError::Failed)?;
                 Ok(Outcome::new(Jump, format!("review at t = {at:.3} s")))
             }
-            Command::Mark(forward) => {
-                let Some(tl) = self.timeline() else {
-                    return Err(CommandError::NotNow("not a review: open a saved run with --review".into()));
-                };
-                let mark = if forward { tl.next_after(t) } else { tl.last_before(t) };
-                let Some(mark) = mark.cloned() else {
-                    return Err(CommandError::NotNow(format!(
-                        "no mark {} {t:.3} s",
-                        if forward { "after" } else { "before" }
-                    )));
-                };
-                // One step past the mark: an event at t is applied by the step from t, so the
-                // state shows it from then on.
-                self.seek(mark.t + self.engine.dt()).map_err(CommandError::Failed)?;
-                Ok(Outcome::new(Jump, format!("review at t = {:.3} s: {} {}", mark.t, mark.kind.name(), mark.text)))
-            }
+            Command::Mark(forward) => self.seek_mark(forward),
             Command::Note(text) => {
                 self.engine.apply(Event::Instructor(Box::new(Event::Note(text.clone()))));
                 Ok(Outcome::new(Model, format!("note: {text}")))
             }
-            Command::Reset => {
-                if in_lesson {
-                    self.end_attempt(format!("reset at {t:.3} s by the {role}"));
-                    self.resume_attempt(0.0);
-                }
-                self.engine.reset();
-                self.history.clear();
-                self.history_seen = 0;
-                self.rewind.clear();
-                if let Some(info) = &mut self.scenario {
-                    info.ended = false;
-                    self.pacer.set_stop_time(Some(info.duration));
-                    self.grader = info.lesson.as_ref().and_then(Lesson::grader);
-                }
-                self.debrief = None;
-                self.keep_rewind_point();
-                self.pacer.reanchor();
-                Ok(Outcome::new(Jump, "reset to initial conditions"))
-            }
-            Command::Rate(r) => {
-                if let Rate::Factor(x) = r
-                    && !(0.01..=10.0).contains(&x)
-                {
-                    return Err(CommandError::OutOfRange {
-                        what: "rate",
-                        value: x,
-                        limit: "choose 0.01 to 10, or max",
-                    });
-                }
-                self.pacer.set_rate(r);
-                if in_lesson {
-                    self.note_for_grade(format!("rate {r} (by the {role})"), false);
-                }
-                Ok(Outcome::new(Pacing, format!("rate {r}")))
-            }
-            Command::MotorTime(tm) => {
-                if !p.torques.motor_firing {
-                    return Err(CommandError::NotNow(format!(
-                        "{} is a test-stand configuration: the motor does not fire",
-                        p.name
-                    )));
-                }
-                if !(0.0..=200.0).contains(&tm) {
-                    return Err(CommandError::OutOfRange { what: "motor time", value: tm, limit: "choose 0 to 200 s" });
-                }
-                self.engine.apply(Event::MotorTime(tm));
-                Ok(Outcome::new(Model, format!("motor action time {tm:.1} s")))
-            }
-            Command::Record(name) => {
-                if self.engine.recording().is_some() {
-                    return Err(CommandError::NotNow("already recording".into()));
-                }
-                let Some(clock) = self.wall_clock.clone() else {
-                    return Err(CommandError::NotNow(
-                        "this face gave the session no wall clock to bound a recording's flush".into(),
-                    ));
-                };
-                let path = name.unwrap_or_else(|| {
-                    self.records += 1;
-                    self.record_dir.join(format!("tvc-recording-{:03}.csv", self.records))
-                });
-                self.engine.start_recording(&path, clock).map_err(|e| CommandError::Failed(e.to_string()))?;
-                self.last_recording = Some(path.clone());
-                // The event log goes beside the CSV as it is logged (the console shows it
-                // collapsed), so a program killed mid-run leaves both.
-                self.open_events_log(&path);
-                Ok(Outcome::new(Recording, format!("recording to {}", path.display())))
-            }
+            Command::Reset => Ok(self.reset_to_initial(role)),
+            Command::Rate(r) => self.rate(r, role),
+            Command::MotorTime(tm) => self.motor_time(tm),
+            Command::Record(name) => self.record(name),
             Command::StopRecording => match self.engine.stop_recording() {
                 Some((path, rows)) => {
                     let whole = self.engine.record_error().is_none();
@@ -471,28 +320,7 @@ impl Session {
                 self.engine.apply(event.clone());
                 Ok(Outcome::new(Model, format!("malfunction now: {event}")))
             }
-            Command::Arm { fault, when, delay, repeat } => {
-                let condition = match when {
-                    When::At(at) => {
-                        if at < t {
-                            return Err(CommandError::NotNow(format!(
-                                "at {at} s: that time has passed (now {t:.3} s)"
-                            )));
-                        }
-                        // At a time: when simulated time reaches it (half a step early, so the
-                        // sample of that instant fires it).
-                        Condition::Above { column: 0, value: at - 0.5 * self.engine.dt() }
-                    }
-                    When::On(c) => c,
-                    When::Now => unreachable!("matched above"),
-                };
-                // An armed malfunction is the instructor's when it fires, as one fired now is:
-                // the saved session says who, and it never counts as the trainee's action.
-                let trigger = Trigger::new(condition, Event::Instructor(Box::new(fault.event())), delay, repeat, t);
-                let m = format!("{trigger}");
-                let id = self.engine.arm(trigger);
-                Ok(Outcome::new(Model, format!("armed #{id}: {m}")))
-            }
+            Command::Arm { fault, when, delay, repeat } => self.arm_malfunction(fault, when, delay, repeat),
             Command::Disarm(id) => {
                 if !self.engine.triggers().iter().any(|t| t.id() == id && !t.spent()) {
                     return Err(CommandError::NotNow(format!("nothing armed as #{id} (see `armed`)")));
@@ -518,72 +346,9 @@ impl Session {
                 self.snapshots.push((name.clone(), snap));
                 Ok(Outcome::new(Report, format!("snapshot {name} at t = {t:.3} s")))
             }
-            Command::Restore(name) => {
-                let i = self.snapshots.iter().position(|(n, _)| *n == name).ok_or_else(|| {
-                    let names: Vec<&str> = self.snapshots.iter().map(|(n, _)| n.as_str()).collect();
-                    CommandError::NotNow(format!(
-                        "no snapshot named {name} (have: {})",
-                        if names.is_empty() { "none".into() } else { names.join(", ") }
-                    ))
-                })?;
-                let snap = self.snapshots.remove(i);
-                let at = snap.1.time();
-                if in_lesson {
-                    self.end_attempt(format!("restored to {at:.3} s at {t:.3} s by the {role}"));
-                    self.resume_attempt(at);
-                }
-                self.restore_snapshot(&snap.1);
-                if in_lesson {
-                    self.note_for_grade_at(t, format!("restore from {t:.2} s to {at:.2} s (by the {role})"), false);
-                }
-                let t = snap.1.time();
-                self.snapshots.insert(i, snap);
-                Ok(Outcome::new(Jump, format!("restored snapshot {name}: t = {t:.3} s")))
-            }
-            Command::Rewind(target) => {
-                let i = self.rewind.iter().rposition(|s| s.time() <= target + 1e-9).ok_or_else(|| {
-                    let oldest = self.rewind.front().map_or(t, Kept::time);
-                    CommandError::NotNow(format!(
-                        "no rewind point at or before {target} s (the oldest kept is {oldest:.3} s)"
-                    ))
-                })?;
-                let snap = self.rewind.remove(i).unwrap_or_else(|| unreachable!("index from rposition"));
-                let at = snap.time();
-                if in_lesson {
-                    self.end_attempt(format!("rewound to {at:.3} s at {t:.3} s by the {role}"));
-                    self.resume_attempt(at);
-                }
-                self.restore_snapshot(&snap);
-                if in_lesson {
-                    self.note_for_grade_at(t, format!("rewind from {t:.2} s to {at:.2} s (by the {role})"), false);
-                }
-                self.rewind.push_back(snap);
-                Ok(Outcome::new(Jump, format!("rewound to t = {at:.3} s")))
-            }
-            Command::Load(path) => {
-                let scenario = Scenario::load(&path).map_err(|e| CommandError::Failed(e.to_string()))?;
-                let mut next = Session::from_scenario(&scenario);
-                next.scenario = None;
-                next.pacer.set_stop_time(None);
-                self.loading = Some(Box::new(Loading { path, next: Box::new(next), end: scenario.duration }));
-                // A short replay finishes now; a long one goes on a slice a frame, the
-                // console answering (and `cancel load` stopping it) meanwhile.
-                let clock = self.wall_clock.clone();
-                let clock = clock.as_deref().map(|c| c as &dyn crate::sim::clock::WallClock);
-                match self.continue_loading(clock, LOAD_AT_ONCE)? {
-                    Some(done) => Ok(done),
-                    None => {
-                        let (p, done, end) = self.loading().unwrap_or_else(|| unreachable!("under way"));
-                        Ok(Outcome::new(
-                            Report,
-                            format!(
-                                "loading {}: {done:.1} of {end:.1} s replayed · `cancel load` stops it",
-                                p.display()
-                            ),
-                        ))
-                    }
-                }
-            }
+            Command::Restore(name) => self.restore(&name, role),
+            Command::Rewind(target) => self.rewind_to(target, role),
+            Command::Load(path) => self.load(path),
             Command::CancelLoad => match self.loading.take() {
                 Some(l) => Ok(Outcome::new(
                     Report,
@@ -615,6 +380,294 @@ impl Session {
             | Command::TogglePump(_)
             | Command::ToggleFreeze
             | Command::ToggleRecording) => unreachable!("resolve() made `{c}` absolute"),
+        }
+    }
+
+    /// A channel's command, by the rules a scenario file's is held to.
+    fn set_command(&mut self, channel: Channel, mut waveform: Waveform, role: Role) -> Result<Outcome, CommandError> {
+        use Effect::Model;
+        let t = self.engine.time();
+        let p = self.engine.params();
+        // The same rules as a scenario file's, so that whatever is accepted here
+        // replays from a saved session.
+        let commands = self.engine.commands();
+        let others = crate::operation::scenario::other_peaks(p, channel, |ch| *commands.get(ch));
+        waveform.start = t;
+        crate::operation::scenario::check_command(
+            p,
+            self.engine.controller_kind(),
+            channel,
+            &waveform,
+            waveform.shape == Shape::Hold && waveform.amplitude != 0.0,
+            others,
+        )
+        .map_err(|e| CommandError::Rule { field: e.field, reason: e.message })?;
+        self.engine.apply(self.by(role, Event::Command { channel, waveform }));
+        Ok(Outcome::new(Model, format!("{} ← {waveform}", channel.name())))
+    }
+
+    /// Another loop closure design, at a step it is supported at.
+    fn switch_controller(&mut self, k: ControllerKind, role: Role) -> Result<Outcome, CommandError> {
+        use Effect::Model;
+        // The step this session runs must be one the controller is supported at, as a
+        // scenario's is: the saved session then runs under `tvc run`.
+        let dt = self.engine.dt();
+        crate::operation::scenario::check_timing(
+            dt,
+            dt,
+            self.engine.scheme(),
+            dt,
+            false,
+            &[k],
+            self.engine.params().flp.sample_time,
+        )
+        .map_err(|e| CommandError::NotNow(format!("controller {}: step {}", k.name(), e.message)))?;
+        self.engine.apply(self.by(role, Event::Controller(k)));
+        Ok(Outcome::new(Model, format!("controller {}", k.name())))
+    }
+
+    /// Freeze or run on; in a lesson, the time held frozen goes on the grade's notes.
+    fn freeze(&mut self, f: bool, role: Role) -> Result<Outcome, CommandError> {
+        use Effect::Pacing;
+        let t = self.engine.time();
+        let in_lesson = self.lesson().is_some();
+        if self.briefing {
+            return Err(CommandError::NotNow("the lesson has not started: `start` begins it".into()));
+        }
+        if in_lesson {
+            let wall = self.wall_clock.as_ref().map(|c| c.now());
+            match (f, self.frozen_since.take()) {
+                (true, None) => self.frozen_since = Some((t, wall, role)),
+                (true, since @ Some(_)) => self.frozen_since = since,
+                (false, Some((at, w0, by))) => {
+                    let held = match (w0, wall) {
+                        (Some(a), Some(b)) => format!(" for {:.1} s of wall time", b - a),
+                        _ => String::new(),
+                    };
+                    self.note_for_grade(format!("frozen at {at:.2} s{held} (by the {by})"), false);
+                }
+                (false, None) => {}
+            }
+        }
+        self.pacer.set_paused(f);
+        Ok(Outcome::new(Pacing, if f { "frozen" } else { "running" }))
+    }
+
+    /// The lesson begins, off its briefing.
+    fn start_lesson(&mut self, role: Role) -> Result<Outcome, CommandError> {
+        use Effect::Pacing;
+        let in_lesson = self.lesson().is_some();
+        if !self.briefing {
+            return Err(CommandError::NotNow(if in_lesson {
+                "the lesson is under way".into()
+            } else {
+                "no lesson to start: this session is not a lesson".into()
+            }));
+        }
+        self.briefing = false;
+        self.pacer.set_paused(false);
+        self.engine.note(&format!("lesson started (by the {role})"));
+        Ok(Outcome::new(Pacing, "lesson started"))
+    }
+
+    /// A review to its next (or previous) mark.
+    fn seek_mark(&mut self, forward: bool) -> Result<Outcome, CommandError> {
+        use Effect::Jump;
+        let t = self.engine.time();
+        let Some(tl) = self.timeline() else {
+            return Err(CommandError::NotNow("not a review: open a saved run with --review".into()));
+        };
+        let mark = if forward { tl.next_after(t) } else { tl.last_before(t) };
+        let Some(mark) = mark.cloned() else {
+            return Err(CommandError::NotNow(format!("no mark {} {t:.3} s", if forward { "after" } else { "before" })));
+        };
+        // One step past the mark: an event at t is applied by the step from t, so the
+        // state shows it from then on.
+        self.seek(mark.t + self.engine.dt()).map_err(CommandError::Failed)?;
+        Ok(Outcome::new(Jump, format!("review at t = {:.3} s: {} {}", mark.t, mark.kind.name(), mark.text)))
+    }
+
+    /// Back to the initial conditions; in a lesson, the attempt ends and another begins.
+    fn reset_to_initial(&mut self, role: Role) -> Outcome {
+        use Effect::Jump;
+        let t = self.engine.time();
+        let in_lesson = self.lesson().is_some();
+        if in_lesson {
+            self.end_attempt(format!("reset at {t:.3} s by the {role}"));
+            self.resume_attempt(0.0);
+        }
+        self.engine.reset();
+        self.history.clear();
+        self.history_seen = 0;
+        self.rewind.clear();
+        if let Some(info) = &mut self.scenario {
+            info.ended = false;
+            self.pacer.set_stop_time(Some(info.duration));
+            self.grader = info.lesson.as_ref().and_then(Lesson::grader);
+        }
+        self.debrief = None;
+        self.keep_rewind_point();
+        self.pacer.reanchor();
+        Outcome::new(Jump, "reset to initial conditions")
+    }
+
+    /// How fast simulated time runs against the wall.
+    fn rate(&mut self, r: Rate, role: Role) -> Result<Outcome, CommandError> {
+        use Effect::Pacing;
+        let in_lesson = self.lesson().is_some();
+        if let Rate::Factor(x) = r
+            && !(0.01..=10.0).contains(&x)
+        {
+            return Err(CommandError::OutOfRange { what: "rate", value: x, limit: "choose 0.01 to 10, or max" });
+        }
+        self.pacer.set_rate(r);
+        if in_lesson {
+            self.note_for_grade(format!("rate {r} (by the {role})"), false);
+        }
+        Ok(Outcome::new(Pacing, format!("rate {r}")))
+    }
+
+    /// The motor's action time, where the motor fires.
+    fn motor_time(&mut self, tm: f64) -> Result<Outcome, CommandError> {
+        use Effect::Model;
+        let p = self.engine.params();
+        if !p.torques.motor_firing {
+            return Err(CommandError::NotNow(format!(
+                "{} is a test-stand configuration: the motor does not fire",
+                p.name
+            )));
+        }
+        if !(0.0..=200.0).contains(&tm) {
+            return Err(CommandError::OutOfRange { what: "motor time", value: tm, limit: "choose 0 to 200 s" });
+        }
+        self.engine.apply(Event::MotorTime(tm));
+        Ok(Outcome::new(Model, format!("motor action time {tm:.1} s")))
+    }
+
+    /// Start a recording (and its event log beside it).
+    fn record(&mut self, name: Option<PathBuf>) -> Result<Outcome, CommandError> {
+        use Effect::Recording;
+        if self.engine.recording().is_some() {
+            return Err(CommandError::NotNow("already recording".into()));
+        }
+        let Some(clock) = self.wall_clock.clone() else {
+            return Err(CommandError::NotNow(
+                "this face gave the session no wall clock to bound a recording's flush".into(),
+            ));
+        };
+        let path = name.unwrap_or_else(|| {
+            self.records += 1;
+            self.record_dir.join(format!("tvc-recording-{:03}.csv", self.records))
+        });
+        self.engine.start_recording(&path, clock).map_err(|e| CommandError::Failed(e.to_string()))?;
+        self.last_recording = Some(path.clone());
+        // The event log goes beside the CSV as it is logged (the console shows it
+        // collapsed), so a program killed mid-run leaves both.
+        self.open_events_log(&path);
+        Ok(Outcome::new(Recording, format!("recording to {}", path.display())))
+    }
+
+    /// Arm a malfunction for a time or a condition.
+    fn arm_malfunction(
+        &mut self,
+        fault: Fault,
+        when: When,
+        delay: f64,
+        repeat: Repeat,
+    ) -> Result<Outcome, CommandError> {
+        use Effect::Model;
+        let t = self.engine.time();
+        let condition = match when {
+            When::At(at) => {
+                if at < t {
+                    return Err(CommandError::NotNow(format!("at {at} s: that time has passed (now {t:.3} s)")));
+                }
+                // At a time: when simulated time reaches it (half a step early, so the
+                // sample of that instant fires it).
+                Condition::Above { column: 0, value: at - 0.5 * self.engine.dt() }
+            }
+            When::On(c) => c,
+            When::Now => unreachable!("matched above"),
+        };
+        // An armed malfunction is the instructor's when it fires, as one fired now is:
+        // the saved session says who, and it never counts as the trainee's action.
+        let trigger = Trigger::new(condition, Event::Instructor(Box::new(fault.event())), delay, repeat, t);
+        let m = format!("{trigger}");
+        let id = self.engine.arm(trigger);
+        Ok(Outcome::new(Model, format!("armed #{id}: {m}")))
+    }
+
+    /// Back to a named snapshot; in a lesson, the attempt ends and another begins from it.
+    fn restore(&mut self, name: &str, role: Role) -> Result<Outcome, CommandError> {
+        use Effect::Jump;
+        let t = self.engine.time();
+        let in_lesson = self.lesson().is_some();
+        let i = self.snapshots.iter().position(|(n, _)| n == name).ok_or_else(|| {
+            let names: Vec<&str> = self.snapshots.iter().map(|(n, _)| n.as_str()).collect();
+            CommandError::NotNow(format!(
+                "no snapshot named {name} (have: {})",
+                if names.is_empty() { "none".into() } else { names.join(", ") }
+            ))
+        })?;
+        let snap = self.snapshots.remove(i);
+        let at = snap.1.time();
+        if in_lesson {
+            self.end_attempt(format!("restored to {at:.3} s at {t:.3} s by the {role}"));
+            self.resume_attempt(at);
+        }
+        self.restore_snapshot(&snap.1);
+        if in_lesson {
+            self.note_for_grade_at(t, format!("restore from {t:.2} s to {at:.2} s (by the {role})"), false);
+        }
+        let t = snap.1.time();
+        self.snapshots.insert(i, snap);
+        Ok(Outcome::new(Jump, format!("restored snapshot {name}: t = {t:.3} s")))
+    }
+
+    /// Back to the newest rewind point at or before `target`.
+    fn rewind_to(&mut self, target: f64, role: Role) -> Result<Outcome, CommandError> {
+        use Effect::Jump;
+        let t = self.engine.time();
+        let in_lesson = self.lesson().is_some();
+        let i = self.rewind.iter().rposition(|s| s.time() <= target + 1e-9).ok_or_else(|| {
+            let oldest = self.rewind.front().map_or(t, Kept::time);
+            CommandError::NotNow(format!("no rewind point at or before {target} s (the oldest kept is {oldest:.3} s)"))
+        })?;
+        let snap = self.rewind.remove(i).unwrap_or_else(|| unreachable!("index from rposition"));
+        let at = snap.time();
+        if in_lesson {
+            self.end_attempt(format!("rewound to {at:.3} s at {t:.3} s by the {role}"));
+            self.resume_attempt(at);
+        }
+        self.restore_snapshot(&snap);
+        if in_lesson {
+            self.note_for_grade_at(t, format!("rewind from {t:.2} s to {at:.2} s (by the {role})"), false);
+        }
+        self.rewind.push_back(snap);
+        Ok(Outcome::new(Jump, format!("rewound to t = {at:.3} s")))
+    }
+
+    /// Replay a saved session to its end and take its place (a long one a slice a frame).
+    fn load(&mut self, path: PathBuf) -> Result<Outcome, CommandError> {
+        use Effect::Report;
+        let scenario = Scenario::load(&path).map_err(|e| CommandError::Failed(e.to_string()))?;
+        let mut next = Session::from_scenario(&scenario);
+        next.scenario = None;
+        next.pacer.set_stop_time(None);
+        self.loading = Some(Box::new(Loading { path, next: Box::new(next), end: scenario.duration }));
+        // A short replay finishes now; a long one goes on a slice a frame, the
+        // console answering (and `cancel load` stopping it) meanwhile.
+        let clock = self.wall_clock.clone();
+        let clock = clock.as_deref().map(|c| c as &dyn crate::sim::clock::WallClock);
+        match self.continue_loading(clock, LOAD_AT_ONCE)? {
+            Some(done) => Ok(done),
+            None => {
+                let (p, done, end) = self.loading().unwrap_or_else(|| unreachable!("under way"));
+                Ok(Outcome::new(
+                    Report,
+                    format!("loading {}: {done:.1} of {end:.1} s replayed · `cancel load` stops it", p.display()),
+                ))
+            }
         }
     }
 

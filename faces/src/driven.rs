@@ -1,26 +1,27 @@
-//! The seat a console sits at: a session on this machine, or one on a server.
+//! The session a console drives: one on this machine, or one on a server (where the console
+//! sits at one of the station's seats, [`tvc_net::Seat`]).
 //!
-//! A console draws from the [`View`] and sends what the operator asks through the
-//! [`Seat`]; it never asks which it has, except to show the link (the status bar's
+//! A console draws from the [`SessionView`] and sends what the operator asks through
+//! [`Driven`]; it never asks which it has, except to show the link (the status bar's
 //! connection and round trip) and the instructor's class, which only a server has.
 
 use std::collections::VecDeque;
 
 use tvc_core::pacing::{PaceReport, WallClock};
-use tvc_core::{Command, CommandError, Outcome, Session, View};
+use tvc_core::{Command, CommandError, Outcome, Session, SessionView};
 use tvc_net::Remote;
 
 /// What a console drives.
-pub trait Seat: View {
+pub trait Driven: SessionView {
     /// Carry out a command: the outcome now (a local session), or `None` when it was sent
     /// and its reply will land on the message line (a remote one).
     fn execute(&mut self, c: Command) -> Option<Result<Outcome, CommandError>>;
-    /// Carry out a command line, as [`Seat::execute`].
+    /// Carry out a command line, as [`Driven::execute`].
     fn run_line(&mut self, line: &str) -> Option<Result<Outcome, CommandError>>;
     /// Put a message on this console's message line.
     fn tell<M: Into<String>>(&mut self, m: M);
     /// What commands sent to a server changed, as their replies came (a local session's
-    /// outcome comes back from [`Seat::execute`] itself): the console follows each as it
+    /// outcome comes back from [`Driven::execute`] itself): the console follows each as it
     /// follows a local one.
     fn take_effects(&mut self) -> Vec<tvc_core::Effect> {
         Vec::new()
@@ -30,7 +31,7 @@ pub trait Seat: View {
     /// Move on with the wall clock: step a local session within `budget` seconds, or fold
     /// in what a server sent.
     fn advance(&mut self, clock: &dyn WallClock, budget: f64) -> PaceReport;
-    /// Whether [`Seat::advance`] has anything to do now: a local session that runs (not
+    /// Whether [`Driven::advance`] has anything to do now: a local session that runs (not
     /// frozen, halted or on its briefing); a remote one always (its frames arrive).
     fn moves(&self) -> bool {
         true
@@ -73,9 +74,9 @@ pub trait Seat: View {
     fn take_session(&mut self, session: Session) -> Result<(), String>;
 }
 
-impl Seat for Session {
+impl Driven for Session {
     fn take_session(&mut self, session: Session) -> Result<(), String> {
-        Seat::close(self)?;
+        Driven::close(self)?;
         *self = session;
         Ok(())
     }
@@ -134,7 +135,7 @@ impl Seat for Session {
     }
 }
 
-impl Seat for Remote {
+impl Driven for Remote {
     fn take_session(&mut self, _: Session) -> Result<(), String> {
         Err("a console on a server runs the server's session: open the campaign on a console of your own".into())
     }
@@ -190,7 +191,7 @@ impl Seat for Remote {
 
 /// The class view's key on any console (`face`: the binary, for the hint): open or close it
 /// for an instructor at a server, else say whose it is.
-pub fn toggle_class<S: Seat>(seat: &mut S, open: &mut bool, face: &str) {
+pub fn toggle_class<S: Driven>(seat: &mut S, open: &mut bool, face: &str) {
     match seat.remote().map(Remote::seat) {
         Some(tvc_net::Seat::Instructor) => *open = !*open,
         Some(_) => seat.tell("the class view is the instructor's"),
@@ -201,7 +202,7 @@ pub fn toggle_class<S: Seat>(seat: &mut S, open: &mut bool, face: &str) {
 }
 
 /// The control key on any console: the instructor takes or gives back control.
-pub fn toggle_control<S: Seat>(seat: &mut S, face: &str) {
+pub fn toggle_control<S: Driven>(seat: &mut S, face: &str) {
     match seat.remote_mut() {
         Some(r) => r.toggle_control(),
         None => seat.tell(format!("control is shared on a server's session only ({face} --connect)")),
@@ -209,7 +210,7 @@ pub fn toggle_control<S: Seat>(seat: &mut S, face: &str) {
 }
 
 /// The next-trainee key on any console; whether another session is now followed.
-pub fn follow_next<S: Seat>(seat: &mut S, step: i32, face: &str) -> bool {
+pub fn follow_next<S: Driven>(seat: &mut S, step: i32, face: &str) -> bool {
     match seat.remote_mut() {
         Some(r) => {
             r.follow_next(step);
