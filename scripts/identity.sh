@@ -30,5 +30,8 @@ for s in assets/scenarios/*.toml; do
         done
     done
 done
-# The table less its wall-time column (the 8th) and the closing timing line.
-"$tvc" run --all assets/scenarios --jobs 2 2>/dev/null | grep '^|' | awk -F'|' -v OFS='|' '{ $9 = ""; print }' | sha256sum | sed 's/^/graded table: /'
+# The table less its wall-time column (found by its header, "wall (s)") and the closing
+# timing line.
+"$tvc" run --all assets/scenarios --jobs 2 2>/dev/null | grep '^|' | awk -F'|' -v OFS='|' '
+    NR == 1 { for (i = 1; i <= NF; i++) if ($i ~ /^ *wall/) wall = i }
+    { if (wall) $wall = ""; print }' | sha256sum | sed 's/^/graded table: /'

@@ -57,9 +57,16 @@ pub struct ConsoleApp<S: Driven = Session> {
     /// The training records, when the console keeps them (a local one).
     records: Option<crate::records::RecordsView>,
     timing: FrameTiming,
+    show_timing: bool,
+    soak: Soak,
+}
+
+/// A measured run's bookkeeping (`--quit-after`, `--stats`): when it began in wall, CPU and
+/// simulated time, its worst lag, when it ends and where its figures go.
+#[derive(Debug)]
+struct Soak {
     quit_after: Option<f64>,
     stats_path: Option<std::path::PathBuf>,
-    show_timing: bool,
     started: Instant,
     sim_start: f64,
     cpu_start: f64,
@@ -121,13 +128,15 @@ impl<S: Driven> ConsoleApp<S> {
             campaign: None,
             records: None,
             timing: FrameTiming::default(),
-            quit_after: None,
-            stats_path: None,
             show_timing: true,
-            started: Instant::now(),
-            sim_start,
-            cpu_start: tvc_core::pacing::process_cpu_seconds(),
-            worst_lag: 0.0,
+            soak: Soak {
+                quit_after: None,
+                stats_path: None,
+                started: Instant::now(),
+                sim_start,
+                cpu_start: tvc_core::pacing::process_cpu_seconds(),
+                worst_lag: 0.0,
+            },
         }
     }
 
@@ -338,12 +347,12 @@ impl<S: Driven> ConsoleApp<S> {
 
     /// Close after this much wall time, s (measured runs).
     pub fn set_quit_after(&mut self, seconds: Option<f64>) {
-        self.quit_after = seconds;
+        self.soak.quit_after = seconds;
     }
 
     /// Write the run's figures to this file on exit.
     pub fn set_stats_path(&mut self, path: Option<std::path::PathBuf>) {
-        self.stats_path = path;
+        self.soak.stats_path = path;
     }
 
     /// Show the measured frame rate and UI time in the status bar (image snapshots turn it
@@ -449,7 +458,7 @@ impl<S: Driven> ConsoleApp<S> {
         let t_step = Instant::now();
         if self.session.moves() {
             let r = self.session.advance(self.clock.as_ref(), STEP_BUDGET);
-            self.worst_lag = self.worst_lag.max(r.lag);
+            self.soak.worst_lag = self.soak.worst_lag.max(r.lag);
         }
         // A server's reply that time jumped takes paused charts back to live, as a local one.
         if self.session.take_effects().contains(&tvc_core::Effect::Jump) {
@@ -569,8 +578,8 @@ impl<S: Driven> ConsoleApp<S> {
             // A server's session moves on its own: look for its frames.
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
         }
-        if let Some(q) = self.quit_after {
-            let left = q - self.started.elapsed().as_secs_f64();
+        if let Some(q) = self.soak.quit_after {
+            let left = q - self.soak.started.elapsed().as_secs_f64();
             if left <= 0.0 {
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             } else {
@@ -681,10 +690,10 @@ impl<S: Driven> ConsoleApp<S> {
     /// time, worst lag, overruns, CPU.
     #[must_use]
     pub fn run_figures(&self) -> String {
-        let wall = self.started.elapsed().as_secs_f64().max(1e-9);
+        let wall = self.soak.started.elapsed().as_secs_f64().max(1e-9);
         let t = &self.timing;
-        let simulated = self.session.time() - self.sim_start;
-        let cpu = tvc_core::pacing::process_cpu_seconds() - self.cpu_start;
+        let simulated = self.session.time() - self.soak.sim_start;
+        let cpu = tvc_core::pacing::process_cpu_seconds() - self.soak.cpu_start;
         format!(
             "frames {} in {wall:.1} s ({:.1} fps); ui {:.2} ms mean, {:.2} ms worst per frame ({:.2} ms after warm-up); simulated {simulated:.2} s ({:.4}× real time); worst lag {:.1} ms; overruns {}; cpu {cpu:.2} s ({:.1} % of one core)",
             t.total_frames,
@@ -693,7 +702,7 @@ impl<S: Driven> ConsoleApp<S> {
             1e3 * t.worst_ui,
             1e3 * t.worst_ui_steady,
             simulated / wall,
-            1e3 * self.worst_lag,
+            1e3 * self.soak.worst_lag,
             self.session.overruns(),
             100.0 * cpu / wall,
         )
@@ -702,7 +711,7 @@ impl<S: Driven> ConsoleApp<S> {
 
 impl<S: Driven> eframe::App for ConsoleApp<S> {
     fn on_exit(&mut self, _gl: Option<&eframe::glow::Context>) {
-        if let Some(path) = &self.stats_path
+        if let Some(path) = &self.soak.stats_path
             && let Err(e) = std::fs::write(path, format!("{}\n", self.run_figures()))
         {
             eprintln!("error: writing {}: {e}", path.display());

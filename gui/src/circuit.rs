@@ -58,16 +58,38 @@ pub fn pressure_color(p: f64, max: f64) -> Color32 {
     Color32::from_rgb(r as u8, g as u8, b as u8)
 }
 
-/// Draw the circuit; returns the part clicked, if any.
-pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, p: &Params) -> Option<Part> {
-    let size = vec2(ui.available_width().max(640.0), ui.available_height().clamp(420.0, 620.0));
-    let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
-    let painter = ui.painter_at(rect);
-    let font = FontId::proportional(13.0);
-    let small = FontId::proportional(11.0);
-    let text = ui.visuals().text_color();
-    let mut clicked = None;
-    let mut part = |ui: &mut egui::Ui, r: Rect, which: Part| {
+/// The sheet the circuit is drawn on: where each part goes (fractions of the sheet), in what
+/// fonts and colours, against what pressure scale, and which part was clicked.
+struct Sheet<'u> {
+    ui: &'u mut egui::Ui,
+    painter: egui::Painter,
+    rect: Rect,
+    small: FontId,
+    text: Color32,
+    max_p: f64,
+    clicked: Option<Part>,
+}
+
+impl Sheet<'_> {
+    /// A point at fractions of the sheet's width and height.
+    fn at(&self, fx: f32, fy: f32) -> Pos2 {
+        pos2(self.rect.left() + fx * self.rect.width(), self.rect.top() + fy * self.rect.height())
+    }
+
+    /// A pressure's colour on this sheet's scale.
+    fn pressure(&self, psi: f64) -> Color32 {
+        pressure_color(psi, self.max_p)
+    }
+
+    /// Text in the sheet's colour.
+    fn label(&self, at: Pos2, align: Align2, text: impl ToString, font: FontId) {
+        self.painter.text(at, align, text, font, self.text);
+    }
+
+    /// Make `r` the clickable `which`: outlined under the mouse, remembered when clicked, and
+    /// named for a screen reader (and for the tests, which click parts by name).
+    fn part(&mut self, r: Rect, which: Part) {
+        let ui = &mut *self.ui;
         let resp = ui.interact(r, ui.scope_id().with(("part", which.label())), Sense::click());
         let label = which.label();
         resp.widget_info(|| WidgetInfo::labeled(egui::Role::Button, true, &label));
@@ -76,37 +98,83 @@ pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, p: &Params) -> Option<Part
             ui.painter().rect_stroke(r.expand(2.0), 4.0, Stroke::new(1.5, Color32::WHITE), StrokeKind::Outside);
         }
         if resp.clicked() {
-            clicked = Some(which);
+            self.clicked = Some(which);
         }
-    };
-    let at = |fx: f32, fy: f32| pos2(rect.left() + fx * rect.width(), rect.top() + fy * rect.height());
-    let routing = b.routing;
+    }
+}
+
+/// One axis' readings the circuit shows: the servovalve spool and supply pressure, the
+/// piston and its chambers.
+struct AxisReadings {
+    xsv: f64,
+    xp: f64,
+    p1: f64,
+    p2: f64,
+    ps: f64,
+}
+
+impl AxisReadings {
+    fn of(s: &Sample, axis: Axis) -> Self {
+        match axis {
+            Axis::Tilt => {
+                Self { xsv: s.tilt_xsv_in, xp: s.tilt_xp_in, p1: s.tilt_p1_psi, p2: s.tilt_p2_psi, ps: s.tilt_ps_psi }
+            }
+            Axis::Rock => {
+                Self { xsv: s.rock_xsv_in, xp: s.rock_xp_in, p1: s.rock_p1_psi, p2: s.rock_p2_psi, ps: s.rock_ps_psi }
+            }
+        }
+    }
+}
+
+/// Draw the circuit; returns the part clicked, if any.
+pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, p: &Params) -> Option<Part> {
+    let size = vec2(ui.available_width().max(640.0), ui.available_height().clamp(420.0, 620.0));
+    let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
+    let painter = ui.painter_at(rect);
+    let text = ui.visuals().text_color();
     let max_p = match b.supply {
         SupplyKind::Hpu => p.supply.hpu.pressure,
         SupplyKind::Ghu => p.supply.ghu.pressure,
         SupplyKind::GhuAccumulator => p.supply.accumulator.pressure,
     } * 1.1;
+    let mut sheet = Sheet { ui, painter, rect, small: FontId::proportional(11.0), text, max_p, clicked: None };
+    let unit_ports = supply_units(&mut sheet, b);
+    let sel_out = selector_valve(&sheet, b, unit_ports);
+    let mut nozzle_ports = [Pos2::ZERO; 2];
+    for (i, axis) in [Axis::Tilt, Axis::Rock].into_iter().enumerate() {
+        let y = 0.25 + 0.5 * i as f32;
+        let r = AxisReadings::of(s, axis);
+        let sv = servovalve(&mut sheet, b, p, axis, y, &r, sel_out[i]);
+        let act = actuator(&sheet, p, axis, y, &r, sv);
+        transducers(&mut sheet, b, axis, act);
+        nozzle_ports[i] = act.right_center() + vec2(40.0, 0.0);
+    }
+    nozzle(&sheet, b, s, nozzle_ports);
+    sheet.clicked
+}
 
-    // Supply units, left.
+/// The supply units on the left (the accumulator over them when it supplies); their ports.
+fn supply_units(sheet: &mut Sheet<'_>, b: &Board) -> [Pos2; 2] {
+    let routing = b.routing;
     let unit_name = match b.supply {
         SupplyKind::Hpu => "HPU",
         SupplyKind::Ghu | SupplyKind::GhuAccumulator => "GHU",
     };
     let mut unit_ports = [Pos2::ZERO; 2];
     for (i, axis) in [Axis::Tilt, Axis::Rock].into_iter().enumerate() {
-        let r = Rect::from_center_size(at(0.09, 0.25 + 0.5 * i as f32), vec2(130.0, 86.0));
+        let r = Rect::from_center_size(sheet.at(0.09, 0.25 + 0.5 * i as f32), vec2(130.0, 86.0));
         let failed = b.pump_failed[i];
         let feeds: Vec<usize> = (0..2).filter(|&j| routing[j] == Feed::Unit(i)).collect();
         let flow: f64 = feeds.iter().map(|&j| b.supply_cis[j]).sum();
         let pressure = feeds.first().map(|&j| b.supply_psi[j]);
+        let painter = &sheet.painter;
         painter.rect_filled(r, 6.0, if failed { FAILED.gamma_multiply(0.35) } else { DARK });
         painter.rect_stroke(r, 6.0, Stroke::new(2.0, if failed { FAILED } else { HEALTHY }), StrokeKind::Inside);
-        painter.text(
+        sheet.label(
             r.center_top() + vec2(0.0, 14.0),
             Align2::CENTER_CENTER,
             format!("{unit_name} {}", pump_letter(axis)),
-            font.clone(),
-            text,
+            FontId::proportional(13.0),
         );
         let status = if failed {
             "FAILED".to_string()
@@ -118,33 +186,37 @@ pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, p: &Params) -> Option<Part
                 None => "idle".to_string(),
             }
         };
-        painter.text(r.center() + vec2(0.0, 10.0), Align2::CENTER_CENTER, status, small.clone(), text);
+        sheet.label(r.center() + vec2(0.0, 10.0), Align2::CENTER_CENTER, status, sheet.small.clone());
         if failed {
-            painter.line_segment([r.left_top(), r.right_bottom()], Stroke::new(2.0, FAILED));
-            painter.line_segment([r.right_top(), r.left_bottom()], Stroke::new(2.0, FAILED));
+            sheet.painter.line_segment([r.left_top(), r.right_bottom()], Stroke::new(2.0, FAILED));
+            sheet.painter.line_segment([r.right_top(), r.left_bottom()], Stroke::new(2.0, FAILED));
         }
-        part(ui, r, Part::Pump(axis));
+        sheet.part(r, Part::Pump(axis));
         unit_ports[i] = r.right_center();
     }
-    let accumulator = b.supply == SupplyKind::GhuAccumulator;
-    if accumulator {
-        let r = Rect::from_center_size(at(0.09, 0.5), vec2(130.0, 30.0));
-        painter.rect_filled(r, 12.0, pressure_color(b.supply_psi[0], max_p));
-        painter.text(
+    if b.supply == SupplyKind::GhuAccumulator {
+        let r = Rect::from_center_size(sheet.at(0.09, 0.5), vec2(130.0, 30.0));
+        sheet.painter.rect_filled(r, 12.0, sheet.pressure(b.supply_psi[0]));
+        sheet.painter.text(
             r.center(),
             Align2::CENTER_CENTER,
             format!("accumulator {:.0} psi", b.supply_psi[0]),
-            small.clone(),
+            sheet.small.clone(),
             Color32::BLACK,
         );
         unit_ports = [r.right_center(); 2];
     }
+    unit_ports
+}
 
-    // Selector valve.
-    let sel = Rect::from_center_size(at(0.27, 0.5), vec2(70.0, 150.0));
+/// The selector valve and its routing from the units' ports; its two outlets.
+fn selector_valve(sheet: &Sheet<'_>, b: &Board, unit_ports: [Pos2; 2]) -> [Pos2; 2] {
+    let accumulator = b.supply == SupplyKind::GhuAccumulator;
+    let painter = &sheet.painter;
+    let sel = Rect::from_center_size(sheet.at(0.27, 0.5), vec2(70.0, 150.0));
     painter.rect_filled(sel, 4.0, DARK);
     painter.rect_stroke(sel, 4.0, Stroke::new(1.5, LINE), StrokeKind::Inside);
-    painter.text(sel.center_top() - vec2(0.0, 10.0), Align2::CENTER_CENTER, "selector valve", small.clone(), text);
+    sheet.label(sel.center_top() - vec2(0.0, 10.0), Align2::CENTER_CENTER, "selector valve", sheet.small.clone());
     let sel_in = [sel.left_center() - vec2(0.0, 40.0), sel.left_center() + vec2(0.0, 40.0)];
     let sel_out = [sel.right_center() - vec2(0.0, 40.0), sel.right_center() + vec2(0.0, 40.0)];
     for i in 0..2 {
@@ -152,174 +224,165 @@ pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, p: &Params) -> Option<Part
         painter.line_segment([unit_ports[i], sel_in[i]], Stroke::new(3.0, color));
     }
     for j in 0..2 {
-        let (from, stroke) = match routing[j] {
-            Feed::Unit(i) => (sel_in[i], Stroke::new(3.0, pressure_color(b.supply_psi[j], max_p))),
-            Feed::Accumulator => (sel_in[j], Stroke::new(3.0, pressure_color(b.supply_psi[j], max_p))),
+        let (from, stroke) = match b.routing[j] {
+            Feed::Unit(i) => (sel_in[i], Stroke::new(3.0, sheet.pressure(b.supply_psi[j]))),
+            Feed::Accumulator => (sel_in[j], Stroke::new(3.0, sheet.pressure(b.supply_psi[j]))),
             Feed::Decaying => (sel_in[j], Stroke::new(1.5, FAILED)),
         };
         painter.line_segment([from, sel_out[j]], stroke);
     }
+    sel_out
+}
 
-    // Per axis: servovalve, actuator, transducers.
-    let stroke_half = p.piston.total_stroke / 2.0;
-    let mut nozzle_ports = [Pos2::ZERO; 2];
-    for (i, axis) in [Axis::Tilt, Axis::Rock].into_iter().enumerate() {
-        let y = 0.25 + 0.5 * i as f32;
-        let (xsv, xp, p1, p2, ps) = if i == 0 {
-            (s.tilt_xsv_in, s.tilt_xp_in, s.tilt_p1_psi, s.tilt_p2_psi, s.tilt_ps_psi)
-        } else {
-            (s.rock_xsv_in, s.rock_xp_in, s.rock_p1_psi, s.rock_p2_psi, s.rock_ps_psi)
-        };
-        // Supply line to the servovalve.
-        let sv = Rect::from_center_size(at(0.45, y), vec2(120.0, 92.0));
-        painter.line_segment([sel_out[i], sv.left_center()], Stroke::new(3.0, pressure_color(ps, max_p)));
-        painter.rect_filled(sv, 6.0, DARK);
-        let working = b.torque_motors[i];
-        painter.rect_stroke(
-            sv,
-            6.0,
-            Stroke::new(
-                2.0,
-                if working == 3 {
-                    HEALTHY
-                } else if working == 0 {
-                    FAILED
-                } else {
-                    WARN
-                },
-            ),
-            StrokeKind::Inside,
-        );
-        painter.text(
-            sv.center_top() + vec2(0.0, 12.0),
-            Align2::CENTER_CENTER,
-            format!("{} servovalve", axis.name()),
-            small.clone(),
-            text,
-        );
-        for k in 0..3u8 {
-            let c = sv.left_top() + vec2(30.0 + 30.0 * f32::from(k), 34.0);
-            let lit = k < working;
-            painter.circle_filled(c, 8.0, if lit { HEALTHY } else { Color32::from_rgb(40, 25, 25) });
-            painter.circle_stroke(c, 8.0, Stroke::new(1.0, if lit { HEALTHY } else { FAILED }));
-            painter.text(c, Align2::CENTER_CENTER, "TM", FontId::proportional(8.0), Color32::BLACK);
-        }
-        // Spool bar.
-        let bar = Rect::from_center_size(sv.center() + vec2(0.0, 24.0), vec2(96.0, 10.0));
-        painter.rect_stroke(bar, 2.0, Stroke::new(1.0, LINE), StrokeKind::Inside);
-        let frac = (xsv / p.servovalve.spool_limit).clamp(-1.0, 1.0) as f32;
-        let mid = bar.center();
-        let tip = mid + vec2(frac * bar.width() / 2.0, 0.0);
-        painter.rect_filled(
-            Rect::from_two_pos(mid - vec2(0.0, 4.0), tip + vec2(0.0, 4.0)),
-            1.0,
-            if frac.abs() >= 0.999 { FAILED } else { Color32::LIGHT_BLUE },
-        );
-        painter.text(
-            bar.center_bottom() + vec2(0.0, 8.0),
-            Align2::CENTER_CENTER,
-            format!("spool {xsv:+.4} in"),
-            FontId::proportional(10.0),
-            text,
-        );
-        part(ui, sv, Part::Servovalve(axis));
-
-        // Actuator: two chambers either side of the piston.
-        let act = Rect::from_center_size(at(0.66, y), vec2(170.0, 52.0));
-        painter.line_segment(
-            [sv.right_center() - vec2(0.0, 16.0), act.left_top() + vec2(20.0, 0.0)],
-            Stroke::new(2.5, pressure_color(p1, max_p)),
-        );
-        painter.line_segment(
-            [sv.right_center() + vec2(0.0, 16.0), act.right_top() - vec2(20.0, 0.0)],
-            Stroke::new(2.5, pressure_color(p2, max_p)),
-        );
-        let fx = ((xp / stroke_half).clamp(-1.0, 1.0) as f32 + 1.0) / 2.0;
-        let px = act.left() + 8.0 + fx * (act.width() - 16.0);
-        painter.rect_filled(Rect::from_min_max(act.left_top(), pos2(px, act.bottom())), 3.0, pressure_color(p1, max_p));
-        painter.rect_filled(
-            Rect::from_min_max(pos2(px, act.top()), act.right_bottom()),
-            3.0,
-            pressure_color(p2, max_p),
-        );
-        painter.rect_filled(
-            Rect::from_center_size(pos2(px, act.center().y), vec2(8.0, act.height())),
-            1.0,
-            Color32::from_gray(220),
-        );
-        painter.line_segment(
-            [pos2(px, act.center().y), act.right_center() + vec2(40.0, 0.0)],
-            Stroke::new(4.0, Color32::from_gray(200)),
-        );
-        painter.rect_stroke(act, 3.0, Stroke::new(1.5, LINE), StrokeKind::Inside);
-        painter.text(
-            act.center_top() - vec2(0.0, 10.0),
-            Align2::CENTER_CENTER,
-            format!("{} actuator  piston {xp:+.3} in", axis.name()),
-            small.clone(),
-            text,
-        );
-        painter.text(
-            act.left_bottom() + vec2(4.0, 10.0),
-            Align2::LEFT_CENTER,
-            format!("P1 {p1:.0}"),
-            FontId::proportional(10.0),
-            text,
-        );
-        painter.text(
-            act.right_bottom() + vec2(-4.0, 10.0),
-            Align2::RIGHT_CENTER,
-            format!("P2 {p2:.0} psi"),
-            FontId::proportional(10.0),
-            text,
-        );
-        nozzle_ports[i] = act.right_center() + vec2(40.0, 0.0);
-
-        // Transducer triplexes under the actuator.
-        for (row, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
-            let disagreeing = b.disagreeing[i][row];
-            let faults = b.channel_faults[i][row];
-            let y0 = act.bottom() + 26.0 + 22.0 * row as f32;
-            let name = match kind {
-                Transducer::Position => "LVDT",
-                Transducer::Pressure => "ΔP",
-            };
-            painter.text(pos2(act.left() - 40.0, y0), Align2::LEFT_CENTER, name, FontId::proportional(10.0), text);
-            for c in 0..3u8 {
-                let r = Rect::from_center_size(pos2(act.left() + 8.0 + 34.0 * f32::from(c), y0), vec2(30.0, 18.0));
-                let color = if faults[usize::from(c)].is_some() {
-                    FAILED
-                } else if disagreeing[usize::from(c)] {
-                    WARN
-                } else {
-                    HEALTHY
-                };
-                painter.rect_filled(r, 3.0, color.gamma_multiply(0.8));
-                painter.text(
-                    r.center(),
-                    Align2::CENTER_CENTER,
-                    format!("{}", c + 1),
-                    FontId::proportional(10.0),
-                    Color32::BLACK,
-                );
-                part(ui, r, Part::Transducer(axis, kind, c));
-            }
-            let unit = match kind {
-                Transducer::Position => "°",
-                Transducer::Pressure => " psi",
-            };
-            painter.text(
-                pos2(act.left() + 112.0, y0),
-                Align2::LEFT_CENTER,
-                format!("vote {}{unit}", crate::charts::fmt_value(b.voted[i][row])),
-                FontId::proportional(10.0),
-                text,
-            );
-        }
+/// An axis' servovalve at height `y`, fed from the selector's outlet: its three torque motors
+/// lit while they work, its spool as a bar. Its box.
+fn servovalve(sheet: &mut Sheet<'_>, b: &Board, p: &Params, axis: Axis, y: f32, r: &AxisReadings, inlet: Pos2) -> Rect {
+    let i = axis.index();
+    let sv = Rect::from_center_size(sheet.at(0.45, y), vec2(120.0, 92.0));
+    let painter = &sheet.painter;
+    painter.line_segment([inlet, sv.left_center()], Stroke::new(3.0, sheet.pressure(r.ps)));
+    painter.rect_filled(sv, 6.0, DARK);
+    let working = b.torque_motors[i];
+    let outline = match working {
+        3 => HEALTHY,
+        0 => FAILED,
+        _ => WARN,
+    };
+    painter.rect_stroke(sv, 6.0, Stroke::new(2.0, outline), StrokeKind::Inside);
+    sheet.label(
+        sv.center_top() + vec2(0.0, 12.0),
+        Align2::CENTER_CENTER,
+        format!("{} servovalve", axis.name()),
+        sheet.small.clone(),
+    );
+    for k in 0..3u8 {
+        let c = sv.left_top() + vec2(30.0 + 30.0 * f32::from(k), 34.0);
+        let lit = k < working;
+        painter.circle_filled(c, 8.0, if lit { HEALTHY } else { Color32::from_rgb(40, 25, 25) });
+        painter.circle_stroke(c, 8.0, Stroke::new(1.0, if lit { HEALTHY } else { FAILED }));
+        painter.text(c, Align2::CENTER_CENTER, "TM", FontId::proportional(8.0), Color32::BLACK);
     }
+    // Spool bar.
+    let bar = Rect::from_center_size(sv.center() + vec2(0.0, 24.0), vec2(96.0, 10.0));
+    painter.rect_stroke(bar, 2.0, Stroke::new(1.0, LINE), StrokeKind::Inside);
+    let frac = (r.xsv / p.servovalve.spool_limit).clamp(-1.0, 1.0) as f32;
+    let mid = bar.center();
+    let tip = mid + vec2(frac * bar.width() / 2.0, 0.0);
+    painter.rect_filled(
+        Rect::from_two_pos(mid - vec2(0.0, 4.0), tip + vec2(0.0, 4.0)),
+        1.0,
+        if frac.abs() >= 0.999 { FAILED } else { Color32::LIGHT_BLUE },
+    );
+    sheet.label(
+        bar.center_bottom() + vec2(0.0, 8.0),
+        Align2::CENTER_CENTER,
+        format!("spool {:+.4} in", r.xsv),
+        FontId::proportional(10.0),
+    );
+    sheet.part(sv, Part::Servovalve(axis));
+    sv
+}
 
-    // The nozzle, turned by the measured angles.
-    let nz = at(0.9, 0.5);
+/// An axis' actuator right of its servovalve: two chambers either side of the piston, each
+/// the colour of its pressure. Its box.
+fn actuator(sheet: &Sheet<'_>, p: &Params, axis: Axis, y: f32, r: &AxisReadings, sv: Rect) -> Rect {
+    let painter = &sheet.painter;
+    let (p1, p2) = (r.p1, r.p2);
+    let act = Rect::from_center_size(sheet.at(0.66, y), vec2(170.0, 52.0));
+    painter.line_segment(
+        [sv.right_center() - vec2(0.0, 16.0), act.left_top() + vec2(20.0, 0.0)],
+        Stroke::new(2.5, sheet.pressure(p1)),
+    );
+    painter.line_segment(
+        [sv.right_center() + vec2(0.0, 16.0), act.right_top() - vec2(20.0, 0.0)],
+        Stroke::new(2.5, sheet.pressure(p2)),
+    );
+    let stroke_half = p.piston.total_stroke / 2.0;
+    let fx = ((r.xp / stroke_half).clamp(-1.0, 1.0) as f32 + 1.0) / 2.0;
+    let px = act.left() + 8.0 + fx * (act.width() - 16.0);
+    painter.rect_filled(Rect::from_min_max(act.left_top(), pos2(px, act.bottom())), 3.0, sheet.pressure(p1));
+    painter.rect_filled(Rect::from_min_max(pos2(px, act.top()), act.right_bottom()), 3.0, sheet.pressure(p2));
+    painter.rect_filled(
+        Rect::from_center_size(pos2(px, act.center().y), vec2(8.0, act.height())),
+        1.0,
+        Color32::from_gray(220),
+    );
+    painter.line_segment(
+        [pos2(px, act.center().y), act.right_center() + vec2(40.0, 0.0)],
+        Stroke::new(4.0, Color32::from_gray(200)),
+    );
+    painter.rect_stroke(act, 3.0, Stroke::new(1.5, LINE), StrokeKind::Inside);
+    sheet.label(
+        act.center_top() - vec2(0.0, 10.0),
+        Align2::CENTER_CENTER,
+        format!("{} actuator  piston {:+.3} in", axis.name(), r.xp),
+        sheet.small.clone(),
+    );
+    sheet.label(
+        act.left_bottom() + vec2(4.0, 10.0),
+        Align2::LEFT_CENTER,
+        format!("P1 {p1:.0}"),
+        FontId::proportional(10.0),
+    );
+    sheet.label(
+        act.right_bottom() + vec2(-4.0, 10.0),
+        Align2::RIGHT_CENTER,
+        format!("P2 {p2:.0} psi"),
+        FontId::proportional(10.0),
+    );
+    act
+}
+
+/// An axis' transducer triplexes under its actuator: each channel healthy, disagreeing or
+/// failed, clickable, and the vote.
+fn transducers(sheet: &mut Sheet<'_>, b: &Board, axis: Axis, act: Rect) {
+    let i = axis.index();
+    for (row, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
+        let disagreeing = b.disagreeing[i][row];
+        let faults = b.channel_faults[i][row];
+        let y0 = act.bottom() + 26.0 + 22.0 * row as f32;
+        let name = match kind {
+            Transducer::Position => "LVDT",
+            Transducer::Pressure => "ΔP",
+        };
+        sheet.label(pos2(act.left() - 40.0, y0), Align2::LEFT_CENTER, name, FontId::proportional(10.0));
+        for c in 0..3u8 {
+            let r = Rect::from_center_size(pos2(act.left() + 8.0 + 34.0 * f32::from(c), y0), vec2(30.0, 18.0));
+            let color = if faults[usize::from(c)].is_some() {
+                FAILED
+            } else if disagreeing[usize::from(c)] {
+                WARN
+            } else {
+                HEALTHY
+            };
+            sheet.painter.rect_filled(r, 3.0, color.gamma_multiply(0.8));
+            sheet.painter.text(
+                r.center(),
+                Align2::CENTER_CENTER,
+                format!("{}", c + 1),
+                FontId::proportional(10.0),
+                Color32::BLACK,
+            );
+            sheet.part(r, Part::Transducer(axis, kind, c));
+        }
+        let unit = match kind {
+            Transducer::Position => "°",
+            Transducer::Pressure => " psi",
+        };
+        sheet.label(
+            pos2(act.left() + 112.0, y0),
+            Align2::LEFT_CENTER,
+            format!("vote {}{unit}", crate::charts::fmt_value(b.voted[i][row])),
+            FontId::proportional(10.0),
+        );
+    }
+}
+
+/// The nozzle, turned by the measured angles, with the actuators' rods on it; the selector
+/// valve's routing in words at the foot of the sheet.
+fn nozzle(sheet: &Sheet<'_>, b: &Board, s: &Sample, ports: [Pos2; 2]) {
+    let painter = &sheet.painter;
+    let nz = sheet.at(0.9, 0.5);
     let tilt = (s.tilt_deg as f32).to_radians() * 4.0;
     let dir = Vec2::angled(std::f32::consts::FRAC_PI_2 + tilt);
     let half = vec2(-dir.y, dir.x) * 34.0;
@@ -330,24 +393,21 @@ pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, p: &Params) -> Option<Part
         Color32::from_gray(110),
         Stroke::new(1.5, LINE),
     ));
-    for port in nozzle_ports {
+    for port in ports {
         painter.line_segment([port, throat], Stroke::new(2.0, Color32::from_gray(180)));
     }
-    painter.text(
+    sheet.label(
         nz + vec2(0.0, 110.0),
         Align2::CENTER_CENTER,
         format!("nozzle\npitch {:+.3}°  yaw {:+.3}°", s.pitch_deg, s.yaw_deg),
-        font,
-        text,
+        FontId::proportional(13.0),
     );
-    painter.text(
-        rect.left_bottom() + vec2(6.0, -10.0),
+    sheet.label(
+        sheet.rect.left_bottom() + vec2(6.0, -10.0),
         Align2::LEFT_CENTER,
         format!("selector valve: {}", b.supply_route),
-        small,
-        text,
+        sheet.small.clone(),
     );
-    clicked
 }
 
 /// The faults a part offers, each as (button label, the session command).
