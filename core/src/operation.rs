@@ -1,19 +1,19 @@
 //! Operating the simulator: the operator session both consoles drive, and scenario files.
 
-pub mod attempt;
-pub mod authority;
+pub(crate) mod attempt;
+pub(crate) mod authority;
 pub mod bindings;
 pub mod board;
-pub mod command;
+pub(crate) mod command;
 pub mod grading;
 pub mod human;
 pub mod lint;
 pub mod log;
 pub mod marks;
-pub mod open;
-pub mod recall;
+pub(crate) mod open;
+pub(crate) mod recall;
 pub mod regrade;
-pub mod remote;
+pub(crate) mod remote;
 pub mod replay;
-pub mod scenario;
-pub mod session;
+pub(crate) mod scenario;
+pub(crate) mod session;

@@ -2,15 +2,15 @@
 //! waveforms), what it reports (telemetry, alarms) and how it keeps pace with a wall clock.
 
 pub mod alarms;
-pub mod chunked;
-pub mod clock;
+pub(crate) mod chunked;
+pub(crate) mod clock;
 pub mod command_rule;
-pub mod engine;
-pub mod event;
+pub(crate) mod engine;
+pub(crate) mod event;
 pub mod history;
-pub mod mcap_file;
+pub(crate) mod mcap_file;
 pub mod pacing;
-pub mod scheme;
+pub(crate) mod scheme;
 pub mod telemetry;
-pub mod trigger;
-pub mod waveform;
+pub(crate) mod trigger;
+pub(crate) mod waveform;

@@ -16,7 +16,7 @@ use crate::record::{
 use crate::schema::{MIGRATIONS, latest};
 
 /// How long a writer waits for another's transaction on SQLite before giving up, ms.
-pub const BUSY_TIMEOUT_MS: u64 = 10_000;
+pub(crate) const BUSY_TIMEOUT_MS: u64 = 10_000;
 
 /// A store error, naming the store.
 #[derive(Debug, thiserror::Error)]

@@ -123,7 +123,7 @@ fn trim(p: &[f64]) -> Vec<f64> {
 
 /// Product of two polynomials (descending powers).
 #[must_use]
-pub fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
+pub(super) fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
     let mut out = vec![0.0; a.len() + b.len() - 1];
     for (i, x) in a.iter().enumerate() {
         for (j, y) in b.iter().enumerate() {

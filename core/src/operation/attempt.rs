@@ -3,7 +3,7 @@
 
 /// Cut attempts whose chart history is kept for the debrief (a history is bounded, but a
 /// class rewound all day need not keep every one).
-pub const CHARTED_ATTEMPTS: usize = 8;
+pub(crate) const CHARTED_ATTEMPTS: usize = 8;
 
 /// One attempt at a lesson that a rewind, a restore or a reset cut short: what its grade
 /// was when it ended. The debrief keeps every attempt; the lesson's rule says which counts.

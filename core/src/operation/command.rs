@@ -379,7 +379,7 @@ pub const FORMS: &[Form] = &[
 
 /// The command language on one line, for help screens: the forms joined by ` · `.
 #[must_use]
-pub fn help() -> &'static str {
+pub(crate) fn help() -> &'static str {
     static HELP: std::sync::OnceLock<String> = std::sync::OnceLock::new();
     HELP.get_or_init(|| FORMS.iter().map(|f| f.syntax).collect::<Vec<_>>().join(" · "))
 }

@@ -70,7 +70,7 @@ use crate::sim::telemetry::{COLUMNS, column};
 use crate::sim::trigger::{Condition, OperatorAction, Repeat, Trigger};
 use crate::sim::waveform::{Shape, Waveform};
 
-pub use crate::sim::command_rule::{MAX_DURATION, check_command, gimbal_limit, other_peaks};
+pub(crate) use crate::sim::command_rule::{MAX_DURATION, check_command, gimbal_limit, other_peaks};
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]

@@ -153,10 +153,10 @@ impl std::fmt::Debug for Loading {
 }
 
 /// Wall time a `load` replays before it answers, s: a short saved session loads at once.
-pub const LOAD_AT_ONCE: f64 = 0.2;
+pub(crate) const LOAD_AT_ONCE: f64 = 0.2;
 
 /// Simulated time replayed between two looks at the clock while loading, s.
-pub const LOAD_SLICE: f64 = 0.5;
+pub(crate) const LOAD_SLICE: f64 = 0.5;
 
 impl Session {
     /// A session on an engine configuration, at 1× real time.

@@ -8,7 +8,7 @@
 use std::sync::Arc;
 
 /// Entries per shared chunk.
-pub const CHUNK: usize = 1024;
+pub(crate) const CHUNK: usize = 1024;
 
 /// The list.
 #[derive(Debug, Clone)]

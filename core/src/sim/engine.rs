@@ -46,7 +46,7 @@ use crate::sim::waveform::Waveform;
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// Time constant of the current mean the controller transfer blends from, s.
-pub const CURRENT_MEAN_TIME: f64 = 5e-3;
+pub(crate) const CURRENT_MEAN_TIME: f64 = 5e-3;
 /// Default integration step, s (see docs/accuracy.md).
 pub const DEFAULT_DT: f64 = 200e-6;
 /// Default logging interval, s.
@@ -172,12 +172,12 @@ pub const LOG_KEPT: usize = 100_000;
 
 /// Chamber pressures beyond this many times the highest supply pressure are not physical
 /// (no check valve is modelled, so a chamber may sit somewhat above supply, never this far).
-pub const PRESSURE_BOUND_FACTOR: f64 = 5.0;
+pub(crate) const PRESSURE_BOUND_FACTOR: f64 = 5.0;
 /// Nozzle angles beyond this many times the gimbal limit (the stroke stop) are not physical.
-pub const ANGLE_BOUND_FACTOR: f64 = 1.5;
+pub(crate) const ANGLE_BOUND_FACTOR: f64 = 1.5;
 /// Nozzle rates beyond this are not physical, deg/s: the flow the servovalves pass at full
 /// stroke moves the nozzle at about 25 deg/s; ten times that is a numerical runaway.
-pub const RATE_BOUND_DPS: f64 = 250.0;
+pub(crate) const RATE_BOUND_DPS: f64 = 250.0;
 
 /// Figures of a run, updated at every step.
 #[derive(Debug, Clone, Copy, PartialEq)]

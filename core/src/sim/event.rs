@@ -168,7 +168,7 @@ impl fmt::Display for Event {
 /// Pending events ordered by (time, scheduling order): a binary heap, so that scheduling and
 /// popping cost O(log n) however many events wait (a scenario may hold a hundred thousand).
 #[derive(Debug, Clone, Default)]
-pub struct EventQueue {
+pub(crate) struct EventQueue {
     items: std::collections::BinaryHeap<Pending>,
     next_seq: u64,
 }
@@ -204,7 +204,7 @@ impl Ord for Pending {
 
 impl EventQueue {
     /// Schedule `event` at `t`.
-    pub fn push(&mut self, t: f64, event: Event) {
+    pub(crate) fn push(&mut self, t: f64, event: Event) {
         let seq = self.next_seq;
         self.next_seq += 1;
         self.items.push(Pending { t, seq, event });
@@ -212,30 +212,30 @@ impl EventQueue {
 
     /// Time of the next event.
     #[must_use]
-    pub fn next_time(&self) -> Option<f64> {
+    pub(crate) fn next_time(&self) -> Option<f64> {
         self.items.peek().map(|p| p.t)
     }
 
     /// Remove and return the next event if it is due at or before `t`.
-    pub fn pop_due(&mut self, t: f64) -> Option<(f64, Event)> {
+    pub(crate) fn pop_due(&mut self, t: f64) -> Option<(f64, Event)> {
         if self.next_time().is_some_and(|te| te <= t) { self.items.pop().map(|p| (p.t, p.event)) } else { None }
     }
 
     /// Number of pending events.
     #[must_use]
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.items.len()
     }
 
     /// Whether nothing is pending.
     #[cfg(test)]
     #[must_use]
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.items.is_empty()
     }
 
     /// Drop every pending event.
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.items.clear();
     }
 }

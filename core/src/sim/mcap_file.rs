@@ -19,20 +19,20 @@ use std::fs::File;
 use std::io::Write;
 
 /// MCAP's magic bytes, at both ends of the file.
-pub const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+pub(crate) const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
 mod op {
-    pub const HEADER: u8 = 0x01;
-    pub const FOOTER: u8 = 0x02;
-    pub const SCHEMA: u8 = 0x03;
-    pub const CHANNEL: u8 = 0x04;
-    pub const MESSAGE: u8 = 0x05;
-    pub const CHUNK: u8 = 0x06;
-    pub const MESSAGE_INDEX: u8 = 0x07;
-    pub const CHUNK_INDEX: u8 = 0x08;
-    pub const STATISTICS: u8 = 0x0B;
-    pub const SUMMARY_OFFSET: u8 = 0x0E;
-    pub const DATA_END: u8 = 0x0F;
+    pub(super) const HEADER: u8 = 0x01;
+    pub(super) const FOOTER: u8 = 0x02;
+    pub(super) const SCHEMA: u8 = 0x03;
+    pub(super) const CHANNEL: u8 = 0x04;
+    pub(super) const MESSAGE: u8 = 0x05;
+    pub(super) const CHUNK: u8 = 0x06;
+    pub(super) const MESSAGE_INDEX: u8 = 0x07;
+    pub(super) const CHUNK_INDEX: u8 = 0x08;
+    pub(super) const STATISTICS: u8 = 0x0B;
+    pub(super) const SUMMARY_OFFSET: u8 = 0x0E;
+    pub(super) const DATA_END: u8 = 0x0F;
 }
 
 /// The one schema's and the one channel's id.
@@ -55,7 +55,7 @@ struct ChunkEntry {
 }
 
 /// The channel a file carries: its topic, schema and metadata.
-pub struct Declared<'a> {
+pub(crate) struct Declared<'a> {
     /// The topic (`/tvc/telemetry`).
     pub topic: &'a str,
     /// The schema's name, encoding and text.
@@ -67,7 +67,7 @@ pub struct Declared<'a> {
 }
 
 /// An MCAP file being written.
-pub struct McapFile {
+pub(crate) struct McapFile {
     file: File,
     /// Bytes written so far (the next record's offset).
     at: u64,
@@ -99,7 +99,12 @@ impl McapFile {
     ///
     /// # Errors
     /// The write fails.
-    pub fn create(mut file: File, profile: &str, library: &str, channel: &Declared<'_>) -> std::io::Result<Self> {
+    pub(crate) fn create(
+        mut file: File,
+        profile: &str,
+        library: &str,
+        channel: &Declared<'_>,
+    ) -> std::io::Result<Self> {
         let mut out = MAGIC.to_vec();
         let mut body = Vec::new();
         put_str(&mut body, profile);
@@ -147,7 +152,10 @@ impl McapFile {
     ///
     /// # Errors
     /// The write fails (the caller cuts the file back to the last whole chunk).
-    pub fn write_chunk<'a>(&mut self, messages: impl ExactSizeIterator<Item = (u64, &'a [u8])>) -> std::io::Result<()> {
+    pub(crate) fn write_chunk<'a>(
+        &mut self,
+        messages: impl ExactSizeIterator<Item = (u64, &'a [u8])>,
+    ) -> std::io::Result<()> {
         let n = messages.len();
         if n == 0 {
             return Ok(());
@@ -207,7 +215,7 @@ impl McapFile {
     ///
     /// # Errors
     /// The write fails.
-    pub fn finish(&mut self) -> std::io::Result<()> {
+    pub(crate) fn finish(&mut self) -> std::io::Result<()> {
         let mut out = Vec::new();
         record(&mut out, op::DATA_END, &0u32.to_le_bytes());
         let summary_start = self.at + out.len() as u64;

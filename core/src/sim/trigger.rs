@@ -65,16 +65,16 @@ impl OperatorAction {
 
 /// The largest threshold a signal condition takes, in the column's unit: far beyond any
 /// signal (pressures are thousands of psi), and short enough to read.
-pub const MAX_THRESHOLD: f64 = 1e7;
+pub(crate) const MAX_THRESHOLD: f64 = 1e7;
 
 /// The longest delay from a condition to its event, s (a day, the longest run).
-pub const MAX_DELAY: f64 = 86_400.0;
+pub(crate) const MAX_DELAY: f64 = 86_400.0;
 
 /// A signal condition's threshold as a file and a console both check it.
 ///
 /// # Errors
 /// Not finite, or beyond ±[`MAX_THRESHOLD`]; the message gives the range.
-pub fn check_threshold(v: f64) -> Result<f64, String> {
+pub(crate) fn check_threshold(v: f64) -> Result<f64, String> {
     if v.is_finite() && v.abs() <= MAX_THRESHOLD { Ok(v) } else { Err(format!("{} is outside [-1e7, 1e7]", Num(v))) }
 }
 
@@ -263,7 +263,7 @@ impl fmt::Display for Trigger {
 
 /// Something that happened which alarm and operator triggers wait for.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Occurrence {
+pub(crate) enum Occurrence {
     /// An alarm rose.
     Raised(AlarmKind),
     /// The alarms were acknowledged.
@@ -297,7 +297,7 @@ fn may_set_off(event: &Event) -> Vec<Occurrence> {
 /// such circle found, as indices into `triggers` in firing order. Armed together they
 /// would fire for ever at one instant, so a file or a console refuses them.
 #[must_use]
-pub fn zero_delay_cycle(triggers: &[Trigger]) -> Option<Vec<usize>> {
+pub(crate) fn zero_delay_cycle(triggers: &[Trigger]) -> Option<Vec<usize>> {
     let n = triggers.len();
     // Only what can fire again and again at one instant: a trigger repeating every time,
     // on an occurrence (a signal's fires at a logged sample, never twice within one), with

@@ -9,16 +9,16 @@ use tvc_core::Session;
 use tvc_core::{ControllerKind, EngineConfig, Params, Scenario};
 
 /// A seeded xorshift64* generator: enough for inputs, and the same on every machine.
-pub struct Gen(u64);
+pub(crate) struct Gen(u64);
 
 impl Gen {
     /// A generator from a seed (any value).
-    pub fn new(seed: u64) -> Self {
+    pub(crate) fn new(seed: u64) -> Self {
         Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
     }
 
     /// The next 64 random bits.
-    pub fn next(&mut self) -> u64 {
+    pub(crate) fn next(&mut self) -> u64 {
         let mut x = self.0;
         x ^= x >> 12;
         x ^= x << 25;
@@ -28,17 +28,17 @@ impl Gen {
     }
 
     /// A number below `n`.
-    pub fn below(&mut self, n: usize) -> usize {
+    pub(crate) fn below(&mut self, n: usize) -> usize {
         (self.next() % n.max(1) as u64) as usize
     }
 
     /// One of `items`.
-    pub fn pick<'a>(&mut self, items: &[&'a str]) -> &'a str {
+    pub(crate) fn pick<'a>(&mut self, items: &[&'a str]) -> &'a str {
         items[self.below(items.len())]
     }
 
     /// A number as a person or a hostile tester would type it.
-    pub fn number(&mut self) -> String {
+    pub(crate) fn number(&mut self) -> String {
         match self.below(6) {
             0 => self
                 .pick(&["nan", "NaN", "inf", "-inf", "1e-300", "1e308", "-0", "0", "1e-9", "0.0001", "-1e12"])
@@ -52,7 +52,7 @@ impl Gen {
     }
 
     /// A word: a known one, or garbage.
-    pub fn word(&mut self) -> String {
+    pub(crate) fn word(&mut self) -> String {
         match self.below(4) {
             0 => {
                 let n = 1 + self.below(8);
@@ -109,7 +109,7 @@ impl Gen {
     /// An `arm` line as the language writes it, with hostile numbers: the console must
     /// refuse what a file would (a threshold past 1e7, a time past a day), so that every
     /// session it accepts saves to a file that loads.
-    pub fn arm_line(&mut self) -> String {
+    pub(crate) fn arm_line(&mut self) -> String {
         let fault =
             self.pick(&["pump a fail", "pump b restore", "tm tilt 1", "tm rock 0", "xducer tilt position 2 stuck"]);
         let when = match self.below(5) {
@@ -131,7 +131,7 @@ impl Gen {
 
     /// A command line: a verb and up to six words or numbers (a quarter of them a
     /// well-formed `arm` with hostile numbers).
-    pub fn command_line(&mut self) -> String {
+    pub(crate) fn command_line(&mut self) -> String {
         if self.below(4) == 0 {
             return self.arm_line();
         }
@@ -174,7 +174,7 @@ impl Gen {
 
     /// `text` with one to four edits: a number swapped for a hostile one, a line dropped or
     /// doubled, a stray key, a value replaced by garbage.
-    pub fn mutate(&mut self, text: &str) -> String {
+    pub(crate) fn mutate(&mut self, text: &str) -> String {
         let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
         for _ in 0..1 + self.below(4) {
             if lines.is_empty() {
@@ -211,7 +211,7 @@ impl Gen {
 
 /// What one round found.
 #[derive(Debug, Default, Clone, Copy)]
-pub struct Tally {
+pub(crate) struct Tally {
     /// Inputs tried.
     pub inputs: u64,
     /// Accepted.
@@ -222,7 +222,7 @@ pub struct Tally {
 
 impl Tally {
     /// Add another tally.
-    pub fn add(&mut self, o: Tally) {
+    pub(crate) fn add(&mut self, o: Tally) {
         self.inputs += o.inputs;
         self.accepted += o.accepted;
         self.refused += o.refused;
@@ -243,7 +243,12 @@ fn check_refusal(file: &Path, e: &tvc_core::diag::FileError, text: &str) -> Resu
 
 /// Mutated scenario files: no panic, refusals with file and line, and an accepted file
 /// that runs, saves and loads again.
-pub fn scenarios(g: &mut Gen, seeds: &[(String, String)], n: usize, run_accepted: bool) -> Result<Tally, String> {
+pub(crate) fn scenarios(
+    g: &mut Gen,
+    seeds: &[(String, String)],
+    n: usize,
+    run_accepted: bool,
+) -> Result<Tally, String> {
     let mut t = Tally::default();
     let file = Path::new("fuzz.toml");
     for _ in 0..n {
@@ -285,7 +290,7 @@ pub fn scenarios(g: &mut Gen, seeds: &[(String, String)], n: usize, run_accepted
 }
 
 /// Mutated parameter files: no panic, refusals with file and line.
-pub fn parameters(g: &mut Gen, seed: &str, n: usize) -> Result<Tally, String> {
+pub(crate) fn parameters(g: &mut Gen, seed: &str, n: usize) -> Result<Tally, String> {
     let mut t = Tally::default();
     let file = Path::new("fuzz-params.toml");
     for _ in 0..n {
@@ -305,7 +310,7 @@ pub fn parameters(g: &mut Gen, seed: &str, n: usize) -> Result<Tally, String> {
 /// Command sessions: `n` sessions of up to eight lines with a little simulated time between;
 /// no panic, every refusal in words, and the session saved at the end replays to the same
 /// state, bit for bit (whatever the console accepted, a scenario file accepts).
-pub fn sessions(g: &mut Gen, n: usize, dir: &Path, steps: bool) -> Result<Tally, String> {
+pub(crate) fn sessions(g: &mut Gen, n: usize, dir: &Path, steps: bool) -> Result<Tally, String> {
     let mut t = Tally::default();
     let file = dir.join(format!("fuzz-session-{}.toml", std::process::id()));
     for _ in 0..n {
@@ -350,7 +355,7 @@ pub fn sessions(g: &mut Gen, n: usize, dir: &Path, steps: bool) -> Result<Tally,
 
 /// The longest an input of the trigger-chain fuzz may take, s of wall time: a chain that
 /// fires for ever inside a step (before the runtime bound) took minutes and gigabytes.
-pub const CHAIN_BOUND: f64 = 10.0;
+pub(crate) const CHAIN_BOUND: f64 = 10.0;
 
 /// Random trigger chains in a scenario file: one to six triggers on operator actions,
 /// acknowledgements, alarms or a signal, firing acknowledgements, commands, switches and
@@ -359,7 +364,7 @@ pub const CHAIN_BOUND: f64 = 10.0;
 /// triggers are armed on an engine directly, past the validator, and run: the engine's
 /// bound must end every cycle within its step. No panic, and no input over
 /// [`CHAIN_BOUND`]; returns the slowest input's seconds too.
-pub fn trigger_chains(g: &mut Gen, n: usize) -> Result<(Tally, f64), String> {
+pub(crate) fn trigger_chains(g: &mut Gen, n: usize) -> Result<(Tally, f64), String> {
     let mut t = Tally::default();
     let mut slowest = 0.0f64;
     let file = Path::new("chain.toml");
@@ -464,7 +469,7 @@ fn chain(g: &mut Gen) -> String {
 }
 
 /// The shipped scenarios' texts, as seeds for mutation.
-pub fn shipped_scenarios() -> Vec<(String, String)> {
+pub(crate) fn shipped_scenarios() -> Vec<(String, String)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios");
     let mut out: Vec<(String, String)> = std::fs::read_dir(dir)
         .map(|d| d.filter_map(Result::ok).map(|e| e.path()).collect::<Vec<_>>())

@@ -1,33 +1,33 @@
 //! Shared helpers for the physics tests: engines in open loop and sine-response measurement.
 #![allow(dead_code)] // each test file uses a subset
 
-pub mod fuzz;
+pub(crate) mod fuzz;
 
 use tvc_core::model::plant::AXIS_STATES;
 use tvc_core::{Channel, ControllerKind, Engine, EngineConfig, Event, Params, Waveform};
 
 /// Degrees per radian.
-pub const DEG: f64 = 180.0 / std::f64::consts::PI;
+pub(crate) const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// Embedded parameters by name.
-pub fn params(name: &str) -> Params {
+pub(crate) fn params(name: &str) -> Params {
     Params::embedded(name).expect("embedded configuration")
 }
 
 /// An open-loop engine on `params`, tilt only unless `both`.
-pub fn open_loop(params: Params, both: bool) -> Engine {
+pub(crate) fn open_loop(params: Params, both: bool) -> Engine {
     let mut c = EngineConfig::new(params).controller(ControllerKind::OpenLoop);
     c.tilt_only = !both;
     Engine::new(c)
 }
 
 /// Command a current waveform on tilt now.
-pub fn tilt_current(e: &mut Engine, w: Waveform) {
+pub(crate) fn tilt_current(e: &mut Engine, w: Waveform) {
     e.apply(Event::Command { channel: Channel::TiltCurrent, waveform: w });
 }
 
 /// State `k` of axis `axis`.
-pub fn state(e: &Engine, axis: usize, k: usize) -> f64 {
+pub(crate) fn state(e: &Engine, axis: usize, k: usize) -> f64 {
     e.state()[axis * AXIS_STATES + k]
 }
 
@@ -37,7 +37,7 @@ pub fn state(e: &Engine, axis: usize, k: usize) -> f64 {
 /// An engine that holds the current over each step (zero-order hold) delays the input's
 /// fundamental by half a step; the reference sine is delayed alike, so the phase is the
 /// plant's own. The first-order hold follows the command through the step: no delay.
-pub fn sine_response(params: &Params, k: usize, amp: f64, f: f64, settle: f64, periods: u32) -> (f64, f64) {
+pub(crate) fn sine_response(params: &Params, k: usize, amp: f64, f: f64, settle: f64, periods: u32) -> (f64, f64) {
     let mut e = open_loop(params.clone(), false);
     tilt_current(&mut e, Waveform::sine(amp, f, 0.0));
     e.run_until(settle).expect("settle");
@@ -57,7 +57,7 @@ pub fn sine_response(params: &Params, k: usize, amp: f64, f: f64, settle: f64, p
 }
 
 /// Times at which `series` (t, value) crosses `level` upward, linearly interpolated.
-pub fn crossings(series: &[(f64, f64)], level: f64) -> Vec<f64> {
+pub(crate) fn crossings(series: &[(f64, f64)], level: f64) -> Vec<f64> {
     series
         .windows(2)
         .filter(|w| w[0].1 < level && w[1].1 >= level)

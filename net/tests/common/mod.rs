@@ -11,7 +11,7 @@ use tvc_net::{Remote, Tokens};
 /// The monotonic clock a face hands its sessions and the server (the consoles' own is
 /// `tvc_faces::clock::SystemClock`; the faces use this crate, so its tests do not use them).
 #[derive(Debug, Clone, Copy)]
-pub struct Monotonic(Instant);
+pub(crate) struct Monotonic(Instant);
 
 impl Default for Monotonic {
     fn default() -> Self {
@@ -27,17 +27,17 @@ impl WallClock for Monotonic {
 
 /// A session given a face's wall clock, as a console gives it one (no debrief writer: a
 /// test leaves none behind).
-pub fn install(session: &mut Session) {
+pub(crate) fn install(session: &mut Session) {
     session.set_wall_clock(Arc::new(Monotonic::default()));
 }
 
 /// The token of the seat `label` names (`instructor`, `observer`, `trainee ada`).
-pub fn token(tokens: &Tokens, label: &str) -> String {
+pub(crate) fn token(tokens: &Tokens, label: &str) -> String {
     tokens.listing().into_iter().find(|(l, _)| l == label).map(|(_, t)| t).expect("a seat")
 }
 
 /// Poll `r` until `done` holds, for at most five seconds.
-pub fn until(r: &mut Remote, what: &str, done: impl Fn(&Remote) -> bool) {
+pub(crate) fn until(r: &mut Remote, what: &str, done: impl Fn(&Remote) -> bool) {
     let end = Instant::now() + Duration::from_secs(5);
     loop {
         r.poll();

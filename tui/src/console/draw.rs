@@ -14,9 +14,9 @@ use tvc_faces::Driven;
 use super::{App, ChannelSet};
 
 /// Smallest terminal the console draws in.
-pub const MIN_SIZE: (u16, u16) = (80, 24);
+pub(super) const MIN_SIZE: (u16, u16) = (80, 24);
 /// Below this the console draws its compact layout: two charts, a narrower side panel.
-pub const COMPACT_BELOW: (u16, u16) = (120, 40);
+pub(super) const COMPACT_BELOW: (u16, u16) = (120, 40);
 
 struct Trace {
     name: &'static str,
@@ -175,7 +175,7 @@ fn panels<S: Driven>(app: &App<S>, b: &Board) -> [Panel; 4] {
 }
 
 /// Draw the whole console.
-pub fn draw<S: Driven>(app: &App<S>, f: &mut Frame) {
+pub(super) fn draw<S: Driven>(app: &App<S>, f: &mut Frame) {
     let area = f.area();
     let b = app.session.board();
     if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {

@@ -26,7 +26,7 @@ pub(super) struct Schedule {
 /// Firings at one instant beyond which the trigger firing is stopped, with an alarm: a chain
 /// with no delay that satisfies its own condition (acknowledge on acknowledge) would
 /// otherwise fire for ever inside one step. A real lesson fires a handful at once.
-pub const MAX_FIRINGS_AT_ONCE: u32 = 1000;
+pub(super) const MAX_FIRINGS_AT_ONCE: u32 = 1000;
 
 /// What a trigger's event must meet when it fires: the rule every command meets, with the
 /// controller and the commands in force then.
