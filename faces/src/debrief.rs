@@ -136,8 +136,19 @@ fn span(session: &Session) -> (f64, f64) {
 /// The debrief page; `charts` are the image files beside it.
 #[must_use]
 pub fn markdown(session: &Session, charts: &[String]) -> String {
-    let e = session.engine();
     let mut s = String::new();
+    heading(&mut s, session);
+    grading(&mut s, session, charts);
+    figures_and_alarms(&mut s, session);
+    strip_charts(&mut s, session, charts);
+    event_log(&mut s, session);
+    s
+}
+
+/// The title and who, what and how long: the trainee (or a demonstration), the scenario, the
+/// configuration and controllers, the grade.
+fn heading(s: &mut String, session: &Session) {
+    let e = session.engine();
     let info = session.scenario();
     let title = info.and_then(|i| i.lesson.as_ref()).map_or("session", |l| l.title.as_str());
     let _ = writeln!(s, "# Debrief: {title}\n");
@@ -188,6 +199,12 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
         let what = if demonstration { "the model answer's grade, no one's" } else { "grade" };
         let _ = writeln!(s, "- {what}: **{word}** ({passed} of {n} criteria passed{which})");
     }
+}
+
+/// The lesson's objectives, its criteria with their verdicts, the flagged actions and the
+/// attempts.
+fn grading(s: &mut String, session: &Session, charts: &[String]) {
+    let info = session.scenario();
     if let Some(l) = info.and_then(|i| i.lesson.as_ref())
         && !l.objectives.is_empty()
     {
@@ -211,9 +228,14 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
             let _ = writeln!(s, "- {}", f.summary());
         }
         if !session.attempts().is_empty() {
-            attempts(&mut s, session, charts);
+            attempts(s, session, charts);
         }
     }
+}
+
+/// The run's key figures and every alarm that rose, with its time to acknowledge.
+fn figures_and_alarms(s: &mut String, session: &Session) {
+    let e = session.engine();
     let stats = e.stats();
     let peak_error = peak_error(session.history());
     let _ = writeln!(s, "\n## Key figures\n\n| figure | value |\n|---|---|");
@@ -243,6 +265,11 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
             let _ = writeln!(s, "\n{} earlier risings not kept.", alarms.dropped());
         }
     }
+}
+
+/// The strip charts and the table of the marks numbered on them.
+fn strip_charts(s: &mut String, session: &Session, charts: &[String]) {
+    let demonstration = session.is_demonstration();
     if !charts.is_empty() {
         let _ = writeln!(
             s,
@@ -266,6 +293,12 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
             let _ = writeln!(s, "![{c}]({c})\n");
         }
     }
+}
+
+/// The event log as the console's role may see it, cut at [`LOG_LINES`].
+fn event_log(s: &mut String, session: &Session) {
+    let e = session.engine();
+    let (schedule, demonstration) = (session.sees_schedule(), session.is_demonstration());
     let log = e.event_log();
     let _ = writeln!(s, "## Event log\n\n```");
     if e.log_dropped() > 0 {
@@ -285,7 +318,6 @@ pub fn markdown(session: &Session, charts: &[String]) -> String {
         let _ = writeln!(s, "… and {} more lines", shown.len() - LOG_LINES);
     }
     let _ = writeln!(s, "```");
-    s
 }
 
 /// The chart of a cut attempt: `STEM-attempt-N-angles.png`.

@@ -249,10 +249,50 @@ pub unsafe extern "C" fn fmi3DoStep(
     status
 }
 
-/// A getter and a setter pair of one FMI type: the importer's arrays read or written one value
-/// reference at a time, `$read` giving the value of `$r` on `$i`, `$write` storing `$v`.
+/// The body of every getter: the importer's arrays checked, then each value reference's
+/// value from `get`.
+///
+/// # Safety
+/// `vr` and `values` hold `nvr` and `n` elements.
+unsafe fn get_each<T>(
+    instance: *mut c_void,
+    (vr, nvr): (*const u32, usize),
+    (values, n): (*mut T, usize),
+    get: impl Fn(&mut Instance, u32) -> Result<T, String>,
+) -> Status {
+    with(instance, |i| {
+        counts(nvr, n)?;
+        // SAFETY: the importer's arrays of the lengths it gives.
+        let (vr, values) = unsafe { (slice(vr, nvr)?, slice_mut(values, n)?) };
+        for (r, v) in vr.iter().zip(values) {
+            *v = get(i, *r)?;
+        }
+        Ok(())
+    })
+}
+
+/// The body of every setter: the importer's arrays checked, then each value given to `set`.
+///
+/// # Safety
+/// `vr` and `values` hold `nvr` and `n` elements.
+unsafe fn set_each<T: Copy>(
+    instance: *mut c_void,
+    (vr, nvr): (*const u32, usize),
+    (values, n): (*const T, usize),
+    set: impl Fn(&mut Instance, u32, T) -> Result<(), String>,
+) -> Status {
+    with(instance, |i| {
+        counts(nvr, n)?;
+        // SAFETY: the importer's arrays of the lengths it gives.
+        let (vr, values) = unsafe { (slice(vr, nvr)?, slice(values, n)?) };
+        vr.iter().zip(values).try_for_each(|(r, v)| set(i, *r, *v))
+    })
+}
+
+/// A getter and a setter of one FMI type, `$get` reading each value with `$read`, `$set`
+/// writing each with `$write`.
 macro_rules! accessors {
-    ($get:ident, $set:ident, $t:ty, |$i:ident, $r:ident| $read:expr, |$wi:ident, $wr:ident, $v:ident| $write:expr) => {
+    ($get:ident, $set:ident, $t:ty, $read:expr, $write:expr) => {
         #[doc = concat!("FMI 3.0 `", stringify!($get), "`.")]
         ///
         /// # Safety
@@ -265,16 +305,8 @@ macro_rules! accessors {
             values: *mut $t,
             n: usize,
         ) -> Status {
-            with(instance, |i| {
-                counts(nvr, n)?;
-                // SAFETY: the importer's arrays of the lengths it gives.
-                let (vr, values) = unsafe { (slice(vr, nvr)?, slice_mut(values, n)?) };
-                for (r, v) in vr.iter().zip(values) {
-                    let ($i, $r) = (&mut *i, *r);
-                    *v = $read;
-                }
-                Ok(())
-            })
+            // SAFETY: the importer's arrays, as the standard bounds them.
+            unsafe { get_each(instance, (vr, nvr), (values, n), $read) }
         }
 
         #[doc = concat!("FMI 3.0 `", stringify!($set), "`.")]
@@ -289,31 +321,23 @@ macro_rules! accessors {
             values: *const $t,
             n: usize,
         ) -> Status {
-            with(instance, |i| {
-                counts(nvr, n)?;
-                // SAFETY: the importer's arrays of the lengths it gives.
-                let (vr, values) = unsafe { (slice(vr, nvr)?, slice(values, n)?) };
-                for (r, v) in vr.iter().zip(values) {
-                    let ($wi, $wr, $v) = (&mut *i, *r, *v);
-                    $write?;
-                }
-                Ok(())
-            })
+            // SAFETY: the importer's arrays, as the standard bounds them.
+            unsafe { set_each(instance, (vr, nvr), (values, n), $write) }
         }
     };
 }
 
-accessors!(fmi3GetFloat64, fmi3SetFloat64, f64, |i, r| i.get_f64(r)?, |i, r, v| i.set_f64(r, v));
+accessors!(fmi3GetFloat64, fmi3SetFloat64, f64, |i, r| i.get_f64(r), |i, r, v| i.set_f64(r, v));
 // The integers go through `i64` (Int32 variables, enumerations as Int64, Booleans).
 accessors!(
     fmi3GetInt32,
     fmi3SetInt32,
     i32,
-    |i, r| i32::try_from(i.get_int(r)?).map_err(|e| e.to_string())?,
+    |i, r| i32::try_from(i.get_int(r)?).map_err(|e| e.to_string()),
     |i, r, v| i.set_int(r, i64::from(v))
 );
-accessors!(fmi3GetInt64, fmi3SetInt64, i64, |i, r| i.get_int(r)?, |i, r, v| i.set_int(r, v));
-accessors!(fmi3GetBoolean, fmi3SetBoolean, bool, |i, r| i.get_int(r)? != 0, |i, r, v| i.set_int(r, i64::from(v)));
+accessors!(fmi3GetInt64, fmi3SetInt64, i64, |i, r| i.get_int(r), |i, r, v| i.set_int(r, v));
+accessors!(fmi3GetBoolean, fmi3SetBoolean, bool, |i, r| Ok(i.get_int(r)? != 0), |i, r, v| i.set_int(r, i64::from(v)));
 
 /// The getters and setters of types this FMU has no variable of: an error naming the type.
 macro_rules! none_of {

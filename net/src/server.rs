@@ -560,68 +560,10 @@ where
     };
     let (mut sink, mut incoming) = ws.split();
     // The hello, first and within the bound; anything else is refused with the reason.
-    let hello = tokio::time::timeout(HELLO_WITHIN, incoming.next()).await;
-    let (grant, framing) = match hello {
-        Ok(Some(Ok(m))) => match decode::<ClientMsg>(&m) {
-            Some(Ok((ClientMsg::Hello { protocol, token }, framing))) => {
-                if protocol != PROTOCOL {
-                    let _ = refuse(
-                        &mut sink,
-                        framing,
-                        format!("protocol {protocol} is not spoken here (this server speaks {PROTOCOL})"),
-                    )
-                    .await;
-                    return;
-                }
-                if let Some(g) = shared.config.tokens.check(&token) {
-                    (g, framing)
-                } else {
-                    let _ = refuse(&mut sink, framing, "refused: wrong or missing token".into()).await;
-                    return;
-                }
-            }
-            Some(Ok((_, framing))) => {
-                let _ = refuse(&mut sink, framing, "refused: say hello first".into()).await;
-                return;
-            }
-            Some(Err(e)) => {
-                let _ = refuse(&mut sink, framing_of(&m), format!("refused: {e}")).await;
-                return;
-            }
-            None => return,
-        },
-        Ok(_) => return,
-        Err(_) => {
-            let _ = refuse(&mut sink, Framing::Json, "refused: no hello within 5 s".into()).await;
-            return;
-        }
-    };
+    let Some((grant, framing)) = hello(&mut sink, &mut incoming, &shared).await else { return };
     // Heard: this connection keeps its slot now.
     shared.slots().unauthenticated.retain(|(i, _, _, _)| *i != id);
-    // One console per single seat: a second attach with the same token takes the seat over,
-    // the first told why (README: "One seat, one console").
-    let (taken_tx, mut taken_over) = tokio::sync::oneshot::channel::<String>();
-    let key = (grant.seat != Seat::Observer).then_some(SeatKey(grant.seat, grant.session));
-    if let Some(key) = key {
-        let before =
-            shared.seated.lock().unwrap_or_else(std::sync::PoisonError::into_inner).insert(key, (id, taken_tx));
-        if let Some((_, kick)) = before {
-            let _ = kick.send(crate::protocol::TAKEN_OVER.into());
-            let who = match grant.seat {
-                Seat::Instructor => "the instructor's seat".to_string(),
-                _ => format!("{}'s seat", grant.session.map_or("a trainee", |i| shared.hosts[i].trainee.as_str())),
-            };
-            // In the sessions' logs, off the network thread (it would wait on a tick).
-            let hosts: Vec<Arc<Host>> =
-                grant.session.map_or(shared.hosts.clone(), |i| vec![Arc::clone(&shared.hosts[i])]);
-            let line = format!("console take-over: {who} attached from another console");
-            drop(tokio::task::spawn_blocking(move || {
-                for host in hosts {
-                    host.lock().session.log_line(&line);
-                }
-            }));
-        }
-    }
+    let Seating { key, mut taken_over, _observer } = take_seat(&shared, grant, id);
     let (tx, mut rx) = mpsc::channel::<Message>(QUEUE);
     let writer = tokio::spawn(async move {
         while let Some(m) = rx.recv().await {
@@ -710,6 +652,71 @@ where
     let _ =
         tokio::time::timeout(Duration::from_secs(1), async { while let Some(Ok(_)) = incoming.next().await {} }).await;
     let _ = tokio::time::timeout(Duration::from_secs(1), writer).await;
+}
+
+/// Seat connection `id`: one console per single seat, so a second attach with the same token
+/// takes the seat over, the first told why (README: "One seat, one console").
+fn take_seat(shared: &Shared, grant: Grant, id: u64) -> Seating {
+    let (taken_tx, taken_over) = tokio::sync::oneshot::channel::<String>();
+    let key = (grant.seat != Seat::Observer).then_some(SeatKey(grant.seat, grant.session));
+    let Some(key) = key else {
+        // An observer shares the seat: no one takes it over, so the sender is kept unused
+        // (dropped, its receiver would say so at once, and on every turn of the loop).
+        return Seating { key: None, taken_over, _observer: Some(taken_tx) };
+    };
+    let before = shared.seated.lock().unwrap_or_else(std::sync::PoisonError::into_inner).insert(key, (id, taken_tx));
+    if let Some((_, kick)) = before {
+        let _ = kick.send(crate::protocol::TAKEN_OVER.into());
+        let who = match grant.seat {
+            Seat::Instructor => "the instructor's seat".to_string(),
+            _ => format!("{}'s seat", grant.session.map_or("a trainee", |i| shared.hosts[i].trainee.as_str())),
+        };
+        // In the sessions' logs, off the network thread (it would wait on a tick).
+        let hosts: Vec<Arc<Host>> = grant.session.map_or(shared.hosts.clone(), |i| vec![Arc::clone(&shared.hosts[i])]);
+        let line = format!("console take-over: {who} attached from another console");
+        drop(tokio::task::spawn_blocking(move || {
+            for host in hosts {
+                host.lock().session.log_line(&line);
+            }
+        }));
+    }
+    Seating { key: Some(key), taken_over, _observer: None }
+}
+
+/// A connection's seat: its key in the seated map (none for an observer), where it hears that
+/// another console took the seat over, and an observer's sender, kept so that never happens.
+struct Seating {
+    key: Option<SeatKey>,
+    taken_over: tokio::sync::oneshot::Receiver<String>,
+    _observer: Option<tokio::sync::oneshot::Sender<String>>,
+}
+
+/// The client's hello, first and within [`HELLO_WITHIN`]: the grant its token gives and the
+/// framing it speaks, or nothing, the refusal said to the client (a wrong protocol, a wrong
+/// token, another message first, no hello in time).
+async fn hello<K, I>(sink: &mut K, incoming: &mut I, shared: &Shared) -> Option<(Grant, Framing)>
+where
+    K: futures_util::Sink<Message> + Unpin,
+    I: futures_util::Stream<Item = Result<Message, tokio_tungstenite::tungstenite::Error>> + Unpin,
+{
+    let (refusal, framing) = match tokio::time::timeout(HELLO_WITHIN, incoming.next()).await {
+        Ok(Some(Ok(m))) => match decode::<ClientMsg>(&m) {
+            Some(Ok((ClientMsg::Hello { protocol, .. }, framing))) if protocol != PROTOCOL => {
+                (format!("protocol {protocol} is not spoken here (this server speaks {PROTOCOL})"), framing)
+            }
+            Some(Ok((ClientMsg::Hello { token, .. }, framing))) => match shared.config.tokens.check(&token) {
+                Some(g) => return Some((g, framing)),
+                None => ("refused: wrong or missing token".into(), framing),
+            },
+            Some(Ok((_, framing))) => ("refused: say hello first".into(), framing),
+            Some(Err(e)) => (format!("refused: {e}"), framing_of(&m)),
+            None => return None,
+        },
+        Ok(_) => return None,
+        Err(_) => ("refused: no hello within 5 s".into(), Framing::Json),
+    };
+    let _ = refuse(sink, framing, refusal).await;
+    None
 }
 
 fn framing_of(m: &Message) -> Framing {

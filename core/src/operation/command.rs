@@ -18,70 +18,18 @@ use crate::kinds::{ControllerKind, SupplyKind};
 use crate::model::axes::Axis;
 use crate::operation::authority::{Privilege, Role};
 use crate::sim::alarms::AlarmKind;
-use crate::sim::event::{Channel, Event};
+use crate::sim::event::Channel;
 use crate::sim::pacing::Rate;
 use crate::sim::telemetry::{COLUMNS, column};
 use crate::sim::trigger::{Condition, OperatorAction, Repeat};
 use crate::sim::waveform::{Shape, Waveform};
 
-/// A malfunction (or its repair) of one part: what `tm`, `pump` and `xducer` name.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Fault {
-    /// Working torque motors on a servovalve (0 to 3).
-    TorqueMotors(Axis, u8),
-    /// Fail (true) or restore a pump.
-    Pump(Axis, bool),
-    /// Fail or heal a transducer channel (0-2; shown 1-3).
-    Transducer(Axis, Transducer, u8, Option<SensorFault>),
-}
+mod fault;
+mod forms;
 
-impl Fault {
-    /// The engine's event for it.
-    #[must_use]
-    pub fn event(self) -> Event {
-        match self {
-            Fault::TorqueMotors(axis, working) => Event::TorqueMotors { axis, working },
-            Fault::Pump(pump, failed) => Event::Pump { pump, failed },
-            Fault::Transducer(axis, kind, channel, fault) => Event::Transducer { axis, kind, channel, fault },
-        }
-    }
-}
-
-/// The malfunctions the engine knows, by category, as an instructor's menu lists them:
-/// each a fault to fire now, at a time or on a condition (`arm FAULT …`).
-#[must_use]
-pub fn malfunctions() -> Vec<(&'static str, Fault)> {
-    use crate::control::sensing::SensorFault as S;
-    let mut out =
-        vec![("supply and pumps", Fault::Pump(Axis::Tilt, true)), ("supply and pumps", Fault::Pump(Axis::Rock, true))];
-    for axis in [Axis::Tilt, Axis::Rock] {
-        for n in [2, 1, 0] {
-            out.push(("servovalves and torque motors", Fault::TorqueMotors(axis, n)));
-        }
-    }
-    for axis in [Axis::Tilt, Axis::Rock] {
-        for kind in [Transducer::Position, Transducer::Pressure] {
-            for f in [S::HardOver, S::Stuck, S::FailZero] {
-                out.push(("transducers", Fault::Transducer(axis, kind, 0, Some(f))));
-            }
-        }
-    }
-    out
-}
-
-impl fmt::Display for Fault {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Fault::TorqueMotors(axis, n) => write!(f, "tm {} {n}", axis.name()),
-            Fault::Pump(pump, failed) => {
-                write!(f, "pump {} {}", ["a", "b"][pump.index()], if *failed { "fail" } else { "restore" })
-            }
-            Fault::Transducer(axis, kind, ch, fault) => {
-                write!(f, "xducer {} {} {} {}", axis.name(), kind.name(), ch + 1, fault.map_or("ok", SensorFault::name))
-            }
-        }
-    }
-}
+pub use fault::{Fault, malfunctions};
+pub(crate) use forms::help;
+pub use forms::{FORMS, Form};
 
 /// When an armed malfunction applies.
 #[derive(Debug, Clone, PartialEq)]
@@ -181,28 +129,6 @@ pub enum Command {
 }
 
 impl Command {
-    /// Whether it acts on the plant or its alarms (a command, a switch, a fault, an
-    /// acknowledgement, motor time): what a lesson's briefing refuses. Relative commands
-    /// are resolved first.
-    #[must_use]
-    pub fn moves_the_plant(&self) -> bool {
-        matches!(
-            self,
-            Command::Set { .. }
-                | Command::Nudge(..)
-                | Command::Controller(_)
-                | Command::NextController(_)
-                | Command::Supply(_)
-                | Command::NextSupply
-                | Command::Fault(_)
-                | Command::NextTorqueMotors(_)
-                | Command::TogglePump(_)
-                | Command::Acknowledge
-                | Command::MotorTime(_)
-                | Command::Arm { when: When::Now, .. }
-        )
-    }
-
     /// The privilege a command needs in a lesson, if any (an absolute command: relative ones
     /// are resolved first, so `toggle pump a` needs what `pump a fail` needs).
     #[must_use]
@@ -318,70 +244,6 @@ impl fmt::Display for Outcome {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.message)
     }
-}
-
-/// One form of the command language: how it is written (what the help shows) and a line of
-/// it (which the tests parse, so the help cannot name a form the parser does not take).
-#[derive(Debug, Clone, Copy)]
-pub struct Form {
-    /// The form: words, `CH`/`A`/`T` for what is filled in, `[…]` for what may be left out.
-    pub syntax: &'static str,
-    /// A line of this form.
-    pub example: &'static str,
-}
-
-/// The command language, form by form, in the order the help lists them.
-pub const FORMS: &[Form] = &[
-    Form { syntax: "step|hold CH A [offset]", example: "step pitch 1" },
-    Form { syntax: "sine|square CH A F [offset]", example: "sine yaw 0.5 2" },
-    Form { syntax: "pulse CH A WIDTH [offset]", example: "pulse pitch 1 0.2" },
-    Form { syntax: "nudge CH D", example: "nudge pitch 0.5" },
-    Form { syntax: "controller ilcu|flcu|flp|open_loop", example: "controller flcu" },
-    Form { syntax: "next controller [open_loop]", example: "next controller" },
-    Form { syntax: "supply hpu|ghu|ghu_accumulator", example: "supply ghu" },
-    Form { syntax: "next supply", example: "next supply" },
-    Form { syntax: "tm tilt|rock N", example: "tm tilt 1" },
-    Form { syntax: "next tm tilt|rock", example: "next tm rock" },
-    Form { syntax: "pump a|b fail|restore", example: "pump a fail" },
-    Form { syntax: "toggle pump a|b", example: "toggle pump b" },
-    Form {
-        syntax: "xducer tilt|rock position|pressure 1-3 fail_zero|hard_over|stuck|ok",
-        example: "xducer tilt position 2 hard_over",
-    },
-    Form { syntax: "freeze", example: "freeze" },
-    Form { syntax: "resume", example: "resume" },
-    Form { syntax: "toggle freeze", example: "toggle freeze" },
-    Form { syntax: "reset", example: "reset" },
-    Form { syntax: "rate F (0.01 to 10) | max", example: "rate 0.5" },
-    Form { syntax: "motor T", example: "motor 2" },
-    Form { syntax: "record [FILE]", example: "record" },
-    Form { syntax: "stop", example: "stop" },
-    Form { syntax: "toggle record", example: "toggle record" },
-    Form { syntax: "ack", example: "ack" },
-    Form { syntax: "save FILE.toml (replayable scenario)", example: "save run.toml" },
-    Form { syntax: "load FILE.toml (back to where it was saved)", example: "load run.toml" },
-    Form { syntax: "cancel load", example: "cancel load" },
-    Form { syntax: "snapshot NAME", example: "snapshot before" },
-    Form { syntax: "restore NAME", example: "restore before" },
-    Form { syntax: "debrief", example: "debrief" },
-    Form { syntax: "rewind T (to the latest automatic point, every 5 s, at or before T)", example: "rewind 10" },
-    Form {
-        syntax: "arm FAULT [at T | when SIGNAL above|below V | on alarm NAME | on ack | on operator ACTION] [delay D] [every]",
-        example: "arm pump a fail at 5 delay 1",
-    },
-    Form { syntax: "armed", example: "armed" },
-    Form { syntax: "disarm ID", example: "disarm 1" },
-    Form { syntax: "start (a lesson, from its briefing)", example: "start" },
-    Form { syntax: "note TEXT", example: "note the trainee hesitated" },
-    Form { syntax: "in review: seek T", example: "seek 12" },
-    Form { syntax: "mark next|prev (. ,)", example: "mark next" },
-];
-
-/// The command language on one line, for help screens: the forms joined by ` · `.
-#[must_use]
-pub(crate) fn help() -> &'static str {
-    static HELP: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    HELP.get_or_init(|| FORMS.iter().map(|f| f.syntax).collect::<Vec<_>>().join(" · "))
 }
 
 impl fmt::Display for Command {

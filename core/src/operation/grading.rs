@@ -729,6 +729,168 @@ impl Faults {
     }
 }
 
+/// What a criterion is judged against when something happens: the time, the happening, the
+/// last sample, the lesson's rule for early answers, the supply and controller in force.
+struct Moment<'a> {
+    t: f64,
+    h: &'a Happening<'a>,
+    last: Option<Sample>,
+    early: Early,
+    supply: Option<SupplyKind>,
+    controller: Option<ControllerKind>,
+}
+
+/// A `respond` criterion: a cue opens an occurrence, the asked-for action in time answers it
+/// (one quicker than a person reacts raises a flag). Whether it answered a cue.
+fn respond(c: &mut Graded, now: &Moment<'_>, raised: &mut Vec<(String, bool)>) -> bool {
+    let Goal::Respond { to, by, target, within } = &c.goal else { return false };
+    let Moment { t, h, early, supply, controller, .. } = *now;
+    let p = &mut c.progress;
+    let mut answered_a_cue = false;
+    let cue = match (to, h) {
+        (Stimulus::Alarm(name), Happening::Alarm(k)) => name.is_none_or(|n| n == k.name()),
+        (Stimulus::Fault(class), Happening::Event(e)) => class.matches(e),
+        _ => false,
+    };
+    let response = matches!(h, Happening::Event(e)
+    if e.by_operator()
+    && OperatorAction::of(e) == Some(*by)
+    && target.is_none_or(|want| match (want, e.inner()) {
+        (Target::Supply(k), Event::Supply(s)) => k == *s,
+        (Target::Controller(k), Event::Controller(s)) => k == *s,
+        _ => false,
+    }));
+    // A switch the trainee made for an earlier cue still in force answers a
+    // later one (the supply-low alarm of the second actuator, after the
+    // switch the first one's asked for).
+    let in_force = p.answered > 0
+        && match (by, target) {
+            (_, Some(Target::Supply(k))) => supply == Some(*k),
+            (_, Some(Target::Controller(k))) => controller == Some(*k),
+            (OperatorAction::Supply | OperatorAction::Controller, None) => true,
+            _ => false,
+        };
+    if cue {
+        // A cue while one is open is the same occurrence (an alarm that
+        // rises on both axes at once, say).
+        if p.since.is_none() && !in_force {
+            p.since = Some(t);
+            p.occurrences += 1;
+            p.cues.push((t, None));
+            c.verdict = Verdict::Watching;
+            c.measured = format!("occurrence {} since {t:.2} s", p.occurrences);
+        }
+    } else if response {
+        if let Some(t0) = p.since {
+            let took = t - t0;
+            if took <= within + 1e-9 {
+                answered_a_cue = true;
+                if took < human::REACTION_FLOOR && *by != OperatorAction::Acknowledge {
+                    raised.push((
+                        format!(
+                            "{} {took:.2} s after its cue: quicker than a person reacts ({} s)",
+                            by.name(),
+                            human::REACTION_FLOOR
+                        ),
+                        true,
+                    ));
+                }
+                p.since = None;
+                p.answered += 1;
+                p.slowest = p.slowest.max(took);
+                if let Some(cue) = p.cues.last_mut() {
+                    cue.1 = Some(took);
+                }
+                c.verdict = Verdict::Passed;
+                let what = if *by == OperatorAction::Acknowledge { "acknowledged" } else { "done" };
+                c.measured =
+                    format!("{what} {} of {} in time, the slowest after {:.2} s", p.answered, p.occurrences, p.slowest);
+            }
+        } else if p.occurrences == 0 && early == Early::Fail && *by != OperatorAction::Acknowledge {
+            // Acknowledging before an alarm is judged as a blind action
+            // (a flag) instead: another alarm may have been up.
+            c.verdict = Verdict::Failed;
+            c.measured = format!("early: done at {t:.2} s, before its cue");
+        }
+    }
+    answered_a_cue
+}
+
+/// A `command` criterion: the trainee's command on its channel that achieves the target by
+/// the deadline starts its watch; another command replaces it.
+fn command(c: &mut Graded, t: f64, e: &Event) {
+    let Goal::Command { channel, shape, amplitude, frequency, tolerance, by, .. } = &c.goal else { return };
+    let p = &mut c.progress;
+    let Event::Command { channel: ch, waveform: w } = e.inner() else { return };
+    if ch != channel {
+        return;
+    }
+    let achieved = achieves(w, *shape, *amplitude, *frequency, *tolerance);
+    match (achieved, p.since) {
+        // The same target again: still in force since it was first given.
+        (true, Some(_)) => {}
+        (true, None) if t <= *by + 1e-9 => {
+            p.since = Some(t);
+            c.verdict = Verdict::Watching;
+            c.measured = format!("commanded at {t:.2} s");
+        }
+        (true, None) => c.measured = format!("commanded at {t:.2} s, after the deadline"),
+        (false, Some(_)) => {
+            // Replaced before it had run long enough: start again (or fail at
+            // the deadline).
+            p.since = None;
+            c.verdict = Verdict::Waiting;
+            c.measured = format!("replaced at {t:.2} s");
+        }
+        (false, None) => {}
+    }
+}
+
+/// A `steps` criterion: a new command on a channel ends the watch of its last step (the
+/// trainee's own, too soon, fails it) and, a step of the trainee's, starts the next.
+fn steps(c: &mut Graded, now: &Moment<'_>, e: &Event) {
+    let last = now.last;
+    let p = &mut c.progress;
+    let Event::Command { channel, waveform } = e.inner() else { return };
+    // The same step or hold again changes no commanded value: the step
+    // under way goes on being watched (given again, it proves nothing).
+    let same = matches!(waveform.shape, Shape::Step | Shape::Hold)
+        && p.commanded
+            .iter()
+            .any(|(ch, w)| ch == channel && crate::sim::waveform::Waveform { start: w.start, ..*waveform } == *w);
+    p.commanded.retain(|(ch, _)| ch != channel);
+    p.commanded.push((*channel, *waveform));
+    if same {
+        return;
+    }
+    p.stepping.retain(|(ch, _)| ch != channel);
+    // A new command on a channel ends the watch of its last step; the
+    // trainee's own, before the step can be judged, fails it.
+    let cut: Vec<StepWatch> = p.watches.iter().filter(|w| w.channel == *channel).cloned().collect();
+    p.watches.retain(|w| w.channel != *channel);
+    for w in cut {
+        let span = w.t.last().copied().unwrap_or(0.0);
+        if e.by_operator() && span + 1e-9 < STEP_MIN_WINDOW && c.verdict != Verdict::Failed {
+            c.progress.judged += 1;
+            c.verdict = Verdict::Failed;
+            c.measured = format!(
+                "step {} ({:+.2}° at {:.2} s) cut short by your next command after {span:.2} s: a step must run {STEP_MIN_WINDOW} s to be judged",
+                c.progress.judged, w.size, w.t0
+            );
+        } else {
+            Grader::judge(c, &w);
+        }
+    }
+    let p = &mut c.progress;
+    if e.by_operator() && matches!(waveform.shape, Shape::Step | Shape::Square | Shape::Hold) && channel.unit() == "deg"
+    {
+        // Steps are found in the commanded angle: from its value before this
+        // command (a square's later edges follow the same way; a hold is a
+        // step to its level).
+        p.stepping.push((*channel, last.map_or(0.0, |l| columns(*channel, &l).0)));
+    }
+}
+
 /// Something that happened, in time order with the samples.
 enum Happening<'a> {
     Event(&'a Event),
@@ -986,9 +1148,8 @@ impl Grader {
             self.faults.apply(e);
         }
         self.watch_actions(t, h);
-        let last = self.last;
-        let early = self.rules.early;
-        let (supply, controller) = (self.supply, self.controller);
+        let now =
+            Moment { t, h, last: self.last, early: self.rules.early, supply: self.supply, controller: self.controller };
         // Flags the criteria raise (an answer quicker than a reaction), and whether a
         // switch of the trainee's answered a cue.
         let mut raised: Vec<(String, bool)> = Vec::new();
@@ -997,146 +1158,11 @@ impl Grader {
             if c.settled() {
                 continue;
             }
-            let p = &mut c.progress;
             match (&c.goal, h) {
-                (Goal::Respond { to, by, target, within }, _) => {
-                    let cue = match (to, h) {
-                        (Stimulus::Alarm(name), Happening::Alarm(k)) => name.is_none_or(|n| n == k.name()),
-                        (Stimulus::Fault(class), Happening::Event(e)) => class.matches(e),
-                        _ => false,
-                    };
-                    let response = matches!(h, Happening::Event(e)
-                    if e.by_operator()
-                    && OperatorAction::of(e) == Some(*by)
-                    && target.is_none_or(|want| match (want, e.inner()) {
-                        (Target::Supply(k), Event::Supply(s)) => k == *s,
-                        (Target::Controller(k), Event::Controller(s)) => k == *s,
-                        _ => false,
-                    }));
-                    // A switch the trainee made for an earlier cue still in force answers a
-                    // later one (the supply-low alarm of the second actuator, after the
-                    // switch the first one's asked for).
-                    let in_force = p.answered > 0
-                        && match (by, target) {
-                            (_, Some(Target::Supply(k))) => supply == Some(*k),
-                            (_, Some(Target::Controller(k))) => controller == Some(*k),
-                            (OperatorAction::Supply | OperatorAction::Controller, None) => true,
-                            _ => false,
-                        };
-                    if cue {
-                        // A cue while one is open is the same occurrence (an alarm that
-                        // rises on both axes at once, say).
-                        if p.since.is_none() && !in_force {
-                            p.since = Some(t);
-                            p.occurrences += 1;
-                            p.cues.push((t, None));
-                            c.verdict = Verdict::Watching;
-                            c.measured = format!("occurrence {} since {t:.2} s", p.occurrences);
-                        }
-                    } else if response {
-                        if let Some(t0) = p.since {
-                            let took = t - t0;
-                            if took <= within + 1e-9 {
-                                answered_a_cue = true;
-                                if took < human::REACTION_FLOOR && *by != OperatorAction::Acknowledge {
-                                    raised.push((
-                                        format!(
-                                            "{} {took:.2} s after its cue: quicker than a person reacts ({} s)",
-                                            by.name(),
-                                            human::REACTION_FLOOR
-                                        ),
-                                        true,
-                                    ));
-                                }
-                                p.since = None;
-                                p.answered += 1;
-                                p.slowest = p.slowest.max(took);
-                                if let Some(cue) = p.cues.last_mut() {
-                                    cue.1 = Some(took);
-                                }
-                                c.verdict = Verdict::Passed;
-                                let what = if *by == OperatorAction::Acknowledge { "acknowledged" } else { "done" };
-                                c.measured = format!(
-                                    "{what} {} of {} in time, the slowest after {:.2} s",
-                                    p.answered, p.occurrences, p.slowest
-                                );
-                            }
-                        } else if p.occurrences == 0 && early == Early::Fail && *by != OperatorAction::Acknowledge {
-                            // Acknowledging before an alarm is judged as a blind action
-                            // (a flag) instead: another alarm may have been up.
-                            c.verdict = Verdict::Failed;
-                            c.measured = format!("early: done at {t:.2} s, before its cue");
-                        }
-                    }
-                }
-                (Goal::Command { channel, shape, amplitude, frequency, tolerance, by, .. }, Happening::Event(e))
-                    if e.by_operator() =>
-                {
-                    let Event::Command { channel: ch, waveform: w } = e.inner() else { continue };
-                    if ch != channel {
-                        continue;
-                    }
-                    let achieved = achieves(w, *shape, *amplitude, *frequency, *tolerance);
-                    match (achieved, p.since) {
-                        // The same target again: still in force since it was first given.
-                        (true, Some(_)) => {}
-                        (true, None) if t <= *by + 1e-9 => {
-                            p.since = Some(t);
-                            c.verdict = Verdict::Watching;
-                            c.measured = format!("commanded at {t:.2} s");
-                        }
-                        (true, None) => c.measured = format!("commanded at {t:.2} s, after the deadline"),
-                        (false, Some(_)) => {
-                            // Replaced before it had run long enough: start again (or fail at
-                            // the deadline).
-                            p.since = None;
-                            c.verdict = Verdict::Waiting;
-                            c.measured = format!("replaced at {t:.2} s");
-                        }
-                        (false, None) => {}
-                    }
-                }
+                (Goal::Respond { .. }, _) => answered_a_cue |= respond(c, &now, &mut raised),
+                (Goal::Command { .. }, Happening::Event(e)) if e.by_operator() => command(c, t, e),
                 (Goal::Steps { .. }, Happening::Event(e)) if matches!(e.inner(), Event::Command { .. }) => {
-                    let Event::Command { channel, waveform } = e.inner() else { continue };
-                    // The same step or hold again changes no commanded value: the step
-                    // under way goes on being watched (given again, it proves nothing).
-                    let same = matches!(waveform.shape, Shape::Step | Shape::Hold)
-                        && p.commanded.iter().any(|(ch, w)| {
-                            ch == channel && crate::sim::waveform::Waveform { start: w.start, ..*waveform } == *w
-                        });
-                    p.commanded.retain(|(ch, _)| ch != channel);
-                    p.commanded.push((*channel, *waveform));
-                    if same {
-                        continue;
-                    }
-                    p.stepping.retain(|(ch, _)| ch != channel);
-                    // A new command on a channel ends the watch of its last step; the
-                    // trainee's own, before the step can be judged, fails it.
-                    let cut: Vec<StepWatch> = p.watches.iter().filter(|w| w.channel == *channel).cloned().collect();
-                    p.watches.retain(|w| w.channel != *channel);
-                    for w in cut {
-                        let span = w.t.last().copied().unwrap_or(0.0);
-                        if e.by_operator() && span + 1e-9 < STEP_MIN_WINDOW && c.verdict != Verdict::Failed {
-                            c.progress.judged += 1;
-                            c.verdict = Verdict::Failed;
-                            c.measured = format!(
-                                "step {} ({:+.2}° at {:.2} s) cut short by your next command after {span:.2} s: a step must run {STEP_MIN_WINDOW} s to be judged",
-                                c.progress.judged, w.size, w.t0
-                            );
-                        } else {
-                            Self::judge(c, &w);
-                        }
-                    }
-                    let p = &mut c.progress;
-                    if e.by_operator()
-                        && matches!(waveform.shape, Shape::Step | Shape::Square | Shape::Hold)
-                        && channel.unit() == "deg"
-                    {
-                        // Steps are found in the commanded angle: from its value before this
-                        // command (a square's later edges follow the same way; a hold is a
-                        // step to its level).
-                        p.stepping.push((*channel, last.map_or(0.0, |l| columns(*channel, &l).0)));
-                    }
+                    steps(c, &now, e);
                 }
                 _ => {}
             }

@@ -6,15 +6,19 @@
 use std::fmt;
 
 use crate::operation::authority::Role;
-use crate::operation::command::Command;
+use crate::operation::command::{Command, When};
 use crate::sim::pacing::Rate;
 
 /// What a command reaches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reach {
-    /// The plant: a command, a switch, a fault, an acknowledgement, a reset, a restore, what
-    /// is armed. It needs the control of the session.
+    /// The plant now: a command, a switch, a fault, an acknowledgement, the motor's time, a
+    /// malfunction fired now. It needs the control of the session, and a lesson's briefing
+    /// refuses it ([`Command::moves_the_plant`]).
     Plant,
+    /// The run's course: a reset, a restore, a rewind, a load cancelled, what is armed, the
+    /// lesson's start. It needs the control of the session.
+    Course,
     /// How time runs (freeze, rate): the control of the session, and a served rate's cap.
     Pacing,
     /// Only what the console shows or annotates: the armed list, a snapshot's name, a mark, a
@@ -29,6 +33,14 @@ pub enum Reach {
 }
 
 impl Command {
+    /// Whether it acts on the plant or its alarms now (a command, a switch, a fault, an
+    /// acknowledgement, motor time): what a lesson's briefing refuses. Relative commands
+    /// are resolved first.
+    #[must_use]
+    pub fn moves_the_plant(&self) -> bool {
+        self.reach() == Reach::Plant
+    }
+
     /// What the command reaches (see [`Reach`]).
     #[must_use]
     pub fn reach(&self) -> Reach {
@@ -44,13 +56,14 @@ impl Command {
             | Command::TogglePump(_)
             | Command::MotorTime(_)
             | Command::Acknowledge
-            | Command::Reset
+            | Command::Arm { when: When::Now, .. } => Reach::Plant,
+            Command::Reset
             | Command::Restore(_)
             | Command::Rewind(_)
             | Command::CancelLoad
             | Command::Arm { .. }
             | Command::Disarm(_)
-            | Command::Start => Reach::Plant,
+            | Command::Start => Reach::Course,
             Command::Freeze(_) | Command::ToggleFreeze | Command::Rate(_) => Reach::Pacing,
             Command::Armed | Command::Snapshot(_) | Command::Mark(_) | Command::Seek(_) | Command::Note(_) => {
                 Reach::Look
@@ -128,7 +141,7 @@ pub fn remote_rule(
             }
             true
         }
-        Reach::Plant => true,
+        Reach::Plant | Reach::Course => true,
     };
     // The lesson's privileges (faults, the clock) are the instructor's whoever has control;
     // control decides who drives the plant among the commands a trainee may give.

@@ -91,17 +91,10 @@ pub struct Session {
     rewind: VecDeque<Kept>,
     scenario: Option<ScenarioInfo>,
     grader: Option<Grader>,
-    debrief: Option<PathBuf>,
-    debrief_writer: Option<std::sync::Arc<dyn DebriefWriter>>,
-    debrief_dir: Option<PathBuf>,
     watcher: Option<Box<dyn RunWatcher>>,
     wall_clock: Option<SharedClock>,
-    last_recording: Option<PathBuf>,
-    auto_debrief: bool,
     pacer: Pacer,
     messages: VecDeque<String>,
-    record_dir: PathBuf,
-    records: u32,
     last_report: PaceReport,
     params_source: String,
     /// The authority of this console's commands (a lesson opens as the trainee's).
@@ -124,11 +117,43 @@ pub struct Session {
     loading: Option<Box<Loading>>,
     /// The lesson runs its own model answer: a demonstration, which grades no one.
     demonstration: bool,
-    /// The lesson's end leaves its debrief as a job (a server's sessions).
-    defer_debrief: bool,
-    debrief_job: Option<DebriefJob>,
     /// The events log and the checkpoint written as it goes, and the writes that failed.
     files: files::Files,
+    /// Where the debrief goes, who writes it, and the one written.
+    debriefs: Debriefs,
+    /// Where recordings go, how many were made, and the last one.
+    recordings: Recordings,
+}
+
+/// A session's debriefs: the face's writer and the folder it writes to, whether a lesson's end
+/// writes one (or leaves it as a job, on a server), and the one written.
+struct Debriefs {
+    writer: Option<std::sync::Arc<dyn DebriefWriter>>,
+    dir: Option<PathBuf>,
+    auto: bool,
+    deferred: bool,
+    job: Option<DebriefJob>,
+    written: Option<PathBuf>,
+}
+
+impl Default for Debriefs {
+    fn default() -> Self {
+        Self { writer: None, dir: None, auto: true, deferred: false, job: None, written: None }
+    }
+}
+
+/// A session's recordings: the folder an unnamed one goes to, how many were numbered, the
+/// last one (which the debrief names).
+struct Recordings {
+    dir: PathBuf,
+    count: u32,
+    last: Option<PathBuf>,
+}
+
+impl Default for Recordings {
+    fn default() -> Self {
+        Self { dir: PathBuf::from("."), count: 0, last: None }
+    }
 }
 
 pub use files::CHECKPOINT_EVERY;
@@ -207,17 +232,10 @@ impl Session {
             rewind: VecDeque::new(),
             scenario: None,
             grader: None,
-            debrief: None,
-            debrief_writer: None,
-            debrief_dir: None,
             watcher: None,
             wall_clock: None,
-            last_recording: None,
-            auto_debrief: true,
             pacer: Pacer::new(Rate::Factor(1.0)),
             messages: VecDeque::new(),
-            record_dir: PathBuf::from("."),
-            records: 0,
             last_report: PaceReport::default(),
             role: Role::Instructor,
             briefing: false,
@@ -229,9 +247,9 @@ impl Session {
             trainee: None,
             timeline: None,
             demonstration: false,
-            defer_debrief: false,
-            debrief_job: None,
             files: files::Files::default(),
+            debriefs: Debriefs::default(),
+            recordings: Recordings::default(),
         };
         s.keep_rewind_point();
         s
@@ -275,12 +293,12 @@ impl Session {
     /// The recording under way, or else the last one made (the one a failure stopped, say).
     #[must_use]
     pub fn last_recording(&self) -> Option<&Path> {
-        self.last_recording.as_deref()
+        self.recordings.last.as_deref()
     }
 
     /// Where recordings without a name go.
     pub fn set_record_dir(&mut self, dir: &Path) {
-        self.record_dir = dir.to_path_buf();
+        self.recordings.dir = dir.to_path_buf();
     }
 
     /// The engine.

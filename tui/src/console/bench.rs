@@ -16,6 +16,7 @@ use ratatui::widgets::{Axis as ChartAxis, Block, Chart, Clear, Dataset, GraphTyp
 use tvc_core::analysis::signals::{self, Row, Signal};
 use tvc_core::analysis::spectrum::{self, Spectrum};
 use tvc_core::analysis::window;
+use tvc_core::history::History;
 use tvc_faces::Driven;
 
 use super::App;
@@ -192,7 +193,21 @@ pub fn draw<S: Driven>(app: &App<S>, bench: &Bench, f: &mut Frame, area: Rect) {
     let ks = app.session.params().flexseal.spring_rate;
     let [plots, table] = Layout::vertical([Constraint::Min(8), Constraint::Length(7)]).areas(area);
     let [xy, spec] = Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(plots);
-    let focus = |slot| if bench.slot == slot { Style::new().yellow().bold() } else { Style::new() };
+    draw_xy(bench, &rows, ks, f, xy);
+    draw_spectrum(bench, &rows, ks, f, spec);
+    draw_cursors(h, bench, ks, f, table);
+    draw_picker(bench, f, area);
+}
+
+/// The title style of a slot: the one the picker fills is lit.
+fn focus(bench: &Bench, slot: Slot) -> Style {
+    if bench.slot == slot { Style::new().yellow().bold() } else { Style::new() }
+}
+
+/// y against x over the window, in four quarters coloured from blue to red, with the loop's
+/// area (per cycle: the energy a hysteresis loop dissipates).
+fn draw_xy(bench: &Bench, rows: &[Row], ks: f64, f: &mut Frame, xy: Rect) {
+    let focus = |slot| focus(bench, slot);
     // XY, in four quarters of the window.
     let (sx, sy) = (signals::find(&bench.x), signals::find(&bench.y));
     if let (Some(sx), Some(sy)) = (&sx, &sy) {
@@ -249,6 +264,11 @@ pub fn draw<S: Driven>(app: &App<S>, bench: &Bench, f: &mut Frame, area: Rect) {
             .legend_position(None);
         f.render_widget(chart, xy);
     }
+}
+
+/// The amplitude spectrum of a signal over the window, with its peak.
+fn draw_spectrum(bench: &Bench, rows: &[Row], ks: f64, f: &mut Frame, spec: Rect) {
+    let focus = |slot| focus(bench, slot);
     // The spectrum.
     if let Some(s) = signals::find(&bench.spectrum) {
         let values: Vec<f64> = rows.iter().map(|r| s.value(r, ks)).collect();
@@ -303,6 +323,10 @@ pub fn draw<S: Driven>(app: &App<S>, bench: &Bench, f: &mut Frame, area: Rect) {
             ),
         }
     }
+}
+
+/// The A and B cursors, and each signal's figures between them.
+fn draw_cursors(h: &History, bench: &Bench, ks: f64, f: &mut Frame, table: Rect) {
     // The cursors.
     let mut lines = vec![Line::from(match (bench.a, bench.b) {
         (Some(a), Some(b)) => format!("A {a:.3} s  B {b:.3} s  Δt {:.4} s", b - a),
@@ -339,6 +363,10 @@ pub fn draw<S: Driven>(app: &App<S>, bench: &Bench, f: &mut Frame, area: Rect) {
     }
     let hint = format!(" workbench · Tab slot ({}) · Enter pick · ( ) cursors A B · Esc close ", bench.slot.name());
     f.render_widget(Paragraph::new(lines).block(Block::bordered().title(" cursors ").title_bottom(hint)), table);
+}
+
+/// The signal picker over the workbench, while a slot is being filled.
+fn draw_picker(bench: &Bench, f: &mut Frame, area: Rect) {
     if let Some((q, i)) = &bench.picking {
         let found = signals::search(q);
         let height = u16::try_from(found.len().min(14) + 3).unwrap_or(17).min(area.height);

@@ -362,29 +362,6 @@ impl<S: Driven> App<S> {
                     }
                 }
             }
-            Action::View(ViewChange::ToggleCampaign) => {
-                if self.campaign.is_some() {
-                    self.campaign_shown = !self.campaign_shown;
-                } else {
-                    self.campaign_shown = false;
-                    self.session
-                        .tell("no campaign: open one with tvc --campaign DIR (written by tvc campaign --out DIR)");
-                }
-            }
-            Action::View(ViewChange::ToggleWorkbench) => {
-                self.bench = if self.bench.is_some() { None } else { Some(bench::Bench::default()) };
-            }
-            Action::View(ViewChange::Quit) => self.quit = true,
-            Action::View(ViewChange::ToggleHelp) => self.help = !self.help,
-            Action::View(ViewChange::ToggleLesson) => {
-                if self.session.board().lesson.is_some() {
-                    self.lesson_view = !self.lesson_view;
-                } else {
-                    self.lesson_view = false;
-                    self.session.tell("no lesson loaded: open a lesson file (tvc LESSON.toml)");
-                }
-            }
-            Action::View(ViewChange::OpenCommandLine) => self.input = Some(String::new()),
             Action::Type(c) => {
                 if let Some(s) = &mut self.input
                     && s.chars().count() < MAX_LINE
@@ -408,65 +385,6 @@ impl<S: Driven> App<S> {
                 let reply = self.session.execute(c);
                 self.follow(reply);
             }
-            Action::View(
-                v @ (ViewChange::ToggleChartPause
-                | ViewChange::Scroll(_)
-                | ViewChange::Cursor(_)
-                | ViewChange::ChartsToStart
-                | ViewChange::ChartsToLive
-                | ViewChange::Zoom(_)),
-            ) => {
-                if let Ok(Some(said)) = self.charts.key(v, self.chart_span()) {
-                    self.session.tell(said);
-                }
-            }
-            Action::View(ViewChange::ToggleAutoscale) => {
-                self.autoscale = !self.autoscale;
-                self.session.tell(if self.autoscale {
-                    "charts autoscale to their data"
-                } else {
-                    "charts on fixed physical ranges"
-                });
-            }
-            Action::View(ViewChange::NextLogFilter) => {
-                self.log_filter = self.log_filter.next();
-                self.log_scroll = 0;
-                self.session.tell(format!("event log: {}", self.log_filter.name()));
-            }
-            Action::View(ViewChange::ScrollLog(n)) => {
-                self.log_scroll = self.log_scroll.saturating_add_signed(n as isize);
-            }
-            Action::View(ViewChange::DefaultWindow) => {
-                self.charts.set_window(DEFAULT_WINDOW);
-                self.autoscale = true;
-                self.session.tell(format!("chart window {DEFAULT_WINDOW} s, autoscale (the default)"));
-            }
-            Action::View(ViewChange::Reset) => match self.reset.press() {
-                ResetPress::Reset => {
-                    let reply = self.session.execute(Command::Reset);
-                    self.follow(reply);
-                }
-                ResetPress::Ask => {
-                    let prompt = self.session.reset_prompt();
-                    self.session.tell(prompt);
-                }
-            },
-            Action::View(ViewChange::NextChannels) => {
-                self.channels = match self.channels {
-                    ChannelSet::CurrentsAndSupply => ChannelSet::SpoolsAndFlows,
-                    ChannelSet::SpoolsAndFlows => ChannelSet::CurrentsAndSupply,
-                }
-            }
-            Action::View(ViewChange::ToggleExpert) => self.expert = !self.expert,
-            Action::View(ViewChange::ToggleClass) => {
-                tvc_faces::driven::toggle_class(&mut self.session, &mut self.class_view, "tvc");
-            }
-            Action::View(ViewChange::NextTrainee(step)) => {
-                if tvc_faces::driven::follow_next(&mut self.session, step, "tvc") {
-                    self.charts.live();
-                }
-            }
-            Action::View(ViewChange::ToggleControl) => tvc_faces::driven::toggle_control(&mut self.session, "tvc"),
             Action::Menu(step) => {
                 let n = tvc_core::malfunctions().len();
                 self.menu = (self.menu as i64 + i64::from(step)).rem_euclid(n as i64) as usize;
@@ -485,6 +403,93 @@ impl<S: Driven> App<S> {
                     );
                 }
             }
+            Action::View(v) => self.view(v),
+        }
+    }
+
+    /// A key that changes what this console shows (the chart window's keys by its rule).
+    fn view(&mut self, v: ViewChange) {
+        match v {
+            ViewChange::ToggleCampaign => {
+                if self.campaign.is_some() {
+                    self.campaign_shown = !self.campaign_shown;
+                } else {
+                    self.campaign_shown = false;
+                    self.session
+                        .tell("no campaign: open one with tvc --campaign DIR (written by tvc campaign --out DIR)");
+                }
+            }
+            ViewChange::ToggleWorkbench => {
+                self.bench = if self.bench.is_some() { None } else { Some(bench::Bench::default()) };
+            }
+            ViewChange::Quit => self.quit = true,
+            ViewChange::ToggleHelp => self.help = !self.help,
+            ViewChange::ToggleLesson => {
+                if self.session.board().lesson.is_some() {
+                    self.lesson_view = !self.lesson_view;
+                } else {
+                    self.lesson_view = false;
+                    self.session.tell("no lesson loaded: open a lesson file (tvc LESSON.toml)");
+                }
+            }
+            ViewChange::OpenCommandLine => self.input = Some(String::new()),
+            v @ (ViewChange::ToggleChartPause
+            | ViewChange::Scroll(_)
+            | ViewChange::Cursor(_)
+            | ViewChange::ChartsToStart
+            | ViewChange::ChartsToLive
+            | ViewChange::Zoom(_)) => {
+                if let Ok(Some(said)) = self.charts.key(v, self.chart_span()) {
+                    self.session.tell(said);
+                }
+            }
+            ViewChange::ToggleAutoscale => {
+                self.autoscale = !self.autoscale;
+                self.session.tell(if self.autoscale {
+                    "charts autoscale to their data"
+                } else {
+                    "charts on fixed physical ranges"
+                });
+            }
+            ViewChange::NextLogFilter => {
+                self.log_filter = self.log_filter.next();
+                self.log_scroll = 0;
+                self.session.tell(format!("event log: {}", self.log_filter.name()));
+            }
+            ViewChange::ScrollLog(n) => {
+                self.log_scroll = self.log_scroll.saturating_add_signed(n as isize);
+            }
+            ViewChange::DefaultWindow => {
+                self.charts.set_window(DEFAULT_WINDOW);
+                self.autoscale = true;
+                self.session.tell(format!("chart window {DEFAULT_WINDOW} s, autoscale (the default)"));
+            }
+            ViewChange::Reset => match self.reset.press() {
+                ResetPress::Reset => {
+                    let reply = self.session.execute(Command::Reset);
+                    self.follow(reply);
+                }
+                ResetPress::Ask => {
+                    let prompt = self.session.reset_prompt();
+                    self.session.tell(prompt);
+                }
+            },
+            ViewChange::NextChannels => {
+                self.channels = match self.channels {
+                    ChannelSet::CurrentsAndSupply => ChannelSet::SpoolsAndFlows,
+                    ChannelSet::SpoolsAndFlows => ChannelSet::CurrentsAndSupply,
+                }
+            }
+            ViewChange::ToggleExpert => self.expert = !self.expert,
+            ViewChange::ToggleClass => {
+                tvc_faces::driven::toggle_class(&mut self.session, &mut self.class_view, "tvc");
+            }
+            ViewChange::NextTrainee(step) => {
+                if tvc_faces::driven::follow_next(&mut self.session, step, "tvc") {
+                    self.charts.live();
+                }
+            }
+            ViewChange::ToggleControl => tvc_faces::driven::toggle_control(&mut self.session, "tvc"),
         }
     }
 }

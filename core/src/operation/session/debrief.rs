@@ -60,13 +60,13 @@ impl Session {
             self.engine.note(&m);
             self.say(m);
         }
-        if lesson && self.auto_debrief && self.defer_debrief {
+        if lesson && self.debriefs.auto && self.debriefs.deferred {
             // Taken now, drawn by whoever runs the job (a server, outside the lock).
             match self.prepare_debrief() {
-                Ok(job) => self.debrief_job = Some(job),
+                Ok(job) => self.debriefs.job = Some(job),
                 Err(e) => self.say(format!("debrief not written: {e}")),
             }
-        } else if lesson && self.auto_debrief {
+        } else if lesson && self.debriefs.auto {
             match self.write_debrief() {
                 Ok(path) => self.say(format!("debrief written to {}", path.display())),
                 Err(e) => self.say(format!("debrief not written: {e}")),
@@ -77,29 +77,29 @@ impl Session {
     /// Whether the end of a lesson writes its debrief (on by default; a headless run without
     /// a recording turns it off).
     pub fn set_auto_debrief(&mut self, on: bool) {
-        self.auto_debrief = on;
+        self.debriefs.auto = on;
     }
 
     /// Whether the debrief at a lesson's end is left as a job ([`Session::take_debrief_job`])
     /// for the caller to run outside whatever lock holds the session (a server's), instead
     /// of being drawn in the tick that ends the lesson.
     pub fn set_defer_debrief(&mut self, on: bool) {
-        self.defer_debrief = on;
+        self.debriefs.deferred = on;
     }
 
     /// The debrief job the lesson's end left, if any.
     pub fn take_debrief_job(&mut self) -> Option<DebriefJob> {
-        self.debrief_job.take()
+        self.debriefs.job.take()
     }
 
     /// Install what writes the debrief (a face's: the core draws nothing).
     pub fn set_debrief_writer(&mut self, writer: std::sync::Arc<dyn DebriefWriter>) {
-        self.debrief_writer = Some(writer);
+        self.debriefs.writer = Some(writer);
     }
 
     /// Where a debrief goes when nothing was recorded (else the writer's default folder).
     pub fn set_debrief_dir(&mut self, dir: &Path) {
-        self.debrief_dir = Some(dir.to_path_buf());
+        self.debriefs.dir = Some(dir.to_path_buf());
     }
 
     /// Write the debrief beside the recording (the one running, or the last one made), or in
@@ -110,7 +110,7 @@ impl Session {
     pub fn write_debrief(&mut self) -> std::io::Result<PathBuf> {
         let written = self.prepare_debrief()?();
         if written.is_err() {
-            self.debrief = None;
+            self.debriefs.written = None;
         }
         written
     }
@@ -121,13 +121,14 @@ impl Session {
     /// # Errors
     /// No writer is installed.
     pub fn prepare_debrief(&mut self) -> std::io::Result<DebriefJob> {
-        let Some(writer) = self.debrief_writer.clone() else {
+        let Some(writer) = self.debriefs.writer.clone() else {
             return Err(std::io::Error::other("no debrief writer in this face"));
         };
-        let recording = self.engine.recording().map(|r| r.path().to_path_buf()).or_else(|| self.last_recording.clone());
+        let recording =
+            self.engine.recording().map(|r| r.path().to_path_buf()).or_else(|| self.recordings.last.clone());
         // A debrief this run wrote before is written again where it is (the end's, then
         // the station's at shutdown, over the whole run).
-        let own = self.debrief.as_ref().and_then(|p| {
+        let own = self.debriefs.written.as_ref().and_then(|p| {
             let name = p.file_name()?.to_str()?.strip_suffix("-debrief.md")?.to_string();
             Some((p.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf), name))
         });
@@ -144,7 +145,7 @@ impl Session {
                         .chars()
                         .map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
                         .collect();
-                    let dir = self.debrief_dir.clone().unwrap_or_else(|| writer.default_dir());
+                    let dir = self.debriefs.dir.clone().unwrap_or_else(|| writer.default_dir());
                     let mut stem = format!("tvc-{}", slug.trim_matches('-'));
                     for part in [self.trainee.clone().unwrap_or_default(), writer.stamp()] {
                         let part: String =
@@ -159,7 +160,7 @@ impl Session {
         };
         // Names never collide: a debrief this session wrote before is written again over the
         // whole run; another run's (two ending in the same second) is never overwritten.
-        let mine = |s: &str| self.debrief.as_ref().is_some_and(|p| p.ends_with(format!("{s}-debrief.md")));
+        let mine = |s: &str| self.debriefs.written.as_ref().is_some_and(|p| p.ends_with(format!("{s}-debrief.md")));
         let mut stem = stem;
         let base = stem.clone();
         let mut n = 1;
@@ -167,7 +168,7 @@ impl Session {
             n += 1;
             stem = format!("{base}-{n}");
         }
-        self.debrief = Some(dir.join(format!("{stem}-debrief.md")));
+        self.debriefs.written = Some(dir.join(format!("{stem}-debrief.md")));
         Ok(writer.prepare(self, &dir, &stem))
     }
 
@@ -177,7 +178,7 @@ impl Session {
     pub fn lesson_outcome(&self) -> Option<(bool, String)> {
         self.grader.as_ref().filter(|g| g.finished())?;
         let (passed, _) = self.graded_attempt()?;
-        let debrief = self.debrief.as_ref().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
+        let debrief = self.debriefs.written.as_ref().map_or(String::new(), |p| format!(" · debrief {}", p.display()));
         Some((passed, format!("{}{debrief}", self.grade_line()?)))
     }
 
@@ -213,6 +214,6 @@ impl Session {
     /// The debrief written at the end of the lesson, if one was.
     #[must_use]
     pub fn debrief(&self) -> Option<&Path> {
-        self.debrief.as_deref()
+        self.debriefs.written.as_deref()
     }
 }

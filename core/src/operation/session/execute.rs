@@ -153,16 +153,16 @@ impl Session {
         let Some(l) = self.loading.take() else { return Ok(None) };
         let (path, mut next) = (l.path, l.next);
         next.pacer.set_paused(true);
-        next.record_dir = std::mem::take(&mut self.record_dir);
-        next.debrief_writer = self.debrief_writer.take();
-        next.debrief_dir = self.debrief_dir.take();
+        next.recordings.dir = std::mem::take(&mut self.recordings.dir);
+        next.debriefs.writer = self.debriefs.writer.take();
+        next.debriefs.dir = self.debriefs.dir.take();
         next.wall_clock = self.wall_clock.take();
         next.lines = std::mem::take(&mut self.lines);
         next.messages = std::mem::take(&mut self.messages);
         if next.messages.back().is_some_and(|m| m.starts_with("loading ")) {
             next.messages.pop_back();
         }
-        next.records = self.records;
+        next.recordings.count = self.recordings.count;
         *self = *next;
         Ok(Some(Outcome::new(
             Effect::Jump,
@@ -505,7 +505,7 @@ impl Session {
             self.pacer.set_stop_time(Some(info.duration));
             self.grader = info.lesson.as_ref().and_then(Lesson::grader);
         }
-        self.debrief = None;
+        self.debriefs.written = None;
         self.keep_rewind_point();
         self.pacer.reanchor();
         Outcome::new(Jump, "reset to initial conditions")
@@ -556,11 +556,11 @@ impl Session {
             ));
         };
         let path = name.unwrap_or_else(|| {
-            self.records += 1;
-            self.record_dir.join(format!("tvc-recording-{:03}.csv", self.records))
+            self.recordings.count += 1;
+            self.recordings.dir.join(format!("tvc-recording-{:03}.csv", self.recordings.count))
         });
         self.engine.start_recording(&path, clock).map_err(|e| CommandError::Failed(e.to_string()))?;
-        self.last_recording = Some(path.clone());
+        self.recordings.last = Some(path.clone());
         // The event log goes beside the CSV as it is logged (the console shows it
         // collapsed), so a program killed mid-run leaves both.
         self.open_events_log(&path);
