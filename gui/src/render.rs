@@ -13,7 +13,9 @@
 use std::path::{Path, PathBuf};
 
 #[cfg(feature = "render")]
-use egui_kittest::Harness;
+use egui_kittest::{Harness, HarnessBuilder};
+#[cfg(feature = "render")]
+use tvc_faces::Driven;
 #[cfg(feature = "render")]
 use tvc_faces::clock::ManualClock;
 use tvc_faces::render::{SizeForm, parse_size};
@@ -94,6 +96,30 @@ pub struct Shot<'a> {
 #[cfg(feature = "render")]
 const SETTLING_FRAMES: usize = 8;
 
+/// A test harness of the console filling the window, as eframe hands it one: the console
+/// draws into a root `Ui` over the whole viewport (not into the harness's own framed `Ui`,
+/// eight points in), and its fonts are in before the first frame.
+///
+/// Not kittest's eframe harness: that one turns on eframe's AccessKit bridge to the
+/// desktop's screen reader, and with it winit's Wayland and a D-Bus stack, sixty crates
+/// that neither the window (X11 and OpenGL) nor a test uses. The console's `frame` is all
+/// eframe's `App::ui` calls, so the pixels are the same.
+#[cfg(feature = "render")]
+pub fn console_harness<S: Driven + 'static>(
+    builder: HarnessBuilder<ConsoleApp<S>>,
+    app: ConsoleApp<S>,
+) -> Harness<'static, ConsoleApp<S>> {
+    builder.with_context_setup(crate::app::install_fonts).build_ui_state(
+        |ui, app| {
+            let ctx = ui.ctx().clone();
+            let whole = egui::UiBuilder::new().layer_id(egui::LayerId::background()).max_rect(ctx.viewport_rect());
+            let mut root = egui::Ui::new(ctx, egui::Id::new("tvc-console-window"), whole);
+            app.frame(&mut root);
+        },
+        app,
+    )
+}
+
 /// The console on the shot's session, its frames drawn and settled, ready to render (a
 /// test may query what it shows).
 ///
@@ -115,10 +141,7 @@ pub fn harness(shot: &Shot<'_>) -> Result<Harness<'static, ConsoleApp>, String> 
         }
     }
     let size = [shot.size.width as f32, shot.size.height as f32];
-    let mut harness = Harness::builder().with_size(size).wgpu().build_eframe(move |cc| {
-        crate::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let mut harness = console_harness(Harness::builder().with_size(size).wgpu(), app);
     harness.run_steps(SETTLING_FRAMES);
     Ok(harness)
 }

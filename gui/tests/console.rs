@@ -16,10 +16,7 @@ const FRAME: f64 = 1.0 / 60.0;
 fn console(config: &str) -> (Harness<'static, ConsoleApp>, ManualClock) {
     let clock = ManualClock::default();
     let app = ConsoleApp::on_config(config, Box::new(clock.clone()), Prefs::default()).expect("embedded config");
-    let h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     (h, clock)
 }
 
@@ -371,10 +368,7 @@ fn a_lesson_shows_its_criteria_as_they_are_judged() {
     session.run_headless(7.5).expect("run");
     let clock = ManualClock::default();
     let app = ConsoleApp::new(session, Box::new(clock.clone()), Prefs::default());
-    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let mut h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     frames(&mut h, &clock, 2);
     h.get_by_label_contains(
         "[watching] pump_failed rises: acknowledge within 3 s of each rising: occurrence 1 since 7.00 s",

@@ -13,10 +13,7 @@ fn scripted(lines: &[&str], seconds: f64, tab: Tab) -> Harness<'static, ConsoleA
     let mut app = ConsoleApp::on_config("flight", Box::new(clock.clone()), Prefs::default()).expect("flight");
     app.set_show_timing(false);
     app.set_tab(tab);
-    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let mut h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     for line in lines {
         h.state_mut().session_mut().run_line(line).expect(line);
     }
@@ -68,10 +65,7 @@ fn on_lesson(name: &str) -> (Harness<'static, ConsoleApp>, ManualClock) {
     let clock = ManualClock::default();
     let mut app = ConsoleApp::new(session, Box::new(clock.clone()), Prefs::default());
     app.set_show_timing(false);
-    let h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     (h, clock)
 }
 
@@ -132,10 +126,7 @@ fn a_reviewed_run_with_its_timeline() {
     let clock = ManualClock::default();
     let mut app = ConsoleApp::new(session, Box::new(clock.clone()), Prefs::default());
     app.set_show_timing(false);
-    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let mut h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     h.run();
     h.get_by_label_contains("review t = 21.000 / 21.000 s");
     h.get_by_label("review timeline");
@@ -178,10 +169,7 @@ fn the_campaign_tab_shows_the_heatmap_and_opens_a_case_beside_its_twin() {
     let app = ConsoleApp::on_config("flight", Box::new(ManualClock::default()), Prefs::default()).expect("flight");
     let mut app = app.with_campaign(view).expect("the worst case runs");
     app.set_show_timing(false);
-    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let mut h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     h.run();
     h.get_by_label("campaign of flight 5 Hz pitch sine");
     h.get_by_label("flcu: tm rock 1");
@@ -254,10 +242,7 @@ fn records_view_of_a_trainees_trend_and_a_lessons_statistics() {
         ConsoleApp::on_config("flight", Box::new(clock.clone()), Prefs::default()).expect("flight").with_records(view);
     app.set_show_timing(false);
     app.set_tab(Tab::Records);
-    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let mut h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     h.state_mut().session_mut().run_line("freeze").expect("freeze");
     h.run();
     // ada's runs, oldest first: the slowest reaction in time falls run by run (6.0, 4.5, 3.6,

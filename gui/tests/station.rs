@@ -33,10 +33,7 @@ fn instructor_console(server: &Running, tokens: &Tokens) -> Harness<'static, Con
     let remote = Remote::connect(&server.addr.to_string(), &token).expect("attaches");
     let mut app = ConsoleApp::new(remote, Box::new(ManualClock::default()), Prefs::default());
     app.set_show_timing(false);
-    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let mut h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     // The class arrives twice a second.
     let end = Instant::now() + Duration::from_secs(5);
     while h.state().session().class().len() < 2 {

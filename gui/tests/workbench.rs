@@ -17,10 +17,7 @@ fn workbench(lines: &[&str], seconds: f64, window: f64) -> (Harness<'static, Con
     app.set_show_timing(false);
     app.set_tab(Tab::Workbench);
     app.chart_view_mut().time.set_window(window);
-    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let mut h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     for line in lines {
         h.state_mut().session_mut().run_line(line).expect(line);
     }
@@ -68,10 +65,7 @@ fn the_flexseal_hysteresis_as_xy_beside_the_spectrum_of_the_error() {
     app.set_tab(Tab::Workbench);
     app.chart_view_mut().time.set_window(2.0);
     app.workbench_mut().load_layout(&layout);
-    let mut h = Harness::builder().with_size([1500.0, 950.0]).build_eframe(move |cc| {
-        tvc_gui::app::install_fonts(&cc.egui_ctx);
-        app
-    });
+    let mut h = tvc_gui::render::console_harness(Harness::builder().with_size([1500.0, 950.0]), app);
     h.state_mut().session_mut().run_line("sine tilt 1 1").expect("sine");
     advance(&mut h, &clock, 4.0);
     freeze(&mut h);
