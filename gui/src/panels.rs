@@ -292,7 +292,34 @@ pub fn briefing(ui: &mut egui::Ui, b: &Board) -> bool {
 }
 
 fn faults<S: Driven>(ui: &mut egui::Ui, session: &mut S, b: &Board, expert: bool) {
-    let mut command = None;
+    lesson_status(ui, b);
+    let mut command = schedule(ui, b);
+    ui.heading("faults");
+    // What this seat may not do is shown, greyed, not offered to be refused.
+    let may = !b.withheld.contains(&tvc_core::Privilege::Faults);
+    if !may {
+        ui.label(RichText::new(tvc_core::Privilege::Faults.reason()).weak().italics());
+    }
+    ui.add_enabled_ui(may, |ui| {
+        for axis in [Axis::Tilt, Axis::Rock] {
+            command = torque_motors(ui, b, axis).or(command.take());
+        }
+        ui.separator();
+        command = pumps(ui, b).or(command.take());
+        ui.separator();
+        command = transducers(ui, b).or(command.take());
+    });
+    if expert {
+        ui.separator();
+        ui.label("Open-loop currents: choose the open_loop controller and the tilt_current / rock_current channels.");
+    }
+    if let Some(c) = command {
+        let _reply = session.execute(c); // answered on the message line
+    }
+}
+
+/// The lesson's title and objectives, its criteria coloured by verdict, and the last note.
+fn lesson_status(ui: &mut egui::Ui, b: &Board) {
     if let Some(l) = &b.lesson {
         ui.heading(format!("lesson: {}", l.title));
         for o in &l.objectives {
@@ -318,8 +345,12 @@ fn faults<S: Driven>(ui: &mut egui::Ui, session: &mut S, b: &Board, expert: bool
     if let Some((t, note)) = &b.note {
         ui.colored_label(Color32::from_rgb(120, 200, 240), format!("{t:.1} s: {note}"));
     }
-    // The schedule is the instructor's: a trainee's console shows neither what is armed nor
-    // the instructor's notes.
+}
+
+/// The instructor's notes and the armed malfunctions, each with its disarm button. The
+/// schedule is the instructor's: a trainee's console shows neither.
+fn schedule(ui: &mut egui::Ui, b: &Board) -> Option<Command> {
+    let mut command = None;
     let armed: Vec<(usize, String)> = if b.sees_schedule { b.armed.clone() } else { Vec::new() };
     if let Some(l) = b.lesson.as_ref().filter(|_| b.sees_schedule)
         && !l.instructor_notes.is_empty()
@@ -341,99 +372,98 @@ fn faults<S: Driven>(ui: &mut egui::Ui, session: &mut S, b: &Board, expert: bool
         }
         ui.separator();
     }
-    ui.heading("faults");
-    // What this seat may not do is shown, greyed, not offered to be refused.
-    let may = !b.withheld.contains(&tvc_core::Privilege::Faults);
-    if !may {
-        ui.label(RichText::new(tvc_core::Privilege::Faults.reason()).weak().italics());
-    }
-    ui.add_enabled_ui(may, |ui| {
-        for axis in [Axis::Tilt, Axis::Rock] {
-            let i = axis.index();
-            ui.label(RichText::new(format!("{} servovalve", axis.name())).strong());
-            let working = b.torque_motors[i];
-            ui.horizontal(|ui| {
-                ui.label("torque motors");
-                for n in 0..=3u8 {
-                    let text = RichText::new(format!("{n}")).color(if n < 3 && n == working {
-                        BAD
-                    } else {
-                        ui.visuals().text_color()
-                    });
-                    let r = ui.selectable_label(working == n, text).on_hover_text(format!("{n} of 3 working"));
-                    r.widget_info(|| {
-                        egui::WidgetInfo::selected(
-                            egui::Role::Button,
-                            true,
-                            working == n,
-                            format!("{} torque motors {n}", axis.name()),
-                        )
-                    });
-                    if r.clicked() && working != n {
-                        command = Some(Command::Fault(Fault::TorqueMotors(axis, n)));
-                    }
-                }
+    command
+}
+
+/// An axis's servovalve: how many of its three torque motors work, one button per count.
+fn torque_motors(ui: &mut egui::Ui, b: &Board, axis: Axis) -> Option<Command> {
+    let mut command = None;
+    ui.label(RichText::new(format!("{} servovalve", axis.name())).strong());
+    let working = b.torque_motors[axis.index()];
+    ui.horizontal(|ui| {
+        ui.label("torque motors");
+        for n in 0..=3u8 {
+            let text = RichText::new(format!("{n}")).color(if n < 3 && n == working {
+                BAD
+            } else {
+                ui.visuals().text_color()
             });
-        }
-        ui.separator();
-        ui.label(RichText::new("pumps").strong());
-        ui.horizontal(|ui| {
-            for pump in [Axis::Tilt, Axis::Rock] {
-                let failed = b.pump_failed[pump.index()];
-                let letter = ["A", "B"][pump.index()];
-                let text = if failed {
-                    RichText::new(format!("restore pump {letter}")).color(BAD)
-                } else {
-                    RichText::new(format!("fail pump {letter}"))
-                };
-                if ui.button(text).clicked() {
-                    command = Some(Command::Fault(Fault::Pump(pump, !failed)));
-                }
-            }
-        });
-        ui.label(RichText::new(&b.supply_route).small());
-        ui.separator();
-        ui.label(RichText::new("transducers").strong());
-        let choices = [None, Some(SensorFault::FailZero), Some(SensorFault::HardOver), Some(SensorFault::Stuck)];
-        let name = |f: Option<SensorFault>| f.map_or("healthy", SensorFault::name);
-        for axis in [Axis::Tilt, Axis::Rock] {
-            for (k, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
-                let faults = b.channel_faults[axis.index()][k];
-                for ch in 0..3u8 {
-                    let now = faults[usize::from(ch)];
-                    ui.horizontal(|ui| {
-                        let label = format!("{} {} {}", axis.name(), kind.name(), ch + 1);
-                        let l = ui.label(RichText::new(&label).color(if now.is_some() {
-                            BAD
-                        } else {
-                            ui.visuals().text_color()
-                        }));
-                        egui::ComboBox::from_id_salt(("xducer", i32::from(ch), axis.index(), kind.name()))
-                            .selected_text(name(now))
-                            .width(90.0)
-                            .show_ui(ui, |ui| {
-                                for f in choices {
-                                    if ui.selectable_label(now == f, format!("{label}: {}", name(f))).clicked()
-                                        && now != f
-                                    {
-                                        command = Some(Command::Fault(Fault::Transducer(axis, kind, ch, f)));
-                                    }
-                                }
-                            })
-                            .response
-                            .labelled_by(l.id);
-                    });
-                }
+            let r = ui.selectable_label(working == n, text).on_hover_text(format!("{n} of 3 working"));
+            r.widget_info(|| {
+                egui::WidgetInfo::selected(
+                    egui::Role::Button,
+                    true,
+                    working == n,
+                    format!("{} torque motors {n}", axis.name()),
+                )
+            });
+            if r.clicked() && working != n {
+                command = Some(Command::Fault(Fault::TorqueMotors(axis, n)));
             }
         }
     });
-    if expert {
-        ui.separator();
-        ui.label("Open-loop currents: choose the open_loop controller and the tilt_current / rock_current channels.");
+    command
+}
+
+/// The two pumps, each failed or restored by its button, and the supply's route.
+fn pumps(ui: &mut egui::Ui, b: &Board) -> Option<Command> {
+    let mut command = None;
+    ui.label(RichText::new("pumps").strong());
+    ui.horizontal(|ui| {
+        for pump in [Axis::Tilt, Axis::Rock] {
+            let failed = b.pump_failed[pump.index()];
+            let letter = ["A", "B"][pump.index()];
+            let text = if failed {
+                RichText::new(format!("restore pump {letter}")).color(BAD)
+            } else {
+                RichText::new(format!("fail pump {letter}"))
+            };
+            if ui.button(text).clicked() {
+                command = Some(Command::Fault(Fault::Pump(pump, !failed)));
+            }
+        }
+    });
+    ui.label(RichText::new(&b.supply_route).small());
+    command
+}
+
+/// The twelve transducer channels (position and pressure, three of each per axis), each
+/// with its fault chosen from a list.
+fn transducers(ui: &mut egui::Ui, b: &Board) -> Option<Command> {
+    let mut command = None;
+    ui.label(RichText::new("transducers").strong());
+    let choices = [None, Some(SensorFault::FailZero), Some(SensorFault::HardOver), Some(SensorFault::Stuck)];
+    let name = |f: Option<SensorFault>| f.map_or("healthy", SensorFault::name);
+    for axis in [Axis::Tilt, Axis::Rock] {
+        for (k, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
+            let faults = b.channel_faults[axis.index()][k];
+            for ch in 0..3u8 {
+                let now = faults[usize::from(ch)];
+                ui.horizontal(|ui| {
+                    let label = format!("{} {} {}", axis.name(), kind.name(), ch + 1);
+                    let l = ui.label(RichText::new(&label).color(if now.is_some() {
+                        BAD
+                    } else {
+                        ui.visuals().text_color()
+                    }));
+                    egui::ComboBox::from_id_salt(("xducer", i32::from(ch), axis.index(), kind.name()))
+                        .selected_text(name(now))
+                        .width(90.0)
+                        .show_ui(ui, |ui| {
+                            for f in choices {
+                                if ui.selectable_label(now == f, format!("{label}: {}", name(f))).clicked() && now != f
+                                {
+                                    command = Some(Command::Fault(Fault::Transducer(axis, kind, ch, f)));
+                                }
+                            }
+                        })
+                        .response
+                        .labelled_by(l.id);
+                });
+            }
+        }
     }
-    if let Some(c) = command {
-        let _reply = session.execute(c); // answered on the message line
-    }
+    command
 }
 
 /// What the instructor chose in the class view.

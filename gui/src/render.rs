@@ -113,7 +113,7 @@ pub fn console_harness<S: Driven + 'static>(
         |ui, app| {
             let ctx = ui.ctx().clone();
             let whole = egui::UiBuilder::new().layer_id(egui::LayerId::background()).max_rect(ctx.viewport_rect());
-            let mut root = egui::Ui::new(ctx, egui::Id::new("tvc-console-window"), whole);
+            let mut root = egui::Ui::new(ctx, egui::Id::unique("tvc-console-window"), whole);
             app.frame(&mut root);
         },
         app,

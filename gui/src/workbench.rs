@@ -777,143 +777,165 @@ fn controls<S: Driven>(
     ks: f64,
 ) {
     ui.horizontal_wrapped(|ui| {
-        let title = ui.label(RichText::new("layout").strong());
-        let mut all = built_in_layouts();
-        all.extend(layouts.iter().cloned());
-        let mut pick = None;
-        egui::ComboBox::from_id_salt("wb-layouts")
-            .selected_text(wb.layout_name.as_str())
-            .show_ui(ui, |ui| {
-                for l in &all {
-                    if ui.selectable_label(l.name == wb.layout_name, &l.name).clicked() {
-                        pick = Some(l.clone());
-                    }
-                }
-            })
-            .response
-            .labelled_by(title.id);
-        if let Some(l) = pick {
-            wb.load_layout(&l);
-        }
-        let named = ui.label("named");
-        ui.add(egui::TextEdit::singleline(&mut wb.layout_name).desired_width(160.0)).labelled_by(named.id);
-        if ui.button("save layout").clicked() {
-            let l = wb.layout();
-            layouts.retain(|k| k.name != l.name);
-            wb.message = format!("layout {} saved with the preferences", l.name);
-            layouts.push(l);
-        }
+        layout_picker(ui, wb, layouts);
         ui.separator();
-        let file = ui.label("file");
-        ui.add(egui::TextEdit::singleline(&mut wb.file).hint_text("path").desired_width(220.0)).labelled_by(file.id);
-        let path = PathBuf::from(wb.file.trim());
-        if ui.button("export layout").clicked() {
-            wb.message = match export_layout(&wb.layout(), &path) {
-                Ok(()) => format!("layout {} written to {}", wb.layout_name, path.display()),
-                Err(e) => e,
-            };
-        }
-        if ui.button("import layout").clicked() {
-            wb.message = match import_layout(&path) {
-                Ok(l) => {
-                    let m = format!("layout {} read from {}", l.name, path.display());
-                    wb.load_layout(&l);
-                    m
-                }
-                Err(e) => e,
-            };
-        }
-        if ui.button("overlay recording").clicked()
-            && let Err(e) = wb.load_ghost(&path)
-        {
-            wb.message = e;
-        }
-        if ui.button("export visible CSV").clicked() {
-            wb.message = match std::fs::write(&path, wb.visible_csv(rows, ks)) {
-                Ok(()) => {
-                    format!("{} rows of {} signals written to {}", rows.len(), wb.charted().len(), path.display())
-                }
-                Err(e) => format!("{}: {e}", path.display()),
-            };
-        }
-        if ui.button("export PNG").on_hover_text("a picture of the window, to the file").clicked() {
-            let (done, to) = (std::sync::Arc::clone(&wb.shot), path.clone());
-            ui.ctx().request_screenshot(move |image| {
-                let said = match save_png(&image, &to) {
-                    Ok(()) => format!("picture of the window written to {}", to.display()),
-                    Err(e) => e,
-                };
-                if let Ok(mut m) = done.lock() {
-                    *m = Some(said);
-                }
-            });
-            ui.ctx().request_repaint();
-            wb.message = format!("taking a picture of the window, to {}", path.display());
-        }
+        file_actions(ui, wb, rows, ks);
     });
     ui.horizontal_wrapped(|ui| {
-        ui.label(RichText::new("overlay").strong());
-        if ui.button("keep this run as ghost").clicked() {
-            wb.keep_run(session);
-        }
-        let live_fault = first_fault(session, f64::NEG_INFINITY, f64::INFINITY);
-        if let Some(g) = &mut wb.ghost {
-            let shift = ui.label(format!("ghost: {} ({} rows), shifted by", g.label, g.rows.len()));
-            ui.add(egui::DragValue::new(&mut g.offset).speed(0.01).suffix(" s")).labelled_by(shift.id);
-            if let (Some(live), Some(theirs)) = (live_fault, g.first_fault)
-                && ui.button("align on the first fault").clicked()
-            {
-                g.offset = live - theirs;
-            }
-            if !g.marks.is_empty() {
-                let mut pick = None;
-                let align = ui.label("align on");
-                egui::ComboBox::from_id_salt("wb-align")
-                    .selected_text("an event")
-                    .show_ui(ui, |ui| {
-                        let mut seen = std::collections::BTreeSet::new();
-                        for (_, label) in &g.marks {
-                            if seen.insert(label.clone()) && ui.selectable_label(false, label).clicked() {
-                                pick = Some(label.clone());
-                            }
-                        }
-                    })
-                    .response
-                    .labelled_by(align.id)
-                    .on_hover_text("shift the ghost so that this event falls on the same event of this run");
-                if let Some(label) = pick {
-                    let live: Vec<(f64, String)> = session
-                        .marks_between(f64::NEG_INFINITY, f64::INFINITY)
-                        .into_iter()
-                        .map(|m| (m.t, m.label))
-                        .collect();
-                    wb.message = match wb.align_on(&label, &live) {
-                        Ok(offset) => format!("ghost aligned on {label}: shifted by {offset:.3} s"),
-                        Err(e) => e,
-                    };
-                }
-            }
-            if wb.ghost.is_some() && ui.button("drop ghost").clicked() {
-                wb.ghost = None;
-            }
-        } else {
-            ui.label(RichText::new("none").weak());
-        }
+        ghost_controls(ui, wb, session);
         ui.separator();
-        ui.label(RichText::new("cursors").strong());
-        ui.label(RichText::new("click a time chart for A, shift-click or right-click for B").weak().small());
-        for (name, c) in [("A", wb.a), ("B", wb.b)] {
-            ui.label(match c {
-                Some(t) => format!("{name} {t:.3} s"),
-                None => format!("{name} —"),
-            });
-        }
-        if (wb.a.is_some() || wb.b.is_some()) && ui.button("clear cursors").clicked() {
-            (wb.a, wb.b) = (None, None);
-        }
+        cursor_labels(ui, wb);
     });
     if !wb.message.is_empty() {
         ui.label(RichText::new(&wb.message).small());
+    }
+}
+
+/// The layouts (built in and saved) to pick from, and the current one's name to save it as.
+fn layout_picker(ui: &mut egui::Ui, wb: &mut Workbench, layouts: &mut Vec<Layout>) {
+    let title = ui.label(RichText::new("layout").strong());
+    let mut all = built_in_layouts();
+    all.extend(layouts.iter().cloned());
+    let mut pick = None;
+    egui::ComboBox::from_id_salt("wb-layouts")
+        .selected_text(wb.layout_name.as_str())
+        .show_ui(ui, |ui| {
+            for l in &all {
+                if ui.selectable_label(l.name == wb.layout_name, &l.name).clicked() {
+                    pick = Some(l.clone());
+                }
+            }
+        })
+        .response
+        .labelled_by(title.id);
+    if let Some(l) = pick {
+        wb.load_layout(&l);
+    }
+    let named = ui.label("named");
+    ui.add(egui::TextEdit::singleline(&mut wb.layout_name).desired_width(160.0)).labelled_by(named.id);
+    if ui.button("save layout").clicked() {
+        let l = wb.layout();
+        layouts.retain(|k| k.name != l.name);
+        wb.message = format!("layout {} saved with the preferences", l.name);
+        layouts.push(l);
+    }
+}
+
+/// The file the layout, the ghost, the visible rows or a picture of the window go to or
+/// come from, and the buttons that do so.
+fn file_actions(ui: &mut egui::Ui, wb: &mut Workbench, rows: &[Row], ks: f64) {
+    let file = ui.label("file");
+    ui.add(egui::TextEdit::singleline(&mut wb.file).hint_text("path").desired_width(220.0)).labelled_by(file.id);
+    let path = PathBuf::from(wb.file.trim());
+    if ui.button("export layout").clicked() {
+        wb.message = match export_layout(&wb.layout(), &path) {
+            Ok(()) => format!("layout {} written to {}", wb.layout_name, path.display()),
+            Err(e) => e,
+        };
+    }
+    if ui.button("import layout").clicked() {
+        wb.message = match import_layout(&path) {
+            Ok(l) => {
+                let m = format!("layout {} read from {}", l.name, path.display());
+                wb.load_layout(&l);
+                m
+            }
+            Err(e) => e,
+        };
+    }
+    if ui.button("overlay recording").clicked()
+        && let Err(e) = wb.load_ghost(&path)
+    {
+        wb.message = e;
+    }
+    if ui.button("export visible CSV").clicked() {
+        wb.message = match std::fs::write(&path, wb.visible_csv(rows, ks)) {
+            Ok(()) => {
+                format!("{} rows of {} signals written to {}", rows.len(), wb.charted().len(), path.display())
+            }
+            Err(e) => format!("{}: {e}", path.display()),
+        };
+    }
+    if ui.button("export PNG").on_hover_text("a picture of the window, to the file").clicked() {
+        let (done, to) = (std::sync::Arc::clone(&wb.shot), path.clone());
+        ui.ctx().request_screenshot(move |image| {
+            let said = match save_png(&image, &to) {
+                Ok(()) => format!("picture of the window written to {}", to.display()),
+                Err(e) => e,
+            };
+            if let Ok(mut m) = done.lock() {
+                *m = Some(said);
+            }
+        });
+        ui.ctx().request_repaint();
+        wb.message = format!("taking a picture of the window, to {}", path.display());
+    }
+}
+
+/// The ghost run: kept from this one or read from a recording, shifted by hand, onto the
+/// first fault or onto a chosen event, or dropped.
+fn ghost_controls<S: Driven>(ui: &mut egui::Ui, wb: &mut Workbench, session: &S) {
+    ui.label(RichText::new("overlay").strong());
+    if ui.button("keep this run as ghost").clicked() {
+        wb.keep_run(session);
+    }
+    let live_fault = first_fault(session, f64::NEG_INFINITY, f64::INFINITY);
+    if let Some(g) = &mut wb.ghost {
+        let shift = ui.label(format!("ghost: {} ({} rows), shifted by", g.label, g.rows.len()));
+        ui.add(egui::DragValue::new(&mut g.offset).speed(0.01).suffix(" s")).labelled_by(shift.id);
+        if let (Some(live), Some(theirs)) = (live_fault, g.first_fault)
+            && ui.button("align on the first fault").clicked()
+        {
+            g.offset = live - theirs;
+        }
+        if !g.marks.is_empty() {
+            let mut pick = None;
+            let align = ui.label("align on");
+            egui::ComboBox::from_id_salt("wb-align")
+                .selected_text("an event")
+                .show_ui(ui, |ui| {
+                    let mut seen = std::collections::BTreeSet::new();
+                    for (_, label) in &g.marks {
+                        if seen.insert(label.clone()) && ui.selectable_label(false, label).clicked() {
+                            pick = Some(label.clone());
+                        }
+                    }
+                })
+                .response
+                .labelled_by(align.id)
+                .on_hover_text("shift the ghost so that this event falls on the same event of this run");
+            if let Some(label) = pick {
+                let live: Vec<(f64, String)> = session
+                    .marks_between(f64::NEG_INFINITY, f64::INFINITY)
+                    .into_iter()
+                    .map(|m| (m.t, m.label))
+                    .collect();
+                wb.message = match wb.align_on(&label, &live) {
+                    Ok(offset) => format!("ghost aligned on {label}: shifted by {offset:.3} s"),
+                    Err(e) => e,
+                };
+            }
+        }
+        if wb.ghost.is_some() && ui.button("drop ghost").clicked() {
+            wb.ghost = None;
+        }
+    } else {
+        ui.label(RichText::new("none").weak());
+    }
+}
+
+/// Where the cursors A and B stand, and how to set or clear them.
+fn cursor_labels(ui: &mut egui::Ui, wb: &mut Workbench) {
+    ui.label(RichText::new("cursors").strong());
+    ui.label(RichText::new("click a time chart for A, shift-click or right-click for B").weak().small());
+    for (name, c) in [("A", wb.a), ("B", wb.b)] {
+        ui.label(match c {
+            Some(t) => format!("{name} {t:.3} s"),
+            None => format!("{name} —"),
+        });
+    }
+    if (wb.a.is_some() || wb.b.is_some()) && ui.button("clear cursors").clicked() {
+        (wb.a, wb.b) = (None, None);
     }
 }
 

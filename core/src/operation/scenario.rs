@@ -828,94 +828,17 @@ impl Scenario {
         let mut event_index = Vec::with_capacity(raw.events.len());
         let mut triggers = Vec::new();
         let mut trigger_index = Vec::new();
-        for (i, e) in raw.events.into_iter().enumerate() {
-            let f = |name: &str| format!("events[{i}].{name}");
-            let allowed: &[&str] = match e.action {
-                Action::Command => &["channel", "shape", "amplitude", "frequency", "offset", "width", "start"],
-                Action::TorqueMotors => &["axis", "working"],
-                Action::Pump => &["pump", "failed"],
-                Action::Controller => &["controller"],
-                Action::Supply => &["supply"],
-                Action::MotorTime => &["value"],
-                Action::Transducer => &["axis", "transducer", "value", "fault"],
-                Action::Note => &["text"],
-                Action::Acknowledge => &[],
-            };
-            let given = crate::diag::given!(e; channel, shape, amplitude, frequency, offset, width, start, axis, working,
-                pump, failed, controller, supply, value, transducer, fault, text);
-            if let Some(field) = crate::diag::first_not_allowed(&given, allowed) {
-                return Err(FieldError::new(f(field), format!("an event of action {:?} has no `{field}`", e.action)));
-            }
-            if let Some([lo, hi]) = e.t_range {
-                if e.t.is_some() || e.when.is_some() {
-                    return Err(FieldError::new(
-                        f("t_range"),
-                        "an event has a time `t`, a range `t_range` or a condition `when`: one of them",
-                    ));
-                }
-                if !matches!(e.action, Action::Pump | Action::TorqueMotors | Action::Transducer) {
-                    return Err(FieldError::new(
-                        f("t_range"),
-                        "only a failure (pump, torque_motors, transducer) has a randomised time",
-                    ));
-                }
-                let within = |field: &str, v: f64| positive(field, v, 0.0, duration);
-                within(&f("t_range[0]"), lo)?;
-                within(&f("t_range[1]"), hi)?;
-                if hi < lo {
-                    return Err(FieldError::new(f("t_range"), format!("[{lo}, {hi}]: the earliest time first")));
-                }
-                ranges.push((events.len(), lo, hi));
-            }
-            let t = match (e.t.or(e.t_range.map(|r| r[0])), &e.when) {
-                (Some(t), None) => positive(&f("t"), t, 0.0, duration).map_err(|err| {
-                    FieldError::new(err.field, format!("{}: events come within the duration", err.message))
-                })?,
-                (None, Some(_)) => 0.0,
-                (Some(_), Some(_)) => {
-                    return Err(FieldError::new(f("when"), "an event has a time `t` or a condition `when`, not both"));
-                }
-                (None, None) => {
-                    return Err(FieldError::new(
-                        f("t"),
-                        "required: the event's time in s (or a condition `when` instead)",
-                    ));
-                }
-            };
-            if e.when.is_none() {
-                for (name, set) in
-                    [("delay", e.delay.is_some()), ("repeat", e.repeat.is_some()), ("after", e.after.is_some())]
-                {
-                    if set {
-                        return Err(FieldError::new(f(name), "only a triggered event (one with `when`) has it"));
+        for (i, e) in raw.events.iter().enumerate() {
+            match check_event(i, e, duration, &params)? {
+                CheckedEvent::Timed { t, event, range } => {
+                    if let Some((lo, hi)) = range {
+                        ranges.push((events.len(), lo, hi));
                     }
-                }
-            }
-            let event = event_of(&e, i, t, &params)?;
-            let event = match e.by.as_deref() {
-                None => event,
-                Some("instructor") => Event::Instructor(Box::new(event)),
-                Some("operator") if OperatorAction::of(&event).is_some() => Event::Operator(Box::new(event)),
-                Some("operator") => {
-                    return Err(FieldError::new(
-                        f("by"),
-                        "the operator commands, switches the supply or the controller, or acknowledges; faults, notes and motor time are the instructor's",
-                    ));
-                }
-                Some(o) => return Err(FieldError::new(f("by"), format!("`{o}`: operator or instructor"))),
-            };
-            match &e.when {
-                None => {
                     events.push((t, event));
                     event_index.push(i);
                 }
-                Some(w) => {
-                    let condition = parse_condition(w, &|name: &str| f(&format!("when.{name}")))?;
-                    let delay = positive(&f("delay"), e.delay.unwrap_or(0.0), 0.0, crate::sim::trigger::MAX_DELAY)?;
-                    // A trigger may wait past the end: a saved session loaded and continued
-                    // still has it armed.
-                    let after = positive(&f("after"), e.after.unwrap_or(0.0), 0.0, MAX_DURATION)?;
-                    triggers.push(Trigger::new(condition, event, delay, e.repeat.unwrap_or(Repeat::Once), after));
+                CheckedEvent::Triggered(trigger) => {
+                    triggers.push(trigger);
                     trigger_index.push(i);
                 }
             }
@@ -1216,6 +1139,101 @@ fn raw_action(e: &Event) -> RawEvent {
             ..base
         },
     }
+}
+
+/// One `[[events]]` entry, checked: an event at a time (with the range its time is drawn
+/// from, if randomised) or a trigger waiting for its condition.
+enum CheckedEvent {
+    Timed { t: f64, event: Event, range: Option<(f64, f64)> },
+    Triggered(Trigger),
+}
+
+/// The scenario's `events[i]` checked against its action's fields, the run's duration and
+/// the parameters: its time or range, its author (`by`) and its condition.
+fn check_event(i: usize, e: &RawEvent, duration: f64, params: &Params) -> Result<CheckedEvent, FieldError> {
+    let positive = |field: &str, x: f64, lo: f64, hi: f64| in_range(field, x, lo, hi);
+    let f = |name: &str| format!("events[{i}].{name}");
+    let allowed: &[&str] = match e.action {
+        Action::Command => &["channel", "shape", "amplitude", "frequency", "offset", "width", "start"],
+        Action::TorqueMotors => &["axis", "working"],
+        Action::Pump => &["pump", "failed"],
+        Action::Controller => &["controller"],
+        Action::Supply => &["supply"],
+        Action::MotorTime => &["value"],
+        Action::Transducer => &["axis", "transducer", "value", "fault"],
+        Action::Note => &["text"],
+        Action::Acknowledge => &[],
+    };
+    let given = crate::diag::given!(e; channel, shape, amplitude, frequency, offset, width, start, axis, working,
+        pump, failed, controller, supply, value, transducer, fault, text);
+    if let Some(field) = crate::diag::first_not_allowed(&given, allowed) {
+        return Err(FieldError::new(f(field), format!("an event of action {:?} has no `{field}`", e.action)));
+    }
+    let mut range = None;
+    if let Some([lo, hi]) = e.t_range {
+        if e.t.is_some() || e.when.is_some() {
+            return Err(FieldError::new(
+                f("t_range"),
+                "an event has a time `t`, a range `t_range` or a condition `when`: one of them",
+            ));
+        }
+        if !matches!(e.action, Action::Pump | Action::TorqueMotors | Action::Transducer) {
+            return Err(FieldError::new(
+                f("t_range"),
+                "only a failure (pump, torque_motors, transducer) has a randomised time",
+            ));
+        }
+        let within = |field: &str, v: f64| positive(field, v, 0.0, duration);
+        within(&f("t_range[0]"), lo)?;
+        within(&f("t_range[1]"), hi)?;
+        if hi < lo {
+            return Err(FieldError::new(f("t_range"), format!("[{lo}, {hi}]: the earliest time first")));
+        }
+        range = Some((lo, hi));
+    }
+    let t = match (e.t.or(e.t_range.map(|r| r[0])), &e.when) {
+        (Some(t), None) => positive(&f("t"), t, 0.0, duration)
+            .map_err(|err| FieldError::new(err.field, format!("{}: events come within the duration", err.message)))?,
+        (None, Some(_)) => 0.0,
+        (Some(_), Some(_)) => {
+            return Err(FieldError::new(f("when"), "an event has a time `t` or a condition `when`, not both"));
+        }
+        (None, None) => {
+            return Err(FieldError::new(f("t"), "required: the event's time in s (or a condition `when` instead)"));
+        }
+    };
+    if e.when.is_none() {
+        for (name, set) in [("delay", e.delay.is_some()), ("repeat", e.repeat.is_some()), ("after", e.after.is_some())]
+        {
+            if set {
+                return Err(FieldError::new(f(name), "only a triggered event (one with `when`) has it"));
+            }
+        }
+    }
+    let event = event_of(e, i, t, params)?;
+    let event = match e.by.as_deref() {
+        None => event,
+        Some("instructor") => Event::Instructor(Box::new(event)),
+        Some("operator") if OperatorAction::of(&event).is_some() => Event::Operator(Box::new(event)),
+        Some("operator") => {
+            return Err(FieldError::new(
+                f("by"),
+                "the operator commands, switches the supply or the controller, or acknowledges; faults, notes and motor time are the instructor's",
+            ));
+        }
+        Some(o) => return Err(FieldError::new(f("by"), format!("`{o}`: operator or instructor"))),
+    };
+    Ok(match &e.when {
+        None => CheckedEvent::Timed { t, event, range },
+        Some(w) => {
+            let condition = parse_condition(w, &|name: &str| f(&format!("when.{name}")))?;
+            let delay = positive(&f("delay"), e.delay.unwrap_or(0.0), 0.0, crate::sim::trigger::MAX_DELAY)?;
+            // A trigger may wait past the end: a saved session loaded and continued
+            // still has it armed.
+            let after = positive(&f("after"), e.after.unwrap_or(0.0), 0.0, MAX_DURATION)?;
+            CheckedEvent::Triggered(Trigger::new(condition, event, delay, e.repeat.unwrap_or(Repeat::Once), after))
+        }
+    })
 }
 
 /// The event a scenario's `events[i]` names, each field checked (a command alone here: with
