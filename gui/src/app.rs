@@ -6,7 +6,7 @@ use std::time::Instant;
 use tvc_core::ControllerKind;
 use tvc_core::Opening;
 use tvc_core::RunState;
-use tvc_core::bindings::{self, Bound, Key, ViewChange};
+use tvc_core::bindings::{self, Bound, ViewChange};
 use tvc_core::pacing::WallClock;
 use tvc_core::{Board, Command, CommandError, Outcome, Session};
 use tvc_faces::Driven;
@@ -24,6 +24,7 @@ struct ViewsMut<'a> {
 }
 use crate::circuit::{self, Part};
 use crate::console::{Console, FrameTiming, PREFS_KEY, Pane as _, Prefs, Tab};
+use crate::keys::console_key;
 use crate::panels::{self, ChartControls, CommandForm, CommandsPanel, FaultsPanel, StatusBar};
 use crate::tables::{self, TableView};
 
@@ -455,6 +456,31 @@ impl<S: Driven> ConsoleApp<S> {
     /// One frame: step the session from wall time (or take in what the server sent), then draw.
     pub fn frame(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
+        let stepping = self.step();
+        let t_ui = Instant::now();
+        let cpu_ui = cpu_time::ThreadTime::try_now().ok();
+        self.keys(&ctx);
+        if let Some(job) = &mut self.analysis
+            && !job.poll()
+        {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+        self.panes(ui);
+        self.part_menu_window(&ctx);
+        if self.help {
+            egui::Window::new("keys").open(&mut self.help).show(&ctx, panels::key_help);
+        }
+        self.class_window(&ctx);
+        self.briefing_window(&ctx);
+        self.ask_for_frames(&ctx);
+        // The UI thread's CPU time when the platform has it, else wall time.
+        let ui_time = cpu_ui.map_or_else(|| t_ui.elapsed().as_secs_f64(), |c| c.elapsed().as_secs_f64());
+        self.timing.record(ui_time, stepping);
+    }
+
+    /// The session stepped to the wall clock (or the server's frames taken in), and the board
+    /// read from it; the wall time it took, s.
+    fn step(&mut self) -> f64 {
         let t_step = Instant::now();
         if self.session.moves() {
             let r = self.session.advance(self.clock.as_ref(), STEP_BUDGET);
@@ -465,15 +491,12 @@ impl<S: Driven> ConsoleApp<S> {
             self.chart_view.time.live();
         }
         self.board = self.session.board();
-        let stepping = t_step.elapsed().as_secs_f64();
-        let t_ui = Instant::now();
-        let cpu_ui = cpu_time::ThreadTime::try_now().ok();
-        self.keys(&ctx);
-        if let Some(job) = &mut self.analysis
-            && !job.poll()
-        {
-            ctx.request_repaint_after(std::time::Duration::from_millis(100));
-        }
+        t_step.elapsed().as_secs_f64()
+    }
+
+    /// The window's panes: status above, the timeline below, commands left, faults right,
+    /// and the tabs in the middle.
+    fn panes(&mut self, ui: &mut egui::Ui) {
         let (mut console, views) = self.console();
         egui::Panel::top("status").show(ui, |ui| views.status.ui(ui, &mut console));
         if console.session.timeline().is_some() {
@@ -509,10 +532,14 @@ impl<S: Driven> ConsoleApp<S> {
             ui.separator();
             self.main_area(ui);
         });
+    }
+
+    /// The faults of the circuit part clicked on, as a menu.
+    fn part_menu_window(&mut self, ctx: &egui::Context) {
         if let Some(part) = self.part_menu {
             let mut open = true;
             let mut chosen = None;
-            egui::Window::new(format!("{} faults", part.label())).open(&mut open).collapsible(false).show(&ctx, |ui| {
+            egui::Window::new(format!("{} faults", part.label())).open(&mut open).collapsible(false).show(ctx, |ui| {
                 for (label, command) in circuit::faults_of(&self.board, part) {
                     if ui.button(&label).clicked() {
                         chosen = Some(command);
@@ -527,14 +554,15 @@ impl<S: Driven> ConsoleApp<S> {
                 self.part_menu = None;
             }
         }
-        if self.help {
-            egui::Window::new("keys").open(&mut self.help).show(&ctx, panels::key_help);
-        }
+    }
+
+    /// The class view, on a server's console: the trainees to follow, control to take.
+    fn class_window(&mut self, ctx: &egui::Context) {
         if self.class_view {
             let mut open = true;
             let mut picked = None;
             if let Some(r) = self.session.remote() {
-                egui::Window::new("class").open(&mut open).default_width(720.0).show(&ctx, |ui| {
+                egui::Window::new("class").open(&mut open).default_width(720.0).show(ctx, |ui| {
                     picked = panels::class(ui, r, &mut self.menu);
                 });
             }
@@ -561,15 +589,24 @@ impl<S: Driven> ConsoleApp<S> {
             }
             self.class_view = open;
         }
+    }
+
+    /// A lesson's briefing, until the trainee starts it.
+    fn briefing_window(&mut self, ctx: &egui::Context) {
         if self.board.run_state == RunState::Briefing {
             let mut start = false;
-            egui::Window::new("briefing").collapsible(false).resizable(false).default_width(560.0).show(&ctx, |ui| {
+            egui::Window::new("briefing").collapsible(false).resizable(false).default_width(560.0).show(ctx, |ui| {
                 start = panels::briefing(ui, &self.board);
             });
             if start {
                 let _reply = self.command(Command::Start);
             }
         }
+    }
+
+    /// The next frame asked for: at the display rate while running, soon for a server's
+    /// session, at a soak's end, else none.
+    fn ask_for_frames(&self, ctx: &egui::Context) {
         // Real time is independent of the frame rate: the pacer follows the wall clock; while
         // running the app repaints at the display rate, frozen it asks for nothing.
         if self.board.run_state == RunState::Running {
@@ -587,9 +624,6 @@ impl<S: Driven> ConsoleApp<S> {
                 ctx.request_repaint_after(std::time::Duration::from_secs_f64(left));
             }
         }
-        // The UI thread's CPU time when the platform has it, else wall time.
-        let ui_time = cpu_ui.map_or_else(|| t_ui.elapsed().as_secs_f64(), |c| c.elapsed().as_secs_f64());
-        self.timing.record(ui_time, stepping);
     }
 
     fn main_area(&mut self, ui: &mut egui::Ui) {
@@ -728,41 +762,5 @@ impl<S: Driven> eframe::App for ConsoleApp<S> {
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         self.prefs.window = self.chart_view.time.window();
         eframe::set_value(storage, PREFS_KEY, &self.prefs);
-    }
-}
-
-/// egui's key as the consoles' table names it.
-fn console_key(key: egui::Key, shift: bool) -> Option<Key> {
-    use egui::Key as E;
-    let letter = |c: char| Some(Key::Char(if shift { c.to_ascii_uppercase() } else { c }));
-    match key {
-        E::Space => Some(Key::Char(' ')),
-        E::Num0 => Some(Key::Char('0')),
-        E::Num1 => Some(Key::Char('1')),
-        E::Num2 => Some(Key::Char('2')),
-        E::Num3 => Some(Key::Char('3')),
-        E::Num4 => Some(Key::Char('4')),
-        E::OpenBracket => Some(Key::Char('[')),
-        E::CloseBracket => Some(Key::Char(']')),
-        E::Questionmark => Some(Key::Char('?')),
-        E::Colon => Some(Key::Char(':')),
-        E::ArrowUp => Some(Key::Up),
-        E::ArrowDown => Some(Key::Down),
-        E::ArrowLeft => Some(Key::Left),
-        E::ArrowRight => Some(Key::Right),
-        E::PageUp => Some(Key::PageUp),
-        E::PageDown => Some(Key::PageDown),
-        E::Home => Some(Key::Home),
-        E::End => Some(Key::End),
-        E::F1 => Some(Key::F1),
-        E::Enter => Some(Key::Enter),
-        k => {
-            let name = k.name();
-            let mut chars = name.chars();
-            match (chars.next(), chars.next()) {
-                (Some(c), None) if c.is_ascii_alphabetic() => letter(c.to_ascii_lowercase()),
-                _ => None,
-            }
-        }
     }
 }

@@ -29,8 +29,36 @@ pub fn show(ui: &mut egui::Ui, view: &mut CampaignView) -> bool {
             w.rows.len()
         ));
     });
-    let campaign::Heatmap { modes, times, severity: grid, cases } = campaign::heatmap(&w.rows);
     let selected = view.selected_row();
+    let on_map = heatmap(ui, &w.rows, selected);
+    ui.separator();
+    ui.horizontal(|ui| {
+        let label = match selected {
+            Some(r) => format!("open case {r}"),
+            None => "open".into(),
+        };
+        if ui.add_enabled(selected.is_some(), egui::Button::new(label)).clicked() {
+            open = true;
+        }
+        if let Some(r) = view.opened {
+            ui.label(format!("case {r} is the session now"));
+        }
+    });
+    let (sort, in_table) = table(ui, view, selected);
+    if let Some(k) = sort {
+        view.sort_by(k);
+    }
+    if let Some((r, run)) = in_table.or(on_map) {
+        view.select_row(r);
+        open |= run;
+    }
+    open
+}
+
+/// The heatmap of severity by failure mode (rows) and failure time (columns), with its
+/// legend; the case clicked on, and whether it was a double click (run it).
+fn heatmap(ui: &mut egui::Ui, rows: &[Vec<String>], selected: Option<usize>) -> Option<(usize, bool)> {
+    let campaign::Heatmap { modes, times, severity: grid, cases } = campaign::heatmap(rows);
     let mut clicked_row = None;
     egui::ScrollArea::vertical().id_salt("campaign-heatmap").max_height(ui.available_height() * 0.45).show(ui, |ui| {
         egui::Grid::new("campaign-heatmap-grid").spacing(Vec2::new(2.0, 2.0)).show(ui, |ui| {
@@ -78,20 +106,14 @@ pub fn show(ui: &mut egui::Ui, view: &mut CampaignView) -> bool {
             }
         });
     });
-    ui.separator();
-    ui.horizontal(|ui| {
-        let label = match selected {
-            Some(r) => format!("open case {r}"),
-            None => "open".into(),
-        };
-        if ui.add_enabled(selected.is_some(), egui::Button::new(label)).clicked() {
-            open = true;
-        }
-        if let Some(r) = view.opened {
-            ui.label(format!("case {r} is the session now"));
-        }
-    });
+    clicked_row
+}
+
+/// The worksheet, a row a case, sorted by the column whose heading was clicked; that column
+/// and the case clicked on (and whether it was a double click).
+fn table(ui: &mut egui::Ui, view: &CampaignView, selected: Option<usize>) -> (Option<usize>, Option<(usize, bool)>) {
     let mut sort = None;
+    let mut clicked_row = None;
     egui::ScrollArea::vertical().id_salt("campaign-table").show(ui, |ui| {
         egui::Grid::new("campaign-table-grid").striped(true).show(ui, |ui| {
             for (k, (_, heading)) in SHOWN.iter().enumerate() {
@@ -126,12 +148,5 @@ pub fn show(ui: &mut egui::Ui, view: &mut CampaignView) -> bool {
             }
         });
     });
-    if let Some(k) = sort {
-        view.sort_by(k);
-    }
-    if let Some((r, run)) = clicked_row {
-        view.select_row(r);
-        open |= run;
-    }
-    open
+    (sort, clicked_row)
 }

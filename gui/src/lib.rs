@@ -14,6 +14,7 @@ pub mod campaign;
 pub mod charts;
 pub mod circuit;
 pub mod console;
+mod keys;
 pub mod panels;
 pub mod records;
 pub mod render;

@@ -890,25 +890,11 @@ fn run(
     let to_stderr = metrics.is_some_and(|(_, f)| f == OutputFormat::Json);
     summary(to_stderr, &scenario, &engine, result.is_ok(), pacing, elapsed);
     let risings = engine.alarms().history();
-    if let (Some((_, format)), Some(window)) = (metrics, &window) {
-        match tvc_core::analysis::window::metrics(&window.rows, window.window, scenario.params.servovalve.spool_limit) {
-            Ok(m) => match format {
-                OutputFormat::Text => println!("\nmetrics over {}, {} rows:\n\n{}", m.window, m.rows, m.table(None)),
-                OutputFormat::Json => {
-                    let doc = serde_json::json!({
-                        "scenario": scenario.name,
-                        "config": scenario.params.name,
-                        "controller": engine.controller_kind().name(),
-                        "metrics": m,
-                    });
-                    println!("{doc}");
-                }
-            },
-            Err(e) => {
-                eprintln!("error: --metrics: {e}");
-                return ExitCode::from(2);
-            }
-        }
+    if let (Some((_, format)), Some(window)) = (metrics, &window)
+        && let Err(e) = print_metrics(format, window, &scenario, &engine)
+    {
+        eprintln!("error: --metrics: {e}");
+        return ExitCode::from(2);
     }
     // A run that halted or lost its recording is not to be trusted: say so in the status.
     let untrustworthy: Vec<String> =
@@ -921,28 +907,16 @@ fn run(
     }
     // A lesson is graded as a trainee's run of it would be (its model answer is the
     // trainee's actions here), and a fail is the run's status.
-    let mut lesson_failed = false;
-    if let Some(lesson) = &scenario.lesson {
-        let writer = match records.writer() {
-            Ok(w) => w,
+    let lesson_failed = match &scenario.lesson {
+        None => false,
+        Some(lesson) => match grade_run(&lesson.title, &scenario, records, path, csv.as_deref(), to_stderr) {
+            Ok(grade) => grade == tvc_tui::batch::Grade::Failed,
             Err(e) => {
                 eprintln!("error: --records: {e}");
                 return ExitCode::from(2);
             }
-        };
-        let trainee = records.trainee.as_deref().unwrap_or(tvc_records::UNNAMED);
-        let record = Some(tvc_tui::batch::RecordTo { writer: &writer, file: path, trainee, recording: csv.as_deref() });
-        let grade = if metrics.is_some_and(|(_, f)| f == OutputFormat::Json) {
-            write_grade(&lesson.title, &scenario, record, &mut std::io::stderr())
-        } else {
-            print_grade(&lesson.title, &scenario, record)
-        };
-        writer.flush();
-        for f in writer.take_failures() {
-            eprintln!("error: {f}");
-        }
-        lesson_failed = grade == tvc_tui::batch::Grade::Failed;
-    }
+        },
+    };
     if result.is_err() || !untrustworthy.is_empty() {
         eprintln!("this run is not trustworthy: {}", untrustworthy.join(", "));
         ExitCode::from(1)
@@ -952,6 +926,51 @@ fn run(
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// `--metrics`: the window's figures, a table on standard output or a JSON document alone.
+fn print_metrics(format: OutputFormat, window: &Collect, scenario: &Scenario, engine: &Engine) -> Result<(), String> {
+    let m = tvc_core::analysis::window::metrics(&window.rows, window.window, scenario.params.servovalve.spool_limit)
+        .map_err(|e| e.to_string())?;
+    match format {
+        OutputFormat::Text => println!("\nmetrics over {}, {} rows:\n\n{}", m.window, m.rows, m.table(None)),
+        OutputFormat::Json => {
+            let doc = serde_json::json!({
+                "scenario": scenario.name,
+                "config": scenario.params.name,
+                "controller": engine.controller_kind().name(),
+                "metrics": m,
+            });
+            println!("{doc}");
+        }
+    }
+    Ok(())
+}
+
+/// A lesson's run graded as a trainee's would be (its model answer is the trainee's actions
+/// here) and kept in the training records; its lines on standard error when standard output
+/// holds JSON. The error is the records' store that could not be opened.
+fn grade_run(
+    title: &str,
+    scenario: &Scenario,
+    records: &RecordArgs,
+    path: &Path,
+    csv: Option<&Path>,
+    to_stderr: bool,
+) -> Result<tvc_tui::batch::Grade, String> {
+    let writer = records.writer().map_err(|e| e.to_string())?;
+    let trainee = records.trainee.as_deref().unwrap_or(tvc_records::UNNAMED);
+    let record = Some(tvc_tui::batch::RecordTo { writer: &writer, file: path, trainee, recording: csv });
+    let grade = if to_stderr {
+        write_grade(title, scenario, record, &mut std::io::stderr())
+    } else {
+        print_grade(title, scenario, record)
+    };
+    writer.flush();
+    for f in writer.take_failures() {
+        eprintln!("error: {f}");
+    }
+    Ok(grade)
 }
 
 /// The scenario `tvc run` runs: the file (or embedded configuration) with its overrides, and
