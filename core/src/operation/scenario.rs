@@ -798,7 +798,6 @@ impl Scenario {
     }
 
     fn validate(raw: RawScenario, params: Params) -> Result<Self, FieldError> {
-        let positive = |field: &str, x: f64, lo: f64, hi: f64| in_range(field, x, lo, hi);
         let dt = raw.dt.unwrap_or(DEFAULT_DT);
         let scheme = match &raw.scheme {
             None => Scheme::default(),
@@ -821,8 +820,8 @@ impl Scenario {
         )?;
         let duration = raw.duration;
         let gimbal = gimbal_limit(&params);
-        positive("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
-        positive("initial.rock", raw.initial.rock.abs(), 0.0, gimbal)?;
+        in_range("initial.tilt", raw.initial.tilt.abs(), 0.0, gimbal)?;
+        in_range("initial.rock", raw.initial.rock.abs(), 0.0, gimbal)?;
         let mut events = Vec::with_capacity(raw.events.len());
         let mut ranges: Vec<(usize, f64, f64)> = Vec::new();
         let mut event_index = Vec::with_capacity(raw.events.len());
@@ -1151,7 +1150,6 @@ enum CheckedEvent {
 /// The scenario's `events[i]` checked against its action's fields, the run's duration and
 /// the parameters: its time or range, its author (`by`) and its condition.
 fn check_event(i: usize, e: &RawEvent, duration: f64, params: &Params) -> Result<CheckedEvent, FieldError> {
-    let positive = |field: &str, x: f64, lo: f64, hi: f64| in_range(field, x, lo, hi);
     let f = |name: &str| format!("events[{i}].{name}");
     let allowed: &[&str] = match e.action {
         Action::Command => &["channel", "shape", "amplitude", "frequency", "offset", "width", "start"],
@@ -1183,7 +1181,7 @@ fn check_event(i: usize, e: &RawEvent, duration: f64, params: &Params) -> Result
                 "only a failure (pump, torque_motors, transducer) has a randomised time",
             ));
         }
-        let within = |field: &str, v: f64| positive(field, v, 0.0, duration);
+        let within = |field: &str, v: f64| in_range(field, v, 0.0, duration);
         within(&f("t_range[0]"), lo)?;
         within(&f("t_range[1]"), hi)?;
         if hi < lo {
@@ -1192,7 +1190,7 @@ fn check_event(i: usize, e: &RawEvent, duration: f64, params: &Params) -> Result
         range = Some((lo, hi));
     }
     let t = match (e.t.or(e.t_range.map(|r| r[0])), &e.when) {
-        (Some(t), None) => positive(&f("t"), t, 0.0, duration)
+        (Some(t), None) => in_range(f("t"), t, 0.0, duration)
             .map_err(|err| FieldError::new(err.field, format!("{}: events come within the duration", err.message)))?,
         (None, Some(_)) => 0.0,
         (Some(_), Some(_)) => {
@@ -1227,10 +1225,10 @@ fn check_event(i: usize, e: &RawEvent, duration: f64, params: &Params) -> Result
         None => CheckedEvent::Timed { t, event, range },
         Some(w) => {
             let condition = parse_condition(w, &|name: &str| f(&format!("when.{name}")))?;
-            let delay = positive(&f("delay"), e.delay.unwrap_or(0.0), 0.0, crate::sim::trigger::MAX_DELAY)?;
+            let delay = in_range(f("delay"), e.delay.unwrap_or(0.0), 0.0, crate::sim::trigger::MAX_DELAY)?;
             // A trigger may wait past the end: a saved session loaded and continued
             // still has it armed.
-            let after = positive(&f("after"), e.after.unwrap_or(0.0), 0.0, MAX_DURATION)?;
+            let after = in_range(f("after"), e.after.unwrap_or(0.0), 0.0, MAX_DURATION)?;
             CheckedEvent::Triggered(Trigger::new(condition, event, delay, e.repeat.unwrap_or(Repeat::Once), after))
         }
     })
