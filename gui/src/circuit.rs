@@ -132,7 +132,7 @@ pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, p: &Params) -> Option<Part
     let (rect, _) = ui.allocate_exact_size(size, Sense::hover());
     let painter = ui.painter_at(rect);
     let text = ui.visuals().text_color();
-    let max_p = match b.supply {
+    let max_p = match b.supply.kind {
         SupplyKind::Hpu => p.supply.hpu.pressure,
         SupplyKind::Ghu => p.supply.ghu.pressure,
         SupplyKind::GhuAccumulator => p.supply.accumulator.pressure,
@@ -155,18 +155,18 @@ pub fn show(ui: &mut egui::Ui, b: &Board, s: &Sample, p: &Params) -> Option<Part
 
 /// The supply units on the left (the accumulator over them when it supplies); their ports.
 fn supply_units(sheet: &mut Sheet<'_>, b: &Board) -> [Pos2; 2] {
-    let routing = b.routing;
-    let unit_name = match b.supply {
+    let routing = b.supply.routing;
+    let unit_name = match b.supply.kind {
         SupplyKind::Hpu => "HPU",
         SupplyKind::Ghu | SupplyKind::GhuAccumulator => "GHU",
     };
     let mut unit_ports = [Pos2::ZERO; 2];
     for (i, axis) in [Axis::Tilt, Axis::Rock].into_iter().enumerate() {
         let r = Rect::from_center_size(sheet.at(0.09, 0.25 + 0.5 * i as f32), vec2(130.0, 86.0));
-        let failed = b.pump_failed[i];
+        let failed = b.supply.pump_failed[i];
         let feeds: Vec<usize> = (0..2).filter(|&j| routing[j] == Feed::Unit(i)).collect();
-        let flow: f64 = feeds.iter().map(|&j| b.supply_cis[j]).sum();
-        let pressure = feeds.first().map(|&j| b.supply_psi[j]);
+        let flow: f64 = feeds.iter().map(|&j| b.supply.cis[j]).sum();
+        let pressure = feeds.first().map(|&j| b.supply.psi[j]);
         let painter = &sheet.painter;
         painter.rect_filled(r, 6.0, if failed { FAILED.gamma_multiply(0.35) } else { DARK });
         painter.rect_stroke(r, 6.0, Stroke::new(2.0, if failed { FAILED } else { HEALTHY }), StrokeKind::Inside);
@@ -178,7 +178,7 @@ fn supply_units(sheet: &mut Sheet<'_>, b: &Board) -> [Pos2; 2] {
         );
         let status = if failed {
             "FAILED".to_string()
-        } else if b.supply == SupplyKind::GhuAccumulator {
+        } else if b.supply.kind == SupplyKind::GhuAccumulator {
             "standby (accumulator)".to_string()
         } else {
             match pressure {
@@ -194,13 +194,13 @@ fn supply_units(sheet: &mut Sheet<'_>, b: &Board) -> [Pos2; 2] {
         sheet.part(r, Part::Pump(axis));
         unit_ports[i] = r.right_center();
     }
-    if b.supply == SupplyKind::GhuAccumulator {
+    if b.supply.kind == SupplyKind::GhuAccumulator {
         let r = Rect::from_center_size(sheet.at(0.09, 0.5), vec2(130.0, 30.0));
-        sheet.painter.rect_filled(r, 12.0, sheet.pressure(b.supply_psi[0]));
+        sheet.painter.rect_filled(r, 12.0, sheet.pressure(b.supply.psi[0]));
         sheet.painter.text(
             r.center(),
             Align2::CENTER_CENTER,
-            format!("accumulator {:.0} psi", b.supply_psi[0]),
+            format!("accumulator {:.0} psi", b.supply.psi[0]),
             sheet.small.clone(),
             Color32::BLACK,
         );
@@ -211,7 +211,7 @@ fn supply_units(sheet: &mut Sheet<'_>, b: &Board) -> [Pos2; 2] {
 
 /// The selector valve and its routing from the units' ports; its two outlets.
 fn selector_valve(sheet: &Sheet<'_>, b: &Board, unit_ports: [Pos2; 2]) -> [Pos2; 2] {
-    let accumulator = b.supply == SupplyKind::GhuAccumulator;
+    let accumulator = b.supply.kind == SupplyKind::GhuAccumulator;
     let painter = &sheet.painter;
     let sel = Rect::from_center_size(sheet.at(0.27, 0.5), vec2(70.0, 150.0));
     painter.rect_filled(sel, 4.0, DARK);
@@ -220,13 +220,13 @@ fn selector_valve(sheet: &Sheet<'_>, b: &Board, unit_ports: [Pos2; 2]) -> [Pos2;
     let sel_in = [sel.left_center() - vec2(0.0, 40.0), sel.left_center() + vec2(0.0, 40.0)];
     let sel_out = [sel.right_center() - vec2(0.0, 40.0), sel.right_center() + vec2(0.0, 40.0)];
     for i in 0..2 {
-        let color = if b.pump_failed[i] && !accumulator { FAILED.gamma_multiply(0.5) } else { LINE };
+        let color = if b.supply.pump_failed[i] && !accumulator { FAILED.gamma_multiply(0.5) } else { LINE };
         painter.line_segment([unit_ports[i], sel_in[i]], Stroke::new(3.0, color));
     }
     for j in 0..2 {
-        let (from, stroke) = match b.routing[j] {
-            Feed::Unit(i) => (sel_in[i], Stroke::new(3.0, sheet.pressure(b.supply_psi[j]))),
-            Feed::Accumulator => (sel_in[j], Stroke::new(3.0, sheet.pressure(b.supply_psi[j]))),
+        let (from, stroke) = match b.supply.routing[j] {
+            Feed::Unit(i) => (sel_in[i], Stroke::new(3.0, sheet.pressure(b.supply.psi[j]))),
+            Feed::Accumulator => (sel_in[j], Stroke::new(3.0, sheet.pressure(b.supply.psi[j]))),
             Feed::Decaying => (sel_in[j], Stroke::new(1.5, FAILED)),
         };
         painter.line_segment([from, sel_out[j]], stroke);
@@ -338,8 +338,8 @@ fn actuator(sheet: &Sheet<'_>, p: &Params, axis: Axis, y: f32, r: &AxisReadings,
 fn transducers(sheet: &mut Sheet<'_>, b: &Board, axis: Axis, act: Rect) {
     let i = axis.index();
     for (row, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
-        let disagreeing = b.disagreeing[i][row];
-        let faults = b.channel_faults[i][row];
+        let disagreeing = b.sensing.disagreeing[i][row];
+        let faults = b.sensing.channel_faults[i][row];
         let y0 = act.bottom() + 26.0 + 22.0 * row as f32;
         let name = match kind {
             Transducer::Position => "LVDT",
@@ -372,7 +372,7 @@ fn transducers(sheet: &mut Sheet<'_>, b: &Board, axis: Axis, act: Rect) {
         sheet.label(
             pos2(act.left() + 112.0, y0),
             Align2::LEFT_CENTER,
-            format!("vote {}{unit}", crate::charts::fmt_value(b.voted[i][row])),
+            format!("vote {}{unit}", crate::charts::fmt_value(b.sensing.voted[i][row])),
             FontId::proportional(10.0),
         );
     }
@@ -405,7 +405,7 @@ fn nozzle(sheet: &Sheet<'_>, b: &Board, s: &Sample, ports: [Pos2; 2]) {
     sheet.label(
         sheet.rect.left_bottom() + vec2(6.0, -10.0),
         Align2::LEFT_CENTER,
-        format!("selector valve: {}", b.supply_route),
+        format!("selector valve: {}", b.supply.route),
         sheet.small.clone(),
     );
 }
@@ -415,7 +415,7 @@ fn nozzle(sheet: &Sheet<'_>, b: &Board, s: &Sample, ports: [Pos2; 2]) {
 pub fn faults_of(b: &Board, part: Part) -> Vec<(String, Command)> {
     match part {
         Part::Pump(a) => {
-            let failed = b.pump_failed[a.index()];
+            let failed = b.supply.pump_failed[a.index()];
             let label = if failed {
                 format!("restore pump {}", pump_letter(a))
             } else {

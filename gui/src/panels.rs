@@ -72,7 +72,7 @@ impl Pane for StatusBar {
             }
             ui.label(format!("t = {:.3} s", b.time));
             ui.separator();
-            if let Some(sc) = &b.scenario {
+            if let Some(sc) = &b.course.scenario {
                 let text = format!(
                     "scenario {}: {:.1} / {:.1} s{}",
                     sc.name,
@@ -93,9 +93,9 @@ impl Pane for StatusBar {
             ui.separator();
             ui.label(format!("controller {}", b.controller.name()));
             ui.separator();
-            ui.label(format!("supply {}", b.supply.name()));
+            ui.label(format!("supply {}", b.supply.kind.name()));
             ui.separator();
-            ui.label(format!("selector valve {}", b.supply_route));
+            ui.label(format!("selector valve {}", b.supply.route));
             ui.separator();
             if b.motor_firing {
                 ui.label(format!("motor time {:.2} s", b.motor_time));
@@ -265,7 +265,7 @@ pub fn timeline<S: Driven>(ui: &mut egui::Ui, session: &S) -> Option<Command> {
 /// A lesson's briefing: the title, the objectives, what is graded with every tolerance,
 /// this console's authority; true when the start button was pressed.
 pub fn briefing(ui: &mut egui::Ui, b: &Board) -> bool {
-    let Some(lesson) = &b.lesson else { return false };
+    let Some(lesson) = &b.course.lesson else { return false };
     ui.heading(&lesson.title);
     ui.label(RichText::new("objectives").strong());
     for o in &lesson.objectives {
@@ -276,7 +276,7 @@ pub fn briefing(ui: &mut egui::Ui, b: &Board) -> bool {
         ui.label(format!("· {goal}{}", if *optional { " (optional: only if it happens)" } else { "" }));
     }
     ui.label("· every action counts: acknowledging blind and guessing switches are flagged");
-    if b.sees_schedule && !lesson.instructor_notes.is_empty() {
+    if b.course.sees_schedule && !lesson.instructor_notes.is_empty() {
         ui.label(RichText::new("instructor's notes").strong());
         for n in &lesson.instructor_notes {
             ui.colored_label(WARN, format!("· {n}"));
@@ -286,7 +286,7 @@ pub fn briefing(ui: &mut egui::Ui, b: &Board) -> bool {
     ui.label(format!(
         "this console has the {}'s authority{}",
         b.role,
-        if b.sees_schedule { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
+        if b.course.sees_schedule { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
     ));
     ui.button("start the lesson (Enter)").clicked()
 }
@@ -320,13 +320,13 @@ fn faults<S: Driven>(ui: &mut egui::Ui, session: &mut S, b: &Board, expert: bool
 
 /// The lesson's title and objectives, its criteria coloured by verdict, and the last note.
 fn lesson_status(ui: &mut egui::Ui, b: &Board) {
-    if let Some(l) = &b.lesson {
+    if let Some(l) = &b.course.lesson {
         ui.heading(format!("lesson: {}", l.title));
         for o in &l.objectives {
             ui.label(format!("· {o}"));
         }
     }
-    if let Some(criteria) = &b.criteria {
+    if let Some(criteria) = &b.course.criteria {
         ui.label(RichText::new("criteria").strong());
         for (summary, verdict) in criteria {
             let colour = match verdict {
@@ -337,7 +337,7 @@ fn lesson_status(ui: &mut egui::Ui, b: &Board) {
             };
             ui.colored_label(colour, summary);
         }
-        if let Some((passed, line)) = &b.outcome {
+        if let Some((passed, line)) = &b.course.outcome {
             ui.colored_label(if *passed { OK } else { BAD }, RichText::new(line).strong());
         }
         ui.separator();
@@ -351,8 +351,8 @@ fn lesson_status(ui: &mut egui::Ui, b: &Board) {
 /// schedule is the instructor's: a trainee's console shows neither.
 fn schedule(ui: &mut egui::Ui, b: &Board) -> Option<Command> {
     let mut command = None;
-    let armed: Vec<(usize, String)> = if b.sees_schedule { b.armed.clone() } else { Vec::new() };
-    if let Some(l) = b.lesson.as_ref().filter(|_| b.sees_schedule)
+    let armed: Vec<(usize, String)> = if b.course.sees_schedule { b.course.armed.clone() } else { Vec::new() };
+    if let Some(l) = b.course.lesson.as_ref().filter(|_| b.course.sees_schedule)
         && !l.instructor_notes.is_empty()
     {
         ui.label(RichText::new("instructor's notes").strong());
@@ -411,7 +411,7 @@ fn pumps(ui: &mut egui::Ui, b: &Board) -> Option<Command> {
     ui.label(RichText::new("pumps").strong());
     ui.horizontal(|ui| {
         for pump in [Axis::Tilt, Axis::Rock] {
-            let failed = b.pump_failed[pump.index()];
+            let failed = b.supply.pump_failed[pump.index()];
             let letter = ["A", "B"][pump.index()];
             let text = if failed {
                 RichText::new(format!("restore pump {letter}")).color(BAD)
@@ -423,7 +423,7 @@ fn pumps(ui: &mut egui::Ui, b: &Board) -> Option<Command> {
             }
         }
     });
-    ui.label(RichText::new(&b.supply_route).small());
+    ui.label(RichText::new(&b.supply.route).small());
     command
 }
 
@@ -436,7 +436,7 @@ fn transducers(ui: &mut egui::Ui, b: &Board) -> Option<Command> {
     let name = |f: Option<SensorFault>| f.map_or("healthy", SensorFault::name);
     for axis in [Axis::Tilt, Axis::Rock] {
         for (k, kind) in [Transducer::Position, Transducer::Pressure].into_iter().enumerate() {
-            let faults = b.channel_faults[axis.index()][k];
+            let faults = b.sensing.channel_faults[axis.index()][k];
             for ch in 0..3u8 {
                 let now = faults[usize::from(ch)];
                 ui.horizontal(|ui| {

@@ -60,10 +60,11 @@ pub const LOG_TABLE_LINES: usize = 20_000;
 /// containing the filter text.
 #[must_use]
 pub fn log_rows<S: Driven>(session: &S, b: &Board, view: &TableView) -> Vec<LogLine> {
-    let mut rows: Vec<LogLine> = collapsed(session.event_log(), view.log_filter, LOG_TABLE_LINES, b.sees_schedule)
-        .into_iter()
-        .filter(|l| matches(&view.filter, &l.text))
-        .collect();
+    let mut rows: Vec<LogLine> =
+        collapsed(session.event_log(), view.log_filter, LOG_TABLE_LINES, b.course.sees_schedule)
+            .into_iter()
+            .filter(|l| matches(&view.filter, &l.text))
+            .collect();
     if view.newest_first {
         rows.reverse();
     }

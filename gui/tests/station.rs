@@ -69,7 +69,7 @@ fn the_instructors_class_view_and_malfunction_menu() {
     // Fired now, it reaches the followed session on the server.
     h.get_by_label("fire now").click();
     let end = Instant::now() + Duration::from_secs(5);
-    while !h.state().board().pump_failed[1] {
+    while !h.state().board().supply.pump_failed[1] {
         assert!(Instant::now() < end, "the pump never failed on the server");
         h.step();
         std::thread::sleep(Duration::from_millis(20));

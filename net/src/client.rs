@@ -80,15 +80,86 @@ pub struct Remote {
     seat: Seat,
     sessions: Vec<String>,
     selected: usize,
+    /// The followed session as the server last sent it.
+    mirror: Mirror,
+    messages: VecDeque<String>,
+    link: Link,
+    /// The commands this console sent.
+    sent: Sent,
+    /// The link thread's ends.
+    wire: Wire,
+}
+
+/// The followed session as the server last sent it: what a console draws. A resync starts it
+/// over; frames add to it.
+struct Mirror {
     board: Board,
     history: History,
     log: Chunked<(f64, String)>,
     /// The charts' marks, oldest first (the newest [`REMOTE_MARKS`]).
     marks: VecDeque<tvc_core::marks::Mark>,
     params: Params,
+    /// The instructor's class view (empty for other seats).
     class: Vec<ClassRow>,
-    messages: VecDeque<String>,
-    link: Link,
+}
+
+impl Mirror {
+    fn new(board: Board, params: Params) -> Self {
+        Self {
+            board,
+            history: remote_history(),
+            log: Chunked::default(),
+            marks: VecDeque::new(),
+            params,
+            class: Vec::new(),
+        }
+    }
+
+    /// Forget the charts, the log and the marks: a resync sends them whole.
+    fn restart(&mut self) {
+        self.history = remote_history();
+        self.log = Chunked::default();
+        self.marks.clear();
+    }
+
+    fn add_marks(&mut self, marks: Vec<tvc_core::marks::Mark>) {
+        self.marks.extend(marks);
+        let over = self.marks.len().saturating_sub(REMOTE_MARKS);
+        self.marks.drain(..over);
+    }
+
+    /// The chart rows, in time order (a row older than the newest kept is dropped).
+    ///
+    /// # Errors
+    /// The frame's rows do not decode.
+    fn add_rows(&mut self, rows: &crate::protocol::Rows) -> Result<(), String> {
+        let rows = rows.rows().map_err(|e| e.to_string())?;
+        let mut last = self.history.latest().map_or(f64::NEG_INFINITY, |r| r[0]);
+        for r in rows {
+            if r[0] >= last {
+                last = r[0];
+                self.history.push_row(r);
+            }
+        }
+        Ok(())
+    }
+
+    fn add_log(&mut self, lines: Vec<(f64, String)>) {
+        for l in lines {
+            self.log.push(l);
+        }
+        while self.log.len() > LOG_KEPT {
+            if self.log.drop_oldest_chunk() == 0 {
+                break;
+            }
+        }
+    }
+}
+
+/// The commands this console sent: numbered, kept for recall, timed to their replies.
+#[derive(Default)]
+struct Sent {
+    /// The last command's number.
     seq: u32,
     /// Command lines sent, oldest first, for recall.
     lines: Recall,
@@ -98,6 +169,36 @@ pub struct Remote {
     reply_times: VecDeque<f64>,
     /// What the commands carried out changed, as their replies came, not yet taken.
     effects: VecDeque<tvc_core::Effect>,
+}
+
+impl Sent {
+    /// Keep `line` for recall and give it the next number, timed from now.
+    fn number(&mut self, line: &str) -> u32 {
+        self.lines.keep(line);
+        // Numbered from 1: 0 is the server's number for what answers no command.
+        self.seq = self.seq.wrapping_add(1).max(1);
+        if self.pending.len() == 1_000 {
+            self.pending.pop_front();
+        }
+        self.pending.push_back((self.seq, Instant::now()));
+        self.seq
+    }
+
+    /// Command `seq`'s reply arrived: time it, if it is one of ours still pending.
+    fn answered(&mut self, seq: u32, arrived: Instant) {
+        if let Some(i) = self.pending.iter().position(|(s, _)| *s == seq) {
+            let (_, sent) = self.pending.remove(i).unwrap_or((seq, Instant::now()));
+            if self.reply_times.len() == 100_000 {
+                self.reply_times.pop_front();
+            }
+            self.reply_times.push_back(arrived.saturating_duration_since(sent).as_secs_f64());
+        }
+    }
+}
+
+/// The link thread's ends: what it brings in, where commands go out, what it counted, and
+/// its handle, joined when the console lets go.
+struct Wire {
     counters: std::sync::Arc<Counters>,
     incoming: std_mpsc::Receiver<Incoming>,
     out: mpsc::Sender<ClientMsg>,
@@ -171,23 +272,11 @@ impl Remote {
                             seat,
                             sessions,
                             selected: 0,
-                            board: *board.clone(),
-                            history: remote_history(),
-                            log: Chunked::default(),
-                            marks: VecDeque::new(),
-                            params,
-                            class: Vec::new(),
+                            mirror: Mirror::new(*board.clone(), params),
                             messages: VecDeque::new(),
                             link: Link::Connected { rtt_ms: None },
-                            seq: 0,
-                            lines: Recall::default(),
-                            pending: VecDeque::new(),
-                            reply_times: VecDeque::new(),
-                            effects: VecDeque::new(),
-                            counters,
-                            incoming,
-                            out,
-                            thread: Some(thread),
+                            sent: Sent::default(),
+                            wire: Wire { counters, incoming, out, thread: Some(thread) },
                         };
                         r.apply(ServerMsg::Resync { session: 0, params_toml, board, rows, log, marks }, Instant::now());
                         return Ok(r);
@@ -206,7 +295,7 @@ impl Remote {
 
     /// Fold in what arrived since the last call (a console calls it every frame).
     pub fn poll(&mut self) {
-        while let Ok(i) = self.incoming.try_recv() {
+        while let Ok(i) = self.wire.incoming.try_recv() {
             match i {
                 Incoming::Msg(m, at) => self.apply(*m, at),
                 Incoming::Link(l) => {
@@ -236,16 +325,14 @@ impl Remote {
                     return;
                 }
                 match parse_params(&self.addr, &params_toml) {
-                    Ok(p) => self.params = p,
+                    Ok(p) => self.mirror.params = p,
                     Err(e) => self.say(e),
                 }
-                self.history = remote_history();
-                self.log = Chunked::default();
-                self.marks.clear();
+                self.mirror.restart();
                 self.take_board(*board);
                 self.add_rows(&rows);
-                self.add_log(log);
-                self.add_marks(marks);
+                self.mirror.add_log(log);
+                self.mirror.add_marks(marks);
             }
             ServerMsg::Frame { session, live, rows, board, log, marks } => {
                 if usize::try_from(session).ok() != Some(self.selected) {
@@ -254,70 +341,38 @@ impl Remote {
                 if let Some(b) = board {
                     self.take_board(*b);
                 }
-                live.apply(&mut self.board);
+                live.apply(&mut self.mirror.board);
                 self.add_rows(&rows);
-                self.add_log(log);
-                self.add_marks(marks);
+                self.mirror.add_log(log);
+                self.mirror.add_marks(marks);
             }
             ServerMsg::Reply { seq, reply } => {
-                if let Some(i) = self.pending.iter().position(|(s, _)| *s == seq) {
-                    let (_, sent) = self.pending.remove(i).unwrap_or((seq, Instant::now()));
-                    if self.reply_times.len() == 100_000 {
-                        self.reply_times.pop_front();
-                    }
-                    self.reply_times.push_back(arrived.saturating_duration_since(sent).as_secs_f64());
-                }
+                self.sent.answered(seq, arrived);
                 let text = reply.text().to_string();
                 let refused = matches!(reply, Reply::Refused { .. });
                 if let Reply::Done { effect, .. } = reply {
-                    self.effects.push_back(effect);
+                    self.sent.effects.push_back(effect);
                 }
                 self.say(if !refused || text.starts_with("refused") { text } else { format!("refused: {text}") });
             }
-            ServerMsg::Class { rows } => self.class = rows,
+            ServerMsg::Class { rows } => self.mirror.class = rows,
             ServerMsg::Pong { .. } => {}
             ServerMsg::Closing { reason } => self.say(format!("the server closed the link: {reason}")),
         }
     }
 
-    fn add_marks(&mut self, marks: Vec<tvc_core::marks::Mark>) {
-        self.marks.extend(marks);
-        let over = self.marks.len().saturating_sub(REMOTE_MARKS);
-        self.marks.drain(..over);
-    }
-
     fn take_board(&mut self, b: Board) {
-        if b.message.is_some() && b.message != self.board.message {
+        if b.message.is_some() && b.message != self.mirror.board.message {
             if let Some(m) = &b.message {
                 self.say(m.clone());
             }
         }
-        self.board = b;
+        self.mirror.board = b;
     }
 
     fn add_rows(&mut self, rows: &crate::protocol::Rows) {
-        match rows.rows() {
-            Ok(rows) => {
-                let mut last = self.history.latest().map_or(f64::NEG_INFINITY, |r| r[0]);
-                for r in rows {
-                    if r[0] >= last {
-                        last = r[0];
-                        self.history.push_row(r);
-                    }
-                }
-            }
-            Err(e) => self.say(format!("a malformed frame from the server, dropped: {e}")),
-        }
-    }
-
-    fn add_log(&mut self, lines: Vec<(f64, String)>) {
-        for l in lines {
-            self.log.push(l);
-        }
-        while self.log.len() > LOG_KEPT {
-            if self.log.drop_oldest_chunk() == 0 {
-                break;
-            }
+        if let Err(e) = self.mirror.add_rows(rows) {
+            self.say(format!("a malformed frame from the server, dropped: {e}"));
         }
     }
 
@@ -329,7 +384,7 @@ impl Remote {
     }
 
     fn send(&mut self, m: ClientMsg) {
-        if self.out.try_send(m).is_err() {
+        if self.wire.out.try_send(m).is_err() {
             self.say("not sent: the link is busy or down".into());
         }
     }
@@ -337,7 +392,7 @@ impl Remote {
     /// What the commands this console sent changed, as their replies came (oldest first):
     /// a face follows a [`tvc_core::Effect::Jump`] as it follows a local one.
     pub fn take_effects(&mut self) -> Vec<tvc_core::Effect> {
-        self.effects.drain(..).collect()
+        self.sent.effects.drain(..).collect()
     }
 
     /// Send a command to the session; the reply lands on the message line when it comes.
@@ -355,19 +410,13 @@ impl Remote {
             self.say(format!("refused: {e}"));
             return;
         }
-        self.lines.keep(line);
-        // Numbered from 1: 0 is the server's number for what answers no command.
-        self.seq = self.seq.wrapping_add(1).max(1);
-        if self.pending.len() == 1_000 {
-            self.pending.pop_front();
-        }
-        self.pending.push_back((self.seq, Instant::now()));
-        self.send(ClientMsg::Command { seq: self.seq, line: line.to_string() });
+        let seq = self.sent.number(line);
+        self.send(ClientMsg::Command { seq, line: line.to_string() });
     }
 
     /// The answered commands' times from sending to reply, s, oldest first; taken.
     pub fn take_reply_times(&mut self) -> Vec<f64> {
-        self.reply_times.drain(..).collect()
+        self.sent.reply_times.drain(..).collect()
     }
 
     /// What the link has carried so far.
@@ -375,9 +424,9 @@ impl Remote {
     pub fn stats(&self) -> LinkStats {
         use std::sync::atomic::Ordering::Relaxed;
         LinkStats {
-            frames: self.counters.frames.load(Relaxed),
-            resyncs: self.counters.resyncs.load(Relaxed),
-            bytes: self.counters.bytes.load(Relaxed),
+            frames: self.wire.counters.frames.load(Relaxed),
+            resyncs: self.wire.counters.resyncs.load(Relaxed),
+            bytes: self.wire.counters.bytes.load(Relaxed),
         }
     }
 
@@ -406,7 +455,7 @@ impl Remote {
     /// gives it back; another seat is told it is the instructor's.
     pub fn toggle_control(&mut self) {
         if self.seat == Seat::Instructor {
-            let taken = self.board.control.as_deref() == Some("instructor");
+            let taken = self.mirror.board.control.as_deref() == Some("instructor");
             self.control(!taken);
         } else {
             self.say("only the instructor takes and gives back control".into());
@@ -426,7 +475,7 @@ impl Remote {
     /// Command lines sent, oldest first.
     #[must_use]
     pub fn line_history(&self) -> &VecDeque<String> {
-        self.lines.lines()
+        self.sent.lines.lines()
     }
 
     /// The messages, newest last.
@@ -438,13 +487,13 @@ impl Remote {
     /// Simulated time of the followed session, as last sent.
     #[must_use]
     pub fn board_time(&self) -> f64 {
-        self.board.time
+        self.mirror.board.time
     }
 
     /// The followed session's lag behind the server's wall clock, s.
     #[must_use]
     pub fn board_lag(&self) -> f64 {
-        self.board.lag_ms * 1e-3
+        self.mirror.board.lag_ms * 1e-3
     }
 
     /// The seat the token gave.
@@ -474,7 +523,7 @@ impl Remote {
     /// The instructor's class view (empty for other seats).
     #[must_use]
     pub fn class(&self) -> &[ClassRow] {
-        &self.class
+        &self.mirror.class
     }
 
     /// The link's state.
@@ -497,21 +546,21 @@ impl Remote {
 
 impl SessionView for Remote {
     fn board(&self) -> Board {
-        let mut b = self.board.clone();
+        let mut b = self.mirror.board.clone();
         b.message = self.messages.back().cloned();
         b
     }
 
     fn history(&self) -> &History {
-        &self.history
+        &self.mirror.history
     }
 
     fn event_log(&self) -> &Chunked<(f64, String)> {
-        &self.log
+        &self.mirror.log
     }
 
     fn params(&self) -> &Params {
-        &self.params
+        &self.mirror.params
     }
 
     fn timeline(&self) -> Option<&Timeline> {
@@ -520,8 +569,8 @@ impl SessionView for Remote {
 
     fn marks_between(&self, t0: f64, t1: f64) -> Vec<tvc_core::marks::Mark> {
         // Kept oldest first: the window's start is a binary search.
-        let first = self.marks.partition_point(|m| m.t < t0);
-        self.marks.range(first..).take_while(|m| m.t <= t1).cloned().collect()
+        let first = self.mirror.marks.partition_point(|m| m.t < t0);
+        self.mirror.marks.range(first..).take_while(|m| m.t <= t1).cloned().collect()
     }
 }
 
@@ -529,8 +578,8 @@ impl Drop for Remote {
     fn drop(&mut self) {
         // Closing the channel ends the link thread.
         let (dead, _) = mpsc::channel(1);
-        drop(std::mem::replace(&mut self.out, dead));
-        if let Some(t) = self.thread.take() {
+        drop(std::mem::replace(&mut self.wire.out, dead));
+        if let Some(t) = self.wire.thread.take() {
             let _ = t.join();
         }
     }

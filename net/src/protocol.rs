@@ -144,9 +144,9 @@ impl Live {
             time: b.time,
             lag_ms: b.lag_ms,
             motor_time: b.motor_time,
-            supply_psi: b.supply_psi,
-            supply_cis: b.supply_cis,
-            voted: b.voted,
+            supply_psi: b.supply.psi,
+            supply_cis: b.supply.cis,
+            voted: b.sensing.voted,
             recorded_rows: b.recorded_rows,
         }
     }
@@ -154,7 +154,7 @@ impl Live {
     /// Put it on a board.
     pub fn apply(&self, b: &mut Board) {
         (b.time, b.lag_ms, b.motor_time) = (self.time, self.lag_ms, self.motor_time);
-        (b.supply_psi, b.supply_cis, b.voted, b.recorded_rows) =
+        (b.supply.psi, b.supply.cis, b.sensing.voted, b.recorded_rows) =
             (self.supply_psi, self.supply_cis, self.voted, self.recorded_rows);
     }
 }

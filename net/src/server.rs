@@ -1058,7 +1058,7 @@ fn class_row(host: &Host) -> Option<ClassRow> {
     let h = host.try_lock()?;
     let s = &h.session;
     let b = s.board_for(Role::Instructor);
-    let grade = match (&b.outcome, &b.criteria) {
+    let grade = match (&b.course.outcome, &b.course.criteria) {
         (Some((_, line)), _) => line.clone(),
         (None, Some(c)) => {
             let passed = c.iter().filter(|(_, v)| *v == tvc_core::Verdict::Passed).count();
@@ -1074,10 +1074,11 @@ fn class_row(host: &Host) -> Option<ClassRow> {
     Some(ClassRow {
         trainee: host.trainee.clone(),
         lesson: b
+            .course
             .lesson
             .as_ref()
             .map(|l| l.title.clone())
-            .or(b.scenario.as_ref().map(|s| s.name.clone()))
+            .or(b.course.scenario.as_ref().map(|s| s.name.clone()))
             .unwrap_or_else(|| b.params_name.clone()),
         time: b.time,
         state: b.run_state.name().into(),

@@ -74,7 +74,7 @@ fn the_trainee_is_refused_what_is_the_instructors_and_sees_it_done() {
     assert!(last_message(&trainee).contains("instructor"), "{}", last_message(&trainee));
     instructor.run_line("pump b fail");
     until(&mut instructor, "the instructor's reply", |r| last_message(r).contains("pump B"));
-    until(&mut trainee, "the failure on the trainee's board", |r| r.board().pump_failed[1]);
+    until(&mut trainee, "the failure on the trainee's board", |r| r.board().supply.pump_failed[1]);
     // The fault is marked on the trainee's charts as on the server's, with who fired it.
     until(&mut trainee, "the fault's mark", |r| {
         r.marks_between(0.0, f64::INFINITY).iter().any(|m| m.kind == tvc_core::marks::MarkKind::Fault)
@@ -86,11 +86,11 @@ fn the_trainee_is_refused_what_is_the_instructors_and_sees_it_done() {
     assert!(remote.iter().any(|m| m.label.starts_with("instructor")), "{remote:?}");
     // The trainee's board never carries the schedule.
     instructor.run_line("arm tm tilt 1 at 9");
-    until(&mut instructor, "the armed list", |r| !r.board().armed.is_empty());
+    until(&mut instructor, "the armed list", |r| !r.board().course.armed.is_empty());
     std::thread::sleep(Duration::from_millis(200));
     trainee.poll();
-    assert!(trainee.board().armed.is_empty());
-    assert!(trainee.board().lesson.as_ref().is_some_and(|l| l.instructor_notes.is_empty()));
+    assert!(trainee.board().course.armed.is_empty());
+    assert!(trainee.board().course.lesson.as_ref().is_some_and(|l| l.instructor_notes.is_empty()));
     assert!(!trainee.event_log().iter().any(|(_, m)| m.starts_with("armed #")));
     // Files on the server's disk are no remote console's to name.
     instructor.run_line("save /tmp/anything.toml");
@@ -272,7 +272,7 @@ fn a_networked_session_replays_bit_for_bit() {
     trainee.run_line("step yaw 0.3");
     until(&mut trainee, "the step", |r| last_message(r).starts_with("yaw"));
     instructor.run_line("pump b fail");
-    until(&mut trainee, "the fault", |r| r.board().pump_failed[1]);
+    until(&mut trainee, "the fault", |r| r.board().supply.pump_failed[1]);
     trainee.run_line("ack");
     until(&mut trainee, "the acknowledgement", |r| r.board().time > 2.0);
     let hosts = server.shutdown();
@@ -566,5 +566,5 @@ fn one_trainee_flooding_every_kind_of_command_never_fails_another() {
 
 /// Whether a frame's board says the lesson is judged.
 fn b_outcome_done(m: &Message) -> bool {
-    matches!(decode::<ServerMsg>(m), Some(Ok((ServerMsg::Frame { board: Some(b), .. }, _))) if b.outcome.is_some())
+    matches!(decode::<ServerMsg>(m), Some(Ok((ServerMsg::Frame { board: Some(b), .. }, _))) if b.course.outcome.is_some())
 }

@@ -78,30 +78,14 @@ pub struct Board {
     pub gimbal_limit_deg: f64,
     /// The controller in the loop.
     pub controller: ControllerKind,
-    /// The supply feeding the actuators.
-    pub supply: SupplyKind,
-    /// The selector valve's routing in words.
-    pub supply_route: String,
-    /// Failed pumps (tilt's A, rock's B).
-    pub pump_failed: [bool; 2],
-    /// What feeds each actuator (the selector valve's routing).
-    pub routing: [crate::model::supply::Feed; 2],
-    /// Each actuator's supply pressure and flow at the last step, psi and cis.
-    pub supply_psi: [f64; 2],
-    /// Each actuator's supply flow, cis.
-    pub supply_cis: [f64; 2],
-    /// Per axis (tilt, rock) and transducer (position, pressure): each channel's fault.
-    pub channel_faults: [[[Option<crate::control::sensing::SensorFault>; 3]; 2]; 2],
-    /// The same: each channel disagreeing with the mid value at the last vote.
-    pub disagreeing: [[[bool; 3]; 2]; 2],
-    /// The same: the mid value the last vote selected (deg, psi).
-    pub voted: [[f64; 2]; 2],
+    /// The hydraulic supply: its kind, routing, pumps and what it delivers.
+    pub supply: SupplyBoard,
+    /// The transducers: their faults and the last votes.
+    pub sensing: SensingBoard,
     /// Rows recorded so far, while recording.
     pub recorded_rows: u64,
     /// Working torque motors per servovalve.
     pub torque_motors: [u8; 2],
-    /// Failed transducers, a line per triplex with a fault (`tilt position ok/stuck/ok`).
-    pub transducer_faults: Vec<String>,
     /// The motor is firing (else a test stand's idle motor).
     pub motor_firing: bool,
     /// Motor time, s.
@@ -118,6 +102,52 @@ pub struct Board {
     pub note: Option<(f64, String)>,
     /// The authority this board was filled for.
     pub role: Role,
+    /// The training around the run: trainee, scenario, lesson and its grading, the schedule.
+    pub course: CourseBoard,
+    /// The session's newest message line.
+    pub message: Option<String>,
+    /// Who commands the session now, on a shared one (`trainee`, `instructor (taken)`).
+    pub control: Option<String>,
+    /// What this role may not do here (a trainee in a lesson, or at a served session): a
+    /// console greys those controls out rather than offer what will be refused.
+    pub withheld: Vec<crate::Privilege>,
+}
+
+/// The hydraulic supply as a board shows it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SupplyBoard {
+    /// The supply feeding the actuators.
+    pub kind: SupplyKind,
+    /// The selector valve's routing in words.
+    pub route: String,
+    /// Failed pumps (tilt's A, rock's B).
+    pub pump_failed: [bool; 2],
+    /// What feeds each actuator (the selector valve's routing).
+    pub routing: [crate::model::supply::Feed; 2],
+    /// Each actuator's supply pressure at the last step, psi.
+    pub psi: [f64; 2],
+    /// Each actuator's supply flow at the last step, cis.
+    pub cis: [f64; 2],
+}
+
+/// The transducer triplexes as a board shows them: per axis (tilt, rock) and transducer
+/// (position, pressure).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SensingBoard {
+    /// Each channel's fault.
+    pub channel_faults: [[[Option<crate::control::sensing::SensorFault>; 3]; 2]; 2],
+    /// Each channel disagreeing with the mid value at the last vote.
+    pub disagreeing: [[[bool; 3]; 2]; 2],
+    /// The mid value the last vote selected (deg, psi).
+    pub voted: [[f64; 2]; 2],
+    /// Failed transducers, a line per triplex with a fault (`tilt position ok/stuck/ok`).
+    pub transducer_faults: Vec<String>,
+}
+
+/// The training around a run as a board shows it: who, what scenario and lesson, how it is
+/// graded so far, and (for a role that sees it) the schedule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CourseBoard {
     /// Whether it shows the schedule (armed malfunctions, the instructor's notes).
     pub sees_schedule: bool,
     /// The trainee's name.
@@ -132,13 +162,6 @@ pub struct Board {
     pub outcome: Option<(bool, String)>,
     /// The armed malfunctions with their identifiers (empty unless the schedule is seen).
     pub armed: Vec<(usize, String)>,
-    /// The session's newest message line.
-    pub message: Option<String>,
-    /// Who commands the session now, on a shared one (`trainee`, `instructor (taken)`).
-    pub control: Option<String>,
-    /// What this role may not do here (a trainee in a lesson, or at a served session): a
-    /// console greys those controls out rather than offer what will be refused.
-    pub withheld: Vec<crate::Privilege>,
 }
 
 impl Board {
@@ -205,27 +228,31 @@ impl Session {
             params_name: e.params().name.clone(),
             gimbal_limit_deg: e.plant().gimbal_limit_deg(),
             controller: e.controller_kind(),
-            supply: e.supply().kind,
-            supply_route: e.supply().describe(),
-            pump_failed: e.supply().pump_failed,
-            routing: e.supply().routing(),
-            supply_psi: e.supply_reading().pressure,
-            supply_cis: e.supply_reading().flow,
-            channel_faults: [0, 1].map(|i| {
-                [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
-                    .map(|k| e.sensors().triplex(i, k).faults())
-            }),
-            disagreeing: [crate::model::axes::Axis::Tilt, crate::model::axes::Axis::Rock].map(|a| {
-                [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
-                    .map(|k| e.vote(a, k).disagreeing)
-            }),
-            voted: [crate::model::axes::Axis::Tilt, crate::model::axes::Axis::Rock].map(|a| {
-                [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
-                    .map(|k| e.vote(a, k).selected)
-            }),
+            supply: SupplyBoard {
+                kind: e.supply().kind,
+                route: e.supply().describe(),
+                pump_failed: e.supply().pump_failed,
+                routing: e.supply().routing(),
+                psi: e.supply_reading().pressure,
+                cis: e.supply_reading().flow,
+            },
+            sensing: SensingBoard {
+                channel_faults: [0, 1].map(|i| {
+                    [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
+                        .map(|k| e.sensors().triplex(i, k).faults())
+                }),
+                disagreeing: [crate::model::axes::Axis::Tilt, crate::model::axes::Axis::Rock].map(|a| {
+                    [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
+                        .map(|k| e.vote(a, k).disagreeing)
+                }),
+                voted: [crate::model::axes::Axis::Tilt, crate::model::axes::Axis::Rock].map(|a| {
+                    [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
+                        .map(|k| e.vote(a, k).selected)
+                }),
+                transducer_faults,
+            },
             recorded_rows: e.recording().map_or(0, |r| r.rows()),
             torque_motors: e.faults().torque_motors,
-            transducer_faults,
             motor_firing: e.params().torques.motor_firing,
             motor_time: e.motor_time(),
             commands: e.commands().waveforms,
@@ -234,26 +261,28 @@ impl Session {
             recording: e.recording().map(|r| r.path().display().to_string()),
             note: e.note_shown().cloned(),
             role,
-            sees_schedule,
-            trainee: self.trainee().map(str::to_string),
-            scenario: self.scenario().map(|s| ScenarioLine {
-                name: s.name.clone(),
-                description: if sees_schedule { s.description.clone() } else { String::new() },
-                duration: s.duration,
-                ended: s.ended,
-            }),
-            lesson: lesson.map(|l| LessonLine {
-                title: l.title.clone(),
-                objectives: l.objectives.clone(),
-                goals: l.criteria.iter().map(|c| (c.goal.to_string(), c.optional)).collect(),
-                instructor_notes: if sees_schedule { l.instructor_notes.clone() } else { Vec::new() },
-            }),
-            criteria: self.grader().map(|g| g.criteria().iter().map(|c| (c.summary(), c.verdict)).collect()),
-            outcome: self.lesson_outcome(),
-            armed: if sees_schedule {
-                self.armed().into_iter().map(|(n, t)| (n, t.to_string())).collect()
-            } else {
-                Vec::new()
+            course: CourseBoard {
+                sees_schedule,
+                trainee: self.trainee().map(str::to_string),
+                scenario: self.scenario().map(|s| ScenarioLine {
+                    name: s.name.clone(),
+                    description: if sees_schedule { s.description.clone() } else { String::new() },
+                    duration: s.duration,
+                    ended: s.ended,
+                }),
+                lesson: lesson.map(|l| LessonLine {
+                    title: l.title.clone(),
+                    objectives: l.objectives.clone(),
+                    goals: l.criteria.iter().map(|c| (c.goal.to_string(), c.optional)).collect(),
+                    instructor_notes: if sees_schedule { l.instructor_notes.clone() } else { Vec::new() },
+                }),
+                criteria: self.grader().map(|g| g.criteria().iter().map(|c| (c.summary(), c.verdict)).collect()),
+                outcome: self.lesson_outcome(),
+                armed: if sees_schedule {
+                    self.armed().into_iter().map(|(n, t)| (n, t.to_string())).collect()
+                } else {
+                    Vec::new()
+                },
             },
             message: self.messages().back().cloned(),
             control: None,

@@ -271,6 +271,25 @@ struct Transfer {
     last: Option<(u64, [f64; 2])>,
 }
 
+/// The initial conditions: the state, controller and supply an engine starts with and a reset
+/// returns to, and the angles the state was trimmed at.
+#[derive(Debug, Clone, Copy)]
+struct Initial {
+    state: State,
+    controller: ControllerKind,
+    supply: SupplyKind,
+    /// Tilt/rock, deg.
+    angles: [f64; 2],
+}
+
+/// The telemetry recording: the file being written, or the failure that stopped the last one.
+/// Neither is simulation state: a snapshot leaves both out, a restore keeps them.
+#[derive(Default)]
+struct Recording {
+    recorder: Option<Recorder>,
+    error: Option<RecordError>,
+}
+
 /// The simulation engine.
 pub struct Engine {
     params: Params,
@@ -282,12 +301,11 @@ pub struct Engine {
     log_every: u64,
     step: u64,
     x: State,
-    x0: State,
+    /// What a reset returns to.
+    initial: Initial,
     input: PlantInput,
     supply: SupplyState,
-    initial_supply: SupplyKind,
     controller: Box<dyn Controller>,
-    initial_controller: ControllerKind,
     commands: Commands,
     faults: Faults,
     /// The schedule: timed events, triggers, the note on show.
@@ -295,8 +313,8 @@ pub struct Engine {
     log: EventLog,
     applied: Chunked<(f64, Event)>,
     ring: Ring,
-    recorder: Option<Recorder>,
-    record_error: Option<RecordError>,
+    /// The telemetry file being written, or why the last one stopped.
+    recording: Recording,
     halt: Option<Halt>,
     /// The tilt/rock angles commanded at the last step, deg.
     last_command: [f64; 2],
@@ -309,7 +327,6 @@ pub struct Engine {
     /// The watch: alarms, bounds, figures.
     watch: Watch,
     log_interval: f64,
-    initial_angles: [f64; 2],
     rate: Option<f64>,
     /// Step with the copy compiled for AVX (the CPU has it, and no one asked for the
     /// baseline copy: `Engine::use_baseline_code`, a test hook).
@@ -404,7 +421,7 @@ impl Engine {
             rotation: AxisRotation::new(params.axes.rotation),
             controller: crate::control::build(controller, &design, dt),
             design,
-            initial_controller: controller,
+            initial: Initial { state: x0, controller, supply: supply_kind, angles: initial_angles },
             input: PlantInput {
                 currents: [0.0; 2],
                 torque_motors: [ntm; 2],
@@ -418,16 +435,13 @@ impl Engine {
             log_every,
             step: 0,
             x: x0,
-            x0,
             supply,
-            initial_supply: supply_kind,
             commands: Commands::default(),
             schedule: Schedule::default(),
             log: EventLog::default(),
             applied: Chunked::default(),
             ring: Ring::new(ring_capacity),
-            recorder: None,
-            record_error: None,
+            recording: Recording::default(),
             halt: None,
             last_command: [0.0; 2],
             sensing: Sensing::default(),
@@ -436,7 +450,6 @@ impl Engine {
             integrator: Integrator::new(scheme, SupplyReading { pressure: ps, flow: [0.0; 2] }),
             watch,
             log_interval: log_every as f64 * dt,
-            initial_angles,
             rate: Self::whole_rate(dt),
             avx: avx_detected(),
             params,
@@ -688,13 +701,13 @@ impl Engine {
     /// The controller the engine started with.
     #[must_use]
     pub fn initial_controller(&self) -> ControllerKind {
-        self.initial_controller
+        self.initial.controller
     }
 
     /// The supply the engine started with.
     #[must_use]
     pub fn initial_supply(&self) -> SupplyKind {
-        self.initial_supply
+        self.initial.supply
     }
 
     /// Logging interval, s.
@@ -706,7 +719,7 @@ impl Engine {
     /// Initial tilt/rock angles, deg.
     #[must_use]
     pub fn initial_angles(&self) -> [f64; 2] {
-        self.initial_angles
+        self.initial.angles
     }
 
     /// Start recording telemetry to a CSV file; `clock` is the wall clock that bounds how
@@ -719,8 +732,7 @@ impl Engine {
         path: &std::path::Path,
         clock: crate::sim::clock::SharedClock,
     ) -> Result<(), RecordError> {
-        self.recorder = Some(Recorder::create(path, clock)?);
-        self.record_error = None;
+        self.recording = Recording { recorder: Some(Recorder::create(path, clock)?), error: None };
         self.log_push((self.time(), format!("recording to {}", path.display())));
         Ok(())
     }
@@ -728,7 +740,7 @@ impl Engine {
     /// Stop recording; returns the file and rows written.
     pub fn stop_recording(&mut self) -> Option<(std::path::PathBuf, u64)> {
         self.hand_over_recording(self.time(), true);
-        let r = self.recorder.take()?;
+        let r = self.recording.recorder.take()?;
         self.log_push((self.time(), format!("recording stopped: {} rows in {}", r.rows(), r.path().display())));
         Some((r.path().to_path_buf(), r.rows()))
     }
@@ -736,13 +748,13 @@ impl Engine {
     /// The active recording, if any.
     #[must_use]
     pub fn recording(&self) -> Option<&Recorder> {
-        self.recorder.as_ref()
+        self.recording.recorder.as_ref()
     }
 
     /// A recording failure that stopped the recorder.
     #[must_use]
     pub fn record_error(&self) -> Option<&RecordError> {
-        self.record_error.as_ref()
+        self.recording.error.as_ref()
     }
 
     /// Everything but the telemetry ring and the recording (the ring left empty).
@@ -756,20 +768,17 @@ impl Engine {
             log_every: self.log_every,
             step: self.step,
             x: self.x,
-            x0: self.x0,
+            initial: self.initial,
             input: self.input,
             supply: self.supply.clone(),
-            initial_supply: self.initial_supply,
             controller: self.controller.clone_box(),
-            initial_controller: self.initial_controller,
             commands: self.commands,
             faults: self.faults,
             schedule: self.schedule.clone(),
             log: self.log.clone(),
             applied: self.applied.clone(),
             ring: Ring::new(self.ring.capacity()),
-            recorder: None,
-            record_error: None,
+            recording: Recording::default(),
             halt: self.halt.clone(),
             last_command: self.last_command,
             sensing: self.sensing,
@@ -778,7 +787,6 @@ impl Engine {
             integrator: self.integrator,
             watch: self.watch.clone(),
             log_interval: self.log_interval,
-            initial_angles: self.initial_angles,
             rate: self.rate,
             avx: self.avx,
         }
@@ -797,8 +805,7 @@ impl Engine {
         let t = e.time();
         std::mem::swap(&mut e.ring, &mut self.ring);
         e.ring.truncate_after(s.logged_through.unwrap_or(f64::NEG_INFINITY));
-        e.recorder = self.recorder.take();
-        e.record_error = self.record_error.take();
+        e.recording = std::mem::take(&mut self.recording);
         e.log_push((t, format!("restored the snapshot of t = {t:.3} s")));
         *self = e;
     }
@@ -807,13 +814,13 @@ impl Engine {
     /// pending events and telemetry are dropped.
     pub fn reset(&mut self) {
         self.step = 0;
-        self.x = self.x0;
-        self.controller = crate::control::build(self.initial_controller, &self.design, self.dt);
+        self.x = self.initial.state;
+        self.controller = crate::control::build(self.initial.controller, &self.design, self.dt);
         self.sensing = Sensing::default();
         self.transfer = Transfer::default();
         self.watch.reset();
         self.applied.clear();
-        self.supply = SupplyState::new(self.initial_supply);
+        self.supply = SupplyState::new(self.initial.supply);
         self.commands = Commands::default();
         let ntm = self.params.servovalve.torque_motors;
         self.faults = Faults { torque_motors: [ntm; 2] };
@@ -1198,7 +1205,7 @@ impl Engine {
         let rule = FireRule { params: &self.params, controller: self.controller.kind(), commands: &self.commands };
         let fired = self.schedule.sampled(t, &s, &mut self.log, &rule);
         self.after_firing(fired, t);
-        if let Some(rec) = &mut self.recorder
+        if let Some(rec) = &mut self.recording.recorder
             && let Err(e) = rec.write(&s)
         {
             self.recording_failed(t, e);
@@ -1209,7 +1216,7 @@ impl Engine {
     /// halt or before the program ends), or those older than the recorder's 50 ms bound (the
     /// consoles call this every frame, so rows of a paused run go out too).
     pub fn hand_over_recording(&mut self, t: f64, now: bool) {
-        if let Some(rec) = &mut self.recorder {
+        if let Some(rec) = &mut self.recording.recorder {
             let result = if now { rec.hand_over() } else { rec.hand_over_if_due() };
             if let Err(e) = result {
                 self.recording_failed(t, e);
@@ -1221,8 +1228,7 @@ impl Engine {
     fn recording_failed(&mut self, t: f64, e: RecordError) {
         self.log_push((t, format!("ALARM recording stopped: {e}")));
         self.watch.alarms.set(AlarmKind::RecordingFailed, true, t);
-        self.record_error = Some(e);
-        self.recorder = None;
+        self.recording = Recording { recorder: None, error: Some(e) };
     }
 
     /// The last vote of a transducer triplex.

@@ -241,7 +241,7 @@ fn switches<S: Driven>(ui: &mut egui::Ui, app: &mut Console<'_, S>, expert: bool
         }
     });
     ui.label(RichText::new("supply").strong());
-    let now = app.board.supply;
+    let now = app.board.supply.kind;
     ui.horizontal_wrapped(|ui| {
         for k in SupplyKind::ALL {
             if ui.selectable_label(now == k, k.name()).clicked() && now != k {

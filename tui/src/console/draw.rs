@@ -316,7 +316,7 @@ fn draw_timeline<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) 
 /// A lesson's briefing over the charts, until it is started: the title, the objectives,
 /// what will be graded with every tolerance, and what this console may do.
 fn draw_briefing(b: &Board, f: &mut Frame, area: Rect) {
-    let Some(lesson) = &b.lesson else { return };
+    let Some(lesson) = &b.course.lesson else { return };
     let mut lines = vec![
         Line::from(format!("BRIEFING · {}", lesson.title)).bold(),
         Line::from(""),
@@ -329,7 +329,7 @@ fn draw_briefing(b: &Board, f: &mut Frame, area: Rect) {
         Line::from(format!("· {goal}{}", if *optional { " (optional: only if it happens)" } else { "" }))
     }));
     lines.push(Line::from("· every action counts: acknowledging blind and guessing switches are flagged"));
-    if b.sees_schedule && !lesson.instructor_notes.is_empty() {
+    if b.course.sees_schedule && !lesson.instructor_notes.is_empty() {
         lines.push(Line::from(""));
         lines.push(Line::styled("instructor's notes", Style::new().bold()));
         lines.extend(lesson.instructor_notes.iter().map(|n| Line::from(format!("· {n}")).yellow()));
@@ -338,7 +338,7 @@ fn draw_briefing(b: &Board, f: &mut Frame, area: Rect) {
     lines.push(Line::from(format!(
         "this console has the {}'s authority{}",
         b.role,
-        if b.sees_schedule { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
+        if b.course.sees_schedule { "" } else { ": faults, freeze, rate and rewind are the instructor's" }
     )));
     lines.push(Line::from("Enter (or :start) begins the lesson").cyan().bold());
     overlay(f, area, lines, " briefing ");
@@ -422,12 +422,16 @@ fn overlay(f: &mut Frame, area: Rect, lines: Vec<Line<'_>>, title: &str) {
 /// criterion with its state and figure, the last note and (for the instructor) the armed
 /// malfunctions and the instructor's notes.
 fn draw_lesson(b: &Board, f: &mut Frame, area: Rect) {
-    let Some(info) = &b.scenario else { return };
-    let Some(lesson) = &b.lesson else { return };
+    let Some(info) = &b.course.scenario else { return };
+    let Some(lesson) = &b.course.lesson else { return };
     let mut lines = vec![
         Line::from(lesson.title.clone()).bold(),
-        Line::from(if b.sees_schedule { format!("{}: {}", info.name, info.description) } else { info.name.clone() })
-            .dark_gray(),
+        Line::from(if b.course.sees_schedule {
+            format!("{}: {}", info.name, info.description)
+        } else {
+            info.name.clone()
+        })
+        .dark_gray(),
         Line::from(format!("t {:.1} / {:.1} s{}", b.time, info.duration, if info.ended { " · ended" } else { "" })),
         Line::from(""),
         Line::styled("objectives", Style::new().bold()),
@@ -440,8 +444,8 @@ fn draw_lesson(b: &Board, f: &mut Frame, area: Rect) {
         lines.push(Line::from(""));
         lines.push(Line::from(format!("note at {t:.1} s: {note}")).cyan());
     }
-    if b.sees_schedule {
-        let armed = &b.armed;
+    if b.course.sees_schedule {
+        let armed = &b.course.armed;
         if !armed.is_empty() {
             lines.push(Line::from(""));
             lines.push(Line::styled("armed malfunctions (disarm ID)", Style::new().bold()));
@@ -458,7 +462,7 @@ fn draw_lesson(b: &Board, f: &mut Frame, area: Rect) {
 
 /// The criteria with their state, and the grade when the lesson is over.
 fn criteria_lines(b: &Board) -> Vec<Line<'static>> {
-    let Some(criteria) = &b.criteria else {
+    let Some(criteria) = &b.course.criteria else {
         return vec![Line::from("no criteria: this lesson is not graded").dark_gray()];
     };
     let mut lines: Vec<Line<'static>> = criteria
@@ -473,7 +477,7 @@ fn criteria_lines(b: &Board) -> Vec<Line<'static>> {
             Line::styled(summary.clone(), style)
         })
         .collect();
-    if let Some((passed, line)) = b.outcome.clone() {
+    if let Some((passed, line)) = b.course.outcome.clone() {
         let style = if passed { Style::new().green() } else { Style::new().red() };
         lines.push(Line::styled(line, style.add_modifier(Modifier::BOLD)));
     }
@@ -496,7 +500,7 @@ fn draw_status<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     } else {
         Span::raw("")
     };
-    let scenario = match &b.scenario {
+    let scenario = match &b.course.scenario {
         Some(sc) => Span::styled(
             format!(
                 " {} {:.1}/{:.1} s{} ",
@@ -671,11 +675,11 @@ fn draw_side<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let last = |name: &str| latest.map_or(0.0, |r| r[col(name)]);
     let motor =
         if b.motor_firing { format!("motor time {:.1} s", b.motor_time) } else { "idle motor (test stand)".into() };
-    let describe = &b.supply_route;
+    let describe = &b.supply.route;
     let route = describe.split_once(" rock").unwrap_or((describe.as_str(), ""));
     let sys_text = vec![
         Line::from(vec![Span::raw("controller "), Span::styled(b.controller.name(), Style::new().bold())]),
-        Line::from(format!("supply {}", b.supply.name())),
+        Line::from(format!("supply {}", b.supply.kind.name())),
         // The selector valve's routing on two lines: "rock←none (decaying)" fits either way.
         Line::from(format!("selector {}", route.0)),
         Line::from(format!("         rock{}", route.1)),
@@ -698,7 +702,7 @@ fn draw_side<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     }
     f.render_widget(Paragraph::new(cmd_text).block(Block::bordered().title(" commands ")), cmds);
     let tm = b.torque_motors;
-    let pump = |i: usize| if b.pump_failed[i] { "FAILED" } else { "ok" };
+    let pump = |i: usize| if b.supply.pump_failed[i] { "FAILED" } else { "ok" };
     let mut fault_text = vec![
         {
             let line = Line::from(format!("torque motors tilt {}/3 rock {}/3", tm[0], tm[1]));
@@ -706,28 +710,28 @@ fn draw_side<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
         },
         {
             let line = Line::from(format!("pump A {}  pump B {}", pump(0), pump(1)));
-            if b.pump_failed.iter().any(|f| *f) { line.red() } else { line }
+            if b.supply.pump_failed.iter().any(|f| *f) { line.red() } else { line }
         },
     ];
-    fault_text.extend(b.transducer_faults.iter().map(|l| Line::from(l.clone()).yellow()));
+    fault_text.extend(b.sensing.transducer_faults.iter().map(|l| Line::from(l.clone()).yellow()));
     if fault_text.len() == 2 {
         fault_text.push(Line::from("transducers all healthy"));
     }
     f.render_widget(Paragraph::new(fault_text).block(Block::bordered().title(" faults ")), faults);
     // The lesson (title, objectives, the last note) and the armed malfunctions, when there are any.
     let mut lesson: Vec<Line> = Vec::new();
-    let objectives = b.lesson.as_ref();
+    let objectives = b.course.lesson.as_ref();
     if let Some(l) = objectives {
         lesson.push(Line::from(l.title.clone()).bold());
     }
-    if b.criteria.is_some() {
+    if b.course.criteria.is_some() {
         lesson.extend(criteria_lines(b));
     }
     if let Some((t, note)) = &b.note {
         lesson.push(Line::from(format!("{t:.1} s: {note}")).cyan());
     }
-    if b.sees_schedule {
-        for (n, tr) in &b.armed {
+    if b.course.sees_schedule {
+        for (n, tr) in &b.course.armed {
             lesson.push(Line::from(format!("armed #{n}: {tr}")).yellow());
         }
     }
@@ -743,7 +747,7 @@ fn draw_side<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
         let h = u16::try_from(lesson.len() + 2).unwrap_or(u16::MAX).min(alarms.height.saturating_sub(3));
         let [top, rest] = Layout::vertical([Constraint::Length(h), Constraint::Min(3)]).areas(alarms);
         f.render_widget(
-            Paragraph::new(lesson).block(Block::bordered().title(if b.sees_schedule {
+            Paragraph::new(lesson).block(Block::bordered().title(if b.course.sees_schedule {
                 " lesson · armed "
             } else {
                 " lesson "
@@ -776,7 +780,7 @@ fn draw_side<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
 fn draw_log<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
     let rows = usize::from(area.height.saturating_sub(2));
     // Repeats collapsed, filtered, scrolled back `log_scroll` lines from the newest.
-    let all = tvc_core::log::collapsed(app.session.event_log(), app.log_filter, 5_000, b.sees_schedule);
+    let all = tvc_core::log::collapsed(app.session.event_log(), app.log_filter, 5_000, b.course.sees_schedule);
     let end = all.len().saturating_sub(app.log_scroll.min(all.len().saturating_sub(1)));
     let mut lines: Vec<Line> = all[end.saturating_sub(rows)..end]
         .iter()

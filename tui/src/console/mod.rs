@@ -425,7 +425,7 @@ impl<S: Driven> App<S> {
             ViewChange::Quit => self.quit = true,
             ViewChange::ToggleHelp => self.help = !self.help,
             ViewChange::ToggleLesson => {
-                if self.session.board().lesson.is_some() {
+                if self.session.board().course.lesson.is_some() {
                     self.lesson_view = !self.lesson_view;
                 } else {
                     self.lesson_view = false;
