@@ -13,7 +13,7 @@ use tvc_faces::Driven;
 use tvc_faces::chart_window::{ChartWindow, ResetConfirmation, ResetPress};
 
 use crate::analysis::AnalysisJob;
-use crate::charts::{self, ChartView, LowerChannels};
+use crate::charts::{self, ChartView, ChartsPane, LowerChannels};
 
 /// The views, borrowed beside the [`Console`] they draw from.
 struct ViewsMut<'a> {
@@ -21,12 +21,20 @@ struct ViewsMut<'a> {
     commands: &'a mut CommandsPanel,
     chart_controls: &'a mut ChartControls,
     faults: &'a mut FaultsPanel,
+    charts: &'a mut ChartsPane,
+    circuit: &'a mut CircuitPane,
+    attitude: &'a mut AttitudePane,
+    alarms: &'a mut AlarmsTable,
+    log: &'a mut LogTable,
+    workbench: &'a mut crate::workbench::Workbench,
 }
-use crate::circuit::{self, Part};
+use crate::attitude::AttitudePane;
+
+use crate::circuit::{self, CircuitPane, Part};
 use crate::console::{Console, FrameTiming, PREFS_KEY, Pane as _, Prefs, Tab};
 use crate::keys::console_key;
 use crate::panels::{self, ChartControls, CommandForm, CommandsPanel, FaultsPanel, StatusBar};
-use crate::tables::{self, TableView};
+use crate::tables::{AlarmsTable, LogTable};
 
 /// The desktop console: the session, its wall clock, and the views around it. Its state is
 /// its own: the views draw from a [`Console`] it hands them, and tests read it through the
@@ -42,9 +50,11 @@ pub struct ConsoleApp<S: Driven = Session> {
     commands: CommandsPanel,
     chart_controls: ChartControls,
     faults: FaultsPanel,
-    alarm_view: TableView,
-    log_view: TableView,
-    part_menu: Option<Part>,
+    charts: ChartsPane,
+    circuit: CircuitPane,
+    attitude: AttitudePane,
+    alarms: AlarmsTable,
+    log: LogTable,
     /// The instructor's class view is open (a console on a server).
     class_view: bool,
     /// The malfunction menu's chosen entry.
@@ -117,9 +127,11 @@ impl<S: Driven> ConsoleApp<S> {
             commands: CommandsPanel::default(),
             chart_controls: ChartControls,
             faults: FaultsPanel,
-            alarm_view: TableView { newest_first: true, ..TableView::default() },
-            log_view: TableView::default(),
-            part_menu: None,
+            charts: ChartsPane,
+            circuit: CircuitPane::default(),
+            attitude: AttitudePane,
+            alarms: AlarmsTable::default(),
+            log: LogTable::default(),
             class_view: false,
             menu: 0,
             help: false,
@@ -254,6 +266,12 @@ impl<S: Driven> ConsoleApp<S> {
                 commands: &mut self.commands,
                 chart_controls: &mut self.chart_controls,
                 faults: &mut self.faults,
+                charts: &mut self.charts,
+                circuit: &mut self.circuit,
+                attitude: &mut self.attitude,
+                alarms: &mut self.alarms,
+                log: &mut self.log,
+                workbench: &mut self.workbench,
             },
         )
     }
@@ -326,7 +344,7 @@ impl<S: Driven> ConsoleApp<S> {
     /// The part whose fault menu is open.
     #[must_use]
     pub fn part_menu(&self) -> Option<Part> {
-        self.part_menu
+        self.circuit.part_menu
     }
 
     /// The analysis job, if one was started.
@@ -536,7 +554,7 @@ impl<S: Driven> ConsoleApp<S> {
 
     /// The faults of the circuit part clicked on, as a menu.
     fn part_menu_window(&mut self, ctx: &egui::Context) {
-        if let Some(part) = self.part_menu {
+        if let Some(part) = self.circuit.part_menu {
             let mut open = true;
             let mut chosen = None;
             egui::Window::new(format!("{} faults", part.label())).open(&mut open).collapsible(false).show(ctx, |ui| {
@@ -551,7 +569,7 @@ impl<S: Driven> ConsoleApp<S> {
                 open = false;
             }
             if !open {
-                self.part_menu = None;
+                self.circuit.part_menu = None;
             }
         }
     }
@@ -627,40 +645,26 @@ impl<S: Driven> ConsoleApp<S> {
     }
 
     fn main_area(&mut self, ui: &mut egui::Ui) {
-        let now = self.session.time();
-        match self.prefs.tab {
+        let tab = self.prefs.tab;
+        let (mut c, views) = self.console();
+        match tab {
             Tab::Charts => {
-                let (mut console, views) = self.console();
-                views.chart_controls.ui(ui, &mut console);
-                let layout = charts::layout(
-                    self.session.params(),
-                    self.board.gimbal_limit_deg,
-                    self.prefs.expert,
-                    self.prefs.lower,
-                );
-                // The debrief's marks, in the window shown.
-                let (t0, t1) = self.chart_view.range(now);
-                let marks: Vec<(f64, egui::Color32)> = self
-                    .session
-                    .marks_between(t0, t1)
-                    .into_iter()
-                    .map(|m| (m.t, panels::mark_colour(m.kind)))
-                    .collect();
-                charts::show(ui, self.session.history(), &layout, &mut self.chart_view, now, &marks);
+                views.chart_controls.ui(ui, &mut c);
+                views.charts.ui(ui, &mut c);
             }
-            Tab::Circuit => {
-                let now = self.session.sample_now();
-                if let Some(part) = circuit::show(ui, &self.board, &now, self.session.params()) {
-                    self.part_menu = Some(part);
-                }
-            }
-            Tab::Attitude => crate::attitude::show(ui, &self.board, &self.session.sample_now(), self.session.history()),
-            Tab::Alarms => tables::show_alarms(ui, &mut self.session, &self.board, &mut self.alarm_view),
-            Tab::Log => tables::show_log(ui, &self.session, &self.board, &mut self.log_view),
-            Tab::Workbench => {
-                let (t0, t1) = self.chart_view.range(now);
-                crate::workbench::show(ui, &mut self.workbench, &self.session, &mut self.prefs.layouts, t0, t1);
-            }
+            Tab::Circuit => views.circuit.ui(ui, &mut c),
+            Tab::Attitude => views.attitude.ui(ui, &mut c),
+            Tab::Alarms => views.alarms.ui(ui, &mut c),
+            Tab::Log => views.log.ui(ui, &mut c),
+            Tab::Workbench => views.workbench.ui(ui, &mut c),
+            // Views that act on the console (open a case, a run, start an analysis).
+            Tab::Campaign | Tab::Records | Tab::Analysis => self.console_actions(ui, tab),
+        }
+    }
+
+    /// The campaign, records and analysis tabs: each may open something in the console.
+    fn console_actions(&mut self, ui: &mut egui::Ui, tab: Tab) {
+        match tab {
             Tab::Campaign => {
                 let Some(view) = &mut self.campaign else {
                     ui.label("No campaign is open: tvc campaign SCENARIO --times … --out DIR writes one, tvc-gui --campaign DIR opens it here.");
@@ -705,6 +709,8 @@ impl<S: Driven> ConsoleApp<S> {
                     }
                 }
             }
+            // The panes, drawn by `main_area`.
+            Tab::Charts | Tab::Circuit | Tab::Attitude | Tab::Alarms | Tab::Log | Tab::Workbench => {}
         }
     }
 }

@@ -7,6 +7,19 @@ use tvc_core::Board;
 use tvc_core::history::History;
 use tvc_core::telemetry::Sample;
 use tvc_core::telemetry::column;
+use tvc_faces::Driven;
+
+use crate::console::{Console, Pane};
+
+/// The attitude pane.
+#[derive(Debug, Default)]
+pub struct AttitudePane;
+
+impl Pane for AttitudePane {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+        show(ui, c.board, &c.session.sample_now(), c.session.history());
+    }
+}
 
 /// How far back the trail reaches, s.
 pub const TRAIL: f64 = 2.0;

@@ -10,8 +10,27 @@ use tvc_core::alarms::POSITION_ERROR_LIMIT;
 use tvc_core::history::History;
 use tvc_core::telemetry::column;
 
+use tvc_faces::Driven;
 use tvc_faces::chart_window::ChartWindow;
+
+use crate::console::{Console, Pane};
 pub use tvc_faces::chart_window::{DEFAULT_WINDOW, MAX_WINDOW, MIN_WINDOW};
+
+/// The strip charts pane: the charts the configuration and the view call for, over the
+/// chart window, with the debrief's marks (faults, operator actions, alarms) in it.
+#[derive(Debug, Default)]
+pub struct ChartsPane;
+
+impl Pane for ChartsPane {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+        let now = c.session.time();
+        let layout = layout(c.session.params(), c.board.gimbal_limit_deg, c.prefs.expert, c.prefs.lower);
+        let (t0, t1) = c.chart_view.range(now);
+        let marks: Vec<(f64, Color32)> =
+            c.session.marks_between(t0, t1).into_iter().map(|m| (m.t, crate::panels::mark_colour(m.kind))).collect();
+        show(ui, c.session.history(), &layout, c.chart_view, now, &marks);
+    }
+}
 
 /// One trace: a telemetry column drawn in a colour.
 #[derive(Debug, Clone, PartialEq)]

@@ -10,6 +10,25 @@ use tvc_core::model::supply::Feed;
 use tvc_core::telemetry::Sample;
 use tvc_core::{Axis, SupplyKind};
 use tvc_core::{Board, Command, Fault, Params};
+use tvc_faces::Driven;
+
+use crate::console::{Console, Pane};
+
+/// The circuit pane, and the part whose fault menu a click on the sheet opened.
+#[derive(Debug, Default)]
+pub struct CircuitPane {
+    /// The part clicked, its menu open until a fault is chosen or the menu closed.
+    pub part_menu: Option<Part>,
+}
+
+impl Pane for CircuitPane {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+        let now = c.session.sample_now();
+        if let Some(part) = show(ui, c.board, &now, c.session.params()) {
+            self.part_menu = Some(part);
+        }
+    }
+}
 
 /// A part of the circuit that has faults.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -7,6 +7,8 @@ use tvc_core::log::{LogFilter, LogLine, collapsed};
 use tvc_core::{Board, Command};
 use tvc_faces::Driven;
 
+use crate::console::{Console, Pane};
+
 /// What the tables show.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct TableView {
@@ -18,6 +20,38 @@ pub struct TableView {
     pub unacknowledged_only: bool,
     /// Event log: which kind of line (all, operator actions, faults, alarms).
     pub log_filter: LogFilter,
+}
+
+/// The alarms pane: the table, newest first until the operator sorts it otherwise.
+#[derive(Debug)]
+pub struct AlarmsTable {
+    /// Its sort and filters.
+    pub view: TableView,
+}
+
+impl Default for AlarmsTable {
+    fn default() -> Self {
+        Self { view: TableView { newest_first: true, ..TableView::default() } }
+    }
+}
+
+impl Pane for AlarmsTable {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+        show_alarms(ui, c.session, c.board, &mut self.view);
+    }
+}
+
+/// The event log pane.
+#[derive(Debug, Default)]
+pub struct LogTable {
+    /// Its sort and filters.
+    pub view: TableView,
+}
+
+impl Pane for LogTable {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+        show_log(ui, c.session, c.board, &mut self.view);
+    }
 }
 
 /// An alarm's state in words.

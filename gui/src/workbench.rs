@@ -18,10 +18,11 @@ use tvc_core::history::Decimator;
 use tvc_faces::Driven;
 
 use crate::charts::fmt_value;
+use crate::console::{Console, Pane};
 
-/// One pane of the workbench.
+/// What one pane of the workbench draws.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum Pane {
+pub enum Graph {
     /// A time chart of signals, by name.
     Time {
         /// The signals drawn.
@@ -43,13 +44,13 @@ pub enum Pane {
     },
 }
 
-impl Pane {
+impl Graph {
     fn title(&self) -> String {
         match self {
-            Pane::Time { signals } if signals.is_empty() => "time chart (drop a signal here)".into(),
-            Pane::Time { signals } => signals.join(", "),
-            Pane::Xy { x, y } => format!("XY: {y} against {x}"),
-            Pane::Spectrum { signal, .. } => format!("spectrum: {signal}"),
+            Graph::Time { signals } if signals.is_empty() => "time chart (drop a signal here)".into(),
+            Graph::Time { signals } => signals.join(", "),
+            Graph::Xy { x, y } => format!("XY: {y} against {x}"),
+            Graph::Spectrum { signal, .. } => format!("spectrum: {signal}"),
         }
     }
 }
@@ -60,11 +61,11 @@ pub struct Layout {
     /// Its name.
     pub name: String,
     /// The panes and how they are arranged.
-    pub tree: Tree<Pane>,
+    pub tree: Tree<Graph>,
 }
 
-fn time(signals: &[&str]) -> Pane {
-    Pane::Time { signals: signals.iter().map(|s| (*s).to_string()).collect() }
+fn time(signals: &[&str]) -> Graph {
+    Graph::Time { signals: signals.iter().map(|s| (*s).to_string()).collect() }
 }
 
 /// The layouts the workbench ships with.
@@ -77,10 +78,10 @@ pub fn built_in_layouts() -> Vec<Layout> {
     ];
     let flexseal = vec![
         time(&["tilt_deg", "tilt_cmd_deg"]),
-        Pane::Xy { x: "tilt_deg".into(), y: "tilt_t4_inlbf".into() },
-        Pane::Spectrum { signal: "tilt_error_deg".into(), db: false },
+        Graph::Xy { x: "tilt_deg".into(), y: "tilt_t4_inlbf".into() },
+        Graph::Spectrum { signal: "tilt_error_deg".into(), db: false },
     ];
-    let mut dense: Vec<Pane> = [
+    let mut dense: Vec<Graph> = [
         "pitch_deg",
         "yaw_deg",
         "tilt_ic_ma",
@@ -93,8 +94,8 @@ pub fn built_in_layouts() -> Vec<Layout> {
     .iter()
     .map(|s| time(&[s]))
     .collect();
-    dense.push(Pane::Xy { x: "tilt_p1_psi".into(), y: "tilt_p2_psi".into() });
-    dense.push(Pane::Spectrum { signal: "pitch_deg".into(), db: true });
+    dense.push(Graph::Xy { x: "tilt_p1_psi".into(), y: "tilt_p2_psi".into() });
+    dense.push(Graph::Spectrum { signal: "pitch_deg".into(), db: true });
     vec![
         Layout { name: "tracking".into(), tree: Tree::new_vertical(egui::Id::unique("workbench"), tracking) },
         Layout {
@@ -142,7 +143,7 @@ impl Ghost {
 
 /// What the workbench keeps between frames.
 pub struct Workbench {
-    tree: Tree<Pane>,
+    tree: Tree<Graph>,
     /// The search box's text.
     pub search: String,
     /// Cursor A, s.
@@ -240,12 +241,12 @@ fn time_colour(f: f64) -> Color32 {
     Color32::from_rgb((60.0 + 195.0 * f) as u8, (120.0 - 60.0 * f) as u8, (255.0 - 195.0 * f) as u8)
 }
 
-impl egui_tiles::Behavior<Pane> for Data<'_> {
-    fn tab_title_for_pane(&mut self, pane: &Pane) -> egui::WidgetText {
+impl egui_tiles::Behavior<Graph> for Data<'_> {
+    fn tab_title_for_pane(&mut self, pane: &Graph) -> egui::WidgetText {
         pane.title().into()
     }
 
-    fn is_tab_closable(&self, _tiles: &Tiles<Pane>, _tile_id: TileId) -> bool {
+    fn is_tab_closable(&self, _tiles: &Tiles<Graph>, _tile_id: TileId) -> bool {
         true
     }
 
@@ -253,11 +254,11 @@ impl egui_tiles::Behavior<Pane> for Data<'_> {
         SimplificationOptions { all_panes_must_have_tabs: true, ..SimplificationOptions::default() }
     }
 
-    fn pane_ui(&mut self, ui: &mut egui::Ui, tile_id: TileId, pane: &mut Pane) -> UiResponse {
+    fn pane_ui(&mut self, ui: &mut egui::Ui, tile_id: TileId, pane: &mut Graph) -> UiResponse {
         let response = match pane {
-            Pane::Time { signals } => self.time_pane(ui, tile_id, signals),
-            Pane::Xy { x, y } => self.xy_pane(ui, tile_id, x, y),
-            Pane::Spectrum { signal, db } => self.spectrum_pane(ui, tile_id, signal, db),
+            Graph::Time { signals } => self.time_pane(ui, tile_id, signals),
+            Graph::Xy { x, y } => self.xy_pane(ui, tile_id, x, y),
+            Graph::Spectrum { signal, db } => self.spectrum_pane(ui, tile_id, signal, db),
         };
         if let Some(payload) = response.dnd_release_payload::<String>() {
             self.dropped = Some((tile_id, (*payload).clone()));
@@ -478,13 +479,13 @@ pub struct Readout {
 impl Workbench {
     /// The panes as they are.
     #[must_use]
-    pub fn tree(&self) -> &Tree<Pane> {
+    pub fn tree(&self) -> &Tree<Graph> {
         &self.tree
     }
 
     /// The panes, in the tree's order.
     #[must_use]
-    pub fn panes(&self) -> Vec<&Pane> {
+    pub fn panes(&self) -> Vec<&Graph> {
         let mut out = Vec::new();
         if let Some(root) = self.tree.root() {
             collect(&self.tree.tiles, root, &mut out);
@@ -506,7 +507,7 @@ impl Workbench {
     }
 
     /// Add a pane beside the others.
-    pub fn add_pane(&mut self, pane: Pane) -> TileId {
+    pub fn add_pane(&mut self, pane: Graph) -> TileId {
         let id = self.tree.tiles.insert_pane(pane);
         match self.tree.root() {
             Some(root) if matches!(self.tree.tiles.get(root), Some(egui_tiles::Tile::Container(_))) => {
@@ -525,22 +526,22 @@ impl Workbench {
 
     /// Add a signal to a time chart (the target one, else the first), or onto a new one.
     pub fn add_signal(&mut self, name: &str, onto: Option<TileId>) {
-        let target = onto.or(self.target).filter(|t| matches!(self.tree.tiles.get_pane(t), Some(Pane::Time { .. })));
+        let target = onto.or(self.target).filter(|t| matches!(self.tree.tiles.get_pane(t), Some(Graph::Time { .. })));
         let target = target.or_else(|| {
             self.tree
                 .tiles
                 .iter()
-                .find(|(_, t)| matches!(t, egui_tiles::Tile::Pane(Pane::Time { .. })))
+                .find(|(_, t)| matches!(t, egui_tiles::Tile::Pane(Graph::Time { .. })))
                 .map(|(id, _)| *id)
         });
         match target.and_then(|t| self.tree.tiles.get_mut(t)) {
-            Some(egui_tiles::Tile::Pane(Pane::Time { signals })) => {
+            Some(egui_tiles::Tile::Pane(Graph::Time { signals })) => {
                 if !signals.iter().any(|s| s == name) {
                     signals.push(name.to_string());
                 }
             }
             _ => {
-                self.add_pane(Pane::Time { signals: vec![name.to_string()] });
+                self.add_pane(Graph::Time { signals: vec![name.to_string()] });
             }
         }
     }
@@ -559,7 +560,7 @@ impl Workbench {
     pub fn charted(&self) -> Vec<String> {
         let mut out: Vec<String> = Vec::new();
         for p in self.panes() {
-            if let Pane::Time { signals } = p {
+            if let Graph::Time { signals } = p {
                 for s in signals {
                     if !out.contains(s) {
                         out.push(s.clone());
@@ -650,7 +651,7 @@ impl Workbench {
     }
 }
 
-fn collect<'t>(tiles: &'t Tiles<Pane>, id: TileId, out: &mut Vec<&'t Pane>) {
+fn collect<'t>(tiles: &'t Tiles<Graph>, id: TileId, out: &mut Vec<&'t Graph>) {
     match tiles.get(id) {
         Some(egui_tiles::Tile::Pane(p)) => out.push(p),
         Some(egui_tiles::Tile::Container(c)) => {
@@ -664,6 +665,14 @@ fn collect<'t>(tiles: &'t Tiles<Pane>, id: TileId, out: &mut Vec<&'t Pane>) {
 
 fn first_fault<S: Driven>(session: &S, t0: f64, t1: f64) -> Option<f64> {
     session.marks_between(t0, t1).into_iter().find(|m| m.kind == tvc_core::marks::MarkKind::Fault).map(|m| m.t)
+}
+
+/// The workbench over the chart window, with the preferences' saved layouts.
+impl Pane for Workbench {
+    fn ui<S: Driven>(&mut self, ui: &mut egui::Ui, c: &mut Console<'_, S>) {
+        let (t0, t1) = c.chart_view.range(c.session.time());
+        show(ui, self, c.session, &mut c.prefs.layouts, t0, t1);
+    }
 }
 
 /// Draw the workbench over the session's visible window `t0..t1`; `layouts` are the saved
@@ -757,13 +766,13 @@ fn browser(ui: &mut egui::Ui, wb: &mut Workbench) {
     ui.separator();
     ui.horizontal_wrapped(|ui| {
         if ui.button("new time chart").clicked() {
-            wb.add_pane(Pane::Time { signals: Vec::new() });
+            wb.add_pane(Graph::Time { signals: Vec::new() });
         }
         if ui.button("new XY").clicked() {
-            wb.add_pane(Pane::Xy { x: "tilt_deg".into(), y: "tilt_t4_inlbf".into() });
+            wb.add_pane(Graph::Xy { x: "tilt_deg".into(), y: "tilt_t4_inlbf".into() });
         }
         if ui.button("new spectrum").clicked() {
-            wb.add_pane(Pane::Spectrum { signal: "tilt_error_deg".into(), db: false });
+            wb.add_pane(Graph::Spectrum { signal: "tilt_error_deg".into(), db: false });
         }
     });
 }
@@ -984,9 +993,9 @@ pub fn import_layout(path: &Path) -> Result<Layout, String> {
     for (_, t) in l.tree.tiles.iter() {
         if let egui_tiles::Tile::Pane(p) = t {
             let names: Vec<&String> = match p {
-                Pane::Time { signals } => signals.iter().collect(),
-                Pane::Xy { x, y } => vec![x, y],
-                Pane::Spectrum { signal, .. } => vec![signal],
+                Graph::Time { signals } => signals.iter().collect(),
+                Graph::Xy { x, y } => vec![x, y],
+                Graph::Spectrum { signal, .. } => vec![signal],
             };
             if let Some(bad) = names.into_iter().find(|n| signals::find(n).is_none()) {
                 return Err(format!("{}: the layout names a signal `{bad}` the console does not have", path.display()));

@@ -6,7 +6,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use tvc_core::SessionView as _;
 use tvc_faces::clock::ManualClock;
-use tvc_gui::workbench::{Pane, built_in_layouts};
+use tvc_gui::workbench::{Graph, built_in_layouts};
 use tvc_gui::{ConsoleApp, Prefs, Tab};
 
 /// A console on the PQM-1' stand (FLCU, ground unit with accumulator) running `lines` for
@@ -69,7 +69,7 @@ fn the_flexseal_hysteresis_as_xy_beside_the_spectrum_of_the_error() {
     h.state_mut().session_mut().run_line("sine tilt 1 1").expect("sine");
     advance(&mut h, &clock, 4.0);
     freeze(&mut h);
-    assert!(matches!(h.state().workbench().panes()[1], Pane::Xy { .. }));
+    assert!(matches!(h.state().workbench().panes()[1], Graph::Xy { .. }));
     h.get_by_label_contains("colour: time, blue");
     h.get_by_label_contains("area per cycle");
     h.get_by_label_contains("over the window");
