@@ -492,115 +492,158 @@ impl Params {
     /// The first field that is non-finite or out of range.
     pub fn validate(&self) -> Result<(), FieldError> {
         let mut v = Validator::default();
-        let n = &self.nozzle;
-        v.range("nozzle.inertia", n.inertia, 1.0, 1e8);
-        v.range("nozzle.arm_length", n.arm_length, 1.0, 500.0);
-        for (f, x) in [("nozzle.aty", n.aty), ("nozzle.ary", n.ary), ("nozzle.arx", n.arx)] {
-            v.range(f, x, 0.01, 500.0);
-        }
-        v.range("nozzle.atx", n.atx, -500.0, 500.0);
-        if n.aty <= n.ary {
-            v.fail("nozzle.aty", "must exceed nozzle.ary (the actuator would have no length)");
-        }
-        let f = &self.flexseal;
-        v.range("flexseal.spring_rate", f.spring_rate, 0.0, 1e8);
-        v.range("flexseal.dahl_sigma", f.dahl_sigma, 0.0, 1e9);
-        v.range("flexseal.dahl_max_torque", f.dahl_max_torque, 1.0, 1e9);
-        v.range("flexseal.bv1", f.bv1, 0.0, 1e8);
-        v.range("flexseal.bv2", f.bv2, 1e-6, 1e6);
-        v.range("flexseal.bv3", f.bv3, 0.0, 1e8);
-        v.range("flexseal.coulomb_torque", f.coulomb_torque, 0.0, 1e8);
-        v.range("flexseal.damping_switch", f.damping_switch, 0.0, 30.0);
-        v.range("flexseal.coulomb_rate_band", f.coulomb_rate_band, 1e-6, 10.0);
-        let c = &self.compliance;
-        for (name, k) in [("compliance.k1", c.k1), ("compliance.k3", c.k3), ("compliance.k4", c.k4)] {
-            v.range(name, k, 1.0, 1e10);
-        }
-        if let Some(ke) = c.ke {
-            v.range("compliance.ke", ke, 1.0, 1e10);
-        }
-        let t = &self.torques;
-        v.range("torques.motor_time", t.motor_time, 0.0, 1000.0);
-        v.profile("torques.internal_aero_rate", &t.internal_aero_rate);
-        v.profile("torques.external_aero", &t.external_aero);
-        v.profile("torques.heat_shield_rate", &t.heat_shield_rate);
-        v.range("torques.separation_peak", t.separation_peak, 0.0, 1e8);
-        v.range("torques.separation_start", t.separation_start, 0.0, 100.0);
-        v.range("torques.separation_duration", t.separation_duration, 1e-4, 100.0);
-        let p = &self.piston;
-        v.range("piston.area", p.area, 0.01, 1000.0);
-        v.range("piston.mass", p.mass, 1e-4, 1000.0);
-        v.range("piston.viscous_damping", p.viscous_damping, 0.0, 1e6);
-        v.range("piston.coulomb_friction", p.coulomb_friction, 0.0, 1e5);
-        v.range("piston.coulomb_velocity_band", p.coulomb_velocity_band, 1e-6, 10.0);
-        v.range("piston.total_stroke", p.total_stroke, 0.01, 100.0);
-        v.range("piston.line_volume_factor", p.line_volume_factor, 1.0001, 10.0);
-        let fl = &self.fluid;
-        v.range("fluid.bulk_modulus", fl.bulk_modulus, 1000.0, 1e7);
-        v.range("fluid.air_entrainment", fl.air_entrainment, 0.01, 1.0);
-        v.range("fluid.external_leakage", fl.external_leakage, 0.0, 1.0);
-        v.range("fluid.internal_leakage", fl.internal_leakage, 0.0, 1.0);
-        v.range("fluid.orifice_coefficient", fl.orifice_coefficient, 0.01, 1e4);
-        v.range("fluid.area_gradient", fl.area_gradient, 0.001, 100.0);
-        v.range("fluid.line_loss", fl.line_loss, 0.0, 1.0);
-        v.range("fluid.valve_loss_ratio", fl.valve_loss_ratio, 0.01, 1.0);
-        v.range("fluid.reservoir_pressure", fl.reservoir_pressure, 0.0, 1000.0);
-        v.range("fluid.orifice_band", fl.orifice_band, 1e-3, 500.0);
-        let s = &self.servovalve;
-        v.range("servovalve.time_constant", s.time_constant, 1e-5, 1.0);
-        v.range("servovalve.drive_area", s.drive_area, 1e-3, 10.0);
-        v.range("servovalve.feedback_gain", s.feedback_gain, 0.0, 1e5);
-        v.range("servovalve.first_stage_gain", s.first_stage_gain, 1e-6, 10.0);
-        if s.torque_motors > 3 {
-            v.fail(
-                "servovalve.torque_motors",
-                format!("{} torque motors: the servovalve has at most 3", s.torque_motors),
-            );
-        }
-        v.range("servovalve.flow_limit", s.flow_limit, 1e-4, 100.0);
-        v.range("servovalve.flow_threshold", s.flow_threshold, 0.0, 100.0);
-        if s.flow_threshold >= s.flow_limit {
-            v.fail("servovalve.flow_threshold", "must be below servovalve.flow_limit");
-        }
-        v.range("servovalve.pressure_coefficient", s.pressure_coefficient, 0.0, 1e4);
-        v.range("servovalve.spool_limit", s.spool_limit, 1e-4, 1.0);
-        let su = &self.supply;
-        v.range("supply.pilot_flow", su.pilot_flow, 0.0, 1000.0);
-        v.range("supply.failed_decay_rate", su.failed_decay_rate, 1.0, 1e7);
-        v.range("supply.alarm_pressure", su.alarm_pressure, 0.0, 20000.0);
-        for (name, u) in [("supply.hpu", su.hpu), ("supply.ghu", su.ghu)] {
-            v.range(&format!("{name}.pressure"), u.pressure, 100.0, 20000.0);
-            v.range(&format!("{name}.flow"), u.flow, 0.1, 1e5);
-            v.range(&format!("{name}.droop"), u.droop, -1e6, -1e-6);
-        }
-        v.range("supply.accumulator.pressure", su.accumulator.pressure, 100.0, 20000.0);
-        v.range("axes.rotation", self.axes.rotation, -180.0, 180.0);
-        v.range("lcu.current_limit", self.lcu.current_limit, 0.1, 1000.0);
-        v.range("lcu.proportional_gain", self.lcu.proportional_gain, 0.0, 1e4);
-        v.range("lcu.kfdg", self.lcu.kfdg, 0.0, 1e8);
-        v.range("lcu.ilcu_gain", self.lcu.ilcu_gain, 0.0, 1e5);
-        v.range("lcu.ilcu_lead_zero_damping", self.lcu.ilcu_lead_zero_damping, 0.0, 5.0);
-        v.range("lcu.flcu_inner_gain", self.lcu.flcu_inner_gain, 0.0, 1e3);
-        v.range("lcu.flcu_outer_gain", self.lcu.flcu_outer_gain, 0.0, 1e5);
-        let f = &self.flp;
-        v.range("flp.sample_time", f.sample_time, 1e-6, 0.01);
-        v.range("flp.angle_weight", f.angle_weight, 1e-6, 100.0);
-        v.range("flp.rate_weight", f.rate_weight, 1e-3, 1e6);
-        v.range("flp.current_weight", f.current_weight, 1e-3, 1e4);
-        v.range("flp.current_noise", f.current_noise, 1e-6, 1e4);
-        v.range("flp.torque_noise", f.torque_noise, 1e-3, 1e12);
-        v.range("flp.angle_noise", f.angle_noise, 1e-9, 10.0);
-        v.range("flp.pressure_noise", f.pressure_noise, 1e-6, 1e4);
-        let st = &self.structure;
-        v.range("structure.frequency", st.frequency, 0.1, 10_000.0);
-        v.range("structure.damping", st.damping, 0.0, 10.0);
-        v.range("structure.modal_inertia", st.modal_inertia, 1e-3, 1e9);
-        if st.enabled {
-            // The cone is a part of the nozzle: what is left must still turn.
-            v.range("structure.modal_inertia", st.modal_inertia, 1e-3, 0.99 * self.nozzle.inertia);
-        }
+        // Section by section, in the file's order: the first field out of range is the one told.
+        check_nozzle(&mut v, &self.nozzle);
+        check_flexseal(&mut v, &self.flexseal);
+        check_compliance(&mut v, &self.compliance);
+        check_torques(&mut v, &self.torques);
+        check_piston(&mut v, &self.piston);
+        check_fluid(&mut v, &self.fluid);
+        check_servovalve(&mut v, &self.servovalve);
+        check_supply(&mut v, &self.supply);
+        check_axes_and_gains(&mut v, &self.axes, &self.lcu);
+        check_flp(&mut v, &self.flp);
+        check_structure(&mut v, &self.structure, self.nozzle.inertia);
         v.range("lcu.transfer_time", self.lcu.transfer_time, 0.0, 10.0);
         v.finish()
+    }
+}
+
+/// The nozzle: inertia and the actuator attachment geometry.
+fn check_nozzle(v: &mut Validator, n: &Nozzle) {
+    v.range("nozzle.inertia", n.inertia, 1.0, 1e8);
+    v.range("nozzle.arm_length", n.arm_length, 1.0, 500.0);
+    for (f, x) in [("nozzle.aty", n.aty), ("nozzle.ary", n.ary), ("nozzle.arx", n.arx)] {
+        v.range(f, x, 0.01, 500.0);
+    }
+    v.range("nozzle.atx", n.atx, -500.0, 500.0);
+    if n.aty <= n.ary {
+        v.fail("nozzle.aty", "must exceed nozzle.ary (the actuator would have no length)");
+    }
+}
+
+/// The flexseal: spring, Dahl friction and damping.
+fn check_flexseal(v: &mut Validator, f: &Flexseal) {
+    v.range("flexseal.spring_rate", f.spring_rate, 0.0, 1e8);
+    v.range("flexseal.dahl_sigma", f.dahl_sigma, 0.0, 1e9);
+    v.range("flexseal.dahl_max_torque", f.dahl_max_torque, 1.0, 1e9);
+    v.range("flexseal.bv1", f.bv1, 0.0, 1e8);
+    v.range("flexseal.bv2", f.bv2, 1e-6, 1e6);
+    v.range("flexseal.bv3", f.bv3, 0.0, 1e8);
+    v.range("flexseal.coulomb_torque", f.coulomb_torque, 0.0, 1e8);
+    v.range("flexseal.damping_switch", f.damping_switch, 0.0, 30.0);
+    v.range("flexseal.coulomb_rate_band", f.coulomb_rate_band, 1e-6, 10.0);
+}
+
+/// The structural compliances.
+fn check_compliance(v: &mut Validator, c: &Compliance) {
+    for (name, k) in [("compliance.k1", c.k1), ("compliance.k3", c.k3), ("compliance.k4", c.k4)] {
+        v.range(name, k, 1.0, 1e10);
+    }
+    if let Some(ke) = c.ke {
+        v.range("compliance.ke", ke, 1.0, 1e10);
+    }
+}
+
+/// The disturbance torques' profiles and the motor time.
+fn check_torques(v: &mut Validator, t: &Torques) {
+    v.range("torques.motor_time", t.motor_time, 0.0, 1000.0);
+    v.profile("torques.internal_aero_rate", &t.internal_aero_rate);
+    v.profile("torques.external_aero", &t.external_aero);
+    v.profile("torques.heat_shield_rate", &t.heat_shield_rate);
+    v.range("torques.separation_peak", t.separation_peak, 0.0, 1e8);
+    v.range("torques.separation_start", t.separation_start, 0.0, 100.0);
+    v.range("torques.separation_duration", t.separation_duration, 1e-4, 100.0);
+}
+
+/// The piston.
+fn check_piston(v: &mut Validator, p: &Piston) {
+    v.range("piston.area", p.area, 0.01, 1000.0);
+    v.range("piston.mass", p.mass, 1e-4, 1000.0);
+    v.range("piston.viscous_damping", p.viscous_damping, 0.0, 1e6);
+    v.range("piston.coulomb_friction", p.coulomb_friction, 0.0, 1e5);
+    v.range("piston.coulomb_velocity_band", p.coulomb_velocity_band, 1e-6, 10.0);
+    v.range("piston.total_stroke", p.total_stroke, 0.01, 100.0);
+    v.range("piston.line_volume_factor", p.line_volume_factor, 1.0001, 10.0);
+}
+
+/// The fluid and the orifices.
+fn check_fluid(v: &mut Validator, fl: &Fluid) {
+    v.range("fluid.bulk_modulus", fl.bulk_modulus, 1000.0, 1e7);
+    v.range("fluid.air_entrainment", fl.air_entrainment, 0.01, 1.0);
+    v.range("fluid.external_leakage", fl.external_leakage, 0.0, 1.0);
+    v.range("fluid.internal_leakage", fl.internal_leakage, 0.0, 1.0);
+    v.range("fluid.orifice_coefficient", fl.orifice_coefficient, 0.01, 1e4);
+    v.range("fluid.area_gradient", fl.area_gradient, 0.001, 100.0);
+    v.range("fluid.line_loss", fl.line_loss, 0.0, 1.0);
+    v.range("fluid.valve_loss_ratio", fl.valve_loss_ratio, 0.01, 1.0);
+    v.range("fluid.reservoir_pressure", fl.reservoir_pressure, 0.0, 1000.0);
+    v.range("fluid.orifice_band", fl.orifice_band, 1e-3, 500.0);
+}
+
+/// The servovalve, and its torque motors.
+fn check_servovalve(v: &mut Validator, s: &Servovalve) {
+    v.range("servovalve.time_constant", s.time_constant, 1e-5, 1.0);
+    v.range("servovalve.drive_area", s.drive_area, 1e-3, 10.0);
+    v.range("servovalve.feedback_gain", s.feedback_gain, 0.0, 1e5);
+    v.range("servovalve.first_stage_gain", s.first_stage_gain, 1e-6, 10.0);
+    if s.torque_motors > 3 {
+        v.fail("servovalve.torque_motors", format!("{} torque motors: the servovalve has at most 3", s.torque_motors));
+    }
+    v.range("servovalve.flow_limit", s.flow_limit, 1e-4, 100.0);
+    v.range("servovalve.flow_threshold", s.flow_threshold, 0.0, 100.0);
+    if s.flow_threshold >= s.flow_limit {
+        v.fail("servovalve.flow_threshold", "must be below servovalve.flow_limit");
+    }
+    v.range("servovalve.pressure_coefficient", s.pressure_coefficient, 0.0, 1e4);
+    v.range("servovalve.spool_limit", s.spool_limit, 1e-4, 1.0);
+}
+
+/// The hydraulic supply: HPU, GHU and accumulator.
+fn check_supply(v: &mut Validator, su: &Supply) {
+    v.range("supply.pilot_flow", su.pilot_flow, 0.0, 1000.0);
+    v.range("supply.failed_decay_rate", su.failed_decay_rate, 1.0, 1e7);
+    v.range("supply.alarm_pressure", su.alarm_pressure, 0.0, 20000.0);
+    for (name, u) in [("supply.hpu", su.hpu), ("supply.ghu", su.ghu)] {
+        v.range(&format!("{name}.pressure"), u.pressure, 100.0, 20000.0);
+        v.range(&format!("{name}.flow"), u.flow, 0.1, 1e5);
+        v.range(&format!("{name}.droop"), u.droop, -1e6, -1e-6);
+    }
+    v.range("supply.accumulator.pressure", su.accumulator.pressure, 100.0, 20000.0);
+}
+
+/// The axes' rotation and the loop closure units' gains.
+fn check_axes_and_gains(v: &mut Validator, axes: &Axes, lcu: &Lcu) {
+    v.range("axes.rotation", axes.rotation, -180.0, 180.0);
+    v.range("lcu.current_limit", lcu.current_limit, 0.1, 1000.0);
+    v.range("lcu.proportional_gain", lcu.proportional_gain, 0.0, 1e4);
+    v.range("lcu.kfdg", lcu.kfdg, 0.0, 1e8);
+    v.range("lcu.ilcu_gain", lcu.ilcu_gain, 0.0, 1e5);
+    v.range("lcu.ilcu_lead_zero_damping", lcu.ilcu_lead_zero_damping, 0.0, 5.0);
+    v.range("lcu.flcu_inner_gain", lcu.flcu_inner_gain, 0.0, 1e3);
+    v.range("lcu.flcu_outer_gain", lcu.flcu_outer_gain, 0.0, 1e5);
+}
+
+/// The feedback-linearized pole placement's design weights and noises.
+fn check_flp(v: &mut Validator, f: &Flp) {
+    v.range("flp.sample_time", f.sample_time, 1e-6, 0.01);
+    v.range("flp.angle_weight", f.angle_weight, 1e-6, 100.0);
+    v.range("flp.rate_weight", f.rate_weight, 1e-3, 1e6);
+    v.range("flp.current_weight", f.current_weight, 1e-3, 1e4);
+    v.range("flp.current_noise", f.current_noise, 1e-6, 1e4);
+    v.range("flp.torque_noise", f.torque_noise, 1e-3, 1e12);
+    v.range("flp.angle_noise", f.angle_noise, 1e-9, 10.0);
+    v.range("flp.pressure_noise", f.pressure_noise, 1e-6, 1e4);
+}
+
+/// The nozzle's structural mode (its cone a part of the nozzle's inertia).
+fn check_structure(v: &mut Validator, st: &Structure, nozzle_inertia: f64) {
+    v.range("structure.frequency", st.frequency, 0.1, 10_000.0);
+    v.range("structure.damping", st.damping, 0.0, 10.0);
+    v.range("structure.modal_inertia", st.modal_inertia, 1e-3, 1e9);
+    if st.enabled {
+        // The cone is a part of the nozzle: what is left must still turn.
+        v.range("structure.modal_inertia", st.modal_inertia, 1e-3, 0.99 * nozzle_inertia);
     }
 }
 

@@ -574,14 +574,7 @@ where
         }
         let _ = sink.close().await;
     });
-    let sessions: Vec<String> = match grant.session {
-        Some(i) => vec![shared.hosts[i].trainee.clone()],
-        None => shared.hosts.iter().map(|h| h.trainee.clone()).collect(),
-    };
-    let welcome = ServerMsg::Welcome { protocol: PROTOCOL, seat: grant.seat, sessions };
-    if let Ok(m) = encode(&welcome, framing) {
-        let _ = tx.send(m).await;
-    }
+    welcome(&tx, &shared, grant, framing).await;
     let mut c = Attached {
         grant,
         framing,
@@ -632,19 +625,10 @@ where
     };
     c.host().clients.fetch_sub(1, Ordering::Relaxed);
     if let Some(key) = key {
-        let mut seated = shared.seated.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        if seated.get(&key).is_some_and(|(i, _)| *i == id) {
-            seated.remove(&key);
-        }
+        unseat(&shared, key, id);
     }
     if let Some(reason) = reason {
-        // The reason waits for room behind what is queued (a second at most): it is the
-        // one thing a closed client must be told.
-        let wait = Duration::from_secs(1);
-        if let Ok(m) = encode(&ServerMsg::Closing { reason }, framing) {
-            let _ = tokio::time::timeout(wait, c.tx.send(m)).await;
-        }
-        let _ = tokio::time::timeout(wait, c.tx.send(Message::Close(None))).await;
+        tell_closing(&c.tx, reason, framing).await;
     }
     drop(c);
     // Read on (and drop) what the client still sends while the reason goes out: a socket
@@ -652,6 +636,36 @@ where
     let _ =
         tokio::time::timeout(Duration::from_secs(1), async { while let Some(Ok(_)) = incoming.next().await {} }).await;
     let _ = tokio::time::timeout(Duration::from_secs(1), writer).await;
+}
+
+/// The welcome: the seat and the sessions it may follow (a trainee's: their own).
+async fn welcome(tx: &mpsc::Sender<Message>, shared: &Shared, grant: Grant, framing: Framing) {
+    let sessions: Vec<String> = match grant.session {
+        Some(i) => vec![shared.hosts[i].trainee.clone()],
+        None => shared.hosts.iter().map(|h| h.trainee.clone()).collect(),
+    };
+    let welcome = ServerMsg::Welcome { protocol: PROTOCOL, seat: grant.seat, sessions };
+    if let Ok(m) = encode(&welcome, framing) {
+        let _ = tx.send(m).await;
+    }
+}
+
+/// Connection `id` leaves its seat (unless another has taken it over since).
+fn unseat(shared: &Shared, key: SeatKey, id: u64) {
+    let mut seated = shared.seated.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if seated.get(&key).is_some_and(|(i, _)| *i == id) {
+        seated.remove(&key);
+    }
+}
+
+/// Tell a client why it is closed, then close. The reason waits for room behind what is
+/// queued (a second at most): it is the one thing a closed client must be told.
+async fn tell_closing(tx: &mpsc::Sender<Message>, reason: String, framing: Framing) {
+    let wait = Duration::from_secs(1);
+    if let Ok(m) = encode(&ServerMsg::Closing { reason }, framing) {
+        let _ = tokio::time::timeout(wait, tx.send(m)).await;
+    }
+    let _ = tokio::time::timeout(wait, tx.send(Message::Close(None))).await;
 }
 
 /// Seat connection `id`: one console per single seat, so a second attach with the same token

@@ -837,15 +837,7 @@ fn run(
             return ExitCode::from(2);
         }
     };
-    // A free run takes its rows (a --metrics window) after every slice, so its telemetry
-    // ring need hold only that much: RUN_RING of simulated time, not the console's two
-    // minutes, is memory a 60 s run never has to touch (docs/performance.md). A paced run,
-    // whose frame after a stall may catch up by more, keeps the console's ring.
-    let ring = match rate {
-        None => ((RUN_RING / scenario.log_interval).ceil() as usize + 16).min(tvc_core::DEFAULT_RING),
-        Some(_) => tvc_core::DEFAULT_RING,
-    };
-    let mut engine = scenario.engine_keeping(ring);
+    let mut engine = scenario.engine_keeping(run_ring(rate, scenario.log_interval));
     if let Some(csv) = &csv
         && let Err(e) = engine.start_recording(csv, std::sync::Arc::new(SystemClock::default()))
     {
@@ -858,15 +850,10 @@ fn run(
     let wall = Instant::now();
     let mut pacing = None;
     let mut stopped_by = None;
-    // A window past the end is refused, not cut short under a label that says otherwise.
     if let Some((w, _)) = metrics
-        && w.t1 > scenario.duration + 1e-9
+        && let Err(e) = window_within(w, scenario.duration)
     {
-        let end = tvc_core::diag::Num(scenario.duration);
-        let from = tvc_core::diag::Num(if w.t0 < scenario.duration { w.t0 } else { 0.0 });
-        eprintln!(
-            "error: --metrics {w}: the scenario runs from 0 to {end} s; ask for a window within it (as {from}..{end})"
-        );
+        eprintln!("error: --metrics {w}: {e}");
         return ExitCode::from(2);
     }
     let mut window = metrics.map(|(w, _)| Collect::new(w));
@@ -926,6 +913,27 @@ fn run(
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// The telemetry ring a run keeps. A free run takes its rows (a --metrics window) after every
+/// slice, so its ring need hold only that much: RUN_RING of simulated time, not the
+/// console's two minutes, is memory a 60 s run never has to touch (docs/performance.md). A
+/// paced run, whose frame after a stall may catch up by more, keeps the console's ring.
+fn run_ring(rate: Option<f64>, log_interval: f64) -> usize {
+    match rate {
+        None => ((RUN_RING / log_interval).ceil() as usize + 16).min(tvc_core::DEFAULT_RING),
+        Some(_) => tvc_core::DEFAULT_RING,
+    }
+}
+
+/// A --metrics window past the end is refused, not cut short under a label that says otherwise.
+fn window_within(w: Window, duration: f64) -> Result<(), String> {
+    if w.t1 > duration + 1e-9 {
+        let end = tvc_core::diag::Num(duration);
+        let from = tvc_core::diag::Num(if w.t0 < duration { w.t0 } else { 0.0 });
+        return Err(format!("the scenario runs from 0 to {end} s; ask for a window within it (as {from}..{end})"));
+    }
+    Ok(())
 }
 
 /// `--metrics`: the window's figures, a table on standard output or a JSON document alone.

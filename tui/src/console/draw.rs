@@ -673,11 +673,34 @@ fn draw_side<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
             .areas(area);
     let latest = app.session.history().latest().copied();
     let last = |name: &str| latest.map_or(0.0, |r| r[col(name)]);
+    f.render_widget(Paragraph::new(system_lines(b, &last)).block(Block::bordered().title(" system ")), sys);
+    f.render_widget(
+        Paragraph::new(command_lines(b, app.expert, &last)).block(Block::bordered().title(" commands ")),
+        cmds,
+    );
+    f.render_widget(Paragraph::new(fault_lines(b)).block(Block::bordered().title(" faults ")), faults);
+    let lesson = lesson_lines(b);
+    let alarms = if lesson.is_empty() {
+        alarms
+    } else {
+        // A row a line, cut at the edge: every criterion stays in view under the title (the
+        // lesson view, `l`, has them in full).
+        let h = u16::try_from(lesson.len() + 2).unwrap_or(u16::MAX).min(alarms.height.saturating_sub(3));
+        let [top, rest] = Layout::vertical([Constraint::Length(h), Constraint::Min(3)]).areas(alarms);
+        let title = if b.course.sees_schedule { " lesson · armed " } else { " lesson " };
+        f.render_widget(Paragraph::new(lesson).block(Block::bordered().title(title)), top);
+        rest
+    };
+    f.render_widget(Paragraph::new(alarm_lines(b)).block(Block::bordered().title(" alarms (a: acknowledge) ")), alarms);
+}
+
+/// The system box: controller, supply and selector valve, supply pressures, the motor.
+fn system_lines(b: &Board, last: &dyn Fn(&str) -> f64) -> Vec<Line<'static>> {
     let motor =
         if b.motor_firing { format!("motor time {:.1} s", b.motor_time) } else { "idle motor (test stand)".into() };
     let describe = &b.supply.route;
     let route = describe.split_once(" rock").unwrap_or((describe.as_str(), ""));
-    let sys_text = vec![
+    vec![
         Line::from(vec![Span::raw("controller "), Span::styled(b.controller.name(), Style::new().bold())]),
         Line::from(format!("supply {}", b.supply.kind.name())),
         // The selector valve's routing on two lines: "rock←none (decaying)" fits either way.
@@ -685,25 +708,31 @@ fn draw_side<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
         Line::from(format!("         rock{}", route.1)),
         Line::from(format!("Ps {:.0} / {:.0} psi", last("tilt_ps_psi"), last("rock_ps_psi"))),
         Line::from(motor),
-    ];
-    f.render_widget(Paragraph::new(sys_text).block(Block::bordered().title(" system ")), sys);
+    ]
+}
+
+/// The commands box: pitch and yaw, and tilt or rock whenever they carry a command (a
+/// scenario stepping rock shows it, not "pitch hold 0" alone), or always for an expert.
+fn command_lines(b: &Board, expert: bool, last: &dyn Fn(&str) -> f64) -> Vec<Line<'static>> {
     let ch = |x: Channel| Line::from(format!("{:5} {}", x.name(), short_waveform(b.command(x), x.unit())));
-    // Pitch and yaw, and tilt or rock whenever they carry a command (a scenario stepping
-    // rock shows it, not "pitch hold 0" alone).
     let in_use = |x: Channel| *b.command(x) != Waveform::hold(0.0);
-    let mut cmd_text: Vec<Line> = vec![ch(Channel::Pitch), ch(Channel::Yaw)];
+    let mut lines: Vec<Line> = vec![ch(Channel::Pitch), ch(Channel::Yaw)];
     for x in [Channel::Tilt, Channel::Rock] {
-        if app.expert || in_use(x) {
-            cmd_text.push(ch(x));
+        if expert || in_use(x) {
+            lines.push(ch(x));
         }
     }
-    if cmd_text.len() < 4 {
-        cmd_text.push(Line::from(format!("meas pitch {:+.3}° yaw {:+.3}°", last("pitch_deg"), last("yaw_deg"))));
+    if lines.len() < 4 {
+        lines.push(Line::from(format!("meas pitch {:+.3}° yaw {:+.3}°", last("pitch_deg"), last("yaw_deg"))));
     }
-    f.render_widget(Paragraph::new(cmd_text).block(Block::bordered().title(" commands ")), cmds);
+    lines
+}
+
+/// The faults box: torque motors and pumps (red when any is lost), the failed transducers.
+fn fault_lines(b: &Board) -> Vec<Line<'static>> {
     let tm = b.torque_motors;
     let pump = |i: usize| if b.supply.pump_failed[i] { "FAILED" } else { "ok" };
-    let mut fault_text = vec![
+    let mut lines = vec![
         {
             let line = Line::from(format!("torque motors tilt {}/3 rock {}/3", tm[0], tm[1]));
             if tm.iter().any(|n| *n < 3) { line.red() } else { line }
@@ -713,68 +742,57 @@ fn draw_side<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {
             if b.supply.pump_failed.iter().any(|f| *f) { line.red() } else { line }
         },
     ];
-    fault_text.extend(b.sensing.transducer_faults.iter().map(|l| Line::from(l.clone()).yellow()));
-    if fault_text.len() == 2 {
-        fault_text.push(Line::from("transducers all healthy"));
+    lines.extend(b.sensing.transducer_faults.iter().map(|l| Line::from(l.clone()).yellow()));
+    if lines.len() == 2 {
+        lines.push(Line::from("transducers all healthy"));
     }
-    f.render_widget(Paragraph::new(fault_text).block(Block::bordered().title(" faults ")), faults);
-    // The lesson (title, objectives, the last note) and the armed malfunctions, when there are any.
-    let mut lesson: Vec<Line> = Vec::new();
+    lines
+}
+
+/// The lesson box (title, criteria, the last note, the armed malfunctions for a role that
+/// sees them, the objectives): empty when there is nothing to show.
+fn lesson_lines(b: &Board) -> Vec<Line<'static>> {
+    let mut lines: Vec<Line> = Vec::new();
     let objectives = b.course.lesson.as_ref();
     if let Some(l) = objectives {
-        lesson.push(Line::from(l.title.clone()).bold());
+        lines.push(Line::from(l.title.clone()).bold());
     }
     if b.course.criteria.is_some() {
-        lesson.extend(criteria_lines(b));
+        lines.extend(criteria_lines(b));
     }
     if let Some((t, note)) = &b.note {
-        lesson.push(Line::from(format!("{t:.1} s: {note}")).cyan());
+        lines.push(Line::from(format!("{t:.1} s: {note}")).cyan());
     }
     if b.course.sees_schedule {
         for (n, tr) in &b.course.armed {
-            lesson.push(Line::from(format!("armed #{n}: {tr}")).yellow());
+            lines.push(Line::from(format!("armed #{n}: {tr}")).yellow());
         }
     }
     // The objectives last: the criteria say the same in figures, and must stay in view.
     if let Some(l) = objectives {
-        lesson.extend(l.objectives.iter().map(|o| Line::from(format!("· {o}")).dark_gray()));
+        lines.extend(l.objectives.iter().map(|o| Line::from(format!("· {o}")).dark_gray()));
     }
-    let alarms = if lesson.is_empty() {
-        alarms
-    } else {
-        // A row a line, cut at the edge: every criterion stays in view under the title (the
-        // lesson view, `l`, has them in full).
-        let h = u16::try_from(lesson.len() + 2).unwrap_or(u16::MAX).min(alarms.height.saturating_sub(3));
-        let [top, rest] = Layout::vertical([Constraint::Length(h), Constraint::Min(3)]).areas(alarms);
-        f.render_widget(
-            Paragraph::new(lesson).block(Block::bordered().title(if b.course.sees_schedule {
-                " lesson · armed "
-            } else {
-                " lesson "
-            })),
-            top,
-        );
-        rest
-    };
-    let alarm_lines: Vec<Line> = if b.alarms.is_empty() {
-        vec![Line::from("none").dark_gray()]
-    } else {
-        // Newest first, by the time each rose, with its state in words.
-        let mut list: Vec<_> = b.alarms.iter().collect();
-        list.sort_by(|a, b| b.raised.total_cmp(&a.raised));
-        list.into_iter()
-            .map(|a| {
-                let (style, state) = match (a.active, a.acknowledged) {
-                    (true, false) => (Style::new().white().on_red().add_modifier(Modifier::BOLD), "ACTIVE"),
-                    (false, false) => (Style::new().black().on_yellow(), "cleared, unack"),
-                    (true, true) => (Style::new().red(), "active, ack"),
-                    (false, true) => (Style::new().dark_gray(), "cleared"),
-                };
-                Line::styled(format!("{:8.3} {state}: {}", a.raised, a.kind), style)
-            })
-            .collect()
-    };
-    f.render_widget(Paragraph::new(alarm_lines).block(Block::bordered().title(" alarms (a: acknowledge) ")), alarms);
+    lines
+}
+
+/// The alarms, newest first by the time each rose, with its state in words.
+fn alarm_lines(b: &Board) -> Vec<Line<'static>> {
+    if b.alarms.is_empty() {
+        return vec![Line::from("none").dark_gray()];
+    }
+    let mut list: Vec<_> = b.alarms.iter().collect();
+    list.sort_by(|a, b| b.raised.total_cmp(&a.raised));
+    list.into_iter()
+        .map(|a| {
+            let (style, state) = match (a.active, a.acknowledged) {
+                (true, false) => (Style::new().white().on_red().add_modifier(Modifier::BOLD), "ACTIVE"),
+                (false, false) => (Style::new().black().on_yellow(), "cleared, unack"),
+                (true, true) => (Style::new().red(), "active, ack"),
+                (false, true) => (Style::new().dark_gray(), "cleared"),
+            };
+            Line::styled(format!("{:8.3} {state}: {}", a.raised, a.kind), style)
+        })
+        .collect()
 }
 
 fn draw_log<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect) {

@@ -1,7 +1,7 @@
 //! Carrying out the operator's commands: the one entry every face calls, the relative
 //! commands resolved against the present state, and each command's refusal or outcome.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::control::sensing::SensorFault;
 use crate::kinds::{ControllerKind, SupplyKind};
@@ -260,7 +260,7 @@ impl Session {
     }
 
     pub(super) fn apply(&mut self, c: Command, role: Role) -> Result<Outcome, CommandError> {
-        use Effect::{Jump, Model, Recording, Report};
+        use Effect::Model;
         let c = self.resolve(c);
         if self.briefing && c.moves_the_plant() {
             // Nothing runs before the lesson does: a command typed on the briefing would be
@@ -284,13 +284,7 @@ impl Session {
             }
             Command::Freeze(f) => self.freeze(f, role),
             Command::Start => self.start_lesson(role),
-            Command::Seek(to) => {
-                if self.timeline().is_none() {
-                    return Err(CommandError::NotNow("not a review: open a saved run with --review".into()));
-                }
-                let at = self.seek(to).map_err(CommandError::Failed)?;
-                Ok(Outcome::new(Jump, format!("review at t = {at:.3} s")))
-            }
+            Command::Seek(to) => self.seek_review(to),
             Command::Mark(forward) => self.seek_mark(forward),
             Command::Note(text) => {
                 self.engine.apply(Event::Instructor(Box::new(Event::Note(text.clone()))));
@@ -300,17 +294,7 @@ impl Session {
             Command::Rate(r) => self.rate(r, role),
             Command::MotorTime(tm) => self.motor_time(tm),
             Command::Record(name) => self.record(name),
-            Command::StopRecording => match self.engine.stop_recording() {
-                Some((path, rows)) => {
-                    let whole = self.engine.record_error().is_none();
-                    let log = self.close_events_log(whole.then_some(rows)).map_or_else(
-                        || " (no event log: it could not be written)".to_string(),
-                        |p| format!(", events in {}", p.display()),
-                    );
-                    Ok(Outcome::new(Recording, format!("recorded {rows} rows to {}{log}", path.display())))
-                }
-                None => Err(CommandError::NotNow("not recording".into())),
-            },
+            Command::StopRecording => self.stop_recording(),
             Command::Acknowledge => {
                 self.engine.apply(self.by(role, Event::Acknowledge));
                 Ok(Outcome::new(Model, "alarms acknowledged"))
@@ -321,58 +305,15 @@ impl Session {
                 Ok(Outcome::new(Model, format!("malfunction now: {event}")))
             }
             Command::Arm { fault, when, delay, repeat } => self.arm_malfunction(fault, when, delay, repeat),
-            Command::Disarm(id) => {
-                if !self.engine.triggers().iter().any(|t| t.id() == id && !t.spent()) {
-                    return Err(CommandError::NotNow(format!("nothing armed as #{id} (see `armed`)")));
-                }
-                let gone = self.engine.disarm(id).unwrap_or_else(|| unreachable!("checked above"));
-                Ok(Outcome::new(Model, format!("disarmed #{id}: {gone}")))
-            }
-            Command::Armed => {
-                let list = self.armed();
-                Ok(Outcome::new(
-                    Report,
-                    if list.is_empty() {
-                        "nothing armed".into()
-                    } else {
-                        list.iter().map(|(n, t)| format!("#{n}: {t}")).collect::<Vec<_>>().join(" · ")
-                    },
-                ))
-            }
-            Command::Snapshot(name) => {
-                let snap = self.keep();
-                let t = snap.time();
-                self.snapshots.retain(|(n, _)| *n != name);
-                self.snapshots.push((name.clone(), snap));
-                Ok(Outcome::new(Report, format!("snapshot {name} at t = {t:.3} s")))
-            }
+            Command::Disarm(id) => self.disarm(id),
+            Command::Armed => Ok(self.armed_report()),
+            Command::Snapshot(name) => Ok(self.take_snapshot(name)),
             Command::Restore(name) => self.restore(&name, role),
             Command::Rewind(target) => self.rewind_to(target, role),
             Command::Load(path) => self.load(path),
-            Command::CancelLoad => match self.loading.take() {
-                Some(l) => Ok(Outcome::new(
-                    Report,
-                    format!("load of {} cancelled at {:.1} of {:.1} s", l.path.display(), l.next.engine.time(), l.end),
-                )),
-                None => Err(CommandError::NotNow("no load under way".into())),
-            },
-            Command::Debrief => {
-                let path =
-                    self.write_debrief().map_err(|e| CommandError::Failed(format!("debrief not written: {e}")))?;
-                Ok(Outcome::new(Report, format!("debrief written to {}", path.display())))
-            }
-            Command::Save(path) => {
-                self.save_scenario(&path)
-                    .map_err(|e| CommandError::Failed(format!("saving {}: {e}", path.display())))?;
-                Ok(Outcome::new(
-                    Report,
-                    format!(
-                        "session saved as scenario {} ({} events)",
-                        path.display(),
-                        self.engine.applied_events().len()
-                    ),
-                ))
-            }
+            Command::CancelLoad => self.cancel_load(),
+            Command::Debrief => self.debrief_now(),
+            Command::Save(path) => self.save(&path),
             c @ (Command::Nudge(..)
             | Command::NextController(_)
             | Command::NextSupply
@@ -381,6 +322,80 @@ impl Session {
             | Command::ToggleFreeze
             | Command::ToggleRecording) => unreachable!("resolve() made `{c}` absolute"),
         }
+    }
+
+    /// Go to a time of the review (a review only).
+    fn seek_review(&mut self, to: f64) -> Result<Outcome, CommandError> {
+        if self.timeline().is_none() {
+            return Err(CommandError::NotNow("not a review: open a saved run with --review".into()));
+        }
+        let at = self.seek(to).map_err(CommandError::Failed)?;
+        Ok(Outcome::new(Effect::Jump, format!("review at t = {at:.3} s")))
+    }
+
+    /// Close the recording and its event log (kept only for a recording that ended whole).
+    fn stop_recording(&mut self) -> Result<Outcome, CommandError> {
+        let (path, rows) = self.engine.stop_recording().ok_or_else(|| CommandError::NotNow("not recording".into()))?;
+        let whole = self.engine.record_error().is_none();
+        let log = self.close_events_log(whole.then_some(rows)).map_or_else(
+            || " (no event log: it could not be written)".to_string(),
+            |p| format!(", events in {}", p.display()),
+        );
+        Ok(Outcome::new(Effect::Recording, format!("recorded {rows} rows to {}{log}", path.display())))
+    }
+
+    /// Take back armed malfunction `id`.
+    fn disarm(&mut self, id: usize) -> Result<Outcome, CommandError> {
+        if !self.engine.triggers().iter().any(|t| t.id() == id && !t.spent()) {
+            return Err(CommandError::NotNow(format!("nothing armed as #{id} (see `armed`)")));
+        }
+        let gone = self.engine.disarm(id).unwrap_or_else(|| unreachable!("checked above"));
+        Ok(Outcome::new(Effect::Model, format!("disarmed #{id}: {gone}")))
+    }
+
+    /// The armed malfunctions on one line.
+    fn armed_report(&self) -> Outcome {
+        let list = self.armed();
+        Outcome::new(
+            Effect::Report,
+            if list.is_empty() {
+                "nothing armed".into()
+            } else {
+                list.iter().map(|(n, t)| format!("#{n}: {t}")).collect::<Vec<_>>().join(" · ")
+            },
+        )
+    }
+
+    /// Keep the state now under `name` (replacing one of that name).
+    fn take_snapshot(&mut self, name: String) -> Outcome {
+        let snap = self.keep();
+        let t = snap.time();
+        self.snapshots.retain(|(n, _)| *n != name);
+        let told = format!("snapshot {name} at t = {t:.3} s");
+        self.snapshots.push((name, snap));
+        Outcome::new(Effect::Report, told)
+    }
+
+    fn cancel_load(&mut self) -> Result<Outcome, CommandError> {
+        let l = self.loading.take().ok_or_else(|| CommandError::NotNow("no load under way".into()))?;
+        Ok(Outcome::new(
+            Effect::Report,
+            format!("load of {} cancelled at {:.1} of {:.1} s", l.path.display(), l.next.engine.time(), l.end),
+        ))
+    }
+
+    fn debrief_now(&mut self) -> Result<Outcome, CommandError> {
+        let path = self.write_debrief().map_err(|e| CommandError::Failed(format!("debrief not written: {e}")))?;
+        Ok(Outcome::new(Effect::Report, format!("debrief written to {}", path.display())))
+    }
+
+    /// The session so far as a scenario file (its applied events).
+    fn save(&mut self, path: &Path) -> Result<Outcome, CommandError> {
+        self.save_scenario(path).map_err(|e| CommandError::Failed(format!("saving {}: {e}", path.display())))?;
+        Ok(Outcome::new(
+            Effect::Report,
+            format!("session saved as scenario {} ({} events)", path.display(), self.engine.applied_events().len()),
+        ))
     }
 
     /// A channel's command, by the rules a scenario file's is held to.
