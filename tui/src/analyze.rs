@@ -305,6 +305,16 @@ pub fn degraded_markdown(healthy: &Analysis, degraded: &Analysis) -> String {
          command and measure the {} actuator with the faults in force from the start.\n",
         degraded.faults.axis.name()
     );
+    margins_section(&mut s, healthy, degraded);
+    bandwidth_section(&mut s, healthy, degraded);
+    supply_section(&mut s, healthy, degraded);
+    let _ = writeln!(s, "\n## The degraded system in full\n");
+    s.push_str(&markdown(degraded));
+    s
+}
+
+/// Each loop's margins and crossovers, healthy against degraded.
+fn margins_section(s: &mut String, healthy: &Analysis, degraded: &Analysis) {
     let _ = writeln!(s, "## Loop margins, healthy against degraded\n");
     let _ = writeln!(
         s,
@@ -326,6 +336,10 @@ pub fn degraded_markdown(healthy: &Analysis, degraded: &Analysis) -> String {
             hz(d.gain_crossover_hz),
         );
     }
+}
+
+/// Each controller's closed-loop bandwidths and step criteria, healthy against degraded.
+fn bandwidth_section(s: &mut String, healthy: &Analysis, degraded: &Analysis) {
     let _ = writeln!(s, "\n## Closed-loop bandwidth (−3 dB, Hz), healthy against degraded\n");
     let _ = writeln!(s, "| controller | linear | nonlinear 0.25° | nonlinear 0.5° | step criteria passed |");
     let _ = writeln!(s, "|---|---|---|---|---|");
@@ -352,6 +366,11 @@ pub fn degraded_markdown(healthy: &Analysis, degraded: &Analysis) -> String {
             passed(d),
         );
     }
+}
+
+/// The supply the degraded runs drew on, and each controller's lowest supply pressure.
+fn supply_section(s: &mut String, healthy: &Analysis, degraded: &Analysis) {
+    let p = &healthy.params;
     let _ = writeln!(s, "\n## The supply, healthy against degraded\n");
     let kind = degraded.faults.supply.unwrap_or(p.supply.kind);
     let unit = match kind {
@@ -401,9 +420,6 @@ pub fn degraded_markdown(healthy: &Analysis, degraded: &Analysis) -> String {
             d.lowest_supply.1
         );
     }
-    let _ = writeln!(s, "\n## The degraded system in full\n");
-    s.push_str(&markdown(degraded));
-    s
 }
 
 /// Bode plots of each loop healthy and degraded on one picture, and the degraded system's

@@ -559,21 +559,7 @@ fn draw_charts<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect, co
         let buckets = usize::from(rect.width.saturating_sub(10)) * 2;
         let data: Vec<Vec<(f64, f64)>> =
             panel.traces.iter().map(|t| trace(app, t.column, t0, t_end, buckets)).collect();
-        let (lo, hi) = if app.autoscale {
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for p in data.iter().flatten() {
-                lo = lo.min(p.1);
-                hi = hi.max(p.1);
-            }
-            if !lo.is_finite() {
-                panel.range
-            } else {
-                let pad = ((hi - lo) * 0.1).max(1e-3 * (panel.range.1 - panel.range.0));
-                (lo - pad, hi + pad)
-            }
-        } else {
-            panel.range
-        };
+        let (lo, hi) = if app.autoscale { autoscaled(&data, panel.range) } else { panel.range };
         // The legend's values: at the cursor while paused, the latest while running.
         let at = if paused { app.charts.cursor().unwrap_or(t_end) } else { latest };
         let value = |c: usize| -> String {
@@ -591,42 +577,8 @@ fn draw_charts<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect, co
             panel.limits.iter().filter(|(v, _)| *v >= lo && *v <= hi).map(|(v, _)| [(t0, *v), (t_end, *v)]).collect();
         let cursor_line: Vec<(f64, f64)> =
             if paused { (0..=8).map(|k| (at, lo + (hi - lo) * f64::from(k) / 8.0)).collect() } else { Vec::new() };
-        let mut datasets: Vec<Dataset> = limit_lines
-            .iter()
-            .map(|l| {
-                Dataset::default().marker(Marker::Dot).graph_type(GraphType::Line).style(Style::new().red()).data(l)
-            })
-            .collect();
-        // Measured first, commands last: a command tracked well stays visible on top.
-        let mut order: Vec<usize> = (0..panel.traces.len()).collect();
-        order.sort_by_key(|k| panel.traces[*k].command);
-        for k in order {
-            let t = &panel.traces[k];
-            datasets.push(
-                Dataset::default()
-                    .marker(Marker::Braille)
-                    .graph_type(GraphType::Line)
-                    .style(Style::new().fg(t.color))
-                    .data(&data[k]),
-            );
-        }
-        if paused {
-            datasets.push(
-                Dataset::default()
-                    .marker(Marker::Braille)
-                    .graph_type(GraphType::Line)
-                    .style(Style::new().magenta())
-                    .data(&cursor_line),
-            );
-        }
-        // The legend is the title line: each trace's name in its colour with its value, so
-        // it never hides a trace and always fits a short chart.
-        let mut title = vec![Span::raw(format!(" {} ", panel.title))];
-        for (t, name) in panel.traces.iter().zip(&names) {
-            let mark = if t.command { "┄ " } else { "━ " };
-            title.push(Span::styled(format!("{mark}{name}  "), Style::new().fg(t.color)));
-        }
-        let mut block = Block::bordered().title(Line::from(title));
+        let datasets = datasets(panel, &data, &limit_lines, paused.then_some(cursor_line.as_slice()));
+        let mut block = Block::bordered().title(legend_title(panel, &names));
         if paused {
             block = block.title_bottom(Line::styled(
                 format!(" PAUSED · cursor {at:.3} s · ← → cursor, Shift+← → scroll, Home start, End live "),
@@ -653,6 +605,56 @@ fn draw_charts<S: Driven>(app: &App<S>, b: &Board, f: &mut Frame, area: Rect, co
             .legend_position(None);
         f.render_widget(chart, *rect);
     }
+}
+
+/// A chart's lines: its limits in red, the traces (measured first, commands last, so that a
+/// command tracked well stays visible on top) and, while paused, the cursor.
+fn datasets<'a>(
+    panel: &Panel,
+    data: &'a [Vec<(f64, f64)>],
+    limits: &'a [[(f64, f64); 2]],
+    cursor: Option<&'a [(f64, f64)]>,
+) -> Vec<Dataset<'a>> {
+    let line = |style: Style, points: &'a [(f64, f64)]| {
+        Dataset::default().marker(Marker::Braille).graph_type(GraphType::Line).style(style).data(points)
+    };
+    let mut sets: Vec<Dataset> = limits
+        .iter()
+        .map(|l| Dataset::default().marker(Marker::Dot).graph_type(GraphType::Line).style(Style::new().red()).data(l))
+        .collect();
+    let mut order: Vec<usize> = (0..panel.traces.len()).collect();
+    order.sort_by_key(|k| panel.traces[*k].command);
+    sets.extend(order.into_iter().map(|k| line(Style::new().fg(panel.traces[k].color), &data[k])));
+    if let Some(c) = cursor {
+        sets.push(line(Style::new().magenta(), c));
+    }
+    sets
+}
+
+/// The range a chart autoscales to: its data's, padded by a tenth (the panel's fixed range
+/// when there is no data yet).
+fn autoscaled(data: &[Vec<(f64, f64)>], range: (f64, f64)) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in data.iter().flatten() {
+        lo = lo.min(p.1);
+        hi = hi.max(p.1);
+    }
+    if !lo.is_finite() {
+        return range;
+    }
+    let pad = ((hi - lo) * 0.1).max(1e-3 * (range.1 - range.0));
+    (lo - pad, hi + pad)
+}
+
+/// The legend is the title line: each trace's name in its colour with its value, so it never
+/// hides a trace and always fits a short chart.
+fn legend_title(panel: &Panel, names: &[String]) -> Line<'static> {
+    let mut title = vec![Span::raw(format!(" {} ", panel.title))];
+    for (t, name) in panel.traces.iter().zip(names) {
+        let mark = if t.command { "┄ " } else { "━ " };
+        title.push(Span::styled(format!("{mark}{name}  "), Style::new().fg(t.color)));
+    }
+    Line::from(title)
 }
 
 /// A command as short as the commands panel needs it, unit included.
