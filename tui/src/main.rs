@@ -198,8 +198,7 @@ fn console(args: &tvc_faces::args::OpenArgs) -> ExitCode {
     match args.attach() {
         Ok(Some(remote)) => {
             // The class view's records (h) read the store named, the station's shared one.
-            let mut app = console::App::new(remote);
-            app.records = Some(args.records_target());
+            let app = console::App::new(remote).with_records(args.records_target());
             return run_console(app, quit_after, stats);
         }
         Ok(None) => {}

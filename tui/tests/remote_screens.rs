@@ -99,8 +99,7 @@ fn the_class_view_shows_the_followed_trainees_records() {
     assert_eq!(run.grade, tvc_tui::batch::Grade::Passed);
     writer.flush();
     let (server, tokens) = serve_lesson();
-    let mut instructor = attach(&server, &tokens, "instructor");
-    instructor.records = Some(store);
+    let mut instructor = attach(&server, &tokens, "instructor").with_records(store);
     instructor.on_key(KeyEvent::new(KeyCode::Char('k'), KeyModifiers::NONE));
     let s = until(&mut instructor, "▶ ada");
     assert!(s.contains("h records"), "the class view says the key:\n{s}");

@@ -76,31 +76,31 @@ pub struct App<S: Driven = Session> {
     /// The lesson view is over the charts (other keys still act).
     pub lesson_view: bool,
     /// The instructor's class view and malfunction menu are over the charts.
-    pub class_view: bool,
+    pub(crate) class_view: bool,
     /// The workbench over the charts, while open.
     pub bench: Option<bench::Bench>,
     /// The malfunction menu's cursor.
-    pub menu: usize,
+    pub(crate) menu: usize,
     /// The command line, while typing.
     pub input: Option<String>,
     /// The charts' time window: following the simulation or paused, the read-out cursor.
     pub charts: ChartWindow,
     /// `r` was pressed once: the next `r` resets, any other key cancels.
-    pub reset: ResetConfirmation,
+    pub(crate) reset: ResetConfirmation,
     /// What the event log shows.
-    pub log_filter: tvc_core::log::LogFilter,
+    pub(crate) log_filter: tvc_core::log::LogFilter,
     /// Lines the event log is scrolled back from its newest.
     pub log_scroll: usize,
     /// The paused charts' traces, drawn once and kept, so a paused view never changes.
     pub(crate) frozen: std::cell::RefCell<Option<draw::Frozen>>,
     /// Charts autoscale to their data (else fixed physical ranges).
-    pub autoscale: bool,
+    pub(crate) autoscale: bool,
     /// Lower chart channels.
-    pub channels: ChannelSet,
+    pub(crate) channels: ChannelSet,
     /// Expert view.
-    pub expert: bool,
+    pub(crate) expert: bool,
     /// Frames drawn per second (measured by the terminal loop; 0 in tests).
-    pub fps: f64,
+    pub(crate) fps: f64,
     /// Quit requested.
     pub quit: bool,
     /// A campaign's result (`--campaign DIR`), and whether its view is over the charts.
@@ -109,9 +109,9 @@ pub struct App<S: Driven = Session> {
     pub campaign_shown: bool,
     /// The training records the class view reads (`--records`), and their tables for the
     /// followed trainee while shown.
-    pub records: Option<String>,
+    pub(crate) records: Option<String>,
     /// The followed trainee's records as shown, while they are.
-    pub records_shown: Option<String>,
+    pub(crate) records_shown: Option<String>,
 }
 
 impl<S: Driven> App<S> {
@@ -162,6 +162,14 @@ impl<S: Driven> App<S> {
             records: None,
             records_shown: None,
         }
+    }
+
+    /// A console whose class view reads the training records at `target` (a station's
+    /// shared store: a path or a PostgreSQL URL).
+    #[must_use]
+    pub fn with_records(mut self, target: String) -> Self {
+        self.records = Some(target);
+        self
     }
 
     /// A console on a campaign's result: its view shown, on the worst case's run.
