@@ -43,6 +43,18 @@ pub fn model_description() -> String {
         x,
         r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canReturnEarlyAfterIntermediateUpdate="false" canGetAndSetFMUState="false" canSerializeFMUState="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false"/>"#,
     );
+    unit_definitions(&mut x);
+    type_definitions(&mut x);
+    let _ = writeln!(x, r#"  <DefaultExperiment startTime="0" stopTime="2" stepSize="0.001"/>"#);
+    let all = variables::all();
+    model_variables(&mut x, &all);
+    model_structure(&mut x, &all);
+    x.push_str("</fmiModelDescription>\n");
+    x
+}
+
+/// The units the variables are in, each by its SI base units and factor.
+fn unit_definitions(x: &mut String) {
     x.push_str("  <UnitDefinitions>\n");
     for (name, [kg, m, s, a, rad], factor) in UNITS {
         let mut base = String::new();
@@ -56,7 +68,12 @@ pub fn model_description() -> String {
         }
         let _ = writeln!(x, r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#, escape(name));
     }
-    x.push_str("  </UnitDefinitions>\n  <TypeDefinitions>\n");
+    x.push_str("  </UnitDefinitions>\n");
+}
+
+/// The enumerations: configuration, controller and supply.
+fn type_definitions(x: &mut String) {
+    x.push_str("  <TypeDefinitions>\n");
     let enumeration = |x: &mut String, name: &str, description: &str, items: &[(&str, i64, &str)]| {
         let _ = writeln!(x, r#"    <EnumerationType name="{name}" description="{description}">"#);
         for (item, value, d) in items {
@@ -76,7 +93,7 @@ pub fn model_description() -> String {
             (*n, v, d)
         })
         .collect();
-    enumeration(&mut x, "Configuration", "The embedded configurations", &configs);
+    enumeration(x, "Configuration", "The embedded configurations", &configs);
     let controllers: Vec<(&str, i64, &str)> = CONTROLLERS
         .iter()
         .zip(1..)
@@ -91,7 +108,7 @@ pub fn model_description() -> String {
             (k.name(), v, d)
         })
         .collect();
-    enumeration(&mut x, "Controller", "What drives the servovalves", &controllers);
+    enumeration(x, "Controller", "What drives the servovalves", &controllers);
     let mut supplies: Vec<(&str, i64, &str)> = vec![("as_configured", 0, "The configuration's own supply")];
     supplies.extend(SUPPLIES.iter().zip(1..).map(|(k, v)| {
         let d = match k.name() {
@@ -101,13 +118,15 @@ pub fn model_description() -> String {
         };
         (k.name(), v, d)
     }));
-    enumeration(&mut x, "Supply", "The hydraulic supply", &supplies);
+    enumeration(x, "Supply", "The hydraulic supply", &supplies);
     x.push_str("  </TypeDefinitions>\n");
-    let _ = writeln!(x, r#"  <DefaultExperiment startTime="0" stopTime="2" stepSize="0.001"/>"#);
+}
+
+/// Every variable with its type, unit, causality, variability, range and start.
+fn model_variables(x: &mut String, all: &[variables::Variable]) {
     x.push_str("  <ModelVariables>\n");
-    let all = variables::all();
     let (gimbal, current) = input_limits();
-    for v in &all {
+    for v in all {
         let (tag, declared) = match v.ty {
             Type::Float64 => ("Float64", String::new()),
             Type::Int32 => ("Int32", String::new()),
@@ -132,7 +151,12 @@ pub fn model_description() -> String {
             v.variability,
         );
     }
-    x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+    x.push_str("  </ModelVariables>\n");
+}
+
+/// The outputs and initial unknowns.
+fn model_structure(x: &mut String, all: &[variables::Variable]) {
+    x.push_str("  <ModelStructure>\n");
     // An output is the state at the communication point: no input reaches it before the
     // next `doStep` (no direct feedthrough), so it depends on none.
     for v in all.iter().filter(|v| v.causality == "output") {
@@ -141,6 +165,5 @@ pub fn model_description() -> String {
     for v in all.iter().filter(|v| v.causality == "output") {
         let _ = writeln!(x, r#"    <InitialUnknown valueReference="{}"/>"#, v.vr);
     }
-    x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
-    x
+    x.push_str("  </ModelStructure>\n");
 }
