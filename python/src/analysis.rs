@@ -6,9 +6,9 @@ use std::sync::atomic::Ordering;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use tvc_core::ControllerKind;
 use tvc_core::analysis::{dispersion as spread, report};
 use tvc_core::linear::frequency::{self, log_grid};
+use tvc_core::{ControllerKind, Params};
 
 use crate::convert::{argument_error, config_error, controller, extract, params_from};
 
@@ -56,8 +56,21 @@ pub(crate) fn analyze<'py>(
     out.set_item("config", &a.params.name)?;
     let grid = log_grid(BODE.0, BODE.1, BODE.2);
     let loops = PyList::empty(py);
-    // The loop closure units' loops as `tvc analyze` breaks them, and the feedback-linearized
-    // controller's at the current as the dispersion does: the same loops from both.
+    for l in &loop_rows(&a, &params, only) {
+        loops.append(loop_dict(py, l, &grid)?)?;
+    }
+    out.set_item("loops", loops)?;
+    let controllers = PyDict::new(py);
+    for c in &a.controllers {
+        controllers.set_item(c.kind.name(), controller_dict(py, c)?)?;
+    }
+    out.set_item("controllers", controllers)?;
+    Ok(out)
+}
+
+/// The loop closure units' loops as `tvc analyze` breaks them, and the feedback-linearized
+/// controller's at the current as the dispersion does: the same loops from both.
+fn loop_rows<'a>(a: &'a report::Analysis, params: &Params, only: Option<ControllerKind>) -> Vec<LoopRow<'a>> {
     let mut loops_of: Vec<LoopRow<'_>> = a
         .loops
         .iter()
@@ -71,7 +84,7 @@ pub(crate) fn analyze<'py>(
         })
         .collect();
     if only.is_none_or(|k| k == ControllerKind::FeedbackLinearized) {
-        for (name, open_loop) in spread::linear_loops(&params, &params, ControllerKind::FeedbackLinearized).0 {
+        for (name, open_loop) in spread::linear_loops(params, params, ControllerKind::FeedbackLinearized).0 {
             let margins = frequency::margins(&open_loop, 0.01, 2000.0);
             loops_of.push(LoopRow {
                 name,
@@ -83,72 +96,73 @@ pub(crate) fn analyze<'py>(
             });
         }
     }
-    for l in &loops_of {
-        let m = &l.margins;
-        let d = PyDict::new(py);
-        d.set_item("name", &l.name)?;
-        d.set_item("input", l.input)?;
-        d.set_item("output", l.output)?;
-        d.set_item("gain_margin_db", m.gain_margin_db)?;
-        d.set_item("phase_crossover_hz", m.phase_crossover_hz)?;
-        d.set_item("phase_margin_deg", m.phase_margin_deg)?;
-        d.set_item("gain_crossover_hz", m.gain_crossover_hz)?;
-        d.set_item("target_gain_margin_db", l.target.map(|t| t.0))?;
-        d.set_item("target_phase_margin_deg", l.target.map(|t| t.1))?;
-        let pts = frequency::bode(&l.open_loop, &grid);
-        let bode = PyDict::new(py);
-        bode.set_item("hz", array(py, pts.iter().map(|p| p.hz)))?;
-        bode.set_item("db", array(py, pts.iter().map(|p| p.db)))?;
-        bode.set_item("deg", array(py, pts.iter().map(|p| p.deg)))?;
-        d.set_item("bode", bode)?;
-        loops.append(d)?;
+    loops_of
+}
+
+/// A loop's margins, targets and Bode data over `grid`.
+fn loop_dict<'py>(py: Python<'py>, l: &LoopRow<'_>, grid: &[f64]) -> PyResult<Bound<'py, PyDict>> {
+    let m = &l.margins;
+    let d = PyDict::new(py);
+    d.set_item("name", &l.name)?;
+    d.set_item("input", l.input)?;
+    d.set_item("output", l.output)?;
+    d.set_item("gain_margin_db", m.gain_margin_db)?;
+    d.set_item("phase_crossover_hz", m.phase_crossover_hz)?;
+    d.set_item("phase_margin_deg", m.phase_margin_deg)?;
+    d.set_item("gain_crossover_hz", m.gain_crossover_hz)?;
+    d.set_item("target_gain_margin_db", l.target.map(|t| t.0))?;
+    d.set_item("target_phase_margin_deg", l.target.map(|t| t.1))?;
+    let pts = frequency::bode(&l.open_loop, grid);
+    let bode = PyDict::new(py);
+    bode.set_item("hz", array(py, pts.iter().map(|p| p.hz)))?;
+    bode.set_item("db", array(py, pts.iter().map(|p| p.db)))?;
+    bode.set_item("deg", array(py, pts.iter().map(|p| p.deg)))?;
+    d.set_item("bode", bode)?;
+    Ok(d)
+}
+
+/// A controller's linear bandwidth, its nonlinear sines and its steps with their criteria.
+fn controller_dict<'py>(py: Python<'py>, c: &report::ControllerResult) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    if let Some((_, bw, stable)) = &c.linear {
+        d.set_item("linear_bandwidth_hz", *bw)?;
+        d.set_item("linear_stable", *stable)?;
+    } else {
+        d.set_item("linear_bandwidth_hz", py.None())?;
+        d.set_item("linear_stable", py.None())?;
     }
-    out.set_item("loops", loops)?;
-    let controllers = PyDict::new(py);
-    for c in &a.controllers {
-        let d = PyDict::new(py);
-        if let Some((_, bw, stable)) = &c.linear {
-            d.set_item("linear_bandwidth_hz", *bw)?;
-            d.set_item("linear_stable", *stable)?;
-        } else {
-            d.set_item("linear_bandwidth_hz", py.None())?;
-            d.set_item("linear_stable", py.None())?;
-        }
-        let sines = PyList::empty(py);
-        for (amplitude, bw, points) in &c.nonlinear {
-            let s = PyDict::new(py);
-            s.set_item("amplitude_deg", *amplitude)?;
-            s.set_item("bandwidth_hz", *bw)?;
-            s.set_item("hz", array(py, points.iter().map(|p| p.0)))?;
-            s.set_item("gain", array(py, points.iter().map(|p| p.1)))?;
-            s.set_item("phase_deg", array(py, points.iter().map(|p| p.2)))?;
-            sines.append(s)?;
-        }
-        d.set_item("nonlinear", sines)?;
-        let steps = PyList::empty(py);
-        for (response, criteria) in &c.steps {
-            let s = PyDict::new(py);
-            s.set_item("command_deg", response.command)?;
-            s.set_item("t", array(py, response.t.iter().copied()))?;
-            s.set_item("y", array(py, response.y.iter().copied()))?;
-            let list = PyList::empty(py);
-            for k in criteria.iter().filter(|k| k.applies) {
-                let cd = PyDict::new(py);
-                cd.set_item("name", k.name)?;
-                cd.set_item("measured", k.measured)?;
-                cd.set_item("bound", &k.bound)?;
-                cd.set_item("unit", k.unit)?;
-                cd.set_item("passed", k.pass)?;
-                list.append(cd)?;
-            }
-            s.set_item("criteria", list)?;
-            steps.append(s)?;
-        }
-        d.set_item("steps", steps)?;
-        controllers.set_item(c.kind.name(), d)?;
+    let sines = PyList::empty(py);
+    for (amplitude, bw, points) in &c.nonlinear {
+        let s = PyDict::new(py);
+        s.set_item("amplitude_deg", *amplitude)?;
+        s.set_item("bandwidth_hz", *bw)?;
+        s.set_item("hz", array(py, points.iter().map(|p| p.0)))?;
+        s.set_item("gain", array(py, points.iter().map(|p| p.1)))?;
+        s.set_item("phase_deg", array(py, points.iter().map(|p| p.2)))?;
+        sines.append(s)?;
     }
-    out.set_item("controllers", controllers)?;
-    Ok(out)
+    d.set_item("nonlinear", sines)?;
+    let steps = PyList::empty(py);
+    for (response, criteria) in &c.steps {
+        let s = PyDict::new(py);
+        s.set_item("command_deg", response.command)?;
+        s.set_item("t", array(py, response.t.iter().copied()))?;
+        s.set_item("y", array(py, response.y.iter().copied()))?;
+        let list = PyList::empty(py);
+        for k in criteria.iter().filter(|k| k.applies) {
+            let cd = PyDict::new(py);
+            cd.set_item("name", k.name)?;
+            cd.set_item("measured", k.measured)?;
+            cd.set_item("bound", &k.bound)?;
+            cd.set_item("unit", k.unit)?;
+            cd.set_item("passed", k.pass)?;
+            list.append(cd)?;
+        }
+        s.set_item("criteria", list)?;
+        steps.append(s)?;
+    }
+    d.set_item("steps", steps)?;
+    Ok(d)
 }
 
 /// A dispersion as `tvc analyze --dispersion`: `plan` is a dict with ``samples`` and
