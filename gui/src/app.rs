@@ -657,60 +657,62 @@ impl<S: Driven> ConsoleApp<S> {
             Tab::Alarms => views.alarms.ui(ui, &mut c),
             Tab::Log => views.log.ui(ui, &mut c),
             Tab::Workbench => views.workbench.ui(ui, &mut c),
-            // Views that act on the console (open a case, a run, start an analysis).
-            Tab::Campaign | Tab::Records | Tab::Analysis => self.console_actions(ui, tab),
+            // Views that act on the console itself (open a case, a run, start an analysis).
+            Tab::Campaign => self.campaign_tab(ui),
+            Tab::Records => self.records_tab(ui),
+            Tab::Analysis => self.analysis_tab(ui),
         }
     }
 
-    /// The campaign, records and analysis tabs: each may open something in the console.
-    fn console_actions(&mut self, ui: &mut egui::Ui, tab: Tab) {
-        match tab {
-            Tab::Campaign => {
-                let Some(view) = &mut self.campaign else {
-                    ui.label("No campaign is open: tvc campaign SCENARIO --times … --out DIR writes one, tvc-gui --campaign DIR opens it here.");
-                    return;
-                };
-                if crate::campaign::show(ui, view) {
-                    match self.open_case() {
-                        Ok(()) => self.prefs.tab = Tab::Workbench,
-                        Err(e) => self.session.tell(format!("the case did not open: {e}")),
-                    }
-                }
+    /// The campaign's heat map and table; a chosen case opens in the workbench.
+    fn campaign_tab(&mut self, ui: &mut egui::Ui) {
+        let Some(view) = &mut self.campaign else {
+            ui.label("No campaign is open: tvc campaign SCENARIO --times … --out DIR writes one, tvc-gui --campaign DIR opens it here.");
+            return;
+        };
+        if crate::campaign::show(ui, view) {
+            match self.open_case() {
+                Ok(()) => self.prefs.tab = Tab::Workbench,
+                Err(e) => self.session.tell(format!("the case did not open: {e}")),
             }
-            Tab::Records => {
-                let Some(view) = &mut self.records else {
-                    ui.label("No training records on this console: a console attached to a station reads them there (tvc records).");
-                    return;
-                };
-                if let Some(run) = crate::records::show(ui, view)
-                    && let Err(e) = self.review_run(&run)
-                {
-                    self.session.tell(format!("the run did not open in review: {e}"));
-                }
+        }
+    }
+
+    /// The training records; a chosen run opens in review.
+    fn records_tab(&mut self, ui: &mut egui::Ui) {
+        let Some(view) = &mut self.records else {
+            ui.label(
+                "No training records on this console: a console attached to a station reads them there (tvc records).",
+            );
+            return;
+        };
+        if let Some(run) = crate::records::show(ui, view)
+            && let Err(e) = self.review_run(&run)
+        {
+            self.session.tell(format!("the run did not open in review: {e}"));
+        }
+    }
+
+    /// The linear analysis of the present configuration and controller, run on demand.
+    fn analysis_tab(&mut self, ui: &mut egui::Ui) {
+        let stale = self
+            .analysis
+            .as_ref()
+            .is_none_or(|j| j.config != self.session.params().name || j.controller != self.board.controller);
+        ui.horizontal(|ui| {
+            let label = if self.analysis.is_some() { "re-run analysis" } else { "run analysis" };
+            if ui.button(label).clicked() {
+                self.start_analysis();
             }
-            Tab::Analysis => {
-                let stale = self
-                    .analysis
-                    .as_ref()
-                    .is_none_or(|j| j.config != self.session.params().name || j.controller != self.board.controller);
-                ui.horizontal(|ui| {
-                    let label = if self.analysis.is_some() { "re-run analysis" } else { "run analysis" };
-                    if ui.button(label).clicked() {
-                        self.start_analysis();
-                    }
-                    if stale && self.analysis.is_some() {
-                        ui.label("(the controller or configuration changed since)");
-                    }
-                });
-                match &self.analysis {
-                    Some(job) => crate::analysis::show(ui, job),
-                    None => {
-                        ui.label("Bode plots and margins of the present configuration and controller's loops, and the Section 2.8 step check: press run analysis.");
-                    }
-                }
+            if stale && self.analysis.is_some() {
+                ui.label("(the controller or configuration changed since)");
             }
-            // The panes, drawn by `main_area`.
-            Tab::Charts | Tab::Circuit | Tab::Attitude | Tab::Alarms | Tab::Log | Tab::Workbench => {}
+        });
+        match &self.analysis {
+            Some(job) => crate::analysis::show(ui, job),
+            None => {
+                ui.label("Bode plots and margins of the present configuration and controller's loops, and the Section 2.8 step check: press run analysis.");
+            }
         }
     }
 }

@@ -144,6 +144,31 @@ pub struct SensingBoard {
     pub transducer_faults: Vec<String>,
 }
 
+impl SensingBoard {
+    /// The engine's triplexes: faults and last votes, and a line per triplex with a fault.
+    fn of(e: &crate::sim::engine::Engine) -> Self {
+        use crate::control::sensing::Transducer::{Position, Pressure};
+        use crate::model::axes::Axis;
+        let axes = [Axis::Tilt, Axis::Rock];
+        let channel_faults = axes.map(|a| [Position, Pressure].map(|k| e.sensors().triplex(a.index(), k).faults()));
+        let mut transducer_faults = Vec::new();
+        for (axis, faults) in axes.iter().zip(&channel_faults) {
+            for (kind, f) in [Position, Pressure].iter().zip(faults) {
+                if f.iter().any(Option::is_some) {
+                    let list: Vec<&str> = f.iter().map(|f| f.map_or("ok", |x| x.name())).collect();
+                    transducer_faults.push(format!("{} {} {}", axis.name(), kind.name(), list.join("/")));
+                }
+            }
+        }
+        Self {
+            channel_faults,
+            disagreeing: axes.map(|a| [Position, Pressure].map(|k| e.vote(a, k).disagreeing)),
+            voted: axes.map(|a| [Position, Pressure].map(|k| e.vote(a, k).selected)),
+            transducer_faults,
+        }
+    }
+}
+
 /// The training around a run as a board shows it: who, what scenario and lesson, how it is
 /// graded so far, and (for a role that sees it) the schedule.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -208,16 +233,6 @@ impl Session {
             })
             .collect();
         alarms.sort_by(|a, b| a.raised.total_cmp(&b.raised));
-        let mut transducer_faults = Vec::new();
-        for axis in [crate::model::axes::Axis::Tilt, crate::model::axes::Axis::Rock] {
-            for kind in [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure] {
-                let t = e.sensors().triplex(axis.index(), kind);
-                if t.faults().iter().any(Option::is_some) {
-                    let list: Vec<&str> = t.faults().iter().map(|f| f.map_or("ok", |x| x.name())).collect();
-                    transducer_faults.push(format!("{} {} {}", axis.name(), kind.name(), list.join("/")));
-                }
-            }
-        }
         let lesson = self.lesson();
         Board {
             time: e.time(),
@@ -236,21 +251,7 @@ impl Session {
                 psi: e.supply_reading().pressure,
                 cis: e.supply_reading().flow,
             },
-            sensing: SensingBoard {
-                channel_faults: [0, 1].map(|i| {
-                    [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
-                        .map(|k| e.sensors().triplex(i, k).faults())
-                }),
-                disagreeing: [crate::model::axes::Axis::Tilt, crate::model::axes::Axis::Rock].map(|a| {
-                    [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
-                        .map(|k| e.vote(a, k).disagreeing)
-                }),
-                voted: [crate::model::axes::Axis::Tilt, crate::model::axes::Axis::Rock].map(|a| {
-                    [crate::control::sensing::Transducer::Position, crate::control::sensing::Transducer::Pressure]
-                        .map(|k| e.vote(a, k).selected)
-                }),
-                transducer_faults,
-            },
+            sensing: SensingBoard::of(e),
             recorded_rows: e.recording().map_or(0, |r| r.rows()),
             torque_motors: e.faults().torque_motors,
             motor_firing: e.params().torques.motor_firing,
